@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+project(solidray VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SOLIDRAY_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+add_compile_options(-Wall -Wextra)
+if(SOLIDRAY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# CTest first: CGAL's config switches BUILD_TESTING off.
+include(CTest)
+find_package(glm REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(Threads REQUIRED)
+# Debian's OpenImageIO CMake target names a missing opencv4 folder; pkg-config works.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+# Each folder is one static library; the sources are found by glob so that adding a file
+# needs no edit here (CONFIGURE_DEPENDS re-globs at build time).
+file(GLOB GEOMETRY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/geometry/*.cpp)
+add_library(solidray_geometry STATIC ${GEOMETRY_SOURCES})
+target_include_directories(solidray_geometry PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(solidray_geometry PUBLIC glm::glm PRIVATE CGAL::CGAL)
+
+file(GLOB LANG_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lang/*.cpp)
+add_library(solidray_lang STATIC ${LANG_SOURCES})
+target_link_libraries(solidray_lang PUBLIC solidray_geometry)
+
+file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
+list(REMOVE_ITEM RENDER_SOURCES ${CMAKE_SOURCE_DIR}/render/main.cpp)
+add_library(solidray_render STATIC ${RENDER_SOURCES})
+target_link_libraries(solidray_render PUBLIC solidray_lang Threads::Threads PRIVATE PkgConfig::OIIO)
+target_compile_definitions(solidray_render PRIVATE SOLIDRAY_VERSION="${PROJECT_VERSION}")
+
+add_executable(solidray render/main.cpp)
+target_link_libraries(solidray PRIVATE solidray_render)
+# The binary lands at build/solidray, as the README promises.
+set_target_properties(solidray PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,37 @@
+// The built, queryable geometry of a scene: closest-hit and any-hit ray queries.
+#pragma once
+
+#include "geometry/shapes.h"
+
+#include <optional>
+
+namespace solidray {
+
+// POV-Ray's MIN_ISECT_DEPTH: hits closer than this to the ray origin are ignored.
+constexpr double kMinIsectDepth = 1e-4;
+
+// A surface hit in world space; `normal` is the unit outward normal, not yet flipped to the ray.
+struct Hit {
+  double t = kInfinity;
+  Vec3 point{0.0};
+  Vec3 normal{0.0, 1.0, 0.0};
+  int shape = kNoShape;  // the primitive whose surface was hit
+};
+
+// Geometry prepared for ray queries. Built once, then read-only and shared by all threads.
+struct SceneGeometry {
+  ShapeSet set;
+  std::vector<Aabb> world_bounds;  // per shape, world space (infinite for planes)
+};
+
+// Prepares a shape set for queries.
+SceneGeometry build_geometry(ShapeSet set);
+// Nearest hit with t in (t_min, t_max), skipping shapes whose flags intersect skip_flags.
+std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
+                             uint32_t skip_flags = 0);
+// True when any surface lies on the ray in (t_min, t_max), skipping shapes with skip_flags.
+bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags = 0);
+// World bounds of one shape (empty for an empty shape, infinite for unbounded ones).
+Aabb shape_bounds(const ShapeSet& set, int shape);
+
+}  // namespace solidray

@@ -1,0 +1,31 @@
+find_package(Catch2 REQUIRED)
+include(Catch)
+
+# One Catch2 binary for every module's unit tests; tests mirror the module folders.
+file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*_test.cpp)
+add_executable(solidray_tests ${TEST_SOURCES})
+target_link_libraries(solidray_tests PRIVATE solidray_render Catch2::Catch2WithMain)
+target_compile_definitions(solidray_tests PRIVATE
+  SOLIDRAY_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SOLIDRAY_BINARY="$<TARGET_FILE:solidray>")
+add_dependencies(solidray_tests solidray)
+catch_discover_tests(solidray_tests PROPERTIES LABELS unit)
+
+# One comparison test per scene: solidray against a live POV-Ray render of the same file.
+file(GLOB SCENE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/scenes/*.scene)
+foreach(scene ${SCENE_FILES})
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME scene.${name}
+    COMMAND solidray compare ${scene} --width 160 --height 120 --threads 2 --no-aa --quiet
+            --out ${CMAKE_BINARY_DIR}/compare/${name})
+  set_tests_properties(scene.${name} PROPERTIES LABELS scene)
+endforeach()
+
+# Every example parses cleanly and renders at 32x32.
+file(GLOB EXAMPLE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.scene)
+foreach(example ${EXAMPLE_FILES})
+  get_filename_component(name ${example} NAME_WE)
+  add_test(NAME example.${name}
+    COMMAND solidray render ${example} --width 32 --height 32 --quiet
+            -o ${CMAKE_BINARY_DIR}/examples/${name}.png)
+  set_tests_properties(example.${name} PROPERTIES LABELS unit)
+endforeach()
