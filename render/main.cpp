@@ -1,2 +1,3 @@
-#include <cstdio>
-int main() { std::puts("solidray (skeleton)"); return 0; }
+#include "render/cli.h"
+
+int main(int argc, char** argv) { return solidray::run_cli(argc, argv); }

@@ -1,0 +1,337 @@
+#include "render/compare.h"
+
+#include "render/cli.h"
+#include "render/image_io.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace solidray {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Luminance weights for SSIM (Rec. 709).
+double luminance(const glm::vec3& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+
+// SSIM of one block with the usual constants for a [0,1] range.
+double block_ssim(const Image& a, const Image& b, int x0, int y0, int size) {
+  constexpr double kC1 = 0.01 * 0.01, kC2 = 0.03 * 0.03;
+  double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+  int n = 0;
+  for (int y = y0; y < std::min(y0 + size, a.height); y++)
+    for (int x = x0; x < std::min(x0 + size, a.width); x++) {
+      const double la = luminance(pixel(a, x, y)), lb = luminance(pixel(b, x, y));
+      sa += la, sb += lb, saa += la * la, sbb += lb * lb, sab += la * lb;
+      n++;
+    }
+  const double ma = sa / n, mb = sb / n;
+  const double va = saa / n - ma * ma, vb = sbb / n - mb * mb, cov = sab / n - ma * mb;
+  return ((2 * ma * mb + kC1) * (2 * cov + kC2)) / ((ma * ma + mb * mb + kC1) * (va + vb + kC2));
+}
+
+std::string find_on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/bin:/bin");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const fs::path candidate = fs::path(dir) / name;
+    if (!dir.empty() && access(candidate.c_str(), X_OK) == 0) return candidate.string();
+  }
+  return "";
+}
+
+// Runs argv in folder cwd with stdout and stderr into log; returns the exit status (-1 if it
+// could not start or was killed).
+int run_process(const std::vector<std::string>& argv, const fs::path& cwd, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    FILE* out = std::fopen(log.c_str(), "w");
+    if (out) {
+      dup2(fileno(out), 1);
+      dup2(fileno(out), 2);
+    }
+    if (chdir(cwd.c_str()) != 0) _exit(127);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Seconds in "Parse Time: ... (0.123 seconds)" style lines of POV-Ray's statistics, or -1.
+double pov_seconds(const std::string& log, const std::string& label) {
+  size_t at = log.find(label);
+  if (at == std::string::npos) return -1.0;
+  at = log.find('(', at);
+  if (at == std::string::npos) return -1.0;
+  return std::atof(log.c_str() + at + 1);
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string base64(const std::string& bytes) {
+  static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const uint32_t v = uint8_t(bytes[i]) << 16 | uint8_t(bytes[i + 1]) << 8 | uint8_t(bytes[i + 2]);
+    for (int k = 3; k >= 0; k--) out += kTable[(v >> (6 * k)) & 63];
+  }
+  if (i < bytes.size()) {
+    uint32_t v = uint8_t(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= uint8_t(bytes[i + 1]) << 8;
+    out += kTable[(v >> 18) & 63];
+    out += kTable[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? kTable[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+// A heat map of the per-pixel error: black where equal, through red to yellow and white.
+Image diff_heat_map(const Image& a, const Image& b) {
+  Image heat = make_image(a.width, a.height);
+  for (size_t i = 0; i < a.pixels.size(); i++) {
+    const glm::vec3 d = glm::abs(a.pixels[i] - b.pixels[i]);
+    const float e = std::min(1.0f, std::max({d.r, d.g, d.b}) * 8.0f);  // 32/255 and above: full scale
+    // The heat map is written through the sRGB encoder, so decode-friendly linear ramps suffice.
+    heat.pixels[i] = glm::vec3(std::min(1.0f, 3 * e), std::clamp(3 * e - 1, 0.0f, 1.0f), std::clamp(3 * e - 2, 0.0f, 1.0f));
+  }
+  return heat;
+}
+
+// The images read from 8-bit files hold encoded values; writing them again must not re-encode.
+Image decode_for_writing(const Image& encoded) {
+  Image out = encoded;
+  for (glm::vec3& p : out.pixels)
+    for (int c = 0; c < 3; c++) {
+      const double v = p[c];
+      p[c] = float(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
+    }
+  return out;
+}
+
+Image side_by_side(const std::vector<const Image*>& images) {
+  const int gap = 4;
+  int width = 0, height = 0;
+  for (const Image* im : images) width += im->width + gap, height = std::max(height, im->height);
+  Image strip = make_image(width - gap, height);
+  int x0 = 0;
+  for (const Image* im : images) {
+    for (int y = 0; y < im->height; y++)
+      for (int x = 0; x < im->width; x++) pixel(strip, x0 + x, y) = pixel(*im, x, y);
+    x0 += im->width + gap;
+  }
+  return strip;
+}
+
+}  // namespace
+
+ImageMetrics compare_images(const Image& a, const Image& b) {
+  ImageMetrics m;
+  const size_t n = a.pixels.size();
+  double sum = 0.0, sum_sq = 0.0;
+  size_t over_8 = 0, over_1 = 0;
+  std::vector<ImageMetrics::Worst> all;
+  for (size_t i = 0; i < n; i++) {
+    double worst = 0.0;
+    for (int c = 0; c < 3; c++) {
+      const double d = std::abs(double(a.pixels[i][c]) - double(b.pixels[i][c])) * 255.0;
+      sum += d;
+      sum_sq += d * d;
+      worst = std::max(worst, d);
+    }
+    m.max_error = std::max(m.max_error, worst);
+    // Half a level of slack: the files hold whole levels, read back as floats.
+    if (worst > 8.5) over_8++;
+    if (worst > 1.5) over_1++;
+    if (worst > 0.5) all.push_back({int(i % a.width), int(i / a.width), worst});
+  }
+  m.mean_error = n ? sum / (3.0 * n) : 0.0;
+  m.rms = n ? std::sqrt(sum_sq / (3.0 * n)) : 0.0;
+  m.psnr = m.rms > 0.0 ? 20.0 * std::log10(255.0 / m.rms) : kInfinity;
+  m.share_over_8 = n ? double(over_8) / n : 0.0;
+  m.share_over_1 = n ? double(over_1) / n : 0.0;
+  double ssim_sum = 0.0;
+  int blocks = 0;
+  for (int y = 0; y < a.height; y += 8)
+    for (int x = 0; x < a.width; x += 8) ssim_sum += block_ssim(a, b, x, y, 8), blocks++;
+  m.ssim = blocks ? ssim_sum / blocks : 1.0;
+  std::stable_sort(all.begin(), all.end(), [](const auto& p, const auto& q) { return p.error > q.error; });
+  if (all.size() > 10) all.resize(10);
+  m.worst = all;
+  return m;
+}
+
+int run_compare(const CompareRequest& request) {
+  const std::string povray = find_on_path("povray");
+  if (povray.empty()) {
+    std::fprintf(stderr,
+                 "solidray: error: 'povray' was not found on PATH; comparisons need POV-Ray 3.7.\n"
+                 "  install it with: apt-get install povray povray-includes\n");
+    return kExitIoError;
+  }
+  const RenderRequest& render = request.render;
+  const fs::path scene = fs::absolute(render.scene_path);
+  const fs::path out_dir = fs::absolute(request.out_dir);
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "solidray: error: cannot create '%s': %s\n", out_dir.c_str(), ec.message().c_str());
+    return kExitIoError;
+  }
+
+  // POV-Ray's default I/O policy lets it write only below /tmp and the working folder, so it
+  // renders into a private temporary folder, run from the scene's own folder.
+  char temp_template[] = "/tmp/solidray-compare-XXXXXX";
+  const char* temp_dir = mkdtemp(temp_template);
+  if (!temp_dir) {
+    std::fprintf(stderr, "solidray: error: cannot create a temporary folder\n");
+    return kExitIoError;
+  }
+  const fs::path pov_out = fs::path(temp_dir) / "povray.png";
+  const RenderOptions& ro = render.render;
+  std::vector<std::string> args = {povray, "+I" + scene.string(), "+O" + pov_out.string(),
+                                   "+W" + std::to_string(ro.width), "+H" + std::to_string(ro.height), "-D",
+                                   "+FN8"};
+  const int threads = ro.threads > 0 ? ro.threads : 2;
+  args.push_back("+WT" + std::to_string(threads));
+  if (ro.antialias) {
+    char aa[64];
+    std::snprintf(aa, sizeof aa, "+A%g", ro.aa_threshold);
+    args.push_back(aa);
+    args.push_back("+AM1");
+    args.push_back("+R" + std::to_string(ro.aa_depth));
+    args.push_back("-J");
+  } else {
+    args.push_back("-A");
+  }
+  for (const std::string& dir : render.parse.library_paths) args.push_back("+L" + fs::absolute(dir).string());
+  for (const auto& [name, value] : render.parse.defines) args.push_back("Declare=" + name + "=" + value);
+  if (ro.max_trace_level >= 0)
+    std::fprintf(stderr, "solidray: warning: --max-depth is not passed to povray (it has no such switch)\n");
+
+  const auto pov_start = std::chrono::steady_clock::now();
+  const int pov_status = run_process(args, scene.parent_path(), out_dir / "povray.log");
+  const double pov_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - pov_start).count();
+  const std::string pov_log = read_text(out_dir / "povray.log");
+  if (pov_status != 0 || !fs::exists(pov_out)) {
+    std::fprintf(stderr, "solidray: error: povray failed on '%s' (exit %d); see %s\n", scene.c_str(), pov_status,
+                 (out_dir / "povray.log").c_str());
+    fs::remove_all(temp_dir, ec);
+    return kExitIoError;
+  }
+  fs::copy_file(pov_out, out_dir / "povray.png", fs::copy_options::overwrite_existing, ec);
+  fs::remove_all(temp_dir, ec);
+
+  RenderRequest ours = render;
+  ours.output_path = (out_dir / "solidray.png").string();
+  ours.progress = false;
+  SessionTimes times;
+  RenderStats stats;
+  const int status = render_file(ours, times, stats);
+  if (status != kExitOk) return status;
+
+  std::string error;
+  const std::optional<Image> pov_image = read_image((out_dir / "povray.png").string(), error);
+  const std::optional<Image> our_image = read_image(ours.output_path, error);
+  if (!pov_image || !our_image) {
+    std::fprintf(stderr, "solidray: error: %s\n", error.c_str());
+    return kExitIoError;
+  }
+  if (pov_image->width != our_image->width || pov_image->height != our_image->height) {
+    std::fprintf(stderr, "solidray: error: image sizes differ\n");
+    return kExitImagesDiffer;
+  }
+  const ImageMetrics m = compare_images(*pov_image, *our_image);
+  const bool pass = m.share_over_8 <= request.max_bad_share && m.psnr >= request.min_psnr;
+
+  const Image heat = diff_heat_map(*pov_image, *our_image);
+  const Image pov_linear = decode_for_writing(*pov_image), our_linear = decode_for_writing(*our_image);
+  const Image strip = side_by_side({&pov_linear, &our_linear, &heat});
+  for (const auto& [image, name] : {std::pair{&heat, "diff.png"}, std::pair{&strip, "side_by_side.png"}}) {
+    const std::string e = write_image(*image, (out_dir / name).string());
+    if (!e.empty()) {
+      std::fprintf(stderr, "solidray: error: %s\n", e.c_str());
+      return kExitIoError;
+    }
+  }
+
+  const double pov_parse = pov_seconds(pov_log, "Parse Time:");
+  const double pov_trace = pov_seconds(pov_log, "Trace Time:");
+  const double speed = times.total > 0.0 ? pov_wall / times.total : 0.0;
+  const std::string psnr = std::isfinite(m.psnr) ? std::to_string(m.psnr) : "\"inf\"";
+  std::ostringstream json;
+  json << "{\n  \"scene\": \"" << scene.string() << "\",\n  \"width\": " << ro.width << ",\n  \"height\": "
+       << ro.height << ",\n  \"pass\": " << (pass ? "true" : "false") << ",\n  \"mean_error\": " << m.mean_error
+       << ",\n  \"max_error\": " << m.max_error << ",\n  \"rms\": " << m.rms << ",\n  \"psnr\": " << psnr
+       << ",\n  \"share_over_8\": " << m.share_over_8 << ",\n  \"share_over_1\": " << m.share_over_1
+       << ",\n  \"ssim\": " << m.ssim << ",\n  \"worst\": [";
+  for (size_t i = 0; i < m.worst.size(); i++)
+    json << (i ? ", " : "") << "{\"x\": " << m.worst[i].x << ", \"y\": " << m.worst[i].y
+         << ", \"error\": " << m.worst[i].error << "}";
+  json << "],\n  \"povray\": {\"parse_seconds\": " << pov_parse << ", \"trace_seconds\": " << pov_trace
+       << ", \"wall_seconds\": " << pov_wall << "},\n  \"solidray\": {\"parse_seconds\": " << times.parse
+       << ", \"render_seconds\": " << times.render << ", \"wall_seconds\": " << times.total
+       << "},\n  \"speed_ratio\": " << speed << "\n}\n";
+  std::ofstream(out_dir / "metrics.json") << json.str();
+
+  auto embed = [&](const char* name) {
+    std::ifstream in(out_dir / name, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return "data:image/png;base64," + base64(s.str());
+  };
+  std::ofstream html(out_dir / "report.html");
+  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>solidray vs POV-Ray: "
+       << scene.filename().string() << "</title><style>body{font-family:sans-serif;margin:2em}"
+       << "img{image-rendering:pixelated;width:320px;border:1px solid #888;margin-right:8px}"
+       << "td,th{padding:2px 10px;text-align:left}.pass{color:#080}.fail{color:#b00}</style></head><body>"
+       << "<h1>" << scene.filename().string() << ": <span class=\"" << (pass ? "pass\">match" : "fail\">differs")
+       << "</span></h1><p><figure style=\"display:inline-block\"><img src=\"" << embed("povray.png")
+       << "\"><figcaption>POV-Ray</figcaption></figure><figure style=\"display:inline-block\"><img src=\""
+       << embed("solidray.png") << "\"><figcaption>solidray</figcaption></figure>"
+       << "<figure style=\"display:inline-block\"><img src=\"" << embed("diff.png")
+       << "\"><figcaption>difference (full scale at 32/255)</figcaption></figure></p><table>"
+       << "<tr><th>pixels over 8/255</th><td>" << m.share_over_8 * 100 << " % (bar " << request.max_bad_share * 100
+       << " %)</td></tr><tr><th>pixels over 1/255</th><td>" << m.share_over_1 * 100 << " %</td></tr>"
+       << "<tr><th>PSNR</th><td>" << (std::isfinite(m.psnr) ? std::to_string(m.psnr) : "identical")
+       << " dB (bar " << request.min_psnr << " dB)</td></tr><tr><th>mean / max / RMS error</th><td>" << m.mean_error
+       << " / " << m.max_error << " / " << m.rms << " (of 255)</td></tr><tr><th>block SSIM</th><td>" << m.ssim
+       << "</td></tr><tr><th>POV-Ray</th><td>wall " << pov_wall << " s, parse " << pov_parse << " s, trace "
+       << pov_trace << " s</td></tr><tr><th>solidray</th><td>wall " << times.total << " s, parse " << times.parse
+       << " s, render " << times.render << " s</td></tr><tr><th>speed ratio</th><td>" << speed
+       << "×</td></tr></table></body></html>\n";
+
+  if (!request.quiet || !pass) {
+    std::fprintf(stderr,
+                 "%s: %s  over 8/255: %.3f%%  over 1/255: %.3f%%  PSNR: %.2f dB  max: %.0f  SSIM: %.4f  "
+                 "povray %.3f s, solidray %.3f s (%.2fx)\n",
+                 scene.filename().c_str(), pass ? "match" : "DIFFERS", m.share_over_8 * 100, m.share_over_1 * 100,
+                 m.psnr, m.max_error, m.ssim, pov_wall, times.total, speed);
+    for (size_t i = 0; i < std::min<size_t>(m.worst.size(), pass ? 0 : 5); i++)
+      std::fprintf(stderr, "  worst pixel (%d, %d): %.0f/255\n", m.worst[i].x, m.worst[i].y, m.worst[i].error);
+    if (!pass) std::fprintf(stderr, "  report: %s\n", (out_dir / "report.html").c_str());
+  }
+  return pass ? kExitOk : kExitImagesDiffer;
+}
+
+}  // namespace solidray

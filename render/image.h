@@ -1,0 +1,29 @@
+// A linear-light RGB image and the encodings used to store it.
+#pragma once
+
+#include "geometry/math.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace solidray {
+
+// Row-major RGB pixels, top row first, linear working-space values.
+struct Image {
+  int width = 0;
+  int height = 0;
+  std::vector<glm::vec3> pixels;
+};
+
+// A black image of the given size.
+Image make_image(int width, int height);
+// Pixel (x, y), (0,0) the top-left corner.
+inline glm::vec3& pixel(Image& image, int x, int y) { return image.pixels[size_t(y) * image.width + x]; }
+inline const glm::vec3& pixel(const Image& image, int x, int y) { return image.pixels[size_t(y) * image.width + x]; }
+
+// The sRGB transfer function applied to a linear value in [0, 1].
+double srgb_encode(double linear);
+// POV-Ray 3.7's 8-bit sRGB file value: floor(sRGB(clip(x)) * 255 + 0.5).
+uint8_t encode_srgb8(double linear);
+
+}  // namespace solidray

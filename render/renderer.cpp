@@ -1,0 +1,130 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+namespace solidray {
+namespace {
+
+constexpr int kTileSize = 32;
+
+struct Tile {
+  int x0, y0, x1, y1;
+};
+
+std::vector<Tile> make_tiles(int width, int height) {
+  std::vector<Tile> tiles;
+  for (int y = 0; y < height; y += kTileSize)
+    for (int x = 0; x < width; x += kTileSize)
+      tiles.push_back({x, y, std::min(x + kTileSize, width), std::min(y + kTileSize, height)});
+  return tiles;
+}
+
+// Runs work(tile, ctx) for every tile on `threads` workers pulling from an atomic counter.
+// Each worker has its own TraceContext; their statistics are summed into `stats`.
+template <typename Work>
+void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, TraceStats& stats,
+                   const ProgressFn& progress, Work work) {
+  std::atomic<size_t> next{0};
+  std::atomic<size_t> done{0};
+  std::mutex mutex;
+  auto worker = [&] {
+    TraceContext ctx;
+    ctx.max_trace_level = max_level;
+    for (size_t i; (i = next.fetch_add(1)) < tiles.size();) {
+      work(tiles[i], ctx);
+      const size_t finished = done.fetch_add(1) + 1;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(mutex);
+        progress(double(finished) / tiles.size());
+      }
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    add_stats(stats, ctx.stats);
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; t++) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+}
+
+// POV-Ray compares neighbours on colours raised to 1/2.5 (its Antialias_Gamma), summing the
+// absolute channel differences.
+double aa_distance(const glm::vec3& a, const glm::vec3& b) {
+  double sum = 0.0;
+  for (int c = 0; c < 3; c++) {
+    const double ea = std::pow(std::max(0.0f, a[c]), 1.0 / 2.5);
+    const double eb = std::pow(std::max(0.0f, b[c]), 1.0 / 2.5);
+    sum += std::abs(ea - eb);
+  }
+  return sum;
+}
+
+}  // namespace
+
+Image render_image(const RenderScene& scene, const RenderOptions& options, RenderStats& stats,
+                   const ProgressFn& progress) {
+  const int width = options.width, height = options.height;
+  const int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int max_level = options.max_trace_level;
+  stats = RenderStats{};
+  stats.threads = threads;
+  stats.pixels = int64_t(width) * height;
+
+  Image image = make_image(width, height);
+  const std::vector<Tile> tiles = make_tiles(width, height);
+  // Pass 1: one ray through every pixel centre. Progress covers this pass alone without AA,
+  // and the first half with it.
+  const double pass_share = options.antialias ? 0.5 : 1.0;
+  ProgressFn pass1 = progress ? ProgressFn([&](double f) { progress(f * pass_share); }) : ProgressFn();
+  for_each_tile(tiles, threads, max_level, stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
+    for (int y = tile.y0; y < tile.y1; y++)
+      for (int x = tile.x0; x < tile.x1; x++) {
+        const Ray ray = camera_ray(scene.camera, x + 0.5, y + 0.5, width, height);
+        pixel(image, x, y) = glm::vec3(trace_camera_ray(scene, ray, ctx));
+      }
+  });
+  stats.samples = stats.pixels;
+  if (!options.antialias) return image;
+
+  // Pass 2 (POV-Ray's method 1 without jitter): a pixel that differs from its left or top
+  // neighbour by the threshold is supersampled on an R×R grid, and so is that neighbour; the grid
+  // samples are averaged with the centre sample. Decisions read only pass-1 values, so tiles
+  // stay independent.
+  std::vector<uint8_t> refine(size_t(width) * height, 0);
+  for (int y = 0; y < height; y++)
+    for (int x = 0; x < width; x++) {
+      const glm::vec3& c = pixel(image, x, y);
+      if (x > 0 && aa_distance(c, pixel(image, x - 1, y)) >= options.aa_threshold)
+        refine[size_t(y) * width + x] = refine[size_t(y) * width + x - 1] = 1;
+      if (y > 0 && aa_distance(c, pixel(image, x, y - 1)) >= options.aa_threshold)
+        refine[size_t(y) * width + x] = refine[size_t(y - 1) * width + x] = 1;
+    }
+  const int r = std::max(1, options.aa_depth);
+  std::atomic<int64_t> extra{0};
+  const Image centres = image;
+  ProgressFn pass2 = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn();
+  for_each_tile(tiles, threads, max_level, stats.trace, pass2, [&](const Tile& tile, TraceContext& ctx) {
+    int64_t count = 0;
+    for (int y = tile.y0; y < tile.y1; y++)
+      for (int x = tile.x0; x < tile.x1; x++) {
+        if (!refine[size_t(y) * width + x]) continue;
+        Vec3 sum(pixel(centres, x, y));
+        for (int j = 0; j < r; j++)
+          for (int i = 0; i < r; i++) {
+            const double px = x + (i + 0.5) / r, py = y + (j + 0.5) / r;
+            sum += trace_camera_ray(scene, camera_ray(scene.camera, px, py, width, height), ctx);
+          }
+        count += r * r;
+        pixel(image, x, y) = glm::vec3(sum / double(r * r + 1));
+      }
+    extra += count;
+  });
+  stats.samples += extra.load();
+  return image;
+}
+
+}  // namespace solidray

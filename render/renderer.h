@@ -1,0 +1,37 @@
+// The image loop: tiles over threads, anti-aliasing, progress.
+#pragma once
+
+#include "render/image.h"
+#include "render/trace.h"
+
+#include <functional>
+
+namespace solidray {
+
+// How to render; defaults follow POV-Ray 3.7 (800×600 from its Debian povray.ini, AA off).
+struct RenderOptions {
+  int width = 800;
+  int height = 600;
+  int threads = 0;             // 0: all cores
+  bool antialias = false;
+  double aa_threshold = 0.3;   // POV-Ray's +A default
+  int aa_depth = 3;            // R: an R×R grid per supersampled pixel (POV-Ray's +R3)
+  int max_trace_level = -1;    // -1: the scene's max_trace_level
+};
+
+// What one render did.
+struct RenderStats {
+  TraceStats trace;
+  int64_t pixels = 0;
+  int64_t samples = 0;
+  int threads = 1;
+};
+
+// Called now and then with the fraction done (0..1); may be empty.
+using ProgressFn = std::function<void(double)>;
+
+// Renders the scene. The image is bit-identical for any thread count and tile order.
+Image render_image(const RenderScene& scene, const RenderOptions& options, RenderStats& stats,
+                   const ProgressFn& progress = {});
+
+}  // namespace solidray

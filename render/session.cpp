@@ -1,0 +1,104 @@
+#include "render/session.h"
+
+#include "render/cli.h"
+#include "render/image_io.h"
+
+#include <chrono>
+#include <cstdio>
+#include <unistd.h>
+
+namespace solidray {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Parses the scene and prints its diagnostics; the scene is absent when it had errors.
+std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOptions& options) {
+  ParseResult result = parse_scene_file(path, options);
+  if (!result.diagnostics.empty()) std::fputs(result.diagnostics.c_str(), stderr);
+  if (result.error_count > 0 || !result.scene) return std::nullopt;
+  return std::move(result.scene);
+}
+
+std::string format_count(uint64_t n) {
+  const std::string digits = std::to_string(n);
+  std::string out;
+  for (size_t i = 0; i < digits.size(); i++) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return out;
+}
+
+void print_statistics(const SceneDesc& scene, const RenderStats& stats, const SessionTimes& t) {
+  const TraceStats& r = stats.trace;
+  std::fprintf(stderr,
+               "solidray statistics\n"
+               "  objects        %zu shapes, %zu lights\n"
+               "  pixels         %s  samples %s (%.2f per pixel)\n"
+               "  rays           camera %s  shadow %s  reflected %s  refracted %s  transmitted %s\n"
+               "  max level      %d/%d  adc saves %s\n"
+               "  time           parse %.3f s  build %.3f s  render %.3f s (%d threads)  write %.3f s  total %.3f s\n",
+               scene.shapes.shapes.size(), scene.lights.size(), format_count(stats.pixels).c_str(),
+               format_count(stats.samples).c_str(), stats.pixels ? double(stats.samples) / stats.pixels : 0.0,
+               format_count(r.camera_rays).c_str(), format_count(r.shadow_rays).c_str(),
+               format_count(r.reflected_rays).c_str(), format_count(r.refracted_rays).c_str(),
+               format_count(r.transmitted_rays).c_str(), r.max_level, scene.settings.max_trace_level,
+               format_count(r.adc_saves).c_str(), t.parse, t.build, t.render, stats.threads, t.write, t.total);
+}
+
+}  // namespace
+
+int check_file(const std::string& scene_path, const ParseOptions& options) {
+  std::optional<SceneDesc> scene = parse_and_report(scene_path, options);
+  if (!scene) return kExitSceneError;
+  make_render_scene(std::move(*scene));
+  return kExitOk;
+}
+
+int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& stats) {
+  const Clock::time_point start = Clock::now();
+  ParseOptions parse = request.parse;
+  parse.image_width = request.render.width;
+  parse.image_height = request.render.height;
+  std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse);
+  times.parse = seconds_since(start);
+  if (!desc) return kExitSceneError;
+
+  Clock::time_point phase = Clock::now();
+  const RenderScene scene = make_render_scene(std::move(*desc));
+  times.build = seconds_since(phase);
+
+  phase = Clock::now();
+  ProgressFn progress;
+  if (request.progress) {
+    progress = [phase, last = -1](double fraction) mutable {
+      const int percent = int(fraction * 100.0);
+      if (percent == last) return;
+      last = percent;
+      const double elapsed = seconds_since(phase);
+      const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+      std::fprintf(stderr, "\rrendering %3d%%  elapsed %.1f s  eta %.1f s ", percent, elapsed, eta);
+    };
+  }
+  const Image image = render_image(scene, request.render, stats, progress);
+  if (request.progress) std::fputs("\r\033[K", stderr);
+  times.render = seconds_since(phase);
+
+  phase = Clock::now();
+  const std::string error = write_image(image, request.output_path);
+  times.write = seconds_since(phase);
+  times.total = seconds_since(start);
+  if (!error.empty()) {
+    std::fprintf(stderr, "solidray: error: %s\n", error.c_str());
+    return kExitIoError;
+  }
+  if (request.statistics) print_statistics(scene.desc, stats, times);
+  return kExitOk;
+}
+
+}  // namespace solidray

@@ -1,0 +1,35 @@
+// One render from scene file to image file, as the command line runs it.
+#pragma once
+
+#include "lang/parser.h"
+#include "render/renderer.h"
+
+#include <string>
+
+namespace solidray {
+
+// Wall-clock seconds of each phase.
+struct SessionTimes {
+  double parse = 0.0;
+  double build = 0.0;
+  double render = 0.0;
+  double write = 0.0;
+  double total = 0.0;
+};
+
+// What to render and where.
+struct RenderRequest {
+  std::string scene_path;
+  std::string output_path;
+  ParseOptions parse;
+  RenderOptions render;
+  bool progress = false;    // progress line on stderr
+  bool statistics = false;  // statistics block on stderr
+};
+
+// Parses, builds, renders and writes atomically. Diagnostics go to stderr. Returns an ExitCode.
+int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& stats);
+// Parses and builds only, printing diagnostics; returns kExitOk or kExitSceneError.
+int check_file(const std::string& scene_path, const ParseOptions& options);
+
+}  // namespace solidray

@@ -1,0 +1,47 @@
+// Whitted-style recursive ray tracing with POV-Ray 3.7's shading model.
+#pragma once
+
+#include "geometry/scene_geometry.h"
+#include "lang/scene.h"
+#include "render/camera.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace solidray {
+
+// Everything the tracer reads: immutable while rendering and shared by all threads.
+struct RenderScene {
+  SceneDesc desc;
+  SceneGeometry geometry;
+  Camera camera;
+  std::vector<bool> opaque;  // per material: no layer has filter or transmit
+};
+
+// Rays traced by kind; one per thread, summed at the end.
+struct TraceStats {
+  uint64_t camera_rays = 0;
+  uint64_t shadow_rays = 0;
+  uint64_t reflected_rays = 0;
+  uint64_t refracted_rays = 0;
+  uint64_t transmitted_rays = 0;
+  uint64_t adc_saves = 0;
+  int max_level = 0;
+};
+
+// Adds b's counts to a.
+void add_stats(TraceStats& a, const TraceStats& b);
+
+// Per-thread scratch: statistics and the stack of interiors the current ray is inside.
+struct TraceContext {
+  TraceStats stats;
+  std::vector<int> interiors;  // material indices, innermost last
+  int max_trace_level = -1;    // the --max-depth override; -1: global_settings max_trace_level
+};
+
+// Prepares a parsed scene for rendering (geometry build, camera setup).
+RenderScene make_render_scene(SceneDesc desc);
+// Linear radiance seen along a camera ray.
+Vec3 trace_camera_ray(const RenderScene& scene, const Ray& ray, TraceContext& ctx);
+
+}  // namespace solidray
