@@ -80,25 +80,39 @@ struct CameraDesc {
   Transform transform;  // camera transforms, applied last
 };
 
-enum class LightKind { point, spotlight, parallel };
+enum class LightKind { point, spotlight, cylinder };
 
-// light_source { ... }.
+// light_source { ... }. The `spotlight` keyword sets radius 30, falloff 45 (degrees) and
+// `cylinder` sets radius 0.75, falloff 1 (units), tightness 0 and parallel, as in POV-Ray.
 struct LightDesc {
   LightKind kind = LightKind::point;
   Vec3 position{0.0};
   Vec3 color{1.0};
   Vec3 point_at{0.0, 0.0, 1.0};
-  double radius = 30.0;    // spotlight, degrees
-  double falloff = 45.0;   // spotlight, degrees
-  double tightness = 0.0;  // spotlight
+  double radius = 30.0;
+  double falloff = 45.0;
+  double tightness = 0.0;
+  bool parallel = false;
   double fade_distance = 0.0;
   double fade_power = 0.0;
   bool shadowless = false;
+  // area_light <axis1>, <axis2>, size1, size2 [adaptive N] [jitter] [circular] [orient]
+  bool area_light = false;
+  Vec3 area_axis1{0.0, 0.0, 1.0};
+  Vec3 area_axis2{0.0, 1.0, 0.0};
+  int area_size1 = 1;
+  int area_size2 = 1;
+  int adaptive = 100;  // POV-Ray's default: the full grid
+  bool jitter = false;
+  bool circular = false;
+  bool orient = false;
+  bool area_illumination = false;
 };
 
 // global_settings { ... }.
 struct GlobalSettings {
   double assumed_gamma = 1.0;
+  bool assumed_gamma_set = false;  // without it, #version < 3.7 scenes get no gamma handling
   int max_trace_level = 5;
   double adc_bailout = 1.0 / 255.0;
   Vec3 ambient_light{1.0};

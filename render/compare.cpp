@@ -118,17 +118,6 @@ Image diff_heat_map(const Image& a, const Image& b) {
   return heat;
 }
 
-// The images read from 8-bit files hold encoded values; writing them again must not re-encode.
-Image decode_for_writing(const Image& encoded) {
-  Image out = encoded;
-  for (glm::vec3& p : out.pixels)
-    for (int c = 0; c < 3; c++) {
-      const double v = p[c];
-      p[c] = float(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
-    }
-  return out;
-}
-
 Image side_by_side(const std::vector<const Image*>& images) {
   const int gap = 4;
   int width = 0, height = 0;
@@ -265,7 +254,10 @@ int run_compare(const CompareRequest& request) {
   const bool pass = m.share_over_8 <= request.max_bad_share && m.psnr >= request.min_psnr;
 
   const Image heat = diff_heat_map(*pov_image, *our_image);
-  const Image pov_linear = decode_for_writing(*pov_image), our_linear = decode_for_writing(*our_image);
+  // The files hold encoded values; undo the encoding the writer applies so they come out unchanged.
+  Image pov_linear = *pov_image, our_linear = *our_image;
+  working_to_linear(pov_linear, 0.0);
+  working_to_linear(our_linear, 0.0);
   const Image strip = side_by_side({&pov_linear, &our_linear, &heat});
   for (const auto& [image, name] : {std::pair{&heat, "diff.png"}, std::pair{&strip, "side_by_side.png"}}) {
     const std::string e = write_image(*image, (out_dir / name).string());

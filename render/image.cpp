@@ -13,6 +13,20 @@ Image make_image(int width, int height) {
   return image;
 }
 
+void working_to_linear(Image& image, double gamma) {
+  if (gamma == 1.0) return;
+  for (glm::vec3& p : image.pixels)
+    for (int c = 0; c < 3; c++) {
+      const double x = std::max(0.0f, p[c]);
+      if (gamma > 0.0) {
+        p[c] = float(std::pow(x, gamma));
+      } else {
+        // Undo the sRGB encoding the writer will apply (values above 1 stay above 1: clipped there).
+        p[c] = float(x <= 0.04045 ? x / 12.92 : std::pow((x + 0.055) / 1.055, 2.4));
+      }
+    }
+}
+
 double srgb_encode(double x) {
   if (x <= 0.0031308) return 12.92 * x;
   return 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;

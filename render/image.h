@@ -21,6 +21,9 @@ Image make_image(int width, int height);
 inline glm::vec3& pixel(Image& image, int x, int y) { return image.pixels[size_t(y) * image.width + x]; }
 inline const glm::vec3& pixel(const Image& image, int x, int y) { return image.pixels[size_t(y) * image.width + x]; }
 
+// Working-space values to linear light: x^gamma (POV-Ray's assumed_gamma); gamma 0 means the
+// pre-3.7 rule, no gamma handling, so the file gets the working values as they are.
+void working_to_linear(Image& image, double gamma);
 // The sRGB transfer function applied to a linear value in [0, 1].
 double srgb_encode(double linear);
 // POV-Ray 3.7's 8-bit sRGB file value: floor(sRGB(clip(x)) * 255 + 0.5).

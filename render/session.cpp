@@ -85,11 +85,14 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
       std::fprintf(stderr, "\rrendering %3d%%  elapsed %.1f s  eta %.1f s ", percent, elapsed, eta);
     };
   }
-  const Image image = render_image(scene, request.render, stats, progress);
+  Image image = render_image(scene, request.render, stats, progress);
   if (request.progress) std::fputs("\r\033[K", stderr);
   times.render = seconds_since(phase);
 
   phase = Clock::now();
+  const GlobalSettings& settings = scene.desc.settings;
+  const bool legacy = !settings.assumed_gamma_set && scene.desc.version < 3.7;
+  working_to_linear(image, legacy ? 0.0 : settings.assumed_gamma);
   const std::string error = write_image(image, request.output_path);
   times.write = seconds_since(phase);
   times.total = seconds_since(start);

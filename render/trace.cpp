@@ -57,38 +57,55 @@ struct LightSample {
   Vec3 color{0.0};
 };
 
+// POV-Ray's cubic_spline: 0 below low, 1 from high on, smooth in between.
+double cubic_spline(double low, double high, double pos) {
+  if (pos < low) return 0.0;
+  if (pos >= high) return 1.0;
+  const double t = (pos - low) / (high - low);
+  return (3.0 - 2.0 * t) * t * t;
+}
+
+// POV-Ray's Attenuate_Light: spotlight cone, cylinder beam, then distance fading.
+double attenuate_light(const LightDesc& light, const Vec3& p, const Vec3& dir_to_light, double distance) {
+  const Vec3 axis = glm::normalize(light.point_at - light.position);
+  double attenuation = 1.0;
+  if (light.kind == LightKind::spotlight) {
+    const double cos_theta = -glm::dot(dir_to_light, axis);
+    if (cos_theta <= 0.0) return 0.0;
+    attenuation = std::pow(cos_theta, light.tightness);
+    const double cos_radius = std::cos(glm::radians(light.radius));
+    if (cos_radius > 0.0 && cos_theta < cos_radius)
+      attenuation *= cubic_spline(std::cos(glm::radians(light.falloff)), cos_radius, cos_theta);
+  } else if (light.kind == LightKind::cylinder) {
+    const Vec3 v = p - light.position;
+    const double k = glm::dot(v, axis);
+    if (k <= 0.0) return 0.0;
+    const double len = glm::length(v - k * axis);
+    if (len >= light.falloff) return 0.0;
+    const double dist = 1.0 - len / light.falloff;
+    attenuation = std::pow(dist, light.tightness);
+    if (light.radius > 0.0 && len > light.radius)
+      attenuation *= cubic_spline(0.0, 1.0 - light.radius / light.falloff, dist);
+  }
+  if (attenuation > 0.0 && light.fade_power > 0.0 && std::abs(light.fade_distance) > kEpsilon)
+    attenuation *= 2.0 / (1.0 + std::pow(distance / light.fade_distance, light.fade_power));
+  return attenuation;
+}
+
+// Direction and distance from p to a light centre (POV's ComputeOneWhiteLightRay) and its
+// attenuated colour. Parallel and cylinder lights shine along point_at - position, and their
+// shadow rays end at the plane through the light.
 LightSample sample_light(const LightDesc& light, const Vec3& p) {
   LightSample s;
-  s.color = light.color;
-  if (light.kind == LightKind::parallel) {
-    s.dir = glm::normalize(light.position - light.point_at);
-    // Shadow rays of a parallel light end at the plane through the light perpendicular to it.
-    s.distance = glm::dot(light.position - p, s.dir);
-    if (s.distance <= 0.0) s.distance = kMaxDistance;
-  } else {
-    const Vec3 to_light = light.position - p;
-    s.distance = glm::length(to_light);
-    s.dir = to_light / s.distance;
+  const Vec3 to_light = light.position - p;
+  s.distance = glm::length(to_light);
+  s.dir = to_light / s.distance;
+  if (light.kind == LightKind::cylinder || light.parallel) {
+    const Vec3 beam = glm::normalize(light.position - light.point_at);
+    s.distance = glm::dot(to_light, beam);
+    s.dir = beam;
   }
-  if (light.kind == LightKind::spotlight) {
-    const Vec3 spot_dir = glm::normalize(light.point_at - light.position);
-    const double c = glm::dot(-s.dir, spot_dir);
-    if (c <= 0.0) return s.color = Vec3(0.0), s;
-    double factor = light.tightness > 0.0 ? std::pow(c, light.tightness) : 1.0;
-    const double cos_radius = std::cos(glm::radians(light.radius));
-    const double cos_falloff = std::cos(glm::radians(light.falloff));
-    if (c < cos_radius) {
-      if (c <= cos_falloff || cos_radius <= cos_falloff) {
-        factor = 0.0;
-      } else {
-        const double t = (c - cos_falloff) / (cos_radius - cos_falloff);
-        factor *= (3.0 - 2.0 * t) * t * t;
-      }
-    }
-    s.color *= factor;
-  }
-  if (light.fade_power > 0.0 && light.fade_distance != 0.0 && light.kind != LightKind::parallel)
-    s.color *= 2.0 / (1.0 + std::pow(s.distance / light.fade_distance, light.fade_power));
+  s.color = light.color * attenuate_light(light, p, s.dir, s.distance);
   return s;
 }
 
@@ -116,28 +133,109 @@ class Tracer {
   }
 
  private:
-  // Fraction of a light's colour that reaches p through the scene (1 unblocked, 0 in shadow).
-  Vec3 shadow_filter(const Vec3& p, const LightSample& light, int light_index) {
-    Vec3 filter(1.0);
-    Ray ray{p, light.dir};
-    double remaining = light.distance;
-    (void)light_index;
+  // What reaches p of a light's colour along a shadow ray to a point at `distance` in direction
+  // `dir` (POV's TracePointLightShadowRay): opaque blockers stop it, transparent ones filter it
+  // and the ray goes on from them.
+  Vec3 point_shadow(const Vec3& p, const Vec3& dir, double distance, Vec3 color) {
+    Ray ray{p, dir};
+    double remaining = distance;
     while (true) {
       ctx_.stats.shadow_rays++;
       const std::optional<Hit> hit =
           intersect(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance, kNoShadow);
-      if (!hit) return filter;
+      if (!hit) return color;
       const int material = scene_.geometry.set.shapes[hit->shape].material;
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
       for (const Texture& layer : desc_.materials[material].layers) {
         const Color c = pigment_at(layer.pigment, hit->point);
-        filter *= c.rgb * c.filter + Vec3(c.transmit);
+        color *= c.rgb * c.filter + Vec3(c.transmit);
       }
-      if (max_component(filter) <= 0.0) return Vec3(0.0);
+      if (max_component(glm::abs(color)) < kEpsilon) return Vec3(0.0);
       ray.origin = hit->point;
       remaining -= hit->t;
     }
   }
+
+  // The light colour after shadows: one ray for a point light, POV's recursive corner
+  // subdivision of the grid for an area light.
+  Vec3 shadow_filter(const Vec3& p, const LightSample& centre, const LightDesc& light) {
+    if (!light.area_light || (light.area_size1 <= 1 && light.area_size2 <= 1))
+      return point_shadow(p, centre.dir, centre.distance, centre.color);
+    Vec3 axis1 = light.area_axis1, axis2 = light.area_axis2;
+    if (light.orient) {
+      // Face the axes towards the point, keeping the first axis' length for both (square).
+      const double length = glm::length(axis1);
+      const Vec3 helper = std::abs(std::abs(centre.dir.z) - 1.0) < 0.01 ? Vec3(0, 1, 0) : Vec3(0, 0, 1);
+      axis1 = glm::normalize(glm::cross(centre.dir, helper));
+      axis2 = glm::normalize(glm::cross(centre.dir, axis1));
+      axis1 *= length;
+      axis2 *= length;
+    }
+    AreaGrid grid{light, p, centre.color, axis1, axis2, ctx_.area_samples};
+    grid.samples.assign(size_t(light.area_size1) * light.area_size2, Vec3(-1.0));
+    return area_subset(grid, 0, 0, light.area_size1 - 1, light.area_size2 - 1, 0);
+  }
+
+  struct AreaGrid {
+    const LightDesc& light;
+    Vec3 p;
+    Vec3 color;
+    Vec3 axis1, axis2;
+    std::vector<Vec3>& samples;  // per grid point, red < 0 while not traced yet
+  };
+
+  // The shadowed light colour of grid point (u, v).
+  Vec3 area_sample(AreaGrid& g, int u, int v) {
+    Vec3& cached = g.samples[size_t(u) * g.light.area_size2 + v];
+    if (cached.r >= 0.0) return cached;
+    const int n1 = g.light.area_size1, n2 = g.light.area_size2;
+    double ju = u, jv = v;
+    Vec3 offset(0.0);
+    if (g.light.circular) {
+      // Squares of samples mapped onto circles of the same "radius".
+      ju = ju / (n1 - 1) - 0.5 + 0.001;
+      jv = jv / (n2 - 1) - 0.5 + 0.001;
+      const double scale = std::max(std::abs(ju), std::abs(jv)) / std::sqrt(ju * ju + jv * jv);
+      offset = g.axis1 * (ju * scale) + g.axis2 * (jv * scale);
+    } else {
+      if (n1 > 1) offset += g.axis1 * (ju / (n1 - 1) - 0.5);
+      if (n2 > 1) offset += g.axis2 * (jv / (n2 - 1) - 0.5);
+    }
+    LightDesc moved = g.light;
+    moved.position += offset;
+    moved.point_at += offset;
+    const LightSample s = sample_light(moved, g.p);
+    cached = point_shadow(g.p, s.dir, s.distance, g.color);
+    return cached;
+  }
+
+  static double colour_distance(const Vec3& a, const Vec3& b) {
+    return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b);
+  }
+
+  // POV's TraceAreaLightSubsetShadowRay: trace the corners of a sub-rectangle; split it into
+  // four while the level is below `adaptive` or the corners differ; average the four parts.
+  Vec3 area_subset(AreaGrid& g, int u1, int v1, int u2, int v2, int level) {
+    Vec3 c[4] = {area_sample(g, u1, v1), area_sample(g, u2, v1), area_sample(g, u1, v2), area_sample(g, u2, v2)};
+    if ((u2 - u1 > 1 || v2 - v1 > 1) &&
+        (level < g.light.adaptive || colour_distance(c[0], c[1]) > 0.1 || colour_distance(c[1], c[3]) > 0.1 ||
+         colour_distance(c[3], c[2]) > 0.1 || colour_distance(c[2], c[0]) > 0.1)) {
+      const int um_lo = (u1 + u2) / 2, um_hi = (u1 + u2 + 1) / 2;
+      const int vm_lo = (v1 + v2) / 2, vm_hi = (v1 + v2 + 1) / 2;
+      c[0] = area_subset(g, u1, v1, um_lo, vm_lo, level + 1);
+      c[1] = area_subset(g, um_hi, v1, u2, vm_lo, level + 1);
+      c[2] = area_subset(g, u1, vm_hi, um_lo, v2, level + 1);
+      c[3] = area_subset(g, um_hi, vm_hi, u2, v2, level + 1);
+    }
+    return (c[0] + c[1] + c[2] + c[3]) * 0.25;
+  }
+
+  // One layer's reflection, traced after all layers and the transmitted ray (POV-Ray's order).
+  struct LayerReflection {
+    Vec3 reflectivity{0.0};
+    double weight = 0.0;
+    double exponent = 1.0;
+  };
 
   Vec3 shade(const Ray& ray, const Hit& hit, RayKind kind, int level, double weight) {
     const int material_index = scene_.geometry.set.shapes[hit.shape].material;
@@ -145,156 +243,197 @@ class Tracer {
     const Material& material = material_index >= 0 ? desc_.materials[material_index] : kDefaultMaterial;
     const Vec3 d = ray.dir;
     Vec3 n = hit.normal;
-    const bool inside = glm::dot(n, d) > 0.0;
-    if (inside) n = -n;  // POV-Ray always shades the side facing the ray
+    if (glm::dot(n, d) > 0.0) n = -n;  // POV-Ray always shades the side facing the ray
     const Vec3 p = hit.point;
     const double cos_incidence = -glm::dot(d, n);
+    // Is the ray that arrived here travelling inside this object's interior?
+    const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
+                            ctx_.interiors.end();
 
     Vec3 result(0.0);
-    Vec3 filter(1.0);  // transparency of the layers above the current one
+    Vec3 filter(1.0);      // what the layers so far let through (POV's filCol)
+    double transparency = 1.0;  // its greyscale, which ends the layer loop when small
+    LayerReflection reflections[8];
+    int layer_count = 0;
     for (const Texture& layer : material.layers) {
+      if (transparency <= desc_.settings.adc_bailout || layer_count == 8) break;
       const Color c = pigment_at(layer.pigment, p);
       const Finish& f = layer.finish;
+      LayerReflection& refl = reflections[layer_count++];
+      refl.weight = weight * transparency;
+      refl.exponent = f.reflection_exponent;
+      refl.reflectivity = reflectivity(f, cos_incidence, material_index, refl.weight);
+      if (f.reflection_metallic > 0.0) refl.reflectivity *= metallic_tint(f.reflection_metallic, cos_incidence, c.rgb);
+
       const double opacity = 1.0 - c.filter - c.transmit;
       Vec3 local = c.rgb * (f.ambient * desc_.settings.ambient_light + f.emission) * opacity;
-      for (int li = 0; li < int(desc_.lights.size()); li++) {
-        const LightDesc& light = desc_.lights[li];
-        LightSample ls = sample_light(light, p);
-        if (max_component(ls.color) <= 0.0) continue;
-        const double n_dot_l = glm::dot(n, ls.dir);
-        if (n_dot_l < kEpsilon) continue;
-        if (!light.shadowless) {
-          ls.color *= shadow_filter(p, ls, li);
-          if (max_component(ls.color) <= 0.0) continue;
-        }
-        if (f.diffuse > 0.0) {
-          const double intensity = f.brilliance == 1.0 ? n_dot_l : std::pow(n_dot_l, f.brilliance);
-          local += f.diffuse * intensity * opacity * c.rgb * ls.color;
-        }
-        if (light.shadowless) continue;  // fill lights give no highlights
-        if (f.phong > 0.0) {
-          const Vec3 r = d - 2.0 * glm::dot(d, n) * n;
-          const double cos_r = glm::dot(r, ls.dir);
-          if (cos_r > 0.0 && (f.phong_size < 60.0 || cos_r > 0.0008))
-            local += f.phong * std::pow(cos_r, f.phong_size) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
-        }
-        if (f.specular > 0.0) {
-          const Vec3 h = (ls.dir - d) * 0.5;
-          const double cos_h = glm::dot(h, n) / glm::length(h);
-          if (cos_h > 0.0)
-            local += f.specular * std::pow(cos_h, 1.0 / f.roughness) * ls.color *
-                     metallic_tint(f.metallic, n_dot_l, c.rgb);
-        }
-      }
+      if (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0) local += direct_light(f, c, p, n, d, opacity);
       result += local * filter;
 
-      // Reflection of this layer, weighted by what the layers above let through.
-      Vec3 reflectivity;
-      if (f.fresnel) {
-        const double fr = fresnel_reflectance(cos_incidence, relative_ior(material_index, inside));
-        reflectivity = fr * f.reflection_max + (1.0 - fr) * f.reflection_min;
-      } else {
-        const double frac = f.reflection_falloff == 1.0 ? 1.0 - cos_incidence
-                                                        : std::pow(1.0 - cos_incidence, f.reflection_falloff);
-        reflectivity = frac * f.reflection_max + (1.0 - frac) * f.reflection_min;
-      }
-      if (f.reflection_metallic > 0.0) reflectivity *= metallic_tint(f.reflection_metallic, cos_incidence, c.rgb);
-      reflectivity *= filter;
-      if (max_component(reflectivity) > 0.0) {
-        const Vec3 dir = d - 2.0 * glm::dot(d, n) * n;
-        ctx_.stats.reflected_rays++;
-        double depth;
-        Vec3 reflected = trace(Ray{p, dir}, RayKind::reflected, level + 1,
-                               weight * max_component(glm::max(f.reflection_max, f.reflection_min)), depth);
-        if (f.reflection_exponent != 1.0) reflected = glm::pow(glm::max(reflected, Vec3(0.0)), Vec3(1.0 / f.reflection_exponent));
-        result += reflectivity * reflected;
-      }
       filter *= c.rgb * c.filter + Vec3(c.transmit);
-      if (f.conserve_energy) filter *= Vec3(1.0) - reflectivity;
+      if (f.conserve_energy) filter *= glm::min(Vec3(1.0), Vec3(1.0) - refl.reflectivity);
+      transparency = std::min(1.0, std::abs(0.297 * filter.r + 0.589 * filter.g + 0.114 * filter.b));
     }
 
-    // Light passing through the surface: straight on when the index does not change,
-    // bent by Snell's law otherwise, or totally reflected.
-    const double transparency = std::min(1.0, std::abs(0.297 * filter.r + 0.589 * filter.g + 0.114 * filter.b));
-    if (transparency > desc_.settings.adc_bailout)
-      result += filter * transmit(ray, p, n, inside, material_index, kind, level, weight * max_component(filter));
+    // Light passing through the surface: straight on when the index does not change, bent by
+    // Snell's law otherwise, or totally reflected (then unfiltered by the surface colour).
+    bool total_reflection = false;
+    if (transparency > desc_.settings.adc_bailout) {
+      const double w = weight * std::max({std::abs(filter.r), std::abs(filter.g), std::abs(filter.b)});
+      const Vec3 transmitted = transmit(ray, p, n, material_index, kind, level, w, total_reflection);
+      Vec3 attenuation(1.0);
+      if (ray_inside) attenuation = fade(material.interior, hit.t, false);
+      result += total_reflection ? attenuation * transmitted : attenuation * transmitted * filter;
+    }
+
+    // Reflections; after total internal reflection the (unperturbed) mirror ray was traced already.
+    if (!total_reflection) {
+      for (int i = 0; i < layer_count; i++) {
+        const LayerReflection& refl = reflections[i];
+        if (max_component(glm::abs(refl.reflectivity)) <= 0.0) continue;
+        ctx_.stats.reflected_rays++;
+        double depth;
+        Vec3 reflected = trace(Ray{p, glm::normalize(d - 2.0 * glm::dot(d, n) * n)}, RayKind::reflected, level + 1,
+                               refl.weight, depth);
+        if (refl.exponent != 1.0) reflected = glm::pow(glm::max(reflected, Vec3(0.0)), Vec3(1.0 / refl.exponent));
+        result += refl.reflectivity * reflected;
+      }
+    }
     return result;
   }
 
-  // Index of refraction of the medium the ray is in, outside the given material.
-  double outer_ior(int skip_material) const {
-    for (int i = int(ctx_.interiors.size()) - 1; i >= 0; i--)
-      if (ctx_.interiors[i] != skip_material) return desc_.materials[ctx_.interiors[i]].interior.ior;
-    return 1.0;
+  // Diffuse, phong and specular light from every light source at p (POV's ComputeDiffuseLight).
+  Vec3 direct_light(const Finish& f, const Color& c, const Vec3& p, const Vec3& n, const Vec3& d, double opacity) {
+    Vec3 sum(0.0);
+    for (int li = 0; li < int(desc_.lights.size()); li++) {
+      const LightDesc& light = desc_.lights[li];
+      LightSample ls = sample_light(light, p);
+      if (max_component(glm::abs(ls.color)) < kEpsilon) continue;
+      const double n_dot_l = glm::dot(n, ls.dir);
+      if (n_dot_l < kEpsilon) continue;
+      if (!light.shadowless) {
+        ls.color = shadow_filter(p, ls, light);
+        if (max_component(glm::abs(ls.color)) <= kEpsilon) continue;
+      }
+      if (f.diffuse > 0.0) {
+        const double intensity = f.brilliance == 1.0 ? n_dot_l : std::pow(n_dot_l, f.brilliance);
+        sum += f.diffuse * intensity * opacity * c.rgb * ls.color;
+      }
+      if (light.shadowless) continue;  // fill lights give no highlights
+      if (f.phong > 0.0) {
+        const Vec3 r = d - 2.0 * glm::dot(d, n) * n;
+        const double cos_r = glm::dot(r, ls.dir);
+        if (cos_r > 0.0 && (f.phong_size < 60.0 || cos_r > 0.0008))
+          sum += f.phong * std::pow(cos_r, f.phong_size) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
+      }
+      if (f.specular > 0.0) {
+        const Vec3 h = (ls.dir - d) * 0.5;
+        const double length = glm::length(h);
+        const double cos_h = length > 0.0 ? glm::dot(h, n) / length : 0.0;
+        if (cos_h > 0.0)
+          sum += f.specular * std::pow(cos_h, 1.0 / f.roughness) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
+      }
+    }
+    return sum;
+  }
+
+  // POV's ComputeReflectivity: min at normal incidence, max at grazing (or Fresnel's weights);
+  // scales the ray weight by the strongest reflection.
+  Vec3 reflectivity(const Finish& f, double cos_incidence, int material, double& weight) const {
+    if (f.fresnel) {
+      const double eta = fresnel_ior(material);
+      const double g2 = eta * eta + cos_incidence * cos_incidence - 1.0;
+      Vec3 r = f.reflection_max;
+      if (g2 > 0.0) {
+        const double fr = std::clamp(fresnel_reflectance(cos_incidence, eta), 0.0, 1.0);
+        r = fr * f.reflection_max + (1.0 - fr) * f.reflection_min;
+      }
+      weight *= max_component(r);
+      return r;
+    }
+    weight *= std::max(max_component(f.reflection_max), max_component(f.reflection_min));
+    const double frac = std::abs(f.reflection_falloff - 1.0) > kEpsilon ? std::pow(1.0 - cos_incidence, f.reflection_falloff)
+                                                                       : 1.0 - cos_incidence;
+    if (std::abs(frac) < kEpsilon) return f.reflection_min;
+    if (std::abs(frac - 1.0) < kEpsilon) return f.reflection_max;
+    return frac * f.reflection_max + (1.0 - frac) * f.reflection_min;
+  }
+
+  // The index ratio Fresnel reflection uses (POV's ComputeRelativeIOR: n_object / n_outside
+  // when entering, n_outside / n_object when leaving).
+  double fresnel_ior(int material) const {
+    const double n_obj = material_ior(material);
+    const std::vector<int>& stack = ctx_.interiors;
+    if (stack.empty()) return n_obj;
+    if (std::find(stack.begin(), stack.end(), material) != stack.end())
+      return stack.size() == 1 ? 1.0 / n_obj : material_ior(stack.back()) / n_obj;
+    return n_obj / material_ior(stack.back());
   }
 
   double material_ior(int material) const { return material >= 0 ? desc_.materials[material].interior.ior : 1.0; }
 
-  // Ratio n_from / n_to at a surface of the material, entering when !inside.
-  double relative_ior(int material, bool inside) const {
-    const double n_obj = material_ior(material);
-    return inside ? n_obj / outer_ior(material) : outer_ior(material) / n_obj;
-  }
-
-  Vec3 transmit(const Ray& ray, const Vec3& p, const Vec3& n, bool inside, int material, RayKind kind, int level,
-                double weight) {
-    const double eta = relative_ior(material, inside);
-    // Enter or leave the interior while the transmitted ray is traced.
+  // The transmitted ray (POV's ComputeRefraction). The interior stack decides the index ratio:
+  // entering from outside, leaving the innermost object, leaving an overlap (ratio 1), or
+  // entering a nested object — whatever the normal says.
+  Vec3 transmit(const Ray& ray, const Vec3& p, const Vec3& n, int material, RayKind kind, int level, double weight,
+                bool& total_reflection) {
     std::vector<int>& stack = ctx_.interiors;
+    // The stack belongs to the ray being traced: the change made here is undone on return.
+    int pushed = 0;
     int removed_at = -1;
-    if (inside) {
-      for (int i = int(stack.size()) - 1; i >= 0; i--)
-        if (stack[i] == material) {
-          removed_at = i;
-          break;
-        }
-      if (removed_at >= 0) stack.erase(stack.begin() + removed_at);
+    const double n_obj = material_ior(material);
+    double ratio;
+    if (stack.empty()) {
+      stack.push_back(material), pushed = 1;
+      ratio = 1.0 / n_obj;
+    } else if (stack.back() == material) {
+      removed_at = int(stack.size()) - 1;
+      stack.pop_back();
+      ratio = stack.empty() ? n_obj : n_obj / material_ior(stack.back());
+    } else if (auto it = std::find(stack.begin(), stack.end(), material); it != stack.end()) {
+      removed_at = int(it - stack.begin());
+      stack.erase(it);
+      ratio = 1.0;
     } else {
-      stack.push_back(material);
+      ratio = material_ior(stack.back()) / n_obj;
+      stack.push_back(material), pushed = 1;
     }
+    auto restore = [&] {
+      if (pushed) stack.pop_back();
+      if (removed_at >= 0) stack.insert(stack.begin() + removed_at, material);
+      pushed = 0, removed_at = -1;
+    };
 
     Vec3 color(0.0);
-    double depth = kInfinity;
-    if (eta == 1.0) {
+    double depth;
+    if (std::abs(ratio - 1.0) < kEpsilon) {
       // No bending: the ray continues and does not use up a trace level.
       ctx_.stats.transmitted_rays++;
       color = trace(Ray{p, ray.dir}, kind == RayKind::camera ? RayKind::camera : RayKind::refracted, level, weight,
                     depth);
     } else {
-      const double cos_n = -glm::dot(ray.dir, n);
-      const double k = 1.0 + eta * eta * (cos_n * cos_n - 1.0);
+      const double cos_n = -glm::dot(ray.dir, n);  // n faces the ray, so this is positive
+      const double k = 1.0 + ratio * ratio * (cos_n * cos_n - 1.0);
       if (k < 0.0) {
-        // Total internal reflection: the ray stays in the same medium.
-        if (inside) {
-          if (removed_at >= 0) stack.insert(stack.begin() + removed_at, material);
-        } else {
-          stack.pop_back();
-        }
+        total_reflection = true;
+        restore();
         ctx_.stats.reflected_rays++;
-        const Vec3 dir = ray.dir - 2.0 * glm::dot(ray.dir, n) * n;
-        return trace(Ray{p, dir}, RayKind::reflected, level + 1, weight, depth) * fade(material, inside, depth);
+        const Vec3 dir = glm::normalize(ray.dir - 2.0 * glm::dot(ray.dir, n) * n);
+        color = trace(Ray{p, dir}, RayKind::reflected, level + 1, weight, depth);
+      } else {
+        ctx_.stats.refracted_rays++;
+        const Vec3 dir = ratio * ray.dir + (ratio * cos_n - std::sqrt(k)) * n;
+        color = trace(Ray{p, dir}, RayKind::refracted, level + 1, weight, depth);
       }
-      ctx_.stats.refracted_rays++;
-      const Vec3 dir = glm::normalize(eta * ray.dir + (eta * cos_n - std::sqrt(k)) * n);
-      color = trace(Ray{p, dir}, RayKind::refracted, level + 1, weight, depth);
     }
-    // The transmitted ray travels inside the object when it entered it here.
-    if (!inside) color *= fade(material, false, depth);
-
-    if (inside) {
-      if (removed_at >= 0) stack.insert(stack.begin() + removed_at, material);
-    } else {
-      stack.pop_back();
-    }
+    restore();
     return color;
   }
 
-  // Interior fading for light that travelled `depth` inside the material (when `inside_ray`).
-  Vec3 fade(int material, bool leaving, double depth) const {
-    (void)leaving;
-    if (material < 0) return Vec3(1.0);
-    const Interior& in = desc_.materials[material].interior;
-    if (in.fade_distance <= 0.0 || in.fade_power <= 0.0 || !std::isfinite(depth)) return Vec3(1.0);
+  // Interior fading of light that travelled `depth` inside (POV: applied where the ray leaves).
+  // Shadow rays use it only with a positive fade_power; lit surfaces with any fade_distance.
+  static Vec3 fade(const Interior& in, double depth, bool for_shadow) {
+    if (std::abs(in.fade_distance) <= kEpsilon || (for_shadow && in.fade_power <= 0.0)) return Vec3(1.0);
     if (in.fade_power >= 1000.0) return glm::exp(-(Vec3(1.0) - in.fade_color) * (depth / in.fade_distance));
     return in.fade_color + (Vec3(1.0) - in.fade_color) / (1.0 + std::pow(depth / in.fade_distance, in.fade_power));
   }

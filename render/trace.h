@@ -36,6 +36,7 @@ void add_stats(TraceStats& a, const TraceStats& b);
 struct TraceContext {
   TraceStats stats;
   std::vector<int> interiors;  // material indices, innermost last
+  std::vector<Vec3> area_samples;  // reused grid of one area light's shadow samples
   int max_trace_level = -1;    // the --max-depth override; -1: global_settings max_trace_level
 };
 

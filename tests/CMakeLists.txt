@@ -11,7 +11,8 @@ add_dependencies(solidray_tests solidray)
 catch_discover_tests(solidray_tests PROPERTIES LABELS unit)
 
 # One comparison test per scene: solidray against a live POV-Ray render of the same file.
-file(GLOB SCENE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/scenes/*.scene)
+# The examples are compared too.
+file(GLOB SCENE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/scenes/*.scene ${CMAKE_SOURCE_DIR}/examples/*.scene)
 foreach(scene ${SCENE_FILES})
   get_filename_component(name ${scene} NAME_WE)
   add_test(NAME scene.${name}
