@@ -61,7 +61,19 @@ struct Material {
   Interior interior;
 };
 
-enum class CameraKind { perspective, orthographic };
+enum class CameraKind {
+  perspective,
+  orthographic,
+  fisheye,
+  ultra_wide_angle,
+  omnimax,
+  panoramic,
+  spherical,
+  cylinder1,  // cylinder 1: vertical axis
+  cylinder2,  // cylinder 2: horizontal axis
+  cylinder3,  // cylinder 3: vertical axis, parallel rays across
+  cylinder4,  // cylinder 4: horizontal axis, parallel rays up
+};
 
 // camera { ... } as written; render/camera.h turns it into ray-generation vectors.
 struct CameraDesc {
@@ -72,7 +84,9 @@ struct CameraDesc {
   Vec3 up{0.0, 1.0, 0.0};
   Vec3 sky{0.0, 1.0, 0.0};
   Vec3 look_at{0.0, 0.0, 1.0};
-  double angle = 0.0;  // degrees; used when has_angle
+  double angle = 90.0;     // degrees; POV-Ray's default for the non-perspective projections
+  double h_angle = 360.0;  // spherical: horizontal and vertical field of view
+  double v_angle = 180.0;
   bool has_angle = false;
   bool has_look_at = false;
   bool has_up = false;

@@ -63,6 +63,13 @@ double aa_distance(const glm::vec3& a, const glm::vec3& b) {
   return sum;
 }
 
+// Radiance through image position (px, py); black where the projection has no ray.
+Vec3 sample_pixel(const RenderScene& scene, double px, double py, int width, int height, TraceContext& ctx) {
+  Ray ray;
+  if (!camera_ray(scene.camera, px, py, width, height, ray)) return Vec3(0.0);
+  return trace_camera_ray(scene, ray, ctx);
+}
+
 }  // namespace
 
 Image render_image(const RenderScene& scene, const RenderOptions& options, RenderStats& stats,
@@ -83,8 +90,7 @@ Image render_image(const RenderScene& scene, const RenderOptions& options, Rende
   for_each_tile(tiles, threads, max_level, stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
     for (int y = tile.y0; y < tile.y1; y++)
       for (int x = tile.x0; x < tile.x1; x++) {
-        const Ray ray = camera_ray(scene.camera, x + 0.5, y + 0.5, width, height);
-        pixel(image, x, y) = glm::vec3(trace_camera_ray(scene, ray, ctx));
+        pixel(image, x, y) = glm::vec3(sample_pixel(scene, x + 0.5, y + 0.5, width, height, ctx));
       }
   });
   stats.samples = stats.pixels;
@@ -116,7 +122,7 @@ Image render_image(const RenderScene& scene, const RenderOptions& options, Rende
         for (int j = 0; j < r; j++)
           for (int i = 0; i < r; i++) {
             const double px = x + (i + 0.5) / r, py = y + (j + 0.5) / r;
-            sum += trace_camera_ray(scene, camera_ray(scene.camera, px, py, width, height), ctx);
+            sum += sample_pixel(scene, px, py, width, height, ctx);
           }
         count += r * r;
         pixel(image, x, y) = glm::vec3(sum / double(r * r + 1));
