@@ -1,6 +1,7 @@
 #include "render/cli.h"
 
 #include "render/compare.h"
+#include "render/corpus.h"
 #include "render/image_io.h"
 #include "render/session.h"
 
@@ -19,6 +20,7 @@ constexpr const char* kUsage =
     "                             [--allow-read DIR]... [--quiet]\n"
     "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]...\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
+    "       solidray compare --corpus DIR [--out DIR] [--width W] [--height H] [--time-limit S] [--check-only]\n"
     "       solidray --help | --version\n";
 
 constexpr const char* kHelp =
@@ -46,6 +48,9 @@ constexpr const char* kHelp =
     "  --out DIR          compare: report folder (default compare-<scene>)\n"
     "  --max-bad-share F  compare: largest share of pixels over 8/255 (default 0.005)\n"
     "  --min-psnr DB      compare: smallest PSNR in dB (default 40)\n"
+    "  --corpus DIR       compare: every .pov/.scene below DIR, summarised (default out: compare-corpus)\n"
+    "  --time-limit S     corpus: seconds per scene and step (default 60)\n"
+    "  --check-only       corpus: parse and build only, no renders\n"
     "\n"
     "exit codes: 0 success, 1 errors in the scene, 2 bad command line, 3 I/O failure,\n"
     "            4 compare: the images differ\n";
@@ -64,6 +69,9 @@ struct Args {
   double max_bad_share = 0.005;
   double min_psnr = 40.0;
   bool quiet = false;
+  std::string corpus;
+  double time_limit = 60.0;
+  bool check_only = false;
 };
 
 int parse_int(const std::string& option, const std::string& text, int lo, int hi) {
@@ -133,6 +141,12 @@ Args parse_args(int argc, char** argv) {
       args.max_bad_share = parse_double(a, value(), 0.0, 1.0);
     } else if (args.command == "compare" && a == "--min-psnr") {
       args.min_psnr = parse_double(a, value(), 0.0, 1000.0);
+    } else if (args.command == "compare" && a == "--corpus") {
+      args.corpus = value();
+    } else if (args.command == "compare" && a == "--time-limit") {
+      args.time_limit = parse_double(a, value(), 0.1, 86400.0);
+    } else if (args.command == "compare" && a == "--check-only") {
+      args.check_only = true;
     } else if (!a.empty() && a[0] == '-') {
       throw UsageError{"unknown option '" + a + "' for '" + args.command + "'"};
     } else if (args.scene.empty()) {
@@ -141,7 +155,9 @@ Args parse_args(int argc, char** argv) {
       throw UsageError{"unexpected argument '" + a + "' (one scene at a time)"};
     }
   }
-  if (args.scene.empty()) throw UsageError{"missing SCENE for '" + args.command + "'"};
+  if (!args.corpus.empty() && !args.scene.empty())
+    throw UsageError{"give either a SCENE or --corpus DIR, not both"};
+  if (args.scene.empty() && args.corpus.empty()) throw UsageError{"missing SCENE for '" + args.command + "'"};
   return args;
 }
 
@@ -167,6 +183,19 @@ int run_cli(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::fprintf(stderr, "solidray: error: %s\n%s", e.message.c_str(), kUsage);
     return kExitUsage;
+  }
+  if (!args.corpus.empty()) {
+    CorpusRequest corpus;
+    std::error_code ec;
+    corpus.self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+    if (ec) corpus.self = argv[0];
+    corpus.dir = args.corpus;
+    corpus.out_dir = args.out_dir.empty() ? "compare-corpus" : args.out_dir;
+    corpus.width = args.render.width == RenderOptions{}.width ? 160 : args.render.width;
+    corpus.height = args.render.height == RenderOptions{}.height ? 120 : args.render.height;
+    corpus.time_limit = args.time_limit;
+    corpus.check_only = args.check_only;
+    return run_corpus(corpus);
   }
   if (!std::filesystem::is_regular_file(args.scene)) {
     std::fprintf(stderr, "solidray: error: cannot read scene '%s': no such file\n", args.scene.c_str());
