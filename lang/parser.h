@@ -26,6 +26,7 @@ struct ParseResult {
   int error_count = 0;
   int warning_count = 0;
   std::string diagnostics;  // "file:line:col: error: ..." blocks with source lines and carets
+  std::string messages;     // text printed by #debug (and #render/#statistics)
 };
 
 // Parses the scene file at path.

@@ -1,0 +1,485 @@
+// The directives: #declare/#local/#undef, #if/#ifdef/#ifndef/#else/#elseif, #while, #for, #switch,
+// #macro and macro calls, #include, #version, #default, #debug/#warning/#error.
+#include "lang/parser_impl.h"
+
+#include <cmath>
+#include <filesystem>
+
+namespace solidray {
+
+namespace {
+
+bool opens_block(std::string_view d) {
+  return d == "if" || d == "ifdef" || d == "ifndef" || d == "while" || d == "for" || d == "switch" || d == "macro";
+}
+
+Cond make_cond(CondKind kind, const SourceLoc& loc, size_t frame_depth) {
+  Cond c;
+  c.kind = kind;
+  c.loc = loc;
+  c.frame_depth = frame_depth;
+  return c;
+}
+
+std::string loc_text(const SourceLoc& l) { return std::to_string(l.line) + ":" + std::to_string(l.col); }
+
+}  // namespace
+
+// Skips raw tokens up to a directive in `stops` at nesting depth 0 (or the matching #end);
+// `stopped` receives that directive.
+void Parser::skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped) {
+  int depth = 0;
+  size_t frames = frames_.size();
+  for (;;) {
+    Frame& f = frames_.back();
+    const std::vector<Token>& toks = *tokens_[f.file];
+    if (f.pos >= f.end || toks[f.pos].kind == TokenKind::end_of_file || frames_.size() != frames) {
+      std::string d(directive_name(opener));
+      fail(opener, "missing '#end' for '#" + d + "' opened at " + loc_text(opener.loc));
+    }
+    const Token& t = toks[f.pos++];
+    if (t.kind != TokenKind::directive) continue;
+    std::string_view d = directive_name(t);
+    if (opens_block(d)) {
+      depth++;
+      continue;
+    }
+    if (d == "end") {
+      if (depth == 0) {
+        *stopped = t;
+        return;
+      }
+      depth--;
+      continue;
+    }
+    if (depth == 0) {
+      for (std::string_view s : stops) {
+        if (s == d) {
+          *stopped = t;
+          return;
+        }
+      }
+    }
+  }
+}
+
+namespace {
+
+// Reads '(' cond ')' for #if/#elseif/#while.
+bool parse_condition(Parser& p, const Token& directive) {
+  std::string ctx = "after '#" + std::string(directive_name(directive)) + "'";
+  p.expect_symbol("(", ctx);
+  double v = p.parse_float();
+  p.expect_symbol(")", "to close the condition of '#" + std::string(directive_name(directive)) + "'");
+  return std::fabs(v) > 1e-10;
+}
+
+}  // namespace
+
+void Parser::handle_directive(const Token& t) {
+  const std::string_view d = directive_name(t);
+  Token stop;
+  if (d == "declare" || d == "local") {
+    PToken name = name_token();
+    if (name.tok.kind == TokenKind::keyword)
+      fail(name.tok, "'" + std::string(name.tok.text) + "' is a reserved keyword and cannot be declared");
+    if (name.tok.kind != TokenKind::identifier)
+      fail(name.tok, "expected an identifier after '#" + std::string(d) + "', found " + describe(name.tok));
+    std::string id(name.tok.text);
+    // #declare A[i][j] = ...: assignment into an array element.
+    std::vector<int> index;
+    while (accept_symbol("[")) {
+      index.push_back(static_cast<int>(std::floor(parse_float())));
+      expect_symbol("]", "after the array index");
+    }
+    expect_symbol("=", "after '#" + std::string(d) + " " + id + "'");
+    Value v = parse_rvalue();
+    v.loc = name.tok.loc;
+    if (!index.empty()) {
+      Slot slot = lookup(id);
+      auto* arr = slot ? std::get_if<std::shared_ptr<ArrayValue>>(&slot->data) : nullptr;
+      if (!arr) fail(name.tok, "'" + id + "' is not an array");
+      ArrayValue& a = **arr;
+      if (index.size() != a.dims.size())
+        fail(name.tok, "'" + id + "' has " + std::to_string(a.dims.size()) + " dimension(s), indexed with " +
+                           std::to_string(index.size()));
+      size_t flat = 0;
+      for (size_t i = 0; i < index.size(); i++) {
+        if (index[i] < 0 || index[i] >= a.dims[i])
+          fail(name.tok, "array index " + std::to_string(index[i]) + " is out of range 0.." +
+                             std::to_string(a.dims[i] - 1) + " of '" + id + "'");
+        flat = flat * a.dims[i] + index[i];
+      }
+      a.elems[flat] = v;
+    } else {
+      declare(id, std::move(v), d == "local", name.tok);
+    }
+    accept_symbol(";");
+    return;
+  }
+  if (d == "undef") {
+    PToken name = name_token();
+    for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
+      if (it->erase(std::string(name.tok.text))) break;
+    }
+    return;
+  }
+  if (d == "if") {
+    if (parse_condition(*this, t)) {
+      conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+      return;
+    }
+    for (;;) {
+      skip_conditional(t, {"else", "elseif"}, &stop);
+      std::string_view s = directive_name(stop);
+      if (s == "end") return;
+      if (s == "else") {
+        conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+        return;
+      }
+      if (parse_condition(*this, stop)) {
+        conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+        return;
+      }
+    }
+  }
+  if (d == "ifdef" || d == "ifndef") {
+    expect_symbol("(", "after '#" + std::string(d) + "'");
+    PToken name = name_token();
+    bool defined = name.tok.kind == TokenKind::identifier && lookup(name.tok.text) != nullptr;
+    // #ifdef (A[i]) tests one array element.
+    if (defined && at_symbol("[")) {
+      Slot s = lookup(name.tok.text);
+      auto* arr = std::get_if<std::shared_ptr<ArrayValue>>(&s->data);
+      size_t flat = 0;
+      size_t k = 0;
+      while (accept_symbol("[")) {
+        int i = static_cast<int>(parse_float());
+        expect_symbol("]", "after the array index");
+        if (arr && k < (*arr)->dims.size()) flat = flat * (*arr)->dims[k] + std::max(i, 0);
+        k++;
+      }
+      defined = arr && flat < (*arr)->elems.size() && (*arr)->elems[flat].has_value();
+    }
+    expect_symbol(")", "after the identifier of '#" + std::string(d) + "'");
+    bool run = (d == "ifdef") == defined;
+    if (run) {
+      conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+      return;
+    }
+    skip_conditional(t, {"else"}, &stop);
+    if (directive_name(stop) == "else") conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+    return;
+  }
+  if (d == "else" || d == "elseif") {
+    if (!conds_.empty() && conds_.back().kind == CondKind::if_true) {
+      // The taken branch ended: skip the rest of the #if.
+      skip_conditional(t, {}, &stop);
+      conds_.pop_back();
+      return;
+    }
+    if (!conds_.empty() && conds_.back().kind == CondKind::switch_run && d == "else") return;
+    fail(t, "'#" + std::string(d) + "' without a matching '#if'");
+  }
+  if (d == "while") {
+    size_t cond_pos = frames_.back().pos;
+    if (parse_condition(*this, t)) {
+      Cond c = make_cond(CondKind::while_loop, t.loc, frames_.size());
+      c.resume_pos = cond_pos;
+      conds_.push_back(c);
+      return;
+    }
+    skip_conditional(t, {}, &stop);
+    return;
+  }
+  if (d == "for") {
+    expect_symbol("(", "after '#for'");
+    PToken name = name_token();
+    if (name.tok.kind != TokenKind::identifier)
+      fail(name.tok, "expected the loop variable after '#for (', found " + describe(name.tok));
+    expect_symbol(",", "after the loop variable");
+    double start = parse_float();
+    expect_symbol(",", "after the start value of '#for'");
+    double end = parse_float();
+    double step = 1.0;
+    if (accept_symbol(",")) step = parse_float();
+    expect_symbol(")", "to close '#for ('");
+    if (step == 0.0) fail(t, "'#for' step must not be 0");
+    declare(std::string(name.tok.text), Value{start, name.tok.loc}, false, name.tok);
+    if ((step > 0 && start > end) || (step < 0 && start < end)) {
+      skip_conditional(t, {}, &stop);
+      return;
+    }
+    Cond c = make_cond(CondKind::for_loop, t.loc, frames_.size());
+    c.resume_pos = frames_.back().pos;
+    c.var = std::string(name.tok.text);
+    c.end = end;
+    c.step = step;
+    conds_.push_back(c);
+    return;
+  }
+  if (d == "switch") {
+    expect_symbol("(", "after '#switch'");
+    double v = parse_float();
+    expect_symbol(")", "to close the value of '#switch'");
+    Cond c = make_cond(CondKind::switch_skip, t.loc, frames_.size());
+    c.switch_value = v;
+    conds_.push_back(c);
+    // Find the first clause that matches.
+    for (;;) {
+      skip_conditional(t, {"case", "range", "else"}, &stop);
+      std::string_view s = directive_name(stop);
+      if (s == "end") {
+        conds_.pop_back();
+        return;
+      }
+      if (s == "else") {
+        conds_.back().kind = CondKind::switch_run;
+        return;
+      }
+      expect_symbol("(", "after '#" + std::string(s) + "'");
+      bool match;
+      if (s == "case") {
+        match = std::fabs(parse_float() - v) < 1e-10;
+      } else {
+        double lo = parse_float();
+        expect_symbol(",", "between the bounds of '#range'");
+        double hi = parse_float();
+        match = v >= lo && v <= hi;
+      }
+      expect_symbol(")", "to close '#" + std::string(s) + " ('");
+      if (match) {
+        conds_.back().kind = CondKind::switch_run;
+        return;
+      }
+    }
+  }
+  if (d == "case" || d == "range") {
+    // Reached while running a clause: POV-Ray falls through into the next clause.
+    if (conds_.empty() || conds_.back().kind != CondKind::switch_run)
+      fail(t, "'#" + std::string(d) + "' outside '#switch'");
+    expect_symbol("(", "after '#" + std::string(d) + "'");
+    parse_float();
+    if (d == "range") {
+      expect_symbol(",", "between the bounds of '#range'");
+      parse_float();
+    }
+    expect_symbol(")", "to close '#" + std::string(d) + " ('");
+    return;
+  }
+  if (d == "break") {
+    // Leave the innermost #switch (skipping out of any #if inside it).
+    size_t i = conds_.size();
+    while (i > 0 && conds_[i - 1].kind == CondKind::if_true) i--;
+    if (i == 0 || conds_[i - 1].kind != CondKind::switch_run) fail(t, "'#break' outside '#switch'");
+    size_t extra = conds_.size() - i;
+    for (size_t k = 0; k <= extra; k++) skip_conditional(t, {}, &stop);
+    conds_.resize(i - 1);
+    return;
+  }
+  if (d == "end") {
+    if (conds_.empty() || conds_.back().frame_depth != frames_.size())
+      fail(t, "'#end' without an open '#if', '#while', '#for', '#switch' or '#macro'");
+    Cond& c = conds_.back();
+    if (c.kind == CondKind::while_loop) {
+      if (++loop_iterations_ > limits_.max_loop_iterations) {
+        error(t, "loop limit of " + std::to_string(limits_.max_loop_iterations) + " iterations reached");
+        throw ParseStop{};
+      }
+      Token opener;
+      opener.kind = TokenKind::directive;
+      opener.loc = c.loc;
+      opener.text = "#while";
+      frames_.back().pos = c.resume_pos;
+      if (!parse_condition(*this, opener)) {
+        conds_.pop_back();
+        skip_conditional(opener, {}, &stop);
+      }
+      return;
+    }
+    if (c.kind == CondKind::for_loop) {
+      if (++loop_iterations_ > limits_.max_loop_iterations) {
+        error(t, "loop limit of " + std::to_string(limits_.max_loop_iterations) + " iterations reached");
+        throw ParseStop{};
+      }
+      Slot s = lookup(c.var);
+      double cur = (s && std::holds_alternative<double>(s->data)) ? std::get<double>(s->data) : c.end;
+      double nv = cur + c.step;
+      if ((c.step > 0 && nv <= c.end + 1e-12) || (c.step < 0 && nv >= c.end - 1e-12)) {
+        declare(c.var, Value{nv, t.loc}, false, t);
+        frames_.back().pos = c.resume_pos;
+      } else {
+        declare(c.var, Value{nv, t.loc}, false, t);
+        conds_.pop_back();
+      }
+      return;
+    }
+    conds_.pop_back();
+    return;
+  }
+  if (d == "macro") {
+    PToken name = name_token();
+    if (name.tok.kind != TokenKind::identifier)
+      fail(name.tok, "expected the macro name after '#macro', found " + describe(name.tok));
+    auto m = std::make_shared<MacroDef>();
+    m->name = std::string(name.tok.text);
+    m->loc = name.tok.loc;
+    PToken open = name_token();
+    if (!is_text(open, "(")) fail(open.tok, "expected '(' after the macro name, found " + describe(open.tok));
+    for (;;) {
+      PToken p = name_token();
+      if (is_text(p, ")")) break;
+      if (p.tok.kind == TokenKind::identifier && p.tok.text == "optional") p = name_token();
+      if (p.tok.kind != TokenKind::identifier)
+        fail(p.tok, "expected a parameter name in '#macro " + m->name + "', found " + describe(p.tok));
+      m->params.emplace_back(p.tok.text);
+      PToken sep = name_token();
+      if (is_text(sep, ")")) break;
+      if (!is_text(sep, ",")) fail(sep.tok, "expected ',' or ')' in the parameters of '" + m->name + "'");
+    }
+    m->file = frames_.back().file;
+    m->body_begin = frames_.back().pos;
+    skip_conditional(t, {}, &stop);
+    m->body_end = frames_.back().pos - 1;
+    declare(m->name, Value{std::shared_ptr<const MacroDef>(m), name.tok.loc}, false, name.tok);
+    return;
+  }
+  if (d == "include") {
+    std::string name = parse_string();
+    if (include_depth_ + 1 > limits_.max_include_depth) {
+      error(t, "include depth limit of " + std::to_string(limits_.max_include_depth) + " reached");
+      throw ParseStop{};
+    }
+    std::string path = resolve_include(name, t);
+    int id = open_file(path, t.loc);
+    if (id == kNoFile) fail(t, "cannot read include file '" + path + "'");
+    Frame f;
+    f.kind = FrameKind::file;
+    f.file = id;
+    f.end = tokens_[id]->size();
+    f.scope_depth = scopes_.size();
+    f.cond_depth = conds_.size();
+    f.call_loc = t.loc;
+    scopes_.emplace_back();
+    include_depth_++;
+    frames_.push_back(f);
+    return;
+  }
+  if (d == "version") {
+    double v = parse_float();
+    set_version(v);
+    accept_symbol(";");
+    return;
+  }
+  if (d == "debug" || d == "warning" || d == "error") {
+    std::string text = parse_string();
+    if (d == "debug") {
+      messages_ += text;
+    } else if (d == "warning") {
+      warn(t, text);
+    } else {
+      error(t, "#error: " + text);
+      throw ParseStop{};
+    }
+    return;
+  }
+  if (d == "default") {
+    PToken open = next();
+    if (!is_text(open, "{")) fail(open.tok, "expected '{' after '#default', found " + describe(open.tok));
+    for (;;) {
+      PToken k = next();
+      if (is_text(k, "}")) break;
+      auto tex = std::make_shared<TextureValue>(*default_texture_);
+      if (is_text(k, "texture")) {
+        auto nt = parse_texture(k);
+        tex = std::make_shared<TextureValue>(*nt);
+      } else if (is_text(k, "pigment")) {
+        auto pg = parse_pigment(k);
+        tex->layers.front().pigment = pg->pigment;
+        if (pg->unsupported) tex->unsupported = pg->unsupported;
+      } else if (is_text(k, "finish")) {
+        tex->layers.front().finish = parse_finish(k, tex->layers.front().finish);
+      } else if (is_text(k, "normal")) {
+        NormalValue n = parse_normal(k);
+        if (n.unsupported) tex->unsupported = n.unsupported;
+      } else {
+        fail(k.tok, "expected texture, pigment, finish or normal in '#default', found " + describe(k.tok));
+      }
+      default_texture_ = tex;
+    }
+    return;
+  }
+  if (d == "fopen" || d == "fclose" || d == "read" || d == "write") {
+    fail(t, "'#" + std::string(d) + "' is not supported by solidray yet (scenes cannot read or write files)");
+  }
+  if (d == "render" || d == "statistics") {
+    std::string text = parse_string();
+    messages_ += text;
+    return;
+  }
+  std::vector<std::string_view> names = all_directives();
+  std::string guess = closest_match(d, names);
+  fail(t, "unknown directive '#" + std::string(d) + "'" + (guess.empty() ? "" : "; did you mean '#" + guess + "'?"));
+}
+
+void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
+  if (macro_depth_ + 1 > limits_.max_macro_depth) {
+    error(t.tok, "macro recursion limit of " + std::to_string(limits_.max_macro_depth) + " nested calls reached in '" +
+                     m.name + "'");
+    throw ParseStop{};
+  }
+  PToken open = next();
+  if (!is_text(open, "("))
+    fail(open.tok, "expected '(' to call macro '" + m.name + "', found " + describe(open.tok),
+         {{m.loc, "'" + m.name + "' declared here"}});
+  Scope args;
+  size_t i = 0;
+  if (!accept_symbol(")")) {
+    for (;;) {
+      PToken first = peek();
+      if (i >= m.params.size())
+        fail(first.tok, "too many arguments to macro '" + m.name + "' (it takes " + std::to_string(m.params.size()) + ")",
+             {{m.loc, "'" + m.name + "' declared here"}});
+      // A lone identifier is passed by reference: the macro may assign to it.
+      bool by_ref = false;
+      if (first.tok.kind == TokenKind::identifier && first.sym) {
+        PToken id = next();
+        PToken after = peek();
+        if (is_text(after, ",") || is_text(after, ")")) {
+          args[m.params[i]] = id.sym;
+          by_ref = true;
+        } else {
+          unget(id);
+        }
+      }
+      if (!by_ref) {
+        Value v = parse_rvalue();
+        args[m.params[i]] = std::make_shared<Value>(std::move(v));
+      }
+      i++;
+      PToken sep = next();
+      if (is_text(sep, ")")) break;
+      if (!is_text(sep, ","))
+        fail(sep.tok, "expected ',' or ')' in the call of macro '" + m.name + "', found " + describe(sep.tok));
+    }
+  }
+  if (i < m.params.size())
+    fail(t.tok, "macro '" + m.name + "' takes " + std::to_string(m.params.size()) + " argument(s), " +
+                    std::to_string(i) + " given",
+         {{m.loc, "'" + m.name + "' declared here"}});
+  if (!pushback_.empty()) fail(t.tok, "internal: lookahead across a macro call");
+  Frame f;
+  f.kind = FrameKind::macro;
+  f.file = m.file;
+  f.pos = m.body_begin;
+  f.end = m.body_end;
+  f.scope_depth = scopes_.size();
+  f.cond_depth = conds_.size();
+  f.call_loc = t.tok.loc;
+  f.macro_name = m.name;
+  scopes_.push_back(std::move(args));
+  macro_depth_++;
+  frames_.push_back(f);
+}
+
+}  // namespace solidray

@@ -1,0 +1,423 @@
+// Expressions: one precedence table for the binary operators, unary operators, dot components,
+// vector and colour literals, identifiers and array elements. Values are typed dynamically
+// (float, vector, colour, string, ...) and floats promote to vectors where POV-Ray promotes them.
+#include "lang/expressions.h"
+
+#include <algorithm>
+
+#include <cmath>
+
+namespace solidray {
+
+const char* type_name(const Value& v) {
+  switch (v.data.index()) {
+    case 0: return "nothing";
+    case 1: return "float";
+    case 2: return std::get<VecValue>(v.data).color ? "colour" : "vector";
+    case 3: return "string";
+    case 4: return "array";
+    case 5: return "object";
+    case 6: return "pigment";
+    case 7: return "finish";
+    case 8: return "texture";
+    case 9: return "interior";
+    case 10: return "material";
+    case 11: return "normal";
+    case 12: return "transform";
+    case 13: return "camera";
+    case 14: return "macro";
+    case 15: return "unsupported feature";
+  }
+  return "value";
+}
+
+namespace {
+
+// Binary operators and their precedence (higher binds tighter).
+struct BinaryOp {
+  std::string_view text;
+  int precedence;
+};
+constexpr BinaryOp kBinaryOps[] = {
+    {"|", 1}, {"&", 2}, {"=", 3}, {"!=", 3}, {"<", 3}, {"<=", 3}, {">", 3}, {">=", 3},
+    {"+", 4}, {"-", 4}, {"*", 5}, {"/", 5},
+};
+
+int precedence_of(const PToken& t, bool in_angle) {
+  if (t.tok.kind != TokenKind::symbol) return 0;
+  // Inside < >, a bare '>' closes the vector.
+  if (in_angle && t.tok.text == ">") return 0;
+  for (const BinaryOp& op : kBinaryOps)
+    if (op.text == t.tok.text) return op.precedence;
+  return 0;
+}
+
+}  // namespace
+
+VecValue Parser::to_vec(const Value& v, int n, const Token& at) {
+  if (auto* f = std::get_if<double>(&v.data)) {
+    VecValue out;
+    out.size = n;
+    for (int i = 0; i < n; i++) out.c[i] = *f;
+    return out;
+  }
+  if (auto* vec = std::get_if<VecValue>(&v.data)) {
+    VecValue out = *vec;
+    for (int i = out.size; i < 5; i++) out.c[i] = 0.0;
+    out.size = std::max(n, out.size);
+    return out;
+  }
+  fail(at, std::string("expected a vector, found a ") + type_name(v));
+}
+
+double Parser::to_float(const Value& v, const Token& at) {
+  if (auto* f = std::get_if<double>(&v.data)) return *f;
+  fail(at, std::string("expected a float, found a ") + type_name(v));
+}
+
+// Combines two values with an arithmetic operator, promoting floats to vectors.
+Value ExprParser::arith(const Value& a, const Value& b, std::string_view op, const Token& at) {
+  auto fa = std::get_if<double>(&a.data);
+  auto fb = std::get_if<double>(&b.data);
+  auto apply = [&](double x, double y) {
+    if (op == "+") return x + y;
+    if (op == "-") return x - y;
+    if (op == "*") return x * y;
+    return x / y;  // POV-Ray divides by zero without complaint (inf); so do we
+  };
+  if (fa && fb) return Value{apply(*fa, *fb), at.loc};
+  auto is_vec = [](const Value& v) { return std::holds_alternative<VecValue>(v.data) || std::holds_alternative<double>(v.data); };
+  if (!is_vec(a) || !is_vec(b)) {
+    const Value& bad = is_vec(a) ? b : a;
+    p.fail(at, "operator '" + std::string(op) + "' cannot be applied to a " + type_name(bad));
+  }
+  // A colour combined with anything is a colour of 5 components; vectors take the larger size.
+  bool color = (std::holds_alternative<VecValue>(a.data) && std::get<VecValue>(a.data).color) ||
+               (std::holds_alternative<VecValue>(b.data) && std::get<VecValue>(b.data).color);
+  int n = 0;
+  if (!fa) n = std::max(n, std::get<VecValue>(a.data).size);
+  if (!fb) n = std::max(n, std::get<VecValue>(b.data).size);
+  if (color) n = 5;
+  VecValue va = p.to_vec(a, n, at), vb = p.to_vec(b, n, at);
+  VecValue out;
+  out.size = n;
+  out.color = color;
+  for (int i = 0; i < n; i++) out.c[i] = apply(va.c[i], vb.c[i]);
+  return Value{out, at.loc};
+}
+
+// expression = ternary ;  ternary = binary [ "?" expression ":" expression ] ;
+Value ExprParser::expression() {
+  DepthGuard guard(p, p.peek().tok);
+  Value cond = binary(1);
+  if (p.at_symbol("?")) {
+    PToken q = p.next();
+    double c = p.to_float(cond, q.tok);
+    p.angle_context().push_back(false);
+    Value a = expression();
+    p.expect_symbol(":", "in the '?:' expression");
+    Value b = expression();
+    p.angle_context().pop_back();
+    return std::fabs(c) > 1e-10 ? a : b;
+  }
+  return cond;
+}
+
+// binary = unary { binop unary } ;  (precedence climbing over kBinaryOps)
+Value ExprParser::binary(int min_prec) {
+  Value left = unary();
+  for (;;) {
+    PToken op = p.peek();
+    bool in_angle = !p.angle_context().empty() && p.angle_context().back();
+    int prec = precedence_of(op, in_angle);
+    if (prec == 0 || prec < min_prec) return left;
+    p.next();
+    Value right = binary(prec + 1);
+    std::string_view o = op.tok.text;
+    if (o == "+" || o == "-" || o == "*" || o == "/") {
+      left = arith(left, right, o, op.tok);
+      continue;
+    }
+    // Comparisons and logic work on floats (POV-Ray compares with a small epsilon for '=').
+    double a = p.to_float(left, op.tok), b = p.to_float(right, op.tok);
+    double r = 0;
+    if (o == "|") r = (std::fabs(a) > 1e-10 || std::fabs(b) > 1e-10);
+    else if (o == "&") r = (std::fabs(a) > 1e-10 && std::fabs(b) > 1e-10);
+    else if (o == "=") r = std::fabs(a - b) < 1e-10;
+    else if (o == "!=") r = std::fabs(a - b) >= 1e-10;
+    else if (o == "<") r = a < b;
+    else if (o == "<=") r = a <= b;
+    else if (o == ">") r = a > b;
+    else if (o == ">=") r = a >= b;
+    left = Value{r, op.tok.loc};
+  }
+}
+
+// unary = ( "-" | "+" | "!" ) unary | postfix ;
+Value ExprParser::unary() {
+  PToken t = p.peek();
+  if (t.tok.kind == TokenKind::symbol && (t.tok.text == "-" || t.tok.text == "+" || t.tok.text == "!")) {
+    p.next();
+    Value v = unary();
+    if (t.tok.text == "+") return v;
+    if (t.tok.text == "!") return Value{std::fabs(p.to_float(v, t.tok)) < 1e-10 ? 1.0 : 0.0, t.tok.loc};
+    return arith(Value{-1.0, t.tok.loc}, v, "*", t.tok);
+  }
+  return postfix();
+}
+
+// postfix = primary { "." component | "[" expression "]" } ;
+Value ExprParser::postfix() {
+  Value v = primary();
+  for (;;) {
+    if (p.at_symbol(".")) {
+      PToken dot = p.next();
+      PToken c = p.next();
+      std::string_view n = c.tok.text;
+      int idx = -1;
+      if (n == "x" || n == "u" || n == "red") idx = 0;
+      else if (n == "y" || n == "v" || n == "green") idx = 1;
+      else if (n == "z" || n == "blue") idx = 2;
+      else if (n == "t" || n == "filter") idx = 3;
+      else if (n == "transmit") idx = 4;
+      auto* vec = std::get_if<VecValue>(&v.data);
+      if (n == "gray" || n == "grey") {
+        if (!vec) p.fail(c.tok, std::string("'.gray' needs a colour, found a ") + type_name(v));
+        v = Value{0.297 * vec->c[0] + 0.589 * vec->c[1] + 0.114 * vec->c[2], c.tok.loc};
+        continue;
+      }
+      if (n == "hf") {
+        if (!vec) p.fail(c.tok, std::string("'.hf' needs a colour, found a ") + type_name(v));
+        v = Value{vec->c[0] + vec->c[1] / 256.0, c.tok.loc};
+        continue;
+      }
+      if (idx < 0) p.fail(c.tok, "unknown component " + p.describe(c.tok) + " after '.'; expected x, y, z, t, u, v, red, green, blue, filter, transmit or gray");
+      if (!vec) p.fail(dot.tok, std::string("'.") + std::string(n) + "' needs a vector or colour, found a " + type_name(v));
+      if (idx >= vec->size) p.fail(c.tok, "'." + std::string(n) + "' is past the " + std::to_string(vec->size) + " components of this vector");
+      v = Value{vec->c[idx], c.tok.loc};
+      continue;
+    }
+    if (std::holds_alternative<std::shared_ptr<ArrayValue>>(v.data) && p.at_symbol("[")) {
+      v = element(v);
+      continue;
+    }
+    return v;
+  }
+}
+
+// element = array { "[" expression "]" } ;  (all dimensions at once)
+Value ExprParser::element(const Value& arr_value) {
+  const ArrayValue& a = *std::get<std::shared_ptr<ArrayValue>>(arr_value.data);
+  size_t flat = 0;
+  PToken first = p.peek();
+  for (size_t d = 0; d < a.dims.size(); d++) {
+    PToken open = p.next();
+    if (!is_text(open, "[")) p.fail(open.tok, "expected '[' for dimension " + std::to_string(d + 1) + " of the array, found " + p.describe(open.tok));
+    p.angle_context().push_back(false);
+    PToken at = p.peek();
+    double f = p.parse_float();
+    p.angle_context().pop_back();
+    p.expect_symbol("]", "after the array index");
+    int i = static_cast<int>(std::floor(f + 1e-9));
+    if (i < 0 || i >= a.dims[d])
+      p.fail(at.tok, "array index " + std::to_string(i) + " is out of range 0.." + std::to_string(a.dims[d] - 1));
+    flat = flat * a.dims[d] + i;
+  }
+  if (!a.elems[flat]) p.fail(first.tok, "this array element was never assigned");
+  return *a.elems[flat];
+}
+
+// vector = "<" expression { "," expression } ">" ;  (2 to 5 components)
+Value ExprParser::vector_literal(const PToken& open) {
+  VecValue v;
+  v.size = 0;
+  p.angle_context().push_back(true);
+  for (;;) {
+    PToken at = p.peek();
+    Value c = expression();
+    if (v.size >= 5) p.fail(at.tok, "a vector has at most 5 components");
+    v.c[v.size++] = p.to_float(c, at.tok);
+    PToken sep = p.next();
+    if (is_text(sep, ">")) break;
+    if (!is_text(sep, ","))
+      p.fail(sep.tok, "expected ',' or '>' in the vector opened at " + std::to_string(open.tok.loc.line) + ":" +
+                          std::to_string(open.tok.loc.col) + ", found " + p.describe(sep.tok));
+  }
+  p.angle_context().pop_back();
+  if (v.size < 2) p.fail(open.tok, "a vector needs at least 2 components");
+  return Value{v, open.tok.loc};
+}
+
+// colour_term = ( "rgb" | "rgbf" | "rgbt" | "rgbft" | "srgb"... ) unary-level expression ;
+Value ExprParser::color_term(const PToken& kw) {
+  std::string_view k = kw.tok.text;
+  bool srgb = k.substr(0, 4) == "srgb";
+  std::string_view base = srgb ? k.substr(1) : k;
+  int n = base == "rgb" ? 3 : base == "rgbft" ? 5 : 4;
+  PToken at = p.peek();
+  Value v = binary(4);
+  VecValue in = p.to_vec(v, n, at.tok);
+  VecValue out;
+  out.size = 5;
+  out.color = true;
+  for (int i = 0; i < 3; i++) out.c[i] = in.c[i];
+  if (base == "rgbf") out.c[3] = in.c[3];
+  if (base == "rgbt") out.c[4] = in.c[3];
+  if (base == "rgbft") {
+    out.c[3] = in.c[3];
+    out.c[4] = in.c[4];
+  }
+  if (srgb) {
+    // sRGB-encoded input decoded to linear working space.
+    for (int i = 0; i < 3; i++) {
+      double c = out.c[i];
+      out.c[i] = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+    }
+  }
+  return Value{out, kw.tok.loc};
+}
+
+// colour = [ "color" | "colour" ] ( colour_items | expression colour_items ) ;
+// colour_items = { ( "red" | "green" | "blue" | "filter" | "transmit" ) float | colour_term } ;
+VecValue Parser::parse_color() {
+  ExprParser e(*this);
+  accept_keyword("color") || accept_keyword("colour");
+  VecValue c;
+  c.size = 5;
+  c.color = true;
+  PToken t = peek();
+  auto is_item = [](const PToken& k) {
+    return k.tok.kind == TokenKind::keyword &&
+           (k.tok.text == "red" || k.tok.text == "green" || k.tok.text == "blue" || k.tok.text == "filter" ||
+            k.tok.text == "transmit");
+  };
+  if (!is_item(t)) {
+    Value v = e.expression();
+    c = to_vec(v, 5, t.tok);
+    if (!std::get_if<VecValue>(&v.data) || !std::get<VecValue>(v.data).color) {
+      // A plain float or vector used as a colour: rgb only, POV-Ray's usual reading.
+      if (std::holds_alternative<double>(v.data)) c.c[3] = c.c[4] = 0.0;
+    }
+    c.size = 5;
+    c.color = true;
+  }
+  for (;;) {
+    PToken k = peek();
+    if (!is_item(k)) break;
+    next();
+    double f = parse_float();
+    int idx = k.tok.text == "red" ? 0 : k.tok.text == "green" ? 1 : k.tok.text == "blue" ? 2 : k.tok.text == "filter" ? 3 : 4;
+    c.c[idx] = f;
+  }
+  return c;
+}
+
+// primary = number | string | "(" expression ")" | vector | constant | colour_term | function
+//         | identifier ;
+Value ExprParser::primary() {
+  PToken t = p.next();
+  const Token& tok = t.tok;
+  switch (tok.kind) {
+    case TokenKind::number: return Value{tok.number, tok.loc};
+    case TokenKind::string: {
+      bool bad = false;
+      std::string s = decode_string(tok.text, &bad);
+      return Value{s, tok.loc};
+    }
+    case TokenKind::symbol:
+      if (tok.text == "(") {
+        p.angle_context().push_back(false);
+        Value v = expression();
+        p.angle_context().pop_back();
+        p.expect_symbol(")", "to close '(' at " + std::to_string(tok.loc.line) + ":" + std::to_string(tok.loc.col));
+        return v;
+      }
+      if (tok.text == "<") return vector_literal(t);
+      break;
+    case TokenKind::keyword: {
+      if (auto c = constant(t)) return *c;
+      std::string_view k = tok.text;
+      if (k == "rgb" || k == "rgbf" || k == "rgbt" || k == "rgbft" || k == "srgb" || k == "srgbf" || k == "srgbt" ||
+          k == "srgbft")
+        return color_term(t);
+      if (k == "color" || k == "colour") {
+        p.unget(t);
+        return Value{p.parse_color(), tok.loc};
+      }
+      if (auto f = function(t)) return *f;
+      break;
+    }
+    case TokenKind::identifier: {
+      if (!t.sym) {
+        std::vector<std::string_view> names = p.visible_names();
+        std::string guess = closest_match(tok.text, names);
+        p.fail(tok, "undeclared identifier '" + std::string(tok.text) + "'" +
+                        (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
+      }
+      const Value& v = *t.sym;
+      if (auto* u = std::get_if<Unsupported>(&v.data)) {
+        p.fail(tok, "'" + u->feature + "' (" + p.where(u->loc) + ") is not supported by solidray yet",
+               {{u->loc, "'" + std::string(tok.text) + "' declared here"}});
+      }
+      if (std::holds_alternative<std::monostate>(v.data)) p.fail(tok, "'" + std::string(tok.text) + "' has no value");
+      return v;
+    }
+    default:
+      break;
+  }
+  if (tok.kind == TokenKind::end_of_file) p.fail(tok, "expected an expression, found end of file");
+  p.fail(tok, "expected an expression, found " + p.describe(tok));
+}
+
+Value Parser::parse_expression() {
+  ExprParser e(*this);
+  return e.expression();
+}
+
+double Parser::parse_float() {
+  PToken at = peek();
+  Value v = parse_expression();
+  if (auto* f = std::get_if<double>(&v.data)) return *f;
+  fail(at.tok, std::string("expected a float, found a ") + type_name(v));
+}
+
+double Parser::parse_float_in(std::string_view context) {
+  PToken at = peek();
+  Value v = parse_expression();
+  if (auto* f = std::get_if<double>(&v.data)) return *f;
+  fail(at.tok, std::string("expected a float ") + std::string(context) + ", found a " + type_name(v));
+}
+
+VecValue Parser::parse_vector_n(int n) {
+  PToken at = peek();
+  Value v = parse_expression();
+  if (std::holds_alternative<VecValue>(v.data) && std::get<VecValue>(v.data).color && n <= 3)
+    fail(at.tok, "expected a vector, found a colour");
+  return to_vec(v, n, at.tok);
+}
+
+Vec3 Parser::parse_vector() {
+  VecValue v = parse_vector_n(3);
+  return {v.c[0], v.c[1], v.c[2]};
+}
+
+std::string Parser::parse_string() {
+  PToken at = peek();
+  Value v = parse_expression();
+  if (auto* s = std::get_if<std::string>(&v.data)) return *s;
+  fail(at.tok, std::string("expected a string, found a ") + type_name(v));
+}
+
+bool Parser::parse_bool_optional() {
+  // "hollow", "hollow on", "hollow false", "hollow 0": a value follows only if it starts an expression.
+  PToken t = peek();
+  bool starts = t.tok.kind == TokenKind::number || is_text(t, "(") || is_text(t, "!") ||
+                (t.tok.kind == TokenKind::keyword &&
+                 (is_text(t, "on") || is_text(t, "off") || is_text(t, "true") || is_text(t, "false") ||
+                  is_text(t, "yes") || is_text(t, "no"))) ||
+                (t.tok.kind == TokenKind::identifier && t.sym && std::holds_alternative<double>(t.sym->data));
+  if (!starts) return true;
+  return std::fabs(parse_float()) > 1e-10;
+}
+
+}  // namespace solidray

@@ -1,0 +1,412 @@
+// Built-in constants and functions of the expression language, arrays, and the right-hand side of
+// #declare (any value: expression, object, pigment, texture, array, ...).
+#include "lang/expressions.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace solidray {
+
+namespace {
+
+Value vec3_value(const Vec3& v, const SourceLoc& loc) {
+  VecValue out;
+  out.size = 3;
+  out.c = {v.x, v.y, v.z, 0, 0};
+  return Value{out, loc};
+}
+
+Value vec_value(std::initializer_list<double> c, const SourceLoc& loc) {
+  VecValue out;
+  out.size = static_cast<int>(c.size());
+  int i = 0;
+  for (double d : c) out.c[i++] = d;
+  return Value{out, loc};
+}
+
+// printf-style formatting of str(): negative width pads with zeros, negative precision means 6.
+std::string format_float(double v, int width, int precision) {
+  char buf[512];
+  bool zero = width < 0;
+  int w = std::min(std::abs(width), 200);
+  int prec = precision < 0 ? 6 : std::min(precision, 100);
+  std::snprintf(buf, sizeof buf, zero ? "%0*.*f" : "%*.*f", w, prec, v);
+  return buf;
+}
+
+}  // namespace
+
+std::optional<Value> ExprParser::constant(const PToken& t) {
+  std::string_view k = t.tok.text;
+  const SourceLoc& l = t.tok.loc;
+  const ParseOptions& o = p.options();
+  if (k == "pi") return Value{kPi, l};
+  if (k == "true" || k == "yes" || k == "on") return Value{1.0, l};
+  if (k == "false" || k == "no" || k == "off") return Value{0.0, l};
+  if (k == "x") return vec_value({1, 0, 0}, l);
+  if (k == "y") return vec_value({0, 1, 0}, l);
+  if (k == "z") return vec_value({0, 0, 1}, l);
+  if (k == "t") return vec_value({0, 0, 0, 1}, l);
+  if (k == "u") return vec_value({1, 0}, l);
+  if (k == "v") return vec_value({0, 1}, l);
+  if (k == "clock") return Value{o.clock, l};
+  if (k == "clock_delta") return Value{1.0, l};
+  if (k == "clock_on") return Value{0.0, l};
+  if (k == "initial_clock") return Value{0.0, l};
+  if (k == "final_clock") return Value{1.0, l};
+  if (k == "frame_number" || k == "initial_frame" || k == "final_frame") return Value{0.0, l};
+  if (k == "image_width") return Value{static_cast<double>(o.image_width), l};
+  if (k == "image_height") return Value{static_cast<double>(o.image_height), l};
+  if (k == "version") return Value{p.version(), l};
+  return std::nullopt;
+}
+
+std::optional<Value> ExprParser::function(const PToken& t) {
+  std::string_view k = t.tok.text;
+  const Token& at = t.tok;
+  const SourceLoc& l = at.loc;
+  static constexpr std::string_view kNames[] = {
+      "abs", "acos", "acosh", "asin", "asinh", "atan", "atanh", "atan2", "ceil", "cos", "cosh", "degrees", "radians",
+      "exp", "floor", "int", "ln", "log", "max", "min", "mod", "div", "pow", "sin", "sinh", "sqrt", "tan", "tanh",
+      "select", "vdot", "vcross", "vlength", "vnormalize", "vrotate", "vaxis_rotate", "seed", "rand", "str",
+      "concat", "chr", "strlen", "substr", "strupr", "strlwr", "val", "asc", "defined", "dimensions",
+      "dimension_size", "file_exists", "strcmp", "vstr", "bitwise_and", "bitwise_or", "bitwise_xor", "sqr"};
+  if (std::find(std::begin(kNames), std::end(kNames), k) == std::end(kNames)) {
+    static constexpr std::string_view kUnsupported[] = {"inside", "trace", "min_extent", "max_extent",
+                                                        "vturbulence", "datetime", "prod", "sum", "eval_pigment"};
+    if (std::find(std::begin(kUnsupported), std::end(kUnsupported), k) != std::end(kUnsupported))
+      p.fail(at, "'" + std::string(k) + "' is not supported by solidray yet");
+    return std::nullopt;
+  }
+  p.expect_symbol("(", "after '" + std::string(k) + "'");
+  p.angle_context().push_back(false);
+
+  // defined(IDENT) looks at the name without evaluating it.
+  if (k == "defined") {
+    PToken name = p.name_token();
+    bool d = name.tok.kind == TokenKind::identifier && p.lookup(name.tok.text) != nullptr;
+    p.expect_symbol(")", "after the identifier of 'defined'");
+    p.angle_context().pop_back();
+    return Value{d ? 1.0 : 0.0, l};
+  }
+
+  std::vector<Value> args;
+  std::vector<Token> arg_at;
+  if (!p.at_symbol(")")) {
+    for (;;) {
+      arg_at.push_back(p.peek().tok);
+      args.push_back(expression());
+      if (!p.accept_symbol(",")) break;
+    }
+  }
+  p.expect_symbol(")", "to close the arguments of '" + std::string(k) + "'");
+  p.angle_context().pop_back();
+
+  auto need = [&](size_t lo, size_t hi) {
+    if (args.size() < lo || args.size() > hi) {
+      std::string n = lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi);
+      p.fail(at, "'" + std::string(k) + "' takes " + n + " argument(s), " + std::to_string(args.size()) + " given");
+    }
+  };
+  auto F = [&](size_t i) { return p.to_float(args[i], arg_at[i]); };
+  auto V = [&](size_t i) {
+    VecValue v = p.to_vec(args[i], 3, arg_at[i]);
+    return Vec3(v.c[0], v.c[1], v.c[2]);
+  };
+  auto S = [&](size_t i) -> std::string {
+    if (auto* s = std::get_if<std::string>(&args[i].data)) return *s;
+    p.fail(arg_at[i], std::string("expected a string argument to '") + std::string(k) + "', found a " + type_name(args[i]));
+  };
+  auto domain = [&](bool ok) {
+    if (!ok) p.fail(at, "argument of '" + std::string(k) + "' is outside its domain");
+  };
+  auto checked_string = [&](std::string s) {
+    if (s.size() > p.limits().max_string_length) {
+      p.error(at, "string longer than the limit of " + std::to_string(p.limits().max_string_length) + " characters");
+      throw ParseStop{};
+    }
+    return Value{std::move(s), l};
+  };
+
+  // One-argument float functions.
+  struct Unary {
+    std::string_view name;
+    double (*fn)(double);
+  };
+  static const Unary kUnary[] = {
+      {"abs", [](double a) { return std::fabs(a); }}, {"ceil", [](double a) { return std::ceil(a); }},
+      {"cos", [](double a) { return std::cos(a); }},  {"cosh", [](double a) { return std::cosh(a); }},
+      {"exp", [](double a) { return std::exp(a); }},  {"floor", [](double a) { return std::floor(a); }},
+      {"int", [](double a) { return std::trunc(a); }}, {"sin", [](double a) { return std::sin(a); }},
+      {"sinh", [](double a) { return std::sinh(a); }}, {"tan", [](double a) { return std::tan(a); }},
+      {"tanh", [](double a) { return std::tanh(a); }}, {"atan", [](double a) { return std::atan(a); }},
+      {"asinh", [](double a) { return std::asinh(a); }}, {"sqr", [](double a) { return a * a; }},
+      {"degrees", [](double a) { return a * 180.0 / kPi; }}, {"radians", [](double a) { return a * kPi / 180.0; }},
+  };
+  for (const Unary& u : kUnary) {
+    if (u.name == k) {
+      need(1, 1);
+      return Value{u.fn(F(0)), l};
+    }
+  }
+  if (k == "acos" || k == "asin") {
+    need(1, 1);
+    double a = F(0);
+    domain(a >= -1.0 && a <= 1.0);
+    return Value{k == "acos" ? std::acos(a) : std::asin(a), l};
+  }
+  if (k == "acosh") { need(1, 1); domain(F(0) >= 1.0); return Value{std::acosh(F(0)), l}; }
+  if (k == "atanh") { need(1, 1); domain(std::fabs(F(0)) < 1.0); return Value{std::atanh(F(0)), l}; }
+  if (k == "sqrt") { need(1, 1); domain(F(0) >= 0.0); return Value{std::sqrt(F(0)), l}; }
+  if (k == "ln") { need(1, 1); domain(F(0) > 0.0); return Value{std::log(F(0)), l}; }
+  if (k == "log") { need(1, 1); domain(F(0) > 0.0); return Value{std::log10(F(0)), l}; }
+  if (k == "atan2") { need(2, 2); return Value{std::atan2(F(0), F(1)), l}; }
+  if (k == "pow") { need(2, 2); return Value{std::pow(F(0), F(1)), l}; }
+  if (k == "mod") { need(2, 2); domain(F(1) != 0.0); return Value{std::fmod(F(0), F(1)), l}; }
+  if (k == "div") { need(2, 2); domain(F(1) != 0.0); return Value{std::trunc(F(0) / F(1)), l}; }
+  if (k == "max" || k == "min") {
+    if (args.empty()) need(1, 64);
+    double r = F(0);
+    for (size_t i = 1; i < args.size(); i++) r = k == "max" ? std::max(r, F(i)) : std::min(r, F(i));
+    return Value{r, l};
+  }
+  if (k == "select") {
+    need(3, 4);
+    double s = F(0);
+    if (args.size() == 3) return s < 0 ? args[1] : args[2];
+    return s < 0 ? args[1] : (s == 0 ? args[2] : args[3]);
+  }
+  if (k == "bitwise_and" || k == "bitwise_or" || k == "bitwise_xor") {
+    if (args.empty()) need(1, 64);
+    long long r = static_cast<long long>(F(0));
+    for (size_t i = 1; i < args.size(); i++) {
+      long long b = static_cast<long long>(F(i));
+      r = k == "bitwise_and" ? (r & b) : k == "bitwise_or" ? (r | b) : (r ^ b);
+    }
+    return Value{static_cast<double>(r), l};
+  }
+  if (k == "vdot") { need(2, 2); return Value{glm::dot(V(0), V(1)), l}; }
+  if (k == "vcross") { need(2, 2); return vec3_value(glm::cross(V(0), V(1)), l); }
+  if (k == "vlength") { need(1, 1); return Value{glm::length(V(0)), l}; }
+  if (k == "vnormalize") {
+    need(1, 1);
+    Vec3 a = V(0);
+    double len = glm::length(a);
+    if (len == 0.0) {
+      p.warn(at, "vnormalize of a zero vector gives <0,0,0>");
+      return vec3_value(Vec3(0.0), l);
+    }
+    return vec3_value(a / len, l);
+  }
+  if (k == "vrotate") {
+    need(2, 2);
+    return vec3_value(apply_point(rotation(V(1)).m, V(0)), l);
+  }
+  if (k == "vaxis_rotate") {
+    need(3, 3);
+    Vec3 axis = V(1);
+    double len = glm::length(axis);
+    domain(len > 0.0);
+    axis /= len;
+    // Rodrigues' rotation in POV-Ray's left-handed sense (same sign as rotate about a basis axis).
+    Vec3 v = V(0);
+    double a = F(2) * kPi / 180.0;
+    Vec3 r = v * std::cos(a) + glm::cross(axis, v) * std::sin(a) + axis * glm::dot(axis, v) * (1 - std::cos(a));
+    return vec3_value(r, l);
+  }
+  if (k == "seed") {
+    need(1, 1);
+    p.rand_streams().push_back(static_cast<uint32_t>(static_cast<int64_t>(F(0))));
+    return Value{static_cast<double>(p.rand_streams().size() - 1), l};
+  }
+  if (k == "rand") {
+    need(1, 1);
+    // POV-Ray's generator: a 32-bit LCG, scaled to [0, 1].
+    uint32_t& s = p.rand_stream(F(0), arg_at[0]);
+    s = s * 1812433253u + 12345u;
+    return Value{static_cast<double>(s) / 4294967295.0, l};
+  }
+  if (k == "str") {
+    need(3, 3);
+    return checked_string(format_float(F(0), static_cast<int>(F(1)), static_cast<int>(F(2))));
+  }
+  if (k == "vstr") {
+    need(5, 5);
+    int n = static_cast<int>(F(0));
+    VecValue v = p.to_vec(args[1], std::clamp(n, 1, 5), arg_at[1]);
+    std::string sep = S(2), out;
+    for (int i = 0; i < std::clamp(n, 1, 5); i++) {
+      if (i) out += sep;
+      out += format_float(v.c[i], static_cast<int>(F(3)), static_cast<int>(F(4)));
+    }
+    return checked_string(out);
+  }
+  if (k == "concat") {
+    std::string out;
+    for (size_t i = 0; i < args.size(); i++) {
+      out += S(i);
+      if (out.size() > p.limits().max_string_length) return checked_string(out);
+    }
+    return checked_string(out);
+  }
+  if (k == "chr") {
+    need(1, 1);
+    int c = static_cast<int>(F(0));
+    domain(c >= 0 && c < 0x110000);
+    std::string s;
+    if (c < 0x80) s += static_cast<char>(c);
+    else if (c < 0x800) { s += static_cast<char>(0xC0 | (c >> 6)); s += static_cast<char>(0x80 | (c & 0x3F)); }
+    else { s += static_cast<char>(0xE0 | (c >> 12)); s += static_cast<char>(0x80 | ((c >> 6) & 0x3F)); s += static_cast<char>(0x80 | (c & 0x3F)); }
+    return Value{s, l};
+  }
+  if (k == "strlen") { need(1, 1); return Value{static_cast<double>(S(0).size()), l}; }
+  if (k == "substr") {
+    need(3, 3);
+    std::string s = S(0);
+    int pos = static_cast<int>(F(1)), len = static_cast<int>(F(2));
+    if (pos < 1 || len < 0 || static_cast<size_t>(pos - 1 + len) > s.size())
+      p.fail(at, "substr(\"" + s + "\", " + std::to_string(pos) + ", " + std::to_string(len) + ") is out of range");
+    return Value{s.substr(pos - 1, len), l};
+  }
+  if (k == "strupr" || k == "strlwr") {
+    need(1, 1);
+    std::string s = S(0);
+    for (char& c : s) c = k == "strupr" ? static_cast<char>(std::toupper(static_cast<unsigned char>(c)))
+                                        : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return Value{s, l};
+  }
+  if (k == "val") { need(1, 1); return Value{std::strtod(S(0).c_str(), nullptr), l}; }
+  if (k == "asc") {
+    need(1, 1);
+    std::string s = S(0);
+    return Value{s.empty() ? 0.0 : static_cast<double>(static_cast<unsigned char>(s[0])), l};
+  }
+  if (k == "strcmp") {
+    need(2, 2);
+    int c = S(0).compare(S(1));
+    return Value{static_cast<double>(c < 0 ? -1 : c > 0 ? 1 : 0), l};
+  }
+  if (k == "dimensions" || k == "dimension_size") {
+    need(k == "dimensions" ? 1 : 2, k == "dimensions" ? 1 : 2);
+    auto* arr = std::get_if<std::shared_ptr<ArrayValue>>(&args[0].data);
+    if (!arr) p.fail(arg_at[0], std::string("'") + std::string(k) + "' needs an array, found a " + type_name(args[0]));
+    const ArrayValue& a = **arr;
+    if (k == "dimensions") return Value{static_cast<double>(a.dims.size()), l};
+    int d = static_cast<int>(F(1));
+    if (d < 1 || d > static_cast<int>(a.dims.size())) return Value{0.0, l};
+    return Value{static_cast<double>(a.dims[d - 1]), l};
+  }
+  if (k == "file_exists") {
+    need(1, 1);
+    std::string name = S(0);
+    std::error_code ec;
+    // Only files the scene is allowed to read can be seen.
+    for (const std::string& path : {name, std::string("/usr/share/povray-3.7/include/") + name}) {
+      if (std::filesystem::is_regular_file(path, ec) && p.path_allowed(path)) return Value{1.0, l};
+    }
+    return Value{0.0, l};
+  }
+  p.fail(at, "'" + std::string(k) + "' is not supported by solidray yet");
+}
+
+namespace {
+
+// array_init = "{" ( rvalue | array_init ) { "," ... } "}" filling one dimension per level.
+void parse_array_init(Parser& p, ArrayValue& a, size_t dim, size_t base, const PToken& kw) {
+  PToken open = p.next();
+  if (!is_text(open, "{")) p.fail(open.tok, "expected '{' to start the array initialiser, found " + p.describe(open.tok));
+  size_t stride = 1;
+  for (size_t d = dim + 1; d < a.dims.size(); d++) stride *= a.dims[d];
+  int count = 0;
+  for (;;) {
+    if (p.at_symbol("}")) break;
+    PToken at = p.peek();
+    if (count >= a.dims[dim])
+      p.fail(at.tok, "too many elements in the initialiser (dimension " + std::to_string(dim + 1) + " has " +
+                         std::to_string(a.dims[dim]) + ")");
+    if (dim + 1 < a.dims.size()) {
+      parse_array_init(p, a, dim + 1, base + count * stride, kw);
+    } else {
+      a.elems[base + count] = p.parse_rvalue();
+    }
+    count++;
+    if (!p.accept_symbol(",")) break;
+  }
+  PToken close = p.next();
+  if (!is_text(close, "}")) p.fail_unclosed(open, close);
+  if (count < a.dims[dim])
+    p.fail(close.tok, "too few elements in the initialiser: " + std::to_string(count) + " of " + std::to_string(a.dims[dim]));
+}
+
+bool is_unsupported_value_keyword(std::string_view w) {
+  static constexpr std::string_view kWords[] = {
+      "function", "spline", "media", "density", "fog", "rainbow", "sky_sphere", "photons", "interior_texture",
+      "color_map", "colour_map", "pigment_map", "normal_map", "slope_map", "texture_map", "density_map",
+      "material_map", "radiosity", "light_group"};
+  return std::find(std::begin(kWords), std::end(kWords), w) != std::end(kWords);
+}
+
+}  // namespace
+
+Value Parser::parse_rvalue() {
+  PToken t = peek();
+  std::string_view w = t.tok.text;
+  const SourceLoc& l = t.tok.loc;
+  if (t.tok.kind == TokenKind::keyword) {
+    if (is_object_keyword(w)) {
+      next();
+      return Value{parse_object(t), l};
+    }
+    if (w == "pigment") { next(); return Value{parse_pigment(t), l}; }
+    if (w == "finish") { next(); return Value{parse_finish(t, Finish{}), l}; }
+    if (w == "texture") { next(); return Value{parse_texture(t), l}; }
+    if (w == "interior") { next(); return Value{parse_interior(t, Interior{}), l}; }
+    if (w == "material") { next(); return Value{parse_material(t), l}; }
+    if (w == "normal") { next(); return Value{parse_normal(t), l}; }
+    if (w == "camera") { next(); return Value{parse_camera(t), l}; }
+    if (w == "transform") { next(); return Value{parse_transform_block(t), l}; }
+    if (w == "array") {
+      next();
+      auto a = std::make_shared<ArrayValue>();
+      size_t total = 1;
+      while (at_symbol("[")) {
+        next();
+        PToken at = peek();
+        double n = parse_float();
+        expect_symbol("]", "after the array size");
+        if (n < 1 || n > static_cast<double>(limits_.max_array_elements))
+          fail(at.tok, "array size " + std::to_string(static_cast<long long>(n)) + " is out of range");
+        a->dims.push_back(static_cast<int>(n));
+        total *= static_cast<size_t>(n);
+        if (total > limits_.max_array_elements) {
+          error(at.tok, "array larger than the limit of " + std::to_string(limits_.max_array_elements) + " elements");
+          throw ParseStop{};
+        }
+      }
+      if (a->dims.empty()) fail(t.tok, "expected '[' and a size after 'array'");
+      a->elems.resize(total);
+      if (at_symbol("{")) parse_array_init(*this, *a, 0, 0, t);
+      return Value{a, l};
+    }
+    if (is_unsupported_value_keyword(w)) {
+      next();
+      // function(x,y,z) { ... } has a parameter list before the block.
+      if (w == "function" && at_symbol("(")) {
+        int depth = 0;
+        do {
+          PToken k = next();
+          if (k.tok.kind == TokenKind::end_of_file) fail(k.tok, "unterminated parameter list of 'function'");
+          if (is_text(k, "(")) depth++;
+          if (is_text(k, ")")) depth--;
+        } while (depth > 0);
+      }
+      skip_block(t);
+      return Value{Unsupported{std::string(w), l}, l};
+    }
+  }
+  return parse_expression();
+}
+
+}  // namespace solidray

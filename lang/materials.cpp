@@ -1,0 +1,344 @@
+// Materials: pigment, finish, texture, interior, material and normal blocks, with POV-Ray 3.7's
+// defaults. Patterns are recognised and skipped; using one reports that it is not supported yet.
+#include "lang/expressions.h"
+
+#include <algorithm>
+
+namespace solidray {
+
+namespace {
+
+constexpr std::string_view kPatterns[] = {
+    "agate", "aoi", "average", "boxed", "brick", "bozo", "bumps", "cells", "checker", "crackle", "cylindrical",
+    "density_file", "dents", "facets", "function", "gradient", "granite", "hexagon", "image_map", "image_pattern",
+    "julia", "leopard", "magnet", "mandel", "marble", "onion", "pavement", "pigment_pattern", "planar", "quilted",
+    "radial", "ripples", "slope", "spherical", "spiral1", "spiral2", "spotted", "square", "tiling", "triangular",
+    "waves", "wood", "wrinkles", "object", "color_map", "colour_map", "pigment_map", "normal_map", "slope_map",
+    "texture_map", "material_map", "tiles", "cubic", "fractal", "bump_map", "uv_mapping"};
+// Pattern modifiers that mean nothing for a solid colour.
+constexpr std::string_view kPatternMods[] = {"turbulence", "octaves", "omega", "lambda", "frequency", "phase",
+                                             "noise_generator", "ramp_wave", "triangle_wave", "sine_wave",
+                                             "scallop_wave", "cubic_wave", "poly_wave"};
+
+template <size_t N>
+bool in(const std::string_view (&list)[N], std::string_view w) {
+  return std::find(std::begin(list), std::end(list), w) != std::end(list);
+}
+
+bool is_color_start(const PToken& t) {
+  std::string_view w = t.tok.text;
+  if (t.tok.kind == TokenKind::keyword)
+    return w == "color" || w == "colour" || w == "rgb" || w == "rgbf" || w == "rgbt" || w == "rgbft" ||
+           w == "srgb" || w == "srgbf" || w == "srgbt" || w == "srgbft" || w == "red" || w == "green" ||
+           w == "blue" || w == "filter" || w == "transmit";
+  if (t.tok.kind == TokenKind::symbol) return w == "<";
+  if (t.tok.kind == TokenKind::number) return true;
+  return t.sym && (std::holds_alternative<VecValue>(t.sym->data) || std::holds_alternative<double>(t.sym->data));
+}
+
+Color to_color(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }
+
+// Skips the rest of a block whose '{' was already read (patterns, maps, warps ...).
+void skip_rest(Parser& p, const PToken& keyword) { p.skip_block(keyword, true); }
+
+}  // namespace
+
+// pigment = "pigment" "{" [ IDENT ] [ colour | pattern ... ] { pigment_mod } "}" ;
+std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword) {
+  DepthGuard guard(*this, keyword.tok);
+  expect_open(keyword);
+  auto pg = std::make_shared<PigmentValue>();
+  PToken first = peek();
+  if (first.sym && std::holds_alternative<std::shared_ptr<const PigmentValue>>(first.sym->data)) {
+    next();
+    *pg = *std::get<std::shared_ptr<const PigmentValue>>(first.sym->data);
+  }
+  for (;;) {
+    PToken k = peek();
+    std::string_view w = k.tok.text;
+    if (is_text(k, "}")) {
+      next();
+      return pg;
+    }
+    if (k.tok.kind == TokenKind::keyword && in(kPatterns, w)) {
+      next();
+      if (!pg->unsupported) pg->unsupported = Unsupported{"pigment pattern '" + std::string(w) + "'", k.tok.loc};
+      skip_rest(*this, keyword);
+      return pg;
+    }
+    if (is_color_start(k)) {
+      pg->pigment.color = to_color(parse_color());
+      continue;
+    }
+    if (k.tok.kind == TokenKind::keyword && (w == "quick_color" || w == "quick_colour")) {
+      next();
+      parse_color();
+      continue;
+    }
+    if (k.tok.kind == TokenKind::keyword && in(kPatternMods, w)) {
+      next();
+      if (w == "turbulence" || w == "octaves" || w == "omega" || w == "lambda" || w == "frequency" || w == "phase" ||
+          w == "noise_generator" || w == "poly_wave")
+        parse_expression();
+      continue;
+    }
+    if (k.tok.kind == TokenKind::keyword && w == "warp") {
+      next();
+      skip_block(k);
+      continue;
+    }
+    Transform ignored;  // a solid colour does not change under transforms
+    if (parse_transform_item(&ignored)) continue;
+    next();
+    if (k.tok.kind == TokenKind::end_of_file || (k.tok.kind == TokenKind::keyword && is_object_keyword(w)))
+      fail_unclosed(keyword, k);
+    if (k.sym)
+      fail(k.tok, "'" + std::string(w) + "' is a " + type_name(*k.sym) + "; expected a pigment or a colour");
+    static const std::vector<std::string_view> kItems = {"color", "colour", "rgb", "rgbf", "rgbt", "rgbft",
+                                                         "checker", "gradient", "quick_color", "translate",
+                                                         "rotate", "scale"};
+    std::string guess = closest_match(w, kItems);
+    fail(k.tok, "unexpected " + describe(k.tok) + " in 'pigment'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
+  }
+}
+
+// finish = "finish" "{" [ IDENT ] { finish_item } "}" ;
+Finish Parser::parse_finish(const PToken& keyword, Finish base) {
+  expect_open(keyword);
+  Finish f = base;
+  PToken first = peek();
+  if (first.sym && std::holds_alternative<Finish>(first.sym->data)) {
+    next();
+    f = std::get<Finish>(first.sym->data);
+  }
+  auto colour3 = [&]() {
+    VecValue c = parse_color();
+    return Vec3(c.c[0], c.c[1], c.c[2]);
+  };
+  for (;;) {
+    PToken k = next();
+    std::string_view w = k.tok.text;
+    if (is_text(k, "}")) return f;
+    if (k.tok.kind == TokenKind::keyword) {
+      if (w == "ambient") { f.ambient = colour3(); continue; }
+      if (w == "emission") { f.emission = colour3(); continue; }
+      if (w == "diffuse") {
+        if (accept_keyword("albedo")) warn(k.tok, "'albedo' is ignored by solidray");
+        f.diffuse = parse_float();
+        if (accept_symbol(",")) {
+          PToken at = peek();
+          if (parse_float() != 0.0) fail(at.tok, "diffuse_back (a second 'diffuse' value) is not supported by solidray yet");
+        }
+        continue;
+      }
+      if (w == "brilliance") { f.brilliance = parse_float(); continue; }
+      if (w == "phong") {
+        if (accept_keyword("albedo")) warn(k.tok, "'albedo' is ignored by solidray");
+        f.phong = parse_float();
+        continue;
+      }
+      if (w == "phong_size") { f.phong_size = parse_float(); continue; }
+      if (w == "specular") {
+        if (accept_keyword("albedo")) warn(k.tok, "'albedo' is ignored by solidray");
+        f.specular = parse_float();
+        continue;
+      }
+      if (w == "roughness") {
+        PToken at = peek();
+        f.roughness = parse_float();
+        if (f.roughness <= 0.0) fail(at.tok, "roughness must be greater than 0");
+        continue;
+      }
+      if (w == "metallic") {
+        PToken n = peek();
+        bool has_value = n.tok.kind == TokenKind::number || is_text(n, "(") ||
+                         (n.sym && std::holds_alternative<double>(n.sym->data));
+        f.metallic = has_value ? parse_float() : 1.0;
+        continue;
+      }
+      if (w == "reflection") {
+        if (at_symbol("{")) {
+          // reflection { [colour_min ","] colour_max { fresnel B | falloff F | exponent F | metallic F } }
+          next();
+          Vec3 a = colour3();
+          if (accept_symbol(",")) {
+            f.reflection_min = a;
+            f.reflection_max = colour3();
+          } else {
+            f.reflection_min = f.reflection_max = a;
+          }
+          for (;;) {
+            PToken r = next();
+            if (is_text(r, "}")) break;
+            if (is_text(r, "fresnel")) { f.fresnel = parse_bool_optional(); continue; }
+            if (is_text(r, "falloff")) { f.reflection_falloff = parse_float(); continue; }
+            if (is_text(r, "exponent")) { f.reflection_exponent = parse_float(); continue; }
+            if (is_text(r, "metallic")) {
+              PToken n = peek();
+              bool has_value = n.tok.kind == TokenKind::number || is_text(n, "(");
+              f.reflection_metallic = has_value ? parse_float() : 1.0;
+              continue;
+            }
+            if (r.tok.kind == TokenKind::end_of_file) fail_unclosed(k, r);
+            fail(r.tok, "unexpected " + describe(r.tok) + " in 'reflection { }'; expected fresnel, falloff, exponent, metallic or '}'");
+          }
+          if (f.fresnel && f.reflection_min == f.reflection_max) f.reflection_min = Vec3(0.0);
+        } else {
+          f.reflection_min = f.reflection_max = colour3();
+        }
+        continue;
+      }
+      if (w == "reflection_exponent") { f.reflection_exponent = parse_float(); continue; }
+      if (w == "conserve_energy") { f.conserve_energy = parse_bool_optional(); continue; }
+      if (w == "fresnel") { f.fresnel = parse_bool_optional(); continue; }
+      if (w == "crand") {
+        parse_float();
+        warn(k.tok, "'crand' is ignored by solidray");
+        continue;
+      }
+      if (w == "irid" || w == "subsurface") fail(k.tok, "'" + std::string(w) + "' is not supported by solidray yet");
+      if (w == "refraction" || w == "ior" || w == "caustics" || w == "fade_distance" || w == "fade_power") {
+        parse_float();
+        warn(k.tok, "'" + std::string(w) + "' in 'finish' is obsolete and ignored; put it in 'interior'");
+        continue;
+      }
+    }
+    if (k.tok.kind == TokenKind::end_of_file || (k.tok.kind == TokenKind::keyword && is_object_keyword(w)))
+      fail_unclosed(keyword, k);
+    static const std::vector<std::string_view> kItems = {
+        "ambient", "emission", "diffuse", "brilliance", "phong", "phong_size", "specular", "roughness",
+        "metallic", "reflection", "reflection_exponent", "conserve_energy", "crand", "fresnel"};
+    std::string guess = closest_match(w, kItems);
+    fail(k.tok, "unexpected " + describe(k.tok) + " in 'finish'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
+  }
+}
+
+// texture = "texture" "{" [ IDENT ] { pigment | finish | normal | transform_item } "}" ;
+std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword) {
+  DepthGuard guard(*this, keyword.tok);
+  expect_open(keyword);
+  auto tex = std::make_shared<TextureValue>(*default_texture_);
+  tex->layers.resize(1);
+  PToken first = peek();
+  if (first.sym && std::holds_alternative<std::shared_ptr<const TextureValue>>(first.sym->data)) {
+    next();
+    *tex = *std::get<std::shared_ptr<const TextureValue>>(first.sym->data);
+  }
+  for (;;) {
+    PToken k = next();
+    std::string_view w = k.tok.text;
+    if (is_text(k, "}")) return tex;
+    if (k.tok.kind == TokenKind::keyword) {
+      if (w == "pigment") {
+        auto pg = parse_pigment(k);
+        for (Texture& layer : tex->layers) layer.pigment = pg->pigment;
+        if (pg->unsupported) tex->unsupported = pg->unsupported;
+        continue;
+      }
+      if (w == "finish") {
+        Finish f = parse_finish(k, tex->layers.front().finish);
+        tex->layers.front().finish = f;
+        continue;
+      }
+      if (w == "normal") {
+        NormalValue n = parse_normal(k);
+        if (n.unsupported) tex->unsupported = n.unsupported;
+        continue;
+      }
+      if (in(kPatterns, w)) {
+        tex->unsupported = Unsupported{"texture pattern '" + std::string(w) + "'", k.tok.loc};
+        skip_rest(*this, keyword);
+        return tex;
+      }
+      unget(k);
+      Transform ignored;
+      if (parse_transform_item(&ignored)) continue;
+      next();
+    }
+    if (k.tok.kind == TokenKind::end_of_file || (k.tok.kind == TokenKind::keyword && is_object_keyword(w)))
+      fail_unclosed(keyword, k);
+    static const std::vector<std::string_view> kItems = {"pigment", "finish", "normal", "translate", "rotate", "scale"};
+    std::string guess = closest_match(w, kItems);
+    fail(k.tok, "unexpected " + describe(k.tok) + " in 'texture'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
+  }
+}
+
+// interior = "interior" "{" [ IDENT ] { interior_item } "}" ;
+Interior Parser::parse_interior(const PToken& keyword, Interior base) {
+  expect_open(keyword);
+  Interior in = base;
+  PToken first = peek();
+  if (first.sym && std::holds_alternative<Interior>(first.sym->data)) {
+    next();
+    in = std::get<Interior>(first.sym->data);
+  }
+  for (;;) {
+    PToken k = next();
+    std::string_view w = k.tok.text;
+    if (is_text(k, "}")) return in;
+    if (w == "ior") { in.ior = parse_float(); continue; }
+    if (w == "fade_distance") { in.fade_distance = parse_float(); continue; }
+    if (w == "fade_power") { in.fade_power = parse_float(); continue; }
+    if (w == "fade_color" || w == "fade_colour") {
+      VecValue c = parse_color();
+      in.fade_color = {c.c[0], c.c[1], c.c[2]};
+      continue;
+    }
+    if (w == "caustics" || w == "dispersion" || w == "dispersion_samples") {
+      parse_float();
+      warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
+      continue;
+    }
+    if (w == "media") fail(k.tok, "'media' is not supported by solidray yet");
+    if (k.tok.kind == TokenKind::end_of_file || (k.tok.kind == TokenKind::keyword && is_object_keyword(w)))
+      fail_unclosed(keyword, k);
+    static const std::vector<std::string_view> kItems = {"ior", "fade_distance", "fade_power", "fade_color", "caustics",
+                                                         "dispersion"};
+    std::string guess = closest_match(w, kItems);
+    fail(k.tok, "unexpected " + describe(k.tok) + " in 'interior'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
+  }
+}
+
+// material = "material" "{" [ IDENT ] { texture | interior | transform_item } "}" ;
+std::shared_ptr<const MaterialValue> Parser::parse_material(const PToken& keyword) {
+  expect_open(keyword);
+  auto m = std::make_shared<MaterialValue>();
+  PToken first = peek();
+  if (first.sym && std::holds_alternative<std::shared_ptr<const MaterialValue>>(first.sym->data)) {
+    next();
+    *m = *std::get<std::shared_ptr<const MaterialValue>>(first.sym->data);
+  }
+  for (;;) {
+    PToken k = next();
+    if (is_text(k, "}")) return m;
+    if (is_text(k, "texture")) { m->texture = parse_texture(k); continue; }
+    if (is_text(k, "interior")) { m->interior = parse_interior(k, m->interior.value_or(Interior{})); continue; }
+    unget(k);
+    Transform ignored;
+    if (parse_transform_item(&ignored)) continue;
+    next();
+    if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, k);
+    fail(k.tok, "unexpected " + describe(k.tok) + " in 'material'; expected texture, interior or a transform");
+  }
+}
+
+// normal = "normal" "{" ... "}" ;  any pattern with a non-zero amount is unsupported for now.
+NormalValue Parser::parse_normal(const PToken& keyword) {
+  expect_open(keyword);
+  NormalValue n;
+  PToken first = peek();
+  if (first.sym && std::holds_alternative<NormalValue>(first.sym->data)) {
+    next();
+    n = std::get<NormalValue>(first.sym->data);
+  }
+  if (at_symbol("}")) {
+    next();
+    return n;
+  }
+  PToken k = peek();
+  n.unsupported = Unsupported{"normal '" + std::string(k.tok.text) + "'", k.tok.loc};
+  skip_block(keyword, true);
+  return n;
+}
+
+}  // namespace solidray

@@ -1,0 +1,91 @@
+// Entry points: parse a file or a text, run the statement loop with error recovery, apply the
+// command-line defines and the end-of-parse rules (assumed_gamma), and render the diagnostics.
+#include "lang/parser_impl.h"
+
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace solidray {
+
+std::optional<SceneDesc> Parser::run(int main_file) {
+  if (static_cast<int>(tokens_.size()) <= main_file) tokens_.resize(main_file + 1);
+  tokens_[main_file] = std::make_unique<std::vector<Token>>(lex(sources_.file(main_file).text, main_file));
+  Frame f;
+  f.file = main_file;
+  f.end = tokens_[main_file]->size();
+  f.scope_depth = 1;
+  frames_.push_back(f);
+
+  // -D NAME=VALUE: a float when the value reads as a number, else a string.
+  for (const auto& [name, value] : options_.defines) {
+    double d = 0;
+    auto res = std::from_chars(value.data(), value.data() + value.size(), d);
+    if (res.ec == std::errc() && res.ptr == value.data() + value.size()) scopes_[0][name] = std::make_shared<Value>(Value{d, {}});
+    else scopes_[0][name] = std::make_shared<Value>(Value{value, {}});
+  }
+
+  try {
+    for (;;) {
+      try {
+        if (peek().tok.kind == TokenKind::end_of_file) break;
+        parse_statement();
+      } catch (const ParseAbort&) {
+        synchronize();
+      }
+    }
+  } catch (const ParseStop&) {
+  }
+  if (sink_.error_count() > 0) return std::nullopt;
+
+  // POV-Ray 3.7: without assumed_gamma, a 3.7+ scene gets 1.0 and a warning.
+  if (!has_assumed_gamma_ && version_ >= 3.7) {
+    Diagnostic d{Severity::warning, {}, {}, "assumed_gamma not specified in this POV-Ray 3.7 or later scene; using 1.0", {}};
+    const auto& toks = *tokens_[main_file];
+    if (!toks.empty()) d.begin = d.end = toks.front().loc;
+    sink_.report(d);
+    scene_.settings.assumed_gamma = 1.0;
+  }
+  scene_.settings.has_assumed_gamma = has_assumed_gamma_;
+  build_scene();
+  return std::move(scene_);
+}
+
+namespace {
+
+ParseResult parse_with(const std::string& text, const std::string& name, const ParseOptions& options) {
+  SourceManager sources;
+  DiagnosticSink sink;
+  int id = sources.add(name, text);
+  std::string dir = std::filesystem::path(name).parent_path().string();
+  Parser parser(sources, sink, options, dir);
+  ParseResult result;
+  result.scene = parser.run(id);
+  result.error_count = sink.error_count();
+  result.warning_count = sink.warning_count();
+  result.diagnostics = format_all(sink, sources);
+  result.messages = parser.messages();
+  return result;
+}
+
+}  // namespace
+
+ParseResult parse_scene_file(const std::string& path, const ParseOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    ParseResult r;
+    r.error_count = 1;
+    r.diagnostics = path + ": error: cannot open the scene file\n";
+    return r;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_with(ss.str(), path, options);
+}
+
+ParseResult parse_scene_text(const std::string& text, const std::string& name, const ParseOptions& options) {
+  return parse_with(text, name, options);
+}
+
+}  // namespace solidray

@@ -1,0 +1,223 @@
+// The scene-language interpreter (internal to lang/): a token layer that runs directives and macros,
+// an expression evaluator, and recursive-descent rules for scene items. Split over several .cpp files:
+// tokens.cpp (token stream, symbols, directives), expressions.cpp, functions.cpp, objects.cpp,
+// materials.cpp and builder.cpp.
+#pragma once
+
+// GCC 12 reports a false -Wrestrict inside libstdc++ for `"literal" + std::string` (GCC bug 105329);
+// messages are built that way throughout the parser, so the warning is silenced for these files only.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+
+#include "lang/diagnostics.h"
+#include "lang/lexer.h"
+#include "lang/parser.h"
+#include "lang/values.h"
+
+#include <initializer_list>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+namespace solidray {
+
+// Thrown after an error has been reported: unwinds to the statement loop, which resynchronises.
+struct ParseAbort {};
+// Thrown when parsing must end now (#error, a limit, too many errors).
+struct ParseStop {};
+
+// Limits that protect against hostile or runaway scene files.
+struct ParseLimits {
+  int max_macro_depth = 200;       // nested macro calls
+  int max_include_depth = 64;      // nested #include
+  long long max_loop_iterations = 20'000'000;  // all #while/#for iterations of one parse
+  size_t max_array_elements = 10'000'000;
+  size_t max_string_length = 1 << 20;
+  int max_expression_depth = 256;  // nested parentheses / sub-expressions / blocks
+  int max_errors = 20;             // stop after this many errors
+};
+
+// A token handed to the grammar: the lexer token plus the symbol it named when it was read
+// (identifiers are resolved at read time because scopes change as macros return).
+struct PToken {
+  Token tok;
+  std::shared_ptr<Value> sym;  // set for declared identifiers
+};
+
+using Slot = std::shared_ptr<Value>;
+using Scope = std::unordered_map<std::string, Slot>;
+
+enum class FrameKind { file, macro };
+
+// A stretch of tokens being read: an included file or a macro body.
+struct Frame {
+  FrameKind kind = FrameKind::file;
+  int file = kNoFile;
+  size_t pos = 0;
+  size_t end = 0;           // exclusive
+  size_t scope_depth = 0;   // scopes to keep when the frame ends
+  size_t cond_depth = 0;    // open conditionals when the frame began
+  SourceLoc call_loc;       // where the macro was called / the file included
+  std::string macro_name;
+};
+
+enum class CondKind { if_true, while_loop, for_loop, switch_skip, switch_run };
+
+// One open #if / #while / #for / #switch.
+struct Cond {
+  CondKind kind = CondKind::if_true;
+  SourceLoc loc;             // the directive that opened it
+  size_t frame_depth = 0;    // frames_.size() when it opened
+  size_t resume_pos = 0;     // loops: token index to jump back to
+  std::string var;           // #for variable
+  double end = 0.0, step = 1.0;
+  double switch_value = 0.0;
+};
+
+// The interpreter for one parse.
+class Parser {
+ public:
+  Parser(SourceManager& sources, DiagnosticSink& sink, const ParseOptions& options, std::string main_dir);
+  // Parses the main file and returns the scene (nothing when errors were reported).
+  std::optional<SceneDesc> run(int main_file);
+  // Text printed by #debug.
+  const std::string& messages() const { return messages_; }
+
+  // ---- token layer (tokens.cpp) ----
+  PToken next();
+  PToken peek();
+  void unget(PToken t);
+  bool at_symbol(std::string_view s);
+  bool accept_symbol(std::string_view s);
+  bool at_keyword(std::string_view k);
+  bool accept_keyword(std::string_view k);
+  void expect_symbol(std::string_view s, std::string_view context);
+  // Reads '{' after a block keyword; returns the keyword token as the opener for messages.
+  void expect_open(const PToken& keyword);
+  // Reports the missing '}' of the block opened by `keyword` at the token `found`.
+  [[noreturn]] void fail_unclosed(const PToken& keyword, const PToken& found);
+  // Skips a balanced { ... } block whose '{' is next (or already read when `open_read`).
+  void skip_block(const PToken& keyword, bool open_read = false);
+
+  // ---- diagnostics ----
+  [[noreturn]] void fail(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes = {});
+  void error(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes = {});
+  void warn(const Token& at, const std::string& message);
+  std::string describe(const Token& t) const;  // "'sphere'", "end of file", "number 3"
+  std::string where(const SourceLoc& loc) const;  // "file:line"
+
+  // ---- symbols ----
+  Slot lookup(std::string_view name) const;
+  void declare(const std::string& name, Value v, bool local, const Token& at);
+  std::vector<std::string_view> visible_names() const;
+
+  // ---- expressions (expressions.cpp, functions.cpp) ----
+  Value parse_expression();
+  Value parse_rvalue();  // anything #declare accepts
+  double parse_float();
+  double parse_float_in(std::string_view context);
+  Vec3 parse_vector();
+  VecValue parse_vector_n(int n);  // promoted / padded to n components
+  VecValue parse_color();
+  std::string parse_string();
+  bool parse_bool_optional();  // an optional boolean after a flag keyword (hollow on)
+  double to_float(const Value& v, const Token& at);
+  VecValue to_vec(const Value& v, int n, const Token& at);
+
+  // ---- scene items (objects.cpp, materials.cpp) ----
+  void parse_statement();
+  ObjectPtr parse_object(const PToken& keyword);
+  bool is_object_keyword(std::string_view w) const;
+  std::shared_ptr<const PigmentValue> parse_pigment(const PToken& keyword);
+  Finish parse_finish(const PToken& keyword, Finish base);
+  std::shared_ptr<const TextureValue> parse_texture(const PToken& keyword);
+  Interior parse_interior(const PToken& keyword, Interior base);
+  std::shared_ptr<const MaterialValue> parse_material(const PToken& keyword);
+  NormalValue parse_normal(const PToken& keyword);
+  Transform parse_transform_block(const PToken& keyword);
+  CameraDesc parse_camera(const PToken& keyword);
+  // Reads one transform item (translate/rotate/scale/matrix/transform) if next; returns whether it did.
+  bool parse_transform_item(Transform* t);
+
+ private:
+  friend struct ExprRules;
+  friend struct DirectiveRules;
+  friend struct ObjectRules;
+
+  SourceManager& sources_;
+  DiagnosticSink& sink_;
+  const ParseOptions& options_;
+  ParseLimits limits_;
+  std::string main_dir_;
+  std::vector<std::unique_ptr<std::vector<Token>>> tokens_;  // per file id
+  std::vector<Frame> frames_;
+  std::vector<Cond> conds_;
+  std::vector<PToken> pushback_;
+  std::vector<Scope> scopes_;
+  int brace_depth_ = 0;
+  int macro_depth_ = 0;
+  int include_depth_ = 0;
+  long long loop_iterations_ = 0;
+  int expr_depth_ = 0;
+  std::vector<bool> angle_context_;  // true inside < > where '>' closes the vector
+  std::string messages_;
+  std::vector<uint32_t> rand_streams_;
+  bool panic_ = false;
+
+  // The scene under construction.
+  SceneDesc scene_;
+  std::vector<ObjectPtr> roots_;
+  std::vector<std::shared_ptr<const TextureValue>> root_default_textures_;
+  std::shared_ptr<const TextureValue> default_texture_;
+  double version_ = 3.7;
+  bool has_version_ = false;
+  bool has_assumed_gamma_ = false;
+  bool has_camera_ = false;
+
+  friend class ExprParser;
+
+ public:
+  // ---- internals shared across the .cpp files ----
+  Token raw_next();
+  PToken name_token();  // next token without macro expansion or directive processing
+  void handle_directive(const Token& t);
+  void invoke_macro(const PToken& t, const MacroDef& m);
+  void skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped);
+  void end_frame();
+  int open_file(const std::string& path, const SourceLoc& from);
+  std::string resolve_include(const std::string& name, const Token& at);
+  bool path_allowed(const std::string& path) const;
+  std::vector<DiagnosticNote> macro_chain() const;
+  void synchronize();
+  void add_root(ObjectPtr obj, const PToken& at);
+  void check_supported(const ObjectNode& obj, const PToken& at, bool direct);
+  void build_scene();
+  uint32_t& rand_stream(double id, const Token& at);
+  std::shared_ptr<TextureValue> texture_copy(const ObjectNode& node) const;
+  const std::shared_ptr<const TextureValue>& default_texture() const { return default_texture_; }
+  void set_default_texture(std::shared_ptr<const TextureValue> t) { default_texture_ = std::move(t); }
+  double version() const { return version_; }
+  const ParseOptions& options() const { return options_; }
+  const ParseLimits& limits() const { return limits_; }
+  std::vector<bool>& angle_context() { return angle_context_; }
+  int& expr_depth() { return expr_depth_; }
+  std::vector<uint32_t>& rand_streams() { return rand_streams_; }
+  const SourceManager& sources() const { return sources_; }
+  SceneDesc& scene() { return scene_; }
+  std::string& messages_out() { return messages_; }
+  bool& has_assumed_gamma() { return has_assumed_gamma_; }
+  bool& has_camera() { return has_camera_; }
+  void set_version(double v) { version_ = v; has_version_ = true; }
+};
+
+// Token text equality helper.
+inline bool is_text(const PToken& t, std::string_view s) { return t.tok.text == s; }
+// True for an identifier or keyword token.
+inline bool is_word(const PToken& t) {
+  return t.tok.kind == TokenKind::identifier || t.tok.kind == TokenKind::keyword;
+}
+
+}  // namespace solidray

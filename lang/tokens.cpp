@@ -1,0 +1,362 @@
+// Token layer of the interpreter: frames (files and macro bodies), the symbol table, conditionals,
+// loops, macros and includes. Directives run here, between any two tokens the grammar asks for.
+#include "lang/parser_impl.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace solidray {
+
+namespace fs = std::filesystem;
+
+Parser::Parser(SourceManager& sources, DiagnosticSink& sink, const ParseOptions& options, std::string main_dir)
+    : sources_(sources), sink_(sink), options_(options), main_dir_(std::move(main_dir)) {
+  scopes_.emplace_back();  // the global table
+  default_texture_ = std::make_shared<TextureValue>();
+}
+
+// ---------------------------------------------------------------- diagnostics
+
+std::string Parser::describe(const Token& t) const {
+  switch (t.kind) {
+    case TokenKind::end_of_file: return "end of file";
+    case TokenKind::number: return "number '" + std::string(t.text) + "'";
+    case TokenKind::string: return "string " + std::string(t.text);
+    default: return "'" + std::string(t.text) + "'";
+  }
+}
+
+std::string Parser::where(const SourceLoc& loc) const { return sources_.describe(loc, false); }
+
+std::vector<DiagnosticNote> Parser::macro_chain() const {
+  std::vector<DiagnosticNote> notes;
+  for (auto it = frames_.rbegin(); it != frames_.rend(); ++it) {
+    if (it->kind == FrameKind::macro) notes.push_back({it->call_loc, "in macro '" + it->macro_name + "' called here"});
+  }
+  return notes;
+}
+
+void Parser::error(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes) {
+  if (panic_) return;  // cascades of the first error are muted until resynchronisation
+  for (auto& n : macro_chain()) notes.push_back(n);
+  sink_.report({Severity::error, at.loc, token_end(at), message, std::move(notes)});
+  panic_ = true;
+  if (sink_.error_count() >= limits_.max_errors) {
+    sink_.report({Severity::note, {}, {}, "too many errors; parsing stopped", {}});
+    throw ParseStop{};
+  }
+}
+
+void Parser::fail(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes) {
+  error(at, message, std::move(notes));
+  throw ParseAbort{};
+}
+
+void Parser::warn(const Token& at, const std::string& message) {
+  sink_.report({Severity::warning, at.loc, token_end(at), message, macro_chain()});
+}
+
+// ---------------------------------------------------------------- files
+
+bool Parser::path_allowed(const std::string& path) const {
+  // Reading stays inside the scene's folder, the library paths, the allowed folders and POV-Ray's
+  // standard include folder.
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  auto inside = [&](const std::string& dir) {
+    if (dir.empty()) return false;
+    std::error_code e2;
+    fs::path d = fs::weakly_canonical(fs::absolute(dir, e2), e2);
+    auto rel = p.lexically_relative(d);
+    return !rel.empty() && *rel.begin() != "..";
+  };
+  if (inside(main_dir_.empty() ? "." : main_dir_)) return true;
+  for (const auto& d : options_.library_paths) if (inside(d)) return true;
+  for (const auto& d : options_.allow_read) if (inside(d)) return true;
+  return inside("/usr/share/povray-3.7/include");
+}
+
+std::string Parser::resolve_include(const std::string& name, const Token& at) {
+  std::vector<std::string> dirs;
+  dirs.push_back(main_dir_.empty() ? "." : main_dir_);
+  for (const auto& d : options_.library_paths) dirs.push_back(d);
+  dirs.push_back("/usr/share/povray-3.7/include");
+  bool found_outside = false;
+  std::vector<std::string> tried;
+  for (const auto& d : dirs) {
+    fs::path p = fs::path(name).is_absolute() ? fs::path(name) : fs::path(d) / name;
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) {
+      if (path_allowed(p.string())) return p.string();
+      found_outside = true;
+    }
+    if (fs::path(name).is_absolute()) break;
+  }
+  if (found_outside) fail(at, "'" + name + "' is outside the folders this scene may read (use --allow-read DIR)");
+  fail(at, "cannot find include file '" + name + "' (searched the scene folder, the library paths and /usr/share/povray-3.7/include)");
+}
+
+int Parser::open_file(const std::string& path, const SourceLoc& from) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return kNoFile;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  int id = sources_.add(path, ss.str(), from);
+  if (static_cast<int>(tokens_.size()) <= id) tokens_.resize(id + 1);
+  tokens_[id] = std::make_unique<std::vector<Token>>(lex(sources_.file(id).text, id));
+  return id;
+}
+
+// ---------------------------------------------------------------- raw tokens and frames
+
+void Parser::end_frame() {
+  Frame f = frames_.back();
+  // Conditionals opened in this frame must be closed in it.
+  if (conds_.size() > f.cond_depth) {
+    Cond c = conds_.back();
+    conds_.resize(f.cond_depth);
+    Token at;
+    at.kind = TokenKind::directive;
+    at.loc = c.loc;
+    at.text = "#";
+    frames_.pop_back();
+    scopes_.resize(f.scope_depth);
+    if (f.kind == FrameKind::macro) macro_depth_--;
+    else include_depth_--;
+    fail(at, f.kind == FrameKind::macro ? "missing '#end' for this directive before the end of the macro"
+                                        : "missing '#end' for this directive before the end of the file");
+  }
+  frames_.pop_back();
+  scopes_.resize(f.scope_depth);
+  if (f.kind == FrameKind::macro) macro_depth_--;
+  else include_depth_--;
+}
+
+Token Parser::raw_next() {
+  for (;;) {
+    Frame& f = frames_.back();
+    const std::vector<Token>& toks = *tokens_[f.file];
+    if (f.pos < f.end && toks[f.pos].kind != TokenKind::end_of_file) return toks[f.pos++];
+    if (frames_.size() == 1) {
+      // The main file's end: report unclosed conditionals once, then keep returning end of file.
+      if (!conds_.empty()) {
+        Cond c = conds_.back();
+        conds_.clear();
+        Token at;
+        at.kind = TokenKind::directive;
+        at.loc = c.loc;
+        at.text = "#";
+        error(at, "missing '#end' for this directive before the end of the file");
+        panic_ = false;
+      }
+      return toks.back();
+    }
+    end_frame();
+  }
+}
+
+PToken Parser::name_token() {
+  if (!pushback_.empty()) {
+    PToken t = pushback_.back();
+    pushback_.pop_back();
+    return t;
+  }
+  PToken t{raw_next(), nullptr};
+  if (t.tok.kind == TokenKind::identifier) t.sym = lookup(t.tok.text);
+  return t;
+}
+
+PToken Parser::next() {
+  if (!pushback_.empty()) {
+    PToken t = pushback_.back();
+    pushback_.pop_back();
+    return t;
+  }
+  for (;;) {
+    Token t = raw_next();
+    if (t.kind == TokenKind::directive) {
+      handle_directive(t);
+      // A directive may have looked one token ahead (the optional ';' of #declare).
+      if (!pushback_.empty()) {
+        PToken p = pushback_.back();
+        pushback_.pop_back();
+        return p;
+      }
+      continue;
+    }
+    if (t.kind == TokenKind::error) fail(t, t.error);
+    PToken p{t, nullptr};
+    if (t.kind == TokenKind::identifier) {
+      p.sym = lookup(t.text);
+      if (p.sym) {
+        if (auto* m = std::get_if<std::shared_ptr<const MacroDef>>(&p.sym->data)) {
+          invoke_macro(p, **m);
+          continue;
+        }
+      }
+    } else if (t.kind == TokenKind::symbol) {
+      if (t.text == "{") brace_depth_++;
+      if (t.text == "}") brace_depth_--;
+    }
+    return p;
+  }
+}
+
+PToken Parser::peek() {
+  PToken t = next();
+  pushback_.push_back(t);
+  return t;
+}
+
+void Parser::unget(PToken t) { pushback_.push_back(std::move(t)); }
+
+bool Parser::at_symbol(std::string_view s) {
+  const PToken& t = peek();
+  return t.tok.kind == TokenKind::symbol && t.tok.text == s;
+}
+
+bool Parser::accept_symbol(std::string_view s) {
+  if (!at_symbol(s)) return false;
+  next();
+  return true;
+}
+
+bool Parser::at_keyword(std::string_view k) {
+  const PToken& t = peek();
+  return t.tok.kind == TokenKind::keyword && t.tok.text == k;
+}
+
+bool Parser::accept_keyword(std::string_view k) {
+  if (!at_keyword(k)) return false;
+  next();
+  return true;
+}
+
+void Parser::expect_symbol(std::string_view s, std::string_view context) {
+  PToken t = next();
+  if (t.tok.kind == TokenKind::symbol && t.tok.text == s) return;
+  std::string msg = "expected '" + std::string(s) + "'";
+  if (!context.empty()) msg += " " + std::string(context);
+  fail(t.tok, msg + ", found " + describe(t.tok));
+}
+
+void Parser::expect_open(const PToken& keyword) {
+  PToken t = next();
+  if (t.tok.kind == TokenKind::symbol && t.tok.text == "{") return;
+  fail(t.tok, "expected '{' after '" + std::string(keyword.tok.text) + "', found " + describe(t.tok));
+}
+
+void Parser::fail_unclosed(const PToken& keyword, const PToken& found) {
+  std::string kw(keyword.tok.text);
+  fail(found.tok,
+       "expected '}' to close '" + kw + "' opened at " + std::to_string(keyword.tok.loc.line) + ":" +
+           std::to_string(keyword.tok.loc.col) + ", found " + describe(found.tok),
+       {{keyword.tok.loc, "to close '" + kw + "' opened here"}});
+}
+
+void Parser::skip_block(const PToken& keyword, bool open_read) {
+  if (!open_read) expect_open(keyword);
+  int depth = 1;
+  while (depth > 0) {
+    PToken t = next();
+    if (t.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, t);
+    if (t.tok.kind == TokenKind::symbol) {
+      if (t.tok.text == "{") depth++;
+      if (t.tok.text == "}") depth--;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- symbols
+
+Slot Parser::lookup(std::string_view name) const {
+  std::string key(name);
+  for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
+    auto f = it->find(key);
+    if (f != it->end()) return f->second;
+  }
+  return nullptr;
+}
+
+namespace {
+
+// Arrays have value semantics in POV-Ray: a declaration copies them.
+Value deep_copy(const Value& v) {
+  if (auto* a = std::get_if<std::shared_ptr<ArrayValue>>(&v.data)) {
+    auto copy = std::make_shared<ArrayValue>(**a);
+    return Value{copy, v.loc};
+  }
+  return v;
+}
+
+}  // namespace
+
+void Parser::declare(const std::string& name, Value v, bool local, const Token& at) {
+  (void)at;
+  v = deep_copy(v);
+  if (local) {
+    Scope& s = scopes_.back();
+    auto f = s.find(name);
+    if (f != s.end()) *f->second = std::move(v);
+    else s.emplace(name, std::make_shared<Value>(std::move(v)));
+    return;
+  }
+  // #declare updates a local of that name if one is visible (POV-Ray 3.7 does the same, which is
+  // how macros write back through their parameters); otherwise it writes the global table.
+  for (size_t i = scopes_.size(); i-- > 1;) {
+    auto f = scopes_[i].find(name);
+    if (f != scopes_[i].end()) {
+      *f->second = std::move(v);
+      return;
+    }
+  }
+  auto f = scopes_[0].find(name);
+  if (f != scopes_[0].end()) *f->second = std::move(v);
+  else scopes_[0].emplace(name, std::make_shared<Value>(std::move(v)));
+}
+
+std::vector<std::string_view> Parser::visible_names() const {
+  std::vector<std::string_view> out;
+  for (const Scope& s : scopes_)
+    for (const auto& [k, v] : s) out.push_back(k);
+  return out;
+}
+
+uint32_t& Parser::rand_stream(double id, const Token& at) {
+  long i = std::lround(id);
+  if (i < 0 || i >= static_cast<long>(rand_streams_.size())) fail(at, "rand() needs a stream made by seed()");
+  return rand_streams_[i];
+}
+
+// ---------------------------------------------------------------- recovery
+
+void Parser::synchronize() {
+  // Skip to the next top-level statement: a statement keyword at brace depth 0, or a keyword that
+  // can only start a statement at any depth (the block before it was left open).
+  pushback_.clear();
+  for (int guard = 0; guard < 10'000'000; guard++) {
+    PToken t;
+    try {
+      t = peek();
+    } catch (const ParseAbort&) {
+      continue;
+    }
+    const std::string_view w = t.tok.text;
+    if (t.tok.kind == TokenKind::end_of_file) break;
+    bool starter = t.tok.kind == TokenKind::keyword &&
+                   (is_object_keyword(w) || w == "camera" || w == "light_source" || w == "global_settings" ||
+                    w == "background" || w == "sky_sphere" || w == "fog");
+    bool top_only = t.tok.kind == TokenKind::keyword &&
+                    (w == "camera" || w == "global_settings" || w == "background" || w == "sky_sphere");
+    if ((brace_depth_ <= 0 && starter) || top_only) break;
+    next();
+    if (t.tok.kind == TokenKind::symbol && w == "}" && brace_depth_ <= 0) break;
+  }
+  brace_depth_ = 0;
+  panic_ = false;
+}
+
+}  // namespace solidray

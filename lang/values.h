@@ -1,0 +1,105 @@
+// Values of the scene language: what identifiers hold and what expressions produce (internal to lang/).
+#pragma once
+
+#include "lang/diagnostics.h"
+#include "lang/scene.h"
+
+#include <array>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace solidray {
+
+// A POV-Ray feature solidray recognises but cannot render yet, and where it was written.
+struct Unsupported {
+  std::string feature;
+  SourceLoc loc;
+};
+
+// A vector of 2 to 5 components, or a colour (always 5: r, g, b, filter, transmit).
+struct VecValue {
+  std::array<double, 5> c{0, 0, 0, 0, 0};
+  int size = 3;
+  bool color = false;
+};
+
+// pigment { ... }: a solid colour, or a recognised pattern that is not supported yet.
+struct PigmentValue {
+  Pigment pigment;
+  std::optional<Unsupported> unsupported;
+};
+
+// texture { ... } (one or more layers, first = top).
+struct TextureValue {
+  std::vector<Texture> layers{Texture{}};
+  std::optional<Unsupported> unsupported;
+};
+
+// normal { ... }: only an empty or zero-strength normal is supported.
+struct NormalValue {
+  std::optional<Unsupported> unsupported;
+};
+
+// material { texture interior }.
+struct MaterialValue {
+  std::shared_ptr<const TextureValue> texture;
+  std::optional<Interior> interior;
+};
+
+struct ObjectNode;
+using ObjectPtr = std::shared_ptr<const ObjectNode>;
+
+// One parsed object: a primitive, a CSG node (children), a light, or an unsupported shape.
+struct ObjectNode {
+  SourceLoc loc;
+  std::string keyword;  // "sphere", "union", ...
+  std::optional<ShapeGeom> geom;  // absent for lights and unsupported shapes
+  std::vector<ObjectPtr> children;
+  std::optional<LightDesc> light;
+  std::optional<Unsupported> unsupported;
+  Transform transform;  // this node's own transform (parents compose at build time)
+  bool inverse = false;
+  uint32_t flags = 0;
+  std::shared_ptr<const TextureValue> texture;  // null: inherit from the parent or the default
+  std::optional<Interior> interior;
+  std::vector<ObjectPtr> clipped_by;
+  std::vector<ObjectPtr> bounded_by;
+};
+
+// #macro NAME(params) ... #end: where the body lives in the token cache.
+struct MacroDef {
+  std::string name;
+  std::vector<std::string> params;
+  int file = kNoFile;
+  size_t body_begin = 0;  // first token index of the body
+  size_t body_end = 0;    // index of the closing #end
+  SourceLoc loc;
+};
+
+struct ArrayValue;
+
+using ValueData = std::variant<std::monostate, double, VecValue, std::string, std::shared_ptr<ArrayValue>,
+                               ObjectPtr, std::shared_ptr<const PigmentValue>, Finish,
+                               std::shared_ptr<const TextureValue>, Interior, std::shared_ptr<const MaterialValue>,
+                               NormalValue, Transform, CameraDesc, std::shared_ptr<const MacroDef>, Unsupported>;
+
+// A value with the location of the declaration that produced it.
+struct Value {
+  ValueData data;
+  SourceLoc loc;
+};
+
+// array[n][m]... with its elements in row-major order; unset elements are empty.
+struct ArrayValue {
+  std::vector<int> dims;
+  std::vector<std::optional<Value>> elems;
+};
+
+// A human name for a value's type ("float", "vector", "object", ...) for messages.
+const char* type_name(const Value& v);
+
+}  // namespace solidray
