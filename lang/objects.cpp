@@ -207,7 +207,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         continue;
       }
       if (w == "spotlight") { l.kind = LightKind::spotlight; continue; }
-      if (w == "parallel") { l.kind = LightKind::parallel; continue; }
+      if (w == "parallel") { l.parallel = true; continue; }
       if (w == "shadowless") { l.shadowless = true; continue; }
       if (w == "point_at") { l.point_at = p.parse_vector(); continue; }
       if (w == "radius") { l.radius = p.parse_float(); continue; }
@@ -491,7 +491,7 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
     if (is_text(k, "}")) return;
-    if (w == "assumed_gamma") { g.assumed_gamma = p.parse_float(); p.has_assumed_gamma() = true; continue; }
+    if (w == "assumed_gamma") { g.assumed_gamma = p.parse_float(); p.assumed_gamma_set() = true; continue; }
     if (w == "max_trace_level") {
       PToken at = p.peek();
       double n = p.parse_float();

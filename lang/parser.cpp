@@ -40,14 +40,14 @@ std::optional<SceneDesc> Parser::run(int main_file) {
   if (sink_.error_count() > 0) return std::nullopt;
 
   // POV-Ray 3.7: without assumed_gamma, a 3.7+ scene gets 1.0 and a warning.
-  if (!has_assumed_gamma_ && version_ >= 3.7) {
+  if (!assumed_gamma_set_ && version_ >= 3.7) {
     Diagnostic d{Severity::warning, {}, {}, "assumed_gamma not specified in this POV-Ray 3.7 or later scene; using 1.0", {}};
     const auto& toks = *tokens_[main_file];
     if (!toks.empty()) d.begin = d.end = toks.front().loc;
     sink_.report(d);
     scene_.settings.assumed_gamma = 1.0;
   }
-  scene_.settings.has_assumed_gamma = has_assumed_gamma_;
+  scene_.settings.assumed_gamma_set = assumed_gamma_set_;
   build_scene();
   return std::move(scene_);
 }

@@ -174,7 +174,7 @@ class Parser {
   std::shared_ptr<const TextureValue> default_texture_;
   double version_ = 3.7;
   bool has_version_ = false;
-  bool has_assumed_gamma_ = false;
+  bool assumed_gamma_set_ = false;
   bool has_camera_ = false;
 
   friend class ExprParser;
@@ -208,7 +208,7 @@ class Parser {
   const SourceManager& sources() const { return sources_; }
   SceneDesc& scene() { return scene_; }
   std::string& messages_out() { return messages_; }
-  bool& has_assumed_gamma() { return has_assumed_gamma_; }
+  bool& assumed_gamma_set() { return assumed_gamma_set_; }
   bool& has_camera() { return has_camera_; }
   void set_version(double v) { version_ = v; has_version_ = true; }
 };

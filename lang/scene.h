@@ -130,7 +130,6 @@ struct GlobalSettings {
   int max_trace_level = 5;
   double adc_bailout = 1.0 / 255.0;
   Vec3 ambient_light{1.0};
-  bool has_assumed_gamma = false;  // false: not written (a pre-3.7 scene then gets no gamma handling)
 };
 
 // The whole scene.

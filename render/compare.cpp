@@ -313,7 +313,7 @@ int run_compare(const CompareRequest& request) {
        << " s, render " << times.render << " s</td></tr><tr><th>speed ratio</th><td>" << speed
        << "×</td></tr></table></body></html>\n";
 
-  if (!request.quiet || !pass) {
+  {
     std::fprintf(stderr,
                  "%s: %s  over 8/255: %.3f%%  over 1/255: %.3f%%  PSNR: %.2f dB  max: %.0f  SSIM: %.4f  "
                  "povray %.3f s, solidray %.3f s (%.2fx)\n",

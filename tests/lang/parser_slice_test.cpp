@@ -137,7 +137,7 @@ TEST_CASE("parser: global settings, background and version", "[lang]") {
       "background { color rgb <0.1,0.2,0.3> }");
   CHECK(s.version == Approx(3.7));
   CHECK(s.settings.assumed_gamma == 2.2);
-  CHECK(s.settings.has_assumed_gamma);
+  CHECK(s.settings.assumed_gamma_set);
   CHECK(s.settings.max_trace_level == 10);
   CHECK(s.settings.adc_bailout == 0.01);
   CHECK(s.settings.ambient_light == Vec3(0.5));
@@ -151,7 +151,7 @@ TEST_CASE("parser: missing assumed_gamma in a 3.7 scene warns and means 1.0", "[
   CHECK(r.warning_count == 1);
   CHECK(r.diagnostics.find("assumed_gamma") != std::string::npos);
   CHECK(r.scene->settings.assumed_gamma == 1.0);
-  CHECK_FALSE(r.scene->settings.has_assumed_gamma);
+  CHECK_FALSE(r.scene->settings.assumed_gamma_set);
 }
 
 TEST_CASE("parser: colour forms rgb rgbf rgbt rgbft and component keywords", "[lang]") {
