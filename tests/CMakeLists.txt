@@ -21,10 +21,13 @@ foreach(scene ${SCENE_FILES})
   set_tests_properties(scene.${name} PROPERTIES LABELS scene)
 endforeach()
 
-# Every example parses cleanly and renders at 32x32.
+# Every example parses with no diagnostic at all and renders at 32x32.
 file(GLOB EXAMPLE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.scene)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/examples)
 foreach(example ${EXAMPLE_FILES})
   get_filename_component(name ${example} NAME_WE)
+  add_test(NAME example.check.${name} COMMAND solidray check ${example})
+  set_tests_properties(example.check.${name} PROPERTIES LABELS unit FAIL_REGULAR_EXPRESSION "warning|error")
   add_test(NAME example.${name}
     COMMAND solidray render ${example} --width 32 --height 32 --quiet
             -o ${CMAKE_BINARY_DIR}/examples/${name}.png)
