@@ -1,8 +1,149 @@
 #include "geometry/primitives.h"
 
+#include "geometry/predicates.h"
+
+#include <algorithm>
 #include <cmath>
 
 namespace solidray {
+namespace {
+
+// POV-Ray's EPSILON: the tolerance of its plane inside test and of near-zero denominators.
+constexpr double kPovEpsilon = 1e-10;
+// Padding of the torus root search interval beyond its bounding sphere, relative to its radius,
+// so that the quartic is surely positive at both ends of the interval.
+constexpr double kTorusSearchPad = 1e-6;
+// Newton/bisection iterations when polishing a polynomial root; bisection alone converges in ~60.
+constexpr int kRootIterations = 80;
+
+// Crossings of a convex span (infinite ends become the starting state or are dropped).
+LineCrossings from_span(const std::optional<Span>& span) {
+  LineCrossings lc;
+  if (!span) return lc;
+  if (std::isinf(span->enter.t)) lc.starts_inside = true;
+  else lc.c[lc.count++] = span->enter;
+  if (!std::isinf(span->exit.t)) lc.c[lc.count++] = span->exit;
+  return lc;
+}
+
+// Real roots of a t² + b t + c in ascending order (count returned); stable for tiny a.
+int solve_quadratic(double a, double b, double c, double roots[2]) {
+  if (a == 0.0) {
+    if (b == 0.0) return 0;
+    roots[0] = -c / b;
+    return 1;
+  }
+  const double disc = b * b - 4.0 * a * c;
+  if (disc < 0.0) return 0;
+  // q has the sign of b so that no subtraction of nearly equal numbers happens.
+  const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+  if (q == 0.0) {  // b == 0 and c == 0: a double root at zero
+    roots[0] = roots[1] = 0.0;
+    return 2;
+  }
+  double r0 = q / a, r1 = c / q;
+  if (r0 > r1) std::swap(r0, r1);
+  roots[0] = r0;
+  roots[1] = r1;
+  return 2;
+}
+
+// A polynomial of degree <= 4 with coefficients c[0] + c[1] x + ... (c[degree] != 0).
+struct Poly {
+  double c[5] = {0, 0, 0, 0, 0};
+  int degree = 0;
+};
+
+double eval(const Poly& p, double x) {
+  double v = p.c[p.degree];
+  for (int i = p.degree - 1; i >= 0; i--) v = v * x + p.c[i];
+  return v;
+}
+
+Poly derivative(const Poly& p) {
+  Poly d;
+  d.degree = std::max(p.degree - 1, 0);
+  for (int i = 1; i <= p.degree; i++) d.c[i - 1] = i * p.c[i];
+  return d;
+}
+
+// The root of p in [lo, hi] where p(lo) and p(hi) have opposite signs: Newton steps kept inside
+// a shrinking bracket, falling back to bisection (never leaves the bracket, so never diverges).
+double polish_root(const Poly& p, const Poly& dp, double lo, double hi, double flo) {
+  double x = 0.5 * (lo + hi);
+  for (int i = 0; i < kRootIterations; i++) {
+    const double fx = eval(p, x);
+    if (fx == 0.0) return x;
+    if ((fx < 0.0) == (flo < 0.0)) lo = x, flo = fx;
+    else hi = x;
+    const double d = eval(dp, x);
+    double next = d != 0.0 ? x - fx / d : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (next == x || hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * std::abs(x)) return next;
+    x = next;
+  }
+  return x;
+}
+
+// All real roots of p within [lo, hi], ascending, by isolating them between the roots of p'
+// (where p is monotone, so each piece holds at most one root). Touching (double) roots give no
+// sign change and are skipped, which is right for ray tracing: the ray grazes the surface.
+int real_roots(const Poly& p, double lo, double hi, double* out) {
+  if (p.degree == 0) return 0;
+  if (p.degree == 1) {
+    const double r = -p.c[0] / p.c[1];
+    if (r >= lo && r <= hi) {
+      out[0] = r;
+      return 1;
+    }
+    return 0;
+  }
+  const Poly dp = derivative(p);
+  double crit[4];
+  const int nc = real_roots(dp, lo, hi, crit);
+  double bounds[6];
+  int nb = 0;
+  bounds[nb++] = lo;
+  for (int i = 0; i < nc; i++) bounds[nb++] = crit[i];
+  bounds[nb++] = hi;
+  int n = 0;
+  double f_prev = eval(p, bounds[0]);
+  for (int i = 0; i + 1 < nb; i++) {
+    const double a = bounds[i], b = bounds[i + 1];
+    const double fb = eval(p, b);
+    if (f_prev == 0.0 && i == 0) out[n++] = a;
+    if ((f_prev < 0.0 && fb > 0.0) || (f_prev > 0.0 && fb < 0.0)) out[n++] = polish_root(p, dp, a, b, f_prev);
+    else if (fb == 0.0 && i + 2 == nb) out[n++] = b;
+    f_prev = fb;
+  }
+  return n;
+}
+
+// Quadratic part of a quadric along a line: f(o + t d) = a t² + b t + c.
+double quadric_value(const Quadric& q, const Vec3& p) {
+  return q.squares.x * p.x * p.x + q.squares.y * p.y * p.y + q.squares.z * p.z * p.z + q.mixed.x * p.x * p.y +
+         q.mixed.y * p.x * p.z + q.mixed.z * p.y * p.z + glm::dot(q.linear, p) + q.constant;
+}
+Vec3 quadric_gradient(const Quadric& q, const Vec3& p) {
+  return {2 * q.squares.x * p.x + q.mixed.x * p.y + q.mixed.y * p.z + q.linear.x,
+          2 * q.squares.y * p.y + q.mixed.x * p.x + q.mixed.z * p.z + q.linear.y,
+          2 * q.squares.z * p.z + q.mixed.y * p.x + q.mixed.z * p.y + q.linear.z};
+}
+
+Vec3 torus_normal(const Torus& tor, const Vec3& p) {
+  const double rho = std::sqrt(p.x * p.x + p.z * p.z);
+  if (rho == 0.0) return p;
+  return p - tor.major * Vec3(p.x / rho, 0.0, p.z / rho);
+}
+
+// Side normal of a cone (axis unit a, radius r(h) = r0 + k h) at a point p.
+Vec3 cone_side_normal(const Cone& c, const Vec3& a, double k, const Vec3& p) {
+  const Vec3 w = p - c.base;
+  const double h = glm::dot(w, a);
+  return (w - h * a) - (c.base_radius + k * h) * k * a;
+}
+
+}  // namespace
 
 std::optional<Span> intersect_span(const Ray& ray, const Sphere& s) {
   // Solve |o + t d - c|² = r² from the closest point on the line: t_c = (c-o)·d / d·d. The
@@ -72,24 +213,387 @@ std::optional<Span> intersect_span(const Ray& ray, const Plane& p) {
   const double t = -side / dn;
   if (dn > 0.0) {  // heading out of the half-space: inside before t
     span.enter.t = -kInfinity;
-    span.exit = {t, p.normal};
+    span.exit = Crossing{t, p.normal};
   } else {
-    span.enter = {t, p.normal};
+    span.enter = Crossing{t, p.normal};
     span.exit.t = kInfinity;
   }
   return span;
 }
 
+std::optional<Span> intersect_span(const Ray& ray, const Cone& c) {
+  const Vec3 axis = c.cap - c.base;
+  const double len = glm::length(axis);
+  if (!(len > 0.0)) return std::nullopt;
+  const Vec3 a = axis / len;
+  const double k = (c.cap_radius - c.base_radius) / len;
+  const Vec3 w0 = ray.origin - c.base;
+  const double h0 = glm::dot(w0, a), hd = glm::dot(ray.dir, a);
+
+  // The slab between the end planes, 0 <= h <= len.
+  double ts0 = -kInfinity, ts1 = kInfinity;
+  Vec3 n0{0.0}, n1{0.0};
+  if (hd == 0.0) {
+    if (h0 < 0.0 || h0 > len) return std::nullopt;
+  } else {
+    ts0 = -h0 / hd;
+    ts1 = (len - h0) / hd;
+    n0 = -a;
+    n1 = a;
+    if (ts0 > ts1) {
+      std::swap(ts0, ts1);
+      std::swap(n0, n1);
+    }
+  }
+  // The side: f(t) = |w_perp|² - r(h)² <= 0 inside. Within the slab r(h) >= 0, so f <= 0 there is
+  // one nappe of the cone, which is convex: its intersection with the slab is a single interval.
+  const Vec3 wp0 = w0 - h0 * a, dp = ray.dir - hd * a;
+  const double r0 = c.base_radius + k * h0, rd = k * hd;
+  const double qa = glm::dot(dp, dp) - rd * rd;
+  const double qb = 2.0 * (glm::dot(wp0, dp) - r0 * rd);
+  const double qc = glm::dot(wp0, wp0) - r0 * r0;
+  double roots[2];
+  const int nr = solve_quadratic(qa, qb, qc, roots);
+  // Breakpoints of the slab interval and the side roots inside it; each piece between two of
+  // them is wholly in or out, decided at an interior sample point.
+  double bp[4];
+  int kind[4];  // 0: slab start, 1: slab end, 2: side root
+  int n = 0;
+  bp[n] = ts0, kind[n++] = 0;
+  for (int i = 0; i < nr; i++)
+    if (roots[i] > ts0 && roots[i] < ts1) bp[n] = roots[i], kind[n++] = 2;
+  bp[n] = ts1, kind[n++] = 1;
+  int first = -1, last = -1;
+  for (int i = 0; i + 1 < n; i++) {
+    double m;
+    if (std::isinf(bp[i]) && std::isinf(bp[i + 1])) m = 0.0;
+    else if (std::isinf(bp[i])) m = bp[i + 1] - 1.0;
+    else if (std::isinf(bp[i + 1])) m = bp[i] + 1.0;
+    else m = 0.5 * (bp[i] + bp[i + 1]);
+    if (qc + m * (qb + m * qa) <= 0.0) {
+      if (first < 0) first = i;
+      last = i + 1;
+    }
+  }
+  if (first < 0) return std::nullopt;
+  Span span;
+  span.enter.t = bp[first];
+  span.exit.t = bp[last];
+  auto normal_at = [&](int i, const Vec3& cap_normal) {
+    return kind[i] == 2 ? cone_side_normal(c, a, k, ray_at(ray, bp[i])) : cap_normal;
+  };
+  if (!std::isinf(span.enter.t)) span.enter.normal = normal_at(first, n0);
+  if (!std::isinf(span.exit.t)) span.exit.normal = normal_at(last, n1);
+  // Open cones keep the inside of the whole solid (POV-Ray) but show no end caps.
+  span.enter.visible = !(c.open && kind[first] != 2);
+  span.exit.visible = !(c.open && kind[last] != 2);
+  return span;
+}
+
+Cone as_cone(const Cylinder& cy) { return Cone{cy.base, cy.radius, cy.cap, cy.radius, cy.open}; }
+
+LineCrossings line_crossings(const Ray& ray, const Sphere& s) { return from_span(intersect_span(ray, s)); }
+LineCrossings line_crossings(const Ray& ray, const Box& b) { return from_span(intersect_span(ray, b)); }
+LineCrossings line_crossings(const Ray& ray, const Plane& p) { return from_span(intersect_span(ray, p)); }
+LineCrossings line_crossings(const Ray& ray, const Cone& c) { return from_span(intersect_span(ray, c)); }
+LineCrossings line_crossings(const Ray& ray, const Cylinder& c) { return line_crossings(ray, as_cone(c)); }
+
+LineCrossings line_crossings(const Ray& ray, const Disc& d) {
+  LineCrossings lc;
+  const Vec3 n = glm::normalize(d.normal);
+  const double dn = glm::dot(n, ray.dir);
+  const double side = glm::dot(n, ray.origin - d.center);
+  if (dn == 0.0) {
+    lc.starts_inside = side < 0.0;
+    return lc;
+  }
+  // The disc's inside is the half-space behind its plane (POV-Ray), so the plane crossing always
+  // toggles; only the annulus between hole and rim is a visible surface.
+  lc.starts_inside = dn > 0.0;
+  Crossing& c = lc.c[lc.count++];
+  c.t = -side / dn;
+  c.normal = n;
+  const Vec3 r = ray_at(ray, c.t) - d.center;
+  const double r2 = glm::dot(r, r) - glm::dot(r, n) * glm::dot(r, n);
+  c.visible = r2 <= d.radius * d.radius && r2 >= d.hole_radius * d.hole_radius;
+  return lc;
+}
+
+LineCrossings line_crossings(const Ray& ray, const Torus& tor) {
+  LineCrossings lc;
+  // Work in a unit-speed parameter s measured from the point of the line closest to the centre:
+  // that keeps the quartic's coefficients of the size of the torus whatever the ray origin, and
+  // makes the cubic term vanish.
+  const double speed = glm::length(ray.dir);
+  if (!(speed > 0.0)) return lc;
+  const Vec3 d = ray.dir / speed;
+  const double s0 = -glm::dot(ray.origin, d);
+  const Vec3 o = ray.origin + s0 * d;
+  const double R = std::abs(tor.major), r = std::abs(tor.minor);
+  const double reach = (R + r) * (1.0 + kTorusSearchPad) + kPovEpsilon;
+  const double c0 = glm::dot(o, o);
+  if (c0 >= reach * reach) return lc;
+  const double h = std::sqrt(reach * reach - c0);
+  // (|p|² + R² - r²)² - 4R²(x² + z²) with p = o + s d and o·d = 0.
+  const double kk = c0 + R * R - r * r;
+  Poly p;
+  p.degree = 4;
+  p.c[4] = 1.0;
+  p.c[3] = 0.0;
+  p.c[2] = 2.0 * kk - 4.0 * R * R * (d.x * d.x + d.z * d.z);
+  p.c[1] = -8.0 * R * R * (o.x * d.x + o.z * d.z);
+  p.c[0] = kk * kk - 4.0 * R * R * (o.x * o.x + o.z * o.z);
+  double roots[4];
+  const int n = real_roots(p, -h, h, roots);
+  for (int i = 0; i < n && lc.count < kMaxCrossings; i++) {
+    Crossing& c = lc.c[lc.count++];
+    c.t = (s0 + roots[i]) / speed;
+    c.normal = torus_normal(tor, ray_at(ray, c.t));
+  }
+  // The quartic is positive at both ends, so sign changes come in pairs; an odd count can only
+  // come from a root landing exactly on an end, and the last one is then dropped.
+  if (lc.count % 2 == 1) lc.count--;
+  return lc;
+}
+
+LineCrossings line_crossings(const Ray& ray, const Quadric& q) {
+  LineCrossings lc;
+  const Vec3 o = ray.origin, d = ray.dir;
+  const double a = q.squares.x * d.x * d.x + q.squares.y * d.y * d.y + q.squares.z * d.z * d.z +
+                   q.mixed.x * d.x * d.y + q.mixed.y * d.x * d.z + q.mixed.z * d.y * d.z;
+  const double b = 2.0 * (q.squares.x * o.x * d.x + q.squares.y * o.y * d.y + q.squares.z * o.z * d.z) +
+                   q.mixed.x * (o.x * d.y + o.y * d.x) + q.mixed.y * (o.x * d.z + o.z * d.x) +
+                   q.mixed.z * (o.y * d.z + o.z * d.y) + glm::dot(q.linear, d);
+  const double c = quadric_value(q, o);
+  // The sign of f at t = -inf: the leading non-zero coefficient decides.
+  if (a != 0.0) lc.starts_inside = a < 0.0;
+  else if (b != 0.0) lc.starts_inside = b > 0.0;
+  else lc.starts_inside = c < 0.0;
+  double roots[2];
+  const int n = solve_quadratic(a, b, c, roots);
+  if (n == 2 && roots[0] == roots[1]) return lc;  // tangent: no change of inside
+  for (int i = 0; i < n; i++) {
+    Crossing& x = lc.c[lc.count++];
+    x.t = roots[i];
+    x.normal = quadric_gradient(q, ray_at(ray, roots[i]));
+  }
+  return lc;
+}
+
+std::optional<Crossing> triangle_crossing(const Ray& ray, const Vec3& p0, const Vec3& p1, const Vec3& p2,
+                                          double t0, double t1) {
+  // Shear the triangle into the ray's frame (z along the ray), then edge functions decide
+  // containment; an edge function is computed from the edge's two vertices alone, so two
+  // triangles sharing an edge get exactly opposite values there and no ray slips between them.
+  const Vec3 ad = glm::abs(ray.dir);
+  int kz = ad.x > ad.y ? (ad.x > ad.z ? 0 : 2) : (ad.y > ad.z ? 1 : 2);
+  int kx = (kz + 1) % 3, ky = (kx + 1) % 3;
+  if (ray.dir[kz] == 0.0) return std::nullopt;
+  if (ray.dir[kz] < 0.0) std::swap(kx, ky);
+  const double sx = ray.dir[kx] / ray.dir[kz], sy = ray.dir[ky] / ray.dir[kz], sz = 1.0 / ray.dir[kz];
+  const Vec3 A = p0 - ray.origin, B = p1 - ray.origin, C = p2 - ray.origin;
+  const double ax = A[kx] - sx * A[kz], ay = A[ky] - sy * A[kz];
+  const double bx = B[kx] - sx * B[kz], by = B[ky] - sy * B[kz];
+  const double cx = C[kx] - sx * C[kz], cy = C[ky] - sy * C[kz];
+  double u = cx * by - cy * bx;  // weight of p0 (edge p1→p2)
+  double v = ax * cy - ay * cx;  // weight of p1 (edge p2→p0)
+  double w = bx * ay - by * ax;  // weight of p2 (edge p0→p1)
+  if ((u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0)) return std::nullopt;
+  const double det = u + v + w;
+  if (det == 0.0) return std::nullopt;
+  // A ray exactly through an edge: the edge belongs to the triangle on its "top-left" side, so
+  // neighbours never both take it (or both drop it) and crossing parity stays right.
+  const double s = det > 0.0 ? 1.0 : -1.0;
+  auto owns = [s](double ex, double ey) {
+    ex *= s, ey *= s;
+    return ey > 0.0 || (ey == 0.0 && ex > 0.0);
+  };
+  if (u == 0.0 && !owns(cx - bx, cy - by)) return std::nullopt;
+  if (v == 0.0 && !owns(ax - cx, ay - cy)) return std::nullopt;
+  if (w == 0.0 && !owns(bx - ax, by - ay)) return std::nullopt;
+  const double t = (u * sz * A[kz] + v * sz * B[kz] + w * sz * C[kz]) / det;
+  if (!(t > t0 && t < t1)) return std::nullopt;
+  Crossing c;
+  c.t = t;
+  c.normal = glm::cross(p1 - p0, p2 - p0);
+  c.toggles = false;
+  c.u = float(v / det);
+  c.v = float(w / det);
+  return c;
+}
+
+LineCrossings line_crossings(const Ray& ray, const Triangle& t) {
+  LineCrossings lc;
+  if (auto c = triangle_crossing(ray, t.p0, t.p1, t.p2, -kInfinity, kInfinity)) lc.c[lc.count++] = *c;
+  return lc;
+}
+
+LineCrossings line_crossings(const Ray& ray, const SmoothTriangle& t) {
+  LineCrossings lc;
+  if (auto c = triangle_crossing(ray, t.p0, t.p1, t.p2, -kInfinity, kInfinity)) lc.c[lc.count++] = *c;
+  return lc;
+}
+
+PreparedPolygon prepare_polygon(const Polygon& poly) {
+  PreparedPolygon out;
+  const std::vector<Vec3>& pts = poly.points;
+  if (pts.size() < 3) return out;
+  // Newell's method over all points gives a robust plane normal even for non-convex outlines.
+  Vec3 n{0.0};
+  for (size_t i = 0; i < pts.size(); i++) {
+    const Vec3& a = pts[i];
+    const Vec3& b = pts[(i + 1) % pts.size()];
+    n += Vec3((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+  }
+  if (glm::length(n) == 0.0) return out;
+  out.normal = glm::normalize(n);
+  out.distance = glm::dot(out.normal, pts[0]);
+  const Vec3 an = glm::abs(out.normal);
+  out.drop_axis = an.x > an.y ? (an.x > an.z ? 0 : 2) : (an.y > an.z ? 1 : 2);
+  const int ax = (out.drop_axis + 1) % 3, ay = (out.drop_axis + 2) % 3;
+  // Sub-polygons: each runs until its first point repeats; an unclosed tail is closed implicitly.
+  size_t start = 0;
+  while (start < pts.size()) {
+    size_t end = start + 1;
+    while (end < pts.size() && pts[end] != pts[start]) end++;
+    if (end - start >= 3) {
+      out.starts.push_back(int(out.points.size()));
+      for (size_t i = start; i < end; i++) out.points.push_back({pts[i][ax], pts[i][ay]});
+    }
+    start = end + 1;
+  }
+  out.starts.push_back(int(out.points.size()));
+  for (const Vec3& p : pts) out.box = merge(out.box, p);
+  if (out.points.empty()) out.box = Aabb{};
+  return out;
+}
+
+LineCrossings line_crossings(const Ray& ray, const PreparedPolygon& poly) {
+  LineCrossings lc;
+  if (poly.points.empty()) return lc;
+  const double dn = glm::dot(poly.normal, ray.dir);
+  if (dn == 0.0) return lc;
+  const double t = (poly.distance - glm::dot(poly.normal, ray.origin)) / dn;
+  if (!polygon_contains(poly, ray_at(ray, t))) return lc;
+  Crossing& c = lc.c[lc.count++];
+  c.t = t;
+  c.normal = poly.normal;
+  c.toggles = false;
+  return lc;
+}
+
+PreparedMesh prepare_mesh(Mesh mesh) {
+  PreparedMesh out;
+  std::vector<Aabb> boxes;
+  boxes.reserve(mesh.faces.size());
+  for (const MeshFace& f : mesh.faces) {
+    Aabb b;
+    for (int k = 0; k < 3; k++) b = merge(b, mesh.vertices[f.v[k]]);
+    boxes.push_back(b);
+    out.box = merge(out.box, b);
+  }
+  out.bvh = make_bvh(boxes);
+  out.mesh = std::move(mesh);
+  return out;
+}
+
 Aabb bounds(const Sphere& s) { return {s.center - Vec3(s.radius), s.center + Vec3(s.radius)}; }
 Aabb bounds(const Box& b) { return {b.lo, b.hi}; }
 Aabb bounds(const Plane&) { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
+Aabb bounds(const Cone& c) {
+  // Each end is a disc; its extent along world axis i is r·sqrt(1 - a_i²).
+  const Vec3 axis = c.cap - c.base;
+  const double len = glm::length(axis);
+  const Vec3 a = len > 0.0 ? axis / len : Vec3(0.0);
+  const Vec3 e = glm::sqrt(glm::max(Vec3(1.0) - a * a, Vec3(0.0)));
+  Aabb b;
+  b = merge(b, Aabb{c.base - e * c.base_radius, c.base + e * c.base_radius});
+  b = merge(b, Aabb{c.cap - e * c.cap_radius, c.cap + e * c.cap_radius});
+  return b;
+}
+Aabb bounds(const Cylinder& c) { return bounds(as_cone(c)); }
+Aabb bounds(const Disc& d) {
+  const Vec3 n = glm::normalize(d.normal);
+  const Vec3 e = glm::sqrt(glm::max(Vec3(1.0) - n * n, Vec3(0.0))) * d.radius;
+  return {d.center - e, d.center + e};
+}
+Aabb bounds(const Torus& t) {
+  const double R = std::abs(t.major), r = std::abs(t.minor);
+  return {Vec3(-(R + r), -r, -(R + r)), Vec3(R + r, r, R + r)};
+}
+Aabb bounds(const Quadric&) { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
+Aabb bounds(const Triangle& t) { return merge(merge(Aabb{t.p0, t.p0}, t.p1), t.p2); }
+Aabb bounds(const SmoothTriangle& t) { return merge(merge(Aabb{t.p0, t.p0}, t.p1), t.p2); }
+Aabb bounds(const PreparedPolygon& p) { return p.box; }
+Aabb bounds(const PreparedMesh& m) { return m.box; }
 
 bool inside(const Vec3& p, const Sphere& s) {
   const Vec3 d = p - s.center;
   return glm::dot(d, d) < s.radius * s.radius;
 }
-bool inside(const Vec3& p, const Box& b) { return glm::all(glm::greaterThanEqual(p, b.lo)) && glm::all(glm::lessThanEqual(p, b.hi)); }
-// POV-Ray's EPSILON (1e-10) tolerance for the plane's inside test.
-bool inside(const Vec3& p, const Plane& pl) { return glm::dot(pl.normal, p) - pl.distance < 1e-10; }
+bool inside(const Vec3& p, const Box& b) {
+  return glm::all(glm::greaterThanEqual(p, b.lo)) && glm::all(glm::lessThanEqual(p, b.hi));
+}
+bool inside(const Vec3& p, const Plane& pl) { return glm::dot(pl.normal, p) - pl.distance < kPovEpsilon; }
+bool inside(const Vec3& p, const Cone& c) {
+  const Vec3 axis = c.cap - c.base;
+  const double len = glm::length(axis);
+  if (!(len > 0.0)) return false;
+  const Vec3 a = axis / len;
+  const Vec3 w = p - c.base;
+  const double h = glm::dot(w, a);
+  if (h < 0.0 || h > len) return false;
+  const double r = c.base_radius + (c.cap_radius - c.base_radius) * h / len;
+  return glm::dot(w, w) - h * h <= r * r;
+}
+bool inside(const Vec3& p, const Cylinder& c) { return inside(p, as_cone(c)); }
+bool inside(const Vec3& p, const Disc& d) { return glm::dot(d.normal, p - d.center) < 0.0; }
+bool inside(const Vec3& p, const Torus& t) {
+  const double rho = std::sqrt(p.x * p.x + p.z * p.z) - std::abs(t.major);
+  return rho * rho + p.y * p.y <= t.minor * t.minor;
+}
+bool inside(const Vec3& p, const Quadric& q) { return quadric_value(q, p) < 0.0; }
+bool inside(const Vec3&, const Triangle&) { return false; }
+bool inside(const Vec3&, const SmoothTriangle&) { return false; }
+bool inside(const Vec3&, const PreparedPolygon&) { return false; }
+bool polygon_contains(const PreparedPolygon& poly, const Vec3& p) {
+  const int ax = (poly.drop_axis + 1) % 3, ay = (poly.drop_axis + 2) % 3;
+  const Vec2 q{p[ax], p[ay]};
+  int count = 0;
+  for (size_t k = 0; k + 1 < poly.starts.size(); k++) {
+    const int b = poly.starts[k], e = poly.starts[k + 1];
+    switch (polygon_side(poly.points.data() + b, e - b, q)) {
+      case PolygonSide::boundary: return true;
+      case PolygonSide::inside: count++; break;
+      case PolygonSide::outside: break;
+    }
+  }
+  return count % 2 == 1;
+}
+bool inside(const Vec3& p, const PreparedMesh& m) {
+  if (!m.mesh.has_inside_vector) return false;
+  int count = 0;
+  mesh_crossings(Ray{p, m.mesh.inside_vector}, m, 0.0, kInfinity, [&](const Crossing&) {
+    count++;
+    return false;
+  });
+  return count % 2 == 1;
+}
+
+Vec3 shading_normal(const SmoothTriangle& t, double u, double v) {
+  const Vec3 n = (1.0 - u - v) * t.n0 + u * t.n1 + v * t.n2;
+  const double len = glm::length(n);
+  return len > 0.0 ? n / len : glm::normalize(glm::cross(t.p1 - t.p0, t.p2 - t.p0));
+}
+
+Vec3 shading_normal(const PreparedMesh& m, int face, double u, double v) {
+  const MeshFace& f = m.mesh.faces[face];
+  const Vec3 geometric = glm::cross(m.mesh.vertices[f.v[1]] - m.mesh.vertices[f.v[0]],
+                                    m.mesh.vertices[f.v[2]] - m.mesh.vertices[f.v[0]]);
+  if (f.n[0] == kNoNormal || f.n[1] == kNoNormal || f.n[2] == kNoNormal) return glm::normalize(geometric);
+  const Vec3 n = (1.0 - u - v) * m.mesh.normals[f.n[0]] + u * m.mesh.normals[f.n[1]] + v * m.mesh.normals[f.n[2]];
+  const double len = glm::length(n);
+  return len > 0.0 ? n / len : glm::normalize(geometric);
+}
 
 }  // namespace solidray

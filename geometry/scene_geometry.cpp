@@ -1,84 +1,110 @@
 #include "geometry/scene_geometry.h"
 
-#include "geometry/primitives.h"
-
 namespace solidray {
 namespace {
 
-// Object-space bounds of a primitive or CSG node.
-Aabb object_bounds(const ShapeSet& set, const Shape& shape) {
-  return std::visit(
-      [&](const auto& g) -> Aabb {
-        using T = std::decay_t<decltype(g)>;
-        if constexpr (std::is_same_v<T, Csg>) {
-          Aabb b;
-          for (int child : g.children) b = merge(b, shape_bounds(set, child));
-          return b;
-        } else {
-          return bounds(g);
-        }
-      },
-      shape.geom);
+// A union without clipped_by/bounded_by/inverse at the top level is just its children: POV-Ray
+// links them to the scene one by one, and so do we (composing transforms and flags).
+void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t flags, SceneGeometry& geo) {
+  const Shape& shape = set.shapes[index];
+  const Csg* csg = std::get_if<Csg>(&shape.geom);
+  if (csg && csg->op == CsgOp::union_op && !shape.inverse && shape.clipped_by.empty() && shape.bounded_by.empty()) {
+    const Transform world = then(shape.world_from_object, parent);
+    for (int child : csg->children) add_items(set, child, world, flags | shape.flags, geo);
+    return;
+  }
+  geo.items.push_back(compile_shape(set, index, parent, flags, false, false, geo.program));
 }
 
-// Nearest crossing of one shape in (t_min, best->t); updates best and returns true when found.
-bool nearest(const ShapeSet& set, int index, const Ray& ray, double t_min, Hit& best, uint32_t skip) {
-  const Shape& shape = set.shapes[index];
-  if (shape.flags & skip) return false;
-  if (const Csg* csg = std::get_if<Csg>(&shape.geom)) {
-    // Only unions so far: every child surface is kept.
-    bool found = false;
-    for (int child : csg->children) found |= nearest(set, child, ray, t_min, best, skip);
-    return found;
-  }
-  const Ray local{apply_point(shape.world_from_object.inv, ray.origin),
-                  apply_vector(shape.world_from_object.inv, ray.dir)};
-  const std::optional<Span> span =
-      std::visit([&](const auto& g) -> std::optional<Span> {
-        if constexpr (std::is_same_v<std::decay_t<decltype(g)>, Csg>) return std::nullopt;
-        else return intersect_span(local, g);
-      }, shape.geom);
-  if (!span) return false;
-  for (const Crossing& c : {span->enter, span->exit}) {
-    if (c.t > t_min && c.t < best.t && std::isfinite(c.t)) {
-      best.t = c.t;
-      best.shape = index;
-      best.normal = glm::normalize(apply_normal(shape.world_from_object, c.normal));
-      if (shape.inverse) best.normal = -best.normal;
-      return true;
-    }
-  }
-  return false;
+Hit make_hit(const SceneGeometry& geo, const Ray& ray, const CsgEvent& e) {
+  Hit hit;
+  hit.t = e.t;
+  hit.point = ray_at(ray, e.t);
+  hit.shape = geo.program.nodes[e.leaf_node].shape;
+  hit.face = e.face;
+  event_normals(geo.program, e, hit.normal, hit.shading_normal);
+  return hit;
+}
+
+QueryScratch& thread_scratch() {
+  thread_local QueryScratch scratch;
+  return scratch;
 }
 
 }  // namespace
 
 Aabb shape_bounds(const ShapeSet& set, int index) {
-  const Shape& shape = set.shapes[index];
-  return transform_bounds(shape.world_from_object, object_bounds(set, shape));
+  CsgProgram program;
+  const int node = compile_shape(set, index, Transform{}, 0, false, false, program);
+  return program.nodes[node].surface_box;
 }
 
 SceneGeometry build_geometry(ShapeSet set) {
   SceneGeometry geo;
   geo.world_bounds.reserve(set.shapes.size());
   for (int i = 0; i < int(set.shapes.size()); i++) geo.world_bounds.push_back(shape_bounds(set, i));
+  for (int root : set.roots) add_items(set, root, Transform{}, 0, geo);
+  std::vector<Aabb> boxes;
+  std::vector<int> finite;
+  for (int i = 0; i < int(geo.items.size()); i++) {
+    const Aabb& b = geo.program.nodes[geo.items[i]].surface_box;
+    if (is_empty(b)) continue;  // nothing visible
+    if (is_unbounded(b)) {
+      geo.unbounded.push_back(i);
+    } else {
+      boxes.push_back(b);
+      finite.push_back(i);
+    }
+  }
+  geo.bvh = make_bvh(boxes);
+  for (int& item : geo.bvh.items) item = finite[item];
   geo.set = std::move(set);
   return geo;
 }
 
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
+                             uint32_t skip_flags, QueryScratch& scratch) {
+  const CsgRay cr = make_csg_ray(ray);
+  std::optional<CsgEvent> best;
+  double t_best = t_max;
+  auto test = [&](int item, double& t_far) {
+    if (auto e = nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg)) {
+      best = e;
+      t_far = e->t;
+    }
+    return false;
+  };
+  for (int item : geo.unbounded) test(item, t_best);
+  traverse_bvh(geo.bvh, cr.box_ray, t_min, t_best, test);
+  if (!best) return std::nullopt;
+  return make_hit(geo, ray, *best);
+}
+
+std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
                              uint32_t skip_flags) {
-  Hit best;
-  best.t = t_max;
-  bool found = false;
-  for (int root : geo.set.roots) found |= nearest(geo.set, root, ray, t_min, best, skip_flags);
-  if (!found) return std::nullopt;
-  best.point = ray_at(ray, best.t);
-  return best;
+  return intersect(geo, ray, t_min, t_max, skip_flags, thread_scratch());
+}
+
+bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,
+              QueryScratch& scratch) {
+  const CsgRay cr = make_csg_ray(ray);
+  auto test = [&](int item, double& t_far) {
+    return nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg).has_value();
+  };
+  double t_far = t_max;
+  for (int item : geo.unbounded)
+    if (test(item, t_far)) return true;
+  return traverse_bvh(geo.bvh, cr.box_ray, t_min, t_far, test);
 }
 
 bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags) {
-  return intersect(geo, ray, t_min, t_max, skip_flags).has_value();
+  return occluded(geo, ray, t_min, t_max, skip_flags, thread_scratch());
+}
+
+bool inside_any(const SceneGeometry& geo, const Vec3& point) {
+  for (int item : geo.items)
+    if (inside(geo.program, item, point)) return true;
+  return false;
 }
 
 }  // namespace solidray

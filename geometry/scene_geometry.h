@@ -1,6 +1,8 @@
 // The built, queryable geometry of a scene: closest-hit and any-hit ray queries.
 #pragma once
 
+#include "geometry/bvh.h"
+#include "geometry/csg.h"
 #include "geometry/shapes.h"
 
 #include <optional>
@@ -15,13 +17,24 @@ struct Hit {
   double t = kInfinity;
   Vec3 point{0.0};
   Vec3 normal{0.0, 1.0, 0.0};
-  int shape = kNoShape;  // the primitive whose surface was hit
+  Vec3 shading_normal{0.0, 1.0, 0.0};  // interpolated for smooth triangles/meshes, else == normal
+  int shape = kNoShape;                // the primitive whose surface was hit
+  int face = 0;                        // the face of a mesh
 };
 
 // Geometry prepared for ray queries. Built once, then read-only and shared by all threads.
 struct SceneGeometry {
   ShapeSet set;
-  std::vector<Aabb> world_bounds;  // per shape, world space (infinite for planes)
+  std::vector<Aabb> world_bounds;  // per shape, its own transform only (infinite for planes)
+  CsgProgram program;              // the compiled shapes
+  std::vector<int> items;          // top-level program nodes (top-level unions dissolved)
+  Bvh bvh;                         // over the items with finite bounds (items indices)
+  std::vector<int> unbounded;      // items with infinite bounds (planes, quadrics), tested always
+};
+
+// Per-thread working memory of the queries; passing one avoids the thread-local default.
+struct QueryScratch {
+  CsgScratch csg;
 };
 
 // Prepares a shape set for queries.
@@ -29,9 +42,17 @@ SceneGeometry build_geometry(ShapeSet set);
 // Nearest hit with t in (t_min, t_max), skipping shapes whose flags intersect skip_flags.
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
                              uint32_t skip_flags = 0);
+// The same with explicit scratch memory.
+std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
+                             uint32_t skip_flags, QueryScratch& scratch);
 // True when any surface lies on the ray in (t_min, t_max), skipping shapes with skip_flags.
 bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags = 0);
-// World bounds of one shape (empty for an empty shape, infinite for unbounded ones).
+// The same with explicit scratch memory.
+bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,
+              QueryScratch& scratch);
+// True when a world point is inside a top-level object (POV-Ray's Inside_Object over the roots).
+bool inside_any(const SceneGeometry& geo, const Vec3& point);
+// World bounds of one shape under its own transform (empty for an empty shape, infinite for unbounded ones).
 Aabb shape_bounds(const ShapeSet& set, int shape);
 
 }  // namespace solidray

@@ -12,6 +12,7 @@ namespace solidray {
 
 constexpr int kNoShape = -1;
 constexpr int kNoMaterial = -1;
+constexpr int kNoNormal = -1;  // a mesh face without per-vertex normals
 
 // sphere { center, radius }
 struct Sphere {
@@ -31,6 +32,80 @@ struct Plane {
   double distance = 0.0;
 };
 
+// cylinder { base, cap, radius [open] }; `open` removes the end caps (the surface, not the solid).
+struct Cylinder {
+  Vec3 base{0.0};
+  Vec3 cap{0.0, 1.0, 0.0};
+  double radius = 1.0;
+  bool open = false;
+};
+
+// cone { base, base_radius, cap, cap_radius [open] }.
+struct Cone {
+  Vec3 base{0.0};
+  double base_radius = 1.0;
+  Vec3 cap{0.0, 1.0, 0.0};
+  double cap_radius = 0.0;
+  bool open = false;
+};
+
+// disc { center, normal, radius [, hole_radius] }: an open surface; its inside is the half-space
+// behind the normal, (p - center)·normal < 0 (POV-Ray).
+struct Disc {
+  Vec3 center{0.0};
+  Vec3 normal{0.0, 0.0, 1.0};
+  double radius = 1.0;
+  double hole_radius = 0.0;
+};
+
+// torus { major, minor }: in the XZ plane around the y axis.
+struct Torus {
+  double major = 1.0;
+  double minor = 0.25;
+};
+
+// quadric { <A,B,C>, <D,E,F>, <G,H,I>, J }:
+// A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J = 0, inside where negative.
+struct Quadric {
+  Vec3 squares{1.0, 1.0, 1.0};  // A B C
+  Vec3 mixed{0.0};              // D E F (xy, xz, yz)
+  Vec3 linear{0.0};             // G H I
+  double constant = -1.0;       // J
+};
+
+// triangle { p0, p1, p2 }: an open surface (never inside).
+struct Triangle {
+  Vec3 p0{0.0}, p1{1.0, 0.0, 0.0}, p2{0.0, 1.0, 0.0};
+};
+
+// smooth_triangle { p0, n0, p1, n1, p2, n2 }: shading normals interpolated across the face.
+struct SmoothTriangle {
+  Vec3 p0{0.0}, p1{1.0, 0.0, 0.0}, p2{0.0, 1.0, 0.0};
+  Vec3 n0{0.0, 0.0, 1.0}, n1{0.0, 0.0, 1.0}, n2{0.0, 0.0, 1.0};
+};
+
+// polygon { N, points }: coplanar points (2-D points are given with z = 0); a sub-polygon is closed
+// by repeating its first point, and the sub-polygons combine by the even-odd rule. Open surface.
+struct Polygon {
+  std::vector<Vec3> points;
+};
+
+// One mesh face: vertex indices and, for smooth faces, normal indices (kNoNormal when flat).
+struct MeshFace {
+  int v[3] = {0, 0, 0};
+  int n[3] = {kNoNormal, kNoNormal, kNoNormal};
+};
+
+// mesh / mesh2: shared vertices and normals, faces indexing them. With `inside_vector` the mesh is
+// a closed solid whose inside is decided by crossing parity; without it, an open surface.
+struct Mesh {
+  std::vector<Vec3> vertices;
+  std::vector<Vec3> normals;
+  std::vector<MeshFace> faces;
+  bool has_inside_vector = false;
+  Vec3 inside_vector{0.0, 0.0, 1.0};
+};
+
 enum class CsgOp : uint8_t { union_op, merge_op, intersection_op, difference_op };
 
 // union / merge / intersection / difference of child shapes (indices into ShapeSet::shapes).
@@ -39,7 +114,8 @@ struct Csg {
   std::vector<int> children;
 };
 
-using ShapeGeom = std::variant<Sphere, Box, Plane, Csg>;
+using ShapeGeom = std::variant<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Triangle,
+                               SmoothTriangle, Polygon, Mesh, Csg>;
 
 // Object flags from the scene language; a ray kind skips the objects carrying its flag.
 enum ShapeFlags : uint32_t {
@@ -49,7 +125,10 @@ enum ShapeFlags : uint32_t {
   kHollow = 1u << 3,
 };
 
-// One node: its geometry, its object-to-world transform and what the renderer attaches to it.
+// One node: its geometry, its own transform and what the renderer attaches to it.
+// Frames: `world_from_object` of a CSG child, clipped_by shape or bounded_by shape is relative to its
+// owner's object space (world = owner's world ∘ own), so transforms written after the children or
+// the clip only change the owner. Flags and `inverse` of a CSG node apply to all of its children.
 struct Shape {
   ShapeGeom geom;
   Transform world_from_object;

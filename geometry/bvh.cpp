@@ -1,0 +1,185 @@
+#include "geometry/bvh.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace solidray {
+namespace {
+
+// Float bounds that contain the double ones: round the low corner down and the high corner up.
+float round_down(double x) {
+  float f = float(x);
+  return double(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+}
+float round_up(double x) {
+  float f = float(x);
+  return double(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+}
+
+double half_area(const Aabb& b) {
+  if (is_empty(b)) return 0.0;
+  const Vec3 e = b.hi - b.lo;
+  return e.x * e.y + e.y * e.z + e.z * e.x;
+}
+
+Vec3 centroid(const Aabb& b) { return 0.5 * (b.lo + b.hi); }
+
+// The build state: boxes and centroids of all items, the item order being permuted in place.
+struct Builder {
+  const std::vector<Aabb>& boxes;
+  const BvhSettings& settings;
+  std::vector<int> order;
+  std::vector<BvhNode> nodes;
+};
+
+struct Split {
+  int axis = -1;
+  int mid = 0;  // items [begin, mid) go left
+};
+
+// Binned SAH on the widest centroid axis; returns no axis when a leaf is cheaper.
+Split split_sah(Builder& b, int begin, int end, const Aabb& node_box) {
+  const int count = end - begin;
+  Aabb cbox;
+  for (int i = begin; i < end; i++) cbox = merge(cbox, centroid(b.boxes[b.order[i]]));
+  const Vec3 extent = cbox.hi - cbox.lo;
+  int axis = 0;
+  if (extent.y > extent[axis]) axis = 1;
+  if (extent.z > extent[axis]) axis = 2;
+  if (!(extent[axis] > 0.0)) return {};  // all centroids coincide: no split separates them
+
+  const int bins = std::clamp(b.settings.bins, 2, 32);
+  Aabb bin_box[32];
+  int bin_count[32] = {};
+  const double scale = bins / extent[axis];
+  auto bin_of = [&](int item) {
+    const int k = int((centroid(b.boxes[item])[axis] - cbox.lo[axis]) * scale);
+    return std::clamp(k, 0, bins - 1);
+  };
+  for (int i = begin; i < end; i++) {
+    const int k = bin_of(b.order[i]);
+    bin_count[k]++;
+    bin_box[k] = merge(bin_box[k], b.boxes[b.order[i]]);
+  }
+  // Sweep from the right to get suffix areas, then from the left to evaluate each boundary.
+  double right_area[32];
+  int right_count[32];
+  Aabb acc;
+  int n = 0;
+  for (int k = bins - 1; k > 0; k--) {
+    acc = merge(acc, bin_box[k]);
+    n += bin_count[k];
+    right_area[k] = half_area(acc);
+    right_count[k] = n;
+  }
+  double best_cost = kInfinity;
+  int best_k = -1;
+  acc = Aabb{};
+  n = 0;
+  for (int k = 1; k < bins; k++) {
+    acc = merge(acc, bin_box[k - 1]);
+    n += bin_count[k - 1];
+    if (n == 0 || right_count[k] == 0) continue;
+    const double cost = half_area(acc) * n + right_area[k] * right_count[k];
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_k = k;
+    }
+  }
+  const double parent_area = std::max(half_area(node_box), 1e-300);
+  const double split_cost = b.settings.node_cost + b.settings.item_cost * best_cost / parent_area;
+  const double leaf_cost = b.settings.item_cost * count;
+  if (best_k < 0 || (count <= b.settings.max_leaf_items && split_cost >= leaf_cost)) {
+    if (count <= b.settings.max_leaf_items) return {};
+    // Fallback: halves split by centroid order, which always makes progress.
+    const int mid = begin + count / 2;
+    std::nth_element(b.order.begin() + begin, b.order.begin() + mid, b.order.begin() + end, [&](int x, int y) {
+      const double cx = centroid(b.boxes[x])[axis], cy = centroid(b.boxes[y])[axis];
+      return cx < cy || (cx == cy && x < y);
+    });
+    return {axis, mid};
+  }
+  // Stable partition keeps the order deterministic for equal inputs.
+  const auto it = std::stable_partition(b.order.begin() + begin, b.order.begin() + end,
+                                        [&](int item) { return bin_of(item) < best_k; });
+  return {axis, int(it - b.order.begin())};
+}
+
+// Builds the subtree over order[begin, end) and returns its node index.
+uint32_t build(Builder& b, int begin, int end, int depth) {
+  Aabb box;
+  for (int i = begin; i < end; i++) box = merge(box, b.boxes[b.order[i]]);
+  const uint32_t index = uint32_t(b.nodes.size());
+  BvhNode node{};
+  for (int a = 0; a < 3; a++) {
+    node.lo[a] = round_down(box.lo[a]);
+    node.hi[a] = round_up(box.hi[a]);
+  }
+  b.nodes.push_back(node);
+  // The depth cap keeps every traversal within its fixed stack.
+  const int count = end - begin;
+  Split split;
+  if (count > 1 && depth < kBvhStackSize - 2) split = split_sah(b, begin, end, box);
+  if (split.axis < 0 && count > 65535) split = {0, begin + count / 2};  // coincident centroids
+  if (split.axis < 0) {
+    b.nodes[index].index = uint32_t(begin);
+    b.nodes[index].count = uint16_t(count);
+    return index;
+  }
+  build(b, begin, split.mid, depth + 1);
+  const uint32_t right = build(b, split.mid, end, depth + 1);
+  b.nodes[index].index = right;
+  b.nodes[index].count = 0;
+  b.nodes[index].axis = uint16_t(split.axis);
+  return index;
+}
+
+}  // namespace
+
+Bvh make_bvh(const std::vector<Aabb>& boxes, const BvhSettings& settings) {
+  Bvh bvh;
+  if (boxes.empty()) return bvh;
+  Builder b{boxes, settings, {}, {}};
+  b.order.resize(boxes.size());
+  for (size_t i = 0; i < boxes.size(); i++) b.order[i] = int(i);
+  b.nodes.reserve(2 * boxes.size());
+  build(b, 0, int(boxes.size()), 0);
+  bvh.nodes = std::move(b.nodes);
+  bvh.items = std::move(b.order);
+  return bvh;
+}
+
+BvhRay make_bvh_ray(const Ray& ray) {
+  BvhRay r;
+  r.origin = ray.origin;
+  for (int a = 0; a < 3; a++) {
+    // A zero component would give 0 * inf = NaN on a slab through the origin; a huge finite
+    // reciprocal gives the right answer (the slab is hit everywhere or nowhere).
+    const double d = ray.dir[a];
+    r.inv_dir[a] = d != 0.0 ? 1.0 / d : std::copysign(1e300, d);
+    r.negative[a] = std::signbit(d) ? 1 : 0;
+  }
+  return r;
+}
+
+bool hit_box(const BvhRay& r, const Aabb& box, double t0, double t1, double* t_enter) {
+  if (is_empty(box)) return false;
+  for (int a = 0; a < 3; a++) {
+    if (std::isinf(box.lo[a]) && std::isinf(box.hi[a])) continue;  // unbounded along this axis
+    double tn = (box.lo[a] - r.origin[a]) * r.inv_dir[a];
+    double tf = (box.hi[a] - r.origin[a]) * r.inv_dir[a];
+    if (tn > tf) std::swap(tn, tf);
+    if (std::isnan(tn)) tn = -kInfinity;
+    if (std::isnan(tf)) tf = kInfinity;
+    // Padding of a few ulps (as pbrt's gamma(3)) so rounding never rejects a touching ray.
+    tf += std::abs(tf) * 4.0 * std::numeric_limits<double>::epsilon();
+    tn -= std::abs(tn) * 4.0 * std::numeric_limits<double>::epsilon();
+    if (tn > t0) t0 = tn;
+    if (tf < t1) t1 = tf;
+    if (t0 > t1) return false;
+  }
+  if (t_enter) *t_enter = t0;
+  return true;
+}
+
+}  // namespace solidray

@@ -1,0 +1,576 @@
+#include "geometry/csg.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace solidray {
+namespace {
+
+// Relative tolerance when deciding whether a transform is a similarity or axis-aligned, so that
+// it can be folded into the primitive's parameters.
+constexpr double kFoldTolerance = 1e-12;
+
+// ---------------------------------------------------------------------------------------------
+// Compilation
+
+// The upper 3x3 of a transform is s·R (a rotation times a uniform scale): returns s, or 0.
+double similarity_scale(const Transform& t) {
+  const Vec3 c0(t.m[0]), c1(t.m[1]), c2(t.m[2]);
+  const double l0 = glm::dot(c0, c0), l1 = glm::dot(c1, c1), l2 = glm::dot(c2, c2);
+  const double tol = kFoldTolerance * l0;
+  if (std::abs(l0 - l1) > tol || std::abs(l0 - l2) > tol) return 0.0;
+  if (std::abs(glm::dot(c0, c1)) > tol || std::abs(glm::dot(c0, c2)) > tol || std::abs(glm::dot(c1, c2)) > tol)
+    return 0.0;
+  return std::sqrt(l0);
+}
+
+// True when the upper 3x3 is diagonal (scales along the axes only).
+bool axis_aligned(const Transform& t) {
+  const double scale = std::abs(t.m[0][0]) + std::abs(t.m[1][1]) + std::abs(t.m[2][2]);
+  for (int c = 0; c < 3; c++)
+    for (int r = 0; r < 3; r++)
+      if (c != r && std::abs(t.m[c][r]) > kFoldTolerance * scale) return false;
+  return true;
+}
+
+// Turns a shape description into a program leaf, folding the transform into the parameters when
+// the result is the same primitive (cheaper: no per-ray transform).
+CsgLeaf make_leaf(const ShapeGeom& geom, const Transform& w, CsgProgram& prog) {
+  CsgLeaf leaf;
+  leaf.world_from_object = w;
+  leaf.identity = is_identity(w);
+  auto keep = [&](PrimGeom g) {
+    leaf.geom = std::move(g);
+    return leaf;
+  };
+  auto folded = [&](PrimGeom g) {
+    leaf.geom = std::move(g);
+    leaf.world_from_object = Transform{};
+    leaf.identity = true;
+    return leaf;
+  };
+  const double s = similarity_scale(w);
+  auto point = [&](const Vec3& p) { return apply_point(w.m, p); };
+  return std::visit(
+      [&](const auto& g) -> CsgLeaf {
+        using T = std::decay_t<decltype(g)>;
+        if constexpr (std::is_same_v<T, Sphere>) {
+          if (s > 0.0) return folded(Sphere{point(g.center), g.radius * s});
+          return keep(g);
+        } else if constexpr (std::is_same_v<T, Box>) {
+          if (axis_aligned(w)) {
+            const Vec3 a = point(g.lo), b = point(g.hi);
+            return folded(Box{glm::min(a, b), glm::max(a, b)});
+          }
+          return keep(g);
+        } else if constexpr (std::is_same_v<T, Plane>) {
+          // n·p < d in object space with p = A q + b (A, b: the inverse) is (Aᵀn)·q < d - n·b.
+          const glm::dmat3 a(w.inv);
+          const Vec3 b(w.inv[3]);
+          const Vec3 n = glm::transpose(a) * g.normal;
+          const double len = glm::length(n);
+          if (!(len > 0.0)) return keep(g);
+          return folded(Plane{n / len, (g.distance - glm::dot(g.normal, b)) / len});
+        } else if constexpr (std::is_same_v<T, Cylinder> || std::is_same_v<T, Cone>) {
+          Cone c;
+          if constexpr (std::is_same_v<T, Cylinder>) c = as_cone(g);
+          else c = g;
+          if (s > 0.0)
+            return folded(Cone{point(c.base), c.base_radius * s, point(c.cap), c.cap_radius * s, c.open});
+          return keep(c);
+        } else if constexpr (std::is_same_v<T, Disc>) {
+          if (s > 0.0)
+            return folded(Disc{point(g.center), apply_vector(w.m, g.normal) / s, g.radius * s, g.hole_radius * s});
+          return keep(g);
+        } else if constexpr (std::is_same_v<T, Triangle>) {
+          return folded(Triangle{point(g.p0), point(g.p1), point(g.p2)});
+        } else if constexpr (std::is_same_v<T, SmoothTriangle>) {
+          return folded(SmoothTriangle{point(g.p0), point(g.p1), point(g.p2), apply_normal(w, g.n0),
+                                       apply_normal(w, g.n1), apply_normal(w, g.n2)});
+        } else if constexpr (std::is_same_v<T, Polygon>) {
+          // An affine map keeps a polygon planar and its even-odd regions, so fold it always.
+          Polygon p;
+          for (const Vec3& v : g.points) p.points.push_back(point(v));
+          return folded(prepare_polygon(p));
+        } else if constexpr (std::is_same_v<T, Mesh>) {
+          prog.meshes.push_back(prepare_mesh(g));
+          return keep(MeshRef{int(prog.meshes.size()) - 1});
+        } else if constexpr (std::is_same_v<T, Torus> || std::is_same_v<T, Quadric>) {
+          return keep(g);
+        } else {
+          return keep(Sphere{Vec3(0.0), 0.0});  // Csg never reaches here
+        }
+      },
+      geom);
+}
+
+Aabb prim_bounds(const CsgProgram& prog, const PrimGeom& g) {
+  return std::visit(
+      [&](const auto& p) -> Aabb {
+        using T = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, MeshRef>) return bounds(prog.meshes[p.index]);
+        else return bounds(p);
+      },
+      g);
+}
+
+Aabb everything() { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
+
+// Box and outer state of an AND of operands (intersection, clipping): outside the box of any
+// operand that is outside there, the AND is outside too.
+void and_bounds(const CsgProgram& prog, const int* ops, int n, Aabb& box, bool& outer) {
+  bool any_false = false;
+  Aabb meet = everything(), all;
+  for (int i = 0; i < n; i++) {
+    const CsgNode& c = prog.nodes[ops[i]];
+    all = merge(all, c.box);
+    if (!c.outer) {
+      any_false = true;
+      meet = intersect_bounds(meet, c.box);
+    }
+  }
+  outer = !any_false;
+  box = any_false ? meet : all;
+  if (n == 0) box = Aabb{}, outer = false;
+}
+
+// Box and outer state of an OR of operands (union, merge).
+void or_bounds(const CsgProgram& prog, const int* ops, int n, Aabb& box, bool& outer, Aabb& surfaces) {
+  bool any_true = false;
+  Aabb all, meet_true = everything();
+  surfaces = Aabb{};
+  for (int i = 0; i < n; i++) {
+    const CsgNode& c = prog.nodes[ops[i]];
+    all = merge(all, c.box);
+    surfaces = merge(surfaces, c.surface_box);
+    if (c.outer) {
+      any_true = true;
+      meet_true = intersect_bounds(meet_true, c.box);
+    }
+  }
+  outer = any_true;
+  // With an operand inside everywhere outside its box, the union can only be outside within the
+  // common part of those boxes; surfaces may lie anywhere their own boxes allow.
+  box = any_true ? merge(meet_true, surfaces) : all;
+}
+
+OperandIndex make_operand_index(const CsgProgram& prog, const std::vector<int>& ops) {
+  OperandIndex index;
+  std::vector<Aabb> boxes;
+  std::vector<int> positions;
+  for (int p = 0; p < int(ops.size()); p++) {
+    const Aabb& b = prog.nodes[ops[p]].box;
+    if (is_empty(b)) continue;  // never active: its inside is constant
+    if (is_unbounded(b)) {
+      index.unbounded.push_back(p);
+    } else {
+      boxes.push_back(b);
+      positions.push_back(p);
+    }
+  }
+  index.bvh = make_bvh(boxes);
+  for (int& item : index.bvh.items) item = positions[item];
+  return index;
+}
+
+std::vector<int> compile_list(const ShapeSet& set, const std::vector<int>& shapes, const Transform& world,
+                              CsgProgram& prog) {
+  std::vector<int> nodes;
+  for (int s : shapes) nodes.push_back(compile_shape(set, s, world, 0, false, false, prog));
+  return nodes;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Evaluation
+
+// Leaf spans: the primitive's line crossings clipped to the window.
+CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                   uint32_t skip, CsgScratch& sc) {
+  const CsgLeaf& leaf = prog.leaves[n.leaf];
+  const Ray local = leaf.identity ? cr.ray
+                                  : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
+                                        apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+  const bool show = (n.flags & skip) == 0;
+  CsgSpans out;
+  out.begin = out.end = int(sc.events.size());
+  bool state = false;
+  auto add = [&](const Crossing& c) {
+    if (c.t <= lo) {
+      if (c.toggles) state = !state;
+      return;
+    }
+    const bool visible = c.visible && show;
+    if (!visible && !c.toggles) return;
+    if (out.end == out.begin) out.starts_inside = state != n.complement;
+    if (c.toggles) state = !state;
+    sc.events.push_back(CsgEvent{c.t, c.normal, visible ? id : kNoNode, c.face, c.u, c.v, state != n.complement});
+    out.end++;
+  };
+  if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
+    const PreparedMesh& mesh = prog.meshes[mr->index];
+    // A solid mesh needs its crossings before the window too, for the parity at its start.
+    const double from = mesh.mesh.has_inside_vector ? -kInfinity : lo;
+    sc.crossings.clear();
+    mesh_crossings(local, mesh, from, hi, [&](const Crossing& c) {
+      sc.crossings.push_back(c);
+      return false;
+    });
+    std::sort(sc.crossings.begin(), sc.crossings.end(), [](const Crossing& a, const Crossing& b) {
+      return a.t < b.t || (a.t == b.t && a.face < b.face);
+    });
+    for (const Crossing& c : sc.crossings) add(c);
+  } else {
+    const LineCrossings lc =
+        std::visit([&](const auto& g) -> LineCrossings {
+          if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return {};
+          else return line_crossings(local, g);
+        }, leaf.geom);
+    state = lc.starts_inside;
+    for (int i = 0; i < lc.count && lc.c[i].t < hi; i++) add(lc.c[i]);
+  }
+  if (out.end == out.begin) out.starts_inside = state != n.complement;
+  return out;
+}
+
+// The sweep that combines operand event lists (inputs[in_begin, in_end)) into the node's list,
+// appended to scratch.events. `total` counts all operands (including inactive ones, whose state
+// is constant and already in `count_in`, the number of operands inside at the window start).
+//
+// THE COINCIDENT-SURFACE RULE. Events of all operands closer than the tolerance form one cluster,
+// and a cluster is judged as a whole from the states just before and just after it:
+//  * union keeps every operand surface (POV-Ray shows interior surfaces); if several lie in one
+//    cluster, the operand written first wins.
+//  * merge / intersection (and so difference) are regularised: where the result's inside changes
+//    across the cluster, the surface shown is that of the first-written operand whose own inside
+//    changed the same way; where the result does not change, surfaces whose operand's inside did
+//    change are dropped (two boxes sharing a face: the face vanishes in a merge, a difference
+//    flush with a face cuts it away cleanly), while open or interior surfaces (no change of their
+//    operand's inside) are kept when the POV filter ("not inside any other" for merge, "inside all
+//    others" for intersection) holds on either side of the cluster.
+// The outcome depends only on which crossings coincide, never on rounding noise, so every pixel of
+// a coincident face gets the same answer.
+bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int in_end, bool first_only,
+           const CsgRay& cr, CsgScratch& sc) {
+  const bool is_and = op == CsgOp::intersection_op;
+  auto result = [&](int cnt) { return is_and ? cnt == total : cnt > 0; };
+  const int ob = int(sc.order.size());
+  for (int i = in_begin; i < in_end; i++)
+    for (int e = sc.inputs[i].begin; e < sc.inputs[i].end; e++)
+      sc.order.push_back({sc.events[e].t, i - in_begin, e});
+  std::sort(sc.order.begin() + ob, sc.order.end(), [](const detail::OrderKey& a, const detail::OrderKey& b) {
+    return a.t < b.t || (a.t == b.t && a.input < b.input);
+  });
+  const int m = int(sc.order.size());
+  int cnt = count_in;
+  const bool start = result(cnt) != complement;
+  for (int i = ob; i < m;) {
+    const double t0 = sc.order[i].t;
+    const double eps = kCoincidentRel * (cr.eps_scale + std::abs(t0));
+    int j = i;
+    const int stamp = ++sc.stamp;
+    const int cnt_before = cnt;
+    for (; j < m && sc.order[j].t - t0 <= eps; j++) {
+      detail::InputState& in = sc.inputs[in_begin + sc.order[j].input];
+      if (in.stamp != stamp) in.stamp = stamp, in.before = in.state;
+      const bool after = sc.events[sc.order[j].event].inside_after;
+      if (after != in.state) cnt += after ? 1 : -1;
+      in.state = after;
+    }
+    const bool rb = result(cnt_before), ra = result(cnt);
+    // Candidates, best = lowest operand then earliest t (the order within a cluster is by t).
+    int best = -1, best_input = 1 << 30;
+    auto consider = [&](int k) {
+      if (sc.order[k].input < best_input) best = sc.order[k].event, best_input = sc.order[k].input;
+    };
+    for (int k = i; k < j; k++) {
+      const CsgEvent& e = sc.events[sc.order[k].event];
+      if (e.leaf_node == kNoNode || (first_only && sc.order[k].input != 0)) continue;
+      if (op == CsgOp::union_op) {
+        consider(k);
+        continue;
+      }
+      const detail::InputState& in = sc.inputs[in_begin + sc.order[k].input];
+      if (rb != ra && in.before == rb && in.state == ra) consider(k);
+    }
+    if (best < 0 && op != CsgOp::union_op) {
+      for (int k = i; k < j; k++) {
+        const CsgEvent& e = sc.events[sc.order[k].event];
+        if (e.leaf_node == kNoNode || (first_only && sc.order[k].input != 0)) continue;
+        const detail::InputState& in = sc.inputs[in_begin + sc.order[k].input];
+        if (in.before != in.state) continue;
+        const int others_before = cnt_before - in.before, others_after = cnt - in.state;
+        const bool keep = is_and ? (others_before == total - 1 || others_after == total - 1)
+                                 : (others_before == 0 || others_after == 0);
+        if (keep) consider(k);
+      }
+    }
+    if (best >= 0) {
+      CsgEvent e = sc.events[best];
+      e.inside_after = ra != complement;
+      sc.events.push_back(e);
+    } else if (rb != ra) {
+      CsgEvent e;
+      e.t = t0;
+      e.inside_after = ra != complement;
+      sc.events.push_back(e);
+    }
+    i = j;
+  }
+  sc.order.resize(ob);
+  return start;
+}
+
+// Moves the events [from, end of scratch) down to `base` and returns the spans there.
+CsgSpans settle(CsgScratch& sc, int base, int from, bool start) {
+  const int n = int(sc.events.size()) - from;
+  if (from != base) std::copy(sc.events.begin() + from, sc.events.end(), sc.events.begin() + base);
+  sc.events.resize(base + n);
+  return {start, base, base + n};
+}
+
+CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                      uint32_t skip, CsgScratch& sc) {
+  const int base = int(sc.events.size());
+  if (n.count == 0) return {n.complement, base, base};
+  // Operands whose boxes the ray misses keep their outer state: only the others are evaluated.
+  const int ab = int(sc.active.size());
+  if (n.operand_index >= 0) {
+    const OperandIndex& index = prog.operand_indices[n.operand_index];
+    double t_far = hi;
+    traverse_bvh(index.bvh, cr.box_ray, lo, t_far, [&](int p, double&) {
+      sc.active.push_back(p);
+      return false;
+    });
+    sc.active.insert(sc.active.end(), index.unbounded.begin(), index.unbounded.end());
+    std::sort(sc.active.begin() + ab, sc.active.end());
+  } else {
+    for (int p = 0; p < n.count; p++) sc.active.push_back(p);
+  }
+  const int ib = int(sc.inputs.size());
+  int count_in = n.outer_count;
+  const int na = int(sc.active.size()) - ab;
+  for (int a = 0; a < na; a++) {
+    const int child = prog.links[n.first + sc.active[ab + a]];
+    const CsgSpans s = evaluate(prog, child, cr, lo, hi, skip, sc);
+    count_in += int(s.starts_inside) - int(prog.nodes[child].outer);
+    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, s.starts_inside});
+  }
+  sc.active.resize(ab);
+  const int ie = int(sc.inputs.size());
+  bool start;
+  const int from = int(sc.events.size());
+  if (ie == ib) {
+    const bool is_and = n.op == CsgOp::intersection_op;
+    start = (is_and ? count_in == n.count : count_in > 0) != n.complement;
+  } else {
+    start = sweep(n.op, n.complement, n.count, count_in, ib, ie, false, cr, sc);
+  }
+  sc.inputs.resize(ib);
+  return settle(sc, base, from, start);
+}
+
+// clipped_by: the node's surfaces survive only inside all clip objects, and its inside becomes
+// "inside the node and all clip objects" (POV-Ray's Inside_Object).
+CsgSpans apply_clip(const CsgProgram& prog, const CsgNode& n, CsgSpans x, const CsgRay& cr, double lo, double hi,
+                    CsgScratch& sc) {
+  if (x.end == x.begin && !x.starts_inside) return x;  // nothing to clip and outside everywhere
+  // Input 0 is the node itself (possibly without events); only its surfaces can survive.
+  const int ib = int(sc.inputs.size());
+  int count_in = int(x.starts_inside);
+  sc.inputs.push_back({x.begin, x.end, 0, x.starts_inside, x.starts_inside});
+  for (int k = 0; k < n.clip_count; k++) {
+    const CsgSpans s = evaluate(prog, prog.links[n.clip_first + k], cr, lo, hi, 0, sc);
+    if (s.end == s.begin && !s.starts_inside) {  // outside a clip object all along: nothing left
+      sc.inputs.resize(ib);
+      sc.events.resize(x.begin);
+      return {false, x.begin, x.begin};
+    }
+    count_in += int(s.starts_inside);
+    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, s.starts_inside});
+  }
+  const int ie = int(sc.inputs.size());
+  const int from = int(sc.events.size());
+  const bool start = sweep(CsgOp::intersection_op, false, 1 + n.clip_count, count_in, ib, ie, true, cr, sc);
+  sc.inputs.resize(ib);
+  return settle(sc, x.begin, from, start);
+}
+
+// bounded_by: POV-Ray skips the object when the ray misses the bound and starts outside it.
+bool ray_in_bound(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                  CsgScratch& sc) {
+  for (int k = 0; k < n.bound_count; k++) {
+    const CsgSpans s = evaluate(prog, prog.links[n.bound_first + k], cr, lo, hi, 0, sc);
+    sc.events.resize(s.begin);
+    if (s.starts_inside || s.end > s.begin) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint32_t parent_flags, bool complement,
+                  bool parent_parity, CsgProgram& prog) {
+  const Shape& shape = set.shapes[index];
+  const Transform world = then(shape.world_from_object, parent);
+  CsgNode node;
+  node.shape = index;
+  node.flags = parent_flags | shape.flags;
+  node.complement = shape.inverse != complement;
+  const bool parity = parent_parity != node.complement;
+  const int id = int(prog.nodes.size());
+  prog.nodes.push_back(node);
+  if (const Csg* csg = std::get_if<Csg>(&shape.geom)) {
+    node.is_leaf = false;
+    std::vector<int> ops;
+    for (size_t i = 0; i < csg->children.size(); i++) {
+      const bool subtract = csg->op == CsgOp::difference_op && i > 0;
+      ops.push_back(compile_shape(set, csg->children[i], world, node.flags, subtract, parity, prog));
+    }
+    node.op = csg->op == CsgOp::difference_op ? CsgOp::intersection_op : csg->op;
+    if (node.complement && node.op == CsgOp::union_op) node.op = CsgOp::merge_op;
+    node.first = int(prog.links.size());
+    node.count = int(ops.size());
+    prog.links.insert(prog.links.end(), ops.begin(), ops.end());
+    bool outer = false;
+    if (node.op == CsgOp::intersection_op) {
+      and_bounds(prog, ops.data(), node.count, node.box, outer);
+      Aabb surfaces;
+      for (int c : ops) surfaces = merge(surfaces, prog.nodes[c].surface_box);
+      node.surface_box = intersect_bounds(node.box, surfaces);
+    } else {
+      or_bounds(prog, ops.data(), node.count, node.box, outer, node.surface_box);
+    }
+    node.outer = outer != node.complement;
+    for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
+    if (node.count >= kCsgBvhMinOperands) {
+      prog.operand_indices.push_back(make_operand_index(prog, ops));
+      node.operand_index = int(prog.operand_indices.size()) - 1;
+    }
+  } else {
+    node.is_leaf = true;
+    node.flip_normal = parity;
+    prog.leaves.push_back(make_leaf(shape.geom, world, prog));
+    node.leaf = int(prog.leaves.size()) - 1;
+    const CsgLeaf& leaf = prog.leaves[node.leaf];
+    const Aabb local = prim_bounds(prog, leaf.geom);
+    node.surface_box = leaf.identity ? local : transform_bounds(leaf.world_from_object, local);
+    // A disc's inside is a half-space, not bounded by its surface.
+    node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
+    node.outer = node.complement;
+  }
+  if (!shape.clipped_by.empty()) {
+    const std::vector<int> clips = compile_list(set, shape.clipped_by, world, prog);
+    node.clip_first = int(prog.links.size());
+    node.clip_count = int(clips.size());
+    prog.links.insert(prog.links.end(), clips.begin(), clips.end());
+    // The clipped node is an AND of itself and its clips for inside and bounds.
+    prog.nodes[id] = node;
+    std::vector<int> all{id};
+    all.insert(all.end(), clips.begin(), clips.end());
+    Aabb box;
+    bool outer;
+    and_bounds(prog, all.data(), int(all.size()), box, outer);
+    for (int c : clips)
+      if (!prog.nodes[c].outer) node.surface_box = intersect_bounds(node.surface_box, prog.nodes[c].box);
+    node.box = box;
+    node.outer = outer;
+  }
+  if (!shape.bounded_by.empty()) {
+    const std::vector<int> bounds_nodes = compile_list(set, shape.bounded_by, world, prog);
+    node.bound_first = int(prog.links.size());
+    node.bound_count = int(bounds_nodes.size());
+    prog.links.insert(prog.links.end(), bounds_nodes.begin(), bounds_nodes.end());
+  }
+  prog.nodes[id] = node;
+  return id;
+}
+
+CsgRay make_csg_ray(const Ray& ray) {
+  CsgRay cr;
+  cr.ray = ray;
+  cr.box_ray = make_bvh_ray(ray);
+  const double speed = glm::length(ray.dir);
+  const Vec3 o = glm::abs(ray.origin);
+  cr.eps_scale = (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
+  return cr;
+}
+
+CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi, uint32_t skip,
+                  CsgScratch& sc) {
+  const CsgNode& n = prog.nodes[id];
+  const int base = int(sc.events.size());
+  if (!hit_box(cr.box_ray, n.box, lo, hi)) return {n.outer, base, base};
+  // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
+  if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
+  CsgSpans s = n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
+  if (n.clip_count > 0) s = apply_clip(prog, n, s, cr, lo, hi, sc);
+  return s;
+}
+
+std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi,
+                                        uint32_t skip, CsgScratch& sc) {
+  const CsgNode& n = prog.nodes[id];
+  if (n.flags & skip) return std::nullopt;
+  if (!hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
+  const CsgSpans s = evaluate(prog, id, cr, lo, hi, skip, sc);
+  std::optional<CsgEvent> best;
+  for (int i = s.begin; i < s.end; i++) {
+    if (sc.events[i].leaf_node != kNoNode && sc.events[i].t > lo && sc.events[i].t < hi) {
+      best = sc.events[i];
+      break;
+    }
+  }
+  sc.events.resize(s.begin);
+  return best;
+}
+
+bool inside(const CsgProgram& prog, int id, const Vec3& p) {
+  const CsgNode& n = prog.nodes[id];
+  bool in;
+  if (n.is_leaf) {
+    const CsgLeaf& leaf = prog.leaves[n.leaf];
+    const Vec3 q = leaf.identity ? p : apply_point(leaf.world_from_object.inv, p);
+    in = std::visit(
+        [&](const auto& g) -> bool {
+          if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return inside(q, prog.meshes[g.index]);
+          else return inside(q, g);
+        },
+        leaf.geom);
+  } else if (n.op == CsgOp::intersection_op) {
+    in = n.count > 0;
+    for (int k = 0; k < n.count && in; k++) in = inside(prog, prog.links[n.first + k], p);
+  } else {
+    in = false;
+    for (int k = 0; k < n.count && !in; k++) in = inside(prog, prog.links[n.first + k], p);
+  }
+  in = in != n.complement;
+  for (int k = 0; k < n.clip_count && in; k++) in = inside(prog, prog.links[n.clip_first + k], p);
+  return in;
+}
+
+void event_normals(const CsgProgram& prog, const CsgEvent& e, Vec3& normal, Vec3& shading) {
+  const CsgNode& n = prog.nodes[e.leaf_node];
+  const CsgLeaf& leaf = prog.leaves[n.leaf];
+  Vec3 ng = e.normal, ns{0.0};
+  bool smooth = false;
+  if (const SmoothTriangle* st = std::get_if<SmoothTriangle>(&leaf.geom)) {
+    ns = shading_normal(*st, e.u, e.v);
+    smooth = true;
+  } else if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
+    ns = shading_normal(prog.meshes[mr->index], e.face, e.u, e.v);
+    smooth = true;
+  }
+  if (!leaf.identity) {
+    ng = apply_normal(leaf.world_from_object, ng);
+    if (smooth) ns = apply_normal(leaf.world_from_object, ns);
+  }
+  const double len = glm::length(ng);
+  normal = len > 0.0 ? ng / len : Vec3(0.0, 1.0, 0.0);
+  shading = smooth ? glm::normalize(ns) : normal;
+  if (n.flip_normal) {
+    normal = -normal;
+    shading = -shading;
+  }
+}
+
+}  // namespace solidray

@@ -1,0 +1,139 @@
+// CSG by ray spans (Roth): every node answers a ray with its inside state at the start of a ray
+// window and the sorted events where that state changes or a visible surface lies. Parents combine
+// their operands' events by a sweep, with POV-Ray 3.7's surface rules (see csg.cpp for the rule
+// on coincident surfaces). A ShapeSet is first compiled into a flat program of nodes: transforms
+// composed, differences turned into intersections with complemented operands, bounds computed.
+#pragma once
+
+#include "geometry/bvh.h"
+#include "geometry/primitives.h"
+
+#include <variant>
+
+namespace solidray {
+
+constexpr int kNoNode = -1;
+
+// Crossings closer than this (relative to the ray's scale, see CsgRay) are one event: it decides
+// coincident surfaces deterministically, far above rounding noise and far below any real feature.
+constexpr double kCoincidentRel = 1e-9;
+// An operation with at least this many operands gets a hierarchy over their boxes.
+constexpr int kCsgBvhMinOperands = 6;
+
+// A mesh leaf refers to a prepared mesh of the program.
+struct MeshRef {
+  int index = -1;
+};
+
+// The primitives a program leaf can hold (cylinders become cones, polygons and meshes prepared).
+using PrimGeom = std::variant<Sphere, Box, Plane, Cone, Disc, Torus, Quadric, Triangle, SmoothTriangle,
+                              PreparedPolygon, MeshRef>;
+
+// A primitive with its composed world transform; `identity` when it was folded into the geometry.
+struct CsgLeaf {
+  PrimGeom geom;
+  Transform world_from_object;
+  bool identity = true;
+};
+
+// The operands of a big operation: a hierarchy over the finite ones, the rest always tested.
+struct OperandIndex {
+  Bvh bvh;
+  std::vector<int> unbounded;  // operand positions with infinite boxes
+};
+
+// One compiled node. Differences are intersections whose later operands are complemented, and a
+// complemented union filters like a merge (POV-Ray's De Morgan rewrite), so op is never difference.
+struct CsgNode {
+  bool is_leaf = true;
+  CsgOp op = CsgOp::union_op;
+  bool complement = false;   // the inside is complemented (inverse, or a difference's operand)
+  bool flip_normal = false;  // leaf: odd number of complements from the root, so normals reverse
+  bool outer = false;        // inside state of every point outside `box`
+  uint32_t flags = 0;        // own flags and all ancestors'
+  int shape = kNoShape;      // the ShapeSet shape this node came from (a leaf's is Hit::shape)
+  int leaf = -1;             // index into CsgProgram::leaves
+  int first = 0, count = 0;  // operands: links[first .. first + count)
+  int clip_first = 0, clip_count = 0;
+  int bound_first = 0, bound_count = 0;
+  int operand_index = -1;    // index into CsgProgram::operand_indices, or -1
+  int outer_count = 0;       // number of operands whose `outer` is true
+  Aabb box;                  // holds every surface and every point whose inside is not `outer`
+  Aabb surface_box;          // holds every visible surface
+};
+
+// A compiled scene: nodes linked by index.
+struct CsgProgram {
+  std::vector<CsgNode> nodes;
+  std::vector<CsgLeaf> leaves;
+  std::vector<int> links;
+  std::vector<PreparedMesh> meshes;
+  std::vector<OperandIndex> operand_indices;
+};
+
+// One event along a ray: where a node's inside state may change and/or a surface lies.
+struct CsgEvent {
+  double t = 0.0;
+  Vec3 normal{0.0};          // object-space normal of the leaf's primitive (not yet flipped)
+  int leaf_node = kNoNode;   // the leaf node whose surface lies here; kNoNode when none is visible
+  int face = 0;              // mesh face
+  float u = 0.f, v = 0.f;    // triangle barycentrics
+  bool inside_after = false; // the node's inside state just after t
+};
+
+// A ray with what span evaluation precomputes once.
+struct CsgRay {
+  Ray ray;
+  BvhRay box_ray;
+  double eps_scale = 1.0;  // coincidence tolerance at t is kCoincidentRel * (eps_scale + |t|)
+};
+
+namespace detail {
+struct OrderKey {
+  double t;
+  int input;
+  int event;
+};
+struct InputState {
+  int begin, end;
+  int stamp;
+  bool state, before;
+};
+}  // namespace detail
+
+// Working memory of span evaluation, reused from ray to ray so the hot path does not allocate.
+struct CsgScratch {
+  std::vector<CsgEvent> events;
+  std::vector<detail::OrderKey> order;
+  std::vector<detail::InputState> inputs;
+  std::vector<int> active;
+  std::vector<Crossing> crossings;  // a mesh leaf's crossings before sorting
+  int stamp = 0;
+};
+
+// The result of evaluating a node over (t_lo, t_hi): its inside state just after t_lo and its
+// events, sorted by t, in scratch.events[begin, end).
+struct CsgSpans {
+  bool starts_inside = false;
+  int begin = 0, end = 0;
+};
+
+// Compiles shape `index` of the set and its subtree under a parent's world transform and flags;
+// `complement` adds a complement (difference operand). Returns the root node index.
+int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint32_t parent_flags, bool complement,
+                  bool parent_parity, CsgProgram& program);
+// Prepares a ray for evaluation.
+CsgRay make_csg_ray(const Ray& ray);
+// Evaluates a node's spans; surfaces of leaves with flags in skip_flags are invisible (their
+// inside still counts). The result stays in scratch until the caller truncates it.
+CsgSpans evaluate(const CsgProgram& program, int node, const CsgRay& ray, double t_lo, double t_hi,
+                  uint32_t skip_flags, CsgScratch& scratch);
+// The nearest visible surface of a node in (t_lo, t_hi), leaving scratch as it was.
+std::optional<CsgEvent> nearest_surface(const CsgProgram& program, int node, const CsgRay& ray, double t_lo,
+                                        double t_hi, uint32_t skip_flags, CsgScratch& scratch);
+// POV-Ray's Inside_Object for a compiled node: the point test, clipped_by included.
+bool inside(const CsgProgram& program, int node, const Vec3& world_point);
+// Unit outward world normal of an event's surface, and its shading normal (smooth triangles).
+void event_normals(const CsgProgram& program, const CsgEvent& e, Vec3& normal, Vec3& shading);
+
+}  // namespace solidray
