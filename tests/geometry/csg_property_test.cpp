@@ -1,0 +1,253 @@
+// Seeded property tests of span CSG against POV-Ray's own algorithm run literally: gather every
+// primitive crossing, keep those passing the point-inside filters of all ancestors.
+#include "geometry/csg.h"
+#include "geometry/primitives.h"
+
+#include "tests/geometry/scene_builder.h"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+
+using namespace solidray;
+using namespace solidray::test;
+
+namespace {
+
+Mesh octahedron(const Vec3& c, double r) {
+  Mesh m;
+  m.vertices = {c + Vec3(r, 0, 0), c + Vec3(-r, 0, 0), c + Vec3(0, r, 0),
+                c + Vec3(0, -r, 0), c + Vec3(0, 0, r),  c + Vec3(0, 0, -r)};
+  const int f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  for (auto& tri : f) m.faces.push_back(MeshFace{{tri[0], tri[1], tri[2]}, {kNoNormal, kNoNormal, kNoNormal}});
+  m.has_inside_vector = true;
+  m.inside_vector = Vec3(0.3, 0.5, 0.7);
+  return m;
+}
+
+Vec3 rand_point(std::mt19937_64& rng, double s) { return {uniform(rng, -s, s), uniform(rng, -s, s), uniform(rng, -s, s)}; }
+
+int random_primitive(ShapeSet& set, std::mt19937_64& rng, bool allow_open) {
+  const int kinds = allow_open ? 11 : 8;
+  const int k = int(rng() % kinds);
+  const Vec3 c = rand_point(rng, 0.8);
+  const double r = uniform(rng, 0.3, 0.9);
+  ShapeGeom g;
+  switch (k) {
+    case 0: g = Sphere{c, r}; break;
+    case 1: g = Box{c - Vec3(r * 0.7, r, r * 0.5), c + Vec3(r, r * 0.6, r * 0.8)}; break;
+    case 2: g = Cylinder{c - Vec3(0, r, 0.2), c + Vec3(0.3, r, 0), r * 0.6, false}; break;
+    case 3: g = Cone{c - Vec3(0.2, r, 0), r * 0.8, c + Vec3(0, r, 0.3), r * 0.2, false}; break;
+    case 4: g = Torus{r, r * 0.35}; break;
+    case 5: g = Quadric{{1 / (r * r), 4, 2}, {0, 0, 0}, {0, 0, 0}, -1}; break;
+    case 6: g = octahedron(c, r); break;
+    case 7: g = Plane{random_dir(rng), uniform(rng, -0.5, 0.5)}; break;
+    case 8: g = Cylinder{c - Vec3(0, r, 0), c + Vec3(0, r, 0.2), r * 0.5, true}; break;
+    case 9: g = Disc{c, random_dir(rng), r, r * 0.3}; break;
+    default: g = Triangle{rand_point(rng, 1), rand_point(rng, 1), rand_point(rng, 1)}; break;
+  }
+  Transform t;
+  if (k == 4 || rng() % 4 == 0) {
+    t = then(scaling({uniform(rng, 0.6, 1.3), uniform(rng, 0.6, 1.3), uniform(rng, 0.6, 1.3)}),
+             rotation({uniform(rng, 0, 360), uniform(rng, 0, 360), uniform(rng, 0, 360)}));
+    t = then(t, translation(k == 4 ? c : Vec3(0.0)));
+  }
+  const int id = add(set, g, t);
+  if (rng() % 6 == 0) set.shapes[id].inverse = true;
+  if (rng() % 10 == 0) set.shapes[id].clipped_by = {add(set, Sphere{rand_point(rng, 0.5), uniform(rng, 0.6, 1.2)})};
+  return id;
+}
+
+int random_tree(ShapeSet& set, std::mt19937_64& rng, int depth, bool allow_open) {
+  if (depth == 0 || rng() % 4 == 0) return random_primitive(set, rng, allow_open);
+  const CsgOp op = CsgOp(rng() % 4);
+  const int n = 2 + int(rng() % 3);
+  std::vector<int> ops;
+  for (int i = 0; i < n; i++) ops.push_back(random_tree(set, rng, depth - 1, allow_open));
+  const int id = add_csg(set, op, ops);
+  if (rng() % 6 == 0) set.shapes[id].inverse = true;
+  if (rng() % 5 == 0) set.shapes[id].world_from_object = rotation({uniform(rng, 0, 90), uniform(rng, 0, 90), 0});
+  return id;
+}
+
+// POV-Ray's algorithm on the compiled program: every visible leaf crossing, filtered by the
+// inside tests of the siblings at each level (union: none; merge: not inside any other;
+// intersection: inside all others) and by clip objects.
+void pov_candidates(const CsgProgram& prog, int id, const Ray& ray, std::vector<std::pair<double, int>>& out) {
+  const CsgNode& n = prog.nodes[id];
+  std::vector<std::pair<double, int>> mine;
+  if (n.is_leaf) {
+    const CsgRay cr = make_csg_ray(ray);
+    CsgScratch sc;
+    // The leaf's own crossings over the whole line (events double as crossings here).
+    const CsgSpans s = evaluate(prog, id, cr, -kInfinity, kInfinity, 0, sc);
+    for (int i = s.begin; i < s.end; i++)
+      if (sc.events[i].leaf_node != kNoNode) mine.push_back({sc.events[i].t, id});
+    // Clipping was already applied by evaluate; the filters below are the CSG ones.
+  } else {
+    for (int k = 0; k < n.count; k++) {
+      const int child = prog.links[n.first + k];
+      std::vector<std::pair<double, int>> sub;
+      pov_candidates(prog, child, ray, sub);
+      for (auto& c : sub) {
+        const Vec3 p = ray_at(ray, c.first);
+        bool keep = true;
+        for (int j = 0; j < n.count && keep; j++) {
+          if (j == k) continue;
+          const bool in = inside(prog, prog.links[n.first + j], p);
+          if (n.op == CsgOp::merge_op && in) keep = false;
+          if (n.op == CsgOp::intersection_op && !in) keep = false;
+        }
+        if (keep) mine.push_back(c);
+      }
+    }
+    for (auto& c : mine) {
+      const Vec3 p = ray_at(ray, c.first);
+      for (int j = 0; j < n.clip_count; j++)
+        if (!inside(prog, prog.links[n.clip_first + j], p)) c.second = kNoNode;
+    }
+  }
+  for (auto& c : mine)
+    if (c.second != kNoNode) out.push_back(c);
+}
+
+Ray random_ray(std::mt19937_64& rng) {
+  const Vec3 o = 5.0 * random_dir(rng);
+  return Ray{o, glm::normalize(rand_point(rng, 1.2) - o)};
+}
+
+}  // namespace
+
+TEST_CASE("csg property: spans agree with point inside tests along the ray", "[geometry]") {
+  const uint64_t seed = 1234567;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  int checked = 0;
+  for (int scene = 0; scene < 600; scene++) {
+    ShapeSet set;
+    const int root = random_tree(set, rng, 3, true);
+    CsgProgram prog;
+    const int node = compile_shape(set, root, Transform{}, 0, false, false, prog);
+    CsgScratch sc;
+    for (int r = 0; r < 60; r++) {
+      const Ray ray = random_ray(rng);
+      const CsgRay cr = make_csg_ray(ray);
+      const CsgSpans s = evaluate(prog, node, cr, 0.0, kInfinity, 0, sc);
+      std::vector<CsgEvent> ev(sc.events.begin() + s.begin, sc.events.begin() + s.end);
+      sc.events.resize(s.begin);
+      INFO("scene " << scene << " ray " << r);
+      for (size_t i = 1; i < ev.size(); i++) REQUIRE(ev[i - 1].t <= ev[i].t);  // sorted
+      bool state = s.starts_inside;
+      double prev = 0.0;
+      for (size_t i = 0; i <= ev.size(); i++) {
+        const double next = i < ev.size() ? ev[i].t : prev + 3.0;
+        if (next - prev > 1e-6) {
+          const double tm = 0.5 * (prev + next);
+          CHECK(inside(prog, node, ray_at(ray, tm)) == state);
+          checked++;
+        }
+        if (i < ev.size()) {
+          state = ev[i].inside_after;
+          prev = ev[i].t;
+        }
+      }
+    }
+  }
+  CHECK(checked > 10000);
+}
+
+TEST_CASE("csg property: nearest surface equals POV-Ray's gather-and-filter", "[geometry]") {
+  const uint64_t seed = 987654321;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  int hits = 0, total = 0, mismatches = 0;
+  for (int scene = 0; scene < 600; scene++) {
+    ShapeSet set;
+    const int root = random_tree(set, rng, 3, true);
+    CsgProgram prog;
+    const int node = compile_shape(set, root, Transform{}, 0, false, false, prog);
+    CsgScratch sc;
+    for (int r = 0; r < 60; r++) {
+      const Ray ray = random_ray(rng);
+      std::vector<std::pair<double, int>> cands;
+      pov_candidates(prog, node, ray, cands);
+      std::optional<std::pair<double, int>> pov;
+      for (auto& c : cands)
+        if (c.first > kMinIsectDepth && (!pov || c.first < pov->first)) pov = c;
+      const auto ours = nearest_surface(prog, node, make_csg_ray(ray), kMinIsectDepth, kInfinity, 0, sc);
+      total++;
+      if (ours) hits++;
+      const bool same = bool(pov) == bool(ours) &&
+                        (!ours || (std::abs(pov->first - ours->t) < 1e-7 && pov->second == ours->leaf_node));
+      if (!same) {
+        mismatches++;
+        UNSCOPED_INFO("scene " << scene << " ray " << r << " pov " << (pov ? pov->first : -1) << " ours "
+                               << (ours ? ours->t : -1));
+      }
+    }
+  }
+  CHECK(hits > total / 4);
+  CHECK(mismatches == 0);
+}
+
+TEST_CASE("scene property: BVH closest hit equals a brute-force loop, occluded agrees", "[geometry]") {
+  const uint64_t seed = 55555;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  for (int scene = 0; scene < 10; scene++) {
+    ShapeSet set;
+    for (int i = 0; i < 120; i++) {
+      const int id = random_tree(set, rng, i % 3, true);
+      set.shapes[id].world_from_object =
+          then(set.shapes[id].world_from_object, translation(rand_point(rng, 10)));
+      set.roots.push_back(id);
+    }
+    const SceneGeometry geo = build_geometry(set);
+    CsgScratch sc;
+    int hits = 0;
+    for (int r = 0; r < 400; r++) {
+      const Vec3 o = rand_point(rng, 14);
+      const Ray ray{o, random_dir(rng)};
+      const CsgRay cr = make_csg_ray(ray);
+      std::optional<CsgEvent> brute;
+      for (int item : geo.items) {
+        auto e = nearest_surface(geo.program, item, cr, kMinIsectDepth, brute ? brute->t : kInfinity, 0, sc);
+        if (e) brute = e;
+      }
+      const auto h = intersect(geo, ray, kMinIsectDepth, kInfinity);
+      REQUIRE(bool(h) == bool(brute));
+      if (h) {
+        hits++;
+        CHECK(h->t == brute->t);
+        CHECK(h->shape == geo.program.nodes[brute->leaf_node].shape);
+        CHECK(std::abs(glm::length(h->normal) - 1.0) < 1e-9);
+      }
+      const double t_max = uniform(rng, 0.0, 20.0);
+      CHECK(occluded(geo, ray, kMinIsectDepth, t_max) == (h && h->t < t_max));
+    }
+    CHECK(hits > 50);
+  }
+}
+
+TEST_CASE("scene property: every hit lies in its object's bounds", "[geometry]") {
+  const uint64_t seed = 31337;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  for (int scene = 0; scene < 100; scene++) {
+    ShapeSet set;
+    const int root = random_tree(set, rng, 2, true);
+    const SceneGeometry geo = build_root(set, root);
+    for (int r = 0; r < 50; r++) {
+      const Ray ray = random_ray(rng);
+      const auto h = intersect(geo, ray, kMinIsectDepth, kInfinity);
+      if (!h) continue;
+      bool in_some = false;
+      for (int item : geo.items) {
+        const Aabb& b = geo.program.nodes[item].surface_box;
+        in_some |= is_unbounded(b) || (glm::all(glm::greaterThanEqual(h->point, b.lo - Vec3(1e-9))) &&
+                                       glm::all(glm::lessThanEqual(h->point, b.hi + Vec3(1e-9))));
+      }
+      CHECK(in_some);
+    }
+  }
+}
