@@ -24,6 +24,7 @@ find_package(Threads REQUIRED)
 # Debian's OpenImageIO CMake target names a missing opencv4 folder; pkg-config works.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 
 # Each folder is one static library; the sources are found by glob so that adding a file
 # needs no edit here (CONFIGURE_DEPENDS re-globs at build time).
@@ -37,13 +38,21 @@ add_library(solidray_lang STATIC ${LANG_SOURCES})
 target_link_libraries(solidray_lang PUBLIC solidray_geometry)
 
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
-list(REMOVE_ITEM RENDER_SOURCES ${CMAKE_SOURCE_DIR}/render/main.cpp)
+list(REMOVE_ITEM RENDER_SOURCES ${CMAKE_SOURCE_DIR}/render/main.cpp ${CMAKE_SOURCE_DIR}/render/oiio_module.cpp)
 add_library(solidray_render STATIC ${RENDER_SOURCES})
-target_link_libraries(solidray_render PUBLIC solidray_lang Threads::Threads PRIVATE PkgConfig::OIIO)
-target_compile_definitions(solidray_render PRIVATE SOLIDRAY_VERSION="${PROJECT_VERSION}")
+target_link_libraries(solidray_render PUBLIC solidray_lang Threads::Threads ${CMAKE_DL_LIBS} PRIVATE PkgConfig::PNG)
+target_compile_definitions(solidray_render PRIVATE SOLIDRAY_VERSION="${PROJECT_VERSION}"
+                           SOLIDRAY_MODULE_DIR="${CMAKE_BINARY_DIR}")
+
+# OpenImageIO pulls in ~260 shared libraries (~0.4 s at start-up), so it lives in a module that
+# is loaded only for formats other than PNG (render/image_io.cpp).
+add_library(solidray_oiio MODULE render/oiio_module.cpp)
+target_link_libraries(solidray_oiio PRIVATE PkgConfig::OIIO)
+set_target_properties(solidray_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 add_executable(solidray render/main.cpp)
 target_link_libraries(solidray PRIVATE solidray_render)
+add_dependencies(solidray solidray_oiio)
 # The binary lands at build/solidray, as the README promises.
 set_target_properties(solidray PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

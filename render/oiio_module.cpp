@@ -1,0 +1,61 @@
+// The OpenImageIO side of image_io, built as a module that is loaded only when a format other
+// than PNG is asked for: linking OpenImageIO into the binary costs ~0.4 s at every start.
+#include <OpenImageIO/imageio.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+// Copies a message into the caller's buffer.
+void set_error(char* error, int size, const std::string& message) {
+  if (size <= 0) return;
+  std::strncpy(error, message.c_str(), size_t(size) - 1);
+  error[size - 1] = '\0';
+}
+
+}  // namespace
+
+extern "C" {
+
+// 1 when OpenImageIO has a writer for the path's extension.
+int solidray_oiio_can_write(const char* path) { return OIIO::ImageOutput::create(path) ? 1 : 0; }
+
+// Writes RGB pixels, float (linear) or uint8 (encoded); 1 on success.
+int solidray_oiio_write(const char* path, int width, int height, int is_float, const void* pixels, char* error,
+                        int error_size) {
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) return set_error(error, error_size, "unknown image format"), 0;
+  const OIIO::TypeDesc type = is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
+  OIIO::ImageSpec spec(width, height, 3, type);
+  spec.attribute("oiio:ColorSpace", is_float ? "linear" : "sRGB");
+  spec.attribute("Software", "solidray");
+  if (!out->open(path, spec) || !out->write_image(type, pixels)) {
+    set_error(error, error_size, out->geterror());
+    out->close();
+    return 0;
+  }
+  if (!out->close()) return set_error(error, error_size, out->geterror()), 0;
+  return 1;
+}
+
+// Reads an image as float RGB into a buffer the caller frees with solidray_oiio_free; 1 on success.
+int solidray_oiio_read(const char* path, int* width, int* height, float** pixels, char* error, int error_size) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) return set_error(error, error_size, OIIO::geterror()), 0;
+  const OIIO::ImageSpec& spec = in->spec();
+  std::vector<float> data(size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, data.data()))
+    return set_error(error, error_size, in->geterror()), 0;
+  *width = spec.width;
+  *height = spec.height;
+  *pixels = new float[size_t(spec.width) * spec.height * 3];
+  for (size_t i = 0; i < size_t(spec.width) * spec.height; i++)
+    for (int c = 0; c < 3; c++) (*pixels)[i * 3 + c] = data[i * spec.nchannels + std::min(c, spec.nchannels - 1)];
+  return 1;
+}
+
+// Frees a buffer from solidray_oiio_read.
+void solidray_oiio_free(float* pixels) { delete[] pixels; }
+}

@@ -1,0 +1,103 @@
+#include "render/png_io.h"
+
+#include <png.h>
+
+#include <csetjmp>
+#include <cstdio>
+#include <memory>
+
+namespace solidray {
+namespace {
+
+struct FileCloser {
+  void operator()(FILE* f) const {
+    if (f) std::fclose(f);
+  }
+};
+using File = std::unique_ptr<FILE, FileCloser>;
+
+// libpng reports errors through a callback that must not return; it longjmps back to the
+// setjmp in the caller after recording the message here.
+struct ErrorState {
+  std::string message;
+};
+
+void on_error(png_structp png, png_const_charp message) {
+  static_cast<ErrorState*>(png_get_error_ptr(png))->message = message;
+  png_longjmp(png, 1);
+}
+
+void on_warning(png_structp, png_const_charp) {}
+
+}  // namespace
+
+std::string write_png8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
+  File file(std::fopen(path.c_str(), "wb"));
+  if (!file) return "cannot open for writing";
+  ErrorState state;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!info) {
+    png_destroy_write_struct(&png, nullptr);
+    return "out of memory";
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return state.message.empty() ? "libpng failed" : state.message;
+  }
+  png_init_io(png, file.get());
+  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  png_text text{};
+  text.compression = PNG_TEXT_COMPRESSION_NONE;
+  text.key = const_cast<char*>("Software");
+  text.text = const_cast<char*>("solidray");
+  png_set_text(png, info, &text, 1);
+  png_write_info(png, info);
+  for (int y = 0; y < height; y++) png_write_row(png, rgb.data() + size_t(y) * width * 3);
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  if (std::fflush(file.get()) != 0 || std::ferror(file.get())) return "write failed";
+  FILE* raw = file.release();
+  return std::fclose(raw) == 0 ? "" : "write failed";
+}
+
+bool read_png8(const std::string& path, int& width, int& height, std::vector<uint8_t>& rgb, std::string& error) {
+  File file(std::fopen(path.c_str(), "rb"));
+  if (!file) {
+    error = "cannot open '" + path + "'";
+    return false;
+  }
+  ErrorState state;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    error = "out of memory";
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    error = "cannot read '" + path + "': " + state.message;
+    return false;
+  }
+  png_init_io(png, file.get());
+  png_read_info(png, info);
+  png_set_expand(png);
+  png_set_strip_16(png);
+  png_set_strip_alpha(png);
+  png_set_gray_to_rgb(png);
+  png_read_update_info(png, info);
+  width = int(png_get_image_width(png, info));
+  height = int(png_get_image_height(png, info));
+  rgb.assign(size_t(width) * height * 3, 0);
+  std::vector<png_bytep> rows(height);
+  for (int y = 0; y < height; y++) rows[y] = rgb.data() + size_t(y) * width * 3;
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+}  // namespace solidray
