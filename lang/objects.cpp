@@ -7,13 +7,17 @@
 
 namespace solidray {
 
+// lang/primitives.cpp: the parameters of cylinder, cone, disc, torus, quadric, triangle,
+// smooth_triangle, polygon, mesh and mesh2.
+bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node);
+
 namespace {
 
-constexpr std::string_view kSupportedShapes[] = {"sphere", "box", "plane", "union", "merge", "intersection",
-                                                  "difference", "object", "light_source"};
+constexpr std::string_view kSupportedShapes[] = {
+    "sphere", "box", "plane", "cylinder", "cone", "disc", "torus", "quadric", "triangle", "smooth_triangle", "polygon",
+    "mesh", "mesh2", "union", "merge", "intersection", "difference", "object", "light_source"};
 // Shapes POV-Ray has and solidray does not render yet: parsed as balanced blocks.
 constexpr std::string_view kUnsupportedShapes[] = {
-    "cylinder", "cone", "torus", "disc", "triangle", "smooth_triangle", "polygon", "mesh", "mesh2", "quadric",
     "poly", "cubic", "quartic", "lathe", "sor", "prism", "superellipsoid", "blob", "height_field", "isosurface",
     "parametric", "julia_fractal", "text", "bicubic_patch", "sphere_sweep", "ovus", "polynomial"};
 // Object modifiers, for "did you mean".
@@ -313,6 +317,10 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         continue;
       }
       if (w == "inverse") { node.inverse = !node.inverse; continue; }
+      if (w == "open" && node.geom) {
+        if (auto* c = std::get_if<Cylinder>(&*node.geom)) { c->open = true; continue; }
+        if (auto* c = std::get_if<Cone>(&*node.geom)) { c->open = true; continue; }
+      }
       if (w == "clipped_by" || w == "bounded_by") {
         p.expect_open(k);
         std::vector<ObjectPtr> list;
@@ -410,6 +418,8 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
     double len = glm::length(n);
     if (len == 0.0) fail(at.tok, "the normal of 'plane' is the zero vector");
     node->geom = Plane{n / len, d};
+  } else if (parse_primitive(*this, keyword, *node)) {
+    // read by parse_primitive
   } else if (w == "union" || w == "merge" || w == "intersection" || w == "difference") {
     // csg = ( "union" | "merge" | "intersection" | "difference" ) "{" { object | object_mod } "}" ;
     Csg c;

@@ -242,7 +242,7 @@ class Tracer {
     static const Material kDefaultMaterial;
     const Material& material = material_index >= 0 ? desc_.materials[material_index] : kDefaultMaterial;
     const Vec3 d = ray.dir;
-    Vec3 n = hit.normal;
+    Vec3 n = hit.shading_normal;  // POV-Ray shades smooth triangles with their interpolated normal
     if (glm::dot(n, d) > 0.0) n = -n;  // POV-Ray always shades the side facing the ray
     const Vec3 p = hit.point;
     const double cos_incidence = -glm::dot(d, n);

@@ -1,0 +1,268 @@
+// The bodies of POV-Ray's finite and open primitives beyond sphere, box and plane: cylinder, cone,
+// disc, torus, quadric, triangle, smooth_triangle, polygon, mesh and mesh2. Each reads the
+// primitive's own parameters; the object modifiers that follow are read by parse_object.
+#include "lang/parser_impl.h"
+
+#include <array>
+
+namespace solidray {
+
+namespace {
+
+// An optional comma between list items (POV-Ray allows both forms).
+void optional_comma(Parser& p) { p.accept_symbol(","); }
+
+// triangle = "triangle" "{" vector "," vector "," vector ;
+Triangle parse_triangle_points(Parser& p) {
+  Triangle t;
+  t.p0 = p.parse_vector();
+  p.expect_symbol(",", "between the corners of 'triangle'");
+  t.p1 = p.parse_vector();
+  p.expect_symbol(",", "between the corners of 'triangle'");
+  t.p2 = p.parse_vector();
+  return t;
+}
+
+// smooth_triangle = "smooth_triangle" "{" vector "," vector { "," vector } ;  (3 points, 3 normals)
+SmoothTriangle parse_smooth_triangle_points(Parser& p) {
+  SmoothTriangle t;
+  Vec3* slots[6] = {&t.p0, &t.n0, &t.p1, &t.n1, &t.p2, &t.n2};
+  for (int i = 0; i < 6; i++) {
+    if (i > 0) p.expect_symbol(",", "between the points and normals of 'smooth_triangle'");
+    *slots[i] = p.parse_vector();
+  }
+  // POV-Ray normalises the vertex normals before interpolating between them.
+  for (Vec3* n : {&t.n0, &t.n1, &t.n2})
+    if (glm::dot(*n, *n) > 0.0) *n = glm::normalize(*n);
+  return t;
+}
+
+// Skips what may follow a mesh triangle's corners: a texture (per-face textures are not used).
+void finish_mesh_triangle(Parser& p, const PToken& keyword) {
+  for (;;) {
+    PToken k = p.next();
+    if (is_text(k, "}")) return;
+    if (is_text(k, "texture")) {
+      p.warn(k.tok, "per-triangle textures in a mesh are ignored by solidray; the mesh's texture is used");
+      p.skip_block(k);
+      continue;
+    }
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in '" + std::string(keyword.tok.text) + "' of a mesh");
+  }
+}
+
+int add_vertex(Mesh& m, const Vec3& v) {
+  m.vertices.push_back(v);
+  return int(m.vertices.size()) - 1;
+}
+
+int add_normal(Mesh& m, const Vec3& n) {
+  m.normals.push_back(n);
+  return int(m.normals.size()) - 1;
+}
+
+// mesh = "mesh" "{" { triangle | smooth_triangle } [ "inside_vector" vector ] [ "hierarchy" bool ] ;
+Mesh parse_mesh(Parser& p) {
+  Mesh m;
+  for (;;) {
+    PToken k = p.next();
+    if (is_text(k, "triangle") || is_text(k, "smooth_triangle")) {
+      p.expect_open(k);
+      MeshFace f;
+      if (is_text(k, "triangle")) {
+        const Triangle t = parse_triangle_points(p);
+        f.v[0] = add_vertex(m, t.p0), f.v[1] = add_vertex(m, t.p1), f.v[2] = add_vertex(m, t.p2);
+      } else {
+        const SmoothTriangle t = parse_smooth_triangle_points(p);
+        f.v[0] = add_vertex(m, t.p0), f.v[1] = add_vertex(m, t.p1), f.v[2] = add_vertex(m, t.p2);
+        f.n[0] = add_normal(m, t.n0), f.n[1] = add_normal(m, t.n1), f.n[2] = add_normal(m, t.n2);
+      }
+      finish_mesh_triangle(p, k);
+      m.faces.push_back(f);
+      continue;
+    }
+    if (is_text(k, "inside_vector")) {
+      m.inside_vector = p.parse_vector();
+      m.has_inside_vector = true;
+      continue;
+    }
+    if (is_text(k, "hierarchy")) {
+      p.parse_bool_optional();
+      continue;
+    }
+    p.unget(k);
+    return m;
+  }
+}
+
+// A counted list "{ n, item, item, ... }" of vectors (vertex_vectors, normal_vectors, uv_vectors).
+std::vector<Vec3> parse_vector_list(Parser& p, const PToken& keyword) {
+  p.expect_open(keyword);
+  const int n = int(p.parse_float());
+  std::vector<Vec3> list;
+  list.reserve(size_t(std::max(0, n)));
+  for (int i = 0; i < n; i++) {
+    optional_comma(p);
+    list.push_back(p.parse_vector());
+  }
+  p.expect_symbol("}", "to close '" + std::string(keyword.tok.text) + "'");
+  return list;
+}
+
+// mesh2 = "mesh2" "{" vertex_vectors [ normal_vectors ] [ uv_vectors ] [ texture_list ]
+//         face_indices [ normal_indices ] [ uv_indices ] [ "inside_vector" vector ] ;
+Mesh parse_mesh2(Parser& p, const PToken& keyword) {
+  Mesh m;
+  std::vector<std::array<int, 3>> faces, normal_faces;
+  for (;;) {
+    PToken k = p.next();
+    if (is_text(k, "vertex_vectors")) {
+      m.vertices = parse_vector_list(p, k);
+    } else if (is_text(k, "normal_vectors")) {
+      m.normals = parse_vector_list(p, k);
+    } else if (is_text(k, "uv_vectors") || is_text(k, "texture_list") || is_text(k, "uv_indices")) {
+      p.warn(k.tok, "'" + std::string(k.tok.text) + "' in 'mesh2' is ignored by solidray");
+      p.skip_block(k);
+    } else if (is_text(k, "face_indices") || is_text(k, "normal_indices")) {
+      auto& list = is_text(k, "face_indices") ? faces : normal_faces;
+      p.expect_open(k);
+      const int n = int(p.parse_float());
+      for (int i = 0; i < n; i++) {
+        optional_comma(p);
+        const VecValue v = p.parse_vector_n(3);
+        list.push_back({int(v.c[0]), int(v.c[1]), int(v.c[2])});
+        // A face may name up to three texture indices after it; they are not used.
+        while (p.at_symbol(",")) {
+          PToken comma = p.next();
+          PToken after = p.peek();
+          if (is_text(after, "<") || is_text(after, "}")) {
+            p.unget(comma);
+            break;
+          }
+          p.parse_float();
+        }
+      }
+      p.expect_symbol("}", "to close '" + std::string(k.tok.text) + "'");
+    } else if (is_text(k, "inside_vector")) {
+      m.inside_vector = p.parse_vector();
+      m.has_inside_vector = true;
+    } else {
+      p.unget(k);
+      break;
+    }
+  }
+  for (size_t i = 0; i < faces.size(); i++) {
+    MeshFace f;
+    for (int c = 0; c < 3; c++) {
+      if (faces[i][c] < 0 || faces[i][c] >= int(m.vertices.size()))
+        p.fail(keyword.tok, "face " + std::to_string(i) + " of 'mesh2' names vertex " + std::to_string(faces[i][c]) +
+                                ", but there are " + std::to_string(m.vertices.size()));
+      f.v[c] = faces[i][c];
+    }
+    // Without normal_indices, normal_vectors pair with the vertices one to one (POV-Ray).
+    const bool smooth = !m.normals.empty();
+    for (int c = 0; c < 3 && smooth; c++) {
+      const int n = i < normal_faces.size() ? normal_faces[i][c] : f.v[c];
+      f.n[c] = n >= 0 && n < int(m.normals.size()) ? n : kNoNormal;
+    }
+    m.faces.push_back(f);
+  }
+  return m;
+}
+
+}  // namespace
+
+// Reads the parameters of the primitive named by `keyword` (after its '{') into node.geom.
+// Returns false when the keyword is not one of these primitives.
+bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
+  const std::string_view w = keyword.tok.text;
+  if (w == "cylinder") {
+    // cylinder = "cylinder" "{" vector "," vector "," float [ "open" ] ;
+    Cylinder c;
+    c.base = p.parse_vector();
+    p.expect_symbol(",", "after the base point of 'cylinder'");
+    c.cap = p.parse_vector();
+    p.expect_symbol(",", "after the cap point of 'cylinder'");
+    c.radius = p.parse_float();
+    c.open = p.accept_keyword("open");
+    node.geom = c;
+  } else if (w == "cone") {
+    // cone = "cone" "{" vector "," float "," vector "," float [ "open" ] ;
+    Cone c;
+    c.base = p.parse_vector();
+    p.expect_symbol(",", "after the base point of 'cone'");
+    c.base_radius = p.parse_float();
+    p.expect_symbol(",", "after the base radius of 'cone'");
+    c.cap = p.parse_vector();
+    p.expect_symbol(",", "after the cap point of 'cone'");
+    c.cap_radius = p.parse_float();
+    c.open = p.accept_keyword("open");
+    node.geom = c;
+  } else if (w == "disc") {
+    // disc = "disc" "{" vector "," vector "," float [ "," float ] ;
+    Disc d;
+    d.center = p.parse_vector();
+    p.expect_symbol(",", "after the centre of 'disc'");
+    d.normal = p.parse_vector();
+    p.expect_symbol(",", "after the normal of 'disc'");
+    d.radius = p.parse_float();
+    if (p.accept_symbol(",")) d.hole_radius = p.parse_float();
+    node.geom = d;
+  } else if (w == "torus") {
+    // torus = "torus" "{" float "," float ;
+    Torus t;
+    const PToken at = p.peek();
+    t.major = p.parse_float();
+    p.expect_symbol(",", "between the radii of 'torus'");
+    t.minor = p.parse_float();
+    if (t.major < 0.0 || t.minor < 0.0) {
+      p.warn(at.tok, "negative radii of 'torus' are taken as positive");
+      t.major = std::abs(t.major), t.minor = std::abs(t.minor);
+    }
+    node.geom = t;
+  } else if (w == "quadric") {
+    // quadric = "quadric" "{" vector "," vector "," vector "," float ;
+    Quadric q;
+    q.squares = p.parse_vector();
+    p.expect_symbol(",", "after the squared terms of 'quadric'");
+    q.mixed = p.parse_vector();
+    p.expect_symbol(",", "after the mixed terms of 'quadric'");
+    q.linear = p.parse_vector();
+    p.expect_symbol(",", "after the linear terms of 'quadric'");
+    q.constant = p.parse_float();
+    node.geom = q;
+  } else if (w == "triangle") {
+    node.geom = parse_triangle_points(p);
+  } else if (w == "smooth_triangle") {
+    node.geom = parse_smooth_triangle_points(p);
+  } else if (w == "polygon") {
+    // polygon = "polygon" "{" float { [","] vector } ;  2-D points lie in z = 0
+    Polygon poly;
+    const PToken at = p.peek();
+    const int n = int(p.parse_float());
+    if (n < 3) p.fail(at.tok, "'polygon' needs at least 3 points, found " + std::to_string(n));
+    size_t start = 0;  // first point of the sub-polygon being read
+    for (int i = 0; i < n; i++) {
+      optional_comma(p);
+      poly.points.push_back(p.parse_vector());
+      // A sub-polygon ends where its first point comes again.
+      if (poly.points.size() - 1 > start && poly.points.back() == poly.points[start]) start = poly.points.size();
+    }
+    if (start < poly.points.size()) {
+      p.warn(at.tok, "the last sub-polygon of 'polygon' is not closed (its first point does not come again); "
+                     "closing it");
+      poly.points.push_back(poly.points[start]);
+    }
+    node.geom = poly;
+  } else if (w == "mesh") {
+    node.geom = parse_mesh(p);
+  } else if (w == "mesh2") {
+    node.geom = parse_mesh2(p, keyword);
+  } else {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace solidray
