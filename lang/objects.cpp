@@ -133,9 +133,21 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
     if (k.tok.kind == TokenKind::keyword) {
       if (w == "perspective") { c.kind = CameraKind::perspective; continue; }
       if (w == "orthographic") { c.kind = CameraKind::orthographic; continue; }
-      if (w == "fisheye" || w == "ultra_wide_angle" || w == "omnimax" || w == "panoramic" || w == "spherical" ||
-          w == "cylinder")
-        fail(k.tok, "camera type '" + std::string(w) + "' is not supported by solidray yet");
+      if (w == "fisheye") { c.kind = CameraKind::fisheye; continue; }
+      if (w == "ultra_wide_angle") { c.kind = CameraKind::ultra_wide_angle; continue; }
+      if (w == "omnimax") { c.kind = CameraKind::omnimax; continue; }
+      if (w == "panoramic") { c.kind = CameraKind::panoramic; continue; }
+      if (w == "spherical") { c.kind = CameraKind::spherical; continue; }
+      if (w == "cylinder") {
+        // cylinder N: POV-Ray's four cylindrical projections.
+        PToken at = peek();
+        const int type = int(parse_float());
+        if (type < 1 || type > 4) fail(at.tok, "cylinder camera type must be 1 to 4, found " + std::to_string(type));
+        const CameraKind kinds[] = {CameraKind::cylinder1, CameraKind::cylinder2, CameraKind::cylinder3,
+                                    CameraKind::cylinder4};
+        c.kind = kinds[type - 1];
+        continue;
+      }
       if (w == "location") { c.location = parse_vector(); continue; }
       if (w == "look_at") { c.look_at = parse_vector(); c.has_look_at = true; continue; }
       if (w == "right") { c.right = parse_vector(); c.has_right = true; continue; }
@@ -146,8 +158,15 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         PToken at = peek();
         c.angle = parse_float();
         c.has_angle = true;
-        if (c.angle >= 180.0) fail(at.tok, "camera angle must be less than 180 degrees");
-        if (accept_symbol(",")) parse_float();  // vertical angle of spherical cameras
+        if (c.kind == CameraKind::spherical) {
+          // angle H [, V]: V defaults to half of H.
+          c.h_angle = c.angle;
+          c.v_angle = accept_symbol(",") ? parse_float() : c.angle / 2.0;
+          continue;
+        }
+        const bool planar = c.kind == CameraKind::perspective || c.kind == CameraKind::orthographic;
+        if (c.angle < 0.0) fail(at.tok, "negative camera angle");
+        if (planar && c.angle >= 180.0) fail(at.tok, "camera angle must be less than 180 degrees");
         continue;
       }
       if (w == "aperture" || w == "focal_point" || w == "blur_samples" || w == "confidence" || w == "variance") {
@@ -178,6 +197,8 @@ namespace {
 void transform_light(LightDesc& l, const Transform& t) {
   l.position = apply_point(t.m, l.position);
   l.point_at = apply_point(t.m, l.point_at);
+  l.area_axis1 = apply_vector(t.m, l.area_axis1);
+  l.area_axis2 = apply_vector(t.m, l.area_axis2);
 }
 
 }  // namespace
@@ -210,7 +231,40 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         l.color = {c.c[0], c.c[1], c.c[2]};
         continue;
       }
-      if (w == "spotlight") { l.kind = LightKind::spotlight; continue; }
+      if (w == "spotlight") {
+        l.kind = LightKind::spotlight;
+        l.radius = 30.0, l.falloff = 45.0, l.tightness = 0.0;
+        continue;
+      }
+      if (w == "cylinder") {
+        l.kind = LightKind::cylinder;
+        l.radius = 0.75, l.falloff = 1.0, l.tightness = 0.0, l.parallel = true;
+        continue;
+      }
+      if (w == "area_light") {
+        // area_light <axis1>, <axis2>, size1, size2
+        l.area_light = true;
+        l.area_axis1 = p.parse_vector();
+        p.expect_symbol(",", "after the first axis of 'area_light'");
+        l.area_axis2 = p.parse_vector();
+        p.expect_symbol(",", "after the second axis of 'area_light'");
+        l.area_size1 = std::max(1, int(p.parse_float()));
+        p.expect_symbol(",", "after the first size of 'area_light'");
+        l.area_size2 = std::max(1, int(p.parse_float()));
+        continue;
+      }
+      if (w == "adaptive") { l.adaptive = std::max(0, int(p.parse_float())); continue; }
+      if (w == "jitter") {
+        p.warn(k.tok, "area light 'jitter' is ignored by solidray (samples stay on the grid, so renders repeat exactly)");
+        continue;
+      }
+      if (w == "circular") { l.circular = true; continue; }
+      if (w == "orient") { l.orient = true; continue; }
+      if (w == "area_illumination") {
+        l.area_illumination = p.parse_bool_optional();
+        if (l.area_illumination) p.fail(k.tok, "'area_illumination' is not supported by solidray yet");
+        continue;
+      }
       if (w == "parallel") { l.parallel = true; continue; }
       if (w == "shadowless") { l.shadowless = true; continue; }
       if (w == "point_at") { l.point_at = p.parse_vector(); continue; }
@@ -223,7 +277,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         p.parse_bool_optional();
         continue;
       }
-      if (w == "cylinder" || w == "area_light" || w == "looks_like" || w == "projected_through" || w == "photons")
+      if (w == "looks_like" || w == "projected_through" || w == "photons")
         p.fail(k.tok, "'" + std::string(w) + "' in 'light_source' is not supported by solidray yet");
       p.unget(k);
       Transform t;
@@ -235,7 +289,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
     }
     if (k.tok.kind == TokenKind::end_of_file || p.is_object_keyword(w) || is_text(k, "camera")) p.fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {
-        "color", "spotlight", "parallel", "shadowless", "point_at", "radius", "falloff", "tightness",
+        "color", "spotlight", "cylinder", "parallel", "area_light", "adaptive", "circular", "orient", "shadowless", "point_at", "radius", "falloff", "tightness",
         "fade_distance", "fade_power", "translate", "rotate", "scale", "matrix", "transform"};
     std::string guess = closest_match(w, kItems);
     p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'light_source'" +
