@@ -21,6 +21,12 @@ foreach(scene ${SCENE_FILES})
   set_tests_properties(scene.${name} PROPERTIES LABELS scene)
 endforeach()
 
+# Anti-aliasing against POV-Ray's method 1 without jitter (+A0.3 +AM1 +R3 -J).
+add_test(NAME scene.aa.first_light
+  COMMAND solidray compare ${CMAKE_SOURCE_DIR}/examples/first_light.scene --width 160 --height 120 --threads 2
+          --aa 0.3 --quiet --out ${CMAKE_BINARY_DIR}/compare/aa_first_light)
+set_tests_properties(scene.aa.first_light PROPERTIES LABELS scene)
+
 # Every example parses with no diagnostic at all and renders at 32x32.
 file(GLOB EXAMPLE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.scene)
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/examples)
