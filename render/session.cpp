@@ -34,7 +34,8 @@ std::string format_count(uint64_t n) {
   return out;
 }
 
-void print_statistics(const SceneDesc& scene, const RenderStats& stats, const SessionTimes& t) {
+void print_statistics(const RenderScene& rs, const RenderStats& stats, const SessionTimes& t) {
+  const SceneDesc& scene = rs.desc;
   const TraceStats& r = stats.trace;
   std::fprintf(stderr,
                "solidray statistics\n"
@@ -43,7 +44,7 @@ void print_statistics(const SceneDesc& scene, const RenderStats& stats, const Se
                "  rays           camera %s  shadow %s  reflected %s  refracted %s  transmitted %s\n"
                "  max level      %d/%d  adc saves %s\n"
                "  time           parse %.3f s  build %.3f s  render %.3f s (%d threads)  write %.3f s  total %.3f s\n",
-               scene.shapes.shapes.size(), scene.lights.size(), format_count(stats.pixels).c_str(),
+               rs.geometry.set.shapes.size(), scene.lights.size(), format_count(stats.pixels).c_str(),
                format_count(stats.samples).c_str(), stats.pixels ? double(stats.samples) / stats.pixels : 0.0,
                format_count(r.camera_rays).c_str(), format_count(r.shadow_rays).c_str(),
                format_count(r.reflected_rays).c_str(), format_count(r.refracted_rays).c_str(),
@@ -100,7 +101,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
     std::fprintf(stderr, "solidray: error: %s\n", error.c_str());
     return kExitIoError;
   }
-  if (request.statistics) print_statistics(scene.desc, stats, times);
+  if (request.statistics) print_statistics(scene, stats, times);
   return kExitOk;
 }
 

@@ -126,7 +126,8 @@ class Tracer {
       return Vec3(0.0);  // POV-Ray returns black, not the background, at the limit
     }
     ctx_.stats.max_level = std::max(ctx_.stats.max_level, level + 1);
-    const std::optional<Hit> hit = intersect(scene_.geometry, ray, kMinIsectDepth, kMaxDistance, skip_flags(kind));
+    const std::optional<Hit> hit =
+        intersect(scene_.geometry, ray, kMinIsectDepth, kMaxDistance, skip_flags(kind), ctx_.scratch);
     if (!hit) return desc_.background.rgb;
     depth = hit->t;
     return shade(ray, *hit, kind, level, weight);
@@ -139,10 +140,16 @@ class Tracer {
   Vec3 point_shadow(const Vec3& p, const Vec3& dir, double distance, Vec3 color) {
     Ray ray{p, dir};
     double remaining = distance;
+    if (scene_.all_opaque) {
+      ctx_.stats.shadow_rays++;
+      const bool blocked =
+          occluded(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance, kNoShadow, ctx_.scratch);
+      return blocked ? Vec3(0.0) : color;
+    }
     while (true) {
       ctx_.stats.shadow_rays++;
-      const std::optional<Hit> hit =
-          intersect(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance, kNoShadow);
+      const std::optional<Hit> hit = intersect(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance,
+                                               kNoShadow, ctx_.scratch);
       if (!hit) return color;
       const int material = scene_.geometry.set.shapes[hit->shape].material;
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
@@ -465,8 +472,9 @@ RenderScene make_render_scene(SceneDesc desc) {
     for (const Texture& layer : m.layers)
       opaque = opaque && layer.pigment.color.filter == 0.0 && layer.pigment.color.transmit == 0.0;
     scene.opaque.push_back(opaque);
+    scene.all_opaque = scene.all_opaque && opaque;
   }
-  scene.geometry = build_geometry(desc.shapes);
+  scene.geometry = build_geometry(std::move(desc.shapes));
   scene.desc = std::move(desc);
   return scene;
 }

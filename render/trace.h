@@ -16,6 +16,7 @@ struct RenderScene {
   SceneGeometry geometry;
   Camera camera;
   std::vector<bool> opaque;  // per material: no layer has filter or transmit
+  bool all_opaque = true;    // then shadow rays are any-hit queries
 };
 
 // Rays traced by kind; one per thread, summed at the end.
@@ -37,6 +38,7 @@ struct TraceContext {
   TraceStats stats;
   std::vector<int> interiors;  // material indices, innermost last
   std::vector<Vec3> area_samples;  // reused grid of one area light's shadow samples
+  QueryScratch scratch;            // geometry query memory, reused by every ray of the thread
   int max_trace_level = -1;    // the --max-depth override; -1: global_settings max_trace_level
 };
 
