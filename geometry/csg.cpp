@@ -176,7 +176,7 @@ OperandIndex make_operand_index(const CsgProgram& prog, const std::vector<int>& 
 std::vector<int> compile_list(const ShapeSet& set, const std::vector<int>& shapes, const Transform& world,
                               CsgProgram& prog) {
   std::vector<int> nodes;
-  for (int s : shapes) nodes.push_back(compile_shape(set, s, world, 0, false, false, prog));
+  for (int s : shapes) nodes.push_back(compile_shape(set, s, CompileParent{world}, false, prog));
   return nodes;
 }
 
@@ -203,7 +203,8 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
     if (!visible && !c.toggles) return;
     if (out.end == out.begin) out.starts_inside = state != n.complement;
     if (c.toggles) state = !state;
-    sc.events.push_back(CsgEvent{c.t, c.normal, visible ? id : kNoNode, c.face, c.u, c.v, state != n.complement});
+    sc.events.push_back(
+        CsgEvent{c.t, c.normal, visible ? id : kNoNode, c.face, c.u, c.v, state != n.complement, n.at_boundary});
     out.end++;
   };
   if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
@@ -235,20 +236,23 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
 // The sweep that combines operand event lists (inputs[in_begin, in_end)) into the node's list,
 // appended to scratch.events. `total` counts all operands (including inactive ones, whose state
 // is constant and already in `count_in`, the number of operands inside at the window start).
+// With `first_only` (clipping) only input 0 may contribute surfaces.
 //
-// THE COINCIDENT-SURFACE RULE. Events of all operands closer than the tolerance form one cluster,
-// and a cluster is judged as a whole from the states just before and just after it:
-//  * union keeps every operand surface (POV-Ray shows interior surfaces); if several lie in one
-//    cluster, the operand written first wins.
-//  * merge / intersection (and so difference) are regularised: where the result's inside changes
-//    across the cluster, the surface shown is that of the first-written operand whose own inside
-//    changed the same way; where the result does not change, surfaces whose operand's inside did
-//    change are dropped (two boxes sharing a face: the face vanishes in a merge, a difference
-//    flush with a face cuts it away cleanly), while open or interior surfaces (no change of their
-//    operand's inside) are kept when the POV filter ("not inside any other" for merge, "inside all
-//    others" for intersection) holds on either side of the cluster.
-// The outcome depends only on which crossings coincide, never on rounding noise, so every pixel of
-// a coincident face gets the same answer.
+// THE COINCIDENT-SURFACE RULE. Events of all operands closer than kCoincidentRel form one
+// cluster: one point of the ray. The inside state just after the cluster comes from the operands'
+// states after it (spans algebra). Which surface shows there follows POV-Ray's filter (union: every
+// surface; merge: not inside any other operand; intersection: inside all others), with "inside"
+// taken as POV-Ray's own inside test *at that point*: an operand with an event in the cluster
+// answers with its surface rule (inside_at: box, plane, torus and open cone surfaces count as
+// inside; sphere, closed cone/cylinder, disc and quadric surfaces as outside; complements flip
+// it, except for planes), the others with their current state. POV-Ray applies the same tests to
+// computed hit points, so it shows the same answer wherever rounding does not move the point off
+// the surface (axis-aligned boxes and planes); where rounding decides (spheres, tori), it speckles
+// and we give its noise-free answer. If several surfaces pass, the operand written first wins.
+// The outcome depends only on which crossings coincide, never on rounding noise, so every pixel
+// of a coincident face gets the same answer. Examples: in difference { box{0,1}
+// box{<0.5,0,0>,1} } the second box's flush faces are shown (as POV-Ray shows them); two boxes
+// sharing a face merge without the inner face; a merge of two identical boxes shows nothing.
 bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int in_end, bool first_only,
            const CsgRay& cr, CsgScratch& sc) {
   const bool is_and = op == CsgOp::intersection_op;
@@ -266,52 +270,38 @@ bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int
   for (int i = ob; i < m;) {
     const double t0 = sc.order[i].t;
     const double eps = kCoincidentRel * (cr.eps_scale + std::abs(t0));
-    int j = i;
     const int stamp = ++sc.stamp;
     const int cnt_before = cnt;
+    int cnt_at = cnt;  // operands inside at the cluster's point, by POV-Ray's tests there
+    int j = i;
     for (; j < m && sc.order[j].t - t0 <= eps; j++) {
       detail::InputState& in = sc.inputs[in_begin + sc.order[j].input];
-      if (in.stamp != stamp) in.stamp = stamp, in.before = in.state;
-      const bool after = sc.events[sc.order[j].event].inside_after;
-      if (after != in.state) cnt += after ? 1 : -1;
-      in.state = after;
+      const CsgEvent& e = sc.events[sc.order[j].event];
+      if (in.stamp != stamp) {
+        in.stamp = stamp;
+        in.at = e.inside_at;
+        cnt_at += int(in.at) - int(in.state);
+      }
+      if (e.inside_after != in.state) cnt += e.inside_after ? 1 : -1;
+      in.state = e.inside_after;
     }
-    const bool rb = result(cnt_before), ra = result(cnt);
-    // Candidates, best = lowest operand then earliest t (the order within a cluster is by t).
+    const bool rb = result(cnt_before), ra = result(cnt), r_at = result(cnt_at);
+    // The surviving surface of the lowest operand (then the earliest: the cluster is t-ordered).
     int best = -1, best_input = 1 << 30;
-    auto consider = [&](int k) {
-      if (sc.order[k].input < best_input) best = sc.order[k].event, best_input = sc.order[k].input;
-    };
     for (int k = i; k < j; k++) {
+      const int input = sc.order[k].input;
       const CsgEvent& e = sc.events[sc.order[k].event];
-      if (e.leaf_node == kNoNode || (first_only && sc.order[k].input != 0)) continue;
-      if (op == CsgOp::union_op) {
-        consider(k);
-        continue;
-      }
-      const detail::InputState& in = sc.inputs[in_begin + sc.order[k].input];
-      if (rb != ra && in.before == rb && in.state == ra) consider(k);
+      if (e.leaf_node == kNoNode || (first_only && input != 0) || input >= best_input) continue;
+      const int others_at = cnt_at - int(sc.inputs[in_begin + input].at);
+      const bool keep = op == CsgOp::union_op ? true : is_and ? others_at == total - 1 : others_at == 0;
+      if (keep) best = sc.order[k].event, best_input = input;
     }
-    if (best < 0 && op != CsgOp::union_op) {
-      for (int k = i; k < j; k++) {
-        const CsgEvent& e = sc.events[sc.order[k].event];
-        if (e.leaf_node == kNoNode || (first_only && sc.order[k].input != 0)) continue;
-        const detail::InputState& in = sc.inputs[in_begin + sc.order[k].input];
-        if (in.before != in.state) continue;
-        const int others_before = cnt_before - in.before, others_after = cnt - in.state;
-        const bool keep = is_and ? (others_before == total - 1 || others_after == total - 1)
-                                 : (others_before == 0 || others_after == 0);
-        if (keep) consider(k);
-      }
-    }
-    if (best >= 0) {
-      CsgEvent e = sc.events[best];
-      e.inside_after = ra != complement;
-      sc.events.push_back(e);
-    } else if (rb != ra) {
+    if (best >= 0 || rb != ra) {
       CsgEvent e;
-      e.t = t0;
+      if (best >= 0) e = sc.events[best];
+      else e.t = t0;
       e.inside_after = ra != complement;
+      e.inside_at = r_at != complement;
       sc.events.push_back(e);
     }
     i = j;
@@ -353,7 +343,7 @@ CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr
     const int child = prog.links[n.first + sc.active[ab + a]];
     const CsgSpans s = evaluate(prog, child, cr, lo, hi, skip, sc);
     count_in += int(s.starts_inside) - int(prog.nodes[child].outer);
-    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, s.starts_inside});
+    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, false});
   }
   sc.active.resize(ab);
   const int ie = int(sc.inputs.size());
@@ -377,7 +367,7 @@ CsgSpans apply_clip(const CsgProgram& prog, const CsgNode& n, CsgSpans x, const 
   // Input 0 is the node itself (possibly without events); only its surfaces can survive.
   const int ib = int(sc.inputs.size());
   int count_in = int(x.starts_inside);
-  sc.inputs.push_back({x.begin, x.end, 0, x.starts_inside, x.starts_inside});
+  sc.inputs.push_back({x.begin, x.end, 0, x.starts_inside, false});
   for (int k = 0; k < n.clip_count; k++) {
     const CsgSpans s = evaluate(prog, prog.links[n.clip_first + k], cr, lo, hi, 0, sc);
     if (s.end == s.begin && !s.starts_inside) {  // outside a clip object all along: nothing left
@@ -386,7 +376,7 @@ CsgSpans apply_clip(const CsgProgram& prog, const CsgNode& n, CsgSpans x, const 
       return {false, x.begin, x.begin};
     }
     count_in += int(s.starts_inside);
-    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, s.starts_inside});
+    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, false});
   }
   const int ie = int(sc.inputs.size());
   const int from = int(sc.events.size());
@@ -408,15 +398,16 @@ bool ray_in_bound(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, do
 
 }  // namespace
 
-int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint32_t parent_flags, bool complement,
-                  bool parent_parity, CsgProgram& prog) {
+int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, bool complement, CsgProgram& prog) {
   const Shape& shape = set.shapes[index];
-  const Transform world = then(shape.world_from_object, parent);
+  const Transform world = then(shape.world_from_object, parent.world);
   CsgNode node;
   node.shape = index;
-  node.flags = parent_flags | shape.flags;
+  node.flags = parent.flags | shape.flags;
   node.complement = shape.inverse != complement;
-  const bool parity = parent_parity != node.complement;
+  const bool parity = parent.parity != node.complement;
+  const bool complemented = parent.complemented || node.complement;
+  const CompileParent for_children{world, node.flags, parity, complemented};
   const int id = int(prog.nodes.size());
   prog.nodes.push_back(node);
   if (const Csg* csg = std::get_if<Csg>(&shape.geom)) {
@@ -424,10 +415,13 @@ int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint3
     std::vector<int> ops;
     for (size_t i = 0; i < csg->children.size(); i++) {
       const bool subtract = csg->op == CsgOp::difference_op && i > 0;
-      ops.push_back(compile_shape(set, csg->children[i], world, node.flags, subtract, parity, prog));
+      ops.push_back(compile_shape(set, csg->children[i], for_children, subtract, prog));
     }
     node.op = csg->op == CsgOp::difference_op ? CsgOp::intersection_op : csg->op;
-    if (node.complement && node.op == CsgOp::union_op) node.op = CsgOp::merge_op;
+    // POV-Ray inverts a union into an intersection of inverted children, whose filter is a
+    // merge's; inverting again gives a merge, never a union back. So any complement on the way
+    // from the root makes a union filter like a merge.
+    if (complemented && node.op == CsgOp::union_op) node.op = CsgOp::merge_op;
     node.first = int(prog.links.size());
     node.count = int(ops.size());
     prog.links.insert(prog.links.end(), ops.begin(), ops.end());
@@ -457,6 +451,20 @@ int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint3
     // A disc's inside is a half-space, not bounded by its surface.
     node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
     node.outer = node.complement;
+    // POV-Ray's inside tests on the surface itself (checked against renders of merges of two
+    // identical objects: inclusive tests make them vanish, exclusive ones keep them).
+    const bool on_surface_inside = std::visit(
+        [](const auto& g) -> bool {
+          using T = std::decay_t<decltype(g)>;
+          if constexpr (std::is_same_v<T, Box> || std::is_same_v<T, Plane> || std::is_same_v<T, Torus>) return true;
+          else if constexpr (std::is_same_v<T, Cone>) return g.open;
+          else return false;  // sphere, disc, quadric; open surfaces are never inside
+        },
+        leaf.geom);
+    // Inverting flips the answer, except for a plane: POV-Ray inverts it by negating its normal
+    // and distance, so its surface stays inside whatever the complements above it.
+    node.at_boundary = std::holds_alternative<Plane>(leaf.geom) ? !parent.parity
+                                                                 : on_surface_inside != node.complement;
   }
   if (!shape.clipped_by.empty()) {
     const std::vector<int> clips = compile_list(set, shape.clipped_by, world, prog);

@@ -50,6 +50,7 @@ struct CsgNode {
   bool complement = false;   // the inside is complemented (inverse, or a difference's operand)
   bool flip_normal = false;  // leaf: odd number of complements from the root, so normals reverse
   bool outer = false;        // inside state of every point outside `box`
+  bool at_boundary = false;  // leaf: POV-Ray's inside answer on its own surface (after complement)
   uint32_t flags = 0;        // own flags and all ancestors'
   int shape = kNoShape;      // the ShapeSet shape this node came from (a leaf's is Hit::shape)
   int leaf = -1;             // index into CsgProgram::leaves
@@ -79,6 +80,7 @@ struct CsgEvent {
   int face = 0;              // mesh face
   float u = 0.f, v = 0.f;    // triangle barycentrics
   bool inside_after = false; // the node's inside state just after t
+  bool inside_at = false;    // POV-Ray's inside test of the node at this very point (boundary rule)
 };
 
 // A ray with what span evaluation precomputes once.
@@ -97,7 +99,7 @@ struct OrderKey {
 struct InputState {
   int begin, end;
   int stamp;
-  bool state, before;
+  bool state, at;
 };
 }  // namespace detail
 
@@ -118,10 +120,17 @@ struct CsgSpans {
   int begin = 0, end = 0;
 };
 
-// Compiles shape `index` of the set and its subtree under a parent's world transform and flags;
-// `complement` adds a complement (difference operand). Returns the root node index.
-int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint32_t parent_flags, bool complement,
-                  bool parent_parity, CsgProgram& program);
+// What a node inherits from its ancestors when compiled.
+struct CompileParent {
+  Transform world;            // the parent's world_from_object
+  uint32_t flags = 0;         // the flags of all ancestors
+  bool parity = false;        // odd number of complements above (normals reverse)
+  bool complemented = false;  // some complement above: POV-Ray's Invert has turned unions into merges
+};
+
+// Compiles shape `index` of the set and its subtree; `complement` adds a complement (a
+// difference's later operand). Returns the node index.
+int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, bool complement, CsgProgram& program);
 // Prepares a ray for evaluation.
 CsgRay make_csg_ray(const Ray& ray);
 // Evaluates a node's spans; surfaces of leaves with flags in skip_flags are invisible (their

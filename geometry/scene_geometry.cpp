@@ -13,7 +13,7 @@ void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t
     for (int child : csg->children) add_items(set, child, world, flags | shape.flags, geo);
     return;
   }
-  geo.items.push_back(compile_shape(set, index, parent, flags, false, false, geo.program));
+  geo.items.push_back(compile_shape(set, index, CompileParent{parent, flags}, false, geo.program));
 }
 
 Hit make_hit(const SceneGeometry& geo, const Ray& ray, const CsgEvent& e) {
@@ -35,7 +35,7 @@ QueryScratch& thread_scratch() {
 
 Aabb shape_bounds(const ShapeSet& set, int index) {
   CsgProgram program;
-  const int node = compile_shape(set, index, Transform{}, 0, false, false, program);
+  const int node = compile_shape(set, index, CompileParent{}, false, program);
   return program.nodes[node].surface_box;
 }
 

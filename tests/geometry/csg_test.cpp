@@ -69,8 +69,8 @@ TEST_CASE("csg: difference cuts later operands out with reversed normals", "[geo
   // B's surface bounds the result from the inside of B: outward is towards -x.
   CHECK(hits[1].normal.x == Approx(1));
   // A ray into the bite sees the cut surface facing it.
-  const auto bite = intersect(geo, Ray{{0.5, 0, 5}, {0, 0, -1}}, kMinIsectDepth, kInfinity);
-  CHECK_FALSE(bite);  // x = 0.5 lies inside B wherever A is: nothing left
+  const auto bite = intersect(geo, Ray{{0.6, 0, 5}, {0, 0, -1}}, kMinIsectDepth, kInfinity);
+  CHECK_FALSE(bite);  // x = 0.6 lies inside B wherever A is: nothing left
 }
 
 TEST_CASE("csg: n-ary difference subtracts every later operand", "[geometry]") {
@@ -190,17 +190,19 @@ TEST_CASE("csg: flags on a CSG node apply to its children", "[geometry]") {
 // ----- coincident surfaces -----
 
 TEST_CASE("csg: difference flush with a face has no speckles", "[geometry]") {
-  // difference { box{0,1} box{<0.5,0,0>,<1,1,1>} } == box{0, <0.5,1,1>} for every ray.
+  // difference { box{0,1} box{<0.5,0,0>,<1,1,1>} }: POV-Ray's box surfaces count as inside, so
+  // the second box's faces flush with the first box's survive (POV-Ray renders the whole cube,
+  // the x > 0.5 part with the cutter's surface). Every ray must get that answer.
   ShapeSet set;
   const int a = add(set, Box{{0, 0, 0}, {1, 1, 1}});
   const int b = add(set, Box{{0.5, 0, 0}, {1, 1, 1}});
   const auto geo = build_root(set, add_csg(set, CsgOp::difference_op, {a, b}));
   ShapeSet ref_set;
-  const auto ref = build_root(ref_set, add(ref_set, Box{{0, 0, 0}, {0.5, 1, 1}}));
+  const auto ref = build_root(ref_set, add(ref_set, Box{{0, 0, 0}, {1, 1, 1}}));
   const uint64_t seed = 20261213;
   INFO("seed " << seed);
   std::mt19937_64 rng(seed);
-  int hits = 0, mismatches = 0;
+  int hits = 0, mismatches = 0, cutter = 0;
   for (int i = 0; i < 20000; i++) {
     // Aim at random points on and around the shared face x = 1 and the cut x = 0.5.
     const Vec3 target{i % 2 ? 1.0 : 0.5, uniform(rng, -0.2, 1.2), uniform(rng, -0.2, 1.2)};
@@ -209,10 +211,55 @@ TEST_CASE("csg: difference flush with a face has no speckles", "[geometry]") {
     const auto h = intersect(geo, ray, kMinIsectDepth, kInfinity);
     const auto r = intersect(ref, ray, kMinIsectDepth, kInfinity);
     if (h) hits++;
-    if (bool(h) != bool(r) || (h && std::abs(h->t - r->t) > 1e-9)) mismatches++;
+    if (bool(h) != bool(r) || (h && std::abs(h->t - r->t) > 1e-9)) {
+      mismatches++;
+      continue;
+    }
+    if (!h || std::abs(h->point.x - 0.5) < 1e-9) continue;
+    const int expected = h->point.x > 0.5 ? b : a;
+    if (h->shape != expected) mismatches++;
+    if (h->shape == b) {
+      cutter++;
+      // The cutter's surface bounds the result from inside the cutter: its normal points into it.
+      const Vec3 out = r->normal;
+      if (glm::dot(h->normal, out) > -0.999) mismatches++;
+    }
   }
   CHECK(hits > 1000);
+  CHECK(cutter > 1000);
   CHECK(mismatches == 0);
+}
+
+TEST_CASE("csg: a subtrahend flush with a plane and a sphere-sphere coincidence are deterministic", "[geometry]") {
+  // difference { plane{y,0} box{<-1,-1,-1>,<1,0,1>} }: the box top lies in the plane; both
+  // surfaces count as inside: the plane's surface is inside the box, so not in its complement,
+  // and is dropped; the box's top is inside the plane and kept (as POV-Ray shows it).
+  ShapeSet set;
+  const int pl = add(set, Plane{{0, 1, 0}, 0});
+  const int bx = add(set, Box{{-1, -1, -1}, {1, 0, 1}});
+  const auto geo = build_root(set, add_csg(set, CsgOp::difference_op, {pl, bx}));
+  ShapeSet set2;
+  const int s1 = add(set2, Sphere{{0, 0, 0}, 1}, rotation({10, 20, 30}));
+  const int s2 = add(set2, Sphere{{0, 0, 0}, 1});
+  const auto spheres = build_root(set2, add_csg(set2, CsgOp::intersection_op, {s1, s2}));
+  const uint64_t seed = 5150;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  for (int i = 0; i < 3000; i++) {
+    const Vec3 o{uniform(rng, -0.9, 0.9), 3.0, uniform(rng, -0.9, 0.9)};
+    const Ray down{o, glm::normalize(Vec3(uniform(rng, -0.1, 0.1), -1.0, uniform(rng, -0.1, 0.1)))};
+    const auto h = intersect(geo, down, kMinIsectDepth, kInfinity);
+    REQUIRE(h);
+    const bool over_box = std::abs(h->point.x) < 1.0 - 1e-9 && std::abs(h->point.z) < 1.0 - 1e-9;
+    const bool beside = std::abs(h->point.x) > 1.0 + 1e-9 || std::abs(h->point.z) > 1.0 + 1e-9;
+    if (over_box) CHECK(h->shape == bx);
+    if (beside) CHECK(h->shape == pl);
+    CHECK(std::abs(h->point.y) < 1e-9);
+    // Identical spheres: both surfaces count as outside the other, so POV-Ray's noise-free
+    // answer is "no surface"; it must be that for every ray.
+    const Ray in{6.0 * random_dir(rng), Vec3(0.0)};
+    CHECK_FALSE(intersect(spheres, Ray{in.origin, glm::normalize(-in.origin)}, kMinIsectDepth, kInfinity));
+  }
 }
 
 TEST_CASE("csg: boxes sharing a face merge without an inner face, union keeps it", "[geometry]") {
@@ -249,7 +296,7 @@ TEST_CASE("csg: boxes sharing a face merge without an inner face, union keeps it
   CHECK(crossings > 500);
 }
 
-TEST_CASE("csg: identical coincident boxes always show the first operand", "[geometry]") {
+TEST_CASE("csg: identical coincident boxes show the first operand, or nothing in a merge", "[geometry]") {
   ShapeSet set;
   const int a = add(set, Box{{0, 0, 0}, {1, 1, 1}}, rotation({10, 20, 30}));
   const int b = add(set, Box{{0, 0, 0}, {1, 1, 1}}, rotation({10, 20, 30}));
@@ -268,12 +315,13 @@ TEST_CASE("csg: identical coincident boxes always show the first operand", "[geo
     const auto in = intersect(geo_i, r, kMinIsectDepth, kInfinity);
     const auto m = intersect(geo_m, r, kMinIsectDepth, kInfinity);
     REQUIRE(bool(u) == bool(in));
-    REQUIRE(bool(u) == bool(m));
+    // Each box's surface is inside the other (box surfaces count as inside): a merge drops both,
+    // as POV-Ray does.
+    CHECK_FALSE(m);
     if (!u) continue;
     hits++;
     CHECK(u->shape == a);
     CHECK(in->shape == a);
-    CHECK(m->shape == b);
   }
   CHECK(hits > 1000);
 }
