@@ -183,6 +183,14 @@ std::vector<int> compile_list(const ShapeSet& set, const std::vector<int>& shape
 // ---------------------------------------------------------------------------------------------
 // Evaluation
 
+// The coincidence tolerance at t is kCoincidentRel * (scale + |t|): relative to the size of the
+// numbers involved (the origin's coordinates, t·|dir|), in units of t.
+double ray_eps_scale(const Ray& ray) {
+  const double speed = glm::length(ray.dir);
+  const Vec3 o = glm::abs(ray.origin);
+  return (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
+}
+
 // Leaf spans: the primitive's line crossings clipped to the window.
 CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
                    uint32_t skip, CsgScratch& sc) {
@@ -261,15 +269,27 @@ bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int
   for (int i = in_begin; i < in_end; i++)
     for (int e = sc.inputs[i].begin; e < sc.inputs[i].end; e++)
       sc.order.push_back({sc.events[e].t, i - in_begin, e});
-  std::sort(sc.order.begin() + ob, sc.order.end(), [](const detail::OrderKey& a, const detail::OrderKey& b) {
+  auto before = [](const detail::OrderKey& a, const detail::OrderKey& b) {
     return a.t < b.t || (a.t == b.t && a.input < b.input);
-  });
+  };
   const int m = int(sc.order.size());
+  if (m - ob <= 24) {
+    // The usual handful of events: insertion sort beats std::sort's dispatch.
+    for (int i = ob + 1; i < m; i++) {
+      const detail::OrderKey key = sc.order[i];
+      int j = i;
+      for (; j > ob && before(key, sc.order[j - 1]); j--) sc.order[j] = sc.order[j - 1];
+      sc.order[j] = key;
+    }
+  } else {
+    std::sort(sc.order.begin() + ob, sc.order.end(), before);
+  }
+  const double eps_scale = ray_eps_scale(cr.ray);
   int cnt = count_in;
   const bool start = result(cnt) != complement;
   for (int i = ob; i < m;) {
     const double t0 = sc.order[i].t;
-    const double eps = kCoincidentRel * (cr.eps_scale + std::abs(t0));
+    const double eps = kCoincidentRel * (eps_scale + std::abs(t0));
     const int stamp = ++sc.stamp;
     const int cnt_before = cnt;
     int cnt_at = cnt;  // operands inside at the cluster's point, by POV-Ray's tests there
@@ -339,9 +359,30 @@ CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr
   const int ib = int(sc.inputs.size());
   int count_in = n.outer_count;
   const int na = int(sc.active.size()) - ab;
+  if (na < n.count && n.op != CsgOp::union_op) {
+    // An inactive operand keeps its outer state all along; one that absorbs decides the node.
+    const bool absorbing = n.op == CsgOp::merge_op;
+    int active_absorbing = 0;
+    for (int a = 0; a < na; a++) active_absorbing += prog.nodes[prog.links[n.first + sc.active[ab + a]]].outer == absorbing;
+    const int total_absorbing = absorbing ? n.outer_count : n.count - n.outer_count;
+    if (active_absorbing < total_absorbing) {
+      sc.active.resize(ab);
+      return {absorbing != n.complement, base, base};
+    }
+  }
+  // An operand that is constant along the window and absorbing (outside for an intersection,
+  // inside for a merge, which then hides every other surface) decides the node alone.
+  const bool absorbing_state = n.op == CsgOp::merge_op;
+  const bool can_absorb = n.op != CsgOp::union_op;
   for (int a = 0; a < na; a++) {
     const int child = prog.links[n.first + sc.active[ab + a]];
     const CsgSpans s = evaluate(prog, child, cr, lo, hi, skip, sc);
+    if (can_absorb && s.end == s.begin && s.starts_inside == absorbing_state) {
+      sc.active.resize(ab);
+      sc.inputs.resize(ib);
+      sc.events.resize(base);
+      return {absorbing_state != n.complement, base, base};
+    }
     count_in += int(s.starts_inside) - int(prog.nodes[child].outer);
     if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, false});
   }
@@ -489,25 +530,20 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     node.bound_count = int(bounds_nodes.size());
     prog.links.insert(prog.links.end(), bounds_nodes.begin(), bounds_nodes.end());
   }
+  node.unbounded = is_unbounded(node.box) && glm::all(glm::isinf(node.box.lo)) && glm::all(glm::isinf(node.box.hi));
   prog.nodes[id] = node;
   return id;
 }
 
 CsgRay make_csg_ray(const Ray& ray) {
-  CsgRay cr;
-  cr.ray = ray;
-  cr.box_ray = make_bvh_ray(ray);
-  const double speed = glm::length(ray.dir);
-  const Vec3 o = glm::abs(ray.origin);
-  cr.eps_scale = (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
-  return cr;
+  return CsgRay{ray, make_bvh_ray(ray)};
 }
 
 CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi, uint32_t skip,
                   CsgScratch& sc) {
   const CsgNode& n = prog.nodes[id];
   const int base = int(sc.events.size());
-  if (!hit_box(cr.box_ray, n.box, lo, hi)) return {n.outer, base, base};
+  if (!n.unbounded && !hit_box(cr.box_ray, n.box, lo, hi)) return {n.outer, base, base};
   // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
   if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
   CsgSpans s = n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
@@ -519,7 +555,27 @@ std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const Cs
                                         uint32_t skip, CsgScratch& sc) {
   const CsgNode& n = prog.nodes[id];
   if (n.flags & skip) return std::nullopt;
-  if (!hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
+  if (!n.unbounded && !hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
+  if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
+    // A plain primitive needs no spans: its first visible crossing is the answer.
+    const CsgLeaf& leaf = prog.leaves[n.leaf];
+    if (!std::holds_alternative<MeshRef>(leaf.geom)) {
+      const Ray local = leaf.identity ? cr.ray
+                                      : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
+                                            apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+      const LineCrossings lc = std::visit(
+          [&](const auto& g) -> LineCrossings {
+            if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return {};
+            else return line_crossings(local, g);
+          },
+          leaf.geom);
+      for (int i = 0; i < lc.count; i++) {
+        const Crossing& c = lc.c[i];
+        if (c.visible && c.t > lo && c.t < hi) return CsgEvent{c.t, c.normal, id, c.face, c.u, c.v, false, false};
+      }
+      return std::nullopt;
+    }
+  }
   const CsgSpans s = evaluate(prog, id, cr, lo, hi, skip, sc);
   std::optional<CsgEvent> best;
   for (int i = s.begin; i < s.end; i++) {

@@ -14,7 +14,7 @@ namespace solidray {
 
 constexpr int kNoNode = -1;
 
-// Crossings closer than this (relative to the ray's scale, see CsgRay) are one event: it decides
+// Crossings closer than this (relative to the ray's scale, see ray_eps_scale) are one event: it decides
 // coincident surfaces deterministically, far above rounding noise and far below any real feature.
 constexpr double kCoincidentRel = 1e-9;
 // An operation with at least this many operands gets a hierarchy over their boxes.
@@ -59,6 +59,7 @@ struct CsgNode {
   int bound_first = 0, bound_count = 0;
   int operand_index = -1;    // index into CsgProgram::operand_indices, or -1
   int outer_count = 0;       // number of operands whose `outer` is true
+  bool unbounded = false;    // `box` is all of space (no box test needed)
   Aabb box;                  // holds every surface and every point whose inside is not `outer`
   Aabb surface_box;          // holds every visible surface
 };
@@ -87,7 +88,6 @@ struct CsgEvent {
 struct CsgRay {
   Ray ray;
   BvhRay box_ray;
-  double eps_scale = 1.0;  // coincidence tolerance at t is kCoincidentRel * (eps_scale + |t|)
 };
 
 namespace detail {

@@ -1,0 +1,104 @@
+// Timings of the geometry queries alone (hidden: run with `solidray_tests "[.bench]"`).
+#include "geometry/scene_geometry.h"
+
+#include "tests/geometry/scene_builder.h"
+
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <ctime>
+#include <cstdio>
+
+using namespace solidray;
+using namespace solidray::test;
+
+namespace {
+
+// Thread CPU seconds: steadier than wall time on a shared machine.
+double cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+// Casts a W×H pinhole image at the scene and returns primary rays per second; `shadows` adds
+// one occlusion ray per hit towards a fixed light.
+double cast_image(const SceneGeometry& geo, const Vec3& eye, const Vec3& look_at, int w, int h, bool shadows,
+                  int* hit_count) {
+  const Vec3 fwd = glm::normalize(look_at - eye);
+  const Vec3 right = glm::normalize(glm::cross(Vec3(0, 1, 0), fwd)) * 1.33;
+  const Vec3 up = glm::normalize(glm::cross(fwd, right));
+  const Vec3 light{20, 30, -20};
+  QueryScratch scratch;
+  int hits = 0;
+  const double t0 = cpu_seconds();
+  for (int j = 0; j < h; j++) {
+    for (int i = 0; i < w; i++) {
+      const double x = (i + 0.5) / w - 0.5, y = 0.5 - (j + 0.5) / h;
+      const Ray ray{eye, glm::normalize(fwd + x * right + y * up)};
+      const auto hit = intersect(geo, ray, kMinIsectDepth, kInfinity, 0, scratch);
+      if (!hit) continue;
+      hits++;
+      if (shadows) {
+        const Vec3 to_light = light - hit->point;
+        const double dist = glm::length(to_light);
+        (void)occluded(geo, Ray{hit->point, to_light / dist}, kMinIsectDepth, dist, kNoShadow, scratch);
+      }
+    }
+  }
+  const double s = cpu_seconds() - t0;
+  if (hit_count) *hit_count = hits;
+  return w * h / s;
+}
+
+ShapeSet plate_with_holes(int n) {
+  ShapeSet set;
+  const int side = int(std::ceil(std::sqrt(double(n))));
+  const double pitch = 10.0 / side;
+  std::vector<int> ops{add(set, Box{{-5.5, -0.5, -5.5}, {5.5, 0.5, 5.5}})};
+  for (int k = 0; k < n; k++) {
+    const double x = -5 + pitch * (k % side + 0.5), z = -5 + pitch * (k / side + 0.5);
+    ops.push_back(add(set, Cylinder{{x, -1, z}, {x, 1, z}, pitch * 0.3, false}));
+  }
+  set.roots = {add_csg(set, CsgOp::difference_op, ops)};
+  return set;
+}
+
+}  // namespace
+
+TEST_CASE("bench: plate minus N holes costs O(log N) per ray", "[.bench]") {
+  for (int n : {10, 100, 1000, 10000}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const SceneGeometry geo = build_geometry(plate_with_holes(n));
+    const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    int hits = 0;
+    const double rate = cast_image(geo, {3, 12, -9}, {0, 0, 0}, 640, 480, true, &hits);
+    std::printf("plate - %5d holes: build %.1f ms, %.2f M primary(+shadow) rays/s, %d hits\n", n, build * 1e3,
+                rate / 1e6, hits);
+  }
+}
+
+TEST_CASE("bench: 64 CSG objects", "[.bench]") {
+  ShapeSet set;
+  for (int i = 0; i < 8; i++) {
+    for (int j = 0; j < 8; j++) {
+      const Vec3 c{(i - 3.5) * 2.5, 0, (j - 3.5) * 2.5};
+      const int s = add(set, Sphere{c, 1});
+      const int b = add(set, Box{c - Vec3(0.8), c + Vec3(0.8)});
+      const int cy = add(set, Cylinder{c - Vec3(0, 1.5, 0), c + Vec3(0, 1.5, 0), 0.4, false});
+      const int k = (i + j) % 3;
+      int root;
+      if (k == 0) root = add_csg(set, CsgOp::difference_op, {add_csg(set, CsgOp::intersection_op, {s, b}), cy});
+      else if (k == 1) root = add_csg(set, CsgOp::merge_op, {s, cy});
+      else root = add_csg(set, CsgOp::difference_op, {b, s});
+      set.roots.push_back(root);
+    }
+  }
+  set.roots.push_back(add(set, Plane{{0, 1, 0}, -1}));
+  const SceneGeometry geo = build_geometry(set);
+  int hits = 0;
+  const double rate = cast_image(geo, {0, 14, -22}, {0, 0, 0}, 1280, 960, false, &hits);
+  std::printf("64 CSG objects + plane: %.2f M primary rays/s (%d hits)\n", rate / 1e6, hits);
+  const double rate2 = cast_image(geo, {0, 14, -22}, {0, 0, 0}, 640, 480, true, &hits);
+  std::printf("64 CSG objects + plane: %.2f M primary+shadow rays/s\n", rate2 / 1e6);
+}
