@@ -153,11 +153,10 @@ BvhRay make_bvh_ray(const Ray& ray) {
   BvhRay r;
   r.origin = ray.origin;
   for (int a = 0; a < 3; a++) {
-    // A zero component would give 0 * inf = NaN on a slab through the origin; a huge finite
-    // reciprocal gives the right answer (the slab is hit everywhere or nowhere).
     const double d = ray.dir[a];
-    r.inv_dir[a] = d != 0.0 ? 1.0 / d : std::copysign(1e300, d);
+    r.inv_dir[a] = d != 0.0 ? 1.0 / d : 0.0;
     r.negative[a] = std::signbit(d) ? 1 : 0;
+    if (d == 0.0) r.zero_axes |= 1 << a;
   }
   return r;
 }
@@ -166,6 +165,10 @@ bool hit_box(const BvhRay& r, const Aabb& box, double t0, double t1, double* t_e
   if (is_empty(box)) return false;
   for (int a = 0; a < 3; a++) {
     if (std::isinf(box.lo[a]) && std::isinf(box.hi[a])) continue;  // unbounded along this axis
+    if (r.zero_axes & (1 << a)) {
+      if (r.origin[a] < box.lo[a] || r.origin[a] > box.hi[a]) return false;
+      continue;
+    }
     double tn = (box.lo[a] - r.origin[a]) * r.inv_dir[a];
     double tf = (box.hi[a] - r.origin[a]) * r.inv_dir[a];
     if (tn > tf) std::swap(tn, tf);

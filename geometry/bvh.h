@@ -45,9 +45,10 @@ struct BvhRay {
   Vec3 origin{0.0};
   Vec3 inv_dir{0.0};
   int negative[3] = {0, 0, 0};
+  int zero_axes = 0;  // bit a set: dir[a] == 0, the slab is all or nothing
 };
 
-// Prepares a ray for repeated box tests (zero direction components get a huge finite reciprocal).
+// Prepares a ray for repeated box tests.
 BvhRay make_bvh_ray(const Ray& ray);
 
 // Conservative slab test: the parameter interval of the ray inside the box, clipped to [t0, t1].
@@ -71,6 +72,11 @@ inline bool hit_node(const BvhRay& r, const BvhNode& n, double t0, double t1) {
   // Doubles on purpose: the node's float bounds are exact in double, so the only rounding is that
   // of the slab arithmetic itself, which the padding covers even for far-away ray origins.
   for (int a = 0; a < 3; a++) {
+    if (r.zero_axes & (1 << a)) {
+      // Parallel to the slab: 0 * inf would give NaN exactly on a face, so decide directly.
+      if (r.origin[a] < n.lo[a] || r.origin[a] > n.hi[a]) return false;
+      continue;
+    }
     double tn = (double(n.lo[a]) - r.origin[a]) * r.inv_dir[a];
     double tf = (double(n.hi[a]) - r.origin[a]) * r.inv_dir[a];
     if (tn > tf) std::swap(tn, tf);

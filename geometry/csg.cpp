@@ -35,7 +35,7 @@ bool axis_aligned(const Transform& t) {
 
 // Turns a shape description into a program leaf, folding the transform into the parameters when
 // the result is the same primitive (cheaper: no per-ray transform).
-CsgLeaf make_leaf(const ShapeGeom& geom, const Transform& w, CsgProgram& prog) {
+CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgram& prog) {
   CsgLeaf leaf;
   leaf.world_from_object = w;
   leaf.identity = is_identity(w);
@@ -93,7 +93,17 @@ CsgLeaf make_leaf(const ShapeGeom& geom, const Transform& w, CsgProgram& prog) {
           for (const Vec3& v : g.points) p.points.push_back(point(v));
           return folded(prepare_polygon(p));
         } else if constexpr (std::is_same_v<T, Mesh>) {
-          prog.meshes.push_back(prepare_mesh(g));
+          // Every instance of a declared mesh shares one prepared copy (and one hierarchy).
+          for (size_t k = 0; k < prog.mesh_shapes.size(); k++)
+            if (prog.mesh_shapes[k] == shape) return keep(MeshRef{int(k)});
+          if (prog.bounds_only) {
+            PreparedMesh m;
+            for (const Vec3& v : g.vertices) m.box = merge(m.box, v);
+            prog.meshes.push_back(std::move(m));
+          } else {
+            prog.meshes.push_back(prepare_mesh(g));
+          }
+          prog.mesh_shapes.push_back(shape);
           return keep(MeshRef{int(prog.meshes.size()) - 1});
         } else if constexpr (std::is_same_v<T, Torus> || std::is_same_v<T, Quadric>) {
           return keep(g);
@@ -477,14 +487,14 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     }
     node.outer = outer != node.complement;
     for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
-    if (node.count >= kCsgBvhMinOperands) {
+    if (node.count >= kCsgBvhMinOperands && !prog.bounds_only) {
       prog.operand_indices.push_back(make_operand_index(prog, ops));
       node.operand_index = int(prog.operand_indices.size()) - 1;
     }
   } else {
     node.is_leaf = true;
     node.flip_normal = parity;
-    prog.leaves.push_back(make_leaf(shape.geom, world, prog));
+    prog.leaves.push_back(make_leaf(shape.geom, index, world, prog));
     node.leaf = int(prog.leaves.size()) - 1;
     const CsgLeaf& leaf = prog.leaves[node.leaf];
     const Aabb local = prim_bounds(prog, leaf.geom);

@@ -70,7 +70,9 @@ struct CsgProgram {
   std::vector<CsgLeaf> leaves;
   std::vector<int> links;
   std::vector<PreparedMesh> meshes;
+  std::vector<int> mesh_shapes;  // the ShapeSet shape of each prepared mesh (instances share it)
   std::vector<OperandIndex> operand_indices;
+  bool bounds_only = false;      // compile for bounds: meshes get no hierarchy
 };
 
 // One event along a ray: where a node's inside state may change and/or a surface lies.

@@ -35,6 +35,7 @@ QueryScratch& thread_scratch() {
 
 Aabb shape_bounds(const ShapeSet& set, int index) {
   CsgProgram program;
+  program.bounds_only = true;
   const int node = compile_shape(set, index, CompileParent{}, false, program);
   return program.nodes[node].surface_box;
 }
@@ -86,15 +87,28 @@ std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_
 }
 
 bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,
-              QueryScratch& scratch) {
+              QueryScratch& scratch, ShadowCache& cache) {
   const CsgRay cr = make_csg_ray(ray);
   auto test = [&](int item, double& t_far) {
     return nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg).has_value();
   };
   double t_far = t_max;
+  // Neighbouring shadow rays are usually blocked by the same object: try it first.
+  if (cache.item >= 0 && cache.item < int(geo.items.size()) && test(cache.item, t_far)) return true;
+  auto remember = [&](int item, double& tf) {
+    if (item == cache.item || !test(item, tf)) return false;
+    cache.item = item;
+    return true;
+  };
   for (int item : geo.unbounded)
-    if (test(item, t_far)) return true;
-  return traverse_bvh(geo.bvh, cr.box_ray, t_min, t_far, test);
+    if (remember(item, t_far)) return true;
+  return traverse_bvh(geo.bvh, cr.box_ray, t_min, t_far, remember);
+}
+
+bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,
+              QueryScratch& scratch) {
+  ShadowCache none;
+  return occluded(geo, ray, t_min, t_max, skip_flags, scratch, none);
 }
 
 bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags) {

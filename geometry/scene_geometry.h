@@ -37,6 +37,11 @@ struct QueryScratch {
   CsgScratch csg;
 };
 
+// The last occluder found for one light (POV-Ray's shadow cache), tested first on the next ray.
+struct ShadowCache {
+  int item = -1;
+};
+
 // Prepares a shape set for queries.
 SceneGeometry build_geometry(ShapeSet set);
 // Nearest hit with t in (t_min, t_max), skipping shapes whose flags intersect skip_flags.
@@ -50,6 +55,10 @@ bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_m
 // The same with explicit scratch memory.
 bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,
               QueryScratch& scratch);
+// The same, testing the cached occluder first and remembering the one found (one cache per light
+// and thread).
+bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,
+              QueryScratch& scratch, ShadowCache& cache);
 // True when a world point is inside a top-level object (POV-Ray's Inside_Object over the roots).
 bool inside_any(const SceneGeometry& geo, const Vec3& point);
 // World bounds of one shape under its own transform (empty for an empty shape, infinite for unbounded ones).

@@ -30,6 +30,7 @@ double cast_image(const SceneGeometry& geo, const Vec3& eye, const Vec3& look_at
   const Vec3 up = glm::normalize(glm::cross(fwd, right));
   const Vec3 light{20, 30, -20};
   QueryScratch scratch;
+  ShadowCache cache;
   int hits = 0;
   const double t0 = cpu_seconds();
   for (int j = 0; j < h; j++) {
@@ -42,7 +43,7 @@ double cast_image(const SceneGeometry& geo, const Vec3& eye, const Vec3& look_at
       if (shadows) {
         const Vec3 to_light = light - hit->point;
         const double dist = glm::length(to_light);
-        (void)occluded(geo, Ray{hit->point, to_light / dist}, kMinIsectDepth, dist, kNoShadow, scratch);
+        (void)occluded(geo, Ray{hit->point, to_light / dist}, kMinIsectDepth, dist, kNoShadow, scratch, cache);
       }
     }
   }

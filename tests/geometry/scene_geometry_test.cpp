@@ -1,0 +1,113 @@
+#include "geometry/scene_geometry.h"
+
+#include "tests/geometry/scene_builder.h"
+
+#include <catch2/catch.hpp>
+
+using namespace solidray;
+using namespace solidray::test;
+
+TEST_CASE("scene: top-level unions dissolve into the hierarchy, others stay whole", "[geometry]") {
+  ShapeSet set;
+  const int a = add(set, Sphere{{0, 0, 0}, 1});
+  const int b = add(set, Sphere{{3, 0, 0}, 1});
+  const int c = add(set, Sphere{{6, 0, 0}, 1});
+  const int inner = add_csg(set, CsgOp::union_op, {b, c});
+  const int u = add_csg(set, CsgOp::union_op, {a, inner});
+  const int d = add(set, Box{{-1, -1, -1}, {1, 1, 1}});
+  const int e = add(set, Sphere{{0, 0, 0}, 1.2});
+  const int m = add_csg(set, CsgOp::merge_op, {d, e});
+  set.roots = {u, m};
+  const SceneGeometry geo = build_geometry(set);
+  CHECK(geo.items.size() == 4);  // a, b, c and the merge
+  const auto h = intersect(geo, Ray{{6, 5, 0}, {0, -1, 0}}, kMinIsectDepth, kInfinity);
+  REQUIRE(h);
+  CHECK(h->shape == c);
+  CHECK(h->point.y == Approx(1));
+}
+
+TEST_CASE("scene: hits closer than t_min are ignored, t_max bounds the search", "[geometry]") {
+  ShapeSet set;
+  const auto geo = build_root(set, add(set, Sphere{{0, 0, 0}, 1}));
+  // A ray starting on the surface, going in: the start point is not a hit.
+  const auto h = intersect(geo, Ray{{1, 0, 0}, {-1, 0, 0}}, kMinIsectDepth, kInfinity);
+  REQUIRE(h);
+  CHECK(h->t == Approx(2));
+  CHECK_FALSE(intersect(geo, Ray{{5, 0, 0}, {-1, 0, 0}}, kMinIsectDepth, 3.9));
+  CHECK_FALSE(occluded(geo, Ray{{5, 0, 0}, {-1, 0, 0}}, kMinIsectDepth, 3.9));
+  CHECK(occluded(geo, Ray{{5, 0, 0}, {-1, 0, 0}}, kMinIsectDepth, 4.1));
+}
+
+TEST_CASE("scene: planes are tested outside the hierarchy", "[geometry]") {
+  ShapeSet set;
+  set.roots = {add(set, Plane{{0, 1, 0}, -1}), add(set, Sphere{{0, 0, 0}, 0.5})};
+  const SceneGeometry geo = build_geometry(set);
+  CHECK(geo.unbounded.size() == 1);
+  const auto floor = intersect(geo, Ray{{3, 5, 0}, {0, -1, 0}}, kMinIsectDepth, kInfinity);
+  REQUIRE(floor);
+  CHECK(floor->point.y == Approx(-1));
+  CHECK(floor->normal.y == Approx(1));
+}
+
+TEST_CASE("scene: the shadow cache gives the same answers", "[geometry]") {
+  const uint64_t seed = 11;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  ShapeSet set;
+  for (int i = 0; i < 200; i++)
+    set.roots.push_back(add(set, Sphere{{uniform(rng, -10, 10), uniform(rng, -10, 10), uniform(rng, -10, 10)}, 0.7}));
+  const SceneGeometry geo = build_geometry(set);
+  QueryScratch scratch;
+  ShadowCache cache;
+  for (int i = 0; i < 3000; i++) {
+    const Ray ray{{uniform(rng, -12, 12), uniform(rng, -12, 12), uniform(rng, -12, 12)}, random_dir(rng)};
+    const double t_max = uniform(rng, 0, 30);
+    const auto h = intersect(geo, ray, kMinIsectDepth, t_max);
+    CHECK(occluded(geo, ray, kMinIsectDepth, t_max, 0, scratch, cache) == h.has_value());
+  }
+}
+
+TEST_CASE("scene: mesh instances share one prepared mesh; smooth triangles report shading normals", "[geometry]") {
+  ShapeSet set;
+  Mesh mesh;
+  mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  mesh.normals = {{0, 0, -1}, {1, 0, -1}, {0, 1, -1}};
+  mesh.faces = {MeshFace{{0, 1, 2}, {0, 1, 2}}};
+  const int m = add(set, mesh);
+  const int i1 = add_csg(set, CsgOp::union_op, {m});
+  const int i2 = add_csg(set, CsgOp::union_op, {m});
+  set.shapes[i2].world_from_object = translation({5, 0, 0});
+  set.roots = {i1, i2};
+  const SceneGeometry geo = build_geometry(set);
+  CHECK(geo.program.meshes.size() == 1);
+  const auto h = intersect(geo, Ray{{5.25, 0.25, -3}, {0, 0, 1}}, kMinIsectDepth, kInfinity);
+  REQUIRE(h);
+  CHECK(h->shape == m);
+  CHECK(h->shading_normal.x == Approx(0.25 / std::sqrt(1.125)));
+  CHECK(std::abs(h->normal.z) == Approx(1));
+}
+
+TEST_CASE("scene: open surfaces in CSG follow POV-Ray", "[geometry]") {
+  // A polygon in an intersection survives where it lies inside the other operands; the other
+  // operands' surfaces vanish (a polygon is never inside).
+  ShapeSet set;
+  Polygon poly;
+  poly.points = {{-2, -2, 0}, {2, -2, 0}, {2, 2, 0}, {-2, 2, 0}, {-2, -2, 0}};
+  const int p = add(set, poly);
+  const int s = add(set, Sphere{{0, 0, 0}, 1});
+  const auto geo = build_root(set, add_csg(set, CsgOp::intersection_op, {p, s}));
+  const auto in = intersect(geo, Ray{{0.5, 0, -5}, {0, 0, 1}}, kMinIsectDepth, kInfinity);
+  REQUIRE(in);
+  CHECK(in->shape == p);
+  CHECK(in->point.z == Approx(0));
+  CHECK_FALSE(intersect(geo, Ray{{1.5, 0, -5}, {0, 0, 1}}, kMinIsectDepth, kInfinity));
+  // A disc's inside is the half-space behind it: difference { box, disc } removes the back half.
+  ShapeSet set2;
+  const int bx = add(set2, Box{{-1, -1, -1}, {1, 1, 1}});
+  const int dc = add(set2, Disc{{0, 0, 0}, {0, 0, 1}, 0.1, 0});
+  const auto geo2 = build_root(set2, add_csg(set2, CsgOp::difference_op, {bx, dc}));
+  const auto h = intersect(geo2, Ray{{0.5, 0.5, -5}, {0, 0, 1}}, kMinIsectDepth, kInfinity);
+  REQUIRE(h);
+  // The cut at the disc's plane has no surface outside the disc: the far face shows from inside.
+  CHECK(h->point.z == Approx(1));
+}
