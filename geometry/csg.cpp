@@ -35,7 +35,7 @@ bool axis_aligned(const Transform& t) {
 
 // Turns a shape description into a program leaf, folding the transform into the parameters when
 // the result is the same primitive (cheaper: no per-ray transform).
-CsgLeaf make_leaf(const ShapeGeom& geom, const Transform& w, CsgProgram& prog) {
+CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgram& prog) {
   CsgLeaf leaf;
   leaf.world_from_object = w;
   leaf.identity = is_identity(w);
@@ -93,7 +93,17 @@ CsgLeaf make_leaf(const ShapeGeom& geom, const Transform& w, CsgProgram& prog) {
           for (const Vec3& v : g.points) p.points.push_back(point(v));
           return folded(prepare_polygon(p));
         } else if constexpr (std::is_same_v<T, Mesh>) {
-          prog.meshes.push_back(prepare_mesh(g));
+          // Every instance of a declared mesh shares one prepared copy (and one hierarchy).
+          for (size_t k = 0; k < prog.mesh_shapes.size(); k++)
+            if (prog.mesh_shapes[k] == shape) return keep(MeshRef{int(k)});
+          if (prog.bounds_only) {
+            PreparedMesh m;
+            for (const Vec3& v : g.vertices) m.box = merge(m.box, v);
+            prog.meshes.push_back(std::move(m));
+          } else {
+            prog.meshes.push_back(prepare_mesh(g));
+          }
+          prog.mesh_shapes.push_back(shape);
           return keep(MeshRef{int(prog.meshes.size()) - 1});
         } else if constexpr (std::is_same_v<T, Torus> || std::is_same_v<T, Quadric>) {
           return keep(g);
@@ -176,12 +186,20 @@ OperandIndex make_operand_index(const CsgProgram& prog, const std::vector<int>& 
 std::vector<int> compile_list(const ShapeSet& set, const std::vector<int>& shapes, const Transform& world,
                               CsgProgram& prog) {
   std::vector<int> nodes;
-  for (int s : shapes) nodes.push_back(compile_shape(set, s, world, 0, false, false, prog));
+  for (int s : shapes) nodes.push_back(compile_shape(set, s, CompileParent{world}, false, prog));
   return nodes;
 }
 
 // ---------------------------------------------------------------------------------------------
 // Evaluation
+
+// The coincidence tolerance at t is kCoincidentRel * (scale + |t|): relative to the size of the
+// numbers involved (the origin's coordinates, t·|dir|), in units of t.
+double ray_eps_scale(const Ray& ray) {
+  const double speed = glm::length(ray.dir);
+  const Vec3 o = glm::abs(ray.origin);
+  return (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
+}
 
 // Leaf spans: the primitive's line crossings clipped to the window.
 CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
@@ -203,7 +221,8 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
     if (!visible && !c.toggles) return;
     if (out.end == out.begin) out.starts_inside = state != n.complement;
     if (c.toggles) state = !state;
-    sc.events.push_back(CsgEvent{c.t, c.normal, visible ? id : kNoNode, c.face, c.u, c.v, state != n.complement});
+    sc.events.push_back(
+        CsgEvent{c.t, c.normal, visible ? id : kNoNode, c.face, c.u, c.v, state != n.complement, n.at_boundary});
     out.end++;
   };
   if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
@@ -235,20 +254,23 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
 // The sweep that combines operand event lists (inputs[in_begin, in_end)) into the node's list,
 // appended to scratch.events. `total` counts all operands (including inactive ones, whose state
 // is constant and already in `count_in`, the number of operands inside at the window start).
+// With `first_only` (clipping) only input 0 may contribute surfaces.
 //
-// THE COINCIDENT-SURFACE RULE. Events of all operands closer than the tolerance form one cluster,
-// and a cluster is judged as a whole from the states just before and just after it:
-//  * union keeps every operand surface (POV-Ray shows interior surfaces); if several lie in one
-//    cluster, the operand written first wins.
-//  * merge / intersection (and so difference) are regularised: where the result's inside changes
-//    across the cluster, the surface shown is that of the first-written operand whose own inside
-//    changed the same way; where the result does not change, surfaces whose operand's inside did
-//    change are dropped (two boxes sharing a face: the face vanishes in a merge, a difference
-//    flush with a face cuts it away cleanly), while open or interior surfaces (no change of their
-//    operand's inside) are kept when the POV filter ("not inside any other" for merge, "inside all
-//    others" for intersection) holds on either side of the cluster.
-// The outcome depends only on which crossings coincide, never on rounding noise, so every pixel of
-// a coincident face gets the same answer.
+// THE COINCIDENT-SURFACE RULE. Events of all operands closer than kCoincidentRel form one
+// cluster: one point of the ray. The inside state just after the cluster comes from the operands'
+// states after it (spans algebra). Which surface shows there follows POV-Ray's filter (union: every
+// surface; merge: not inside any other operand; intersection: inside all others), with "inside"
+// taken as POV-Ray's own inside test *at that point*: an operand with an event in the cluster
+// answers with its surface rule (inside_at: box, plane, torus and open cone surfaces count as
+// inside; sphere, closed cone/cylinder, disc and quadric surfaces as outside; complements flip
+// it, except for planes), the others with their current state. POV-Ray applies the same tests to
+// computed hit points, so it shows the same answer wherever rounding does not move the point off
+// the surface (axis-aligned boxes and planes); where rounding decides (spheres, tori), it speckles
+// and we give its noise-free answer. If several surfaces pass, the operand written first wins.
+// The outcome depends only on which crossings coincide, never on rounding noise, so every pixel
+// of a coincident face gets the same answer. Examples: in difference { box{0,1}
+// box{<0.5,0,0>,1} } the second box's flush faces are shown (as POV-Ray shows them); two boxes
+// sharing a face merge without the inner face; a merge of two identical boxes shows nothing.
 bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int in_end, bool first_only,
            const CsgRay& cr, CsgScratch& sc) {
   const bool is_and = op == CsgOp::intersection_op;
@@ -257,61 +279,59 @@ bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int
   for (int i = in_begin; i < in_end; i++)
     for (int e = sc.inputs[i].begin; e < sc.inputs[i].end; e++)
       sc.order.push_back({sc.events[e].t, i - in_begin, e});
-  std::sort(sc.order.begin() + ob, sc.order.end(), [](const detail::OrderKey& a, const detail::OrderKey& b) {
+  auto before = [](const detail::OrderKey& a, const detail::OrderKey& b) {
     return a.t < b.t || (a.t == b.t && a.input < b.input);
-  });
+  };
   const int m = int(sc.order.size());
+  if (m - ob <= 24) {
+    // The usual handful of events: insertion sort beats std::sort's dispatch.
+    for (int i = ob + 1; i < m; i++) {
+      const detail::OrderKey key = sc.order[i];
+      int j = i;
+      for (; j > ob && before(key, sc.order[j - 1]); j--) sc.order[j] = sc.order[j - 1];
+      sc.order[j] = key;
+    }
+  } else {
+    std::sort(sc.order.begin() + ob, sc.order.end(), before);
+  }
+  const double eps_scale = ray_eps_scale(cr.ray);
   int cnt = count_in;
   const bool start = result(cnt) != complement;
   for (int i = ob; i < m;) {
     const double t0 = sc.order[i].t;
-    const double eps = kCoincidentRel * (cr.eps_scale + std::abs(t0));
-    int j = i;
+    const double eps = kCoincidentRel * (eps_scale + std::abs(t0));
     const int stamp = ++sc.stamp;
     const int cnt_before = cnt;
+    int cnt_at = cnt;  // operands inside at the cluster's point, by POV-Ray's tests there
+    int j = i;
     for (; j < m && sc.order[j].t - t0 <= eps; j++) {
       detail::InputState& in = sc.inputs[in_begin + sc.order[j].input];
-      if (in.stamp != stamp) in.stamp = stamp, in.before = in.state;
-      const bool after = sc.events[sc.order[j].event].inside_after;
-      if (after != in.state) cnt += after ? 1 : -1;
-      in.state = after;
+      const CsgEvent& e = sc.events[sc.order[j].event];
+      if (in.stamp != stamp) {
+        in.stamp = stamp;
+        in.at = e.inside_at;
+        cnt_at += int(in.at) - int(in.state);
+      }
+      if (e.inside_after != in.state) cnt += e.inside_after ? 1 : -1;
+      in.state = e.inside_after;
     }
-    const bool rb = result(cnt_before), ra = result(cnt);
-    // Candidates, best = lowest operand then earliest t (the order within a cluster is by t).
+    const bool rb = result(cnt_before), ra = result(cnt), r_at = result(cnt_at);
+    // The surviving surface of the lowest operand (then the earliest: the cluster is t-ordered).
     int best = -1, best_input = 1 << 30;
-    auto consider = [&](int k) {
-      if (sc.order[k].input < best_input) best = sc.order[k].event, best_input = sc.order[k].input;
-    };
     for (int k = i; k < j; k++) {
+      const int input = sc.order[k].input;
       const CsgEvent& e = sc.events[sc.order[k].event];
-      if (e.leaf_node == kNoNode || (first_only && sc.order[k].input != 0)) continue;
-      if (op == CsgOp::union_op) {
-        consider(k);
-        continue;
-      }
-      const detail::InputState& in = sc.inputs[in_begin + sc.order[k].input];
-      if (rb != ra && in.before == rb && in.state == ra) consider(k);
+      if (e.leaf_node == kNoNode || (first_only && input != 0) || input >= best_input) continue;
+      const int others_at = cnt_at - int(sc.inputs[in_begin + input].at);
+      const bool keep = op == CsgOp::union_op ? true : is_and ? others_at == total - 1 : others_at == 0;
+      if (keep) best = sc.order[k].event, best_input = input;
     }
-    if (best < 0 && op != CsgOp::union_op) {
-      for (int k = i; k < j; k++) {
-        const CsgEvent& e = sc.events[sc.order[k].event];
-        if (e.leaf_node == kNoNode || (first_only && sc.order[k].input != 0)) continue;
-        const detail::InputState& in = sc.inputs[in_begin + sc.order[k].input];
-        if (in.before != in.state) continue;
-        const int others_before = cnt_before - in.before, others_after = cnt - in.state;
-        const bool keep = is_and ? (others_before == total - 1 || others_after == total - 1)
-                                 : (others_before == 0 || others_after == 0);
-        if (keep) consider(k);
-      }
-    }
-    if (best >= 0) {
-      CsgEvent e = sc.events[best];
-      e.inside_after = ra != complement;
-      sc.events.push_back(e);
-    } else if (rb != ra) {
+    if (best >= 0 || rb != ra) {
       CsgEvent e;
-      e.t = t0;
+      if (best >= 0) e = sc.events[best];
+      else e.t = t0;
       e.inside_after = ra != complement;
+      e.inside_at = r_at != complement;
       sc.events.push_back(e);
     }
     i = j;
@@ -349,11 +369,32 @@ CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr
   const int ib = int(sc.inputs.size());
   int count_in = n.outer_count;
   const int na = int(sc.active.size()) - ab;
+  if (na < n.count && n.op != CsgOp::union_op) {
+    // An inactive operand keeps its outer state all along; one that absorbs decides the node.
+    const bool absorbing = n.op == CsgOp::merge_op;
+    int active_absorbing = 0;
+    for (int a = 0; a < na; a++) active_absorbing += prog.nodes[prog.links[n.first + sc.active[ab + a]]].outer == absorbing;
+    const int total_absorbing = absorbing ? n.outer_count : n.count - n.outer_count;
+    if (active_absorbing < total_absorbing) {
+      sc.active.resize(ab);
+      return {absorbing != n.complement, base, base};
+    }
+  }
+  // An operand that is constant along the window and absorbing (outside for an intersection,
+  // inside for a merge, which then hides every other surface) decides the node alone.
+  const bool absorbing_state = n.op == CsgOp::merge_op;
+  const bool can_absorb = n.op != CsgOp::union_op;
   for (int a = 0; a < na; a++) {
     const int child = prog.links[n.first + sc.active[ab + a]];
     const CsgSpans s = evaluate(prog, child, cr, lo, hi, skip, sc);
+    if (can_absorb && s.end == s.begin && s.starts_inside == absorbing_state) {
+      sc.active.resize(ab);
+      sc.inputs.resize(ib);
+      sc.events.resize(base);
+      return {absorbing_state != n.complement, base, base};
+    }
     count_in += int(s.starts_inside) - int(prog.nodes[child].outer);
-    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, s.starts_inside});
+    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, false});
   }
   sc.active.resize(ab);
   const int ie = int(sc.inputs.size());
@@ -377,7 +418,7 @@ CsgSpans apply_clip(const CsgProgram& prog, const CsgNode& n, CsgSpans x, const 
   // Input 0 is the node itself (possibly without events); only its surfaces can survive.
   const int ib = int(sc.inputs.size());
   int count_in = int(x.starts_inside);
-  sc.inputs.push_back({x.begin, x.end, 0, x.starts_inside, x.starts_inside});
+  sc.inputs.push_back({x.begin, x.end, 0, x.starts_inside, false});
   for (int k = 0; k < n.clip_count; k++) {
     const CsgSpans s = evaluate(prog, prog.links[n.clip_first + k], cr, lo, hi, 0, sc);
     if (s.end == s.begin && !s.starts_inside) {  // outside a clip object all along: nothing left
@@ -386,7 +427,7 @@ CsgSpans apply_clip(const CsgProgram& prog, const CsgNode& n, CsgSpans x, const 
       return {false, x.begin, x.begin};
     }
     count_in += int(s.starts_inside);
-    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, s.starts_inside});
+    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, false});
   }
   const int ie = int(sc.inputs.size());
   const int from = int(sc.events.size());
@@ -408,15 +449,16 @@ bool ray_in_bound(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, do
 
 }  // namespace
 
-int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint32_t parent_flags, bool complement,
-                  bool parent_parity, CsgProgram& prog) {
+int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, bool complement, CsgProgram& prog) {
   const Shape& shape = set.shapes[index];
-  const Transform world = then(shape.world_from_object, parent);
+  const Transform world = then(shape.world_from_object, parent.world);
   CsgNode node;
   node.shape = index;
-  node.flags = parent_flags | shape.flags;
+  node.flags = parent.flags | shape.flags;
   node.complement = shape.inverse != complement;
-  const bool parity = parent_parity != node.complement;
+  const bool parity = parent.parity != node.complement;
+  const bool complemented = parent.complemented || node.complement;
+  const CompileParent for_children{world, node.flags, parity, complemented};
   const int id = int(prog.nodes.size());
   prog.nodes.push_back(node);
   if (const Csg* csg = std::get_if<Csg>(&shape.geom)) {
@@ -424,10 +466,13 @@ int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint3
     std::vector<int> ops;
     for (size_t i = 0; i < csg->children.size(); i++) {
       const bool subtract = csg->op == CsgOp::difference_op && i > 0;
-      ops.push_back(compile_shape(set, csg->children[i], world, node.flags, subtract, parity, prog));
+      ops.push_back(compile_shape(set, csg->children[i], for_children, subtract, prog));
     }
     node.op = csg->op == CsgOp::difference_op ? CsgOp::intersection_op : csg->op;
-    if (node.complement && node.op == CsgOp::union_op) node.op = CsgOp::merge_op;
+    // POV-Ray inverts a union into an intersection of inverted children, whose filter is a
+    // merge's; inverting again gives a merge, never a union back. So any complement on the way
+    // from the root makes a union filter like a merge.
+    if (complemented && node.op == CsgOp::union_op) node.op = CsgOp::merge_op;
     node.first = int(prog.links.size());
     node.count = int(ops.size());
     prog.links.insert(prog.links.end(), ops.begin(), ops.end());
@@ -442,14 +487,14 @@ int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint3
     }
     node.outer = outer != node.complement;
     for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
-    if (node.count >= kCsgBvhMinOperands) {
+    if (node.count >= kCsgBvhMinOperands && !prog.bounds_only) {
       prog.operand_indices.push_back(make_operand_index(prog, ops));
       node.operand_index = int(prog.operand_indices.size()) - 1;
     }
   } else {
     node.is_leaf = true;
     node.flip_normal = parity;
-    prog.leaves.push_back(make_leaf(shape.geom, world, prog));
+    prog.leaves.push_back(make_leaf(shape.geom, index, world, prog));
     node.leaf = int(prog.leaves.size()) - 1;
     const CsgLeaf& leaf = prog.leaves[node.leaf];
     const Aabb local = prim_bounds(prog, leaf.geom);
@@ -457,6 +502,20 @@ int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint3
     // A disc's inside is a half-space, not bounded by its surface.
     node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
     node.outer = node.complement;
+    // POV-Ray's inside tests on the surface itself (checked against renders of merges of two
+    // identical objects: inclusive tests make them vanish, exclusive ones keep them).
+    const bool on_surface_inside = std::visit(
+        [](const auto& g) -> bool {
+          using T = std::decay_t<decltype(g)>;
+          if constexpr (std::is_same_v<T, Box> || std::is_same_v<T, Plane> || std::is_same_v<T, Torus>) return true;
+          else if constexpr (std::is_same_v<T, Cone>) return g.open;
+          else return false;  // sphere, disc, quadric; open surfaces are never inside
+        },
+        leaf.geom);
+    // Inverting flips the answer, except for a plane: POV-Ray inverts it by negating its normal
+    // and distance, so its surface stays inside whatever the complements above it.
+    node.at_boundary = std::holds_alternative<Plane>(leaf.geom) ? !parent.parity
+                                                                 : on_surface_inside != node.complement;
   }
   if (!shape.clipped_by.empty()) {
     const std::vector<int> clips = compile_list(set, shape.clipped_by, world, prog);
@@ -481,25 +540,20 @@ int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint3
     node.bound_count = int(bounds_nodes.size());
     prog.links.insert(prog.links.end(), bounds_nodes.begin(), bounds_nodes.end());
   }
+  node.unbounded = is_unbounded(node.box) && glm::all(glm::isinf(node.box.lo)) && glm::all(glm::isinf(node.box.hi));
   prog.nodes[id] = node;
   return id;
 }
 
 CsgRay make_csg_ray(const Ray& ray) {
-  CsgRay cr;
-  cr.ray = ray;
-  cr.box_ray = make_bvh_ray(ray);
-  const double speed = glm::length(ray.dir);
-  const Vec3 o = glm::abs(ray.origin);
-  cr.eps_scale = (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
-  return cr;
+  return CsgRay{ray, make_bvh_ray(ray)};
 }
 
 CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi, uint32_t skip,
                   CsgScratch& sc) {
   const CsgNode& n = prog.nodes[id];
   const int base = int(sc.events.size());
-  if (!hit_box(cr.box_ray, n.box, lo, hi)) return {n.outer, base, base};
+  if (!n.unbounded && !hit_box(cr.box_ray, n.box, lo, hi)) return {n.outer, base, base};
   // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
   if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
   CsgSpans s = n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
@@ -511,7 +565,27 @@ std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const Cs
                                         uint32_t skip, CsgScratch& sc) {
   const CsgNode& n = prog.nodes[id];
   if (n.flags & skip) return std::nullopt;
-  if (!hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
+  if (!n.unbounded && !hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
+  if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
+    // A plain primitive needs no spans: its first visible crossing is the answer.
+    const CsgLeaf& leaf = prog.leaves[n.leaf];
+    if (!std::holds_alternative<MeshRef>(leaf.geom)) {
+      const Ray local = leaf.identity ? cr.ray
+                                      : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
+                                            apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+      const LineCrossings lc = std::visit(
+          [&](const auto& g) -> LineCrossings {
+            if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return {};
+            else return line_crossings(local, g);
+          },
+          leaf.geom);
+      for (int i = 0; i < lc.count; i++) {
+        const Crossing& c = lc.c[i];
+        if (c.visible && c.t > lo && c.t < hi) return CsgEvent{c.t, c.normal, id, c.face, c.u, c.v, false, false};
+      }
+      return std::nullopt;
+    }
+  }
   const CsgSpans s = evaluate(prog, id, cr, lo, hi, skip, sc);
   std::optional<CsgEvent> best;
   for (int i = s.begin; i < s.end; i++) {

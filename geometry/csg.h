@@ -14,7 +14,7 @@ namespace solidray {
 
 constexpr int kNoNode = -1;
 
-// Crossings closer than this (relative to the ray's scale, see CsgRay) are one event: it decides
+// Crossings closer than this (relative to the ray's scale, see ray_eps_scale) are one event: it decides
 // coincident surfaces deterministically, far above rounding noise and far below any real feature.
 constexpr double kCoincidentRel = 1e-9;
 // An operation with at least this many operands gets a hierarchy over their boxes.
@@ -50,6 +50,7 @@ struct CsgNode {
   bool complement = false;   // the inside is complemented (inverse, or a difference's operand)
   bool flip_normal = false;  // leaf: odd number of complements from the root, so normals reverse
   bool outer = false;        // inside state of every point outside `box`
+  bool at_boundary = false;  // leaf: POV-Ray's inside answer on its own surface (after complement)
   uint32_t flags = 0;        // own flags and all ancestors'
   int shape = kNoShape;      // the ShapeSet shape this node came from (a leaf's is Hit::shape)
   int leaf = -1;             // index into CsgProgram::leaves
@@ -58,6 +59,7 @@ struct CsgNode {
   int bound_first = 0, bound_count = 0;
   int operand_index = -1;    // index into CsgProgram::operand_indices, or -1
   int outer_count = 0;       // number of operands whose `outer` is true
+  bool unbounded = false;    // `box` is all of space (no box test needed)
   Aabb box;                  // holds every surface and every point whose inside is not `outer`
   Aabb surface_box;          // holds every visible surface
 };
@@ -68,7 +70,9 @@ struct CsgProgram {
   std::vector<CsgLeaf> leaves;
   std::vector<int> links;
   std::vector<PreparedMesh> meshes;
+  std::vector<int> mesh_shapes;  // the ShapeSet shape of each prepared mesh (instances share it)
   std::vector<OperandIndex> operand_indices;
+  bool bounds_only = false;      // compile for bounds: meshes get no hierarchy
 };
 
 // One event along a ray: where a node's inside state may change and/or a surface lies.
@@ -79,13 +83,13 @@ struct CsgEvent {
   int face = 0;              // mesh face
   float u = 0.f, v = 0.f;    // triangle barycentrics
   bool inside_after = false; // the node's inside state just after t
+  bool inside_at = false;    // POV-Ray's inside test of the node at this very point (boundary rule)
 };
 
 // A ray with what span evaluation precomputes once.
 struct CsgRay {
   Ray ray;
   BvhRay box_ray;
-  double eps_scale = 1.0;  // coincidence tolerance at t is kCoincidentRel * (eps_scale + |t|)
 };
 
 namespace detail {
@@ -97,7 +101,7 @@ struct OrderKey {
 struct InputState {
   int begin, end;
   int stamp;
-  bool state, before;
+  bool state, at;
 };
 }  // namespace detail
 
@@ -118,10 +122,17 @@ struct CsgSpans {
   int begin = 0, end = 0;
 };
 
-// Compiles shape `index` of the set and its subtree under a parent's world transform and flags;
-// `complement` adds a complement (difference operand). Returns the root node index.
-int compile_shape(const ShapeSet& set, int index, const Transform& parent, uint32_t parent_flags, bool complement,
-                  bool parent_parity, CsgProgram& program);
+// What a node inherits from its ancestors when compiled.
+struct CompileParent {
+  Transform world;            // the parent's world_from_object
+  uint32_t flags = 0;         // the flags of all ancestors
+  bool parity = false;        // odd number of complements above (normals reverse)
+  bool complemented = false;  // some complement above: POV-Ray's Invert has turned unions into merges
+};
+
+// Compiles shape `index` of the set and its subtree; `complement` adds a complement (a
+// difference's later operand). Returns the node index.
+int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, bool complement, CsgProgram& program);
 // Prepares a ray for evaluation.
 CsgRay make_csg_ray(const Ray& ray);
 // Evaluates a node's spans; surfaces of leaves with flags in skip_flags are invisible (their
