@@ -346,6 +346,19 @@ void Parser::handle_directive(const Token& t) {
   }
   if (d == "include") {
     std::string name = parse_string();
+    // The string expression looked one token past its end; give that token back to this file so
+    // it is read after the included file.
+    while (!pushback_.empty()) {
+      Frame& f = frames_.back();
+      const PToken& p = pushback_.front();
+      const std::vector<Token>& toks = *tokens_[f.file];
+      if (f.pos == 0 || toks[f.pos - 1].loc.offset != p.tok.loc.offset || toks[f.pos - 1].loc.file != p.tok.loc.file)
+        fail(t, "'#include' must be followed by a new statement or directive");
+      if (p.tok.kind == TokenKind::symbol && p.tok.text == "{") brace_depth_--;
+      if (p.tok.kind == TokenKind::symbol && p.tok.text == "}") brace_depth_++;
+      f.pos--;
+      pushback_.erase(pushback_.begin());
+    }
     if (include_depth_ + 1 > limits_.max_include_depth) {
       error(t, "include depth limit of " + std::to_string(limits_.max_include_depth) + " reached");
       throw ParseStop{};

@@ -361,7 +361,19 @@ Value Parser::parse_rvalue() {
     }
     if (w == "pigment") { next(); return Value{parse_pigment(t), l}; }
     if (w == "finish") { next(); return Value{parse_finish(t, Finish{}), l}; }
-    if (w == "texture") { next(); return Value{parse_texture(t), l}; }
+    if (w == "texture") {
+      // Several textures in a row make one layered texture; each later one goes on top.
+      next();
+      std::shared_ptr<const TextureValue> tex = parse_texture(t);
+      while (at_keyword("texture")) {
+        PToken k = next();
+        auto top = std::make_shared<TextureValue>(*parse_texture(k));
+        for (const Texture& layer : tex->layers) top->layers.push_back(layer);
+        if (!top->unsupported) top->unsupported = tex->unsupported;
+        tex = top;
+      }
+      return Value{tex, l};
+    }
     if (w == "interior") { next(); return Value{parse_interior(t, Interior{}), l}; }
     if (w == "material") { next(); return Value{parse_material(t), l}; }
     if (w == "normal") { next(); return Value{parse_normal(t), l}; }

@@ -87,7 +87,9 @@ class Parser {
   const std::string& messages() const { return messages_; }
 
   // ---- token layer (tokens.cpp) ----
+  // The next token for the grammar, after running any directives and macro calls before it.
   PToken next();
+  // The next token without consuming it; a directive comes back unexecuted (it ends expressions).
   PToken peek();
   void unget(PToken t);
   bool at_symbol(std::string_view s);
@@ -182,6 +184,7 @@ class Parser {
  public:
   // ---- internals shared across the .cpp files ----
   Token raw_next();
+  PToken fetch(bool stop_at_directive);
   PToken name_token();  // next token without macro expansion or directive processing
   void handle_directive(const Token& t);
   void invoke_macro(const PToken& t, const MacroDef& m);

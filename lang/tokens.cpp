@@ -169,44 +169,44 @@ PToken Parser::name_token() {
   return t;
 }
 
-PToken Parser::next() {
-  if (!pushback_.empty()) {
-    PToken t = pushback_.back();
-    pushback_.pop_back();
-    return t;
-  }
+PToken Parser::fetch(bool stop_at_directive) {
   for (;;) {
-    Token t = raw_next();
-    if (t.kind == TokenKind::directive) {
-      handle_directive(t);
-      // A directive may have looked one token ahead (the optional ';' of #declare).
-      if (!pushback_.empty()) {
-        PToken p = pushback_.back();
-        pushback_.pop_back();
-        return p;
-      }
-      continue;
-    }
-    if (t.kind == TokenKind::error) fail(t, t.error);
-    PToken p{t, nullptr};
-    if (t.kind == TokenKind::identifier) {
-      p.sym = lookup(t.text);
-      if (p.sym) {
-        if (auto* m = std::get_if<std::shared_ptr<const MacroDef>>(&p.sym->data)) {
-          invoke_macro(p, **m);
-          continue;
+    PToken p;
+    if (!pushback_.empty()) {
+      p = pushback_.back();
+      pushback_.pop_back();
+    } else {
+      Token t = raw_next();
+      if (t.kind == TokenKind::error) fail(t, t.error);
+      p.tok = t;
+      if (t.kind == TokenKind::identifier) {
+        p.sym = lookup(t.text);
+        if (p.sym) {
+          if (auto* m = std::get_if<std::shared_ptr<const MacroDef>>(&p.sym->data)) {
+            invoke_macro(p, **m);
+            continue;
+          }
         }
+      } else if (t.kind == TokenKind::symbol) {
+        if (t.text == "{") brace_depth_++;
+        if (t.text == "}") brace_depth_--;
       }
-    } else if (t.kind == TokenKind::symbol) {
-      if (t.text == "{") brace_depth_++;
-      if (t.text == "}") brace_depth_--;
+    }
+    if (p.tok.kind == TokenKind::directive) {
+      // Lookahead never runs a directive: it runs when the grammar really moves past it, so
+      // "#include "a.inc" #debug ..." includes before it prints.
+      if (stop_at_directive) return p;
+      handle_directive(p.tok);
+      continue;
     }
     return p;
   }
 }
 
+PToken Parser::next() { return fetch(false); }
+
 PToken Parser::peek() {
-  PToken t = next();
+  PToken t = fetch(true);
   pushback_.push_back(t);
   return t;
 }
@@ -336,7 +336,6 @@ uint32_t& Parser::rand_stream(double id, const Token& at) {
 void Parser::synchronize() {
   // Skip to the next top-level statement: a statement keyword at brace depth 0, or a keyword that
   // can only start a statement at any depth (the block before it was left open).
-  pushback_.clear();
   for (int guard = 0; guard < 10'000'000; guard++) {
     PToken t;
     try {
@@ -352,7 +351,11 @@ void Parser::synchronize() {
     bool top_only = t.tok.kind == TokenKind::keyword &&
                     (w == "camera" || w == "global_settings" || w == "background" || w == "sky_sphere");
     if ((brace_depth_ <= 0 && starter) || top_only) break;
-    next();
+    try {
+      next();
+    } catch (const ParseAbort&) {
+      continue;
+    }
     if (t.tok.kind == TokenKind::symbol && w == "}" && brace_depth_ <= 0) break;
   }
   brace_depth_ = 0;
