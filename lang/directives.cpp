@@ -13,10 +13,11 @@ bool opens_block(std::string_view d) {
   return d == "if" || d == "ifdef" || d == "ifndef" || d == "while" || d == "for" || d == "switch" || d == "macro";
 }
 
-Cond make_cond(CondKind kind, const SourceLoc& loc, size_t frame_depth) {
+Cond make_cond(CondKind kind, const Token& opener, size_t frame_depth) {
   Cond c;
   c.kind = kind;
-  c.loc = loc;
+  c.loc = opener.loc;
+  c.opener = opener;
   c.frame_depth = frame_depth;
   return c;
 }
@@ -126,7 +127,7 @@ void Parser::handle_directive(const Token& t) {
   }
   if (d == "if") {
     if (parse_condition(*this, t)) {
-      conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+      conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
       return;
     }
     for (;;) {
@@ -134,11 +135,11 @@ void Parser::handle_directive(const Token& t) {
       std::string_view s = directive_name(stop);
       if (s == "end") return;
       if (s == "else") {
-        conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+        conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
         return;
       }
       if (parse_condition(*this, stop)) {
-        conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+        conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
         return;
       }
     }
@@ -164,17 +165,17 @@ void Parser::handle_directive(const Token& t) {
     expect_symbol(")", "after the identifier of '#" + std::string(d) + "'");
     bool run = (d == "ifdef") == defined;
     if (run) {
-      conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+      conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
       return;
     }
     skip_conditional(t, {"else"}, &stop);
-    if (directive_name(stop) == "else") conds_.push_back(make_cond(CondKind::if_true, t.loc, frames_.size()));
+    if (directive_name(stop) == "else") conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
     return;
   }
   if (d == "else" || d == "elseif") {
     if (!conds_.empty() && conds_.back().kind == CondKind::if_true) {
       // The taken branch ended: skip the rest of the #if.
-      skip_conditional(t, {}, &stop);
+      skip_conditional(conds_.back().opener, {}, &stop);
       conds_.pop_back();
       return;
     }
@@ -184,7 +185,7 @@ void Parser::handle_directive(const Token& t) {
   if (d == "while") {
     size_t cond_pos = frames_.back().pos;
     if (parse_condition(*this, t)) {
-      Cond c = make_cond(CondKind::while_loop, t.loc, frames_.size());
+      Cond c = make_cond(CondKind::while_loop, t, frames_.size());
       c.resume_pos = cond_pos;
       conds_.push_back(c);
       return;
@@ -210,7 +211,7 @@ void Parser::handle_directive(const Token& t) {
       skip_conditional(t, {}, &stop);
       return;
     }
-    Cond c = make_cond(CondKind::for_loop, t.loc, frames_.size());
+    Cond c = make_cond(CondKind::for_loop, t, frames_.size());
     c.resume_pos = frames_.back().pos;
     c.var = std::string(name.tok.text);
     c.end = end;
@@ -222,7 +223,7 @@ void Parser::handle_directive(const Token& t) {
     expect_symbol("(", "after '#switch'");
     double v = parse_float();
     expect_symbol(")", "to close the value of '#switch'");
-    Cond c = make_cond(CondKind::switch_skip, t.loc, frames_.size());
+    Cond c = make_cond(CondKind::switch_skip, t, frames_.size());
     c.switch_value = v;
     conds_.push_back(c);
     // Find the first clause that matches.
@@ -286,10 +287,7 @@ void Parser::handle_directive(const Token& t) {
         error(t, "loop limit of " + std::to_string(limits_.max_loop_iterations) + " iterations reached");
         throw ParseStop{};
       }
-      Token opener;
-      opener.kind = TokenKind::directive;
-      opener.loc = c.loc;
-      opener.text = "#while";
+      Token opener = c.opener;
       frames_.back().pos = c.resume_pos;
       if (!parse_condition(*this, opener)) {
         conds_.pop_back();
@@ -352,6 +350,10 @@ void Parser::handle_directive(const Token& t) {
       Frame& f = frames_.back();
       const PToken& p = pushback_.front();
       const std::vector<Token>& toks = *tokens_[f.file];
+      if (p.tok.kind == TokenKind::end_of_file) {  // end of file is never consumed; it comes again
+        pushback_.erase(pushback_.begin());
+        continue;
+      }
       if (f.pos == 0 || toks[f.pos - 1].loc.offset != p.tok.loc.offset || toks[f.pos - 1].loc.file != p.tok.loc.file)
         fail(t, "'#include' must be followed by a new statement or directive");
       if (p.tok.kind == TokenKind::symbol && p.tok.text == "{") brace_depth_--;

@@ -363,10 +363,21 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
       p.fail_unclosed(keyword, k);
     std::vector<std::string_view> cands(std::begin(kModifiers), std::end(kModifiers));
     if (csg) cands.insert(cands.end(), std::begin(kSupportedShapes), std::end(kSupportedShapes));
+    // Finish and pigment items written directly in the object are a common slip.
+    static const std::vector<std::string_view> kFinishItems = {
+        "ambient", "diffuse", "brilliance", "phong", "phong_size", "specular", "roughness", "reflection",
+        "emission", "metallic", "conserve_energy"};
+    if (k.tok.kind == TokenKind::keyword &&
+        std::find(kFinishItems.begin(), kFinishItems.end(), w) != kFinishItems.end())
+      p.fail(k.tok, "'" + std::string(w) + "' belongs inside 'finish { }', not directly in '" +
+                        std::string(keyword.tok.text) + "'");
     std::string guess = (k.tok.kind == TokenKind::identifier && !k.sym) ? closest_match(w, cands) : "";
+    std::string finish_guess = (k.tok.kind == TokenKind::identifier && !k.sym && guess.empty())
+                                   ? closest_match(w, kFinishItems) : "";
     if (k.tok.kind == TokenKind::identifier && !k.sym)
       p.fail(k.tok, "unknown keyword '" + std::string(w) + "' in '" + std::string(keyword.tok.text) + "'" +
-                        (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
+                        (!guess.empty() ? "; did you mean '" + guess + "'?"
+                         : !finish_guess.empty() ? "; did you mean '" + finish_guess + "' (inside 'finish { }')?" : ""));
     p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in '" + std::string(keyword.tok.text) +
                       "'; expected an object modifier or '}' to close it (opened at " + at_text(keyword.tok.loc) + ")");
   }

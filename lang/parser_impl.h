@@ -70,6 +70,7 @@ enum class CondKind { if_true, while_loop, for_loop, switch_skip, switch_run };
 struct Cond {
   CondKind kind = CondKind::if_true;
   SourceLoc loc;             // the directive that opened it
+  Token opener;              // that directive's token (for messages)
   size_t frame_depth = 0;    // frames_.size() when it opened
   size_t resume_pos = 0;     // loops: token index to jump back to
   std::string var;           // #for variable
@@ -168,6 +169,7 @@ class Parser {
   std::string messages_;
   std::vector<uint32_t> rand_streams_;
   bool panic_ = false;
+  bool resync_here_ = false;  // the failing token was given back: resume right at it
 
   // The scene under construction.
   SceneDesc scene_;

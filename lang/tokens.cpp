@@ -251,6 +251,11 @@ void Parser::expect_open(const PToken& keyword) {
 
 void Parser::fail_unclosed(const PToken& keyword, const PToken& found) {
   std::string kw(keyword.tok.text);
+  // The token that shows the block was left open starts the next statement: give it back.
+  if (found.tok.kind != TokenKind::end_of_file) {
+    unget(found);
+    resync_here_ = true;
+  }
   fail(found.tok,
        "expected '}' to close '" + kw + "' opened at " + std::to_string(keyword.tok.loc.line) + ":" +
            std::to_string(keyword.tok.loc.col) + ", found " + describe(found.tok),
@@ -336,7 +341,7 @@ uint32_t& Parser::rand_stream(double id, const Token& at) {
 void Parser::synchronize() {
   // Skip to the next top-level statement: a statement keyword at brace depth 0, or a keyword that
   // can only start a statement at any depth (the block before it was left open).
-  for (int guard = 0; guard < 10'000'000; guard++) {
+  for (int guard = 0; guard < 10'000'000 && !resync_here_; guard++) {
     PToken t;
     try {
       t = peek();
@@ -345,6 +350,8 @@ void Parser::synchronize() {
     }
     const std::string_view w = t.tok.text;
     if (t.tok.kind == TokenKind::end_of_file) break;
+    // A directive at statement level is a safe place to resume: it runs with errors reported again.
+    if (t.tok.kind == TokenKind::directive && brace_depth_ <= 0) break;
     bool starter = t.tok.kind == TokenKind::keyword &&
                    (is_object_keyword(w) || w == "camera" || w == "light_source" || w == "global_settings" ||
                     w == "background" || w == "sky_sphere" || w == "fog");
@@ -360,6 +367,7 @@ void Parser::synchronize() {
   }
   brace_depth_ = 0;
   panic_ = false;
+  resync_here_ = false;
 }
 
 }  // namespace solidray
