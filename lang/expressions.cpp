@@ -113,11 +113,9 @@ Value ExprParser::expression() {
   if (p.at_symbol("?")) {
     PToken q = p.next();
     double c = p.to_float(cond, q.tok);
-    p.angle_context().push_back(false);
     Value a = expression();
     p.expect_symbol(":", "in the '?:' expression");
     Value b = expression();
-    p.angle_context().pop_back();
     return std::fabs(c) > 1e-10 ? a : b;
   }
   return cond;

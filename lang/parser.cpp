@@ -40,13 +40,20 @@ std::optional<SceneDesc> Parser::run(int main_file) {
   if (sink_.error_count() > 0) return std::nullopt;
 
   // POV-Ray 3.7: without assumed_gamma, a 3.7+ scene gets 1.0 and a warning.
-  if (!has_assumed_gamma_ && version_ >= 3.7) {
-    Diagnostic d{Severity::warning, {}, {}, "assumed_gamma not specified in this POV-Ray 3.7 or later scene; using 1.0", {}};
+  // POV-Ray 3.7 (checked with the binary): with '#version 3.7' or later and no assumed_gamma,
+  // 1.0 is implied with a warning; with no #version at all, gamma correction is turned off.
+  if (!has_assumed_gamma_) {
     const auto& toks = *tokens_[main_file];
-    if (!toks.empty()) d.begin = d.end = toks.front().loc;
-    sink_.report(d);
-    scene_.settings.assumed_gamma = 1.0;
+    SourceLoc at = toks.empty() ? SourceLoc{} : toks.front().loc;
+    if (has_version_ && version_ >= 3.7) {
+      sink_.report({Severity::warning, at, at, "assumed_gamma not specified in this POV-Ray 3.7 or later scene; using 1.0", {}});
+      scene_.settings.assumed_gamma = 1.0;
+    } else if (!has_version_) {
+      sink_.report({Severity::warning, at, at,
+                    "no #version and no assumed_gamma: gamma correction is off, as POV-Ray 3.7 does for pre-3.7 scenes", {}});
+    }
   }
+  scene_.has_version = has_version_;
   scene_.settings.has_assumed_gamma = has_assumed_gamma_;
   build_scene();
   return std::move(scene_);

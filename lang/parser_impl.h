@@ -215,7 +215,11 @@ class Parser {
   std::string& messages_out() { return messages_; }
   bool& has_assumed_gamma() { return has_assumed_gamma_; }
   bool& has_camera() { return has_camera_; }
-  void set_version(double v) { version_ = v; has_version_ = true; }
+  // #version: include files switch the version and restore it; only the scene's own counts as given.
+  void set_version(double v) {
+    version_ = v;
+    if (frames_.size() == 1) has_version_ = true;
+  }
 };
 
 // Token text equality helper.

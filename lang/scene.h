@@ -114,6 +114,7 @@ struct SceneDesc {
   Color background{Vec3(0.0), 0.0, 1.0};  // POV default rgbt <0,0,0,1>: black when composited
   GlobalSettings settings;
   double version = 3.7;
+  bool has_version = false;  // false: no #version; with no assumed_gamma POV-Ray 3.7 then turns gamma off
 };
 
 }  // namespace solidray

@@ -1,0 +1,117 @@
+#include "lang/parser.h"
+
+#include <catch2/catch.hpp>
+
+using namespace solidray;
+
+namespace {
+
+// Parses text and returns what #debug printed; the parse must have no errors.
+std::string debug_out(const std::string& text, ParseOptions options = {}) {
+  ParseResult r = parse_scene_text(text, "d.scene", options);
+  INFO(r.diagnostics);
+  REQUIRE(r.error_count == 0);
+  return r.messages;
+}
+
+ParseResult parse(const std::string& text) { return parse_scene_text(text, "d.scene", ParseOptions{}); }
+
+}  // namespace
+
+TEST_CASE("#if / #elseif / #else choose one branch, nested blocks are skipped whole", "[lang]") {
+  CHECK(debug_out("#declare A = 2;\n#if (A = 1) #debug \"one\" #elseif (A = 2) #debug \"two\" #else #debug \"other\" #end") == "two");
+  CHECK(debug_out("#if (0) #if (1) #debug \"x\" #end #while (1) #end #else #debug \"e\" #end") == "e");
+  CHECK(debug_out("#if (1) #debug \"a\" #else #debug \"b\" #end #debug \"c\"") == "ac");
+}
+
+TEST_CASE("#ifdef / #ifndef / #undef test declarations", "[lang]") {
+  CHECK(debug_out("#declare X = 1; #ifdef (X) #debug \"d\" #end #undef X #ifndef (X) #debug \"u\" #end") == "du");
+}
+
+TEST_CASE("#while loops re-read their body; #for counts inclusively and leaves the variable past the end", "[lang]") {
+  CHECK(debug_out("#declare I = 0; #while (I < 3) #debug str(I,0,0) #declare I = I + 1; #end") == "012");
+  CHECK(debug_out("#for (I, 1, 3) #debug str(I,0,0) #end #debug str(I,0,0)") == "1234");
+  CHECK(debug_out("#for (I, 10, 0, -5) #debug str(I,0,0) #end") == "1050");
+  CHECK(debug_out("#for (I, 1, 0) #debug \"never\" #end #debug \"ok\"") == "ok");
+}
+
+TEST_CASE("#switch: matching #case runs and falls through until #break; #range and #else", "[lang]") {
+  // Matches POV-Ray 3.7: case 2 falls through into case 3.
+  CHECK(debug_out("#switch (2) #case (1) #debug \"1\" #case (2) #debug \"2\" #case (3) #debug \"3\" #break #case (4) #debug \"4\" #else #debug \"e\" #end") == "23");
+  CHECK(debug_out("#switch (5) #range (1,3) #debug \"r\" #break #else #debug \"else\" #end") == "else");
+  CHECK(debug_out("#switch (2.5) #range (1,3) #if (1) #debug \"r\" #break #end #debug \"no\" #end #debug \"!\"") == "r!");
+}
+
+TEST_CASE("#macro: parameters, recursion, and identifiers passed by reference", "[lang]") {
+  CHECK(debug_out("#macro R(n) #if (n > 0) R(n - 1) #end #debug str(n,0,0) #end R(3)") == "0123");
+  CHECK(debug_out("#macro Inc(P) #declare P = P + 10; #end #declare A = 1; Inc(A) #debug str(A,0,0)") == "11");
+  CHECK(debug_out("#macro Sq(a) (a * a) #end #declare B = Sq(3) + 1; #debug str(B,0,0)") == "10");
+  CHECK(debug_out("#macro Ball(r) sphere { 0, r } #end #declare S = Ball(2) object { S }") == "");
+}
+
+TEST_CASE("#local stays in its macro; #declare updates a visible local, else the global", "[lang]") {
+  // Checked against POV-Ray 3.7: L in M = 6 and L undefined outside.
+  CHECK(debug_out("#macro M() #local L = 5; #declare L = 6; #debug str(L,0,0) #declare G = 7; #end M() "
+                  "#ifdef (L) #debug \"L\" #end #debug str(G,0,0)") == "67");
+}
+
+TEST_CASE("#version sets the scene version and the version constant", "[lang]") {
+  ParseResult r = parse("#version 3.6;\n#debug str(version,0,1)\nsphere{0,1}");
+  REQUIRE(r.scene);
+  CHECK(r.scene->version == Approx(3.6));
+  CHECK(r.messages == "3.6");
+  CHECK(r.warning_count == 0);  // no assumed_gamma warning before 3.7
+}
+
+TEST_CASE("#default changes the texture of later objects", "[lang]") {
+  ParseResult r = parse("#default { finish { ambient 0.3 } pigment { rgb <0,1,0> } }\nsphere{0,1}");
+  REQUIRE(r.scene);
+  const Material& m = r.scene->materials[r.scene->shapes.shapes[0].material];
+  CHECK(m.layers[0].finish.ambient == Vec3(0.3));
+  CHECK(m.layers[0].pigment.color.rgb == Vec3(0, 1, 0));
+}
+
+TEST_CASE("#warning is reported with its location; #error stops parsing", "[lang]") {
+  ParseResult w = parse("#warning \"careful\"\nsphere{0,1}");
+  CHECK(w.diagnostics.find("d.scene:1:1: warning: careful") != std::string::npos);
+  ParseResult e = parse("#error concat(\"bad \", \"thing\")\nsphere{0,1} sphear{}");
+  CHECK(e.error_count == 1);
+  CHECK(e.diagnostics.find("d.scene:1:1: error: #error: bad thing") != std::string::npos);
+}
+
+TEST_CASE("-D defines: numbers become floats, other values strings", "[lang]") {
+  ParseOptions o;
+  o.defines = {{"N", "4"}, {"S", "hello"}};
+  CHECK(debug_out("#debug concat(str(N*2,0,0), S)", o) == "8hello");
+}
+
+TEST_CASE("limits end parsing with a diagnostic instead of hanging", "[lang]") {
+  ParseResult loop = parse("#while (1) #end");
+  CHECK(loop.error_count == 1);
+  CHECK(loop.diagnostics.find("loop limit") != std::string::npos);
+  ParseResult rec = parse("#macro F() F() #end F()");
+  CHECK(rec.diagnostics.find("macro recursion limit") != std::string::npos);
+  ParseResult arr = parse("#declare A = array[100000][100000]");
+  CHECK(arr.diagnostics.find("array larger than the limit") != std::string::npos);
+  ParseResult deep = parse("#declare X = " + std::string(1000, '(') + "1" + std::string(1000, ')') + ";");
+  CHECK(deep.diagnostics.find("nested deeper") != std::string::npos);
+  ParseResult str = parse("#declare S = \"xxxxxxxxxxxxxxxx\"; #while (1) #declare S = concat(S, S); #end");
+  CHECK(str.diagnostics.find("string longer than the limit") != std::string::npos);
+}
+
+TEST_CASE("#include searches library paths and refuses files outside allowed folders", "[lang]") {
+  ParseResult r = parse("#include \"colors.inc\"\n#debug vstr(3, Red, \",\", 0, 0)");
+  CHECK(r.error_count == 0);
+  CHECK(r.messages == "1,0,0");
+  ParseResult bad = parse("#include \"/etc/passwd\"");
+  CHECK(bad.diagnostics.find("outside the folders this scene may read") != std::string::npos);
+}
+
+TEST_CASE("arrays: initialisers, multi-dimensional indexing, element assignment, dimensions", "[lang]") {
+  CHECK(debug_out("#declare A = array[3] {1, 2, 3} #declare A[1] = 20; #debug str(A[0] + A[1] + A[2],0,0)") == "24");
+  CHECK(debug_out("#declare M = array[2][3] { {1,2,3}, {4,5,6} } #debug str(M[1][2],0,0) "
+                  "#debug str(dimensions(M),0,0) #debug str(dimension_size(M,2),0,0)") == "623");
+  CHECK(debug_out("#declare B = array[2] #ifdef (B[0]) #debug \"set\" #else #debug \"unset\" #end") == "unset");
+  ParseResult r = parse("#declare A = array[2] {1,2}\n#declare X = A[2];");
+  CHECK(r.diagnostics.find("out of range 0..1") != std::string::npos);
+}
