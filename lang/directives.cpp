@@ -82,6 +82,12 @@ void Parser::handle_directive(const Token& t) {
   Token stop;
   if (d == "declare" || d == "local") {
     PToken name = name_token();
+    // #declare deprecated [once] "message" NAME = ...: the note is accepted and not repeated.
+    if (name.tok.kind == TokenKind::identifier && name.tok.text == "deprecated") {
+      name = name_token();
+      if (name.tok.text == "once") name = name_token();
+      if (name.tok.kind == TokenKind::string) name = name_token();
+    }
     if (name.tok.kind == TokenKind::keyword)
       fail(name.tok, "'" + std::string(name.tok.text) + "' is a reserved keyword and cannot be declared");
     if (name.tok.kind != TokenKind::identifier)
