@@ -237,9 +237,16 @@ Value ExprParser::vector_literal(const PToken& open) {
     v.c[v.size++] = p.to_float(c, at.tok);
     PToken sep = p.next();
     if (is_text(sep, ">")) break;
-    if (!is_text(sep, ","))
-      p.fail(sep.tok, "expected ',' or '>' in the vector opened at " + std::to_string(open.tok.loc.line) + ":" +
-                          std::to_string(open.tok.loc.col) + ", found " + p.describe(sep.tok));
+    if (!is_text(sep, ",")) {
+      // POV-Ray's commas are optional where the next component can start: <1 2 3> is a vector.
+      bool starts = sep.tok.kind == TokenKind::number || sep.tok.kind == TokenKind::identifier ||
+                    is_text(sep, "(") || is_text(sep, "-") || is_text(sep, "+") ||
+                    (sep.tok.kind == TokenKind::keyword && p.peek_is_value_keyword(sep));
+      if (!starts)
+        p.fail(sep.tok, "expected ',' or '>' in the vector opened at " + std::to_string(open.tok.loc.line) + ":" +
+                            std::to_string(open.tok.loc.col) + ", found " + p.describe(sep.tok));
+      p.unget(sep);
+    }
   }
   p.angle_context().pop_back();
   if (v.size < 2) p.fail(open.tok, "a vector needs at least 2 components");

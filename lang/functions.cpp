@@ -351,7 +351,8 @@ bool is_unsupported_value_keyword(std::string_view w) {
 }  // namespace
 
 Value Parser::parse_rvalue() {
-  PToken t = peek();
+  PToken t = next();  // expands a macro call, so '#declare S = MakeBall(2)' sees the 'sphere'
+  unget(t);
   std::string_view w = t.tok.text;
   const SourceLoc& l = t.tok.loc;
   if (t.tok.kind == TokenKind::keyword) {
@@ -419,6 +420,49 @@ Value Parser::parse_rvalue() {
     }
   }
   return parse_expression();
+}
+
+}  // namespace solidray
+
+namespace solidray {
+
+bool Parser::peek_is_value_keyword(const PToken& t) const {
+  static constexpr std::string_view kWords[] = {
+      "pi", "x", "y", "z", "t", "u", "v", "true", "false", "yes", "no", "on", "off", "clock", "clock_delta",
+      "frame_number", "image_width", "image_height", "version", "rgb", "rgbf", "rgbt", "rgbft", "color", "colour",
+      "abs", "acos", "asin", "atan", "atan2", "ceil", "cos", "cosh", "degrees", "radians", "exp", "floor", "int",
+      "ln", "log", "max", "min", "mod", "div", "pow", "sin", "sinh", "sqrt", "tan", "tanh", "select", "vdot",
+      "vlength", "vcross", "vnormalize", "vrotate", "vaxis_rotate", "rand", "seed", "strlen", "val", "asc",
+      "defined", "dimensions", "dimension_size", "file_exists", "strcmp", "initial_clock", "final_clock"};
+  return t.tok.kind == TokenKind::keyword && std::find(std::begin(kWords), std::end(kWords), t.tok.text) != std::end(kWords);
+}
+
+bool Parser::starts_value(const PToken& t) const {
+  if (t.tok.kind == TokenKind::number || t.tok.kind == TokenKind::string) return true;
+  if (is_text(t, "(") || is_text(t, "<") || is_text(t, "-") || is_text(t, "+") || is_text(t, "!")) return true;
+  if (t.tok.kind == TokenKind::identifier)
+    return t.sym && (std::holds_alternative<double>(t.sym->data) || std::holds_alternative<VecValue>(t.sym->data) ||
+                     std::holds_alternative<std::shared_ptr<ArrayValue>>(t.sym->data));
+  return peek_is_value_keyword(t);
+}
+
+std::optional<Value> Parser::block_base() {
+  PToken first = next();
+  unget(first);
+  if (first.tok.kind != TokenKind::identifier || !first.sym) return std::nullopt;
+  if (std::holds_alternative<double>(first.sym->data) || std::holds_alternative<VecValue>(first.sym->data))
+    return std::nullopt;  // a colour or float: the block's own grammar reads it
+  if (std::holds_alternative<std::shared_ptr<ArrayValue>>(first.sym->data)) {
+    PToken at = peek();
+    Value v = parse_expression();
+    if (std::holds_alternative<double>(v.data) || std::holds_alternative<VecValue>(v.data)) {
+      // An element that is a colour: give it back as a literal value for the block to read.
+      fail(at.tok, "a colour from an array must be written as 'color " + std::string(at.tok.text) + "[...]'");
+    }
+    return v;
+  }
+  next();
+  return *first.sym;
 }
 
 }  // namespace solidray

@@ -48,13 +48,14 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
   DepthGuard guard(*this, keyword.tok);
   expect_open(keyword);
   auto pg = std::make_shared<PigmentValue>();
-  PToken first = peek();
-  if (first.sym && std::holds_alternative<std::shared_ptr<const PigmentValue>>(first.sym->data)) {
-    next();
-    *pg = *std::get<std::shared_ptr<const PigmentValue>>(first.sym->data);
+  if (auto base = block_base()) {
+    auto* b = std::get_if<std::shared_ptr<const PigmentValue>>(&base->data);
+    if (!b) fail(keyword.tok, std::string("expected a pigment identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
+    *pg = **b;
   }
   for (;;) {
-    PToken k = peek();
+    PToken k = next();  // runs any directive first
+    unget(k);
     std::string_view w = k.tok.text;
     if (is_text(k, "}")) {
       next();
@@ -106,10 +107,10 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
 Finish Parser::parse_finish(const PToken& keyword, Finish base) {
   expect_open(keyword);
   Finish f = base;
-  PToken first = peek();
-  if (first.sym && std::holds_alternative<Finish>(first.sym->data)) {
-    next();
-    f = std::get<Finish>(first.sym->data);
+  if (auto base = block_base()) {
+    auto* b = std::get_if<Finish>(&base->data);
+    if (!b) fail(keyword.tok, std::string("expected a finish identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
+    f = *b;
   }
   auto colour3 = [&]() {
     VecValue c = parse_color();
@@ -150,10 +151,7 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
         continue;
       }
       if (w == "metallic") {
-        PToken n = peek();
-        bool has_value = n.tok.kind == TokenKind::number || is_text(n, "(") ||
-                         (n.sym && std::holds_alternative<double>(n.sym->data));
-        f.metallic = has_value ? parse_float() : 1.0;
+        f.metallic = starts_value(peek()) ? parse_float() : 1.0;
         continue;
       }
       if (w == "reflection") {
@@ -174,9 +172,7 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
             if (is_text(r, "falloff")) { f.reflection_falloff = parse_float(); continue; }
             if (is_text(r, "exponent")) { f.reflection_exponent = parse_float(); continue; }
             if (is_text(r, "metallic")) {
-              PToken n = peek();
-              bool has_value = n.tok.kind == TokenKind::number || is_text(n, "(");
-              f.reflection_metallic = has_value ? parse_float() : 1.0;
+              f.reflection_metallic = starts_value(peek()) ? parse_float() : 1.0;
               continue;
             }
             if (r.tok.kind == TokenKind::end_of_file) fail_unclosed(k, r);
@@ -219,10 +215,10 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
   expect_open(keyword);
   auto tex = std::make_shared<TextureValue>(*default_texture_);
   tex->layers.resize(1);
-  PToken first = peek();
-  if (first.sym && std::holds_alternative<std::shared_ptr<const TextureValue>>(first.sym->data)) {
-    next();
-    *tex = *std::get<std::shared_ptr<const TextureValue>>(first.sym->data);
+  if (auto base = block_base()) {
+    auto* b = std::get_if<std::shared_ptr<const TextureValue>>(&base->data);
+    if (!b) fail(keyword.tok, std::string("expected a texture identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
+    *tex = **b;
   }
   for (;;) {
     PToken k = next();
@@ -267,10 +263,10 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
 Interior Parser::parse_interior(const PToken& keyword, Interior base) {
   expect_open(keyword);
   Interior in = base;
-  PToken first = peek();
-  if (first.sym && std::holds_alternative<Interior>(first.sym->data)) {
-    next();
-    in = std::get<Interior>(first.sym->data);
+  if (auto base = block_base()) {
+    auto* b = std::get_if<Interior>(&base->data);
+    if (!b) fail(keyword.tok, std::string("expected a interior identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
+    in = *b;
   }
   for (;;) {
     PToken k = next();
@@ -303,10 +299,10 @@ Interior Parser::parse_interior(const PToken& keyword, Interior base) {
 std::shared_ptr<const MaterialValue> Parser::parse_material(const PToken& keyword) {
   expect_open(keyword);
   auto m = std::make_shared<MaterialValue>();
-  PToken first = peek();
-  if (first.sym && std::holds_alternative<std::shared_ptr<const MaterialValue>>(first.sym->data)) {
-    next();
-    *m = *std::get<std::shared_ptr<const MaterialValue>>(first.sym->data);
+  if (auto base = block_base()) {
+    auto* b = std::get_if<std::shared_ptr<const MaterialValue>>(&base->data);
+    if (!b) fail(keyword.tok, std::string("expected a material identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
+    *m = **b;
   }
   for (;;) {
     PToken k = next();
@@ -326,10 +322,10 @@ std::shared_ptr<const MaterialValue> Parser::parse_material(const PToken& keywor
 NormalValue Parser::parse_normal(const PToken& keyword) {
   expect_open(keyword);
   NormalValue n;
-  PToken first = peek();
-  if (first.sym && std::holds_alternative<NormalValue>(first.sym->data)) {
-    next();
-    n = std::get<NormalValue>(first.sym->data);
+  if (auto base = block_base()) {
+    auto* b = std::get_if<NormalValue>(&base->data);
+    if (!b) fail(keyword.tok, std::string("expected a normal identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
+    n = *b;
   }
   if (at_symbol("}")) {
     next();

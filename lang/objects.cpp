@@ -403,20 +403,20 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
     // sphere = "sphere" "{" vector "," float object_mods ;
     Sphere s;
     s.center = parse_vector();
-    expect_symbol(",", "after the centre of 'sphere'");
+    if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "after the centre of 'sphere'");
     s.radius = parse_float();
     node->geom = s;
   } else if (w == "box") {
     // box = "box" "{" vector "," vector object_mods ;  corners sorted per axis
     Vec3 a = parse_vector();
-    expect_symbol(",", "between the corners of 'box'");
+    if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "between the corners of 'box'");
     Vec3 b = parse_vector();
     node->geom = Box{glm::min(a, b), glm::max(a, b)};
   } else if (w == "plane") {
     // plane = "plane" "{" vector "," float object_mods ;  normal normalised, distance kept
     PToken at = peek();
     Vec3 n = parse_vector();
-    expect_symbol(",", "after the normal of 'plane'");
+    if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "after the normal of 'plane'");
     double d = parse_float();
     double len = glm::length(n);
     if (len == 0.0) fail(at.tok, "the normal of 'plane' is the zero vector");

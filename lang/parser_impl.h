@@ -187,6 +187,12 @@ class Parser {
   // ---- internals shared across the .cpp files ----
   Token raw_next();
   PToken fetch(bool stop_at_directive);
+  // True for keywords that start a value (pi, x, on, rgb, functions ...).
+  bool peek_is_value_keyword(const PToken& t) const;
+  // True when the token can start an expression (for optional values after flags).
+  bool starts_value(const PToken& t) const;
+  // A block's leading identifier (pigment { P_Gold } / texture { Textures[i] }) as a value, if any.
+  std::optional<Value> block_base();
   PToken name_token();  // next token without macro expansion or directive processing
   void handle_directive(const Token& t);
   void invoke_macro(const PToken& t, const MacroDef& m);

@@ -56,6 +56,8 @@ void Parser::fail(const Token& at, const std::string& message, std::vector<Diagn
 }
 
 void Parser::warn(const Token& at, const std::string& message) {
+  // Warnings about POV-Ray's own include files are noise for the scene author.
+  if (is_valid(at.loc) && sources_.file(at.loc.file).name.rfind("/usr/share/povray-3.7/include/", 0) == 0) return;
   sink_.report({Severity::warning, at.loc, token_end(at), message, macro_chain()});
 }
 
@@ -181,23 +183,24 @@ PToken Parser::fetch(bool stop_at_directive) {
       p.tok = t;
       if (t.kind == TokenKind::identifier) {
         p.sym = lookup(t.text);
-        if (p.sym) {
-          if (auto* m = std::get_if<std::shared_ptr<const MacroDef>>(&p.sym->data)) {
-            invoke_macro(p, **m);
-            continue;
-          }
-        }
       } else if (t.kind == TokenKind::symbol) {
         if (t.text == "{") brace_depth_++;
         if (t.text == "}") brace_depth_--;
       }
     }
+    // Lookahead never runs a directive or calls a macro: that happens when the grammar really
+    // moves past it, so "#include "a.inc" #debug ..." includes before it prints, and
+    // '#declare A = "" M(A)' declares A before M is called.
     if (p.tok.kind == TokenKind::directive) {
-      // Lookahead never runs a directive: it runs when the grammar really moves past it, so
-      // "#include "a.inc" #debug ..." includes before it prints.
       if (stop_at_directive) return p;
       handle_directive(p.tok);
       continue;
+    }
+    if (p.sym && !stop_at_directive) {
+      if (auto* m = std::get_if<std::shared_ptr<const MacroDef>>(&p.sym->data)) {
+        invoke_macro(p, **m);
+        continue;
+      }
     }
     return p;
   }

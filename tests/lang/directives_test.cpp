@@ -115,3 +115,26 @@ TEST_CASE("arrays: initialisers, multi-dimensional indexing, element assignment,
   ParseResult r = parse("#declare A = array[2] {1,2}\n#declare X = A[2];");
   CHECK(r.diagnostics.find("out of range 0..1") != std::string::npos);
 }
+
+TEST_CASE("lookahead does not call macros: a #declare without ';' is bound before the next call", "[lang]") {
+  CHECK(debug_out("#macro Show(S) #debug S #end\n#declare Comment = \"hi\"\nShow(Comment)") == "hi");
+}
+
+TEST_CASE("POV-Ray's optional commas: vectors and object arguments", "[lang]") {
+  ParseResult r = parse("#declare H = 2;\nbox { <-1, -1, -1> <1 H 1> }\nsphere { <0,0,0> 1 }");
+  INFO(r.diagnostics);
+  REQUIRE(r.scene);
+  const Box& b = std::get<Box>(r.scene->shapes.shapes[r.scene->shapes.roots[0]].geom);
+  CHECK(b.lo == Vec3(-1, -1, -1));
+  CHECK(b.hi == Vec3(1, 2, 1));
+}
+
+TEST_CASE("block bases: array elements holding textures, 'metallic on'", "[lang]") {
+  ParseResult r = parse("#declare T = array[2] { texture { finish { phong 0.7 } }, texture { finish { metallic on } } }\n"
+                        "sphere { 0, 1 texture { T[1] } }\nsphere { 0, 1 texture { T[0] } }");
+  INFO(r.diagnostics);
+  REQUIRE(r.scene);
+  const auto& sh = r.scene->shapes.shapes;
+  CHECK(r.scene->materials[sh[0].material].layers[0].finish.metallic == 1.0);
+  CHECK(r.scene->materials[sh[1].material].layers[0].finish.phong == 0.7);
+}
