@@ -128,6 +128,8 @@ Value ExprParser::binary(int min_prec) {
     PToken op = p.peek();
     bool in_angle = !p.angle_context().empty() && p.angle_context().back();
     int prec = precedence_of(op, in_angle);
+    // Comparisons take floats, so a '<' after a vector starts the next vector: box { <0,0,0> <1,1,1> }.
+    if (prec == 3 && !std::holds_alternative<double>(left.data)) return left;
     if (prec == 0 || prec < min_prec) return left;
     p.next();
     Value right = binary(prec + 1);

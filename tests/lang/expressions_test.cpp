@@ -119,7 +119,7 @@ TEST_CASE("expressions: type errors and domain errors are diagnostics", "[lang]"
     return parse_scene_text(text, "x.scene", ParseOptions{}).diagnostics;
   };
   CHECK(err("#declare A = sqrt(-1);").find("outside its domain") != std::string::npos);
-  CHECK(err("#declare A = <1,2,3> < 2;").find("expected a float, found a vector") != std::string::npos);
+  CHECK(err("#declare A = 2 < <1,2,3>;").find("expected a float, found a vector") != std::string::npos);
   CHECK(err("#declare A = x.w;").find("unknown component 'w'") != std::string::npos);
   CHECK(err("#declare A = substr(\"ab\", 2, 5);").find("out of range") != std::string::npos);
 }
