@@ -113,11 +113,9 @@ Value ExprParser::expression() {
   if (p.at_symbol("?")) {
     PToken q = p.next();
     double c = p.to_float(cond, q.tok);
-    p.angle_context().push_back(false);
     Value a = expression();
     p.expect_symbol(":", "in the '?:' expression");
     Value b = expression();
-    p.angle_context().pop_back();
     return std::fabs(c) > 1e-10 ? a : b;
   }
   return cond;
@@ -130,6 +128,8 @@ Value ExprParser::binary(int min_prec) {
     PToken op = p.peek();
     bool in_angle = !p.angle_context().empty() && p.angle_context().back();
     int prec = precedence_of(op, in_angle);
+    // Comparisons take floats, so a '<' after a vector starts the next vector: box { <0,0,0> <1,1,1> }.
+    if (prec == 3 && !std::holds_alternative<double>(left.data)) return left;
     if (prec == 0 || prec < min_prec) return left;
     p.next();
     Value right = binary(prec + 1);
@@ -239,9 +239,16 @@ Value ExprParser::vector_literal(const PToken& open) {
     v.c[v.size++] = p.to_float(c, at.tok);
     PToken sep = p.next();
     if (is_text(sep, ">")) break;
-    if (!is_text(sep, ","))
-      p.fail(sep.tok, "expected ',' or '>' in the vector opened at " + std::to_string(open.tok.loc.line) + ":" +
-                          std::to_string(open.tok.loc.col) + ", found " + p.describe(sep.tok));
+    if (!is_text(sep, ",")) {
+      // POV-Ray's commas are optional where the next component can start: <1 2 3> is a vector.
+      bool starts = sep.tok.kind == TokenKind::number || sep.tok.kind == TokenKind::identifier ||
+                    is_text(sep, "(") || is_text(sep, "-") || is_text(sep, "+") ||
+                    (sep.tok.kind == TokenKind::keyword && p.peek_is_value_keyword(sep));
+      if (!starts)
+        p.fail(sep.tok, "expected ',' or '>' in the vector opened at " + std::to_string(open.tok.loc.line) + ":" +
+                            std::to_string(open.tok.loc.col) + ", found " + p.describe(sep.tok));
+      p.unget(sep);
+    }
   }
   p.angle_context().pop_back();
   if (v.size < 2) p.fail(open.tok, "a vector needs at least 2 components");

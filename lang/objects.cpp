@@ -425,10 +425,21 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
       p.fail_unclosed(keyword, k);
     std::vector<std::string_view> cands(std::begin(kModifiers), std::end(kModifiers));
     if (csg) cands.insert(cands.end(), std::begin(kSupportedShapes), std::end(kSupportedShapes));
+    // Finish and pigment items written directly in the object are a common slip.
+    static const std::vector<std::string_view> kFinishItems = {
+        "ambient", "diffuse", "brilliance", "phong", "phong_size", "specular", "roughness", "reflection",
+        "emission", "metallic", "conserve_energy"};
+    if (k.tok.kind == TokenKind::keyword &&
+        std::find(kFinishItems.begin(), kFinishItems.end(), w) != kFinishItems.end())
+      p.fail(k.tok, "'" + std::string(w) + "' belongs inside 'finish { }', not directly in '" +
+                        std::string(keyword.tok.text) + "'");
     std::string guess = (k.tok.kind == TokenKind::identifier && !k.sym) ? closest_match(w, cands) : "";
+    std::string finish_guess = (k.tok.kind == TokenKind::identifier && !k.sym && guess.empty())
+                                   ? closest_match(w, kFinishItems) : "";
     if (k.tok.kind == TokenKind::identifier && !k.sym)
       p.fail(k.tok, "unknown keyword '" + std::string(w) + "' in '" + std::string(keyword.tok.text) + "'" +
-                        (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
+                        (!guess.empty() ? "; did you mean '" + guess + "'?"
+                         : !finish_guess.empty() ? "; did you mean '" + finish_guess + "' (inside 'finish { }')?" : ""));
     p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in '" + std::string(keyword.tok.text) +
                       "'; expected an object modifier or '}' to close it (opened at " + at_text(keyword.tok.loc) + ")");
   }
@@ -454,20 +465,20 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
     // sphere = "sphere" "{" vector "," float object_mods ;
     Sphere s;
     s.center = parse_vector();
-    expect_symbol(",", "after the centre of 'sphere'");
+    if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "after the centre of 'sphere'");
     s.radius = parse_float();
     node->geom = s;
   } else if (w == "box") {
     // box = "box" "{" vector "," vector object_mods ;  corners sorted per axis
     Vec3 a = parse_vector();
-    expect_symbol(",", "between the corners of 'box'");
+    if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "between the corners of 'box'");
     Vec3 b = parse_vector();
     node->geom = Box{glm::min(a, b), glm::max(a, b)};
   } else if (w == "plane") {
     // plane = "plane" "{" vector "," float object_mods ;  normal normalised, distance kept
     PToken at = peek();
     Vec3 n = parse_vector();
-    expect_symbol(",", "after the normal of 'plane'");
+    if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "after the normal of 'plane'");
     double d = parse_float();
     double len = glm::length(n);
     if (len == 0.0) fail(at.tok, "the normal of 'plane' is the zero vector");
@@ -555,7 +566,7 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
     if (is_text(k, "}")) return;
-    if (w == "assumed_gamma") { g.assumed_gamma = p.parse_float(); p.assumed_gamma_set() = true; continue; }
+    if (w == "assumed_gamma") { g.assumed_gamma = p.parse_float(); p.has_assumed_gamma() = true; continue; }
     if (w == "max_trace_level") {
       PToken at = p.peek();
       double n = p.parse_float();

@@ -70,6 +70,7 @@ enum class CondKind { if_true, while_loop, for_loop, switch_skip, switch_run };
 struct Cond {
   CondKind kind = CondKind::if_true;
   SourceLoc loc;             // the directive that opened it
+  Token opener;              // that directive's token (for messages)
   size_t frame_depth = 0;    // frames_.size() when it opened
   size_t resume_pos = 0;     // loops: token index to jump back to
   std::string var;           // #for variable
@@ -87,7 +88,9 @@ class Parser {
   const std::string& messages() const { return messages_; }
 
   // ---- token layer (tokens.cpp) ----
+  // The next token for the grammar, after running any directives and macro calls before it.
   PToken next();
+  // The next token without consuming it; a directive comes back unexecuted (it ends expressions).
   PToken peek();
   void unget(PToken t);
   bool at_symbol(std::string_view s);
@@ -166,6 +169,7 @@ class Parser {
   std::string messages_;
   std::vector<uint32_t> rand_streams_;
   bool panic_ = false;
+  bool resync_here_ = false;  // the failing token was given back: resume right at it
 
   // The scene under construction.
   SceneDesc scene_;
@@ -174,7 +178,7 @@ class Parser {
   std::shared_ptr<const TextureValue> default_texture_;
   double version_ = 3.7;
   bool has_version_ = false;
-  bool assumed_gamma_set_ = false;
+  bool has_assumed_gamma_ = false;
   bool has_camera_ = false;
 
   friend class ExprParser;
@@ -182,6 +186,13 @@ class Parser {
  public:
   // ---- internals shared across the .cpp files ----
   Token raw_next();
+  PToken fetch(bool stop_at_directive);
+  // True for keywords that start a value (pi, x, on, rgb, functions ...).
+  bool peek_is_value_keyword(const PToken& t) const;
+  // True when the token can start an expression (for optional values after flags).
+  bool starts_value(const PToken& t) const;
+  // A block's leading identifier (pigment { P_Gold } / texture { Textures[i] }) as a value, if any.
+  std::optional<Value> block_base();
   PToken name_token();  // next token without macro expansion or directive processing
   void handle_directive(const Token& t);
   void invoke_macro(const PToken& t, const MacroDef& m);
@@ -208,9 +219,13 @@ class Parser {
   const SourceManager& sources() const { return sources_; }
   SceneDesc& scene() { return scene_; }
   std::string& messages_out() { return messages_; }
-  bool& assumed_gamma_set() { return assumed_gamma_set_; }
+  bool& has_assumed_gamma() { return has_assumed_gamma_; }
   bool& has_camera() { return has_camera_; }
-  void set_version(double v) { version_ = v; has_version_ = true; }
+  // #version: include files switch the version and restore it; only the scene's own counts as given.
+  void set_version(double v) {
+    version_ = v;
+    if (frames_.size() == 1) has_version_ = true;
+  }
 };
 
 // Token text equality helper.

@@ -126,7 +126,7 @@ struct LightDesc {
 // global_settings { ... }.
 struct GlobalSettings {
   double assumed_gamma = 1.0;
-  bool assumed_gamma_set = false;  // without it, #version < 3.7 scenes get no gamma handling
+  bool has_assumed_gamma = false;  // without it, #version < 3.7 scenes get no gamma handling
   int max_trace_level = 5;
   double adc_bailout = 1.0 / 255.0;
   Vec3 ambient_light{1.0};
@@ -141,6 +141,7 @@ struct SceneDesc {
   Color background{Vec3(0.0), 0.0, 1.0};  // POV default rgbt <0,0,0,1>: black when composited
   GlobalSettings settings;
   double version = 3.7;
+  bool has_version = false;  // false: no #version; with no assumed_gamma POV-Ray 3.7 then turns gamma off
 };
 
 }  // namespace solidray

@@ -56,6 +56,8 @@ void Parser::fail(const Token& at, const std::string& message, std::vector<Diagn
 }
 
 void Parser::warn(const Token& at, const std::string& message) {
+  // Warnings about POV-Ray's own include files are noise for the scene author.
+  if (is_valid(at.loc) && sources_.file(at.loc.file).name.rfind("/usr/share/povray-3.7/include/", 0) == 0) return;
   sink_.report({Severity::warning, at.loc, token_end(at), message, macro_chain()});
 }
 
@@ -169,44 +171,45 @@ PToken Parser::name_token() {
   return t;
 }
 
-PToken Parser::next() {
-  if (!pushback_.empty()) {
-    PToken t = pushback_.back();
-    pushback_.pop_back();
-    return t;
-  }
+PToken Parser::fetch(bool stop_at_directive) {
   for (;;) {
-    Token t = raw_next();
-    if (t.kind == TokenKind::directive) {
-      handle_directive(t);
-      // A directive may have looked one token ahead (the optional ';' of #declare).
-      if (!pushback_.empty()) {
-        PToken p = pushback_.back();
-        pushback_.pop_back();
-        return p;
+    PToken p;
+    if (!pushback_.empty()) {
+      p = pushback_.back();
+      pushback_.pop_back();
+    } else {
+      Token t = raw_next();
+      if (t.kind == TokenKind::error) fail(t, t.error);
+      p.tok = t;
+      if (t.kind == TokenKind::identifier) {
+        p.sym = lookup(t.text);
+      } else if (t.kind == TokenKind::symbol) {
+        if (t.text == "{") brace_depth_++;
+        if (t.text == "}") brace_depth_--;
       }
+    }
+    // Lookahead never runs a directive or calls a macro: that happens when the grammar really
+    // moves past it, so "#include "a.inc" #debug ..." includes before it prints, and
+    // '#declare A = "" M(A)' declares A before M is called.
+    if (p.tok.kind == TokenKind::directive) {
+      if (stop_at_directive) return p;
+      handle_directive(p.tok);
       continue;
     }
-    if (t.kind == TokenKind::error) fail(t, t.error);
-    PToken p{t, nullptr};
-    if (t.kind == TokenKind::identifier) {
-      p.sym = lookup(t.text);
-      if (p.sym) {
-        if (auto* m = std::get_if<std::shared_ptr<const MacroDef>>(&p.sym->data)) {
-          invoke_macro(p, **m);
-          continue;
-        }
+    if (p.sym && !stop_at_directive) {
+      if (auto* m = std::get_if<std::shared_ptr<const MacroDef>>(&p.sym->data)) {
+        invoke_macro(p, **m);
+        continue;
       }
-    } else if (t.kind == TokenKind::symbol) {
-      if (t.text == "{") brace_depth_++;
-      if (t.text == "}") brace_depth_--;
     }
     return p;
   }
 }
 
+PToken Parser::next() { return fetch(false); }
+
 PToken Parser::peek() {
-  PToken t = next();
+  PToken t = fetch(true);
   pushback_.push_back(t);
   return t;
 }
@@ -251,6 +254,11 @@ void Parser::expect_open(const PToken& keyword) {
 
 void Parser::fail_unclosed(const PToken& keyword, const PToken& found) {
   std::string kw(keyword.tok.text);
+  // The token that shows the block was left open starts the next statement: give it back.
+  if (found.tok.kind != TokenKind::end_of_file) {
+    unget(found);
+    resync_here_ = true;
+  }
   fail(found.tok,
        "expected '}' to close '" + kw + "' opened at " + std::to_string(keyword.tok.loc.line) + ":" +
            std::to_string(keyword.tok.loc.col) + ", found " + describe(found.tok),
@@ -336,8 +344,7 @@ uint32_t& Parser::rand_stream(double id, const Token& at) {
 void Parser::synchronize() {
   // Skip to the next top-level statement: a statement keyword at brace depth 0, or a keyword that
   // can only start a statement at any depth (the block before it was left open).
-  pushback_.clear();
-  for (int guard = 0; guard < 10'000'000; guard++) {
+  for (int guard = 0; guard < 10'000'000 && !resync_here_; guard++) {
     PToken t;
     try {
       t = peek();
@@ -346,17 +353,24 @@ void Parser::synchronize() {
     }
     const std::string_view w = t.tok.text;
     if (t.tok.kind == TokenKind::end_of_file) break;
+    // A directive at statement level is a safe place to resume: it runs with errors reported again.
+    if (t.tok.kind == TokenKind::directive && brace_depth_ <= 0) break;
     bool starter = t.tok.kind == TokenKind::keyword &&
                    (is_object_keyword(w) || w == "camera" || w == "light_source" || w == "global_settings" ||
                     w == "background" || w == "sky_sphere" || w == "fog");
     bool top_only = t.tok.kind == TokenKind::keyword &&
                     (w == "camera" || w == "global_settings" || w == "background" || w == "sky_sphere");
     if ((brace_depth_ <= 0 && starter) || top_only) break;
-    next();
+    try {
+      next();
+    } catch (const ParseAbort&) {
+      continue;
+    }
     if (t.tok.kind == TokenKind::symbol && w == "}" && brace_depth_ <= 0) break;
   }
   brace_depth_ = 0;
   panic_ = false;
+  resync_here_ = false;
 }
 
 }  // namespace solidray

@@ -92,7 +92,8 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
 
   phase = Clock::now();
   const GlobalSettings& settings = scene.desc.settings;
-  const bool legacy = !settings.assumed_gamma_set && scene.desc.version < 3.7;
+  // POV-Ray 3.7 turns gamma handling off for pre-3.7 scenes and for scenes with no #version.
+  const bool legacy = !settings.has_assumed_gamma && (!scene.desc.has_version || scene.desc.version < 3.7);
   working_to_linear(image, legacy ? 0.0 : settings.assumed_gamma);
   const std::string error = write_image(image, request.output_path);
   times.write = seconds_since(phase);
