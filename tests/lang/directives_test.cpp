@@ -79,7 +79,7 @@ TEST_CASE("#warning is reported with its location; #error stops parsing", "[lang
   CHECK(e.diagnostics.find("d.scene:1:1: error: #error: bad thing") != std::string::npos);
 }
 
-TEST_CASE("-D defines: numbers become floats, other values strings", "[lang]") {
+TEST_CASE("command-line defines: numbers become floats, other values strings", "[lang]") {
   ParseOptions o;
   o.defines = {{"N", "4"}, {"S", "hello"}};
   CHECK(debug_out("#debug concat(str(N*2,0,0), S)", o) == "8hello");
