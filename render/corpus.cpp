@@ -19,10 +19,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-enum class Outcome { matched, differs, unsupported, error, povray_failed, crash, timeout };
+enum class Outcome { parsed, matched, differs, unsupported, error, povray_failed, crash, timeout };
 
 const char* outcome_name(Outcome o) {
   switch (o) {
+    case Outcome::parsed: return "parsed";
     case Outcome::matched: return "matched";
     case Outcome::differs: return "differs";
     case Outcome::unsupported: return "unsupported";
@@ -161,8 +162,7 @@ SceneResult run_scene(const CorpusRequest& request, const fs::path& scene, const
     return r;
   }
   if (request.check_only) {
-    r.outcome = Outcome::matched;
-    r.detail = "parsed";
+    r.outcome = Outcome::parsed;
     return r;
   }
   const fs::path compare_log = scene_out / "compare.log";
@@ -233,8 +233,9 @@ int run_corpus(const CorpusRequest& request) {
 
   std::vector<std::pair<std::string, int>> ranking(blockers.begin(), blockers.end());
   std::stable_sort(ranking.begin(), ranking.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-  const Outcome order[] = {Outcome::matched, Outcome::differs,  Outcome::unsupported, Outcome::error,
-                           Outcome::povray_failed, Outcome::crash, Outcome::timeout};
+  std::vector<Outcome> order = {Outcome::matched, Outcome::differs, Outcome::unsupported, Outcome::error,
+                                Outcome::povray_failed, Outcome::crash, Outcome::timeout};
+  if (request.check_only) order = {Outcome::parsed, Outcome::unsupported, Outcome::error, Outcome::crash, Outcome::timeout};
 
   std::ostringstream txt;
   txt << "solidray corpus: " << request.dir << " (" << scenes.size() << " scenes, "
