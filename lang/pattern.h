@@ -1,0 +1,171 @@
+// Descriptions of POV-Ray 3.7 patterns, pigments with colour/pigment maps, and normal perturbations.
+// Plain value types only: the parser fills them in, render/pattern.h evaluates them.
+//
+// Wiring note: `Color` still lives in lang/scene.h, so this header includes it. When `Pigment` in
+// scene.h starts holding a `PigmentDesc`, move `Color` up here (or into its own header) and let
+// scene.h include this file instead.
+#pragma once
+
+#include "geometry/math.h"
+#include "lang/scene.h"
+
+#include <vector>
+
+namespace solidray {
+
+// The pattern keyword. `solid` means no pattern (a plain colour pigment).
+enum class PatternKind {
+  solid,
+  agate,
+  bozo,
+  brick,
+  bumps,
+  cells,
+  checker,
+  crackle,
+  dents,
+  gradient,
+  granite,
+  hexagon,
+  leopard,
+  marble,
+  onion,
+  radial,
+  ripples,
+  spiral1,
+  spiral2,
+  spotted,
+  waves,
+  wood,
+  wrinkles,
+};
+
+// How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
+enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };
+
+// Classic turbulence: `turbulence <v>` with `octaves`, `omega`, `lambda` (POV defaults 6, 0.5, 2).
+struct Turbulence {
+  Vec3 amount{0.0};  // `turbulence 0.5` means <0.5,0.5,0.5>
+  int octaves = 6;   // POV clamps to 1..10
+  double omega = 0.5;
+  double lambda = 2.0;
+};
+
+// One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
+struct PatternDesc {
+  PatternKind kind = PatternKind::solid;
+  WaveType wave = WaveType::ramp;  // marble, wood, spiral1/2 default to triangle (see default_wave)
+  double exponent = 1.0;           // poly_wave exponent
+  double frequency = 1.0;          // checker, hexagon and brick: 0 (no frequency/phase step)
+  double phase = 0.0;
+  bool has_turbulence = false;  // true once turbulence/octaves/omega/lambda was written
+  Turbulence turbulence;
+  // Pattern transforms composed in the order written: `m` = world_from_pattern, `inv` the point map
+  // pattern_from_world. The builder appends the object's transforms that follow the texture.
+  Transform transform;
+  Vec3 gradient{1.0, 0.0, 0.0};  // gradient direction, normalised by the parser (as POV does)
+  int arms = 0;                  // spiral1/spiral2 arm count (truncated to an integer, like POV)
+  double agate_turb = 1.0;       // agate_turb
+  Vec3 brick_size{8.0, 3.0, 4.5};
+  double mortar = 0.5;                   // brick mortar width
+  Vec3 crackle_form{-1.0, 1.0, 0.0};     // crackle `form`
+  double crackle_metric = 2.0;           // crackle `metric`
+  double crackle_offset = 0.0;           // crackle `offset`
+  bool crackle_solid = false;            // crackle `solid`
+  int noise_generator = 2;               // 1, 2 or 3; the builder copies global_settings' value
+  int number_of_waves = 10;              // global_settings number_of_waves (waves, ripples)
+};
+
+// One `color_map` entry: at pattern value `value`, colour `color`.
+struct ColorMapEntry {
+  double value = 0.0;
+  Color color;
+};
+
+// One `pigment_map` entry: at pattern value `value`, the pigment `pool[pigment]`.
+struct PigmentMapEntry {
+  double value = 0.0;
+  int pigment = -1;
+};
+
+// pigment { ... }: a solid colour, or a pattern mapped through a colour map or a pigment map.
+struct PigmentDesc {
+  Color color;                               // used when pattern.kind == solid
+  PatternDesc pattern;                       // pattern.kind == solid: plain colour
+  std::vector<ColorMapEntry> color_map;      // sorted by value; empty: default_color_map(kind)
+  std::vector<PigmentMapEntry> pigment_map;  // non-empty: used instead of color_map
+};
+
+// Index value meaning "no pigment".
+constexpr int kNoPigment = -1;
+
+// normal { ... }: a normal perturbation by a pattern with a bump size.
+struct NormalDesc {
+  PatternDesc pattern;  // bumps, dents, ripples, waves, wrinkles have their own normal forms;
+                        // every other kind is differentiated numerically, as POV-Ray does
+  double amount = 0.5;  // `bump_size` or the float after the pattern keyword; POV default 0.5
+  double delta = 0.02;  // `accuracy`: sampling distance for the numeric forms
+};
+
+// POV-Ray's built-in colour map for a pattern used without `color_map` (bozo, wood, marble, agate,
+// radial, checker, hexagon, brick have their own; everything else black to white).
+inline std::vector<ColorMapEntry> default_color_map(PatternKind kind) {
+  auto c = [](double v, double r, double g, double b) { return ColorMapEntry{v, Color{Vec3(r, g, b)}}; };
+  switch (kind) {
+    case PatternKind::bozo:
+      return {c(0.4, 1, 1, 1), c(0.4, 0, 1, 0), c(0.6, 0, 1, 0), c(0.6, 0, 0, 1), c(0.8, 0, 0, 1), c(0.8, 1, 0, 0)};
+    case PatternKind::wood: return {c(0.6, 0.666, 0.312, 0.2), c(0.6, 0.4, 0.1333, 0.066)};
+    case PatternKind::marble: return {c(0.0, 0.9, 0.8, 0.8), c(0.9, 0.9, 0.08, 0.08), c(0.9, 0, 0, 0)};
+    case PatternKind::agate:
+      return {c(0.0, 1, 1, 1),       c(0.5, 0.95, 0.75, 0.5), c(0.5, 0.9, 0.7, 0.5),
+              c(0.6, 0.9, 0.7, 0.4), c(0.6, 1.0, 0.7, 0.4),   c(1.0, 0.6, 0.3, 0.0)};
+    case PatternKind::radial: return {c(0.0, 0, 1, 1), c(0.333, 1, 1, 0), c(0.666, 1, 0, 1), c(1.0, 0, 1, 1)};
+    case PatternKind::checker: return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0)};
+    case PatternKind::hexagon: return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0), c(2.0, 1, 0, 0)};
+    case PatternKind::brick: return {c(0.0, 0.5, 0.5, 0.5), c(1.0, 0.6, 0.15, 0.15)};
+    default: return {c(0.0, 0, 0, 0), c(1.0, 1, 1, 1)};
+  }
+}
+
+// Colour map for a colour list (`checker c1, c2`, `hexagon c1, c2, c3`, `brick mortar, brick`):
+// entry i at value i, missing colours taken from the default map.
+inline std::vector<ColorMapEntry> color_list_map(PatternKind kind, const std::vector<Color>& colors) {
+  std::vector<ColorMapEntry> map = default_color_map(kind);
+  for (size_t i = 0; i < colors.size() && i < map.size(); i++) map[i].color = colors[i];
+  return map;
+}
+
+// Wave type POV-Ray gives a pattern when none is written (triangle for marble, wood, spiral1/2).
+inline WaveType default_wave(PatternKind kind) {
+  switch (kind) {
+    case PatternKind::marble:
+    case PatternKind::wood:
+    case PatternKind::spiral1:
+    case PatternKind::spiral2: return WaveType::triangle;
+    default: return WaveType::ramp;
+  }
+}
+
+// Frequency POV-Ray gives a pattern when none is written (0 for checker, hexagon and brick: their
+// values 0/1/2 index a colour list and must not be wrapped).
+inline double default_frequency(PatternKind kind) {
+  switch (kind) {
+    case PatternKind::checker:
+    case PatternKind::hexagon:
+    case PatternKind::brick: return 0.0;
+    default: return 1.0;
+  }
+}
+
+// A PatternDesc for `kind` with all of POV-Ray's per-pattern defaults filled in.
+inline PatternDesc make_pattern(PatternKind kind) {
+  PatternDesc p;
+  p.kind = kind;
+  p.wave = default_wave(kind);
+  p.frequency = default_frequency(kind);
+  // agate always carries a turbulence record (zero amount) for its octaves/omega/lambda.
+  p.has_turbulence = kind == PatternKind::agate;
+  return p;
+}
+
+}  // namespace solidray

@@ -1,0 +1,427 @@
+#include "render/pattern.h"
+
+#include "render/noise.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace solidray {
+namespace {
+
+// POV-Ray's EPSILON, used by several patterns to nudge lattice boundaries.
+constexpr double kEpsilon = 1e-10;
+
+// Triangle wave of the form POV's own patterns use internally (same as the wave type).
+double tri(double v) { return triangle_wave(v); }
+
+// Fraction of v in [0,1), computed the way POV's brick does (truncate, then wrap negatives).
+double brick_frac(double v) {
+  double f = v - static_cast<double>(static_cast<int>(v));
+  if (f < 0.0) f += 1.0;
+  return f;
+}
+
+double brick(const Vec3& p, const PatternDesc& d) {
+  // POV stores the mortar 2*EPSILON thinner than written and shifts the lattice by it.
+  const double mortar = d.mortar - 2.0 * kEpsilon;
+  const Vec3 q = p + Vec3(kEpsilon + mortar);
+  const Vec3 size = d.brick_size;
+  const Vec3 m = Vec3(mortar) / size;
+  // Horizontal mortar layers.
+  if (brick_frac(q.y / size.y) <= m.y) return 0.0;
+  // Which course (odd/even) decides the offset of the vertical joints.
+  const bool upper = brick_frac(q.y / size.y * 0.5) > 0.5;
+  if (!upper && brick_frac(q.x / size.x) <= m.x) return 0.0;
+  if (upper && brick_frac(q.x / size.x + 0.5) <= m.x) return 0.0;
+  if (upper && brick_frac(q.z / size.z) <= m.z) return 0.0;
+  if (!upper && brick_frac(q.z / size.z + 0.5) <= m.z) return 0.0;
+  return 1.0;
+}
+
+double checker(const Vec3& p) {
+  const int v = static_cast<int>(std::floor(p.x + kEpsilon) + std::floor(p.y + kEpsilon) + std::floor(p.z + kEpsilon));
+  return (v & 1) ? 1.0 : 0.0;
+}
+
+double cells(const Vec3& p) {
+  const int h = hash3d(static_cast<int>(std::floor(p.x + kEpsilon)), static_cast<int>(std::floor(p.y + kEpsilon)),
+                       static_cast<int>(std::floor(p.z + kEpsilon)));
+  return std::min(pattern_random(static_cast<std::uint32_t>(h)), 1.0);
+}
+
+// The 81 cube offsets within a "3D knight move" of a cell, in POV's order.
+const std::array<glm::ivec3, 81>& crackle_offsets() {
+  static const std::array<glm::ivec3, 81> table = [] {
+    std::array<glm::ivec3, 81> t{};
+    int n = 0;
+    for (int x = -2; x <= 2; x++)
+      for (int y = -2; y <= 2; y++)
+        for (int z = -2; z <= 2; z++)
+          if ((std::abs(x) == 2) + (std::abs(y) == 2) + (std::abs(z) == 2) <= 1) t[n++] = {x, y, z};
+    return t;
+  }();
+  return table;
+}
+
+// The random feature point of a unit cube (one per cube, POV's IntPickInCube).
+Vec3 cube_point(int x, int y, int z) {
+  const auto seed = static_cast<std::uint32_t>(hash3d(x, y, z));
+  return Vec3(x + pattern_random(seed), y + pattern_random(seed + 1), z + pattern_random(seed + 2));
+}
+
+double crackle(const Vec3& p, const PatternDesc& d) {
+  // Distances to the three nearest feature points, under the chosen metric.
+  const double metric = d.crackle_metric;
+  auto dist = [&](const Vec3& v) {
+    const Vec3 a = glm::abs(v);
+    if (metric == 2.0) return glm::dot(v, v);
+    if (metric == 1.0) return a.x + a.y + a.z;
+    return std::pow(a.x, metric) + std::pow(a.y, metric) + std::pow(a.z, metric);
+  };
+  // floor(x - EPSILON), not a mirrored floor, so there is no seam at the origin.
+  const glm::ivec3 cell(static_cast<int>(std::floor(p.x - kEpsilon)), static_cast<int>(std::floor(p.y - kEpsilon)),
+                        static_cast<int>(std::floor(p.z - kEpsilon)));
+  double m1 = kInfinity, m2 = kInfinity, m3 = kInfinity;
+  Vec3 nearest(0.0);
+  for (const glm::ivec3& o : crackle_offsets()) {
+    const Vec3 q = cube_point(cell.x + o.x, cell.y + o.y, cell.z + o.z);
+    const double s = dist(q - p);
+    if (s < m1) {
+      m3 = m2;
+      m2 = m1;
+      m1 = s;
+      nearest = q;
+    } else if (s < m2) {
+      m3 = m2;
+      m2 = s;
+    } else if (s < m3) {
+      m3 = s;
+    }
+  }
+  if (d.crackle_offset != 0.0) {
+    const double add = metric == 2.0   ? d.crackle_offset * d.crackle_offset
+                       : metric == 1.0 ? d.crackle_offset
+                                       : std::pow(d.crackle_offset, metric);
+    m1 += add;
+    m2 += add;
+    m3 += add;
+  }
+  double v;
+  const Vec3 f = d.crackle_form;
+  if (d.crackle_solid) {
+    v = noise(nearest, d.noise_generator);
+  } else if (metric == 2.0) {
+    v = f.x * std::sqrt(m1) + f.y * std::sqrt(m2) + f.z * std::sqrt(m3);
+  } else if (metric == 1.0) {
+    v = f.x * m1 + f.y * m2 + f.z * m3;
+  } else {
+    v = f.x * std::pow(m1, 1.0 / metric) + f.y * std::pow(m2, 1.0 / metric) + f.z * std::pow(m3, 1.0 / metric);
+  }
+  return std::clamp(v, 0.0, 1.0);
+}
+
+double granite(const Vec3& p, int gen) {
+  double sum = 0.0, freq = 1.0;
+  for (int i = 0; i < 6; i++, freq *= 2.0) {
+    const double n = noise(p * (4.0 * freq), gen);
+    const double t = gen == 1 ? std::fabs(0.5 - n) : std::min(std::fabs(1.0 - 2.0 * n), 0.5);
+    sum += t / freq;
+  }
+  return sum;
+}
+
+double hexagon(const Vec3& p) {
+  // POV maps the plane onto a 6x6 grid of half-width, sqrt(3)/2-high blocks; z < 0 is shifted by
+  // one grid height (not mirrored) and x is mirrored. Values 0, 1, 2 name the three hexagons.
+  constexpr double kXFactor = 0.5, kZFactor = 0.866025404;
+  const double x = std::fabs(p.x);
+  const double z = p.z < 0.0 ? 5.196152424 - std::fabs(p.z) : p.z;
+  double xs = x / kXFactor, zs = z / kZFactor;
+  xs -= std::floor(xs / 6.0) * 6.0;
+  zs -= std::floor(zs / 6.0) * 6.0;
+  const int xm = static_cast<int>(std::floor(xs)) % 6;
+  const int zm = static_cast<int>(std::floor(zs)) % 6;
+  switch (xm) {
+    case 0:
+    case 5: return (zm == 0 || zm == 5) ? 0.0 : (zm <= 2) ? 1.0 : 2.0;
+    case 2:
+    case 3: return (zm <= 1) ? 2.0 : (zm <= 3) ? 0.0 : 1.0;
+    default: {
+      // Blocks cut diagonally by a hexagon edge; flip the negatively sloped ones.
+      double xl = xs - xm;
+      const double zl = zs - zm;
+      if ((xm + zm) % 2 == 1) xl = 1.0 - xl;
+      if (xl == 0.0) xl = 0.0001;
+      const bool below = zl / xl < 1.0;
+      const int r = zm % 3;  // 0/3, 1/4, 2/5 behave alike
+      if (below) return r == 0 ? 0.0 : r == 2 ? 1.0 : 2.0;
+      return r == 0 ? 2.0 : r == 2 ? 0.0 : 1.0;
+    }
+  }
+}
+
+double radial(const Vec3& p) {
+  if (std::fabs(p.x) < 0.001 && std::fabs(p.z) < 0.001) return 0.25;
+  return 0.25 + (std::atan2(p.x, p.z) + kPi) / (2.0 * kPi);
+}
+
+// Angle about the z axis in [0, 2pi), measured POV's way (from -y, through +x).
+double spiral_phi(double x, double y, double rad) {
+  if (rad == 0.0) return 0.0;
+  return x < 0.0 ? 1.5 * kPi - std::asin(y / rad) : 0.5 * kPi + std::asin(y / rad);
+}
+
+// Turbulence added by marble and the spirals: turbulence.x times the fractal noise sum.
+double turb_term(const PatternDesc& d, const Vec3& p) {
+  return d.has_turbulence ? d.turbulence.amount.x * turbulence(p, d.turbulence, d.noise_generator) : 0.0;
+}
+
+double spiral(const Vec3& p, const PatternDesc& d, bool second) {
+  const double turb = turb_term(d, p);
+  const double rad = std::sqrt(p.x * p.x + p.y * p.y);
+  const double phi = spiral_phi(p.x, p.y, rad);
+  const double v = p.z + rad + d.arms * phi / (2.0 * kPi) + turb;
+  return second ? tri(rad) + tri(v) : v;
+}
+
+double ripples(const Vec3& p, const PatternDesc& d) {
+  const int n = std::max(d.number_of_waves, 1);
+  double sum = 0.0;
+  for (int i = 0; i < n; i++) {
+    double len = glm::length(p - wave_source(i));
+    if (len == 0.0) len = 1.0;
+    sum += cycloidal(len * d.frequency + d.phase);
+  }
+  return 0.5 * (1.0 + sum / n);
+}
+
+double waves(const Vec3& p, const PatternDesc& d) {
+  const int n = std::max(d.number_of_waves, 1);
+  double sum = 0.0;
+  for (int i = 0; i < n; i++) {
+    double len = glm::length(p - wave_source(i));
+    if (len == 0.0) len = 1.0;
+    const double f = wave_frequency(i);
+    sum += cycloidal(len * d.frequency * f + d.phase) / f;
+  }
+  return 0.2 * (2.5 + sum / n);
+}
+
+double wood(const Vec3& p, const PatternDesc& d) {
+  Vec3 q(p.x, p.y, 0.0);
+  if (d.has_turbulence) {
+    // Wood bends its rings with the vector turbulence rather than warping the point.
+    const Vec3 t = dturbulence(p, d.turbulence);
+    q.x += cycloidal((p.x + t.x) * d.turbulence.amount.x);
+    q.y += cycloidal((p.y + t.y) * d.turbulence.amount.y);
+  }
+  return glm::length(q);
+}
+
+double wrinkles(const Vec3& p, int gen) {
+  auto octave = [gen](const Vec3& q) {
+    const double n = noise(q, gen);
+    return gen > 1 ? std::clamp(2.0 * n - 0.5, 0.0, 1.0) : n;
+  };
+  double value = octave(p), lambda = 2.0, omega = 0.5;
+  for (int i = 1; i < 10; i++, lambda *= 2.0, omega *= 0.5) value += omega * octave(p * lambda);
+  return value / 2.0;
+}
+
+double agate(const Vec3& p, const PatternDesc& d) {
+  const double turb = d.agate_turb * turbulence(p, d.turbulence, d.noise_generator);
+  double v = 0.5 * (cycloidal(1.3 * turb + 1.1 * p.z) + 1.0);
+  if (v < 0.0) return 0.0;
+  return std::pow(std::min(1.0, v), 0.77);
+}
+
+// The pattern function proper, before frequency, phase and wave type.
+double raw_value(const PatternDesc& d, const Vec3& p) {
+  const int gen = d.noise_generator;
+  switch (d.kind) {
+    case PatternKind::solid: return 0.0;
+    case PatternKind::agate: return agate(p, d);
+    case PatternKind::bozo:
+    case PatternKind::spotted:
+    case PatternKind::bumps: return noise(p, gen);
+    case PatternKind::brick: return brick(p, d);
+    case PatternKind::cells: return cells(p);
+    case PatternKind::checker: return checker(p);
+    case PatternKind::crackle: return crackle(p, d);
+    case PatternKind::dents: {
+      const double n = noise(p, gen);
+      return n * n * n;
+    }
+    case PatternKind::gradient: {
+      const double v = glm::dot(p, d.gradient);
+      return v > 1.0 ? std::fmod(v, 1.0) : v;
+    }
+    case PatternKind::granite: return granite(p, gen);
+    case PatternKind::hexagon: return hexagon(p);
+    case PatternKind::leopard: {
+      const double s = (std::sin(p.x) + std::sin(p.y) + std::sin(p.z)) / 3.0;
+      return s * s;
+    }
+    case PatternKind::marble: return p.x + turb_term(d, p);
+    case PatternKind::onion: return std::fmod(glm::length(p), 1.0);
+    case PatternKind::radial: return radial(p);
+    case PatternKind::ripples: return ripples(p, d);
+    case PatternKind::spiral1: return spiral(p, d, false);
+    case PatternKind::spiral2: return spiral(p, d, true);
+    case PatternKind::waves: return waves(p, d);
+    case PatternKind::wood: return wood(p, d);
+    case PatternKind::wrinkles: return wrinkles(p, gen);
+  }
+  return 0.0;
+}
+
+// Map lookup shared by colour and pigment maps: POV's Search_Blend_Map. Returns the pair of
+// entries around `value` (equal when the value is outside the map or hits an entry exactly).
+template <class Entry>
+std::pair<int, int> search_map(const std::vector<Entry>& map, double value) {
+  const int last = static_cast<int>(map.size()) - 1;
+  if (value >= map[last].value) return {last, last};
+  int cur = 0, prev = 0;
+  while (value > map[cur].value) prev = cur++;
+  if (value == map[cur].value) prev = cur;
+  return {prev, cur};
+}
+
+Color lerp_color(const Color& a, const Color& b, double f) {
+  return {a.rgb + f * (b.rgb - a.rgb), a.filter + f * (b.filter - a.filter), a.transmit + f * (b.transmit - a.transmit)};
+}
+
+const std::vector<ColorMapEntry>& cached_default_map(PatternKind kind) {
+  // One constant default map per pattern kind, built once.
+  static const auto maps = [] {
+    std::array<std::vector<ColorMapEntry>, static_cast<size_t>(PatternKind::wrinkles) + 1> m;
+    for (size_t k = 0; k < m.size(); k++) m[k] = default_color_map(static_cast<PatternKind>(k));
+    return m;
+  }();
+  return maps[static_cast<size_t>(kind)];
+}
+
+Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth) {
+  if (pig.pattern.kind == PatternKind::solid) return pig.color;
+  const Vec3 tp = pattern_point(pig.pattern, point);
+  const double value = pattern_value_local(pig.pattern, tp);
+  if (pig.pigment_map.empty()) {
+    return color_map_lookup(pig.color_map.empty() ? cached_default_map(pig.pattern.kind) : pig.color_map, value);
+  }
+  // Sub-pigments see the point in this pigment's pattern space, as in POV-Ray.
+  auto sub = [&](int index) {
+    if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return Color{};
+    return pigment_at(pool[index], pool, tp, depth + 1);
+  };
+  const auto [prev, cur] = search_map(pig.pigment_map, value);
+  const Color c = sub(pig.pigment_map[cur].pigment);
+  if (prev == cur) return c;
+  const double f = (value - pig.pigment_map[prev].value) / (pig.pigment_map[cur].value - pig.pigment_map[prev].value);
+  return lerp_color(sub(pig.pigment_map[prev].pigment), c, f);
+}
+
+// The four sample directions of POV's numeric pattern normals (a regular tetrahedron).
+constexpr Vec3 kPyramid[4] = {{0.942809041, -0.333333333, 0.0},
+                              {-0.471404521, -0.333333333, 0.816496581},
+                              {-0.471404521, -0.333333333, -0.816496581},
+                              {0.0, 1.0, 0.0}};
+
+// Displacement of the pattern-space normal by the special normal forms; false for other kinds.
+bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
+  const PatternDesc& d = nd.pattern;
+  switch (d.kind) {
+    case PatternKind::bumps: n += nd.amount * dnoise(p); return true;
+    case PatternKind::dents: {
+      const double v = noise(p, d.noise_generator);
+      n += (v * v * v * nd.amount) * dnoise(p);
+      return true;
+    }
+    case PatternKind::ripples:
+    case PatternKind::waves: {
+      const int count = std::max(d.number_of_waves, 1);
+      const bool is_waves = d.kind == PatternKind::waves;
+      for (int i = 0; i < count; i++) {
+        const Vec3 v = p - wave_source(i);
+        double len = glm::length(v);
+        if (len == 0.0) len = 1.0;
+        const double f = is_waves ? wave_frequency(i) : 1.0;
+        const double s = cycloidal(len * d.frequency * f + d.phase) * nd.amount / f;
+        n += (s / (len * count)) * v;
+      }
+      return true;
+    }
+    case PatternKind::wrinkles: {
+      Vec3 sum(0.0);
+      double scale = 1.0;
+      for (int i = 0; i < 10; i++, scale *= 2.0) sum += glm::abs(dnoise(p * scale) / scale);
+      n += nd.amount * sum;
+      return true;
+    }
+    default: return false;
+  }
+}
+
+}  // namespace
+
+Vec3 pattern_point(const PatternDesc& d, const Vec3& world_point) {
+  Vec3 p = apply_point(d.transform.inv, world_point);
+  // Classic turbulence is a warp after the transforms, except for marble and wood, which use it
+  // inside the pattern. (Agate and the spirals use it both ways, as in POV-Ray.)
+  const bool warp = d.has_turbulence && d.kind != PatternKind::marble && d.kind != PatternKind::wood &&
+                    d.turbulence.amount != Vec3(0.0);
+  if (warp) p += dturbulence(p, d.turbulence) * d.turbulence.amount;
+  return p;
+}
+
+double pattern_value_local(const PatternDesc& d, const Vec3& p) {
+  double v = raw_value(d, p);
+  // POV wraps with 1.00001 rather than 1, so a ramp reaches its last colour before repeating.
+  if (d.frequency != 0.0) v = std::fmod(v * d.frequency + d.phase, 1.00001);
+  if (v < 0.0) v -= std::floor(v);
+  switch (d.wave) {
+    case WaveType::ramp: break;
+    case WaveType::sine: v = (1.0 + cycloidal(v)) * 0.5; break;
+    case WaveType::triangle: v = triangle_wave(v); break;
+    case WaveType::scallop: v = std::fabs(cycloidal(v * 0.5)); break;
+    case WaveType::cubic: v = v * v * (3.0 - 2.0 * v); break;
+    case WaveType::poly: v = std::pow(v, d.exponent); break;
+  }
+  return v;
+}
+
+double pattern_value(const PatternDesc& d, const Vec3& world_point) {
+  return pattern_value_local(d, pattern_point(d, world_point));
+}
+
+Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value) {
+  if (map.empty()) return Color{};
+  const auto [prev, cur] = search_map(map, value);
+  if (prev == cur) return map[cur].color;
+  const double f = (value - map[prev].value) / (map[cur].value - map[prev].value);
+  return lerp_color(map[prev].color, map[cur].color, f);
+}
+
+Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool, const Vec3& world_point) {
+  return pigment_at(pigment, pool, world_point, 0);
+}
+
+Vec3 perturb_normal(const NormalDesc& nd, const Vec3& world_point, const Vec3& n) {
+  const PatternDesc& d = nd.pattern;
+  if (d.kind == PatternKind::solid) return n;
+  // Into pattern space: normals map with the transpose of world_from_pattern.
+  const glm::dmat3 world_from_pattern(d.transform.m);
+  const glm::dmat3 pattern_from_world(d.transform.inv);
+  Vec3 pn = glm::normalize(glm::transpose(world_from_pattern) * n);
+  const Vec3 tp = pattern_point(d, world_point);
+  if (!special_normal(nd, tp, pn)) {
+    // Numeric form: sample the pattern at four tetrahedral offsets around the warped point.
+    const double amount = nd.amount * -5.0 * (0.02 / nd.delta);
+    for (const Vec3& v : kPyramid) pn += (pattern_value_local(d, tp + nd.delta * v) * amount) * v;
+  }
+  const Vec3 out = glm::transpose(pattern_from_world) * pn;
+  const double len = glm::length(out);
+  return len > 0.0 ? out / len : n;
+}
+
+}  // namespace solidray

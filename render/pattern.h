@@ -1,0 +1,29 @@
+// Evaluation of POV-Ray 3.7 patterns, pigments and normal perturbations described in lang/pattern.h.
+// All inputs are world-space points and normals; the pattern's own transform maps them into
+// pattern space. Functions are pure and thread-safe.
+#pragma once
+
+#include "geometry/math.h"
+#include "lang/pattern.h"
+
+#include <vector>
+
+namespace solidray {
+
+// Pattern value at a world point, after POV's order: transform, turbulence warp, pattern,
+// frequency/phase, wave type. Usually in [0,1]; checker/brick give 0 or 1, hexagon 0, 1 or 2.
+double pattern_value(const PatternDesc& pattern, const Vec3& world_point);
+// The world point mapped into pattern space and displaced by the turbulence warp.
+Vec3 pattern_point(const PatternDesc& pattern, const Vec3& world_point);
+// Pattern value at a point already in (warped) pattern space.
+double pattern_value_local(const PatternDesc& pattern, const Vec3& pattern_point);
+
+// Colour looked up in a colour map by value, interpolating rgb, filter and transmit as POV does.
+Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value);
+// Pigment colour at a world point; pigment_map entries index `pool`.
+Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool, const Vec3& world_point);
+
+// Perturbed unit normal at a world point, given the unit world normal `n` facing the viewer.
+Vec3 perturb_normal(const NormalDesc& normal, const Vec3& world_point, const Vec3& n);
+
+}  // namespace solidray
