@@ -1,0 +1,537 @@
+#include "render/noise.h"
+#include "render/pattern.h"
+
+#include "render/image.h"
+#include "render/image_io.h"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <random>
+#include <string>
+#include <unistd.h>
+
+using namespace solidray;
+
+namespace {
+
+PatternDesc pattern(PatternKind kind) { return make_pattern(kind); }
+
+Color rgb(double r, double g, double b) { return Color{Vec3(r, g, b)}; }
+
+PigmentDesc pigment_of(const PatternDesc& p, std::vector<ColorMapEntry> map = {}) {
+  PigmentDesc d;
+  d.pattern = p;
+  d.color_map = std::move(map);
+  return d;
+}
+
+// ---- POV-Ray comparison helpers ---------------------------------------------------------------
+
+constexpr int kWidth = 80, kHeight = 60;
+
+bool have_povray() { return std::system("command -v povray >/dev/null 2>&1") == 0; }
+
+// Renders each `pigment { <body> }` on the plane z=0, flat-lit (ambient 1, diffuse 0), seen by an
+// orthographic camera covering x in [-2,2] and y in [-1.5,1.5]. All bodies go through one povray
+// run (one animation frame each), since povray's start-up dominates. Returns 8-bit values / 255,
+// or nothing if povray failed.
+std::optional<std::vector<Image>> render_pov(const std::vector<std::string>& bodies) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("solidray_pattern_test_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  {
+    std::ofstream f(dir / "t.pov");
+    f << "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n"
+      << "camera { orthographic location <0,0,-1> look_at 0 right 4*x up 3*y }\n#switch (frame_number)\n";
+    for (size_t i = 0; i < bodies.size(); i++) {
+      f << "#case (" << i + 1 << ") plane { z, 0 pigment { " << bodies[i]
+        << " } finish { ambient 1 diffuse 0 } } #break\n";
+    }
+    f << "#end\n";
+  }
+  const std::string cmd = "cd '" + dir.string() + "' && povray +It.pov +Ot.png +FN8 +W" + std::to_string(kWidth) +
+                          " +H" + std::to_string(kHeight) + " -A -D -GA +KFI1 +KFF" + std::to_string(bodies.size()) +
+                          " >/dev/null 2>&1";
+  std::optional<std::vector<Image>> out;
+  if (std::system(cmd.c_str()) == 0) {
+    // Frame files are t1.png.. or t01.png..; sorted names follow frame order (same digit count).
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.path().extension() == ".png") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    if (files.size() == bodies.size()) {
+      out.emplace();
+      for (const fs::path& file : files) {
+        std::string error;
+        auto image = read_image(file.string(), error);
+        if (!image) {
+          out.reset();
+          break;
+        }
+        out->push_back(std::move(*image));
+      }
+    }
+  }
+  fs::remove_all(dir);
+  return out;
+}
+
+// The same picture from our evaluator: pixel centre -> point on the plane -> pigment colour.
+Image render_ours(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool = {}) {
+  Image img = make_image(kWidth, kHeight);
+  for (int j = 0; j < kHeight; j++) {
+    for (int i = 0; i < kWidth; i++) {
+      const double x0 = (i + 0.5) / kWidth - 0.5, y0 = 0.5 - (j + 0.5) / kHeight;
+      const Color c = evaluate_pigment(pig, pool, Vec3(4.0 * x0, 3.0 * y0, 0.0));
+      // Ambient-only shading: colour times opacity; the black background adds nothing.
+      const Vec3 v = c.rgb * (1.0 - c.filter - c.transmit);
+      for (int k = 0; k < 3; k++) pixel(img, i, j)[k] = encode_srgb8(v[k]) / 255.0f;
+    }
+  }
+  return img;
+}
+
+// Share of pixels whose three 8-bit channels all lie within 1 of each other.
+double agreement(const Image& a, const Image& b) {
+  int ok = 0;
+  for (size_t p = 0; p < a.pixels.size(); p++) {
+    bool same = true;
+    for (int k = 0; k < 3; k++) same = same && std::abs(std::lround(a.pixels[p][k] * 255.0f) - std::lround(b.pixels[p][k] * 255.0f)) <= 1;
+    ok += same;
+  }
+  return double(ok) / a.pixels.size();
+}
+
+// Mean and standard deviation of the luminance-like channel average over the image.
+std::pair<double, double> mean_sd(const Image& a) {
+  double s = 0, s2 = 0;
+  for (const auto& p : a.pixels) {
+    const double v = 0.2126 * p.r + 0.7152 * p.g + 0.0722 * p.b;
+    s += v;
+    s2 += v * v;
+  }
+  const double n = a.pixels.size();
+  return {s / n, std::sqrt(std::max(0.0, s2 / n - (s / n) * (s / n)))};
+}
+
+// SSIM of 10x10-pixel block means (grey), a coarse "do they look alike" score.
+double block_ssim(const Image& a, const Image& b) {
+  constexpr int kBlock = 10;
+  std::vector<double> ma, mb;
+  for (int by = 0; by + kBlock <= kHeight; by += kBlock)
+    for (int bx = 0; bx + kBlock <= kWidth; bx += kBlock) {
+      double sa = 0, sb = 0;
+      for (int y = by; y < by + kBlock; y++)
+        for (int x = bx; x < bx + kBlock; x++) {
+          const auto& pa = pixel(a, x, y);
+          const auto& pb = pixel(b, x, y);
+          sa += (pa.r + pa.g + pa.b) / 3.0;
+          sb += (pb.r + pb.g + pb.b) / 3.0;
+        }
+      ma.push_back(sa / (kBlock * kBlock));
+      mb.push_back(sb / (kBlock * kBlock));
+    }
+  double xa = 0, xb = 0;
+  for (size_t i = 0; i < ma.size(); i++) xa += ma[i], xb += mb[i];
+  xa /= ma.size();
+  xb /= mb.size();
+  double va = 0, vb = 0, cov = 0;
+  for (size_t i = 0; i < ma.size(); i++) {
+    va += (ma[i] - xa) * (ma[i] - xa);
+    vb += (mb[i] - xb) * (mb[i] - xb);
+    cov += (ma[i] - xa) * (mb[i] - xb);
+  }
+  va /= ma.size();
+  vb /= ma.size();
+  cov /= ma.size();
+  const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
+  return ((2 * xa * xb + c1) * (2 * cov + c2)) / ((xa * xa + xb * xb + c1) * (va + vb + c2));
+}
+
+struct PovCase {
+  std::string pov;  // the pigment body as POV-Ray reads it
+  PigmentDesc ours;
+  std::vector<PigmentDesc> pool = {};
+};
+
+}  // namespace
+
+// ---- Unit behaviour ----------------------------------------------------------------------------
+
+TEST_CASE("checker: parity of the sum of cell indices, nudged by EPSILON", "[pattern]") {
+  const PatternDesc c = pattern(PatternKind::checker);
+  CHECK(pattern_value(c, {0.5, 0.5, 0.5}) == 0.0);
+  CHECK(pattern_value(c, {1.5, 0.5, 0.5}) == 1.0);
+  CHECK(pattern_value(c, {-0.5, 0.5, 0.5}) == 1.0);
+  CHECK(pattern_value(c, {-0.5, -0.5, 0.5}) == 0.0);
+  CHECK(pattern_value(c, {1.0 - 1e-11, 0.5, 0.5}) == 1.0);  // within EPSILON of the next cell
+  CHECK(pattern_value(c, {2.5, 3.5, -3.5}) == 1.0);
+}
+
+TEST_CASE("gradient: ramp along the direction, wrapped into [0,1] like POV-Ray", "[pattern]") {
+  PatternDesc g = pattern(PatternKind::gradient);
+  CHECK(pattern_value(g, {0.25, 7, 7}) == Approx(0.25));
+  CHECK(pattern_value(g, {1.25, 0, 0}) == Approx(0.25));
+  CHECK(pattern_value(g, {-0.25, 0, 0}) == Approx(0.75));
+  CHECK(pattern_value(g, {1.0, 0, 0}) == 1.0);  // exactly 1 is not wrapped (fmod by 1.00001)
+  g.gradient = glm::normalize(Vec3(0, 2, 0));
+  CHECK(pattern_value(g, {5, 0.4, 5}) == Approx(0.4));
+  g.transform = scaling(Vec3(2.0));  // `scale 2` stretches the ramp
+  CHECK(pattern_value(g, {0, 0.5, 0}) == Approx(0.25));
+}
+
+TEST_CASE("wave types reshape the ramp after frequency and phase", "[pattern]") {
+  PatternDesc g = pattern(PatternKind::gradient);
+  const Vec3 p{0.2, 0, 0};
+  g.wave = WaveType::triangle;
+  CHECK(pattern_value(g, p) == Approx(0.4));
+  CHECK(pattern_value(g, {0.8, 0, 0}) == Approx(0.4));
+  g.wave = WaveType::sine;
+  CHECK(pattern_value(g, p) == Approx((1 + std::sin(2 * kPi * 0.2)) / 2));
+  g.wave = WaveType::scallop;
+  CHECK(pattern_value(g, p) == Approx(std::fabs(std::sin(kPi * 0.2))));
+  g.wave = WaveType::cubic;
+  CHECK(pattern_value(g, p) == Approx(0.2 * 0.2 * (3 - 0.4)));
+  g.wave = WaveType::poly;
+  g.exponent = 3;
+  CHECK(pattern_value(g, p) == Approx(0.008));
+  g.wave = WaveType::ramp;
+  g.frequency = 3;
+  g.phase = 0.1;
+  CHECK(pattern_value(g, p) == Approx(0.7));
+  g.frequency = -1;  // negative frequency runs the ramp backwards
+  g.phase = 0;
+  CHECK(pattern_value(g, p) == Approx(0.8));
+}
+
+TEST_CASE("color_map: POV's search and interpolation, filter and transmit included", "[pattern]") {
+  const std::vector<ColorMapEntry> map = {{0.2, Color{Vec3(1, 0, 0), 0.0, 0.0}},
+                                          {0.6, Color{Vec3(0, 0, 1), 0.4, 0.8}},
+                                          {0.6, Color{Vec3(0, 1, 0), 0.0, 0.0}},
+                                          {0.9, Color{Vec3(1, 1, 1), 1.0, 0.0}}};
+  const Color below = color_map_lookup(map, 0.1);  // before the first entry: the first colour
+  CHECK(below.rgb == Vec3(1, 0, 0));
+  const Color mid = color_map_lookup(map, 0.4);
+  CHECK(mid.rgb.x == Approx(0.5));
+  CHECK(mid.rgb.z == Approx(0.5));
+  CHECK(mid.filter == Approx(0.2));
+  CHECK(mid.transmit == Approx(0.4));
+  // Two entries at one value make a sharp edge: at the value itself the first one wins.
+  CHECK(color_map_lookup(map, 0.6).rgb == Vec3(0, 0, 1));
+  CHECK(color_map_lookup(map, 0.6000001).rgb.y == Approx(1.0).margin(1e-5));
+  CHECK(color_map_lookup(map, 0.95).filter == 1.0);  // past the last entry: the last colour
+}
+
+TEST_CASE("default maps: pattern colour lists and built-in maps", "[pattern]") {
+  PigmentDesc checker = pigment_of(pattern(PatternKind::checker));
+  CHECK(evaluate_pigment(checker, {}, {0.5, 0.5, 0.5}).rgb == Vec3(0, 0, 1));  // POV: blue, green
+  CHECK(evaluate_pigment(checker, {}, {1.5, 0.5, 0.5}).rgb == Vec3(0, 1, 0));
+  checker.color_map = color_list_map(PatternKind::checker, {rgb(1, 1, 1)});
+  CHECK(evaluate_pigment(checker, {}, {0.5, 0.5, 0.5}).rgb == Vec3(1, 1, 1));
+  CHECK(evaluate_pigment(checker, {}, {1.5, 0.5, 0.5}).rgb == Vec3(0, 1, 0));
+  CHECK(default_color_map(PatternKind::hexagon).size() == 3);
+  CHECK(default_wave(PatternKind::marble) == WaveType::triangle);
+  CHECK(default_frequency(PatternKind::brick) == 0.0);
+  const PigmentDesc plain = [] {
+    PigmentDesc d;
+    d.color = rgb(0.3, 0.2, 0.1);
+    return d;
+  }();
+  CHECK(evaluate_pigment(plain, {}, {9, 9, 9}).rgb == Vec3(0.3, 0.2, 0.1));
+}
+
+TEST_CASE("pigment_map: nested pigments see the outer pattern's space", "[pattern]") {
+  std::vector<PigmentDesc> pool(2);
+  pool[0] = pigment_of(pattern(PatternKind::gradient), {{0, rgb(0, 0, 0)}, {1, rgb(1, 1, 1)}});
+  pool[1].color = rgb(1, 0, 0);
+  PigmentDesc outer = pigment_of(pattern(PatternKind::checker));
+  outer.pigment_map = {{0, 0}, {1, 1}};
+  outer.pattern.transform = scaling(Vec3(2.0));
+  // Cell (0,0,0) of the scaled checker: the gradient sees x/2.
+  CHECK(evaluate_pigment(outer, pool, {1.0, 0.5, 0.5}).rgb.x == Approx(0.5));
+  CHECK(evaluate_pigment(outer, pool, {3.0, 0.5, 0.5}).rgb == Vec3(1, 0, 0));
+  outer.pigment_map[1].pigment = 7;  // a dangling index is black, not a crash
+  CHECK(evaluate_pigment(outer, pool, {3.0, 0.5, 0.5}).rgb == Vec3(0, 0, 0));
+}
+
+TEST_CASE("noise: range and statistics match POV-Ray's generator 2", "[pattern]") {
+  // POV-Ray 3.7 measured on 4000 random points in [-50,50]^3 (bozo, and the x/y components of the
+  // turbulence warp): noise mean 0.507, sd 0.1275; DNoise component mean -0.017, sd 0.26.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-50, 50);
+  double s = 0, s2 = 0, d = 0, d2 = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; i++) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    const double v = noise(p, 2);
+    REQUIRE(v >= 0.0);
+    REQUIRE(v <= 1.0);
+    s += v;
+    s2 += v * v;
+    const Vec3 g = dnoise(p);
+    d += g.x;
+    d2 += g.x * g.x;
+  }
+  const double mean = s / n, sd = std::sqrt(s2 / n - mean * mean);
+  const double dmean = d / n, dsd = std::sqrt(d2 / n - dmean * dmean);
+  CHECK(mean == Approx(0.507).margin(0.006));
+  CHECK(sd == Approx(0.1275).margin(0.006));
+  CHECK(dmean == Approx(-0.017).margin(0.01));
+  CHECK(dsd == Approx(0.26).margin(0.01));
+  CHECK(noise({0.0, 0.0, 0.0}) == noise({4096.0, 0.0, 0.0}));  // POV's lattice period
+}
+
+TEST_CASE("noise: generator 3 and cell hashes reproduce POV-Ray's values", "[pattern]") {
+  // Values printed by povray 3.7.0.10 with #debug str(f(x,y,z),0,14) of function{pattern{...}}.
+  const Vec3 p{0.3, -1.7, 2.2};
+  PatternDesc bozo3 = pattern(PatternKind::bozo);
+  bozo3.noise_generator = 3;
+  PatternDesc cells = pattern(PatternKind::cells);
+  PatternDesc crackle = pattern(PatternKind::crackle);
+  PatternDesc granite3 = pattern(PatternKind::granite);
+  granite3.noise_generator = 3;
+  PatternDesc marble3 = pattern(PatternKind::marble);
+  marble3.noise_generator = 3;
+  marble3.has_turbulence = true;
+  marble3.turbulence.amount = Vec3(0.7);
+  CHECK(pattern_value(bozo3, p) == Approx(0.29596811251848).epsilon(1e-10));
+  CHECK(pattern_value(cells, p) == Approx(0.10592041374184).epsilon(1e-10));
+  CHECK(pattern_value(crackle, p) == Approx(0.03903164404496).epsilon(1e-10));
+  CHECK(pattern_value(granite3, p) == Approx(0.46929608686975).epsilon(1e-10));
+  CHECK(pattern_value(marble3, p) == Approx(0.93809406824805).epsilon(1e-10));
+}
+
+TEST_CASE("turbulence: deterministic, octave-controlled warp", "[pattern]") {
+  Turbulence t;
+  const Vec3 p{1.3, -0.2, 7.9};
+  CHECK(turbulence(p, t) == turbulence(p, t));
+  CHECK(dturbulence(p, t) == dturbulence(p, t));
+  Turbulence one = t;
+  one.octaves = 1;
+  CHECK(turbulence(p, one) == Approx(std::clamp(2 * noise(p) - 0.5, 0.0, 1.0)));
+  CHECK(dturbulence(p, one) == dnoise(p));
+  CHECK(turbulence(p, t) != turbulence(p, one));
+  PatternDesc bozo = pattern(PatternKind::bozo);
+  const double plain = pattern_value(bozo, p);
+  bozo.has_turbulence = true;
+  bozo.turbulence.amount = Vec3(0.5);
+  CHECK(pattern_value(bozo, p) == Approx(noise(p + dturbulence(p, t) * 0.5)));
+  CHECK(pattern_value(bozo, p) != plain);
+}
+
+TEST_CASE("normals: perturbed normals stay unit length and amount 0 changes nothing", "[pattern]") {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-5, 5);
+  for (PatternKind k : {PatternKind::bumps, PatternKind::dents, PatternKind::ripples, PatternKind::waves,
+                        PatternKind::wrinkles, PatternKind::granite, PatternKind::gradient, PatternKind::checker}) {
+    NormalDesc nd;
+    nd.pattern = pattern(k);
+    nd.pattern.transform = then(scaling({0.5, 2.0, 1.0}), rotation({10, 20, 30}));
+    for (int i = 0; i < 50; i++) {
+      const Vec3 p(u(rng), u(rng), u(rng));
+      const Vec3 n = glm::normalize(Vec3(u(rng), u(rng), u(rng)));
+      nd.amount = 0.8;
+      CHECK(glm::length(perturb_normal(nd, p, n)) == Approx(1.0));
+      nd.amount = 0.0;
+      const Vec3 same = perturb_normal(nd, p, n);
+      CHECK(glm::length(same - n) < 1e-9);
+    }
+  }
+  NormalDesc bumps;
+  bumps.pattern = pattern(PatternKind::bumps);
+  const Vec3 n{0, 0, -1};
+  CHECK(glm::length(perturb_normal(bumps, {0.3, 0.4, 0}, n) - n) > 1e-3);  // it does perturb
+}
+
+// ---- Against POV-Ray itself --------------------------------------------------------------------
+
+namespace {
+
+PatternDesc with_transform(PatternDesc p, const Transform& t) {
+  p.transform = t;
+  return p;
+}
+
+PatternDesc noise3(PatternKind kind) {
+  PatternDesc p = make_pattern(kind);
+  p.noise_generator = 3;
+  return p;
+}
+
+const Transform kFlatXZ = rotation({-90, 0, 0});  // brings the XZ-plane patterns onto the view
+
+std::vector<PovCase> deterministic_cases() {
+  std::vector<PovCase> cases;
+  auto add = [&](std::string pov, PigmentDesc ours, std::vector<PigmentDesc> pool = {}) {
+    cases.push_back({std::move(pov), std::move(ours), std::move(pool)});
+  };
+  add("checker", pigment_of(pattern(PatternKind::checker)));
+  add("checker color rgb <1,0.2,0.1> color rgb <0.1,0.3,0.9> scale 0.5",
+      pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5))),
+                 color_list_map(PatternKind::checker, {rgb(1, 0.2, 0.1), rgb(0.1, 0.3, 0.9)})));
+  add("hexagon scale 0.3 rotate -90*x",
+      pigment_of(with_transform(pattern(PatternKind::hexagon), then(scaling(Vec3(0.3)), kFlatXZ))));
+  add("brick scale 0.08", pigment_of(with_transform(pattern(PatternKind::brick), scaling(Vec3(0.08)))));
+  {
+    PatternDesc b = pattern(PatternKind::brick);
+    b.brick_size = {1, 0.4, 1};
+    b.mortar = 0.05;
+    add("brick color rgb 0.9 color rgb <0.5,0.1,0> brick_size <1,0.4,1> mortar 0.05",
+        pigment_of(b, color_list_map(PatternKind::brick, {rgb(0.9, 0.9, 0.9), rgb(0.5, 0.1, 0)})));
+  }
+  add("gradient x color_map { [0 rgb <1,0,0>] [0.5 rgb <0,1,0>] [1 rgb <0,0,1>] }",
+      pigment_of(pattern(PatternKind::gradient), {{0, rgb(1, 0, 0)}, {0.5, rgb(0, 1, 0)}, {1, rgb(0, 0, 1)}}));
+  {
+    PatternDesc g = pattern(PatternKind::gradient);
+    g.gradient = glm::normalize(Vec3(1, 1, 0));
+    g.frequency = 2;
+    g.wave = WaveType::sine;
+    add("gradient <1,1,0> frequency 2 sine_wave", pigment_of(g));
+  }
+  {
+    PatternDesc r = with_transform(pattern(PatternKind::radial), kFlatXZ);
+    r.frequency = 6;
+    add("radial frequency 6 rotate -90*x", pigment_of(r));
+  }
+  add("onion scale 0.7", pigment_of(with_transform(pattern(PatternKind::onion), scaling(Vec3(0.7)))));
+  {
+    PatternDesc s = with_transform(pattern(PatternKind::spiral1), scaling(Vec3(0.5)));
+    s.arms = 4;
+    add("spiral1 4 scale 0.5 color_map { [0 rgb <1,1,0>] [1 rgb <0,0,0.5>] }",
+        pigment_of(s, {{0, rgb(1, 1, 0)}, {1, rgb(0, 0, 0.5)}}));
+    s.kind = PatternKind::spiral2;
+    s.arms = 3;
+    add("spiral2 3 scale 0.5", pigment_of(s));
+  }
+  add("leopard scale 0.1", pigment_of(with_transform(pattern(PatternKind::leopard), scaling(Vec3(0.1)))));
+  add("cells scale 0.3", pigment_of(with_transform(pattern(PatternKind::cells), scaling(Vec3(0.3)))));
+  add("crackle scale 0.5", pigment_of(with_transform(pattern(PatternKind::crackle), scaling(Vec3(0.5)))));
+  {
+    PatternDesc m = with_transform(pattern(PatternKind::marble), scaling(Vec3(0.5)));
+    m.wave = WaveType::cubic;
+    add("marble scale 0.5 cubic_wave", pigment_of(m));
+  }
+  add("wood scale 0.3", pigment_of(with_transform(pattern(PatternKind::wood), scaling(Vec3(0.3)))));
+  // Noise generator 3 is built only from POV's documented generator, so it matches exactly too.
+  add("bozo noise_generator 3 scale 0.3", pigment_of(with_transform(noise3(PatternKind::bozo), scaling(Vec3(0.3)))));
+  add("agate noise_generator 3 scale 0.5", pigment_of(with_transform(noise3(PatternKind::agate), scaling(Vec3(0.5)))));
+  add("granite noise_generator 3 scale 2", pigment_of(with_transform(noise3(PatternKind::granite), scaling(Vec3(2.0)))));
+  {
+    PatternDesc m = with_transform(noise3(PatternKind::marble), scaling(Vec3(0.5)));
+    m.has_turbulence = true;
+    m.turbulence.amount = Vec3(0.5);
+    add("marble turbulence 0.5 noise_generator 3 scale 0.5", pigment_of(m));
+  }
+  {
+    // A colour list of pigments; the inner gradient runs in the checker's (scaled) space.
+    std::vector<PigmentDesc> pool(2);
+    pool[0] = pigment_of(pattern(PatternKind::gradient), {{0, rgb(0, 0, 0)}, {1, rgb(1, 1, 1)}});
+    pool[1].color = rgb(1, 0.5, 0);
+    PigmentDesc outer = pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5))));
+    outer.pigment_map = {{0, 0}, {1, 1}};
+    add("checker pigment { gradient x color_map { [0 rgb 0] [1 rgb 1] } } pigment { rgb <1,0.5,0> } scale 0.5",
+        outer, pool);
+  }
+  {
+    std::vector<PigmentDesc> pool(2);
+    pool[0] = pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.2))),
+                         color_list_map(PatternKind::checker, {rgb(1, 1, 1), rgb(0, 0, 0)}));
+    pool[1].color = rgb(0, 0, 1);
+    PigmentDesc outer = pigment_of(pattern(PatternKind::gradient));
+    outer.pigment_map = {{0, 0}, {1, 1}};
+    add("gradient x pigment_map { [0 checker rgb 1, rgb 0 scale 0.2] [1 rgb <0,0,1>] }", outer, pool);
+  }
+  add("gradient y color_map { [0 rgbt <1,0,0,0.5>] [1 rgbf <0,1,0,0.4>] }",
+      pigment_of([] {
+        PatternDesc g = pattern(PatternKind::gradient);
+        g.gradient = {0, 1, 0};
+        return g;
+      }(),
+                 {{0, Color{Vec3(1, 0, 0), 0.0, 0.5}}, {1, Color{Vec3(0, 1, 0), 0.4, 0.0}}}));
+  return cases;
+}
+
+std::vector<PovCase> noise_cases() {
+  std::vector<PovCase> cases;
+  auto add = [&](std::string pov, PatternDesc p) { cases.push_back({std::move(pov), pigment_of(p)}); };
+  add("bozo scale 0.3", with_transform(pattern(PatternKind::bozo), scaling(Vec3(0.3))));
+  add("spotted scale 0.3", with_transform(pattern(PatternKind::spotted), scaling(Vec3(0.3))));
+  add("granite", pattern(PatternKind::granite));
+  add("agate scale 0.5", with_transform(pattern(PatternKind::agate), scaling(Vec3(0.5))));
+  add("wrinkles scale 0.5", with_transform(pattern(PatternKind::wrinkles), scaling(Vec3(0.5))));
+  add("dents scale 0.5", with_transform(pattern(PatternKind::dents), scaling(Vec3(0.5))));
+  {
+    PatternDesc m = with_transform(pattern(PatternKind::marble), scaling(Vec3(0.5)));
+    m.has_turbulence = true;
+    m.turbulence.amount = Vec3(0.8);
+    add("marble turbulence 0.8 scale 0.5", m);
+  }
+  {
+    PatternDesc w = with_transform(pattern(PatternKind::wood), scaling(Vec3(0.3)));
+    w.has_turbulence = true;
+    w.turbulence.amount = Vec3(0.1);
+    add("wood turbulence 0.1 scale 0.3", w);
+  }
+  {
+    PatternDesc c = with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5)));
+    c.has_turbulence = true;
+    c.turbulence.amount = Vec3(0.3);
+    add("checker turbulence 0.3 scale 0.5", c);
+  }
+  add("ripples scale 0.3", with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))));
+  add("waves scale 0.3", with_transform(pattern(PatternKind::waves), scaling(Vec3(0.3))));
+  return cases;
+}
+
+}  // namespace
+
+TEST_CASE("povray: deterministic patterns agree pixel for pixel", "[pattern][povray]") {
+  if (!have_povray()) {
+    WARN("povray not found on PATH; skipping the comparison with POV-Ray");
+    return;
+  }
+  const std::vector<PovCase> cases = deterministic_cases();
+  std::vector<std::string> bodies;
+  for (const PovCase& c : cases) bodies.push_back(c.pov);
+  const auto images = render_pov(bodies);
+  REQUIRE(images.has_value());
+  for (size_t i = 0; i < cases.size(); i++) {
+    const PovCase& c = cases[i];
+    const Image* pov = &(*images)[i];
+    const double share = agreement(*pov, render_ours(c.ours, c.pool));
+    INFO("pigment { " << c.pov << " }: " << share * 100 << "% of pixels within 1/255");
+    CHECK(share >= 0.99);
+    if (std::getenv("SOLIDRAY_PATTERN_REPORT")) WARN("pigment { " << c.pov << " }: " << share * 100 << "%");
+  }
+}
+
+TEST_CASE("povray: noise patterns look alike (own random table, same statistics)", "[pattern][povray]") {
+  if (!have_povray()) {
+    WARN("povray not found on PATH; skipping the comparison with POV-Ray");
+    return;
+  }
+  const std::vector<PovCase> cases = noise_cases();
+  std::vector<std::string> bodies;
+  for (const PovCase& c : cases) bodies.push_back(c.pov);
+  const auto images = render_pov(bodies);
+  REQUIRE(images.has_value());
+  for (size_t i = 0; i < cases.size(); i++) {
+    const PovCase& c = cases[i];
+    const Image* pov = &(*images)[i];
+    const Image ours = render_ours(c.ours, c.pool);
+    const auto [pm, ps] = mean_sd(*pov);
+    const auto [om, os] = mean_sd(ours);
+    const double ssim = block_ssim(*pov, ours);
+    WARN("pigment { " << c.pov << " }: mean " << pm << " vs " << om << ", sd " << ps << " vs " << os
+                      << ", block SSIM " << ssim << ", exact " << agreement(*pov, ours) * 100 << "%");
+    // Different random tables give different pictures; only the overall tone must agree.
+    CHECK(std::fabs(pm - om) < 0.12);
+  }
+}
