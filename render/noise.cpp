@@ -258,19 +258,57 @@ int hash3d(int x, int y, int z) {
 
 double pattern_random(std::uint32_t i) { return tables().pattern_random[i % 32768]; }
 
-Vec3 wave_source(int i) {
+namespace {
+
+// Directions of POV-Ray's first 10 wave sources (its default number_of_waves). POV derives them
+// from its own random table, which we do not have; these were measured from povray 3.7.0.10
+// renders (one source added per render, each fitted to 16-bit output; every fit came out unit
+// length within 5e-7). Later sources come from our own vector noise, the way POV derives them.
+constexpr Vec3 kMeasuredWaveSources[10] = {
+    {-0.6043782, 0.4920484, -0.6265903}, {-0.5525732, -0.2460754, -0.7963103}, {-0.4445511, 0.6233289, 0.6433007},
+    {0.4965862, 0.6689482, 0.5530915},   {-0.0643719, -0.8059517, -0.5884710}, {0.2461901, -0.9145568, -0.3208992},
+    {-0.6660894, -0.5918783, -0.4538777}, {-0.5204887, -0.3860277, -0.7616258}, {0.1379495, -0.7046420, -0.6960240},
+    {0.5648972, 0.7220406, -0.3994364}};
+
+constexpr int kWaveTableSize = 64;
+
+Vec3 compute_wave_source(int i) {
+  if (i < 10) return glm::normalize(kMeasuredWaveSources[i]);
   // POV places source i at the direction of the vector noise at <i,0,0>.
   const Vec3 d = dnoise(Vec3(static_cast<double>(i), 0.0, 0.0));
   const double len = glm::length(d);
   return len > 0.0 ? d / len : Vec3(1.0, 0.0, 0.0);
 }
 
-double wave_frequency(int i) {
+double compute_wave_frequency(int i) {
   // POV draws these from its LCG seeded with -560851967.
   Lcg lcg{static_cast<std::uint32_t>(-560851967)};
   int v = 0;
   for (int k = 0; k <= i; k++) v = lcg.next();
   return v * 0.000030518509476 + 0.01;
 }
+
+struct WaveTable {
+  std::array<Vec3, kWaveTableSize> source;
+  std::array<double, kWaveTableSize> frequency;
+};
+
+const WaveTable& wave_table() {
+  static const WaveTable t = [] {
+    WaveTable w;
+    for (int i = 0; i < kWaveTableSize; i++) {
+      w.source[i] = compute_wave_source(i);
+      w.frequency[i] = compute_wave_frequency(i);
+    }
+    return w;
+  }();
+  return t;
+}
+
+}  // namespace
+
+Vec3 wave_source(int i) { return i < kWaveTableSize ? wave_table().source[i] : compute_wave_source(i); }
+
+double wave_frequency(int i) { return i < kWaveTableSize ? wave_table().frequency[i] : compute_wave_frequency(i); }
 
 }  // namespace solidray

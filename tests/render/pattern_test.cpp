@@ -37,8 +37,9 @@ constexpr int kWidth = 80, kHeight = 60;
 
 bool have_povray() { return std::system("command -v povray >/dev/null 2>&1") == 0; }
 
-// Renders each `pigment { <body> }` on the plane z=0, flat-lit (ambient 1, diffuse 0), seen by an
-// orthographic camera covering x in [-2,2] and y in [-1.5,1.5]. All bodies go through one povray
+// Renders the plane z=0 with each of the given modifier texts (pigment, normal, finish), seen by
+// an orthographic camera covering x in [-2,2] and y in [-1.5,1.5] and lit by a parallel white
+// light from <-1,1,-1> (oblique, so that bumps show). All bodies go through one povray
 // run (one animation frame each), since povray's start-up dominates. Returns 8-bit values / 255,
 // or nothing if povray failed.
 std::optional<std::vector<Image>> render_pov(const std::vector<std::string>& bodies) {
@@ -49,10 +50,10 @@ std::optional<std::vector<Image>> render_pov(const std::vector<std::string>& bod
   {
     std::ofstream f(dir / "t.pov");
     f << "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n"
-      << "camera { orthographic location <0,0,-1> look_at 0 right 4*x up 3*y }\n#switch (frame_number)\n";
+      << "camera { orthographic location <0,0,-1> look_at 0 right 4*x up 3*y }\n"
+      << "light_source { <-1000,1000,-1000> rgb 1 parallel point_at <0,0,0> }\n#switch (frame_number)\n";
     for (size_t i = 0; i < bodies.size(); i++) {
-      f << "#case (" << i + 1 << ") plane { z, 0 pigment { " << bodies[i]
-        << " } finish { ambient 1 diffuse 0 } } #break\n";
+      f << "#case (" << i + 1 << ") plane { z, 0 " << bodies[i] << " } #break\n";
     }
     f << "#end\n";
   }
@@ -81,6 +82,31 @@ std::optional<std::vector<Image>> render_pov(const std::vector<std::string>& bod
   }
   fs::remove_all(dir);
   return out;
+}
+
+// Plane modifiers for a flat-lit pigment: the pixel shows the pigment colour times its opacity.
+std::string flat(const std::string& pigment) {
+  return "pigment { " + pigment + " } finish { ambient 1 diffuse 0 }";
+}
+
+// Plane modifiers for a white, diffusely lit plane with a normal: the pixel shows N.L.
+std::string lit(const std::string& normal) {
+  return "pigment { rgb 1 } normal { " + normal + " } finish { ambient 0 diffuse 1 }";
+}
+
+// Our picture of lit(): light from <-1,1,-1>, the plane's normal facing the camera is -z.
+Image render_ours_normal(const NormalDesc& nd) {
+  Image img = make_image(kWidth, kHeight);
+  for (int j = 0; j < kHeight; j++) {
+    for (int i = 0; i < kWidth; i++) {
+      const double x0 = (i + 0.5) / kWidth - 0.5, y0 = 0.5 - (j + 0.5) / kHeight;
+      const Vec3 n = perturb_normal(nd, Vec3(4.0 * x0, 3.0 * y0, 0.0), Vec3(0, 0, -1));
+      const double cos_l = glm::dot(n, glm::normalize(Vec3(-1, 1, -1)));
+      const float v = encode_srgb8(cos_l < 1e-10 ? 0.0 : cos_l) / 255.0f;
+      pixel(img, i, j) = glm::vec3(v);
+    }
+  }
+  return img;
 }
 
 // The same picture from our evaluator: pixel centre -> point on the plane -> pigment colour.
@@ -410,6 +436,14 @@ std::vector<PovCase> deterministic_cases() {
     s.arms = 3;
     add("spiral2 3 scale 0.5", pigment_of(s));
   }
+  // Ripples and waves use POV's wave sources (measured from povray, see render/noise.cpp).
+  add("ripples scale 0.3", pigment_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3)))));
+  {
+    PatternDesc w = with_transform(pattern(PatternKind::waves), scaling(Vec3(0.5)));
+    w.frequency = 2;
+    w.phase = 0.3;
+    add("waves frequency 2 phase 0.3 scale 0.5", pigment_of(w));
+  }
   add("leopard scale 0.1", pigment_of(with_transform(pattern(PatternKind::leopard), scaling(Vec3(0.1)))));
   add("cells scale 0.3", pigment_of(with_transform(pattern(PatternKind::cells), scaling(Vec3(0.3)))));
   add("crackle scale 0.5", pigment_of(with_transform(pattern(PatternKind::crackle), scaling(Vec3(0.5)))));
@@ -485,8 +519,6 @@ std::vector<PovCase> noise_cases() {
     c.turbulence.amount = Vec3(0.3);
     add("checker turbulence 0.3 scale 0.5", c);
   }
-  add("ripples scale 0.3", with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))));
-  add("waves scale 0.3", with_transform(pattern(PatternKind::waves), scaling(Vec3(0.3))));
   return cases;
 }
 
@@ -499,7 +531,7 @@ TEST_CASE("povray: deterministic patterns agree pixel for pixel", "[pattern][pov
   }
   const std::vector<PovCase> cases = deterministic_cases();
   std::vector<std::string> bodies;
-  for (const PovCase& c : cases) bodies.push_back(c.pov);
+  for (const PovCase& c : cases) bodies.push_back(flat(c.pov));
   const auto images = render_pov(bodies);
   REQUIRE(images.has_value());
   for (size_t i = 0; i < cases.size(); i++) {
@@ -519,7 +551,7 @@ TEST_CASE("povray: noise patterns look alike (own random table, same statistics)
   }
   const std::vector<PovCase> cases = noise_cases();
   std::vector<std::string> bodies;
-  for (const PovCase& c : cases) bodies.push_back(c.pov);
+  for (const PovCase& c : cases) bodies.push_back(flat(c.pov));
   const auto images = render_pov(bodies);
   REQUIRE(images.has_value());
   for (size_t i = 0; i < cases.size(); i++) {
@@ -533,5 +565,106 @@ TEST_CASE("povray: noise patterns look alike (own random table, same statistics)
                       << ", block SSIM " << ssim << ", exact " << agreement(*pov, ours) * 100 << "%");
     // Different random tables give different pictures; only the overall tone must agree.
     CHECK(std::fabs(pm - om) < 0.12);
+  }
+}
+
+namespace {
+
+struct NormalCase {
+  std::string pov;  // the normal body as POV-Ray reads it
+  NormalDesc ours;
+};
+
+NormalDesc normal_of(PatternDesc p, double amount, double delta = 0.02) {
+  NormalDesc n;
+  n.pattern = std::move(p);
+  n.amount = amount;
+  n.delta = delta;
+  return n;
+}
+
+std::vector<NormalCase> deterministic_normal_cases() {
+  std::vector<NormalCase> cases;
+  auto add = [&](std::string pov, NormalDesc n) { cases.push_back({std::move(pov), std::move(n)}); };
+  add("ripples bump_size 0.5 scale 0.3", normal_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))), 0.5));
+  {
+    PatternDesc w = with_transform(pattern(PatternKind::waves), scaling(Vec3(0.5)));
+    w.frequency = 2;
+    w.phase = 0.1;
+    add("waves bump_size 0.6 frequency 2 phase 0.1 scale 0.5", normal_of(w, 0.6));
+  }
+  add("gradient x bump_size 0.5 scale 0.5",
+      normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5));
+  add("gradient x bump_size 0.5 accuracy 0.05 scale 0.5",
+      normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5, 0.05));
+  add("onion bump_size 0.8 scale 0.7", normal_of(with_transform(pattern(PatternKind::onion), scaling(Vec3(0.7))), 0.8));
+  add("leopard bump_size 0.6 scale 0.1",
+      normal_of(with_transform(pattern(PatternKind::leopard), scaling(Vec3(0.1))), 0.6));
+  add("marble bump_size 0.5 scale 0.5", normal_of(with_transform(pattern(PatternKind::marble), scaling(Vec3(0.5))), 0.5));
+  add("wood bump_size 0.5 scale 0.3", normal_of(with_transform(pattern(PatternKind::wood), scaling(Vec3(0.3))), 0.5));
+  add("crackle bump_size 1 scale 0.5", normal_of(with_transform(pattern(PatternKind::crackle), scaling(Vec3(0.5))), 1.0));
+  add("brick bump_size 0.5 scale 0.08", normal_of(with_transform(pattern(PatternKind::brick), scaling(Vec3(0.08))), 0.5));
+  add("hexagon bump_size 0.5 scale 0.3 rotate -90*x",
+      normal_of(with_transform(pattern(PatternKind::hexagon), then(scaling(Vec3(0.3)), kFlatXZ)), 0.5));
+  add("granite bump_size 0.4 noise_generator 3 scale 2",
+      normal_of(with_transform(noise3(PatternKind::granite), scaling(Vec3(2.0))), 0.4));
+  {
+    PatternDesc s = with_transform(pattern(PatternKind::spiral1), then(scaling({0.5, 0.8, 1.0}), rotation({0, 0, 20})));
+    s.arms = 3;
+    add("spiral1 3 bump_size 0.5 scale <0.5,0.8,1> rotate 20*z", normal_of(s, 0.5));
+  }
+  return cases;
+}
+
+std::vector<NormalCase> noise_normal_cases() {
+  std::vector<NormalCase> cases;
+  auto add = [&](std::string pov, NormalDesc n) { cases.push_back({std::move(pov), std::move(n)}); };
+  add("bumps bump_size 0.5 scale 0.3", normal_of(with_transform(pattern(PatternKind::bumps), scaling(Vec3(0.3))), 0.5));
+  add("dents bump_size 0.8 scale 0.3", normal_of(with_transform(pattern(PatternKind::dents), scaling(Vec3(0.3))), 0.8));
+  add("wrinkles bump_size 0.5 scale 0.5",
+      normal_of(with_transform(pattern(PatternKind::wrinkles), scaling(Vec3(0.5))), 0.5));
+  add("granite bump_size 0.3 scale 2", normal_of(with_transform(pattern(PatternKind::granite), scaling(Vec3(2.0))), 0.3));
+  return cases;
+}
+
+}  // namespace
+
+TEST_CASE("povray: deterministic normals agree pixel for pixel", "[pattern][povray]") {
+  if (!have_povray()) {
+    WARN("povray not found on PATH; skipping the comparison with POV-Ray");
+    return;
+  }
+  const std::vector<NormalCase> cases = deterministic_normal_cases();
+  std::vector<std::string> bodies;
+  for (const NormalCase& c : cases) bodies.push_back(lit(c.pov));
+  const auto images = render_pov(bodies);
+  REQUIRE(images.has_value());
+  for (size_t i = 0; i < cases.size(); i++) {
+    const double share = agreement((*images)[i], render_ours_normal(cases[i].ours));
+    INFO("normal { " << cases[i].pov << " }: " << share * 100 << "% of pixels within 1/255");
+    CHECK(share >= 0.99);
+    if (std::getenv("SOLIDRAY_PATTERN_REPORT")) WARN("normal { " << cases[i].pov << " }: " << share * 100 << "%");
+  }
+}
+
+TEST_CASE("povray: noise normals look alike (own random table, same statistics)", "[pattern][povray]") {
+  if (!have_povray()) {
+    WARN("povray not found on PATH; skipping the comparison with POV-Ray");
+    return;
+  }
+  const std::vector<NormalCase> cases = noise_normal_cases();
+  std::vector<std::string> bodies;
+  for (const NormalCase& c : cases) bodies.push_back(lit(c.pov));
+  const auto images = render_pov(bodies);
+  REQUIRE(images.has_value());
+  for (size_t i = 0; i < cases.size(); i++) {
+    const Image ours = render_ours_normal(cases[i].ours);
+    const auto [pm, ps] = mean_sd((*images)[i]);
+    const auto [om, os] = mean_sd(ours);
+    WARN("normal { " << cases[i].pov << " }: mean " << pm << " vs " << om << ", sd " << ps << " vs " << os
+                     << ", block SSIM " << block_ssim((*images)[i], ours) << ", exact "
+                     << agreement((*images)[i], ours) * 100 << "%");
+    CHECK(std::fabs(pm - om) < 0.05);
+    CHECK(std::fabs(ps - os) < 0.05);
   }
 }
