@@ -12,9 +12,6 @@ namespace {
 // POV-Ray's EPSILON, used by several patterns to nudge lattice boundaries.
 constexpr double kEpsilon = 1e-10;
 
-// Triangle wave of the form POV's own patterns use internally (same as the wave type).
-double tri(double v) { return triangle_wave(v); }
-
 // Fraction of v in [0,1), computed the way POV's brick does (truncate, then wrap negatives).
 double brick_frac(double v) {
   double f = v - static_cast<double>(static_cast<int>(v));
@@ -50,15 +47,19 @@ double cells(const Vec3& p) {
   return std::min(pattern_random(static_cast<std::uint32_t>(h)), 1.0);
 }
 
-// The 81 cube offsets within a "3D knight move" of a cell, in POV's order.
+// The 81 cube offsets within a "3D knight move" of a cell: POV's set, the 27 inner cubes first
+// so that the 54 outer ones can usually be skipped.
 const std::array<glm::ivec3, 81>& crackle_offsets() {
   static const std::array<glm::ivec3, 81> table = [] {
     std::array<glm::ivec3, 81> t{};
     int n = 0;
-    for (int x = -2; x <= 2; x++)
-      for (int y = -2; y <= 2; y++)
-        for (int z = -2; z <= 2; z++)
-          if ((std::abs(x) == 2) + (std::abs(y) == 2) + (std::abs(z) == 2) <= 1) t[n++] = {x, y, z};
+    for (int pass = 0; pass < 2; pass++)
+      for (int x = -2; x <= 2; x++)
+        for (int y = -2; y <= 2; y++)
+          for (int z = -2; z <= 2; z++) {
+            const int twos = (std::abs(x) == 2) + (std::abs(y) == 2) + (std::abs(z) == 2);
+            if (twos == pass) t[n++] = {x, y, z};
+          }
     return t;
   }();
   return table;
@@ -84,8 +85,19 @@ double crackle(const Vec3& p, const PatternDesc& d) {
                         static_cast<int>(std::floor(p.z - kEpsilon)));
   double m1 = kInfinity, m2 = kInfinity, m3 = kInfinity;
   Vec3 nearest(0.0);
-  for (const glm::ivec3& o : crackle_offsets()) {
-    const Vec3 q = cube_point(cell.x + o.x, cell.y + o.y, cell.z + o.z);
+  // Only distances up to the last one that counts matter: m3 if form.z is used, else m2 (or m1).
+  const bool need3 = d.crackle_form.z != 0.0, need2 = need3 || d.crackle_form.y != 0.0 || d.crackle_solid;
+  const auto& offsets = crackle_offsets();
+  for (size_t k = 0; k < offsets.size(); k++) {
+    const glm::ivec3 c = cell + offsets[k];
+    if (k >= 27) {
+      // An outer cube whose nearest possible point is no closer than the bound cannot change
+      // the result (POV's comparisons are strict), so skipping it is exact.
+      const Vec3 lo(c), gap = glm::max(glm::max(lo - p, p - (lo + 1.0)), Vec3(0.0));
+      const double bound = need3 ? m3 : need2 ? m2 : m1;
+      if (dist(gap) >= bound) continue;
+    }
+    const Vec3 q = cube_point(c.x, c.y, c.z);
     const double s = dist(q - p);
     if (s < m1) {
       m3 = m2;
@@ -182,7 +194,7 @@ double spiral(const Vec3& p, const PatternDesc& d, bool second) {
   const double rad = std::sqrt(p.x * p.x + p.y * p.y);
   const double phi = spiral_phi(p.x, p.y, rad);
   const double v = p.z + rad + d.arms * phi / (2.0 * kPi) + turb;
-  return second ? tri(rad) + tri(v) : v;
+  return second ? triangle_wave(rad) + triangle_wave(v) : v;
 }
 
 double ripples(const Vec3& p, const PatternDesc& d) {
