@@ -17,7 +17,7 @@ namespace {
 // tests/render/pattern_test.cpp. The hash is POV's documented 4096-entry permutation built with
 // its LCG, so the lattice structure (cell, period 4096, offsets) is the same.
 constexpr int kValueCount = 267;
-constexpr std::uint64_t kValueSeed = 0x5EED000000000249ull;
+constexpr std::uint64_t kValueSeed = 0x5EED000000000676ull;
 
 // The LCG POV-Ray uses to build its tables (state kept as 32-bit two's complement).
 struct Lcg {
