@@ -6,10 +6,10 @@
 // scene.h include this file instead.
 #pragma once
 
+#include <vector>
+
 #include "geometry/math.h"
 #include "lang/scene.h"
-
-#include <vector>
 
 namespace solidray {
 
@@ -67,13 +67,13 @@ struct PatternDesc {
   int arms = 0;                  // spiral1/spiral2 arm count (truncated to an integer, like POV)
   double agate_turb = 1.0;       // agate_turb
   Vec3 brick_size{8.0, 3.0, 4.5};
-  double mortar = 0.5;                   // brick mortar width
-  Vec3 crackle_form{-1.0, 1.0, 0.0};     // crackle `form`
-  double crackle_metric = 2.0;           // crackle `metric`
-  double crackle_offset = 0.0;           // crackle `offset`
-  bool crackle_solid = false;            // crackle `solid`
-  int noise_generator = 2;               // 1, 2 or 3; the builder copies global_settings' value
-  int number_of_waves = 10;              // global_settings number_of_waves (waves, ripples)
+  double mortar = 0.5;                // brick mortar width
+  Vec3 crackle_form{-1.0, 1.0, 0.0};  // crackle `form`
+  double crackle_metric = 2.0;        // crackle `metric`
+  double crackle_offset = 0.0;        // crackle `offset`
+  bool crackle_solid = false;         // crackle `solid`
+  int noise_generator = 2;            // 1, 2 or 3; the builder copies global_settings' value
+  int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
 };
 
 // One `color_map` entry: at pattern value `value`, colour `color`.
@@ -113,17 +113,25 @@ inline std::vector<ColorMapEntry> default_color_map(PatternKind kind) {
   auto c = [](double v, double r, double g, double b) { return ColorMapEntry{v, Color{Vec3(r, g, b)}}; };
   switch (kind) {
     case PatternKind::bozo:
-      return {c(0.4, 1, 1, 1), c(0.4, 0, 1, 0), c(0.6, 0, 1, 0), c(0.6, 0, 0, 1), c(0.8, 0, 0, 1), c(0.8, 1, 0, 0)};
-    case PatternKind::wood: return {c(0.6, 0.666, 0.312, 0.2), c(0.6, 0.4, 0.1333, 0.066)};
-    case PatternKind::marble: return {c(0.0, 0.9, 0.8, 0.8), c(0.9, 0.9, 0.08, 0.08), c(0.9, 0, 0, 0)};
+      return {c(0.4, 1, 1, 1), c(0.4, 0, 1, 0), c(0.6, 0, 1, 0),
+              c(0.6, 0, 0, 1), c(0.8, 0, 0, 1), c(0.8, 1, 0, 0)};
+    case PatternKind::wood:
+      return {c(0.6, 0.666, 0.312, 0.2), c(0.6, 0.4, 0.1333, 0.066)};
+    case PatternKind::marble:
+      return {c(0.0, 0.9, 0.8, 0.8), c(0.9, 0.9, 0.08, 0.08), c(0.9, 0, 0, 0)};
     case PatternKind::agate:
       return {c(0.0, 1, 1, 1),       c(0.5, 0.95, 0.75, 0.5), c(0.5, 0.9, 0.7, 0.5),
               c(0.6, 0.9, 0.7, 0.4), c(0.6, 1.0, 0.7, 0.4),   c(1.0, 0.6, 0.3, 0.0)};
-    case PatternKind::radial: return {c(0.0, 0, 1, 1), c(0.333, 1, 1, 0), c(0.666, 1, 0, 1), c(1.0, 0, 1, 1)};
-    case PatternKind::checker: return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0)};
-    case PatternKind::hexagon: return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0), c(2.0, 1, 0, 0)};
-    case PatternKind::brick: return {c(0.0, 0.5, 0.5, 0.5), c(1.0, 0.6, 0.15, 0.15)};
-    default: return {c(0.0, 0, 0, 0), c(1.0, 1, 1, 1)};
+    case PatternKind::radial:
+      return {c(0.0, 0, 1, 1), c(0.333, 1, 1, 0), c(0.666, 1, 0, 1), c(1.0, 0, 1, 1)};
+    case PatternKind::checker:
+      return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0)};
+    case PatternKind::hexagon:
+      return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0), c(2.0, 1, 0, 0)};
+    case PatternKind::brick:
+      return {c(0.0, 0.5, 0.5, 0.5), c(1.0, 0.6, 0.15, 0.15)};
+    default:
+      return {c(0.0, 0, 0, 0), c(1.0, 1, 1, 1)};
   }
 }
 
@@ -141,8 +149,10 @@ inline WaveType default_wave(PatternKind kind) {
     case PatternKind::marble:
     case PatternKind::wood:
     case PatternKind::spiral1:
-    case PatternKind::spiral2: return WaveType::triangle;
-    default: return WaveType::ramp;
+    case PatternKind::spiral2:
+      return WaveType::triangle;
+    default:
+      return WaveType::ramp;
   }
 }
 
@@ -152,8 +162,10 @@ inline double default_frequency(PatternKind kind) {
   switch (kind) {
     case PatternKind::checker:
     case PatternKind::hexagon:
-    case PatternKind::brick: return 0.0;
-    default: return 1.0;
+    case PatternKind::brick:
+      return 0.0;
+    default:
+      return 1.0;
   }
 }
 

@@ -37,9 +37,9 @@ std::uint64_t splitmix64(std::uint64_t& s) {
 }
 
 struct Tables {
-  std::array<int, 8192> hash{};              // permutation of 0..4095, stored twice
-  std::array<double, kValueCount> value{};   // corner coefficients in [-1,1]
-  std::vector<double> pattern_random;        // 32768 uniform [0,1) values
+  std::array<int, 8192> hash{};             // permutation of 0..4095, stored twice
+  std::array<double, kValueCount> value{};  // corner coefficients in [-1,1]
+  std::vector<double> pattern_random;       // 32768 uniform [0,1) values
   // Perlin noise (generator 3): permutation and unit gradients, both fully LCG-generated.
   std::array<int, 2 * 2049> perm{};
   std::array<Vec3, 2 * 2049> grad{};
@@ -171,10 +171,12 @@ double solid_noise(const Vec3& p) {
   const double sx = scurve(r0[0]), sy = scurve(r0[1]), sz = scurve(r0[2]);
   auto at = [&](int b, double rx, double ry, double rz) { return glm::dot(t.grad[b], Vec3(rx, ry, rz)); };
   auto lerp = [](double s, double a, double b) { return a + s * (b - a); };
-  const double c = lerp(sy, lerp(sx, at(b00 + b0[2], r0[0], r0[1], r0[2]), at(b10 + b0[2], r1[0], r0[1], r0[2])),
-                        lerp(sx, at(b01 + b0[2], r0[0], r1[1], r0[2]), at(b11 + b0[2], r1[0], r1[1], r0[2])));
-  const double d = lerp(sy, lerp(sx, at(b00 + b1[2], r0[0], r0[1], r1[2]), at(b10 + b1[2], r1[0], r0[1], r1[2])),
-                        lerp(sx, at(b01 + b1[2], r0[0], r1[1], r1[2]), at(b11 + b1[2], r1[0], r1[1], r1[2])));
+  const double c =
+      lerp(sy, lerp(sx, at(b00 + b0[2], r0[0], r0[1], r0[2]), at(b10 + b0[2], r1[0], r0[1], r0[2])),
+           lerp(sx, at(b01 + b0[2], r0[0], r1[1], r0[2]), at(b11 + b0[2], r1[0], r1[1], r0[2])));
+  const double d =
+      lerp(sy, lerp(sx, at(b00 + b1[2], r0[0], r0[1], r1[2]), at(b10 + b1[2], r1[0], r0[1], r1[2])),
+           lerp(sx, at(b01 + b1[2], r0[0], r1[1], r1[2]), at(b11 + b1[2], r1[0], r1[1], r1[2])));
   return lerp(sz, c, d);
 }
 
@@ -265,10 +267,11 @@ namespace {
 // renders (one source added per render, each fitted to 16-bit output; every fit came out unit
 // length within 5e-7). Later sources come from our own vector noise, the way POV derives them.
 constexpr Vec3 kMeasuredWaveSources[10] = {
-    {-0.6043782, 0.4920484, -0.6265903}, {-0.5525732, -0.2460754, -0.7963103}, {-0.4445511, 0.6233289, 0.6433007},
-    {0.4965862, 0.6689482, 0.5530915},   {-0.0643719, -0.8059517, -0.5884710}, {0.2461901, -0.9145568, -0.3208992},
-    {-0.6660894, -0.5918783, -0.4538777}, {-0.5204887, -0.3860277, -0.7616258}, {0.1379495, -0.7046420, -0.6960240},
-    {0.5648972, 0.7220406, -0.3994364}};
+    {-0.6043782, 0.4920484, -0.6265903},  {-0.5525732, -0.2460754, -0.7963103},
+    {-0.4445511, 0.6233289, 0.6433007},   {0.4965862, 0.6689482, 0.5530915},
+    {-0.0643719, -0.8059517, -0.5884710}, {0.2461901, -0.9145568, -0.3208992},
+    {-0.6660894, -0.5918783, -0.4538777}, {-0.5204887, -0.3860277, -0.7616258},
+    {0.1379495, -0.7046420, -0.6960240},  {0.5648972, 0.7220406, -0.3994364}};
 
 constexpr int kWaveTableSize = 64;
 
@@ -309,6 +312,8 @@ const WaveTable& wave_table() {
 
 Vec3 wave_source(int i) { return i < kWaveTableSize ? wave_table().source[i] : compute_wave_source(i); }
 
-double wave_frequency(int i) { return i < kWaveTableSize ? wave_table().frequency[i] : compute_wave_frequency(i); }
+double wave_frequency(int i) {
+  return i < kWaveTableSize ? wave_table().frequency[i] : compute_wave_frequency(i);
+}
 
 }  // namespace solidray

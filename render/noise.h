@@ -4,10 +4,10 @@
 // crackle use. All tables are constants built deterministically on first use.
 #pragma once
 
+#include <cstdint>
+
 #include "geometry/math.h"
 #include "lang/pattern.h"
-
-#include <cstdint>
 
 namespace solidray {
 

@@ -1,10 +1,10 @@
 #include "render/pattern.h"
 
-#include "render/noise.h"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
+
+#include "render/noise.h"
 
 namespace solidray {
 namespace {
@@ -37,13 +37,15 @@ double brick(const Vec3& p, const PatternDesc& d) {
 }
 
 double checker(const Vec3& p) {
-  const int v = static_cast<int>(std::floor(p.x + kEpsilon) + std::floor(p.y + kEpsilon) + std::floor(p.z + kEpsilon));
+  const int v =
+      static_cast<int>(std::floor(p.x + kEpsilon) + std::floor(p.y + kEpsilon) + std::floor(p.z + kEpsilon));
   return (v & 1) ? 1.0 : 0.0;
 }
 
 double cells(const Vec3& p) {
-  const int h = hash3d(static_cast<int>(std::floor(p.x + kEpsilon)), static_cast<int>(std::floor(p.y + kEpsilon)),
-                       static_cast<int>(std::floor(p.z + kEpsilon)));
+  const int h =
+      hash3d(static_cast<int>(std::floor(p.x + kEpsilon)), static_cast<int>(std::floor(p.y + kEpsilon)),
+             static_cast<int>(std::floor(p.z + kEpsilon)));
   return std::min(pattern_random(static_cast<std::uint32_t>(h)), 1.0);
 }
 
@@ -81,7 +83,8 @@ double crackle(const Vec3& p, const PatternDesc& d) {
     return std::pow(a.x, metric) + std::pow(a.y, metric) + std::pow(a.z, metric);
   };
   // floor(x - EPSILON), not a mirrored floor, so there is no seam at the origin.
-  const glm::ivec3 cell(static_cast<int>(std::floor(p.x - kEpsilon)), static_cast<int>(std::floor(p.y - kEpsilon)),
+  const glm::ivec3 cell(static_cast<int>(std::floor(p.x - kEpsilon)),
+                        static_cast<int>(std::floor(p.y - kEpsilon)),
                         static_cast<int>(std::floor(p.z - kEpsilon)));
   double m1 = kInfinity, m2 = kInfinity, m3 = kInfinity;
   Vec3 nearest(0.0);
@@ -128,7 +131,8 @@ double crackle(const Vec3& p, const PatternDesc& d) {
   } else if (metric == 1.0) {
     v = f.x * m1 + f.y * m2 + f.z * m3;
   } else {
-    v = f.x * std::pow(m1, 1.0 / metric) + f.y * std::pow(m2, 1.0 / metric) + f.z * std::pow(m3, 1.0 / metric);
+    v = f.x * std::pow(m1, 1.0 / metric) + f.y * std::pow(m2, 1.0 / metric) +
+        f.z * std::pow(m3, 1.0 / metric);
   }
   return std::clamp(v, 0.0, 1.0);
 }
@@ -156,9 +160,11 @@ double hexagon(const Vec3& p) {
   const int zm = static_cast<int>(std::floor(zs)) % 6;
   switch (xm) {
     case 0:
-    case 5: return (zm == 0 || zm == 5) ? 0.0 : (zm <= 2) ? 1.0 : 2.0;
+    case 5:
+      return (zm == 0 || zm == 5) ? 0.0 : (zm <= 2) ? 1.0 : 2.0;
     case 2:
-    case 3: return (zm <= 1) ? 2.0 : (zm <= 3) ? 0.0 : 1.0;
+    case 3:
+      return (zm <= 1) ? 2.0 : (zm <= 3) ? 0.0 : 1.0;
     default: {
       // Blocks cut diagonally by a hexagon edge; flip the negatively sloped ones.
       double xl = xs - xm;
@@ -252,15 +258,22 @@ double agate(const Vec3& p, const PatternDesc& d) {
 double raw_value(const PatternDesc& d, const Vec3& p) {
   const int gen = d.noise_generator;
   switch (d.kind) {
-    case PatternKind::solid: return 0.0;
-    case PatternKind::agate: return agate(p, d);
+    case PatternKind::solid:
+      return 0.0;
+    case PatternKind::agate:
+      return agate(p, d);
     case PatternKind::bozo:
     case PatternKind::spotted:
-    case PatternKind::bumps: return noise(p, gen);
-    case PatternKind::brick: return brick(p, d);
-    case PatternKind::cells: return cells(p);
-    case PatternKind::checker: return checker(p);
-    case PatternKind::crackle: return crackle(p, d);
+    case PatternKind::bumps:
+      return noise(p, gen);
+    case PatternKind::brick:
+      return brick(p, d);
+    case PatternKind::cells:
+      return cells(p);
+    case PatternKind::checker:
+      return checker(p);
+    case PatternKind::crackle:
+      return crackle(p, d);
     case PatternKind::dents: {
       const double n = noise(p, gen);
       return n * n * n;
@@ -269,21 +282,32 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       const double v = glm::dot(p, d.gradient);
       return v > 1.0 ? std::fmod(v, 1.0) : v;
     }
-    case PatternKind::granite: return granite(p, gen);
-    case PatternKind::hexagon: return hexagon(p);
+    case PatternKind::granite:
+      return granite(p, gen);
+    case PatternKind::hexagon:
+      return hexagon(p);
     case PatternKind::leopard: {
       const double s = (std::sin(p.x) + std::sin(p.y) + std::sin(p.z)) / 3.0;
       return s * s;
     }
-    case PatternKind::marble: return p.x + turb_term(d, p);
-    case PatternKind::onion: return std::fmod(glm::length(p), 1.0);
-    case PatternKind::radial: return radial(p);
-    case PatternKind::ripples: return ripples(p, d);
-    case PatternKind::spiral1: return spiral(p, d, false);
-    case PatternKind::spiral2: return spiral(p, d, true);
-    case PatternKind::waves: return waves(p, d);
-    case PatternKind::wood: return wood(p, d);
-    case PatternKind::wrinkles: return wrinkles(p, gen);
+    case PatternKind::marble:
+      return p.x + turb_term(d, p);
+    case PatternKind::onion:
+      return std::fmod(glm::length(p), 1.0);
+    case PatternKind::radial:
+      return radial(p);
+    case PatternKind::ripples:
+      return ripples(p, d);
+    case PatternKind::spiral1:
+      return spiral(p, d, false);
+    case PatternKind::spiral2:
+      return spiral(p, d, true);
+    case PatternKind::waves:
+      return waves(p, d);
+    case PatternKind::wood:
+      return wood(p, d);
+    case PatternKind::wrinkles:
+      return wrinkles(p, gen);
   }
   return 0.0;
 }
@@ -301,7 +325,8 @@ std::pair<int, int> search_map(const std::vector<Entry>& map, double value) {
 }
 
 Color lerp_color(const Color& a, const Color& b, double f) {
-  return {a.rgb + f * (b.rgb - a.rgb), a.filter + f * (b.filter - a.filter), a.transmit + f * (b.transmit - a.transmit)};
+  return {a.rgb + f * (b.rgb - a.rgb), a.filter + f * (b.filter - a.filter),
+          a.transmit + f * (b.transmit - a.transmit)};
 }
 
 const std::vector<ColorMapEntry>& cached_default_map(PatternKind kind) {
@@ -319,7 +344,8 @@ Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, c
   const Vec3 tp = pattern_point(pig.pattern, point);
   const double value = pattern_value_local(pig.pattern, tp);
   if (pig.pigment_map.empty()) {
-    return color_map_lookup(pig.color_map.empty() ? cached_default_map(pig.pattern.kind) : pig.color_map, value);
+    return color_map_lookup(pig.color_map.empty() ? cached_default_map(pig.pattern.kind) : pig.color_map,
+                            value);
   }
   // Sub-pigments see the point in this pigment's pattern space, as in POV-Ray.
   auto sub = [&](int index) {
@@ -329,7 +355,8 @@ Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, c
   const auto [prev, cur] = search_map(pig.pigment_map, value);
   const Color c = sub(pig.pigment_map[cur].pigment);
   if (prev == cur) return c;
-  const double f = (value - pig.pigment_map[prev].value) / (pig.pigment_map[cur].value - pig.pigment_map[prev].value);
+  const double f =
+      (value - pig.pigment_map[prev].value) / (pig.pigment_map[cur].value - pig.pigment_map[prev].value);
   return lerp_color(sub(pig.pigment_map[prev].pigment), c, f);
 }
 
@@ -343,7 +370,9 @@ constexpr Vec3 kPyramid[4] = {{0.942809041, -0.333333333, 0.0},
 bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
   const PatternDesc& d = nd.pattern;
   switch (d.kind) {
-    case PatternKind::bumps: n += nd.amount * dnoise(p); return true;
+    case PatternKind::bumps:
+      n += nd.amount * dnoise(p);
+      return true;
     case PatternKind::dents: {
       const double v = noise(p, d.noise_generator);
       n += (v * v * v * nd.amount) * dnoise(p);
@@ -370,7 +399,8 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
       n += nd.amount * sum;
       return true;
     }
-    default: return false;
+    default:
+      return false;
   }
 }
 
@@ -392,12 +422,23 @@ double pattern_value_local(const PatternDesc& d, const Vec3& p) {
   if (d.frequency != 0.0) v = std::fmod(v * d.frequency + d.phase, 1.00001);
   if (v < 0.0) v -= std::floor(v);
   switch (d.wave) {
-    case WaveType::ramp: break;
-    case WaveType::sine: v = (1.0 + cycloidal(v)) * 0.5; break;
-    case WaveType::triangle: v = triangle_wave(v); break;
-    case WaveType::scallop: v = std::fabs(cycloidal(v * 0.5)); break;
-    case WaveType::cubic: v = v * v * (3.0 - 2.0 * v); break;
-    case WaveType::poly: v = std::pow(v, d.exponent); break;
+    case WaveType::ramp:
+      break;
+    case WaveType::sine:
+      v = (1.0 + cycloidal(v)) * 0.5;
+      break;
+    case WaveType::triangle:
+      v = triangle_wave(v);
+      break;
+    case WaveType::scallop:
+      v = std::fabs(cycloidal(v * 0.5));
+      break;
+    case WaveType::cubic:
+      v = v * v * (3.0 - 2.0 * v);
+      break;
+    case WaveType::poly:
+      v = std::pow(v, d.exponent);
+      break;
   }
   return v;
 }
@@ -414,8 +455,36 @@ Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value) {
   return lerp_color(map[prev].color, map[cur].color, f);
 }
 
-Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool, const Vec3& world_point) {
+Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool,
+                       const Vec3& world_point) {
   return pigment_at(pigment, pool, world_point, 0);
+}
+
+bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool) {
+  constexpr double kFilterEpsilon = 1e-10;  // POV's EPSILON test on |filter| and |transmit|
+  auto clear = [](const Color& c) {
+    return std::fabs(c.filter) > kFilterEpsilon || std::fabs(c.transmit) > kFilterEpsilon;
+  };
+  // Walk the pigment tree iteratively; the depth cap guards against cyclic pools.
+  std::vector<std::pair<const PigmentDesc*, int>> todo{{&pigment, 0}};
+  while (!todo.empty()) {
+    const auto [pig, depth] = todo.back();
+    todo.pop_back();
+    if (pig->pattern.kind == PatternKind::solid) {
+      if (clear(pig->color)) return true;
+      continue;
+    }
+    if (pig->pigment_map.empty()) {
+      const auto& map = pig->color_map.empty() ? cached_default_map(pig->pattern.kind) : pig->color_map;
+      for (const ColorMapEntry& e : map)
+        if (clear(e.color)) return true;
+      continue;
+    }
+    for (const PigmentMapEntry& e : pig->pigment_map)
+      if (e.pigment >= 0 && e.pigment < static_cast<int>(pool.size()) && depth < 64)
+        todo.push_back({&pool[e.pigment], depth + 1});
+  }
+  return false;
 }
 
 Vec3 perturb_normal(const NormalDesc& nd, const Vec3& world_point, const Vec3& n) {

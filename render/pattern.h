@@ -3,10 +3,10 @@
 // pattern space. Functions are pure and thread-safe.
 #pragma once
 
+#include <vector>
+
 #include "geometry/math.h"
 #include "lang/pattern.h"
-
-#include <vector>
 
 namespace solidray {
 
@@ -21,7 +21,12 @@ double pattern_value_local(const PatternDesc& pattern, const Vec3& pattern_point
 // Colour looked up in a colour map by value, interpolating rgb, filter and transmit as POV does.
 Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value);
 // Pigment colour at a world point; pigment_map entries index `pool`.
-Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool, const Vec3& world_point);
+Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool,
+                       const Vec3& world_point);
+
+// True when any colour the pigment can produce has filter or transmit (POV's HAS_FILTER): the
+// tracer may treat the surface as opaque for shadows and transmission otherwise.
+bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool);
 
 // Perturbed unit normal at a world point, given the unit world normal `n` facing the viewer.
 Vec3 perturb_normal(const NormalDesc& normal, const Vec3& world_point, const Vec3& n);

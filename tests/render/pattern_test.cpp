@@ -1,12 +1,9 @@
-#include "render/noise.h"
 #include "render/pattern.h"
 
-#include "render/image.h"
-#include "render/image_io.h"
-
-#include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -14,7 +11,10 @@
 #include <optional>
 #include <random>
 #include <string>
-#include <unistd.h>
+
+#include "render/image.h"
+#include "render/image_io.h"
+#include "render/noise.h"
 
 using namespace solidray;
 
@@ -57,9 +57,9 @@ std::optional<std::vector<Image>> render_pov(const std::vector<std::string>& bod
     }
     f << "#end\n";
   }
-  const std::string cmd = "cd '" + dir.string() + "' && povray +It.pov +Ot.png +FN8 +W" + std::to_string(kWidth) +
-                          " +H" + std::to_string(kHeight) + " -A -D -GA +KFI1 +KFF" + std::to_string(bodies.size()) +
-                          " >/dev/null 2>&1";
+  const std::string cmd = "cd '" + dir.string() + "' && povray +It.pov +Ot.png +FN8 +W" +
+                          std::to_string(kWidth) + " +H" + std::to_string(kHeight) + " -A -D -GA +KFI1 +KFF" +
+                          std::to_string(bodies.size()) + " >/dev/null 2>&1";
   std::optional<std::vector<Image>> out;
   if (std::system(cmd.c_str()) == 0) {
     // Frame files are t1.png.. or t01.png..; sorted names follow frame order (same digit count).
@@ -129,7 +129,9 @@ double agreement(const Image& a, const Image& b) {
   int ok = 0;
   for (size_t p = 0; p < a.pixels.size(); p++) {
     bool same = true;
-    for (int k = 0; k < 3; k++) same = same && std::abs(std::lround(a.pixels[p][k] * 255.0f) - std::lround(b.pixels[p][k] * 255.0f)) <= 1;
+    for (int k = 0; k < 3; k++)
+      same =
+          same && std::abs(std::lround(a.pixels[p][k] * 255.0f) - std::lround(b.pixels[p][k] * 255.0f)) <= 1;
     ok += same;
   }
   return double(ok) / a.pixels.size();
@@ -283,6 +285,9 @@ TEST_CASE("pigment_map: nested pigments see the outer pattern's space", "[patter
   // Cell (0,0,0) of the scaled checker: the gradient sees x/2.
   CHECK(evaluate_pigment(outer, pool, {1.0, 0.5, 0.5}).rgb.x == Approx(0.5));
   CHECK(evaluate_pigment(outer, pool, {3.0, 0.5, 0.5}).rgb == Vec3(1, 0, 0));
+  CHECK_FALSE(pigment_has_filter(outer, pool));
+  pool[1].color.transmit = 0.5;
+  CHECK(pigment_has_filter(outer, pool));
   outer.pigment_map[1].pigment = 7;  // a dangling index is black, not a crash
   CHECK(evaluate_pigment(outer, pool, {3.0, 0.5, 0.5}).rgb == Vec3(0, 0, 0));
 }
@@ -355,8 +360,9 @@ TEST_CASE("turbulence: deterministic, octave-controlled warp", "[pattern]") {
 TEST_CASE("normals: perturbed normals stay unit length and amount 0 changes nothing", "[pattern]") {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(-5, 5);
-  for (PatternKind k : {PatternKind::bumps, PatternKind::dents, PatternKind::ripples, PatternKind::waves,
-                        PatternKind::wrinkles, PatternKind::granite, PatternKind::gradient, PatternKind::checker}) {
+  for (PatternKind k :
+       {PatternKind::bumps, PatternKind::dents, PatternKind::ripples, PatternKind::waves,
+        PatternKind::wrinkles, PatternKind::granite, PatternKind::gradient, PatternKind::checker}) {
     NormalDesc nd;
     nd.pattern = pattern(k);
     nd.pattern.transform = then(scaling({0.5, 2.0, 1.0}), rotation({10, 20, 30}));
@@ -413,7 +419,8 @@ std::vector<PovCase> deterministic_cases() {
         pigment_of(b, color_list_map(PatternKind::brick, {rgb(0.9, 0.9, 0.9), rgb(0.5, 0.1, 0)})));
   }
   add("gradient x color_map { [0 rgb <1,0,0>] [0.5 rgb <0,1,0>] [1 rgb <0,0,1>] }",
-      pigment_of(pattern(PatternKind::gradient), {{0, rgb(1, 0, 0)}, {0.5, rgb(0, 1, 0)}, {1, rgb(0, 0, 1)}}));
+      pigment_of(pattern(PatternKind::gradient),
+                 {{0, rgb(1, 0, 0)}, {0.5, rgb(0, 1, 0)}, {1, rgb(0, 0, 1)}}));
   {
     PatternDesc g = pattern(PatternKind::gradient);
     g.gradient = glm::normalize(Vec3(1, 1, 0));
@@ -454,9 +461,12 @@ std::vector<PovCase> deterministic_cases() {
   }
   add("wood scale 0.3", pigment_of(with_transform(pattern(PatternKind::wood), scaling(Vec3(0.3)))));
   // Noise generator 3 is built only from POV's documented generator, so it matches exactly too.
-  add("bozo noise_generator 3 scale 0.3", pigment_of(with_transform(noise3(PatternKind::bozo), scaling(Vec3(0.3)))));
-  add("agate noise_generator 3 scale 0.5", pigment_of(with_transform(noise3(PatternKind::agate), scaling(Vec3(0.5)))));
-  add("granite noise_generator 3 scale 2", pigment_of(with_transform(noise3(PatternKind::granite), scaling(Vec3(2.0)))));
+  add("bozo noise_generator 3 scale 0.3",
+      pigment_of(with_transform(noise3(PatternKind::bozo), scaling(Vec3(0.3)))));
+  add("agate noise_generator 3 scale 0.5",
+      pigment_of(with_transform(noise3(PatternKind::agate), scaling(Vec3(0.5)))));
+  add("granite noise_generator 3 scale 2",
+      pigment_of(with_transform(noise3(PatternKind::granite), scaling(Vec3(2.0)))));
   {
     PatternDesc m = with_transform(noise3(PatternKind::marble), scaling(Vec3(0.5)));
     m.has_turbulence = true;
@@ -470,7 +480,8 @@ std::vector<PovCase> deterministic_cases() {
     pool[1].color = rgb(1, 0.5, 0);
     PigmentDesc outer = pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5))));
     outer.pigment_map = {{0, 0}, {1, 1}};
-    add("checker pigment { gradient x color_map { [0 rgb 0] [1 rgb 1] } } pigment { rgb <1,0.5,0> } scale 0.5",
+    add("checker pigment { gradient x color_map { [0 rgb 0] [1 rgb 1] } } pigment { rgb <1,0.5,0> } scale "
+        "0.5",
         outer, pool);
   }
   {
@@ -483,12 +494,13 @@ std::vector<PovCase> deterministic_cases() {
     add("gradient x pigment_map { [0 checker rgb 1, rgb 0 scale 0.2] [1 rgb <0,0,1>] }", outer, pool);
   }
   add("gradient y color_map { [0 rgbt <1,0,0,0.5>] [1 rgbf <0,1,0,0.4>] }",
-      pigment_of([] {
-        PatternDesc g = pattern(PatternKind::gradient);
-        g.gradient = {0, 1, 0};
-        return g;
-      }(),
-                 {{0, Color{Vec3(1, 0, 0), 0.0, 0.5}}, {1, Color{Vec3(0, 1, 0), 0.4, 0.0}}}));
+      pigment_of(
+          [] {
+            PatternDesc g = pattern(PatternKind::gradient);
+            g.gradient = {0, 1, 0};
+            return g;
+          }(),
+          {{0, Color{Vec3(1, 0, 0), 0.0, 0.5}}, {1, Color{Vec3(0, 1, 0), 0.4, 0.0}}}));
   return cases;
 }
 
@@ -586,7 +598,8 @@ NormalDesc normal_of(PatternDesc p, double amount, double delta = 0.02) {
 std::vector<NormalCase> deterministic_normal_cases() {
   std::vector<NormalCase> cases;
   auto add = [&](std::string pov, NormalDesc n) { cases.push_back({std::move(pov), std::move(n)}); };
-  add("ripples bump_size 0.5 scale 0.3", normal_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))), 0.5));
+  add("ripples bump_size 0.5 scale 0.3",
+      normal_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))), 0.5));
   {
     PatternDesc w = with_transform(pattern(PatternKind::waves), scaling(Vec3(0.5)));
     w.frequency = 2;
@@ -597,19 +610,25 @@ std::vector<NormalCase> deterministic_normal_cases() {
       normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5));
   add("gradient x bump_size 0.5 accuracy 0.05 scale 0.5",
       normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5, 0.05));
-  add("onion bump_size 0.8 scale 0.7", normal_of(with_transform(pattern(PatternKind::onion), scaling(Vec3(0.7))), 0.8));
+  add("onion bump_size 0.8 scale 0.7",
+      normal_of(with_transform(pattern(PatternKind::onion), scaling(Vec3(0.7))), 0.8));
   add("leopard bump_size 0.6 scale 0.1",
       normal_of(with_transform(pattern(PatternKind::leopard), scaling(Vec3(0.1))), 0.6));
-  add("marble bump_size 0.5 scale 0.5", normal_of(with_transform(pattern(PatternKind::marble), scaling(Vec3(0.5))), 0.5));
-  add("wood bump_size 0.5 scale 0.3", normal_of(with_transform(pattern(PatternKind::wood), scaling(Vec3(0.3))), 0.5));
-  add("crackle bump_size 1 scale 0.5", normal_of(with_transform(pattern(PatternKind::crackle), scaling(Vec3(0.5))), 1.0));
-  add("brick bump_size 0.5 scale 0.08", normal_of(with_transform(pattern(PatternKind::brick), scaling(Vec3(0.08))), 0.5));
+  add("marble bump_size 0.5 scale 0.5",
+      normal_of(with_transform(pattern(PatternKind::marble), scaling(Vec3(0.5))), 0.5));
+  add("wood bump_size 0.5 scale 0.3",
+      normal_of(with_transform(pattern(PatternKind::wood), scaling(Vec3(0.3))), 0.5));
+  add("crackle bump_size 1 scale 0.5",
+      normal_of(with_transform(pattern(PatternKind::crackle), scaling(Vec3(0.5))), 1.0));
+  add("brick bump_size 0.5 scale 0.08",
+      normal_of(with_transform(pattern(PatternKind::brick), scaling(Vec3(0.08))), 0.5));
   add("hexagon bump_size 0.5 scale 0.3 rotate -90*x",
       normal_of(with_transform(pattern(PatternKind::hexagon), then(scaling(Vec3(0.3)), kFlatXZ)), 0.5));
   add("granite bump_size 0.4 noise_generator 3 scale 2",
       normal_of(with_transform(noise3(PatternKind::granite), scaling(Vec3(2.0))), 0.4));
   {
-    PatternDesc s = with_transform(pattern(PatternKind::spiral1), then(scaling({0.5, 0.8, 1.0}), rotation({0, 0, 20})));
+    PatternDesc s =
+        with_transform(pattern(PatternKind::spiral1), then(scaling({0.5, 0.8, 1.0}), rotation({0, 0, 20})));
     s.arms = 3;
     add("spiral1 3 bump_size 0.5 scale <0.5,0.8,1> rotate 20*z", normal_of(s, 0.5));
   }
@@ -619,11 +638,14 @@ std::vector<NormalCase> deterministic_normal_cases() {
 std::vector<NormalCase> noise_normal_cases() {
   std::vector<NormalCase> cases;
   auto add = [&](std::string pov, NormalDesc n) { cases.push_back({std::move(pov), std::move(n)}); };
-  add("bumps bump_size 0.5 scale 0.3", normal_of(with_transform(pattern(PatternKind::bumps), scaling(Vec3(0.3))), 0.5));
-  add("dents bump_size 0.8 scale 0.3", normal_of(with_transform(pattern(PatternKind::dents), scaling(Vec3(0.3))), 0.8));
+  add("bumps bump_size 0.5 scale 0.3",
+      normal_of(with_transform(pattern(PatternKind::bumps), scaling(Vec3(0.3))), 0.5));
+  add("dents bump_size 0.8 scale 0.3",
+      normal_of(with_transform(pattern(PatternKind::dents), scaling(Vec3(0.3))), 0.8));
   add("wrinkles bump_size 0.5 scale 0.5",
       normal_of(with_transform(pattern(PatternKind::wrinkles), scaling(Vec3(0.5))), 0.5));
-  add("granite bump_size 0.3 scale 2", normal_of(with_transform(pattern(PatternKind::granite), scaling(Vec3(2.0))), 0.3));
+  add("granite bump_size 0.3 scale 2",
+      normal_of(with_transform(pattern(PatternKind::granite), scaling(Vec3(2.0))), 0.3));
   return cases;
 }
 
@@ -643,7 +665,8 @@ TEST_CASE("povray: deterministic normals agree pixel for pixel", "[pattern][povr
     const double share = agreement((*images)[i], render_ours_normal(cases[i].ours));
     INFO("normal { " << cases[i].pov << " }: " << share * 100 << "% of pixels within 1/255");
     CHECK(share >= 0.99);
-    if (std::getenv("SOLIDRAY_PATTERN_REPORT")) WARN("normal { " << cases[i].pov << " }: " << share * 100 << "%");
+    if (std::getenv("SOLIDRAY_PATTERN_REPORT"))
+      WARN("normal { " << cases[i].pov << " }: " << share * 100 << "%");
   }
 }
 
