@@ -51,6 +51,20 @@ struct Turbulence {
   double lambda = 2.0;
 };
 
+// What a `warp { ... }` block does (plus the transform stages kept between warps).
+enum class WarpKind { transform, turbulence, repeat };
+
+// One `warp { ... }` block, or the transforms written between two warp blocks.
+struct WarpDesc {
+  WarpKind kind = WarpKind::turbulence;
+  Transform transform;        // WarpKind::transform: world_from_pattern of this stage
+  Turbulence turbulence;      // warp { turbulence <v> octaves omega lambda }
+  int repeat_axis = 0;        // warp { repeat <v> }: the one non-zero axis of v (0, 1, 2) ...
+  double repeat_width = 1.0;  // ... and its value
+  Vec3 repeat_offset{0.0};    // offset <v>
+  Vec3 repeat_flip{1.0};      // flip <v>: -1 on each axis where v is non-zero, else 1
+};
+
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
   PatternKind kind = PatternKind::solid;
@@ -62,7 +76,10 @@ struct PatternDesc {
   Turbulence turbulence;
   // Pattern transforms composed in the order written: `m` = world_from_pattern, `inv` the point map
   // pattern_from_world. The builder appends the object's transforms that follow the texture.
+  // With warp{} blocks this holds only the transforms written after the last one (add_transform
+  // and add_warp keep that straight).
   Transform transform;
+  std::vector<WarpDesc> warps;   // warp{} blocks and earlier transform stages, in written order
   Vec3 gradient{1.0, 0.0, 0.0};  // gradient direction, normalised by the parser (as POV does)
   int arms = 0;                  // spiral1/spiral2 arm count (truncated to an integer, like POV)
   double agate_turb = 1.0;       // agate_turb
@@ -106,6 +123,21 @@ struct NormalDesc {
   double amount = 0.5;  // `bump_size` or the float after the pattern keyword; POV default 0.5
   double delta = 0.02;  // `accuracy`: sampling distance for the numeric forms
 };
+
+// Appends a transform written in the pattern (or an object transform applied after it).
+inline void add_transform(PatternDesc& p, const Transform& t) { p.transform = then(p.transform, t); }
+
+// Appends a `warp { ... }` block: the transforms written so far become a stage before it.
+inline void add_warp(PatternDesc& p, const WarpDesc& w) {
+  if (!is_identity(p.transform)) {
+    WarpDesc stage;
+    stage.kind = WarpKind::transform;
+    stage.transform = p.transform;
+    p.warps.push_back(stage);
+    p.transform = Transform{};
+  }
+  p.warps.push_back(w);
+}
 
 // POV-Ray's built-in colour map for a pattern used without `color_map` (bozo, wood, marble, agate,
 // radial, checker, hexagon, brick have their own; everything else black to white).

@@ -404,10 +404,52 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
   }
 }
 
+// One warp stage applied to a point on its way into pattern space.
+Vec3 apply_warp(const WarpDesc& w, const Vec3& p) {
+  switch (w.kind) {
+    case WarpKind::transform:
+      return apply_point(w.transform.inv, p);
+    case WarpKind::turbulence:
+      return p + dturbulence(p, w.turbulence) * w.turbulence.amount;
+    case WarpKind::repeat: {
+      // Tile along one axis; odd tiles are mirrored by `flip` and every tile shifted by `offset`.
+      const int a = w.repeat_axis;
+      const float block =
+          static_cast<float>(std::floor(p[a] / w.repeat_width));  // POV keeps it in single precision
+      Vec3 r = p;
+      r[a] = p[a] - block * w.repeat_width;
+      if (static_cast<int>(block) & 1) {
+        r *= w.repeat_flip;
+        if (w.repeat_flip[a] < 0) r[a] = w.repeat_width + r[a];
+      }
+      return r + static_cast<double>(block) * w.repeat_offset;
+    }
+  }
+  return p;
+}
+
+// Normal into pattern space (POV's Warp_Normal): through every transform, outermost first.
+Vec3 warp_normal(const PatternDesc& d, Vec3 n) {
+  n = glm::transpose(glm::dmat3(d.transform.m)) * n;
+  for (auto w = d.warps.rbegin(); w != d.warps.rend(); ++w)
+    if (w->kind == WarpKind::transform) n = glm::transpose(glm::dmat3(w->transform.m)) * n;
+  return n;
+}
+
+// Normal back out of pattern space (POV's UnWarp_Normal), innermost transform first.
+Vec3 unwarp_normal(const PatternDesc& d, Vec3 n) {
+  for (const WarpDesc& w : d.warps)
+    if (w.kind == WarpKind::transform) n = glm::transpose(glm::dmat3(w.transform.inv)) * n;
+  return glm::transpose(glm::dmat3(d.transform.inv)) * n;
+}
+
 }  // namespace
 
 Vec3 pattern_point(const PatternDesc& d, const Vec3& world_point) {
+  // POV keeps warps as a list applied from the last written to the first: the outer transforms,
+  // then each warp{} block and transform stage backwards, then the classic turbulence.
   Vec3 p = apply_point(d.transform.inv, world_point);
+  for (auto w = d.warps.rbegin(); w != d.warps.rend(); ++w) p = apply_warp(*w, p);
   // Classic turbulence is a warp after the transforms, except for marble and wood, which use it
   // inside the pattern. (Agate and the spirals use it both ways, as in POV-Ray.)
   const bool warp = d.has_turbulence && d.kind != PatternKind::marble && d.kind != PatternKind::wood &&
@@ -491,16 +533,14 @@ Vec3 perturb_normal(const NormalDesc& nd, const Vec3& world_point, const Vec3& n
   const PatternDesc& d = nd.pattern;
   if (d.kind == PatternKind::solid) return n;
   // Into pattern space: normals map with the transpose of world_from_pattern.
-  const glm::dmat3 world_from_pattern(d.transform.m);
-  const glm::dmat3 pattern_from_world(d.transform.inv);
-  Vec3 pn = glm::normalize(glm::transpose(world_from_pattern) * n);
+  Vec3 pn = glm::normalize(warp_normal(d, n));
   const Vec3 tp = pattern_point(d, world_point);
   if (!special_normal(nd, tp, pn)) {
     // Numeric form: sample the pattern at four tetrahedral offsets around the warped point.
     const double amount = nd.amount * -5.0 * (0.02 / nd.delta);
     for (const Vec3& v : kPyramid) pn += (pattern_value_local(d, tp + nd.delta * v) * amount) * v;
   }
-  const Vec3 out = glm::transpose(pattern_from_world) * pn;
+  const Vec3 out = unwarp_normal(d, pn);
   const double len = glm::length(out);
   return len > 0.0 ? out / len : n;
 }

@@ -357,6 +357,32 @@ TEST_CASE("turbulence: deterministic, octave-controlled warp", "[pattern]") {
   CHECK(pattern_value(bozo, p) != plain);
 }
 
+TEST_CASE("warps: turbulence warp equals classic turbulence at the end; stages keep order", "[pattern]") {
+  const Vec3 p{0.7, -1.2, 3.3};
+  PatternDesc classic = pattern(PatternKind::bozo);
+  classic.has_turbulence = true;
+  classic.turbulence.amount = Vec3(0.4);
+  PatternDesc warped = pattern(PatternKind::bozo);
+  WarpDesc w;
+  w.turbulence.amount = Vec3(0.4);
+  add_warp(warped, w);
+  CHECK(pattern_value(warped, p) == pattern_value(classic, p));
+  // scale 2 warp{...} translate x: world -> un-translate -> warp -> un-scale.
+  PatternDesc g = pattern(PatternKind::gradient);
+  add_transform(g, scaling(Vec3(2.0)));
+  WarpDesc rep;
+  rep.kind = WarpKind::repeat;
+  rep.repeat_width = 1.0;
+  add_warp(g, rep);
+  add_transform(g, translation({0.25, 0, 0}));
+  REQUIRE(g.warps.size() == 2);
+  CHECK(pattern_value(g, {1.5, 0, 0}) == Approx(0.125));  // 1.5-0.25 = 1.25 -> 0.25 -> /2
+  // Marble ignores classic turbulence as a warp but not a warp{} block.
+  PatternDesc m = pattern(PatternKind::marble);
+  add_warp(m, w);
+  CHECK(pattern_value(m, p) != pattern_value(pattern(PatternKind::marble), p));
+}
+
 TEST_CASE("normals: perturbed normals stay unit length and amount 0 changes nothing", "[pattern]") {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(-5, 5);
@@ -492,6 +518,28 @@ std::vector<PovCase> deterministic_cases() {
     PigmentDesc outer = pigment_of(pattern(PatternKind::gradient));
     outer.pigment_map = {{0, 0}, {1, 1}};
     add("gradient x pigment_map { [0 checker rgb 1, rgb 0 scale 0.2] [1 rgb <0,0,1>] }", outer, pool);
+  }
+  {
+    // warp{} blocks apply in written order, with transforms before and after them.
+    PatternDesc o = pattern(PatternKind::onion);
+    add_transform(o, scaling(Vec3(0.5)));
+    WarpDesc rep;
+    rep.kind = WarpKind::repeat;
+    rep.repeat_axis = 0;
+    rep.repeat_width = 0.8;
+    rep.repeat_flip = {-1, 1, 1};
+    add_warp(o, rep);
+    add_transform(o, translation({0.3, 0.2, 0}));
+    add("onion scale 0.5 warp { repeat x*0.8 flip x } translate <0.3,0.2,0>", pigment_of(o));
+    PatternDesc c = pattern(PatternKind::checker);
+    add_transform(c, scaling(Vec3(0.3)));
+    rep.repeat_axis = 1;
+    rep.repeat_width = 1.0;
+    rep.repeat_flip = Vec3(1.0);
+    rep.repeat_offset = {0.5, 0, 0};
+    add_warp(c, rep);
+    add_transform(c, rotation({0, 0, 10}));
+    add("checker scale 0.3 warp { repeat y offset <0.5,0,0> } rotate 10*z", pigment_of(c));
   }
   add("gradient y color_map { [0 rgbt <1,0,0,0.5>] [1 rgbf <0,1,0,0.4>] }",
       pigment_of(
