@@ -38,7 +38,14 @@ enum class PatternKind {
   waves,
   wood,
   wrinkles,
+  planar,       // 1 - |y|, 0 outside
+  spherical,    // 1 - |p|, 0 outside
+  cylindrical,  // 1 - |(x, z)|, 0 outside
+  boxed,        // 1 - max(|x|, |y|, |z|), 0 outside
 };
+
+// Number of PatternKind values (for tables indexed by kind).
+constexpr int kPatternKindCount = static_cast<int>(PatternKind::boxed) + 1;
 
 // How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
 enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };

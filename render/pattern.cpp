@@ -254,6 +254,10 @@ double agate(const Vec3& p, const PatternDesc& d) {
   return std::pow(std::min(1.0, v), 0.77);
 }
 
+// POV's density ramp for planar/spherical/cylindrical/boxed: 1 at the centre, 0 from distance 1
+// on, and 1 again for negative input (never happens for distances).
+double density_ramp(double r) { return r < 0.0 ? 1.0 : r > 1.0 ? 0.0 : 1.0 - r; }
+
 // The pattern function proper, before frequency, phase and wave type.
 double raw_value(const PatternDesc& d, const Vec3& p) {
   const int gen = d.noise_generator;
@@ -308,6 +312,14 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       return wood(p, d);
     case PatternKind::wrinkles:
       return wrinkles(p, gen);
+    case PatternKind::planar:
+      return density_ramp(std::fabs(p.y));
+    case PatternKind::spherical:
+      return density_ramp(glm::length(p));
+    case PatternKind::cylindrical:
+      return density_ramp(std::sqrt(p.x * p.x + p.z * p.z));
+    case PatternKind::boxed:
+      return density_ramp(std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
   }
   return 0.0;
 }
@@ -332,7 +344,7 @@ Color lerp_color(const Color& a, const Color& b, double f) {
 const std::vector<ColorMapEntry>& cached_default_map(PatternKind kind) {
   // One constant default map per pattern kind, built once.
   static const auto maps = [] {
-    std::array<std::vector<ColorMapEntry>, static_cast<size_t>(PatternKind::wrinkles) + 1> m;
+    std::array<std::vector<ColorMapEntry>, kPatternKindCount> m;
     for (size_t k = 0; k < m.size(); k++) m[k] = default_color_map(static_cast<PatternKind>(k));
     return m;
   }();

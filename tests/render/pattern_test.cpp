@@ -519,6 +519,13 @@ std::vector<PovCase> deterministic_cases() {
     outer.pigment_map = {{0, 0}, {1, 1}};
     add("gradient x pigment_map { [0 checker rgb 1, rgb 0 scale 0.2] [1 rgb <0,0,1>] }", outer, pool);
   }
+  add("spherical scale 1.8", pigment_of(with_transform(pattern(PatternKind::spherical), scaling(Vec3(1.8)))));
+  add("boxed scale 1.4 rotate 30*z",
+      pigment_of(
+          with_transform(pattern(PatternKind::boxed), then(scaling(Vec3(1.4)), rotation({0, 0, 30})))));
+  add("cylindrical scale 1.6 rotate -90*x",
+      pigment_of(with_transform(pattern(PatternKind::cylindrical), then(scaling(Vec3(1.6)), kFlatXZ))));
+  add("planar scale 1.2", pigment_of(with_transform(pattern(PatternKind::planar), scaling(Vec3(1.2)))));
   {
     // warp{} blocks apply in written order, with transforms before and after them.
     PatternDesc o = pattern(PatternKind::onion);
