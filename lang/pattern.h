@@ -106,10 +106,13 @@ struct ColorMapEntry {
   Color color;
 };
 
+// Index value meaning "no pigment".
+constexpr int kNoPigment = -1;
+
 // One `pigment_map` entry: at pattern value `value`, the pigment `pool[pigment]`.
 struct PigmentMapEntry {
   double value = 0.0;
-  int pigment = -1;
+  int pigment = kNoPigment;
 };
 
 // pigment { ... }: a solid colour, or a pattern mapped through a colour map or a pigment map.
@@ -119,9 +122,6 @@ struct PigmentDesc {
   std::vector<ColorMapEntry> color_map;      // sorted by value; empty: default_color_map(kind)
   std::vector<PigmentMapEntry> pigment_map;  // non-empty: used instead of color_map
 };
-
-// Index value meaning "no pigment".
-constexpr int kNoPigment = -1;
 
 // normal { ... }: a normal perturbation by a pattern with a bump size.
 struct NormalDesc {

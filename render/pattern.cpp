@@ -324,18 +324,6 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
   return 0.0;
 }
 
-// Map lookup shared by colour and pigment maps: POV's Search_Blend_Map. Returns the pair of
-// entries around `value` (equal when the value is outside the map or hits an entry exactly).
-template <class Entry>
-std::pair<int, int> search_map(const std::vector<Entry>& map, double value) {
-  const int last = static_cast<int>(map.size()) - 1;
-  if (value >= map[last].value) return {last, last};
-  int cur = 0, prev = 0;
-  while (value > map[cur].value) prev = cur++;
-  if (value == map[cur].value) prev = cur;
-  return {prev, cur};
-}
-
 Color lerp_color(const Color& a, const Color& b, double f) {
   return {a.rgb + f * (b.rgb - a.rgb), a.filter + f * (b.filter - a.filter),
           a.transmit + f * (b.transmit - a.transmit)};
@@ -364,12 +352,10 @@ Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, c
     if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return Color{};
     return pigment_at(pool[index], pool, tp, depth + 1);
   };
-  const auto [prev, cur] = search_map(pig.pigment_map, value);
-  const Color c = sub(pig.pigment_map[cur].pigment);
-  if (prev == cur) return c;
-  const double f =
-      (value - pig.pigment_map[prev].value) / (pig.pigment_map[cur].value - pig.pigment_map[prev].value);
-  return lerp_color(sub(pig.pigment_map[prev].pigment), c, f);
+  const MapSpan span = map_span(pig.pigment_map, value);
+  const Color c = sub(pig.pigment_map[span.cur].pigment);
+  if (span.prev == span.cur) return c;
+  return lerp_color(sub(pig.pigment_map[span.prev].pigment), c, span.weight);
 }
 
 // The four sample directions of POV's numeric pattern normals (a regular tetrahedron).
@@ -503,10 +489,9 @@ double pattern_value(const PatternDesc& d, const Vec3& world_point) {
 
 Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value) {
   if (map.empty()) return Color{};
-  const auto [prev, cur] = search_map(map, value);
-  if (prev == cur) return map[cur].color;
-  const double f = (value - map[prev].value) / (map[cur].value - map[prev].value);
-  return lerp_color(map[prev].color, map[cur].color, f);
+  const MapSpan span = map_span(map, value);
+  if (span.prev == span.cur) return map[span.cur].color;
+  return lerp_color(map[span.prev].color, map[span.cur].color, span.weight);
 }
 
 Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool,

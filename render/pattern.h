@@ -18,6 +18,26 @@ Vec3 pattern_point(const PatternDesc& pattern, const Vec3& world_point);
 // Pattern value at a point already in (warped) pattern space.
 double pattern_value_local(const PatternDesc& pattern, const Vec3& pattern_point);
 
+// Where a pattern value falls in a map (POV's Search_Blend_Map): blend entry `prev` into `cur`
+// with weight `weight` of `cur`; prev == cur (weight 1) outside the map or on an entry.
+struct MapSpan {
+  int prev = 0;
+  int cur = 0;
+  double weight = 1.0;
+};
+
+// Span of `value` in any map whose entries have a `.value` in ascending order (colour, pigment,
+// texture maps); the map must not be empty.
+template <class Entry>
+MapSpan map_span(const std::vector<Entry>& map, double value) {
+  const int last = static_cast<int>(map.size()) - 1;
+  if (value >= map[last].value) return {last, last, 1.0};
+  int cur = 0, prev = 0;
+  while (value > map[cur].value) prev = cur++;
+  if (value == map[cur].value || prev == cur) return {cur, cur, 1.0};
+  return {prev, cur, (value - map[prev].value) / (map[cur].value - map[prev].value)};
+}
+
 // Colour looked up in a colour map by value, interpolating rgb, filter and transmit as POV does.
 Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value);
 // Pigment colour at a world point; pigment_map entries index `pool`.

@@ -257,6 +257,23 @@ TEST_CASE("color_map: POV's search and interpolation, filter and transmit includ
   CHECK(color_map_lookup(map, 0.95).filter == 1.0);  // past the last entry: the last colour
 }
 
+TEST_CASE("map_span: entry pair and weight for any map (texture_map, pigment_map)", "[pattern]") {
+  struct Entry {
+    double value;
+  };
+  const std::vector<Entry> map = {{0.0}, {0.5}, {0.5}, {1.0}};
+  const MapSpan a = map_span(map, 0.25);
+  CHECK((a.prev == 0 && a.cur == 1));
+  CHECK(a.weight == Approx(0.5));
+  const MapSpan b = map_span(map, 0.5);
+  CHECK((b.prev == 1 && b.cur == 1 && b.weight == 1.0));
+  const MapSpan c = map_span(map, 0.75);
+  CHECK((c.prev == 2 && c.cur == 3));
+  CHECK(c.weight == Approx(0.5));
+  CHECK(map_span(map, -1.0).cur == 0);
+  CHECK(map_span(map, 2.0).cur == 3);
+}
+
 TEST_CASE("default maps: pattern colour lists and built-in maps", "[pattern]") {
   PigmentDesc checker = pigment_of(pattern(PatternKind::checker));
   CHECK(evaluate_pigment(checker, {}, {0.5, 0.5, 0.5}).rgb == Vec3(0, 0, 1));  // POV: blue, green
