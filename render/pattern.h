@@ -30,12 +30,15 @@ struct MapSpan {
 // texture maps); the map must not be empty.
 template <class Entry>
 MapSpan map_span(const std::vector<Entry>& map, double value) {
+  // POV stores map entry values in single precision; rounding them the same way keeps sharp
+  // edges (two entries at one value) exactly where POV puts them.
+  auto at = [&](int i) { return static_cast<double>(static_cast<float>(map[i].value)); };
   const int last = static_cast<int>(map.size()) - 1;
-  if (value >= map[last].value) return {last, last, 1.0};
+  if (value >= at(last)) return {last, last, 1.0};
   int cur = 0, prev = 0;
-  while (value > map[cur].value) prev = cur++;
-  if (value == map[cur].value || prev == cur) return {cur, cur, 1.0};
-  return {prev, cur, (value - map[prev].value) / (map[cur].value - map[prev].value)};
+  while (value > at(cur)) prev = cur++;
+  if (value == at(cur) || prev == cur) return {cur, cur, 1.0};
+  return {prev, cur, (value - at(prev)) / (at(cur) - at(prev))};
 }
 
 // Colour looked up in a colour map by value, interpolating rgb, filter and transmit as POV does.

@@ -251,8 +251,10 @@ TEST_CASE("color_map: POV's search and interpolation, filter and transmit includ
   CHECK(mid.rgb.z == Approx(0.5));
   CHECK(mid.filter == Approx(0.2));
   CHECK(mid.transmit == Approx(0.4));
-  // Two entries at one value make a sharp edge: at the value itself the first one wins.
-  CHECK(color_map_lookup(map, 0.6).rgb == Vec3(0, 0, 1));
+  // Two entries at one value make a sharp edge: at the value itself the first one wins. Entry
+  // values are single precision, as in POV: 0.6 is stored as 0.6f = 0.60000002.
+  CHECK(color_map_lookup(map, double(0.6f)).rgb == Vec3(0, 0, 1));
+  CHECK(color_map_lookup(map, 0.6).rgb.z < 1.0);  // just below 0.6f: still blending
   CHECK(color_map_lookup(map, 0.6000001).rgb.y == Approx(1.0).margin(1e-5));
   CHECK(color_map_lookup(map, 0.95).filter == 1.0);  // past the last entry: the last colour
 }
