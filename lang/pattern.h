@@ -123,12 +123,30 @@ struct PigmentDesc {
   std::vector<PigmentMapEntry> pigment_map;  // non-empty: used instead of color_map
 };
 
+// Index value meaning "no normal".
+constexpr int kNoNormal = -1;
+
+// One `slope_map` entry: at pattern value `value`, bump height `height` with slope `slope`.
+struct SlopeMapEntry {
+  double value = 0.0;
+  double height = 0.0;
+  double slope = 0.0;
+};
+
+// One `normal_map` entry: at pattern value `value`, the normal `pool[normal]`.
+struct NormalMapEntry {
+  double value = 0.0;
+  int normal = kNoNormal;
+};
+
 // normal { ... }: a normal perturbation by a pattern with a bump size.
 struct NormalDesc {
   PatternDesc pattern;  // bumps, dents, ripples, waves, wrinkles have their own normal forms;
                         // every other kind is differentiated numerically, as POV-Ray does
   double amount = 0.5;  // `bump_size` or the float after the pattern keyword; POV default 0.5
   double delta = 0.02;  // `accuracy`: sampling distance for the numeric forms
+  std::vector<SlopeMapEntry> slope_map;    // numeric forms: pattern value -> height (Hermite)
+  std::vector<NormalMapEntry> normal_map;  // non-empty: blend the pool's normals by the pattern
 };
 
 // Appends a transform written in the pattern (or an object transform applied after it).

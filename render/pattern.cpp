@@ -441,6 +441,54 @@ Vec3 unwarp_normal(const PatternDesc& d, Vec3 n) {
   return glm::transpose(glm::dmat3(d.transform.inv)) * n;
 }
 
+// POV's slope_map: the pattern value becomes a height through a cubic Hermite spline between the
+// entries' (height, slope) pairs.
+double slope_map_value(const std::vector<SlopeMapEntry>& map, double value) {
+  if (map.empty()) return value;
+  const MapSpan span = map_span(map, value);
+  const SlopeMapEntry& a = map[span.prev];
+  const SlopeMapEntry& b = map[span.cur];
+  if (span.prev == span.cur) return b.height;
+  const double t = span.weight, t2 = t * t, t3 = t2 * t;
+  return t3 * (a.slope + b.slope + 2.0 * (a.height - b.height)) -
+         t2 * (2.0 * a.slope + b.slope + 3.0 * (a.height - b.height)) + t * a.slope + a.height;
+}
+
+Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
+  const double len = glm::length(v);
+  return len > 0.0 ? v / len : fallback;
+}
+
+// Perturbed unit normal; `point` and `n` are in the space of whatever contains this normal (world
+// space at the top, the parent's pattern space inside a normal_map), and so is the result.
+Vec3 perturb_at(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const Vec3& point, const Vec3& n,
+                int depth) {
+  const PatternDesc& d = nd.pattern;
+  if (d.kind == PatternKind::solid) return n;
+  // Into pattern space: normals map with the transpose of world_from_pattern.
+  Vec3 pn = glm::normalize(warp_normal(d, n));
+  const Vec3 tp = pattern_point(d, point);
+  if (!nd.normal_map.empty()) {
+    // Blend the two neighbouring entries' normals, each perturbed in this pattern's space.
+    auto sub = [&](int index) {
+      if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return pn;
+      return perturb_at(pool[index], pool, tp, pn, depth + 1);
+    };
+    const MapSpan span = map_span(nd.normal_map, pattern_value_local(d, tp));
+    const Vec3 cur = sub(nd.normal_map[span.cur].normal);
+    pn = span.prev == span.cur
+             ? cur
+             : (1.0 - span.weight) * sub(nd.normal_map[span.prev].normal) + span.weight * cur;
+  } else if (!special_normal(nd, tp, pn)) {
+    // Numeric form: sample the pattern at four tetrahedral offsets around the warped point.
+    const double amount = nd.amount * -5.0 * (0.02 / nd.delta);
+    for (const Vec3& v : kPyramid) {
+      pn += (slope_map_value(nd.slope_map, pattern_value_local(d, tp + nd.delta * v)) * amount) * v;
+    }
+  }
+  return unit_or(unwarp_normal(d, unit_or(pn, pn)), n);
+}
+
 }  // namespace
 
 Vec3 pattern_point(const PatternDesc& d, const Vec3& world_point) {
@@ -527,19 +575,12 @@ bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDes
 }
 
 Vec3 perturb_normal(const NormalDesc& nd, const Vec3& world_point, const Vec3& n) {
-  const PatternDesc& d = nd.pattern;
-  if (d.kind == PatternKind::solid) return n;
-  // Into pattern space: normals map with the transpose of world_from_pattern.
-  Vec3 pn = glm::normalize(warp_normal(d, n));
-  const Vec3 tp = pattern_point(d, world_point);
-  if (!special_normal(nd, tp, pn)) {
-    // Numeric form: sample the pattern at four tetrahedral offsets around the warped point.
-    const double amount = nd.amount * -5.0 * (0.02 / nd.delta);
-    for (const Vec3& v : kPyramid) pn += (pattern_value_local(d, tp + nd.delta * v) * amount) * v;
-  }
-  const Vec3 out = unwarp_normal(d, pn);
-  const double len = glm::length(out);
-  return len > 0.0 ? out / len : n;
+  return perturb_normal(nd, {}, world_point, n);
+}
+
+Vec3 perturb_normal(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const Vec3& world_point,
+                    const Vec3& n) {
+  return perturb_at(nd, pool, world_point, n, 0);
 }
 
 }  // namespace solidray

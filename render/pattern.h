@@ -53,5 +53,8 @@ bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDes
 
 // Perturbed unit normal at a world point, given the unit world normal `n` facing the viewer.
 Vec3 perturb_normal(const NormalDesc& normal, const Vec3& world_point, const Vec3& n);
+// The same with `normal_map` entries indexing `pool`.
+Vec3 perturb_normal(const NormalDesc& normal, const std::vector<NormalDesc>& pool, const Vec3& world_point,
+                    const Vec3& n);
 
 }  // namespace solidray

@@ -95,12 +95,12 @@ std::string lit(const std::string& normal) {
 }
 
 // Our picture of lit(): light from <-1,1,-1>, the plane's normal facing the camera is -z.
-Image render_ours_normal(const NormalDesc& nd) {
+Image render_ours_normal(const NormalDesc& nd, const std::vector<NormalDesc>& pool = {}) {
   Image img = make_image(kWidth, kHeight);
   for (int j = 0; j < kHeight; j++) {
     for (int i = 0; i < kWidth; i++) {
       const double x0 = (i + 0.5) / kWidth - 0.5, y0 = 0.5 - (j + 0.5) / kHeight;
-      const Vec3 n = perturb_normal(nd, Vec3(4.0 * x0, 3.0 * y0, 0.0), Vec3(0, 0, -1));
+      const Vec3 n = perturb_normal(nd, pool, Vec3(4.0 * x0, 3.0 * y0, 0.0), Vec3(0, 0, -1));
       const double cos_l = glm::dot(n, glm::normalize(Vec3(-1, 1, -1)));
       const float v = encode_srgb8(cos_l < 1e-10 ? 0.0 : cos_l) / 255.0f;
       pixel(img, i, j) = glm::vec3(v);
@@ -659,6 +659,7 @@ namespace {
 struct NormalCase {
   std::string pov;  // the normal body as POV-Ray reads it
   NormalDesc ours;
+  std::vector<NormalDesc> pool = {};
 };
 
 NormalDesc normal_of(PatternDesc p, double amount, double delta = 0.02) {
@@ -706,6 +707,22 @@ std::vector<NormalCase> deterministic_normal_cases() {
     s.arms = 3;
     add("spiral1 3 bump_size 0.5 scale <0.5,0.8,1> rotate 20*z", normal_of(s, 0.5));
   }
+  {
+    NormalDesc g = normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5);
+    g.slope_map = {{0, 0, 1}, {0.5, 1, 0}, {1, 0, -1}};
+    add("gradient x bump_size 0.5 slope_map { [0 <0,1>] [0.5 <1,0>] [1 <0,-1>] } scale 0.5", g);
+  }
+  {
+    std::vector<NormalDesc> pool = {
+        normal_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))), 0.5),
+        normal_of(with_transform(pattern(PatternKind::onion), scaling(Vec3(0.2))), 0.8)};
+    NormalDesc g = normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(2.0))), 0.5);
+    g.normal_map = {{0, 0}, {1, 1}};
+    cases.push_back(
+        {"gradient x normal_map { [0 ripples bump_size 0.5 scale 0.3] [1 onion bump_size 0.8 scale 0.2] } "
+         "scale 2",
+         g, pool});
+  }
   return cases;
 }
 
@@ -736,7 +753,7 @@ TEST_CASE("povray: deterministic normals agree pixel for pixel", "[pattern][povr
   const auto images = render_pov(bodies);
   REQUIRE(images.has_value());
   for (size_t i = 0; i < cases.size(); i++) {
-    const double share = agreement((*images)[i], render_ours_normal(cases[i].ours));
+    const double share = agreement((*images)[i], render_ours_normal(cases[i].ours, cases[i].pool));
     INFO("normal { " << cases[i].pov << " }: " << share * 100 << "% of pixels within 1/255");
     CHECK(share >= 0.99);
     if (std::getenv("SOLIDRAY_PATTERN_REPORT"))
