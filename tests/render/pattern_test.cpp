@@ -338,6 +338,56 @@ TEST_CASE("noise: range and statistics match POV-Ray's generator 2", "[pattern]"
   CHECK(noise({0.0, 0.0, 0.0}) == noise({4096.0, 0.0, 0.0}));  // POV's lattice period
 }
 
+TEST_CASE("noise patterns: value statistics match POV-Ray's", "[pattern]") {
+  // mean and sd of each pattern over 4000 random points in [-50,50]^3, printed by povray 3.7.0.10
+  // (#debug of function { pattern { ... } }); ours use other points and our own random table.
+  struct Reference {
+    const char* name;
+    PatternDesc pattern;
+    double mean, sd;
+  };
+  PatternDesc turbulent = pattern(PatternKind::bozo);
+  turbulent.has_turbulence = true;
+  turbulent.turbulence.amount = Vec3(0.5);
+  PatternDesc solid = pattern(PatternKind::crackle);
+  solid.crackle_solid = true;
+  const Reference refs[] = {{"bozo", pattern(PatternKind::bozo), 0.5072, 0.1275},
+                            {"granite", pattern(PatternKind::granite), 0.3980, 0.1599},
+                            {"wrinkles", pattern(PatternKind::wrinkles), 0.5112, 0.1428},
+                            {"dents", pattern(PatternKind::dents), 0.1553, 0.1087},
+                            {"agate", pattern(PatternKind::agate), 0.5486, 0.3427},
+                            {"bozo turbulence 0.5", turbulent, 0.5071, 0.1200},
+                            {"crackle solid", solid, 0.5071, 0.1264}};
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-50, 50);
+  std::vector<Vec3> points(20000);
+  for (Vec3& p : points) p = Vec3(u(rng), u(rng), u(rng));
+  for (const Reference& r : refs) {
+    double s = 0, s2 = 0;
+    for (const Vec3& p : points) {
+      const double v = pattern_value(r.pattern, p);
+      s += v;
+      s2 += v * v;
+    }
+    const double mean = s / points.size(), sd = std::sqrt(s2 / points.size() - mean * mean);
+    INFO(r.name << ": mean " << mean << " (POV " << r.mean << "), sd " << sd << " (POV " << r.sd << ")");
+    CHECK(mean == Approx(r.mean).margin(0.012));
+    CHECK(sd == Approx(r.sd).margin(0.012));
+  }
+  // The x component of 3-octave vector turbulence: POV mean -0.031, sd 0.300.
+  Turbulence three;
+  three.octaves = 3;
+  double s = 0, s2 = 0;
+  for (const Vec3& p : points) {
+    const double v = dturbulence(p, three).x;
+    s += v;
+    s2 += v * v;
+  }
+  const double mean = s / points.size();
+  CHECK(mean == Approx(-0.031).margin(0.015));
+  CHECK(std::sqrt(s2 / points.size() - mean * mean) == Approx(0.300).margin(0.015));
+}
+
 TEST_CASE("noise: generator 3 and cell hashes reproduce POV-Ray's values", "[pattern]") {
   // Values printed by povray 3.7.0.10 with #debug str(f(x,y,z),0,14) of function{pattern{...}}.
   const Vec3 p{0.3, -1.7, 2.2};
