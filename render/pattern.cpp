@@ -1,0 +1,586 @@
+#include "render/pattern.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "render/noise.h"
+
+namespace solidray {
+namespace {
+
+// POV-Ray's EPSILON, used by several patterns to nudge lattice boundaries.
+constexpr double kEpsilon = 1e-10;
+
+// Fraction of v in [0,1), computed the way POV's brick does (truncate, then wrap negatives).
+double brick_frac(double v) {
+  double f = v - static_cast<double>(static_cast<int>(v));
+  if (f < 0.0) f += 1.0;
+  return f;
+}
+
+double brick(const Vec3& p, const PatternDesc& d) {
+  // POV stores the mortar 2*EPSILON thinner than written and shifts the lattice by it.
+  const double mortar = d.mortar - 2.0 * kEpsilon;
+  const Vec3 q = p + Vec3(kEpsilon + mortar);
+  const Vec3 size = d.brick_size;
+  const Vec3 m = Vec3(mortar) / size;
+  // Horizontal mortar layers.
+  if (brick_frac(q.y / size.y) <= m.y) return 0.0;
+  // Which course (odd/even) decides the offset of the vertical joints.
+  const bool upper = brick_frac(q.y / size.y * 0.5) > 0.5;
+  if (!upper && brick_frac(q.x / size.x) <= m.x) return 0.0;
+  if (upper && brick_frac(q.x / size.x + 0.5) <= m.x) return 0.0;
+  if (upper && brick_frac(q.z / size.z) <= m.z) return 0.0;
+  if (!upper && brick_frac(q.z / size.z + 0.5) <= m.z) return 0.0;
+  return 1.0;
+}
+
+double checker(const Vec3& p) {
+  const int v =
+      static_cast<int>(std::floor(p.x + kEpsilon) + std::floor(p.y + kEpsilon) + std::floor(p.z + kEpsilon));
+  return (v & 1) ? 1.0 : 0.0;
+}
+
+double cells(const Vec3& p) {
+  const int h =
+      hash3d(static_cast<int>(std::floor(p.x + kEpsilon)), static_cast<int>(std::floor(p.y + kEpsilon)),
+             static_cast<int>(std::floor(p.z + kEpsilon)));
+  return std::min(pattern_random(static_cast<std::uint32_t>(h)), 1.0);
+}
+
+// The 81 cube offsets within a "3D knight move" of a cell: POV's set, the 27 inner cubes first
+// so that the 54 outer ones can usually be skipped.
+const std::array<glm::ivec3, 81>& crackle_offsets() {
+  static const std::array<glm::ivec3, 81> table = [] {
+    std::array<glm::ivec3, 81> t{};
+    int n = 0;
+    for (int pass = 0; pass < 2; pass++)
+      for (int x = -2; x <= 2; x++)
+        for (int y = -2; y <= 2; y++)
+          for (int z = -2; z <= 2; z++) {
+            const int twos = (std::abs(x) == 2) + (std::abs(y) == 2) + (std::abs(z) == 2);
+            if (twos == pass) t[n++] = {x, y, z};
+          }
+    return t;
+  }();
+  return table;
+}
+
+// The random feature point of a unit cube (one per cube, POV's IntPickInCube).
+Vec3 cube_point(int x, int y, int z) {
+  const auto seed = static_cast<std::uint32_t>(hash3d(x, y, z));
+  return Vec3(x + pattern_random(seed), y + pattern_random(seed + 1), z + pattern_random(seed + 2));
+}
+
+double crackle(const Vec3& p, const PatternDesc& d) {
+  // Distances to the three nearest feature points, under the chosen metric.
+  const double metric = d.crackle_metric;
+  auto dist = [&](const Vec3& v) {
+    const Vec3 a = glm::abs(v);
+    if (metric == 2.0) return glm::dot(v, v);
+    if (metric == 1.0) return a.x + a.y + a.z;
+    return std::pow(a.x, metric) + std::pow(a.y, metric) + std::pow(a.z, metric);
+  };
+  // floor(x - EPSILON), not a mirrored floor, so there is no seam at the origin.
+  const glm::ivec3 cell(static_cast<int>(std::floor(p.x - kEpsilon)),
+                        static_cast<int>(std::floor(p.y - kEpsilon)),
+                        static_cast<int>(std::floor(p.z - kEpsilon)));
+  double m1 = kInfinity, m2 = kInfinity, m3 = kInfinity;
+  Vec3 nearest(0.0);
+  // Only distances up to the last one that counts matter: m3 if form.z is used, else m2 (or m1).
+  const bool need3 = d.crackle_form.z != 0.0, need2 = need3 || d.crackle_form.y != 0.0 || d.crackle_solid;
+  const auto& offsets = crackle_offsets();
+  for (size_t k = 0; k < offsets.size(); k++) {
+    const glm::ivec3 c = cell + offsets[k];
+    if (k >= 27) {
+      // An outer cube whose nearest possible point is no closer than the bound cannot change
+      // the result (POV's comparisons are strict), so skipping it is exact.
+      const Vec3 lo(c), gap = glm::max(glm::max(lo - p, p - (lo + 1.0)), Vec3(0.0));
+      const double bound = need3 ? m3 : need2 ? m2 : m1;
+      if (dist(gap) >= bound) continue;
+    }
+    const Vec3 q = cube_point(c.x, c.y, c.z);
+    const double s = dist(q - p);
+    if (s < m1) {
+      m3 = m2;
+      m2 = m1;
+      m1 = s;
+      nearest = q;
+    } else if (s < m2) {
+      m3 = m2;
+      m2 = s;
+    } else if (s < m3) {
+      m3 = s;
+    }
+  }
+  if (d.crackle_offset != 0.0) {
+    const double add = metric == 2.0   ? d.crackle_offset * d.crackle_offset
+                       : metric == 1.0 ? d.crackle_offset
+                                       : std::pow(d.crackle_offset, metric);
+    m1 += add;
+    m2 += add;
+    m3 += add;
+  }
+  double v;
+  const Vec3 f = d.crackle_form;
+  if (d.crackle_solid) {
+    v = noise(nearest, d.noise_generator);
+  } else if (metric == 2.0) {
+    v = f.x * std::sqrt(m1) + f.y * std::sqrt(m2) + f.z * std::sqrt(m3);
+  } else if (metric == 1.0) {
+    v = f.x * m1 + f.y * m2 + f.z * m3;
+  } else {
+    v = f.x * std::pow(m1, 1.0 / metric) + f.y * std::pow(m2, 1.0 / metric) +
+        f.z * std::pow(m3, 1.0 / metric);
+  }
+  return std::clamp(v, 0.0, 1.0);
+}
+
+double granite(const Vec3& p, int gen) {
+  double sum = 0.0, freq = 1.0;
+  for (int i = 0; i < 6; i++, freq *= 2.0) {
+    const double n = noise(p * (4.0 * freq), gen);
+    const double t = gen == 1 ? std::fabs(0.5 - n) : std::min(std::fabs(1.0 - 2.0 * n), 0.5);
+    sum += t / freq;
+  }
+  return sum;
+}
+
+double hexagon(const Vec3& p) {
+  // POV maps the plane onto a 6x6 grid of half-width, sqrt(3)/2-high blocks; z < 0 is shifted by
+  // one grid height (not mirrored) and x is mirrored. Values 0, 1, 2 name the three hexagons.
+  constexpr double kXFactor = 0.5, kZFactor = 0.866025404;
+  const double x = std::fabs(p.x);
+  const double z = p.z < 0.0 ? 5.196152424 - std::fabs(p.z) : p.z;
+  double xs = x / kXFactor, zs = z / kZFactor;
+  xs -= std::floor(xs / 6.0) * 6.0;
+  zs -= std::floor(zs / 6.0) * 6.0;
+  const int xm = static_cast<int>(std::floor(xs)) % 6;
+  const int zm = static_cast<int>(std::floor(zs)) % 6;
+  switch (xm) {
+    case 0:
+    case 5:
+      return (zm == 0 || zm == 5) ? 0.0 : (zm <= 2) ? 1.0 : 2.0;
+    case 2:
+    case 3:
+      return (zm <= 1) ? 2.0 : (zm <= 3) ? 0.0 : 1.0;
+    default: {
+      // Blocks cut diagonally by a hexagon edge; flip the negatively sloped ones.
+      double xl = xs - xm;
+      const double zl = zs - zm;
+      if ((xm + zm) % 2 == 1) xl = 1.0 - xl;
+      if (xl == 0.0) xl = 0.0001;
+      const bool below = zl / xl < 1.0;
+      const int r = zm % 3;  // 0/3, 1/4, 2/5 behave alike
+      if (below) return r == 0 ? 0.0 : r == 2 ? 1.0 : 2.0;
+      return r == 0 ? 2.0 : r == 2 ? 0.0 : 1.0;
+    }
+  }
+}
+
+double radial(const Vec3& p) {
+  if (std::fabs(p.x) < 0.001 && std::fabs(p.z) < 0.001) return 0.25;
+  return 0.25 + (std::atan2(p.x, p.z) + kPi) / (2.0 * kPi);
+}
+
+// Angle about the z axis in [0, 2pi), measured POV's way (from -y, through +x).
+double spiral_phi(double x, double y, double rad) {
+  if (rad == 0.0) return 0.0;
+  return x < 0.0 ? 1.5 * kPi - std::asin(y / rad) : 0.5 * kPi + std::asin(y / rad);
+}
+
+// Turbulence added by marble and the spirals: turbulence.x times the fractal noise sum.
+double turb_term(const PatternDesc& d, const Vec3& p) {
+  return d.has_turbulence ? d.turbulence.amount.x * turbulence(p, d.turbulence, d.noise_generator) : 0.0;
+}
+
+double spiral(const Vec3& p, const PatternDesc& d, bool second) {
+  const double turb = turb_term(d, p);
+  const double rad = std::sqrt(p.x * p.x + p.y * p.y);
+  const double phi = spiral_phi(p.x, p.y, rad);
+  const double v = p.z + rad + d.arms * phi / (2.0 * kPi) + turb;
+  return second ? triangle_wave(rad) + triangle_wave(v) : v;
+}
+
+double ripples(const Vec3& p, const PatternDesc& d) {
+  const int n = std::max(d.number_of_waves, 1);
+  double sum = 0.0;
+  for (int i = 0; i < n; i++) {
+    double len = glm::length(p - wave_source(i));
+    if (len == 0.0) len = 1.0;
+    sum += cycloidal(len * d.frequency + d.phase);
+  }
+  return 0.5 * (1.0 + sum / n);
+}
+
+double waves(const Vec3& p, const PatternDesc& d) {
+  const int n = std::max(d.number_of_waves, 1);
+  double sum = 0.0;
+  for (int i = 0; i < n; i++) {
+    double len = glm::length(p - wave_source(i));
+    if (len == 0.0) len = 1.0;
+    const double f = wave_frequency(i);
+    sum += cycloidal(len * d.frequency * f + d.phase) / f;
+  }
+  return 0.2 * (2.5 + sum / n);
+}
+
+double wood(const Vec3& p, const PatternDesc& d) {
+  Vec3 q(p.x, p.y, 0.0);
+  if (d.has_turbulence) {
+    // Wood bends its rings with the vector turbulence rather than warping the point.
+    const Vec3 t = dturbulence(p, d.turbulence);
+    q.x += cycloidal((p.x + t.x) * d.turbulence.amount.x);
+    q.y += cycloidal((p.y + t.y) * d.turbulence.amount.y);
+  }
+  return glm::length(q);
+}
+
+double wrinkles(const Vec3& p, int gen) {
+  auto octave = [gen](const Vec3& q) {
+    const double n = noise(q, gen);
+    return gen > 1 ? std::clamp(2.0 * n - 0.5, 0.0, 1.0) : n;
+  };
+  double value = octave(p), lambda = 2.0, omega = 0.5;
+  for (int i = 1; i < 10; i++, lambda *= 2.0, omega *= 0.5) value += omega * octave(p * lambda);
+  return value / 2.0;
+}
+
+double agate(const Vec3& p, const PatternDesc& d) {
+  const double turb = d.agate_turb * turbulence(p, d.turbulence, d.noise_generator);
+  double v = 0.5 * (cycloidal(1.3 * turb + 1.1 * p.z) + 1.0);
+  if (v < 0.0) return 0.0;
+  return std::pow(std::min(1.0, v), 0.77);
+}
+
+// POV's density ramp for planar/spherical/cylindrical/boxed: 1 at the centre, 0 from distance 1
+// on, and 1 again for negative input (never happens for distances).
+double density_ramp(double r) { return r < 0.0 ? 1.0 : r > 1.0 ? 0.0 : 1.0 - r; }
+
+// The pattern function proper, before frequency, phase and wave type.
+double raw_value(const PatternDesc& d, const Vec3& p) {
+  const int gen = d.noise_generator;
+  switch (d.kind) {
+    case PatternKind::solid:
+      return 0.0;
+    case PatternKind::agate:
+      return agate(p, d);
+    case PatternKind::bozo:
+    case PatternKind::spotted:
+    case PatternKind::bumps:
+      return noise(p, gen);
+    case PatternKind::brick:
+      return brick(p, d);
+    case PatternKind::cells:
+      return cells(p);
+    case PatternKind::checker:
+      return checker(p);
+    case PatternKind::crackle:
+      return crackle(p, d);
+    case PatternKind::dents: {
+      const double n = noise(p, gen);
+      return n * n * n;
+    }
+    case PatternKind::gradient: {
+      const double v = glm::dot(p, d.gradient);
+      return v > 1.0 ? std::fmod(v, 1.0) : v;
+    }
+    case PatternKind::granite:
+      return granite(p, gen);
+    case PatternKind::hexagon:
+      return hexagon(p);
+    case PatternKind::leopard: {
+      const double s = (std::sin(p.x) + std::sin(p.y) + std::sin(p.z)) / 3.0;
+      return s * s;
+    }
+    case PatternKind::marble:
+      return p.x + turb_term(d, p);
+    case PatternKind::onion:
+      return std::fmod(glm::length(p), 1.0);
+    case PatternKind::radial:
+      return radial(p);
+    case PatternKind::ripples:
+      return ripples(p, d);
+    case PatternKind::spiral1:
+      return spiral(p, d, false);
+    case PatternKind::spiral2:
+      return spiral(p, d, true);
+    case PatternKind::waves:
+      return waves(p, d);
+    case PatternKind::wood:
+      return wood(p, d);
+    case PatternKind::wrinkles:
+      return wrinkles(p, gen);
+    case PatternKind::planar:
+      return density_ramp(std::fabs(p.y));
+    case PatternKind::spherical:
+      return density_ramp(glm::length(p));
+    case PatternKind::cylindrical:
+      return density_ramp(std::sqrt(p.x * p.x + p.z * p.z));
+    case PatternKind::boxed:
+      return density_ramp(std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
+  }
+  return 0.0;
+}
+
+Color lerp_color(const Color& a, const Color& b, double f) {
+  return {a.rgb + f * (b.rgb - a.rgb), a.filter + f * (b.filter - a.filter),
+          a.transmit + f * (b.transmit - a.transmit)};
+}
+
+const std::vector<ColorMapEntry>& cached_default_map(PatternKind kind) {
+  // One constant default map per pattern kind, built once.
+  static const auto maps = [] {
+    std::array<std::vector<ColorMapEntry>, kPatternKindCount> m;
+    for (size_t k = 0; k < m.size(); k++) m[k] = default_color_map(static_cast<PatternKind>(k));
+    return m;
+  }();
+  return maps[static_cast<size_t>(kind)];
+}
+
+Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth) {
+  if (pig.pattern.kind == PatternKind::solid) return pig.color;
+  const Vec3 tp = pattern_point(pig.pattern, point);
+  const double value = pattern_value_local(pig.pattern, tp);
+  if (pig.pigment_map.empty()) {
+    return color_map_lookup(pig.color_map.empty() ? cached_default_map(pig.pattern.kind) : pig.color_map,
+                            value);
+  }
+  // Sub-pigments see the point in this pigment's pattern space, as in POV-Ray.
+  auto sub = [&](int index) {
+    if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return Color{};
+    return pigment_at(pool[index], pool, tp, depth + 1);
+  };
+  const MapSpan span = map_span(pig.pigment_map, value);
+  const Color c = sub(pig.pigment_map[span.cur].pigment);
+  if (span.prev == span.cur) return c;
+  return lerp_color(sub(pig.pigment_map[span.prev].pigment), c, span.weight);
+}
+
+// The four sample directions of POV's numeric pattern normals (a regular tetrahedron).
+constexpr Vec3 kPyramid[4] = {{0.942809041, -0.333333333, 0.0},
+                              {-0.471404521, -0.333333333, 0.816496581},
+                              {-0.471404521, -0.333333333, -0.816496581},
+                              {0.0, 1.0, 0.0}};
+
+// Displacement of the pattern-space normal by the special normal forms; false for other kinds.
+bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
+  const PatternDesc& d = nd.pattern;
+  switch (d.kind) {
+    case PatternKind::bumps:
+      n += nd.amount * dnoise(p);
+      return true;
+    case PatternKind::dents: {
+      const double v = noise(p, d.noise_generator);
+      n += (v * v * v * nd.amount) * dnoise(p);
+      return true;
+    }
+    case PatternKind::ripples:
+    case PatternKind::waves: {
+      const int count = std::max(d.number_of_waves, 1);
+      const bool is_waves = d.kind == PatternKind::waves;
+      for (int i = 0; i < count; i++) {
+        const Vec3 v = p - wave_source(i);
+        double len = glm::length(v);
+        if (len == 0.0) len = 1.0;
+        const double f = is_waves ? wave_frequency(i) : 1.0;
+        const double s = cycloidal(len * d.frequency * f + d.phase) * nd.amount / f;
+        n += (s / (len * count)) * v;
+      }
+      return true;
+    }
+    case PatternKind::wrinkles: {
+      Vec3 sum(0.0);
+      double scale = 1.0;
+      for (int i = 0; i < 10; i++, scale *= 2.0) sum += glm::abs(dnoise(p * scale) / scale);
+      n += nd.amount * sum;
+      return true;
+    }
+    default:
+      return false;
+  }
+}
+
+// One warp stage applied to a point on its way into pattern space.
+Vec3 apply_warp(const WarpDesc& w, const Vec3& p) {
+  switch (w.kind) {
+    case WarpKind::transform:
+      return apply_point(w.transform.inv, p);
+    case WarpKind::turbulence:
+      return p + dturbulence(p, w.turbulence) * w.turbulence.amount;
+    case WarpKind::repeat: {
+      // Tile along one axis; odd tiles are mirrored by `flip` and every tile shifted by `offset`.
+      const int a = w.repeat_axis;
+      const float block =
+          static_cast<float>(std::floor(p[a] / w.repeat_width));  // POV keeps it in single precision
+      Vec3 r = p;
+      r[a] = p[a] - block * w.repeat_width;
+      if (static_cast<int>(block) & 1) {
+        r *= w.repeat_flip;
+        if (w.repeat_flip[a] < 0) r[a] = w.repeat_width + r[a];
+      }
+      return r + static_cast<double>(block) * w.repeat_offset;
+    }
+  }
+  return p;
+}
+
+// Normal into pattern space (POV's Warp_Normal): through every transform, outermost first.
+Vec3 warp_normal(const PatternDesc& d, Vec3 n) {
+  n = glm::transpose(glm::dmat3(d.transform.m)) * n;
+  for (auto w = d.warps.rbegin(); w != d.warps.rend(); ++w)
+    if (w->kind == WarpKind::transform) n = glm::transpose(glm::dmat3(w->transform.m)) * n;
+  return n;
+}
+
+// Normal back out of pattern space (POV's UnWarp_Normal), innermost transform first.
+Vec3 unwarp_normal(const PatternDesc& d, Vec3 n) {
+  for (const WarpDesc& w : d.warps)
+    if (w.kind == WarpKind::transform) n = glm::transpose(glm::dmat3(w.transform.inv)) * n;
+  return glm::transpose(glm::dmat3(d.transform.inv)) * n;
+}
+
+// POV's slope_map: the pattern value becomes a height through a cubic Hermite spline between the
+// entries' (height, slope) pairs.
+double slope_map_value(const std::vector<SlopeMapEntry>& map, double value) {
+  if (map.empty()) return value;
+  const MapSpan span = map_span(map, value);
+  const SlopeMapEntry& a = map[span.prev];
+  const SlopeMapEntry& b = map[span.cur];
+  if (span.prev == span.cur) return b.height;
+  const double t = span.weight, t2 = t * t, t3 = t2 * t;
+  return t3 * (a.slope + b.slope + 2.0 * (a.height - b.height)) -
+         t2 * (2.0 * a.slope + b.slope + 3.0 * (a.height - b.height)) + t * a.slope + a.height;
+}
+
+Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
+  const double len = glm::length(v);
+  return len > 0.0 ? v / len : fallback;
+}
+
+// Perturbed unit normal; `point` and `n` are in the space of whatever contains this normal (world
+// space at the top, the parent's pattern space inside a normal_map), and so is the result.
+Vec3 perturb_at(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const Vec3& point, const Vec3& n,
+                int depth) {
+  const PatternDesc& d = nd.pattern;
+  if (d.kind == PatternKind::solid) return n;
+  // Into pattern space: normals map with the transpose of world_from_pattern.
+  Vec3 pn = glm::normalize(warp_normal(d, n));
+  const Vec3 tp = pattern_point(d, point);
+  if (!nd.normal_map.empty()) {
+    // Blend the two neighbouring entries' normals, each perturbed in this pattern's space.
+    auto sub = [&](int index) {
+      if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return pn;
+      return perturb_at(pool[index], pool, tp, pn, depth + 1);
+    };
+    const MapSpan span = map_span(nd.normal_map, pattern_value_local(d, tp));
+    const Vec3 cur = sub(nd.normal_map[span.cur].normal);
+    pn = span.prev == span.cur
+             ? cur
+             : (1.0 - span.weight) * sub(nd.normal_map[span.prev].normal) + span.weight * cur;
+  } else if (!special_normal(nd, tp, pn)) {
+    // Numeric form: sample the pattern at four tetrahedral offsets around the warped point.
+    const double amount = nd.amount * -5.0 * (0.02 / nd.delta);
+    for (const Vec3& v : kPyramid) {
+      pn += (slope_map_value(nd.slope_map, pattern_value_local(d, tp + nd.delta * v)) * amount) * v;
+    }
+  }
+  return unit_or(unwarp_normal(d, unit_or(pn, pn)), n);
+}
+
+}  // namespace
+
+Vec3 pattern_point(const PatternDesc& d, const Vec3& world_point) {
+  // POV keeps warps as a list applied from the last written to the first: the outer transforms,
+  // then each warp{} block and transform stage backwards, then the classic turbulence.
+  Vec3 p = apply_point(d.transform.inv, world_point);
+  for (auto w = d.warps.rbegin(); w != d.warps.rend(); ++w) p = apply_warp(*w, p);
+  // Classic turbulence is a warp after the transforms, except for marble and wood, which use it
+  // inside the pattern. (Agate and the spirals use it both ways, as in POV-Ray.)
+  const bool warp = d.has_turbulence && d.kind != PatternKind::marble && d.kind != PatternKind::wood &&
+                    d.turbulence.amount != Vec3(0.0);
+  if (warp) p += dturbulence(p, d.turbulence) * d.turbulence.amount;
+  return p;
+}
+
+double pattern_value_local(const PatternDesc& d, const Vec3& p) {
+  double v = raw_value(d, p);
+  // POV wraps with 1.00001 rather than 1, so a ramp reaches its last colour before repeating.
+  if (d.frequency != 0.0) v = std::fmod(v * d.frequency + d.phase, 1.00001);
+  if (v < 0.0) v -= std::floor(v);
+  switch (d.wave) {
+    case WaveType::ramp:
+      break;
+    case WaveType::sine:
+      v = (1.0 + cycloidal(v)) * 0.5;
+      break;
+    case WaveType::triangle:
+      v = triangle_wave(v);
+      break;
+    case WaveType::scallop:
+      v = std::fabs(cycloidal(v * 0.5));
+      break;
+    case WaveType::cubic:
+      v = v * v * (3.0 - 2.0 * v);
+      break;
+    case WaveType::poly:
+      v = std::pow(v, d.exponent);
+      break;
+  }
+  return v;
+}
+
+double pattern_value(const PatternDesc& d, const Vec3& world_point) {
+  return pattern_value_local(d, pattern_point(d, world_point));
+}
+
+Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value) {
+  if (map.empty()) return Color{};
+  const MapSpan span = map_span(map, value);
+  if (span.prev == span.cur) return map[span.cur].color;
+  return lerp_color(map[span.prev].color, map[span.cur].color, span.weight);
+}
+
+Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool,
+                       const Vec3& world_point) {
+  return pigment_at(pigment, pool, world_point, 0);
+}
+
+bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool) {
+  constexpr double kFilterEpsilon = 1e-10;  // POV's EPSILON test on |filter| and |transmit|
+  auto clear = [](const Color& c) {
+    return std::fabs(c.filter) > kFilterEpsilon || std::fabs(c.transmit) > kFilterEpsilon;
+  };
+  // Walk the pigment tree iteratively; the depth cap guards against cyclic pools.
+  std::vector<std::pair<const PigmentDesc*, int>> todo{{&pigment, 0}};
+  while (!todo.empty()) {
+    const auto [pig, depth] = todo.back();
+    todo.pop_back();
+    if (pig->pattern.kind == PatternKind::solid) {
+      if (clear(pig->color)) return true;
+      continue;
+    }
+    if (pig->pigment_map.empty()) {
+      const auto& map = pig->color_map.empty() ? cached_default_map(pig->pattern.kind) : pig->color_map;
+      for (const ColorMapEntry& e : map)
+        if (clear(e.color)) return true;
+      continue;
+    }
+    for (const PigmentMapEntry& e : pig->pigment_map)
+      if (e.pigment >= 0 && e.pigment < static_cast<int>(pool.size()) && depth < 64)
+        todo.push_back({&pool[e.pigment], depth + 1});
+  }
+  return false;
+}
+
+Vec3 perturb_normal(const NormalDesc& nd, const Vec3& world_point, const Vec3& n) {
+  return perturb_normal(nd, {}, world_point, n);
+}
+
+Vec3 perturb_normal(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const Vec3& world_point,
+                    const Vec3& n) {
+  return perturb_at(nd, pool, world_point, n, 0);
+}
+
+}  // namespace solidray
