@@ -124,7 +124,7 @@ struct PigmentDesc {
 };
 
 // Index value meaning "no normal".
-constexpr int kNoNormal = -1;
+constexpr int kNoNormalDesc = -1;
 
 // One `slope_map` entry: at pattern value `value`, bump height `height` with slope `slope`.
 struct SlopeMapEntry {
@@ -136,7 +136,7 @@ struct SlopeMapEntry {
 // One `normal_map` entry: at pattern value `value`, the normal `pool[normal]`.
 struct NormalMapEntry {
   double value = 0.0;
-  int normal = kNoNormal;
+  int normal = kNoNormalDesc;
 };
 
 // normal { ... }: a normal perturbation by a pattern with a bump size.
