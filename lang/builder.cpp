@@ -1,6 +1,7 @@
 // Turns the parsed object trees into the flat SceneDesc: shapes by index, one Material per
 // distinct texture/interior, textures inherited down CSG trees, lights collected from anywhere.
 #include "lang/parser_impl.h"
+#include "lang/patterns.h"
 
 #include <map>
 
@@ -37,7 +38,9 @@ struct Builder {
       scene.lights.push_back(l);
       return kNoShape;
     }
-    const auto& tex = n.texture ? n.texture : inherited_tex;
+    // A node's own texture lives in its parent's space: the parents' transforms move it to the
+    // world; an inherited texture is already there.
+    const auto tex = n.texture ? transform_texture(n.texture, parents) : inherited_tex;
     const ObjectNode* interior = n.interior ? &n : inherited_interior;
     Shape s;
     s.geom = *n.geom;

@@ -27,6 +27,7 @@ const char* type_name(const Value& v) {
     case 13: return "camera";
     case 14: return "macro";
     case 15: return "unsupported feature";
+    case 16: return "colour map";
   }
   return "value";
 }

@@ -1,6 +1,7 @@
 // Built-in constants and functions of the expression language, arrays, and the right-hand side of
 // #declare (any value: expression, object, pigment, texture, array, ...).
 #include "lang/expressions.h"
+#include "lang/patterns.h"
 
 #include <algorithm>
 #include <cmath>
@@ -343,7 +344,7 @@ void parse_array_init(Parser& p, ArrayValue& a, size_t dim, size_t base, const P
 bool is_unsupported_value_keyword(std::string_view w) {
   static constexpr std::string_view kWords[] = {
       "function", "spline", "media", "density", "fog", "rainbow", "sky_sphere", "photons", "interior_texture",
-      "color_map", "colour_map", "pigment_map", "normal_map", "slope_map", "texture_map", "density_map",
+      "pigment_map", "normal_map", "slope_map", "texture_map", "density_map",
       "material_map", "radiosity", "light_group"};
   return std::find(std::begin(kWords), std::end(kWords), w) != std::end(kWords);
 }
@@ -376,6 +377,12 @@ Value Parser::parse_rvalue() {
       return Value{tex, l};
     }
     if (w == "interior") { next(); return Value{parse_interior(t, Interior{}), l}; }
+    if (w == "color_map" || w == "colour_map") {
+      next();
+      auto map = std::make_shared<ColorMapValue>();
+      map->entries = parse_color_map(*this, t);
+      return Value{std::shared_ptr<const ColorMapValue>(map), l};
+    }
     if (w == "material") { next(); return Value{parse_material(t), l}; }
     if (w == "normal") { next(); return Value{parse_normal(t), l}; }
     if (w == "camera") { next(); return Value{parse_camera(t), l}; }

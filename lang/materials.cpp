@@ -1,6 +1,7 @@
 // Materials: pigment, finish, texture, interior, material and normal blocks, with POV-Ray 3.7's
 // defaults. Patterns are recognised and skipped; using one reports that it is not supported yet.
 #include "lang/expressions.h"
+#include "lang/patterns.h"
 
 #include <algorithm>
 
@@ -61,14 +62,22 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
       next();
       return pg;
     }
-    if (k.tok.kind == TokenKind::keyword && in(kPatterns, w)) {
+    Pigment& pig = pg->pigment;
+    if (k.tok.kind == TokenKind::keyword && is_supported_pattern(w)) {
+      next();
+      pig.pattern = PatternDesc{};
+      pig.color_map.clear();
+      parse_pattern_start(*this, k, pig.pattern, &pig.color_map);
+      continue;
+    }
+    if (k.tok.kind == TokenKind::keyword && in(kPatterns, w) && w != "color_map" && w != "colour_map") {
       next();
       if (!pg->unsupported) pg->unsupported = Unsupported{"pigment pattern '" + std::string(w) + "'", k.tok.loc};
       skip_rest(*this, keyword);
       return pg;
     }
-    if (is_color_start(k)) {
-      pg->pigment.color = to_color(parse_color());
+    if (pig.pattern.kind == PatternKind::solid && is_color_start(k)) {
+      pig.color = to_color(parse_color());
       continue;
     }
     if (k.tok.kind == TokenKind::keyword && (w == "quick_color" || w == "quick_colour")) {
@@ -76,20 +85,12 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
       parse_color();
       continue;
     }
-    if (k.tok.kind == TokenKind::keyword && in(kPatternMods, w)) {
+    if (k.tok.kind == TokenKind::keyword) {
+      // Pattern modifiers and transforms; on a plain colour they change nothing visible.
       next();
-      if (w == "turbulence" || w == "octaves" || w == "omega" || w == "lambda" || w == "frequency" || w == "phase" ||
-          w == "noise_generator" || w == "poly_wave")
-        parse_expression();
-      continue;
+      if (parse_pattern_modifier(*this, k, pig.pattern, &pig.color_map)) continue;
+      unget(k);
     }
-    if (k.tok.kind == TokenKind::keyword && w == "warp") {
-      next();
-      skip_block(k);
-      continue;
-    }
-    Transform ignored;  // a solid colour does not change under transforms
-    if (parse_transform_item(&ignored)) continue;
     next();
     if (k.tok.kind == TokenKind::end_of_file || (k.tok.kind == TokenKind::keyword && is_object_keyword(w)))
       fail_unclosed(keyword, k);
@@ -239,6 +240,8 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       if (w == "normal") {
         NormalValue n = parse_normal(k);
         if (n.unsupported) tex->unsupported = n.unsupported;
+        tex->layers.front().normal = n.normal;
+        tex->layers.front().has_normal = n.has_normal;
         continue;
       }
       if (in(kPatterns, w)) {
@@ -247,8 +250,11 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
         return tex;
       }
       unget(k);
-      Transform ignored;
-      if (parse_transform_item(&ignored)) continue;
+      Transform t;
+      if (parse_transform_item(&t)) {
+        tex = std::const_pointer_cast<TextureValue>(transform_texture(tex, t));
+        continue;
+      }
       next();
     }
     if (k.tok.kind == TokenKind::end_of_file || (k.tok.kind == TokenKind::keyword && is_object_keyword(w)))
@@ -327,14 +333,34 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
     if (!b) fail(keyword.tok, std::string("expected a normal identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
     n = *b;
   }
-  if (at_symbol("}")) {
-    next();
-    return n;
+  for (;;) {
+    PToken k = next();
+    const std::string_view w = k.tok.text;
+    if (is_text(k, "}")) return n;
+    if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, k);
+    if (k.tok.kind == TokenKind::keyword && is_supported_pattern(w)) {
+      n.normal = NormalDesc{};
+      n.has_normal = true;
+      parse_pattern_start(*this, k, n.normal.pattern, nullptr);
+      // An optional strength right after the pattern: bumps 0.5.
+      const PToken after = peek();
+      if (after.tok.kind == TokenKind::number || (after.sym && std::holds_alternative<double>(after.sym->data)) ||
+          is_text(after, "-") || is_text(after, "("))
+        n.normal.amount = parse_float();
+      continue;
+    }
+    if (k.tok.kind == TokenKind::keyword && w == "bump_size") { n.normal.amount = parse_float(); continue; }
+    if (k.tok.kind == TokenKind::keyword && w == "accuracy") { n.normal.delta = parse_float(); continue; }
+    if (k.tok.kind == TokenKind::keyword && (in(kPatterns, w) || w == "slope_map" || w == "normal_map" ||
+                                             w == "bump_map")) {
+      if (!n.unsupported) n.unsupported = Unsupported{"normal '" + std::string(w) + "'", k.tok.loc};
+      skip_rest(*this, keyword);
+      return n;
+    }
+    if (k.tok.kind == TokenKind::keyword && parse_pattern_modifier(*this, k, n.normal.pattern, nullptr)) continue;
+    if (k.sym) fail(k.tok, "'" + std::string(w) + "' is a " + type_name(*k.sym) + "; expected a normal pattern");
+    fail(k.tok, "unexpected " + describe(k.tok) + " in 'normal'");
   }
-  PToken k = peek();
-  n.unsupported = Unsupported{"normal '" + std::string(k.tok.text) + "'", k.tok.loc};
-  skip_block(keyword, true);
-  return n;
 }
 
 }  // namespace solidray

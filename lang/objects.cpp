@@ -1,6 +1,7 @@
 // Scene statements and objects: camera, light_source, global_settings, background, the primitives,
 // CSG, object { IDENT } and the object modifiers.
 #include "lang/expressions.h"
+#include "lang/patterns.h"
 
 #include <algorithm>
 #include <cmath>
@@ -174,7 +175,7 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
       }
       if (w == "normal") {
         NormalValue n = parse_normal(k);
-        if (n.unsupported) fail(k.tok, "camera 'normal' is not supported by solidray yet");
+        if (n.unsupported || n.has_normal) fail(k.tok, "camera 'normal' is not supported by solidray yet");
         continue;
       }
       unget(k);
@@ -332,11 +333,11 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
       }
       if (w == "normal") {
         NormalValue n = p.parse_normal(k);
-        if (n.unsupported) {
-          auto tex = p.texture_copy(node);
-          tex->unsupported = n.unsupported;
-          node.texture = tex;
-        }
+        auto tex = p.texture_copy(node);
+        if (n.unsupported) tex->unsupported = n.unsupported;
+        tex->layers.front().normal = n.normal;
+        tex->layers.front().has_normal = n.has_normal;
+        node.texture = tex;
         continue;
       }
       if (w == "texture") {
@@ -415,7 +416,13 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
       }
       if (w == "interior_texture") p.fail(k.tok, "'interior_texture' is not supported by solidray yet");
       p.unget(k);
-      if (p.parse_transform_item(&node.transform)) continue;
+      Transform t;
+      if (p.parse_transform_item(&t)) {
+        // Transforms move the object and the texture written before them.
+        node.transform = then(node.transform, t);
+        node.texture = transform_texture(node.texture, t);
+        continue;
+      }
       p.next();
     }
     if (k.tok.kind == TokenKind::identifier && k.sym && csg && std::holds_alternative<ObjectPtr>(k.sym->data))

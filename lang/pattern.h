@@ -1,17 +1,21 @@
 // Descriptions of POV-Ray 3.7 patterns, pigments with colour/pigment maps, and normal perturbations.
 // Plain value types only: the parser fills them in, render/pattern.h evaluates them.
 //
-// Wiring note: `Color` still lives in lang/scene.h, so this header includes it. When `Pigment` in
-// scene.h starts holding a `PigmentDesc`, move `Color` up here (or into its own header) and let
-// scene.h include this file instead.
 #pragma once
 
 #include <vector>
 
 #include "geometry/math.h"
-#include "lang/scene.h"
 
 namespace solidray {
+
+// A POV-Ray colour: rgb plus filter (coloured transparency) and transmit (plain transparency).
+struct Color {
+  Vec3 rgb{0.0};
+  double filter = 0.0;
+  double transmit = 0.0;
+};
+
 
 // The pattern keyword. `solid` means no pattern (a plain colour pigment).
 enum class PatternKind {

@@ -3,23 +3,15 @@
 #pragma once
 
 #include "geometry/shapes.h"
+#include "lang/pattern.h"
 
 #include <string>
 #include <vector>
 
 namespace solidray {
 
-// A POV-Ray colour: rgb plus filter (coloured transparency) and transmit (plain transparency).
-struct Color {
-  Vec3 rgb{0.0};
-  double filter = 0.0;
-  double transmit = 0.0;
-};
-
-// pigment { ... }; a solid colour for now (patterns extend this). Default: black.
-struct Pigment {
-  Color color;
-};
+// pigment { ... }: a solid colour or a pattern with its colour map (lang/pattern.h).
+using Pigment = PigmentDesc;
 
 // finish { ... } with POV-Ray 3.7 defaults.
 struct Finish {
@@ -53,6 +45,8 @@ struct Interior {
 struct Texture {
   Pigment pigment;
   Finish finish;
+  NormalDesc normal;
+  bool has_normal = false;  // a normal { } perturbs this layer's shading normal
 };
 
 // What an object's surface and inside look like: layered textures (first = top) and an interior.
@@ -138,6 +132,8 @@ struct SceneDesc {
   std::vector<LightDesc> lights;
   std::vector<Material> materials;  // Shape::material indexes this
   ShapeSet shapes;
+  std::vector<PigmentDesc> pigment_pool;  // the pigments that pigment_map entries name
+  std::vector<NormalDesc> normal_pool;    // the normals that normal_map entries name
   Color background{Vec3(0.0), 0.0, 1.0};  // POV default rgbt <0,0,0,1>: black when composited
   GlobalSettings settings;
   double version = 3.7;

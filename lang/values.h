@@ -39,8 +39,10 @@ struct TextureValue {
   std::optional<Unsupported> unsupported;
 };
 
-// normal { ... }: only an empty or zero-strength normal is supported.
+// normal { ... }: a pattern perturbing the shading normal (has_normal), or nothing.
 struct NormalValue {
+  NormalDesc normal;
+  bool has_normal = false;
   std::optional<Unsupported> unsupported;
 };
 
@@ -82,10 +84,16 @@ struct MacroDef {
 
 struct ArrayValue;
 
+// color_map { ... } declared on its own.
+struct ColorMapValue {
+  std::vector<ColorMapEntry> entries;
+};
+
 using ValueData = std::variant<std::monostate, double, VecValue, std::string, std::shared_ptr<ArrayValue>,
                                ObjectPtr, std::shared_ptr<const PigmentValue>, Finish,
                                std::shared_ptr<const TextureValue>, Interior, std::shared_ptr<const MaterialValue>,
-                               NormalValue, Transform, CameraDesc, std::shared_ptr<const MacroDef>, Unsupported>;
+                               NormalValue, Transform, CameraDesc, std::shared_ptr<const MacroDef>, Unsupported,
+                               std::shared_ptr<const ColorMapValue>>;
 
 // A value with the location of the declaration that produced it.
 struct Value {

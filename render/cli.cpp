@@ -20,6 +20,7 @@ constexpr const char* kUsage =
     "                             [--allow-read DIR]... [--quiet]\n"
     "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]...\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
+    "                              [--min-ssim S [--max-mean-shift L]]\n"
     "       solidray compare --corpus DIR [--out DIR] [--width W] [--height H] [--time-limit S] [--check-only]\n"
     "       solidray --help | --version\n";
 
@@ -48,6 +49,8 @@ constexpr const char* kHelp =
     "  --out DIR          compare: report folder (default compare-<scene>)\n"
     "  --max-bad-share F  compare: largest share of pixels over 8/255 (default 0.005)\n"
     "  --min-psnr DB      compare: smallest PSNR in dB (default 40)\n"
+    "  --min-ssim S       compare: pass on block SSIM >= S and mean colour instead (noise patterns)\n"
+    "  --max-mean-shift L compare: with --min-ssim, largest mean channel difference (default 4/255)\n"
     "  --corpus DIR       compare: every .pov/.scene below DIR, summarised (default out: compare-corpus)\n"
     "  --time-limit S     corpus: seconds per scene and step (default 60)\n"
     "  --check-only       corpus: parse and build only, no renders\n"
@@ -68,6 +71,8 @@ struct Args {
   ParseOptions parse;
   double max_bad_share = 0.005;
   double min_psnr = 40.0;
+  double min_ssim = 0.0;
+  double max_mean_shift = 4.0;
   bool quiet = false;
   std::string corpus;
   double time_limit = 60.0;
@@ -141,6 +146,10 @@ Args parse_args(int argc, char** argv) {
       args.max_bad_share = parse_double(a, value(), 0.0, 1.0);
     } else if (args.command == "compare" && a == "--min-psnr") {
       args.min_psnr = parse_double(a, value(), 0.0, 1000.0);
+    } else if (args.command == "compare" && a == "--min-ssim") {
+      args.min_ssim = parse_double(a, value(), 0.0, 1.0);
+    } else if (args.command == "compare" && a == "--max-mean-shift") {
+      args.max_mean_shift = parse_double(a, value(), 0.0, 255.0);
     } else if (args.command == "compare" && a == "--corpus") {
       args.corpus = value();
     } else if (args.command == "compare" && a == "--time-limit") {
@@ -217,6 +226,8 @@ int run_cli(int argc, char** argv) {
                                            : args.out_dir;
     compare.max_bad_share = args.max_bad_share;
     compare.min_psnr = args.min_psnr;
+    compare.min_ssim = args.min_ssim;
+    compare.max_mean_shift = args.max_mean_shift;
     compare.quiet = args.quiet;
     return run_compare(compare);
   }

@@ -155,6 +155,11 @@ ImageMetrics compare_images(const Image& a, const Image& b) {
     if (worst > 0.5) all.push_back({int(i % a.width), int(i / a.width), worst});
   }
   m.mean_error = n ? sum / (3.0 * n) : 0.0;
+  for (int c = 0; c < 3; c++) {
+    double ma = 0.0, mb = 0.0;
+    for (size_t i = 0; i < n; i++) ma += a.pixels[i][c], mb += b.pixels[i][c];
+    if (n) m.mean_shift = std::max(m.mean_shift, std::abs(ma - mb) / n * 255.0);
+  }
   m.rms = n ? std::sqrt(sum_sq / (3.0 * n)) : 0.0;
   m.psnr = m.rms > 0.0 ? 20.0 * std::log10(255.0 / m.rms) : kInfinity;
   m.share_over_8 = n ? double(over_8) / n : 0.0;
@@ -251,7 +256,9 @@ int run_compare(const CompareRequest& request) {
     return kExitImagesDiffer;
   }
   const ImageMetrics m = compare_images(*pov_image, *our_image);
-  const bool pass = m.share_over_8 <= request.max_bad_share && m.psnr >= request.min_psnr;
+  const bool pass = request.min_ssim > 0.0
+                        ? m.ssim >= request.min_ssim && m.mean_shift <= request.max_mean_shift
+                        : m.share_over_8 <= request.max_bad_share && m.psnr >= request.min_psnr;
 
   const Image heat = diff_heat_map(*pov_image, *our_image);
   // The files hold encoded values; undo the encoding the writer applies so they come out unchanged.
@@ -276,7 +283,8 @@ int run_compare(const CompareRequest& request) {
        << ro.height << ",\n  \"pass\": " << (pass ? "true" : "false") << ",\n  \"mean_error\": " << m.mean_error
        << ",\n  \"max_error\": " << m.max_error << ",\n  \"rms\": " << m.rms << ",\n  \"psnr\": " << psnr
        << ",\n  \"share_over_8\": " << m.share_over_8 << ",\n  \"share_over_1\": " << m.share_over_1
-       << ",\n  \"ssim\": " << m.ssim << ",\n  \"worst\": [";
+       << ",\n  \"ssim\": " << m.ssim << ",\n  \"mean_shift\": " << m.mean_shift << ",\n  \"bar\": \""
+       << (request.min_ssim > 0.0 ? "ssim" : "pixels") << "\",\n  \"worst\": [";
   for (size_t i = 0; i < m.worst.size(); i++)
     json << (i ? ", " : "") << "{\"x\": " << m.worst[i].x << ", \"y\": " << m.worst[i].y
          << ", \"error\": " << m.worst[i].error << "}";
@@ -316,9 +324,9 @@ int run_compare(const CompareRequest& request) {
   {
     std::fprintf(stderr,
                  "%s: %s  over 8/255: %.3f%%  over 1/255: %.3f%%  PSNR: %.2f dB  max: %.0f  SSIM: %.4f  "
-                 "povray %.3f s, solidray %.3f s (%.2fx)\n",
+                 "mean shift: %.2f  povray %.3f s, solidray %.3f s (%.2fx)\n",
                  scene.filename().c_str(), pass ? "match" : "DIFFERS", m.share_over_8 * 100, m.share_over_1 * 100,
-                 m.psnr, m.max_error, m.ssim, pov_wall, times.total, speed);
+                 m.psnr, m.max_error, m.ssim, m.mean_shift, pov_wall, times.total, speed);
     for (size_t i = 0; i < std::min<size_t>(m.worst.size(), pass ? 0 : 5); i++)
       std::fprintf(stderr, "  worst pixel (%d, %d): %.0f/255\n", m.worst[i].x, m.worst[i].y, m.worst[i].error);
     if (!pass) std::fprintf(stderr, "  report: %s\n", (out_dir / "report.html").c_str());

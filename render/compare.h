@@ -18,6 +18,7 @@ struct ImageMetrics {
   double share_over_8 = 0.0;   // share of pixels with a channel differing by more than 8/255
   double share_over_1 = 0.0;   // share of pixels with a channel differing by more than 1/255
   double ssim = 1.0;           // mean SSIM of 8×8 blocks, on luminance
+  double mean_shift = 0.0;     // largest difference of the two images' mean channel values
   struct Worst {
     int x, y;
     double error;
@@ -34,6 +35,10 @@ struct CompareRequest {
   std::string out_dir;           // where povray.png, solidray.png, diff.png, ... go
   double max_bad_share = 0.005;  // at most this share of pixels over 8/255
   double min_psnr = 40.0;        // and at least this PSNR
+  // The looser bar for noise patterns, which cannot match pixel for pixel without POV-Ray's own
+  // random tables: when min_ssim > 0, the images pass on block SSIM and mean colour instead.
+  double min_ssim = 0.0;
+  double max_mean_shift = 4.0;  // in 1/255 units
   bool quiet = false;
 };
 

@@ -20,8 +20,9 @@ double brick_frac(double v) {
 }
 
 double brick(const Vec3& p, const PatternDesc& d) {
-  // POV stores the mortar 2*EPSILON thinner than written and shifts the lattice by it.
-  const double mortar = d.mortar - 2.0 * kEpsilon;
+  // POV stores the mortar 2*EPSILON thinner than written, in single precision (where the
+  // EPSILON vanishes for ordinary widths), and shifts the lattice by it.
+  const double mortar = static_cast<double>(static_cast<float>(d.mortar - 2.0 * kEpsilon));
   const Vec3 q = p + Vec3(kEpsilon + mortar);
   const Vec3 size = d.brick_size;
   const Vec3 m = Vec3(mortar) / size;

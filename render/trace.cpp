@@ -1,5 +1,7 @@
 #include "render/trace.h"
 
+#include "render/pattern.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -27,8 +29,11 @@ uint32_t skip_flags(RayKind kind) {
 
 double max_component(const Vec3& v) { return std::max({v.x, v.y, v.z}); }
 
-// The pigment colour at a point (solid colours only so far).
-Color pigment_at(const Pigment& pigment, const Vec3&) { return pigment.color; }
+// The pigment colour at a world point; pigment_map entries index the scene's pool.
+Color pigment_at(const Pigment& pigment, const std::vector<PigmentDesc>& pool, const Vec3& p) {
+  if (pigment.pattern.kind == PatternKind::solid) return pigment.color;
+  return evaluate_pigment(pigment, pool, p);
+}
 
 // POV-Ray's metallic tint: highlights and reflections take on the surface colour, less so at
 // grazing angles (an approximate Fresnel curve in the angle).
@@ -154,7 +159,7 @@ class Tracer {
       const int material = scene_.geometry.set.shapes[hit->shape].material;
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
       for (const Texture& layer : desc_.materials[material].layers) {
-        const Color c = pigment_at(layer.pigment, hit->point);
+        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, hit->point);
         color *= c.rgb * c.filter + Vec3(c.transmit);
       }
       if (max_component(glm::abs(color)) < kEpsilon) return Vec3(0.0);
@@ -240,9 +245,22 @@ class Tracer {
   // One layer's reflection, traced after all layers and the transmitted ray (POV-Ray's order).
   struct LayerReflection {
     Vec3 reflectivity{0.0};
+    Vec3 normal{0.0};  // the layer's (possibly perturbed) normal
     double weight = 0.0;
     double exponent = 1.0;
   };
+
+  // POV's ComputeReflection: the mirror direction about the layer normal; where a perturbed
+  // normal would send the ray below the true surface, the raw normal fixes it.
+  static Vec3 reflect_dir(const Vec3& d, const Vec3& n, const Vec3& raw) {
+    Vec3 r = d - 2.0 * glm::dot(d, n) * n;
+    const double below = glm::dot(r, raw);
+    if (below < 0.0) {
+      if (glm::dot(r, n) < 0.0) r = d - 2.0 * glm::dot(d, raw) * raw;
+      else r -= 2.0 * below * raw;
+    }
+    return glm::normalize(r);
+  }
 
   Vec3 shade(const Ray& ray, const Hit& hit, RayKind kind, int level, double weight) {
     const int material_index = scene_.geometry.set.shapes[hit.shape].material;
@@ -252,7 +270,7 @@ class Tracer {
     Vec3 n = hit.shading_normal;  // POV-Ray shades smooth triangles with their interpolated normal
     if (glm::dot(n, d) > 0.0) n = -n;  // POV-Ray always shades the side facing the ray
     const Vec3 p = hit.point;
-    const double cos_incidence = -glm::dot(d, n);
+    Vec3 top_normal = n;
     // Is the ray that arrived here travelling inside this object's interior?
     const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
                             ctx_.interiors.end();
@@ -264,9 +282,14 @@ class Tracer {
     int layer_count = 0;
     for (const Texture& layer : material.layers) {
       if (transparency <= desc_.settings.adc_bailout || layer_count == 8) break;
-      const Color c = pigment_at(layer.pigment, p);
+      // The layer's normal: the surface normal, perturbed by the layer's normal pattern.
+      const Vec3 ln = layer.has_normal ? perturb_normal(layer.normal, desc_.normal_pool, p, n) : n;
+      if (layer_count == 0) top_normal = ln;
+      const double cos_incidence = -glm::dot(d, ln);
+      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, p);
       const Finish& f = layer.finish;
       LayerReflection& refl = reflections[layer_count++];
+      refl.normal = ln;
       refl.weight = weight * transparency;
       refl.exponent = f.reflection_exponent;
       refl.reflectivity = reflectivity(f, cos_incidence, material_index, refl.weight);
@@ -274,7 +297,7 @@ class Tracer {
 
       const double opacity = 1.0 - c.filter - c.transmit;
       Vec3 local = c.rgb * (f.ambient * desc_.settings.ambient_light + f.emission) * opacity;
-      if (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0) local += direct_light(f, c, p, n, d, opacity);
+      if (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0) local += direct_light(f, c, p, ln, d, opacity);
       result += local * filter;
 
       filter *= c.rgb * c.filter + Vec3(c.transmit);
@@ -287,21 +310,23 @@ class Tracer {
     bool total_reflection = false;
     if (transparency > desc_.settings.adc_bailout) {
       const double w = weight * std::max({std::abs(filter.r), std::abs(filter.g), std::abs(filter.b)});
-      const Vec3 transmitted = transmit(ray, p, n, material_index, kind, level, w, total_reflection);
+      const Vec3 transmitted = transmit(ray, p, top_normal, n, material_index, kind, level, w, total_reflection);
       Vec3 attenuation(1.0);
       if (ray_inside) attenuation = fade(material.interior, hit.t, false);
       result += total_reflection ? attenuation * transmitted : attenuation * transmitted * filter;
     }
 
-    // Reflections; after total internal reflection the (unperturbed) mirror ray was traced already.
-    if (!total_reflection) {
-      for (int i = 0; i < layer_count; i++) {
-        const LayerReflection& refl = reflections[i];
+    // Reflections; after total internal reflection the mirror ray about the top normal was
+    // traced already, so layers sharing that normal are skipped.
+    for (int i = 0; i < layer_count; i++) {
+      const LayerReflection& refl = reflections[i];
+      if (total_reflection && refl.normal == top_normal) continue;
+      {
         if (max_component(glm::abs(refl.reflectivity)) <= 0.0) continue;
         ctx_.stats.reflected_rays++;
         double depth;
-        Vec3 reflected = trace(Ray{p, glm::normalize(d - 2.0 * glm::dot(d, n) * n)}, RayKind::reflected, level + 1,
-                               refl.weight, depth);
+        Vec3 reflected =
+            trace(Ray{p, reflect_dir(d, refl.normal, n)}, RayKind::reflected, level + 1, refl.weight, depth);
         if (refl.exponent != 1.0) reflected = glm::pow(glm::max(reflected, Vec3(0.0)), Vec3(1.0 / refl.exponent));
         result += refl.reflectivity * reflected;
       }
@@ -382,8 +407,8 @@ class Tracer {
   // The transmitted ray (POV's ComputeRefraction). The interior stack decides the index ratio:
   // entering from outside, leaving the innermost object, leaving an overlap (ratio 1), or
   // entering a nested object — whatever the normal says.
-  Vec3 transmit(const Ray& ray, const Vec3& p, const Vec3& n, int material, RayKind kind, int level, double weight,
-                bool& total_reflection) {
+  Vec3 transmit(const Ray& ray, const Vec3& p, const Vec3& n, const Vec3& raw, int material, RayKind kind, int level,
+                double weight, bool& total_reflection) {
     std::vector<int>& stack = ctx_.interiors;
     // The stack belongs to the ray being traced: the change made here is undone on return.
     int pushed = 0;
@@ -425,8 +450,7 @@ class Tracer {
         total_reflection = true;
         restore();
         ctx_.stats.reflected_rays++;
-        const Vec3 dir = glm::normalize(ray.dir - 2.0 * glm::dot(ray.dir, n) * n);
-        color = trace(Ray{p, dir}, RayKind::reflected, level + 1, weight, depth);
+        color = trace(Ray{p, reflect_dir(ray.dir, n, raw)}, RayKind::reflected, level + 1, weight, depth);
       } else {
         ctx_.stats.refracted_rays++;
         const Vec3 dir = ratio * ray.dir + (ratio * cos_n - std::sqrt(k)) * n;
@@ -469,8 +493,7 @@ RenderScene make_render_scene(SceneDesc desc) {
   scene.opaque.reserve(desc.materials.size());
   for (const Material& m : desc.materials) {
     bool opaque = true;
-    for (const Texture& layer : m.layers)
-      opaque = opaque && layer.pigment.color.filter == 0.0 && layer.pigment.color.transmit == 0.0;
+    for (const Texture& layer : m.layers) opaque = opaque && !pigment_has_filter(layer.pigment, desc.pigment_pool);
     scene.opaque.push_back(opaque);
     scene.all_opaque = scene.all_opaque && opaque;
   }

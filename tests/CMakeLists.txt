@@ -13,10 +13,16 @@ catch_discover_tests(solidray_tests PROPERTIES LABELS unit)
 # One comparison test per scene: solidray against a live POV-Ray render of the same file.
 # The examples are compared too.
 file(GLOB SCENE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/scenes/*.scene ${CMAKE_SOURCE_DIR}/examples/*.scene)
+# Scenes named noise_* use noise patterns, which cannot match POV-Ray pixel for pixel without
+# its own random tables: they pass on block SSIM and mean colour (README, "Tests").
 foreach(scene ${SCENE_FILES})
   get_filename_component(name ${scene} NAME_WE)
+  set(bar "")
+  if(name MATCHES "^noise_")
+    set(bar --min-ssim 0.75 --max-mean-shift 4)
+  endif()
   add_test(NAME scene.${name}
-    COMMAND solidray compare ${scene} --width 160 --height 120 --threads 2 --no-aa --quiet
+    COMMAND solidray compare ${scene} --width 160 --height 120 --threads 2 --no-aa --quiet ${bar}
             --out ${CMAKE_BINARY_DIR}/compare/${name})
   set_tests_properties(scene.${name} PROPERTIES LABELS scene)
 endforeach()
