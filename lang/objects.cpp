@@ -246,11 +246,11 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         // area_light <axis1>, <axis2>, size1, size2
         l.area_light = true;
         l.area_axis1 = p.parse_vector();
-        p.expect_symbol(",", "after the first axis of 'area_light'");
+        p.accept_symbol(",");
         l.area_axis2 = p.parse_vector();
-        p.expect_symbol(",", "after the second axis of 'area_light'");
+        p.accept_symbol(",");
         l.area_size1 = std::max(1, int(p.parse_float()));
-        p.expect_symbol(",", "after the first size of 'area_light'");
+        p.accept_symbol(",");
         l.area_size2 = std::max(1, int(p.parse_float()));
         continue;
       }

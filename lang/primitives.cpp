@@ -9,16 +9,16 @@ namespace solidray {
 
 namespace {
 
-// An optional comma between list items (POV-Ray allows both forms).
+// An optional comma between list items: POV-Ray's commas between parameters are all optional.
 void optional_comma(Parser& p) { p.accept_symbol(","); }
 
 // triangle = "triangle" "{" vector "," vector "," vector ;
 Triangle parse_triangle_points(Parser& p) {
   Triangle t;
   t.p0 = p.parse_vector();
-  p.expect_symbol(",", "between the corners of 'triangle'");
+  p.accept_symbol(",");
   t.p1 = p.parse_vector();
-  p.expect_symbol(",", "between the corners of 'triangle'");
+  p.accept_symbol(",");
   t.p2 = p.parse_vector();
   return t;
 }
@@ -28,7 +28,7 @@ SmoothTriangle parse_smooth_triangle_points(Parser& p) {
   SmoothTriangle t;
   Vec3* slots[6] = {&t.p0, &t.n0, &t.p1, &t.n1, &t.p2, &t.n2};
   for (int i = 0; i < 6; i++) {
-    if (i > 0) p.expect_symbol(",", "between the points and normals of 'smooth_triangle'");
+    if (i > 0) p.accept_symbol(",");
     *slots[i] = p.parse_vector();
   }
   // POV-Ray normalises the vertex normals before interpolating between them.
@@ -181,9 +181,9 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     // cylinder = "cylinder" "{" vector "," vector "," float [ "open" ] ;
     Cylinder c;
     c.base = p.parse_vector();
-    p.expect_symbol(",", "after the base point of 'cylinder'");
+    p.accept_symbol(",");
     c.cap = p.parse_vector();
-    p.expect_symbol(",", "after the cap point of 'cylinder'");
+    p.accept_symbol(",");
     c.radius = p.parse_float();
     c.open = p.accept_keyword("open");
     node.geom = c;
@@ -191,11 +191,11 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     // cone = "cone" "{" vector "," float "," vector "," float [ "open" ] ;
     Cone c;
     c.base = p.parse_vector();
-    p.expect_symbol(",", "after the base point of 'cone'");
+    p.accept_symbol(",");
     c.base_radius = p.parse_float();
-    p.expect_symbol(",", "after the base radius of 'cone'");
+    p.accept_symbol(",");
     c.cap = p.parse_vector();
-    p.expect_symbol(",", "after the cap point of 'cone'");
+    p.accept_symbol(",");
     c.cap_radius = p.parse_float();
     c.open = p.accept_keyword("open");
     node.geom = c;
@@ -203,9 +203,9 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     // disc = "disc" "{" vector "," vector "," float [ "," float ] ;
     Disc d;
     d.center = p.parse_vector();
-    p.expect_symbol(",", "after the centre of 'disc'");
+    p.accept_symbol(",");
     d.normal = p.parse_vector();
-    p.expect_symbol(",", "after the normal of 'disc'");
+    p.accept_symbol(",");
     d.radius = p.parse_float();
     if (p.accept_symbol(",")) d.hole_radius = p.parse_float();
     node.geom = d;
@@ -214,7 +214,7 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     Torus t;
     const PToken at = p.peek();
     t.major = p.parse_float();
-    p.expect_symbol(",", "between the radii of 'torus'");
+    p.accept_symbol(",");
     t.minor = p.parse_float();
     if (t.major < 0.0 || t.minor < 0.0) {
       p.warn(at.tok, "negative radii of 'torus' are taken as positive");
@@ -225,11 +225,11 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     // quadric = "quadric" "{" vector "," vector "," vector "," float ;
     Quadric q;
     q.squares = p.parse_vector();
-    p.expect_symbol(",", "after the squared terms of 'quadric'");
+    p.accept_symbol(",");
     q.mixed = p.parse_vector();
-    p.expect_symbol(",", "after the mixed terms of 'quadric'");
+    p.accept_symbol(",");
     q.linear = p.parse_vector();
-    p.expect_symbol(",", "after the linear terms of 'quadric'");
+    p.accept_symbol(",");
     q.constant = p.parse_float();
     node.geom = q;
   } else if (w == "triangle") {

@@ -93,19 +93,23 @@ std::string read_text(const fs::path& path) {
   return s.str();
 }
 
-// The feature named in a "... is not supported by solidray yet" diagnostic, or "".
+// The feature named in a "... is not supported by solidray yet" diagnostic, or "": the quoted
+// text before "is not supported", without a trailing "(file:line)".
 std::string unsupported_feature(const std::string& log) {
-  const size_t at = log.find("not supported by solidray");
+  const size_t at = log.find("is not supported by solidray");
   if (at == std::string::npos) return "";
   const size_t line_start = log.rfind('\n', at) == std::string::npos ? 0 : log.rfind('\n', at) + 1;
-  const std::string line = log.substr(line_start, at - line_start);
-  for (const char quote : {'`', '\''}) {
-    const size_t open = line.find(quote);
-    if (open == std::string::npos) continue;
-    const size_t close = line.find(quote == '`' ? '`' : '\'', open + 1);
-    if (close != std::string::npos) return line.substr(open + 1, close - open - 1);
+  std::string text = log.substr(line_start, at - line_start);
+  const size_t error = text.find("error: ");
+  if (error != std::string::npos) text = text.substr(error + 7);
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  if (!text.empty() && text.back() == ')') {
+    const size_t open = text.rfind(" (");
+    if (open != std::string::npos) text = text.substr(0, open);
   }
-  return "unnamed feature";
+  if (text.size() >= 2 && (text.front() == '\'' || text.front() == '`') && (text.back() == '\'' || text.back() == '`'))
+    text = text.substr(1, text.size() - 2);
+  return text.empty() ? "unnamed feature" : text;
 }
 
 std::string first_error(const std::string& log) {
