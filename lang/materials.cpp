@@ -240,8 +240,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       if (w == "normal") {
         NormalValue n = parse_normal(k);
         if (n.unsupported) tex->unsupported = n.unsupported;
-        tex->layers.front().normal = n.normal;
-        tex->layers.front().has_normal = n.has_normal;
+        tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
         continue;
       }
       if (in(kPatterns, w)) {

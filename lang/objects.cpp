@@ -335,8 +335,7 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         NormalValue n = p.parse_normal(k);
         auto tex = p.texture_copy(node);
         if (n.unsupported) tex->unsupported = n.unsupported;
-        tex->layers.front().normal = n.normal;
-        tex->layers.front().has_normal = n.has_normal;
+        tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
         node.texture = tex;
         continue;
       }

@@ -193,13 +193,17 @@ std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<cons
                                                       const Transform& t) {
   if (!texture) return texture;
   const bool patterned = std::any_of(texture->layers.begin(), texture->layers.end(), [](const Texture& l) {
-    return l.pigment.pattern.kind != PatternKind::solid || l.has_normal;
+    return l.pigment.pattern.kind != PatternKind::solid || l.normal;
   });
   if (!patterned || is_identity(t)) return texture;
   auto moved = std::make_shared<TextureValue>(*texture);
   for (Texture& layer : moved->layers) {
     if (layer.pigment.pattern.kind != PatternKind::solid) add_transform(layer.pigment.pattern, t);
-    if (layer.has_normal) add_transform(layer.normal.pattern, t);
+    if (layer.normal) {
+      auto normal = std::make_shared<NormalDesc>(*layer.normal);
+      add_transform(normal->pattern, t);
+      layer.normal = normal;
+    }
   }
   return moved;
 }

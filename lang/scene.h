@@ -5,6 +5,7 @@
 #include "geometry/shapes.h"
 #include "lang/pattern.h"
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -45,8 +46,7 @@ struct Interior {
 struct Texture {
   Pigment pigment;
   Finish finish;
-  NormalDesc normal;
-  bool has_normal = false;  // a normal { } perturbs this layer's shading normal
+  std::shared_ptr<const NormalDesc> normal;  // a normal { } perturbing the shading normal, or null
 };
 
 // What an object's surface and inside look like: layered textures (first = top) and an interior.

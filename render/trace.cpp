@@ -283,7 +283,7 @@ class Tracer {
     for (const Texture& layer : material.layers) {
       if (transparency <= desc_.settings.adc_bailout || layer_count == 8) break;
       // The layer's normal: the surface normal, perturbed by the layer's normal pattern.
-      const Vec3 ln = layer.has_normal ? perturb_normal(layer.normal, desc_.normal_pool, p, n) : n;
+      const Vec3 ln = layer.normal ? perturb_normal(*layer.normal, desc_.normal_pool, p, n) : n;
       if (layer_count == 0) top_normal = ln;
       const double cos_incidence = -glm::dot(d, ln);
       const Color c = pigment_at(layer.pigment, desc_.pigment_pool, p);
