@@ -219,6 +219,9 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
   if (auto base = block_base()) {
     auto* b = std::get_if<std::shared_ptr<const TextureValue>>(&base->data);
     if (!b) fail(keyword.tok, std::string("expected a texture identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
+    // texture { IDENT } alone shares the declared texture, so that the objects using it share
+    // one material.
+    if (accept_symbol("}")) return *b;
     *tex = **b;
   }
   for (;;) {
