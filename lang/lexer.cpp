@@ -63,7 +63,7 @@ const std::vector<std::string_view> kKeywords = {
     "statistics", "str", "strcmp", "strength", "strlen", "strlwr", "strupr", "sturm", "substr", "sum",
     "superellipsoid", "switch", "sys", "tan", "tanh", "target", "text", "texture", "texture_list",
     "texture_map", "tga", "thickness", "threshold", "tiff", "tightness", "tile2", "tiles", "tolerance",
-    "toroidal", "torus", "trace", "transform", "translate", "transmit", "triangle", "triangular",
+    "toroidal", "torus", "trace", "transform", "translate", "transmit", "triangle", "triangle_wave", "triangular",
     "true", "ttf", "turb_depth", "turbulence", "type", "u", "u_steps", "ultra_wide_angle", "undef",
     "union", "up", "use_alpha", "use_color", "use_colour", "use_index", "utf8", "uv_indices",
     "uv_mapping", "uv_vectors", "v", "v_steps", "val", "variance", "vaxis_rotate", "vcross", "vdot",

@@ -127,7 +127,8 @@ void parse_pattern_start(Parser& p, const PToken& keyword, PatternDesc& pat, std
   const int count = pat.kind == PatternKind::hexagon ? 3 : 2;
   if (list && (pat.kind == PatternKind::checker || pat.kind == PatternKind::hexagon || pat.kind == PatternKind::brick)) {
     for (int i = 0; i < count; i++) {
-      if (i > 0 && !p.accept_symbol(",")) break;
+      // The comma between the colours is optional.
+      if (i > 0 && !p.accept_symbol(",") && !starts_colour(p.peek())) break;
       const PToken t = p.peek();
       if (!starts_colour(t)) {
         if (is_text(t, "pigment") || is_text(t, "normal") || is_text(t, "texture"))
