@@ -634,7 +634,41 @@ void Parser::parse_statement() {
       if (!is_text(close, "}")) fail_unclosed(t, close);
       return;
     }
-    if (w == "sky_sphere" || w == "fog" || w == "rainbow" || w == "media" || w == "atmosphere") {
+    if (w == "sky_sphere") {
+      // sky_sphere = "sky_sphere" "{" { pigment | "emission" colour | transform } "}" ;
+      expect_open(t);
+      SkySphere sky;
+      for (;;) {
+        PToken k = next();
+        if (is_text(k, "}")) break;
+        if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(t, k);
+        if (is_text(k, "pigment")) {
+          auto pg = parse_pigment(k);
+          if (pg->unsupported)
+            fail(k.tok, "'" + pg->unsupported->feature + "' (" + where(pg->unsupported->loc) +
+                            ") is not supported by solidray yet");
+          sky.pigments.push_back(pg->pigment);
+          continue;
+        }
+        if (is_text(k, "emission")) {
+          VecValue c = parse_color();
+          sky.emission = {c.c[0], c.c[1], c.c[2]};
+          continue;
+        }
+        unget(k);
+        Transform tr;
+        if (parse_transform_item(&tr)) {
+          sky.transform = then(sky.transform, tr);
+          continue;
+        }
+        next();
+        if (k.sym) fail(k.tok, "a declared sky_sphere or '" + std::string(k.tok.text) + "' in 'sky_sphere' is not supported by solidray yet");
+        fail(k.tok, "unexpected " + describe(k.tok) + " in 'sky_sphere'");
+      }
+      scene_.sky_sphere = sky;
+      return;
+    }
+    if (w == "fog" || w == "rainbow" || w == "media" || w == "atmosphere") {
       skip_block(t);
       fail(t.tok, "'" + std::string(w) + "' is not supported by solidray yet");
     }

@@ -6,6 +6,7 @@
 #include "lang/pattern.h"
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -126,6 +127,14 @@ struct GlobalSettings {
   Vec3 ambient_light{1.0};
 };
 
+// sky_sphere { pigment ... [emission C] transforms }: pigments on the unit sphere of directions,
+// the last one written on top, seen by every ray that hits nothing.
+struct SkySphere {
+  std::vector<PigmentDesc> pigments;
+  Vec3 emission{1.0};
+  Transform transform;
+};
+
 // The whole scene.
 struct SceneDesc {
   CameraDesc camera;
@@ -134,7 +143,8 @@ struct SceneDesc {
   ShapeSet shapes;
   std::vector<PigmentDesc> pigment_pool;  // the pigments that pigment_map entries name
   std::vector<NormalDesc> normal_pool;    // the normals that normal_map entries name
-  Color background{Vec3(0.0), 0.0, 1.0};  // POV default rgbt <0,0,0,1>: black when composited
+  Color background{Vec3(0.0), 0.0, 1.0};
+  std::optional<SkySphere> sky_sphere;  // POV default rgbt <0,0,0,1>: black when composited
   GlobalSettings settings;
   double version = 3.7;
   bool has_version = false;  // false: no #version; with no assumed_gamma POV-Ray 3.7 then turns gamma off

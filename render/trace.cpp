@@ -133,7 +133,7 @@ class Tracer {
     ctx_.stats.max_level = std::max(ctx_.stats.max_level, level + 1);
     const std::optional<Hit> hit =
         intersect(scene_.geometry, ray, kMinIsectDepth, kMaxDistance, skip_flags(kind), ctx_.scratch);
-    if (!hit) return desc_.background.rgb;
+    if (!hit) return sky(ray.dir);
     depth = hit->t;
     return shade(ray, *hit, kind, level, weight);
   }
@@ -240,6 +240,21 @@ class Tracer {
       c[3] = area_subset(g, um_hi, vm_hi, u2, v2, level + 1);
     }
     return (c[0] + c[1] + c[2] + c[3]) * 0.25;
+  }
+
+  // What a ray that hits nothing sees (POV-Ray 3.7's ComputeSky): the sky_sphere's pigments, the
+  // last written on top, then the background behind them (its filter and transmit ignored).
+  Vec3 sky(const Vec3& dir) const {
+    if (!desc_.sky_sphere) return desc_.background.rgb;
+    const SkySphere& sky = *desc_.sky_sphere;
+    const Vec3 p = apply_point(sky.transform.inv, dir);
+    Vec3 color(0.0), filter(1.0);
+    for (int i = int(sky.pigments.size()) - 1; i >= 0; i--) {
+      const Color c = pigment_at(sky.pigments[i], desc_.pigment_pool, p);
+      color += c.rgb * (1.0 - c.filter - c.transmit) * filter * sky.emission;
+      filter *= c.rgb * c.filter + Vec3(c.transmit);
+    }
+    return color + desc_.background.rgb * filter;
   }
 
   // One layer's reflection, traced after all layers and the transmitted ray (POV-Ray's order).
