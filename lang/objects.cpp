@@ -668,7 +668,43 @@ void Parser::parse_statement() {
       scene_.sky_sphere = sky;
       return;
     }
-    if (w == "fog" || w == "rainbow" || w == "media" || w == "atmosphere") {
+    if (w == "fog") {
+      // fog = "fog" "{" { fog_item } "}" ;
+      expect_open(t);
+      Fog fog;
+      for (;;) {
+        PToken k = next();
+        const std::string_view fw = k.tok.text;
+        if (is_text(k, "}")) break;
+        if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(t, k);
+        if (fw == "fog_type") {
+          PToken at = peek();
+          fog.type = int(parse_float());
+          if (fog.type != 1 && fog.type != 2) fail(at.tok, "fog_type must be 1 (constant) or 2 (ground fog)");
+          continue;
+        }
+        if (fw == "distance") { fog.distance = parse_float(); continue; }
+        if (fw == "fog_offset") { fog.offset = parse_float(); continue; }
+        if (fw == "fog_alt") { fog.alt = parse_float(); continue; }
+        if (fw == "up") { fog.up = glm::normalize(parse_vector()); continue; }
+        if (fw == "color" || fw == "colour" || fw == "rgb" || fw == "rgbf" || fw == "rgbt" || fw == "rgbft") {
+          unget(k);
+          VecValue c = parse_color();
+          fog.color = Color{{c.c[0], c.c[1], c.c[2]}, c.c[3], c.c[4]};
+          continue;
+        }
+        if (fw == "turbulence" || fw == "turb_depth" || fw == "octaves" || fw == "omega" || fw == "lambda")
+          fail(k.tok, "fog '" + std::string(fw) + "' is not supported by solidray yet");
+        unget(k);
+        Transform ignored;  // transforms of a fog move its (unsupported) turbulence only
+        if (parse_transform_item(&ignored)) continue;
+        next();
+        fail(k.tok, "unexpected " + describe(k.tok) + " in 'fog'");
+      }
+      scene_.fogs.push_back(fog);
+      return;
+    }
+    if (w == "rainbow" || w == "media" || w == "atmosphere") {
       skip_block(t);
       fail(t.tok, "'" + std::string(w) + "' is not supported by solidray yet");
     }

@@ -135,6 +135,17 @@ struct SkySphere {
   Transform transform;
 };
 
+// fog { [fog_type 1|2] distance D color C [fog_offset F] [fog_alt F] [up V] }: constant fog, or
+// ground fog (type 2) whose density falls off above fog_offset along `up`.
+struct Fog {
+  int type = 1;
+  double distance = 0.0;
+  Color color;
+  double offset = 0.0;
+  double alt = 1.0;
+  Vec3 up{0.0, 1.0, 0.0};
+};
+
 // The whole scene.
 struct SceneDesc {
   CameraDesc camera;
@@ -144,7 +155,8 @@ struct SceneDesc {
   std::vector<PigmentDesc> pigment_pool;  // the pigments that pigment_map entries name
   std::vector<NormalDesc> normal_pool;    // the normals that normal_map entries name
   Color background{Vec3(0.0), 0.0, 1.0};
-  std::optional<SkySphere> sky_sphere;  // POV default rgbt <0,0,0,1>: black when composited
+  std::optional<SkySphere> sky_sphere;
+  std::vector<Fog> fogs;  // POV default rgbt <0,0,0,1>: black when composited
   GlobalSettings settings;
   double version = 3.7;
   bool has_version = false;  // false: no #version; with no assumed_gamma POV-Ray 3.7 then turns gamma off

@@ -133,9 +133,10 @@ class Tracer {
     ctx_.stats.max_level = std::max(ctx_.stats.max_level, level + 1);
     const std::optional<Hit> hit =
         intersect(scene_.geometry, ray, kMinIsectDepth, kMaxDistance, skip_flags(kind), ctx_.scratch);
-    if (!hit) return sky(ray.dir);
+    // POV-Ray's fog applies to rays travelling outside every object; a miss is 2e10 away.
+    if (!hit) return with_fog(ray, 2e10, sky(ray.dir));
     depth = hit->t;
-    return shade(ray, *hit, kind, level, weight);
+    return with_fog(ray, hit->t, shade(ray, *hit, kind, level, weight));
   }
 
  private:
@@ -240,6 +241,30 @@ class Tracer {
       c[3] = area_subset(g, um_hi, vm_hi, u2, v2, level + 1);
     }
     return (c[0] + c[1] + c[2] + c[3]) * 0.25;
+  }
+
+  // POV-Ray's ComputeFog: each fog attenuates what lies `width` along the ray and adds its colour.
+  Vec3 with_fog(const Ray& ray, double width, const Vec3& color) const {
+    if (desc_.fogs.empty() || !ctx_.interiors.empty()) return color;
+    Vec3 attenuation(1.0), added(0.0);
+    for (const Fog& fog : desc_.fogs) {
+      if (std::abs(fog.distance) <= kEpsilon) continue;
+      double density = 1.0;
+      if (fog.type == 2) {
+        // Ground fog: density 1 below fog_offset, 1/(1+y²) above it (in fog_alt units); its
+        // integral along the ray is atan.
+        const double start = (glm::dot(ray.origin, fog.up) - fog.offset) / fog.alt;
+        const double end = (glm::dot(ray.origin + ray.dir * width, fog.up) - fog.offset) / fog.alt;
+        if (start <= 0.0) density = end <= 0.0 ? 1.0 : (std::atan(end) - start) / (end - start);
+        else if (end <= 0.0) density = (std::atan(start) - end) / (start - end);
+        else if (std::abs(start - end) > kEpsilon) density = (std::atan(start) - std::atan(end)) / (start - end);
+        else density = 1.0 / (start * start + 1.0);
+      }
+      const double att = std::max(std::exp(-width * density / fog.distance), fog.color.transmit);
+      attenuation *= att * ((1.0 - fog.color.filter) + fog.color.filter * fog.color.rgb);
+      added += (1.0 - att) * fog.color.rgb;
+    }
+    return added + attenuation * color;
   }
 
   // What a ray that hits nothing sees (POV-Ray 3.7's ComputeSky): the sky_sphere's pigments, the
