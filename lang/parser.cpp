@@ -32,6 +32,9 @@ std::optional<SceneDesc> Parser::run(int main_file) {
         if (peek().tok.kind == TokenKind::end_of_file) break;
         parse_statement();
       } catch (const ParseAbort&) {
+        // Inside a loop or a macro the same code runs again and would repeat the error; stop
+        // there (POV-Ray stops at its first error anyway). Elsewhere resume at the next statement.
+        if (in_repeated_code()) throw ParseStop{};
         synchronize();
       }
     }

@@ -203,6 +203,12 @@ class Parser {
   bool path_allowed(const std::string& path) const;
   std::vector<DiagnosticNote> macro_chain() const;
   void synchronize();
+  // True while reading a macro body or a loop body.
+  bool in_repeated_code() const {
+    for (const Frame& f : frames_) if (f.kind == FrameKind::macro) return true;
+    for (const Cond& c : conds_) if (c.kind == CondKind::while_loop || c.kind == CondKind::for_loop) return true;
+    return false;
+  }
   void add_root(ObjectPtr obj, const PToken& at);
   void check_supported(const ObjectNode& obj, const PToken& at, bool direct);
   void build_scene();
