@@ -48,7 +48,7 @@ int precedence_of(const PToken& t, bool in_angle) {
   // Inside < >, a bare '>' closes the vector.
   if (in_angle && t.tok.text == ">") return 0;
   for (const BinaryOp& op : kBinaryOps)
-    if (op.text == t.tok.text) return op.precedence;
+    if (same_text(op.text, t.tok.text)) return op.precedence;
   return 0;
 }
 
@@ -342,16 +342,17 @@ Value ExprParser::primary() {
       if (tok.text == "<") return vector_literal(t);
       break;
     case TokenKind::keyword: {
-      if (auto c = constant(t)) return *c;
-      std::string_view k = tok.text;
-      if (k == "rgb" || k == "rgbf" || k == "rgbt" || k == "rgbft" || k == "srgb" || k == "srgbf" || k == "srgbt" ||
-          k == "srgbft")
+      if (tok.role == KeywordRole::constant) {
+        if (auto c = constant(t)) return *c;
+      } else if (tok.role == KeywordRole::color) {
+        if (tok.text == "color" || tok.text == "colour") {
+          p.unget(t);
+          return Value{p.parse_color(), tok.loc};
+        }
         return color_term(t);
-      if (k == "color" || k == "colour") {
-        p.unget(t);
-        return Value{p.parse_color(), tok.loc};
+      } else if (tok.role == KeywordRole::function) {
+        if (auto f = function(t)) return *f;
       }
-      if (auto f = function(t)) return *f;
       break;
     }
     case TokenKind::identifier: {

@@ -81,6 +81,27 @@ const std::vector<std::string_view> kDirectives = {
     "switch", "undef", "version", "warning", "while", "write",
 };
 
+// Keywords that are constants, built-in functions and colour terms in expressions.
+KeywordRole keyword_role(std::string_view w) {
+  static const std::unordered_set<std::string_view> kConstants = {
+      "pi", "true", "yes", "on", "false", "no", "off", "x", "y", "z", "t", "u", "v", "clock", "clock_delta",
+      "clock_on", "initial_clock", "final_clock", "frame_number", "initial_frame", "final_frame", "image_width",
+      "image_height", "version"};
+  static const std::unordered_set<std::string_view> kFunctions = {
+      "abs", "acos", "acosh", "asin", "asinh", "atan", "atanh", "atan2", "ceil", "cos", "cosh", "degrees", "radians",
+      "exp", "floor", "int", "ln", "log", "max", "min", "mod", "div", "pow", "sin", "sinh", "sqrt", "tan", "tanh",
+      "select", "vdot", "vcross", "vlength", "vnormalize", "vrotate", "vaxis_rotate", "seed", "rand", "str",
+      "concat", "chr", "strlen", "substr", "strupr", "strlwr", "val", "asc", "defined", "dimensions",
+      "dimension_size", "file_exists", "strcmp", "vstr", "bitwise_and", "bitwise_or", "bitwise_xor", "sqr",
+      "inside", "trace", "min_extent", "max_extent", "vturbulence", "datetime", "prod", "sum", "eval_pigment"};
+  static const std::unordered_set<std::string_view> kColors = {"rgb", "rgbf", "rgbt", "rgbft", "srgb", "srgbf",
+                                                               "srgbt", "srgbft", "color", "colour"};
+  if (kConstants.count(w)) return KeywordRole::constant;
+  if (kFunctions.count(w)) return KeywordRole::function;
+  if (kColors.count(w)) return KeywordRole::color;
+  return KeywordRole::other;
+}
+
 bool is_ident_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
 bool is_ident_char(char c) { return is_ident_start(c) || (c >= '0' && c <= '9'); }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -216,7 +237,10 @@ class Scanner {
     if (is_ident_start(c)) {
       while (is_ident_char(peek())) advance();
       Token t = make(TokenKind::identifier, start);
-      if (is_keyword(t.text)) t.kind = TokenKind::keyword;
+      if (is_keyword(t.text)) {
+        t.kind = TokenKind::keyword;
+        t.role = keyword_role(t.text);
+      }
       return t;
     }
     if (c == '"') return string(start);

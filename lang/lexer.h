@@ -3,6 +3,7 @@
 
 #include "lang/diagnostics.h"
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,6 +21,9 @@ enum class TokenKind {
   error,       // a lexical error; `error` says what went wrong
 };
 
+// What a keyword does in an expression, found once by the lexer so evaluation does not compare strings.
+enum class KeywordRole : uint8_t { other, constant, function, color };
+
 // One token: kind, the text it covers (a view into a buffer owned by SourceManager) and its location.
 struct Token {
   TokenKind kind = TokenKind::end_of_file;
@@ -27,6 +31,7 @@ struct Token {
   SourceLoc loc;
   double number = 0.0;          // value of a number token
   const char* error = nullptr;  // message of an error token
+  KeywordRole role = KeywordRole::other;  // for keywords
 };
 
 // Splits a whole buffer into tokens; the last token is end_of_file. Never prints: errors become tokens.

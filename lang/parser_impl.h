@@ -48,7 +48,12 @@ struct PToken {
 };
 
 using Slot = std::shared_ptr<Value>;
-using Scope = std::unordered_map<std::string, Slot>;
+// Hash and equality that accept string_view keys, so lookups do not build a std::string.
+struct NameHash {
+  using is_transparent = void;
+  size_t operator()(std::string_view s) const { return std::hash<std::string_view>{}(s); }
+};
+using Scope = std::unordered_map<std::string, Slot, NameHash, std::equal_to<>>;
 
 enum class FrameKind { file, macro };
 
@@ -91,7 +96,8 @@ class Parser {
   // The next token for the grammar, after running any directives and macro calls before it.
   PToken next();
   // The next token without consuming it; a directive comes back unexecuted (it ends expressions).
-  PToken peek();
+  // The reference is valid until the next token call.
+  const PToken& peek();
   void unget(PToken t);
   bool at_symbol(std::string_view s);
   bool accept_symbol(std::string_view s);
@@ -234,8 +240,14 @@ class Parser {
   }
 };
 
+// Word equality without a memcmp call for the one- and two-character symbols that dominate.
+inline bool same_text(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  if (a.size() <= 2) return a[0] == b[0] && (a.size() == 1 || a[1] == b[1]);
+  return a == b;
+}
 // Token text equality helper.
-inline bool is_text(const PToken& t, std::string_view s) { return t.tok.text == s; }
+inline bool is_text(const PToken& t, std::string_view s) { return same_text(t.tok.text, s); }
 // True for an identifier or keyword token.
 inline bool is_word(const PToken& t) {
   return t.tok.kind == TokenKind::identifier || t.tok.kind == TokenKind::keyword;

@@ -162,7 +162,7 @@ Token Parser::raw_next() {
 
 PToken Parser::name_token() {
   if (!pushback_.empty()) {
-    PToken t = pushback_.back();
+    PToken t = std::move(pushback_.back());
     pushback_.pop_back();
     return t;
   }
@@ -175,12 +175,12 @@ PToken Parser::fetch(bool stop_at_directive) {
   for (;;) {
     PToken p;
     if (!pushback_.empty()) {
-      p = pushback_.back();
+      p = std::move(pushback_.back());
       pushback_.pop_back();
     } else {
-      Token t = raw_next();
+      p.tok = raw_next();
+      const Token& t = p.tok;
       if (t.kind == TokenKind::error) fail(t, t.error);
-      p.tok = t;
       if (t.kind == TokenKind::identifier) {
         p.sym = lookup(t.text);
       } else if (t.kind == TokenKind::symbol) {
@@ -208,17 +208,17 @@ PToken Parser::fetch(bool stop_at_directive) {
 
 PToken Parser::next() { return fetch(false); }
 
-PToken Parser::peek() {
-  PToken t = fetch(true);
-  pushback_.push_back(t);
-  return t;
+const PToken& Parser::peek() {
+  // A token already looked at stays on the stack; fetching it again would give the same token.
+  if (pushback_.empty()) pushback_.push_back(fetch(true));
+  return pushback_.back();
 }
 
 void Parser::unget(PToken t) { pushback_.push_back(std::move(t)); }
 
 bool Parser::at_symbol(std::string_view s) {
   const PToken& t = peek();
-  return t.tok.kind == TokenKind::symbol && t.tok.text == s;
+  return t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s);
 }
 
 bool Parser::accept_symbol(std::string_view s) {
@@ -229,7 +229,7 @@ bool Parser::accept_symbol(std::string_view s) {
 
 bool Parser::at_keyword(std::string_view k) {
   const PToken& t = peek();
-  return t.tok.kind == TokenKind::keyword && t.tok.text == k;
+  return t.tok.kind == TokenKind::keyword && same_text(t.tok.text, k);
 }
 
 bool Parser::accept_keyword(std::string_view k) {
@@ -240,7 +240,7 @@ bool Parser::accept_keyword(std::string_view k) {
 
 void Parser::expect_symbol(std::string_view s, std::string_view context) {
   PToken t = next();
-  if (t.tok.kind == TokenKind::symbol && t.tok.text == s) return;
+  if (t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s)) return;
   std::string msg = "expected '" + std::string(s) + "'";
   if (!context.empty()) msg += " " + std::string(context);
   fail(t.tok, msg + ", found " + describe(t.tok));
@@ -281,9 +281,8 @@ void Parser::skip_block(const PToken& keyword, bool open_read) {
 // ---------------------------------------------------------------- symbols
 
 Slot Parser::lookup(std::string_view name) const {
-  std::string key(name);
   for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
-    auto f = it->find(key);
+    auto f = it->find(name);
     if (f != it->end()) return f->second;
   }
   return nullptr;
