@@ -1,0 +1,133 @@
+#include "lang/parser.h"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace solidray;
+
+namespace {
+
+SceneDesc parse_ok(const std::string& text) {
+  ParseResult r = parse_scene_text(text, "o.scene", ParseOptions{});
+  INFO(r.diagnostics);
+  REQUIRE(r.error_count == 0);
+  REQUIRE(r.scene);
+  return *r.scene;
+}
+
+const Shape& root(const SceneDesc& s, int i) { return s.shapes.shapes[s.shapes.roots[i]]; }
+
+}  // namespace
+
+TEST_CASE("objects: flags and inverse", "[lang]") {
+  SceneDesc s = parse_ok("sphere { 0, 1 no_shadow no_image no_reflection hollow inverse }\nsphere { 0, 1 hollow off }");
+  const Shape& a = root(s, 0);
+  CHECK(a.flags == (kNoShadow | kNoImage | kNoReflection | kHollow));
+  CHECK(a.inverse);
+  CHECK(root(s, 1).flags == 0);
+}
+
+TEST_CASE("objects: clipped_by shapes are stored in the owner's object space", "[lang]") {
+  SceneDesc s = parse_ok("sphere { 0, 1 translate <5,0,0> clipped_by { box { -1, 1 } } translate <0,2,0> }");
+  const Shape& sph = root(s, 0);
+  REQUIRE(sph.clipped_by.size() == 1);
+  const Shape& clip = s.shapes.shapes[sph.clipped_by[0]];
+  CHECK(std::holds_alternative<Box>(clip.geom));
+  // The clip box sits at the world origin before the later translate: owner o clip = translate(0,2,0).
+  Vec3 world = apply_point(sph.world_from_object.m, apply_point(clip.world_from_object.m, Vec3(0)));
+  CHECK(world.x == Approx(0).margin(1e-12));
+  CHECK(world.y == Approx(2));
+  CHECK(std::find(s.shapes.roots.begin(), s.shapes.roots.end(), sph.clipped_by[0]) == s.shapes.roots.end());
+}
+
+TEST_CASE("objects: a light inside a union moves with it", "[lang]") {
+  SceneDesc s = parse_ok("union { sphere { 0, 1 } light_source { <0,1,0>, rgb 1 } translate <3,0,0> }\n"
+                         "#declare L = light_source { <1,1,1> color rgb <1,0,0> }\nobject { L translate y }");
+  REQUIRE(s.lights.size() == 2);
+  CHECK(s.lights[0].position == Vec3(3, 1, 0));
+  CHECK(s.lights[1].position == Vec3(1, 2, 1));
+  CHECK(s.lights[1].color == Vec3(1, 0, 0));
+  const Csg& c = std::get<Csg>(root(s, 0).geom);
+  CHECK(c.children.size() == 1);  // the light is not a shape
+}
+
+TEST_CASE("objects: transform blocks, identifiers, inverse and matrix", "[lang]") {
+  SceneDesc s = parse_ok("#declare T = transform { scale 2 translate x }\n"
+                         "sphere { 0, 1 transform T }\n"
+                         "sphere { 0, 1 transform { T inverse } }\n"
+                         "sphere { 0, 1 matrix <1,0,0, 0,1,0, 0,0,1, 4,5,6> }");
+  CHECK(apply_point(root(s, 0).world_from_object.m, Vec3(1, 0, 0)) == Vec3(3, 0, 0));
+  Vec3 back = apply_point(root(s, 1).world_from_object.m, Vec3(3, 0, 0));
+  CHECK(back.x == Approx(1));
+  CHECK(apply_point(root(s, 2).world_from_object.m, Vec3(0)) == Vec3(4, 5, 6));
+}
+
+TEST_CASE("objects: material blocks and layered textures (later layer on top)", "[lang]") {
+  SceneDesc s = parse_ok("#declare M = material { texture { pigment { rgb x } } interior { ior 1.33 } }\n"
+                         "sphere { 0, 1 material { M } }\n"
+                         "sphere { 0, 1 texture { pigment { rgb y } } texture { pigment { rgbt <0,0,1,0.5> } } }");
+  const Material& m = s.materials[root(s, 0).material];
+  CHECK(m.layers[0].pigment.color.rgb == Vec3(1, 0, 0));
+  CHECK(m.interior.ior == 1.33);
+  const Material& l = s.materials[root(s, 1).material];
+  REQUIRE(l.layers.size() == 2);
+  CHECK(l.layers[0].pigment.color.rgb == Vec3(0, 0, 1));
+  CHECK(l.layers[1].pigment.color.rgb == Vec3(0, 1, 0));
+}
+
+TEST_CASE("objects: object { CSG } re-textures children without their own texture", "[lang]") {
+  SceneDesc s = parse_ok("#declare U = union { sphere { 0, 1 } sphere { x, 1 pigment { rgb z } } }\n"
+                         "object { U pigment { rgb x } }");
+  const Csg& c = std::get<Csg>(root(s, 0).geom);
+  CHECK(s.materials[s.shapes.shapes[c.children[0]].material].layers[0].pigment.color.rgb == Vec3(1, 0, 0));
+  CHECK(s.materials[s.shapes.shapes[c.children[1]].material].layers[0].pigment.color.rgb == Vec3(0, 0, 1));
+}
+
+TEST_CASE("objects: interior is inherited by CSG children", "[lang]") {
+  SceneDesc s = parse_ok("merge { sphere { 0, 1 } sphere { x, 1 } interior { ior 1.5 } }");
+  const Csg& c = std::get<Csg>(root(s, 0).geom);
+  CHECK(c.op == CsgOp::merge_op);
+  CHECK(s.materials[s.shapes.shapes[c.children[1]].material].interior.ior == 1.5);
+}
+
+TEST_CASE("camera: every item, orthographic and transforms", "[lang]") {
+  SceneDesc s = parse_ok("camera { orthographic location <1,2,3> direction <0,0,2> up <0,2,0> right <3,0,0> sky <0,0,1> "
+                         "look_at <0,0,0> rotate <0,90,0> }");
+  const CameraDesc& c = s.camera;
+  CHECK(c.kind == CameraKind::orthographic);
+  CHECK(c.direction == Vec3(0, 0, 2));
+  CHECK(c.up == Vec3(0, 2, 0));
+  CHECK(c.has_up);
+  CHECK(c.sky == Vec3(0, 0, 1));
+  Vec3 r = apply_vector(c.transform.m, Vec3(1, 0, 0));
+  CHECK(r.z == Approx(-1));
+}
+
+TEST_CASE("scoping: #local in an include file stays there, #declare is global", "[lang]") {
+  const auto dir = std::filesystem::temp_directory_path() / "solidray_lang_scope";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "part.inc") << "#local Hidden = 1;\n#declare Shown = 2;\n";
+  std::ofstream(dir / "main.scene") << "#include \"part.inc\"\n#ifdef (Hidden) #debug \"leak\" #end\n#debug str(Shown,0,0)\n";
+  ParseResult r = parse_scene_file((dir / "main.scene").string(), ParseOptions{});
+  INFO(r.diagnostics);
+  CHECK(r.error_count == 0);
+  CHECK(r.messages == "2");
+}
+
+TEST_CASE("warnings: scale by zero and ignored features carry locations", "[lang]") {
+  ParseResult r = parse_scene_text("sphere { 0, 1 scale <1,0,1> double_illuminate }", "w.scene", ParseOptions{});
+  CHECK(r.error_count == 0);
+  CHECK(r.diagnostics.find("w.scene:1:21: warning: scale by 0") != std::string::npos);
+  CHECK(r.diagnostics.find("w.scene:1:29: warning: 'double_illuminate' is ignored") != std::string::npos);
+}
+
+TEST_CASE("unsupported: declaring is fine, using reports the feature and where it was written", "[lang]") {
+  ParseResult ok = parse_scene_text("#declare N = normal { bumps 0.5 }\n#declare F = function(x) { x * 2 }\nsphere{0,1}",
+                                    "u.scene", ParseOptions{});
+  CHECK(ok.error_count == 0);
+  ParseResult bad = parse_scene_text("#declare N = normal { bumps 0.5 }\nsphere { 0, 1 normal { N } }", "u.scene", ParseOptions{});
+  CHECK(bad.diagnostics.find("u.scene:2:1: error: 'normal 'bumps'' (u.scene:1) is not supported by solidray yet") !=
+        std::string::npos);
+}
