@@ -2,7 +2,7 @@
 // distinct texture/interior, textures inherited down CSG trees, lights collected from anywhere.
 #include "lang/parser_impl.h"
 
-#include <map>
+#include <unordered_map>
 
 namespace solidray {
 
@@ -10,19 +10,39 @@ namespace {
 
 struct Builder {
   SceneDesc& scene;
-  std::map<std::pair<const TextureValue*, const ObjectNode*>, int> material_ids;
+  // Material per (texture, interior) so shared textures share a Material; the textures are kept
+  // alive here because the parse trees are freed while building (a freed address could be reused).
+  struct Key {
+    const TextureValue* tex;
+    bool has_interior;
+    double ior, fade_distance, fade_power;
+    Vec3 fade_color;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    size_t operator()(const Key& k) const {
+      size_t h = std::hash<const void*>{}(k.tex);
+      for (double d : {k.ior, k.fade_distance, k.fade_power, k.fade_color.x, k.fade_color.y, k.fade_color.z})
+        h = h * 1000003u ^ std::hash<double>{}(d);
+      return h ^ static_cast<size_t>(k.has_interior);
+    }
+  };
+  std::unordered_map<Key, int, KeyHash> material_ids;
+  std::vector<std::shared_ptr<const TextureValue>> keep_alive;
 
-  // The Material index for a texture and the node whose interior applies (null: default interior).
+  // The Material index for a texture and the interior that applies (null: the default interior).
   int material_for(const std::shared_ptr<const TextureValue>& tex, const ObjectNode* interior_owner) {
-    auto key = std::make_pair(tex.get(), interior_owner);
+    Interior in = interior_owner ? *interior_owner->interior : Interior{};
+    Key key{tex.get(), interior_owner != nullptr, in.ior, in.fade_distance, in.fade_power, in.fade_color};
     auto it = material_ids.find(key);
     if (it != material_ids.end()) return it->second;
     Material m;
     m.layers = tex->layers;
-    if (interior_owner) m.interior = *interior_owner->interior;
+    m.interior = in;
     scene.materials.push_back(std::move(m));
     int id = static_cast<int>(scene.materials.size()) - 1;
     material_ids.emplace(key, id);
+    keep_alive.push_back(tex);
     return id;
   }
 
@@ -71,10 +91,13 @@ struct Builder {
 }  // namespace
 
 void Parser::build_scene() {
-  Builder b{scene_, {}};
+  Builder b{scene_, {}, {}};
+  scene_.shapes.shapes.reserve(roots_.size());
   for (size_t i = 0; i < roots_.size(); i++) {
     int id = b.emit(*roots_[i], root_default_textures_[i], nullptr, Transform{});
     if (id != kNoShape) scene_.shapes.roots.push_back(id);
+    // Free each tree once emitted, so the parse tree and the scene are not both at full size.
+    roots_[i].reset();
   }
   scene_.version = version_;
 }

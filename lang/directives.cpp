@@ -30,15 +30,13 @@ std::string loc_text(const SourceLoc& l) { return std::to_string(l.line) + ":" +
 // `stopped` receives that directive.
 void Parser::skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped) {
   int depth = 0;
-  size_t frames = frames_.size();
   for (;;) {
     Frame& f = frames_.back();
-    const std::vector<Token>& toks = *tokens_[f.file];
-    if (f.pos >= f.end || toks[f.pos].kind == TokenKind::end_of_file || frames_.size() != frames) {
+    Token t = lex_next(f.text, f.file, f.pos);
+    if (t.kind == TokenKind::end_of_file || t.loc.offset >= f.end) {
       std::string d(directive_name(opener));
       fail(opener, "missing '#end' for '#" + d + "' opened at " + loc_text(opener.loc));
     }
-    const Token& t = toks[f.pos++];
     if (t.kind != TokenKind::directive) continue;
     std::string_view d = directive_name(t);
     if (opens_block(d)) {
@@ -189,7 +187,7 @@ void Parser::handle_directive(const Token& t) {
     fail(t, "'#" + std::string(d) + "' without a matching '#if'");
   }
   if (d == "while") {
-    size_t cond_pos = frames_.back().pos;
+    LexPos cond_pos = frames_.back().pos;
     if (parse_condition(*this, t)) {
       Cond c = make_cond(CondKind::while_loop, t, frames_.size());
       c.resume_pos = cond_pos;
@@ -344,7 +342,7 @@ void Parser::handle_directive(const Token& t) {
     m->file = frames_.back().file;
     m->body_begin = frames_.back().pos;
     skip_conditional(t, {}, &stop);
-    m->body_end = frames_.back().pos - 1;
+    m->body_end = stop.loc.offset;
     declare(m->name, Value{std::shared_ptr<const MacroDef>(m), name.tok.loc}, false, name.tok);
     return;
   }
@@ -352,20 +350,16 @@ void Parser::handle_directive(const Token& t) {
     std::string name = parse_string();
     // The string expression looked one token past its end; give that token back to this file so
     // it is read after the included file.
-    while (!pushback_.empty()) {
+    if (!pushback_.empty()) {
       Frame& f = frames_.back();
-      const PToken& p = pushback_.front();
-      const std::vector<Token>& toks = *tokens_[f.file];
-      if (p.tok.kind == TokenKind::end_of_file) {  // end of file is never consumed; it comes again
-        pushback_.erase(pushback_.begin());
-        continue;
+      for (const PToken& p : pushback_) {
+        if (p.tok.loc.file != f.file)
+          fail(t, "'#include' must be followed by a new statement or directive");
+        if (p.tok.kind == TokenKind::symbol && p.tok.text == "{") brace_depth_--;
+        if (p.tok.kind == TokenKind::symbol && p.tok.text == "}") brace_depth_++;
       }
-      if (f.pos == 0 || toks[f.pos - 1].loc.offset != p.tok.loc.offset || toks[f.pos - 1].loc.file != p.tok.loc.file)
-        fail(t, "'#include' must be followed by a new statement or directive");
-      if (p.tok.kind == TokenKind::symbol && p.tok.text == "{") brace_depth_--;
-      if (p.tok.kind == TokenKind::symbol && p.tok.text == "}") brace_depth_++;
-      f.pos--;
-      pushback_.erase(pushback_.begin());
+      f.pos = lex_pos_of(pushback_.back().tok);  // the earliest token looked at
+      pushback_.clear();
     }
     if (include_depth_ + 1 > limits_.max_include_depth) {
       error(t, "include depth limit of " + std::to_string(limits_.max_include_depth) + " reached");
@@ -377,7 +371,8 @@ void Parser::handle_directive(const Token& t) {
     Frame f;
     f.kind = FrameKind::file;
     f.file = id;
-    f.end = tokens_[id]->size();
+    f.text = sources_.file(id).text;
+    f.end = static_cast<uint32_t>(f.text.size());
     f.scope_depth = scopes_.size();
     f.cond_depth = conds_.size();
     f.call_loc = t.loc;
@@ -492,6 +487,7 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
   Frame f;
   f.kind = FrameKind::macro;
   f.file = m.file;
+  f.text = sources_.file(m.file).text;
   f.pos = m.body_begin;
   f.end = m.body_end;
   f.scope_depth = scopes_.size();

@@ -106,20 +106,55 @@ bool is_ident_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <=
 bool is_ident_char(char c) { return is_ident_start(c) || (c >= '0' && c <= '9'); }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
-// Scans one buffer; tracks line and column as it goes so every token gets an exact location.
+// Scans tokens from a position; tracks line and column as it goes so every token gets an exact location.
 class Scanner {
  public:
-  Scanner(std::string_view text, int file) : text_(text), file_(file) {}
+  Scanner(std::string_view text, int file, LexPos at)
+      : text_(text), file_(file), pos_(at.offset), line_(at.line), col_(at.col) {}
 
-  std::vector<Token> run() {
-    std::vector<Token> out;
-    out.reserve(text_.size() / 4 + 1);
-    for (;;) {
-      Token t = next();
-      out.push_back(t);
-      if (t.kind == TokenKind::end_of_file) break;
+  LexPos position() const { return {static_cast<uint32_t>(pos_), line_, col_}; }
+
+  Token next() {
+    Token err;
+    if (!skip_trivia(&err)) {
+      pos_ = text_.size();
+      return err;
     }
-    return out;
+    SourceLoc start = here();
+    if (pos_ >= text_.size()) return make(TokenKind::end_of_file, start);
+    char c = peek();
+    if (is_digit(c) || (c == '.' && is_digit(peek(1)))) return number(start);
+    if (is_ident_start(c)) {
+      while (is_ident_char(peek())) advance();
+      Token t = make(TokenKind::identifier, start);
+      if (is_keyword(t.text)) {
+        t.kind = TokenKind::keyword;
+        t.role = keyword_role(t.text);
+      }
+      return t;
+    }
+    if (c == '"') return string(start);
+    if (c == '#') {
+      advance();
+      while (peek() == ' ' || peek() == '\t') advance();
+      if (!is_ident_start(peek())) return error(start, "expected a directive name after '#'");
+      while (is_ident_char(peek())) advance();
+      return make(TokenKind::directive, start);
+    }
+    advance();
+    // Two-character operators first.
+    if ((c == '<' || c == '>' || c == '!') && peek() == '=') advance();
+    switch (c) {
+      case '{': case '}': case '(': case ')': case '[': case ']': case '<': case '>': case ',':
+      case ';': case '=': case '+': case '-': case '*': case '/': case '!': case '&': case '|':
+      case '?': case ':': case '.':
+        return make(TokenKind::symbol, start);
+      default:
+        break;
+    }
+    // Multi-byte UTF-8 characters become one error token.
+    while (pos_ < text_.size() && (static_cast<unsigned char>(peek()) & 0xC0) == 0x80) advance();
+    return error(start, "unexpected character");
   }
 
  private:
@@ -224,53 +259,25 @@ class Scanner {
     return make(TokenKind::string, start);
   }
 
-  Token next() {
-    Token err;
-    if (!skip_trivia(&err)) {
-      pos_ = text_.size();
-      return err;
-    }
-    SourceLoc start = here();
-    if (pos_ >= text_.size()) return make(TokenKind::end_of_file, start);
-    char c = peek();
-    if (is_digit(c) || (c == '.' && is_digit(peek(1)))) return number(start);
-    if (is_ident_start(c)) {
-      while (is_ident_char(peek())) advance();
-      Token t = make(TokenKind::identifier, start);
-      if (is_keyword(t.text)) {
-        t.kind = TokenKind::keyword;
-        t.role = keyword_role(t.text);
-      }
-      return t;
-    }
-    if (c == '"') return string(start);
-    if (c == '#') {
-      advance();
-      while (peek() == ' ' || peek() == '\t') advance();
-      if (!is_ident_start(peek())) return error(start, "expected a directive name after '#'");
-      while (is_ident_char(peek())) advance();
-      return make(TokenKind::directive, start);
-    }
-    advance();
-    // Two-character operators first.
-    if ((c == '<' || c == '>' || c == '!') && peek() == '=') advance();
-    switch (c) {
-      case '{': case '}': case '(': case ')': case '[': case ']': case '<': case '>': case ',':
-      case ';': case '=': case '+': case '-': case '*': case '/': case '!': case '&': case '|':
-      case '?': case ':': case '.':
-        return make(TokenKind::symbol, start);
-      default:
-        break;
-    }
-    // Multi-byte UTF-8 characters become one error token.
-    while (pos_ < text_.size() && (static_cast<unsigned char>(peek()) & 0xC0) == 0x80) advance();
-    return error(start, "unexpected character");
-  }
 };
 
 }  // namespace
 
-std::vector<Token> lex(std::string_view text, int file_id) { return Scanner(text, file_id).run(); }
+Token lex_next(std::string_view text, int file_id, LexPos& pos) {
+  Scanner sc(text, file_id, pos);
+  Token t = sc.next();
+  pos = sc.position();
+  return t;
+}
+
+std::vector<Token> lex(std::string_view text, int file_id) {
+  std::vector<Token> out;
+  LexPos pos;
+  for (;;) {
+    out.push_back(lex_next(text, file_id, pos));
+    if (out.back().kind == TokenKind::end_of_file) return out;
+  }
+}
 
 SourceLoc token_end(const Token& t) {
   SourceLoc end = t.loc;

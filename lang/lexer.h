@@ -34,6 +34,18 @@ struct Token {
   KeywordRole role = KeywordRole::other;  // for keywords
 };
 
+// Where the lexer is in a buffer: byte offset and the 1-based line/column there.
+struct LexPos {
+  uint32_t offset = 0;
+  int line = 1;
+  int col = 1;
+};
+
+// Scans the next token at or after `pos` (skipping whitespace and comments) and moves `pos` past it.
+// At the end of the buffer it returns end_of_file and leaves `pos` there. Never prints.
+Token lex_next(std::string_view text, int file_id, LexPos& pos);
+// The position a token starts at, to read again from it (loops, macro bodies, give-back).
+inline LexPos lex_pos_of(const Token& t) { return {t.loc.offset, t.loc.line, t.loc.col}; }
 // Splits a whole buffer into tokens; the last token is end_of_file. Never prints: errors become tokens.
 std::vector<Token> lex(std::string_view text, int file_id);
 // The location just past the token (for caret/tilde spans).

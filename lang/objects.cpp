@@ -237,7 +237,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
     p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'light_source'" +
                       (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
   }
-  node->light = l;
+  node->light = std::make_shared<const LightDesc>(l);
   return node;
 }
 
@@ -458,7 +458,7 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
         if (is_text(close, "}")) break;
         fail(close.tok, "unexpected " + describe(close.tok) + " in 'object' holding a light_source");
       }
-      node->light = l;
+      node->light = std::make_shared<const LightDesc>(l);
       return node;
     }
     csg = node->geom && std::holds_alternative<Csg>(*node->geom) && false;

@@ -10,11 +10,10 @@
 namespace solidray {
 
 std::optional<SceneDesc> Parser::run(int main_file) {
-  if (static_cast<int>(tokens_.size()) <= main_file) tokens_.resize(main_file + 1);
-  tokens_[main_file] = std::make_unique<std::vector<Token>>(lex(sources_.file(main_file).text, main_file));
   Frame f;
   f.file = main_file;
-  f.end = tokens_[main_file]->size();
+  f.text = sources_.file(main_file).text;
+  f.end = static_cast<uint32_t>(f.text.size());
   f.scope_depth = 1;
   frames_.push_back(f);
 
@@ -46,8 +45,8 @@ std::optional<SceneDesc> Parser::run(int main_file) {
   // POV-Ray 3.7 (checked with the binary): with '#version 3.7' or later and no assumed_gamma,
   // 1.0 is implied with a warning; with no #version at all, gamma correction is turned off.
   if (!has_assumed_gamma_) {
-    const auto& toks = *tokens_[main_file];
-    SourceLoc at = toks.empty() ? SourceLoc{} : toks.front().loc;
+    LexPos start;
+    SourceLoc at = lex_next(sources_.file(main_file).text, main_file, start).loc;
     if (has_version_ && version_ >= 3.7) {
       sink_.report({Severity::warning, at, at, "assumed_gamma not specified in this POV-Ray 3.7 or later scene; using 1.0", {}});
       scene_.settings.assumed_gamma = 1.0;

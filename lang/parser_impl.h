@@ -61,8 +61,9 @@ enum class FrameKind { file, macro };
 struct Frame {
   FrameKind kind = FrameKind::file;
   int file = kNoFile;
-  size_t pos = 0;
-  size_t end = 0;           // exclusive
+  std::string_view text;    // the file's buffer (owned by SourceManager)
+  LexPos pos;               // where the next token is read; tokens are lexed on demand
+  uint32_t end = 0;         // byte offset where the frame ends (a macro's '#end', a file's size)
   size_t scope_depth = 0;   // scopes to keep when the frame ends
   size_t cond_depth = 0;    // open conditionals when the frame began
   SourceLoc call_loc;       // where the macro was called / the file included
@@ -77,7 +78,7 @@ struct Cond {
   SourceLoc loc;             // the directive that opened it
   Token opener;              // that directive's token (for messages)
   size_t frame_depth = 0;    // frames_.size() when it opened
-  size_t resume_pos = 0;     // loops: token index to jump back to
+  LexPos resume_pos;         // loops: where to read again
   std::string var;           // #for variable
   double end = 0.0, step = 1.0;
   double switch_value = 0.0;
@@ -161,7 +162,6 @@ class Parser {
   const ParseOptions& options_;
   ParseLimits limits_;
   std::string main_dir_;
-  std::vector<std::unique_ptr<std::vector<Token>>> tokens_;  // per file id
   std::vector<Frame> frames_;
   std::vector<Cond> conds_;
   std::vector<PToken> pushback_;

@@ -106,10 +106,7 @@ int Parser::open_file(const std::string& path, const SourceLoc& from) {
   if (!in) return kNoFile;
   std::stringstream ss;
   ss << in.rdbuf();
-  int id = sources_.add(path, ss.str(), from);
-  if (static_cast<int>(tokens_.size()) <= id) tokens_.resize(id + 1);
-  tokens_[id] = std::make_unique<std::vector<Token>>(lex(sources_.file(id).text, id));
-  return id;
+  return sources_.add(path, ss.str(), from);
 }
 
 // ---------------------------------------------------------------- raw tokens and frames
@@ -140,21 +137,20 @@ void Parser::end_frame() {
 Token Parser::raw_next() {
   for (;;) {
     Frame& f = frames_.back();
-    const std::vector<Token>& toks = *tokens_[f.file];
-    if (f.pos < f.end && toks[f.pos].kind != TokenKind::end_of_file) return toks[f.pos++];
+    LexPos before = f.pos;
+    Token t = lex_next(f.text, f.file, f.pos);
+    if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
+    f.pos = before;  // the end is never consumed
     if (frames_.size() == 1) {
       // The main file's end: report unclosed conditionals once, then keep returning end of file.
       if (!conds_.empty()) {
         Cond c = conds_.back();
         conds_.clear();
-        Token at;
-        at.kind = TokenKind::directive;
-        at.loc = c.loc;
-        at.text = "#";
-        error(at, "missing '#end' for this directive before the end of the file");
+        error(c.opener, "missing '#end' for '#" + std::string(directive_name(c.opener)) + "' opened at " +
+                            std::to_string(c.loc.line) + ":" + std::to_string(c.loc.col));
         panic_ = false;
       }
-      return toks.back();
+      return t;
     }
     end_frame();
   }

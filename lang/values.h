@@ -2,6 +2,7 @@
 #pragma once
 
 #include "lang/diagnostics.h"
+#include "lang/lexer.h"
 #include "lang/scene.h"
 
 #include <array>
@@ -59,7 +60,7 @@ struct ObjectNode {
   std::string keyword;  // "sphere", "union", ...
   std::optional<ShapeGeom> geom;  // absent for lights and unsupported shapes
   std::vector<ObjectPtr> children;
-  std::optional<LightDesc> light;
+  std::shared_ptr<const LightDesc> light;  // set for light_source
   std::optional<Unsupported> unsupported;
   Transform transform;  // this node's own transform (parents compose at build time)
   bool inverse = false;
@@ -75,8 +76,8 @@ struct MacroDef {
   std::string name;
   std::vector<std::string> params;
   int file = kNoFile;
-  size_t body_begin = 0;  // first token index of the body
-  size_t body_end = 0;    // index of the closing #end
+  LexPos body_begin;       // where the body starts
+  uint32_t body_end = 0;   // byte offset of the closing #end
   SourceLoc loc;
 };
 
