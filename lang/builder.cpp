@@ -32,6 +32,14 @@ struct Builder {
 
   // The Material index for a texture and the interior that applies (null: the default interior).
   int material_for(const std::shared_ptr<const TextureValue>& tex, const ObjectNode* interior_owner) {
+    // Fast path: most objects use the default interior; the texture remembers its Material.
+    if (!interior_owner) {
+      if (tex->material < 0) {
+        scene.materials.push_back(Material{tex->layers, Interior{}});
+        tex->material = static_cast<int>(scene.materials.size()) - 1;
+      }
+      return tex->material;
+    }
     Interior in = interior_owner ? *interior_owner->interior : Interior{};
     Key key{tex.get(), interior_owner != nullptr, in.ior, in.fade_distance, in.fade_power, in.fade_color};
     auto it = material_ids.find(key);

@@ -38,6 +38,9 @@ struct PigmentValue {
 struct TextureValue {
   std::vector<Texture> layers{Texture{}};
   std::optional<Unsupported> unsupported;
+  // Builder cache: the Material made from this texture with the default interior. Only the builder
+  // sets it, after parsing, so copies made while parsing always start at -1.
+  mutable int material = -1;
 };
 
 // normal { ... }: only an empty or zero-strength normal is supported.
