@@ -400,29 +400,7 @@ void Parser::handle_directive(const Token& t) {
     return;
   }
   if (d == "default") {
-    PToken open = next();
-    if (!is_text(open, "{")) fail(open.tok, "expected '{' after '#default', found " + describe(open.tok));
-    for (;;) {
-      PToken k = next();
-      if (is_text(k, "}")) break;
-      auto tex = std::make_shared<TextureValue>(*default_texture_);
-      if (is_text(k, "texture")) {
-        auto nt = parse_texture(k);
-        tex = std::make_shared<TextureValue>(*nt);
-      } else if (is_text(k, "pigment")) {
-        auto pg = parse_pigment(k);
-        tex->layers.front().pigment = pg->pigment;
-        if (pg->unsupported) tex->unsupported = pg->unsupported;
-      } else if (is_text(k, "finish")) {
-        tex->layers.front().finish = parse_finish(k, tex->layers.front().finish);
-      } else if (is_text(k, "normal")) {
-        NormalValue n = parse_normal(k);
-        if (n.unsupported) tex->unsupported = n.unsupported;
-      } else {
-        fail(k.tok, "expected texture, pigment, finish or normal in '#default', found " + describe(k.tok));
-      }
-      default_texture_ = tex;
-    }
+    parse_default_block();
     return;
   }
   if (d == "fopen" || d == "fclose" || d == "read" || d == "write") {
@@ -436,6 +414,33 @@ void Parser::handle_directive(const Token& t) {
   std::vector<std::string_view> names = all_directives();
   std::string guess = closest_match(d, names);
   fail(t, "unknown directive '#" + std::string(d) + "'" + (guess.empty() ? "" : "; did you mean '#" + guess + "'?"));
+}
+
+// default_block = "{" { texture | pigment | finish | normal } "}" ;  (#default and old 'default')
+void Parser::parse_default_block() {
+  PToken open = next();
+  if (!is_text(open, "{")) fail(open.tok, "expected '{' after '#default', found " + describe(open.tok));
+  for (;;) {
+    PToken k = next();
+    if (is_text(k, "}")) break;
+    auto tex = std::make_shared<TextureValue>(*default_texture_);
+    if (is_text(k, "texture")) {
+      auto nt = parse_texture(k);
+      tex = std::make_shared<TextureValue>(*nt);
+    } else if (is_text(k, "pigment")) {
+      auto pg = parse_pigment(k);
+      tex->layers.front().pigment = pg->pigment;
+      if (pg->unsupported) tex->unsupported = pg->unsupported;
+    } else if (is_text(k, "finish")) {
+      tex->layers.front().finish = parse_finish(k, tex->layers.front().finish);
+    } else if (is_text(k, "normal")) {
+      NormalValue n = parse_normal(k);
+      if (n.unsupported) tex->unsupported = n.unsupported;
+    } else {
+      fail(k.tok, "expected texture, pigment, finish or normal in '#default', found " + describe(k.tok));
+    }
+    default_texture_ = tex;
+  }
 }
 
 void Parser::invoke_macro(const PToken& t, const MacroDef& m) {

@@ -364,7 +364,7 @@ Value ExprParser::primary() {
       }
       const Value& v = *t.sym;
       if (auto* u = std::get_if<Unsupported>(&v.data)) {
-        p.fail(tok, "'" + u->feature + "' (" + p.where(u->loc) + ") is not supported by solidray yet",
+        p.fail(tok, describe_unsupported(*u) + " (" + p.where(u->loc) + ") is not supported by solidray yet",
                {{u->loc, "'" + std::string(tok.text) + "' declared here"}});
       }
       if (std::holds_alternative<std::monostate>(v.data)) p.fail(tok, "'" + std::string(tok.text) + "' has no value");

@@ -332,7 +332,8 @@ void parse_array_init(Parser& p, ArrayValue& a, size_t dim, size_t base, const P
       a.elems[base + count] = p.parse_rvalue();
     }
     count++;
-    if (!p.accept_symbol(",")) break;
+    // Commas between elements are optional in POV-Ray.
+    if (!p.accept_symbol(",") && !(p.starts_value(p.peek()) || p.at_symbol("{"))) break;
   }
   PToken close = p.next();
   if (!is_text(close, "}")) p.fail_unclosed(open, close);
@@ -416,7 +417,7 @@ Value Parser::parse_rvalue() {
         } while (depth > 0);
       }
       skip_block(t);
-      return Value{Unsupported{std::string(w), l}, l};
+      return Value{Unsupported{std::string(w), l, ""}, l};
     }
   }
   return parse_expression();

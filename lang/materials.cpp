@@ -63,7 +63,7 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
     }
     if (k.tok.kind == TokenKind::keyword && in(kPatterns, w)) {
       next();
-      if (!pg->unsupported) pg->unsupported = Unsupported{"pigment pattern '" + std::string(w) + "'", k.tok.loc};
+      if (!pg->unsupported) pg->unsupported = Unsupported{std::string(w), k.tok.loc, "pigment pattern"};
       skip_rest(*this, keyword);
       return pg;
     }
@@ -242,7 +242,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
         continue;
       }
       if (in(kPatterns, w)) {
-        tex->unsupported = Unsupported{"texture pattern '" + std::string(w) + "'", k.tok.loc};
+        tex->unsupported = Unsupported{std::string(w), k.tok.loc, "texture pattern"};
         skip_rest(*this, keyword);
         return tex;
       }
@@ -332,7 +332,7 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
     return n;
   }
   PToken k = peek();
-  n.unsupported = Unsupported{"normal '" + std::string(k.tok.text) + "'", k.tok.loc};
+  n.unsupported = Unsupported{std::string(k.tok.text), k.tok.loc, "normal pattern"};
   skip_block(keyword, true);
   return n;
 }

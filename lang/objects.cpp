@@ -394,7 +394,7 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
   node->keyword = std::string(w);
   if (in(kUnsupportedShapes, w)) {
     skip_block(keyword);
-    node->unsupported = Unsupported{std::string(w), keyword.tok.loc};
+    node->unsupported = Unsupported{std::string(w), keyword.tok.loc, ""};
     return node;
   }
   expect_open(keyword);
@@ -435,6 +435,13 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
       *node = *inner;
     } else if (id.sym && std::holds_alternative<ObjectPtr>(id.sym->data)) {
       *node = *std::get<ObjectPtr>(id.sym->data);
+    } else if (id.sym && std::holds_alternative<std::shared_ptr<ArrayValue>>(id.sym->data)) {
+      // object { Parts[i] }: an array element holding an object.
+      unget(id);
+      Value v = parse_expression();
+      auto* obj = std::get_if<ObjectPtr>(&v.data);
+      if (!obj) fail(id.tok, std::string("this element of '") + std::string(id.tok.text) + "' is a " + type_name(v) + ", not an object");
+      *node = **obj;
     } else if (id.sym) {
       fail(id.tok, "'" + std::string(id.tok.text) + "' is a " + type_name(*id.sym) + ", not an object");
     } else if (id.tok.kind == TokenKind::identifier) {
@@ -477,8 +484,8 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
 void Parser::check_supported(const ObjectNode& obj, const PToken& at, bool direct) {
   auto report = [&](const Unsupported& u) {
     bool same = u.loc.file == at.tok.loc.file && u.loc.offset == at.tok.loc.offset;
-    if (direct && same) fail(at.tok, "'" + u.feature + "' is not supported by solidray yet");
-    fail(at.tok, "'" + u.feature + "' (" + where(u.loc) + ") is not supported by solidray yet",
+    if (direct && same) fail(at.tok, describe_unsupported(u) + " is not supported by solidray yet");
+    fail(at.tok, describe_unsupported(u) + " (" + where(u.loc) + ") is not supported by solidray yet",
          {{u.loc, "'" + u.feature + "' written here"}});
   };
   if (obj.unsupported) report(*obj.unsupported);
@@ -562,6 +569,11 @@ void Parser::parse_statement() {
       scene_.background = Color{{c.c[0], c.c[1], c.c[2]}, c.c[3], c.c[4]};
       PToken close = next();
       if (!is_text(close, "}")) fail_unclosed(t, close);
+      return;
+    }
+    if (w == "default") {
+      // Old scenes write 'default { ... }' without '#'; POV-Ray 3.7 still accepts it.
+      parse_default_block();
       return;
     }
     if (w == "sky_sphere" || w == "fog" || w == "rainbow" || w == "media" || w == "atmosphere") {

@@ -202,6 +202,7 @@ class Parser {
   PToken name_token();  // next token without macro expansion or directive processing
   void handle_directive(const Token& t);
   void invoke_macro(const PToken& t, const MacroDef& m);
+  void parse_default_block();
   void skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped);
   void end_frame();
   int open_file(const std::string& path, const SourceLoc& from);

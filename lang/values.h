@@ -17,9 +17,15 @@ namespace solidray {
 
 // A POV-Ray feature solidray recognises but cannot render yet, and where it was written.
 struct Unsupported {
-  std::string feature;
+  std::string feature;  // the keyword: "isosurface", "checker"
   SourceLoc loc;
+  std::string kind;     // what it is when the keyword alone is unclear: "pigment pattern", "normal"
 };
+
+// "'isosurface'" or "pigment pattern 'checker'", for messages.
+inline std::string describe_unsupported(const Unsupported& u) {
+  return (u.kind.empty() ? "" : u.kind + " ") + "'" + u.feature + "'";
+}
 
 // A vector of 2 to 5 components, or a colour (always 5: r, g, b, filter, transmit).
 struct VecValue {

@@ -128,6 +128,16 @@ TEST_CASE("unsupported: declaring is fine, using reports the feature and where i
                                     "u.scene", ParseOptions{});
   CHECK(ok.error_count == 0);
   ParseResult bad = parse_scene_text("#declare N = normal { bumps 0.5 }\nsphere { 0, 1 normal { N } }", "u.scene", ParseOptions{});
-  CHECK(bad.diagnostics.find("u.scene:2:1: error: 'normal 'bumps'' (u.scene:1) is not supported by solidray yet") !=
+  CHECK(bad.diagnostics.find("u.scene:2:1: error: normal pattern 'bumps' (u.scene:1) is not supported by solidray yet") !=
         std::string::npos);
+}
+
+TEST_CASE("objects: array elements as objects, optional commas in initialisers, old 'default'", "[lang]") {
+  SceneDesc s = parse_ok("default { finish { ambient 0.4 } }\n"
+                         "#declare Parts = array[2] { sphere { 0, 1 } box { 0, 1 } }\n"
+                         "#declare Names = array[3] { \"a\" \"b\", \"c\" }\n"
+                         "object { Parts[1] translate y }");
+  const Shape& b = root(s, 0);
+  CHECK(std::holds_alternative<Box>(b.geom));
+  CHECK(s.materials[b.material].layers[0].finish.ambient == Vec3(0.4));
 }
