@@ -333,7 +333,14 @@ void parse_array_init(Parser& p, ArrayValue& a, size_t dim, size_t base, const P
     }
     count++;
     // Commas between elements are optional in POV-Ray.
-    if (!p.accept_symbol(",") && !(p.starts_value(p.peek()) || p.at_symbol("{"))) break;
+    if (!p.accept_symbol(",")) {
+      const PToken& n = p.peek();
+      bool element = p.starts_value(n) || is_text(n, "{") ||
+                     (n.tok.kind == TokenKind::keyword &&
+                      (p.is_object_keyword(n.tok.text) || is_text(n, "pigment") || is_text(n, "texture") ||
+                       is_text(n, "finish") || is_text(n, "interior") || is_text(n, "material") || is_text(n, "normal")));
+      if (!element) break;
+    }
   }
   PToken close = p.next();
   if (!is_text(close, "}")) p.fail_unclosed(open, close);
