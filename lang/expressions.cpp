@@ -27,6 +27,7 @@ const char* type_name(const Value& v) {
     case 13: return "camera";
     case 14: return "macro";
     case 15: return "unsupported feature";
+    case 16: return "function";
   }
   return "value";
 }
@@ -342,6 +343,10 @@ Value ExprParser::primary() {
       if (tok.text == "<") return vector_literal(t);
       break;
     case TokenKind::keyword: {
+      // Inside a user function, x y z (and u v t) name its parameters.
+      if (p.function_depth() > 0 && tok.role == KeywordRole::constant && tok.text.size() == 1) {
+        if (Slot param = p.lookup(tok.text)) return *param;
+      }
       if (tok.role == KeywordRole::constant) {
         if (auto c = constant(t)) return *c;
       } else if (tok.role == KeywordRole::color) {
@@ -368,6 +373,9 @@ Value ExprParser::primary() {
                {{u->loc, "'" + std::string(tok.text) + "' declared here"}});
       }
       if (std::holds_alternative<std::monostate>(v.data)) p.fail(tok, "'" + std::string(tok.text) + "' has no value");
+      if (auto* fn = std::get_if<std::shared_ptr<const FunctionDef>>(&v.data)) {
+        if (p.at_symbol("(")) return p.call_function(t, **fn);
+      }
       return v;
     }
     default:

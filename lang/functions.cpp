@@ -411,6 +411,10 @@ Value Parser::parse_rvalue() {
       if (at_symbol("{")) parse_array_init(*this, *a, 0, 0, t);
       return Value{a, l};
     }
+    if (w == "function") {
+      next();
+      return parse_function_decl(t);
+    }
     if (is_unsupported_value_keyword(w)) {
       next();
       // function(x,y,z) { ... } has a parameter list before the block.
@@ -433,6 +437,117 @@ Value Parser::parse_rvalue() {
 }  // namespace solidray
 
 namespace solidray {
+
+Value Parser::parse_function_decl(const PToken& keyword) {
+  auto f = std::make_shared<FunctionDef>();
+  f->loc = keyword.tok.loc;
+  if (accept_symbol("(")) {
+    for (;;) {
+      PToken p = next();
+      if (!is_word(p)) fail(p.tok, "expected a parameter name in 'function (', found " + describe(p.tok));
+      f->params.emplace_back(p.tok.text);
+      PToken sep = next();
+      if (is_text(sep, ")")) break;
+      if (!is_text(sep, ",")) fail(sep.tok, "expected ',' or ')' in the parameters of 'function', found " + describe(sep.tok));
+    }
+  } else {
+    f->params = {"x", "y", "z"};
+  }
+  expect_open(keyword);
+  if (!pushback_.empty()) fail(keyword.tok, "internal: lookahead inside a function declaration");
+  // Record the body and skip it without running anything: it is read again at each call.
+  Frame& fr = frames_.back();
+  f->file = fr.file;
+  f->body_begin = fr.pos;
+  int depth = 1;
+  for (;;) {
+    Token t = lex_next(fr.text, fr.file, fr.pos);
+    if (t.kind == TokenKind::end_of_file || t.loc.offset >= fr.end) fail_unclosed(keyword, PToken{t, nullptr});
+    if (t.kind == TokenKind::symbol && t.text == "{") depth++;
+    if (t.kind == TokenKind::symbol && t.text == "}" && --depth == 0) {
+      f->body_end = t.loc.offset;
+      brace_depth_--;  // the '{' was counted when read; this '}' was read raw
+      break;
+    }
+  }
+  return Value{std::shared_ptr<const FunctionDef>(f), keyword.tok.loc};
+}
+
+Value Parser::call_function(const PToken& name, const FunctionDef& f) {
+  expect_symbol("(", "to call '" + std::string(name.tok.text) + "'");
+  Scope args;
+  size_t i = 0;
+  angle_context().push_back(false);
+  if (!accept_symbol(")")) {
+    for (;;) {
+      PToken at = peek();
+      Value v = parse_expression();
+      if (i >= f.params.size())
+        fail(at.tok, "too many arguments to function '" + std::string(name.tok.text) + "' (it takes " +
+                         std::to_string(f.params.size()) + ")");
+      args[f.params[i++]] = std::make_shared<Value>(Value{to_float(v, at.tok), at.tok.loc});
+      if (accept_symbol(")")) break;
+      expect_symbol(",", "between the arguments of '" + std::string(name.tok.text) + "'");
+    }
+  }
+  angle_context().pop_back();
+  if (i != f.params.size())
+    fail(name.tok, "function '" + std::string(name.tok.text) + "' takes " + std::to_string(f.params.size()) +
+                       " argument(s), " + std::to_string(i) + " given");
+  if (macro_depth_ + function_depth_ + 1 > limits_.max_macro_depth) {
+    error(name.tok, "function call depth limit of " + std::to_string(limits_.max_macro_depth) + " reached");
+    throw ParseStop{};
+  }
+  // The body is read as a frame of its own; its end reads as end of file, which closes the
+  // expression so the caller's operators cannot run into it.
+  std::vector<PToken> saved = std::move(pushback_);
+  pushback_.clear();
+  Frame fr;
+  fr.kind = FrameKind::function;
+  fr.file = f.file;
+  fr.text = sources_.file(f.file).text;
+  fr.pos = f.body_begin;
+  fr.end = f.body_end;
+  fr.scope_depth = scopes_.size();
+  fr.cond_depth = conds_.size();
+  fr.call_loc = name.tok.loc;
+  fr.macro_name = std::string(name.tok.text);
+  size_t depth = frames_.size();
+  scopes_.push_back(std::move(args));
+  function_depth_++;
+  frames_.push_back(fr);
+  // On an error inside the body, close the body's frame so recovery goes on in the caller.
+  struct Unwind {
+    Parser& p;
+    size_t depth;
+    std::vector<PToken>* saved;
+    bool done = false;
+    ~Unwind() {
+      if (done) return;
+      while (p.frames_.size() > depth) {
+        const Frame& f = p.frames_.back();
+        p.scopes_.resize(f.scope_depth);
+        p.conds_.resize(std::min(p.conds_.size(), f.cond_depth));
+        if (f.kind == FrameKind::function) p.function_depth_--;
+        else if (f.kind == FrameKind::macro) p.macro_depth_--;
+        else p.include_depth_--;
+        p.frames_.pop_back();
+      }
+      p.pushback_ = std::move(*saved);
+    }
+  } unwind{*this, depth, &saved};
+  PToken at = peek();
+  Value v = parse_expression();
+  PToken end = next();
+  if (end.tok.kind != TokenKind::end_of_file)
+    fail(end.tok, "unexpected " + describe(end.tok) + " in the body of function '" + std::string(name.tok.text) + "'");
+  while (frames_.size() > depth) end_frame();
+  unwind.done = true;
+  pushback_ = std::move(saved);
+  if (!std::holds_alternative<double>(v.data))
+    fail(at.tok, std::string("function '") + std::string(name.tok.text) + "' must give a float, not a " + type_name(v));
+  return Value{std::get<double>(v.data), name.tok.loc};
+}
 
 bool Parser::peek_is_value_keyword(const PToken& t) const {
   static constexpr std::string_view kWords[] = {

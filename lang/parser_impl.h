@@ -55,7 +55,7 @@ struct NameHash {
 };
 using Scope = std::unordered_map<std::string, Slot, NameHash, std::equal_to<>>;
 
-enum class FrameKind { file, macro };
+enum class FrameKind { file, macro, function };
 
 // A stretch of tokens being read: an included file or a macro body.
 struct Frame {
@@ -168,6 +168,7 @@ class Parser {
   std::vector<Scope> scopes_;
   int brace_depth_ = 0;
   int macro_depth_ = 0;
+  int function_depth_ = 0;
   int include_depth_ = 0;
   long long loop_iterations_ = 0;
   int expr_depth_ = 0;
@@ -203,6 +204,11 @@ class Parser {
   void handle_directive(const Token& t);
   void invoke_macro(const PToken& t, const MacroDef& m);
   void parse_default_block();
+  // function_decl = "function" [ "(" IDENT { "," IDENT } ")" ] "{" body "}" ;  the body is kept, not read
+  Value parse_function_decl(const PToken& keyword);
+  // Calls a user function: reads '(' args ')' and evaluates the body with the arguments bound.
+  Value call_function(const PToken& name, const FunctionDef& f);
+  int function_depth() const { return function_depth_; }
   void skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped);
   void end_frame();
   int open_file(const std::string& path, const SourceLoc& from);

@@ -35,6 +35,8 @@ std::vector<DiagnosticNote> Parser::macro_chain() const {
   std::vector<DiagnosticNote> notes;
   for (auto it = frames_.rbegin(); it != frames_.rend(); ++it) {
     if (it->kind == FrameKind::macro) notes.push_back({it->call_loc, "in macro '" + it->macro_name + "' called here"});
+    if (it->kind == FrameKind::function)
+      notes.push_back({it->call_loc, "in function '" + it->macro_name + "' called here"});
   }
   return notes;
 }
@@ -124,6 +126,7 @@ void Parser::end_frame() {
     frames_.pop_back();
     scopes_.resize(f.scope_depth);
     if (f.kind == FrameKind::macro) macro_depth_--;
+    else if (f.kind == FrameKind::function) function_depth_--;
     else include_depth_--;
     fail(at, f.kind == FrameKind::macro ? "missing '#end' for this directive before the end of the macro"
                                         : "missing '#end' for this directive before the end of the file");
@@ -131,6 +134,7 @@ void Parser::end_frame() {
   frames_.pop_back();
   scopes_.resize(f.scope_depth);
   if (f.kind == FrameKind::macro) macro_depth_--;
+  else if (f.kind == FrameKind::function) function_depth_--;
   else include_depth_--;
 }
 
@@ -141,6 +145,13 @@ Token Parser::raw_next() {
     Token t = lex_next(f.text, f.file, f.pos);
     if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
     f.pos = before;  // the end is never consumed
+    if (f.kind == FrameKind::function) {
+      // A function body ends like a file: the caller closes the frame (Parser::call_function).
+      Token e;
+      e.kind = TokenKind::end_of_file;
+      e.loc = t.loc;
+      return e;
+    }
     if (frames_.size() == 1) {
       // The main file's end: report unclosed conditionals once, then keep returning end of file.
       if (!conds_.empty()) {
@@ -339,6 +350,7 @@ uint32_t& Parser::rand_stream(double id, const Token& at) {
 void Parser::synchronize() {
   // Skip to the next top-level statement: a statement keyword at brace depth 0, or a keyword that
   // can only start a statement at any depth (the block before it was left open).
+  bool after_end = false;
   for (int guard = 0; guard < 10'000'000 && !resync_here_; guard++) {
     PToken t;
     try {
@@ -355,7 +367,10 @@ void Parser::synchronize() {
                     w == "background" || w == "sky_sphere" || w == "fog");
     bool top_only = t.tok.kind == TokenKind::keyword &&
                     (w == "camera" || w == "global_settings" || w == "background" || w == "sky_sphere");
-    if ((brace_depth_ <= 0 && starter) || top_only) break;
+    // An unknown word right after a ';' or '}' at the top level is most likely a misspelt statement.
+    bool typo_start = brace_depth_ <= 0 && after_end && t.tok.kind == TokenKind::identifier && !t.sym;
+    if ((brace_depth_ <= 0 && starter) || top_only || typo_start) break;
+    after_end = t.tok.kind == TokenKind::symbol && (w == ";" || w == "}");
     try {
       next();
     } catch (const ParseAbort&) {

@@ -90,12 +90,22 @@ struct MacroDef {
   SourceLoc loc;
 };
 
+// #declare F = function(a, b) { expr }: a float function evaluated by re-reading its body.
+struct FunctionDef {
+  std::vector<std::string> params;  // x, y, z when the declaration lists none
+  int file = kNoFile;
+  LexPos body_begin;      // just after '{'
+  uint32_t body_end = 0;  // byte offset of the closing '}'
+  SourceLoc loc;
+};
+
 struct ArrayValue;
 
 using ValueData = std::variant<std::monostate, double, VecValue, std::string, std::shared_ptr<ArrayValue>,
                                ObjectPtr, std::shared_ptr<const PigmentValue>, Finish,
                                std::shared_ptr<const TextureValue>, Interior, std::shared_ptr<const MaterialValue>,
-                               NormalValue, Transform, CameraDesc, std::shared_ptr<const MacroDef>, Unsupported>;
+                               NormalValue, Transform, CameraDesc, std::shared_ptr<const MacroDef>, Unsupported,
+                               std::shared_ptr<const FunctionDef>>;
 
 // A value with the location of the declaration that produced it.
 struct Value {

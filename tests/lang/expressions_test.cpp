@@ -123,3 +123,25 @@ TEST_CASE("expressions: type errors and domain errors are diagnostics", "[lang]"
   CHECK(err("#declare A = x.w;").find("unknown component 'w'") != std::string::npos);
   CHECK(err("#declare A = substr(\"ab\", 2, 5);").find("out of range") != std::string::npos);
 }
+
+TEST_CASE("user functions: parameters, implicit x y z, nesting, and the body closes the expression", "[lang]") {
+  CHECK(eval("#declare F = function(a, b) { a * 10 + b } str(F(1, 2) * 2, 0, 0)") == "24");
+  CHECK(eval("#declare G = function { x + y * z } str(G(1, 2, 3), 0, 0)") == "7");
+  CHECK(eval("#declare H = function(x) { x + 1 } #declare K = function(x) { H(x) * 2 } str(K(4), 0, 0)") == "10");
+  CHECK(eval("#declare S = function(x) { select(x, -1, 1) } str(S(-3) + S(3), 0, 0)") == "0");
+}
+
+TEST_CASE("user functions: math.inc functions are callable", "[lang]") {
+  CHECK(eval("#include \"math.inc\"\nconcat(str(even(4), 0, 0), str(odd(4), 0, 0), str(max3(1, 7, 3), 0, 0))") == "107");
+}
+
+TEST_CASE("user functions: errors in a body name the call and recovery continues", "[lang]") {
+  ParseResult r = parse_scene_text("#declare F = function(a) { a + Q }\n#declare A = F(1);\nsphear { }\n", "f.scene",
+                                   ParseOptions{});
+  CHECK(r.error_count == 2);
+  CHECK(r.diagnostics.find("f.scene:1:32: error: undeclared identifier 'Q'") != std::string::npos);
+  CHECK(r.diagnostics.find("f.scene:2:14: note: in function 'F' called here") != std::string::npos);
+  CHECK(r.diagnostics.find("f.scene:3:1: error: unknown keyword 'sphear'") != std::string::npos);
+  ParseResult w = parse_scene_text("#declare F = function(a) { a }\n#declare A = F(1, 2);", "f.scene", ParseOptions{});
+  CHECK(w.diagnostics.find("too many arguments to function 'F' (it takes 1)") != std::string::npos);
+}
