@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "geometry/primitives.h"
+
 namespace solidray {
 
 namespace {
@@ -24,6 +26,38 @@ Value vec_value(std::initializer_list<double> c, const SourceLoc& loc) {
   int i = 0;
   for (double d : c) out.c[i++] = d;
   return Value{out, loc};
+}
+
+// World bounds of a parsed object, as min_extent/max_extent report them. POV-Ray reports unbounded
+// objects (planes) with +-1e10 extents; `unsupported` receives the first shape we cannot bound.
+Aabb object_bounds(const ObjectNode& n, const Unsupported** unsupported) {
+  Aabb b;
+  if (n.unsupported) {
+    if (!*unsupported) *unsupported = &*n.unsupported;
+    return b;
+  }
+  if (!n.geom) return b;  // a light
+  if (const auto* s = std::get_if<Sphere>(&*n.geom)) b = bounds(*s);
+  else if (const auto* x = std::get_if<Box>(&*n.geom)) b = bounds(*x);
+  else if (const auto* pl = std::get_if<Plane>(&*n.geom)) b = bounds(*pl);
+  else if (const auto* c = std::get_if<Csg>(&*n.geom)) {
+    bool first = true;
+    for (const auto& child : n.children) {
+      if (child->light) continue;
+      Aabb cb = object_bounds(*child, unsupported);
+      if (first) b = cb;
+      else if (c->op == CsgOp::intersection_op) b = intersect_bounds(b, cb);
+      else if (c->op != CsgOp::difference_op) b = merge(b, cb);
+      first = false;
+    }
+  }
+  for (const auto& clip : n.clipped_by) b = intersect_bounds(b, object_bounds(*clip, unsupported));
+  b = transform_bounds(n.transform, b);
+  for (int i = 0; i < 3; i++) {
+    b.lo[i] = std::max(b.lo[i], -1e10);
+    b.hi[i] = std::min(b.hi[i], 1e10);
+  }
+  return b;
 }
 
 // printf-style formatting of str(): negative width pads with zeros, negative precision means 6.
@@ -72,10 +106,11 @@ std::optional<Value> ExprParser::function(const PToken& t) {
       "exp", "floor", "int", "ln", "log", "max", "min", "mod", "div", "pow", "sin", "sinh", "sqrt", "tan", "tanh",
       "select", "vdot", "vcross", "vlength", "vnormalize", "vrotate", "vaxis_rotate", "seed", "rand", "str",
       "concat", "chr", "strlen", "substr", "strupr", "strlwr", "val", "asc", "defined", "dimensions",
-      "dimension_size", "file_exists", "strcmp", "vstr", "bitwise_and", "bitwise_or", "bitwise_xor", "sqr"};
+      "dimension_size", "file_exists", "strcmp", "vstr", "bitwise_and", "bitwise_or", "bitwise_xor", "sqr",
+      "min_extent", "max_extent"};
   if (std::find(std::begin(kNames), std::end(kNames), k) == std::end(kNames)) {
-    static constexpr std::string_view kUnsupported[] = {"inside", "trace", "min_extent", "max_extent",
-                                                        "vturbulence", "datetime", "prod", "sum", "eval_pigment"};
+    static constexpr std::string_view kUnsupported[] = {"inside", "trace", "vturbulence", "datetime", "prod", "sum",
+                                                        "eval_pigment"};
     if (std::find(std::begin(kUnsupported), std::end(kUnsupported), k) != std::end(kUnsupported))
       p.fail(at, "'" + std::string(k) + "' is not supported by solidray yet");
     return std::nullopt;
@@ -297,6 +332,18 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     int d = static_cast<int>(F(1));
     if (d < 1 || d > static_cast<int>(a.dims.size())) return Value{0.0, l};
     return Value{static_cast<double>(a.dims[d - 1]), l};
+  }
+  if (k == "min_extent" || k == "max_extent") {
+    need(1, 1);
+    auto* obj = std::get_if<ObjectPtr>(&args[0].data);
+    if (!obj) p.fail(arg_at[0], std::string("'") + std::string(k) + "' needs an object, found a " + type_name(args[0]));
+    const Unsupported* u = nullptr;
+    Aabb b = object_bounds(**obj, &u);
+    if (u)
+      p.fail(arg_at[0], "'" + std::string(k) + "' of " + describe_unsupported(*u) + " (" + p.where(u->loc) +
+                            ") is not supported by solidray yet");
+    if (is_empty(b)) return vec3_value(Vec3(0.0), l);
+    return vec3_value(k == "min_extent" ? b.lo : b.hi, l);
   }
   if (k == "file_exists") {
     need(1, 1);

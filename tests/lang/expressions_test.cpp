@@ -145,3 +145,16 @@ TEST_CASE("user functions: errors in a body name the call and recovery continues
   ParseResult w = parse_scene_text("#declare F = function(a) { a }\n#declare A = F(1, 2);", "f.scene", ParseOptions{});
   CHECK(w.diagnostics.find("too many arguments to function 'F' (it takes 1)") != std::string::npos);
 }
+
+TEST_CASE("functions: min_extent / max_extent match POV-Ray's bounding boxes", "[lang]") {
+  // Values printed by POV-Ray 3.7 for the same objects.
+  const std::string decl =
+      "#declare S = sphere{<1,2,3>,1 scale 2}\n#declare U = union { box{0,1} sphere{<5,0,0>,1} translate y}\n"
+      "#declare D = difference { box{-1,1} sphere{0,3} }\n#declare P = plane{y,0}\n";
+  CHECK(eval(decl + "concat(vstr(3,min_extent(S),\",\",0,3),\" \",vstr(3,max_extent(S),\",\",0,3))") ==
+        "0.000,2.000,4.000 4.000,6.000,8.000");
+  CHECK(eval(decl + "concat(vstr(3,min_extent(U),\",\",0,3),\" \",vstr(3,max_extent(U),\",\",0,3))") ==
+        "0.000,0.000,-1.000 6.000,2.000,1.000");
+  CHECK(eval(decl + "vstr(3,max_extent(D),\",\",0,3)") == "1.000,1.000,1.000");
+  CHECK(eval(decl + "vstr(3,min_extent(P),\",\",0,0)") == "-10000000000,-10000000000,-10000000000");
+}
