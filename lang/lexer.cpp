@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cstdlib>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace solidray {
@@ -127,9 +128,16 @@ class Scanner {
     if (is_ident_start(c)) {
       while (is_ident_char(peek())) advance();
       Token t = make(TokenKind::identifier, start);
-      if (is_keyword(t.text)) {
+      // One table lookup decides keyword-ness and the expression role (hot in loops, which re-lex).
+      static const std::unordered_map<std::string_view, KeywordRole> kTable = [] {
+        std::unordered_map<std::string_view, KeywordRole> m;
+        for (std::string_view k : kKeywords) m.emplace(k, keyword_role(k));
+        return m;
+      }();
+      auto it = kTable.find(t.text);
+      if (it != kTable.end()) {
         t.kind = TokenKind::keyword;
-        t.role = keyword_role(t.text);
+        t.role = it->second;
       }
       return t;
     }

@@ -166,6 +166,11 @@ class Parser {
   std::vector<Cond> conds_;
   std::vector<PToken> pushback_;
   std::vector<Scope> scopes_;
+  struct CachedToken {
+    Token tok;
+    LexPos next;
+  };
+  std::vector<std::unordered_map<uint32_t, CachedToken>> token_cache_;  // per file id
   int brace_depth_ = 0;
   int macro_depth_ = 0;
   int function_depth_ = 0;
@@ -193,6 +198,9 @@ class Parser {
  public:
   // ---- internals shared across the .cpp files ----
   Token raw_next();
+  // Lexes the next token of a frame; inside loops and macros the result is cached by position,
+  // because those tokens are read again and again.
+  Token lex_in(Frame& f);
   PToken fetch(bool stop_at_directive);
   // True for keywords that start a value (pi, x, on, rgb, functions ...).
   bool peek_is_value_keyword(const PToken& t) const;

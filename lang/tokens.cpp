@@ -138,11 +138,26 @@ void Parser::end_frame() {
   else include_depth_--;
 }
 
+Token Parser::lex_in(Frame& f) {
+  if (!in_repeated_code()) return lex_next(f.text, f.file, f.pos);
+  if (static_cast<int>(token_cache_.size()) <= f.file) token_cache_.resize(f.file + 1);
+  auto& cache = token_cache_[f.file];
+  auto it = cache.find(f.pos.offset);
+  if (it != cache.end()) {
+    f.pos = it->second.next;
+    return it->second.tok;
+  }
+  uint32_t at = f.pos.offset;
+  Token t = lex_next(f.text, f.file, f.pos);
+  cache.emplace(at, CachedToken{t, f.pos});
+  return t;
+}
+
 Token Parser::raw_next() {
   for (;;) {
     Frame& f = frames_.back();
     LexPos before = f.pos;
-    Token t = lex_next(f.text, f.file, f.pos);
+    Token t = lex_in(f);
     if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
     f.pos = before;  // the end is never consumed
     if (f.kind == FrameKind::function) {
