@@ -27,7 +27,8 @@ const char* type_name(const Value& v) {
     case 13: return "camera";
     case 14: return "macro";
     case 15: return "unsupported feature";
-    case 16: return "colour map";
+    case 16: return "function";
+    case 17: return "colour map";
   }
   return "value";
 }
@@ -49,7 +50,7 @@ int precedence_of(const PToken& t, bool in_angle) {
   // Inside < >, a bare '>' closes the vector.
   if (in_angle && t.tok.text == ">") return 0;
   for (const BinaryOp& op : kBinaryOps)
-    if (op.text == t.tok.text) return op.precedence;
+    if (same_text(op.text, t.tok.text)) return op.precedence;
   return 0;
 }
 
@@ -343,16 +344,21 @@ Value ExprParser::primary() {
       if (tok.text == "<") return vector_literal(t);
       break;
     case TokenKind::keyword: {
-      if (auto c = constant(t)) return *c;
-      std::string_view k = tok.text;
-      if (k == "rgb" || k == "rgbf" || k == "rgbt" || k == "rgbft" || k == "srgb" || k == "srgbf" || k == "srgbt" ||
-          k == "srgbft")
-        return color_term(t);
-      if (k == "color" || k == "colour") {
-        p.unget(t);
-        return Value{p.parse_color(), tok.loc};
+      // Inside a user function, x y z (and u v t) name its parameters.
+      if (p.function_depth() > 0 && tok.role == KeywordRole::constant && tok.text.size() == 1) {
+        if (Slot param = p.lookup(tok.text)) return *param;
       }
-      if (auto f = function(t)) return *f;
+      if (tok.role == KeywordRole::constant) {
+        if (auto c = constant(t)) return *c;
+      } else if (tok.role == KeywordRole::color) {
+        if (tok.text == "color" || tok.text == "colour") {
+          p.unget(t);
+          return Value{p.parse_color(), tok.loc};
+        }
+        return color_term(t);
+      } else if (tok.role == KeywordRole::function) {
+        if (auto f = function(t)) return *f;
+      }
       break;
     }
     case TokenKind::identifier: {
@@ -364,10 +370,13 @@ Value ExprParser::primary() {
       }
       const Value& v = *t.sym;
       if (auto* u = std::get_if<Unsupported>(&v.data)) {
-        p.fail(tok, "'" + u->feature + "' (" + p.where(u->loc) + ") is not supported by solidray yet",
+        p.fail(tok, describe_unsupported(*u) + " (" + p.where(u->loc) + ") is not supported by solidray yet",
                {{u->loc, "'" + std::string(tok.text) + "' declared here"}});
       }
       if (std::holds_alternative<std::monostate>(v.data)) p.fail(tok, "'" + std::string(tok.text) + "' has no value");
+      if (auto* fn = std::get_if<std::shared_ptr<const FunctionDef>>(&v.data)) {
+        if (p.at_symbol("(")) return p.call_function(t, **fn);
+      }
       return v;
     }
     default:

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "geometry/primitives.h"
+
 namespace solidray {
 
 namespace {
@@ -25,6 +27,38 @@ Value vec_value(std::initializer_list<double> c, const SourceLoc& loc) {
   int i = 0;
   for (double d : c) out.c[i++] = d;
   return Value{out, loc};
+}
+
+// World bounds of a parsed object, as min_extent/max_extent report them. POV-Ray reports unbounded
+// objects (planes) with +-1e10 extents; `unsupported` receives the first shape we cannot bound.
+Aabb object_bounds(const ObjectNode& n, const Unsupported** unsupported) {
+  Aabb b;
+  if (n.unsupported) {
+    if (!*unsupported) *unsupported = &*n.unsupported;
+    return b;
+  }
+  if (!n.geom) return b;  // a light
+  if (const auto* s = std::get_if<Sphere>(&*n.geom)) b = bounds(*s);
+  else if (const auto* x = std::get_if<Box>(&*n.geom)) b = bounds(*x);
+  else if (const auto* pl = std::get_if<Plane>(&*n.geom)) b = bounds(*pl);
+  else if (const auto* c = std::get_if<Csg>(&*n.geom)) {
+    bool first = true;
+    for (const auto& child : n.children) {
+      if (child->light) continue;
+      Aabb cb = object_bounds(*child, unsupported);
+      if (first) b = cb;
+      else if (c->op == CsgOp::intersection_op) b = intersect_bounds(b, cb);
+      else if (c->op != CsgOp::difference_op) b = merge(b, cb);
+      first = false;
+    }
+  }
+  for (const auto& clip : n.clipped_by) b = intersect_bounds(b, object_bounds(*clip, unsupported));
+  b = transform_bounds(n.transform, b);
+  for (int i = 0; i < 3; i++) {
+    b.lo[i] = std::max(b.lo[i], -1e10);
+    b.hi[i] = std::min(b.hi[i], 1e10);
+  }
+  return b;
 }
 
 // printf-style formatting of str(): negative width pads with zeros, negative precision means 6.
@@ -73,10 +107,11 @@ std::optional<Value> ExprParser::function(const PToken& t) {
       "exp", "floor", "int", "ln", "log", "max", "min", "mod", "div", "pow", "sin", "sinh", "sqrt", "tan", "tanh",
       "select", "vdot", "vcross", "vlength", "vnormalize", "vrotate", "vaxis_rotate", "seed", "rand", "str",
       "concat", "chr", "strlen", "substr", "strupr", "strlwr", "val", "asc", "defined", "dimensions",
-      "dimension_size", "file_exists", "strcmp", "vstr", "bitwise_and", "bitwise_or", "bitwise_xor", "sqr"};
+      "dimension_size", "file_exists", "strcmp", "vstr", "bitwise_and", "bitwise_or", "bitwise_xor", "sqr",
+      "min_extent", "max_extent"};
   if (std::find(std::begin(kNames), std::end(kNames), k) == std::end(kNames)) {
-    static constexpr std::string_view kUnsupported[] = {"inside", "trace", "min_extent", "max_extent",
-                                                        "vturbulence", "datetime", "prod", "sum", "eval_pigment"};
+    static constexpr std::string_view kUnsupported[] = {"inside", "trace", "vturbulence", "datetime", "prod", "sum",
+                                                        "eval_pigment"};
     if (std::find(std::begin(kUnsupported), std::end(kUnsupported), k) != std::end(kUnsupported))
       p.fail(at, "'" + std::string(k) + "' is not supported by solidray yet");
     return std::nullopt;
@@ -299,6 +334,18 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     if (d < 1 || d > static_cast<int>(a.dims.size())) return Value{0.0, l};
     return Value{static_cast<double>(a.dims[d - 1]), l};
   }
+  if (k == "min_extent" || k == "max_extent") {
+    need(1, 1);
+    auto* obj = std::get_if<ObjectPtr>(&args[0].data);
+    if (!obj) p.fail(arg_at[0], std::string("'") + std::string(k) + "' needs an object, found a " + type_name(args[0]));
+    const Unsupported* u = nullptr;
+    Aabb b = object_bounds(**obj, &u);
+    if (u)
+      p.fail(arg_at[0], "'" + std::string(k) + "' of " + describe_unsupported(*u) + " (" + p.where(u->loc) +
+                            ") is not supported by solidray yet");
+    if (is_empty(b)) return vec3_value(Vec3(0.0), l);
+    return vec3_value(k == "min_extent" ? b.lo : b.hi, l);
+  }
   if (k == "file_exists") {
     need(1, 1);
     std::string name = S(0);
@@ -333,7 +380,15 @@ void parse_array_init(Parser& p, ArrayValue& a, size_t dim, size_t base, const P
       a.elems[base + count] = p.parse_rvalue();
     }
     count++;
-    if (!p.accept_symbol(",")) break;
+    // Commas between elements are optional in POV-Ray.
+    if (!p.accept_symbol(",")) {
+      const PToken& n = p.peek();
+      bool element = p.starts_value(n) || is_text(n, "{") ||
+                     (n.tok.kind == TokenKind::keyword &&
+                      (p.is_object_keyword(n.tok.text) || is_text(n, "pigment") || is_text(n, "texture") ||
+                       is_text(n, "finish") || is_text(n, "interior") || is_text(n, "material") || is_text(n, "normal")));
+      if (!element) break;
+    }
   }
   PToken close = p.next();
   if (!is_text(close, "}")) p.fail_unclosed(open, close);
@@ -410,6 +465,10 @@ Value Parser::parse_rvalue() {
       if (at_symbol("{")) parse_array_init(*this, *a, 0, 0, t);
       return Value{a, l};
     }
+    if (w == "function") {
+      next();
+      return parse_function_decl(t);
+    }
     if (is_unsupported_value_keyword(w)) {
       next();
       // function(x,y,z) { ... } has a parameter list before the block.
@@ -423,7 +482,7 @@ Value Parser::parse_rvalue() {
         } while (depth > 0);
       }
       skip_block(t);
-      return Value{Unsupported{std::string(w), l}, l};
+      return Value{Unsupported{std::string(w), l, ""}, l};
     }
   }
   return parse_expression();
@@ -432,6 +491,117 @@ Value Parser::parse_rvalue() {
 }  // namespace solidray
 
 namespace solidray {
+
+Value Parser::parse_function_decl(const PToken& keyword) {
+  auto f = std::make_shared<FunctionDef>();
+  f->loc = keyword.tok.loc;
+  if (accept_symbol("(")) {
+    for (;;) {
+      PToken p = next();
+      if (!is_word(p)) fail(p.tok, "expected a parameter name in 'function (', found " + describe(p.tok));
+      f->params.emplace_back(p.tok.text);
+      PToken sep = next();
+      if (is_text(sep, ")")) break;
+      if (!is_text(sep, ",")) fail(sep.tok, "expected ',' or ')' in the parameters of 'function', found " + describe(sep.tok));
+    }
+  } else {
+    f->params = {"x", "y", "z"};
+  }
+  expect_open(keyword);
+  if (!pushback_.empty()) fail(keyword.tok, "internal: lookahead inside a function declaration");
+  // Record the body and skip it without running anything: it is read again at each call.
+  Frame& fr = frames_.back();
+  f->file = fr.file;
+  f->body_begin = fr.pos;
+  int depth = 1;
+  for (;;) {
+    Token t = lex_next(fr.text, fr.file, fr.pos);
+    if (t.kind == TokenKind::end_of_file || t.loc.offset >= fr.end) fail_unclosed(keyword, PToken{t, nullptr});
+    if (t.kind == TokenKind::symbol && t.text == "{") depth++;
+    if (t.kind == TokenKind::symbol && t.text == "}" && --depth == 0) {
+      f->body_end = t.loc.offset;
+      brace_depth_--;  // the '{' was counted when read; this '}' was read raw
+      break;
+    }
+  }
+  return Value{std::shared_ptr<const FunctionDef>(f), keyword.tok.loc};
+}
+
+Value Parser::call_function(const PToken& name, const FunctionDef& f) {
+  expect_symbol("(", "to call '" + std::string(name.tok.text) + "'");
+  Scope args;
+  size_t i = 0;
+  angle_context().push_back(false);
+  if (!accept_symbol(")")) {
+    for (;;) {
+      PToken at = peek();
+      Value v = parse_expression();
+      if (i >= f.params.size())
+        fail(at.tok, "too many arguments to function '" + std::string(name.tok.text) + "' (it takes " +
+                         std::to_string(f.params.size()) + ")");
+      args[f.params[i++]] = std::make_shared<Value>(Value{to_float(v, at.tok), at.tok.loc});
+      if (accept_symbol(")")) break;
+      expect_symbol(",", "between the arguments of '" + std::string(name.tok.text) + "'");
+    }
+  }
+  angle_context().pop_back();
+  if (i != f.params.size())
+    fail(name.tok, "function '" + std::string(name.tok.text) + "' takes " + std::to_string(f.params.size()) +
+                       " argument(s), " + std::to_string(i) + " given");
+  if (macro_depth_ + function_depth_ + 1 > limits_.max_macro_depth) {
+    error(name.tok, "function call depth limit of " + std::to_string(limits_.max_macro_depth) + " reached");
+    throw ParseStop{};
+  }
+  // The body is read as a frame of its own; its end reads as end of file, which closes the
+  // expression so the caller's operators cannot run into it.
+  std::vector<PToken> saved = std::move(pushback_);
+  pushback_.clear();
+  Frame fr;
+  fr.kind = FrameKind::function;
+  fr.file = f.file;
+  fr.text = sources_.file(f.file).text;
+  fr.pos = f.body_begin;
+  fr.end = f.body_end;
+  fr.scope_depth = scopes_.size();
+  fr.cond_depth = conds_.size();
+  fr.call_loc = name.tok.loc;
+  fr.macro_name = std::string(name.tok.text);
+  size_t depth = frames_.size();
+  scopes_.push_back(std::move(args));
+  function_depth_++;
+  frames_.push_back(fr);
+  // On an error inside the body, close the body's frame so recovery goes on in the caller.
+  struct Unwind {
+    Parser& p;
+    size_t depth;
+    std::vector<PToken>* saved;
+    bool done = false;
+    ~Unwind() {
+      if (done) return;
+      while (p.frames_.size() > depth) {
+        const Frame& f = p.frames_.back();
+        p.scopes_.resize(f.scope_depth);
+        p.conds_.resize(std::min(p.conds_.size(), f.cond_depth));
+        if (f.kind == FrameKind::function) p.function_depth_--;
+        else if (f.kind == FrameKind::macro) p.macro_depth_--;
+        else p.include_depth_--;
+        p.frames_.pop_back();
+      }
+      p.pushback_ = std::move(*saved);
+    }
+  } unwind{*this, depth, &saved};
+  PToken at = peek();
+  Value v = parse_expression();
+  PToken end = next();
+  if (end.tok.kind != TokenKind::end_of_file)
+    fail(end.tok, "unexpected " + describe(end.tok) + " in the body of function '" + std::string(name.tok.text) + "'");
+  while (frames_.size() > depth) end_frame();
+  unwind.done = true;
+  pushback_ = std::move(saved);
+  if (!std::holds_alternative<double>(v.data))
+    fail(at.tok, std::string("function '") + std::string(name.tok.text) + "' must give a float, not a " + type_name(v));
+  return Value{std::get<double>(v.data), name.tok.loc};
+}
 
 bool Parser::peek_is_value_keyword(const PToken& t) const {
   static constexpr std::string_view kWords[] = {

@@ -72,7 +72,7 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
     }
     if (k.tok.kind == TokenKind::keyword && in(kPatterns, w) && w != "color_map" && w != "colour_map") {
       next();
-      if (!pg->unsupported) pg->unsupported = Unsupported{"pigment pattern '" + std::string(w) + "'", k.tok.loc};
+      if (!pg->unsupported) pg->unsupported = Unsupported{std::string(w), k.tok.loc, "pigment pattern"};
       skip_rest(*this, keyword);
       return pg;
     }
@@ -247,7 +247,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
         continue;
       }
       if (in(kPatterns, w)) {
-        tex->unsupported = Unsupported{"texture pattern '" + std::string(w) + "'", k.tok.loc};
+        tex->unsupported = Unsupported{std::string(w), k.tok.loc, "texture pattern"};
         skip_rest(*this, keyword);
         return tex;
       }
@@ -355,7 +355,7 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
     if (k.tok.kind == TokenKind::keyword && w == "accuracy") { n.normal.delta = parse_float(); continue; }
     if (k.tok.kind == TokenKind::keyword && (in(kPatterns, w) || w == "slope_map" || w == "normal_map" ||
                                              w == "bump_map")) {
-      if (!n.unsupported) n.unsupported = Unsupported{"normal '" + std::string(w) + "'", k.tok.loc};
+      if (!n.unsupported) n.unsupported = Unsupported{std::string(w), k.tok.loc, "normal pattern"};
       skip_rest(*this, keyword);
       return n;
     }

@@ -296,7 +296,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
     p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'light_source'" +
                       (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
   }
-  node->light = l;
+  node->light = std::make_shared<const LightDesc>(l);
   return node;
 }
 
@@ -462,7 +462,7 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
   node->keyword = std::string(w);
   if (in(kUnsupportedShapes, w)) {
     skip_block(keyword);
-    node->unsupported = Unsupported{std::string(w), keyword.tok.loc};
+    node->unsupported = Unsupported{std::string(w), keyword.tok.loc, ""};
     return node;
   }
   expect_open(keyword);
@@ -505,6 +505,13 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
       *node = *inner;
     } else if (id.sym && std::holds_alternative<ObjectPtr>(id.sym->data)) {
       *node = *std::get<ObjectPtr>(id.sym->data);
+    } else if (id.sym && std::holds_alternative<std::shared_ptr<ArrayValue>>(id.sym->data)) {
+      // object { Parts[i] }: an array element holding an object.
+      unget(id);
+      Value v = parse_expression();
+      auto* obj = std::get_if<ObjectPtr>(&v.data);
+      if (!obj) fail(id.tok, std::string("this element of '") + std::string(id.tok.text) + "' is a " + type_name(v) + ", not an object");
+      *node = **obj;
     } else if (id.sym) {
       fail(id.tok, "'" + std::string(id.tok.text) + "' is a " + type_name(*id.sym) + ", not an object");
     } else if (id.tok.kind == TokenKind::identifier) {
@@ -528,7 +535,7 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
         if (is_text(close, "}")) break;
         fail(close.tok, "unexpected " + describe(close.tok) + " in 'object' holding a light_source");
       }
-      node->light = l;
+      node->light = std::make_shared<const LightDesc>(l);
       return node;
     }
     csg = node->geom && std::holds_alternative<Csg>(*node->geom) && false;
@@ -547,8 +554,8 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
 void Parser::check_supported(const ObjectNode& obj, const PToken& at, bool direct) {
   auto report = [&](const Unsupported& u) {
     bool same = u.loc.file == at.tok.loc.file && u.loc.offset == at.tok.loc.offset;
-    if (direct && same) fail(at.tok, "'" + u.feature + "' is not supported by solidray yet");
-    fail(at.tok, "'" + u.feature + "' (" + where(u.loc) + ") is not supported by solidray yet",
+    if (direct && same) fail(at.tok, describe_unsupported(u) + " is not supported by solidray yet");
+    fail(at.tok, describe_unsupported(u) + " (" + where(u.loc) + ") is not supported by solidray yet",
          {{u.loc, "'" + u.feature + "' written here"}});
   };
   if (obj.unsupported) report(*obj.unsupported);
@@ -634,6 +641,11 @@ void Parser::parse_statement() {
       if (!is_text(close, "}")) fail_unclosed(t, close);
       return;
     }
+    if (w == "default") {
+      // Old scenes write 'default { ... }' without '#'; POV-Ray 3.7 still accepts it.
+      parse_default_block();
+      return;
+    }
     if (w == "sky_sphere") {
       // sky_sphere = "sky_sphere" "{" { pigment | "emission" colour | transform } "}" ;
       expect_open(t);
@@ -645,7 +657,7 @@ void Parser::parse_statement() {
         if (is_text(k, "pigment")) {
           auto pg = parse_pigment(k);
           if (pg->unsupported)
-            fail(k.tok, "'" + pg->unsupported->feature + "' (" + where(pg->unsupported->loc) +
+            fail(k.tok, describe_unsupported(*pg->unsupported) + " (" + where(pg->unsupported->loc) +
                             ") is not supported by solidray yet");
           sky.pigments.push_back(pg->pigment);
           continue;

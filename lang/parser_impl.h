@@ -48,16 +48,22 @@ struct PToken {
 };
 
 using Slot = std::shared_ptr<Value>;
-using Scope = std::unordered_map<std::string, Slot>;
+// Hash and equality that accept string_view keys, so lookups do not build a std::string.
+struct NameHash {
+  using is_transparent = void;
+  size_t operator()(std::string_view s) const { return std::hash<std::string_view>{}(s); }
+};
+using Scope = std::unordered_map<std::string, Slot, NameHash, std::equal_to<>>;
 
-enum class FrameKind { file, macro };
+enum class FrameKind { file, macro, function };
 
 // A stretch of tokens being read: an included file or a macro body.
 struct Frame {
   FrameKind kind = FrameKind::file;
   int file = kNoFile;
-  size_t pos = 0;
-  size_t end = 0;           // exclusive
+  std::string_view text;    // the file's buffer (owned by SourceManager)
+  LexPos pos;               // where the next token is read; tokens are lexed on demand
+  uint32_t end = 0;         // byte offset where the frame ends (a macro's '#end', a file's size)
   size_t scope_depth = 0;   // scopes to keep when the frame ends
   size_t cond_depth = 0;    // open conditionals when the frame began
   SourceLoc call_loc;       // where the macro was called / the file included
@@ -72,7 +78,7 @@ struct Cond {
   SourceLoc loc;             // the directive that opened it
   Token opener;              // that directive's token (for messages)
   size_t frame_depth = 0;    // frames_.size() when it opened
-  size_t resume_pos = 0;     // loops: token index to jump back to
+  LexPos resume_pos;         // loops: where to read again
   std::string var;           // #for variable
   double end = 0.0, step = 1.0;
   double switch_value = 0.0;
@@ -91,7 +97,8 @@ class Parser {
   // The next token for the grammar, after running any directives and macro calls before it.
   PToken next();
   // The next token without consuming it; a directive comes back unexecuted (it ends expressions).
-  PToken peek();
+  // The reference is valid until the next token call.
+  const PToken& peek();
   void unget(PToken t);
   bool at_symbol(std::string_view s);
   bool accept_symbol(std::string_view s);
@@ -155,13 +162,18 @@ class Parser {
   const ParseOptions& options_;
   ParseLimits limits_;
   std::string main_dir_;
-  std::vector<std::unique_ptr<std::vector<Token>>> tokens_;  // per file id
   std::vector<Frame> frames_;
   std::vector<Cond> conds_;
   std::vector<PToken> pushback_;
   std::vector<Scope> scopes_;
+  struct CachedToken {
+    Token tok;
+    LexPos next;
+  };
+  std::vector<std::unordered_map<uint32_t, CachedToken>> token_cache_;  // per file id
   int brace_depth_ = 0;
   int macro_depth_ = 0;
+  int function_depth_ = 0;
   int include_depth_ = 0;
   long long loop_iterations_ = 0;
   int expr_depth_ = 0;
@@ -186,6 +198,9 @@ class Parser {
  public:
   // ---- internals shared across the .cpp files ----
   Token raw_next();
+  // Lexes the next token of a frame; inside loops and macros the result is cached by position,
+  // because those tokens are read again and again.
+  Token lex_in(Frame& f);
   PToken fetch(bool stop_at_directive);
   // True for keywords that start a value (pi, x, on, rgb, functions ...).
   bool peek_is_value_keyword(const PToken& t) const;
@@ -196,6 +211,12 @@ class Parser {
   PToken name_token();  // next token without macro expansion or directive processing
   void handle_directive(const Token& t);
   void invoke_macro(const PToken& t, const MacroDef& m);
+  void parse_default_block();
+  // function_decl = "function" [ "(" IDENT { "," IDENT } ")" ] "{" body "}" ;  the body is kept, not read
+  Value parse_function_decl(const PToken& keyword);
+  // Calls a user function: reads '(' args ')' and evaluates the body with the arguments bound.
+  Value call_function(const PToken& name, const FunctionDef& f);
+  int function_depth() const { return function_depth_; }
   void skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped);
   void end_frame();
   int open_file(const std::string& path, const SourceLoc& from);
@@ -203,6 +224,12 @@ class Parser {
   bool path_allowed(const std::string& path) const;
   std::vector<DiagnosticNote> macro_chain() const;
   void synchronize();
+  // True while reading a macro body or a loop body.
+  bool in_repeated_code() const {
+    for (const Frame& f : frames_) if (f.kind == FrameKind::macro) return true;
+    for (const Cond& c : conds_) if (c.kind == CondKind::while_loop || c.kind == CondKind::for_loop) return true;
+    return false;
+  }
   void add_root(ObjectPtr obj, const PToken& at);
   void check_supported(const ObjectNode& obj, const PToken& at, bool direct);
   void build_scene();
@@ -228,8 +255,14 @@ class Parser {
   }
 };
 
+// Word equality without a memcmp call for the one- and two-character symbols that dominate.
+inline bool same_text(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  if (a.size() <= 2) return a[0] == b[0] && (a.size() == 1 || a[1] == b[1]);
+  return a == b;
+}
 // Token text equality helper.
-inline bool is_text(const PToken& t, std::string_view s) { return t.tok.text == s; }
+inline bool is_text(const PToken& t, std::string_view s) { return same_text(t.tok.text, s); }
 // True for an identifier or keyword token.
 inline bool is_word(const PToken& t) {
   return t.tok.kind == TokenKind::identifier || t.tok.kind == TokenKind::keyword;

@@ -224,7 +224,7 @@ std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {
           continue;
         }
         if (auto* u = std::get_if<Unsupported>(&k.sym->data))
-          p.fail(k.tok, "'" + u->feature + "' (" + p.where(u->loc) + ") is not supported by solidray yet");
+          p.fail(k.tok, describe_unsupported(*u) + " (" + p.where(u->loc) + ") is not supported by solidray yet");
         p.fail(k.tok, "'" + std::string(k.tok.text) + "' is a " + type_name(*k.sym) + ", not a colour map");
       }
       p.fail(k.tok, "expected '[' to start a colour map entry, found " + p.describe(k.tok));

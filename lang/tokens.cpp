@@ -35,6 +35,8 @@ std::vector<DiagnosticNote> Parser::macro_chain() const {
   std::vector<DiagnosticNote> notes;
   for (auto it = frames_.rbegin(); it != frames_.rend(); ++it) {
     if (it->kind == FrameKind::macro) notes.push_back({it->call_loc, "in macro '" + it->macro_name + "' called here"});
+    if (it->kind == FrameKind::function)
+      notes.push_back({it->call_loc, "in function '" + it->macro_name + "' called here"});
   }
   return notes;
 }
@@ -106,10 +108,7 @@ int Parser::open_file(const std::string& path, const SourceLoc& from) {
   if (!in) return kNoFile;
   std::stringstream ss;
   ss << in.rdbuf();
-  int id = sources_.add(path, ss.str(), from);
-  if (static_cast<int>(tokens_.size()) <= id) tokens_.resize(id + 1);
-  tokens_[id] = std::make_unique<std::vector<Token>>(lex(sources_.file(id).text, id));
-  return id;
+  return sources_.add(path, ss.str(), from);
 }
 
 // ---------------------------------------------------------------- raw tokens and frames
@@ -127,6 +126,7 @@ void Parser::end_frame() {
     frames_.pop_back();
     scopes_.resize(f.scope_depth);
     if (f.kind == FrameKind::macro) macro_depth_--;
+    else if (f.kind == FrameKind::function) function_depth_--;
     else include_depth_--;
     fail(at, f.kind == FrameKind::macro ? "missing '#end' for this directive before the end of the macro"
                                         : "missing '#end' for this directive before the end of the file");
@@ -134,27 +134,49 @@ void Parser::end_frame() {
   frames_.pop_back();
   scopes_.resize(f.scope_depth);
   if (f.kind == FrameKind::macro) macro_depth_--;
+  else if (f.kind == FrameKind::function) function_depth_--;
   else include_depth_--;
+}
+
+Token Parser::lex_in(Frame& f) {
+  if (!in_repeated_code()) return lex_next(f.text, f.file, f.pos);
+  if (static_cast<int>(token_cache_.size()) <= f.file) token_cache_.resize(f.file + 1);
+  auto& cache = token_cache_[f.file];
+  auto it = cache.find(f.pos.offset);
+  if (it != cache.end()) {
+    f.pos = it->second.next;
+    return it->second.tok;
+  }
+  uint32_t at = f.pos.offset;
+  Token t = lex_next(f.text, f.file, f.pos);
+  cache.emplace(at, CachedToken{t, f.pos});
+  return t;
 }
 
 Token Parser::raw_next() {
   for (;;) {
     Frame& f = frames_.back();
-    const std::vector<Token>& toks = *tokens_[f.file];
-    if (f.pos < f.end && toks[f.pos].kind != TokenKind::end_of_file) return toks[f.pos++];
+    LexPos before = f.pos;
+    Token t = lex_in(f);
+    if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
+    f.pos = before;  // the end is never consumed
+    if (f.kind == FrameKind::function) {
+      // A function body ends like a file: the caller closes the frame (Parser::call_function).
+      Token e;
+      e.kind = TokenKind::end_of_file;
+      e.loc = t.loc;
+      return e;
+    }
     if (frames_.size() == 1) {
       // The main file's end: report unclosed conditionals once, then keep returning end of file.
       if (!conds_.empty()) {
         Cond c = conds_.back();
         conds_.clear();
-        Token at;
-        at.kind = TokenKind::directive;
-        at.loc = c.loc;
-        at.text = "#";
-        error(at, "missing '#end' for this directive before the end of the file");
+        error(c.opener, "missing '#end' for '#" + std::string(directive_name(c.opener)) + "' opened at " +
+                            std::to_string(c.loc.line) + ":" + std::to_string(c.loc.col));
         panic_ = false;
       }
-      return toks.back();
+      return t;
     }
     end_frame();
   }
@@ -162,7 +184,7 @@ Token Parser::raw_next() {
 
 PToken Parser::name_token() {
   if (!pushback_.empty()) {
-    PToken t = pushback_.back();
+    PToken t = std::move(pushback_.back());
     pushback_.pop_back();
     return t;
   }
@@ -175,12 +197,12 @@ PToken Parser::fetch(bool stop_at_directive) {
   for (;;) {
     PToken p;
     if (!pushback_.empty()) {
-      p = pushback_.back();
+      p = std::move(pushback_.back());
       pushback_.pop_back();
     } else {
-      Token t = raw_next();
+      p.tok = raw_next();
+      const Token& t = p.tok;
       if (t.kind == TokenKind::error) fail(t, t.error);
-      p.tok = t;
       if (t.kind == TokenKind::identifier) {
         p.sym = lookup(t.text);
       } else if (t.kind == TokenKind::symbol) {
@@ -208,17 +230,17 @@ PToken Parser::fetch(bool stop_at_directive) {
 
 PToken Parser::next() { return fetch(false); }
 
-PToken Parser::peek() {
-  PToken t = fetch(true);
-  pushback_.push_back(t);
-  return t;
+const PToken& Parser::peek() {
+  // A token already looked at stays on the stack; fetching it again would give the same token.
+  if (pushback_.empty()) pushback_.push_back(fetch(true));
+  return pushback_.back();
 }
 
 void Parser::unget(PToken t) { pushback_.push_back(std::move(t)); }
 
 bool Parser::at_symbol(std::string_view s) {
   const PToken& t = peek();
-  return t.tok.kind == TokenKind::symbol && t.tok.text == s;
+  return t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s);
 }
 
 bool Parser::accept_symbol(std::string_view s) {
@@ -229,7 +251,7 @@ bool Parser::accept_symbol(std::string_view s) {
 
 bool Parser::at_keyword(std::string_view k) {
   const PToken& t = peek();
-  return t.tok.kind == TokenKind::keyword && t.tok.text == k;
+  return t.tok.kind == TokenKind::keyword && same_text(t.tok.text, k);
 }
 
 bool Parser::accept_keyword(std::string_view k) {
@@ -240,7 +262,7 @@ bool Parser::accept_keyword(std::string_view k) {
 
 void Parser::expect_symbol(std::string_view s, std::string_view context) {
   PToken t = next();
-  if (t.tok.kind == TokenKind::symbol && t.tok.text == s) return;
+  if (t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s)) return;
   std::string msg = "expected '" + std::string(s) + "'";
   if (!context.empty()) msg += " " + std::string(context);
   fail(t.tok, msg + ", found " + describe(t.tok));
@@ -281,9 +303,8 @@ void Parser::skip_block(const PToken& keyword, bool open_read) {
 // ---------------------------------------------------------------- symbols
 
 Slot Parser::lookup(std::string_view name) const {
-  std::string key(name);
   for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
-    auto f = it->find(key);
+    auto f = it->find(name);
     if (f != it->end()) return f->second;
   }
   return nullptr;
@@ -344,6 +365,7 @@ uint32_t& Parser::rand_stream(double id, const Token& at) {
 void Parser::synchronize() {
   // Skip to the next top-level statement: a statement keyword at brace depth 0, or a keyword that
   // can only start a statement at any depth (the block before it was left open).
+  bool after_end = false;
   for (int guard = 0; guard < 10'000'000 && !resync_here_; guard++) {
     PToken t;
     try {
@@ -360,7 +382,10 @@ void Parser::synchronize() {
                     w == "background" || w == "sky_sphere" || w == "fog");
     bool top_only = t.tok.kind == TokenKind::keyword &&
                     (w == "camera" || w == "global_settings" || w == "background" || w == "sky_sphere");
-    if ((brace_depth_ <= 0 && starter) || top_only) break;
+    // An unknown word right after a ';' or '}' at the top level is most likely a misspelt statement.
+    bool typo_start = brace_depth_ <= 0 && after_end && t.tok.kind == TokenKind::identifier && !t.sym;
+    if ((brace_depth_ <= 0 && starter) || top_only || typo_start) break;
+    after_end = t.tok.kind == TokenKind::symbol && (w == ";" || w == "}");
     try {
       next();
     } catch (const ParseAbort&) {

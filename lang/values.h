@@ -2,6 +2,7 @@
 #pragma once
 
 #include "lang/diagnostics.h"
+#include "lang/lexer.h"
 #include "lang/scene.h"
 
 #include <array>
@@ -16,9 +17,15 @@ namespace solidray {
 
 // A POV-Ray feature solidray recognises but cannot render yet, and where it was written.
 struct Unsupported {
-  std::string feature;
+  std::string feature;  // the keyword: "isosurface", "checker"
   SourceLoc loc;
+  std::string kind;     // what it is when the keyword alone is unclear: "pigment pattern", "normal"
 };
+
+// "'isosurface'" or "pigment pattern 'checker'", for messages.
+inline std::string describe_unsupported(const Unsupported& u) {
+  return (u.kind.empty() ? "" : u.kind + " ") + "'" + u.feature + "'";
+}
 
 // A vector of 2 to 5 components, or a colour (always 5: r, g, b, filter, transmit).
 struct VecValue {
@@ -37,6 +44,9 @@ struct PigmentValue {
 struct TextureValue {
   std::vector<Texture> layers{Texture{}};
   std::optional<Unsupported> unsupported;
+  // Builder cache: the Material made from this texture with the default interior. Only the builder
+  // sets it, after parsing, so copies made while parsing always start at -1.
+  mutable int material = -1;
 };
 
 // normal { ... }: a pattern perturbing the shading normal (has_normal), or nothing.
@@ -61,7 +71,7 @@ struct ObjectNode {
   std::string keyword;  // "sphere", "union", ...
   std::optional<ShapeGeom> geom;  // absent for lights and unsupported shapes
   std::vector<ObjectPtr> children;
-  std::optional<LightDesc> light;
+  std::shared_ptr<const LightDesc> light;  // set for light_source
   std::optional<Unsupported> unsupported;
   Transform transform;  // this node's own transform (parents compose at build time)
   bool inverse = false;
@@ -77,8 +87,17 @@ struct MacroDef {
   std::string name;
   std::vector<std::string> params;
   int file = kNoFile;
-  size_t body_begin = 0;  // first token index of the body
-  size_t body_end = 0;    // index of the closing #end
+  LexPos body_begin;       // where the body starts
+  uint32_t body_end = 0;   // byte offset of the closing #end
+  SourceLoc loc;
+};
+
+// #declare F = function(a, b) { expr }: a float function evaluated by re-reading its body.
+struct FunctionDef {
+  std::vector<std::string> params;  // x, y, z when the declaration lists none
+  int file = kNoFile;
+  LexPos body_begin;      // just after '{'
+  uint32_t body_end = 0;  // byte offset of the closing '}'
   SourceLoc loc;
 };
 
@@ -93,7 +112,7 @@ using ValueData = std::variant<std::monostate, double, VecValue, std::string, st
                                ObjectPtr, std::shared_ptr<const PigmentValue>, Finish,
                                std::shared_ptr<const TextureValue>, Interior, std::shared_ptr<const MaterialValue>,
                                NormalValue, Transform, CameraDesc, std::shared_ptr<const MacroDef>, Unsupported,
-                               std::shared_ptr<const ColorMapValue>>;
+                               std::shared_ptr<const FunctionDef>, std::shared_ptr<const ColorMapValue>>;
 
 // A value with the location of the declaration that produced it.
 struct Value {

@@ -123,3 +123,38 @@ TEST_CASE("expressions: type errors and domain errors are diagnostics", "[lang]"
   CHECK(err("#declare A = x.w;").find("unknown component 'w'") != std::string::npos);
   CHECK(err("#declare A = substr(\"ab\", 2, 5);").find("out of range") != std::string::npos);
 }
+
+TEST_CASE("user functions: parameters, implicit x y z, nesting, and the body closes the expression", "[lang]") {
+  CHECK(eval("#declare F = function(a, b) { a * 10 + b } str(F(1, 2) * 2, 0, 0)") == "24");
+  CHECK(eval("#declare G = function { x + y * z } str(G(1, 2, 3), 0, 0)") == "7");
+  CHECK(eval("#declare H = function(x) { x + 1 } #declare K = function(x) { H(x) * 2 } str(K(4), 0, 0)") == "10");
+  CHECK(eval("#declare S = function(x) { select(x, -1, 1) } str(S(-3) + S(3), 0, 0)") == "0");
+}
+
+TEST_CASE("user functions: math.inc functions are callable", "[lang]") {
+  CHECK(eval("#include \"math.inc\"\nconcat(str(even(4), 0, 0), str(odd(4), 0, 0), str(max3(1, 7, 3), 0, 0))") == "107");
+}
+
+TEST_CASE("user functions: errors in a body name the call and recovery continues", "[lang]") {
+  ParseResult r = parse_scene_text("#declare F = function(a) { a + Q }\n#declare A = F(1);\nsphear { }\n", "f.scene",
+                                   ParseOptions{});
+  CHECK(r.error_count == 2);
+  CHECK(r.diagnostics.find("f.scene:1:32: error: undeclared identifier 'Q'") != std::string::npos);
+  CHECK(r.diagnostics.find("f.scene:2:14: note: in function 'F' called here") != std::string::npos);
+  CHECK(r.diagnostics.find("f.scene:3:1: error: unknown keyword 'sphear'") != std::string::npos);
+  ParseResult w = parse_scene_text("#declare F = function(a) { a }\n#declare A = F(1, 2);", "f.scene", ParseOptions{});
+  CHECK(w.diagnostics.find("too many arguments to function 'F' (it takes 1)") != std::string::npos);
+}
+
+TEST_CASE("functions: min_extent / max_extent match POV-Ray's bounding boxes", "[lang]") {
+  // Values printed by POV-Ray 3.7 for the same objects.
+  const std::string decl =
+      "#declare S = sphere{<1,2,3>,1 scale 2}\n#declare U = union { box{0,1} sphere{<5,0,0>,1} translate y}\n"
+      "#declare D = difference { box{-1,1} sphere{0,3} }\n#declare P = plane{y,0}\n";
+  CHECK(eval(decl + "concat(vstr(3,min_extent(S),\",\",0,3),\" \",vstr(3,max_extent(S),\",\",0,3))") ==
+        "0.000,2.000,4.000 4.000,6.000,8.000");
+  CHECK(eval(decl + "concat(vstr(3,min_extent(U),\",\",0,3),\" \",vstr(3,max_extent(U),\",\",0,3))") ==
+        "0.000,0.000,-1.000 6.000,2.000,1.000");
+  CHECK(eval(decl + "vstr(3,max_extent(D),\",\",0,3)") == "1.000,1.000,1.000");
+  CHECK(eval(decl + "vstr(3,min_extent(P),\",\",0,0)") == "-10000000000,-10000000000,-10000000000");
+}
