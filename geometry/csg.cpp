@@ -58,11 +58,12 @@ CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgr
           if (s > 0.0) return folded(Sphere{point(g.center), g.radius * s});
           return keep(g);
         } else if constexpr (std::is_same_v<T, Box>) {
+          const Box sorted{glm::min(g.lo, g.hi), glm::max(g.lo, g.hi)};  // corners in any order
           if (axis_aligned(w)) {
-            const Vec3 a = point(g.lo), b = point(g.hi);
+            const Vec3 a = point(sorted.lo), b = point(sorted.hi);
             return folded(Box{glm::min(a, b), glm::max(a, b)});
           }
-          return keep(g);
+          return keep(sorted);
         } else if constexpr (std::is_same_v<T, Plane>) {
           // n·p < d in object space with p = A q + b (A, b: the inverse) is (Aᵀn)·q < d - n·b.
           const glm::dmat3 a(w.inv);
@@ -539,6 +540,14 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     node.bound_first = int(prog.links.size());
     node.bound_count = int(bounds_nodes.size());
     prog.links.insert(prog.links.end(), bounds_nodes.begin(), bounds_nodes.end());
+    // POV-Ray replaces the object's box by the bound's when smaller; rays missing that box miss
+    // the bound (or start inside it, and then meet the box), so this skips nothing it would show.
+    for (int b : bounds_nodes) {
+      const CsgNode& bn = prog.nodes[b];
+      if (bn.outer) continue;
+      node.surface_box = intersect_bounds(node.surface_box, bn.box);
+      if (!node.outer) node.box = intersect_bounds(node.box, bn.box);
+    }
   }
   node.unbounded = is_unbounded(node.box) && glm::all(glm::isinf(node.box.lo)) && glm::all(glm::isinf(node.box.hi));
   prog.nodes[id] = node;

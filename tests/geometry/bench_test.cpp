@@ -52,7 +52,7 @@ double cast_image(const SceneGeometry& geo, const Vec3& eye, const Vec3& look_at
   return w * h / s;
 }
 
-ShapeSet plate_with_holes(int n) {
+ShapeSet plate_with_holes(int n, bool union_of_holes = false) {
   ShapeSet set;
   const int side = int(std::ceil(std::sqrt(double(n))));
   const double pitch = 10.0 / side;
@@ -61,6 +61,11 @@ ShapeSet plate_with_holes(int n) {
     const double x = -5 + pitch * (k % side + 0.5), z = -5 + pitch * (k / side + 0.5);
     ops.push_back(add(set, Cylinder{{x, -1, z}, {x, 1, z}, pitch * 0.3, false}));
   }
+  if (union_of_holes) {
+    // difference { plate union { holes } }: the union operand gets its own hierarchy.
+    const std::vector<int> holes(ops.begin() + 1, ops.end());
+    ops = {ops[0], add_csg(set, CsgOp::union_op, holes)};
+  }
   set.roots = {add_csg(set, CsgOp::difference_op, ops)};
   return set;
 }
@@ -68,13 +73,13 @@ ShapeSet plate_with_holes(int n) {
 }  // namespace
 
 TEST_CASE("bench: plate minus N holes costs O(log N) per ray", "[.bench]") {
-  for (int n : {10, 100, 1000, 10000}) {
+  for (int n : {10, 100, 1000, 10000, -1000}) {
     const auto t0 = std::chrono::steady_clock::now();
-    const SceneGeometry geo = build_geometry(plate_with_holes(n));
+    const SceneGeometry geo = build_geometry(plate_with_holes(std::abs(n), n < 0));
     const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     int hits = 0;
     const double rate = cast_image(geo, {3, 12, -9}, {0, 0, 0}, 640, 480, true, &hits);
-    std::printf("plate - %5d holes: build %.1f ms, %.2f M primary(+shadow) rays/s, %d hits\n", n, build * 1e3,
+    std::printf("plate - %5d holes%s: build %.1f ms, %.2f M primary(+shadow) rays/s, %d hits\n", std::abs(n), n < 0 ? " (as one union)" : "", build * 1e3,
                 rate / 1e6, hits);
   }
 }
@@ -102,4 +107,13 @@ TEST_CASE("bench: 64 CSG objects", "[.bench]") {
   std::printf("64 CSG objects + plane: %.2f M primary rays/s (%d hits)\n", rate / 1e6, hits);
   const double rate2 = cast_image(geo, {0, 14, -22}, {0, 0, 0}, 640, 480, true, &hits);
   std::printf("64 CSG objects + plane: %.2f M primary+shadow rays/s\n", rate2 / 1e6);
+}
+
+TEST_CASE("bench: one sphere, one plane", "[.bench]") {
+  ShapeSet set;
+  set.roots = {add(set, Sphere{{0, 0, 0}, 1}), add(set, Plane{{0, 1, 0}, -1})};
+  const SceneGeometry geo = build_geometry(set);
+  int hits = 0;
+  const double rate = cast_image(geo, {0, 2, -5}, {0, 0, 0}, 1280, 960, false, &hits);
+  std::printf("sphere + plane: %.2f M primary rays/s (%d hits)\n", rate / 1e6, hits);
 }

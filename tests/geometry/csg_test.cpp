@@ -325,3 +325,37 @@ TEST_CASE("csg: identical coincident boxes show the first operand, or nothing in
   }
   CHECK(hits > 1000);
 }
+
+TEST_CASE("csg: plate minus a union of holes equals the n-ary difference", "[geometry]") {
+  auto plate = [](bool as_union) {
+    ShapeSet set;
+    std::vector<int> holes;
+    const int p = add(set, Box{{-5, -0.5, -5}, {5, 0.5, 5}});
+    for (int i = 0; i < 20; i++)
+      for (int j = 0; j < 20; j++) {
+        const double x = -4.75 + 0.5 * i, z = -4.75 + 0.5 * j;
+        holes.push_back(add(set, Cylinder{{x, -1, z}, {x, 1, z}, 0.15, false}));
+      }
+    std::vector<int> ops{p};
+    if (as_union) ops.push_back(add_csg(set, CsgOp::union_op, holes));
+    else ops.insert(ops.end(), holes.begin(), holes.end());
+    return build_root(set, add_csg(set, CsgOp::difference_op, ops));
+  };
+  const SceneGeometry a = plate(false), b = plate(true);
+  const uint64_t seed = 606;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  int hits = 0;
+  for (int i = 0; i < 5000; i++) {
+    const Vec3 o = 8.0 * random_dir(rng);
+    const Ray ray{o, glm::normalize(Vec3(uniform(rng, -5, 5), uniform(rng, -0.5, 0.5), uniform(rng, -5, 5)) - o)};
+    const auto ha = intersect(a, ray, kMinIsectDepth, kInfinity), hb = intersect(b, ray, kMinIsectDepth, kInfinity);
+    REQUIRE(bool(ha) == bool(hb));
+    if (!ha) continue;
+    hits++;
+    CHECK(ha->t == Approx(hb->t).epsilon(1e-12));
+    CHECK(ha->shape == hb->shape);
+    CHECK(glm::dot(ha->normal, hb->normal) == Approx(1.0));
+  }
+  CHECK(hits > 2000);
+}
