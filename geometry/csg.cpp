@@ -65,13 +65,17 @@ CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgr
           }
           return keep(sorted);
         } else if constexpr (std::is_same_v<T, Plane>) {
+          // POV-Ray normalises the normal but keeps the distance: plane{<0,2,0>,1} is y = 1.
+          const double n0 = glm::length(g.normal);
+          if (!(n0 > 0.0)) return keep(g);
+          const Plane unit{g.normal / n0, g.distance};
           // n·p < d in object space with p = A q + b (A, b: the inverse) is (Aᵀn)·q < d - n·b.
           const glm::dmat3 a(w.inv);
           const Vec3 b(w.inv[3]);
-          const Vec3 n = glm::transpose(a) * g.normal;
+          const Vec3 n = glm::transpose(a) * unit.normal;
           const double len = glm::length(n);
-          if (!(len > 0.0)) return keep(g);
-          return folded(Plane{n / len, (g.distance - glm::dot(g.normal, b)) / len});
+          if (!(len > 0.0)) return keep(unit);
+          return folded(Plane{n / len, (unit.distance - glm::dot(unit.normal, b)) / len});
         } else if constexpr (std::is_same_v<T, Cylinder> || std::is_same_v<T, Cone>) {
           Cone c;
           if constexpr (std::is_same_v<T, Cylinder>) c = as_cone(g);
@@ -437,15 +441,16 @@ CsgSpans apply_clip(const CsgProgram& prog, const CsgNode& n, CsgSpans x, const 
   return settle(sc, x.begin, from, start);
 }
 
-// bounded_by: POV-Ray skips the object when the ray misses the bound and starts outside it.
+// bounded_by: POV-Ray skips the object when the ray misses a bound object and starts outside it
+// (every bound object must pass).
 bool ray_in_bound(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, double lo, double hi,
                   CsgScratch& sc) {
   for (int k = 0; k < n.bound_count; k++) {
     const CsgSpans s = evaluate(prog, prog.links[n.bound_first + k], cr, lo, hi, 0, sc);
     sc.events.resize(s.begin);
-    if (s.starts_inside || s.end > s.begin) return true;
+    if (!s.starts_inside && s.end == s.begin) return false;
   }
-  return false;
+  return true;
 }
 
 }  // namespace
@@ -535,7 +540,9 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     node.box = box;
     node.outer = outer;
   }
-  if (!shape.bounded_by.empty()) {
+  // POV-Ray's default Remove_Bounds drops bounded_by on everything but CSG objects (checked
+  // against renders: a bounded sphere, box, torus or mesh renders whole).
+  if (!shape.bounded_by.empty() && !(prog.remove_primitive_bounds && node.is_leaf)) {
     const std::vector<int> bounds_nodes = compile_list(set, shape.bounded_by, world, prog);
     node.bound_first = int(prog.links.size());
     node.bound_count = int(bounds_nodes.size());

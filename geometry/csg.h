@@ -73,6 +73,7 @@ struct CsgProgram {
   std::vector<int> mesh_shapes;  // the ShapeSet shape of each prepared mesh (instances share it)
   std::vector<OperandIndex> operand_indices;
   bool bounds_only = false;      // compile for bounds: meshes get no hierarchy
+  bool remove_primitive_bounds = true;  // POV-Ray's Remove_Bounds: ignore bounded_by on primitives
 };
 
 // One event along a ray: where a node's inside state may change and/or a surface lies.

@@ -40,8 +40,11 @@ Aabb shape_bounds(const ShapeSet& set, int index) {
   return program.nodes[node].surface_box;
 }
 
-SceneGeometry build_geometry(ShapeSet set) {
+SceneGeometry build_geometry(ShapeSet set) { return build_geometry(std::move(set), GeometryOptions{}); }
+
+SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   SceneGeometry geo;
+  geo.program.remove_primitive_bounds = options.remove_bounds;
   geo.world_bounds.reserve(set.shapes.size());
   for (int i = 0; i < int(set.shapes.size()); i++) geo.world_bounds.push_back(shape_bounds(set, i));
   for (int root : set.roots) add_items(set, root, Transform{}, 0, geo);

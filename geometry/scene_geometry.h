@@ -42,8 +42,15 @@ struct ShadowCache {
   int item = -1;
 };
 
+// Build choices that mirror POV-Ray options.
+struct GeometryOptions {
+  bool remove_bounds = true;  // Remove_Bounds (+UR, on by default): bounded_by on primitives is ignored
+};
+
 // Prepares a shape set for queries.
 SceneGeometry build_geometry(ShapeSet set);
+// The same with explicit options.
+SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options);
 // Nearest hit with t in (t_min, t_max), skipping shapes whose flags intersect skip_flags.
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
                              uint32_t skip_flags = 0);

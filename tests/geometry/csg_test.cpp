@@ -150,17 +150,36 @@ TEST_CASE("csg: clipped object in an intersection is a solid cut by the clip", "
   CHECK(h->point.z == Approx(-1));
 }
 
-TEST_CASE("csg: bounded_by skips the object for rays that miss the bound", "[geometry]") {
+TEST_CASE("csg: bounded_by skips a CSG object for rays that miss the bound", "[geometry]") {
   ShapeSet set;
   const int sph = add(set, Sphere{{0, 0, 0}, 1});
+  const int u = add_csg(set, CsgOp::merge_op, {sph, add(set, Sphere{{0, 0, 0}, 0.5})});
   const int bound = add(set, Box{{-1, -1, -1}, {1, 0.5, 1}});  // too small on purpose
-  set.shapes[sph].bounded_by = {bound};
-  const auto geo = build_root(set, sph);
+  set.shapes[u].bounded_by = {bound};
+  const auto geo = build_root(set, u);
   // A ray meeting the sphere only above the bound is skipped; one through the bound is not.
   CHECK_FALSE(intersect(geo, Ray{{-5, 0.8, 0}, {1, 0, 0}}, kMinIsectDepth, kInfinity));
   CHECK(intersect(geo, Ray{{-5, 0.2, 0}, {1, 0, 0}}, kMinIsectDepth, kInfinity));
   // A ray starting inside the bound is never skipped.
   CHECK(intersect(geo, Ray{{0, 0, 0}, {0, 1, 0}}, kMinIsectDepth, kInfinity));
+}
+
+TEST_CASE("csg: bounded_by on a primitive is removed, as POV-Ray's Remove_Bounds does", "[geometry]") {
+  ShapeSet set;
+  const int sph = add(set, Sphere{{0, 0, 0}, 1});
+  set.shapes[sph].bounded_by = {add(set, Box{{-1, -1, -1}, {1, 0.5, 1}})};
+  set.roots = {sph};
+  const Ray above{{-5, 0.8, 0}, {1, 0, 0}};
+  CHECK(intersect(build_geometry(set), above, kMinIsectDepth, kInfinity));
+  CHECK_FALSE(intersect(build_geometry(set, GeometryOptions{false}), above, kMinIsectDepth, kInfinity));
+}
+
+TEST_CASE("csg: a plane's normal is normalised and its distance kept", "[geometry]") {
+  ShapeSet set;
+  const auto geo = build_root(set, add(set, Plane{{0, 2, 0}, 1}));
+  const auto h = intersect(geo, Ray{{0, 5, 0}, {0, -1, 0}}, kMinIsectDepth, kInfinity);
+  REQUIRE(h);
+  CHECK(h->point.y == Approx(1));
 }
 
 TEST_CASE("csg: transforms compose parent then child", "[geometry]") {
