@@ -103,6 +103,7 @@ CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgr
             if (prog.mesh_shapes[k] == shape) return keep(MeshRef{int(k)});
           if (prog.bounds_only) {
             PreparedMesh m;
+            m.mesh.has_inside_vector = g.has_inside_vector;
             for (const Vec3& v : g.vertices) m.box = merge(m.box, v);
             prog.meshes.push_back(std::move(m));
           } else {
@@ -493,6 +494,18 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     }
     node.outer = outer != node.complement;
     for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
+    // POV-Ray's own box: an intersection's is the meet of its non-inverted operands' boxes, a
+    // union's the join (an inverted CSG gets none: all of space).
+    if (node.complement) {
+      node.pov_box = everything();
+    } else if (node.op == CsgOp::intersection_op) {
+      node.pov_box = everything();
+      for (int c : ops)
+        if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
+    } else {
+      node.pov_box = Aabb{};
+      for (int c : ops) node.pov_box = merge(node.pov_box, prog.nodes[c].pov_box);
+    }
     if (node.count >= kCsgBvhMinOperands && !prog.bounds_only) {
       prog.operand_indices.push_back(make_operand_index(prog, ops));
       node.operand_index = int(prog.operand_indices.size()) - 1;
@@ -507,6 +520,18 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     node.surface_box = leaf.identity ? local : transform_bounds(leaf.world_from_object, local);
     // A disc's inside is a half-space, not bounded by its surface.
     node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
+    node.pov_box = std::holds_alternative<Quadric>(leaf.geom) ? everything() : node.surface_box;
+    // Triangles, polygons and meshes without inside_vector are never inside, inverted or not
+    // (checked against renders), whatever the complements above: make the leaf's state the
+    // constant that the complements above turn back into "outside".
+    const bool never_inside = std::visit(
+        [&](const auto& g) -> bool {
+          using T = std::decay_t<decltype(g)>;
+          if constexpr (std::is_same_v<T, MeshRef>) return !prog.meshes[g.index].mesh.has_inside_vector;
+          else return std::is_same_v<T, Triangle> || std::is_same_v<T, SmoothTriangle> || std::is_same_v<T, PreparedPolygon>;
+        },
+        leaf.geom);
+    if (never_inside) node.complement = parent.parity;
     node.outer = node.complement;
     // POV-Ray's inside tests on the surface itself (checked against renders of merges of two
     // identical objects: inclusive tests make them vanish, exclusive ones keep them).
@@ -524,6 +549,16 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
                                                                  : on_surface_inside != node.complement;
   }
   if (!shape.clipped_by.empty()) {
+    // POV-Ray pushes an inversion from above into the object but not into its clip objects:
+    // inverted, a clipped X is (not X) and C, not the complement of (X and C). With an odd
+    // number of complements above, complement X before clipping and the result after, so that
+    // the complements above turn it back into POV-Ray's answer.
+    if (parent.parity) {
+      node.complement = !node.complement;
+      node.outer = !node.outer;
+      node.at_boundary = !node.at_boundary;
+      node.clip_flip = true;
+    }
     const std::vector<int> clips = compile_list(set, shape.clipped_by, world, prog);
     node.clip_first = int(prog.links.size());
     node.clip_count = int(clips.size());
@@ -535,10 +570,12 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     Aabb box;
     bool outer;
     and_bounds(prog, all.data(), int(all.size()), box, outer);
-    for (int c : clips)
+    for (int c : clips) {
       if (!prog.nodes[c].outer) node.surface_box = intersect_bounds(node.surface_box, prog.nodes[c].box);
+      if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
+    }
     node.box = box;
-    node.outer = outer;
+    node.outer = outer != node.clip_flip;
   }
   // POV-Ray's default Remove_Bounds drops bounded_by on everything but CSG objects (checked
   // against renders: a bounded sphere, box, torus or mesh renders whole).
@@ -553,6 +590,7 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
       const CsgNode& bn = prog.nodes[b];
       if (bn.outer) continue;
       node.surface_box = intersect_bounds(node.surface_box, bn.box);
+      node.pov_box = intersect_bounds(node.pov_box, bn.box);
       if (!node.outer) node.box = intersect_bounds(node.box, bn.box);
     }
   }
@@ -573,7 +611,16 @@ CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, d
   // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
   if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
   CsgSpans s = n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
-  if (n.clip_count > 0) s = apply_clip(prog, n, s, cr, lo, hi, sc);
+  if (n.clip_count > 0) {
+    s = apply_clip(prog, n, s, cr, lo, hi, sc);
+    if (n.clip_flip) {
+      s.starts_inside = !s.starts_inside;
+      for (int i = s.begin; i < s.end; i++) {
+        sc.events[i].inside_after = !sc.events[i].inside_after;
+        sc.events[i].inside_at = !sc.events[i].inside_at;
+      }
+    }
+  }
   return s;
 }
 
@@ -581,7 +628,7 @@ std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const Cs
                                         uint32_t skip, CsgScratch& sc) {
   const CsgNode& n = prog.nodes[id];
   if (n.flags & skip) return std::nullopt;
-  if (!n.unbounded && !hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
+  if (!hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
   if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
     // A plain primitive needs no spans: its first visible crossing is the answer.
     const CsgLeaf& leaf = prog.leaves[n.leaf];
@@ -635,7 +682,7 @@ bool inside(const CsgProgram& prog, int id, const Vec3& p) {
   }
   in = in != n.complement;
   for (int k = 0; k < n.clip_count && in; k++) in = inside(prog, prog.links[n.clip_first + k], p);
-  return in;
+  return in != n.clip_flip;
 }
 
 void event_normals(const CsgProgram& prog, const CsgEvent& e, Vec3& normal, Vec3& shading) {

@@ -51,6 +51,7 @@ struct CsgNode {
   bool flip_normal = false;  // leaf: odd number of complements from the root, so normals reverse
   bool outer = false;        // inside state of every point outside `box`
   bool at_boundary = false;  // leaf: POV-Ray's inside answer on its own surface (after complement)
+  bool clip_flip = false;    // complement the clipped result (see compile_shape on clipped_by)
   uint32_t flags = 0;        // own flags and all ancestors'
   int shape = kNoShape;      // the ShapeSet shape this node came from (a leaf's is Hit::shape)
   int leaf = -1;             // index into CsgProgram::leaves
@@ -62,6 +63,7 @@ struct CsgNode {
   bool unbounded = false;    // `box` is all of space (no box test needed)
   Aabb box;                  // holds every surface and every point whose inside is not `outer`
   Aabb surface_box;          // holds every visible surface
+  Aabb pov_box;              // POV-Ray's bounding box of the object, which it culls top-level rays by
 };
 
 // A compiled scene: nodes linked by index.

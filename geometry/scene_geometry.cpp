@@ -13,7 +13,12 @@ void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t
     for (int child : csg->children) add_items(set, child, world, flags | shape.flags, geo);
     return;
   }
-  geo.items.push_back(compile_shape(set, index, CompileParent{parent, flags}, false, geo.program));
+  const int item = compile_shape(set, index, CompileParent{parent, flags}, false, geo.program);
+  // POV-Ray skips a top-level object whose box the ray misses; its box can be smaller than the
+  // exact one (a disc's flat box in an intersection, although the disc's inside is a half-space).
+  CsgNode& node = geo.program.nodes[item];
+  node.surface_box = intersect_bounds(node.surface_box, node.pov_box);
+  geo.items.push_back(item);
 }
 
 Hit make_hit(const SceneGeometry& geo, const Ray& ray, const CsgEvent& e) {

@@ -14,62 +14,6 @@ using namespace solidray::test;
 
 namespace {
 
-Mesh octahedron(const Vec3& c, double r) {
-  Mesh m;
-  m.vertices = {c + Vec3(r, 0, 0), c + Vec3(-r, 0, 0), c + Vec3(0, r, 0),
-                c + Vec3(0, -r, 0), c + Vec3(0, 0, r),  c + Vec3(0, 0, -r)};
-  const int f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
-  for (auto& tri : f) m.faces.push_back(MeshFace{{tri[0], tri[1], tri[2]}, {kNoNormal, kNoNormal, kNoNormal}});
-  m.has_inside_vector = true;
-  m.inside_vector = Vec3(0.3, 0.5, 0.7);
-  return m;
-}
-
-Vec3 rand_point(std::mt19937_64& rng, double s) { return {uniform(rng, -s, s), uniform(rng, -s, s), uniform(rng, -s, s)}; }
-
-int random_primitive(ShapeSet& set, std::mt19937_64& rng, bool allow_open) {
-  const int kinds = allow_open ? 11 : 8;
-  const int k = int(rng() % kinds);
-  const Vec3 c = rand_point(rng, 0.8);
-  const double r = uniform(rng, 0.3, 0.9);
-  ShapeGeom g;
-  switch (k) {
-    case 0: g = Sphere{c, r}; break;
-    case 1: g = Box{c - Vec3(r * 0.7, r, r * 0.5), c + Vec3(r, r * 0.6, r * 0.8)}; break;
-    case 2: g = Cylinder{c - Vec3(0, r, 0.2), c + Vec3(0.3, r, 0), r * 0.6, false}; break;
-    case 3: g = Cone{c - Vec3(0.2, r, 0), r * 0.8, c + Vec3(0, r, 0.3), r * 0.2, false}; break;
-    case 4: g = Torus{r, r * 0.35}; break;
-    case 5: g = Quadric{{1 / (r * r), 4, 2}, {0, 0, 0}, {0, 0, 0}, -1}; break;
-    case 6: g = octahedron(c, r); break;
-    case 7: g = Plane{random_dir(rng), uniform(rng, -0.5, 0.5)}; break;
-    case 8: g = Cylinder{c - Vec3(0, r, 0), c + Vec3(0, r, 0.2), r * 0.5, true}; break;
-    case 9: g = Disc{c, random_dir(rng), r, r * 0.3}; break;
-    default: g = Triangle{rand_point(rng, 1), rand_point(rng, 1), rand_point(rng, 1)}; break;
-  }
-  Transform t;
-  if (k == 4 || rng() % 4 == 0) {
-    t = then(scaling({uniform(rng, 0.6, 1.3), uniform(rng, 0.6, 1.3), uniform(rng, 0.6, 1.3)}),
-             rotation({uniform(rng, 0, 360), uniform(rng, 0, 360), uniform(rng, 0, 360)}));
-    t = then(t, translation(k == 4 ? c : Vec3(0.0)));
-  }
-  const int id = add(set, g, t);
-  if (rng() % 6 == 0) set.shapes[id].inverse = true;
-  if (rng() % 10 == 0) set.shapes[id].clipped_by = {add(set, Sphere{rand_point(rng, 0.5), uniform(rng, 0.6, 1.2)})};
-  return id;
-}
-
-int random_tree(ShapeSet& set, std::mt19937_64& rng, int depth, bool allow_open) {
-  if (depth == 0 || rng() % 4 == 0) return random_primitive(set, rng, allow_open);
-  const CsgOp op = CsgOp(rng() % 4);
-  const int n = 2 + int(rng() % 3);
-  std::vector<int> ops;
-  for (int i = 0; i < n; i++) ops.push_back(random_tree(set, rng, depth - 1, allow_open));
-  const int id = add_csg(set, op, ops);
-  if (rng() % 6 == 0) set.shapes[id].inverse = true;
-  if (rng() % 5 == 0) set.shapes[id].world_from_object = rotation({uniform(rng, 0, 90), uniform(rng, 0, 90), 0});
-  return id;
-}
-
 // POV-Ray's algorithm on the compiled program: every visible leaf crossing, filtered by the
 // inside tests of the siblings at each level (union: none; merge: not inside any other;
 // intersection: inside all others) and by clip objects.
@@ -241,13 +185,11 @@ TEST_CASE("scene property: every hit lies in its object's bounds", "[geometry]")
       const Ray ray = random_ray(rng);
       const auto h = intersect(geo, ray, kMinIsectDepth, kInfinity);
       if (!h) continue;
-      bool in_some = false;
-      for (int item : geo.items) {
-        const Aabb& b = geo.program.nodes[item].surface_box;
-        in_some |= is_unbounded(b) || (glm::all(glm::greaterThanEqual(h->point, b.lo - Vec3(1e-9))) &&
-                                       glm::all(glm::lessThanEqual(h->point, b.hi + Vec3(1e-9))));
-      }
-      CHECK(in_some);
+      // The exact bounds of the root (POV-Ray's culling box may be smaller: a ray through it can
+      // meet a surface outside it, e.g. a disc's half-space in an intersection).
+      const Aabb& b = geo.world_bounds[root];
+      CHECK((is_unbounded(b) || (glm::all(glm::greaterThanEqual(h->point, b.lo - Vec3(1e-9))) &&
+                                 glm::all(glm::lessThanEqual(h->point, b.hi + Vec3(1e-9))))));
     }
   }
 }

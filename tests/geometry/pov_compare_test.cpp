@@ -285,6 +285,17 @@ std::vector<Case> cases() {
                   s.roots = {p, qi, md};
                   return s;
                 }));
+  // Random CSG trees of every primitive (no exact coincidences): the general semantics.
+  for (int seed = 1; seed <= 16; seed++) {
+    static char names[16][24];
+    std::snprintf(names[seed - 1], sizeof names[0], "random_%02d", seed);
+    cs.push_back(make_case(names[seed - 1], [seed] {
+      std::mt19937_64 rng(uint64_t(seed) * 7919);
+      ShapeSet s;
+      s.roots = {random_tree(s, rng, 3, true)};
+      return s;
+    }));
+  }
   return cs;
 }
 
@@ -300,4 +311,65 @@ TEST_CASE("pov: CSG scenes render as POV-Ray renders them", "[geometry][pov]") {
     INFO(c.name << ": " << frac * 100 << " % of pixels differ");
     CHECK(frac <= c.tolerance);
   }
+}
+
+// Shrinks a mismatching random scene to a small one that still mismatches (hidden; set
+// SOLIDRAY_POVMIN_SEED=n to pick the random case).
+TEST_CASE("pov: minimise a mismatching random scene", "[.povmin]") {
+  const char* env = std::getenv("SOLIDRAY_POVMIN_SEED");
+  const int seed = env ? std::atoi(env) : 2;
+  std::mt19937_64 rng(uint64_t(seed) * 7919);
+  ShapeSet s;
+  s.roots = {random_tree(s, rng, 3, true)};
+  const Camera cam;
+  auto bad = [&](const ShapeSet& t) { return compare_with_povray("min", t, cam) * kWidth * kHeight >= 3; };
+  REQUIRE(bad(s));
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    // Try each simplification; keep the first that still mismatches.
+    std::vector<ShapeSet> tries;
+    for (int k = 0; k < int(s.shapes.size()); k++) {
+      const Shape& sh = s.shapes[k];
+      if (const Csg* c = std::get_if<Csg>(&sh.geom)) {
+        for (size_t i = 0; i < c->children.size(); i++) {
+          if (k == s.roots[0]) {
+            ShapeSet t = s;
+            t.roots = {c->children[i]};
+            tries.push_back(t);
+          }
+          if (c->children.size() > 1) {
+            ShapeSet t = s;
+            auto& ch = std::get<Csg>(t.shapes[k].geom).children;
+            ch.erase(ch.begin() + long(i));
+            tries.push_back(t);
+          }
+        }
+      }
+      if (sh.inverse) {
+        ShapeSet t = s;
+        t.shapes[k].inverse = false;
+        tries.push_back(t);
+      }
+      if (!sh.clipped_by.empty()) {
+        ShapeSet t = s;
+        t.shapes[k].clipped_by.clear();
+        tries.push_back(t);
+      }
+      if (!is_identity(sh.world_from_object)) {
+        ShapeSet t = s;
+        t.shapes[k].world_from_object = Transform{};
+        tries.push_back(t);
+      }
+    }
+    for (const ShapeSet& t : tries) {
+      if (bad(t)) {
+        s = t;
+        changed = true;
+        break;
+      }
+    }
+  }
+  std::printf("minimal scene:\n%s\n", to_pov(s, s.roots[0]).c_str());
+  compare_with_povray("min", s, cam);
 }
