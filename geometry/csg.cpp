@@ -132,6 +132,27 @@ Aabb prim_bounds(const CsgProgram& prog, const PrimGeom& g) {
 
 Aabb everything() { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
 
+// The box POV-Ray gives a quadric without cross terms: along an axis with a positive square term
+// the solid is confined when every other axis is too or has no term at all (an ellipsoid is
+// finite, x² + z² < 1 is finite in x and z); anything else is unbounded.
+Aabb quadric_pov_bounds(const Quadric& q) {
+  if (q.mixed != Vec3(0.0)) return everything();
+  double k = -q.constant;  // Σ A_i (x_i - c_i)² <= k with the squares completed
+  for (int i = 0; i < 3; i++) {
+    if (q.squares[i] > 0.0) k += q.linear[i] * q.linear[i] / (4.0 * q.squares[i]);
+    else if (q.squares[i] < 0.0 || q.linear[i] != 0.0) return everything();
+  }
+  Aabb b = everything();
+  if (k < 0.0) return Aabb{};
+  for (int i = 0; i < 3; i++) {
+    if (q.squares[i] <= 0.0) continue;
+    const double c = -q.linear[i] / (2.0 * q.squares[i]), r = std::sqrt(k / q.squares[i]);
+    b.lo[i] = c - r;
+    b.hi[i] = c + r;
+  }
+  return b;
+}
+
 // Box and outer state of an AND of operands (intersection, clipping): outside the box of any
 // operand that is outside there, the AND is outside too.
 void and_bounds(const CsgProgram& prog, const int* ops, int n, Aabb& box, bool& outer) {
@@ -520,7 +541,13 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     node.surface_box = leaf.identity ? local : transform_bounds(leaf.world_from_object, local);
     // A disc's inside is a half-space, not bounded by its surface.
     node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
-    node.pov_box = std::holds_alternative<Quadric>(leaf.geom) ? everything() : node.surface_box;
+    if (const Quadric* q = std::get_if<Quadric>(&leaf.geom)) {
+      const Aabb local_box = quadric_pov_bounds(*q);
+      node.pov_box = leaf.identity || is_unbounded(local_box) ? local_box
+                                                              : transform_bounds(leaf.world_from_object, local_box);
+    } else {
+      node.pov_box = node.surface_box;
+    }
     // Triangles, polygons and meshes without inside_vector are never inside, inverted or not
     // (checked against renders), whatever the complements above: make the leaf's state the
     // constant that the complements above turn back into "outside".
