@@ -545,6 +545,16 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
       const Aabb local_box = quadric_pov_bounds(*q);
       node.pov_box = leaf.identity || is_unbounded(local_box) ? local_box
                                                               : transform_bounds(leaf.world_from_object, local_box);
+    } else if (const Disc* d = std::get_if<Disc>(&leaf.geom)) {
+      // POV-Ray boxes a disc by a square of side 2r in its plane: exactly r along the other axes
+      // when the normal is an axis; otherwise the square's orientation is POV-Ray's own, so take
+      // the largest box any orientation gives (culls no ray that POV-Ray keeps).
+      const Vec3 n = glm::normalize(d->normal);
+      const bool axis = std::abs(std::abs(n.x) + std::abs(n.y) + std::abs(n.z) - 1.0) < 1e-12;
+      const Vec3 e = axis ? (Vec3(1.0) - glm::abs(n)) * d->radius
+                          : glm::sqrt(2.0 * glm::max(Vec3(1.0) - n * n, Vec3(0.0))) * d->radius;
+      const Aabb local_box{d->center - e, d->center + e};
+      node.pov_box = leaf.identity ? local_box : transform_bounds(leaf.world_from_object, local_box);
     } else {
       node.pov_box = node.surface_box;
     }

@@ -3,6 +3,15 @@
 // their operands' events by a sweep, with POV-Ray 3.7's surface rules (see csg.cpp for the rule
 // on coincident surfaces). A ShapeSet is first compiled into a flat program of nodes: transforms
 // composed, differences turned into intersections with complemented operands, bounds computed.
+//
+// POV-Ray behaviours reproduced (each checked against renders of the real binary, see
+// tests/geometry/pov_compare_test.cpp): union keeps interior surfaces, merge drops them; any
+// inversion above a union makes it filter like a merge; triangles, polygons and meshes without
+// inside_vector are never inside, inverted or not; a plane's surface stays inside when inverted;
+// inversion is not pushed into clip objects; open cylinders/cones are solid for inside tests;
+// a disc's inside is the half-space behind it; bounded_by on primitives is dropped (Remove_Bounds);
+// a top-level object is culled by POV-Ray's own box (meet of an intersection's non-inverted
+// operands, which for a disc is its flat box).
 #pragma once
 
 #include "geometry/bvh.h"
