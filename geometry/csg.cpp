@@ -662,17 +662,35 @@ CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, d
 }
 
 std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi,
-                                        uint32_t skip, CsgScratch& sc) {
+                                        uint32_t skip, CsgScratch& sc, bool any_hit) {
   const CsgNode& n = prog.nodes[id];
   if (n.flags & skip) return std::nullopt;
   if (!hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
   if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
     // A plain primitive needs no spans: its first visible crossing is the answer.
     const CsgLeaf& leaf = prog.leaves[n.leaf];
-    if (!std::holds_alternative<MeshRef>(leaf.geom)) {
-      const Ray local = leaf.identity ? cr.ray
-                                      : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
-                                            apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+    const Ray local = leaf.identity ? cr.ray
+                                    : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
+                                          apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+    if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
+      // Closest hit through the mesh hierarchy, shrinking the search as faces are found.
+      const PreparedMesh& mesh = prog.meshes[mr->index];
+      const BvhRay br = leaf.identity ? cr.box_ray : make_bvh_ray(local);
+      std::optional<CsgEvent> best;
+      double t_far = hi;
+      traverse_bvh(mesh.bvh, br, lo, t_far, [&](int face, double& tf) {
+        const MeshFace& f = mesh.mesh.faces[face];
+        const auto c = triangle_crossing(local, mesh.mesh.vertices[f.v[0]], mesh.mesh.vertices[f.v[1]],
+                                         mesh.mesh.vertices[f.v[2]], lo, tf);
+        if (c) {
+          tf = c->t;
+          best = CsgEvent{c->t, c->normal, id, face, c->u, c->v, false, false};
+        }
+        return best.has_value() && any_hit;
+      });
+      return best;
+    }
+    {
       const LineCrossings lc = std::visit(
           [&](const auto& g) -> LineCrossings {
             if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return {};

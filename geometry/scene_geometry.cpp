@@ -98,7 +98,8 @@ bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_m
               QueryScratch& scratch, ShadowCache& cache) {
   const CsgRay cr = make_csg_ray(ray);
   auto test = [&](int item, double& t_far) {
-    return nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg).has_value();
+    return nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg, true)
+        .has_value();
   };
   double t_far = t_max;
   // Neighbouring shadow rays are usually blocked by the same object: try it first.

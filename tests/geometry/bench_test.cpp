@@ -117,3 +117,29 @@ TEST_CASE("bench: one sphere, one plane", "[.bench]") {
   const double rate = cast_image(geo, {0, 2, -5}, {0, 0, 0}, 1280, 960, false, &hits);
   std::printf("sphere + plane: %.2f M primary rays/s (%d hits)\n", rate / 1e6, hits);
 }
+
+TEST_CASE("bench: a 1M-triangle mesh", "[.bench]") {
+  // A bumpy 708x708 height field: 1.0M triangles.
+  const int n = 708;
+  Mesh m;
+  for (int j = 0; j <= n; j++)
+    for (int i = 0; i <= n; i++) {
+      const double x = -5 + 10.0 * i / n, z = -5 + 10.0 * j / n;
+      m.vertices.push_back({x, 0.3 * std::sin(3 * x) * std::cos(2 * z), z});
+    }
+  for (int j = 0; j < n; j++)
+    for (int i = 0; i < n; i++) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      m.faces.push_back(MeshFace{{a, b, d}, {kNoNormal, kNoNormal, kNoNormal}});
+      m.faces.push_back(MeshFace{{a, d, c}, {kNoNormal, kNoNormal, kNoNormal}});
+    }
+  ShapeSet set;
+  set.roots = {add(set, m)};
+  const double t0 = cpu_seconds();
+  const SceneGeometry geo = build_geometry(set);
+  const double build = cpu_seconds() - t0;
+  int hits = 0;
+  const double rate = cast_image(geo, {0, 6, -9}, {0, 0, 0}, 640, 480, true, &hits);
+  std::printf("mesh %zu triangles: build %.2f s (%.2f Mtri/s), %.2f M primary+shadow rays/s (%d hits)\n",
+              m.faces.size(), build, m.faces.size() / build / 1e6, rate / 1e6, hits);
+}
