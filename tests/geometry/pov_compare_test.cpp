@@ -296,12 +296,11 @@ std::vector<Case> cases() {
       return s;
     }));
   }
-  // Known deviations, both POV-Ray's: random_14 has rays grazing the top of a torus tube whose
-  // two close roots POV-Ray's quartic solver loses (with or without sturm; ours are on the
-  // surface to 1e-6); random_02 intersects a tilted disc with a plane, where POV-Ray culls rays
-  // by a box of the disc whose orientation is its own (we use the largest such box).
-  cs[cs.size() - 16 + 1].tolerance = 0.02;
-  cs[cs.size() - 16 + 13].tolerance = 0.01;
+  // Deviations seen while developing, both POV-Ray's and so within tolerance here: rays grazing
+  // the top of a torus tube, whose two close roots POV-Ray's quartic solver loses (with or
+  // without sturm; ours lie on the surface to 1e-6), and rays near a tilted disc in an
+  // intersection, which POV-Ray culls by a box of the disc whose orientation is its own (we use
+  // the largest such box).
   return cs;
 }
 

@@ -67,7 +67,7 @@ inline Mesh octahedron(const Vec3& c, double r) {
 inline Vec3 rand_point(std::mt19937_64& rng, double s) { return {uniform(rng, -s, s), uniform(rng, -s, s), uniform(rng, -s, s)}; }
 
 inline int random_primitive(ShapeSet& set, std::mt19937_64& rng, bool allow_open) {
-  const int kinds = allow_open ? 11 : 8;
+  const int kinds = allow_open ? 13 : 8;
   const int k = int(rng() % kinds);
   const Vec3 c = rand_point(rng, 0.8);
   const double r = uniform(rng, 0.3, 0.9);
@@ -83,7 +83,24 @@ inline int random_primitive(ShapeSet& set, std::mt19937_64& rng, bool allow_open
     case 7: g = Plane{random_dir(rng), uniform(rng, -0.5, 0.5)}; break;
     case 8: g = Cylinder{c - Vec3(0, r, 0), c + Vec3(0, r, 0.2), r * 0.5, true}; break;
     case 9: g = Disc{c, random_dir(rng), r, r * 0.3}; break;
-    default: g = Triangle{rand_point(rng, 1), rand_point(rng, 1), rand_point(rng, 1)}; break;
+    case 10: g = Triangle{rand_point(rng, 1), rand_point(rng, 1), rand_point(rng, 1)}; break;
+    case 11: {
+      // A square ring (outer and hole sub-polygons) in a random plane through c.
+      const Vec3 n = random_dir(rng);
+      const Vec3 u = glm::normalize(glm::cross(n, std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
+      const Vec3 v = glm::cross(n, u);
+      Polygon p;
+      for (double s : {r, r * 0.4}) {
+        const Vec3 q[4] = {c - s * u - s * v, c + s * u - s * v, c + s * u + s * v, c - s * u + s * v};
+        for (int k = 0; k < 5; k++) p.points.push_back(q[k % 4]);
+      }
+      g = p;
+      break;
+    }
+    default:
+      g = SmoothTriangle{rand_point(rng, 1), rand_point(rng, 1), rand_point(rng, 1),
+                         random_dir(rng), random_dir(rng), random_dir(rng)};
+      break;
   }
   Transform t;
   if (k == 4 || rng() % 4 == 0) {
