@@ -58,19 +58,24 @@ CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgr
           if (s > 0.0) return folded(Sphere{point(g.center), g.radius * s});
           return keep(g);
         } else if constexpr (std::is_same_v<T, Box>) {
+          const Box sorted{glm::min(g.lo, g.hi), glm::max(g.lo, g.hi)};  // corners in any order
           if (axis_aligned(w)) {
-            const Vec3 a = point(g.lo), b = point(g.hi);
+            const Vec3 a = point(sorted.lo), b = point(sorted.hi);
             return folded(Box{glm::min(a, b), glm::max(a, b)});
           }
-          return keep(g);
+          return keep(sorted);
         } else if constexpr (std::is_same_v<T, Plane>) {
+          // POV-Ray normalises the normal but keeps the distance: plane{<0,2,0>,1} is y = 1.
+          const double n0 = glm::length(g.normal);
+          if (!(n0 > 0.0)) return keep(g);
+          const Plane unit{g.normal / n0, g.distance};
           // n·p < d in object space with p = A q + b (A, b: the inverse) is (Aᵀn)·q < d - n·b.
           const glm::dmat3 a(w.inv);
           const Vec3 b(w.inv[3]);
-          const Vec3 n = glm::transpose(a) * g.normal;
+          const Vec3 n = glm::transpose(a) * unit.normal;
           const double len = glm::length(n);
-          if (!(len > 0.0)) return keep(g);
-          return folded(Plane{n / len, (g.distance - glm::dot(g.normal, b)) / len});
+          if (!(len > 0.0)) return keep(unit);
+          return folded(Plane{n / len, (unit.distance - glm::dot(unit.normal, b)) / len});
         } else if constexpr (std::is_same_v<T, Cylinder> || std::is_same_v<T, Cone>) {
           Cone c;
           if constexpr (std::is_same_v<T, Cylinder>) c = as_cone(g);
@@ -98,6 +103,7 @@ CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgr
             if (prog.mesh_shapes[k] == shape) return keep(MeshRef{int(k)});
           if (prog.bounds_only) {
             PreparedMesh m;
+            m.mesh.has_inside_vector = g.has_inside_vector;
             for (const Vec3& v : g.vertices) m.box = merge(m.box, v);
             prog.meshes.push_back(std::move(m));
           } else {
@@ -125,6 +131,27 @@ Aabb prim_bounds(const CsgProgram& prog, const PrimGeom& g) {
 }
 
 Aabb everything() { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
+
+// The box POV-Ray gives a quadric without cross terms: along an axis with a positive square term
+// the solid is confined when every other axis is too or has no term at all (an ellipsoid is
+// finite, x² + z² < 1 is finite in x and z); anything else is unbounded.
+Aabb quadric_pov_bounds(const Quadric& q) {
+  if (q.mixed != Vec3(0.0)) return everything();
+  double k = -q.constant;  // Σ A_i (x_i - c_i)² <= k with the squares completed
+  for (int i = 0; i < 3; i++) {
+    if (q.squares[i] > 0.0) k += q.linear[i] * q.linear[i] / (4.0 * q.squares[i]);
+    else if (q.squares[i] < 0.0 || q.linear[i] != 0.0) return everything();
+  }
+  Aabb b = everything();
+  if (k < 0.0) return Aabb{};
+  for (int i = 0; i < 3; i++) {
+    if (q.squares[i] <= 0.0) continue;
+    const double c = -q.linear[i] / (2.0 * q.squares[i]), r = std::sqrt(k / q.squares[i]);
+    b.lo[i] = c - r;
+    b.hi[i] = c + r;
+  }
+  return b;
+}
 
 // Box and outer state of an AND of operands (intersection, clipping): outside the box of any
 // operand that is outside there, the AND is outside too.
@@ -436,15 +463,16 @@ CsgSpans apply_clip(const CsgProgram& prog, const CsgNode& n, CsgSpans x, const 
   return settle(sc, x.begin, from, start);
 }
 
-// bounded_by: POV-Ray skips the object when the ray misses the bound and starts outside it.
+// bounded_by: POV-Ray skips the object when the ray misses a bound object and starts outside it
+// (every bound object must pass).
 bool ray_in_bound(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, double lo, double hi,
                   CsgScratch& sc) {
   for (int k = 0; k < n.bound_count; k++) {
     const CsgSpans s = evaluate(prog, prog.links[n.bound_first + k], cr, lo, hi, 0, sc);
     sc.events.resize(s.begin);
-    if (s.starts_inside || s.end > s.begin) return true;
+    if (!s.starts_inside && s.end == s.begin) return false;
   }
-  return false;
+  return true;
 }
 
 }  // namespace
@@ -487,6 +515,18 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     }
     node.outer = outer != node.complement;
     for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
+    // POV-Ray's own box: an intersection's is the meet of its non-inverted operands' boxes, a
+    // union's the join (an inverted CSG gets none: all of space).
+    if (node.complement) {
+      node.pov_box = everything();
+    } else if (node.op == CsgOp::intersection_op) {
+      node.pov_box = everything();
+      for (int c : ops)
+        if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
+    } else {
+      node.pov_box = Aabb{};
+      for (int c : ops) node.pov_box = merge(node.pov_box, prog.nodes[c].pov_box);
+    }
     if (node.count >= kCsgBvhMinOperands && !prog.bounds_only) {
       prog.operand_indices.push_back(make_operand_index(prog, ops));
       node.operand_index = int(prog.operand_indices.size()) - 1;
@@ -501,6 +541,34 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     node.surface_box = leaf.identity ? local : transform_bounds(leaf.world_from_object, local);
     // A disc's inside is a half-space, not bounded by its surface.
     node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
+    if (const Quadric* q = std::get_if<Quadric>(&leaf.geom)) {
+      const Aabb local_box = quadric_pov_bounds(*q);
+      node.pov_box = leaf.identity || is_unbounded(local_box) ? local_box
+                                                              : transform_bounds(leaf.world_from_object, local_box);
+    } else if (const Disc* d = std::get_if<Disc>(&leaf.geom)) {
+      // POV-Ray boxes a disc by a square of side 2r in its plane: exactly r along the other axes
+      // when the normal is an axis; otherwise the square's orientation is POV-Ray's own, so take
+      // the largest box any orientation gives (culls no ray that POV-Ray keeps).
+      const Vec3 n = glm::normalize(d->normal);
+      const bool axis = std::abs(std::abs(n.x) + std::abs(n.y) + std::abs(n.z) - 1.0) < 1e-12;
+      const Vec3 e = axis ? (Vec3(1.0) - glm::abs(n)) * d->radius
+                          : glm::sqrt(2.0 * glm::max(Vec3(1.0) - n * n, Vec3(0.0))) * d->radius;
+      const Aabb local_box{d->center - e, d->center + e};
+      node.pov_box = leaf.identity ? local_box : transform_bounds(leaf.world_from_object, local_box);
+    } else {
+      node.pov_box = node.surface_box;
+    }
+    // Triangles, polygons and meshes without inside_vector are never inside, inverted or not
+    // (checked against renders), whatever the complements above: make the leaf's state the
+    // constant that the complements above turn back into "outside".
+    const bool never_inside = std::visit(
+        [&](const auto& g) -> bool {
+          using T = std::decay_t<decltype(g)>;
+          if constexpr (std::is_same_v<T, MeshRef>) return !prog.meshes[g.index].mesh.has_inside_vector;
+          else return std::is_same_v<T, Triangle> || std::is_same_v<T, SmoothTriangle> || std::is_same_v<T, PreparedPolygon>;
+        },
+        leaf.geom);
+    if (never_inside) node.complement = parent.parity;
     node.outer = node.complement;
     // POV-Ray's inside tests on the surface itself (checked against renders of merges of two
     // identical objects: inclusive tests make them vanish, exclusive ones keep them).
@@ -518,6 +586,16 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
                                                                  : on_surface_inside != node.complement;
   }
   if (!shape.clipped_by.empty()) {
+    // POV-Ray pushes an inversion from above into the object but not into its clip objects:
+    // inverted, a clipped X is (not X) and C, not the complement of (X and C). With an odd
+    // number of complements above, complement X before clipping and the result after, so that
+    // the complements above turn it back into POV-Ray's answer.
+    if (parent.parity) {
+      node.complement = !node.complement;
+      node.outer = !node.outer;
+      node.at_boundary = !node.at_boundary;
+      node.clip_flip = true;
+    }
     const std::vector<int> clips = compile_list(set, shape.clipped_by, world, prog);
     node.clip_first = int(prog.links.size());
     node.clip_count = int(clips.size());
@@ -529,16 +607,29 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     Aabb box;
     bool outer;
     and_bounds(prog, all.data(), int(all.size()), box, outer);
-    for (int c : clips)
+    for (int c : clips) {
       if (!prog.nodes[c].outer) node.surface_box = intersect_bounds(node.surface_box, prog.nodes[c].box);
+      if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
+    }
     node.box = box;
-    node.outer = outer;
+    node.outer = outer != node.clip_flip;
   }
-  if (!shape.bounded_by.empty()) {
+  // POV-Ray's default Remove_Bounds drops bounded_by on everything but CSG objects (checked
+  // against renders: a bounded sphere, box, torus or mesh renders whole).
+  if (!shape.bounded_by.empty() && !(prog.remove_primitive_bounds && node.is_leaf)) {
     const std::vector<int> bounds_nodes = compile_list(set, shape.bounded_by, world, prog);
     node.bound_first = int(prog.links.size());
     node.bound_count = int(bounds_nodes.size());
     prog.links.insert(prog.links.end(), bounds_nodes.begin(), bounds_nodes.end());
+    // POV-Ray replaces the object's box by the bound's when smaller; rays missing that box miss
+    // the bound (or start inside it, and then meet the box), so this skips nothing it would show.
+    for (int b : bounds_nodes) {
+      const CsgNode& bn = prog.nodes[b];
+      if (bn.outer) continue;
+      node.surface_box = intersect_bounds(node.surface_box, bn.box);
+      node.pov_box = intersect_bounds(node.pov_box, bn.box);
+      if (!node.outer) node.box = intersect_bounds(node.box, bn.box);
+    }
   }
   node.unbounded = is_unbounded(node.box) && glm::all(glm::isinf(node.box.lo)) && glm::all(glm::isinf(node.box.hi));
   prog.nodes[id] = node;
@@ -557,22 +648,49 @@ CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, d
   // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
   if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
   CsgSpans s = n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
-  if (n.clip_count > 0) s = apply_clip(prog, n, s, cr, lo, hi, sc);
+  if (n.clip_count > 0) {
+    s = apply_clip(prog, n, s, cr, lo, hi, sc);
+    if (n.clip_flip) {
+      s.starts_inside = !s.starts_inside;
+      for (int i = s.begin; i < s.end; i++) {
+        sc.events[i].inside_after = !sc.events[i].inside_after;
+        sc.events[i].inside_at = !sc.events[i].inside_at;
+      }
+    }
+  }
   return s;
 }
 
 std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi,
-                                        uint32_t skip, CsgScratch& sc) {
+                                        uint32_t skip, CsgScratch& sc, bool any_hit) {
   const CsgNode& n = prog.nodes[id];
   if (n.flags & skip) return std::nullopt;
-  if (!n.unbounded && !hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
+  if (!hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
   if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
     // A plain primitive needs no spans: its first visible crossing is the answer.
     const CsgLeaf& leaf = prog.leaves[n.leaf];
-    if (!std::holds_alternative<MeshRef>(leaf.geom)) {
-      const Ray local = leaf.identity ? cr.ray
-                                      : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
-                                            apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+    const Ray local = leaf.identity ? cr.ray
+                                    : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
+                                          apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+    if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
+      // Closest hit through the mesh hierarchy, shrinking the search as faces are found.
+      const PreparedMesh& mesh = prog.meshes[mr->index];
+      const BvhRay br = leaf.identity ? cr.box_ray : make_bvh_ray(local);
+      std::optional<CsgEvent> best;
+      double t_far = hi;
+      traverse_bvh(mesh.bvh, br, lo, t_far, [&](int face, double& tf) {
+        const MeshFace& f = mesh.mesh.faces[face];
+        const auto c = triangle_crossing(local, mesh.mesh.vertices[f.v[0]], mesh.mesh.vertices[f.v[1]],
+                                         mesh.mesh.vertices[f.v[2]], lo, tf);
+        if (c) {
+          tf = c->t;
+          best = CsgEvent{c->t, c->normal, id, face, c->u, c->v, false, false};
+        }
+        return best.has_value() && any_hit;
+      });
+      return best;
+    }
+    {
       const LineCrossings lc = std::visit(
           [&](const auto& g) -> LineCrossings {
             if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return {};
@@ -619,7 +737,7 @@ bool inside(const CsgProgram& prog, int id, const Vec3& p) {
   }
   in = in != n.complement;
   for (int k = 0; k < n.clip_count && in; k++) in = inside(prog, prog.links[n.clip_first + k], p);
-  return in;
+  return in != n.clip_flip;
 }
 
 void event_normals(const CsgProgram& prog, const CsgEvent& e, Vec3& normal, Vec3& shading) {

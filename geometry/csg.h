@@ -3,6 +3,15 @@
 // their operands' events by a sweep, with POV-Ray 3.7's surface rules (see csg.cpp for the rule
 // on coincident surfaces). A ShapeSet is first compiled into a flat program of nodes: transforms
 // composed, differences turned into intersections with complemented operands, bounds computed.
+//
+// POV-Ray behaviours reproduced (each checked against renders of the real binary, see
+// tests/geometry/pov_compare_test.cpp): union keeps interior surfaces, merge drops them; any
+// inversion above a union makes it filter like a merge; triangles, polygons and meshes without
+// inside_vector are never inside, inverted or not; a plane's surface stays inside when inverted;
+// inversion is not pushed into clip objects; open cylinders/cones are solid for inside tests;
+// a disc's inside is the half-space behind it; bounded_by on primitives is dropped (Remove_Bounds);
+// a top-level object is culled by POV-Ray's own box (meet of an intersection's non-inverted
+// operands, which for a disc is its flat box).
 #pragma once
 
 #include "geometry/bvh.h"
@@ -51,6 +60,7 @@ struct CsgNode {
   bool flip_normal = false;  // leaf: odd number of complements from the root, so normals reverse
   bool outer = false;        // inside state of every point outside `box`
   bool at_boundary = false;  // leaf: POV-Ray's inside answer on its own surface (after complement)
+  bool clip_flip = false;    // complement the clipped result (see compile_shape on clipped_by)
   uint32_t flags = 0;        // own flags and all ancestors'
   int shape = kNoShape;      // the ShapeSet shape this node came from (a leaf's is Hit::shape)
   int leaf = -1;             // index into CsgProgram::leaves
@@ -62,6 +72,7 @@ struct CsgNode {
   bool unbounded = false;    // `box` is all of space (no box test needed)
   Aabb box;                  // holds every surface and every point whose inside is not `outer`
   Aabb surface_box;          // holds every visible surface
+  Aabb pov_box;              // POV-Ray's bounding box of the object, which it culls top-level rays by
 };
 
 // A compiled scene: nodes linked by index.
@@ -73,6 +84,7 @@ struct CsgProgram {
   std::vector<int> mesh_shapes;  // the ShapeSet shape of each prepared mesh (instances share it)
   std::vector<OperandIndex> operand_indices;
   bool bounds_only = false;      // compile for bounds: meshes get no hierarchy
+  bool remove_primitive_bounds = true;  // POV-Ray's Remove_Bounds: ignore bounded_by on primitives
 };
 
 // One event along a ray: where a node's inside state may change and/or a surface lies.
@@ -139,9 +151,11 @@ CsgRay make_csg_ray(const Ray& ray);
 // inside still counts). The result stays in scratch until the caller truncates it.
 CsgSpans evaluate(const CsgProgram& program, int node, const CsgRay& ray, double t_lo, double t_hi,
                   uint32_t skip_flags, CsgScratch& scratch);
-// The nearest visible surface of a node in (t_lo, t_hi), leaving scratch as it was.
+// The nearest visible surface of a node in (t_lo, t_hi), leaving scratch as it was; with
+// `any_hit` some visible surface there, not necessarily the nearest (for shadow rays).
 std::optional<CsgEvent> nearest_surface(const CsgProgram& program, int node, const CsgRay& ray, double t_lo,
-                                        double t_hi, uint32_t skip_flags, CsgScratch& scratch);
+                                        double t_hi, uint32_t skip_flags, CsgScratch& scratch,
+                                        bool any_hit = false);
 // POV-Ray's Inside_Object for a compiled node: the point test, clipped_by included.
 bool inside(const CsgProgram& program, int node, const Vec3& world_point);
 // Unit outward world normal of an event's surface, and its shading normal (smooth triangles).

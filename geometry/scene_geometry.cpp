@@ -13,7 +13,12 @@ void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t
     for (int child : csg->children) add_items(set, child, world, flags | shape.flags, geo);
     return;
   }
-  geo.items.push_back(compile_shape(set, index, CompileParent{parent, flags}, false, geo.program));
+  const int item = compile_shape(set, index, CompileParent{parent, flags}, false, geo.program);
+  // POV-Ray skips a top-level object whose box the ray misses; its box can be smaller than the
+  // exact one (a disc's flat box in an intersection, although the disc's inside is a half-space).
+  CsgNode& node = geo.program.nodes[item];
+  node.surface_box = intersect_bounds(node.surface_box, node.pov_box);
+  geo.items.push_back(item);
 }
 
 Hit make_hit(const SceneGeometry& geo, const Ray& ray, const CsgEvent& e) {
@@ -40,8 +45,11 @@ Aabb shape_bounds(const ShapeSet& set, int index) {
   return program.nodes[node].surface_box;
 }
 
-SceneGeometry build_geometry(ShapeSet set) {
+SceneGeometry build_geometry(ShapeSet set) { return build_geometry(std::move(set), GeometryOptions{}); }
+
+SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   SceneGeometry geo;
+  geo.program.remove_primitive_bounds = options.remove_bounds;
   geo.world_bounds.reserve(set.shapes.size());
   for (int i = 0; i < int(set.shapes.size()); i++) geo.world_bounds.push_back(shape_bounds(set, i));
   for (int root : set.roots) add_items(set, root, Transform{}, 0, geo);
@@ -90,7 +98,8 @@ bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_m
               QueryScratch& scratch, ShadowCache& cache) {
   const CsgRay cr = make_csg_ray(ray);
   auto test = [&](int item, double& t_far) {
-    return nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg).has_value();
+    return nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg, true)
+        .has_value();
   };
   double t_far = t_max;
   // Neighbouring shadow rays are usually blocked by the same object: try it first.

@@ -150,17 +150,36 @@ TEST_CASE("csg: clipped object in an intersection is a solid cut by the clip", "
   CHECK(h->point.z == Approx(-1));
 }
 
-TEST_CASE("csg: bounded_by skips the object for rays that miss the bound", "[geometry]") {
+TEST_CASE("csg: bounded_by skips a CSG object for rays that miss the bound", "[geometry]") {
   ShapeSet set;
   const int sph = add(set, Sphere{{0, 0, 0}, 1});
+  const int u = add_csg(set, CsgOp::merge_op, {sph, add(set, Sphere{{0, 0, 0}, 0.5})});
   const int bound = add(set, Box{{-1, -1, -1}, {1, 0.5, 1}});  // too small on purpose
-  set.shapes[sph].bounded_by = {bound};
-  const auto geo = build_root(set, sph);
+  set.shapes[u].bounded_by = {bound};
+  const auto geo = build_root(set, u);
   // A ray meeting the sphere only above the bound is skipped; one through the bound is not.
   CHECK_FALSE(intersect(geo, Ray{{-5, 0.8, 0}, {1, 0, 0}}, kMinIsectDepth, kInfinity));
   CHECK(intersect(geo, Ray{{-5, 0.2, 0}, {1, 0, 0}}, kMinIsectDepth, kInfinity));
   // A ray starting inside the bound is never skipped.
   CHECK(intersect(geo, Ray{{0, 0, 0}, {0, 1, 0}}, kMinIsectDepth, kInfinity));
+}
+
+TEST_CASE("csg: bounded_by on a primitive is removed, as POV-Ray's Remove_Bounds does", "[geometry]") {
+  ShapeSet set;
+  const int sph = add(set, Sphere{{0, 0, 0}, 1});
+  set.shapes[sph].bounded_by = {add(set, Box{{-1, -1, -1}, {1, 0.5, 1}})};
+  set.roots = {sph};
+  const Ray above{{-5, 0.8, 0}, {1, 0, 0}};
+  CHECK(intersect(build_geometry(set), above, kMinIsectDepth, kInfinity));
+  CHECK_FALSE(intersect(build_geometry(set, GeometryOptions{false}), above, kMinIsectDepth, kInfinity));
+}
+
+TEST_CASE("csg: a plane's normal is normalised and its distance kept", "[geometry]") {
+  ShapeSet set;
+  const auto geo = build_root(set, add(set, Plane{{0, 2, 0}, 1}));
+  const auto h = intersect(geo, Ray{{0, 5, 0}, {0, -1, 0}}, kMinIsectDepth, kInfinity);
+  REQUIRE(h);
+  CHECK(h->point.y == Approx(1));
 }
 
 TEST_CASE("csg: transforms compose parent then child", "[geometry]") {
@@ -324,4 +343,38 @@ TEST_CASE("csg: identical coincident boxes show the first operand, or nothing in
     CHECK(in->shape == a);
   }
   CHECK(hits > 1000);
+}
+
+TEST_CASE("csg: plate minus a union of holes equals the n-ary difference", "[geometry]") {
+  auto plate = [](bool as_union) {
+    ShapeSet set;
+    std::vector<int> holes;
+    const int p = add(set, Box{{-5, -0.5, -5}, {5, 0.5, 5}});
+    for (int i = 0; i < 20; i++)
+      for (int j = 0; j < 20; j++) {
+        const double x = -4.75 + 0.5 * i, z = -4.75 + 0.5 * j;
+        holes.push_back(add(set, Cylinder{{x, -1, z}, {x, 1, z}, 0.15, false}));
+      }
+    std::vector<int> ops{p};
+    if (as_union) ops.push_back(add_csg(set, CsgOp::union_op, holes));
+    else ops.insert(ops.end(), holes.begin(), holes.end());
+    return build_root(set, add_csg(set, CsgOp::difference_op, ops));
+  };
+  const SceneGeometry a = plate(false), b = plate(true);
+  const uint64_t seed = 606;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  int hits = 0;
+  for (int i = 0; i < 5000; i++) {
+    const Vec3 o = 8.0 * random_dir(rng);
+    const Ray ray{o, glm::normalize(Vec3(uniform(rng, -5, 5), uniform(rng, -0.5, 0.5), uniform(rng, -5, 5)) - o)};
+    const auto ha = intersect(a, ray, kMinIsectDepth, kInfinity), hb = intersect(b, ray, kMinIsectDepth, kInfinity);
+    REQUIRE(bool(ha) == bool(hb));
+    if (!ha) continue;
+    hits++;
+    CHECK(ha->t == Approx(hb->t).epsilon(1e-12));
+    CHECK(ha->shape == hb->shape);
+    CHECK(glm::dot(ha->normal, hb->normal) == Approx(1.0));
+  }
+  CHECK(hits > 2000);
 }
