@@ -39,45 +39,40 @@ bool have_povray() { return std::system("command -v povray >/dev/null 2>&1") == 
 
 // Renders the plane z=0 with each of the given modifier texts (pigment, normal, finish), seen by
 // an orthographic camera covering x in [-2,2] and y in [-1.5,1.5] and lit by a parallel white
-// light from <-1,1,-1> (oblique, so that bumps show). All bodies go through one povray
-// run (one animation frame each), since povray's start-up dominates. Returns 8-bit values / 255,
-// or nothing if povray failed.
+// light from <-1,1,-1> (oblique, so that bumps show). povray's start-up dominates its run time, so
+// all cases share one wide picture: case k is a strip of the plane clipped to local x in [-2,2]
+// and moved (with its texture) to its own place. Returns 8-bit values / 255 per case, or nothing
+// if povray failed.
 std::optional<std::vector<Image>> render_pov(const std::vector<std::string>& bodies) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("solidray_pattern_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  const int n = static_cast<int>(bodies.size());
   {
     std::ofstream f(dir / "t.pov");
     f << "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n"
-      << "camera { orthographic location <0,0,-1> look_at 0 right 4*x up 3*y }\n"
-      << "light_source { <-1000,1000,-1000> rgb 1 parallel point_at <0,0,0> }\n#switch (frame_number)\n";
-    for (size_t i = 0; i < bodies.size(); i++) {
-      f << "#case (" << i + 1 << ") plane { z, 0 " << bodies[i] << " } #break\n";
+      << "camera { orthographic location <0,0,-1> look_at 0 right " << 4 * n << "*x up 3*y }\n"
+      << "light_source { <-1000,1000,-1000> rgb 1 parallel point_at <0,0,0> }\n";
+    for (int k = 0; k < n; k++) {
+      f << "plane { z, 0 " << bodies[k] << " clipped_by { box { <-2,-2,-1>, <2,2,1> } } translate <"
+        << 4 * k - 2 * n + 2 << ",0,0> }\n";
     }
-    f << "#end\n";
   }
   const std::string cmd = "cd '" + dir.string() + "' && povray +It.pov +Ot.png +FN8 +W" +
-                          std::to_string(kWidth) + " +H" + std::to_string(kHeight) + " -A -D -GA +KFI1 +KFF" +
-                          std::to_string(bodies.size()) + " >/dev/null 2>&1";
+                          std::to_string(kWidth * n) + " +H" + std::to_string(kHeight) +
+                          " -A -D -GA >/dev/null 2>&1";
   std::optional<std::vector<Image>> out;
-  if (std::system(cmd.c_str()) == 0) {
-    // Frame files are t1.png.. or t01.png..; sorted names follow frame order (same digit count).
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(dir))
-      if (e.path().extension() == ".png") files.push_back(e.path());
-    std::sort(files.begin(), files.end());
-    if (files.size() == bodies.size()) {
-      out.emplace();
-      for (const fs::path& file : files) {
-        std::string error;
-        auto image = read_image(file.string(), error);
-        if (!image) {
-          out.reset();
-          break;
-        }
-        out->push_back(std::move(*image));
-      }
+  std::string error;
+  const auto image =
+      std::system(cmd.c_str()) == 0 ? read_image((dir / "t.png").string(), error) : std::nullopt;
+  if (image && image->width == kWidth * n && image->height == kHeight) {
+    out.emplace();
+    for (int k = 0; k < n; k++) {
+      Image strip = make_image(kWidth, kHeight);
+      for (int j = 0; j < kHeight; j++)
+        for (int i = 0; i < kWidth; i++) pixel(strip, i, j) = pixel(*image, k * kWidth + i, j);
+      out->push_back(std::move(strip));
     }
   }
   fs::remove_all(dir);
