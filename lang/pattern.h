@@ -42,10 +42,11 @@ enum class PatternKind {
   spherical,    // 1 - |p|, 0 outside
   cylindrical,  // 1 - |(x, z)|, 0 outside
   boxed,        // 1 - max(|x|, |y|, |z|), 0 outside
+  quilted,      // rounded unit cells shaped by control0/control1
 };
 
 // Number of PatternKind values (for tables indexed by kind).
-constexpr int kPatternKindCount = static_cast<int>(PatternKind::boxed) + 1;
+constexpr int kPatternKindCount = static_cast<int>(PatternKind::quilted) + 1;
 
 // How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
 enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };
@@ -96,6 +97,8 @@ struct PatternDesc {
   double crackle_metric = 2.0;        // crackle `metric`
   double crackle_offset = 0.0;        // crackle `offset`
   bool crackle_solid = false;         // crackle `solid`
+  double quilt_control0 = 1.0;        // quilted `control0`
+  double quilt_control1 = 1.0;        // quilted `control1`
   int noise_generator = 2;            // 1, 2 or 3; the builder copies global_settings' value
   int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
 };
@@ -213,13 +216,14 @@ inline WaveType default_wave(PatternKind kind) {
   }
 }
 
-// Frequency POV-Ray gives a pattern when none is written (0 for checker, hexagon and brick: their
-// values 0/1/2 index a colour list and must not be wrapped).
+// Frequency POV-Ray gives a pattern when none is written (0 for checker, hexagon and brick, whose
+// values 0/1/2 index a colour list and must not be wrapped, and for quilted).
 inline double default_frequency(PatternKind kind) {
   switch (kind) {
     case PatternKind::checker:
     case PatternKind::hexagon:
     case PatternKind::brick:
+    case PatternKind::quilted:
       return 0.0;
     default:
       return 1.0;

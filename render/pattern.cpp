@@ -254,6 +254,19 @@ double agate(const Vec3& p, const PatternDesc& d) {
   return std::pow(std::min(1.0, v), 0.77);
 }
 
+// POV's mirrored floor: floor(x) for x >= 0, one less than floor(x) at negative integers.
+double pov_floor(double x) { return x >= 0.0 ? std::floor(x) : -std::floor(-x) - 1.0; }
+
+// Offset of p from the centre of its unit cell, scaled by POV's quilting cubic of its length.
+Vec3 quilt_offset(const Vec3& p, const PatternDesc& d) {
+  const Vec3 v(p.x - pov_floor(p.x) - 0.5, p.y - pov_floor(p.y) - 0.5, p.z - pov_floor(p.z) - 0.5);
+  const double t = glm::length(v), it = 1.0 - t;
+  // Bezier-like cubic from 0 to 1 with inner controls control0/control1, normalised by 1/sqrt(3/4).
+  const double c =
+      (t * t * t + 3.0 * t * it * it * d.quilt_control0 + 3.0 * t * t * it * d.quilt_control1) * 1.154700538;
+  return v * c;
+}
+
 // POV's density ramp for planar/spherical/cylindrical/boxed: 1 at the centre, 0 from distance 1
 // on, and 1 again for negative input (never happens for distances).
 double density_ramp(double r) { return r < 0.0 ? 1.0 : r > 1.0 ? 0.0 : 1.0 - r; }
@@ -320,6 +333,10 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       return density_ramp(std::sqrt(p.x * p.x + p.z * p.z));
     case PatternKind::boxed:
       return density_ramp(std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
+    case PatternKind::quilted: {
+      const Vec3 q = glm::abs(quilt_offset(p, d));
+      return (q.x + q.y + q.z) / 3.0;
+    }
   }
   return 0.0;
 }
@@ -397,6 +414,9 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
       n += nd.amount * sum;
       return true;
     }
+    case PatternKind::quilted:
+      n += nd.amount * quilt_offset(p, d);
+      return true;
     default:
       return false;
   }

@@ -589,6 +589,13 @@ std::vector<PovCase> deterministic_cases() {
           with_transform(pattern(PatternKind::boxed), then(scaling(Vec3(1.4)), rotation({0, 0, 30})))));
   add("cylindrical scale 1.6 rotate -90*x",
       pigment_of(with_transform(pattern(PatternKind::cylindrical), then(scaling(Vec3(1.6)), kFlatXZ))));
+  add("quilted scale 0.5", pigment_of(with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.5)))));
+  {
+    PatternDesc q = with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.7)));
+    q.quilt_control0 = 0.3;
+    q.quilt_control1 = 0.8;
+    add("quilted control0 0.3 control1 0.8 scale 0.7", pigment_of(q));
+  }
   add("planar scale 1.2", pigment_of(with_transform(pattern(PatternKind::planar), scaling(Vec3(1.2)))));
   {
     // warp{} blocks apply in written order, with transforms before and after them.
@@ -751,6 +758,13 @@ std::vector<NormalCase> deterministic_normal_cases() {
         with_transform(pattern(PatternKind::spiral1), then(scaling({0.5, 0.8, 1.0}), rotation({0, 0, 20})));
     s.arms = 3;
     add("spiral1 3 bump_size 0.5 scale <0.5,0.8,1> rotate 20*z", normal_of(s, 0.5));
+  }
+  {
+    PatternDesc q = with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.4)));
+    add("quilted bump_size 0.6 scale 0.4", normal_of(q, 0.6));
+    q.quilt_control0 = 0.1;
+    q.quilt_control1 = 0.9;
+    add("quilted bump_size 0.6 control0 0.1 control1 0.9 scale 0.4", normal_of(q, 0.6));
   }
   {
     NormalDesc g = normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5);
