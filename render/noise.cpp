@@ -98,8 +98,12 @@ struct Axis {
 
 Axis lattice_axis(double x) {
   constexpr double kEpsilon = 1e-10;
-  const int tmp = x >= 0 ? static_cast<int>(x) : static_cast<int>(x - (1 - kEpsilon));
-  return {(tmp + 10000) & 0xFFF, x - tmp};
+  // tmp is POV's (int) cast done in double, and only its value modulo 4096 is kept, so points
+  // beyond the int range (where POV's cast is undefined) still get a well-defined cell.
+  if (!std::isfinite(x)) return {0, 0.0};
+  const double tmp = std::trunc(x >= 0 ? x : x - (1 - kEpsilon));
+  const long long low = static_cast<long long>(std::fmod(tmp, 4096.0));
+  return {static_cast<int>((low + 10000) & 0xFFF), x - tmp};
 }
 
 double scurve(double a) { return a * a * (3.0 - 2.0 * a); }
@@ -159,10 +163,10 @@ double solid_noise(const Vec3& p) {
   double r0[3], r1[3];
   for (int a = 0; a < 3; a++) {
     const double v = p[a] + 10000000.023157213;  // POV's rollover offset
-    const int it = static_cast<int>(std::floor(v));
-    b0[a] = it & 2047;
+    const double it = std::isfinite(v) ? std::floor(v) : 0.0;
+    b0[a] = static_cast<int>(static_cast<long long>(std::fmod(it, 2048.0)) & 2047);
     b1[a] = (b0[a] + 1) & 2047;
-    r0[a] = v - it;
+    r0[a] = std::isfinite(v) ? v - it : 0.0;
     r1[a] = r0[a] - 1.0;
   }
   const int i = t.perm[b0[0]], j = t.perm[b1[0]];

@@ -12,9 +12,17 @@ namespace {
 // POV-Ray's EPSILON, used by several patterns to nudge lattice boundaries.
 constexpr double kEpsilon = 1e-10;
 
+// An integer-valued double as an int with the same low bits (exact below 2^31, where POV's own
+// int casts are defined), so parity and the 12-bit hashes stay right for far-away points.
+int low_bits(double v) {
+  if (!std::isfinite(v)) return 0;
+  return std::fabs(v) < 2147483647.0 ? static_cast<int>(v)
+                                     : static_cast<int>(static_cast<long long>(std::fmod(v, 4096.0)));
+}
+
 // Fraction of v in [0,1), computed the way POV's brick does (truncate, then wrap negatives).
 double brick_frac(double v) {
-  double f = v - static_cast<double>(static_cast<int>(v));
+  double f = v - std::trunc(v);
   if (f < 0.0) f += 1.0;
   return f;
 }
@@ -38,14 +46,13 @@ double brick(const Vec3& p, const PatternDesc& d) {
 
 double checker(const Vec3& p) {
   const int v =
-      static_cast<int>(std::floor(p.x + kEpsilon) + std::floor(p.y + kEpsilon) + std::floor(p.z + kEpsilon));
+      low_bits(std::floor(p.x + kEpsilon) + std::floor(p.y + kEpsilon) + std::floor(p.z + kEpsilon));
   return (v & 1) ? 1.0 : 0.0;
 }
 
 double cells(const Vec3& p) {
-  const int h =
-      hash3d(static_cast<int>(std::floor(p.x + kEpsilon)), static_cast<int>(std::floor(p.y + kEpsilon)),
-             static_cast<int>(std::floor(p.z + kEpsilon)));
+  const int h = hash3d(low_bits(std::floor(p.x + kEpsilon)), low_bits(std::floor(p.y + kEpsilon)),
+                       low_bits(std::floor(p.z + kEpsilon)));
   return std::min(pattern_random(static_cast<std::uint32_t>(h)), 1.0);
 }
 
@@ -67,10 +74,10 @@ const std::array<glm::ivec3, 81>& crackle_offsets() {
   return table;
 }
 
-// The random feature point of a unit cube (one per cube, POV's IntPickInCube).
-Vec3 cube_point(int x, int y, int z) {
-  const auto seed = static_cast<std::uint32_t>(hash3d(x, y, z));
-  return Vec3(x + pattern_random(seed), y + pattern_random(seed + 1), z + pattern_random(seed + 2));
+// The random feature point of the unit cube with corner c (one per cube, POV's IntPickInCube).
+Vec3 cube_point(const Vec3& c) {
+  const auto seed = static_cast<std::uint32_t>(hash3d(low_bits(c.x), low_bits(c.y), low_bits(c.z)));
+  return c + Vec3(pattern_random(seed), pattern_random(seed + 1), pattern_random(seed + 2));
 }
 
 double crackle(const Vec3& p, const PatternDesc& d) {
@@ -83,24 +90,22 @@ double crackle(const Vec3& p, const PatternDesc& d) {
     return std::pow(a.x, metric) + std::pow(a.y, metric) + std::pow(a.z, metric);
   };
   // floor(x - EPSILON), not a mirrored floor, so there is no seam at the origin.
-  const glm::ivec3 cell(static_cast<int>(std::floor(p.x - kEpsilon)),
-                        static_cast<int>(std::floor(p.y - kEpsilon)),
-                        static_cast<int>(std::floor(p.z - kEpsilon)));
+  const Vec3 cell(std::floor(p.x - kEpsilon), std::floor(p.y - kEpsilon), std::floor(p.z - kEpsilon));
   double m1 = kInfinity, m2 = kInfinity, m3 = kInfinity;
   Vec3 nearest(0.0);
   // Only distances up to the last one that counts matter: m3 if form.z is used, else m2 (or m1).
   const bool need3 = d.crackle_form.z != 0.0, need2 = need3 || d.crackle_form.y != 0.0 || d.crackle_solid;
   const auto& offsets = crackle_offsets();
   for (size_t k = 0; k < offsets.size(); k++) {
-    const glm::ivec3 c = cell + offsets[k];
+    const Vec3 c = cell + Vec3(offsets[k]);
     if (k >= 27) {
       // An outer cube whose nearest possible point is no closer than the bound cannot change
       // the result (POV's comparisons are strict), so skipping it is exact.
-      const Vec3 lo(c), gap = glm::max(glm::max(lo - p, p - (lo + 1.0)), Vec3(0.0));
+      const Vec3 gap = glm::max(glm::max(c - p, p - (c + 1.0)), Vec3(0.0));
       const double bound = need3 ? m3 : need2 ? m2 : m1;
       if (dist(gap) >= bound) continue;
     }
-    const Vec3 q = cube_point(c.x, c.y, c.z);
+    const Vec3 q = cube_point(c);
     const double s = dist(q - p);
     if (s < m1) {
       m3 = m2;
@@ -436,7 +441,7 @@ Vec3 apply_warp(const WarpDesc& w, const Vec3& p) {
           static_cast<float>(std::floor(p[a] / w.repeat_width));  // POV keeps it in single precision
       Vec3 r = p;
       r[a] = p[a] - block * w.repeat_width;
-      if (static_cast<int>(block) & 1) {
+      if (std::fmod(block, 2.0) != 0.0) {  // odd tile
         r *= w.repeat_flip;
         if (w.repeat_flip[a] < 0) r[a] = w.repeat_width + r[a];
       }

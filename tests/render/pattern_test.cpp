@@ -403,6 +403,23 @@ TEST_CASE("noise: generator 3 and cell hashes reproduce POV-Ray's values", "[pat
   CHECK(pattern_value(marble3, p) == Approx(0.93809406824805).epsilon(1e-10));
 }
 
+TEST_CASE("patterns: far-away and non-finite points give defined values", "[pattern]") {
+  for (PatternKind k :
+       {PatternKind::bozo, PatternKind::checker, PatternKind::cells, PatternKind::crackle, PatternKind::brick,
+        PatternKind::hexagon, PatternKind::granite, PatternKind::quilted}) {
+    for (double far : {3e9, -7e12, 1e17}) {
+      const double v = pattern_value(pattern(k), Vec3(far, 0.5, -far));
+      CHECK(std::isfinite(v));
+      CHECK(v >= 0.0);
+      CHECK(v <= 2.0);
+    }
+  }
+  CHECK(std::isfinite(noise(Vec3(std::nan(""), 0.0, 0.0))));
+  CHECK(std::isfinite(noise(Vec3(kInfinity, 0.0, 0.0), 3)));
+  // The checker keeps its parity beyond the int range.
+  CHECK(pattern_value(pattern(PatternKind::checker), {4294967297.5, 0.5, 0.5}) == 1.0);
+}
+
 TEST_CASE("turbulence: deterministic, octave-controlled warp", "[pattern]") {
   Turbulence t;
   const Vec3 p{1.3, -0.2, 7.9};
