@@ -43,10 +43,11 @@ enum class PatternKind {
   cylindrical,  // 1 - |(x, z)|, 0 outside
   boxed,        // 1 - max(|x|, |y|, |z|), 0 outside
   quilted,      // rounded unit cells shaped by control0/control1
+  average,      // weighted mean of the pigment_map / normal_map entries (value = weight)
 };
 
 // Number of PatternKind values (for tables indexed by kind).
-constexpr int kPatternKindCount = static_cast<int>(PatternKind::quilted) + 1;
+constexpr int kPatternKindCount = static_cast<int>(PatternKind::average) + 1;
 
 // How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
 enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };

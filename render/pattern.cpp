@@ -342,6 +342,8 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       const Vec3 q = glm::abs(quilt_offset(p, d));
       return (q.x + q.y + q.z) / 3.0;
     }
+    case PatternKind::average:
+      return 0.0;  // averages blend their map entries instead
   }
   return 0.0;
 }
@@ -364,6 +366,21 @@ const std::vector<ColorMapEntry>& cached_default_map(PatternKind kind) {
 Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth) {
   if (pig.pattern.kind == PatternKind::solid) return pig.color;
   const Vec3 tp = pattern_point(pig.pattern, point);
+  if (pig.pattern.kind == PatternKind::average) {
+    // Weighted mean of the entries (POV accumulates the weights in single precision).
+    Color sum{Vec3(0.0), 0.0, 0.0};
+    float total = 0.0f;
+    for (const PigmentMapEntry& e : pig.pigment_map) {
+      const float w = static_cast<float>(e.value);
+      const Color c = (e.pigment >= 0 && e.pigment < static_cast<int>(pool.size()) && depth <= 64)
+                          ? pigment_at(pool[e.pigment], pool, tp, depth + 1)
+                          : Color{};
+      sum = {sum.rgb + double(w) * c.rgb, sum.filter + w * c.filter, sum.transmit + w * c.transmit};
+      total += w;
+    }
+    if (total == 0.0f) return Color{};
+    return {sum.rgb / double(total), sum.filter / total, sum.transmit / total};
+  }
   const double value = pattern_value_local(pig.pattern, tp);
   if (pig.pigment_map.empty()) {
     return color_map_lookup(pig.color_map.empty() ? cached_default_map(pig.pattern.kind) : pig.color_map,
@@ -493,12 +510,21 @@ Vec3 perturb_at(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const
   // Into pattern space: normals map with the transpose of world_from_pattern.
   Vec3 pn = glm::normalize(warp_normal(d, n));
   const Vec3 tp = pattern_point(d, point);
-  if (!nd.normal_map.empty()) {
+  auto sub = [&](int index) {
+    if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return pn;
+    return perturb_at(pool[index], pool, tp, pn, depth + 1);
+  };
+  if (d.kind == PatternKind::average) {
+    // Weighted mean of the entries' normals, each perturbed from the same pattern-space normal.
+    Vec3 sum(0.0);
+    float total = 0.0f;
+    for (const NormalMapEntry& e : nd.normal_map) {
+      sum += double(static_cast<float>(e.value)) * sub(e.normal);
+      total += static_cast<float>(e.value);
+    }
+    if (total != 0.0f) pn = sum / double(total);
+  } else if (!nd.normal_map.empty()) {
     // Blend the two neighbouring entries' normals, each perturbed in this pattern's space.
-    auto sub = [&](int index) {
-      if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return pn;
-      return perturb_at(pool[index], pool, tp, pn, depth + 1);
-    };
     const MapSpan span = map_span(nd.normal_map, pattern_value_local(d, tp));
     const Vec3 cur = sub(nd.normal_map[span.cur].normal);
     pn = span.prev == span.cur

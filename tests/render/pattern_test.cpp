@@ -636,6 +636,18 @@ std::vector<PovCase> deterministic_cases() {
     add_transform(c, rotation({0, 0, 10}));
     add("checker scale 0.3 warp { repeat y offset <0.5,0,0> } rotate 10*z", pigment_of(c));
   }
+  {
+    std::vector<PigmentDesc> pool(3);
+    pool[0] = pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5))),
+                         color_list_map(PatternKind::checker, {rgb(1, 1, 1), rgb(0, 0, 0)}));
+    pool[1] = pigment_of(pattern(PatternKind::gradient), {{0, rgb(1, 0, 0)}, {1, rgb(0, 0, 1)}});
+    pool[2].color = rgb(0, 1, 0);
+    PigmentDesc avg = pigment_of(with_transform(pattern(PatternKind::average), rotation({0, 0, 15})));
+    avg.pigment_map = {{1, 0}, {2, 1}, {0.5, 2}};
+    add("average pigment_map { [1 checker rgb 1, rgb 0 scale 0.5] [2 gradient x color_map { [0 rgb <1,0,0>] "
+        "[1 rgb <0,0,1>] }] [0.5 rgb <0,1,0>] } rotate 15*z",
+        avg, pool);
+  }
   add("gradient y color_map { [0 rgbt <1,0,0,0.5>] [1 rgbf <0,1,0,0.4>] }",
       pigment_of(
           [] {
@@ -782,6 +794,18 @@ std::vector<NormalCase> deterministic_normal_cases() {
     q.quilt_control0 = 0.1;
     q.quilt_control1 = 0.9;
     add("quilted bump_size 0.6 control0 0.1 control1 0.9 scale 0.4", normal_of(q, 0.6));
+  }
+  {
+    PatternDesc gy = with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5)));
+    gy.gradient = {0, 1, 0};
+    std::vector<NormalDesc> pool = {
+        normal_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))), 0.5),
+        normal_of(gy, 0.5)};
+    NormalDesc avg = normal_of(pattern(PatternKind::average), 0.5);
+    avg.normal_map = {{1, 0}, {3, 1}};
+    cases.push_back(
+        {"average normal_map { [1 ripples bump_size 0.5 scale 0.3] [3 gradient y bump_size 0.5 scale 0.5] }",
+         avg, pool});
   }
   {
     NormalDesc g = normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5);
