@@ -4,6 +4,27 @@
 // Wiring note: `Color` still lives in lang/scene.h, so this header includes it. When `Pigment` in
 // scene.h starts holding a `PigmentDesc`, move `Color` up here (or into its own header) and let
 // scene.h include this file instead.
+//
+// How SDL maps onto these types (POV-Ray 3.7 semantics):
+//   pattern keyword         pattern = make_pattern(kind); then its own parameters (gradient <v>
+//                           normalised, spiral arms, brick_size/mortar, agate_turb, crackle
+//                           form/metric/offset/solid, quilted control0/control1)
+//   checker c1, c2 / hexagon c1, c2, c3 / brick c1, c2
+//                           color_map = color_list_map(kind, colours); a list of pigment{} /
+//                           normal{} instead fills pigment_map / normal_map with values 0, 1, 2
+//   color_map / pigment_map / normal_map / slope_map
+//                           entries in written order; maps index pools of PigmentDesc/NormalDesc
+//   turbulence <v> | octaves | omega | lambda
+//                           has_turbulence = true and the Turbulence fields (any of the four)
+//   warp { turbulence | repeat }
+//                           add_warp(pattern, WarpDesc)
+//   translate/rotate/scale/matrix/transform, and the object's transforms after the texture
+//                           add_transform(pattern, t)
+//   frequency, phase, *_wave, poly_wave F   the fields of the same name
+//   noise_generator N       per pattern, else global_settings' value (default 2)
+//   number_of_waves N       copied from global_settings (default 10)
+//   bump_size F, the float after a normal's pattern keyword, accuracy F
+//                           NormalDesc::amount, NormalDesc::delta
 #pragma once
 
 #include <vector>
