@@ -789,6 +789,15 @@ std::vector<NormalCase> deterministic_normal_cases() {
     add("spiral1 3 bump_size 0.5 scale <0.5,0.8,1> rotate 20*z", normal_of(s, 0.5));
   }
   {
+    PatternDesc m = with_transform(noise3(PatternKind::marble), scaling(Vec3(0.6)));
+    m.has_turbulence = true;
+    m.turbulence.amount = Vec3(0.5);
+    m.turbulence.octaves = 4;
+    add("marble bump_size 0.5 turbulence 0.5 octaves 4 noise_generator 3 scale 0.6", normal_of(m, 0.5));
+    add("agate bump_size 0.4 noise_generator 3 scale 0.5",
+        normal_of(with_transform(noise3(PatternKind::agate), scaling(Vec3(0.5))), 0.4));
+  }
+  {
     PatternDesc q = with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.4)));
     add("quilted bump_size 0.6 scale 0.4", normal_of(q, 0.6));
     q.quilt_control0 = 0.1;
