@@ -8,7 +8,8 @@
 // How SDL maps onto these types (POV-Ray 3.7 semantics):
 //   pattern keyword         pattern = make_pattern(kind); then its own parameters (gradient <v>
 //                           normalised, spiral arms, brick_size/mortar, agate_turb, crackle
-//                           form/metric/offset/solid, quilted control0/control1)
+//                           form/metric/offset/solid, quilted control0/control1, facets
+//                           size/coords/metric)
 //   checker c1, c2 / hexagon c1, c2, c3 / brick c1, c2
 //                           color_map = color_list_map(kind, colours); a list of pigment{} /
 //                           normal{} instead fills pigment_map / normal_map with values 0, 1, 2
@@ -65,10 +66,11 @@ enum class PatternKind {
   boxed,        // 1 - max(|x|, |y|, |z|), 0 outside
   quilted,      // rounded unit cells shaped by control0/control1
   average,      // weighted mean of the pigment_map / normal_map entries (value = weight)
+  facets,       // normal only: flat facets from random cell points
 };
 
 // Number of PatternKind values (for tables indexed by kind).
-constexpr int kPatternKindCount = static_cast<int>(PatternKind::average) + 1;
+constexpr int kPatternKindCount = static_cast<int>(PatternKind::facets) + 1;
 
 // How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
 enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };
@@ -121,6 +123,9 @@ struct PatternDesc {
   bool crackle_solid = false;         // crackle `solid`
   double quilt_control0 = 1.0;        // quilted `control0`
   double quilt_control1 = 1.0;        // quilted `control1`
+  double facets_size = 0.1;           // facets `size`
+  double facets_coords = 0.0;         // facets `coords` (0: facets follow the normal)
+  double facets_metric = 2.0;         // facets `metric`
   int noise_generator = 2;            // 1, 2 or 3; the builder copies global_settings' value
   int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
 };

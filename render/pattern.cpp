@@ -344,6 +344,8 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
     }
     case PatternKind::average:
       return 0.0;  // averages blend their map entries instead
+    case PatternKind::facets:
+      return 0.0;  // normal-only in POV-Ray
   }
   return 0.0;
 }
@@ -403,6 +405,40 @@ constexpr Vec3 kPyramid[4] = {{0.942809041, -0.333333333, 0.0},
                               {-0.471404521, -0.333333333, -0.816496581},
                               {0.0, 1.0, 0.0}};
 
+// POV's facets normal (bump_size is not used): the nearest random cell point to the scaled
+// normal (or, with `coords`, to the point) becomes the normal, or perturbs it by vector noise.
+Vec3 facets(const Vec3& p, const Vec3& normal, const PatternDesc& d) {
+  const Vec3 n = glm::normalize(normal);
+  const double scale = d.facets_size < 1e-6 ? 1e6 : 1.0 / d.facets_size;
+  const Vec3 tv = (d.facets_coords != 0.0 ? p : n) * scale;
+  const double metric = d.facets_metric;
+  auto dist = [metric](const Vec3& v) {
+    if (metric == 2.0) return glm::dot(v, v);
+    if (metric == 1.0) return v.x + v.y + v.z;  // POV sums without abs() here
+    return std::pow(std::fabs(v.x), metric) + std::pow(std::fabs(v.y), metric) +
+           std::pow(std::fabs(v.z), metric);
+  };
+  double best = kInfinity;
+  Vec3 nearest(0.0);
+  // POV's candidate order: x, then y, then z from -2 to 2, within a 3D knight move.
+  for (int x = -2; x <= 2; x++)
+    for (int y = -2; y <= 2; y++)
+      for (int z = -2; z <= 2; z++) {
+        if ((std::abs(x) == 2) + (std::abs(y) == 2) + (std::abs(z) == 2) > 1) continue;
+        const Vec3 sv = tv + Vec3(x, y, z);
+        const Vec3 q = cube_point(glm::floor(sv - Vec3(kEpsilon)));
+        const double s = dist(q - tv);
+        if (s < best) {
+          best = s;
+          nearest = q;
+        }
+      }
+  if (d.facets_coords == 0.0) return nearest;
+  Vec3 pert = dnoise(nearest);
+  pert -= n * glm::dot(pert, n);
+  return n + d.facets_coords * pert;
+}
+
 // Displacement of the pattern-space normal by the special normal forms; false for other kinds.
 bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
   const PatternDesc& d = nd.pattern;
@@ -438,6 +474,9 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     }
     case PatternKind::quilted:
       n += nd.amount * quilt_offset(p, d);
+      return true;
+    case PatternKind::facets:
+      n = facets(p, n, d);
       return true;
     default:
       return false;

@@ -797,6 +797,12 @@ std::vector<NormalCase> deterministic_normal_cases() {
     add("agate bump_size 0.4 noise_generator 3 scale 0.5",
         normal_of(with_transform(noise3(PatternKind::agate), scaling(Vec3(0.5))), 0.4));
   }
+  for (double size : {0.3, 0.5, 0.7}) {
+    // On a plane the facet normal is the same everywhere; this pins down its value.
+    PatternDesc f = with_transform(pattern(PatternKind::facets), rotation({0, 0, 25}));
+    f.facets_size = size;
+    add("facets size " + std::to_string(size) + " rotate 25*z", normal_of(f, 0.5));
+  }
   {
     PatternDesc q = with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.4)));
     add("quilted bump_size 0.6 scale 0.4", normal_of(q, 0.6));
