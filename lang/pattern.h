@@ -67,10 +67,13 @@ enum class PatternKind {
   quilted,      // rounded unit cells shaped by control0/control1
   average,      // weighted mean of the pigment_map / normal_map entries (value = weight)
   facets,       // normal only: flat facets from random cell points
+  square,       // four-colour squares in the xz plane (values 0..3)
+  triangular,   // six-colour triangles in the xz plane (values 0..5)
+  cubic,        // six pyramids around the axes (values 0..5)
 };
 
 // Number of PatternKind values (for tables indexed by kind).
-constexpr int kPatternKindCount = static_cast<int>(PatternKind::facets) + 1;
+constexpr int kPatternKindCount = static_cast<int>(PatternKind::cubic) + 1;
 
 // How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
 enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };
@@ -217,12 +220,18 @@ inline std::vector<ColorMapEntry> default_color_map(PatternKind kind) {
       return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0), c(2.0, 1, 0, 0)};
     case PatternKind::brick:
       return {c(0.0, 0.5, 0.5, 0.5), c(1.0, 0.6, 0.15, 0.15)};
+    case PatternKind::square:
+      return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0)};
+    case PatternKind::triangular:
+    case PatternKind::cubic:
+      return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0), c(4, 0, 1, 1), c(5, 1, 0, 1)};
     default:
       return {c(0.0, 0, 0, 0), c(1.0, 1, 1, 1)};
   }
 }
 
-// Colour map for a colour list (`checker c1, c2`, `hexagon c1, c2, c3`, `brick mortar, brick`):
+// Colour map for a colour list (`checker c1, c2`, `hexagon c1, c2, c3`, `brick mortar, brick`,
+// square/triangular/cubic with 4/6 colours):
 // entry i at value i, missing colours taken from the default map.
 inline std::vector<ColorMapEntry> color_list_map(PatternKind kind, const std::vector<Color>& colors) {
   std::vector<ColorMapEntry> map = default_color_map(kind);
@@ -251,6 +260,9 @@ inline double default_frequency(PatternKind kind) {
     case PatternKind::hexagon:
     case PatternKind::brick:
     case PatternKind::quilted:
+    case PatternKind::square:
+    case PatternKind::triangular:
+    case PatternKind::cubic:
       return 0.0;
     default:
       return 1.0;

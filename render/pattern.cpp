@@ -272,6 +272,27 @@ Vec3 quilt_offset(const Vec3& p, const PatternDesc& d) {
   return v * c;
 }
 
+// POV's triangular tiling of the xz plane: six triangles around each vertex, values 0..5.
+double triangular(const Vec3& p) {
+  constexpr double kSqrt3 = 1.7320508075688772935, kSqrt3Half = 0.86602540378443864676;
+  double xs = p.x - 3.0 * std::floor(p.x / 3.0);
+  double zs = p.z - kSqrt3 * std::floor(p.z / kSqrt3);
+  // Fold onto one unit column, mirroring the upper half row.
+  const double a = std::floor(xs);
+  xs -= a;
+  const bool upper = zs >= kSqrt3Half;
+  if (upper) zs = kSqrt3 - zs;
+  double answer = 1.0;
+  const double k = 1.0 - xs;
+  if (xs != 0.0 && k != 0.0) {
+    const int sel = (zs / xs < kSqrt3 ? 1 : 0) + (zs / k < kSqrt3 ? 2 : 0);
+    answer = sel == 3 ? 0.0 : sel == 2 ? 1.0 : sel == 1 ? 3.0 : 0.0;  // sel 0 is a single point
+  }
+  answer = (static_cast<int>(answer) & 1) ? std::fmod(answer + 2.0 * a, 6.0)
+                                          : std::fmod(6.0 + answer - 2.0 * a, 6.0);
+  return upper ? 5.0 - answer : answer;
+}
+
 // POV's density ramp for planar/spherical/cylindrical/boxed: 1 at the centre, 0 from distance 1
 // on, and 1 again for negative input (never happens for distances).
 double density_ramp(double r) { return r < 0.0 ? 1.0 : r > 1.0 ? 0.0 : 1.0 - r; }
@@ -346,6 +367,21 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       return 0.0;  // averages blend their map entries instead
     case PatternKind::facets:
       return 0.0;  // normal-only in POV-Ray
+    case PatternKind::square: {
+      const bool odd_x = low_bits(std::floor(p.x)) & 1, odd_z = low_bits(std::floor(p.z)) & 1;
+      return odd_x ? (odd_z ? 2.0 : 3.0) : (odd_z ? 1.0 : 0.0);
+    }
+    case PatternKind::triangular:
+      return triangular(p);
+    case PatternKind::cubic: {
+      const Vec3 a = glm::abs(p);
+      if (p.x >= 0 && p.x >= a.y && p.x >= a.z) return 0.0;
+      if (p.y >= 0 && p.y >= a.x && p.y >= a.z) return 1.0;
+      if (p.z >= 0 && p.z >= a.x && p.z >= a.y) return 2.0;
+      if (p.x < 0 && p.x <= -a.y && p.x <= -a.z) return 3.0;
+      if (p.y < 0 && p.y <= -a.x && p.y <= -a.z) return 4.0;
+      return 5.0;
+    }
   }
   return 0.0;
 }

@@ -613,6 +613,15 @@ std::vector<PovCase> deterministic_cases() {
     q.quilt_control1 = 0.8;
     add("quilted control0 0.3 control1 0.8 scale 0.7", pigment_of(q));
   }
+  add("square scale 0.5 rotate -90*x",
+      pigment_of(with_transform(pattern(PatternKind::square), then(scaling(Vec3(0.5)), kFlatXZ))));
+  add("square color rgb 1 color rgb 0.5 scale 0.3 rotate -90*x",
+      pigment_of(with_transform(pattern(PatternKind::square), then(scaling(Vec3(0.3)), kFlatXZ)),
+                 color_list_map(PatternKind::square, {rgb(1, 1, 1), rgb(0.5, 0.5, 0.5)})));
+  add("triangular scale 0.5 rotate -90*x",
+      pigment_of(with_transform(pattern(PatternKind::triangular), then(scaling(Vec3(0.5)), kFlatXZ))));
+  add("cubic rotate <20,30,0>",
+      pigment_of(with_transform(pattern(PatternKind::cubic), rotation({20, 30, 0}))));
   add("planar scale 1.2", pigment_of(with_transform(pattern(PatternKind::planar), scaling(Vec3(1.2)))));
   {
     // warp{} blocks apply in written order, with transforms before and after them.
