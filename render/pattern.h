@@ -10,10 +10,11 @@
 
 namespace solidray {
 
-// Pattern value at a world point, after POV's order: transform, turbulence warp, pattern,
-// frequency/phase, wave type. Usually in [0,1]; checker/brick give 0 or 1, hexagon 0, 1 or 2.
+// Pattern value at a world point, after POV's order: transforms and warp{} blocks (last written
+// first), classic turbulence, pattern, frequency/phase, wave type. Usually in [0,1]; the colour-list
+// patterns give entry indices (checker/brick 0-1, hexagon 0-2, square 0-3, triangular/cubic 0-5).
 double pattern_value(const PatternDesc& pattern, const Vec3& world_point);
-// The world point mapped into pattern space and displaced by the turbulence warp.
+// The world point mapped into pattern space (transforms, warps, classic turbulence).
 Vec3 pattern_point(const PatternDesc& pattern, const Vec3& world_point);
 // Pattern value at a point already in (warped) pattern space.
 double pattern_value_local(const PatternDesc& pattern, const Vec3& pattern_point);
@@ -51,7 +52,8 @@ Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc
 // tracer may treat the surface as opaque for shadows and transmission otherwise.
 bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool);
 
-// Perturbed unit normal at a world point, given the unit world normal `n` facing the viewer.
+// Perturbed unit normal at a world point, given the unit world normal `n` already flipped to face
+// the incoming ray (POV perturbs after flipping; it skips normals below quality 8).
 Vec3 perturb_normal(const NormalDesc& normal, const Vec3& world_point, const Vec3& n);
 // The same with `normal_map` entries indexing `pool`.
 Vec3 perturb_normal(const NormalDesc& normal, const std::vector<NormalDesc>& pool, const Vec3& world_point,
