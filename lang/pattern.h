@@ -87,7 +87,7 @@ struct Turbulence {
 };
 
 // What a `warp { ... }` block does (plus the transform stages kept between warps).
-enum class WarpKind { transform, turbulence, repeat };
+enum class WarpKind { transform, turbulence, repeat, black_hole };
 
 // One `warp { ... }` block, or the transforms written between two warp blocks.
 struct WarpDesc {
@@ -98,7 +98,36 @@ struct WarpDesc {
   double repeat_width = 1.0;  // ... and its value
   Vec3 repeat_offset{0.0};    // offset <v>
   Vec3 repeat_flip{1.0};      // flip <v>: -1 on each axis where v is non-zero, else 1
+  // warp { black_hole <center>, radius [strength F] [falloff F] [inverse] [repeat <v>]
+  //        [turbulence <v>] }; call fix_black_hole after parsing repeat and turbulence.
+  Vec3 hole_center{0.0};
+  double hole_radius = 1.0;
+  double hole_strength = 1.0;
+  double hole_falloff = 2.0;
+  bool hole_inverse = false;
+  Vec3 hole_repeat{0.0};       // 0 on an axis: no repetition along it
+  Vec3 hole_uncertainty{0.0};  // `turbulence <v>`: random jitter of each repeated centre
 };
+
+// POV's parse-time fix-up of a repeated black hole (Check_BH_Parameters), run after `repeat` and
+// after `turbulence`: per axis with repeat > 0 the centre is at least the radius and the repeat at
+// least centre + radius + uncertainty (POV warns "Black Hole repeat vector X too small;
+// increased to N"). Returns a bit per axis (1 = x) whose repeat vector was increased.
+inline int fix_black_hole(WarpDesc& w) {
+  int increased = 0;
+  if (w.hole_repeat == Vec3(0.0)) return 0;
+  for (int a = 0; a < 3; a++) {
+    if (w.hole_repeat[a] <= 0.0) continue;
+    if (w.hole_center[a] < w.hole_radius) w.hole_center[a] = w.hole_radius;
+    const double need = w.hole_center[a] + w.hole_radius + w.hole_uncertainty[a];
+    if (w.hole_repeat[a] < need) {
+      w.hole_repeat[a] = need;
+      increased |= 1 << a;
+    }
+    if (w.hole_repeat[a] < 1e-10) w.hole_repeat[a] = 0.0;
+  }
+  return increased;
+}
 
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {

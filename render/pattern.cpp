@@ -519,6 +519,31 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
   }
 }
 
+// POV's black hole warp: points within the radius are pulled towards (inverse: pushed from) the
+// centre by strength * (1 - distance/radius)^falloff, optionally on a jittered repeating grid.
+Vec3 black_hole(const WarpDesc& w, const Vec3& p) {
+  Vec3 centre = w.hole_center;
+  if (w.hole_repeat != Vec3(0.0)) {
+    glm::dvec3 block(0.0);
+    for (int a = 0; a < 3; a++)
+      if (w.hole_repeat[a] >= kEpsilon) block[a] = std::floor(p[a] / w.hole_repeat[a]);
+    if (w.hole_uncertainty != Vec3(0.0)) {
+      // The same block always gets the same jitter (POV's warp random table equals the pattern one).
+      const auto seed =
+          static_cast<std::uint32_t>(hash3d(low_bits(block.x), low_bits(block.y), low_bits(block.z)));
+      centre +=
+          Vec3(pattern_random(seed), pattern_random(seed + 1), pattern_random(seed + 2)) * w.hole_uncertainty;
+    }
+    centre += w.hole_repeat * block;
+  }
+  const Vec3 delta = p - centre;
+  const double len = glm::length(delta);
+  if (len >= w.hole_radius) return p;
+  const double t = (w.hole_radius - len) / w.hole_radius;
+  const double strength = std::min(1.0, std::pow(t, w.hole_falloff) * w.hole_strength);
+  return p + delta * (w.hole_inverse ? -strength : strength);
+}
+
 // One warp stage applied to a point on its way into pattern space.
 Vec3 apply_warp(const WarpDesc& w, const Vec3& p) {
   switch (w.kind) {
@@ -539,6 +564,8 @@ Vec3 apply_warp(const WarpDesc& w, const Vec3& p) {
       }
       return r + static_cast<double>(block) * w.repeat_offset;
     }
+    case WarpKind::black_hole:
+      return black_hole(w, p);
   }
   return p;
 }

@@ -622,6 +622,31 @@ std::vector<PovCase> deterministic_cases() {
       pigment_of(with_transform(pattern(PatternKind::triangular), then(scaling(Vec3(0.5)), kFlatXZ))));
   add("cubic rotate <20,30,0>",
       pigment_of(with_transform(pattern(PatternKind::cubic), rotation({20, 30, 0}))));
+  {
+    PatternDesc c = pattern(PatternKind::checker);
+    add_transform(c, scaling(Vec3(0.3)));
+    WarpDesc hole;
+    hole.kind = WarpKind::black_hole;
+    hole.hole_center = {0.5, 0, 0};
+    hole.hole_radius = 1.2;
+    hole.hole_strength = 0.8;
+    hole.hole_falloff = 1.5;
+    add_warp(c, hole);
+    add("checker scale 0.3 warp { black_hole <0.5,0,0>, 1.2 strength 0.8 falloff 1.5 }", pigment_of(c));
+    PatternDesc o = pattern(PatternKind::onion);
+    add_transform(o, scaling(Vec3(0.3)));
+    WarpDesc grid;
+    grid.kind = WarpKind::black_hole;
+    grid.hole_radius = 0.5;
+    grid.hole_inverse = true;
+    grid.hole_repeat = {1, 1, 0};
+    fix_black_hole(grid);
+    grid.hole_uncertainty = {0.3, 0.3, 0};
+    fix_black_hole(grid);
+    add_warp(o, grid);
+    add("onion scale 0.3 warp { black_hole <0,0,0>, 0.5 inverse repeat <1,1,0> turbulence <0.3,0.3,0> }",
+        pigment_of(o));
+  }
   add("planar scale 1.2", pigment_of(with_transform(pattern(PatternKind::planar), scaling(Vec3(1.2)))));
   {
     // warp{} blocks apply in written order, with transforms before and after them.
