@@ -1,10 +1,6 @@
 // Descriptions of POV-Ray 3.7 patterns, pigments with colour/pigment maps, and normal perturbations.
 // Plain value types only: the parser fills them in, render/pattern.h evaluates them.
 //
-// Wiring note: `Color` still lives in lang/scene.h, so this header includes it. When `Pigment` in
-// scene.h starts holding a `PigmentDesc`, move `Color` up here (or into its own header) and let
-// scene.h include this file instead.
-//
 // How SDL maps onto these types (POV-Ray 3.7 semantics):
 //   pattern keyword         pattern = make_pattern(kind); then its own parameters (gradient <v>
 //                           normalised, spiral arms, brick_size/mortar, agate_turb, crackle
@@ -17,7 +13,7 @@
 //                           entries in written order; maps index pools of PigmentDesc/NormalDesc
 //   turbulence <v> | octaves | omega | lambda
 //                           has_turbulence = true and the Turbulence fields (any of the four)
-//   warp { turbulence | repeat }
+//   warp { turbulence | repeat | black_hole }
 //                           add_warp(pattern, WarpDesc)
 //   translate/rotate/scale/matrix/transform, and the object's transforms after the texture
 //                           add_transform(pattern, t)
@@ -31,9 +27,15 @@
 #include <vector>
 
 #include "geometry/math.h"
-#include "lang/scene.h"
 
 namespace solidray {
+
+// A POV-Ray colour: rgb plus filter (coloured transparency) and transmit (plain transparency).
+struct Color {
+  Vec3 rgb{0.0};
+  double filter = 0.0;
+  double transmit = 0.0;
+};
 
 // The pattern keyword. `solid` means no pattern (a plain colour pigment).
 enum class PatternKind {
@@ -186,7 +188,7 @@ struct PigmentDesc {
 };
 
 // Index value meaning "no normal".
-constexpr int kNoNormal = -1;
+constexpr int kNoNormalDesc = -1;
 
 // One `slope_map` entry: at pattern value `value`, bump height `height` with slope `slope`.
 struct SlopeMapEntry {
@@ -198,7 +200,7 @@ struct SlopeMapEntry {
 // One `normal_map` entry: at pattern value `value`, the normal `pool[normal]`.
 struct NormalMapEntry {
   double value = 0.0;
-  int normal = kNoNormal;
+  int normal = kNoNormalDesc;
 };
 
 // normal { ... }: a normal perturbation by a pattern with a bump size.

@@ -11,19 +11,35 @@ add_dependencies(solidray_tests solidray)
 catch_discover_tests(solidray_tests PROPERTIES LABELS unit)
 
 # One comparison test per scene: solidray against a live POV-Ray render of the same file.
-file(GLOB SCENE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/scenes/*.scene)
+# The examples are compared too.
+file(GLOB SCENE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/scenes/*.scene ${CMAKE_SOURCE_DIR}/examples/*.scene)
+# Scenes named noise_* use noise patterns, which cannot match POV-Ray pixel for pixel without
+# its own random tables: they pass on block SSIM and mean colour (README, "Tests").
 foreach(scene ${SCENE_FILES})
   get_filename_component(name ${scene} NAME_WE)
+  set(bar "")
+  if(name MATCHES "^noise_")
+    set(bar --min-ssim 0.75 --max-mean-shift 4)
+  endif()
   add_test(NAME scene.${name}
-    COMMAND solidray compare ${scene} --width 160 --height 120 --threads 2 --no-aa --quiet
+    COMMAND solidray compare ${scene} --width 160 --height 120 --threads 2 --no-aa --quiet ${bar}
             --out ${CMAKE_BINARY_DIR}/compare/${name})
   set_tests_properties(scene.${name} PROPERTIES LABELS scene)
 endforeach()
 
-# Every example parses cleanly and renders at 32x32.
+# Anti-aliasing against POV-Ray's method 1 without jitter (+A0.3 +AM1 +R3 -J).
+add_test(NAME scene.aa.first_light
+  COMMAND solidray compare ${CMAKE_SOURCE_DIR}/examples/first_light.scene --width 160 --height 120 --threads 2
+          --aa 0.3 --quiet --out ${CMAKE_BINARY_DIR}/compare/aa_first_light)
+set_tests_properties(scene.aa.first_light PROPERTIES LABELS scene)
+
+# Every example parses with no diagnostic at all and renders at 32x32.
 file(GLOB EXAMPLE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.scene)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/examples)
 foreach(example ${EXAMPLE_FILES})
   get_filename_component(name ${example} NAME_WE)
+  add_test(NAME example.check.${name} COMMAND solidray check ${example})
+  set_tests_properties(example.check.${name} PROPERTIES LABELS unit FAIL_REGULAR_EXPRESSION "warning|error")
   add_test(NAME example.${name}
     COMMAND solidray render ${example} --width 32 --height 32 --quiet
             -o ${CMAKE_BINARY_DIR}/examples/${name}.png)
