@@ -219,6 +219,9 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
   if (auto base = block_base()) {
     auto* b = std::get_if<std::shared_ptr<const TextureValue>>(&base->data);
     if (!b) fail(keyword.tok, std::string("expected a texture identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
+    // texture { IDENT } alone shares the declared texture, so that the objects using it share
+    // one material.
+    if (accept_symbol("}")) return *b;
     *tex = **b;
   }
   for (;;) {
@@ -240,8 +243,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       if (w == "normal") {
         NormalValue n = parse_normal(k);
         if (n.unsupported) tex->unsupported = n.unsupported;
-        tex->layers.front().normal = n.normal;
-        tex->layers.front().has_normal = n.has_normal;
+        tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
         continue;
       }
       if (in(kPatterns, w)) {

@@ -127,7 +127,8 @@ void parse_pattern_start(Parser& p, const PToken& keyword, PatternDesc& pat, std
   const int count = pat.kind == PatternKind::hexagon ? 3 : 2;
   if (list && (pat.kind == PatternKind::checker || pat.kind == PatternKind::hexagon || pat.kind == PatternKind::brick)) {
     for (int i = 0; i < count; i++) {
-      if (i > 0 && !p.accept_symbol(",")) break;
+      // The comma between the colours is optional.
+      if (i > 0 && !p.accept_symbol(",") && !starts_colour(p.peek())) break;
       const PToken t = p.peek();
       if (!starts_colour(t)) {
         if (is_text(t, "pigment") || is_text(t, "normal") || is_text(t, "texture"))
@@ -193,13 +194,17 @@ std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<cons
                                                       const Transform& t) {
   if (!texture) return texture;
   const bool patterned = std::any_of(texture->layers.begin(), texture->layers.end(), [](const Texture& l) {
-    return l.pigment.pattern.kind != PatternKind::solid || l.has_normal;
+    return l.pigment.pattern.kind != PatternKind::solid || l.normal;
   });
   if (!patterned || is_identity(t)) return texture;
   auto moved = std::make_shared<TextureValue>(*texture);
   for (Texture& layer : moved->layers) {
     if (layer.pigment.pattern.kind != PatternKind::solid) add_transform(layer.pigment.pattern, t);
-    if (layer.has_normal) add_transform(layer.normal.pattern, t);
+    if (layer.normal) {
+      auto normal = std::make_shared<NormalDesc>(*layer.normal);
+      add_transform(normal->pattern, t);
+      layer.normal = normal;
+    }
   }
   return moved;
 }
