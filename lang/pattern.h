@@ -13,7 +13,7 @@
 //                           entries in written order; maps index pools of PigmentDesc/NormalDesc
 //   turbulence <v> | octaves | omega | lambda
 //                           has_turbulence = true and the Turbulence fields (any of the four)
-//   warp { turbulence | repeat | black_hole }
+//   warp { turbulence | repeat | black_hole | cylindrical | spherical | toroidal | planar | cubic }
 //                           add_warp(pattern, WarpDesc)
 //   translate/rotate/scale/matrix/transform, and the object's transforms after the texture
 //                           add_transform(pattern, t)
@@ -89,7 +89,17 @@ struct Turbulence {
 };
 
 // What a `warp { ... }` block does (plus the transform stages kept between warps).
-enum class WarpKind { transform, turbulence, repeat, black_hole };
+enum class WarpKind {
+  transform,
+  turbulence,
+  repeat,
+  black_hole,
+  cylindrical,
+  spherical,
+  toroidal,
+  planar,
+  cubic
+};
 
 // One `warp { ... }` block, or the transforms written between two warp blocks.
 struct WarpDesc {
@@ -109,6 +119,12 @@ struct WarpDesc {
   bool hole_inverse = false;
   Vec3 hole_repeat{0.0};       // 0 on an axis: no repetition along it
   Vec3 hole_uncertainty{0.0};  // `turbulence <v>`: random jitter of each repeated centre
+  // Mapping warps: warp { cylindrical | spherical | toroidal [orientation <v>] [dist_exp F]
+  // [major_radius F] }, warp { planar [<v>, F] }, warp { cubic }.
+  Vec3 map_orientation{0.0, 0.0, 1.0};  // normalised by the parser, as POV does
+  double map_dist_exp = 0.0;
+  double map_major_radius = 1.0;  // toroidal
+  double map_offset = 0.0;        // planar
 };
 
 // POV's parse-time fix-up of a repeated black hole (Check_BH_Parameters), run after `repeat` and

@@ -545,6 +545,76 @@ Vec3 black_hole(const WarpDesc& w, const Vec3& p) {
   return p + delta * (w.hole_inverse ? -strength : strength);
 }
 
+// Angle of (x, z) from +x, turning towards +z, in [0, 2pi), as POV's mapping warps measure it.
+double azimuth(double x, double z, double len) {
+  if (z == 0.0) return x > 0 ? 0.0 : kPi;
+  const double theta = std::acos(x / len);
+  return z < 0.0 ? 2.0 * kPi - theta : theta;
+}
+
+// Mapping-warp result (u, v, distance) laid along the warp's orientation (default +z).
+Vec3 orient(const Vec3& o, double x, double y, double z) {
+  if (o == Vec3(0.0, 0.0, 1.0)) return {x, y, z};
+  return {o.x * z + o.y * x + o.z * x, o.x * y - o.y * z + o.z * y, -o.x * x + o.y * y + o.z * z};
+}
+
+// POV's cylindrical, spherical, toroidal, planar and cubic warps: the point becomes
+// (around, up or along, distance) coordinates, scaled by distance^dist_exp.
+Vec3 mapping_warp(const WarpDesc& w, const Vec3& p) {
+  auto stretch = [&w](double d) {
+    return w.map_dist_exp == 1.0 ? d : w.map_dist_exp != 0.0 ? std::pow(d, w.map_dist_exp) : 1.0;
+  };
+  switch (w.kind) {
+    case WarpKind::cylindrical: {
+      const double len = std::sqrt(p.x * p.x + p.z * p.z);
+      if (len == 0.0) return p;
+      return orient(w.map_orientation, azimuth(p.x, p.z, len) / (2.0 * kPi) * stretch(len), p.y, len);
+    }
+    case WarpKind::spherical: {
+      const double dist = glm::length(p);
+      if (dist == 0.0) return p;
+      const Vec3 u = p / dist;
+      const double len = std::sqrt(u.x * u.x + u.z * u.z);
+      const double theta = len == 0.0 ? 0.0 : azimuth(u.x, u.z, len) / (2.0 * kPi);
+      const double phi = 0.5 + std::asin(u.y) / kPi;
+      return orient(w.map_orientation, theta * stretch(dist), phi * stretch(dist), dist);
+    }
+    case WarpKind::toroidal: {
+      const double len = std::sqrt(p.x * p.x + p.z * p.z);
+      if (len == 0.0) return p;
+      const double theta = azimuth(p.x, p.z, len) / (2.0 * kPi);  // POV negates twice
+      const double x = len - w.map_major_radius;
+      const double r = std::sqrt(x * x + p.y * p.y);
+      double phi = r == 0.0 ? 0.0 : std::acos(-x / r);
+      if (p.y > 0.0) phi = 2.0 * kPi - phi;
+      phi /= 2.0 * kPi;
+      return orient(w.map_orientation, theta * stretch(r), phi * stretch(r), r);
+    }
+    case WarpKind::planar:
+      return orient(w.map_orientation, p.x, p.y, w.map_offset);
+    case WarpKind::cubic: {
+      // Unfolds the six faces of a cube onto a 4x3 cross in [0,1]^2, depth in z.
+      const Vec3 a = glm::abs(p);
+      if (a == Vec3(0.0)) return p;
+      if (p.x >= 0 && p.x >= a.y && p.x >= a.z)
+        return {0.75 - 0.25 * (p.z / p.x + 1.0) / 2.0, 1.0 / 3.0 + (1.0 / 3.0) * (p.y / p.x + 1.0) / 2.0,
+                p.x};
+      if (p.y >= 0 && p.y >= a.x && p.y >= a.z)
+        return {0.25 + 0.25 * (p.x / p.y + 1.0) / 2.0, 1.0 - (1.0 / 3.0) * (p.z / p.y + 1.0) / 2.0, p.y};
+      if (p.z >= 0 && p.z >= a.x && p.z >= a.y)
+        return {0.25 + 0.25 * (p.x / p.z + 1.0) / 2.0, 1.0 / 3.0 + (1.0 / 3.0) * (p.y / p.z + 1.0) / 2.0,
+                p.z};
+      if (p.x < 0 && p.x <= -a.y && p.x <= -a.z)
+        return {0.25 * (p.z / a.x + 1.0) / 2.0, 1.0 / 3.0 + (1.0 / 3.0) * (p.y / a.x + 1.0) / 2.0, a.x};
+      if (p.y < 0 && p.y <= -a.x && p.y <= -a.z)
+        return {0.25 + 0.25 * (p.x / a.y + 1.0) / 2.0, (1.0 / 3.0) * (p.z / a.y + 1.0) / 2.0, a.y};
+      return {1.0 - 0.25 * (p.x / a.z + 1.0) / 2.0, 1.0 / 3.0 + (1.0 / 3.0) * (p.y / a.z + 1.0) / 2.0, a.z};
+    }
+    default:
+      return p;
+  }
+}
+
 // One warp stage applied to a point on its way into pattern space.
 Vec3 apply_warp(const WarpDesc& w, const Vec3& p) {
   switch (w.kind) {
@@ -567,6 +637,12 @@ Vec3 apply_warp(const WarpDesc& w, const Vec3& p) {
     }
     case WarpKind::black_hole:
       return black_hole(w, p);
+    case WarpKind::cylindrical:
+    case WarpKind::spherical:
+    case WarpKind::toroidal:
+    case WarpKind::planar:
+    case WarpKind::cubic:
+      return mapping_warp(w, p);
   }
   return p;
 }

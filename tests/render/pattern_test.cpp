@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <random>
 #include <string>
@@ -60,12 +61,20 @@ std::optional<std::vector<Image>> render_pov(const std::vector<std::string>& bod
     }
   }
   const std::string cmd = "cd '" + dir.string() + "' && povray +It.pov +Ot.png +FN8 +W" +
-                          std::to_string(kWidth * n) + " +H" + std::to_string(kHeight) +
-                          " -A -D -GA >/dev/null 2>&1";
+                          std::to_string(kWidth * n) + " +H" + std::to_string(kHeight) + " -A -D >t.log 2>&1";
   std::optional<std::vector<Image>> out;
   std::string error;
-  const auto image =
-      std::system(cmd.c_str()) == 0 ? read_image((dir / "t.png").string(), error) : std::nullopt;
+  std::optional<Image> image;
+  // One retry: on a machine shared with other jobs povray has been seen to fail once in a while.
+  for (int attempt = 0; attempt < 2 && !image; attempt++) {
+    if (std::system(cmd.c_str()) == 0) image = read_image((dir / "t.png").string(), error);
+    if (!image) {
+      std::ifstream log(dir / "t.log");
+      const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+      WARN("povray attempt " << attempt + 1 << " failed: " << error << "\n"
+                             << text.substr(text.size() > 2000 ? text.size() - 2000 : 0));
+    }
+  }
   if (image && image->width == kWidth * n && image->height == kHeight) {
     out.emplace();
     for (int k = 0; k < n; k++) {
@@ -646,6 +655,44 @@ std::vector<PovCase> deterministic_cases() {
     add_warp(o, grid);
     add("onion scale 0.3 warp { black_hole <0,0,0>, 0.5 inverse repeat <1,1,0> turbulence <0.3,0.3,0> }",
         pigment_of(o));
+  }
+  {
+    // Mapping warps: the SDL is `<pattern> [scale s] warp { ... } [transform]`.
+    auto mapped = [&](const std::string& pov, PatternKind kind, double scale, const WarpDesc& w,
+                      const Transform& after) {
+      PatternDesc p = pattern(kind);
+      if (scale != 1.0) add_transform(p, scaling(Vec3(scale)));
+      add_warp(p, w);
+      add_transform(p, after);
+      add(pov, pigment_of(p));
+    };
+    WarpDesc cyl;
+    cyl.kind = WarpKind::cylindrical;
+    mapped("gradient x warp { cylindrical } rotate -90*x", PatternKind::gradient, 1.0, cyl, kFlatXZ);
+    cyl.map_orientation = {0, 1, 0};
+    cyl.map_dist_exp = 0.5;
+    mapped("checker scale 0.2 warp { cylindrical orientation <0,1,0> dist_exp 0.5 } rotate -90*x",
+           PatternKind::checker, 0.2, cyl, kFlatXZ);
+    WarpDesc sph;
+    sph.kind = WarpKind::spherical;
+    sph.map_dist_exp = 1.0;
+    mapped("onion scale 0.3 warp { spherical dist_exp 1 } translate <0,0,0.5>", PatternKind::onion, 0.3, sph,
+           translation({0, 0, 0.5}));
+    WarpDesc tor;
+    tor.kind = WarpKind::toroidal;
+    tor.map_major_radius = 1.0;
+    mapped("checker scale 0.2 warp { toroidal major_radius 1 } rotate -90*x", PatternKind::checker, 0.2, tor,
+           kFlatXZ);
+    WarpDesc pla;
+    pla.kind = WarpKind::planar;
+    pla.map_orientation = {0, 1, 0};
+    pla.map_offset = 0.5;
+    mapped("checker scale 0.25 warp { planar <0,1,0>, 0.5 } rotate 20*z", PatternKind::checker, 0.25, pla,
+           rotation({0, 0, 20}));
+    WarpDesc cub;
+    cub.kind = WarpKind::cubic;
+    mapped("checker scale 0.1 warp { cubic } rotate <30,40,0> translate <0,0,0.3>", PatternKind::checker, 0.1,
+           cub, then(rotation({30, 40, 0}), translation({0, 0, 0.3})));
   }
   add("planar scale 1.2", pigment_of(with_transform(pattern(PatternKind::planar), scaling(Vec3(1.2)))));
   {
