@@ -1,6 +1,27 @@
 // Descriptions of POV-Ray 3.7 patterns, pigments with colour/pigment maps, and normal perturbations.
 // Plain value types only: the parser fills them in, render/pattern.h evaluates them.
 //
+// How SDL maps onto these types (POV-Ray 3.7 semantics):
+//   pattern keyword         pattern = make_pattern(kind); then its own parameters (gradient <v>
+//                           normalised, spiral arms, brick_size/mortar, agate_turb, crackle
+//                           form/metric/offset/solid, quilted control0/control1, facets
+//                           size/coords/metric)
+//   checker c1, c2 / hexagon c1, c2, c3 / brick c1, c2
+//                           color_map = color_list_map(kind, colours); a list of pigment{} /
+//                           normal{} instead fills pigment_map / normal_map with values 0, 1, 2
+//   color_map / pigment_map / normal_map / slope_map
+//                           entries in written order; maps index pools of PigmentDesc/NormalDesc
+//   turbulence <v> | octaves | omega | lambda
+//                           has_turbulence = true and the Turbulence fields (any of the four)
+//   warp { turbulence | repeat | black_hole | cylindrical | spherical | toroidal | planar | cubic }
+//                           add_warp(pattern, WarpDesc)
+//   translate/rotate/scale/matrix/transform, and the object's transforms after the texture
+//                           add_transform(pattern, t)
+//   frequency, phase, *_wave, poly_wave F   the fields of the same name
+//   noise_generator N       per pattern, else global_settings' value (default 2)
+//   number_of_waves N       copied from global_settings (default 10)
+//   bump_size F, the float after a normal's pattern keyword, accuracy F
+//                           NormalDesc::amount, NormalDesc::delta
 #pragma once
 
 #include <vector>
@@ -15,7 +36,6 @@ struct Color {
   double filter = 0.0;
   double transmit = 0.0;
 };
-
 
 // The pattern keyword. `solid` means no pattern (a plain colour pigment).
 enum class PatternKind {
@@ -46,10 +66,16 @@ enum class PatternKind {
   spherical,    // 1 - |p|, 0 outside
   cylindrical,  // 1 - |(x, z)|, 0 outside
   boxed,        // 1 - max(|x|, |y|, |z|), 0 outside
+  quilted,      // rounded unit cells shaped by control0/control1
+  average,      // weighted mean of the pigment_map / normal_map entries (value = weight)
+  facets,       // normal only: flat facets from random cell points
+  square,       // four-colour squares in the xz plane (values 0..3)
+  triangular,   // six-colour triangles in the xz plane (values 0..5)
+  cubic,        // six pyramids around the axes (values 0..5)
 };
 
 // Number of PatternKind values (for tables indexed by kind).
-constexpr int kPatternKindCount = static_cast<int>(PatternKind::boxed) + 1;
+constexpr int kPatternKindCount = static_cast<int>(PatternKind::cubic) + 1;
 
 // How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
 enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };
@@ -63,7 +89,17 @@ struct Turbulence {
 };
 
 // What a `warp { ... }` block does (plus the transform stages kept between warps).
-enum class WarpKind { transform, turbulence, repeat };
+enum class WarpKind {
+  transform,
+  turbulence,
+  repeat,
+  black_hole,
+  cylindrical,
+  spherical,
+  toroidal,
+  planar,
+  cubic
+};
 
 // One `warp { ... }` block, or the transforms written between two warp blocks.
 struct WarpDesc {
@@ -74,7 +110,42 @@ struct WarpDesc {
   double repeat_width = 1.0;  // ... and its value
   Vec3 repeat_offset{0.0};    // offset <v>
   Vec3 repeat_flip{1.0};      // flip <v>: -1 on each axis where v is non-zero, else 1
+  // warp { black_hole <center>, radius [strength F] [falloff F] [inverse] [repeat <v>]
+  //        [turbulence <v>] }; call fix_black_hole after parsing repeat and turbulence.
+  Vec3 hole_center{0.0};
+  double hole_radius = 1.0;
+  double hole_strength = 1.0;
+  double hole_falloff = 2.0;
+  bool hole_inverse = false;
+  Vec3 hole_repeat{0.0};       // 0 on an axis: no repetition along it
+  Vec3 hole_uncertainty{0.0};  // `turbulence <v>`: random jitter of each repeated centre
+  // Mapping warps: warp { cylindrical | spherical | toroidal [orientation <v>] [dist_exp F]
+  // [major_radius F] }, warp { planar [<v>, F] }, warp { cubic }.
+  Vec3 map_orientation{0.0, 0.0, 1.0};  // normalised by the parser, as POV does
+  double map_dist_exp = 0.0;
+  double map_major_radius = 1.0;  // toroidal
+  double map_offset = 0.0;        // planar
 };
+
+// POV's parse-time fix-up of a repeated black hole (Check_BH_Parameters), run after `repeat` and
+// after `turbulence`: per axis with repeat > 0 the centre is at least the radius and the repeat at
+// least centre + radius + uncertainty (POV warns "Black Hole repeat vector X too small;
+// increased to N"). Returns a bit per axis (1 = x) whose repeat vector was increased.
+inline int fix_black_hole(WarpDesc& w) {
+  int increased = 0;
+  if (w.hole_repeat == Vec3(0.0)) return 0;
+  for (int a = 0; a < 3; a++) {
+    if (w.hole_repeat[a] <= 0.0) continue;
+    if (w.hole_center[a] < w.hole_radius) w.hole_center[a] = w.hole_radius;
+    const double need = w.hole_center[a] + w.hole_radius + w.hole_uncertainty[a];
+    if (w.hole_repeat[a] < need) {
+      w.hole_repeat[a] = need;
+      increased |= 1 << a;
+    }
+    if (w.hole_repeat[a] < 1e-10) w.hole_repeat[a] = 0.0;
+  }
+  return increased;
+}
 
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
@@ -100,6 +171,11 @@ struct PatternDesc {
   double crackle_metric = 2.0;        // crackle `metric`
   double crackle_offset = 0.0;        // crackle `offset`
   bool crackle_solid = false;         // crackle `solid`
+  double quilt_control0 = 1.0;        // quilted `control0`
+  double quilt_control1 = 1.0;        // quilted `control1`
+  double facets_size = 0.1;           // facets `size`
+  double facets_coords = 0.0;         // facets `coords` (0: facets follow the normal)
+  double facets_metric = 2.0;         // facets `metric`
   int noise_generator = 2;            // 1, 2 or 3; the builder copies global_settings' value
   int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
 };
@@ -191,12 +267,18 @@ inline std::vector<ColorMapEntry> default_color_map(PatternKind kind) {
       return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0), c(2.0, 1, 0, 0)};
     case PatternKind::brick:
       return {c(0.0, 0.5, 0.5, 0.5), c(1.0, 0.6, 0.15, 0.15)};
+    case PatternKind::square:
+      return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0)};
+    case PatternKind::triangular:
+    case PatternKind::cubic:
+      return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0), c(4, 0, 1, 1), c(5, 1, 0, 1)};
     default:
       return {c(0.0, 0, 0, 0), c(1.0, 1, 1, 1)};
   }
 }
 
-// Colour map for a colour list (`checker c1, c2`, `hexagon c1, c2, c3`, `brick mortar, brick`):
+// Colour map for a colour list (`checker c1, c2`, `hexagon c1, c2, c3`, `brick mortar, brick`,
+// square/triangular/cubic with 4/6 colours):
 // entry i at value i, missing colours taken from the default map.
 inline std::vector<ColorMapEntry> color_list_map(PatternKind kind, const std::vector<Color>& colors) {
   std::vector<ColorMapEntry> map = default_color_map(kind);
@@ -217,13 +299,17 @@ inline WaveType default_wave(PatternKind kind) {
   }
 }
 
-// Frequency POV-Ray gives a pattern when none is written (0 for checker, hexagon and brick: their
-// values 0/1/2 index a colour list and must not be wrapped).
+// Frequency POV-Ray gives a pattern when none is written (0 for checker, hexagon and brick, whose
+// values 0/1/2 index a colour list and must not be wrapped, and for quilted).
 inline double default_frequency(PatternKind kind) {
   switch (kind) {
     case PatternKind::checker:
     case PatternKind::hexagon:
     case PatternKind::brick:
+    case PatternKind::quilted:
+    case PatternKind::square:
+    case PatternKind::triangular:
+    case PatternKind::cubic:
       return 0.0;
     default:
       return 1.0;

@@ -12,9 +12,17 @@ namespace {
 // POV-Ray's EPSILON, used by several patterns to nudge lattice boundaries.
 constexpr double kEpsilon = 1e-10;
 
+// An integer-valued double as an int with the same low bits (exact below 2^31, where POV's own
+// int casts are defined), so parity and the 12-bit hashes stay right for far-away points.
+int low_bits(double v) {
+  if (!std::isfinite(v)) return 0;
+  return std::fabs(v) < 2147483647.0 ? static_cast<int>(v)
+                                     : static_cast<int>(static_cast<long long>(std::fmod(v, 4096.0)));
+}
+
 // Fraction of v in [0,1), computed the way POV's brick does (truncate, then wrap negatives).
 double brick_frac(double v) {
-  double f = v - static_cast<double>(static_cast<int>(v));
+  double f = v - std::trunc(v);
   if (f < 0.0) f += 1.0;
   return f;
 }
@@ -39,14 +47,13 @@ double brick(const Vec3& p, const PatternDesc& d) {
 
 double checker(const Vec3& p) {
   const int v =
-      static_cast<int>(std::floor(p.x + kEpsilon) + std::floor(p.y + kEpsilon) + std::floor(p.z + kEpsilon));
+      low_bits(std::floor(p.x + kEpsilon) + std::floor(p.y + kEpsilon) + std::floor(p.z + kEpsilon));
   return (v & 1) ? 1.0 : 0.0;
 }
 
 double cells(const Vec3& p) {
-  const int h =
-      hash3d(static_cast<int>(std::floor(p.x + kEpsilon)), static_cast<int>(std::floor(p.y + kEpsilon)),
-             static_cast<int>(std::floor(p.z + kEpsilon)));
+  const int h = hash3d(low_bits(std::floor(p.x + kEpsilon)), low_bits(std::floor(p.y + kEpsilon)),
+                       low_bits(std::floor(p.z + kEpsilon)));
   return std::min(pattern_random(static_cast<std::uint32_t>(h)), 1.0);
 }
 
@@ -68,10 +75,10 @@ const std::array<glm::ivec3, 81>& crackle_offsets() {
   return table;
 }
 
-// The random feature point of a unit cube (one per cube, POV's IntPickInCube).
-Vec3 cube_point(int x, int y, int z) {
-  const auto seed = static_cast<std::uint32_t>(hash3d(x, y, z));
-  return Vec3(x + pattern_random(seed), y + pattern_random(seed + 1), z + pattern_random(seed + 2));
+// The random feature point of the unit cube with corner c (one per cube, POV's IntPickInCube).
+Vec3 cube_point(const Vec3& c) {
+  const auto seed = static_cast<std::uint32_t>(hash3d(low_bits(c.x), low_bits(c.y), low_bits(c.z)));
+  return c + Vec3(pattern_random(seed), pattern_random(seed + 1), pattern_random(seed + 2));
 }
 
 double crackle(const Vec3& p, const PatternDesc& d) {
@@ -84,24 +91,22 @@ double crackle(const Vec3& p, const PatternDesc& d) {
     return std::pow(a.x, metric) + std::pow(a.y, metric) + std::pow(a.z, metric);
   };
   // floor(x - EPSILON), not a mirrored floor, so there is no seam at the origin.
-  const glm::ivec3 cell(static_cast<int>(std::floor(p.x - kEpsilon)),
-                        static_cast<int>(std::floor(p.y - kEpsilon)),
-                        static_cast<int>(std::floor(p.z - kEpsilon)));
+  const Vec3 cell(std::floor(p.x - kEpsilon), std::floor(p.y - kEpsilon), std::floor(p.z - kEpsilon));
   double m1 = kInfinity, m2 = kInfinity, m3 = kInfinity;
   Vec3 nearest(0.0);
   // Only distances up to the last one that counts matter: m3 if form.z is used, else m2 (or m1).
   const bool need3 = d.crackle_form.z != 0.0, need2 = need3 || d.crackle_form.y != 0.0 || d.crackle_solid;
   const auto& offsets = crackle_offsets();
   for (size_t k = 0; k < offsets.size(); k++) {
-    const glm::ivec3 c = cell + offsets[k];
+    const Vec3 c = cell + Vec3(offsets[k]);
     if (k >= 27) {
       // An outer cube whose nearest possible point is no closer than the bound cannot change
       // the result (POV's comparisons are strict), so skipping it is exact.
-      const Vec3 lo(c), gap = glm::max(glm::max(lo - p, p - (lo + 1.0)), Vec3(0.0));
+      const Vec3 gap = glm::max(glm::max(c - p, p - (c + 1.0)), Vec3(0.0));
       const double bound = need3 ? m3 : need2 ? m2 : m1;
       if (dist(gap) >= bound) continue;
     }
-    const Vec3 q = cube_point(c.x, c.y, c.z);
+    const Vec3 q = cube_point(c);
     const double s = dist(q - p);
     if (s < m1) {
       m3 = m2;
@@ -255,6 +260,40 @@ double agate(const Vec3& p, const PatternDesc& d) {
   return std::pow(std::min(1.0, v), 0.77);
 }
 
+// POV's mirrored floor: floor(x) for x >= 0, one less than floor(x) at negative integers.
+double pov_floor(double x) { return x >= 0.0 ? std::floor(x) : -std::floor(-x) - 1.0; }
+
+// Offset of p from the centre of its unit cell, scaled by POV's quilting cubic of its length.
+Vec3 quilt_offset(const Vec3& p, const PatternDesc& d) {
+  const Vec3 v(p.x - pov_floor(p.x) - 0.5, p.y - pov_floor(p.y) - 0.5, p.z - pov_floor(p.z) - 0.5);
+  const double t = glm::length(v), it = 1.0 - t;
+  // Bezier-like cubic from 0 to 1 with inner controls control0/control1, normalised by 1/sqrt(3/4).
+  const double c =
+      (t * t * t + 3.0 * t * it * it * d.quilt_control0 + 3.0 * t * t * it * d.quilt_control1) * 1.154700538;
+  return v * c;
+}
+
+// POV's triangular tiling of the xz plane: six triangles around each vertex, values 0..5.
+double triangular(const Vec3& p) {
+  constexpr double kSqrt3 = 1.7320508075688772935, kSqrt3Half = 0.86602540378443864676;
+  double xs = p.x - 3.0 * std::floor(p.x / 3.0);
+  double zs = p.z - kSqrt3 * std::floor(p.z / kSqrt3);
+  // Fold onto one unit column, mirroring the upper half row.
+  const double a = std::floor(xs);
+  xs -= a;
+  const bool upper = zs >= kSqrt3Half;
+  if (upper) zs = kSqrt3 - zs;
+  double answer = 1.0;
+  const double k = 1.0 - xs;
+  if (xs != 0.0 && k != 0.0) {
+    const int sel = (zs / xs < kSqrt3 ? 1 : 0) + (zs / k < kSqrt3 ? 2 : 0);
+    answer = sel == 3 ? 0.0 : sel == 2 ? 1.0 : sel == 1 ? 3.0 : 0.0;  // sel 0 is a single point
+  }
+  answer = (static_cast<int>(answer) & 1) ? std::fmod(answer + 2.0 * a, 6.0)
+                                          : std::fmod(6.0 + answer - 2.0 * a, 6.0);
+  return upper ? 5.0 - answer : answer;
+}
+
 // POV's density ramp for planar/spherical/cylindrical/boxed: 1 at the centre, 0 from distance 1
 // on, and 1 again for negative input (never happens for distances).
 double density_ramp(double r) { return r < 0.0 ? 1.0 : r > 1.0 ? 0.0 : 1.0 - r; }
@@ -321,6 +360,29 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       return density_ramp(std::sqrt(p.x * p.x + p.z * p.z));
     case PatternKind::boxed:
       return density_ramp(std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
+    case PatternKind::quilted: {
+      const Vec3 q = glm::abs(quilt_offset(p, d));
+      return (q.x + q.y + q.z) / 3.0;
+    }
+    case PatternKind::average:
+      return 0.0;  // averages blend their map entries instead
+    case PatternKind::facets:
+      return 0.0;  // normal-only in POV-Ray
+    case PatternKind::square: {
+      const bool odd_x = low_bits(std::floor(p.x)) & 1, odd_z = low_bits(std::floor(p.z)) & 1;
+      return odd_x ? (odd_z ? 2.0 : 3.0) : (odd_z ? 1.0 : 0.0);
+    }
+    case PatternKind::triangular:
+      return triangular(p);
+    case PatternKind::cubic: {
+      const Vec3 a = glm::abs(p);
+      if (p.x >= 0 && p.x >= a.y && p.x >= a.z) return 0.0;
+      if (p.y >= 0 && p.y >= a.x && p.y >= a.z) return 1.0;
+      if (p.z >= 0 && p.z >= a.x && p.z >= a.y) return 2.0;
+      if (p.x < 0 && p.x <= -a.y && p.x <= -a.z) return 3.0;
+      if (p.y < 0 && p.y <= -a.x && p.y <= -a.z) return 4.0;
+      return 5.0;
+    }
   }
   return 0.0;
 }
@@ -343,6 +405,21 @@ const std::vector<ColorMapEntry>& cached_default_map(PatternKind kind) {
 Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth) {
   if (pig.pattern.kind == PatternKind::solid) return pig.color;
   const Vec3 tp = pattern_point(pig.pattern, point);
+  if (pig.pattern.kind == PatternKind::average) {
+    // Weighted mean of the entries (POV accumulates the weights in single precision).
+    Color sum{Vec3(0.0), 0.0, 0.0};
+    float total = 0.0f;
+    for (const PigmentMapEntry& e : pig.pigment_map) {
+      const float w = static_cast<float>(e.value);
+      const Color c = (e.pigment >= 0 && e.pigment < static_cast<int>(pool.size()) && depth <= 64)
+                          ? pigment_at(pool[e.pigment], pool, tp, depth + 1)
+                          : Color{};
+      sum = {sum.rgb + double(w) * c.rgb, sum.filter + w * c.filter, sum.transmit + w * c.transmit};
+      total += w;
+    }
+    if (total == 0.0f) return Color{};
+    return {sum.rgb / double(total), sum.filter / total, sum.transmit / total};
+  }
   const double value = pattern_value_local(pig.pattern, tp);
   if (pig.pigment_map.empty()) {
     return color_map_lookup(pig.color_map.empty() ? cached_default_map(pig.pattern.kind) : pig.color_map,
@@ -364,6 +441,40 @@ constexpr Vec3 kPyramid[4] = {{0.942809041, -0.333333333, 0.0},
                               {-0.471404521, -0.333333333, 0.816496581},
                               {-0.471404521, -0.333333333, -0.816496581},
                               {0.0, 1.0, 0.0}};
+
+// POV's facets normal (bump_size is not used): the nearest random cell point to the scaled
+// normal (or, with `coords`, to the point) becomes the normal, or perturbs it by vector noise.
+Vec3 facets(const Vec3& p, const Vec3& normal, const PatternDesc& d) {
+  const Vec3 n = glm::normalize(normal);
+  const double scale = d.facets_size < 1e-6 ? 1e6 : 1.0 / d.facets_size;
+  const Vec3 tv = (d.facets_coords != 0.0 ? p : n) * scale;
+  const double metric = d.facets_metric;
+  auto dist = [metric](const Vec3& v) {
+    if (metric == 2.0) return glm::dot(v, v);
+    if (metric == 1.0) return v.x + v.y + v.z;  // POV sums without abs() here
+    return std::pow(std::fabs(v.x), metric) + std::pow(std::fabs(v.y), metric) +
+           std::pow(std::fabs(v.z), metric);
+  };
+  double best = kInfinity;
+  Vec3 nearest(0.0);
+  // POV's candidate order: x, then y, then z from -2 to 2, within a 3D knight move.
+  for (int x = -2; x <= 2; x++)
+    for (int y = -2; y <= 2; y++)
+      for (int z = -2; z <= 2; z++) {
+        if ((std::abs(x) == 2) + (std::abs(y) == 2) + (std::abs(z) == 2) > 1) continue;
+        const Vec3 sv = tv + Vec3(x, y, z);
+        const Vec3 q = cube_point(glm::floor(sv - Vec3(kEpsilon)));
+        const double s = dist(q - tv);
+        if (s < best) {
+          best = s;
+          nearest = q;
+        }
+      }
+  if (d.facets_coords == 0.0) return nearest;
+  Vec3 pert = dnoise(nearest);
+  pert -= n * glm::dot(pert, n);
+  return n + d.facets_coords * pert;
+}
 
 // Displacement of the pattern-space normal by the special normal forms; false for other kinds.
 bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
@@ -398,8 +509,109 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
       n += nd.amount * sum;
       return true;
     }
+    case PatternKind::quilted:
+      n += nd.amount * quilt_offset(p, d);
+      return true;
+    case PatternKind::facets:
+      n = facets(p, n, d);
+      return true;
     default:
       return false;
+  }
+}
+
+// POV's black hole warp: points within the radius are pulled towards (inverse: pushed from) the
+// centre by strength * (1 - distance/radius)^falloff, optionally on a jittered repeating grid.
+Vec3 black_hole(const WarpDesc& w, const Vec3& p) {
+  Vec3 centre = w.hole_center;
+  if (w.hole_repeat != Vec3(0.0)) {
+    glm::dvec3 block(0.0);
+    for (int a = 0; a < 3; a++)
+      if (w.hole_repeat[a] >= kEpsilon) block[a] = std::floor(p[a] / w.hole_repeat[a]);
+    if (w.hole_uncertainty != Vec3(0.0)) {
+      // The same block always gets the same jitter (POV's warp random table equals the pattern one).
+      const auto seed =
+          static_cast<std::uint32_t>(hash3d(low_bits(block.x), low_bits(block.y), low_bits(block.z)));
+      centre +=
+          Vec3(pattern_random(seed), pattern_random(seed + 1), pattern_random(seed + 2)) * w.hole_uncertainty;
+    }
+    centre += w.hole_repeat * block;
+  }
+  const Vec3 delta = p - centre;
+  const double len = glm::length(delta);
+  if (len >= w.hole_radius) return p;
+  const double t = (w.hole_radius - len) / w.hole_radius;
+  const double strength = std::min(1.0, std::pow(t, w.hole_falloff) * w.hole_strength);
+  return p + delta * (w.hole_inverse ? -strength : strength);
+}
+
+// Angle of (x, z) from +x, turning towards +z, in [0, 2pi), as POV's mapping warps measure it.
+double azimuth(double x, double z, double len) {
+  if (z == 0.0) return x > 0 ? 0.0 : kPi;
+  const double theta = std::acos(x / len);
+  return z < 0.0 ? 2.0 * kPi - theta : theta;
+}
+
+// Mapping-warp result (u, v, distance) laid along the warp's orientation (default +z).
+Vec3 orient(const Vec3& o, double x, double y, double z) {
+  if (o == Vec3(0.0, 0.0, 1.0)) return {x, y, z};
+  return {o.x * z + o.y * x + o.z * x, o.x * y - o.y * z + o.z * y, -o.x * x + o.y * y + o.z * z};
+}
+
+// POV's cylindrical, spherical, toroidal, planar and cubic warps: the point becomes
+// (around, up or along, distance) coordinates, scaled by distance^dist_exp.
+Vec3 mapping_warp(const WarpDesc& w, const Vec3& p) {
+  auto stretch = [&w](double d) {
+    return w.map_dist_exp == 1.0 ? d : w.map_dist_exp != 0.0 ? std::pow(d, w.map_dist_exp) : 1.0;
+  };
+  switch (w.kind) {
+    case WarpKind::cylindrical: {
+      const double len = std::sqrt(p.x * p.x + p.z * p.z);
+      if (len == 0.0) return p;
+      return orient(w.map_orientation, azimuth(p.x, p.z, len) / (2.0 * kPi) * stretch(len), p.y, len);
+    }
+    case WarpKind::spherical: {
+      const double dist = glm::length(p);
+      if (dist == 0.0) return p;
+      const Vec3 u = p / dist;
+      const double len = std::sqrt(u.x * u.x + u.z * u.z);
+      const double theta = len == 0.0 ? 0.0 : azimuth(u.x, u.z, len) / (2.0 * kPi);
+      const double phi = 0.5 + std::asin(u.y) / kPi;
+      return orient(w.map_orientation, theta * stretch(dist), phi * stretch(dist), dist);
+    }
+    case WarpKind::toroidal: {
+      const double len = std::sqrt(p.x * p.x + p.z * p.z);
+      if (len == 0.0) return p;
+      const double theta = azimuth(p.x, p.z, len) / (2.0 * kPi);  // POV negates twice
+      const double x = len - w.map_major_radius;
+      const double r = std::sqrt(x * x + p.y * p.y);
+      double phi = r == 0.0 ? 0.0 : std::acos(-x / r);
+      if (p.y > 0.0) phi = 2.0 * kPi - phi;
+      phi /= 2.0 * kPi;
+      return orient(w.map_orientation, theta * stretch(r), phi * stretch(r), r);
+    }
+    case WarpKind::planar:
+      return orient(w.map_orientation, p.x, p.y, w.map_offset);
+    case WarpKind::cubic: {
+      // Unfolds the six faces of a cube onto a 4x3 cross in [0,1]^2, depth in z.
+      const Vec3 a = glm::abs(p);
+      if (a == Vec3(0.0)) return p;
+      if (p.x >= 0 && p.x >= a.y && p.x >= a.z)
+        return {0.75 - 0.25 * (p.z / p.x + 1.0) / 2.0, 1.0 / 3.0 + (1.0 / 3.0) * (p.y / p.x + 1.0) / 2.0,
+                p.x};
+      if (p.y >= 0 && p.y >= a.x && p.y >= a.z)
+        return {0.25 + 0.25 * (p.x / p.y + 1.0) / 2.0, 1.0 - (1.0 / 3.0) * (p.z / p.y + 1.0) / 2.0, p.y};
+      if (p.z >= 0 && p.z >= a.x && p.z >= a.y)
+        return {0.25 + 0.25 * (p.x / p.z + 1.0) / 2.0, 1.0 / 3.0 + (1.0 / 3.0) * (p.y / p.z + 1.0) / 2.0,
+                p.z};
+      if (p.x < 0 && p.x <= -a.y && p.x <= -a.z)
+        return {0.25 * (p.z / a.x + 1.0) / 2.0, 1.0 / 3.0 + (1.0 / 3.0) * (p.y / a.x + 1.0) / 2.0, a.x};
+      if (p.y < 0 && p.y <= -a.x && p.y <= -a.z)
+        return {0.25 + 0.25 * (p.x / a.y + 1.0) / 2.0, (1.0 / 3.0) * (p.z / a.y + 1.0) / 2.0, a.y};
+      return {1.0 - 0.25 * (p.x / a.z + 1.0) / 2.0, 1.0 / 3.0 + (1.0 / 3.0) * (p.y / a.z + 1.0) / 2.0, a.z};
+    }
+    default:
+      return p;
   }
 }
 
@@ -417,12 +629,20 @@ Vec3 apply_warp(const WarpDesc& w, const Vec3& p) {
           static_cast<float>(std::floor(p[a] / w.repeat_width));  // POV keeps it in single precision
       Vec3 r = p;
       r[a] = p[a] - block * w.repeat_width;
-      if (static_cast<int>(block) & 1) {
+      if (std::fmod(block, 2.0) != 0.0) {  // odd tile
         r *= w.repeat_flip;
         if (w.repeat_flip[a] < 0) r[a] = w.repeat_width + r[a];
       }
       return r + static_cast<double>(block) * w.repeat_offset;
     }
+    case WarpKind::black_hole:
+      return black_hole(w, p);
+    case WarpKind::cylindrical:
+    case WarpKind::spherical:
+    case WarpKind::toroidal:
+    case WarpKind::planar:
+    case WarpKind::cubic:
+      return mapping_warp(w, p);
   }
   return p;
 }
@@ -469,12 +689,21 @@ Vec3 perturb_at(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const
   // Into pattern space: normals map with the transpose of world_from_pattern.
   Vec3 pn = glm::normalize(warp_normal(d, n));
   const Vec3 tp = pattern_point(d, point);
-  if (!nd.normal_map.empty()) {
+  auto sub = [&](int index) {
+    if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return pn;
+    return perturb_at(pool[index], pool, tp, pn, depth + 1);
+  };
+  if (d.kind == PatternKind::average) {
+    // Weighted mean of the entries' normals, each perturbed from the same pattern-space normal.
+    Vec3 sum(0.0);
+    float total = 0.0f;
+    for (const NormalMapEntry& e : nd.normal_map) {
+      sum += double(static_cast<float>(e.value)) * sub(e.normal);
+      total += static_cast<float>(e.value);
+    }
+    if (total != 0.0f) pn = sum / double(total);
+  } else if (!nd.normal_map.empty()) {
     // Blend the two neighbouring entries' normals, each perturbed in this pattern's space.
-    auto sub = [&](int index) {
-      if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return pn;
-      return perturb_at(pool[index], pool, tp, pn, depth + 1);
-    };
     const MapSpan span = map_span(nd.normal_map, pattern_value_local(d, tp));
     const Vec3 cur = sub(nd.normal_map[span.cur].normal);
     pn = span.prev == span.cur

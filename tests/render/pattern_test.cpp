@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <random>
 #include <string>
@@ -39,45 +40,48 @@ bool have_povray() { return std::system("command -v povray >/dev/null 2>&1") == 
 
 // Renders the plane z=0 with each of the given modifier texts (pigment, normal, finish), seen by
 // an orthographic camera covering x in [-2,2] and y in [-1.5,1.5] and lit by a parallel white
-// light from <-1,1,-1> (oblique, so that bumps show). All bodies go through one povray
-// run (one animation frame each), since povray's start-up dominates. Returns 8-bit values / 255,
-// or nothing if povray failed.
+// light from <-1,1,-1> (oblique, so that bumps show). povray's start-up dominates its run time, so
+// all cases share one wide picture: case k is a strip of the plane clipped to local x in [-2,2]
+// and moved (with its texture) to its own place. Returns 8-bit values / 255 per case, or nothing
+// if povray failed.
 std::optional<std::vector<Image>> render_pov(const std::vector<std::string>& bodies) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("solidray_pattern_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
+  const int n = static_cast<int>(bodies.size());
   {
     std::ofstream f(dir / "t.pov");
     f << "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n"
-      << "camera { orthographic location <0,0,-1> look_at 0 right 4*x up 3*y }\n"
-      << "light_source { <-1000,1000,-1000> rgb 1 parallel point_at <0,0,0> }\n#switch (frame_number)\n";
-    for (size_t i = 0; i < bodies.size(); i++) {
-      f << "#case (" << i + 1 << ") plane { z, 0 " << bodies[i] << " } #break\n";
+      << "camera { orthographic location <0,0,-1> look_at 0 right " << 4 * n << "*x up 3*y }\n"
+      << "light_source { <-1000,1000,-1000> rgb 1 parallel point_at <0,0,0> }\n";
+    for (int k = 0; k < n; k++) {
+      f << "plane { z, 0 " << bodies[k] << " clipped_by { box { <-2,-2,-1>, <2,2,1> } } translate <"
+        << 4 * k - 2 * n + 2 << ",0,0> }\n";
     }
-    f << "#end\n";
   }
   const std::string cmd = "cd '" + dir.string() + "' && povray +It.pov +Ot.png +FN8 +W" +
-                          std::to_string(kWidth) + " +H" + std::to_string(kHeight) + " -A -D -GA +KFI1 +KFF" +
-                          std::to_string(bodies.size()) + " >/dev/null 2>&1";
+                          std::to_string(kWidth * n) + " +H" + std::to_string(kHeight) + " -A -D >t.log 2>&1";
   std::optional<std::vector<Image>> out;
-  if (std::system(cmd.c_str()) == 0) {
-    // Frame files are t1.png.. or t01.png..; sorted names follow frame order (same digit count).
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(dir))
-      if (e.path().extension() == ".png") files.push_back(e.path());
-    std::sort(files.begin(), files.end());
-    if (files.size() == bodies.size()) {
-      out.emplace();
-      for (const fs::path& file : files) {
-        std::string error;
-        auto image = read_image(file.string(), error);
-        if (!image) {
-          out.reset();
-          break;
-        }
-        out->push_back(std::move(*image));
-      }
+  std::string error;
+  std::optional<Image> image;
+  // One retry: on a machine shared with other jobs povray has been seen to fail once in a while.
+  for (int attempt = 0; attempt < 2 && !image; attempt++) {
+    if (std::system(cmd.c_str()) == 0) image = read_image((dir / "t.png").string(), error);
+    if (!image) {
+      std::ifstream log(dir / "t.log");
+      const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+      WARN("povray attempt " << attempt + 1 << " failed: " << error << "\n"
+                             << text.substr(text.size() > 2000 ? text.size() - 2000 : 0));
+    }
+  }
+  if (image && image->width == kWidth * n && image->height == kHeight) {
+    out.emplace();
+    for (int k = 0; k < n; k++) {
+      Image strip = make_image(kWidth, kHeight);
+      for (int j = 0; j < kHeight; j++)
+        for (int i = 0; i < kWidth; i++) pixel(strip, i, j) = pixel(*image, k * kWidth + i, j);
+      out->push_back(std::move(strip));
     }
   }
   fs::remove_all(dir);
@@ -408,6 +412,23 @@ TEST_CASE("noise: generator 3 and cell hashes reproduce POV-Ray's values", "[pat
   CHECK(pattern_value(marble3, p) == Approx(0.93809406824805).epsilon(1e-10));
 }
 
+TEST_CASE("patterns: far-away and non-finite points give defined values", "[pattern]") {
+  for (PatternKind k :
+       {PatternKind::bozo, PatternKind::checker, PatternKind::cells, PatternKind::crackle, PatternKind::brick,
+        PatternKind::hexagon, PatternKind::granite, PatternKind::quilted}) {
+    for (double far : {3e9, -7e12, 1e17}) {
+      const double v = pattern_value(pattern(k), Vec3(far, 0.5, -far));
+      CHECK(std::isfinite(v));
+      CHECK(v >= 0.0);
+      CHECK(v <= 2.0);
+    }
+  }
+  CHECK(std::isfinite(noise(Vec3(std::nan(""), 0.0, 0.0))));
+  CHECK(std::isfinite(noise(Vec3(kInfinity, 0.0, 0.0), 3)));
+  // The checker keeps its parity beyond the int range.
+  CHECK(pattern_value(pattern(PatternKind::checker), {4294967297.5, 0.5, 0.5}) == 1.0);
+}
+
 TEST_CASE("turbulence: deterministic, octave-controlled warp", "[pattern]") {
   Turbulence t;
   const Vec3 p{1.3, -0.2, 7.9};
@@ -594,6 +615,85 @@ std::vector<PovCase> deterministic_cases() {
           with_transform(pattern(PatternKind::boxed), then(scaling(Vec3(1.4)), rotation({0, 0, 30})))));
   add("cylindrical scale 1.6 rotate -90*x",
       pigment_of(with_transform(pattern(PatternKind::cylindrical), then(scaling(Vec3(1.6)), kFlatXZ))));
+  add("quilted scale 0.5", pigment_of(with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.5)))));
+  {
+    PatternDesc q = with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.7)));
+    q.quilt_control0 = 0.3;
+    q.quilt_control1 = 0.8;
+    add("quilted control0 0.3 control1 0.8 scale 0.7", pigment_of(q));
+  }
+  add("square scale 0.5 rotate -90*x",
+      pigment_of(with_transform(pattern(PatternKind::square), then(scaling(Vec3(0.5)), kFlatXZ))));
+  add("square color rgb 1 color rgb 0.5 scale 0.3 rotate -90*x",
+      pigment_of(with_transform(pattern(PatternKind::square), then(scaling(Vec3(0.3)), kFlatXZ)),
+                 color_list_map(PatternKind::square, {rgb(1, 1, 1), rgb(0.5, 0.5, 0.5)})));
+  add("triangular scale 0.5 rotate -90*x",
+      pigment_of(with_transform(pattern(PatternKind::triangular), then(scaling(Vec3(0.5)), kFlatXZ))));
+  add("cubic rotate <20,30,0>",
+      pigment_of(with_transform(pattern(PatternKind::cubic), rotation({20, 30, 0}))));
+  {
+    PatternDesc c = pattern(PatternKind::checker);
+    add_transform(c, scaling(Vec3(0.3)));
+    WarpDesc hole;
+    hole.kind = WarpKind::black_hole;
+    hole.hole_center = {0.5, 0, 0};
+    hole.hole_radius = 1.2;
+    hole.hole_strength = 0.8;
+    hole.hole_falloff = 1.5;
+    add_warp(c, hole);
+    add("checker scale 0.3 warp { black_hole <0.5,0,0>, 1.2 strength 0.8 falloff 1.5 }", pigment_of(c));
+    PatternDesc o = pattern(PatternKind::onion);
+    add_transform(o, scaling(Vec3(0.3)));
+    WarpDesc grid;
+    grid.kind = WarpKind::black_hole;
+    grid.hole_radius = 0.5;
+    grid.hole_inverse = true;
+    grid.hole_repeat = {1, 1, 0};
+    fix_black_hole(grid);
+    grid.hole_uncertainty = {0.3, 0.3, 0};
+    fix_black_hole(grid);
+    add_warp(o, grid);
+    add("onion scale 0.3 warp { black_hole <0,0,0>, 0.5 inverse repeat <1,1,0> turbulence <0.3,0.3,0> }",
+        pigment_of(o));
+  }
+  {
+    // Mapping warps: the SDL is `<pattern> [scale s] warp { ... } [transform]`.
+    auto mapped = [&](const std::string& pov, PatternKind kind, double scale, const WarpDesc& w,
+                      const Transform& after) {
+      PatternDesc p = pattern(kind);
+      if (scale != 1.0) add_transform(p, scaling(Vec3(scale)));
+      add_warp(p, w);
+      add_transform(p, after);
+      add(pov, pigment_of(p));
+    };
+    WarpDesc cyl;
+    cyl.kind = WarpKind::cylindrical;
+    mapped("gradient x warp { cylindrical } rotate -90*x", PatternKind::gradient, 1.0, cyl, kFlatXZ);
+    cyl.map_orientation = {0, 1, 0};
+    cyl.map_dist_exp = 0.5;
+    mapped("checker scale 0.2 warp { cylindrical orientation <0,1,0> dist_exp 0.5 } rotate -90*x",
+           PatternKind::checker, 0.2, cyl, kFlatXZ);
+    WarpDesc sph;
+    sph.kind = WarpKind::spherical;
+    sph.map_dist_exp = 1.0;
+    mapped("onion scale 0.3 warp { spherical dist_exp 1 } translate <0,0,0.5>", PatternKind::onion, 0.3, sph,
+           translation({0, 0, 0.5}));
+    WarpDesc tor;
+    tor.kind = WarpKind::toroidal;
+    tor.map_major_radius = 1.0;
+    mapped("checker scale 0.2 warp { toroidal major_radius 1 } rotate -90*x", PatternKind::checker, 0.2, tor,
+           kFlatXZ);
+    WarpDesc pla;
+    pla.kind = WarpKind::planar;
+    pla.map_orientation = {0, 1, 0};
+    pla.map_offset = 0.5;
+    mapped("checker scale 0.25 warp { planar <0,1,0>, 0.5 } rotate 20*z", PatternKind::checker, 0.25, pla,
+           rotation({0, 0, 20}));
+    WarpDesc cub;
+    cub.kind = WarpKind::cubic;
+    mapped("checker scale 0.1 warp { cubic } rotate <30,40,0> translate <0,0,0.3>", PatternKind::checker, 0.1,
+           cub, then(rotation({30, 40, 0}), translation({0, 0, 0.3})));
+  }
   add("planar scale 1.2", pigment_of(with_transform(pattern(PatternKind::planar), scaling(Vec3(1.2)))));
   {
     // warp{} blocks apply in written order, with transforms before and after them.
@@ -616,6 +716,18 @@ std::vector<PovCase> deterministic_cases() {
     add_warp(c, rep);
     add_transform(c, rotation({0, 0, 10}));
     add("checker scale 0.3 warp { repeat y offset <0.5,0,0> } rotate 10*z", pigment_of(c));
+  }
+  {
+    std::vector<PigmentDesc> pool(3);
+    pool[0] = pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5))),
+                         color_list_map(PatternKind::checker, {rgb(1, 1, 1), rgb(0, 0, 0)}));
+    pool[1] = pigment_of(pattern(PatternKind::gradient), {{0, rgb(1, 0, 0)}, {1, rgb(0, 0, 1)}});
+    pool[2].color = rgb(0, 1, 0);
+    PigmentDesc avg = pigment_of(with_transform(pattern(PatternKind::average), rotation({0, 0, 15})));
+    avg.pigment_map = {{1, 0}, {2, 1}, {0.5, 2}};
+    add("average pigment_map { [1 checker rgb 1, rgb 0 scale 0.5] [2 gradient x color_map { [0 rgb <1,0,0>] "
+        "[1 rgb <0,0,1>] }] [0.5 rgb <0,1,0>] } rotate 15*z",
+        avg, pool);
   }
   add("gradient y color_map { [0 rgbt <1,0,0,0.5>] [1 rgbf <0,1,0,0.4>] }",
       pigment_of(
@@ -756,6 +868,40 @@ std::vector<NormalCase> deterministic_normal_cases() {
         with_transform(pattern(PatternKind::spiral1), then(scaling({0.5, 0.8, 1.0}), rotation({0, 0, 20})));
     s.arms = 3;
     add("spiral1 3 bump_size 0.5 scale <0.5,0.8,1> rotate 20*z", normal_of(s, 0.5));
+  }
+  {
+    PatternDesc m = with_transform(noise3(PatternKind::marble), scaling(Vec3(0.6)));
+    m.has_turbulence = true;
+    m.turbulence.amount = Vec3(0.5);
+    m.turbulence.octaves = 4;
+    add("marble bump_size 0.5 turbulence 0.5 octaves 4 noise_generator 3 scale 0.6", normal_of(m, 0.5));
+    add("agate bump_size 0.4 noise_generator 3 scale 0.5",
+        normal_of(with_transform(noise3(PatternKind::agate), scaling(Vec3(0.5))), 0.4));
+  }
+  for (double size : {0.3, 0.5, 0.7}) {
+    // On a plane the facet normal is the same everywhere; this pins down its value.
+    PatternDesc f = with_transform(pattern(PatternKind::facets), rotation({0, 0, 25}));
+    f.facets_size = size;
+    add("facets size " + std::to_string(size) + " rotate 25*z", normal_of(f, 0.5));
+  }
+  {
+    PatternDesc q = with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.4)));
+    add("quilted bump_size 0.6 scale 0.4", normal_of(q, 0.6));
+    q.quilt_control0 = 0.1;
+    q.quilt_control1 = 0.9;
+    add("quilted bump_size 0.6 control0 0.1 control1 0.9 scale 0.4", normal_of(q, 0.6));
+  }
+  {
+    PatternDesc gy = with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5)));
+    gy.gradient = {0, 1, 0};
+    std::vector<NormalDesc> pool = {
+        normal_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))), 0.5),
+        normal_of(gy, 0.5)};
+    NormalDesc avg = normal_of(pattern(PatternKind::average), 0.5);
+    avg.normal_map = {{1, 0}, {3, 1}};
+    cases.push_back(
+        {"average normal_map { [1 ripples bump_size 0.5 scale 0.3] [3 gradient y bump_size 0.5 scale 0.5] }",
+         avg, pool});
   }
   {
     NormalDesc g = normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5);
