@@ -284,7 +284,8 @@ int run_corpus(const CorpusRequest& request) {
 
   std::fputs(txt.str().substr(0, txt.str().find("\nscenes:")).c_str(), stdout);
   std::fputs("\n", stdout);
-  return kExitOk;
+  // A crash or a timeout is a failure of solidray whatever the scene asks for.
+  return counts[Outcome::crash] + counts[Outcome::timeout] > 0 ? kExitImagesDiffer : kExitOk;
 }
 
 }  // namespace solidray

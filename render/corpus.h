@@ -17,8 +17,8 @@ struct CorpusRequest {
   bool check_only = false;   // parse and build only (no POV-Ray renders)
 };
 
-// Runs the corpus and writes the summary; returns an ExitCode (kExitOk unless the run itself failed,
-// crashes or timeouts included, which are counted in the summary).
+// Runs the corpus and writes the summary; returns kExitOk, kExitImagesDiffer when any scene crashed
+// or timed out, or kExitIoError when the folders could not be read or written.
 int run_corpus(const CorpusRequest& request);
 
 }  // namespace solidray

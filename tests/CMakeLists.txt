@@ -33,6 +33,14 @@ add_test(NAME scene.aa.first_light
           --aa 0.3 --quiet --out ${CMAKE_BINARY_DIR}/compare/aa_first_light)
 set_tests_properties(scene.aa.first_light PROPERTIES LABELS scene)
 
+# Every POV-Ray sample scene parses or stops at a named feature: no crash, no timeout.
+if(EXISTS /usr/share/doc/povray/examples)
+  add_test(NAME corpus.check
+    COMMAND solidray compare --corpus /usr/share/doc/povray/examples --check-only --time-limit 60
+            --out ${CMAKE_BINARY_DIR}/corpus-check)
+  set_tests_properties(corpus.check PROPERTIES LABELS corpus TIMEOUT 1800)
+endif()
+
 # Every example parses with no diagnostic at all and renders at 32x32.
 file(GLOB EXAMPLE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.scene)
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/examples)
