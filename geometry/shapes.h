@@ -20,13 +20,14 @@ struct Sphere {
   double radius = 1.0;
 };
 
-// box { corner1, corner2 }, corners sorted per axis.
+// box { corner1, corner2 }; the corners may come in any order (geometry sorts them per axis).
 struct Box {
   Vec3 lo{-1.0};
   Vec3 hi{1.0};
 };
 
-// plane { normal, distance }: the half-space n·p < distance, n normalised, distance not rescaled.
+// plane { normal, distance }: the half-space n·p < distance with n normalised and the distance
+// not rescaled (POV-Ray); geometry normalises the normal itself, so pass it as written.
 struct Plane {
   Vec3 normal{0.0, 1.0, 0.0};
   double distance = 0.0;
@@ -58,7 +59,7 @@ struct Disc {
   double hole_radius = 0.0;
 };
 
-// torus { major, minor }: in the XZ plane around the y axis.
+// torus { major, minor }: in the XZ plane around the y axis (radii taken by absolute value).
 struct Torus {
   double major = 1.0;
   double minor = 0.25;
@@ -136,7 +137,8 @@ struct Shape {
   int material = kNoMaterial;  // opaque to geometry: an index the renderer understands
   uint32_t flags = 0;
   std::vector<int> clipped_by;  // shapes whose inside keeps this surface
-  std::vector<int> bounded_by;  // shapes whose outside the ray may skip
+  std::vector<int> bounded_by;  // shapes whose outside the ray may skip (ignored on primitives by
+                                // default, as POV-Ray's Remove_Bounds; see GeometryOptions)
 };
 
 // All nodes of a scene and the top-level objects among them.
