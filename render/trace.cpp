@@ -143,13 +143,15 @@ class Tracer {
   // What reaches p of a light's colour along a shadow ray to a point at `distance` in direction
   // `dir` (POV's TracePointLightShadowRay): opaque blockers stop it, transparent ones filter it
   // and the ray goes on from them.
-  Vec3 point_shadow(const Vec3& p, const Vec3& dir, double distance, Vec3 color) {
+  Vec3 point_shadow(const Vec3& p, const Vec3& dir, double distance, Vec3 color, int light) {
     Ray ray{p, dir};
     double remaining = distance;
     if (scene_.all_opaque) {
       ctx_.stats.shadow_rays++;
-      const bool blocked =
-          occluded(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance, kNoShadow, ctx_.scratch);
+      // POV-Ray's shadow cache: the last occluder of this light is tested first.
+      if (ctx_.shadow_caches.size() < desc_.lights.size()) ctx_.shadow_caches.resize(desc_.lights.size());
+      const bool blocked = occluded(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance, kNoShadow,
+                                    ctx_.scratch, ctx_.shadow_caches[light]);
       return blocked ? Vec3(0.0) : color;
     }
     while (true) {
@@ -171,9 +173,9 @@ class Tracer {
 
   // The light colour after shadows: one ray for a point light, POV's recursive corner
   // subdivision of the grid for an area light.
-  Vec3 shadow_filter(const Vec3& p, const LightSample& centre, const LightDesc& light) {
+  Vec3 shadow_filter(const Vec3& p, const LightSample& centre, const LightDesc& light, int light_index) {
     if (!light.area_light || (light.area_size1 <= 1 && light.area_size2 <= 1))
-      return point_shadow(p, centre.dir, centre.distance, centre.color);
+      return point_shadow(p, centre.dir, centre.distance, centre.color, light_index);
     Vec3 axis1 = light.area_axis1, axis2 = light.area_axis2;
     if (light.orient) {
       // Face the axes towards the point, keeping the first axis' length for both (square).
@@ -184,13 +186,14 @@ class Tracer {
       axis1 *= length;
       axis2 *= length;
     }
-    AreaGrid grid{light, p, centre.color, axis1, axis2, ctx_.area_samples};
+    AreaGrid grid{light, light_index, p, centre.color, axis1, axis2, ctx_.area_samples};
     grid.samples.assign(size_t(light.area_size1) * light.area_size2, Vec3(-1.0));
     return area_subset(grid, 0, 0, light.area_size1 - 1, light.area_size2 - 1, 0);
   }
 
   struct AreaGrid {
     const LightDesc& light;
+    int light_index;
     Vec3 p;
     Vec3 color;
     Vec3 axis1, axis2;
@@ -218,7 +221,7 @@ class Tracer {
     moved.position += offset;
     moved.point_at += offset;
     const LightSample s = sample_light(moved, g.p);
-    cached = point_shadow(g.p, s.dir, s.distance, g.color);
+    cached = point_shadow(g.p, s.dir, s.distance, g.color, g.light_index);
     return cached;
   }
 
@@ -384,7 +387,7 @@ class Tracer {
       const double n_dot_l = glm::dot(n, ls.dir);
       if (n_dot_l < kEpsilon) continue;
       if (!light.shadowless) {
-        ls.color = shadow_filter(p, ls, light);
+        ls.color = shadow_filter(p, ls, light, li);
         if (max_component(glm::abs(ls.color)) <= kEpsilon) continue;
       }
       if (f.diffuse > 0.0) {

@@ -39,6 +39,7 @@ struct TraceContext {
   std::vector<int> interiors;  // material indices, innermost last
   std::vector<Vec3> area_samples;  // reused grid of one area light's shadow samples
   QueryScratch scratch;            // geometry query memory, reused by every ray of the thread
+  std::vector<ShadowCache> shadow_caches;  // per light: its last occluder
   int max_trace_level = -1;    // the --max-depth override; -1: global_settings max_trace_level
 };
 
