@@ -154,6 +154,13 @@ class Tracer {
                                     ctx_.scratch, ctx_.shadow_caches[light]);
       return blocked ? Vec3(0.0) : color;
     }
+    // The shadow ray starts inside whatever the ray that reached p was inside, and enters or
+    // leaves an interior at each transparent surface it passes (POV's ComputeShadowMedia).
+    constexpr int kMaxShadowInteriors = 16;
+    int inside[kMaxShadowInteriors];
+    int inside_count = 0;
+    for (int m : ctx_.interiors)
+      if (inside_count < kMaxShadowInteriors) inside[inside_count++] = m;
     while (true) {
       ctx_.stats.shadow_rays++;
       const std::optional<Hit> hit = intersect(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance,
@@ -164,6 +171,15 @@ class Tracer {
       for (const Texture& layer : desc_.materials[material].layers) {
         const Color c = pigment_at(layer.pigment, desc_.pigment_pool, hit->point);
         color *= c.rgb * c.filter + Vec3(c.transmit);
+      }
+      int* found = std::find(inside, inside + inside_count, material);
+      if (found != inside + inside_count) {
+        // Leaving the interior: the light faded over the distance it travelled inside.
+        color *= fade(desc_.materials[material].interior, hit->t, true);
+        std::copy(found + 1, inside + inside_count, found);
+        inside_count--;
+      } else if (inside_count < kMaxShadowInteriors) {
+        inside[inside_count++] = material;
       }
       if (max_component(glm::abs(color)) < kEpsilon) return Vec3(0.0);
       ray.origin = hit->point;
