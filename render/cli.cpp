@@ -16,7 +16,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: solidray render SCENE [-o OUT] [--width W] [--height H] [--threads N] [--aa T | --no-aa]\n"
-    "                             [--aa-depth R] [--max-depth N] [-L DIR]... [-D NAME=VALUE]...\n"
+    "                             [--aa-depth R] [--spp N] [--max-depth N] [-L DIR]... [-D NAME=VALUE]...\n"
     "                             [--allow-read DIR]... [--quiet]\n"
     "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]...\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
@@ -41,6 +41,7 @@ constexpr const char* kHelp =
     "  --aa T             anti-alias: supersample where neighbours differ by T (POV-Ray's +A T)\n"
     "  --no-aa            no anti-aliasing (the default, as in POV-Ray)\n"
     "  --aa-depth R       R x R samples per supersampled pixel (default 3, POV-Ray's +R3)\n"
+    "  --spp N            stratified supersampling: N jittered samples in every pixel (instead of --aa)\n"
     "  --max-depth N      override global_settings max_trace_level\n"
     "  -L DIR             add an include folder (searched after the scene's folder)\n"
     "  -D NAME=VALUE      declare NAME before parsing (a float, or else a string)\n"
@@ -134,6 +135,8 @@ Args parse_args(int argc, char** argv) {
       args.render.aa_threshold = parse_double(a, value(), 0.0, 3.0);
     } else if (renders && a == "--no-aa") {
       args.render.antialias = false;
+    } else if (renders && a == "--spp") {
+      args.render.spp = parse_int(a, value(), 1, 4096);
     } else if (renders && a == "--aa-depth") {
       args.render.aa_depth = parse_int(a, value(), 1, 9);
     } else if (renders && a == "--max-depth") {

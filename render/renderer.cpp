@@ -70,6 +70,33 @@ Vec3 sample_pixel(const RenderScene& scene, double px, double py, int width, int
   return trace_camera_ray(scene, ray, ctx);
 }
 
+// A well-mixed 32-bit hash (lowbias32), so that jitter is a pure function of pixel and sample.
+uint32_t hash32(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
+double unit_from_hash(uint32_t h) { return (h >> 8) * (1.0 / 16777216.0); }
+
+// Stratified supersampling: an nx × ny grid of cells covering the pixel (nx·ny ≥ spp), one
+// jittered sample in each; the jitter depends only on the pixel and the cell.
+Vec3 stratified_pixel(const RenderScene& scene, int x, int y, int width, int height, int spp, TraceContext& ctx) {
+  const int nx = int(std::ceil(std::sqrt(double(spp))));
+  const int ny = (spp + nx - 1) / nx;
+  Vec3 sum(0.0);
+  for (int j = 0; j < ny; j++)
+    for (int i = 0; i < nx; i++) {
+      const uint32_t h = hash32(uint32_t(x) * 73856093u ^ uint32_t(y) * 19349663u ^ uint32_t(j * nx + i) * 83492791u);
+      const double jx = unit_from_hash(h), jy = unit_from_hash(hash32(h));
+      sum += sample_pixel(scene, x + (i + jx) / nx, y + (j + jy) / ny, width, height, ctx);
+    }
+  return sum / double(nx * ny);
+}
+
 }  // namespace
 
 Image render_image(const RenderScene& scene, const RenderOptions& options, RenderStats& stats,
@@ -83,6 +110,16 @@ Image render_image(const RenderScene& scene, const RenderOptions& options, Rende
 
   Image image = make_image(width, height);
   const std::vector<Tile> tiles = make_tiles(width, height);
+  if (options.spp > 0) {
+    for_each_tile(tiles, threads, max_level, stats.trace, progress, [&](const Tile& tile, TraceContext& ctx) {
+      for (int y = tile.y0; y < tile.y1; y++)
+        for (int x = tile.x0; x < tile.x1; x++)
+          pixel(image, x, y) = glm::vec3(stratified_pixel(scene, x, y, width, height, options.spp, ctx));
+    });
+    const int nx = int(std::ceil(std::sqrt(double(options.spp))));
+    stats.samples = stats.pixels * nx * ((options.spp + nx - 1) / nx);
+    return image;
+  }
   // Pass 1: one ray through every pixel centre. Progress covers this pass alone without AA,
   // and the first half with it.
   const double pass_share = options.antialias ? 0.5 : 1.0;

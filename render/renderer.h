@@ -17,6 +17,7 @@ struct RenderOptions {
   double aa_threshold = 0.3;   // POV-Ray's +A default
   int aa_depth = 3;            // R: an R×R grid per supersampled pixel (POV-Ray's +R3)
   int max_trace_level = -1;    // -1: the scene's max_trace_level
+  int spp = 0;                 // > 0: stratified supersampling with this many samples per pixel
 };
 
 // What one render did.

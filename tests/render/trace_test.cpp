@@ -128,3 +128,29 @@ TEST_CASE("renderer: anti-aliasing supersamples only edge pixels", "[render]") {
   CHECK(stats.samples > stats.pixels);
   CHECK(stats.samples < stats.pixels * 10);
 }
+
+TEST_CASE("renderer: stratified supersampling is deterministic and smooths an edge", "[render]") {
+  const RenderScene scene = make_render_scene(lit_sphere(Color{Vec3(1.0)}));
+  RenderOptions options;
+  options.width = 40;
+  options.height = 30;
+  options.spp = 16;
+  options.threads = 1;
+  RenderStats s1, s2;
+  const Image a = render_image(scene, options, s1);
+  options.threads = 2;
+  const Image b = render_image(scene, options, s2);
+  CHECK(a.pixels == b.pixels);
+  CHECK(s1.samples == s1.pixels * 16);
+  CHECK(s1.trace.camera_rays == uint64_t(s1.samples));
+  // Some edge pixel of the sphere is partly covered: strictly between background and the lit
+  // sphere's darkest value.
+  RenderOptions plain = options;
+  plain.spp = 0;
+  RenderStats s3;
+  const Image c = render_image(scene, plain, s3);
+  int partial = 0;
+  for (size_t i = 0; i < a.pixels.size(); i++)
+    if (a.pixels[i].r > 0.0f && c.pixels[i].r == 0.0f) partial++;
+  CHECK(partial > 0);
+}
