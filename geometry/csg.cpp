@@ -543,8 +543,7 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
     if (const Quadric* q = std::get_if<Quadric>(&leaf.geom)) {
       const Aabb local_box = quadric_pov_bounds(*q);
-      node.pov_box = leaf.identity || is_unbounded(local_box) ? local_box
-                                                              : transform_bounds(leaf.world_from_object, local_box);
+      node.pov_box = leaf.identity ? local_box : transform_bounds(leaf.world_from_object, local_box);
     } else if (const Disc* d = std::get_if<Disc>(&leaf.geom)) {
       // POV-Ray boxes a disc by a square of side 2r in its plane: exactly r along the other axes
       // when the normal is an axis; otherwise the square's orientation is POV-Ray's own, so take

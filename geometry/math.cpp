@@ -2,6 +2,8 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
+
 namespace solidray {
 
 Transform make_transform(const Mat4& m) { return {m, glm::inverse(m)}; }
@@ -41,9 +43,22 @@ bool is_identity(const Transform& t) { return t.m == Mat4(1.0); }
 Aabb transform_bounds(const Transform& t, const Aabb& b) {
   if (is_empty(b)) return b;
   if (is_unbounded(b)) {
-    // An infinite box stays infinite unless the transform is a pure translation/scale, which keeps
-    // axes; for simplicity everything unbounded maps to the whole space.
-    return {Vec3(-kInfinity), Vec3(kInfinity)};
+    // A box infinite along some axis keeps its finite sides only under a transform that maps
+    // axes to axes (translation and per-axis scale); anything else may turn an infinite extent
+    // into any direction, so the box becomes the whole space.
+    const Mat4& m = t.m;
+    for (int col = 0; col < 3; col++)
+      for (int row = 0; row < 3; row++)
+        if (col != row && m[col][row] != 0.0) return {Vec3(-kInfinity), Vec3(kInfinity)};
+    Aabb out;
+    for (int i = 0; i < 3; i++) {
+      const double s = m[i][i], shift = m[3][i];
+      if (s == 0.0) return {Vec3(-kInfinity), Vec3(kInfinity)};
+      const double a = s * b.lo[i] + shift, c = s * b.hi[i] + shift;
+      out.lo[i] = std::min(a, c);
+      out.hi[i] = std::max(a, c);
+    }
+    return out;
   }
   Aabb out;
   for (int i = 0; i < 8; i++) {
