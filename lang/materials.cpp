@@ -45,10 +45,11 @@ void skip_rest(Parser& p, const PToken& keyword) { p.skip_block(keyword, true); 
 }  // namespace
 
 // pigment = "pigment" "{" [ IDENT ] [ colour | pattern ... ] { pigment_mod } "}" ;
-std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword) {
+std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword, const Pigment* base_pigment) {
   DepthGuard guard(*this, keyword.tok);
   expect_open(keyword);
   auto pg = std::make_shared<PigmentValue>();
+  if (base_pigment) pg->pigment = *base_pigment;
   if (auto base = block_base()) {
     auto* b = std::get_if<std::shared_ptr<const PigmentValue>>(&base->data);
     if (!b) fail(keyword.tok, std::string("expected a pigment identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
@@ -76,7 +77,9 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
       skip_rest(*this, keyword);
       return pg;
     }
-    if (pig.pattern.kind == PatternKind::solid && is_color_start(k)) {
+    if (is_color_start(k)) {
+      // A colour makes the pigment a plain colour, whatever it was.
+      pig = Pigment{};
       pig.color = to_color(parse_color());
       continue;
     }
@@ -230,7 +233,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
     if (is_text(k, "}")) return tex;
     if (k.tok.kind == TokenKind::keyword) {
       if (w == "pigment") {
-        auto pg = parse_pigment(k);
+        auto pg = parse_pigment(k, &tex->layers.front().pigment);
         for (Texture& layer : tex->layers) layer.pigment = pg->pigment;
         if (pg->unsupported) tex->unsupported = pg->unsupported;
         continue;

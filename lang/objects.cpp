@@ -318,8 +318,8 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         continue;
       }
       if (w == "pigment") {
-        auto pg = p.parse_pigment(k);
         auto tex = p.texture_copy(node);
+        auto pg = p.parse_pigment(k, &tex->layers.front().pigment);
         tex->layers.front().pigment = pg->pigment;
         if (pg->unsupported) tex->unsupported = pg->unsupported;
         node.texture = tex;

@@ -141,7 +141,9 @@ class Parser {
   void parse_statement();
   ObjectPtr parse_object(const PToken& keyword);
   bool is_object_keyword(std::string_view w) const;
-  std::shared_ptr<const PigmentValue> parse_pigment(const PToken& keyword);
+  // `base`: the pigment being modified (a texture's or an object's current one); POV-Ray applies
+  // a pigment block's modifiers to it, and a colour or a pattern keyword replaces it.
+  std::shared_ptr<const PigmentValue> parse_pigment(const PToken& keyword, const Pigment* base = nullptr);
   Finish parse_finish(const PToken& keyword, Finish base);
   std::shared_ptr<const TextureValue> parse_texture(const PToken& keyword);
   Interior parse_interior(const PToken& keyword, Interior base);
