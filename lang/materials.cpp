@@ -47,7 +47,9 @@ void skip_rest(Parser& p, const PToken& keyword) { p.skip_block(keyword, true); 
 // pigment = "pigment" "{" [ IDENT ] [ colour | pattern ... ] { pigment_mod } "}" ;
 std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword) {
   DepthGuard guard(*this, keyword.tok);
-  expect_open(keyword);
+  // A pigment_map entry `[value PIGMENT_BODY]` is read by this rule too, closed by ']'.
+  const std::string_view closer = is_text(keyword, "[") ? "]" : "}";
+  if (closer == "}") expect_open(keyword);
   auto pg = std::make_shared<PigmentValue>();
   if (auto base = block_base()) {
     auto* b = std::get_if<std::shared_ptr<const PigmentValue>>(&base->data);
@@ -58,16 +60,23 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
     PToken k = next();  // runs any directive first
     unget(k);
     std::string_view w = k.tok.text;
-    if (is_text(k, "}")) {
+    if (is_text(k, closer)) {
       next();
       return pg;
     }
     Pigment& pig = pg->pigment;
-    if (k.tok.kind == TokenKind::keyword && is_supported_pattern(w)) {
+    if (is_pattern_keyword(k)) {
       next();
       pig.pattern = PatternDesc{};
       pig.color_map.clear();
+      pig.pigment_map.clear();
       parse_pattern_start(*this, k, pig.pattern, &pig.color_map);
+      parse_pigment_list(*this, k, pig);
+      continue;
+    }
+    if (k.tok.kind == TokenKind::keyword && w == "pigment_map") {
+      next();
+      pig.pigment_map = parse_pigment_map(*this, k);
       continue;
     }
     if (k.tok.kind == TokenKind::keyword && in(kPatterns, w) && w != "color_map" && w != "colour_map") {
@@ -88,7 +97,7 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
     if (k.tok.kind == TokenKind::keyword) {
       // Pattern modifiers and transforms; on a plain colour they change nothing visible.
       next();
-      if (parse_pattern_modifier(*this, k, pig.pattern, &pig.color_map)) continue;
+      if (parse_pigment_modifier(*this, k, pig)) continue;
       unget(k);
     }
     next();
@@ -254,7 +263,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       unget(k);
       Transform t;
       if (parse_transform_item(&t)) {
-        tex = std::const_pointer_cast<TextureValue>(transform_texture(tex, t));
+        tex = std::const_pointer_cast<TextureValue>(transform_texture(tex, t, &scene()));
         continue;
       }
       next();
@@ -328,7 +337,9 @@ std::shared_ptr<const MaterialValue> Parser::parse_material(const PToken& keywor
 
 // normal = "normal" "{" ... "}" ;  any pattern with a non-zero amount is unsupported for now.
 NormalValue Parser::parse_normal(const PToken& keyword) {
-  expect_open(keyword);
+  // A normal_map entry `[value NORMAL_BODY]` is read by this rule too, closed by ']'.
+  const std::string_view closer = is_text(keyword, "[") ? "]" : "}";
+  if (closer == "}") expect_open(keyword);
   NormalValue n;
   if (auto base = block_base()) {
     auto* b = std::get_if<NormalValue>(&base->data);
@@ -338,12 +349,13 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
   for (;;) {
     PToken k = next();
     const std::string_view w = k.tok.text;
-    if (is_text(k, "}")) return n;
+    if (is_text(k, closer)) return n;
     if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, k);
-    if (k.tok.kind == TokenKind::keyword && is_supported_pattern(w)) {
+    if (is_pattern_keyword(k)) {
       n.normal = NormalDesc{};
       n.has_normal = true;
       parse_pattern_start(*this, k, n.normal.pattern, nullptr);
+      if (parse_normal_list(*this, k, n.normal)) continue;
       // An optional strength right after the pattern: bumps 0.5.
       const PToken after = peek();
       if (after.tok.kind == TokenKind::number || (after.sym && std::holds_alternative<double>(after.sym->data)) ||
@@ -353,13 +365,15 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
     }
     if (k.tok.kind == TokenKind::keyword && w == "bump_size") { n.normal.amount = parse_float(); continue; }
     if (k.tok.kind == TokenKind::keyword && w == "accuracy") { n.normal.delta = parse_float(); continue; }
+    if (k.tok.kind == TokenKind::keyword && w == "normal_map") { n.normal.normal_map = parse_normal_map(*this, k); continue; }
+    if (k.tok.kind == TokenKind::keyword && w == "slope_map") { n.normal.slope_map = parse_slope_map(*this, k); continue; }
     if (k.tok.kind == TokenKind::keyword && (in(kPatterns, w) || w == "slope_map" || w == "normal_map" ||
                                              w == "bump_map")) {
       if (!n.unsupported) n.unsupported = Unsupported{std::string(w), k.tok.loc, "normal pattern"};
       skip_rest(*this, keyword);
       return n;
     }
-    if (k.tok.kind == TokenKind::keyword && parse_pattern_modifier(*this, k, n.normal.pattern, nullptr)) continue;
+    if (k.tok.kind == TokenKind::keyword && parse_normal_modifier(*this, k, n.normal)) continue;
     if (k.sym) fail(k.tok, "'" + std::string(w) + "' is a " + type_name(*k.sym) + "; expected a normal pattern");
     fail(k.tok, "unexpected " + describe(k.tok) + " in 'normal'");
   }

@@ -22,8 +22,28 @@ constexpr PatternName kPatternNames[] = {
     {"onion", PatternKind::onion},       {"planar", PatternKind::planar},     {"radial", PatternKind::radial},
     {"ripples", PatternKind::ripples},   {"spherical", PatternKind::spherical}, {"spiral1", PatternKind::spiral1},
     {"spiral2", PatternKind::spiral2},   {"spotted", PatternKind::spotted},   {"waves", PatternKind::waves},
-    {"wood", PatternKind::wood},         {"wrinkles", PatternKind::wrinkles},
+    {"wood", PatternKind::wood},         {"wrinkles", PatternKind::wrinkles}, {"quilted", PatternKind::quilted},
+    {"average", PatternKind::average},   {"facets", PatternKind::facets},     {"square", PatternKind::square},
+    {"triangular", PatternKind::triangular}, {"cubic", PatternKind::cubic},
 };
+
+// How many entries a colour (or pigment/normal) list after the pattern keyword may have; 0: none.
+int list_size(PatternKind kind) {
+  switch (kind) {
+    case PatternKind::checker:
+    case PatternKind::brick:
+      return 2;
+    case PatternKind::hexagon:
+      return 3;
+    case PatternKind::square:
+      return 4;
+    case PatternKind::triangular:
+    case PatternKind::cubic:
+      return 6;
+    default:
+      return 0;
+  }
+}
 
 bool starts_colour(const PToken& t) {
   const std::string_view w = t.tok.text;
@@ -60,16 +80,61 @@ bool turbulence_item(Parser& p, std::string_view w, Turbulence& t) {
   return true;
 }
 
-// warp = "warp" "{" ( "turbulence" vector { turb_item } | "repeat" vector [ "offset" vector ] [ "flip" vector ] ) "}" ;
-bool parse_warp(Parser& p, const PToken& keyword, PatternDesc& pat) {
+
+// warp = "warp" "{" ( "turbulence" vector { turb_item } | "repeat" vector [ "offset" vector ] [ "flip" vector ]
+//        | "black_hole" vector "," float { hole_item } | ( "cylindrical" | "spherical" | "toroidal" )
+//        { map_item } | "planar" [ vector "," float ] | "cubic" ) "}" ;
+void parse_warp(Parser& p, const PToken& keyword, PatternDesc& pat) {
   p.expect_open(keyword);
   WarpDesc warp;
-  bool known = true;
+  bool mapping = false;  // a mapping warp: orientation/dist_exp/major_radius follow
   for (;;) {
     PToken k = p.next();
     const std::string_view w = k.tok.text;
     if (is_text(k, "}")) break;
     if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    if (warp.kind == WarpKind::black_hole) {
+      // Inside a black hole, repeat and turbulence shape the hole, not a warp of their own.
+      if (w == "strength") { warp.hole_strength = p.parse_float(); continue; }
+      if (w == "falloff") { warp.hole_falloff = p.parse_float(); continue; }
+      if (w == "inverse") { warp.hole_inverse = true; continue; }
+      if (w == "repeat") { warp.hole_repeat = p.parse_vector(); fix_black_hole(warp); continue; }
+      if (w == "turbulence") { warp.hole_uncertainty = p.parse_vector(); fix_black_hole(warp); continue; }
+    }
+    if (mapping) {
+      if (w == "orientation") {
+        const Vec3 v = p.parse_vector();
+        if (glm::dot(v, v) > 0.0) warp.map_orientation = glm::normalize(v);
+        continue;
+      }
+      if (w == "dist_exp") { warp.map_dist_exp = p.parse_float(); continue; }
+      if (w == "major_radius") { warp.map_major_radius = p.parse_float(); continue; }
+    }
+    if (w == "black_hole") {
+      warp.kind = WarpKind::black_hole;
+      warp.hole_center = p.parse_vector();
+      p.accept_symbol(",");
+      warp.hole_radius = p.parse_float();
+      continue;
+    }
+    if (w == "cylindrical" || w == "spherical" || w == "toroidal") {
+      warp.kind = w == "cylindrical" ? WarpKind::cylindrical : w == "spherical" ? WarpKind::spherical : WarpKind::toroidal;
+      mapping = true;
+      continue;
+    }
+    if (w == "planar") {
+      warp.kind = WarpKind::planar;
+      const PToken next = p.peek();
+      if (!is_text(next, "}") && !(next.tok.kind == TokenKind::keyword && next.tok.text != "x" &&
+                                   next.tok.text != "y" && next.tok.text != "z")) {
+        const Vec3 v = p.parse_vector();
+        if (glm::dot(v, v) > 0.0) warp.map_orientation = glm::normalize(v);
+        p.accept_symbol(",");
+        warp.map_offset = p.parse_float();
+      }
+      continue;
+    }
+    if (w == "cubic") { warp.kind = WarpKind::cubic; continue; }
     if (turbulence_item(p, w, warp.turbulence)) {
       warp.kind = WarpKind::turbulence;
       continue;
@@ -87,14 +152,10 @@ bool parse_warp(Parser& p, const PToken& keyword, PatternDesc& pat) {
       for (int axis = 0; axis < 3; axis++) warp.repeat_flip[axis] = v[axis] != 0.0 ? -1.0 : 1.0;
       continue;
     }
-    // black_hole, cylindrical, spherical, toroidal, planar warps: not evaluated.
-    known = false;
-    p.unget(k);
-    p.skip_block(keyword, true);
-    break;
+    p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'warp'");
   }
-  if (known) add_warp(pat, warp);
-  return known;
+  if (warp.kind == WarpKind::black_hole) fix_black_hole(warp);
+  add_warp(pat, warp);
 }
 
 }  // namespace
@@ -103,16 +164,17 @@ bool is_supported_pattern(std::string_view w) {
   return std::any_of(std::begin(kPatternNames), std::end(kPatternNames), [&](const auto& n) { return n.name == w; });
 }
 
+bool is_pattern_keyword(const PToken& t) {
+  if (t.tok.kind == TokenKind::identifier) return !t.sym && t.tok.text == "square";
+  return t.tok.kind == TokenKind::keyword && is_supported_pattern(t.tok.text);
+}
+
 void parse_pattern_start(Parser& p, const PToken& keyword, PatternDesc& pat, std::vector<ColorMapEntry>* list) {
   const std::string_view w = keyword.tok.text;
+  PatternKind kind = PatternKind::solid;
   for (const PatternName& n : kPatternNames)
-    if (n.name == w) pat.kind = n.kind;
-  pat.wave = (pat.kind == PatternKind::marble || pat.kind == PatternKind::wood || pat.kind == PatternKind::spiral1 ||
-              pat.kind == PatternKind::spiral2)
-                 ? WaveType::triangle
-                 : WaveType::ramp;
-  if (pat.kind == PatternKind::checker || pat.kind == PatternKind::hexagon || pat.kind == PatternKind::brick)
-    pat.frequency = 0.0;  // POV: no frequency/phase step for the list patterns
+    if (n.name == w) kind = n.kind;
+  pat = make_pattern(kind);
   if (pat.kind == PatternKind::gradient) {
     const PToken at = p.peek();
     const Vec3 v = p.parse_vector();
@@ -120,27 +182,28 @@ void parse_pattern_start(Parser& p, const PToken& keyword, PatternDesc& pat, std
     pat.gradient = glm::normalize(v);
   } else if (pat.kind == PatternKind::spiral1 || pat.kind == PatternKind::spiral2) {
     pat.arms = int(p.parse_float());
-  } else if (pat.kind == PatternKind::agate || pat.kind == PatternKind::marble) {
-    // nothing: agate_turb and friends come as modifiers
   }
-  // checker / hexagon / brick take an optional list of 2 (3 for hexagon) colours.
-  const int count = pat.kind == PatternKind::hexagon ? 3 : 2;
-  if (list && (pat.kind == PatternKind::checker || pat.kind == PatternKind::hexagon || pat.kind == PatternKind::brick)) {
-    for (int i = 0; i < count; i++) {
-      // The comma between the colours is optional.
-      if (i > 0 && !p.accept_symbol(",") && !starts_colour(p.peek())) break;
-      const PToken t = p.peek();
-      if (!starts_colour(t)) {
-        if (is_text(t, "pigment") || is_text(t, "normal") || is_text(t, "texture"))
-          p.fail(t.tok, "a list of " + std::string(t.tok.text) + "s after '" + std::string(w) +
-                            "' is not supported by solidray yet");
-        if (i == 0) break;
+  // checker / hexagon / brick / square / triangular / cubic take an optional list of colours.
+  const int count = list_size(pat.kind);
+  if (!list || count == 0) return;
+  std::vector<Color> colours;
+  for (int i = 0; i < count; i++) {
+    // The comma between the colours is optional.
+    if (i > 0 && !p.accept_symbol(",") && !starts_colour(p.peek())) break;
+    const PToken t = p.peek();
+    if (!starts_colour(t)) {
+      if (is_text(t, "pigment") || is_text(t, "normal") || is_text(t, "texture")) {
+        if (i == 0) break;  // a pigment list: the caller reads it
+        p.fail(t.tok, "a list after '" + std::string(w) + "' mixes colours and " + std::string(t.tok.text) + "s");
       }
-      const Color c = colour_of(p.parse_color());
-      list->push_back({double(i), c});
+      if (i == 0) break;
     }
+    colours.push_back(colour_of(p.parse_color()));
   }
+  if (!colours.empty()) *list = color_list_map(pat.kind, colours);
 }
+
+int pattern_list_size(PatternKind kind) { return list_size(kind); }
 
 bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::vector<ColorMapEntry>* map) {
   const std::string_view w = k.tok.text;
@@ -172,8 +235,13 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::v
   if (w == "metric" && pat.kind == PatternKind::crackle) { pat.crackle_metric = p.parse_float(); return true; }
   if (w == "offset" && pat.kind == PatternKind::crackle) { pat.crackle_offset = p.parse_float(); return true; }
   if (w == "solid" && pat.kind == PatternKind::crackle) { pat.crackle_solid = true; return true; }
+  if (w == "control0" && pat.kind == PatternKind::quilted) { pat.quilt_control0 = p.parse_float(); return true; }
+  if (w == "control1" && pat.kind == PatternKind::quilted) { pat.quilt_control1 = p.parse_float(); return true; }
+  if (w == "size" && pat.kind == PatternKind::facets) { pat.facets_size = p.parse_float(); return true; }
+  if (w == "coords" && pat.kind == PatternKind::facets) { pat.facets_coords = p.parse_float(); return true; }
+  if (w == "metric" && pat.kind == PatternKind::facets) { pat.facets_metric = p.parse_float(); return true; }
   if (w == "warp") {
-    if (!parse_warp(p, k, pat)) p.fail(k.tok, "this kind of 'warp' is not supported by solidray yet");
+    parse_warp(p, k, pat);
     return true;
   }
   if (map && (w == "color_map" || w == "colour_map")) {
@@ -190,8 +258,34 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::v
   return false;
 }
 
+void transform_pigment(PigmentDesc& pig, const Transform& t, SceneDesc* pools) {
+  if (pig.pattern.kind != PatternKind::solid) add_transform(pig.pattern, t);
+  if (!pools) return;
+  // POV moves the whole pigment tree. Pool entries may be shared with other pigments (a declared
+  // pigment used twice), so each moved entry becomes a new pool entry.
+  for (PigmentMapEntry& e : pig.pigment_map) {
+    if (e.pigment == kNoPigment) continue;
+    PigmentDesc copy = pools->pigment_pool[e.pigment];
+    transform_pigment(copy, t, pools);
+    pools->pigment_pool.push_back(std::move(copy));
+    e.pigment = static_cast<int>(pools->pigment_pool.size()) - 1;
+  }
+}
+
+void transform_normal(NormalDesc& normal, const Transform& t, SceneDesc* pools) {
+  add_transform(normal.pattern, t);
+  if (!pools) return;
+  for (NormalMapEntry& e : normal.normal_map) {
+    if (e.normal == kNoNormalDesc) continue;
+    NormalDesc copy = pools->normal_pool[e.normal];
+    transform_normal(copy, t, pools);
+    pools->normal_pool.push_back(std::move(copy));
+    e.normal = static_cast<int>(pools->normal_pool.size()) - 1;
+  }
+}
+
 std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
-                                                      const Transform& t) {
+                                                      const Transform& t, SceneDesc* pools) {
   if (!texture) return texture;
   const bool patterned = std::any_of(texture->layers.begin(), texture->layers.end(), [](const Texture& l) {
     return l.pigment.pattern.kind != PatternKind::solid || l.normal;
@@ -199,14 +293,41 @@ std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<cons
   if (!patterned || is_identity(t)) return texture;
   auto moved = std::make_shared<TextureValue>(*texture);
   for (Texture& layer : moved->layers) {
-    if (layer.pigment.pattern.kind != PatternKind::solid) add_transform(layer.pigment.pattern, t);
+    transform_pigment(layer.pigment, t, pools);
     if (layer.normal) {
       auto normal = std::make_shared<NormalDesc>(*layer.normal);
-      add_transform(normal->pattern, t);
+      transform_normal(*normal, t, pools);
       layer.normal = normal;
     }
   }
   return moved;
+}
+
+std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
+                                                      const Transform& t) {
+  return transform_texture(texture, t, nullptr);
+}
+
+bool parse_pigment_modifier(Parser& p, const PToken& k, PigmentDesc& pig) {
+  p.unget(k);
+  Transform t;
+  if (p.parse_transform_item(&t)) {
+    transform_pigment(pig, t, &p.scene());
+    return true;
+  }
+  p.next();
+  return parse_pattern_modifier(p, k, pig.pattern, &pig.color_map);
+}
+
+bool parse_normal_modifier(Parser& p, const PToken& k, NormalDesc& normal) {
+  p.unget(k);
+  Transform t;
+  if (p.parse_transform_item(&t)) {
+    transform_normal(normal, t, &p.scene());
+    return true;
+  }
+  p.next();
+  return parse_pattern_modifier(p, k, normal.pattern, nullptr);
 }
 
 std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {
@@ -248,6 +369,102 @@ std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {
   if (map.size() > 256) p.fail(keyword.tok, "a colour map has at most 256 entries");
   std::stable_sort(map.begin(), map.end(), [](const auto& a, const auto& b) { return a.value < b.value; });
   return map;
+}
+
+namespace {
+
+// Reads `[` value [,] then the body with `read(bracket)`, which consumes up to and including ']'.
+template <class Entry, class Read>
+std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char* what, Read read) {
+  p.expect_open(keyword);
+  std::vector<Entry> map;
+  for (;;) {
+    PToken k = p.next();
+    if (is_text(k, "}")) break;
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    if (!is_text(k, "["))
+      p.fail(k.tok, std::string("expected '[' to start a ") + what + " entry, found " + p.describe(k.tok));
+    Entry e;
+    e.value = p.parse_float();
+    p.accept_symbol(",");
+    read(k, e);
+    map.push_back(e);
+  }
+  if (map.size() > 256) p.fail(keyword.tok, std::string("a ") + what + " has at most 256 entries");
+  std::stable_sort(map.begin(), map.end(), [](const auto& a, const auto& b) { return a.value < b.value; });
+  return map;
+}
+
+// A pigment read by the pigment rule, added to the pool; unsupported features stop the parse.
+int pool_pigment(Parser& p, const PToken& opener) {
+  auto pg = p.parse_pigment(opener);
+  if (pg->unsupported)
+    p.fail(opener.tok, describe_unsupported(*pg->unsupported) + " (" + p.where(pg->unsupported->loc) +
+                           ") is not supported by solidray yet");
+  p.scene().pigment_pool.push_back(pg->pigment);
+  return static_cast<int>(p.scene().pigment_pool.size()) - 1;
+}
+
+// A normal read by the normal rule, added to the pool (no pattern: a flat normal).
+int pool_normal(Parser& p, const PToken& opener) {
+  NormalValue n = p.parse_normal(opener);
+  if (n.unsupported)
+    p.fail(opener.tok, describe_unsupported(*n.unsupported) + " (" + p.where(n.unsupported->loc) +
+                           ") is not supported by solidray yet");
+  NormalDesc d = n.normal;
+  if (!n.has_normal) d = NormalDesc{}, d.amount = 0.0;
+  p.scene().normal_pool.push_back(d);
+  return static_cast<int>(p.scene().normal_pool.size()) - 1;
+}
+
+}  // namespace
+
+std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword) {
+  return parse_blend_map<PigmentMapEntry>(p, keyword, "pigment map", [&](const PToken& bracket, PigmentMapEntry& e) {
+    e.pigment = pool_pigment(p, bracket);
+  });
+}
+
+std::vector<NormalMapEntry> parse_normal_map(Parser& p, const PToken& keyword) {
+  return parse_blend_map<NormalMapEntry>(p, keyword, "normal map", [&](const PToken& bracket, NormalMapEntry& e) {
+    e.normal = pool_normal(p, bracket);
+  });
+}
+
+std::vector<SlopeMapEntry> parse_slope_map(Parser& p, const PToken& keyword) {
+  return parse_blend_map<SlopeMapEntry>(p, keyword, "slope map", [&](const PToken&, SlopeMapEntry& e) {
+    const Vec3 v = p.parse_vector();  // <height, slope>; a 2-vector is promoted
+    e.height = v[0];
+    e.slope = v[1];
+    p.expect_symbol("]", "to close the slope map entry");
+  });
+}
+
+void parse_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pig) {
+  const int count = list_size(pig.pattern.kind);
+  if (count == 0 || !is_text(p.peek(), "pigment")) return;
+  for (int i = 0; i < count; i++) {
+    if (i > 0 && !p.accept_symbol(",") && !is_text(p.peek(), "pigment")) break;
+    const PToken k = p.next();
+    if (!is_text(k, "pigment"))
+      p.fail(k.tok, "expected 'pigment' in the list after '" + std::string(keyword.tok.text) + "', found " +
+                        p.describe(k.tok));
+    pig.pigment_map.push_back({double(i), pool_pigment(p, k)});
+  }
+}
+
+bool parse_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal) {
+  const int count = list_size(normal.pattern.kind);
+  if (count == 0 || !is_text(p.peek(), "normal")) return false;
+  for (int i = 0; i < count; i++) {
+    if (i > 0 && !p.accept_symbol(",") && !is_text(p.peek(), "normal")) break;
+    const PToken k = p.next();
+    if (!is_text(k, "normal"))
+      p.fail(k.tok, "expected 'normal' in the list after '" + std::string(keyword.tok.text) + "', found " +
+                        p.describe(k.tok));
+    normal.normal_map.push_back({double(i), pool_normal(p, k)});
+  }
+  return true;
 }
 
 }  // namespace solidray

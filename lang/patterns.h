@@ -10,6 +10,9 @@ namespace solidray {
 
 // True for the pattern keywords solidray evaluates.
 bool is_supported_pattern(std::string_view keyword);
+// True when the token is a pattern keyword solidray evaluates (`square` is not a lexer keyword, so an
+// undeclared identifier of that name counts too).
+bool is_pattern_keyword(const PToken& t);
 // Reads what follows a pattern keyword (gradient's vector, spiral's arms, checker's colours
 // into `list` when given) and sets the kind and its default wave type.
 void parse_pattern_start(Parser& p, const PToken& keyword, PatternDesc& pattern, std::vector<ColorMapEntry>* list);
@@ -22,6 +25,29 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pattern, st
 // pattern (a plain colour does not change).
 std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
                                                       const Transform& t);
+// pigment_map { [value PIGMENT_BODY] ... } (the '{' follows `keyword`): each entry's pigment is
+// appended to the scene's pigment pool; entries sorted by value.
+std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword);
+// normal_map { [value NORMAL_BODY] ... }: the same with the scene's normal pool.
+std::vector<NormalMapEntry> parse_normal_map(Parser& p, const PToken& keyword);
+// slope_map { [value, <height, slope>] ... }, sorted by value.
+std::vector<SlopeMapEntry> parse_slope_map(Parser& p, const PToken& keyword);
+// `checker pigment{A}, pigment{B}` (after the pattern keyword `keyword`): fills pigment_map with
+// values 0, 1, ... from the pool; does nothing when no pigment follows.
+void parse_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pigment);
+// `checker normal{A}, normal{B}`: fills normal_map the same way. Returns true when a list was read.
+bool parse_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal);
+// The same with the pigment_map / normal_map entries moved too: POV moves the whole tree. Moved
+// entries are copied to new entries of `pools` (null: only the top patterns move).
+std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
+                                                      const Transform& t, SceneDesc* pools);
+// Moves a pigment (its pattern and, with `pools`, every pigment_map entry below it) by `t`.
+void transform_pigment(PigmentDesc& pigment, const Transform& t, SceneDesc* pools);
+// Moves a normal (its pattern and, with `pools`, every normal_map entry below it) by `t`.
+void transform_normal(NormalDesc& normal, const Transform& t, SceneDesc* pools);
+// parse_pattern_modifier for a pigment / normal block, whose transforms move the map entries too.
+bool parse_pigment_modifier(Parser& p, const PToken& k, PigmentDesc& pigment);
+bool parse_normal_modifier(Parser& p, const PToken& k, NormalDesc& normal);
 // color_map { [value colour] ... } (the '{' follows `keyword`), sorted by value.
 std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword);
 

@@ -127,8 +127,8 @@ TEST_CASE("unsupported: declaring is fine, using reports the feature and where i
   ParseResult ok = parse_scene_text("#declare N = normal { bumps 0.5 }\n#declare F = function(x) { x * 2 }\nsphere{0,1}",
                                     "u.scene", ParseOptions{});
   CHECK(ok.error_count == 0);
-  ParseResult bad = parse_scene_text("#declare N = normal { quilted 0.5 }\nsphere { 0, 1 normal { N } }", "u.scene", ParseOptions{});
-  CHECK(bad.diagnostics.find("u.scene:2:1: error: normal pattern 'quilted' (u.scene:1) is not supported by solidray yet") !=
+  ParseResult bad = parse_scene_text("#declare N = normal { pavement 0.5 }\nsphere { 0, 1 normal { N } }", "u.scene", ParseOptions{});
+  CHECK(bad.diagnostics.find("u.scene:2:1: error: normal pattern 'pavement' (u.scene:1) is not supported by solidray yet") !=
         std::string::npos);
 }
 
