@@ -68,7 +68,7 @@ struct Builder {
     }
     // A node's own texture lives in its parent's space: the parents' transforms move it to the
     // world; an inherited texture is already there.
-    const auto tex = n.texture ? transform_texture(n.texture, parents, &scene) : inherited_tex;
+    const auto tex = n.texture ? transform_texture(n.texture, parents) : inherited_tex;
     const ObjectNode* interior = n.interior ? &n : inherited_interior;
     Shape s;
     s.geom = *n.geom;

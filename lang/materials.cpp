@@ -97,7 +97,7 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword)
     if (k.tok.kind == TokenKind::keyword) {
       // Pattern modifiers and transforms; on a plain colour they change nothing visible.
       next();
-      if (parse_pigment_modifier(*this, k, pig)) continue;
+      if (parse_pattern_modifier(*this, k, pig.pattern, &pig.color_map)) continue;
       unget(k);
     }
     next();
@@ -263,7 +263,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       unget(k);
       Transform t;
       if (parse_transform_item(&t)) {
-        tex = std::const_pointer_cast<TextureValue>(transform_texture(tex, t, &scene()));
+        tex = std::const_pointer_cast<TextureValue>(transform_texture(tex, t));
         continue;
       }
       next();
@@ -373,7 +373,7 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
       skip_rest(*this, keyword);
       return n;
     }
-    if (k.tok.kind == TokenKind::keyword && parse_normal_modifier(*this, k, n.normal)) continue;
+    if (k.tok.kind == TokenKind::keyword && parse_pattern_modifier(*this, k, n.normal.pattern, nullptr)) continue;
     if (k.sym) fail(k.tok, "'" + std::string(w) + "' is a " + type_name(*k.sym) + "; expected a normal pattern");
     fail(k.tok, "unexpected " + describe(k.tok) + " in 'normal'");
   }

@@ -258,76 +258,25 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::v
   return false;
 }
 
-void transform_pigment(PigmentDesc& pig, const Transform& t, SceneDesc* pools) {
-  if (pig.pattern.kind != PatternKind::solid) add_transform(pig.pattern, t);
-  if (!pools) return;
-  // POV moves the whole pigment tree. Pool entries may be shared with other pigments (a declared
-  // pigment used twice), so each moved entry becomes a new pool entry.
-  for (PigmentMapEntry& e : pig.pigment_map) {
-    if (e.pigment == kNoPigment) continue;
-    PigmentDesc copy = pools->pigment_pool[e.pigment];
-    transform_pigment(copy, t, pools);
-    pools->pigment_pool.push_back(std::move(copy));
-    e.pigment = static_cast<int>(pools->pigment_pool.size()) - 1;
-  }
-}
-
-void transform_normal(NormalDesc& normal, const Transform& t, SceneDesc* pools) {
-  add_transform(normal.pattern, t);
-  if (!pools) return;
-  for (NormalMapEntry& e : normal.normal_map) {
-    if (e.normal == kNoNormalDesc) continue;
-    NormalDesc copy = pools->normal_pool[e.normal];
-    transform_normal(copy, t, pools);
-    pools->normal_pool.push_back(std::move(copy));
-    e.normal = static_cast<int>(pools->normal_pool.size()) - 1;
-  }
-}
-
 std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
-                                                      const Transform& t, SceneDesc* pools) {
+                                                      const Transform& t) {
   if (!texture) return texture;
   const bool patterned = std::any_of(texture->layers.begin(), texture->layers.end(), [](const Texture& l) {
     return l.pigment.pattern.kind != PatternKind::solid || l.normal;
   });
   if (!patterned || is_identity(t)) return texture;
+  // Only the top patterns move: pigment_map / normal_map entries are evaluated in their parent's
+  // pattern space (render/pattern.cpp), so they follow the outer transform already, as in POV.
   auto moved = std::make_shared<TextureValue>(*texture);
   for (Texture& layer : moved->layers) {
-    transform_pigment(layer.pigment, t, pools);
+    if (layer.pigment.pattern.kind != PatternKind::solid) add_transform(layer.pigment.pattern, t);
     if (layer.normal) {
       auto normal = std::make_shared<NormalDesc>(*layer.normal);
-      transform_normal(*normal, t, pools);
+      add_transform(normal->pattern, t);
       layer.normal = normal;
     }
   }
   return moved;
-}
-
-std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
-                                                      const Transform& t) {
-  return transform_texture(texture, t, nullptr);
-}
-
-bool parse_pigment_modifier(Parser& p, const PToken& k, PigmentDesc& pig) {
-  p.unget(k);
-  Transform t;
-  if (p.parse_transform_item(&t)) {
-    transform_pigment(pig, t, &p.scene());
-    return true;
-  }
-  p.next();
-  return parse_pattern_modifier(p, k, pig.pattern, &pig.color_map);
-}
-
-bool parse_normal_modifier(Parser& p, const PToken& k, NormalDesc& normal) {
-  p.unget(k);
-  Transform t;
-  if (p.parse_transform_item(&t)) {
-    transform_normal(normal, t, &p.scene());
-    return true;
-  }
-  p.next();
-  return parse_pattern_modifier(p, k, normal.pattern, nullptr);
 }
 
 std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {

@@ -37,17 +37,6 @@ std::vector<SlopeMapEntry> parse_slope_map(Parser& p, const PToken& keyword);
 void parse_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pigment);
 // `checker normal{A}, normal{B}`: fills normal_map the same way. Returns true when a list was read.
 bool parse_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal);
-// The same with the pigment_map / normal_map entries moved too: POV moves the whole tree. Moved
-// entries are copied to new entries of `pools` (null: only the top patterns move).
-std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
-                                                      const Transform& t, SceneDesc* pools);
-// Moves a pigment (its pattern and, with `pools`, every pigment_map entry below it) by `t`.
-void transform_pigment(PigmentDesc& pigment, const Transform& t, SceneDesc* pools);
-// Moves a normal (its pattern and, with `pools`, every normal_map entry below it) by `t`.
-void transform_normal(NormalDesc& normal, const Transform& t, SceneDesc* pools);
-// parse_pattern_modifier for a pigment / normal block, whose transforms move the map entries too.
-bool parse_pigment_modifier(Parser& p, const PToken& k, PigmentDesc& pigment);
-bool parse_normal_modifier(Parser& p, const PToken& k, NormalDesc& normal);
 // color_map { [value colour] ... } (the '{' follows `keyword`), sorted by value.
 std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword);
 
