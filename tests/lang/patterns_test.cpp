@@ -1,0 +1,128 @@
+// Pattern parsing: keywords, their parameters, warps, and colour/pigment/normal/slope maps.
+#include "lang/parser.h"
+
+#include <catch2/catch.hpp>
+
+using namespace solidray;
+
+namespace {
+
+// Parses `sphere { 0, 1 <body> }` and returns the scene; the parse must have no errors.
+SceneDesc parse_sphere(const std::string& body) {
+  ParseResult r = parse_scene_text("sphere { 0, 1 " + body + " }", "p.scene", ParseOptions{});
+  INFO(r.diagnostics);
+  REQUIRE(r.error_count == 0);
+  REQUIRE(r.scene);
+  return *r.scene;
+}
+
+// The top texture layer of the first shape.
+const Texture& layer(const SceneDesc& s) { return s.materials[s.shapes.shapes[0].material].layers[0]; }
+
+}  // namespace
+
+TEST_CASE("patterns: each keyword gets make_pattern's defaults", "[lang]") {
+  const SceneDesc s = parse_sphere("pigment { marble }");
+  const PatternDesc& p = layer(s).pigment.pattern;
+  CHECK(p.kind == PatternKind::marble);
+  CHECK(p.wave == WaveType::triangle);
+  CHECK(p.frequency == 1.0);
+  CHECK(layer(parse_sphere("pigment { quilted }")).pigment.pattern.frequency == 0.0);
+  CHECK(layer(parse_sphere("pigment { agate }")).pigment.pattern.has_turbulence);
+}
+
+TEST_CASE("patterns: colour lists fill color_list_map, missing colours from the default map", "[lang]") {
+  const SceneDesc s = parse_sphere("pigment { hexagon color rgb 1 }");
+  const auto& map = layer(s).pigment.color_map;
+  REQUIRE(map.size() == 3);
+  CHECK(map[0].color.rgb == Vec3(1.0));
+  CHECK(map[1].color.rgb == Vec3(0, 1, 0));
+  CHECK(map[2].value == 2.0);
+  const auto& sq = layer(parse_sphere("pigment { square rgb 1, rgb 0.5, rgb 0.25, rgb 0 }")).pigment;
+  CHECK(sq.pattern.kind == PatternKind::square);
+  REQUIRE(sq.color_map.size() == 4);
+  CHECK(sq.color_map[3].color.rgb == Vec3(0.0));
+  CHECK(layer(parse_sphere("pigment { triangular }")).pigment.pattern.kind == PatternKind::triangular);
+  CHECK(layer(parse_sphere("pigment { cubic rgb 1 }")).pigment.color_map.size() == 6);
+}
+
+TEST_CASE("patterns: quilted and facets parameters", "[lang]") {
+  const PatternDesc q = layer(parse_sphere("pigment { quilted control0 0.25 control1 0.75 }")).pigment.pattern;
+  CHECK(q.quilt_control0 == 0.25);
+  CHECK(q.quilt_control1 == 0.75);
+  const SceneDesc s = parse_sphere("normal { facets size 0.3 coords 2 metric 1 }");
+  REQUIRE(layer(s).normal);
+  const PatternDesc& f = layer(s).normal->pattern;
+  CHECK(f.kind == PatternKind::facets);
+  CHECK(f.facets_size == 0.3);
+  CHECK(f.facets_coords == 2.0);
+  CHECK(f.facets_metric == 1.0);
+}
+
+TEST_CASE("patterns: black_hole warp reads its items and runs fix_black_hole", "[lang]") {
+  const SceneDesc s = parse_sphere(
+      "pigment { bozo warp { black_hole <0.2, 0, 0>, 0.5 strength 2 falloff 3 inverse repeat <1, 0, 0> } }");
+  const auto& warps = layer(s).pigment.pattern.warps;
+  REQUIRE(warps.size() == 1);
+  const WarpDesc& w = warps[0];
+  CHECK(w.kind == WarpKind::black_hole);
+  CHECK(w.hole_radius == 0.5);
+  CHECK(w.hole_strength == 2.0);
+  CHECK(w.hole_falloff == 3.0);
+  CHECK(w.hole_inverse);
+  CHECK(w.hole_center.x == 0.5);  // raised to the radius
+  CHECK(w.hole_repeat.x == 1.0);  // centre + radius
+}
+
+TEST_CASE("patterns: mapping warps and a transform stage before them", "[lang]") {
+  const SceneDesc s = parse_sphere(
+      "pigment { checker scale 2 warp { toroidal orientation <0, 2, 0> dist_exp 1 major_radius 3 } "
+      "warp { planar z, 2 } warp { cubic } warp { cylindrical } warp { spherical } }");
+  const auto& warps = layer(s).pigment.pattern.warps;
+  REQUIRE(warps.size() == 6);
+  CHECK(warps[0].kind == WarpKind::transform);
+  CHECK(warps[1].kind == WarpKind::toroidal);
+  CHECK(warps[1].map_orientation == Vec3(0, 1, 0));
+  CHECK(warps[1].map_dist_exp == 1.0);
+  CHECK(warps[1].map_major_radius == 3.0);
+  CHECK(warps[2].kind == WarpKind::planar);
+  CHECK(warps[2].map_orientation == Vec3(0, 0, 1));
+  CHECK(warps[2].map_offset == 2.0);
+  CHECK(warps[3].kind == WarpKind::cubic);
+  CHECK(warps[4].kind == WarpKind::cylindrical);
+  CHECK(warps[5].kind == WarpKind::spherical);
+}
+
+TEST_CASE("patterns: pigment_map and pigment lists index the scene's pigment pool", "[lang]") {
+  const SceneDesc s = parse_sphere(
+      "pigment { gradient y pigment_map { [1 checker rgb 1, rgb 0] [0 rgb <1, 0, 0>] } }");
+  const PigmentDesc& pig = layer(s).pigment;
+  REQUIRE(pig.pigment_map.size() == 2);
+  CHECK(pig.pigment_map[0].value == 0.0);  // sorted
+  CHECK(s.pigment_pool.at(pig.pigment_map[0].pigment).color.rgb == Vec3(1, 0, 0));
+  CHECK(s.pigment_pool.at(pig.pigment_map[1].pigment).pattern.kind == PatternKind::checker);
+  const SceneDesc l = parse_sphere("pigment { brick pigment { rgb 1 }, pigment { bozo } }");
+  const PigmentDesc& b = layer(l).pigment;
+  REQUIRE(b.pigment_map.size() == 2);
+  CHECK(b.pigment_map[1].value == 1.0);
+  CHECK(l.pigment_pool.at(b.pigment_map[1].pigment).pattern.kind == PatternKind::bozo);
+}
+
+TEST_CASE("patterns: normal_map, normal lists and slope_map", "[lang]") {
+  const SceneDesc s = parse_sphere("normal { gradient x normal_map { [0 bumps 0.3] [1 dents 0.7] } }");
+  REQUIRE(layer(s).normal);
+  const NormalDesc& n = *layer(s).normal;
+  REQUIRE(n.normal_map.size() == 2);
+  CHECK(s.normal_pool.at(n.normal_map[1].normal).pattern.kind == PatternKind::dents);
+  CHECK(s.normal_pool.at(n.normal_map[1].normal).amount == 0.7);
+  const SceneDesc c = parse_sphere("normal { checker normal { bumps }, normal { waves } }");
+  REQUIRE(layer(c).normal);
+  REQUIRE(layer(c).normal->normal_map.size() == 2);
+  CHECK(c.normal_pool.at(layer(c).normal->normal_map[1].normal).pattern.kind == PatternKind::waves);
+  const SceneDesc m = parse_sphere("normal { onion slope_map { [0, <0, 1>] [1, <1, 0>] } }");
+  REQUIRE(layer(m).normal);
+  const auto& sm = layer(m).normal->slope_map;
+  REQUIRE(sm.size() == 2);
+  CHECK(sm[0].slope == 1.0);
+  CHECK(sm[1].height == 1.0);
+}
