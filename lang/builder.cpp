@@ -99,6 +99,31 @@ struct Builder {
   }
 };
 
+// POV-Ray applies global_settings' noise_generator (unless a pattern names its own) and
+// number_of_waves to every pattern, wherever global_settings stands in the file.
+void set_globals(PatternDesc& p, const GlobalSettings& g) {
+  if (!p.noise_generator_set) p.noise_generator = g.noise_generator;
+  p.number_of_waves = g.number_of_waves;
+}
+
+void apply_global_pattern_settings(SceneDesc& scene) {
+  const GlobalSettings& g = scene.settings;
+  if (g.noise_generator == 2 && g.number_of_waves == 10) return;  // the defaults everywhere already
+  for (Material& m : scene.materials)
+    for (Texture& layer : m.layers) {
+      set_globals(layer.pigment.pattern, g);
+      if (layer.normal) {
+        auto normal = std::make_shared<NormalDesc>(*layer.normal);
+        set_globals(normal->pattern, g);
+        layer.normal = normal;
+      }
+    }
+  for (PigmentDesc& p : scene.pigment_pool) set_globals(p.pattern, g);
+  for (NormalDesc& n : scene.normal_pool) set_globals(n.pattern, g);
+  if (scene.sky_sphere)
+    for (PigmentDesc& p : scene.sky_sphere->pigments) set_globals(p.pattern, g);
+}
+
 }  // namespace
 
 void Parser::build_scene() {
@@ -111,6 +136,7 @@ void Parser::build_scene() {
     roots_[i].reset();
   }
   scene_.version = version_;
+  apply_global_pattern_settings(scene_);
 }
 
 }  // namespace solidray

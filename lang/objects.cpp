@@ -593,7 +593,9 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
       g.ambient_light = {c.c[0], c.c[1], c.c[2]};
       continue;
     }
-    if (w == "number_of_waves" || w == "noise_generator" || w == "max_intersections") {
+    if (w == "noise_generator") { g.noise_generator = std::clamp(int(p.parse_float()), 1, 3); continue; }
+    if (w == "number_of_waves") { g.number_of_waves = std::max(1, int(p.parse_float())); continue; }
+    if (w == "max_intersections") {
       p.parse_float();
       p.warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
       continue;

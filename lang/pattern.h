@@ -177,6 +177,7 @@ struct PatternDesc {
   double facets_coords = 0.0;         // facets `coords` (0: facets follow the normal)
   double facets_metric = 2.0;         // facets `metric`
   int noise_generator = 2;            // 1, 2 or 3; the builder copies global_settings' value
+  bool noise_generator_set = false;   // written in the pattern itself (then the global one is not used)
   int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
 };
 

@@ -227,7 +227,11 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::v
   }
   if (w == "frequency") { pat.frequency = p.parse_float(); return true; }
   if (w == "phase") { pat.phase = p.parse_float(); return true; }
-  if (w == "noise_generator") { pat.noise_generator = std::clamp(int(p.parse_float()), 1, 3); return true; }
+  if (w == "noise_generator") {
+    pat.noise_generator = std::clamp(int(p.parse_float()), 1, 3);
+    pat.noise_generator_set = true;
+    return true;
+  }
   if (w == "agate_turb") { pat.agate_turb = p.parse_float(); return true; }
   if (w == "brick_size") { pat.brick_size = p.parse_vector(); return true; }
   if (w == "mortar") { pat.mortar = p.parse_float(); return true; }

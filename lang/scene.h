@@ -125,6 +125,8 @@ struct GlobalSettings {
   int max_trace_level = 5;
   double adc_bailout = 1.0 / 255.0;
   Vec3 ambient_light{1.0};
+  int noise_generator = 2;   // for every pattern that does not name its own
+  int number_of_waves = 10;  // waves and ripples
 };
 
 // sky_sphere { pigment ... [emission C] transforms }: pigments on the unit sphere of directions,
