@@ -78,6 +78,10 @@ bool parse_condition(Parser& p, const Token& directive) {
 void Parser::handle_directive(const Token& t) {
   const std::string_view d = directive_name(t);
   Token stop;
+  if (d.empty()) {
+    warn(t, "'#' without a directive name is ignored");
+    return;
+  }
   if (d == "declare" || d == "local") {
     PToken name = name_token();
     // #declare deprecated [once] "message" NAME = ...: the note is accepted and not repeated.

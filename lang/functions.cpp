@@ -382,7 +382,7 @@ void parse_array_init(Parser& p, ArrayValue& a, size_t dim, size_t base, const P
     // Commas between elements are optional in POV-Ray.
     if (!p.accept_symbol(",")) {
       const PToken& n = p.peek();
-      bool element = p.starts_value(n) || is_text(n, "{") ||
+      bool element = p.starts_value(n) || is_text(n, "{") || (n.tok.kind == TokenKind::identifier && n.sym) ||
                      (n.tok.kind == TokenKind::keyword &&
                       (p.is_object_keyword(n.tok.text) || is_text(n, "pigment") || is_text(n, "texture") ||
                        is_text(n, "finish") || is_text(n, "interior") || is_text(n, "material") || is_text(n, "normal")));

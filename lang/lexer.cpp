@@ -73,7 +73,7 @@ const std::vector<std::string_view> kKeywords = {
     "t", "bitwise_and", "bitwise_or", "bitwise_xor", "cutaway_textures", "map_type", "subsurface",
     "translucency", "mm_per_unit", "albedo", "brick", "noise_generator", "inbound", "outbound",
     "im_dir", "projection", "pavement", "tiling", "form", "premultiplied", "gamma", "file_gamma",
-    "interior_texture", "stop_at", "ovus", "blur_samples", "hf_gray_16", "max_intersections",
+    "interior_texture", "stop_at", "ovus", "blur_samples", "hf_gray_16", "max_intersections", "mesh_camera",
 };
 
 const std::vector<std::string_view> kDirectives = {
@@ -145,7 +145,9 @@ class Scanner {
     if (c == '#') {
       advance();
       while (peek() == ' ' || peek() == '\t') advance();
-      if (!is_ident_start(peek())) return error(start, "expected a directive name after '#'");
+      // A '#' with no name is a directive token with an empty name; POV-Ray ignores it (the
+      // parser warns).
+      if (!is_ident_start(peek())) return make(TokenKind::directive, start);
       while (is_ident_char(peek())) advance();
       return make(TokenKind::directive, start);
     }

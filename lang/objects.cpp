@@ -130,7 +130,7 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
       if (w == "perspective") { c.kind = CameraKind::perspective; continue; }
       if (w == "orthographic") { c.kind = CameraKind::orthographic; continue; }
       if (w == "fisheye" || w == "ultra_wide_angle" || w == "omnimax" || w == "panoramic" || w == "spherical" ||
-          w == "cylinder")
+          w == "cylinder" || w == "mesh_camera")
         fail(k.tok, "camera type '" + std::string(w) + "' is not supported by solidray yet");
       if (w == "location") { c.location = parse_vector(); continue; }
       if (w == "look_at") { c.look_at = parse_vector(); c.has_look_at = true; continue; }

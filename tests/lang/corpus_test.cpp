@@ -13,12 +13,13 @@ using namespace solidray;
 
 namespace {
 
-// The feature named in the first "... is not supported by solidray yet" error, or "".
+// The feature named by the first error when it is "... is not supported by solidray yet", or "".
 std::string unsupported_feature(const std::string& diagnostics) {
-  auto pos = diagnostics.find(" is not supported by solidray yet");
-  if (pos == std::string::npos) return "";
-  auto start = diagnostics.rfind(": error: ", pos);
+  auto start = diagnostics.find(": error: ");
   if (start == std::string::npos) return "";
+  auto line_end = diagnostics.find('\n', start);
+  auto pos = diagnostics.find(" is not supported by solidray yet", start);
+  if (pos == std::string::npos || pos > line_end) return "";
   std::string msg = diagnostics.substr(start + 9, pos - start - 9);
   auto paren = msg.find(" (");
   if (paren != std::string::npos) msg = msg.substr(0, paren);

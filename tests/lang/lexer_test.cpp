@@ -55,4 +55,7 @@ TEST_CASE("lexer: errors become tokens, the lexer never prints", "[lang]") {
   CHECK(t2[1].loc.col == 3);
   auto t3 = lex("/* open", 0);
   CHECK(t3[0].kind == TokenKind::error);
+  auto t4 = lex("# }", 0);  // a bare '#' is a nameless directive (POV-Ray ignores it)
+  CHECK(t4[0].kind == TokenKind::directive);
+  CHECK(directive_name(t4[0]).empty());
 }
