@@ -183,8 +183,9 @@ void Parser::handle_directive(const Token& t) {
   if (d == "else" || d == "elseif") {
     if (!conds_.empty() && conds_.back().kind == CondKind::if_true) {
       // The taken branch ended: skip the rest of the #if.
-      skip_conditional(conds_.back().opener, {}, &stop);
-      conds_.pop_back();
+      Token opener = conds_.back().opener;
+      conds_.pop_back();  // first, so a missing '#end' is reported once
+      skip_conditional(opener, {}, &stop);
       return;
     }
     if (!conds_.empty() && conds_.back().kind == CondKind::switch_run && d == "else") return;

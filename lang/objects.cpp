@@ -483,6 +483,7 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
 // Reports a use of something solidray cannot render: the object itself, a child, or its texture.
 void Parser::check_supported(const ObjectNode& obj, const PToken& at, bool direct) {
   auto report = [&](const Unsupported& u) {
+    resync_after_statement();
     bool same = u.loc.file == at.tok.loc.file && u.loc.offset == at.tok.loc.offset;
     if (direct && same) fail(at.tok, describe_unsupported(u) + " is not supported by solidray yet");
     fail(at.tok, describe_unsupported(u) + " (" + where(u.loc) + ") is not supported by solidray yet",
@@ -578,8 +579,14 @@ void Parser::parse_statement() {
     }
     if (w == "sky_sphere" || w == "fog" || w == "rainbow" || w == "media" || w == "atmosphere") {
       skip_block(t);
+      resync_after_statement();
       fail(t.tok, "'" + std::string(w) + "' is not supported by solidray yet");
     }
+  }
+  if (is_text(t, "}") && pending_closers_ > 0) {
+    pending_closers_--;  // closes a block an earlier error left open; already reported
+    brace_depth_ = std::max(brace_depth_, 0);
+    return;
   }
   if (is_text(t, ";")) {
     warn(t.tok, "stray ';' ignored");

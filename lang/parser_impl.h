@@ -182,6 +182,7 @@ class Parser {
   std::vector<uint32_t> rand_streams_;
   bool panic_ = false;
   bool resync_here_ = false;  // the failing token was given back: resume right at it
+  int pending_closers_ = 0;   // '}' of blocks left open by an error, ignored when they arrive
 
   // The scene under construction.
   SceneDesc scene_;
@@ -224,6 +225,8 @@ class Parser {
   bool path_allowed(const std::string& path) const;
   std::vector<DiagnosticNote> macro_chain() const;
   void synchronize();
+  // The statement was complete when the error was found: resume right after it.
+  void resync_after_statement() { resync_here_ = true; }
   // True while reading a macro body or a loop body.
   bool in_repeated_code() const {
     for (const Frame& f : frames_) if (f.kind == FrameKind::macro) return true;

@@ -280,6 +280,8 @@ void Parser::fail_unclosed(const PToken& keyword, const PToken& found) {
   if (found.tok.kind != TokenKind::end_of_file) {
     unget(found);
     resync_here_ = true;
+    // Blocks around the abandoned one are still open; their '}' will come as stray statements.
+    pending_closers_ = std::max(0, brace_depth_ - 1);
   }
   fail(found.tok,
        "expected '}' to close '" + kw + "' opened at " + std::to_string(keyword.tok.loc.line) + ":" +
