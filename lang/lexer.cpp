@@ -11,7 +11,9 @@ namespace solidray {
 namespace {
 
 // POV-Ray 3.7's reserved words (the ones scenes and the standard includes use). A word on this
-// list can never be declared as an identifier, which is how POV-Ray behaves too.
+// list can never be declared as an identifier, which is how POV-Ray behaves too: each entry was
+// checked with `#declare WORD = 1;` against povray 3.7 (the built-in constants such as image_width
+// are the only ones it lets a scene redeclare; solidray keeps them reserved).
 const std::vector<std::string_view> kKeywords = {
     "aa_level", "aa_threshold", "abs", "absorption", "accuracy", "acos", "acosh", "adaptive",
     "adc_bailout", "agate", "agate_turb", "all", "all_intersections", "alpha", "altitude",
@@ -34,7 +36,7 @@ const std::vector<std::string_view> kKeywords = {
     "filter", "final_clock", "final_frame", "finish", "fisheye", "flatness", "flip", "floor",
     "focal_point", "fog", "fog_alt", "fog_offset", "fog_type", "fopen", "for", "form", "frame_number",
     "frequency", "fresnel", "function", "gather", "gif", "global_lights", "global_settings", "gradient",
-    "granite", "gray", "gray_threshold", "green", "grey", "height_field", "hexagon", "hf_gray_16",
+    "granite", "gray", "gray_threshold", "green", "height_field", "hexagon", "hf_gray_16",
     "hierarchy", "hollow", "hypercomplex", "if", "ifdef", "iff", "ifndef", "image_height",
     "image_map", "image_pattern", "image_width", "include", "initial_clock", "initial_frame", "inside",
     "inside_vector", "int", "interior", "interior_texture", "internal", "interpolate", "intersection",
@@ -71,9 +73,9 @@ const std::vector<std::string_view> kKeywords = {
     "version", "vertex_vectors", "vlength", "vnormalize", "vrotate", "vstr", "vturbulence", "warning",
     "warp", "water_level", "waves", "while", "width", "wood", "wrinkles", "write", "x", "y", "yes", "z",
     "t", "bitwise_and", "bitwise_or", "bitwise_xor", "cutaway_textures", "map_type", "subsurface",
-    "translucency", "mm_per_unit", "albedo", "brick", "noise_generator", "inbound", "outbound",
-    "im_dir", "projection", "pavement", "tiling", "form", "premultiplied", "gamma", "file_gamma",
-    "interior_texture", "stop_at", "ovus", "blur_samples", "hf_gray_16", "max_intersections", "mesh_camera",
+    "translucency", "mm_per_unit", "albedo", "brick", "noise_generator", 
+    "pavement", "tiling", "form", "premultiplied", "gamma", 
+    "interior_texture", "ovus", "blur_samples", "hf_gray_16", "max_intersections", "mesh_camera",
 };
 
 const std::vector<std::string_view> kDirectives = {
