@@ -28,6 +28,7 @@ const char* type_name(const Value& v) {
     case 14: return "macro";
     case 15: return "unsupported feature";
     case 16: return "function";
+    case 17: return "colour map";
   }
   return "value";
 }

@@ -1,19 +1,24 @@
 // Scene statements and objects: camera, light_source, global_settings, background, the primitives,
 // CSG, object { IDENT } and the object modifiers.
 #include "lang/expressions.h"
+#include "lang/patterns.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace solidray {
 
+// lang/primitives.cpp: the parameters of cylinder, cone, disc, torus, quadric, triangle,
+// smooth_triangle, polygon, mesh and mesh2.
+bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node);
+
 namespace {
 
-constexpr std::string_view kSupportedShapes[] = {"sphere", "box", "plane", "union", "merge", "intersection",
-                                                  "difference", "object", "light_source"};
+constexpr std::string_view kSupportedShapes[] = {
+    "sphere", "box", "plane", "cylinder", "cone", "disc", "torus", "quadric", "triangle", "smooth_triangle", "polygon",
+    "mesh", "mesh2", "union", "merge", "intersection", "difference", "object", "light_source"};
 // Shapes POV-Ray has and solidray does not render yet: parsed as balanced blocks.
 constexpr std::string_view kUnsupportedShapes[] = {
-    "cylinder", "cone", "torus", "disc", "triangle", "smooth_triangle", "polygon", "mesh", "mesh2", "quadric",
     "poly", "cubic", "quartic", "lathe", "sor", "prism", "superellipsoid", "blob", "height_field", "isosurface",
     "parametric", "julia_fractal", "text", "bicubic_patch", "sphere_sweep", "ovus", "polynomial"};
 // Object modifiers, for "did you mean".
@@ -129,9 +134,22 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
     if (k.tok.kind == TokenKind::keyword) {
       if (w == "perspective") { c.kind = CameraKind::perspective; continue; }
       if (w == "orthographic") { c.kind = CameraKind::orthographic; continue; }
-      if (w == "fisheye" || w == "ultra_wide_angle" || w == "omnimax" || w == "panoramic" || w == "spherical" ||
-          w == "cylinder" || w == "mesh_camera")
-        fail(k.tok, "camera type '" + std::string(w) + "' is not supported by solidray yet");
+      if (w == "fisheye") { c.kind = CameraKind::fisheye; continue; }
+      if (w == "ultra_wide_angle") { c.kind = CameraKind::ultra_wide_angle; continue; }
+      if (w == "omnimax") { c.kind = CameraKind::omnimax; continue; }
+      if (w == "panoramic") { c.kind = CameraKind::panoramic; continue; }
+      if (w == "spherical") { c.kind = CameraKind::spherical; continue; }
+      if (w == "cylinder") {
+        // cylinder N: POV-Ray's four cylindrical projections.
+        PToken at = peek();
+        const int type = int(parse_float());
+        if (type < 1 || type > 4) fail(at.tok, "cylinder camera type must be 1 to 4, found " + std::to_string(type));
+        const CameraKind kinds[] = {CameraKind::cylinder1, CameraKind::cylinder2, CameraKind::cylinder3,
+                                    CameraKind::cylinder4};
+        c.kind = kinds[type - 1];
+        continue;
+      }
+      if (w == "mesh_camera") fail(k.tok, "camera type 'mesh_camera' is not supported by solidray yet");
       if (w == "location") { c.location = parse_vector(); continue; }
       if (w == "look_at") { c.look_at = parse_vector(); c.has_look_at = true; continue; }
       if (w == "right") { c.right = parse_vector(); c.has_right = true; continue; }
@@ -142,8 +160,15 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         PToken at = peek();
         c.angle = parse_float();
         c.has_angle = true;
-        if (c.angle >= 180.0) fail(at.tok, "camera angle must be less than 180 degrees");
-        if (accept_symbol(",")) parse_float();  // vertical angle of spherical cameras
+        if (c.kind == CameraKind::spherical) {
+          // angle H [, V]: V defaults to half of H.
+          c.h_angle = c.angle;
+          c.v_angle = accept_symbol(",") ? parse_float() : c.angle / 2.0;
+          continue;
+        }
+        const bool planar = c.kind == CameraKind::perspective || c.kind == CameraKind::orthographic;
+        if (c.angle < 0.0) fail(at.tok, "negative camera angle");
+        if (planar && c.angle >= 180.0) fail(at.tok, "camera angle must be less than 180 degrees");
         continue;
       }
       if (w == "aperture" || w == "focal_point" || w == "blur_samples" || w == "confidence" || w == "variance") {
@@ -151,7 +176,7 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
       }
       if (w == "normal") {
         NormalValue n = parse_normal(k);
-        if (n.unsupported) fail(k.tok, "camera 'normal' is not supported by solidray yet");
+        if (n.unsupported || n.has_normal) fail(k.tok, "camera 'normal' is not supported by solidray yet");
         continue;
       }
       unget(k);
@@ -174,6 +199,8 @@ namespace {
 void transform_light(LightDesc& l, const Transform& t) {
   l.position = apply_point(t.m, l.position);
   l.point_at = apply_point(t.m, l.point_at);
+  l.area_axis1 = apply_vector(t.m, l.area_axis1);
+  l.area_axis2 = apply_vector(t.m, l.area_axis2);
 }
 
 }  // namespace
@@ -206,8 +233,41 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         l.color = {c.c[0], c.c[1], c.c[2]};
         continue;
       }
-      if (w == "spotlight") { l.kind = LightKind::spotlight; continue; }
-      if (w == "parallel") { l.kind = LightKind::parallel; continue; }
+      if (w == "spotlight") {
+        l.kind = LightKind::spotlight;
+        l.radius = 30.0, l.falloff = 45.0, l.tightness = 0.0;
+        continue;
+      }
+      if (w == "cylinder") {
+        l.kind = LightKind::cylinder;
+        l.radius = 0.75, l.falloff = 1.0, l.tightness = 0.0, l.parallel = true;
+        continue;
+      }
+      if (w == "area_light") {
+        // area_light <axis1>, <axis2>, size1, size2
+        l.area_light = true;
+        l.area_axis1 = p.parse_vector();
+        p.accept_symbol(",");
+        l.area_axis2 = p.parse_vector();
+        p.accept_symbol(",");
+        l.area_size1 = std::max(1, int(p.parse_float()));
+        p.accept_symbol(",");
+        l.area_size2 = std::max(1, int(p.parse_float()));
+        continue;
+      }
+      if (w == "adaptive") { l.adaptive = std::max(0, int(p.parse_float())); continue; }
+      if (w == "jitter") {
+        p.warn(k.tok, "area light 'jitter' is ignored by solidray (samples stay on the grid, so renders repeat exactly)");
+        continue;
+      }
+      if (w == "circular") { l.circular = true; continue; }
+      if (w == "orient") { l.orient = true; continue; }
+      if (w == "area_illumination") {
+        l.area_illumination = p.parse_bool_optional();
+        if (l.area_illumination) p.fail(k.tok, "'area_illumination' is not supported by solidray yet");
+        continue;
+      }
+      if (w == "parallel") { l.parallel = true; continue; }
       if (w == "shadowless") { l.shadowless = true; continue; }
       if (w == "point_at") { l.point_at = p.parse_vector(); continue; }
       if (w == "radius") { l.radius = p.parse_float(); continue; }
@@ -219,7 +279,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         p.parse_bool_optional();
         continue;
       }
-      if (w == "cylinder" || w == "area_light" || w == "looks_like" || w == "projected_through" || w == "photons")
+      if (w == "looks_like" || w == "projected_through" || w == "photons")
         p.fail(k.tok, "'" + std::string(w) + "' in 'light_source' is not supported by solidray yet");
       p.unget(k);
       Transform t;
@@ -231,7 +291,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
     }
     if (k.tok.kind == TokenKind::end_of_file || p.is_object_keyword(w) || is_text(k, "camera")) p.fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {
-        "color", "spotlight", "parallel", "shadowless", "point_at", "radius", "falloff", "tightness",
+        "color", "spotlight", "cylinder", "parallel", "area_light", "adaptive", "circular", "orient", "shadowless", "point_at", "radius", "falloff", "tightness",
         "fade_distance", "fade_power", "translate", "rotate", "scale", "matrix", "transform"};
     std::string guess = closest_match(w, kItems);
     p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'light_source'" +
@@ -274,11 +334,10 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
       }
       if (w == "normal") {
         NormalValue n = p.parse_normal(k);
-        if (n.unsupported) {
-          auto tex = p.texture_copy(node);
-          tex->unsupported = n.unsupported;
-          node.texture = tex;
-        }
+        auto tex = p.texture_copy(node);
+        if (n.unsupported) tex->unsupported = n.unsupported;
+        tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
+        node.texture = tex;
         continue;
       }
       if (w == "texture") {
@@ -313,6 +372,10 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         continue;
       }
       if (w == "inverse") { node.inverse = !node.inverse; continue; }
+      if (w == "open" && node.geom) {
+        if (auto* c = std::get_if<Cylinder>(&*node.geom)) { c->open = true; continue; }
+        if (auto* c = std::get_if<Cone>(&*node.geom)) { c->open = true; continue; }
+      }
       if (w == "clipped_by" || w == "bounded_by") {
         p.expect_open(k);
         std::vector<ObjectPtr> list;
@@ -353,7 +416,13 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
       }
       if (w == "interior_texture") p.fail(k.tok, "'interior_texture' is not supported by solidray yet");
       p.unget(k);
-      if (p.parse_transform_item(&node.transform)) continue;
+      Transform t;
+      if (p.parse_transform_item(&t)) {
+        // Transforms move the object and the texture written before them.
+        node.transform = then(node.transform, t);
+        node.texture = transform_texture(node.texture, t);
+        continue;
+      }
       p.next();
     }
     if (k.tok.kind == TokenKind::identifier && k.sym && csg && std::holds_alternative<ObjectPtr>(k.sym->data))
@@ -421,6 +490,8 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
     double len = glm::length(n);
     if (len == 0.0) fail(at.tok, "the normal of 'plane' is the zero vector");
     node->geom = Plane{n / len, d};
+  } else if (parse_primitive(*this, keyword, *node)) {
+    // read by parse_primitive
   } else if (w == "union" || w == "merge" || w == "intersection" || w == "difference") {
     // csg = ( "union" | "merge" | "intersection" | "difference" ) "{" { object | object_mod } "}" ;
     Csg c;
@@ -577,7 +648,77 @@ void Parser::parse_statement() {
       parse_default_block();
       return;
     }
-    if (w == "sky_sphere" || w == "fog" || w == "rainbow" || w == "media" || w == "atmosphere") {
+    if (w == "sky_sphere") {
+      // sky_sphere = "sky_sphere" "{" { pigment | "emission" colour | transform } "}" ;
+      expect_open(t);
+      SkySphere sky;
+      for (;;) {
+        PToken k = next();
+        if (is_text(k, "}")) break;
+        if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(t, k);
+        if (is_text(k, "pigment")) {
+          auto pg = parse_pigment(k);
+          if (pg->unsupported)
+            fail(k.tok, describe_unsupported(*pg->unsupported) + " (" + where(pg->unsupported->loc) +
+                            ") is not supported by solidray yet");
+          sky.pigments.push_back(pg->pigment);
+          continue;
+        }
+        if (is_text(k, "emission")) {
+          VecValue c = parse_color();
+          sky.emission = {c.c[0], c.c[1], c.c[2]};
+          continue;
+        }
+        unget(k);
+        Transform tr;
+        if (parse_transform_item(&tr)) {
+          sky.transform = then(sky.transform, tr);
+          continue;
+        }
+        next();
+        if (k.sym) fail(k.tok, "a declared sky_sphere or '" + std::string(k.tok.text) + "' in 'sky_sphere' is not supported by solidray yet");
+        fail(k.tok, "unexpected " + describe(k.tok) + " in 'sky_sphere'");
+      }
+      scene_.sky_sphere = sky;
+      return;
+    }
+    if (w == "fog") {
+      // fog = "fog" "{" { fog_item } "}" ;
+      expect_open(t);
+      Fog fog;
+      for (;;) {
+        PToken k = next();
+        const std::string_view fw = k.tok.text;
+        if (is_text(k, "}")) break;
+        if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(t, k);
+        if (fw == "fog_type") {
+          PToken at = peek();
+          fog.type = int(parse_float());
+          if (fog.type != 1 && fog.type != 2) fail(at.tok, "fog_type must be 1 (constant) or 2 (ground fog)");
+          continue;
+        }
+        if (fw == "distance") { fog.distance = parse_float(); continue; }
+        if (fw == "fog_offset") { fog.offset = parse_float(); continue; }
+        if (fw == "fog_alt") { fog.alt = parse_float(); continue; }
+        if (fw == "up") { fog.up = glm::normalize(parse_vector()); continue; }
+        if (fw == "color" || fw == "colour" || fw == "rgb" || fw == "rgbf" || fw == "rgbt" || fw == "rgbft") {
+          unget(k);
+          VecValue c = parse_color();
+          fog.color = Color{{c.c[0], c.c[1], c.c[2]}, c.c[3], c.c[4]};
+          continue;
+        }
+        if (fw == "turbulence" || fw == "turb_depth" || fw == "octaves" || fw == "omega" || fw == "lambda")
+          fail(k.tok, "fog '" + std::string(fw) + "' is not supported by solidray yet");
+        unget(k);
+        Transform ignored;  // transforms of a fog move its (unsupported) turbulence only
+        if (parse_transform_item(&ignored)) continue;
+        next();
+        fail(k.tok, "unexpected " + describe(k.tok) + " in 'fog'");
+      }
+      scene_.fogs.push_back(fog);
+      return;
+    }
+    if (w == "rainbow" || w == "media" || w == "atmosphere") {
       skip_block(t);
       resync_after_statement();
       fail(t.tok, "'" + std::string(w) + "' is not supported by solidray yet");

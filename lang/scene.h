@@ -3,23 +3,17 @@
 #pragma once
 
 #include "geometry/shapes.h"
+#include "lang/pattern.h"
 
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace solidray {
 
-// A POV-Ray colour: rgb plus filter (coloured transparency) and transmit (plain transparency).
-struct Color {
-  Vec3 rgb{0.0};
-  double filter = 0.0;
-  double transmit = 0.0;
-};
-
-// pigment { ... }; a solid colour for now (patterns extend this). Default: black.
-struct Pigment {
-  Color color;
-};
+// pigment { ... }: a solid colour or a pattern with its colour map (lang/pattern.h).
+using Pigment = PigmentDesc;
 
 // finish { ... } with POV-Ray 3.7 defaults.
 struct Finish {
@@ -53,6 +47,7 @@ struct Interior {
 struct Texture {
   Pigment pigment;
   Finish finish;
+  std::shared_ptr<const NormalDesc> normal;  // a normal { } perturbing the shading normal, or null
 };
 
 // What an object's surface and inside look like: layered textures (first = top) and an interior.
@@ -61,7 +56,19 @@ struct Material {
   Interior interior;
 };
 
-enum class CameraKind { perspective, orthographic };
+enum class CameraKind {
+  perspective,
+  orthographic,
+  fisheye,
+  ultra_wide_angle,
+  omnimax,
+  panoramic,
+  spherical,
+  cylinder1,  // cylinder 1: vertical axis
+  cylinder2,  // cylinder 2: horizontal axis
+  cylinder3,  // cylinder 3: vertical axis, parallel rays across
+  cylinder4,  // cylinder 4: horizontal axis, parallel rays up
+};
 
 // camera { ... } as written; render/camera.h turns it into ray-generation vectors.
 struct CameraDesc {
@@ -72,7 +79,9 @@ struct CameraDesc {
   Vec3 up{0.0, 1.0, 0.0};
   Vec3 sky{0.0, 1.0, 0.0};
   Vec3 look_at{0.0, 0.0, 1.0};
-  double angle = 0.0;  // degrees; used when has_angle
+  double angle = 90.0;     // degrees; POV-Ray's default for the non-perspective projections
+  double h_angle = 360.0;  // spherical: horizontal and vertical field of view
+  double v_angle = 180.0;
   bool has_angle = false;
   bool has_look_at = false;
   bool has_up = false;
@@ -80,29 +89,61 @@ struct CameraDesc {
   Transform transform;  // camera transforms, applied last
 };
 
-enum class LightKind { point, spotlight, parallel };
+enum class LightKind { point, spotlight, cylinder };
 
-// light_source { ... }.
+// light_source { ... }. The `spotlight` keyword sets radius 30, falloff 45 (degrees) and
+// `cylinder` sets radius 0.75, falloff 1 (units), tightness 0 and parallel, as in POV-Ray.
 struct LightDesc {
   LightKind kind = LightKind::point;
   Vec3 position{0.0};
   Vec3 color{1.0};
   Vec3 point_at{0.0, 0.0, 1.0};
-  double radius = 30.0;    // spotlight, degrees
-  double falloff = 45.0;   // spotlight, degrees
-  double tightness = 0.0;  // spotlight
+  double radius = 30.0;
+  double falloff = 45.0;
+  double tightness = 0.0;
+  bool parallel = false;
   double fade_distance = 0.0;
   double fade_power = 0.0;
   bool shadowless = false;
+  // area_light <axis1>, <axis2>, size1, size2 [adaptive N] [jitter] [circular] [orient]
+  bool area_light = false;
+  Vec3 area_axis1{0.0, 0.0, 1.0};
+  Vec3 area_axis2{0.0, 1.0, 0.0};
+  int area_size1 = 1;
+  int area_size2 = 1;
+  int adaptive = 100;  // POV-Ray's default: the full grid
+  bool jitter = false;
+  bool circular = false;
+  bool orient = false;
+  bool area_illumination = false;
 };
 
 // global_settings { ... }.
 struct GlobalSettings {
   double assumed_gamma = 1.0;
+  bool has_assumed_gamma = false;  // without it, #version < 3.7 scenes get no gamma handling
   int max_trace_level = 5;
   double adc_bailout = 1.0 / 255.0;
   Vec3 ambient_light{1.0};
-  bool has_assumed_gamma = false;  // false: not written (a pre-3.7 scene then gets no gamma handling)
+};
+
+// sky_sphere { pigment ... [emission C] transforms }: pigments on the unit sphere of directions,
+// the last one written on top, seen by every ray that hits nothing.
+struct SkySphere {
+  std::vector<PigmentDesc> pigments;
+  Vec3 emission{1.0};
+  Transform transform;
+};
+
+// fog { [fog_type 1|2] distance D color C [fog_offset F] [fog_alt F] [up V] }: constant fog, or
+// ground fog (type 2) whose density falls off above fog_offset along `up`.
+struct Fog {
+  int type = 1;
+  double distance = 0.0;
+  Color color;
+  double offset = 0.0;
+  double alt = 1.0;
+  Vec3 up{0.0, 1.0, 0.0};
 };
 
 // The whole scene.
@@ -111,7 +152,11 @@ struct SceneDesc {
   std::vector<LightDesc> lights;
   std::vector<Material> materials;  // Shape::material indexes this
   ShapeSet shapes;
-  Color background{Vec3(0.0), 0.0, 1.0};  // POV default rgbt <0,0,0,1>: black when composited
+  std::vector<PigmentDesc> pigment_pool;  // the pigments that pigment_map entries name
+  std::vector<NormalDesc> normal_pool;    // the normals that normal_map entries name
+  Color background{Vec3(0.0), 0.0, 1.0};
+  std::optional<SkySphere> sky_sphere;
+  std::vector<Fog> fogs;  // POV default rgbt <0,0,0,1>: black when composited
   GlobalSettings settings;
   double version = 3.7;
   bool has_version = false;  // false: no #version; with no assumed_gamma POV-Ray 3.7 then turns gamma off

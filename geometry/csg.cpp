@@ -1,0 +1,768 @@
+#include "geometry/csg.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace solidray {
+namespace {
+
+// Relative tolerance when deciding whether a transform is a similarity or axis-aligned, so that
+// it can be folded into the primitive's parameters.
+constexpr double kFoldTolerance = 1e-12;
+
+// ---------------------------------------------------------------------------------------------
+// Compilation
+
+// The upper 3x3 of a transform is s·R (a rotation times a uniform scale): returns s, or 0.
+double similarity_scale(const Transform& t) {
+  const Vec3 c0(t.m[0]), c1(t.m[1]), c2(t.m[2]);
+  const double l0 = glm::dot(c0, c0), l1 = glm::dot(c1, c1), l2 = glm::dot(c2, c2);
+  const double tol = kFoldTolerance * l0;
+  if (std::abs(l0 - l1) > tol || std::abs(l0 - l2) > tol) return 0.0;
+  if (std::abs(glm::dot(c0, c1)) > tol || std::abs(glm::dot(c0, c2)) > tol || std::abs(glm::dot(c1, c2)) > tol)
+    return 0.0;
+  return std::sqrt(l0);
+}
+
+// True when the upper 3x3 is diagonal (scales along the axes only).
+bool axis_aligned(const Transform& t) {
+  const double scale = std::abs(t.m[0][0]) + std::abs(t.m[1][1]) + std::abs(t.m[2][2]);
+  for (int c = 0; c < 3; c++)
+    for (int r = 0; r < 3; r++)
+      if (c != r && std::abs(t.m[c][r]) > kFoldTolerance * scale) return false;
+  return true;
+}
+
+// Turns a shape description into a program leaf, folding the transform into the parameters when
+// the result is the same primitive (cheaper: no per-ray transform).
+CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgram& prog) {
+  CsgLeaf leaf;
+  leaf.world_from_object = w;
+  leaf.identity = is_identity(w);
+  auto keep = [&](PrimGeom g) {
+    leaf.geom = std::move(g);
+    return leaf;
+  };
+  auto folded = [&](PrimGeom g) {
+    leaf.geom = std::move(g);
+    leaf.world_from_object = Transform{};
+    leaf.identity = true;
+    return leaf;
+  };
+  const double s = similarity_scale(w);
+  auto point = [&](const Vec3& p) { return apply_point(w.m, p); };
+  return std::visit(
+      [&](const auto& g) -> CsgLeaf {
+        using T = std::decay_t<decltype(g)>;
+        if constexpr (std::is_same_v<T, Sphere>) {
+          if (s > 0.0) return folded(Sphere{point(g.center), g.radius * s});
+          return keep(g);
+        } else if constexpr (std::is_same_v<T, Box>) {
+          const Box sorted{glm::min(g.lo, g.hi), glm::max(g.lo, g.hi)};  // corners in any order
+          if (axis_aligned(w)) {
+            const Vec3 a = point(sorted.lo), b = point(sorted.hi);
+            return folded(Box{glm::min(a, b), glm::max(a, b)});
+          }
+          return keep(sorted);
+        } else if constexpr (std::is_same_v<T, Plane>) {
+          // POV-Ray normalises the normal but keeps the distance: plane{<0,2,0>,1} is y = 1.
+          const double n0 = glm::length(g.normal);
+          if (!(n0 > 0.0)) return keep(g);
+          const Plane unit{g.normal / n0, g.distance};
+          // n·p < d in object space with p = A q + b (A, b: the inverse) is (Aᵀn)·q < d - n·b.
+          const glm::dmat3 a(w.inv);
+          const Vec3 b(w.inv[3]);
+          const Vec3 n = glm::transpose(a) * unit.normal;
+          const double len = glm::length(n);
+          if (!(len > 0.0)) return keep(unit);
+          return folded(Plane{n / len, (unit.distance - glm::dot(unit.normal, b)) / len});
+        } else if constexpr (std::is_same_v<T, Cylinder> || std::is_same_v<T, Cone>) {
+          Cone c;
+          if constexpr (std::is_same_v<T, Cylinder>) c = as_cone(g);
+          else c = g;
+          if (s > 0.0)
+            return folded(Cone{point(c.base), c.base_radius * s, point(c.cap), c.cap_radius * s, c.open});
+          return keep(c);
+        } else if constexpr (std::is_same_v<T, Disc>) {
+          if (s > 0.0)
+            return folded(Disc{point(g.center), apply_vector(w.m, g.normal) / s, g.radius * s, g.hole_radius * s});
+          return keep(g);
+        } else if constexpr (std::is_same_v<T, Triangle>) {
+          return folded(Triangle{point(g.p0), point(g.p1), point(g.p2)});
+        } else if constexpr (std::is_same_v<T, SmoothTriangle>) {
+          return folded(SmoothTriangle{point(g.p0), point(g.p1), point(g.p2), apply_normal(w, g.n0),
+                                       apply_normal(w, g.n1), apply_normal(w, g.n2)});
+        } else if constexpr (std::is_same_v<T, Polygon>) {
+          // An affine map keeps a polygon planar and its even-odd regions, so fold it always.
+          Polygon p;
+          for (const Vec3& v : g.points) p.points.push_back(point(v));
+          return folded(prepare_polygon(p));
+        } else if constexpr (std::is_same_v<T, Mesh>) {
+          // Every instance of a declared mesh shares one prepared copy (and one hierarchy).
+          for (size_t k = 0; k < prog.mesh_shapes.size(); k++)
+            if (prog.mesh_shapes[k] == shape) return keep(MeshRef{int(k)});
+          if (prog.bounds_only) {
+            PreparedMesh m;
+            m.mesh.has_inside_vector = g.has_inside_vector;
+            for (const Vec3& v : g.vertices) m.box = merge(m.box, v);
+            prog.meshes.push_back(std::move(m));
+          } else {
+            prog.meshes.push_back(prepare_mesh(g));
+          }
+          prog.mesh_shapes.push_back(shape);
+          return keep(MeshRef{int(prog.meshes.size()) - 1});
+        } else if constexpr (std::is_same_v<T, Torus> || std::is_same_v<T, Quadric>) {
+          return keep(g);
+        } else {
+          return keep(Sphere{Vec3(0.0), 0.0});  // Csg never reaches here
+        }
+      },
+      geom);
+}
+
+Aabb prim_bounds(const CsgProgram& prog, const PrimGeom& g) {
+  return std::visit(
+      [&](const auto& p) -> Aabb {
+        using T = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, MeshRef>) return bounds(prog.meshes[p.index]);
+        else return bounds(p);
+      },
+      g);
+}
+
+Aabb everything() { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
+
+// The box POV-Ray gives a quadric without cross terms: along an axis with a positive square term
+// the solid is confined when every other axis is too or has no term at all (an ellipsoid is
+// finite, x² + z² < 1 is finite in x and z); anything else is unbounded.
+Aabb quadric_pov_bounds(const Quadric& q) {
+  if (q.mixed != Vec3(0.0)) return everything();
+  double k = -q.constant;  // Σ A_i (x_i - c_i)² <= k with the squares completed
+  for (int i = 0; i < 3; i++) {
+    if (q.squares[i] > 0.0) k += q.linear[i] * q.linear[i] / (4.0 * q.squares[i]);
+    else if (q.squares[i] < 0.0 || q.linear[i] != 0.0) return everything();
+  }
+  Aabb b = everything();
+  if (k < 0.0) return Aabb{};
+  for (int i = 0; i < 3; i++) {
+    if (q.squares[i] <= 0.0) continue;
+    const double c = -q.linear[i] / (2.0 * q.squares[i]), r = std::sqrt(k / q.squares[i]);
+    b.lo[i] = c - r;
+    b.hi[i] = c + r;
+  }
+  return b;
+}
+
+// Box and outer state of an AND of operands (intersection, clipping): outside the box of any
+// operand that is outside there, the AND is outside too.
+void and_bounds(const CsgProgram& prog, const int* ops, int n, Aabb& box, bool& outer) {
+  bool any_false = false;
+  Aabb meet = everything(), all;
+  for (int i = 0; i < n; i++) {
+    const CsgNode& c = prog.nodes[ops[i]];
+    all = merge(all, c.box);
+    if (!c.outer) {
+      any_false = true;
+      meet = intersect_bounds(meet, c.box);
+    }
+  }
+  outer = !any_false;
+  box = any_false ? meet : all;
+  if (n == 0) box = Aabb{}, outer = false;
+}
+
+// Box and outer state of an OR of operands (union, merge).
+void or_bounds(const CsgProgram& prog, const int* ops, int n, Aabb& box, bool& outer, Aabb& surfaces) {
+  bool any_true = false;
+  Aabb all, meet_true = everything();
+  surfaces = Aabb{};
+  for (int i = 0; i < n; i++) {
+    const CsgNode& c = prog.nodes[ops[i]];
+    all = merge(all, c.box);
+    surfaces = merge(surfaces, c.surface_box);
+    if (c.outer) {
+      any_true = true;
+      meet_true = intersect_bounds(meet_true, c.box);
+    }
+  }
+  outer = any_true;
+  // With an operand inside everywhere outside its box, the union can only be outside within the
+  // common part of those boxes; surfaces may lie anywhere their own boxes allow.
+  box = any_true ? merge(meet_true, surfaces) : all;
+}
+
+OperandIndex make_operand_index(const CsgProgram& prog, const std::vector<int>& ops) {
+  OperandIndex index;
+  std::vector<Aabb> boxes;
+  std::vector<int> positions;
+  for (int p = 0; p < int(ops.size()); p++) {
+    const Aabb& b = prog.nodes[ops[p]].box;
+    if (is_empty(b)) continue;  // never active: its inside is constant
+    if (is_unbounded(b)) {
+      index.unbounded.push_back(p);
+    } else {
+      boxes.push_back(b);
+      positions.push_back(p);
+    }
+  }
+  index.bvh = make_bvh(boxes);
+  for (int& item : index.bvh.items) item = positions[item];
+  return index;
+}
+
+std::vector<int> compile_list(const ShapeSet& set, const std::vector<int>& shapes, const Transform& world,
+                              CsgProgram& prog) {
+  std::vector<int> nodes;
+  for (int s : shapes) nodes.push_back(compile_shape(set, s, CompileParent{world}, false, prog));
+  return nodes;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Evaluation
+
+// The coincidence tolerance at t is kCoincidentRel * (scale + |t|): relative to the size of the
+// numbers involved (the origin's coordinates, t·|dir|), in units of t.
+double ray_eps_scale(const Ray& ray) {
+  const double speed = glm::length(ray.dir);
+  const Vec3 o = glm::abs(ray.origin);
+  return (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
+}
+
+// Leaf spans: the primitive's line crossings clipped to the window.
+CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                   uint32_t skip, CsgScratch& sc) {
+  const CsgLeaf& leaf = prog.leaves[n.leaf];
+  const Ray local = leaf.identity ? cr.ray
+                                  : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
+                                        apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+  const bool show = (n.flags & skip) == 0;
+  CsgSpans out;
+  out.begin = out.end = int(sc.events.size());
+  bool state = false;
+  auto add = [&](const Crossing& c) {
+    if (c.t <= lo) {
+      if (c.toggles) state = !state;
+      return;
+    }
+    const bool visible = c.visible && show;
+    if (!visible && !c.toggles) return;
+    if (out.end == out.begin) out.starts_inside = state != n.complement;
+    if (c.toggles) state = !state;
+    sc.events.push_back(
+        CsgEvent{c.t, c.normal, visible ? id : kNoNode, c.face, c.u, c.v, state != n.complement, n.at_boundary});
+    out.end++;
+  };
+  if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
+    const PreparedMesh& mesh = prog.meshes[mr->index];
+    // A solid mesh needs its crossings before the window too, for the parity at its start.
+    const double from = mesh.mesh.has_inside_vector ? -kInfinity : lo;
+    sc.crossings.clear();
+    mesh_crossings(local, mesh, from, hi, [&](const Crossing& c) {
+      sc.crossings.push_back(c);
+      return false;
+    });
+    std::sort(sc.crossings.begin(), sc.crossings.end(), [](const Crossing& a, const Crossing& b) {
+      return a.t < b.t || (a.t == b.t && a.face < b.face);
+    });
+    for (const Crossing& c : sc.crossings) add(c);
+  } else {
+    const LineCrossings lc =
+        std::visit([&](const auto& g) -> LineCrossings {
+          if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return {};
+          else return line_crossings(local, g);
+        }, leaf.geom);
+    state = lc.starts_inside;
+    for (int i = 0; i < lc.count && lc.c[i].t < hi; i++) add(lc.c[i]);
+  }
+  if (out.end == out.begin) out.starts_inside = state != n.complement;
+  return out;
+}
+
+// The sweep that combines operand event lists (inputs[in_begin, in_end)) into the node's list,
+// appended to scratch.events. `total` counts all operands (including inactive ones, whose state
+// is constant and already in `count_in`, the number of operands inside at the window start).
+// With `first_only` (clipping) only input 0 may contribute surfaces.
+//
+// THE COINCIDENT-SURFACE RULE. Events of all operands closer than kCoincidentRel form one
+// cluster: one point of the ray. The inside state just after the cluster comes from the operands'
+// states after it (spans algebra). Which surface shows there follows POV-Ray's filter (union: every
+// surface; merge: not inside any other operand; intersection: inside all others), with "inside"
+// taken as POV-Ray's own inside test *at that point*: an operand with an event in the cluster
+// answers with its surface rule (inside_at: box, plane, torus and open cone surfaces count as
+// inside; sphere, closed cone/cylinder, disc and quadric surfaces as outside; complements flip
+// it, except for planes), the others with their current state. POV-Ray applies the same tests to
+// computed hit points, so it shows the same answer wherever rounding does not move the point off
+// the surface (axis-aligned boxes and planes); where rounding decides (spheres, tori), it speckles
+// and we give its noise-free answer. If several surfaces pass, the operand written first wins.
+// The outcome depends only on which crossings coincide, never on rounding noise, so every pixel
+// of a coincident face gets the same answer. Examples: in difference { box{0,1}
+// box{<0.5,0,0>,1} } the second box's flush faces are shown (as POV-Ray shows them); two boxes
+// sharing a face merge without the inner face; a merge of two identical boxes shows nothing.
+bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int in_end, bool first_only,
+           const CsgRay& cr, CsgScratch& sc) {
+  const bool is_and = op == CsgOp::intersection_op;
+  auto result = [&](int cnt) { return is_and ? cnt == total : cnt > 0; };
+  const int ob = int(sc.order.size());
+  for (int i = in_begin; i < in_end; i++)
+    for (int e = sc.inputs[i].begin; e < sc.inputs[i].end; e++)
+      sc.order.push_back({sc.events[e].t, i - in_begin, e});
+  auto before = [](const detail::OrderKey& a, const detail::OrderKey& b) {
+    return a.t < b.t || (a.t == b.t && a.input < b.input);
+  };
+  const int m = int(sc.order.size());
+  if (m - ob <= 24) {
+    // The usual handful of events: insertion sort beats std::sort's dispatch.
+    for (int i = ob + 1; i < m; i++) {
+      const detail::OrderKey key = sc.order[i];
+      int j = i;
+      for (; j > ob && before(key, sc.order[j - 1]); j--) sc.order[j] = sc.order[j - 1];
+      sc.order[j] = key;
+    }
+  } else {
+    std::sort(sc.order.begin() + ob, sc.order.end(), before);
+  }
+  const double eps_scale = ray_eps_scale(cr.ray);
+  int cnt = count_in;
+  const bool start = result(cnt) != complement;
+  for (int i = ob; i < m;) {
+    const double t0 = sc.order[i].t;
+    const double eps = kCoincidentRel * (eps_scale + std::abs(t0));
+    const int stamp = ++sc.stamp;
+    const int cnt_before = cnt;
+    int cnt_at = cnt;  // operands inside at the cluster's point, by POV-Ray's tests there
+    int j = i;
+    for (; j < m && sc.order[j].t - t0 <= eps; j++) {
+      detail::InputState& in = sc.inputs[in_begin + sc.order[j].input];
+      const CsgEvent& e = sc.events[sc.order[j].event];
+      if (in.stamp != stamp) {
+        in.stamp = stamp;
+        in.at = e.inside_at;
+        cnt_at += int(in.at) - int(in.state);
+      }
+      if (e.inside_after != in.state) cnt += e.inside_after ? 1 : -1;
+      in.state = e.inside_after;
+    }
+    const bool rb = result(cnt_before), ra = result(cnt), r_at = result(cnt_at);
+    // The surviving surface of the lowest operand (then the earliest: the cluster is t-ordered).
+    int best = -1, best_input = 1 << 30;
+    for (int k = i; k < j; k++) {
+      const int input = sc.order[k].input;
+      const CsgEvent& e = sc.events[sc.order[k].event];
+      if (e.leaf_node == kNoNode || (first_only && input != 0) || input >= best_input) continue;
+      const int others_at = cnt_at - int(sc.inputs[in_begin + input].at);
+      const bool keep = op == CsgOp::union_op ? true : is_and ? others_at == total - 1 : others_at == 0;
+      if (keep) best = sc.order[k].event, best_input = input;
+    }
+    if (best >= 0 || rb != ra) {
+      CsgEvent e;
+      if (best >= 0) e = sc.events[best];
+      else e.t = t0;
+      e.inside_after = ra != complement;
+      e.inside_at = r_at != complement;
+      sc.events.push_back(e);
+    }
+    i = j;
+  }
+  sc.order.resize(ob);
+  return start;
+}
+
+// Moves the events [from, end of scratch) down to `base` and returns the spans there.
+CsgSpans settle(CsgScratch& sc, int base, int from, bool start) {
+  const int n = int(sc.events.size()) - from;
+  if (from != base) std::copy(sc.events.begin() + from, sc.events.end(), sc.events.begin() + base);
+  sc.events.resize(base + n);
+  return {start, base, base + n};
+}
+
+CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                      uint32_t skip, CsgScratch& sc) {
+  const int base = int(sc.events.size());
+  if (n.count == 0) return {n.complement, base, base};
+  // Operands whose boxes the ray misses keep their outer state: only the others are evaluated.
+  const int ab = int(sc.active.size());
+  if (n.operand_index >= 0) {
+    const OperandIndex& index = prog.operand_indices[n.operand_index];
+    double t_far = hi;
+    traverse_bvh(index.bvh, cr.box_ray, lo, t_far, [&](int p, double&) {
+      sc.active.push_back(p);
+      return false;
+    });
+    sc.active.insert(sc.active.end(), index.unbounded.begin(), index.unbounded.end());
+    std::sort(sc.active.begin() + ab, sc.active.end());
+  } else {
+    for (int p = 0; p < n.count; p++) sc.active.push_back(p);
+  }
+  const int ib = int(sc.inputs.size());
+  int count_in = n.outer_count;
+  const int na = int(sc.active.size()) - ab;
+  if (na < n.count && n.op != CsgOp::union_op) {
+    // An inactive operand keeps its outer state all along; one that absorbs decides the node.
+    const bool absorbing = n.op == CsgOp::merge_op;
+    int active_absorbing = 0;
+    for (int a = 0; a < na; a++) active_absorbing += prog.nodes[prog.links[n.first + sc.active[ab + a]]].outer == absorbing;
+    const int total_absorbing = absorbing ? n.outer_count : n.count - n.outer_count;
+    if (active_absorbing < total_absorbing) {
+      sc.active.resize(ab);
+      return {absorbing != n.complement, base, base};
+    }
+  }
+  // An operand that is constant along the window and absorbing (outside for an intersection,
+  // inside for a merge, which then hides every other surface) decides the node alone.
+  const bool absorbing_state = n.op == CsgOp::merge_op;
+  const bool can_absorb = n.op != CsgOp::union_op;
+  for (int a = 0; a < na; a++) {
+    const int child = prog.links[n.first + sc.active[ab + a]];
+    const CsgSpans s = evaluate(prog, child, cr, lo, hi, skip, sc);
+    if (can_absorb && s.end == s.begin && s.starts_inside == absorbing_state) {
+      sc.active.resize(ab);
+      sc.inputs.resize(ib);
+      sc.events.resize(base);
+      return {absorbing_state != n.complement, base, base};
+    }
+    count_in += int(s.starts_inside) - int(prog.nodes[child].outer);
+    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, false});
+  }
+  sc.active.resize(ab);
+  const int ie = int(sc.inputs.size());
+  bool start;
+  const int from = int(sc.events.size());
+  if (ie == ib) {
+    const bool is_and = n.op == CsgOp::intersection_op;
+    start = (is_and ? count_in == n.count : count_in > 0) != n.complement;
+  } else {
+    start = sweep(n.op, n.complement, n.count, count_in, ib, ie, false, cr, sc);
+  }
+  sc.inputs.resize(ib);
+  return settle(sc, base, from, start);
+}
+
+// clipped_by: the node's surfaces survive only inside all clip objects, and its inside becomes
+// "inside the node and all clip objects" (POV-Ray's Inside_Object).
+CsgSpans apply_clip(const CsgProgram& prog, const CsgNode& n, CsgSpans x, const CsgRay& cr, double lo, double hi,
+                    CsgScratch& sc) {
+  if (x.end == x.begin && !x.starts_inside) return x;  // nothing to clip and outside everywhere
+  // Input 0 is the node itself (possibly without events); only its surfaces can survive.
+  const int ib = int(sc.inputs.size());
+  int count_in = int(x.starts_inside);
+  sc.inputs.push_back({x.begin, x.end, 0, x.starts_inside, false});
+  for (int k = 0; k < n.clip_count; k++) {
+    const CsgSpans s = evaluate(prog, prog.links[n.clip_first + k], cr, lo, hi, 0, sc);
+    if (s.end == s.begin && !s.starts_inside) {  // outside a clip object all along: nothing left
+      sc.inputs.resize(ib);
+      sc.events.resize(x.begin);
+      return {false, x.begin, x.begin};
+    }
+    count_in += int(s.starts_inside);
+    if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, false});
+  }
+  const int ie = int(sc.inputs.size());
+  const int from = int(sc.events.size());
+  const bool start = sweep(CsgOp::intersection_op, false, 1 + n.clip_count, count_in, ib, ie, true, cr, sc);
+  sc.inputs.resize(ib);
+  return settle(sc, x.begin, from, start);
+}
+
+// bounded_by: POV-Ray skips the object when the ray misses a bound object and starts outside it
+// (every bound object must pass).
+bool ray_in_bound(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                  CsgScratch& sc) {
+  for (int k = 0; k < n.bound_count; k++) {
+    const CsgSpans s = evaluate(prog, prog.links[n.bound_first + k], cr, lo, hi, 0, sc);
+    sc.events.resize(s.begin);
+    if (!s.starts_inside && s.end == s.begin) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, bool complement, CsgProgram& prog) {
+  const Shape& shape = set.shapes[index];
+  const Transform world = then(shape.world_from_object, parent.world);
+  CsgNode node;
+  node.shape = index;
+  node.flags = parent.flags | shape.flags;
+  node.complement = shape.inverse != complement;
+  const bool parity = parent.parity != node.complement;
+  const bool complemented = parent.complemented || node.complement;
+  const CompileParent for_children{world, node.flags, parity, complemented};
+  const int id = int(prog.nodes.size());
+  prog.nodes.push_back(node);
+  if (const Csg* csg = std::get_if<Csg>(&shape.geom)) {
+    node.is_leaf = false;
+    std::vector<int> ops;
+    for (size_t i = 0; i < csg->children.size(); i++) {
+      const bool subtract = csg->op == CsgOp::difference_op && i > 0;
+      ops.push_back(compile_shape(set, csg->children[i], for_children, subtract, prog));
+    }
+    node.op = csg->op == CsgOp::difference_op ? CsgOp::intersection_op : csg->op;
+    // POV-Ray inverts a union into an intersection of inverted children, whose filter is a
+    // merge's; inverting again gives a merge, never a union back. So any complement on the way
+    // from the root makes a union filter like a merge.
+    if (complemented && node.op == CsgOp::union_op) node.op = CsgOp::merge_op;
+    node.first = int(prog.links.size());
+    node.count = int(ops.size());
+    prog.links.insert(prog.links.end(), ops.begin(), ops.end());
+    bool outer = false;
+    if (node.op == CsgOp::intersection_op) {
+      and_bounds(prog, ops.data(), node.count, node.box, outer);
+      Aabb surfaces;
+      for (int c : ops) surfaces = merge(surfaces, prog.nodes[c].surface_box);
+      node.surface_box = intersect_bounds(node.box, surfaces);
+    } else {
+      or_bounds(prog, ops.data(), node.count, node.box, outer, node.surface_box);
+    }
+    node.outer = outer != node.complement;
+    for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
+    // POV-Ray's own box: an intersection's is the meet of its non-inverted operands' boxes, a
+    // union's the join (an inverted CSG gets none: all of space).
+    if (node.complement) {
+      node.pov_box = everything();
+    } else if (node.op == CsgOp::intersection_op) {
+      node.pov_box = everything();
+      for (int c : ops)
+        if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
+    } else {
+      node.pov_box = Aabb{};
+      for (int c : ops) node.pov_box = merge(node.pov_box, prog.nodes[c].pov_box);
+    }
+    if (node.count >= kCsgBvhMinOperands && !prog.bounds_only) {
+      prog.operand_indices.push_back(make_operand_index(prog, ops));
+      node.operand_index = int(prog.operand_indices.size()) - 1;
+    }
+  } else {
+    node.is_leaf = true;
+    node.flip_normal = parity;
+    prog.leaves.push_back(make_leaf(shape.geom, index, world, prog));
+    node.leaf = int(prog.leaves.size()) - 1;
+    const CsgLeaf& leaf = prog.leaves[node.leaf];
+    const Aabb local = prim_bounds(prog, leaf.geom);
+    node.surface_box = leaf.identity ? local : transform_bounds(leaf.world_from_object, local);
+    // A disc's inside is a half-space, not bounded by its surface.
+    node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
+    if (const Quadric* q = std::get_if<Quadric>(&leaf.geom)) {
+      const Aabb local_box = quadric_pov_bounds(*q);
+      node.pov_box = leaf.identity || is_unbounded(local_box) ? local_box
+                                                              : transform_bounds(leaf.world_from_object, local_box);
+    } else if (const Disc* d = std::get_if<Disc>(&leaf.geom)) {
+      // POV-Ray boxes a disc by a square of side 2r in its plane: exactly r along the other axes
+      // when the normal is an axis; otherwise the square's orientation is POV-Ray's own, so take
+      // the largest box any orientation gives (culls no ray that POV-Ray keeps).
+      const Vec3 n = glm::normalize(d->normal);
+      const bool axis = std::abs(std::abs(n.x) + std::abs(n.y) + std::abs(n.z) - 1.0) < 1e-12;
+      const Vec3 e = axis ? (Vec3(1.0) - glm::abs(n)) * d->radius
+                          : glm::sqrt(2.0 * glm::max(Vec3(1.0) - n * n, Vec3(0.0))) * d->radius;
+      const Aabb local_box{d->center - e, d->center + e};
+      node.pov_box = leaf.identity ? local_box : transform_bounds(leaf.world_from_object, local_box);
+    } else {
+      node.pov_box = node.surface_box;
+    }
+    // Triangles, polygons and meshes without inside_vector are never inside, inverted or not
+    // (checked against renders), whatever the complements above: make the leaf's state the
+    // constant that the complements above turn back into "outside".
+    const bool never_inside = std::visit(
+        [&](const auto& g) -> bool {
+          using T = std::decay_t<decltype(g)>;
+          if constexpr (std::is_same_v<T, MeshRef>) return !prog.meshes[g.index].mesh.has_inside_vector;
+          else return std::is_same_v<T, Triangle> || std::is_same_v<T, SmoothTriangle> || std::is_same_v<T, PreparedPolygon>;
+        },
+        leaf.geom);
+    if (never_inside) node.complement = parent.parity;
+    node.outer = node.complement;
+    // POV-Ray's inside tests on the surface itself (checked against renders of merges of two
+    // identical objects: inclusive tests make them vanish, exclusive ones keep them).
+    const bool on_surface_inside = std::visit(
+        [](const auto& g) -> bool {
+          using T = std::decay_t<decltype(g)>;
+          if constexpr (std::is_same_v<T, Box> || std::is_same_v<T, Plane> || std::is_same_v<T, Torus>) return true;
+          else if constexpr (std::is_same_v<T, Cone>) return g.open;
+          else return false;  // sphere, disc, quadric; open surfaces are never inside
+        },
+        leaf.geom);
+    // Inverting flips the answer, except for a plane: POV-Ray inverts it by negating its normal
+    // and distance, so its surface stays inside whatever the complements above it.
+    node.at_boundary = std::holds_alternative<Plane>(leaf.geom) ? !parent.parity
+                                                                 : on_surface_inside != node.complement;
+  }
+  if (!shape.clipped_by.empty()) {
+    // POV-Ray pushes an inversion from above into the object but not into its clip objects:
+    // inverted, a clipped X is (not X) and C, not the complement of (X and C). With an odd
+    // number of complements above, complement X before clipping and the result after, so that
+    // the complements above turn it back into POV-Ray's answer.
+    if (parent.parity) {
+      node.complement = !node.complement;
+      node.outer = !node.outer;
+      node.at_boundary = !node.at_boundary;
+      node.clip_flip = true;
+    }
+    const std::vector<int> clips = compile_list(set, shape.clipped_by, world, prog);
+    node.clip_first = int(prog.links.size());
+    node.clip_count = int(clips.size());
+    prog.links.insert(prog.links.end(), clips.begin(), clips.end());
+    // The clipped node is an AND of itself and its clips for inside and bounds.
+    prog.nodes[id] = node;
+    std::vector<int> all{id};
+    all.insert(all.end(), clips.begin(), clips.end());
+    Aabb box;
+    bool outer;
+    and_bounds(prog, all.data(), int(all.size()), box, outer);
+    for (int c : clips) {
+      if (!prog.nodes[c].outer) node.surface_box = intersect_bounds(node.surface_box, prog.nodes[c].box);
+      if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
+    }
+    node.box = box;
+    node.outer = outer != node.clip_flip;
+  }
+  // POV-Ray's default Remove_Bounds drops bounded_by on everything but CSG objects (checked
+  // against renders: a bounded sphere, box, torus or mesh renders whole).
+  if (!shape.bounded_by.empty() && !(prog.remove_primitive_bounds && node.is_leaf)) {
+    const std::vector<int> bounds_nodes = compile_list(set, shape.bounded_by, world, prog);
+    node.bound_first = int(prog.links.size());
+    node.bound_count = int(bounds_nodes.size());
+    prog.links.insert(prog.links.end(), bounds_nodes.begin(), bounds_nodes.end());
+    // POV-Ray replaces the object's box by the bound's when smaller; rays missing that box miss
+    // the bound (or start inside it, and then meet the box), so this skips nothing it would show.
+    for (int b : bounds_nodes) {
+      const CsgNode& bn = prog.nodes[b];
+      if (bn.outer) continue;
+      node.surface_box = intersect_bounds(node.surface_box, bn.box);
+      node.pov_box = intersect_bounds(node.pov_box, bn.box);
+      if (!node.outer) node.box = intersect_bounds(node.box, bn.box);
+    }
+  }
+  node.unbounded = is_unbounded(node.box) && glm::all(glm::isinf(node.box.lo)) && glm::all(glm::isinf(node.box.hi));
+  prog.nodes[id] = node;
+  return id;
+}
+
+CsgRay make_csg_ray(const Ray& ray) {
+  return CsgRay{ray, make_bvh_ray(ray)};
+}
+
+CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi, uint32_t skip,
+                  CsgScratch& sc) {
+  const CsgNode& n = prog.nodes[id];
+  const int base = int(sc.events.size());
+  if (!n.unbounded && !hit_box(cr.box_ray, n.box, lo, hi)) return {n.outer, base, base};
+  // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
+  if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
+  CsgSpans s = n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
+  if (n.clip_count > 0) {
+    s = apply_clip(prog, n, s, cr, lo, hi, sc);
+    if (n.clip_flip) {
+      s.starts_inside = !s.starts_inside;
+      for (int i = s.begin; i < s.end; i++) {
+        sc.events[i].inside_after = !sc.events[i].inside_after;
+        sc.events[i].inside_at = !sc.events[i].inside_at;
+      }
+    }
+  }
+  return s;
+}
+
+std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi,
+                                        uint32_t skip, CsgScratch& sc, bool any_hit) {
+  const CsgNode& n = prog.nodes[id];
+  if (n.flags & skip) return std::nullopt;
+  if (!hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
+  if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
+    // A plain primitive needs no spans: its first visible crossing is the answer.
+    const CsgLeaf& leaf = prog.leaves[n.leaf];
+    const Ray local = leaf.identity ? cr.ray
+                                    : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
+                                          apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+    if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
+      // Closest hit through the mesh hierarchy, shrinking the search as faces are found.
+      const PreparedMesh& mesh = prog.meshes[mr->index];
+      const BvhRay br = leaf.identity ? cr.box_ray : make_bvh_ray(local);
+      std::optional<CsgEvent> best;
+      double t_far = hi;
+      traverse_bvh(mesh.bvh, br, lo, t_far, [&](int face, double& tf) {
+        const MeshFace& f = mesh.mesh.faces[face];
+        const auto c = triangle_crossing(local, mesh.mesh.vertices[f.v[0]], mesh.mesh.vertices[f.v[1]],
+                                         mesh.mesh.vertices[f.v[2]], lo, tf);
+        if (c) {
+          tf = c->t;
+          best = CsgEvent{c->t, c->normal, id, face, c->u, c->v, false, false};
+        }
+        return best.has_value() && any_hit;
+      });
+      return best;
+    }
+    {
+      const LineCrossings lc = std::visit(
+          [&](const auto& g) -> LineCrossings {
+            if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return {};
+            else return line_crossings(local, g);
+          },
+          leaf.geom);
+      for (int i = 0; i < lc.count; i++) {
+        const Crossing& c = lc.c[i];
+        if (c.visible && c.t > lo && c.t < hi) return CsgEvent{c.t, c.normal, id, c.face, c.u, c.v, false, false};
+      }
+      return std::nullopt;
+    }
+  }
+  const CsgSpans s = evaluate(prog, id, cr, lo, hi, skip, sc);
+  std::optional<CsgEvent> best;
+  for (int i = s.begin; i < s.end; i++) {
+    if (sc.events[i].leaf_node != kNoNode && sc.events[i].t > lo && sc.events[i].t < hi) {
+      best = sc.events[i];
+      break;
+    }
+  }
+  sc.events.resize(s.begin);
+  return best;
+}
+
+bool inside(const CsgProgram& prog, int id, const Vec3& p) {
+  const CsgNode& n = prog.nodes[id];
+  bool in;
+  if (n.is_leaf) {
+    const CsgLeaf& leaf = prog.leaves[n.leaf];
+    const Vec3 q = leaf.identity ? p : apply_point(leaf.world_from_object.inv, p);
+    in = std::visit(
+        [&](const auto& g) -> bool {
+          if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return inside(q, prog.meshes[g.index]);
+          else return inside(q, g);
+        },
+        leaf.geom);
+  } else if (n.op == CsgOp::intersection_op) {
+    in = n.count > 0;
+    for (int k = 0; k < n.count && in; k++) in = inside(prog, prog.links[n.first + k], p);
+  } else {
+    in = false;
+    for (int k = 0; k < n.count && !in; k++) in = inside(prog, prog.links[n.first + k], p);
+  }
+  in = in != n.complement;
+  for (int k = 0; k < n.clip_count && in; k++) in = inside(prog, prog.links[n.clip_first + k], p);
+  return in != n.clip_flip;
+}
+
+void event_normals(const CsgProgram& prog, const CsgEvent& e, Vec3& normal, Vec3& shading) {
+  const CsgNode& n = prog.nodes[e.leaf_node];
+  const CsgLeaf& leaf = prog.leaves[n.leaf];
+  Vec3 ng = e.normal, ns{0.0};
+  bool smooth = false;
+  if (const SmoothTriangle* st = std::get_if<SmoothTriangle>(&leaf.geom)) {
+    ns = shading_normal(*st, e.u, e.v);
+    smooth = true;
+  } else if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
+    ns = shading_normal(prog.meshes[mr->index], e.face, e.u, e.v);
+    smooth = true;
+  }
+  if (!leaf.identity) {
+    ng = apply_normal(leaf.world_from_object, ng);
+    if (smooth) ns = apply_normal(leaf.world_from_object, ns);
+  }
+  const double len = glm::length(ng);
+  normal = len > 0.0 ? ng / len : Vec3(0.0, 1.0, 0.0);
+  shading = smooth ? glm::normalize(ns) : normal;
+  if (n.flip_normal) {
+    normal = -normal;
+    shading = -shading;
+  }
+}
+
+}  // namespace solidray

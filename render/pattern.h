@@ -1,0 +1,62 @@
+// Evaluation of POV-Ray 3.7 patterns, pigments and normal perturbations described in lang/pattern.h.
+// All inputs are world-space points and normals; the pattern's own transform maps them into
+// pattern space. Functions are pure and thread-safe.
+#pragma once
+
+#include <vector>
+
+#include "geometry/math.h"
+#include "lang/pattern.h"
+
+namespace solidray {
+
+// Pattern value at a world point, after POV's order: transforms and warp{} blocks (last written
+// first), classic turbulence, pattern, frequency/phase, wave type. Usually in [0,1]; the colour-list
+// patterns give entry indices (checker/brick 0-1, hexagon 0-2, square 0-3, triangular/cubic 0-5).
+double pattern_value(const PatternDesc& pattern, const Vec3& world_point);
+// The world point mapped into pattern space (transforms, warps, classic turbulence).
+Vec3 pattern_point(const PatternDesc& pattern, const Vec3& world_point);
+// Pattern value at a point already in (warped) pattern space.
+double pattern_value_local(const PatternDesc& pattern, const Vec3& pattern_point);
+
+// Where a pattern value falls in a map (POV's Search_Blend_Map): blend entry `prev` into `cur`
+// with weight `weight` of `cur`; prev == cur (weight 1) outside the map or on an entry.
+struct MapSpan {
+  int prev = 0;
+  int cur = 0;
+  double weight = 1.0;
+};
+
+// Span of `value` in any map whose entries have a `.value` in ascending order (colour, pigment,
+// texture maps); the map must not be empty.
+template <class Entry>
+MapSpan map_span(const std::vector<Entry>& map, double value) {
+  // POV stores map entry values in single precision; rounding them the same way keeps sharp
+  // edges (two entries at one value) exactly where POV puts them.
+  auto at = [&](int i) { return static_cast<double>(static_cast<float>(map[i].value)); };
+  const int last = static_cast<int>(map.size()) - 1;
+  if (value >= at(last)) return {last, last, 1.0};
+  int cur = 0, prev = 0;
+  while (value > at(cur)) prev = cur++;
+  if (value == at(cur) || prev == cur) return {cur, cur, 1.0};
+  return {prev, cur, (value - at(prev)) / (at(cur) - at(prev))};
+}
+
+// Colour looked up in a colour map by value, interpolating rgb, filter and transmit as POV does.
+Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value);
+// Pigment colour at a world point; pigment_map entries index `pool`.
+Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool,
+                       const Vec3& world_point);
+
+// True when any colour the pigment can produce has filter or transmit (POV's HAS_FILTER): the
+// tracer may treat the surface as opaque for shadows and transmission otherwise.
+bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool);
+
+// Perturbed unit normal at a world point, given the unit world normal `n` already flipped to face
+// the incoming ray (POV perturbs after flipping; it skips normals below quality 8).
+Vec3 perturb_normal(const NormalDesc& normal, const Vec3& world_point, const Vec3& n);
+// The same with `normal_map` entries indexing `pool`.
+Vec3 perturb_normal(const NormalDesc& normal, const std::vector<NormalDesc>& pool, const Vec3& world_point,
+                    const Vec3& n);
+
+}  // namespace solidray
