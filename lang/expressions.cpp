@@ -241,6 +241,10 @@ Value ExprParser::vector_literal(const PToken& open) {
     v.c[v.size++] = p.to_float(c, at.tok);
     PToken sep = p.next();
     if (is_text(sep, ">")) break;
+    if (is_text(sep, ",") && p.at_symbol(">")) {  // POV-Ray accepts a trailing comma: <1,2,3,>
+      p.next();
+      break;
+    }
     if (!is_text(sep, ",")) {
       // POV-Ray's commas are optional where the next component can start: <1 2 3> is a vector.
       bool starts = sep.tok.kind == TokenKind::number || sep.tok.kind == TokenKind::identifier ||

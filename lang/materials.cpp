@@ -345,6 +345,7 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
       n.has_normal = true;
       parse_pattern_start(*this, k, n.normal.pattern, nullptr);
       // An optional strength right after the pattern: bumps 0.5.
+      accept_symbol(",");  // "gradient x, 5.6": the comma before the strength is optional
       const PToken after = peek();
       if (after.tok.kind == TokenKind::number || (after.sym && std::holds_alternative<double>(after.sym->data)) ||
           is_text(after, "-") || is_text(after, "("))

@@ -701,7 +701,9 @@ void Parser::parse_statement() {
         if (fw == "fog_offset") { fog.offset = parse_float(); continue; }
         if (fw == "fog_alt") { fog.alt = parse_float(); continue; }
         if (fw == "up") { fog.up = glm::normalize(parse_vector()); continue; }
-        if (fw == "color" || fw == "colour" || fw == "rgb" || fw == "rgbf" || fw == "rgbt" || fw == "rgbft") {
+        // A colour keyword, or a colour identifier / expression such as 'Blue+Gray70'.
+        if (fw == "color" || fw == "colour" || fw == "rgb" || fw == "rgbf" || fw == "rgbt" || fw == "rgbft" ||
+            (k.sym && std::holds_alternative<VecValue>(k.sym->data))) {
           unget(k);
           VecValue c = parse_color();
           fog.color = Color{{c.c[0], c.c[1], c.c[2]}, c.c[3], c.c[4]};

@@ -99,13 +99,22 @@ Mesh parse_mesh(Parser& p) {
 // A counted list "{ n, item, item, ... }" of vectors (vertex_vectors, normal_vectors, uv_vectors).
 std::vector<Vec3> parse_vector_list(Parser& p, const PToken& keyword) {
   p.expect_open(keyword);
-  const int n = int(p.parse_float());
+  // A literal count is read alone: in "14 <-1, ...>" the '<' starts the first vector, not a comparison.
+  const PToken count = p.peek();
+  int n;
+  if (count.tok.kind == TokenKind::number) {
+    p.next();
+    n = int(count.tok.number);
+  } else {
+    n = int(p.parse_float());
+  }
   std::vector<Vec3> list;
   list.reserve(size_t(std::max(0, n)));
   for (int i = 0; i < n; i++) {
     optional_comma(p);
     list.push_back(p.parse_vector());
   }
+  optional_comma(p);  // a trailing comma before '}' is accepted (objects/mesh2.pov has one)
   p.expect_symbol("}", "to close '" + std::string(keyword.tok.text) + "'");
   return list;
 }

@@ -158,3 +158,7 @@ TEST_CASE("functions: min_extent / max_extent match POV-Ray's bounding boxes", "
   CHECK(eval(decl + "vstr(3,max_extent(D),\",\",0,3)") == "1.000,1.000,1.000");
   CHECK(eval(decl + "vstr(3,min_extent(P),\",\",0,0)") == "-10000000000,-10000000000,-10000000000");
 }
+
+TEST_CASE("expressions: a trailing comma in a vector is accepted, as POV-Ray does", "[lang]") {
+  CHECK(vec("<0.2, 0.1, 0.5,>") == "0.200,0.100,0.500");
+}
