@@ -78,6 +78,10 @@ bool parse_condition(Parser& p, const Token& directive) {
 void Parser::handle_directive(const Token& t) {
   const std::string_view d = directive_name(t);
   Token stop;
+  if (d.empty()) {
+    warn(t, "'#' without a directive name is ignored");
+    return;
+  }
   if (d == "declare" || d == "local") {
     PToken name = name_token();
     // #declare deprecated [once] "message" NAME = ...: the note is accepted and not repeated.
@@ -179,8 +183,9 @@ void Parser::handle_directive(const Token& t) {
   if (d == "else" || d == "elseif") {
     if (!conds_.empty() && conds_.back().kind == CondKind::if_true) {
       // The taken branch ended: skip the rest of the #if.
-      skip_conditional(conds_.back().opener, {}, &stop);
-      conds_.pop_back();
+      Token opener = conds_.back().opener;
+      conds_.pop_back();  // first, so a missing '#end' is reported once
+      skip_conditional(opener, {}, &stop);
       return;
     }
     if (!conds_.empty() && conds_.back().kind == CondKind::switch_run && d == "else") return;

@@ -149,6 +149,7 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         c.kind = kinds[type - 1];
         continue;
       }
+      if (w == "mesh_camera") fail(k.tok, "camera type 'mesh_camera' is not supported by solidray yet");
       if (w == "location") { c.location = parse_vector(); continue; }
       if (w == "look_at") { c.look_at = parse_vector(); c.has_look_at = true; continue; }
       if (w == "right") { c.right = parse_vector(); c.has_right = true; continue; }
@@ -553,6 +554,7 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
 // Reports a use of something solidray cannot render: the object itself, a child, or its texture.
 void Parser::check_supported(const ObjectNode& obj, const PToken& at, bool direct) {
   auto report = [&](const Unsupported& u) {
+    resync_after_statement();
     bool same = u.loc.file == at.tok.loc.file && u.loc.offset == at.tok.loc.offset;
     if (direct && same) fail(at.tok, describe_unsupported(u) + " is not supported by solidray yet");
     fail(at.tok, describe_unsupported(u) + " (" + where(u.loc) + ") is not supported by solidray yet",
@@ -701,7 +703,9 @@ void Parser::parse_statement() {
         if (fw == "fog_offset") { fog.offset = parse_float(); continue; }
         if (fw == "fog_alt") { fog.alt = parse_float(); continue; }
         if (fw == "up") { fog.up = glm::normalize(parse_vector()); continue; }
-        if (fw == "color" || fw == "colour" || fw == "rgb" || fw == "rgbf" || fw == "rgbt" || fw == "rgbft") {
+        // A colour keyword, or a colour identifier / expression such as 'Blue+Gray70'.
+        if (fw == "color" || fw == "colour" || fw == "rgb" || fw == "rgbf" || fw == "rgbt" || fw == "rgbft" ||
+            (k.sym && std::holds_alternative<VecValue>(k.sym->data))) {
           unget(k);
           VecValue c = parse_color();
           fog.color = Color{{c.c[0], c.c[1], c.c[2]}, c.c[3], c.c[4]};
@@ -720,8 +724,14 @@ void Parser::parse_statement() {
     }
     if (w == "rainbow" || w == "media" || w == "atmosphere") {
       skip_block(t);
+      resync_after_statement();
       fail(t.tok, "'" + std::string(w) + "' is not supported by solidray yet");
     }
+  }
+  if (is_text(t, "}") && pending_closers_ > 0) {
+    pending_closers_--;  // closes a block an earlier error left open; already reported
+    brace_depth_ = std::max(brace_depth_, 0);
+    return;
   }
   if (is_text(t, ";")) {
     warn(t.tok, "stray ';' ignored");
