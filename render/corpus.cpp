@@ -107,8 +107,9 @@ std::string unsupported_feature(const std::string& log) {
     const size_t open = text.rfind(" (");
     if (open != std::string::npos) text = text.substr(0, open);
   }
-  if (text.size() >= 2 && (text.front() == '\'' || text.front() == '`') && (text.back() == '\'' || text.back() == '`'))
-    text = text.substr(1, text.size() - 2);
+  // Strip the quotes around a single quoted name ('text'), not those of "'a' in 'b'".
+  const bool quoted = text.size() >= 2 && (text.front() == '\'' || text.front() == '`') && text.back() == text.front();
+  if (quoted && text.find(text.front(), 1) == text.size() - 1) text = text.substr(1, text.size() - 2);
   return text.empty() ? "unnamed feature" : text;
 }
 
