@@ -26,17 +26,6 @@ bool in(const std::string_view (&list)[N], std::string_view w) {
   return std::find(std::begin(list), std::end(list), w) != std::end(list);
 }
 
-bool is_color_start(const PToken& t) {
-  std::string_view w = t.tok.text;
-  if (t.tok.kind == TokenKind::keyword)
-    return w == "color" || w == "colour" || w == "rgb" || w == "rgbf" || w == "rgbt" || w == "rgbft" ||
-           w == "srgb" || w == "srgbf" || w == "srgbt" || w == "srgbft" || w == "red" || w == "green" ||
-           w == "blue" || w == "filter" || w == "transmit";
-  if (t.tok.kind == TokenKind::symbol) return w == "<";
-  if (t.tok.kind == TokenKind::number) return true;
-  return t.sym && (std::holds_alternative<VecValue>(t.sym->data) || std::holds_alternative<double>(t.sym->data));
-}
-
 Color to_color(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }
 
 // Skips the rest of a block whose '{' was already read (patterns, maps, warps ...).
@@ -86,7 +75,7 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword,
       skip_rest(*this, keyword);
       return pg;
     }
-    if (is_color_start(k)) {
+    if (starts_colour(k)) {
       // A colour makes the pigment a plain colour, whatever it was.
       pig = Pigment{};
       pig.color = to_color(parse_color());

@@ -45,17 +45,6 @@ int list_size(PatternKind kind) {
   }
 }
 
-bool starts_colour(const PToken& t) {
-  const std::string_view w = t.tok.text;
-  if (t.tok.kind == TokenKind::keyword)
-    return w == "color" || w == "colour" || w == "rgb" || w == "rgbf" || w == "rgbt" || w == "rgbft" ||
-           w == "srgb" || w == "srgbf" || w == "srgbt" || w == "srgbft" || w == "red" || w == "green" ||
-           w == "blue" || w == "filter" || w == "transmit";
-  if (t.tok.kind == TokenKind::symbol) return w == "<";
-  if (t.tok.kind == TokenKind::number) return true;
-  return t.sym && (std::holds_alternative<VecValue>(t.sym->data) || std::holds_alternative<double>(t.sym->data));
-}
-
 Color colour_of(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }
 
 // The POV wave keyword's type, or false.
@@ -159,6 +148,17 @@ void parse_warp(Parser& p, const PToken& keyword, PatternDesc& pat) {
 }
 
 }  // namespace
+
+bool starts_colour(const PToken& t) {
+  const std::string_view w = t.tok.text;
+  if (t.tok.kind == TokenKind::keyword)
+    return w == "color" || w == "colour" || w == "rgb" || w == "rgbf" || w == "rgbt" || w == "rgbft" ||
+           w == "srgb" || w == "srgbf" || w == "srgbt" || w == "srgbft" || w == "red" || w == "green" ||
+           w == "blue" || w == "filter" || w == "transmit";
+  if (t.tok.kind == TokenKind::symbol) return w == "<";
+  if (t.tok.kind == TokenKind::number) return true;
+  return t.sym && (std::holds_alternative<VecValue>(t.sym->data) || std::holds_alternative<double>(t.sym->data));
+}
 
 bool is_supported_pattern(std::string_view w) {
   return std::any_of(std::begin(kPatternNames), std::end(kPatternNames), [&](const auto& n) { return n.name == w; });

@@ -8,6 +8,9 @@
 
 namespace solidray {
 
+// True when the token can start a colour: a colour keyword, '<', a number, or a float or
+// vector identifier.
+bool starts_colour(const PToken& t);
 // True for the pattern keywords solidray evaluates.
 bool is_supported_pattern(std::string_view keyword);
 // True when the token is a pattern keyword solidray evaluates (`square` is not a lexer keyword, so an

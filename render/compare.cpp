@@ -2,6 +2,7 @@
 
 #include "render/cli.h"
 #include "render/image_io.h"
+#include "render/process.h"
 
 #include <algorithm>
 #include <chrono>
@@ -46,29 +47,6 @@ std::string find_on_path(const std::string& name) {
     if (!dir.empty() && access(candidate.c_str(), X_OK) == 0) return candidate.string();
   }
   return "";
-}
-
-// Runs argv in folder cwd with stdout and stderr into log; returns the exit status (-1 if it
-// could not start or was killed).
-int run_process(const std::vector<std::string>& argv, const fs::path& cwd, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid < 0) return -1;
-  if (pid == 0) {
-    FILE* out = std::fopen(log.c_str(), "w");
-    if (out) {
-      dup2(fileno(out), 1);
-      dup2(fileno(out), 2);
-    }
-    if (chdir(cwd.c_str()) != 0) _exit(127);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 // Seconds in "Parse Time: ... (0.123 seconds)" style lines of POV-Ray's statistics, or -1.
@@ -223,9 +201,9 @@ int run_compare(const CompareRequest& request) {
   if (ro.max_trace_level >= 0)
     std::fprintf(stderr, "solidray: warning: --max-depth is not passed to povray (it has no such switch)\n");
 
-  const auto pov_start = std::chrono::steady_clock::now();
-  const int pov_status = run_process(args, scene.parent_path(), out_dir / "povray.log");
-  const double pov_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - pov_start).count();
+  const ChildResult pov = run_child(args, scene.parent_path(), out_dir / "povray.log", kInfinity);
+  const int pov_status = pov.exit_code;
+  const double pov_wall = pov.seconds;
   const std::string pov_log = read_text(out_dir / "povray.log");
   if (pov_status != 0 || !fs::exists(pov_out)) {
     std::fprintf(stderr, "solidray: error: povray failed on '%s' (exit %d); see %s\n", scene.c_str(), pov_status,

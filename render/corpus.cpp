@@ -1,6 +1,7 @@
 #include "render/corpus.h"
 
 #include "render/cli.h"
+#include "render/process.h"
 
 #include <algorithm>
 #include <chrono>
@@ -41,50 +42,6 @@ struct SceneResult {
   std::string detail;  // the blocking feature, the first error line, or the PSNR
   double seconds = 0.0;
 };
-
-// Result of running a child process with a time limit.
-struct ChildResult {
-  int exit_code = -1;  // -1 when killed by a signal or the limit
-  int signal = 0;
-  bool timed_out = false;
-  double seconds = 0.0;
-};
-
-ChildResult run_child(const std::vector<std::string>& argv, const fs::path& log, double limit) {
-  ChildResult result;
-  const auto start = std::chrono::steady_clock::now();
-  const pid_t pid = fork();
-  if (pid < 0) return result;
-  if (pid == 0) {
-    setpgid(0, 0);  // its own group, so that a timeout also ends the povray it started
-    FILE* out = std::fopen(log.c_str(), "w");
-    if (out) {
-      dup2(fileno(out), 1);
-      dup2(fileno(out), 2);
-    }
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  int status = 0;
-  while (true) {
-    const pid_t done = waitpid(pid, &status, WNOHANG);
-    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (done == pid) break;
-    if (result.seconds > limit) {
-      kill(-pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      result.timed_out = true;
-      return result;
-    }
-    usleep(20000);
-  }
-  if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
-  return result;
-}
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path);
@@ -147,7 +104,7 @@ SceneResult run_scene(const CorpusRequest& request, const fs::path& scene, const
   r.path = scene.string();
   fs::create_directories(scene_out);
   const fs::path check_log = scene_out / "check.log";
-  const ChildResult check = run_child({request.self, "check", scene.string()}, check_log, request.time_limit);
+  const ChildResult check = run_child({request.self, "check", scene.string()}, "", check_log, request.time_limit);
   r.seconds = check.seconds;
   const std::string log = read_text(check_log);
   if (check.timed_out) {
@@ -174,7 +131,7 @@ SceneResult run_scene(const CorpusRequest& request, const fs::path& scene, const
   const ChildResult cmp = run_child({request.self, "compare", scene.string(), "--width", std::to_string(request.width),
                                      "--height", std::to_string(request.height), "--threads", "2", "--quiet",
                                      "--out", scene_out.string()},
-                                    compare_log, request.time_limit);
+                                    "", compare_log, request.time_limit);
   r.seconds += cmp.seconds;
   const std::string clog = read_text(compare_log);
   if (cmp.timed_out) {
