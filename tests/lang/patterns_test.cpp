@@ -38,7 +38,8 @@ TEST_CASE("patterns: colour lists fill color_list_map, missing colours from the 
   CHECK(map[0].color.rgb == Vec3(1.0));
   CHECK(map[1].color.rgb == Vec3(0, 1, 0));
   CHECK(map[2].value == 2.0);
-  const auto& sq = layer(parse_sphere("pigment { square rgb 1, rgb 0.5, rgb 0.25, rgb 0 }")).pigment;
+  const SceneDesc square = parse_sphere("pigment { square rgb 1, rgb 0.5, rgb 0.25, rgb 0 }");
+  const auto& sq = layer(square).pigment;
   CHECK(sq.pattern.kind == PatternKind::square);
   REQUIRE(sq.color_map.size() == 4);
   CHECK(sq.color_map[3].color.rgb == Vec3(0.0));
