@@ -494,19 +494,25 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
                     std::to_string(i) + " given",
          {{m.loc, "'" + m.name + "' declared here"}});
   if (!pushback_.empty()) fail(t.tok, "internal: lookahead across a macro call");
-  Frame f;
-  f.kind = FrameKind::macro;
-  f.file = m.file;
-  f.text = sources_.file(m.file).text;
-  f.pos = m.body_begin;
-  f.end = m.body_end;
-  f.scope_depth = scopes_.size();
-  f.cond_depth = conds_.size();
-  f.call_loc = t.tok.loc;
-  f.macro_name = m.name;
+  Frame f = body_frame(FrameKind::macro, m.file, m.body_begin, m.body_end, t.tok.loc, m.name);
   scopes_.push_back(std::move(args));
   macro_depth_++;
   frames_.push_back(f);
+}
+
+Frame Parser::body_frame(FrameKind kind, int file, LexPos begin, uint32_t end, SourceLoc call,
+                         std::string name) const {
+  Frame f;
+  f.kind = kind;
+  f.file = file;
+  f.text = sources_.file(file).text;
+  f.pos = begin;
+  f.end = end;
+  f.scope_depth = scopes_.size();
+  f.cond_depth = conds_.size();
+  f.call_loc = call;
+  f.macro_name = std::move(name);
+  return f;
 }
 
 }  // namespace solidray

@@ -556,16 +556,8 @@ Value Parser::call_function(const PToken& name, const FunctionDef& f) {
   // expression so the caller's operators cannot run into it.
   std::vector<PToken> saved = std::move(pushback_);
   pushback_.clear();
-  Frame fr;
-  fr.kind = FrameKind::function;
-  fr.file = f.file;
-  fr.text = sources_.file(f.file).text;
-  fr.pos = f.body_begin;
-  fr.end = f.body_end;
-  fr.scope_depth = scopes_.size();
-  fr.cond_depth = conds_.size();
-  fr.call_loc = name.tok.loc;
-  fr.macro_name = std::string(name.tok.text);
+  Frame fr = body_frame(FrameKind::function, f.file, f.body_begin, f.body_end, name.tok.loc,
+                        std::string(name.tok.text));
   size_t depth = frames_.size();
   scopes_.push_back(std::move(args));
   function_depth_++;

@@ -214,6 +214,8 @@ class Parser {
   PToken name_token();  // next token without macro expansion or directive processing
   void handle_directive(const Token& t);
   void invoke_macro(const PToken& t, const MacroDef& m);
+  // A frame reading the body [begin, end) of a macro or function in `file`, called at `call`.
+  Frame body_frame(FrameKind kind, int file, LexPos begin, uint32_t end, SourceLoc call, std::string name) const;
   void parse_default_block();
   // function_decl = "function" [ "(" IDENT { "," IDENT } ")" ] "{" body "}" ;  the body is kept, not read
   Value parse_function_decl(const PToken& keyword);

@@ -29,18 +29,13 @@ ChildResult run_child(const std::vector<std::string>& argv, const fs::path& cwd,
     _exit(127);
   }
   int status = 0;
-  if (!(limit < 1e8)) {
-    // No real limit: wait without polling, so that the measured time is exact.
-    waitpid(pid, &status, 0);
-    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
-    if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
-    return result;
-  }
+  // Without a real limit, wait without polling, so that the measured time is exact.
+  const bool poll = limit < 1e8;
   while (true) {
-    const pid_t done = waitpid(pid, &status, WNOHANG);
+    const pid_t done = waitpid(pid, &status, poll ? WNOHANG : 0);
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (done == pid) break;
+    if (done < 0) return result;  // lost the child: no status to report
     if (result.seconds > limit) {
       kill(-pid, SIGKILL);
       waitpid(pid, &status, 0);
