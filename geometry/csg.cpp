@@ -37,16 +37,16 @@ bool axis_aligned(const Transform& t) {
 // the result is the same primitive (cheaper: no per-ray transform).
 CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgram& prog) {
   CsgLeaf leaf;
-  leaf.world_from_object = w;
-  leaf.identity = is_identity(w);
   auto keep = [&](PrimGeom g) {
     leaf.geom = std::move(g);
+    if (!is_identity(w)) {
+      prog.transforms.push_back(w);
+      leaf.transform = int(prog.transforms.size()) - 1;
+    }
     return leaf;
   };
   auto folded = [&](PrimGeom g) {
     leaf.geom = std::move(g);
-    leaf.world_from_object = Transform{};
-    leaf.identity = true;
     return leaf;
   };
   const double s = similarity_scale(w);
@@ -232,9 +232,8 @@ double ray_eps_scale(const Ray& ray) {
 CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
                    uint32_t skip, CsgScratch& sc) {
   const CsgLeaf& leaf = prog.leaves[n.leaf];
-  const Ray local = leaf.identity ? cr.ray
-                                  : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
-                                        apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+  const Transform* w = leaf_transform(prog, leaf);
+  const Ray local = !w ? cr.ray : Ray{apply_point(w->inv, cr.ray.origin), apply_vector(w->inv, cr.ray.dir)};
   const bool show = (n.flags & skip) == 0;
   CsgSpans out;
   out.begin = out.end = int(sc.events.size());
@@ -479,7 +478,7 @@ bool ray_in_bound(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, do
 
 int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, bool complement, CsgProgram& prog) {
   const Shape& shape = set.shapes[index];
-  const Transform world = then(shape.world_from_object, parent.world);
+  const Transform world = then(transform_of(set, shape), parent.world);
   CsgNode node;
   node.shape = index;
   node.flags = parent.flags | shape.flags;
@@ -537,13 +536,15 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     prog.leaves.push_back(make_leaf(shape.geom, index, world, prog));
     node.leaf = int(prog.leaves.size()) - 1;
     const CsgLeaf& leaf = prog.leaves[node.leaf];
+    const Transform* w = leaf_transform(prog, leaf);
+    auto to_world = [&](const Aabb& b) { return w ? transform_bounds(*w, b) : b; };
     const Aabb local = prim_bounds(prog, leaf.geom);
-    node.surface_box = leaf.identity ? local : transform_bounds(leaf.world_from_object, local);
+    node.surface_box = to_world(local);
     // A disc's inside is a half-space, not bounded by its surface.
     node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
     if (const Quadric* q = std::get_if<Quadric>(&leaf.geom)) {
       const Aabb local_box = quadric_pov_bounds(*q);
-      node.pov_box = leaf.identity ? local_box : transform_bounds(leaf.world_from_object, local_box);
+      node.pov_box = to_world(local_box);
     } else if (const Disc* d = std::get_if<Disc>(&leaf.geom)) {
       // POV-Ray boxes a disc by a square of side 2r in its plane: exactly r along the other axes
       // when the normal is an axis; otherwise the square's orientation is POV-Ray's own, so take
@@ -553,7 +554,7 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
       const Vec3 e = axis ? (Vec3(1.0) - glm::abs(n)) * d->radius
                           : glm::sqrt(2.0 * glm::max(Vec3(1.0) - n * n, Vec3(0.0))) * d->radius;
       const Aabb local_box{d->center - e, d->center + e};
-      node.pov_box = leaf.identity ? local_box : transform_bounds(leaf.world_from_object, local_box);
+      node.pov_box = to_world(local_box);
     } else {
       node.pov_box = node.surface_box;
     }
@@ -668,13 +669,12 @@ std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const Cs
   if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
     // A plain primitive needs no spans: its first visible crossing is the answer.
     const CsgLeaf& leaf = prog.leaves[n.leaf];
-    const Ray local = leaf.identity ? cr.ray
-                                    : Ray{apply_point(leaf.world_from_object.inv, cr.ray.origin),
-                                          apply_vector(leaf.world_from_object.inv, cr.ray.dir)};
+    const Transform* w = leaf_transform(prog, leaf);
+    const Ray local = !w ? cr.ray : Ray{apply_point(w->inv, cr.ray.origin), apply_vector(w->inv, cr.ray.dir)};
     if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
       // Closest hit through the mesh hierarchy, shrinking the search as faces are found.
       const PreparedMesh& mesh = prog.meshes[mr->index];
-      const BvhRay br = leaf.identity ? cr.box_ray : make_bvh_ray(local);
+      const BvhRay br = !w ? cr.box_ray : make_bvh_ray(local);
       std::optional<CsgEvent> best;
       double t_far = hi;
       traverse_bvh(mesh.bvh, br, lo, t_far, [&](int face, double& tf) {
@@ -720,7 +720,8 @@ bool inside(const CsgProgram& prog, int id, const Vec3& p) {
   bool in;
   if (n.is_leaf) {
     const CsgLeaf& leaf = prog.leaves[n.leaf];
-    const Vec3 q = leaf.identity ? p : apply_point(leaf.world_from_object.inv, p);
+    const Transform* w = leaf_transform(prog, leaf);
+    const Vec3 q = !w ? p : apply_point(w->inv, p);
     in = std::visit(
         [&](const auto& g) -> bool {
           if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return inside(q, prog.meshes[g.index]);
@@ -751,9 +752,9 @@ void event_normals(const CsgProgram& prog, const CsgEvent& e, Vec3& normal, Vec3
     ns = shading_normal(prog.meshes[mr->index], e.face, e.u, e.v);
     smooth = true;
   }
-  if (!leaf.identity) {
-    ng = apply_normal(leaf.world_from_object, ng);
-    if (smooth) ns = apply_normal(leaf.world_from_object, ns);
+  if (const Transform* w = leaf_transform(prog, leaf)) {
+    ng = apply_normal(*w, ng);
+    if (smooth) ns = apply_normal(*w, ns);
   }
   const double len = glm::length(ng);
   normal = len > 0.0 ? ng / len : Vec3(0.0, 1.0, 0.0);

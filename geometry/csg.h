@@ -38,11 +38,11 @@ struct MeshRef {
 using PrimGeom = std::variant<Sphere, Box, Plane, Cone, Disc, Torus, Quadric, Triangle, SmoothTriangle,
                               PreparedPolygon, MeshRef>;
 
-// A primitive with its composed world transform; `identity` when it was folded into the geometry.
+// A primitive and its composed world transform: an index into CsgProgram::transforms, or
+// kIdentityTransform when there is none or it was folded into the geometry.
 struct CsgLeaf {
   PrimGeom geom;
-  Transform world_from_object;
-  bool identity = true;
+  int transform = kIdentityTransform;
 };
 
 // The operands of a big operation: a hierarchy over the finite ones, the rest always tested.
@@ -79,6 +79,7 @@ struct CsgNode {
 struct CsgProgram {
   std::vector<CsgNode> nodes;
   std::vector<CsgLeaf> leaves;
+  std::vector<Transform> transforms;  // the leaves' world_from_object that did not fold
   std::vector<int> links;
   std::vector<PreparedMesh> meshes;
   std::vector<int> mesh_shapes;  // the ShapeSet shape of each prepared mesh (instances share it)
@@ -86,6 +87,11 @@ struct CsgProgram {
   bool bounds_only = false;      // compile for bounds: meshes get no hierarchy
   bool remove_primitive_bounds = true;  // POV-Ray's Remove_Bounds: ignore bounded_by on primitives
 };
+
+// A leaf's world_from_object, or null when it is the identity.
+inline const Transform* leaf_transform(const CsgProgram& program, const CsgLeaf& leaf) {
+  return leaf.transform == kIdentityTransform ? nullptr : &program.transforms[leaf.transform];
+}
 
 // One event along a ray: where a node's inside state may change and/or a surface lies.
 struct CsgEvent {

@@ -9,7 +9,7 @@ void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t
   const Shape& shape = set.shapes[index];
   const Csg* csg = std::get_if<Csg>(&shape.geom);
   if (csg && csg->op == CsgOp::union_op && !shape.inverse && shape.clipped_by.empty() && shape.bounded_by.empty()) {
-    const Transform world = then(shape.world_from_object, parent);
+    const Transform world = then(transform_of(set, shape), parent);
     for (int child : csg->children) add_items(set, child, world, flags | shape.flags, geo);
     return;
   }
@@ -50,9 +50,14 @@ SceneGeometry build_geometry(ShapeSet set) { return build_geometry(std::move(set
 SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   SceneGeometry geo;
   geo.program.remove_primitive_bounds = options.remove_bounds;
-  geo.world_bounds.reserve(set.shapes.size());
-  for (int i = 0; i < int(set.shapes.size()); i++) geo.world_bounds.push_back(shape_bounds(set, i));
+  // Each shape becomes one node, so grow the big arrays once (doubling would hold two copies).
+  geo.program.nodes.reserve(set.shapes.size());
+  geo.program.leaves.reserve(set.shapes.size());
+  geo.items.reserve(set.roots.size());
   for (int root : set.roots) add_items(set, root, Transform{}, 0, geo);
+  geo.shape_materials.reserve(set.shapes.size());
+  for (const Shape& shape : set.shapes) geo.shape_materials.push_back(shape.material);
+  set = ShapeSet{};  // all compiled: the hierarchy below needs the room more
   std::vector<Aabb> boxes;
   std::vector<int> finite;
   for (int i = 0; i < int(geo.items.size()); i++) {
@@ -67,7 +72,6 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   }
   geo.bvh = make_bvh(boxes);
   for (int& item : geo.bvh.items) item = finite[item];
-  geo.set = std::move(set);
   return geo;
 }
 

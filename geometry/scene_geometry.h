@@ -23,10 +23,10 @@ struct Hit {
 };
 
 // Geometry prepared for ray queries. Built once, then read-only and shared by all threads.
+// The shape set itself is not kept: only what the renderer asks of a hit shape.
 struct SceneGeometry {
-  ShapeSet set;
-  std::vector<Aabb> world_bounds;  // per shape, its own transform only (infinite for planes)
-  CsgProgram program;              // the compiled shapes
+  std::vector<int> shape_materials;  // Shape::material of every shape, by Hit::shape
+  CsgProgram program;                // the compiled shapes
   std::vector<int> items;          // top-level program nodes (top-level unions dissolved)
   Bvh bvh;                         // over the items with finite bounds (items indices)
   std::vector<int> unbounded;      // items with infinite bounds (planes, quadrics), tested always
@@ -47,7 +47,7 @@ struct GeometryOptions {
   bool remove_bounds = true;  // Remove_Bounds (+UR, on by default): bounded_by on primitives is ignored
 };
 
-// Prepares a shape set for queries.
+// Prepares a shape set for queries (freeing the set once it is compiled, before the hierarchy is built).
 SceneGeometry build_geometry(ShapeSet set);
 // The same with explicit options.
 SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options);

@@ -13,6 +13,7 @@ namespace solidray {
 constexpr int kNoShape = -1;
 constexpr int kNoMaterial = -1;
 constexpr int kNoNormal = -1;  // a mesh face without per-vertex normals
+constexpr int kIdentityTransform = -1;  // no transform (an index into ShapeSet::transforms otherwise)
 
 // sphere { center, radius }
 struct Sphere {
@@ -132,7 +133,7 @@ enum ShapeFlags : uint32_t {
 // the clip only change the owner. Flags and `inverse` of a CSG node apply to all of its children.
 struct Shape {
   ShapeGeom geom;
-  Transform world_from_object;
+  int transform = kIdentityTransform;  // world_from_object, in ShapeSet::transforms (see transform_of)
   bool inverse = false;
   int material = kNoMaterial;  // opaque to geometry: an index the renderer understands
   uint32_t flags = 0;
@@ -141,10 +142,17 @@ struct Shape {
                                 // default, as POV-Ray's Remove_Bounds; see GeometryOptions)
 };
 
-// All nodes of a scene and the top-level objects among them.
+// All nodes of a scene, the top-level objects among them, and the transforms that are not the
+// identity (kept apart: most shapes of a big scene have none).
 struct ShapeSet {
   std::vector<Shape> shapes;
   std::vector<int> roots;
+  std::vector<Transform> transforms;
 };
+
+// A shape's world_from_object.
+const Transform& transform_of(const ShapeSet& set, const Shape& shape);
+// Sets shape `index`'s world_from_object.
+void set_transform(ShapeSet& set, int index, const Transform& t);
 
 }  // namespace solidray

@@ -7,9 +7,8 @@
 
 namespace solidray {
 
-namespace {
-
-struct Builder {
+// Builder state that lives from the first top-level object to the last.
+struct SceneBuilder {
   SceneDesc& scene;
   // Material per (texture, interior) so shared textures share a Material; the textures are kept
   // alive here because the parse trees are freed while building (a freed address could be reused).
@@ -35,11 +34,11 @@ struct Builder {
   int material_for(const std::shared_ptr<const TextureValue>& tex, const ObjectNode* interior_owner) {
     // Fast path: most objects use the default interior; the texture remembers its Material.
     if (!interior_owner) {
-      if (tex->material < 0) {
+      if (tex->material.index < 0) {
         scene.materials.push_back(Material{tex->layers, Interior{}});
-        tex->material = static_cast<int>(scene.materials.size()) - 1;
+        tex->material.index = static_cast<int>(scene.materials.size()) - 1;
       }
-      return tex->material;
+      return tex->material.index;
     }
     Interior in = interior_owner ? *interior_owner->interior : Interior{};
     Key key{tex.get(), interior_owner != nullptr, in.ior, in.fade_distance, in.fade_power, in.fade_color};
@@ -72,7 +71,6 @@ struct Builder {
     const ObjectNode* interior = n.interior ? &n : inherited_interior;
     Shape s;
     s.geom = *n.geom;
-    s.world_from_object = n.transform;
     s.inverse = n.inverse;
     s.flags = n.flags;
     s.material = material_for(tex, interior);
@@ -95,9 +93,13 @@ struct Builder {
     s.clipped_by = clips;
     s.bounded_by = bounds;
     scene.shapes.shapes.push_back(std::move(s));
-    return static_cast<int>(scene.shapes.shapes.size()) - 1;
+    const int id = static_cast<int>(scene.shapes.shapes.size()) - 1;
+    set_transform(scene.shapes, id, n.transform);
+    return id;
   }
 };
+
+namespace {
 
 // POV-Ray applies global_settings' noise_generator (unless a pattern names its own) and
 // number_of_waves to every pattern, wherever global_settings stands in the file.
@@ -126,15 +128,14 @@ void apply_global_pattern_settings(SceneDesc& scene) {
 
 }  // namespace
 
+void Parser::emit_root(const ObjectNode& obj) {
+  if (!builder_) builder_ = std::make_shared<SceneBuilder>(SceneBuilder{scene_, {}, {}});
+  const int id = builder_->emit(obj, default_texture_, nullptr, Transform{});
+  if (id != kNoShape) scene_.shapes.roots.push_back(id);
+}
+
 void Parser::build_scene() {
-  Builder b{scene_, {}, {}};
-  scene_.shapes.shapes.reserve(roots_.size());
-  for (size_t i = 0; i < roots_.size(); i++) {
-    int id = b.emit(*roots_[i], root_default_textures_[i], nullptr, Transform{});
-    if (id != kNoShape) scene_.shapes.roots.push_back(id);
-    // Free each tree once emitted, so the parse tree and the scene are not both at full size.
-    roots_[i].reset();
-  }
+  builder_.reset();
   scene_.version = version_;
   apply_global_pattern_settings(scene_);
 }

@@ -569,8 +569,7 @@ void Parser::check_supported(const ObjectNode& obj, const PToken& at, bool direc
 
 void Parser::add_root(ObjectPtr obj, const PToken& at) {
   check_supported(*obj, at, true);
-  roots_.push_back(std::move(obj));
-  root_default_textures_.push_back(default_texture_);
+  emit_root(*obj);
 }
 
 // global_settings = "global_settings" "{" { setting } "}" ;

@@ -24,6 +24,8 @@
 
 namespace solidray {
 
+struct SceneBuilder;
+
 // Thrown after an error has been reported: unwinds to the statement loop, which resynchronises.
 struct ParseAbort {};
 // Thrown when parsing must end now (#error, a limit, too many errors).
@@ -186,10 +188,10 @@ class Parser {
   bool resync_here_ = false;  // the failing token was given back: resume right at it
   int pending_closers_ = 0;   // '}' of blocks left open by an error, ignored when they arrive
 
-  // The scene under construction.
+  // The scene under construction: each top-level object goes into it as soon as it is parsed,
+  // so the parse trees of a million objects never exist at once.
   SceneDesc scene_;
-  std::vector<ObjectPtr> roots_;
-  std::vector<std::shared_ptr<const TextureValue>> root_default_textures_;
+  std::shared_ptr<SceneBuilder> builder_;  // shared_ptr: the type is complete in builder.cpp only
   std::shared_ptr<const TextureValue> default_texture_;
   double version_ = 3.7;
   bool has_version_ = false;
@@ -239,6 +241,10 @@ class Parser {
   }
   void add_root(ObjectPtr obj, const PToken& at);
   void check_supported(const ObjectNode& obj, const PToken& at, bool direct);
+  // Puts a top-level object (and the lights in it) into the scene, with the #default texture in
+  // force where it was written (builder.cpp).
+  void emit_root(const ObjectNode& obj);
+  // Finishes the scene after the last statement (builder.cpp).
   void build_scene();
   uint32_t& rand_stream(double id, const Token& at);
   std::shared_ptr<TextureValue> texture_copy(const ObjectNode& node) const;

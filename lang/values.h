@@ -41,12 +41,19 @@ struct PigmentValue {
 };
 
 // texture { ... } (one or more layers, first = top).
+// The builder's cache on a texture: the Material made from it with the default interior. A copy
+// of a texture is a new texture (it may be changed), so copying gives an empty cache.
+struct MaterialCache {
+  mutable int index = -1;
+  MaterialCache() = default;
+  MaterialCache(const MaterialCache&) {}
+  MaterialCache& operator=(const MaterialCache&) { return *this; }
+};
+
 struct TextureValue {
   std::vector<Texture> layers{Texture{}};
   std::optional<Unsupported> unsupported;
-  // Builder cache: the Material made from this texture with the default interior. Only the builder
-  // sets it, after parsing, so copies made while parsing always start at -1.
-  mutable int material = -1;
+  MaterialCache material;
 };
 
 // normal { ... }: a pattern perturbing the shading normal (has_normal), or nothing.

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace solidray {
@@ -14,6 +15,13 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The largest resident set of the process so far, in bytes.
+uint64_t peak_memory() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return uint64_t(usage.ru_maxrss) * 1024;
 }
 
 // Parses the scene and prints its diagnostics; the scene is absent when it had errors.
@@ -43,13 +51,15 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
                "  pixels         %s  samples %s (%.2f per pixel)\n"
                "  rays           camera %s  shadow %s  reflected %s  refracted %s  transmitted %s\n"
                "  max level      %d/%d  adc saves %s\n"
-               "  time           parse %.3f s  build %.3f s  render %.3f s (%d threads)  write %.3f s  total %.3f s\n",
-               rs.geometry.set.shapes.size(), scene.lights.size(), format_count(stats.pixels).c_str(),
+               "  time           parse %.3f s  build %.3f s  render %.3f s (%d threads)  write %.3f s  total %.3f s\n"
+               "  peak memory    %.1f MB after parse, %.1f MB after build, %.1f MB at the end\n",
+               rs.geometry.shape_materials.size(), scene.lights.size(), format_count(stats.pixels).c_str(),
                format_count(stats.samples).c_str(), stats.pixels ? double(stats.samples) / stats.pixels : 0.0,
                format_count(r.camera_rays).c_str(), format_count(r.shadow_rays).c_str(),
                format_count(r.reflected_rays).c_str(), format_count(r.refracted_rays).c_str(),
                format_count(r.transmitted_rays).c_str(), r.max_level, scene.settings.max_trace_level,
-               format_count(r.adc_saves).c_str(), t.parse, t.build, t.render, stats.threads, t.write, t.total);
+               format_count(r.adc_saves).c_str(), t.parse, t.build, t.render, stats.threads, t.write, t.total,
+               t.peak_after_parse / 1e6, t.peak_after_build / 1e6, t.peak / 1e6);
 }
 
 }  // namespace
@@ -68,11 +78,13 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   parse.image_height = request.render.height;
   std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse);
   times.parse = seconds_since(start);
+  times.peak_after_parse = peak_memory();
   if (!desc) return kExitSceneError;
 
   Clock::time_point phase = Clock::now();
   const RenderScene scene = make_render_scene(std::move(*desc));
   times.build = seconds_since(phase);
+  times.peak_after_build = peak_memory();
 
   phase = Clock::now();
   ProgressFn progress;
@@ -98,6 +110,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   const std::string error = write_image(image, request.output_path);
   times.write = seconds_since(phase);
   times.total = seconds_since(start);
+  times.peak = peak_memory();
   if (!error.empty()) {
     std::fprintf(stderr, "solidray: error: %s\n", error.c_str());
     return kExitIoError;

@@ -4,17 +4,22 @@
 #include "lang/parser.h"
 #include "render/renderer.h"
 
+#include <cstdint>
 #include <string>
 
 namespace solidray {
 
-// Wall-clock seconds of each phase.
+// Wall-clock seconds of each phase, and the peak resident memory in bytes after the parse, after
+// the build and at the end.
 struct SessionTimes {
   double parse = 0.0;
   double build = 0.0;
   double render = 0.0;
   double write = 0.0;
   double total = 0.0;
+  uint64_t peak_after_parse = 0;
+  uint64_t peak_after_build = 0;
+  uint64_t peak = 0;
 };
 
 // What to render and where.

@@ -166,7 +166,7 @@ class Tracer {
       const std::optional<Hit> hit = intersect(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance,
                                                kNoShadow, ctx_.scratch);
       if (!hit) return color;
-      const int material = scene_.geometry.set.shapes[hit->shape].material;
+      const int material = scene_.geometry.shape_materials[hit->shape];
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
       for (const Texture& layer : desc_.materials[material].layers) {
         const Color c = pigment_at(layer.pigment, desc_.pigment_pool, hit->point);
@@ -322,7 +322,7 @@ class Tracer {
   }
 
   Vec3 shade(const Ray& ray, const Hit& hit, RayKind kind, int level, double weight) {
-    const int material_index = scene_.geometry.set.shapes[hit.shape].material;
+    const int material_index = scene_.geometry.shape_materials[hit.shape];
     static const Material kDefaultMaterial;
     const Material& material = material_index >= 0 ? desc_.materials[material_index] : kDefaultMaterial;
     const Vec3 d = ray.dir;

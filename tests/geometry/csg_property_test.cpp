@@ -142,8 +142,7 @@ TEST_CASE("scene property: BVH closest hit equals a brute-force loop, occluded a
     ShapeSet set;
     for (int i = 0; i < 120; i++) {
       const int id = random_tree(set, rng, i % 3, true);
-      set.shapes[id].world_from_object =
-          then(set.shapes[id].world_from_object, translation(rand_point(rng, 10)));
+      set_transform(set, id, then(transform_of(set, set.shapes[id]), translation(rand_point(rng, 10))));
       set.roots.push_back(id);
     }
     const SceneGeometry geo = build_geometry(set);
@@ -180,14 +179,14 @@ TEST_CASE("scene property: every hit lies in its object's bounds", "[geometry]")
   for (int scene = 0; scene < 100; scene++) {
     ShapeSet set;
     const int root = random_tree(set, rng, 2, true);
+    // The exact bounds of the root (POV-Ray's culling box may be smaller: a ray through it can
+    // meet a surface outside it, e.g. a disc's half-space in an intersection).
+    const Aabb b = shape_bounds(set, root);
     const SceneGeometry geo = build_root(set, root);
     for (int r = 0; r < 50; r++) {
       const Ray ray = random_ray(rng);
       const auto h = intersect(geo, ray, kMinIsectDepth, kInfinity);
       if (!h) continue;
-      // The exact bounds of the root (POV-Ray's culling box may be smaller: a ray through it can
-      // meet a surface outside it, e.g. a disc's half-space in an intersection).
-      const Aabb& b = geo.world_bounds[root];
       CHECK((is_unbounded(b) || (glm::all(glm::greaterThanEqual(h->point, b.lo - Vec3(1e-9))) &&
                                  glm::all(glm::lessThanEqual(h->point, b.hi + Vec3(1e-9))))));
     }

@@ -186,7 +186,7 @@ TEST_CASE("csg: transforms compose parent then child", "[geometry]") {
   ShapeSet set;
   const int sph = add(set, Sphere{{0, 0, 0}, 1}, translation({1, 0, 0}));
   const int u = add_csg(set, CsgOp::intersection_op, {sph, add(set, Box{{-5, -5, -5}, {5, 5, 5}})});
-  set.shapes[u].world_from_object = translation({0, 3, 0});
+  set_transform(set, u, translation({0, 3, 0}));
   const auto h = intersect(build_root(set, u), Ray{{1, 3, 5}, {0, 0, -1}}, kMinIsectDepth, kInfinity);
   REQUIRE(h);
   CHECK(h->point.z == Approx(1));

@@ -97,7 +97,7 @@ std::string to_pov(const ShapeSet& set, int index, bool clip = false) {
     for (int c : sh.bounded_by) o << to_pov(set, c, true);
     o << "}";
   }
-  if (!is_identity(sh.world_from_object)) o << matrix(sh.world_from_object);
+  if (!is_identity(transform_of(set, sh))) o << matrix(transform_of(set, sh));
   o << "}";
   return o.str();
 }
@@ -207,7 +207,7 @@ std::vector<Case> cases() {
                   const int i = add_csg(s, CsgOp::intersection_op, {add(s, Sphere{{0, 0, 0}, 1.4}), add(s, Box{{-1, -1, -1}, {1, 1, 1}})});
                   s.roots = {add_csg(s, CsgOp::difference_op, {i, add(s, Cylinder{{0, -2, 0}, {0, 2, 0}, 0.5, false}),
                                                                add(s, Cylinder{{-2, 0, 0}, {2, 0, 0}, 0.5, false})})};
-                  s.shapes[s.roots[0]].world_from_object = rotation({20, 30, 0});
+                  set_transform(s, s.roots[0], rotation({20, 30, 0}));
                   return s;
                 }));
   // POV-Ray speckles on this one (about 0.25 % of pixels, the cutter's faces flush with the cube's
@@ -216,7 +216,7 @@ std::vector<Case> cases() {
                   ShapeSet s;
                   s.roots = {add_csg(s, CsgOp::difference_op, {add(s, Box{{0, 0, 0}, {1, 1, 1}}), add(s, Box{{0.5, 0, 0}, {1, 1, 1}}),
                                                                add(s, Box{{0.2, 0.2, -1}, {0.4, 0.4, 0}})})};
-                  s.shapes[s.roots[0]].world_from_object = translation({-0.5, -0.5, -0.5});
+                  set_transform(s, s.roots[0], translation({-0.5, -0.5, -0.5}));
                   return s;
                 }, Camera{{3, 2, -3}, {0, 0, 0}}));
   cs.push_back(make_case("coincident_merge_and_union", [] {
@@ -245,8 +245,8 @@ std::vector<Case> cases() {
                   s.shapes[inner].inverse = true;
                   const int i = add_csg(s, CsgOp::intersection_op, {add(s, Box{{-1, -1, -1}, {1, 1, 1}}), sp});
                   s.roots = {i, add_csg(s, CsgOp::intersection_op, {add(s, Box{{-1.2, -0.5, -0.5}, {1.2, 0.5, 0.5}}), inner})};
-                  s.shapes[s.roots[1]].world_from_object = translation({0, 2, 0});
-                  s.shapes[i].world_from_object = rotation({0, 30, 0});
+                  set_transform(s, s.roots[1], translation({0, 2, 0}));
+                  set_transform(s, i, rotation({0, 30, 0}));
                   return s;
                 }, Camera{{1, 2, -6}, {0, 0.8, 0}}));
   cs.push_back(make_case("clipped_and_bounded", [] {
@@ -278,10 +278,10 @@ std::vector<Case> cases() {
                   const int p = add(s, poly);
                   const int q = add(s, Quadric{{1, 4, 1}, {0, 0, 0}, {0, 0, 0}, -1});
                   const int qi = add_csg(s, CsgOp::intersection_op, {q, add(s, Box{{-0.5, -1, -2}, {2, 1, 2}})});
-                  s.shapes[qi].world_from_object = translation({1.2, 0.8, 0});
+                  set_transform(s, qi, translation({1.2, 0.8, 0}));
                   const int m = add(s, octahedron_mesh(0.9));
                   const int md = add_csg(s, CsgOp::difference_op, {m, add(s, Sphere{{0.4, 0.4, -0.4}, 0.5})});
-                  s.shapes[md].world_from_object = translation({1, -0.9, -0.5});
+                  set_transform(s, md, translation({1, -0.9, -0.5}));
                   s.roots = {p, qi, md};
                   return s;
                 }));
@@ -361,9 +361,9 @@ TEST_CASE("pov: minimise a mismatching random scene", "[.povmin]") {
         t.shapes[k].clipped_by.clear();
         tries.push_back(t);
       }
-      if (!is_identity(sh.world_from_object)) {
+      if (!is_identity(transform_of(s, sh))) {
         ShapeSet t = s;
-        t.shapes[k].world_from_object = Transform{};
+        set_transform(t, k, Transform{});
         tries.push_back(t);
       }
     }

@@ -12,8 +12,8 @@ namespace solidray::test {
 inline int add(ShapeSet& set, ShapeGeom geom, Transform t = {}) {
   Shape s;
   s.geom = std::move(geom);
-  s.world_from_object = t;
   set.shapes.push_back(std::move(s));
+  set_transform(set, int(set.shapes.size()) - 1, t);
   return int(set.shapes.size()) - 1;
 }
 
@@ -122,7 +122,7 @@ inline int random_tree(ShapeSet& set, std::mt19937_64& rng, int depth, bool allo
   for (int i = 0; i < n; i++) ops.push_back(random_tree(set, rng, depth - 1, allow_open));
   const int id = add_csg(set, op, ops);
   if (rng() % 6 == 0) set.shapes[id].inverse = true;
-  if (rng() % 5 == 0) set.shapes[id].world_from_object = rotation({uniform(rng, 0, 90), uniform(rng, 0, 90), 0});
+  if (rng() % 5 == 0) set_transform(set, id, rotation({uniform(rng, 0, 90), uniform(rng, 0, 90), 0}));
   return id;
 }
 

@@ -76,7 +76,7 @@ TEST_CASE("scene: mesh instances share one prepared mesh; smooth triangles repor
   const int m = add(set, mesh);
   const int i1 = add_csg(set, CsgOp::union_op, {m});
   const int i2 = add_csg(set, CsgOp::union_op, {m});
-  set.shapes[i2].world_from_object = translation({5, 0, 0});
+  set_transform(set, i2, translation({5, 0, 0}));
   set.roots = {i1, i2};
   const SceneGeometry geo = build_geometry(set);
   CHECK(geo.program.meshes.size() == 1);

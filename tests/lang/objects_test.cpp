@@ -36,7 +36,7 @@ TEST_CASE("objects: clipped_by shapes are stored in the owner's object space", "
   const Shape& clip = s.shapes.shapes[sph.clipped_by[0]];
   CHECK(std::holds_alternative<Box>(clip.geom));
   // The clip box sits at the world origin before the later translate: owner o clip = translate(0,2,0).
-  Vec3 world = apply_point(sph.world_from_object.m, apply_point(clip.world_from_object.m, Vec3(0)));
+  Vec3 world = apply_point(transform_of(s.shapes, sph).m, apply_point(transform_of(s.shapes, clip).m, Vec3(0)));
   CHECK(world.x == Approx(0).margin(1e-12));
   CHECK(world.y == Approx(2));
   CHECK(std::find(s.shapes.roots.begin(), s.shapes.roots.end(), sph.clipped_by[0]) == s.shapes.roots.end());
@@ -58,10 +58,10 @@ TEST_CASE("objects: transform blocks, identifiers, inverse and matrix", "[lang]"
                          "sphere { 0, 1 transform T }\n"
                          "sphere { 0, 1 transform { T inverse } }\n"
                          "sphere { 0, 1 matrix <1,0,0, 0,1,0, 0,0,1, 4,5,6> }");
-  CHECK(apply_point(root(s, 0).world_from_object.m, Vec3(1, 0, 0)) == Vec3(3, 0, 0));
-  Vec3 back = apply_point(root(s, 1).world_from_object.m, Vec3(3, 0, 0));
+  CHECK(apply_point(transform_of(s.shapes, root(s, 0)).m, Vec3(1, 0, 0)) == Vec3(3, 0, 0));
+  Vec3 back = apply_point(transform_of(s.shapes, root(s, 1)).m, Vec3(3, 0, 0));
   CHECK(back.x == Approx(1));
-  CHECK(apply_point(root(s, 2).world_from_object.m, Vec3(0)) == Vec3(4, 5, 6));
+  CHECK(apply_point(transform_of(s.shapes, root(s, 2)).m, Vec3(0)) == Vec3(4, 5, 6));
 }
 
 TEST_CASE("objects: material blocks and layered textures (later layer on top)", "[lang]") {
@@ -140,4 +140,33 @@ TEST_CASE("objects: array elements as objects, optional commas in initialisers, 
   const Shape& b = root(s, 0);
   CHECK(std::holds_alternative<Box>(b.geom));
   CHECK(s.materials[b.material].layers[0].finish.ambient == Vec3(0.4));
+}
+
+TEST_CASE("objects: a texture changed after an object used it makes a new material", "[lang]") {
+  // Objects go into the scene as they are parsed; the second sphere copies T after the first
+  // one has made T's material, and must not get that material.
+  SceneDesc s = parse_ok(
+      "#declare T = texture { pigment { rgb 1 } }\n"
+      "sphere { 0, 1 texture { T } }\n"
+      "sphere { 0, 1 texture { T pigment { rgb <1,0,0> } } }\n"
+      "sphere { 0, 1 texture { T } }\n");
+  const Shape& a = root(s, 0);
+  const Shape& b = root(s, 1);
+  CHECK(a.material != b.material);
+  CHECK(root(s, 2).material == a.material);
+  CHECK(s.materials[b.material].layers[0].pigment.color.rgb == Vec3(1, 0, 0));
+  CHECK(s.materials[a.material].layers[0].pigment.color.rgb == Vec3(1, 1, 1));
+}
+
+TEST_CASE("objects: lights and shapes are in the scene in the order written", "[lang]") {
+  SceneDesc s = parse_ok(
+      "light_source { <1,2,3>, rgb 1 }\n"
+      "union { sphere { 0, 1 } light_source { <0,1,0>, rgb 1 } translate <5,0,0> }\n"
+      "box { 0, 1 }\n");
+  REQUIRE(s.lights.size() == 2);
+  CHECK(s.lights[0].position == Vec3(1, 2, 3));
+  CHECK(s.lights[1].position == Vec3(5, 1, 0));
+  REQUIRE(s.shapes.roots.size() == 2);
+  CHECK(std::holds_alternative<Csg>(root(s, 0).geom));
+  CHECK(std::holds_alternative<Box>(root(s, 1).geom));
 }

@@ -102,8 +102,8 @@ TEST_CASE("parser: CSG children inherit the parent's texture unless they have th
   CHECK(s.materials[box.material].layers[0].pigment.color.rgb == Vec3(1, 0, 0));
   CHECK(s.materials[sph.material].layers[0].pigment.color.rgb == Vec3(0, 0, 1));
   // The CSG node keeps its own transform; children keep theirs (identity).
-  CHECK(apply_point(root.world_from_object.m, Vec3(0)) == Vec3(0, 1, 0));
-  CHECK(is_identity(box.world_from_object));
+  CHECK(apply_point(transform_of(s.shapes, root).m, Vec3(0)) == Vec3(0, 1, 0));
+  CHECK(is_identity(transform_of(s.shapes, box)));
 }
 
 TEST_CASE("parser: declared objects, colours and textures are used by name", "[lang]") {
@@ -116,8 +116,8 @@ TEST_CASE("parser: declared objects, colours and textures are used by name", "[l
   REQUIRE(s.shapes.roots.size() == 2);
   const Shape& a = s.shapes.shapes[s.shapes.roots[0]];
   const Shape& b = s.shapes.shapes[s.shapes.roots[1]];
-  CHECK(apply_point(a.world_from_object.m, Vec3(0)) == Vec3(2, 0, 0));
-  CHECK(apply_point(b.world_from_object.m, Vec3(1)) == Vec3(2));
+  CHECK(apply_point(transform_of(s.shapes, a).m, Vec3(0)) == Vec3(2, 0, 0));
+  CHECK(apply_point(transform_of(s.shapes, b).m, Vec3(1)) == Vec3(2));
   CHECK((b.flags & kNoShadow) != 0);
   CHECK(a.material == b.material);
   CHECK(s.materials[a.material].layers[0].finish.phong == 0.5);
@@ -126,7 +126,7 @@ TEST_CASE("parser: declared objects, colours and textures are used by name", "[l
 TEST_CASE("parser: transforms compose in written order", "[lang]") {
   SceneDesc s = parse_ok("sphere { 0, 1 translate <1,0,0> rotate <0,0,90> scale 2 }");
   const Shape& sh = s.shapes.shapes[s.shapes.roots[0]];
-  Vec3 p = apply_point(sh.world_from_object.m, Vec3(0));
+  Vec3 p = apply_point(transform_of(s.shapes, sh).m, Vec3(0));
   CHECK(p.x == Approx(0).margin(1e-12));
   CHECK(p.y == Approx(2));
 }
