@@ -1,5 +1,7 @@
 #include "geometry/scene_geometry.h"
 
+#include <algorithm>
+
 namespace solidray {
 namespace {
 
@@ -19,6 +21,35 @@ void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t
   CsgNode& node = geo.program.nodes[item];
   node.surface_box = intersect_bounds(node.surface_box, node.pov_box);
   geo.items.push_back(item);
+}
+
+// Lays the top-level primitives out in the hierarchy's leaf order (nodes and leaves), so that rays
+// which visit neighbouring leaves read neighbouring memory: with 10^6 objects in parse order every
+// leaf visit would be a cache miss. Only top-level leaves move; nothing else refers to them.
+void order_items_like_bvh(SceneGeometry& geo) {
+  CsgProgram& prog = geo.program;
+  std::vector<int> moved;  // item indices, in hierarchy order
+  for (int item : geo.bvh.items)
+    if (prog.nodes[geo.items[item]].is_leaf) moved.push_back(item);
+  std::vector<int> node_slots, leaf_slots;
+  for (int item : moved) {
+    node_slots.push_back(geo.items[item]);
+    leaf_slots.push_back(prog.nodes[geo.items[item]].leaf);
+  }
+  std::sort(node_slots.begin(), node_slots.end());
+  std::sort(leaf_slots.begin(), leaf_slots.end());
+  std::vector<CsgNode> nodes(moved.size());
+  std::vector<CsgLeaf> leaves(moved.size());
+  for (size_t k = 0; k < moved.size(); k++) {
+    nodes[k] = prog.nodes[geo.items[moved[k]]];
+    leaves[k] = std::move(prog.leaves[nodes[k].leaf]);
+  }
+  for (size_t k = 0; k < moved.size(); k++) {
+    nodes[k].leaf = leaf_slots[k];
+    prog.nodes[node_slots[k]] = nodes[k];
+    prog.leaves[leaf_slots[k]] = std::move(leaves[k]);
+    geo.items[moved[k]] = node_slots[k];
+  }
 }
 
 Hit make_hit(const SceneGeometry& geo, const Ray& ray, const CsgEvent& e) {
@@ -72,6 +103,7 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   }
   geo.bvh = make_bvh(boxes);
   for (int& item : geo.bvh.items) item = finite[item];
+  order_items_like_bvh(geo);
   return geo;
 }
 

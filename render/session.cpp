@@ -17,6 +17,14 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// CPU seconds the process has used so far (all threads, user and system).
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
 // The largest resident set of the process so far, in bytes.
 uint64_t peak_memory() {
   rusage usage{};
@@ -51,14 +59,14 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
                "  pixels         %s  samples %s (%.2f per pixel)\n"
                "  rays           camera %s  shadow %s  reflected %s  refracted %s  transmitted %s\n"
                "  max level      %d/%d  adc saves %s\n"
-               "  time           parse %.3f s  build %.3f s  render %.3f s (%d threads)  write %.3f s  total %.3f s\n"
+               "  time           parse %.3f s  build %.3f s  render %.3f s (%d threads, %.3f s CPU)  write %.3f s  total %.3f s\n"
                "  peak memory    %.1f MB after parse, %.1f MB after build, %.1f MB at the end\n",
                rs.geometry.shape_materials.size(), scene.lights.size(), format_count(stats.pixels).c_str(),
                format_count(stats.samples).c_str(), stats.pixels ? double(stats.samples) / stats.pixels : 0.0,
                format_count(r.camera_rays).c_str(), format_count(r.shadow_rays).c_str(),
                format_count(r.reflected_rays).c_str(), format_count(r.refracted_rays).c_str(),
                format_count(r.transmitted_rays).c_str(), r.max_level, scene.settings.max_trace_level,
-               format_count(r.adc_saves).c_str(), t.parse, t.build, t.render, stats.threads, t.write, t.total,
+               format_count(r.adc_saves).c_str(), t.parse, t.build, t.render, stats.threads, t.render_cpu, t.write, t.total,
                t.peak_after_parse / 1e6, t.peak_after_build / 1e6, t.peak / 1e6);
 }
 
@@ -87,6 +95,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   times.peak_after_build = peak_memory();
 
   phase = Clock::now();
+  const double cpu_before = cpu_seconds();
   ProgressFn progress;
   if (request.progress) {
     progress = [phase, last = -1](double fraction) mutable {
@@ -101,6 +110,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   Image image = render_image(scene, request.render, stats, progress);
   if (request.progress) std::fputs("\r\033[K", stderr);
   times.render = seconds_since(phase);
+  times.render_cpu = cpu_seconds() - cpu_before;
 
   phase = Clock::now();
   const GlobalSettings& settings = scene.desc.settings;

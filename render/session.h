@@ -15,6 +15,7 @@ struct SessionTimes {
   double parse = 0.0;
   double build = 0.0;
   double render = 0.0;
+  double render_cpu = 0.0;  // CPU seconds of all threads during the render
   double write = 0.0;
   double total = 0.0;
   uint64_t peak_after_parse = 0;
