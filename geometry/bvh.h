@@ -71,6 +71,20 @@ namespace detail {
 inline bool hit_node(const BvhRay& r, const BvhNode& n, double t0, double t1) {
   // Doubles on purpose: the node's float bounds are exact in double, so the only rounding is that
   // of the slab arithmetic itself, which the padding covers even for far-away ray origins.
+  constexpr double pad = 4.0 * std::numeric_limits<double>::epsilon();
+  if (r.zero_axes == 0) {
+    // The common case, without branches: the ray's signs pick each slab's near and far plane.
+    for (int a = 0; a < 3; a++) {
+      const bool neg = r.negative[a] != 0;
+      double tn = (double(neg ? n.hi[a] : n.lo[a]) - r.origin[a]) * r.inv_dir[a];
+      double tf = (double(neg ? n.lo[a] : n.hi[a]) - r.origin[a]) * r.inv_dir[a];
+      tn -= std::abs(tn) * pad;
+      tf += std::abs(tf) * pad;
+      t0 = tn > t0 ? tn : t0;
+      t1 = tf < t1 ? tf : t1;
+    }
+    return t0 <= t1;
+  }
   for (int a = 0; a < 3; a++) {
     if (r.zero_axes & (1 << a)) {
       // Parallel to the slab: 0 * inf would give NaN exactly on a face, so decide directly.
@@ -80,8 +94,8 @@ inline bool hit_node(const BvhRay& r, const BvhNode& n, double t0, double t1) {
     double tn = (double(n.lo[a]) - r.origin[a]) * r.inv_dir[a];
     double tf = (double(n.hi[a]) - r.origin[a]) * r.inv_dir[a];
     if (tn > tf) std::swap(tn, tf);
-    tn -= std::abs(tn) * 4.0 * std::numeric_limits<double>::epsilon();
-    tf += std::abs(tf) * 4.0 * std::numeric_limits<double>::epsilon();
+    tn -= std::abs(tn) * pad;
+    tf += std::abs(tf) * pad;
     if (tn > t0) t0 = tn;
     if (tf < t1) t1 = tf;
     if (t0 > t1) return false;
