@@ -111,7 +111,7 @@ CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgr
           }
           prog.mesh_shapes.push_back(shape);
           return keep(MeshRef{int(prog.meshes.size()) - 1});
-        } else if constexpr (std::is_same_v<T, Torus> || std::is_same_v<T, Quadric>) {
+        } else if constexpr (std::is_same_v<T, Torus> || std::is_same_v<T, Quadric> || std::is_same_v<T, Polynomial>) {
           return keep(g);
         } else {
           return keep(Sphere{Vec3(0.0), 0.0});  // Csg never reaches here
@@ -571,11 +571,14 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     if (never_inside) node.complement = parent.parity;
     node.outer = node.complement;
     // POV-Ray's inside tests on the surface itself (checked against renders of merges of two
-    // identical objects: inclusive tests make them vanish, exclusive ones keep them).
+    // identical objects: inclusive tests make them vanish, exclusive ones keep them; a polynomial's
+    // test is inclusive by its tolerance).
     const bool on_surface_inside = std::visit(
         [](const auto& g) -> bool {
           using T = std::decay_t<decltype(g)>;
-          if constexpr (std::is_same_v<T, Box> || std::is_same_v<T, Plane> || std::is_same_v<T, Torus>) return true;
+          if constexpr (std::is_same_v<T, Box> || std::is_same_v<T, Plane> || std::is_same_v<T, Torus> ||
+                        std::is_same_v<T, Polynomial>)
+            return true;
           else if constexpr (std::is_same_v<T, Cone>) return g.open;
           else return false;  // sphere, disc, quadric; open surfaces are never inside
         },
@@ -614,9 +617,11 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
     node.box = box;
     node.outer = outer != node.clip_flip;
   }
-  // POV-Ray's default Remove_Bounds drops bounded_by on everything but CSG objects (checked
-  // against renders: a bounded sphere, box, torus or mesh renders whole).
-  if (!shape.bounded_by.empty() && !(prog.remove_primitive_bounds && node.is_leaf)) {
+  // POV-Ray's default Remove_Bounds drops bounded_by on everything but CSG objects and polynomials
+  // (checked against renders: a bounded sphere, box, torus or mesh renders whole, a bounded quartic
+  // is cut where rays miss the bound).
+  const bool removable = node.is_leaf && !std::holds_alternative<Polynomial>(prog.leaves[node.leaf].geom);
+  if (!shape.bounded_by.empty() && !(prog.remove_primitive_bounds && removable)) {
     const std::vector<int> bounds_nodes = compile_list(set, shape.bounded_by, world, prog);
     node.bound_first = int(prog.links.size());
     node.bound_count = int(bounds_nodes.size());

@@ -35,7 +35,7 @@ struct MeshRef {
 };
 
 // The primitives a program leaf can hold (cylinders become cones, polygons and meshes prepared).
-using PrimGeom = std::variant<Sphere, Box, Plane, Cone, Disc, Torus, Quadric, Triangle, SmoothTriangle,
+using PrimGeom = std::variant<Sphere, Box, Plane, Cone, Disc, Torus, Quadric, Polynomial, Triangle, SmoothTriangle,
                               PreparedPolygon, MeshRef>;
 
 // A primitive and its composed world transform: an index into CsgProgram::transforms, or

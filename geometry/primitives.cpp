@@ -143,6 +143,51 @@ Vec3 cone_side_normal(const Cone& c, const Vec3& a, double k, const Vec3& p) {
   return (w - h * a) - (c.base_radius + k * h) * k * a;
 }
 
+// POV-Ray's inside tolerance of polynomial solids: a point is inside where the value is below it.
+constexpr double kPolynomialInsideTolerance = 1e-4;
+
+// Calls term(i, j, k, coefficient) for every non-zero term x^i y^j z^k of the polynomial, in
+// POV-Ray's coefficient order.
+template <class Term>
+void for_each_term(const Polynomial& poly, Term&& term) {
+  int n = 0;
+  for (int i = poly.order; i >= 0; i--)
+    for (int j = poly.order - i; j >= 0; j--)
+      for (int k = poly.order - i - j; k >= 0; k--, n++)
+        if (poly.coeffs[n] != 0.0) term(i, j, k, poly.coeffs[n]);
+}
+
+double ipow(double x, int n) {
+  double r = 1.0;
+  for (int i = 0; i < n; i++) r *= x;
+  return r;
+}
+
+double polynomial_value(const Polynomial& poly, const Vec3& p) {
+  double v = 0.0;
+  for_each_term(poly, [&](int i, int j, int k, double c) { v += c * ipow(p.x, i) * ipow(p.y, j) * ipow(p.z, k); });
+  return v;
+}
+
+Vec3 polynomial_gradient(const Polynomial& poly, const Vec3& p) {
+  Vec3 g(0.0);
+  for_each_term(poly, [&](int i, int j, int k, double c) {
+    const double x = ipow(p.x, i), y = ipow(p.y, j), z = ipow(p.z, k);
+    if (i > 0) g.x += c * i * ipow(p.x, i - 1) * y * z;
+    if (j > 0) g.y += c * j * x * ipow(p.y, j - 1) * z;
+    if (k > 0) g.z += c * k * x * y * ipow(p.z, k - 1);
+  });
+  return g;
+}
+
+// (o + d s)^n as coefficients of s^0 .. s^n.
+void line_powers(double o, double d, int n, double out[kMaxPolynomialOrder + 1]) {
+  for (int m = 0; m <= kMaxPolynomialOrder; m++) out[m] = 0.0;
+  out[0] = 1.0;
+  for (int e = 1; e <= n; e++)
+    for (int m = e; m >= 0; m--) out[m] = out[m] * o + (m > 0 ? out[m - 1] * d : 0.0);
+}
+
 }  // namespace
 
 std::optional<Span> intersect_span(const Ray& ray, const Sphere& s) {
@@ -356,6 +401,52 @@ LineCrossings line_crossings(const Ray& ray, const Torus& tor) {
   return lc;
 }
 
+LineCrossings line_crossings(const Ray& ray, const Polynomial& poly) {
+  LineCrossings lc;
+  // A unit-speed parameter s from the point of the line closest to the origin keeps the
+  // coefficients of the size of the object whatever the ray origin (as for the torus).
+  const double speed = glm::length(ray.dir);
+  if (!(speed > 0.0)) return lc;
+  const Vec3 d = ray.dir / speed;
+  const double s0 = -glm::dot(ray.origin, d);
+  const Vec3 o = ray.origin + s0 * d;
+  // The polynomial along the line: substitute x = o.x + d.x s (and y, z) into every term.
+  double px[kMaxPolynomialOrder + 1][kMaxPolynomialOrder + 1], py[kMaxPolynomialOrder + 1][kMaxPolynomialOrder + 1],
+      pz[kMaxPolynomialOrder + 1][kMaxPolynomialOrder + 1];
+  for (int e = 0; e <= poly.order; e++) {
+    line_powers(o.x, d.x, e, px[e]);
+    line_powers(o.y, d.y, e, py[e]);
+    line_powers(o.z, d.z, e, pz[e]);
+  }
+  Poly p;
+  for_each_term(poly, [&](int i, int j, int k, double c) {
+    for (int a = 0; a <= i; a++)
+      for (int b = 0; b <= j; b++)
+        for (int e = 0; e <= k; e++) p.c[a + b + e] += c * px[i][a] * py[j][b] * pz[k][e];
+  });
+  // Drop leading coefficients that are rounding noise of cancelled terms.
+  double largest = 0.0;
+  for (int m = 0; m <= poly.order; m++) largest = std::max(largest, std::abs(p.c[m]));
+  p.degree = poly.order;
+  while (p.degree > 0 && std::abs(p.c[p.degree]) <= 1e-14 * largest) p.degree--;
+  // Inside at s = -inf: the sign of the leading term there.
+  const double at_minus_inf = (p.degree % 2 == 0) ? p.c[p.degree] : -p.c[p.degree];
+  lc.starts_inside = p.degree == 0 ? p.c[0] < kPolynomialInsideTolerance : at_minus_inf < 0.0;
+  if (p.degree == 0) return lc;
+  // Every real root lies within Cauchy's bound.
+  double bound = 0.0;
+  for (int m = 0; m < p.degree; m++) bound = std::max(bound, std::abs(p.c[m] / p.c[p.degree]));
+  bound = 1.0 + bound;
+  double roots[kMaxPolynomialOrder];
+  const int n = real_roots(p, -bound, bound, roots);
+  for (int i = 0; i < n && lc.count < kMaxCrossings; i++) {
+    Crossing& c = lc.c[lc.count++];
+    c.t = (s0 + roots[i]) / speed;
+    c.normal = polynomial_gradient(poly, ray_at(ray, c.t));
+  }
+  return lc;
+}
+
 LineCrossings line_crossings(const Ray& ray, const Quadric& q) {
   LineCrossings lc;
   const Vec3 o = ray.origin, d = ray.dir;
@@ -522,6 +613,7 @@ Aabb bounds(const Torus& t) {
   return {Vec3(-(R + r), -r, -(R + r)), Vec3(R + r, r, R + r)};
 }
 Aabb bounds(const Quadric&) { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
+Aabb bounds(const Polynomial&) { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
 Aabb bounds(const Triangle& t) { return merge(merge(Aabb{t.p0, t.p0}, t.p1), t.p2); }
 Aabb bounds(const SmoothTriangle& t) { return merge(merge(Aabb{t.p0, t.p0}, t.p1), t.p2); }
 Aabb bounds(const PreparedPolygon& p) { return p.box; }
@@ -553,6 +645,7 @@ bool inside(const Vec3& p, const Torus& t) {
   return rho * rho + p.y * p.y <= t.minor * t.minor;
 }
 bool inside(const Vec3& p, const Quadric& q) { return quadric_value(q, p) < 0.0; }
+bool inside(const Vec3& p, const Polynomial& poly) { return polynomial_value(poly, p) < kPolynomialInsideTolerance; }
 bool inside(const Vec3&, const Triangle&) { return false; }
 bool inside(const Vec3&, const SmoothTriangle&) { return false; }
 bool inside(const Vec3&, const PreparedPolygon&) { return false; }

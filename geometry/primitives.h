@@ -80,6 +80,7 @@ LineCrossings line_crossings(const Ray& ray, const Cone& c);
 LineCrossings line_crossings(const Ray& ray, const Disc& d);
 LineCrossings line_crossings(const Ray& ray, const Torus& t);
 LineCrossings line_crossings(const Ray& ray, const Quadric& q);
+LineCrossings line_crossings(const Ray& ray, const Polynomial& p);
 LineCrossings line_crossings(const Ray& ray, const Triangle& t);
 LineCrossings line_crossings(const Ray& ray, const SmoothTriangle& t);
 LineCrossings line_crossings(const Ray& ray, const PreparedPolygon& p);
@@ -89,7 +90,7 @@ LineCrossings line_crossings(const Ray& ray, const PreparedPolygon& p);
 template <class Visit>
 void mesh_crossings(const Ray& ray, const PreparedMesh& m, double t0, double t1, Visit&& visit);
 
-// Object-space bounds of each primitive (infinite for planes and quadrics).
+// Object-space bounds of each primitive (infinite for planes, quadrics and polynomials).
 Aabb bounds(const Sphere& s);
 Aabb bounds(const Box& b);
 Aabb bounds(const Plane& p);
@@ -98,6 +99,7 @@ Aabb bounds(const Cone& c);
 Aabb bounds(const Disc& d);
 Aabb bounds(const Torus& t);
 Aabb bounds(const Quadric& q);
+Aabb bounds(const Polynomial& p);
 Aabb bounds(const Triangle& t);
 Aabb bounds(const SmoothTriangle& t);
 Aabb bounds(const PreparedPolygon& p);
@@ -112,6 +114,7 @@ bool inside(const Vec3& p, const Cone& c);
 bool inside(const Vec3& p, const Disc& d);
 bool inside(const Vec3& p, const Torus& t);
 bool inside(const Vec3& p, const Quadric& q);
+bool inside(const Vec3& p, const Polynomial& poly);
 bool inside(const Vec3& p, const Triangle& t);
 bool inside(const Vec3& p, const SmoothTriangle& t);
 bool inside(const Vec3& p, const PreparedPolygon& p2);

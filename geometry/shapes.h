@@ -75,6 +75,18 @@ struct Quadric {
   double constant = -1.0;       // J
 };
 
+// poly { order, <coefficients> }, cubic { <20 coefficients> }, quartic { <35 coefficients> }: the
+// solid where the polynomial in x, y, z is below POV-Ray's inside tolerance. The coefficients run
+// over the terms x^i y^j z^k with i + j + k <= order by descending i, then j, then k (POV-Ray's
+// order: x^4, x^3 y, x^3 z, x^3, x^2 y^2, ...). Orders 2 to 4 (kMaxPolynomialOrder).
+constexpr int kMaxPolynomialOrder = 4;
+struct Polynomial {
+  int order = 4;
+  std::vector<double> coeffs;  // (order+1)(order+2)(order+3)/6 of them
+};
+// The number of coefficients of a polynomial of the order.
+constexpr int polynomial_terms(int order) { return (order + 1) * (order + 2) * (order + 3) / 6; }
+
 // triangle { p0, p1, p2 }: an open surface (never inside).
 struct Triangle {
   Vec3 p0{0.0}, p1{1.0, 0.0, 0.0}, p2{0.0, 1.0, 0.0};
@@ -116,7 +128,7 @@ struct Csg {
   std::vector<int> children;
 };
 
-using ShapeGeom = std::variant<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Triangle,
+using ShapeGeom = std::variant<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Polynomial, Triangle,
                                SmoothTriangle, Polygon, Mesh, Csg>;
 
 // Object flags from the scene language; a ray kind skips the objects carrying its flag.

@@ -53,7 +53,7 @@ const std::vector<std::string_view> kKeywords = {
     "omnimax", "on", "once", "onion", "open", "orient", "orientation", "orthographic", "panoramic",
     "parallel", "parametric", "pass_through", "pattern", "perspective", "pgm", "phase", "phong",
     "phong_size", "photons", "pi", "pigment", "pigment_map", "pigment_pattern", "planar", "plane",
-    "png", "point_at", "poly", "poly_wave", "polygon", "pot", "pow", "ppm", "precision", "precompute",
+    "png", "point_at", "poly", "poly_wave", "polygon", "polynomial", "pot", "pow", "ppm", "precision", "precompute",
     "pretrace_end", "pretrace_start", "prism", "prod", "projected_through", "pwr", "quadratic_spline",
     "quadric", "quartic", "quaternion", "quick_color", "quick_colour", "quilted", "radial", "radians",
     "radiosity", "radius", "rainbow", "ramp_wave", "rand", "range", "ratio", "read", "reciprocal",

@@ -15,12 +15,13 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node);
 namespace {
 
 constexpr std::string_view kSupportedShapes[] = {
-    "sphere", "box", "plane", "cylinder", "cone", "disc", "torus", "quadric", "triangle", "smooth_triangle", "polygon",
-    "mesh", "mesh2", "union", "merge", "intersection", "difference", "object", "light_source"};
+    "sphere", "box", "plane", "cylinder", "cone", "disc", "torus", "quadric", "poly", "cubic", "quartic", "polynomial",
+    "triangle", "smooth_triangle", "polygon", "mesh", "mesh2", "union", "merge", "intersection", "difference", "object",
+    "light_source"};
 // Shapes POV-Ray has and solidray does not render yet: parsed as balanced blocks.
 constexpr std::string_view kUnsupportedShapes[] = {
-    "poly", "cubic", "quartic", "lathe", "sor", "prism", "superellipsoid", "blob", "height_field", "isosurface",
-    "parametric", "julia_fractal", "text", "bicubic_patch", "sphere_sweep", "ovus", "polynomial"};
+    "lathe", "sor", "prism", "superellipsoid", "blob", "height_field", "isosurface",
+    "parametric", "julia_fractal", "text", "bicubic_patch", "sphere_sweep", "ovus"};
 // Object modifiers, for "did you mean".
 constexpr std::string_view kModifiers[] = {
     "translate", "rotate", "scale", "matrix", "transform", "inverse", "pigment", "finish", "texture", "normal",
@@ -400,6 +401,8 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         (w == "clipped_by" ? node.clipped_by : node.bounded_by) = list;
         continue;
       }
+      if (w == "sturm" && node.geom && (std::holds_alternative<Polynomial>(*node.geom) || std::holds_alternative<Torus>(*node.geom)))
+        continue;  // roots are always isolated robustly (POV-Ray's Sturm sequences ask for the same)
       if (w == "double_illuminate" || w == "no_radiosity" || w == "sturm" || w == "cutaway_textures" ||
           w == "uv_mapping") {
         p.warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");

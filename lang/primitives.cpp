@@ -52,6 +52,51 @@ void finish_mesh_triangle(Parser& p, const PToken& keyword) {
   }
 }
 
+// The order of a poly (POV-Ray's range). Orders above kMaxPolynomialOrder parse but make the
+// object unsupported, so that include files declaring them still load.
+int parse_polynomial_order(Parser& p, std::string_view keyword, ObjectNode& node) {
+  const PToken at = p.peek();
+  const double order = p.parse_float();
+  if (order < 2 || order > 35 || order != std::floor(order))
+    p.fail(at.tok, "the order of '" + std::string(keyword) + "' must be a whole number from 2 to 35, found " +
+                       p.describe(at.tok));
+  if (order > kMaxPolynomialOrder)
+    node.unsupported = Unsupported{std::string(keyword), at.tok.loc, "order " + std::to_string(int(order))};
+  return int(order);
+}
+
+// coefficients = "<" float { "," float } ">" ;  exactly polynomial_terms(order) of them
+std::vector<double> parse_coefficients(Parser& p, std::string_view keyword, int order) {
+  const int count = polynomial_terms(order);
+  const PToken open = p.next();
+  if (!is_text(open, "<"))
+    p.fail(open.tok, "expected '<' and the " + std::to_string(count) + " coefficients of '" + std::string(keyword) +
+                         "', found " + p.describe(open.tok));
+  std::vector<double> coeffs;
+  p.angle_context().push_back(true);
+  for (;;) {
+    coeffs.push_back(p.parse_float());
+    if (p.accept_symbol(">")) break;
+    p.accept_symbol(",");
+    if (p.accept_symbol(">")) break;  // a trailing comma
+  }
+  p.angle_context().pop_back();
+  if (int(coeffs.size()) != count)
+    p.fail(open.tok, "'" + std::string(keyword) + "' of order " + std::to_string(order) + " needs " +
+                         std::to_string(count) + " coefficients, found " + std::to_string(coeffs.size()));
+  return coeffs;
+}
+
+// The index of term x^i y^j z^k among a polynomial's coefficients, or -1 beyond its order.
+int polynomial_term_index(int order, int xi, int yj, int zk) {
+  int n = 0;
+  for (int i = order; i >= 0; i--)
+    for (int j = order - i; j >= 0; j--)
+      for (int k = order - i - j; k >= 0; k--, n++)
+        if (i == xi && j == yj && k == zk) return n;
+  return -1;
+}
+
 int add_vertex(Mesh& m, const Vec3& v) {
   m.vertices.push_back(v);
   return int(m.vertices.size()) - 1;
@@ -241,6 +286,45 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     p.accept_symbol(",");
     q.constant = p.parse_float();
     node.geom = q;
+  } else if (w == "cubic" || w == "quartic" || w == "poly") {
+    // cubic = "cubic" "{" coefficients ;  quartic = "quartic" "{" coefficients ;
+    // poly = "poly" "{" float "," coefficients ;
+    Polynomial poly;
+    if (w == "poly") {
+      poly.order = parse_polynomial_order(p, w, node);
+      p.accept_symbol(",");
+    } else {
+      poly.order = w == "cubic" ? 3 : 4;
+    }
+    poly.coeffs = parse_coefficients(p, w, poly.order);
+    if (!node.unsupported) node.geom = poly;
+  } else if (w == "polynomial") {
+    // polynomial = "polynomial" "{" float [","] { "xyz" "(" float "," float "," float ")" ":" float [","] } ;
+    Polynomial poly;
+    poly.order = parse_polynomial_order(p, w, node);
+    poly.coeffs.assign(polynomial_terms(poly.order), 0.0);
+    p.accept_symbol(",");
+    while (is_text(p.peek(), "xyz")) {
+      p.next();
+      p.expect_symbol("(", "after 'xyz'");
+      const PToken at = p.peek();
+      const double i = p.parse_float();
+      p.accept_symbol(",");
+      const double j = p.parse_float();
+      p.accept_symbol(",");
+      const double k = p.parse_float();
+      p.expect_symbol(")", "to close 'xyz('");
+      p.expect_symbol(":", "after 'xyz(...)'");
+      const double value = p.parse_float();
+      const int index = i < 0 || j < 0 || k < 0 ? -1 : polynomial_term_index(poly.order, int(i), int(j), int(k));
+      if (index < 0)
+        p.fail(at.tok, "the term xyz(" + std::to_string(int(i)) + "," + std::to_string(int(j)) + "," +
+                           std::to_string(int(k)) + ") is beyond the order " + std::to_string(poly.order) +
+                           " of the polynomial");
+      poly.coeffs[index] = value;
+      p.accept_symbol(",");
+    }
+    if (!node.unsupported) node.geom = poly;
   } else if (w == "triangle") {
     node.geom = parse_triangle_points(p);
   } else if (w == "smooth_triangle") {

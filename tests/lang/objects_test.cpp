@@ -170,3 +170,37 @@ TEST_CASE("objects: lights and shapes are in the scene in the order written", "[
   CHECK(std::holds_alternative<Csg>(root(s, 0).geom));
   CHECK(std::holds_alternative<Box>(root(s, 1).geom));
 }
+
+TEST_CASE("objects: quartic, cubic, poly and polynomial read POV-Ray's coefficient order", "[lang]") {
+  SceneDesc s = parse_ok(
+      "quartic { <1,0,0,0,2,0,0,2,0,-2.5, 0,0,0,0,0,0,0,0,0,0, 1,0,0,2,0,0.5,0,0,0,0, 1,0,-2.5,0,0.25> sturm }\n"
+      "polynomial { 4, xyz(4,0,0):1, xyz(2,2,0):2, xyz(2,0,2):2, xyz(2,0,0):-2.5, xyz(0,4,0):1, xyz(0,2,2):2,\n"
+      "  xyz(0,2,0):0.5, xyz(0,0,4):1, xyz(0,0,2):-2.5, xyz(0,0,0):0.25 }\n"
+      "cubic { <0,0,0,0,0,0,0,0,0,1, 0,0,0,0,0,0,1,1,0,0,> }\n"
+      "poly { 2, <1,0,0,0,1,0,0,1,0,-1> }\n");
+  REQUIRE(s.shapes.roots.size() == 4);
+  const auto& a = std::get<Polynomial>(root(s, 0).geom);
+  const auto& b = std::get<Polynomial>(root(s, 1).geom);
+  CHECK(a.order == 4);
+  CHECK(a.coeffs == b.coeffs);
+  CHECK(std::get<Polynomial>(root(s, 2).geom).coeffs.size() == 20);
+  CHECK(std::get<Polynomial>(root(s, 3).geom).order == 2);
+}
+
+TEST_CASE("objects: polynomial errors and orders beyond 4", "[lang]") {
+  ParseResult r = parse_scene_text("quartic { <1, 2, 3> }\n", "o.scene", ParseOptions{});
+  CHECK(r.error_count == 1);
+  CHECK(r.diagnostics.find("'quartic' of order 4 needs 35 coefficients, found 3") != std::string::npos);
+  r = parse_scene_text("polynomial { 2, xyz(3,0,0):1 }\n", "o.scene", ParseOptions{});
+  CHECK(r.diagnostics.find("beyond the order 2") != std::string::npos);
+  // A declared order-5 poly (as in shapesq.inc) loads; using it says it is not supported.
+  std::string five = "#declare P = poly { 5, <";
+  for (int i = 0; i < 56; i++) five += i ? ",0" : "1";
+  five += "> }\n";
+  r = parse_scene_text(five, "o.scene", ParseOptions{});
+  CHECK(r.error_count == 0);
+  r = parse_scene_text(five + "object { P }\n", "o.scene", ParseOptions{});
+  CHECK(r.error_count == 1);
+  CHECK(r.diagnostics.find("order 5 'poly'") != std::string::npos);
+  CHECK(r.diagnostics.find("is not supported by solidray yet") != std::string::npos);
+}
