@@ -54,7 +54,8 @@ struct SceneBuilder {
     return id;
   }
 
-  // Emits a node and its children; returns its index or kNoShape for a light.
+  // Emits a node and its children; returns its index, or for a light kNoShape or the shape of its
+  // looks_like object.
   // `world` is the composed transform of the parents (lights need it; shapes keep their own).
   int emit(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
            const ObjectNode* inherited_interior, const Transform& parents) {
@@ -63,7 +64,8 @@ struct SceneBuilder {
       l.position = apply_point(parents.m, l.position);
       l.point_at = apply_point(parents.m, l.point_at);
       scene.lights.push_back(l);
-      return kNoShape;
+      if (n.children.empty()) return kNoShape;
+      return emit(*n.children[0], inherited_tex, inherited_interior, parents);
     }
     // A node's own texture lives in its parent's space: the parents' transforms move it to the
     // world; an inherited texture is already there.

@@ -223,6 +223,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
     VecValue c = p.parse_color();
     l.color = {c.c[0], c.c[1], c.c[2]};
   }
+  std::shared_ptr<ObjectNode> looks_like;  // the object shown at the light (POV-Ray's only child)
   for (;;) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
@@ -232,6 +233,17 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         p.unget(k);
         VecValue c = p.parse_color();
         l.color = {c.c[0], c.c[1], c.c[2]};
+        continue;
+      }
+      if (w == "looks_like") {
+        // looks_like { object object_mods }: read as 'object { ... }', moved to where the light is
+        // now; the light's later transforms move both. It casts no shadows (POV-Ray).
+        if (looks_like) p.fail(k.tok, "only one 'looks_like' is allowed per light_source");
+        PToken as_object = k;
+        as_object.tok.text = "object";
+        looks_like = std::make_shared<ObjectNode>(*p.parse_object(as_object));
+        looks_like->transform = then(looks_like->transform, translation(l.position));
+        looks_like->flags |= kNoShadow;
         continue;
       }
       if (w == "spotlight") {
@@ -280,12 +292,13 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         p.parse_bool_optional();
         continue;
       }
-      if (w == "looks_like" || w == "projected_through" || w == "photons")
+      if (w == "projected_through" || w == "photons")
         p.fail(k.tok, "'" + std::string(w) + "' in 'light_source' is not supported by solidray yet");
       p.unget(k);
       Transform t;
       if (p.parse_transform_item(&t)) {
         transform_light(l, t);
+        if (looks_like) looks_like->transform = then(looks_like->transform, t);
         continue;
       }
       p.next();
@@ -293,12 +306,13 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
     if (k.tok.kind == TokenKind::end_of_file || p.is_object_keyword(w) || is_text(k, "camera")) p.fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {
         "color", "spotlight", "cylinder", "parallel", "area_light", "adaptive", "circular", "orient", "shadowless", "point_at", "radius", "falloff", "tightness",
-        "fade_distance", "fade_power", "translate", "rotate", "scale", "matrix", "transform"};
+        "fade_distance", "fade_power", "looks_like", "translate", "rotate", "scale", "matrix", "transform"};
     std::string guess = closest_match(w, kItems);
     p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'light_source'" +
                       (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
   }
   node->light = std::make_shared<const LightDesc>(l);
+  if (looks_like) node->children.push_back(looks_like);
   return node;
 }
 
@@ -533,6 +547,11 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
         Transform t;
         if (parse_transform_item(&t)) {
           transform_light(l, t);
+          for (auto& child : node->children) {  // the looks_like object moves with it
+            auto moved = std::make_shared<ObjectNode>(*child);
+            moved->transform = then(moved->transform, t);
+            child = moved;
+          }
           continue;
         }
         PToken close = next();

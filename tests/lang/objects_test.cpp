@@ -204,3 +204,14 @@ TEST_CASE("objects: polynomial errors and orders beyond 4", "[lang]") {
   CHECK(r.diagnostics.find("order 5 'poly'") != std::string::npos);
   CHECK(r.diagnostics.find("is not supported by solidray yet") != std::string::npos);
 }
+
+TEST_CASE("objects: looks_like moves with the light and casts no shadow", "[lang]") {
+  SceneDesc s = parse_ok(
+      "light_source { <1,2,3>, rgb 1 looks_like { sphere { 0, 0.5 } translate <0,1,0> } translate <10,0,0> }\n");
+  REQUIRE(s.lights.size() == 1);
+  CHECK(s.lights[0].position == Vec3(11, 2, 3));
+  REQUIRE(s.shapes.roots.size() == 1);
+  const Shape& looks = root(s, 0);
+  CHECK((looks.flags & kNoShadow) != 0);
+  CHECK(apply_point(transform_of(s.shapes, looks).m, Vec3(0)) == Vec3(11, 3, 3));
+}
