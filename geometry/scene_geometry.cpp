@@ -1,5 +1,8 @@
 #include "geometry/scene_geometry.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace solidray {
 namespace {
 
@@ -31,6 +34,25 @@ Hit make_hit(const SceneGeometry& geo, const Ray& ray, const CsgEvent& e) {
   return hit;
 }
 
+// Item windows reach this far past the best hit, relative to the ray's scale: a thousand times the
+// coincidence tolerance of csg.cpp and far below any feature of a scene.
+constexpr double kWindowSlack = 1e-6;
+
+// The ray's length scale in parameter units, as csg.cpp's coincidence tolerance measures it.
+double ray_scale(const Ray& ray) {
+  const double speed = glm::length(ray.dir);
+  const Vec3 o = glm::abs(ray.origin);
+  return (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
+}
+
+// Visits the finite items the ray may meet, through whichever accelerator was built.
+template <class Visit>
+bool visit_finite(const SceneGeometry& geo, const CsgRay& cr, double t_min, double& t_max, QueryScratch& scratch,
+                  Visit&& visit) {
+  if (geo.accel == Accel::grid) return traverse_grid(geo.grid, cr.ray, t_min, t_max, scratch.mailbox, visit);
+  return traverse_bvh(geo.bvh, cr.box_ray, t_min, t_max, visit);
+}
+
 QueryScratch& thread_scratch() {
   thread_local QueryScratch scratch;
   return scratch;
@@ -55,6 +77,7 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   for (int root : set.roots) add_items(set, root, Transform{}, 0, geo);
   std::vector<Aabb> boxes;
   std::vector<int> finite;
+  std::vector<Aabb> item_boxes(geo.items.size());  // per item; empty unless finite (for the grid)
   for (int i = 0; i < int(geo.items.size()); i++) {
     const Aabb& b = geo.program.nodes[geo.items[i]].surface_box;
     if (is_empty(b)) continue;  // nothing visible
@@ -63,28 +86,68 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
     } else {
       boxes.push_back(b);
       finite.push_back(i);
+      item_boxes[i] = b;
     }
   }
-  geo.bvh = make_bvh(boxes);
-  for (int& item : geo.bvh.items) item = finite[item];
+  geo.accel = options.accel;
+  if (geo.accel == Accel::grid) {
+    geo.grid = make_grid(item_boxes);
+  } else {
+    geo.bvh = make_bvh(boxes);
+    for (int& item : geo.bvh.items) item = finite[item];
+  }
   geo.set = std::move(set);
   return geo;
 }
 
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
                              uint32_t skip_flags, QueryScratch& scratch) {
+  // The answer must not depend on the order the accelerator visits items in (the BVH and the
+  // grid give the same pixels). Three rules make it so:
+  // - of equal t the lower item index wins;
+  // - each item is evaluated over a window reaching kWindowSlack past the best t, so a CSG
+  //   object's coincident-surface cluster at the best t (csg.cpp, kCoincidentRel) is never cut by
+  //   where the window happens to end;
+  // - a surface that lies before the ray enters its object's culling box (an early hit) is found
+  //   only when the box is entered before the window ends, which depends on the hits found so far.
+  //   Early hits are kept aside and count when their box entry lies before the nearest ordinary
+  //   hit, which every visiting order finds the same (POV-Ray's rule, made order-free).
   const CsgRay cr = make_csg_ray(ray);
+  const double scale = ray_scale(ray);
   std::optional<CsgEvent> best;
+  int best_item = 0;
   double t_best = t_max;
+  scratch.early.clear();
   auto test = [&](int item, double& t_far) {
-    if (auto e = nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg)) {
+    const double hi = best ? std::min(t_max, t_best + kWindowSlack * (scale + std::abs(t_best))) : t_max;
+    const int node = geo.items[item];
+    const auto e = nearest_surface(geo.program, node, cr, t_min, hi, skip_flags, scratch.csg);
+    if (!e) return false;
+    double entry = t_min;
+    hit_box(cr.box_ray, geo.program.nodes[node].surface_box, t_min, kInfinity, &entry);
+    if (e->t < entry) {
+      scratch.early.push_back({entry, item, *e});
+    } else if (!best || e->t < t_best || (e->t == t_best && item < best_item)) {
       best = e;
-      t_far = e->t;
+      best_item = item;
+      t_best = e->t;
+      t_far = t_best;
     }
     return false;
   };
-  for (int item : geo.unbounded) test(item, t_best);
-  traverse_bvh(geo.bvh, cr.box_ray, t_min, t_best, test);
+  double t_unused = t_max;
+  for (int item : geo.unbounded) test(item, t_unused);
+  double t_far = t_best;
+  visit_finite(geo, cr, t_min, t_far, scratch, test);
+  const double t_ordinary = t_best;
+  for (const EarlyHit& h : scratch.early) {
+    if (!(h.entry < t_ordinary)) continue;
+    if (!best || h.event.t < t_best || (h.event.t == t_best && h.item < best_item)) {
+      best = h.event;
+      best_item = h.item;
+      t_best = h.event.t;
+    }
+  }
   if (!best) return std::nullopt;
   return make_hit(geo, ray, *best);
 }
@@ -111,7 +174,7 @@ bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_m
   };
   for (int item : geo.unbounded)
     if (remember(item, t_far)) return true;
-  return traverse_bvh(geo.bvh, cr.box_ray, t_min, t_far, remember);
+  return visit_finite(geo, cr, t_min, t_far, scratch, remember);
 }
 
 bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,

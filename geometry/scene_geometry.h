@@ -3,6 +3,7 @@
 
 #include "geometry/bvh.h"
 #include "geometry/csg.h"
+#include "geometry/grid.h"
 #include "geometry/shapes.h"
 
 #include <optional>
@@ -22,19 +23,35 @@ struct Hit {
   int face = 0;                        // the face of a mesh
 };
 
+// The accelerator over the top-level objects with finite bounds (meshes and large CSG operands
+// keep their own hierarchies either way).
+enum class Accel { bvh, grid };
+
 // Geometry prepared for ray queries. Built once, then read-only and shared by all threads.
 struct SceneGeometry {
   ShapeSet set;
   std::vector<Aabb> world_bounds;  // per shape, its own transform only (infinite for planes)
   CsgProgram program;              // the compiled shapes
   std::vector<int> items;          // top-level program nodes (top-level unions dissolved)
+  Accel accel = Accel::bvh;        // which of bvh and grid is built and queried
   Bvh bvh;                         // over the items with finite bounds (items indices)
+  Grid grid;                       // the same items in a regular grid (items indices)
   std::vector<int> unbounded;      // items with infinite bounds (planes, quadrics), tested always
+};
+
+// A surface of a top-level object met before the ray enters the object's culling box (POV-Ray's
+// box can be smaller than the surface, see add_items); kept aside until the nearest hit is known.
+struct EarlyHit {
+  double entry = 0.0;  // where the ray enters the culling box
+  int item = 0;
+  CsgEvent event;
 };
 
 // Per-thread working memory of the queries; passing one avoids the thread-local default.
 struct QueryScratch {
   CsgScratch csg;
+  GridMailbox mailbox;
+  std::vector<EarlyHit> early;
 };
 
 // The last occluder found for one light (POV-Ray's shadow cache), tested first on the next ray.
@@ -45,13 +62,17 @@ struct ShadowCache {
 // Build choices that mirror POV-Ray options.
 struct GeometryOptions {
   bool remove_bounds = true;  // Remove_Bounds (+UR, on by default): bounded_by on primitives is ignored
+  Accel accel = Accel::bvh;   // top-level accelerator; every choice gives the same answers
 };
 
 // Prepares a shape set for queries.
 SceneGeometry build_geometry(ShapeSet set);
 // The same with explicit options.
 SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options);
-// Nearest hit with t in (t_min, t_max), skipping shapes whose flags intersect skip_flags.
+// Nearest hit with t in (t_min, t_max), skipping shapes whose flags intersect skip_flags. The
+// answer does not depend on the accelerator: of two top-level objects hit at exactly the same t
+// the one written first wins, and a surface lying before its object's culling box counts only
+// when the ray enters that box before the nearest other hit.
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
                              uint32_t skip_flags = 0);
 // The same with explicit scratch memory.
