@@ -17,8 +17,8 @@ namespace {
 constexpr const char* kUsage =
     "usage: solidray render SCENE [-o OUT] [--width W] [--height H] [--threads N] [--aa T | --no-aa]\n"
     "                             [--aa-depth R] [--spp N] [--max-depth N] [-L DIR]... [-D NAME=VALUE]...\n"
-    "                             [--allow-read DIR]... [--quiet]\n"
-    "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]...\n"
+    "                             [--allow-read DIR]... [--accel bvh|grid] [--quiet]\n"
+    "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid]\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
     "                              [--min-ssim S [--max-mean-shift L]]\n"
     "       solidray compare --corpus DIR [--out DIR] [--width W] [--height H] [--time-limit S] [--check-only]\n"
@@ -46,6 +46,8 @@ constexpr const char* kHelp =
     "  -L DIR             add an include folder (searched after the scene's folder)\n"
     "  -D NAME=VALUE      declare NAME before parsing (a float, or else a string)\n"
     "  --allow-read DIR   let #include read below DIR too\n"
+    "  --accel bvh|grid   top-level accelerator: bounding hierarchy (default) or regular grid;\n"
+    "                     both give the same image\n"
     "  --quiet            no progress line and no statistics\n"
     "  --out DIR          compare: report folder (default compare-<scene>)\n"
     "  --max-bad-share F  compare: largest share of pixels over 8/255 (default 0.005)\n"
@@ -70,6 +72,7 @@ struct Args {
   std::string out_dir;
   RenderOptions render;
   ParseOptions parse;
+  GeometryOptions geometry;
   double max_bad_share = 0.005;
   double min_psnr = 40.0;
   double min_ssim = 0.0;
@@ -122,6 +125,11 @@ Args parse_args(int argc, char** argv) {
       args.parse.defines.emplace_back(d.substr(0, eq), d.substr(eq + 1));
     } else if (a == "--allow-read") {
       args.parse.allow_read.push_back(value());
+    } else if (a == "--accel") {
+      const std::string v = value();
+      if (v == "bvh") args.geometry.accel = Accel::bvh;
+      else if (v == "grid") args.geometry.accel = Accel::grid;
+      else throw UsageError{"bad value '" + v + "' for --accel (expected bvh or grid)"};
     } else if (renders && a == "-o") {
       args.output = value();
     } else if (renders && a == "--width") {
@@ -213,13 +221,14 @@ int run_cli(int argc, char** argv) {
     std::fprintf(stderr, "solidray: error: cannot read scene '%s': no such file\n", args.scene.c_str());
     return kExitIoError;
   }
-  if (args.command == "check") return check_file(args.scene, args.parse);
+  if (args.command == "check") return check_file(args.scene, args.parse, args.geometry);
 
   RenderRequest request;
   request.scene_path = args.scene;
   request.output_path = args.output.empty() ? default_output(args.scene) : args.output;
   request.parse = args.parse;
   request.render = args.render;
+  request.geometry = args.geometry;
   request.progress = !args.quiet && isatty(2);
   request.statistics = !args.quiet;
   if (args.command == "compare") {

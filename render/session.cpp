@@ -54,10 +54,10 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
 
 }  // namespace
 
-int check_file(const std::string& scene_path, const ParseOptions& options) {
+int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry) {
   std::optional<SceneDesc> scene = parse_and_report(scene_path, options);
   if (!scene) return kExitSceneError;
-  make_render_scene(std::move(*scene));
+  make_render_scene(std::move(*scene), geometry);
   return kExitOk;
 }
 
@@ -71,7 +71,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   if (!desc) return kExitSceneError;
 
   Clock::time_point phase = Clock::now();
-  const RenderScene scene = make_render_scene(std::move(*desc));
+  const RenderScene scene = make_render_scene(std::move(*desc), request.geometry);
   times.build = seconds_since(phase);
 
   phase = Clock::now();

@@ -23,6 +23,7 @@ struct RenderRequest {
   std::string output_path;
   ParseOptions parse;
   RenderOptions render;
+  GeometryOptions geometry;  // --accel
   bool progress = false;    // progress line on stderr
   bool statistics = false;  // statistics block on stderr
 };
@@ -30,6 +31,6 @@ struct RenderRequest {
 // Parses, builds, renders and writes atomically. Diagnostics go to stderr. Returns an ExitCode.
 int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& stats);
 // Parses and builds only, printing diagnostics; returns kExitOk or kExitSceneError.
-int check_file(const std::string& scene_path, const ParseOptions& options);
+int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry = {});
 
 }  // namespace solidray

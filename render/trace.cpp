@@ -546,7 +546,7 @@ void add_stats(TraceStats& a, const TraceStats& b) {
   a.max_level = std::max(a.max_level, b.max_level);
 }
 
-RenderScene make_render_scene(SceneDesc desc) {
+RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry) {
   RenderScene scene;
   scene.camera = make_camera(desc.camera);
   scene.opaque.reserve(desc.materials.size());
@@ -556,7 +556,7 @@ RenderScene make_render_scene(SceneDesc desc) {
     scene.opaque.push_back(opaque);
     scene.all_opaque = scene.all_opaque && opaque;
   }
-  scene.geometry = build_geometry(std::move(desc.shapes));
+  scene.geometry = build_geometry(std::move(desc.shapes), geometry);
   scene.desc = std::move(desc);
   return scene;
 }

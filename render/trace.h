@@ -43,8 +43,8 @@ struct TraceContext {
   int max_trace_level = -1;    // the --max-depth override; -1: global_settings max_trace_level
 };
 
-// Prepares a parsed scene for rendering (geometry build, camera setup).
-RenderScene make_render_scene(SceneDesc desc);
+// Prepares a parsed scene for rendering (geometry build with the given options, camera setup).
+RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry = {});
 // Linear radiance seen along a camera ray.
 Vec3 trace_camera_ray(const RenderScene& scene, const Ray& ray, TraceContext& ctx);
 

@@ -53,3 +53,27 @@ foreach(example ${EXAMPLE_FILES})
             -o ${CMAKE_BINARY_DIR}/examples/${name}.png)
   set_tests_properties(example.${name} PROPERTIES LABELS unit)
 endforeach()
+
+# The grid accelerator gives the BVH's image bit for bit.
+set(ACCEL_SCENES
+  "csg_field|${CMAKE_SOURCE_DIR}/bench/scenes/csg_field.scene|"
+  "spheres|${CMAKE_SOURCE_DIR}/bench/scenes/spheres.scene|N=3000"
+  "glass_and_mirrors|${CMAKE_SOURCE_DIR}/examples/glass_and_mirrors.scene|"
+  "coincident_faces|${CMAKE_SOURCE_DIR}/tests/scenes/coincident_faces.scene|")
+foreach(entry ${ACCEL_SCENES})
+  string(REPLACE "|" ";" fields "${entry}")
+  list(GET fields 0 name)
+  list(GET fields 1 scene)
+  list(LENGTH fields count)
+  set(define "")
+  if(count GREATER 2)
+    list(GET fields 2 define)
+  endif()
+  add_test(NAME accel.grid.${name}
+    COMMAND ${CMAKE_COMMAND} -DSOLIDRAY=$<TARGET_FILE:solidray> -DSCENE=${scene} -DDEFINE=${define}
+            -DOUT=${CMAKE_BINARY_DIR}/accel/${name} -P ${CMAKE_SOURCE_DIR}/tests/same_image.cmake)
+  set_tests_properties(accel.grid.${name} PROPERTIES LABELS unit)
+endforeach()
+add_test(NAME accel.bad_value COMMAND solidray render x.scene --accel kd)
+set_tests_properties(accel.bad_value PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "bad value 'kd' for --accel \\(expected bvh or grid\\)")
