@@ -59,7 +59,7 @@ struct ShadowCache {
   int item = -1;
 };
 
-// Build choices that mirror POV-Ray options.
+// Build choices: the first mirrors a POV-Ray option, the second picks the accelerator.
 struct GeometryOptions {
   bool remove_bounds = true;  // Remove_Bounds (+UR, on by default): bounded_by on primitives is ignored
   Accel accel = Accel::bvh;   // top-level accelerator; every choice gives the same answers

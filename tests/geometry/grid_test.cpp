@@ -96,6 +96,16 @@ int check_same(const ShapeSet& set, std::mt19937_64& rng, double size, int rays,
       REQUIRE(brute->t == a->t);
       REQUIRE(bvh.program.nodes[brute->leaf_node].shape == a->shape);
     }
+    // A window ending early (shadow rays through transparent objects are closest-hit queries).
+    const double t_end = uniform(rng, 0.0, 2.5 * size);
+    const auto a_end = intersect(bvh, ray, kMinIsectDepth, t_end, 0, scratch_bvh);
+    const auto b_end = intersect(grid, ray, kMinIsectDepth, t_end, 0, scratch_grid);
+    REQUIRE(a_end.has_value() == b_end.has_value());
+    if (a_end) {
+      REQUIRE(a_end->t == b_end->t);
+      REQUIRE(a_end->shape == b_end->shape);
+      REQUIRE(a_end->normal == b_end->normal);
+    }
     // Shadow rays: to a random distance, and with the per-light caches both sides keep. (Where
     // no culling box is smaller than its surface, occluded agrees with intersect; csg_property_test
     // checks that.)
