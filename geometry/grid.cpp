@@ -90,23 +90,25 @@ Grid make_grid(const std::vector<Aabb>& boxes, const GridSettings& settings) {
   int res[3];
   const int max_axis = std::max(settings.max_axis_cells, 1);
   double target = std::clamp(settings.cells_per_item * n, 1.0, double(std::max(settings.max_cells, 1)));
-  // Large overlapping boxes would be listed in very many cells: coarsen until the lists fit.
   while (true) {
     choose_resolution(bounds.hi - bounds.lo, target, max_axis, res);
     set_cells(g, bounds, res);
     double refs = 0.0;
     for (const Aabb& b : boxes) {
       if (!usable(b)) continue;
-      double cells = 1.0;
+      double covered = 1.0;
       for (int a = 0; a < 3; a++) {
         int lo, hi;
         cell_range(g, b, a, lo, hi);
-        cells *= hi - lo + 1;
+        covered *= hi - lo + 1;
       }
-      refs += cells;
+      refs += covered;
     }
-    if (refs <= settings.max_refs_per_item * n || target <= 1.0) break;
-    target = std::max(1.0, target / 8.0);
+    // Rounding per axis can overshoot the cell cap; large overlapping boxes would be listed in
+    // very many cells. Either way, a coarser grid.
+    const double cells = double(g.res[0]) * g.res[1] * g.res[2];
+    if (target <= 1.0 || (cells <= settings.max_cells && refs <= settings.max_refs_per_item * n)) break;
+    target = std::max(1.0, target / (cells > settings.max_cells ? 2.0 : 8.0));
   }
 
   // Two passes over flat arrays: count the references per cell, then fill them in item order

@@ -122,7 +122,7 @@ int cells(const Grid& g) { return g.res[0] * g.res[1] * g.res[2]; }
 
 }  // namespace
 
-TEST_CASE("grid: resolution follows the item count and the extents, flat layers get one cell", "[grid]") {
+TEST_CASE("grid: resolution follows the item count and the extents, flat layers get one cell", "[geometry][grid]") {
   std::vector<Aabb> boxes;
   for (int i = 0; i < 1000; i++) {
     const double x = i % 40, y = i / 40;
@@ -142,6 +142,9 @@ TEST_CASE("grid: resolution follows the item count and the extents, flat layers 
     }
   CHECK(std::count(seen.begin(), seen.end(), 1) == 1000);
 
+  GridSettings capped;
+  capped.max_cells = 300;
+  CHECK(cells(make_grid(boxes, capped)) <= 300);
   CHECK(make_grid({}).cell_start.empty());
   CHECK(make_grid({Aabb{}}).cell_start.empty());  // the empty box is left out
   const Grid one = make_grid({Aabb{{-1, -1, -1}, {1, 1, 1}}});
@@ -154,7 +157,7 @@ TEST_CASE("grid: resolution follows the item count and the extents, flat layers 
   CHECK(coarse.items.size() <= 32 * big.size());
 }
 
-TEST_CASE("grid: traversal visits each item once and reaches every box the ray meets", "[grid]") {
+TEST_CASE("grid: traversal visits each item once and reaches every box the ray meets", "[geometry][grid]") {
   const uint64_t seed = 404;
   INFO("seed " << seed);
   std::mt19937_64 rng(seed);
@@ -184,7 +187,7 @@ TEST_CASE("grid: traversal visits each item once and reaches every box the ray m
   }
 }
 
-TEST_CASE("grid: random spheres and boxes give the BVH's hits exactly", "[grid]") {
+TEST_CASE("grid: random spheres and boxes give the BVH's hits exactly", "[geometry][grid]") {
   const uint64_t seed = 4001;
   INFO("seed " << seed);
   std::mt19937_64 rng(seed);
@@ -202,7 +205,7 @@ TEST_CASE("grid: random spheres and boxes give the BVH's hits exactly", "[grid]"
   CHECK(check_same(set, rng, 20, 4000) > 1000);
 }
 
-TEST_CASE("grid: CSG objects give the BVH's hits exactly", "[grid]") {
+TEST_CASE("grid: CSG objects give the BVH's hits exactly", "[geometry][grid]") {
   const uint64_t seed = 4002;
   INFO("seed " << seed);
   std::mt19937_64 rng(seed);
@@ -216,7 +219,7 @@ TEST_CASE("grid: CSG objects give the BVH's hits exactly", "[grid]") {
   CHECK(check_same(set, rng, 12, 3000) > 500);
 }
 
-TEST_CASE("grid: a plane and meshes beside spheres give the BVH's hits exactly", "[grid]") {
+TEST_CASE("grid: a plane and meshes beside spheres give the BVH's hits exactly", "[geometry][grid]") {
   const uint64_t seed = 4003;
   INFO("seed " << seed);
   std::mt19937_64 rng(seed);
@@ -245,7 +248,7 @@ TEST_CASE("grid: a plane and meshes beside spheres give the BVH's hits exactly",
   CHECK(check_same(set, rng, 10, 4000) > 2000);
 }
 
-TEST_CASE("grid: a single object gives the BVH's hits exactly", "[grid]") {
+TEST_CASE("grid: a single object gives the BVH's hits exactly", "[geometry][grid]") {
   const uint64_t seed = 4004;
   INFO("seed " << seed);
   std::mt19937_64 rng(seed);
@@ -254,7 +257,7 @@ TEST_CASE("grid: a single object gives the BVH's hits exactly", "[grid]") {
   CHECK(check_same(set, rng, 2, 2000) > 300);
 }
 
-TEST_CASE("grid: a flat layer of objects (no extent along one axis) gives the BVH's hits exactly", "[grid]") {
+TEST_CASE("grid: a flat layer of objects (no extent along one axis) gives the BVH's hits exactly", "[geometry][grid]") {
   const uint64_t seed = 4005;
   INFO("seed " << seed);
   std::mt19937_64 rng(seed);
@@ -289,7 +292,7 @@ TEST_CASE("grid: a flat layer of objects (no extent along one axis) gives the BV
   CHECK(check_same(set, rng, 10, 2000, along_z) > 200);
 }
 
-TEST_CASE("grid: top-level objects hit at exactly the same t resolve to the one written first", "[grid]") {
+TEST_CASE("grid: top-level objects hit at exactly the same t resolve to the one written first", "[geometry][grid]") {
   // Boxes stacked flush and identical copies: the BVH and the grid visit them in different orders.
   ShapeSet set;
   for (int i = 0; i < 8; i++)
