@@ -12,7 +12,7 @@ void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t
   const Shape& shape = set.shapes[index];
   const Csg* csg = std::get_if<Csg>(&shape.geom);
   if (csg && csg->op == CsgOp::union_op && !shape.inverse && shape.clipped_by.empty() && shape.bounded_by.empty()) {
-    const Transform world = then(shape.world_from_object, parent);
+    const Transform world = then(transform_of(set, shape), parent);
     for (int child : csg->children) add_items(set, child, world, flags | shape.flags, geo);
     return;
   }
@@ -22,6 +22,35 @@ void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t
   CsgNode& node = geo.program.nodes[item];
   node.surface_box = intersect_bounds(node.surface_box, node.pov_box);
   geo.items.push_back(item);
+}
+
+// Lays the top-level primitives out in the hierarchy's leaf order (nodes and leaves), so that rays
+// which visit neighbouring leaves read neighbouring memory: with 10^6 objects in parse order every
+// leaf visit would be a cache miss. Only top-level leaves move; nothing else refers to them.
+void order_items_like_bvh(SceneGeometry& geo) {
+  CsgProgram& prog = geo.program;
+  std::vector<int> moved;  // item indices, in hierarchy order
+  for (int item : geo.bvh.items)
+    if (prog.nodes[geo.items[item]].is_leaf) moved.push_back(item);
+  std::vector<int> node_slots, leaf_slots;
+  for (int item : moved) {
+    node_slots.push_back(geo.items[item]);
+    leaf_slots.push_back(prog.nodes[geo.items[item]].leaf);
+  }
+  std::sort(node_slots.begin(), node_slots.end());
+  std::sort(leaf_slots.begin(), leaf_slots.end());
+  std::vector<CsgNode> nodes(moved.size());
+  std::vector<CsgLeaf> leaves(moved.size());
+  for (size_t k = 0; k < moved.size(); k++) {
+    nodes[k] = prog.nodes[geo.items[moved[k]]];
+    leaves[k] = std::move(prog.leaves[nodes[k].leaf]);
+  }
+  for (size_t k = 0; k < moved.size(); k++) {
+    nodes[k].leaf = leaf_slots[k];
+    prog.nodes[node_slots[k]] = nodes[k];
+    prog.leaves[leaf_slots[k]] = std::move(leaves[k]);
+    geo.items[moved[k]] = node_slots[k];
+  }
 }
 
 Hit make_hit(const SceneGeometry& geo, const Ray& ray, const CsgEvent& e) {
@@ -72,9 +101,14 @@ SceneGeometry build_geometry(ShapeSet set) { return build_geometry(std::move(set
 SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   SceneGeometry geo;
   geo.program.remove_primitive_bounds = options.remove_bounds;
-  geo.world_bounds.reserve(set.shapes.size());
-  for (int i = 0; i < int(set.shapes.size()); i++) geo.world_bounds.push_back(shape_bounds(set, i));
+  // Each shape becomes one node, so grow the big arrays once (doubling would hold two copies).
+  geo.program.nodes.reserve(set.shapes.size());
+  geo.program.leaves.reserve(set.shapes.size());
+  geo.items.reserve(set.roots.size());
   for (int root : set.roots) add_items(set, root, Transform{}, 0, geo);
+  geo.shape_materials.reserve(set.shapes.size());
+  for (const Shape& shape : set.shapes) geo.shape_materials.push_back(shape.material);
+  set = ShapeSet{};  // all compiled: the hierarchy below needs the room more
   std::vector<Aabb> boxes;
   std::vector<int> finite;
   std::vector<Aabb> item_boxes(geo.items.size());  // per item; empty unless finite (for the grid)
@@ -95,8 +129,8 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   } else {
     geo.bvh = make_bvh(boxes);
     for (int& item : geo.bvh.items) item = finite[item];
+    order_items_like_bvh(geo);
   }
-  geo.set = std::move(set);
   return geo;
 }
 

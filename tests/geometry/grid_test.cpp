@@ -212,8 +212,7 @@ TEST_CASE("grid: CSG objects give the BVH's hits exactly", "[geometry][grid]") {
   ShapeSet set;
   for (int i = 0; i < 150; i++) {
     const int id = random_tree(set, rng, 1 + i % 3, true);
-    set.shapes[id].world_from_object =
-        then(set.shapes[id].world_from_object, translation(rand_point(rng, 10)));
+    set_transform(set, id, then(transform_of(set, set.shapes[id]), translation(rand_point(rng, 10))));
     set.roots.push_back(id);
   }
   CHECK(check_same(set, rng, 12, 3000) > 500);
