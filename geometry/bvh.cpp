@@ -24,11 +24,18 @@ double half_area(const Aabb& b) {
 
 Vec3 centroid(const Aabb& b) { return 0.5 * (b.lo + b.hi); }
 
-// The build state: boxes and centroids of all items, the item order being permuted in place.
+// One item during the build: its box, centroid and index together, so that every sweep over a
+// node's items reads memory in order (the array is permuted in place as nodes split).
+struct BuildItem {
+  Aabb box;
+  Vec3 centroid;
+  int item;
+};
+
+// The build state.
 struct Builder {
-  const std::vector<Aabb>& boxes;
   const BvhSettings& settings;
-  std::vector<int> order;
+  std::vector<BuildItem> items;
   std::vector<BvhNode> nodes;
 };
 
@@ -41,7 +48,7 @@ struct Split {
 Split split_sah(Builder& b, int begin, int end, const Aabb& node_box) {
   const int count = end - begin;
   Aabb cbox;
-  for (int i = begin; i < end; i++) cbox = merge(cbox, centroid(b.boxes[b.order[i]]));
+  for (int i = begin; i < end; i++) cbox = merge(cbox, b.items[i].centroid);
   const Vec3 extent = cbox.hi - cbox.lo;
   int axis = 0;
   if (extent.y > extent[axis]) axis = 1;
@@ -52,14 +59,14 @@ Split split_sah(Builder& b, int begin, int end, const Aabb& node_box) {
   Aabb bin_box[32];
   int bin_count[32] = {};
   const double scale = bins / extent[axis];
-  auto bin_of = [&](int item) {
-    const int k = int((centroid(b.boxes[item])[axis] - cbox.lo[axis]) * scale);
+  auto bin_of = [&](const BuildItem& it) {
+    const int k = int((it.centroid[axis] - cbox.lo[axis]) * scale);
     return std::clamp(k, 0, bins - 1);
   };
   for (int i = begin; i < end; i++) {
-    const int k = bin_of(b.order[i]);
+    const int k = bin_of(b.items[i]);
     bin_count[k]++;
-    bin_box[k] = merge(bin_box[k], b.boxes[b.order[i]]);
+    bin_box[k] = merge(bin_box[k], b.items[i].box);
   }
   // Sweep from the right to get suffix areas, then from the left to evaluate each boundary.
   double right_area[32];
@@ -93,22 +100,23 @@ Split split_sah(Builder& b, int begin, int end, const Aabb& node_box) {
     if (count <= b.settings.max_leaf_items) return {};
     // Fallback: halves split by centroid order, which always makes progress.
     const int mid = begin + count / 2;
-    std::nth_element(b.order.begin() + begin, b.order.begin() + mid, b.order.begin() + end, [&](int x, int y) {
-      const double cx = centroid(b.boxes[x])[axis], cy = centroid(b.boxes[y])[axis];
-      return cx < cy || (cx == cy && x < y);
-    });
+    std::nth_element(b.items.begin() + begin, b.items.begin() + mid, b.items.begin() + end,
+                     [&](const BuildItem& x, const BuildItem& y) {
+                       const double cx = x.centroid[axis], cy = y.centroid[axis];
+                       return cx < cy || (cx == cy && x.item < y.item);
+                     });
     return {axis, mid};
   }
-  // Stable partition keeps the order deterministic for equal inputs.
-  const auto it = std::stable_partition(b.order.begin() + begin, b.order.begin() + end,
-                                        [&](int item) { return bin_of(item) < best_k; });
-  return {axis, int(it - b.order.begin())};
+  // In place; the same input always gives the same order, so the build stays deterministic.
+  const auto it = std::partition(b.items.begin() + begin, b.items.begin() + end,
+                                 [&](const BuildItem& item) { return bin_of(item) < best_k; });
+  return {axis, int(it - b.items.begin())};
 }
 
 // Builds the subtree over order[begin, end) and returns its node index.
 uint32_t build(Builder& b, int begin, int end, int depth) {
   Aabb box;
-  for (int i = begin; i < end; i++) box = merge(box, b.boxes[b.order[i]]);
+  for (int i = begin; i < end; i++) box = merge(box, b.items[i].box);
   const uint32_t index = uint32_t(b.nodes.size());
   BvhNode node{};
   for (int a = 0; a < 3; a++) {
@@ -136,16 +144,19 @@ uint32_t build(Builder& b, int begin, int end, int depth) {
 
 }  // namespace
 
-Bvh make_bvh(const std::vector<Aabb>& boxes, const BvhSettings& settings) {
+Bvh make_bvh(std::vector<Aabb> boxes, const BvhSettings& settings) {
   Bvh bvh;
   if (boxes.empty()) return bvh;
-  Builder b{boxes, settings, {}, {}};
-  b.order.resize(boxes.size());
-  for (size_t i = 0; i < boxes.size(); i++) b.order[i] = int(i);
-  b.nodes.reserve(2 * boxes.size());
-  build(b, 0, int(boxes.size()), 0);
+  Builder b{settings, {}, {}};
+  b.items.reserve(boxes.size());
+  for (size_t i = 0; i < boxes.size(); i++) b.items.push_back({boxes[i], centroid(boxes[i]), int(i)});
+  boxes = std::vector<Aabb>{};  // copied into the items: make room
+  b.nodes.reserve(2 * b.items.size());
+  build(b, 0, int(b.items.size()), 0);
   bvh.nodes = std::move(b.nodes);
-  bvh.items = std::move(b.order);
+  bvh.nodes.shrink_to_fit();
+  bvh.items.reserve(b.items.size());
+  for (const BuildItem& it : b.items) bvh.items.push_back(it.item);
   return bvh;
 }
 

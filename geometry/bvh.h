@@ -38,7 +38,7 @@ struct Bvh {
 };
 
 // Builds a hierarchy over finite boxes (item i has box boxes[i]); deterministic for equal input.
-Bvh make_bvh(const std::vector<Aabb>& boxes, const BvhSettings& settings = {});
+Bvh make_bvh(std::vector<Aabb> boxes, const BvhSettings& settings = {});
 
 // A ray prepared for box tests: reciprocal direction and per-axis direction sign.
 struct BvhRay {

@@ -24,6 +24,25 @@ void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t
   geo.items.push_back(item);
 }
 
+// Moves elements in place so that v[d] = old v[from[d]] wherever from[d] >= 0, where `from` is a
+// permutation of the positions it names (each cycle is walked once, no copy of the array).
+template <class T>
+void permute_in_place(std::vector<T>& v, std::vector<int>& from) {
+  for (int start = 0; start < int(v.size()); start++) {
+    if (from[start] < 0 || from[start] == start) continue;
+    T held = std::move(v[start]);
+    int d = start;
+    while (from[d] != start) {
+      const int s = from[d];
+      v[d] = std::move(v[s]);
+      from[d] = -1;
+      d = s;
+    }
+    v[d] = std::move(held);
+    from[d] = -1;
+  }
+}
+
 // Lays the top-level primitives out in the hierarchy's leaf order (nodes and leaves), so that rays
 // which visit neighbouring leaves read neighbouring memory: with 10^6 objects in parse order every
 // leaf visit would be a cache miss. Only top-level leaves move; nothing else refers to them.
@@ -39,18 +58,16 @@ void order_items_like_bvh(SceneGeometry& geo) {
   }
   std::sort(node_slots.begin(), node_slots.end());
   std::sort(leaf_slots.begin(), leaf_slots.end());
-  std::vector<CsgNode> nodes(moved.size());
-  std::vector<CsgLeaf> leaves(moved.size());
+  std::vector<int> node_from(prog.nodes.size(), -1), leaf_from(prog.leaves.size(), -1);
   for (size_t k = 0; k < moved.size(); k++) {
-    nodes[k] = prog.nodes[geo.items[moved[k]]];
-    leaves[k] = std::move(prog.leaves[nodes[k].leaf]);
-  }
-  for (size_t k = 0; k < moved.size(); k++) {
-    nodes[k].leaf = leaf_slots[k];
-    prog.nodes[node_slots[k]] = nodes[k];
-    prog.leaves[leaf_slots[k]] = std::move(leaves[k]);
+    const int node = geo.items[moved[k]];
+    node_from[node_slots[k]] = node;
+    leaf_from[leaf_slots[k]] = prog.nodes[node].leaf;
     geo.items[moved[k]] = node_slots[k];
   }
+  permute_in_place(prog.nodes, node_from);
+  permute_in_place(prog.leaves, leaf_from);
+  for (size_t k = 0; k < moved.size(); k++) prog.nodes[node_slots[k]].leaf = leaf_slots[k];
 }
 
 Hit make_hit(const SceneGeometry& geo, const Ray& ray, const CsgEvent& e) {
@@ -111,7 +128,8 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   set = ShapeSet{};  // all compiled: the hierarchy below needs the room more
   std::vector<Aabb> boxes;
   std::vector<int> finite;
-  std::vector<Aabb> item_boxes(geo.items.size());  // per item; empty unless finite (for the grid)
+  geo.accel = options.accel;
+  std::vector<Aabb> item_boxes(geo.accel == Accel::grid ? geo.items.size() : 0);  // per item, for the grid
   for (int i = 0; i < int(geo.items.size()); i++) {
     const Aabb& b = geo.program.nodes[geo.items[i]].surface_box;
     if (is_empty(b)) continue;  // nothing visible
@@ -120,14 +138,13 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
     } else {
       boxes.push_back(b);
       finite.push_back(i);
-      item_boxes[i] = b;
+      if (!item_boxes.empty()) item_boxes[i] = b;
     }
   }
-  geo.accel = options.accel;
   if (geo.accel == Accel::grid) {
     geo.grid = make_grid(item_boxes);
   } else {
-    geo.bvh = make_bvh(boxes);
+    geo.bvh = make_bvh(std::move(boxes));
     for (int& item : geo.bvh.items) item = finite[item];
     order_items_like_bvh(geo);
   }
