@@ -60,9 +60,10 @@ constexpr int kBvhStackSize = 64;
 
 // Visits the leaves' items whose boxes the ray meets within [t_min, t_max], near child first.
 // `visit(item, t_max)` may lower t_max (closest-hit) and returns true to stop (any-hit).
-// Returns true when a visit asked to stop.
+// Returns true when a visit asked to stop. `node_tests`, when given, counts the node boxes tested.
 template <class Visit>
-bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max, Visit&& visit);
+bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max, Visit&& visit,
+                  uint64_t* node_tests = nullptr);
 
 // ---- implementation of the template ----
 
@@ -105,13 +106,15 @@ inline bool hit_node(const BvhRay& r, const BvhNode& n, double t0, double t1) {
 }  // namespace detail
 
 template <class Visit>
-bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max, Visit&& visit) {
+bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max, Visit&& visit,
+                  uint64_t* node_tests) {
   if (bvh.nodes.empty()) return false;
   uint32_t stack[kBvhStackSize];
   int top = 0;
   uint32_t node = 0;
   while (true) {
     const BvhNode& n = bvh.nodes[node];
+    if (node_tests) ++*node_tests;
     if (detail::hit_node(ray, n, t_min, t_max)) {
       if (n.count > 0) {
         for (uint32_t i = n.index; i < n.index + n.count; i++)

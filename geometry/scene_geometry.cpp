@@ -96,7 +96,7 @@ template <class Visit>
 bool visit_finite(const SceneGeometry& geo, const CsgRay& cr, double t_min, double& t_max, QueryScratch& scratch,
                   Visit&& visit) {
   if (geo.accel == Accel::grid) return traverse_grid(geo.grid, cr.ray, t_min, t_max, scratch.mailbox, visit);
-  return traverse_bvh(geo.bvh, cr.box_ray, t_min, t_max, visit);
+  return traverse_bvh(geo.bvh, cr.box_ray, t_min, t_max, visit, &scratch.box_tests);
 }
 
 QueryScratch& thread_scratch() {
@@ -170,6 +170,7 @@ std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_
   double t_best = t_max;
   scratch.early.clear();
   auto test = [&](int item, double& t_far) {
+    scratch.object_tests++;
     const double hi = best ? std::min(t_max, t_best + kWindowSlack * (scale + std::abs(t_best))) : t_max;
     const int node = geo.items[item];
     const auto e = nearest_surface(geo.program, node, cr, t_min, hi, skip_flags, scratch.csg);
@@ -212,6 +213,7 @@ bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_m
               QueryScratch& scratch, ShadowCache& cache) {
   const CsgRay cr = make_csg_ray(ray);
   auto test = [&](int item, double& t_far) {
+    scratch.object_tests++;
     return nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg, true)
         .has_value();
   };

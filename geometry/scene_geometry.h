@@ -50,6 +50,8 @@ struct EarlyHit {
 // Per-thread working memory of the queries; passing one avoids the thread-local default.
 struct QueryScratch {
   CsgScratch csg;
+  uint64_t box_tests = 0;     // top-level hierarchy nodes tested (BVH only), for statistics
+  uint64_t object_tests = 0;  // top-level objects tested, for statistics
   GridMailbox mailbox;
   std::vector<EarlyHit> early;
 };

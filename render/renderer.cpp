@@ -42,6 +42,8 @@ void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, T
         progress(double(finished) / tiles.size());
       }
     }
+    ctx.stats.box_tests = ctx.scratch.box_tests;
+    ctx.stats.object_tests = ctx.scratch.object_tests;
     std::lock_guard<std::mutex> lock(mutex);
     add_stats(stats, ctx.stats);
   };

@@ -53,12 +53,14 @@ std::string format_count(uint64_t n) {
 void print_statistics(const RenderScene& rs, const RenderStats& stats, const SessionTimes& t) {
   const SceneDesc& scene = rs.desc;
   const TraceStats& r = stats.trace;
+  const uint64_t rays = r.camera_rays + r.shadow_rays + r.reflected_rays + r.refracted_rays + r.transmitted_rays;
   std::fprintf(stderr,
                "solidray statistics\n"
                "  objects        %zu shapes, %zu lights\n"
                "  pixels         %s  samples %s (%.2f per pixel)\n"
                "  rays           camera %s  shadow %s  reflected %s  refracted %s  transmitted %s\n"
                "  max level      %d/%d  adc saves %s\n"
+               "  bounding       %s box tests, %s object tests (%.1f and %.2f per ray)\n"
                "  time           parse %.3f s  build %.3f s  render %.3f s (%d threads, %.3f s CPU)  write %.3f s  total %.3f s\n"
                "  peak memory    %.1f MB after parse, %.1f MB after build, %.1f MB at the end\n",
                rs.geometry.shape_materials.size(), scene.lights.size(), format_count(stats.pixels).c_str(),
@@ -66,7 +68,9 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
                format_count(r.camera_rays).c_str(), format_count(r.shadow_rays).c_str(),
                format_count(r.reflected_rays).c_str(), format_count(r.refracted_rays).c_str(),
                format_count(r.transmitted_rays).c_str(), r.max_level, scene.settings.max_trace_level,
-               format_count(r.adc_saves).c_str(), t.parse, t.build, t.render, stats.threads, t.render_cpu, t.write, t.total,
+               format_count(r.adc_saves).c_str(), format_count(r.box_tests).c_str(),
+               format_count(r.object_tests).c_str(), rays ? double(r.box_tests) / rays : 0.0,
+               rays ? double(r.object_tests) / rays : 0.0, t.parse, t.build, t.render, stats.threads, t.render_cpu, t.write, t.total,
                t.peak_after_parse / 1e6, t.peak_after_build / 1e6, t.peak / 1e6);
 }
 

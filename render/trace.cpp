@@ -543,6 +543,8 @@ void add_stats(TraceStats& a, const TraceStats& b) {
   a.refracted_rays += b.refracted_rays;
   a.transmitted_rays += b.transmitted_rays;
   a.adc_saves += b.adc_saves;
+  a.box_tests += b.box_tests;
+  a.object_tests += b.object_tests;
   a.max_level = std::max(a.max_level, b.max_level);
 }
 

@@ -27,6 +27,8 @@ struct TraceStats {
   uint64_t refracted_rays = 0;
   uint64_t transmitted_rays = 0;
   uint64_t adc_saves = 0;
+  uint64_t box_tests = 0;     // top-level bounding hierarchy nodes tested
+  uint64_t object_tests = 0;  // top-level objects tested
   int max_level = 0;
 };
 
