@@ -66,10 +66,9 @@ namespace {
 
 // Reads '(' cond ')' for #if/#elseif/#while.
 bool parse_condition(Parser& p, const Token& directive) {
-  std::string ctx = "after '#" + std::string(directive_name(directive)) + "'";
-  p.expect_symbol("(", ctx);
+  p.expect_symbol("(", {"after '#", directive_name(directive), "'"});
   double v = p.parse_float();
-  p.expect_symbol(")", "to close the condition of '#" + std::string(directive_name(directive)) + "'");
+  p.expect_symbol(")", {"to close the condition of '#", directive_name(directive), "'"});
   return std::fabs(v) > 1e-10;
 }
 
@@ -101,7 +100,7 @@ void Parser::handle_directive(const Token& t) {
       index.push_back(static_cast<int>(std::floor(parse_float())));
       expect_symbol("]", "after the array index");
     }
-    expect_symbol("=", "after '#" + std::string(d) + " " + id + "'");
+    expect_symbol("=", {"after '#", d, " ", id, "'"});
     Value v = parse_rvalue();
     v.loc = name.tok.loc;
     if (!index.empty()) {
@@ -153,7 +152,7 @@ void Parser::handle_directive(const Token& t) {
     }
   }
   if (d == "ifdef" || d == "ifndef") {
-    expect_symbol("(", "after '#" + std::string(d) + "'");
+    expect_symbol("(", {"after '#", d, "'"});
     PToken name = name_token();
     bool defined = name.tok.kind == TokenKind::identifier && lookup(name.tok.text) != nullptr;
     // #ifdef (A[i]) tests one array element.
@@ -170,7 +169,7 @@ void Parser::handle_directive(const Token& t) {
       }
       defined = arr && flat < (*arr)->elems.size() && (*arr)->elems[flat].has_value();
     }
-    expect_symbol(")", "after the identifier of '#" + std::string(d) + "'");
+    expect_symbol(")", {"after the identifier of '#", d, "'"});
     bool run = (d == "ifdef") == defined;
     if (run) {
       conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
@@ -247,7 +246,7 @@ void Parser::handle_directive(const Token& t) {
         conds_.back().kind = CondKind::switch_run;
         return;
       }
-      expect_symbol("(", "after '#" + std::string(s) + "'");
+      expect_symbol("(", {"after '#", s, "'"});
       bool match;
       if (s == "case") {
         match = std::fabs(parse_float() - v) < 1e-10;
@@ -257,7 +256,7 @@ void Parser::handle_directive(const Token& t) {
         double hi = parse_float();
         match = v >= lo && v <= hi;
       }
-      expect_symbol(")", "to close '#" + std::string(s) + " ('");
+      expect_symbol(")", {"to close '#", s, " ('"});
       if (match) {
         conds_.back().kind = CondKind::switch_run;
         return;
@@ -268,13 +267,13 @@ void Parser::handle_directive(const Token& t) {
     // Reached while running a clause: POV-Ray falls through into the next clause.
     if (conds_.empty() || conds_.back().kind != CondKind::switch_run)
       fail(t, "'#" + std::string(d) + "' outside '#switch'");
-    expect_symbol("(", "after '#" + std::string(d) + "'");
+    expect_symbol("(", {"after '#", d, "'"});
     parse_float();
     if (d == "range") {
       expect_symbol(",", "between the bounds of '#range'");
       parse_float();
     }
-    expect_symbol(")", "to close '#" + std::string(d) + " ('");
+    expect_symbol(")", {"to close '#", d, " ('"});
     return;
   }
   if (d == "break") {

@@ -342,7 +342,8 @@ Value ExprParser::primary() {
         p.angle_context().push_back(false);
         Value v = expression();
         p.angle_context().pop_back();
-        p.expect_symbol(")", "to close '(' at " + std::to_string(tok.loc.line) + ":" + std::to_string(tok.loc.col));
+        if (!p.accept_symbol(")"))
+          p.expect_symbol(")", "to close '(' at " + std::to_string(tok.loc.line) + ":" + std::to_string(tok.loc.col));
         return v;
       }
       if (tok.text == "<") return vector_literal(t);

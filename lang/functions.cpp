@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <unordered_map>
 
 #include "geometry/primitives.h"
 
@@ -71,6 +72,89 @@ std::string format_float(double v, int width, int precision) {
   return buf;
 }
 
+// The top of a stack from `base` up, popped when it goes out of scope (also on errors).
+template <class T>
+struct StackView {
+  std::vector<T>& stack;
+  size_t base;
+  explicit StackView(std::vector<T>& s) : stack(s), base(s.size()) {}
+  ~StackView() { stack.resize(base); }
+  StackView(const StackView&) = delete;
+  StackView& operator=(const StackView&) = delete;
+  size_t size() const { return stack.size() - base; }
+  bool empty() const { return size() == 0; }
+  T& operator[](size_t i) { return stack[base + i]; }
+  void push_back(T v) { stack.push_back(std::move(v)); }
+};
+
+// The built-in functions, found once per call by name so the rules below compare integers.
+enum class Builtin { none, abs, acos, acosh, asin, asinh, atan, atanh, atan2, ceil, cos, cosh, degrees, radians, exp, floor, int_, ln, log, max, min, mod, div, pow, sin, sinh, sqrt, tan, tanh, select, vdot, vcross, vlength, vnormalize, vrotate, vaxis_rotate, seed, rand, str, concat, chr, strlen, substr, strupr, strlwr, val, asc, defined, dimensions, dimension_size, file_exists, strcmp, vstr, bitwise_and, bitwise_or, bitwise_xor, sqr, min_extent, max_extent };
+
+Builtin builtin_of(std::string_view name) {
+  static const std::unordered_map<std::string_view, Builtin> kTable = {
+      {"abs", Builtin::abs},
+      {"acos", Builtin::acos},
+      {"acosh", Builtin::acosh},
+      {"asin", Builtin::asin},
+      {"asinh", Builtin::asinh},
+      {"atan", Builtin::atan},
+      {"atanh", Builtin::atanh},
+      {"atan2", Builtin::atan2},
+      {"ceil", Builtin::ceil},
+      {"cos", Builtin::cos},
+      {"cosh", Builtin::cosh},
+      {"degrees", Builtin::degrees},
+      {"radians", Builtin::radians},
+      {"exp", Builtin::exp},
+      {"floor", Builtin::floor},
+      {"int", Builtin::int_},
+      {"ln", Builtin::ln},
+      {"log", Builtin::log},
+      {"max", Builtin::max},
+      {"min", Builtin::min},
+      {"mod", Builtin::mod},
+      {"div", Builtin::div},
+      {"pow", Builtin::pow},
+      {"sin", Builtin::sin},
+      {"sinh", Builtin::sinh},
+      {"sqrt", Builtin::sqrt},
+      {"tan", Builtin::tan},
+      {"tanh", Builtin::tanh},
+      {"select", Builtin::select},
+      {"vdot", Builtin::vdot},
+      {"vcross", Builtin::vcross},
+      {"vlength", Builtin::vlength},
+      {"vnormalize", Builtin::vnormalize},
+      {"vrotate", Builtin::vrotate},
+      {"vaxis_rotate", Builtin::vaxis_rotate},
+      {"seed", Builtin::seed},
+      {"rand", Builtin::rand},
+      {"str", Builtin::str},
+      {"concat", Builtin::concat},
+      {"chr", Builtin::chr},
+      {"strlen", Builtin::strlen},
+      {"substr", Builtin::substr},
+      {"strupr", Builtin::strupr},
+      {"strlwr", Builtin::strlwr},
+      {"val", Builtin::val},
+      {"asc", Builtin::asc},
+      {"defined", Builtin::defined},
+      {"dimensions", Builtin::dimensions},
+      {"dimension_size", Builtin::dimension_size},
+      {"file_exists", Builtin::file_exists},
+      {"strcmp", Builtin::strcmp},
+      {"vstr", Builtin::vstr},
+      {"bitwise_and", Builtin::bitwise_and},
+      {"bitwise_or", Builtin::bitwise_or},
+      {"bitwise_xor", Builtin::bitwise_xor},
+      {"sqr", Builtin::sqr},
+      {"min_extent", Builtin::min_extent},
+      {"max_extent", Builtin::max_extent},
+};
+  auto it = kTable.find(name);
+  return it == kTable.end() ? Builtin::none : it->second;
+}
+
 }  // namespace
 
 std::optional<Value> ExprParser::constant(const PToken& t) {
@@ -102,25 +186,19 @@ std::optional<Value> ExprParser::function(const PToken& t) {
   std::string_view k = t.tok.text;
   const Token& at = t.tok;
   const SourceLoc& l = at.loc;
-  static constexpr std::string_view kNames[] = {
-      "abs", "acos", "acosh", "asin", "asinh", "atan", "atanh", "atan2", "ceil", "cos", "cosh", "degrees", "radians",
-      "exp", "floor", "int", "ln", "log", "max", "min", "mod", "div", "pow", "sin", "sinh", "sqrt", "tan", "tanh",
-      "select", "vdot", "vcross", "vlength", "vnormalize", "vrotate", "vaxis_rotate", "seed", "rand", "str",
-      "concat", "chr", "strlen", "substr", "strupr", "strlwr", "val", "asc", "defined", "dimensions",
-      "dimension_size", "file_exists", "strcmp", "vstr", "bitwise_and", "bitwise_or", "bitwise_xor", "sqr",
-      "min_extent", "max_extent"};
-  if (std::find(std::begin(kNames), std::end(kNames), k) == std::end(kNames)) {
+  const Builtin fn = builtin_of(k);
+  if (fn == Builtin::none) {
     static constexpr std::string_view kUnsupported[] = {"inside", "trace", "vturbulence", "datetime", "prod", "sum",
                                                         "eval_pigment"};
     if (std::find(std::begin(kUnsupported), std::end(kUnsupported), k) != std::end(kUnsupported))
       p.fail(at, "'" + std::string(k) + "' is not supported by solidray yet");
     return std::nullopt;
   }
-  p.expect_symbol("(", "after '" + std::string(k) + "'");
+  p.expect_symbol("(", {"after '", k, "'"});
   p.angle_context().push_back(false);
 
   // defined(IDENT) looks at the name without evaluating it.
-  if (k == "defined") {
+  if (fn == Builtin::defined) {
     PToken name = p.name_token();
     bool d = name.tok.kind == TokenKind::identifier && p.lookup(name.tok.text) != nullptr;
     p.expect_symbol(")", "after the identifier of 'defined'");
@@ -128,8 +206,9 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     return Value{d ? 1.0 : 0.0, l};
   }
 
-  std::vector<Value> args;
-  std::vector<Token> arg_at;
+  // Arguments live on the parser's argument stacks, so a call allocates nothing once they are warm.
+  StackView<Value> args(p.arg_values());
+  StackView<Token> arg_at(p.arg_tokens());
   if (!p.at_symbol(")")) {
     for (;;) {
       arg_at.push_back(p.peek().tok);
@@ -137,7 +216,7 @@ std::optional<Value> ExprParser::function(const PToken& t) {
       if (!p.accept_symbol(",")) break;
     }
   }
-  p.expect_symbol(")", "to close the arguments of '" + std::string(k) + "'");
+  p.expect_symbol(")", {"to close the arguments of '", k, "'"});
   p.angle_context().pop_back();
 
   auto need = [&](size_t lo, size_t hi) {
@@ -168,65 +247,65 @@ std::optional<Value> ExprParser::function(const PToken& t) {
 
   // One-argument float functions.
   struct Unary {
-    std::string_view name;
+    Builtin name;
     double (*fn)(double);
   };
   static const Unary kUnary[] = {
-      {"abs", [](double a) { return std::fabs(a); }}, {"ceil", [](double a) { return std::ceil(a); }},
-      {"cos", [](double a) { return std::cos(a); }},  {"cosh", [](double a) { return std::cosh(a); }},
-      {"exp", [](double a) { return std::exp(a); }},  {"floor", [](double a) { return std::floor(a); }},
-      {"int", [](double a) { return std::trunc(a); }}, {"sin", [](double a) { return std::sin(a); }},
-      {"sinh", [](double a) { return std::sinh(a); }}, {"tan", [](double a) { return std::tan(a); }},
-      {"tanh", [](double a) { return std::tanh(a); }}, {"atan", [](double a) { return std::atan(a); }},
-      {"asinh", [](double a) { return std::asinh(a); }}, {"sqr", [](double a) { return a * a; }},
-      {"degrees", [](double a) { return a * 180.0 / kPi; }}, {"radians", [](double a) { return a * kPi / 180.0; }},
+      {Builtin::abs, [](double a) { return std::fabs(a); }}, {Builtin::ceil, [](double a) { return std::ceil(a); }},
+      {Builtin::cos, [](double a) { return std::cos(a); }},  {Builtin::cosh, [](double a) { return std::cosh(a); }},
+      {Builtin::exp, [](double a) { return std::exp(a); }},  {Builtin::floor, [](double a) { return std::floor(a); }},
+      {Builtin::int_, [](double a) { return std::trunc(a); }}, {Builtin::sin, [](double a) { return std::sin(a); }},
+      {Builtin::sinh, [](double a) { return std::sinh(a); }}, {Builtin::tan, [](double a) { return std::tan(a); }},
+      {Builtin::tanh, [](double a) { return std::tanh(a); }}, {Builtin::atan, [](double a) { return std::atan(a); }},
+      {Builtin::asinh, [](double a) { return std::asinh(a); }}, {Builtin::sqr, [](double a) { return a * a; }},
+      {Builtin::degrees, [](double a) { return a * 180.0 / kPi; }}, {Builtin::radians, [](double a) { return a * kPi / 180.0; }},
   };
   for (const Unary& u : kUnary) {
-    if (u.name == k) {
+    if (u.name == fn) {
       need(1, 1);
       return Value{u.fn(F(0)), l};
     }
   }
-  if (k == "acos" || k == "asin") {
+  if (fn == Builtin::acos || fn == Builtin::asin) {
     need(1, 1);
     double a = F(0);
     domain(a >= -1.0 && a <= 1.0);
-    return Value{k == "acos" ? std::acos(a) : std::asin(a), l};
+    return Value{fn == Builtin::acos ? std::acos(a) : std::asin(a), l};
   }
-  if (k == "acosh") { need(1, 1); domain(F(0) >= 1.0); return Value{std::acosh(F(0)), l}; }
-  if (k == "atanh") { need(1, 1); domain(std::fabs(F(0)) < 1.0); return Value{std::atanh(F(0)), l}; }
-  if (k == "sqrt") { need(1, 1); domain(F(0) >= 0.0); return Value{std::sqrt(F(0)), l}; }
-  if (k == "ln") { need(1, 1); domain(F(0) > 0.0); return Value{std::log(F(0)), l}; }
-  if (k == "log") { need(1, 1); domain(F(0) > 0.0); return Value{std::log10(F(0)), l}; }
-  if (k == "atan2") { need(2, 2); return Value{std::atan2(F(0), F(1)), l}; }
-  if (k == "pow") { need(2, 2); return Value{std::pow(F(0), F(1)), l}; }
-  if (k == "mod") { need(2, 2); domain(F(1) != 0.0); return Value{std::fmod(F(0), F(1)), l}; }
-  if (k == "div") { need(2, 2); domain(F(1) != 0.0); return Value{std::trunc(F(0) / F(1)), l}; }
-  if (k == "max" || k == "min") {
+  if (fn == Builtin::acosh) { need(1, 1); domain(F(0) >= 1.0); return Value{std::acosh(F(0)), l}; }
+  if (fn == Builtin::atanh) { need(1, 1); domain(std::fabs(F(0)) < 1.0); return Value{std::atanh(F(0)), l}; }
+  if (fn == Builtin::sqrt) { need(1, 1); domain(F(0) >= 0.0); return Value{std::sqrt(F(0)), l}; }
+  if (fn == Builtin::ln) { need(1, 1); domain(F(0) > 0.0); return Value{std::log(F(0)), l}; }
+  if (fn == Builtin::log) { need(1, 1); domain(F(0) > 0.0); return Value{std::log10(F(0)), l}; }
+  if (fn == Builtin::atan2) { need(2, 2); return Value{std::atan2(F(0), F(1)), l}; }
+  if (fn == Builtin::pow) { need(2, 2); return Value{std::pow(F(0), F(1)), l}; }
+  if (fn == Builtin::mod) { need(2, 2); domain(F(1) != 0.0); return Value{std::fmod(F(0), F(1)), l}; }
+  if (fn == Builtin::div) { need(2, 2); domain(F(1) != 0.0); return Value{std::trunc(F(0) / F(1)), l}; }
+  if (fn == Builtin::max || fn == Builtin::min) {
     if (args.empty()) need(1, 64);
     double r = F(0);
-    for (size_t i = 1; i < args.size(); i++) r = k == "max" ? std::max(r, F(i)) : std::min(r, F(i));
+    for (size_t i = 1; i < args.size(); i++) r = fn == Builtin::max ? std::max(r, F(i)) : std::min(r, F(i));
     return Value{r, l};
   }
-  if (k == "select") {
+  if (fn == Builtin::select) {
     need(3, 4);
     double s = F(0);
     if (args.size() == 3) return s < 0 ? args[1] : args[2];
     return s < 0 ? args[1] : (s == 0 ? args[2] : args[3]);
   }
-  if (k == "bitwise_and" || k == "bitwise_or" || k == "bitwise_xor") {
+  if (fn == Builtin::bitwise_and || fn == Builtin::bitwise_or || fn == Builtin::bitwise_xor) {
     if (args.empty()) need(1, 64);
     long long r = static_cast<long long>(F(0));
     for (size_t i = 1; i < args.size(); i++) {
       long long b = static_cast<long long>(F(i));
-      r = k == "bitwise_and" ? (r & b) : k == "bitwise_or" ? (r | b) : (r ^ b);
+      r = fn == Builtin::bitwise_and ? (r & b) : fn == Builtin::bitwise_or ? (r | b) : (r ^ b);
     }
     return Value{static_cast<double>(r), l};
   }
-  if (k == "vdot") { need(2, 2); return Value{glm::dot(V(0), V(1)), l}; }
-  if (k == "vcross") { need(2, 2); return vec3_value(glm::cross(V(0), V(1)), l); }
-  if (k == "vlength") { need(1, 1); return Value{glm::length(V(0)), l}; }
-  if (k == "vnormalize") {
+  if (fn == Builtin::vdot) { need(2, 2); return Value{glm::dot(V(0), V(1)), l}; }
+  if (fn == Builtin::vcross) { need(2, 2); return vec3_value(glm::cross(V(0), V(1)), l); }
+  if (fn == Builtin::vlength) { need(1, 1); return Value{glm::length(V(0)), l}; }
+  if (fn == Builtin::vnormalize) {
     need(1, 1);
     Vec3 a = V(0);
     double len = glm::length(a);
@@ -236,11 +315,11 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     }
     return vec3_value(a / len, l);
   }
-  if (k == "vrotate") {
+  if (fn == Builtin::vrotate) {
     need(2, 2);
     return vec3_value(apply_point(rotation(V(1)).m, V(0)), l);
   }
-  if (k == "vaxis_rotate") {
+  if (fn == Builtin::vaxis_rotate) {
     need(3, 3);
     Vec3 axis = V(1);
     double len = glm::length(axis);
@@ -252,23 +331,23 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     Vec3 r = v * std::cos(a) + glm::cross(axis, v) * std::sin(a) + axis * glm::dot(axis, v) * (1 - std::cos(a));
     return vec3_value(r, l);
   }
-  if (k == "seed") {
+  if (fn == Builtin::seed) {
     need(1, 1);
     p.rand_streams().push_back(static_cast<uint32_t>(static_cast<int64_t>(F(0))));
     return Value{static_cast<double>(p.rand_streams().size() - 1), l};
   }
-  if (k == "rand") {
+  if (fn == Builtin::rand) {
     need(1, 1);
     // POV-Ray's generator: a 32-bit LCG, scaled to [0, 1].
     uint32_t& s = p.rand_stream(F(0), arg_at[0]);
     s = s * 1812433253u + 12345u;
     return Value{static_cast<double>(s) / 4294967295.0, l};
   }
-  if (k == "str") {
+  if (fn == Builtin::str) {
     need(3, 3);
     return checked_string(format_float(F(0), static_cast<int>(F(1)), static_cast<int>(F(2))));
   }
-  if (k == "vstr") {
+  if (fn == Builtin::vstr) {
     need(5, 5);
     int n = static_cast<int>(F(0));
     VecValue v = p.to_vec(args[1], std::clamp(n, 1, 5), arg_at[1]);
@@ -279,7 +358,7 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     }
     return checked_string(out);
   }
-  if (k == "concat") {
+  if (fn == Builtin::concat) {
     std::string out;
     for (size_t i = 0; i < args.size(); i++) {
       out += S(i);
@@ -287,7 +366,7 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     }
     return checked_string(out);
   }
-  if (k == "chr") {
+  if (fn == Builtin::chr) {
     need(1, 1);
     int c = static_cast<int>(F(0));
     domain(c >= 0 && c < 0x110000);
@@ -297,8 +376,8 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     else { s += static_cast<char>(0xE0 | (c >> 12)); s += static_cast<char>(0x80 | ((c >> 6) & 0x3F)); s += static_cast<char>(0x80 | (c & 0x3F)); }
     return Value{s, l};
   }
-  if (k == "strlen") { need(1, 1); return Value{static_cast<double>(S(0).size()), l}; }
-  if (k == "substr") {
+  if (fn == Builtin::strlen) { need(1, 1); return Value{static_cast<double>(S(0).size()), l}; }
+  if (fn == Builtin::substr) {
     need(3, 3);
     std::string s = S(0);
     int pos = static_cast<int>(F(1)), len = static_cast<int>(F(2));
@@ -306,35 +385,35 @@ std::optional<Value> ExprParser::function(const PToken& t) {
       p.fail(at, "substr(\"" + s + "\", " + std::to_string(pos) + ", " + std::to_string(len) + ") is out of range");
     return Value{s.substr(pos - 1, len), l};
   }
-  if (k == "strupr" || k == "strlwr") {
+  if (fn == Builtin::strupr || fn == Builtin::strlwr) {
     need(1, 1);
     std::string s = S(0);
-    for (char& c : s) c = k == "strupr" ? static_cast<char>(std::toupper(static_cast<unsigned char>(c)))
+    for (char& c : s) c = fn == Builtin::strupr ? static_cast<char>(std::toupper(static_cast<unsigned char>(c)))
                                         : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return Value{s, l};
   }
-  if (k == "val") { need(1, 1); return Value{std::strtod(S(0).c_str(), nullptr), l}; }
-  if (k == "asc") {
+  if (fn == Builtin::val) { need(1, 1); return Value{std::strtod(S(0).c_str(), nullptr), l}; }
+  if (fn == Builtin::asc) {
     need(1, 1);
     std::string s = S(0);
     return Value{s.empty() ? 0.0 : static_cast<double>(static_cast<unsigned char>(s[0])), l};
   }
-  if (k == "strcmp") {
+  if (fn == Builtin::strcmp) {
     need(2, 2);
     int c = S(0).compare(S(1));
     return Value{static_cast<double>(c < 0 ? -1 : c > 0 ? 1 : 0), l};
   }
-  if (k == "dimensions" || k == "dimension_size") {
-    need(k == "dimensions" ? 1 : 2, k == "dimensions" ? 1 : 2);
+  if (fn == Builtin::dimensions || fn == Builtin::dimension_size) {
+    need(fn == Builtin::dimensions ? 1 : 2, fn == Builtin::dimensions ? 1 : 2);
     auto* arr = std::get_if<std::shared_ptr<ArrayValue>>(&args[0].data);
     if (!arr) p.fail(arg_at[0], std::string("'") + std::string(k) + "' needs an array, found a " + type_name(args[0]));
     const ArrayValue& a = **arr;
-    if (k == "dimensions") return Value{static_cast<double>(a.dims.size()), l};
+    if (fn == Builtin::dimensions) return Value{static_cast<double>(a.dims.size()), l};
     int d = static_cast<int>(F(1));
     if (d < 1 || d > static_cast<int>(a.dims.size())) return Value{0.0, l};
     return Value{static_cast<double>(a.dims[d - 1]), l};
   }
-  if (k == "min_extent" || k == "max_extent") {
+  if (fn == Builtin::min_extent || fn == Builtin::max_extent) {
     need(1, 1);
     auto* obj = std::get_if<ObjectPtr>(&args[0].data);
     if (!obj) p.fail(arg_at[0], std::string("'") + std::string(k) + "' needs an object, found a " + type_name(args[0]));
@@ -344,9 +423,9 @@ std::optional<Value> ExprParser::function(const PToken& t) {
       p.fail(arg_at[0], "'" + std::string(k) + "' of " + describe_unsupported(*u) + " (" + p.where(u->loc) +
                             ") is not supported by solidray yet");
     if (is_empty(b)) return vec3_value(Vec3(0.0), l);
-    return vec3_value(k == "min_extent" ? b.lo : b.hi, l);
+    return vec3_value(fn == Builtin::min_extent ? b.lo : b.hi, l);
   }
-  if (k == "file_exists") {
+  if (fn == Builtin::file_exists) {
     need(1, 1);
     std::string name = S(0);
     std::error_code ec;
@@ -528,7 +607,7 @@ Value Parser::parse_function_decl(const PToken& keyword) {
 }
 
 Value Parser::call_function(const PToken& name, const FunctionDef& f) {
-  expect_symbol("(", "to call '" + std::string(name.tok.text) + "'");
+  expect_symbol("(", {"to call '", name.tok.text, "'"});
   Scope args;
   size_t i = 0;
   angle_context().push_back(false);
@@ -541,7 +620,7 @@ Value Parser::call_function(const PToken& name, const FunctionDef& f) {
                          std::to_string(f.params.size()) + ")");
       args[f.params[i++]] = std::make_shared<Value>(Value{to_float(v, at.tok), at.tok.loc});
       if (accept_symbol(")")) break;
-      expect_symbol(",", "between the arguments of '" + std::string(name.tok.text) + "'");
+      expect_symbol(",", {"between the arguments of '", name.tok.text, "'"});
     }
   }
   angle_context().pop_back();

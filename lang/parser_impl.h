@@ -84,6 +84,37 @@ struct Cond {
   double switch_value = 0.0;
 };
 
+// The open conditionals, counting the loops among them (tokens are cached while a loop is open).
+class CondStack {
+ public:
+  void push_back(Cond c) {
+    loops_ += is_loop(c);
+    items_.push_back(std::move(c));
+  }
+  void pop_back() {
+    loops_ -= is_loop(items_.back());
+    items_.pop_back();
+  }
+  void resize(size_t n) {
+    while (items_.size() > n) pop_back();
+  }
+  void clear() { resize(0); }
+  Cond& back() { return items_.back(); }
+  const Cond& back() const { return items_.back(); }
+  Cond& operator[](size_t i) { return items_[i]; }
+  size_t size() const { return items_.size(); }
+  bool empty() const { return items_.empty(); }
+  std::vector<Cond>::const_iterator begin() const { return items_.begin(); }
+  std::vector<Cond>::const_iterator end() const { return items_.end(); }
+  // Number of open #while and #for loops.
+  int loops() const { return loops_; }
+
+ private:
+  static int is_loop(const Cond& c) { return c.kind == CondKind::while_loop || c.kind == CondKind::for_loop; }
+  std::vector<Cond> items_;
+  int loops_ = 0;
+};
+
 // The interpreter for one parse.
 class Parser {
  public:
@@ -105,6 +136,8 @@ class Parser {
   bool at_keyword(std::string_view k);
   bool accept_keyword(std::string_view k);
   void expect_symbol(std::string_view s, std::string_view context);
+  // The same with the context in parts, joined only when the symbol is missing (hot in loops).
+  void expect_symbol(std::string_view s, std::initializer_list<std::string_view> context);
   // Reads '{' after a block keyword; returns the keyword token as the opener for messages.
   void expect_open(const PToken& keyword);
   // Reports the missing '}' of the block opened by `keyword` at the token `found`.
@@ -165,14 +198,20 @@ class Parser {
   ParseLimits limits_;
   std::string main_dir_;
   std::vector<Frame> frames_;
-  std::vector<Cond> conds_;
+  CondStack conds_;
   std::vector<PToken> pushback_;
   std::vector<Scope> scopes_;
   struct CachedToken {
     Token tok;
     LexPos next;
   };
-  std::vector<std::unordered_map<uint32_t, CachedToken>> token_cache_;  // per file id
+  // Tokens of one file lexed inside loops and macros: `index[offset]` is 1 + the position in
+  // `tokens` of the token lexed from that offset, 0 when none was yet.
+  struct TokenCache {
+    std::vector<uint32_t> index;
+    std::vector<CachedToken> tokens;
+  };
+  std::vector<TokenCache> token_cache_;  // per file id
   int brace_depth_ = 0;
   int macro_depth_ = 0;
   int function_depth_ = 0;
@@ -182,6 +221,8 @@ class Parser {
   std::vector<bool> angle_context_;  // true inside < > where '>' closes the vector
   std::string messages_;
   std::vector<uint32_t> rand_streams_;
+  std::vector<Value> arg_values_;
+  std::vector<Token> arg_tokens_;
   bool panic_ = false;
   bool resync_here_ = false;  // the failing token was given back: resume right at it
   int pending_closers_ = 0;   // '}' of blocks left open by an error, ignored when they arrive
@@ -250,6 +291,9 @@ class Parser {
   std::vector<bool>& angle_context() { return angle_context_; }
   int& expr_depth() { return expr_depth_; }
   std::vector<uint32_t>& rand_streams() { return rand_streams_; }
+  // Arguments of the built-in function calls being evaluated (reused, so calls do not allocate).
+  std::vector<Value>& arg_values() { return arg_values_; }
+  std::vector<Token>& arg_tokens() { return arg_tokens_; }
   const SourceManager& sources() const { return sources_; }
   SceneDesc& scene() { return scene_; }
   std::string& messages_out() { return messages_; }

@@ -115,7 +115,7 @@ std::vector<Vec3> parse_vector_list(Parser& p, const PToken& keyword) {
     list.push_back(p.parse_vector());
   }
   optional_comma(p);  // a trailing comma before '}' is accepted (objects/mesh2.pov has one)
-  p.expect_symbol("}", "to close '" + std::string(keyword.tok.text) + "'");
+  p.expect_symbol("}", {"to close '", keyword.tok.text, "'"});
   return list;
 }
 
@@ -152,7 +152,7 @@ Mesh parse_mesh2(Parser& p, const PToken& keyword) {
           p.parse_float();
         }
       }
-      p.expect_symbol("}", "to close '" + std::string(k.tok.text) + "'");
+      p.expect_symbol("}", {"to close '", k.tok.text, "'"});
     } else if (is_text(k, "inside_vector")) {
       m.inside_vector = p.parse_vector();
       m.has_inside_vector = true;

@@ -139,17 +139,21 @@ void Parser::end_frame() {
 }
 
 Token Parser::lex_in(Frame& f) {
-  if (!in_repeated_code()) return lex_next(f.text, f.file, f.pos);
+  // Straight-line code is read once: lex it directly. Loop and macro bodies are read again and
+  // again, so their tokens are kept, found by the offset they were lexed from.
+  if (f.kind == FrameKind::file && conds_.loops() == 0) return lex_next(f.text, f.file, f.pos);
   if (static_cast<int>(token_cache_.size()) <= f.file) token_cache_.resize(f.file + 1);
-  auto& cache = token_cache_[f.file];
-  auto it = cache.find(f.pos.offset);
-  if (it != cache.end()) {
-    f.pos = it->second.next;
-    return it->second.tok;
+  TokenCache& cache = token_cache_[f.file];
+  if (cache.index.empty()) cache.index.assign(f.text.size() + 1, 0);
+  uint32_t& slot = cache.index[f.pos.offset];
+  if (slot != 0) {
+    const CachedToken& c = cache.tokens[slot - 1];
+    f.pos = c.next;
+    return c.tok;
   }
-  uint32_t at = f.pos.offset;
   Token t = lex_next(f.text, f.file, f.pos);
-  cache.emplace(at, CachedToken{t, f.pos});
+  cache.tokens.push_back(CachedToken{t, f.pos});
+  slot = static_cast<uint32_t>(cache.tokens.size());
   return t;
 }
 
@@ -266,6 +270,13 @@ void Parser::expect_symbol(std::string_view s, std::string_view context) {
   std::string msg = "expected '" + std::string(s) + "'";
   if (!context.empty()) msg += " " + std::string(context);
   fail(t.tok, msg + ", found " + describe(t.tok));
+}
+
+void Parser::expect_symbol(std::string_view s, std::initializer_list<std::string_view> context) {
+  if (accept_symbol(s)) return;
+  std::string joined;
+  for (std::string_view part : context) joined += part;
+  expect_symbol(s, joined);
 }
 
 void Parser::expect_open(const PToken& keyword) {
