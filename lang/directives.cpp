@@ -32,7 +32,7 @@ void Parser::skip_conditional(const Token& opener, std::initializer_list<std::st
   int depth = 0;
   for (;;) {
     Frame& f = frames_.back();
-    Token t = lex_in(f);
+    const Token& t = lex_in(f);
     if (t.kind == TokenKind::end_of_file || t.loc.offset >= f.end) {
       std::string d(directive_name(opener));
       fail(opener, "missing '#end' for '#" + d + "' opened at " + loc_text(opener.loc));
@@ -479,7 +479,7 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
       }
       if (!by_ref) {
         Value v = parse_rvalue();
-        args[m.params[i]] = std::make_shared<Value>(std::move(v));
+        args[m.params[i]] = Slot(std::move(v));
       }
       i++;
       PToken sep = next();

@@ -81,10 +81,11 @@ double Parser::to_float(const Value& v, const Token& at) {
 Value ExprParser::arith(const Value& a, const Value& b, std::string_view op, const Token& at) {
   auto fa = std::get_if<double>(&a.data);
   auto fb = std::get_if<double>(&b.data);
-  auto apply = [&](double x, double y) {
-    if (op == "+") return x + y;
-    if (op == "-") return x - y;
-    if (op == "*") return x * y;
+  const char o = op[0];  // one of + - * /
+  auto apply = [o](double x, double y) {
+    if (o == '+') return x + y;
+    if (o == '-') return x - y;
+    if (o == '*') return x * y;
     return x / y;  // POV-Ray divides by zero without complaint (inf); so do we
   };
   if (fa && fb) return Value{apply(*fa, *fb), at.loc};
@@ -127,31 +128,38 @@ Value ExprParser::expression() {
 Value ExprParser::binary(int min_prec) {
   Value left = unary();
   for (;;) {
-    PToken op = p.peek();
+    const PToken& next = p.peek();
     bool in_angle = !p.angle_context().empty() && p.angle_context().back();
-    int prec = precedence_of(op, in_angle);
+    int prec = precedence_of(next, in_angle);
     // Comparisons take floats, so a '<' after a vector starts the next vector: box { <0,0,0> <1,1,1> }.
     if (prec == 3 && !std::holds_alternative<double>(left.data)) return left;
     if (prec == 0 || prec < min_prec) return left;
+    const Token op = next.tok;  // a copy: the reference dies with the next token call
     p.next();
     Value right = binary(prec + 1);
-    std::string_view o = op.tok.text;
-    if (o == "+" || o == "-" || o == "*" || o == "/") {
-      left = arith(left, right, o, op.tok);
+    std::string_view o = op.text;
+    const char c = o[0];
+    const bool two = o.size() == 2;  // "!=", "<=", ">="
+    if (c == '+' || c == '-' || c == '*' || c == '/') {
+      if (std::holds_alternative<double>(left.data) && std::holds_alternative<double>(right.data)) {
+        double a = std::get<double>(left.data), b = std::get<double>(right.data);
+        left.data = c == '+' ? a + b : c == '-' ? a - b : c == '*' ? a * b : a / b;
+        left.loc = op.loc;
+      } else {
+        left = arith(left, right, o, op);
+      }
       continue;
     }
     // Comparisons and logic work on floats (POV-Ray compares with a small epsilon for '=').
-    double a = p.to_float(left, op.tok), b = p.to_float(right, op.tok);
+    double a = p.to_float(left, op), b = p.to_float(right, op);
     double r = 0;
-    if (o == "|") r = (std::fabs(a) > 1e-10 || std::fabs(b) > 1e-10);
-    else if (o == "&") r = (std::fabs(a) > 1e-10 && std::fabs(b) > 1e-10);
-    else if (o == "=") r = std::fabs(a - b) < 1e-10;
-    else if (o == "!=") r = std::fabs(a - b) >= 1e-10;
-    else if (o == "<") r = a < b;
-    else if (o == "<=") r = a <= b;
-    else if (o == ">") r = a > b;
-    else if (o == ">=") r = a >= b;
-    left = Value{r, op.tok.loc};
+    if (c == '|') r = (std::fabs(a) > 1e-10 || std::fabs(b) > 1e-10);
+    else if (c == '&') r = (std::fabs(a) > 1e-10 && std::fabs(b) > 1e-10);
+    else if (c == '=') r = std::fabs(a - b) < 1e-10;
+    else if (c == '!') r = std::fabs(a - b) >= 1e-10;
+    else if (c == '<') r = two ? a <= b : a < b;
+    else if (c == '>') r = two ? a >= b : a > b;
+    left = Value{r, op.loc};
   }
 }
 

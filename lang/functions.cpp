@@ -618,7 +618,7 @@ Value Parser::call_function(const PToken& name, const FunctionDef& f) {
       if (i >= f.params.size())
         fail(at.tok, "too many arguments to function '" + std::string(name.tok.text) + "' (it takes " +
                          std::to_string(f.params.size()) + ")");
-      args[f.params[i++]] = std::make_shared<Value>(Value{to_float(v, at.tok), at.tok.loc});
+      args[f.params[i++]] = Slot(Value{to_float(v, at.tok), at.tok.loc});
       if (accept_symbol(")")) break;
       expect_symbol(",", {"between the arguments of '", name.tok.text, "'"});
     }

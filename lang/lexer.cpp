@@ -140,6 +140,8 @@ class Scanner {
       if (it != kTable.end()) {
         t.kind = TokenKind::keyword;
         t.role = it->second;
+      } else {
+        t.hash = name_hash(t.text);
       }
       return t;
     }

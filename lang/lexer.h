@@ -10,7 +10,7 @@
 
 namespace solidray {
 
-enum class TokenKind {
+enum class TokenKind : uint8_t {
   number,      // 1, .5, 1e-3
   string,      // "text" (view includes the quotes)
   identifier,  // a word that is not a reserved keyword
@@ -25,14 +25,25 @@ enum class TokenKind {
 enum class KeywordRole : uint8_t { other, constant, function, color };
 
 // One token: kind, the text it covers (a view into a buffer owned by SourceManager) and its location.
+// Kept small (48 bytes): the interpreter copies tokens all the time.
 struct Token {
-  TokenKind kind = TokenKind::end_of_file;
   std::string_view text;
   SourceLoc loc;
-  double number = 0.0;          // value of a number token
-  const char* error = nullptr;  // message of an error token
+  union {
+    double number = 0.0;  // value of a number token
+    const char* error;    // message of an error token
+  };
+  uint32_t hash = 0;  // name_hash(text) of an identifier, so symbol lookups do not hash again
+  TokenKind kind = TokenKind::end_of_file;
   KeywordRole role = KeywordRole::other;  // for keywords
 };
+
+// The hash of an identifier's name (FNV-1a), the one symbol tables use.
+inline uint32_t name_hash(std::string_view s) {
+  uint32_t h = 2166136261u;
+  for (char c : s) h = (h ^ static_cast<unsigned char>(c)) * 16777619u;
+  return h;
+}
 
 // Where the lexer is in a buffer: byte offset and the 1-based line/column there.
 struct LexPos {

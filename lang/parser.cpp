@@ -21,8 +21,8 @@ std::optional<SceneDesc> Parser::run(int main_file) {
   for (const auto& [name, value] : options_.defines) {
     double d = 0;
     auto res = std::from_chars(value.data(), value.data() + value.size(), d);
-    if (res.ec == std::errc() && res.ptr == value.data() + value.size()) scopes_[0][name] = std::make_shared<Value>(Value{d, {}});
-    else scopes_[0][name] = std::make_shared<Value>(Value{value, {}});
+    if (res.ec == std::errc() && res.ptr == value.data() + value.size()) scopes_[0][name] = Slot(Value{d, {}});
+    else scopes_[0][name] = Slot(Value{value, {}});
   }
 
   try {

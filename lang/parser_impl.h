@@ -40,20 +40,63 @@ struct ParseLimits {
   int max_errors = 20;             // stop after this many errors
 };
 
+// A symbol's storage: one Value shared by the scope that declared it, by-reference macro arguments
+// and the tokens that named it. Counted without atomics (a parse runs on one thread): the token
+// path copies these millions of times.
+class Slot {
+ public:
+  Slot() = default;
+  Slot(std::nullptr_t) {}
+  explicit Slot(Value v) : box_(new Box{std::move(v), 1}) {}
+  Slot(const Slot& o) : box_(o.box_) {
+    if (box_) box_->refs++;
+  }
+  Slot(Slot&& o) noexcept : box_(o.box_) { o.box_ = nullptr; }
+  Slot& operator=(Slot o) noexcept {
+    std::swap(box_, o.box_);
+    return *this;
+  }
+  ~Slot() {
+    if (box_ && --box_->refs == 0) delete box_;
+  }
+  Value& operator*() const { return box_->value; }
+  Value* operator->() const { return &box_->value; }
+  explicit operator bool() const { return box_ != nullptr; }
+  bool operator==(std::nullptr_t) const { return box_ == nullptr; }
+
+ private:
+  struct Box {
+    Value value;
+    int refs;
+  };
+  Box* box_ = nullptr;
+};
+
 // A token handed to the grammar: the lexer token plus the symbol it named when it was read
 // (identifiers are resolved at read time because scopes change as macros return).
 struct PToken {
   Token tok;
-  std::shared_ptr<Value> sym;  // set for declared identifiers
+  Slot sym;  // set for declared identifiers
 };
 
-using Slot = std::shared_ptr<Value>;
-// Hash and equality that accept string_view keys, so lookups do not build a std::string.
+// A name with its name_hash, so a lookup through several scopes hashes it once.
+struct HashedName {
+  std::string_view name;
+  uint32_t hash;
+};
+// Hash and equality that accept string_view and HashedName keys, so lookups build no std::string.
 struct NameHash {
   using is_transparent = void;
-  size_t operator()(std::string_view s) const { return std::hash<std::string_view>{}(s); }
+  size_t operator()(std::string_view s) const { return name_hash(s); }
+  size_t operator()(const HashedName& h) const { return h.hash; }
 };
-using Scope = std::unordered_map<std::string, Slot, NameHash, std::equal_to<>>;
+struct NameEq {
+  using is_transparent = void;
+  bool operator()(std::string_view a, std::string_view b) const { return a == b; }
+  bool operator()(const HashedName& a, std::string_view b) const { return a.name == b; }
+  bool operator()(std::string_view a, const HashedName& b) const { return a == b.name; }
+};
+using Scope = std::unordered_map<std::string, Slot, NameHash, NameEq>;
 
 enum class FrameKind { file, macro, function };
 
@@ -154,6 +197,9 @@ class Parser {
 
   // ---- symbols ----
   Slot lookup(std::string_view name) const;
+  Slot lookup(const HashedName& name) const;
+  // The symbol an identifier token names (its hash was computed by the lexer).
+  Slot lookup(const Token& t) const { return lookup(HashedName{t.text, t.hash}); }
   void declare(const std::string& name, Value v, bool local, const Token& at);
   std::vector<std::string_view> visible_names() const;
 
@@ -212,6 +258,8 @@ class Parser {
     std::vector<CachedToken> tokens;
   };
   std::vector<TokenCache> token_cache_;  // per file id
+  Token lexed_;      // the last token lexed outside the cache
+  Token end_token_;  // the end of file (or of a function body) raw_next returned last
   int brace_depth_ = 0;
   int macro_depth_ = 0;
   int function_depth_ = 0;
@@ -241,10 +289,11 @@ class Parser {
 
  public:
   // ---- internals shared across the .cpp files ----
-  Token raw_next();
+  // The next raw token (no directives run); the reference is valid until the next raw read.
+  const Token& raw_next();
   // Lexes the next token of a frame; inside loops and macros the result is cached by position,
   // because those tokens are read again and again.
-  Token lex_in(Frame& f);
+  const Token& lex_in(Frame& f);
   PToken fetch(bool stop_at_directive);
   // True for keywords that start a value (pi, x, on, rgb, functions ...).
   bool peek_is_value_keyword(const PToken& t) const;

@@ -138,10 +138,13 @@ void Parser::end_frame() {
   else include_depth_--;
 }
 
-Token Parser::lex_in(Frame& f) {
+const Token& Parser::lex_in(Frame& f) {
   // Straight-line code is read once: lex it directly. Loop and macro bodies are read again and
   // again, so their tokens are kept, found by the offset they were lexed from.
-  if (f.kind == FrameKind::file && conds_.loops() == 0) return lex_next(f.text, f.file, f.pos);
+  if (f.kind == FrameKind::file && conds_.loops() == 0) {
+    lexed_ = lex_next(f.text, f.file, f.pos);
+    return lexed_;
+  }
   if (static_cast<int>(token_cache_.size()) <= f.file) token_cache_.resize(f.file + 1);
   TokenCache& cache = token_cache_[f.file];
   if (cache.index.empty()) cache.index.assign(f.text.size() + 1, 0);
@@ -151,26 +154,25 @@ Token Parser::lex_in(Frame& f) {
     f.pos = c.next;
     return c.tok;
   }
-  Token t = lex_next(f.text, f.file, f.pos);
-  cache.tokens.push_back(CachedToken{t, f.pos});
+  cache.tokens.push_back(CachedToken{lex_next(f.text, f.file, f.pos), {}});
+  cache.tokens.back().next = f.pos;
   slot = static_cast<uint32_t>(cache.tokens.size());
-  return t;
+  return cache.tokens.back().tok;
 }
 
-Token Parser::raw_next() {
+const Token& Parser::raw_next() {
   for (;;) {
     Frame& f = frames_.back();
     LexPos before = f.pos;
-    Token t = lex_in(f);
+    const Token& t = lex_in(f);
     if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
     f.pos = before;  // the end is never consumed
-    if (f.kind == FrameKind::function) {
-      // A function body ends like a file: the caller closes the frame (Parser::call_function).
-      Token e;
-      e.kind = TokenKind::end_of_file;
-      e.loc = t.loc;
-      return e;
-    }
+    end_token_ = Token{};
+    end_token_.kind = TokenKind::end_of_file;
+    end_token_.loc = t.loc;
+    if (t.kind == TokenKind::end_of_file) end_token_ = t;
+    // A function body ends like a file: the caller closes the frame (Parser::call_function).
+    if (f.kind == FrameKind::function) return end_token_;
     if (frames_.size() == 1) {
       // The main file's end: report unclosed conditionals once, then keep returning end of file.
       if (!conds_.empty()) {
@@ -180,7 +182,7 @@ Token Parser::raw_next() {
                             std::to_string(c.loc.line) + ":" + std::to_string(c.loc.col));
         panic_ = false;
       }
-      return t;
+      return end_token_;
     }
     end_frame();
   }
@@ -193,7 +195,7 @@ PToken Parser::name_token() {
     return t;
   }
   PToken t{raw_next(), nullptr};
-  if (t.tok.kind == TokenKind::identifier) t.sym = lookup(t.tok.text);
+  if (t.tok.kind == TokenKind::identifier) t.sym = lookup(t.tok);
   return t;
 }
 
@@ -208,7 +210,7 @@ PToken Parser::fetch(bool stop_at_directive) {
       const Token& t = p.tok;
       if (t.kind == TokenKind::error) fail(t, t.error);
       if (t.kind == TokenKind::identifier) {
-        p.sym = lookup(t.text);
+        p.sym = lookup(t);
       } else if (t.kind == TokenKind::symbol) {
         if (t.text == "{") brace_depth_++;
         if (t.text == "}") brace_depth_--;
@@ -315,7 +317,9 @@ void Parser::skip_block(const PToken& keyword, bool open_read) {
 
 // ---------------------------------------------------------------- symbols
 
-Slot Parser::lookup(std::string_view name) const {
+Slot Parser::lookup(std::string_view name) const { return lookup(HashedName{name, name_hash(name)}); }
+
+Slot Parser::lookup(const HashedName& name) const {
   for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
     auto f = it->find(name);
     if (f != it->end()) return f->second;
@@ -326,24 +330,21 @@ Slot Parser::lookup(std::string_view name) const {
 namespace {
 
 // Arrays have value semantics in POV-Ray: a declaration copies them.
-Value deep_copy(const Value& v) {
-  if (auto* a = std::get_if<std::shared_ptr<ArrayValue>>(&v.data)) {
-    auto copy = std::make_shared<ArrayValue>(**a);
-    return Value{copy, v.loc};
-  }
-  return v;
+void copy_arrays(Value& v) {
+  if (auto* a = std::get_if<std::shared_ptr<ArrayValue>>(&v.data)) *a = std::make_shared<ArrayValue>(**a);
 }
 
 }  // namespace
 
-void Parser::declare(const std::string& name, Value v, bool local, const Token& at) {
+void Parser::declare(const std::string& name_text, Value v, bool local, const Token& at) {
   (void)at;
-  v = deep_copy(v);
+  copy_arrays(v);
+  const HashedName name{name_text, name_hash(name_text)};
   if (local) {
     Scope& s = scopes_.back();
     auto f = s.find(name);
     if (f != s.end()) *f->second = std::move(v);
-    else s.emplace(name, std::make_shared<Value>(std::move(v)));
+    else s.emplace(name_text, Slot(std::move(v)));
     return;
   }
   // #declare updates a local of that name if one is visible (POV-Ray 3.7 does the same, which is
@@ -357,7 +358,7 @@ void Parser::declare(const std::string& name, Value v, bool local, const Token& 
   }
   auto f = scopes_[0].find(name);
   if (f != scopes_[0].end()) *f->second = std::move(v);
-  else scopes_[0].emplace(name, std::make_shared<Value>(std::move(v)));
+  else scopes_[0].emplace(name_text, Slot(std::move(v)));
 }
 
 std::vector<std::string_view> Parser::visible_names() const {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -29,6 +30,10 @@ std::string unsupported_feature(const std::string& diagnostics) {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+// Processor time of this process: the measure that holds on a loaded machine (POV-Ray prints its
+// own as "using 1 thread(s) with N CPU-seconds total" under "Parse Time").
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 }  // namespace
 
@@ -94,4 +99,26 @@ TEST_CASE("bench: parse 10^6 objects and a loop-heavy scene", "[.][bench]") {
   std::printf("300000-iteration #while loop: %.2f s (sum %s; POV-Ray 3.7 prints 193426.699)\n", seconds_since(t0),
               l.messages.c_str());
   CHECK(l.messages == "193426.699");
+}
+
+TEST_CASE("bench: parse the loop-heavy scenes of tests/data/bench", "[.][bench]") {
+  const std::filesystem::path dir = std::filesystem::path(SOLIDRAY_SOURCE_DIR) / "tests/data/bench";
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".pov") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    double best_cpu = 1e30, best_wall = 1e30;
+    ParseResult r;
+    for (int run = 0; run < 3; run++) {  // best of three: the machine is shared
+      double c0 = cpu_seconds();
+      auto t0 = std::chrono::steady_clock::now();
+      r = parse_scene_file(f.string(), ParseOptions{});
+      best_wall = std::min(best_wall, seconds_since(t0));
+      best_cpu = std::min(best_cpu, cpu_seconds() - c0);
+    }
+    std::printf("%-18s %.3f s CPU, %.3f s wall, %zu shapes, #debug %s\n", f.filename().c_str(), best_cpu, best_wall,
+                r.scene ? r.scene->shapes.shapes.size() : 0, r.messages.c_str());
+    CHECK(r.error_count == 0);
+  }
 }
