@@ -10,7 +10,7 @@ namespace solidray {
 namespace {
 
 bool opens_block(std::string_view d) {
-  return d == "if" || d == "ifdef" || d == "ifndef" || d == "while" || d == "for" || d == "switch" || d == "macro";
+  return same_text(d, "if") || same_text(d, "ifdef") || same_text(d, "ifndef") || same_text(d, "while") || same_text(d, "for") || same_text(d, "switch") || same_text(d, "macro");
 }
 
 Cond make_cond(CondKind kind, const Token& opener, size_t frame_depth) {
@@ -43,7 +43,7 @@ void Parser::skip_conditional(const Token& opener, std::initializer_list<std::st
       depth++;
       continue;
     }
-    if (d == "end") {
+    if (same_text(d, "end")) {
       if (depth == 0) {
         *stopped = t;
         return;
@@ -81,12 +81,12 @@ void Parser::handle_directive(const Token& t) {
     warn(t, "'#' without a directive name is ignored");
     return;
   }
-  if (d == "declare" || d == "local") {
+  if (same_text(d, "declare") || same_text(d, "local")) {
     PToken name = name_token();
     // #declare deprecated [once] "message" NAME = ...: the note is accepted and not repeated.
-    if (name.tok.kind == TokenKind::identifier && name.tok.text == "deprecated") {
+    if (name.tok.kind == TokenKind::identifier && same_text(name.tok.text, "deprecated")) {
       name = name_token();
-      if (name.tok.text == "once") name = name_token();
+      if (same_text(name.tok.text, "once")) name = name_token();
       if (name.tok.kind == TokenKind::string) name = name_token();
     }
     if (name.tok.kind == TokenKind::keyword)
@@ -120,19 +120,19 @@ void Parser::handle_directive(const Token& t) {
       }
       a.elems[flat] = v;
     } else {
-      declare(id, std::move(v), d == "local", name.tok);
+      declare(id, std::move(v), same_text(d, "local"), name.tok);
     }
     accept_symbol(";");
     return;
   }
-  if (d == "undef") {
+  if (same_text(d, "undef")) {
     PToken name = name_token();
     for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
       if (it->erase(std::string(name.tok.text))) break;
     }
     return;
   }
-  if (d == "if") {
+  if (same_text(d, "if")) {
     if (parse_condition(*this, t)) {
       conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
       return;
@@ -140,8 +140,8 @@ void Parser::handle_directive(const Token& t) {
     for (;;) {
       skip_conditional(t, {"else", "elseif"}, &stop);
       std::string_view s = directive_name(stop);
-      if (s == "end") return;
-      if (s == "else") {
+      if (same_text(s, "end")) return;
+      if (same_text(s, "else")) {
         conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
         return;
       }
@@ -151,7 +151,7 @@ void Parser::handle_directive(const Token& t) {
       }
     }
   }
-  if (d == "ifdef" || d == "ifndef") {
+  if (same_text(d, "ifdef") || same_text(d, "ifndef")) {
     expect_symbol("(", {"after '#", d, "'"});
     PToken name = name_token();
     bool defined = name.tok.kind == TokenKind::identifier && lookup(name.tok.text) != nullptr;
@@ -170,7 +170,7 @@ void Parser::handle_directive(const Token& t) {
       defined = arr && flat < (*arr)->elems.size() && (*arr)->elems[flat].has_value();
     }
     expect_symbol(")", {"after the identifier of '#", d, "'"});
-    bool run = (d == "ifdef") == defined;
+    bool run = (same_text(d, "ifdef")) == defined;
     if (run) {
       conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
       return;
@@ -179,7 +179,7 @@ void Parser::handle_directive(const Token& t) {
     if (directive_name(stop) == "else") conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
     return;
   }
-  if (d == "else" || d == "elseif") {
+  if (same_text(d, "else") || same_text(d, "elseif")) {
     if (!conds_.empty() && conds_.back().kind == CondKind::if_true) {
       // The taken branch ended: skip the rest of the #if.
       Token opener = conds_.back().opener;
@@ -187,10 +187,10 @@ void Parser::handle_directive(const Token& t) {
       skip_conditional(opener, {}, &stop);
       return;
     }
-    if (!conds_.empty() && conds_.back().kind == CondKind::switch_run && d == "else") return;
+    if (!conds_.empty() && conds_.back().kind == CondKind::switch_run && same_text(d, "else")) return;
     fail(t, "'#" + std::string(d) + "' without a matching '#if'");
   }
-  if (d == "while") {
+  if (same_text(d, "while")) {
     LexPos cond_pos = frames_.back().pos;
     if (parse_condition(*this, t)) {
       Cond c = make_cond(CondKind::while_loop, t, frames_.size());
@@ -201,7 +201,7 @@ void Parser::handle_directive(const Token& t) {
     skip_conditional(t, {}, &stop);
     return;
   }
-  if (d == "for") {
+  if (same_text(d, "for")) {
     expect_symbol("(", "after '#for'");
     PToken name = name_token();
     if (name.tok.kind != TokenKind::identifier)
@@ -227,7 +227,7 @@ void Parser::handle_directive(const Token& t) {
     conds_.push_back(c);
     return;
   }
-  if (d == "switch") {
+  if (same_text(d, "switch")) {
     expect_symbol("(", "after '#switch'");
     double v = parse_float();
     expect_symbol(")", "to close the value of '#switch'");
@@ -238,17 +238,17 @@ void Parser::handle_directive(const Token& t) {
     for (;;) {
       skip_conditional(t, {"case", "range", "else"}, &stop);
       std::string_view s = directive_name(stop);
-      if (s == "end") {
+      if (same_text(s, "end")) {
         conds_.pop_back();
         return;
       }
-      if (s == "else") {
+      if (same_text(s, "else")) {
         conds_.back().kind = CondKind::switch_run;
         return;
       }
       expect_symbol("(", {"after '#", s, "'"});
       bool match;
-      if (s == "case") {
+      if (same_text(s, "case")) {
         match = std::fabs(parse_float() - v) < 1e-10;
       } else {
         double lo = parse_float();
@@ -263,20 +263,20 @@ void Parser::handle_directive(const Token& t) {
       }
     }
   }
-  if (d == "case" || d == "range") {
+  if (same_text(d, "case") || same_text(d, "range")) {
     // Reached while running a clause: POV-Ray falls through into the next clause.
     if (conds_.empty() || conds_.back().kind != CondKind::switch_run)
       fail(t, "'#" + std::string(d) + "' outside '#switch'");
     expect_symbol("(", {"after '#", d, "'"});
     parse_float();
-    if (d == "range") {
+    if (same_text(d, "range")) {
       expect_symbol(",", "between the bounds of '#range'");
       parse_float();
     }
     expect_symbol(")", {"to close '#", d, " ('"});
     return;
   }
-  if (d == "break") {
+  if (same_text(d, "break")) {
     // Leave the innermost #switch (skipping out of any #if inside it).
     size_t i = conds_.size();
     while (i > 0 && conds_[i - 1].kind == CondKind::if_true) i--;
@@ -286,7 +286,7 @@ void Parser::handle_directive(const Token& t) {
     conds_.resize(i - 1);
     return;
   }
-  if (d == "end") {
+  if (same_text(d, "end")) {
     if (conds_.empty() || conds_.back().frame_depth != frames_.size())
       fail(t, "'#end' without an open '#if', '#while', '#for', '#switch' or '#macro'");
     Cond& c = conds_.back();
@@ -323,7 +323,7 @@ void Parser::handle_directive(const Token& t) {
     conds_.pop_back();
     return;
   }
-  if (d == "macro") {
+  if (same_text(d, "macro")) {
     PToken name = name_token();
     if (name.tok.kind != TokenKind::identifier)
       fail(name.tok, "expected the macro name after '#macro', found " + describe(name.tok));
@@ -335,7 +335,7 @@ void Parser::handle_directive(const Token& t) {
     for (;;) {
       PToken p = name_token();
       if (is_text(p, ")")) break;
-      if (p.tok.kind == TokenKind::identifier && p.tok.text == "optional") p = name_token();
+      if (p.tok.kind == TokenKind::identifier && same_text(p.tok.text, "optional")) p = name_token();
       if (p.tok.kind != TokenKind::identifier)
         fail(p.tok, "expected a parameter name in '#macro " + m->name + "', found " + describe(p.tok));
       m->params.emplace_back(p.tok.text);
@@ -350,7 +350,7 @@ void Parser::handle_directive(const Token& t) {
     declare(m->name, Value{std::shared_ptr<const MacroDef>(m), name.tok.loc}, false, name.tok);
     return;
   }
-  if (d == "include") {
+  if (same_text(d, "include")) {
     std::string name = parse_string();
     // The string expression looked one token past its end; give that token back to this file so
     // it is read after the included file.
@@ -359,8 +359,8 @@ void Parser::handle_directive(const Token& t) {
       for (const PToken& p : pushback_) {
         if (p.tok.loc.file != f.file)
           fail(t, "'#include' must be followed by a new statement or directive");
-        if (p.tok.kind == TokenKind::symbol && p.tok.text == "{") brace_depth_--;
-        if (p.tok.kind == TokenKind::symbol && p.tok.text == "}") brace_depth_++;
+        if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "{")) brace_depth_--;
+        if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "}")) brace_depth_++;
       }
       f.pos = lex_pos_of(pushback_.back().tok);  // the earliest token looked at
       pushback_.clear();
@@ -385,17 +385,17 @@ void Parser::handle_directive(const Token& t) {
     frames_.push_back(f);
     return;
   }
-  if (d == "version") {
+  if (same_text(d, "version")) {
     double v = parse_float();
     set_version(v);
     accept_symbol(";");
     return;
   }
-  if (d == "debug" || d == "warning" || d == "error") {
+  if (same_text(d, "debug") || same_text(d, "warning") || same_text(d, "error")) {
     std::string text = parse_string();
-    if (d == "debug") {
+    if (same_text(d, "debug")) {
       messages_ += text;
-    } else if (d == "warning") {
+    } else if (same_text(d, "warning")) {
       warn(t, text);
     } else {
       error(t, "#error: " + text);
@@ -403,14 +403,14 @@ void Parser::handle_directive(const Token& t) {
     }
     return;
   }
-  if (d == "default") {
+  if (same_text(d, "default")) {
     parse_default_block();
     return;
   }
-  if (d == "fopen" || d == "fclose" || d == "read" || d == "write") {
+  if (same_text(d, "fopen") || same_text(d, "fclose") || same_text(d, "read") || same_text(d, "write")) {
     fail(t, "'#" + std::string(d) + "' is not supported by solidray yet (scenes cannot read or write files)");
   }
-  if (d == "render" || d == "statistics") {
+  if (same_text(d, "render") || same_text(d, "statistics")) {
     std::string text = parse_string();
     messages_ += text;
     return;

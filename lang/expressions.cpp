@@ -48,7 +48,7 @@ constexpr BinaryOp kBinaryOps[] = {
 int precedence_of(const PToken& t, bool in_angle) {
   if (t.tok.kind != TokenKind::symbol) return 0;
   // Inside < >, a bare '>' closes the vector.
-  if (in_angle && t.tok.text == ">") return 0;
+  if (in_angle && same_text(t.tok.text, ">")) return 0;
   for (const BinaryOp& op : kBinaryOps)
     if (same_text(op.text, t.tok.text)) return op.precedence;
   return 0;
@@ -166,11 +166,11 @@ Value ExprParser::binary(int min_prec) {
 // unary = ( "-" | "+" | "!" ) unary | postfix ;
 Value ExprParser::unary() {
   PToken t = p.peek();
-  if (t.tok.kind == TokenKind::symbol && (t.tok.text == "-" || t.tok.text == "+" || t.tok.text == "!")) {
+  if (t.tok.kind == TokenKind::symbol && (same_text(t.tok.text, "-") || same_text(t.tok.text, "+") || same_text(t.tok.text, "!"))) {
     p.next();
     Value v = unary();
-    if (t.tok.text == "+") return v;
-    if (t.tok.text == "!") return Value{std::fabs(p.to_float(v, t.tok)) < 1e-10 ? 1.0 : 0.0, t.tok.loc};
+    if (same_text(t.tok.text, "+")) return v;
+    if (same_text(t.tok.text, "!")) return Value{std::fabs(p.to_float(v, t.tok)) < 1e-10 ? 1.0 : 0.0, t.tok.loc};
     return arith(Value{-1.0, t.tok.loc}, v, "*", t.tok);
   }
   return postfix();
@@ -185,18 +185,18 @@ Value ExprParser::postfix() {
       PToken c = p.next();
       std::string_view n = c.tok.text;
       int idx = -1;
-      if (n == "x" || n == "u" || n == "red") idx = 0;
-      else if (n == "y" || n == "v" || n == "green") idx = 1;
-      else if (n == "z" || n == "blue") idx = 2;
-      else if (n == "t" || n == "filter") idx = 3;
-      else if (n == "transmit") idx = 4;
+      if (same_text(n, "x") || same_text(n, "u") || same_text(n, "red")) idx = 0;
+      else if (same_text(n, "y") || same_text(n, "v") || same_text(n, "green")) idx = 1;
+      else if (same_text(n, "z") || same_text(n, "blue")) idx = 2;
+      else if (same_text(n, "t") || same_text(n, "filter")) idx = 3;
+      else if (same_text(n, "transmit")) idx = 4;
       auto* vec = std::get_if<VecValue>(&v.data);
-      if (n == "gray" || n == "grey") {
+      if (same_text(n, "gray") || same_text(n, "grey")) {
         if (!vec) p.fail(c.tok, std::string("'.gray' needs a colour, found a ") + type_name(v));
         v = Value{0.297 * vec->c[0] + 0.589 * vec->c[1] + 0.114 * vec->c[2], c.tok.loc};
         continue;
       }
-      if (n == "hf") {
+      if (same_text(n, "hf")) {
         if (!vec) p.fail(c.tok, std::string("'.hf' needs a colour, found a ") + type_name(v));
         v = Value{vec->c[0] + vec->c[1] / 256.0, c.tok.loc};
         continue;
@@ -274,7 +274,7 @@ Value ExprParser::color_term(const PToken& kw) {
   std::string_view k = kw.tok.text;
   bool srgb = k.substr(0, 4) == "srgb";
   std::string_view base = srgb ? k.substr(1) : k;
-  int n = base == "rgb" ? 3 : base == "rgbft" ? 5 : 4;
+  int n = same_text(base, "rgb") ? 3 : same_text(base, "rgbft") ? 5 : 4;
   PToken at = p.peek();
   Value v = binary(4);
   VecValue in = p.to_vec(v, n, at.tok);
@@ -282,9 +282,9 @@ Value ExprParser::color_term(const PToken& kw) {
   out.size = 5;
   out.color = true;
   for (int i = 0; i < 3; i++) out.c[i] = in.c[i];
-  if (base == "rgbf") out.c[3] = in.c[3];
-  if (base == "rgbt") out.c[4] = in.c[3];
-  if (base == "rgbft") {
+  if (same_text(base, "rgbf")) out.c[3] = in.c[3];
+  if (same_text(base, "rgbt")) out.c[4] = in.c[3];
+  if (same_text(base, "rgbft")) {
     out.c[3] = in.c[3];
     out.c[4] = in.c[4];
   }
@@ -309,8 +309,8 @@ VecValue Parser::parse_color() {
   PToken t = peek();
   auto is_item = [](const PToken& k) {
     return k.tok.kind == TokenKind::keyword &&
-           (k.tok.text == "red" || k.tok.text == "green" || k.tok.text == "blue" || k.tok.text == "filter" ||
-            k.tok.text == "transmit");
+           (same_text(k.tok.text, "red") || same_text(k.tok.text, "green") || same_text(k.tok.text, "blue") || same_text(k.tok.text, "filter") ||
+            same_text(k.tok.text, "transmit"));
   };
   if (!is_item(t)) {
     Value v = e.expression();
@@ -327,7 +327,7 @@ VecValue Parser::parse_color() {
     if (!is_item(k)) break;
     next();
     double f = parse_float();
-    int idx = k.tok.text == "red" ? 0 : k.tok.text == "green" ? 1 : k.tok.text == "blue" ? 2 : k.tok.text == "filter" ? 3 : 4;
+    int idx = same_text(k.tok.text, "red") ? 0 : same_text(k.tok.text, "green") ? 1 : same_text(k.tok.text, "blue") ? 2 : same_text(k.tok.text, "filter") ? 3 : 4;
     c.c[idx] = f;
   }
   return c;
@@ -346,7 +346,7 @@ Value ExprParser::primary() {
       return Value{s, tok.loc};
     }
     case TokenKind::symbol:
-      if (tok.text == "(") {
+      if (same_text(tok.text, "(")) {
         p.angle_context().push_back(false);
         Value v = expression();
         p.angle_context().pop_back();
@@ -354,7 +354,7 @@ Value ExprParser::primary() {
           p.expect_symbol(")", "to close '(' at " + std::to_string(tok.loc.line) + ":" + std::to_string(tok.loc.col));
         return v;
       }
-      if (tok.text == "<") return vector_literal(t);
+      if (same_text(tok.text, "<")) return vector_literal(t);
       break;
     case TokenKind::keyword: {
       // Inside a user function, x y z (and u v t) name its parameters.
@@ -364,7 +364,7 @@ Value ExprParser::primary() {
       if (tok.role == KeywordRole::constant) {
         if (auto c = constant(t)) return *c;
       } else if (tok.role == KeywordRole::color) {
-        if (tok.text == "color" || tok.text == "colour") {
+        if (same_text(tok.text, "color") || same_text(tok.text, "colour")) {
           p.unget(t);
           return Value{p.parse_color(), tok.loc};
         }

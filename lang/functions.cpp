@@ -161,24 +161,24 @@ std::optional<Value> ExprParser::constant(const PToken& t) {
   std::string_view k = t.tok.text;
   const SourceLoc& l = t.tok.loc;
   const ParseOptions& o = p.options();
-  if (k == "pi") return Value{kPi, l};
-  if (k == "true" || k == "yes" || k == "on") return Value{1.0, l};
-  if (k == "false" || k == "no" || k == "off") return Value{0.0, l};
-  if (k == "x") return vec_value({1, 0, 0}, l);
-  if (k == "y") return vec_value({0, 1, 0}, l);
-  if (k == "z") return vec_value({0, 0, 1}, l);
-  if (k == "t") return vec_value({0, 0, 0, 1}, l);
-  if (k == "u") return vec_value({1, 0}, l);
-  if (k == "v") return vec_value({0, 1}, l);
-  if (k == "clock") return Value{o.clock, l};
-  if (k == "clock_delta") return Value{1.0, l};
-  if (k == "clock_on") return Value{0.0, l};
-  if (k == "initial_clock") return Value{0.0, l};
-  if (k == "final_clock") return Value{1.0, l};
-  if (k == "frame_number" || k == "initial_frame" || k == "final_frame") return Value{0.0, l};
-  if (k == "image_width") return Value{static_cast<double>(o.image_width), l};
-  if (k == "image_height") return Value{static_cast<double>(o.image_height), l};
-  if (k == "version") return Value{p.version(), l};
+  if (same_text(k, "pi")) return Value{kPi, l};
+  if (same_text(k, "true") || same_text(k, "yes") || same_text(k, "on")) return Value{1.0, l};
+  if (same_text(k, "false") || same_text(k, "no") || same_text(k, "off")) return Value{0.0, l};
+  if (same_text(k, "x")) return vec_value({1, 0, 0}, l);
+  if (same_text(k, "y")) return vec_value({0, 1, 0}, l);
+  if (same_text(k, "z")) return vec_value({0, 0, 1}, l);
+  if (same_text(k, "t")) return vec_value({0, 0, 0, 1}, l);
+  if (same_text(k, "u")) return vec_value({1, 0}, l);
+  if (same_text(k, "v")) return vec_value({0, 1}, l);
+  if (same_text(k, "clock")) return Value{o.clock, l};
+  if (same_text(k, "clock_delta")) return Value{1.0, l};
+  if (same_text(k, "clock_on")) return Value{0.0, l};
+  if (same_text(k, "initial_clock")) return Value{0.0, l};
+  if (same_text(k, "final_clock")) return Value{1.0, l};
+  if (same_text(k, "frame_number") || same_text(k, "initial_frame") || same_text(k, "final_frame")) return Value{0.0, l};
+  if (same_text(k, "image_width")) return Value{static_cast<double>(o.image_width), l};
+  if (same_text(k, "image_height")) return Value{static_cast<double>(o.image_height), l};
+  if (same_text(k, "version")) return Value{p.version(), l};
   return std::nullopt;
 }
 
@@ -495,9 +495,9 @@ Value Parser::parse_rvalue() {
       next();
       return Value{parse_object(t), l};
     }
-    if (w == "pigment") { next(); return Value{parse_pigment(t), l}; }
-    if (w == "finish") { next(); return Value{parse_finish(t, Finish{}), l}; }
-    if (w == "texture") {
+    if (same_text(w, "pigment")) { next(); return Value{parse_pigment(t), l}; }
+    if (same_text(w, "finish")) { next(); return Value{parse_finish(t, Finish{}), l}; }
+    if (same_text(w, "texture")) {
       // Several textures in a row make one layered texture; each later one goes on top.
       next();
       std::shared_ptr<const TextureValue> tex = parse_texture(t);
@@ -510,18 +510,18 @@ Value Parser::parse_rvalue() {
       }
       return Value{tex, l};
     }
-    if (w == "interior") { next(); return Value{parse_interior(t, Interior{}), l}; }
-    if (w == "color_map" || w == "colour_map") {
+    if (same_text(w, "interior")) { next(); return Value{parse_interior(t, Interior{}), l}; }
+    if (same_text(w, "color_map") || same_text(w, "colour_map")) {
       next();
       auto map = std::make_shared<ColorMapValue>();
       map->entries = parse_color_map(*this, t);
       return Value{std::shared_ptr<const ColorMapValue>(map), l};
     }
-    if (w == "material") { next(); return Value{parse_material(t), l}; }
-    if (w == "normal") { next(); return Value{parse_normal(t), l}; }
-    if (w == "camera") { next(); return Value{parse_camera(t), l}; }
-    if (w == "transform") { next(); return Value{parse_transform_block(t), l}; }
-    if (w == "array") {
+    if (same_text(w, "material")) { next(); return Value{parse_material(t), l}; }
+    if (same_text(w, "normal")) { next(); return Value{parse_normal(t), l}; }
+    if (same_text(w, "camera")) { next(); return Value{parse_camera(t), l}; }
+    if (same_text(w, "transform")) { next(); return Value{parse_transform_block(t), l}; }
+    if (same_text(w, "array")) {
       next();
       auto a = std::make_shared<ArrayValue>();
       size_t total = 1;
@@ -544,14 +544,14 @@ Value Parser::parse_rvalue() {
       if (at_symbol("{")) parse_array_init(*this, *a, 0, 0, t);
       return Value{a, l};
     }
-    if (w == "function") {
+    if (same_text(w, "function")) {
       next();
       return parse_function_decl(t);
     }
     if (is_unsupported_value_keyword(w)) {
       next();
       // function(x,y,z) { ... } has a parameter list before the block.
-      if (w == "function" && at_symbol("(")) {
+      if (same_text(w, "function") && at_symbol("(")) {
         int depth = 0;
         do {
           PToken k = next();
@@ -596,8 +596,8 @@ Value Parser::parse_function_decl(const PToken& keyword) {
   for (;;) {
     Token t = lex_next(fr.text, fr.file, fr.pos);
     if (t.kind == TokenKind::end_of_file || t.loc.offset >= fr.end) fail_unclosed(keyword, PToken{t, nullptr});
-    if (t.kind == TokenKind::symbol && t.text == "{") depth++;
-    if (t.kind == TokenKind::symbol && t.text == "}" && --depth == 0) {
+    if (t.kind == TokenKind::symbol && same_text(t.text, "{")) depth++;
+    if (t.kind == TokenKind::symbol && same_text(t.text, "}") && --depth == 0) {
       f->body_end = t.loc.offset;
       brace_depth_--;  // the '{' was counted when read; this '}' was read raw
       break;

@@ -26,16 +26,17 @@ enum class KeywordRole : uint8_t { other, constant, function, color };
 
 // One token: kind, the text it covers (a view into a buffer owned by SourceManager) and its location.
 // Kept small (48 bytes): the interpreter copies tokens all the time.
+// The kind comes first and the size has no tail padding, so copies are three aligned moves.
 struct Token {
+  TokenKind kind = TokenKind::end_of_file;
+  KeywordRole role = KeywordRole::other;  // for keywords
+  uint32_t hash = 0;  // name_hash(text) of an identifier, so symbol lookups do not hash again
   std::string_view text;
   SourceLoc loc;
   union {
     double number = 0.0;  // value of a number token
     const char* error;    // message of an error token
   };
-  uint32_t hash = 0;  // name_hash(text) of an identifier, so symbol lookups do not hash again
-  TokenKind kind = TokenKind::end_of_file;
-  KeywordRole role = KeywordRole::other;  // for keywords
 };
 
 // The hash of an identifier's name (FNV-1a), the one symbol tables use.

@@ -57,7 +57,7 @@ class Slot {
     return *this;
   }
   ~Slot() {
-    if (box_ && --box_->refs == 0) delete box_;
+    if (box_ && --box_->refs == 0) release();
   }
   Value& operator*() const { return box_->value; }
   Value* operator->() const { return &box_->value; }
@@ -69,6 +69,8 @@ class Slot {
     Value value;
     int refs;
   };
+  // Out of line, so the common case (another reference remains) inlines.
+  [[gnu::noinline]] void release() { delete box_; }
   Box* box_ = nullptr;
 };
 
@@ -356,10 +358,11 @@ class Parser {
 };
 
 // Word equality without a memcmp call for the one- and two-character symbols that dominate.
+// Inlined, so a comparison with a literal compiles to a length test and a few byte compares.
 inline bool same_text(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
-  if (a.size() <= 2) return a[0] == b[0] && (a.size() == 1 || a[1] == b[1]);
-  return a == b;
+  if (a.size() <= 2) return a.size() == 0 || (a[0] == b[0] && (a.size() == 1 || a[1] == b[1]));
+  return __builtin_memcmp(a.data(), b.data(), a.size()) == 0;
 }
 // Token text equality helper.
 inline bool is_text(const PToken& t, std::string_view s) { return same_text(t.tok.text, s); }

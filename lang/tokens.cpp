@@ -212,8 +212,8 @@ PToken Parser::fetch(bool stop_at_directive) {
       if (t.kind == TokenKind::identifier) {
         p.sym = lookup(t);
       } else if (t.kind == TokenKind::symbol) {
-        if (t.text == "{") brace_depth_++;
-        if (t.text == "}") brace_depth_--;
+        if (t.text[0] == '{') brace_depth_++;
+        if (t.text[0] == '}') brace_depth_--;
       }
     }
     // Lookahead never runs a directive or calls a macro: that happens when the grammar really
@@ -283,7 +283,7 @@ void Parser::expect_symbol(std::string_view s, std::initializer_list<std::string
 
 void Parser::expect_open(const PToken& keyword) {
   PToken t = next();
-  if (t.tok.kind == TokenKind::symbol && t.tok.text == "{") return;
+  if (t.tok.kind == TokenKind::symbol && same_text(t.tok.text, "{")) return;
   fail(t.tok, "expected '{' after '" + std::string(keyword.tok.text) + "', found " + describe(t.tok));
 }
 
@@ -309,8 +309,8 @@ void Parser::skip_block(const PToken& keyword, bool open_read) {
     PToken t = next();
     if (t.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, t);
     if (t.tok.kind == TokenKind::symbol) {
-      if (t.tok.text == "{") depth++;
-      if (t.tok.text == "}") depth--;
+      if (same_text(t.tok.text, "{")) depth++;
+      if (same_text(t.tok.text, "}")) depth--;
     }
   }
 }
@@ -392,20 +392,20 @@ void Parser::synchronize() {
     // A directive at statement level is a safe place to resume: it runs with errors reported again.
     if (t.tok.kind == TokenKind::directive && brace_depth_ <= 0) break;
     bool starter = t.tok.kind == TokenKind::keyword &&
-                   (is_object_keyword(w) || w == "camera" || w == "light_source" || w == "global_settings" ||
-                    w == "background" || w == "sky_sphere" || w == "fog");
+                   (is_object_keyword(w) || same_text(w, "camera") || same_text(w, "light_source") || same_text(w, "global_settings") ||
+                    same_text(w, "background") || same_text(w, "sky_sphere") || same_text(w, "fog"));
     bool top_only = t.tok.kind == TokenKind::keyword &&
-                    (w == "camera" || w == "global_settings" || w == "background" || w == "sky_sphere");
+                    (same_text(w, "camera") || same_text(w, "global_settings") || same_text(w, "background") || same_text(w, "sky_sphere"));
     // An unknown word right after a ';' or '}' at the top level is most likely a misspelt statement.
     bool typo_start = brace_depth_ <= 0 && after_end && t.tok.kind == TokenKind::identifier && !t.sym;
     if ((brace_depth_ <= 0 && starter) || top_only || typo_start) break;
-    after_end = t.tok.kind == TokenKind::symbol && (w == ";" || w == "}");
+    after_end = t.tok.kind == TokenKind::symbol && (same_text(w, ";") || same_text(w, "}"));
     try {
       next();
     } catch (const ParseAbort&) {
       continue;
     }
-    if (t.tok.kind == TokenKind::symbol && w == "}" && brace_depth_ <= 0) break;
+    if (t.tok.kind == TokenKind::symbol && same_text(w, "}") && brace_depth_ <= 0) break;
   }
   brace_depth_ = 0;
   panic_ = false;
