@@ -90,7 +90,7 @@ struct StackView {
 // The built-in functions, found once per call by name so the rules below compare integers.
 enum class Builtin { none, abs, acos, acosh, asin, asinh, atan, atanh, atan2, ceil, cos, cosh, degrees, radians, exp, floor, int_, ln, log, max, min, mod, div, pow, sin, sinh, sqrt, tan, tanh, select, vdot, vcross, vlength, vnormalize, vrotate, vaxis_rotate, seed, rand, str, concat, chr, strlen, substr, strupr, strlwr, val, asc, defined, dimensions, dimension_size, file_exists, strcmp, vstr, bitwise_and, bitwise_or, bitwise_xor, sqr, min_extent, max_extent };
 
-Builtin builtin_of(std::string_view name) {
+Builtin builtin_named(std::string_view name) {
   static const std::unordered_map<std::string_view, Builtin> kTable = {
       {"abs", Builtin::abs},
       {"acos", Builtin::acos},
@@ -155,6 +155,17 @@ Builtin builtin_of(std::string_view name) {
   return it == kTable.end() ? Builtin::none : it->second;
 }
 
+// The built-in a keyword token names, by its keyword index (Builtin::none for other keywords).
+Builtin builtin_of(const Token& t) {
+  static const std::vector<Builtin> kByKeyword = [] {
+    std::vector<Builtin> v;
+    for (std::string_view k : all_keywords()) v.push_back(builtin_named(k));
+    return v;
+  }();
+  return t.id < kByKeyword.size() ? kByKeyword[t.id] : Builtin::none;
+}
+
+
 }  // namespace
 
 std::optional<Value> ExprParser::constant(const PToken& t) {
@@ -186,7 +197,7 @@ std::optional<Value> ExprParser::function(const PToken& t) {
   std::string_view k = t.tok.text;
   const Token& at = t.tok;
   const SourceLoc& l = at.loc;
-  const Builtin fn = builtin_of(k);
+  const Builtin fn = builtin_of(t.tok);
   if (fn == Builtin::none) {
     static constexpr std::string_view kUnsupported[] = {"inside", "trace", "vturbulence", "datetime", "prod", "sum",
                                                         "eval_pigment"};

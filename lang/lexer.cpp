@@ -131,17 +131,23 @@ class Scanner {
       while (is_ident_char(peek())) advance();
       Token t = make(TokenKind::identifier, start);
       // One table lookup decides keyword-ness and the expression role (hot in loops, which re-lex).
-      static const std::unordered_map<std::string_view, KeywordRole> kTable = [] {
-        std::unordered_map<std::string_view, KeywordRole> m;
-        for (std::string_view k : kKeywords) m.emplace(k, keyword_role(k));
+      struct Entry {
+        KeywordRole role;
+        uint32_t index;
+      };
+      static const std::unordered_map<std::string_view, Entry> kTable = [] {
+        std::unordered_map<std::string_view, Entry> m;
+        for (size_t i = 0; i < kKeywords.size(); i++)
+          m.emplace(kKeywords[i], Entry{keyword_role(kKeywords[i]), static_cast<uint32_t>(i)});
         return m;
       }();
       auto it = kTable.find(t.text);
       if (it != kTable.end()) {
         t.kind = TokenKind::keyword;
-        t.role = it->second;
+        t.role = it->second.role;
+        t.id = it->second.index;
       } else {
-        t.hash = name_hash(t.text);
+        t.id = name_hash(t.text);
       }
       return t;
     }

@@ -30,7 +30,9 @@ enum class KeywordRole : uint8_t { other, constant, function, color };
 struct Token {
   TokenKind kind = TokenKind::end_of_file;
   KeywordRole role = KeywordRole::other;  // for keywords
-  uint32_t hash = 0;  // name_hash(text) of an identifier, so symbol lookups do not hash again
+  // identifier: name_hash(text), so symbol lookups do not hash again; keyword: its index in
+  // all_keywords(), so rules can look keywords up in tables
+  uint32_t id = 0;
   std::string_view text;
   SourceLoc loc;
   union {

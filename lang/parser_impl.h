@@ -201,7 +201,7 @@ class Parser {
   Slot lookup(std::string_view name) const;
   Slot lookup(const HashedName& name) const;
   // The symbol an identifier token names (its hash was computed by the lexer).
-  Slot lookup(const Token& t) const { return lookup(HashedName{t.text, t.hash}); }
+  Slot lookup(const Token& t) const { return lookup(HashedName{t.text, t.id}); }
   void declare(const std::string& name, Value v, bool local, const Token& at);
   std::vector<std::string_view> visible_names() const;
 
@@ -359,11 +359,56 @@ class Parser {
 
 // Word equality without a memcmp call for the one- and two-character symbols that dominate.
 // Inlined, so a comparison with a literal compiles to a length test and a few byte compares.
-inline bool same_text(std::string_view a, std::string_view b) {
+[[gnu::always_inline]] inline bool same_text(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   if (a.size() <= 2) return a.size() == 0 || (a[0] == b[0] && (a.size() == 1 || a[1] == b[1]));
   return __builtin_memcmp(a.data(), b.data(), a.size()) == 0;
 }
+// ---- the token fast paths, inline because the grammar calls them for every token ----
+
+inline PToken Parser::next() {
+  // A looked-at token that is neither a directive nor a macro name comes back as it is.
+  if (!pushback_.empty()) {
+    PToken& top = pushback_.back();
+    bool plain = top.tok.kind != TokenKind::directive &&
+                 !(top.sym && std::holds_alternative<std::shared_ptr<const MacroDef>>(top.sym->data));
+    if (plain) {
+      PToken t = std::move(top);
+      pushback_.pop_back();
+      return t;
+    }
+  }
+  return fetch(false);
+}
+
+inline const PToken& Parser::peek() {
+  // A token already looked at stays on the stack; fetching it again would give the same token.
+  if (pushback_.empty()) pushback_.push_back(fetch(true));
+  return pushback_.back();
+}
+
+inline bool Parser::at_symbol(std::string_view s) {
+  const PToken& t = peek();
+  return t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s);
+}
+
+inline bool Parser::accept_symbol(std::string_view s) {
+  if (!at_symbol(s)) return false;
+  next();
+  return true;
+}
+
+inline bool Parser::at_keyword(std::string_view k) {
+  const PToken& t = peek();
+  return t.tok.kind == TokenKind::keyword && same_text(t.tok.text, k);
+}
+
+inline bool Parser::accept_keyword(std::string_view k) {
+  if (!at_keyword(k)) return false;
+  next();
+  return true;
+}
+
 // Token text equality helper.
 inline bool is_text(const PToken& t, std::string_view s) { return same_text(t.tok.text, s); }
 // True for an identifier or keyword token.

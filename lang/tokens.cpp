@@ -234,37 +234,7 @@ PToken Parser::fetch(bool stop_at_directive) {
   }
 }
 
-PToken Parser::next() { return fetch(false); }
-
-const PToken& Parser::peek() {
-  // A token already looked at stays on the stack; fetching it again would give the same token.
-  if (pushback_.empty()) pushback_.push_back(fetch(true));
-  return pushback_.back();
-}
-
 void Parser::unget(PToken t) { pushback_.push_back(std::move(t)); }
-
-bool Parser::at_symbol(std::string_view s) {
-  const PToken& t = peek();
-  return t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s);
-}
-
-bool Parser::accept_symbol(std::string_view s) {
-  if (!at_symbol(s)) return false;
-  next();
-  return true;
-}
-
-bool Parser::at_keyword(std::string_view k) {
-  const PToken& t = peek();
-  return t.tok.kind == TokenKind::keyword && same_text(t.tok.text, k);
-}
-
-bool Parser::accept_keyword(std::string_view k) {
-  if (!at_keyword(k)) return false;
-  next();
-  return true;
-}
 
 void Parser::expect_symbol(std::string_view s, std::string_view context) {
   PToken t = next();
