@@ -308,6 +308,16 @@ std::shared_ptr<TextureValue> Parser::texture_copy(const ObjectNode& node) const
 // object_mods = { transform_item | material_item | flag | "clipped_by" block | "bounded_by" block
 //               | child_object (CSG only) } "}" ;
 static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword, bool csg) {
+  // The texture this object owns alone (made by an earlier item here): later pigment, finish and
+  // normal items change it in place instead of copying it again.
+  std::shared_ptr<TextureValue> own;
+  auto own_texture = [&]() {
+    if (!own || node.texture != own) {
+      own = p.texture_copy(node);
+      node.texture = own;
+    }
+    return own;
+  };
   for (;;) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
@@ -319,25 +329,22 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         continue;
       }
       if (same_text(w, "pigment")) {
-        auto tex = p.texture_copy(node);
+        auto tex = own_texture();
         auto pg = p.parse_pigment(k, &tex->layers.front().pigment);
         tex->layers.front().pigment = pg->pigment;
         if (pg->unsupported) tex->unsupported = pg->unsupported;
-        node.texture = tex;
         continue;
       }
       if (same_text(w, "finish")) {
-        auto tex = p.texture_copy(node);
+        auto tex = own_texture();
         tex->layers.front().finish = p.parse_finish(k, tex->layers.front().finish);
-        node.texture = tex;
         continue;
       }
       if (same_text(w, "normal")) {
         NormalValue n = p.parse_normal(k);
-        auto tex = p.texture_copy(node);
+        auto tex = own_texture();
         if (n.unsupported) tex->unsupported = n.unsupported;
         tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
-        node.texture = tex;
         continue;
       }
       if (same_text(w, "texture")) {
