@@ -35,23 +35,21 @@ const char* type_name(const Value& v) {
 
 namespace {
 
-// Binary operators and their precedence (higher binds tighter).
-struct BinaryOp {
-  std::string_view text;
-  int precedence;
-};
-constexpr BinaryOp kBinaryOps[] = {
-    {"|", 1}, {"&", 2}, {"=", 3}, {"!=", 3}, {"<", 3}, {"<=", 3}, {">", 3}, {">=", 3},
-    {"+", 4}, {"-", 4}, {"*", 5}, {"/", 5},
-};
-
+// The precedence of a binary operator token (higher binds tighter), 0 when it is none:
+// | 1, & 2, comparisons 3, + - 4, * / 5.
 int precedence_of(const PToken& t, bool in_angle) {
   if (t.tok.kind != TokenKind::symbol) return 0;
-  // Inside < >, a bare '>' closes the vector.
-  if (in_angle && same_text(t.tok.text, ">")) return 0;
-  for (const BinaryOp& op : kBinaryOps)
-    if (same_text(op.text, t.tok.text)) return op.precedence;
-  return 0;
+  const bool two = t.tok.text.size() == 2;
+  switch (t.tok.text[0]) {
+    case '|': return 1;
+    case '&': return 2;
+    case '=': case '<': return 3;
+    case '!': return two ? 3 : 0;  // "!=", not "!"
+    case '>': return in_angle && !two ? 0 : 3;  // inside < >, a bare '>' closes the vector
+    case '+': case '-': return 4;
+    case '*': case '/': return 5;
+    default: return 0;
+  }
 }
 
 }  // namespace

@@ -507,7 +507,7 @@ Value Parser::parse_rvalue() {
       return Value{parse_object(t), l};
     }
     if (same_text(w, "pigment")) { next(); return Value{parse_pigment(t), l}; }
-    if (same_text(w, "finish")) { next(); return Value{parse_finish(t, Finish{}), l}; }
+    if (same_text(w, "finish")) { next(); return Value{std::make_shared<const Finish>(parse_finish(t, Finish{})), l}; }
     if (same_text(w, "texture")) {
       // Several textures in a row make one layered texture; each later one goes on top.
       next();
@@ -529,9 +529,9 @@ Value Parser::parse_rvalue() {
       return Value{std::shared_ptr<const ColorMapValue>(map), l};
     }
     if (same_text(w, "material")) { next(); return Value{parse_material(t), l}; }
-    if (same_text(w, "normal")) { next(); return Value{parse_normal(t), l}; }
-    if (same_text(w, "camera")) { next(); return Value{parse_camera(t), l}; }
-    if (same_text(w, "transform")) { next(); return Value{parse_transform_block(t), l}; }
+    if (same_text(w, "normal")) { next(); return Value{std::make_shared<const NormalValue>(parse_normal(t)), l}; }
+    if (same_text(w, "camera")) { next(); return Value{std::make_shared<const CameraDesc>(parse_camera(t)), l}; }
+    if (same_text(w, "transform")) { next(); return Value{std::make_shared<const Transform>(parse_transform_block(t)), l}; }
     if (same_text(w, "array")) {
       next();
       auto a = std::make_shared<ArrayValue>();

@@ -110,9 +110,9 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
   expect_open(keyword);
   Finish f = base;
   if (auto base = block_base()) {
-    auto* b = std::get_if<Finish>(&base->data);
+    auto* b = std::get_if<std::shared_ptr<const Finish>>(&base->data);
     if (!b) fail(keyword.tok, std::string("expected a finish identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
-    f = *b;
+    f = **b;
   }
   auto colour3 = [&]() {
     VecValue c = parse_color();
@@ -334,9 +334,9 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
   if (closer == "}") expect_open(keyword);
   NormalValue n;
   if (auto base = block_base()) {
-    auto* b = std::get_if<NormalValue>(&base->data);
+    auto* b = std::get_if<std::shared_ptr<const NormalValue>>(&base->data);
     if (!b) fail(keyword.tok, std::string("expected a normal identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
-    n = *b;
+    n = **b;
   }
   for (;;) {
     PToken k = next();

@@ -84,9 +84,9 @@ bool Parser::parse_transform_item(Transform* t) {
     PToken n = peek();
     if (n.sym) {
       next();
-      auto* tr = std::get_if<Transform>(&n.sym->data);
+      auto* tr = std::get_if<std::shared_ptr<const Transform>>(&n.sym->data);
       if (!tr) fail(n.tok, "'" + std::string(n.tok.text) + "' is a " + type_name(*n.sym) + ", not a transform");
-      *t = then(*t, *tr);
+      *t = then(*t, **tr);
     } else {
       *t = then(*t, parse_transform_block(k));
     }
@@ -102,9 +102,9 @@ Transform Parser::parse_transform_block(const PToken& keyword) {
   Transform t;
   for (;;) {
     PToken n = peek();
-    if (n.sym && std::holds_alternative<Transform>(n.sym->data)) {
+    if (n.sym && std::holds_alternative<std::shared_ptr<const Transform>>(n.sym->data)) {
       next();
-      t = then(t, std::get<Transform>(n.sym->data));
+      t = then(t, *std::get<std::shared_ptr<const Transform>>(n.sym->data));
       continue;
     }
     if (accept_keyword("inverse")) {
@@ -123,9 +123,9 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
   expect_open(keyword);
   CameraDesc c;
   PToken first = peek();
-  if (first.sym && std::holds_alternative<CameraDesc>(first.sym->data)) {
+  if (first.sym && std::holds_alternative<std::shared_ptr<const CameraDesc>>(first.sym->data)) {
     next();
-    c = std::get<CameraDesc>(first.sym->data);
+    c = *std::get<std::shared_ptr<const CameraDesc>>(first.sym->data);
   }
   for (;;) {
     PToken k = next();

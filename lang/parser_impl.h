@@ -100,6 +100,17 @@ struct NameEq {
 };
 using Scope = std::unordered_map<std::string, Slot, NameHash, NameEq>;
 
+// Tokens of one file lexed inside loops and macros: `index[offset]` is 1 + the position in
+// `tokens` of the token lexed from that offset, 0 when none was yet.
+struct TokenCache {
+  struct CachedToken {
+    Token tok;
+    LexPos next;  // where the lexer stood after it
+  };
+  std::vector<uint32_t> index;
+  std::vector<CachedToken> tokens;
+};
+
 enum class FrameKind { file, macro, function };
 
 // A stretch of tokens being read: an included file or a macro body.
@@ -113,6 +124,7 @@ struct Frame {
   size_t cond_depth = 0;    // open conditionals when the frame began
   SourceLoc call_loc;       // where the macro was called / the file included
   std::string macro_name;
+  struct TokenCache* cache = nullptr;  // the file's token cache, once this frame used it
 };
 
 enum class CondKind { if_true, while_loop, for_loop, switch_skip, switch_run };
@@ -182,7 +194,10 @@ class Parser {
   bool accept_keyword(std::string_view k);
   void expect_symbol(std::string_view s, std::string_view context);
   // The same with the context in parts, joined only when the symbol is missing (hot in loops).
-  void expect_symbol(std::string_view s, std::initializer_list<std::string_view> context);
+  void expect_symbol(std::string_view s, std::initializer_list<std::string_view> context) {
+    if (!accept_symbol(s)) expect_symbol_failed(s, context);
+  }
+  [[noreturn]] void expect_symbol_failed(std::string_view s, std::initializer_list<std::string_view> context);
   // Reads '{' after a block keyword; returns the keyword token as the opener for messages.
   void expect_open(const PToken& keyword);
   // Reports the missing '}' of the block opened by `keyword` at the token `found`.
@@ -249,17 +264,7 @@ class Parser {
   CondStack conds_;
   std::vector<PToken> pushback_;
   std::vector<Scope> scopes_;
-  struct CachedToken {
-    Token tok;
-    LexPos next;
-  };
-  // Tokens of one file lexed inside loops and macros: `index[offset]` is 1 + the position in
-  // `tokens` of the token lexed from that offset, 0 when none was yet.
-  struct TokenCache {
-    std::vector<uint32_t> index;
-    std::vector<CachedToken> tokens;
-  };
-  std::vector<TokenCache> token_cache_;  // per file id
+  std::vector<std::unique_ptr<TokenCache>> token_cache_;  // per file id (stable: frames point at them)
   Token lexed_;      // the last token lexed outside the cache
   Token end_token_;  // the end of file (or of a function body) raw_next returned last
   int brace_depth_ = 0;

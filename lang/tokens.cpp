@@ -145,16 +145,22 @@ const Token& Parser::lex_in(Frame& f) {
     lexed_ = lex_next(f.text, f.file, f.pos);
     return lexed_;
   }
-  if (static_cast<int>(token_cache_.size()) <= f.file) token_cache_.resize(f.file + 1);
-  TokenCache& cache = token_cache_[f.file];
-  if (cache.index.empty()) cache.index.assign(f.text.size() + 1, 0);
+  if (!f.cache) {
+    if (static_cast<int>(token_cache_.size()) <= f.file) token_cache_.resize(f.file + 1);
+    if (!token_cache_[f.file]) {
+      token_cache_[f.file] = std::make_unique<TokenCache>();
+      token_cache_[f.file]->index.assign(f.text.size() + 1, 0);
+    }
+    f.cache = token_cache_[f.file].get();
+  }
+  TokenCache& cache = *f.cache;
   uint32_t& slot = cache.index[f.pos.offset];
   if (slot != 0) {
-    const CachedToken& c = cache.tokens[slot - 1];
+    const TokenCache::CachedToken& c = cache.tokens[slot - 1];
     f.pos = c.next;
     return c.tok;
   }
-  cache.tokens.push_back(CachedToken{lex_next(f.text, f.file, f.pos), {}});
+  cache.tokens.push_back(TokenCache::CachedToken{lex_next(f.text, f.file, f.pos), {}});
   cache.tokens.back().next = f.pos;
   slot = static_cast<uint32_t>(cache.tokens.size());
   return cache.tokens.back().tok;
@@ -244,11 +250,11 @@ void Parser::expect_symbol(std::string_view s, std::string_view context) {
   fail(t.tok, msg + ", found " + describe(t.tok));
 }
 
-void Parser::expect_symbol(std::string_view s, std::initializer_list<std::string_view> context) {
-  if (accept_symbol(s)) return;
+void Parser::expect_symbol_failed(std::string_view s, std::initializer_list<std::string_view> context) {
   std::string joined;
   for (std::string_view part : context) joined += part;
   expect_symbol(s, joined);
+  throw ParseAbort{};  // not reached: the symbol is missing, so expect_symbol failed
 }
 
 void Parser::expect_open(const PToken& keyword) {

@@ -108,10 +108,13 @@ struct ColorMapValue {
   std::vector<ColorMapEntry> entries;
 };
 
+// The large alternatives (finish, normal, transform, camera) are held by pointer, so a Value
+// stays about 100 bytes: expressions create and copy Values all the time.
 using ValueData = std::variant<std::monostate, double, VecValue, std::string, std::shared_ptr<ArrayValue>,
-                               ObjectPtr, std::shared_ptr<const PigmentValue>, Finish,
+                               ObjectPtr, std::shared_ptr<const PigmentValue>, std::shared_ptr<const Finish>,
                                std::shared_ptr<const TextureValue>, Interior, std::shared_ptr<const MaterialValue>,
-                               NormalValue, Transform, CameraDesc, std::shared_ptr<const MacroDef>, Unsupported,
+                               std::shared_ptr<const NormalValue>, std::shared_ptr<const Transform>,
+                               std::shared_ptr<const CameraDesc>, std::shared_ptr<const MacroDef>, Unsupported,
                                std::shared_ptr<const FunctionDef>, std::shared_ptr<const ColorMapValue>>;
 
 // A value with the location of the declaration that produced it.
