@@ -335,10 +335,21 @@ void Parser::handle_directive(const Token& t) {
     for (;;) {
       PToken p = name_token();
       if (is_text(p, ")")) break;
-      if (p.tok.kind == TokenKind::identifier && same_text(p.tok.text, "optional")) p = name_token();
+      // POV-Ray 3.7.1: 'optional NAME' may be left out by a call; 'optional' alone is a name.
+      bool optional = false;
+      if (p.tok.kind == TokenKind::identifier && same_text(p.tok.text, "optional")) {
+        PToken after = name_token();
+        if (after.tok.kind == TokenKind::identifier) {
+          p = after;
+          optional = true;
+        } else {
+          unget(after);
+        }
+      }
       if (p.tok.kind != TokenKind::identifier)
         fail(p.tok, "expected a parameter name in '#macro " + m->name + "', found " + describe(p.tok));
       m->params.emplace_back(p.tok.text);
+      m->optional.push_back(optional);
       PToken sep = name_token();
       if (is_text(sep, ")")) break;
       if (!is_text(sep, ",")) fail(sep.tok, "expected ',' or ')' in the parameters of '" + m->name + "'");
@@ -462,6 +473,17 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
   if (!accept_symbol(")")) {
     for (;;) {
       PToken first = peek();
+      // An optional parameter left empty ("M(1, )", "M(1, , 3)") stays undefined in the body.
+      if (i < m.params.size() && m.optional[i] && (is_text(first, ",") || is_text(first, ")"))) {
+        i++;
+        if (accept_symbol(")")) break;
+        next();  // the ','
+        if (i == m.params.size() && at_symbol(")")) {
+          next();
+          break;
+        }
+        continue;
+      }
       if (i >= m.params.size())
         fail(first.tok, "too many arguments to macro '" + m.name + "' (it takes " + std::to_string(m.params.size()) + ")",
              {{m.loc, "'" + m.name + "' declared here"}});
@@ -488,10 +510,17 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
         fail(sep.tok, "expected ',' or ')' in the call of macro '" + m.name + "', found " + describe(sep.tok));
     }
   }
-  if (i < m.params.size())
-    fail(t.tok, "macro '" + m.name + "' takes " + std::to_string(m.params.size()) + " argument(s), " +
-                    std::to_string(i) + " given",
+  const size_t given = i;
+  while (i < m.params.size() && m.optional[i]) i++;  // optional parameters left out at the end
+  if (i < m.params.size()) {
+    size_t required = m.params.size();
+    while (required > 0 && m.optional[required - 1]) required--;
+    std::string takes = required == m.params.size()
+                            ? std::to_string(required)
+                            : std::to_string(required) + " to " + std::to_string(m.params.size());
+    fail(t.tok, "macro '" + m.name + "' takes " + takes + " argument(s), " + std::to_string(given) + " given",
          {{m.loc, "'" + m.name + "' declared here"}});
+  }
   if (!pushback_.empty()) fail(t.tok, "internal: lookahead across a macro call");
   Frame f = body_frame(FrameKind::macro, m.file, m.body_begin, m.body_end, t.tok.loc, m.name);
   scopes_.push_back(std::move(args));

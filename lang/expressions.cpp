@@ -29,6 +29,7 @@ const char* type_name(const Value& v) {
     case 15: return "unsupported feature";
     case 16: return "function";
     case 17: return "colour map";
+    case 18: return "sky_sphere";
   }
   return "value";
 }

@@ -488,7 +488,7 @@ void parse_array_init(Parser& p, ArrayValue& a, size_t dim, size_t base, const P
 
 bool is_unsupported_value_keyword(std::string_view w) {
   static constexpr std::string_view kWords[] = {
-      "function", "spline", "media", "density", "fog", "rainbow", "sky_sphere", "photons", "interior_texture",
+      "function", "spline", "media", "density", "fog", "rainbow", "photons", "interior_texture",
       "pigment_map", "normal_map", "slope_map", "texture_map", "density_map",
       "material_map", "radiosity", "light_group"};
   return std::find(std::begin(kWords), std::end(kWords), w) != std::end(kWords);
@@ -531,6 +531,10 @@ Value Parser::parse_rvalue() {
     if (same_text(w, "material")) { next(); return Value{parse_material(t), l}; }
     if (same_text(w, "normal")) { next(); return Value{std::make_shared<const NormalValue>(parse_normal(t)), l}; }
     if (same_text(w, "camera")) { next(); return Value{std::make_shared<const CameraDesc>(parse_camera(t)), l}; }
+    if (same_text(w, "sky_sphere")) {
+      next();
+      return Value{std::make_shared<const SkySphereValue>(parse_sky_sphere(t)), l};
+    }
     if (same_text(w, "transform")) { next(); return Value{std::make_shared<const Transform>(parse_transform_block(t)), l}; }
     if (same_text(w, "array")) {
       next();

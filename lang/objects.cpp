@@ -624,6 +624,43 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
   }
 }
 
+SkySphereValue Parser::parse_sky_sphere(const PToken& keyword) {
+  expect_open(keyword);
+  SkySphereValue out;
+  SkySphere& sky = out.sky;
+  if (auto base = block_base()) {
+    auto* b = std::get_if<std::shared_ptr<const SkySphereValue>>(&base->data);
+    if (!b)
+      fail(keyword.tok, "expected a sky_sphere identifier in 'sky_sphere', found a " + std::string(type_name(*base)));
+    out = **b;
+  }
+  for (;;) {
+    PToken k = next();
+    if (is_text(k, "}")) return out;
+    if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, k);
+    if (is_text(k, "pigment")) {
+      auto pg = parse_pigment(k);
+      // Kept for later: a declared sky_sphere with such a pigment is an error only when placed.
+      if (pg->unsupported && !out.unsupported) out.unsupported = pg->unsupported;
+      sky.pigments.push_back(pg->pigment);
+      continue;
+    }
+    if (is_text(k, "emission")) {
+      VecValue c = parse_color();
+      sky.emission = {c.c[0], c.c[1], c.c[2]};
+      continue;
+    }
+    unget(k);
+    Transform tr;
+    if (parse_transform_item(&tr)) {
+      sky.transform = then(sky.transform, tr);
+      continue;
+    }
+    next();
+    fail(k.tok, "unexpected " + describe(k.tok) + " in 'sky_sphere'");
+  }
+}
+
 // statement = object | camera | global_settings | background | ... ;
 void Parser::parse_statement() {
   PToken t = next();
@@ -658,37 +695,12 @@ void Parser::parse_statement() {
       return;
     }
     if (same_text(w, "sky_sphere")) {
-      // sky_sphere = "sky_sphere" "{" { pigment | "emission" colour | transform } "}" ;
-      expect_open(t);
-      SkySphere sky;
-      for (;;) {
-        PToken k = next();
-        if (is_text(k, "}")) break;
-        if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(t, k);
-        if (is_text(k, "pigment")) {
-          auto pg = parse_pigment(k);
-          if (pg->unsupported)
-            fail(k.tok, describe_unsupported(*pg->unsupported) + " (" + where(pg->unsupported->loc) +
-                            ") is not supported by solidray yet");
-          sky.pigments.push_back(pg->pigment);
-          continue;
-        }
-        if (is_text(k, "emission")) {
-          VecValue c = parse_color();
-          sky.emission = {c.c[0], c.c[1], c.c[2]};
-          continue;
-        }
-        unget(k);
-        Transform tr;
-        if (parse_transform_item(&tr)) {
-          sky.transform = then(sky.transform, tr);
-          continue;
-        }
-        next();
-        if (k.sym) fail(k.tok, "a declared sky_sphere or '" + std::string(k.tok.text) + "' in 'sky_sphere' is not supported by solidray yet");
-        fail(k.tok, "unexpected " + describe(k.tok) + " in 'sky_sphere'");
-      }
-      scene_.sky_sphere = sky;
+      SkySphereValue sky = parse_sky_sphere(t);
+      if (sky.unsupported)
+        fail(t.tok, describe_unsupported(*sky.unsupported) + " (" + where(sky.unsupported->loc) +
+                        ") is not supported by solidray yet",
+             {{sky.unsupported->loc, "'" + sky.unsupported->feature + "' written here"}});
+      scene_.sky_sphere = sky.sky;
       return;
     }
     if (same_text(w, "fog")) {

@@ -247,6 +247,8 @@ class Parser {
   NormalValue parse_normal(const PToken& keyword);
   Transform parse_transform_block(const PToken& keyword);
   CameraDesc parse_camera(const PToken& keyword);
+  // sky_sphere = "sky_sphere" "{" [ IDENT ] { pigment | "emission" colour | transform } "}" ;
+  SkySphereValue parse_sky_sphere(const PToken& keyword);
   // Reads one transform item (translate/rotate/scale/matrix/transform) if next; returns whether it did.
   bool parse_transform_item(Transform* t);
 

@@ -86,6 +86,7 @@ struct ObjectNode {
 struct MacroDef {
   std::string name;
   std::vector<std::string> params;
+  std::vector<bool> optional;  // per parameter: declared 'optional' (may be left out; then undefined)
   int file = kNoFile;
   LexPos body_begin;       // where the body starts
   uint32_t body_end = 0;   // byte offset of the closing #end
@@ -103,6 +104,12 @@ struct FunctionDef {
 
 struct ArrayValue;
 
+// sky_sphere { ... }, declared or placed; `unsupported` is reported only when it is placed.
+struct SkySphereValue {
+  SkySphere sky;
+  std::optional<Unsupported> unsupported;
+};
+
 // color_map { ... } declared on its own.
 struct ColorMapValue {
   std::vector<ColorMapEntry> entries;
@@ -115,7 +122,8 @@ using ValueData = std::variant<std::monostate, double, VecValue, std::string, st
                                std::shared_ptr<const TextureValue>, Interior, std::shared_ptr<const MaterialValue>,
                                std::shared_ptr<const NormalValue>, std::shared_ptr<const Transform>,
                                std::shared_ptr<const CameraDesc>, std::shared_ptr<const MacroDef>, Unsupported,
-                               std::shared_ptr<const FunctionDef>, std::shared_ptr<const ColorMapValue>>;
+                               std::shared_ptr<const FunctionDef>, std::shared_ptr<const ColorMapValue>,
+                               std::shared_ptr<const SkySphereValue>>;
 
 // A value with the location of the declaration that produced it.
 struct Value {

@@ -138,3 +138,26 @@ TEST_CASE("block bases: array elements holding textures, 'metallic on'", "[lang]
   CHECK(r.scene->materials[sh[0].material].layers[0].finish.metallic == 1.0);
   CHECK(r.scene->materials[sh[1].material].layers[0].finish.phong == 0.7);
 }
+
+TEST_CASE("#macro: optional parameters may be left out or empty and are then undefined", "[lang]") {
+  const std::string m =
+      "#macro M(A, optional B, optional C)\n"
+      "  #ifdef(B) #debug concat(\"B\", str(B,0,0)) #else #debug \"b\" #end\n"
+      "  #ifdef(C) #debug concat(\"C\", str(C,0,0), \";\") #else #debug \"c;\" #end\n"
+      "#end\n";
+  CHECK(debug_out(m + "M(1, 2, 3) M(1, , 3) M(1, 2) M(1) M(1,) M(1, 2, )") == "B2C3;bC3;B2c;bc;bc;B2c;");
+  // 'optional' alone is an ordinary parameter name, as in POV-Ray 3.7.0.
+  CHECK(debug_out("#macro N(optional, X) #debug str(optional + X, 0, 0) #end N(1, 2)") == "3");
+  ParseResult r = parse(m + "M()");
+  CHECK(r.diagnostics.find("macro 'M' takes 1 to 3 argument(s), 0 given") != std::string::npos);
+  ParseResult plain = parse("#macro P(A, B) #end\nP(1)");
+  CHECK(plain.diagnostics.find("macro 'P' takes 2 argument(s), 1 given") != std::string::npos);
+}
+
+TEST_CASE("vectors and colours accept a trailing comma before '>', as POV-Ray does", "[lang]") {
+  CHECK(debug_out("#declare V = <1, 2, 3,>;\n#debug vstr(3, V, \",\", 0, 0)") == "1,2,3");
+  ParseResult r = parse("sphere { <1, 2, 3,>, 1 pigment { rgb <1, 0.5, 0.25,> } }");
+  INFO(r.diagnostics);
+  REQUIRE(r.scene);
+  CHECK(r.scene->materials[r.scene->shapes.shapes[0].material].layers[0].pigment.color.rgb.y == Approx(0.5));
+}
