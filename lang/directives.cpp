@@ -419,7 +419,8 @@ void Parser::handle_directive(const Token& t) {
     return;
   }
   if (same_text(d, "fopen") || same_text(d, "fclose") || same_text(d, "read") || same_text(d, "write")) {
-    fail(t, "'#" + std::string(d) + "' is not supported by solidray yet (scenes cannot read or write files)");
+    handle_file_directive(t, d);
+    return;
   }
   if (same_text(d, "render") || same_text(d, "statistics")) {
     std::string text = parse_string();
@@ -429,6 +430,106 @@ void Parser::handle_directive(const Token& t) {
   std::vector<std::string_view> names = all_directives();
   std::string guess = closest_match(d, names);
   fail(t, "unknown directive '#" + std::string(d) + "'" + (guess.empty() ? "" : "; did you mean '#" + guess + "'?"));
+}
+
+namespace {
+
+// One value of a data file: a float (with its sign), a vector <a, b, ...> or a string, as POV-Ray's
+// #write writes them; nothing at the end of the file. Numbers only inside vectors, no expressions.
+std::optional<Value> read_data_value(Parser& p, const SourceFile& file, int id, LexPos& pos, const Token& at) {
+  auto number = [&](Token t) {
+    double sign = 1.0;
+    if (t.kind == TokenKind::symbol && (same_text(t.text, "-") || same_text(t.text, "+"))) {
+      if (same_text(t.text, "-")) sign = -1.0;
+      t = lex_next(file.text, id, pos);
+    }
+    if (t.kind != TokenKind::number)
+      p.fail(at, "'#read' expected a number in '" + file.name + "' at " + std::to_string(t.loc.line) + ":" +
+                     std::to_string(t.loc.col) + ", found " + p.describe(t));
+    return sign * t.number;
+  };
+  Token t = lex_next(file.text, id, pos);
+  if (t.kind == TokenKind::symbol && same_text(t.text, ",")) t = lex_next(file.text, id, pos);
+  if (t.kind == TokenKind::end_of_file) return std::nullopt;
+  if (t.kind == TokenKind::string) return Value{decode_string(t.text), at.loc};
+  if (t.kind == TokenKind::symbol && same_text(t.text, "<")) {
+    VecValue v;
+    v.size = 0;
+    for (;;) {
+      if (v.size == 5) p.fail(at, "'#read' found a vector of more than 5 components in '" + file.name + "'");
+      v.c[v.size++] = number(lex_next(file.text, id, pos));
+      Token sep = lex_next(file.text, id, pos);
+      if (sep.kind == TokenKind::symbol && same_text(sep.text, ">")) break;
+      if (sep.kind != TokenKind::symbol || !same_text(sep.text, ","))
+        p.fail(at, "'#read' expected ',' or '>' in a vector in '" + file.name + "' at " + std::to_string(sep.loc.line) +
+                       ":" + std::to_string(sep.loc.col) + ", found " + p.describe(sep));
+    }
+    if (v.size < 2) p.fail(at, "'#read' found a vector of fewer than 2 components in '" + file.name + "'");
+    return Value{v, at.loc};
+  }
+  return Value{number(t), at.loc};
+}
+
+}  // namespace
+
+// file_directive = "#fopen" IDENT string "read" | "#read" "(" IDENT "," IDENT { "," IDENT } ")"
+//                | "#fclose" IDENT ;  (scenes never write: "write", "append" and #write are refused)
+void Parser::handle_file_directive(const Token& t, std::string_view d) {
+  if (same_text(d, "write"))
+    fail(t, "'#write' is not supported: scenes cannot write files");
+  if (same_text(d, "fopen")) {
+    PToken name = name_token();
+    if (name.tok.kind != TokenKind::identifier)
+      fail(name.tok, "expected a file identifier after '#fopen', found " + describe(name.tok));
+    std::string file_name = parse_string();
+    PToken mode = next();
+    if (is_text(mode, "write") || is_text(mode, "append"))
+      fail(mode.tok, "'#fopen ... " + std::string(mode.tok.text) + "' is not supported: scenes cannot write files");
+    if (!is_text(mode, "read"))
+      fail(mode.tok, "expected 'read' after the file name of '#fopen', found " + describe(mode.tok));
+    std::string path = resolve_include(file_name, t, "data file");
+    int id = open_file(path, t.loc);
+    if (id == kNoFile) fail(t, "cannot read data file '" + path + "'");
+    auto f = std::make_shared<ReadFile>();
+    f->file = id;
+    declare(std::string(name.tok.text), Value{f, name.tok.loc}, false, name.tok);
+    return;
+  }
+  if (same_text(d, "read")) {
+    expect_symbol("(", "after '#read'");
+  }
+  PToken name = name_token();
+  Slot slot = name.tok.kind == TokenKind::identifier ? lookup(name.tok) : Slot();
+  auto* fp = slot ? std::get_if<std::shared_ptr<ReadFile>>(&slot->data) : nullptr;
+  if (!fp) {
+    fail(name.tok, "expected a file opened by '#fopen' after '#" + std::string(d) + "', found " +
+                       (slot ? std::string("a ") + type_name(*slot) : describe(name.tok)));
+  }
+  auto close = [&] {
+    // A closed (or exhausted) file is no longer defined, which ends '#while (defined(F))' loops.
+    for (size_t i = scopes_.size(); i-- > 0;)
+      if (scopes_[i].erase(std::string(name.tok.text))) break;
+  };
+  if (same_text(d, "fclose")) {
+    close();
+    return;
+  }
+  std::shared_ptr<ReadFile> file = *fp;
+  const SourceFile& src = sources_.file(file->file);
+  for (;;) {
+    expect_symbol(",", "between the arguments of '#read'");
+    PToken var = name_token();
+    if (var.tok.kind != TokenKind::identifier)
+      fail(var.tok, "expected an identifier to read into, found " + describe(var.tok));
+    std::optional<Value> v = read_data_value(*this, src, file->file, file->pos, var.tok);
+    if (v) declare(std::string(var.tok.text), std::move(*v), false, var.tok);
+    if (accept_symbol(")")) break;
+  }
+  // At the end of the data (a trailing ',' aside), the file closes itself, as in POV-Ray.
+  LexPos probe = file->pos;
+  Token rest = lex_next(src.text, file->file, probe);
+  if (rest.kind == TokenKind::symbol && same_text(rest.text, ",")) rest = lex_next(src.text, file->file, probe);
+  if (rest.kind == TokenKind::end_of_file) close();
 }
 
 // default_block = "{" { texture | pigment | finish | normal } "}" ;  (#default and old 'default')

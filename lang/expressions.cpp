@@ -30,6 +30,7 @@ const char* type_name(const Value& v) {
     case 16: return "function";
     case 17: return "colour map";
     case 18: return "sky_sphere";
+    case 19: return "file";
   }
   return "value";
 }

@@ -324,7 +324,10 @@ class Parser {
   void skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped);
   void end_frame();
   int open_file(const std::string& path, const SourceLoc& from);
-  std::string resolve_include(const std::string& name, const Token& at);
+  // The readable path of `name` (an "include file", a "data file"), or fails saying so.
+  std::string resolve_include(const std::string& name, const Token& at, const char* what = "include file");
+  // #fopen / #read / #fclose (directives.cpp).
+  void handle_file_directive(const Token& t, std::string_view d);
   bool path_allowed(const std::string& path) const;
   std::vector<DiagnosticNote> macro_chain() const;
   void synchronize();

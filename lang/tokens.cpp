@@ -83,7 +83,7 @@ bool Parser::path_allowed(const std::string& path) const {
   return inside("/usr/share/povray-3.7/include");
 }
 
-std::string Parser::resolve_include(const std::string& name, const Token& at) {
+std::string Parser::resolve_include(const std::string& name, const Token& at, const char* what) {
   std::vector<std::string> dirs;
   dirs.push_back(main_dir_.empty() ? "." : main_dir_);
   for (const auto& d : options_.library_paths) dirs.push_back(d);
@@ -100,7 +100,7 @@ std::string Parser::resolve_include(const std::string& name, const Token& at) {
     if (fs::path(name).is_absolute()) break;
   }
   if (found_outside) fail(at, "'" + name + "' is outside the folders this scene may read (use --allow-read DIR)");
-  fail(at, "cannot find include file '" + name + "' (searched the scene folder, the library paths and /usr/share/povray-3.7/include)");
+  fail(at, std::string("cannot find ") + what + " '" + name + "' (searched the scene folder, the library paths and /usr/share/povray-3.7/include)");
 }
 
 int Parser::open_file(const std::string& path, const SourceLoc& from) {

@@ -104,6 +104,13 @@ struct FunctionDef {
 
 struct ArrayValue;
 
+// A data file opened by '#fopen NAME "file" read': its buffer (a SourceManager file) and how far
+// '#read' has got in it.
+struct ReadFile {
+  int file = kNoFile;
+  LexPos pos;
+};
+
 // sky_sphere { ... }, declared or placed; `unsupported` is reported only when it is placed.
 struct SkySphereValue {
   SkySphere sky;
@@ -123,7 +130,7 @@ using ValueData = std::variant<std::monostate, double, VecValue, std::string, st
                                std::shared_ptr<const NormalValue>, std::shared_ptr<const Transform>,
                                std::shared_ptr<const CameraDesc>, std::shared_ptr<const MacroDef>, Unsupported,
                                std::shared_ptr<const FunctionDef>, std::shared_ptr<const ColorMapValue>,
-                               std::shared_ptr<const SkySphereValue>>;
+                               std::shared_ptr<const SkySphereValue>, std::shared_ptr<ReadFile>>;
 
 // A value with the location of the declaration that produced it.
 struct Value {

@@ -2,6 +2,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+#include <fstream>
+
 using namespace solidray;
 
 namespace {
@@ -160,4 +163,30 @@ TEST_CASE("vectors and colours accept a trailing comma before '>', as POV-Ray do
   INFO(r.diagnostics);
   REQUIRE(r.scene);
   CHECK(r.scene->materials[r.scene->shapes.shapes[0].material].layers[0].pigment.color.rgb.y == Approx(0.5));
+}
+
+TEST_CASE("#fopen/#read/#fclose read data files from the scene folder; the file closes itself at its end",
+          "[lang]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "solidray_read_test";
+  fs::create_directories(dir);
+  {
+    std::ofstream data(dir / "data.txt");
+    data << "1.5, -2, <1,2,3>, \"hello\",\n4e1, <0.5, -0.25>\n";
+    std::ofstream scene(dir / "read.pov");
+    scene << "#fopen F \"data.txt\" read\n#declare N = 0;\n"
+             "#while (defined(F))\n  #read (F, V)\n  #declare N = N + 1;\n"
+             "  #if (N = 3) #debug concat(vstr(3, V, \",\", 0, 1), \";\") #end\n"
+             "  #if (N = 4) #debug concat(V, \";\") #end\n"
+             "  #if (N = 5) #debug concat(str(V, 0, 1), \";\") #end\n#end\n"
+             "#debug concat(\"n=\", str(N, 0, 0), \";\")\n"
+             "#fopen G \"data.txt\" read\n#read (G, A, B)\n#debug concat(str(A, 0, 2), \" \", str(B, 0, 2), \";\")\n"
+             "#fclose G\n#ifdef (G) #debug \"open\" #else #debug \"closed\" #end\n";
+  }
+  ParseResult r = parse_scene_file((dir / "read.pov").string(), ParseOptions{});
+  INFO(r.diagnostics);
+  CHECK(r.error_count == 0);
+  // POV-Ray 3.7 prints the same (checked with the binary): six values, no extra loop turn.
+  CHECK(r.messages == "1.0,2.0,3.0;hello;40.0;n=6;1.50 -2.00;closed");
+  fs::remove_all(dir);
 }
