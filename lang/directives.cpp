@@ -476,7 +476,7 @@ std::optional<Value> read_data_value(Parser& p, const SourceFile& file, int id, 
 //                | "#fclose" IDENT ;  (scenes never write: "write", "append" and #write are refused)
 void Parser::handle_file_directive(const Token& t, std::string_view d) {
   if (same_text(d, "write"))
-    fail(t, "'#write' is not supported: scenes cannot write files");
+    fail(t, "'#write' is not supported by solidray: scenes cannot write files");
   if (same_text(d, "fopen")) {
     PToken name = name_token();
     if (name.tok.kind != TokenKind::identifier)
@@ -484,7 +484,7 @@ void Parser::handle_file_directive(const Token& t, std::string_view d) {
     std::string file_name = parse_string();
     PToken mode = next();
     if (is_text(mode, "write") || is_text(mode, "append"))
-      fail(mode.tok, "'#fopen ... " + std::string(mode.tok.text) + "' is not supported: scenes cannot write files");
+      fail(mode.tok, "'#fopen ... " + std::string(mode.tok.text) + "' is not supported by solidray: scenes cannot write files");
     if (!is_text(mode, "read"))
       fail(mode.tok, "expected 'read' after the file name of '#fopen', found " + describe(mode.tok));
     std::string path = resolve_include(file_name, t, "data file");

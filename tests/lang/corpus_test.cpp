@@ -19,7 +19,7 @@ std::string unsupported_feature(const std::string& diagnostics) {
   auto start = diagnostics.find(": error: ");
   if (start == std::string::npos) return "";
   auto line_end = diagnostics.find('\n', start);
-  auto pos = diagnostics.find(" is not supported by solidray yet", start);
+  auto pos = diagnostics.find(" is not supported by solidray", start);
   if (pos == std::string::npos || pos > line_end) return "";
   std::string msg = diagnostics.substr(start + 9, pos - start - 9);
   auto paren = msg.find(" (");
