@@ -165,13 +165,15 @@ Value ExprParser::binary(int min_prec) {
 
 // unary = ( "-" | "+" | "!" ) unary | postfix ;
 Value ExprParser::unary() {
-  PToken t = p.peek();
-  if (t.tok.kind == TokenKind::symbol && (same_text(t.tok.text, "-") || same_text(t.tok.text, "+") || same_text(t.tok.text, "!"))) {
+  const PToken& next = p.peek();
+  if (next.tok.kind == TokenKind::symbol &&
+      (same_text(next.tok.text, "-") || same_text(next.tok.text, "+") || same_text(next.tok.text, "!"))) {
+    const Token t = next.tok;  // a copy: the reference dies with the next token call
     p.next();
     Value v = unary();
-    if (same_text(t.tok.text, "+")) return v;
-    if (same_text(t.tok.text, "!")) return Value{std::fabs(p.to_float(v, t.tok)) < 1e-10 ? 1.0 : 0.0, t.tok.loc};
-    return arith(Value{-1.0, t.tok.loc}, v, "*", t.tok);
+    if (same_text(t.text, "+")) return v;
+    if (same_text(t.text, "!")) return Value{std::fabs(p.to_float(v, t)) < 1e-10 ? 1.0 : 0.0, t.loc};
+    return arith(Value{-1.0, t.loc}, v, "*", t);
   }
   return postfix();
 }
@@ -243,10 +245,10 @@ Value ExprParser::vector_literal(const PToken& open) {
   v.size = 0;
   p.angle_context().push_back(true);
   for (;;) {
-    PToken at = p.peek();
+    const Token at = p.peek().tok;
     Value c = expression();
-    if (v.size >= 5) p.fail(at.tok, "a vector has at most 5 components");
-    v.c[v.size++] = p.to_float(c, at.tok);
+    if (v.size >= 5) p.fail(at, "a vector has at most 5 components");
+    v.c[v.size++] = p.to_float(c, at);
     PToken sep = p.next();
     if (is_text(sep, ">")) break;
     if (is_text(sep, ",") && p.at_symbol(">")) {  // POV-Ray accepts a trailing comma: <1,2,3,>
@@ -405,10 +407,10 @@ Value Parser::parse_expression() {
 }
 
 double Parser::parse_float() {
-  PToken at = peek();
+  const Token at = peek().tok;
   Value v = parse_expression();
   if (auto* f = std::get_if<double>(&v.data)) return *f;
-  fail(at.tok, std::string("expected a float, found a ") + type_name(v));
+  fail(at, std::string("expected a float, found a ") + type_name(v));
 }
 
 double Parser::parse_float_in(std::string_view context) {

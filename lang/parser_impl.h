@@ -304,6 +304,10 @@ class Parser {
   // because those tokens are read again and again.
   const Token& lex_in(Frame& f);
   PToken fetch(bool stop_at_directive);
+  // fetch(true) into a new top of pushback_, without copying the token twice (peek's slow path).
+  void read_lookahead();
+  // The symbol bookkeeping of a raw token just read: its slot, the brace depth; fails on errors.
+  void note_raw(PToken& p);
   // True for keywords that start a value (pi, x, on, rgb, functions ...).
   bool peek_is_value_keyword(const PToken& t) const;
   // True when the token can start an expression (for optional values after flags).
@@ -393,7 +397,7 @@ inline PToken Parser::next() {
 
 inline const PToken& Parser::peek() {
   // A token already looked at stays on the stack; fetching it again would give the same token.
-  if (pushback_.empty()) pushback_.push_back(fetch(true));
+  if (pushback_.empty()) read_lookahead();
   return pushback_.back();
 }
 

@@ -205,6 +205,31 @@ PToken Parser::name_token() {
   return t;
 }
 
+void Parser::note_raw(PToken& p) {
+  const Token& t = p.tok;
+  if (t.kind == TokenKind::error) fail(t, t.error);
+  if (t.kind == TokenKind::identifier) {
+    p.sym = lookup(t);
+  } else if (t.kind == TokenKind::symbol) {
+    if (t.text[0] == '{') brace_depth_++;
+    if (t.text[0] == '}') brace_depth_--;
+  }
+}
+
+void Parser::read_lookahead() {
+  // What fetch(true) does with an empty pushback_, written straight into its new top. Nothing
+  // here runs a directive or a macro, so pushback_ is not touched meanwhile.
+  pushback_.emplace_back();
+  try {
+    PToken& p = pushback_.back();
+    p.tok = raw_next();
+    note_raw(p);
+  } catch (...) {
+    pushback_.pop_back();
+    throw;
+  }
+}
+
 PToken Parser::fetch(bool stop_at_directive) {
   for (;;) {
     PToken p;
@@ -213,14 +238,7 @@ PToken Parser::fetch(bool stop_at_directive) {
       pushback_.pop_back();
     } else {
       p.tok = raw_next();
-      const Token& t = p.tok;
-      if (t.kind == TokenKind::error) fail(t, t.error);
-      if (t.kind == TokenKind::identifier) {
-        p.sym = lookup(t);
-      } else if (t.kind == TokenKind::symbol) {
-        if (t.text[0] == '{') brace_depth_++;
-        if (t.text[0] == '}') brace_depth_--;
-      }
+      note_raw(p);
     }
     // Lookahead never runs a directive or calls a macro: that happens when the grammar really
     // moves past it, so "#include "a.inc" #debug ..." includes before it prints, and
