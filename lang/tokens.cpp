@@ -138,62 +138,6 @@ void Parser::end_frame() {
   else include_depth_--;
 }
 
-const Token& Parser::lex_in(Frame& f) {
-  // Straight-line code is read once: lex it directly. Loop and macro bodies are read again and
-  // again, so their tokens are kept, found by the offset they were lexed from.
-  if (f.kind == FrameKind::file && conds_.loops() == 0) {
-    lexed_ = lex_next(f.text, f.file, f.pos);
-    return lexed_;
-  }
-  if (!f.cache) {
-    if (static_cast<int>(token_cache_.size()) <= f.file) token_cache_.resize(f.file + 1);
-    if (!token_cache_[f.file]) {
-      token_cache_[f.file] = std::make_unique<TokenCache>();
-      token_cache_[f.file]->index.assign(f.text.size() + 1, 0);
-    }
-    f.cache = token_cache_[f.file].get();
-  }
-  TokenCache& cache = *f.cache;
-  uint32_t& slot = cache.index[f.pos.offset];
-  if (slot != 0) {
-    const TokenCache::CachedToken& c = cache.tokens[slot - 1];
-    f.pos = c.next;
-    return c.tok;
-  }
-  cache.tokens.push_back(TokenCache::CachedToken{lex_next(f.text, f.file, f.pos), {}});
-  cache.tokens.back().next = f.pos;
-  slot = static_cast<uint32_t>(cache.tokens.size());
-  return cache.tokens.back().tok;
-}
-
-const Token& Parser::raw_next() {
-  for (;;) {
-    Frame& f = frames_.back();
-    LexPos before = f.pos;
-    const Token& t = lex_in(f);
-    if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
-    f.pos = before;  // the end is never consumed
-    end_token_ = Token{};
-    end_token_.kind = TokenKind::end_of_file;
-    end_token_.loc = t.loc;
-    if (t.kind == TokenKind::end_of_file) end_token_ = t;
-    // A function body ends like a file: the caller closes the frame (Parser::call_function).
-    if (f.kind == FrameKind::function) return end_token_;
-    if (frames_.size() == 1) {
-      // The main file's end: report unclosed conditionals once, then keep returning end of file.
-      if (!conds_.empty()) {
-        Cond c = conds_.back();
-        conds_.clear();
-        error(c.opener, "missing '#end' for '#" + std::string(directive_name(c.opener)) + "' opened at " +
-                            std::to_string(c.loc.line) + ":" + std::to_string(c.loc.col));
-        panic_ = false;
-      }
-      return end_token_;
-    }
-    end_frame();
-  }
-}
-
 PToken Parser::name_token() {
   if (!pushback_.empty()) {
     PToken t = std::move(pushback_.back());
@@ -203,17 +147,6 @@ PToken Parser::name_token() {
   PToken t{raw_next(), nullptr};
   if (t.tok.kind == TokenKind::identifier) t.sym = lookup(t.tok);
   return t;
-}
-
-void Parser::note_raw(PToken& p) {
-  const Token& t = p.tok;
-  if (t.kind == TokenKind::error) fail(t, t.error);
-  if (t.kind == TokenKind::identifier) {
-    p.sym = lookup(t);
-  } else if (t.kind == TokenKind::symbol) {
-    if (t.text[0] == '{') brace_depth_++;
-    if (t.text[0] == '}') brace_depth_--;
-  }
 }
 
 void Parser::read_lookahead() {
