@@ -364,7 +364,7 @@ Value ExprParser::primary() {
         if (Slot param = p.lookup(tok.text)) return *param;
       }
       if (tok.role == KeywordRole::constant) {
-        if (auto c = constant(t)) return *c;
+        if (auto c = constant(t)) return std::move(*c);
       } else if (tok.role == KeywordRole::color) {
         if (same_text(tok.text, "color") || same_text(tok.text, "colour")) {
           p.unget(t);
@@ -372,7 +372,7 @@ Value ExprParser::primary() {
         }
         return color_term(t);
       } else if (tok.role == KeywordRole::function) {
-        if (auto f = function(t)) return *f;
+        if (auto f = function(t)) return std::move(*f);
       }
       break;
     }

@@ -88,7 +88,13 @@ struct StackView {
 };
 
 // The built-in functions, found once per call by name so the rules below compare integers.
-enum class Builtin { none, abs, acos, acosh, asin, asinh, atan, atanh, atan2, ceil, cos, cosh, degrees, radians, exp, floor, int_, ln, log, max, min, mod, div, pow, sin, sinh, sqrt, tan, tanh, select, vdot, vcross, vlength, vnormalize, vrotate, vaxis_rotate, seed, rand, str, concat, chr, strlen, substr, strupr, strlwr, val, asc, defined, dimensions, dimension_size, file_exists, strcmp, vstr, bitwise_and, bitwise_or, bitwise_xor, sqr, min_extent, max_extent };
+enum class Builtin {
+  none, abs, acos, acosh, asin, asinh, atan, atanh, atan2, ceil, cos, cosh, degrees, radians, exp, floor,
+  int_, ln, log, max, min, mod, div, pow, sin, sinh, sqrt, tan, tanh, select, vdot, vcross, vlength,
+  vnormalize, vrotate, vaxis_rotate, seed, rand, str, concat, chr, strlen, substr, strupr, strlwr, val, asc,
+  defined, dimensions, dimension_size, file_exists, strcmp, vstr, bitwise_and, bitwise_or, bitwise_xor, sqr,
+  min_extent, max_extent,
+};
 
 Builtin builtin_named(std::string_view name) {
   static const std::unordered_map<std::string_view, Builtin> kTable = {
@@ -271,11 +277,23 @@ std::optional<Value> ExprParser::function(const PToken& t) {
       {Builtin::asinh, [](double a) { return std::asinh(a); }}, {Builtin::sqr, [](double a) { return a * a; }},
       {Builtin::degrees, [](double a) { return a * 180.0 / kPi; }}, {Builtin::radians, [](double a) { return a * kPi / 180.0; }},
   };
-  for (const Unary& u : kUnary) {
-    if (u.name == fn) {
-      need(1, 1);
-      return Value{u.fn(F(0)), l};
-    }
+  // rand first: it is the built-in loops call most.
+  if (fn == Builtin::rand) {
+    need(1, 1);
+    // POV-Ray's generator: a 32-bit LCG, scaled to [0, 1].
+    uint32_t& s = p.rand_stream(F(0), arg_at[0]);
+    s = s * 1812433253u + 12345u;
+    return Value{static_cast<double>(s) / 4294967295.0, l};
+  }
+  // The one-argument float functions, found by index rather than by a walk over kUnary.
+  static const std::vector<double (*)(double)> kUnaryOf = [] {
+    std::vector<double (*)(double)> v(static_cast<size_t>(Builtin::max_extent) + 1, nullptr);
+    for (const Unary& u : kUnary) v[static_cast<size_t>(u.name)] = u.fn;
+    return v;
+  }();
+  if (double (*unary_fn)(double) = kUnaryOf[static_cast<size_t>(fn)]) {
+    need(1, 1);
+    return Value{unary_fn(F(0)), l};
   }
   if (fn == Builtin::acos || fn == Builtin::asin) {
     need(1, 1);
@@ -346,13 +364,6 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     need(1, 1);
     p.rand_streams().push_back(static_cast<uint32_t>(static_cast<int64_t>(F(0))));
     return Value{static_cast<double>(p.rand_streams().size() - 1), l};
-  }
-  if (fn == Builtin::rand) {
-    need(1, 1);
-    // POV-Ray's generator: a 32-bit LCG, scaled to [0, 1].
-    uint32_t& s = p.rand_stream(F(0), arg_at[0]);
-    s = s * 1812433253u + 12345u;
-    return Value{static_cast<double>(s) / 4294967295.0, l};
   }
   if (fn == Builtin::str) {
     need(3, 3);
