@@ -84,9 +84,10 @@ TEST_CASE("bench: parse 10^6 objects and a loop-heavy scene", "[.][bench]") {
     text += "sphere { <" + std::to_string(i % 100) + ", " + std::to_string(i / 100 % 100) + ", " +
             std::to_string(i / 10000) + ">, 0.4 pigment { rgb <1, 0.5, 0.2> } finish { phong 0.5 } }\n";
   auto t0 = std::chrono::steady_clock::now();
+  double c0 = cpu_seconds();
   ParseResult r = parse_scene_text(text, "million.scene", ParseOptions{});
-  std::printf("10^6 spheres (%zu MB of text): %.2f s, %zu shapes, %zu materials\n", text.size() >> 20,
-              seconds_since(t0), r.scene ? r.scene->shapes.shapes.size() : 0, r.scene ? r.scene->materials.size() : 0);
+  std::printf("10^6 spheres (%zu MB of text): %.2f s CPU, %.2f s wall, %zu shapes, %zu materials\n", text.size() >> 20,
+              cpu_seconds() - c0, seconds_since(t0), r.scene ? r.scene->shapes.shapes.size() : 0, r.scene ? r.scene->materials.size() : 0);
   CHECK(r.error_count == 0);
 
   const std::string loop =
