@@ -62,6 +62,48 @@ Aabb object_bounds(const ObjectNode& n, const Unsupported** unsupported) {
   return b;
 }
 
+// POV-Ray's inside(OBJECT, POINT): whether a point (in the space around `n`) is inside the object,
+// through its CSG tree, inverse and clipped_by; `unsupported` receives the first shape we cannot test.
+bool object_inside(const ObjectNode& n, const Vec3& outer, const Unsupported** unsupported) {
+  if (n.unsupported) {
+    if (!*unsupported) *unsupported = &*n.unsupported;
+    return false;
+  }
+  if (!n.geom) return false;  // a light
+  const Vec3 p = apply_point(n.transform.inv, outer);
+  bool in = false;
+  if (const auto* c = std::get_if<Csg>(&*n.geom)) {
+    bool first = true;
+    in = c->op == CsgOp::intersection_op;
+    for (const auto& child : n.children) {
+      if (child->light) continue;
+      const bool ci = object_inside(*child, p, unsupported);
+      if (c->op == CsgOp::intersection_op) in = in && ci;
+      else if (c->op == CsgOp::difference_op) in = first ? ci : in && !ci;
+      else in = in || ci;
+      first = false;
+    }
+  } else {
+    in = std::visit(
+        [&](const auto& g) {
+          using G = std::decay_t<decltype(g)>;
+          if constexpr (std::is_same_v<G, Polygon> || std::is_same_v<G, Mesh> || std::is_same_v<G, Csg>) {
+            return false;  // handled below: these need their prepared forms
+          } else {
+            return inside(p, g);
+          }
+        },
+        *n.geom);
+    if (std::holds_alternative<Polygon>(*n.geom) || std::holds_alternative<Mesh>(*n.geom)) {
+      static const Unsupported kNoPrepared{"mesh or polygon", {}, ""};
+      if (!*unsupported) *unsupported = &kNoPrepared;
+    }
+  }
+  if (n.inverse) in = !in;
+  for (const auto& clip : n.clipped_by) in = in && object_inside(*clip, p, unsupported);
+  return in;
+}
+
 // printf-style formatting of str(): negative width pads with zeros, negative precision means 6.
 std::string format_float(double v, int width, int precision) {
   char buf[512];
@@ -93,7 +135,7 @@ enum class Builtin {
   int_, ln, log, max, min, mod, div, pow, sin, sinh, sqrt, tan, tanh, select, vdot, vcross, vlength,
   vnormalize, vrotate, vaxis_rotate, seed, rand, str, concat, chr, strlen, substr, strupr, strlwr, val, asc,
   defined, dimensions, dimension_size, file_exists, strcmp, vstr, bitwise_and, bitwise_or, bitwise_xor, sqr,
-  min_extent, max_extent,
+  min_extent, max_extent, inside,
 };
 
 Builtin builtin_named(std::string_view name) {
@@ -156,6 +198,7 @@ Builtin builtin_named(std::string_view name) {
       {"sqr", Builtin::sqr},
       {"min_extent", Builtin::min_extent},
       {"max_extent", Builtin::max_extent},
+      {"inside", Builtin::inside},
 };
   auto it = kTable.find(name);
   return it == kTable.end() ? Builtin::none : it->second;
@@ -205,7 +248,7 @@ std::optional<Value> ExprParser::function(const PToken& t) {
   const SourceLoc& l = at.loc;
   const Builtin fn = builtin_of(t.tok);
   if (fn == Builtin::none) {
-    static constexpr std::string_view kUnsupported[] = {"inside", "trace", "vturbulence", "datetime", "prod", "sum",
+    static constexpr std::string_view kUnsupported[] = {"trace", "vturbulence", "datetime", "prod", "sum",
                                                         "eval_pigment"};
     if (std::find(std::begin(kUnsupported), std::end(kUnsupported), k) != std::end(kUnsupported))
       p.fail(at, "'" + std::string(k) + "' is not supported by solidray yet");
@@ -287,7 +330,7 @@ std::optional<Value> ExprParser::function(const PToken& t) {
   }
   // The one-argument float functions, found by index rather than by a walk over kUnary.
   static const std::vector<double (*)(double)> kUnaryOf = [] {
-    std::vector<double (*)(double)> v(static_cast<size_t>(Builtin::max_extent) + 1, nullptr);
+    std::vector<double (*)(double)> v(static_cast<size_t>(Builtin::inside) + 1, nullptr);
     for (const Unary& u : kUnary) v[static_cast<size_t>(u.name)] = u.fn;
     return v;
   }();
@@ -434,6 +477,19 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     int d = static_cast<int>(F(1));
     if (d < 1 || d > static_cast<int>(a.dims.size())) return Value{0.0, l};
     return Value{static_cast<double>(a.dims[d - 1]), l};
+  }
+  if (fn == Builtin::inside) {
+    need(2, 2);
+    auto* obj = std::get_if<ObjectPtr>(&args[0].data);
+    if (!obj) p.fail(arg_at[0], "'inside' needs an object, found a " + std::string(type_name(args[0])));
+    const Vec3 point = V(1);
+    const Unsupported* u = nullptr;
+    const bool in = object_inside(**obj, point, &u);
+    if (u)
+      p.fail(arg_at[0], "'inside' of " + describe_unsupported(*u) +
+                            (is_valid(u->loc) ? " (" + p.where(u->loc) + ")" : std::string()) +
+                            " is not supported by solidray yet");
+    return Value{in ? 1.0 : 0.0, l};
   }
   if (fn == Builtin::min_extent || fn == Builtin::max_extent) {
     need(1, 1);

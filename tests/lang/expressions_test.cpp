@@ -162,3 +162,26 @@ TEST_CASE("functions: min_extent / max_extent match POV-Ray's bounding boxes", "
 TEST_CASE("expressions: a trailing comma in a vector is accepted, as POV-Ray does", "[lang]") {
   CHECK(vec("<0.2, 0.1, 0.5,>") == "0.200,0.100,0.500");
 }
+
+TEST_CASE("inside(OBJECT, POINT) follows CSG, transforms and inverse as POV-Ray does", "[lang]") {
+  const std::string scene =
+      "#declare A = difference { box { -1, 1 } sphere { 0, 0.8 } translate <2, 0, 0> }\n"
+      "#declare B = intersection { sphere { 0, 1 } plane { y, 0 } scale 2 }\n"
+      "#declare C = sphere { 0, 1 inverse }\n"
+      "#declare D = union { cylinder { 0, y, 0.5 } cone { 0, 1, -y, 0 } torus { 3, 0.5 } }\n"
+      "#declare S = \"\";\n"
+      "#declare S = concat(S, str(inside(A, <2, 0, 0>), 0, 0), str(inside(A, <2.9, 0, 0>), 0, 0), "
+      "str(inside(A, <0, 0, 0>), 0, 0));\n"
+      "#declare S = concat(S, str(inside(B, <0, -1, 0>), 0, 0), str(inside(B, <0, 1, 0>), 0, 0), "
+      "str(inside(B, <1.5, -0.1, 0>), 0, 0));\n"
+      "#declare S = concat(S, str(inside(C, <0, 0, 0>), 0, 0), str(inside(C, <5, 0, 0>), 0, 0));\n"
+      "#declare S = concat(S, str(inside(D, <0, 0.5, 0>), 0, 0), str(inside(D, <0, -0.5, 0.1>), 0, 0), "
+      "str(inside(D, <3, 0, 0>), 0, 0), str(inside(D, <1, 0.5, 0>), 0, 0));\n"
+      "#debug S\nsphere { 0, 1 }\n";
+  ParseResult r = parse_scene_text(scene, "i.scene", ParseOptions{});
+  INFO(r.diagnostics);
+  CHECK(r.error_count == 0);
+  CHECK(r.messages == "010101011110");  // POV-Ray 3.7 prints the same
+  ParseResult bad = parse_scene_text("#declare F = 1;\n#declare X = inside(F, <0,0,0>);", "i.scene", ParseOptions{});
+  CHECK(bad.diagnostics.find("'inside' needs an object, found a float") != std::string::npos);
+}
