@@ -49,13 +49,13 @@ bool Parser::parse_transform_item(Transform* t) {
   PToken k = peek();
   if (k.tok.kind != TokenKind::keyword) return false;
   std::string_view w = k.tok.text;
-  if (same_text(w, "translate")) {
+  if (w == "translate") {
     next();
     *t = then(*t, translation(parse_vector()));
-  } else if (same_text(w, "rotate")) {
+  } else if (w == "rotate") {
     next();
     *t = then(*t, rotation(parse_vector()));
-  } else if (same_text(w, "scale")) {
+  } else if (w == "scale") {
     next();
     PToken at = peek();
     Vec3 s = parse_vector();
@@ -66,7 +66,7 @@ bool Parser::parse_transform_item(Transform* t) {
       }
     }
     *t = then(*t, scaling(s));
-  } else if (same_text(w, "matrix")) {
+  } else if (w == "matrix") {
     next();
     PToken open = next();
     if (!is_text(open, "<")) fail(open.tok, "expected '<' and 12 values after 'matrix', found " + describe(open.tok));
@@ -79,7 +79,7 @@ bool Parser::parse_transform_item(Transform* t) {
     angle_context().pop_back();
     expect_symbol(">", "after the 12 values of 'matrix'");
     *t = then(*t, pov_matrix(m));
-  } else if (same_text(w, "transform")) {
+  } else if (w == "transform") {
     next();
     PToken n = peek();
     if (n.sym) {
@@ -132,14 +132,14 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
     std::string_view w = k.tok.text;
     if (is_text(k, "}")) return c;
     if (k.tok.kind == TokenKind::keyword) {
-      if (same_text(w, "perspective")) { c.kind = CameraKind::perspective; continue; }
-      if (same_text(w, "orthographic")) { c.kind = CameraKind::orthographic; continue; }
-      if (same_text(w, "fisheye")) { c.kind = CameraKind::fisheye; continue; }
-      if (same_text(w, "ultra_wide_angle")) { c.kind = CameraKind::ultra_wide_angle; continue; }
-      if (same_text(w, "omnimax")) { c.kind = CameraKind::omnimax; continue; }
-      if (same_text(w, "panoramic")) { c.kind = CameraKind::panoramic; continue; }
-      if (same_text(w, "spherical")) { c.kind = CameraKind::spherical; continue; }
-      if (same_text(w, "cylinder")) {
+      if (w == "perspective") { c.kind = CameraKind::perspective; continue; }
+      if (w == "orthographic") { c.kind = CameraKind::orthographic; continue; }
+      if (w == "fisheye") { c.kind = CameraKind::fisheye; continue; }
+      if (w == "ultra_wide_angle") { c.kind = CameraKind::ultra_wide_angle; continue; }
+      if (w == "omnimax") { c.kind = CameraKind::omnimax; continue; }
+      if (w == "panoramic") { c.kind = CameraKind::panoramic; continue; }
+      if (w == "spherical") { c.kind = CameraKind::spherical; continue; }
+      if (w == "cylinder") {
         // cylinder N: POV-Ray's four cylindrical projections.
         PToken at = peek();
         const int type = int(parse_float());
@@ -149,14 +149,14 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         c.kind = kinds[type - 1];
         continue;
       }
-      if (same_text(w, "mesh_camera")) fail(k.tok, "camera type 'mesh_camera' is not supported by solidray yet");
-      if (same_text(w, "location")) { c.location = parse_vector(); continue; }
-      if (same_text(w, "look_at")) { c.look_at = parse_vector(); c.has_look_at = true; continue; }
-      if (same_text(w, "right")) { c.right = parse_vector(); c.has_right = true; continue; }
-      if (same_text(w, "up")) { c.up = parse_vector(); c.has_up = true; continue; }
-      if (same_text(w, "direction")) { c.direction = parse_vector(); continue; }
-      if (same_text(w, "sky")) { c.sky = parse_vector(); continue; }
-      if (same_text(w, "angle")) {
+      if (w == "mesh_camera") fail(k.tok, "camera type 'mesh_camera' is not supported by solidray yet");
+      if (w == "location") { c.location = parse_vector(); continue; }
+      if (w == "look_at") { c.look_at = parse_vector(); c.has_look_at = true; continue; }
+      if (w == "right") { c.right = parse_vector(); c.has_right = true; continue; }
+      if (w == "up") { c.up = parse_vector(); c.has_up = true; continue; }
+      if (w == "direction") { c.direction = parse_vector(); continue; }
+      if (w == "sky") { c.sky = parse_vector(); continue; }
+      if (w == "angle") {
         PToken at = peek();
         c.angle = parse_float();
         c.has_angle = true;
@@ -171,10 +171,10 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         if (planar && c.angle >= 180.0) fail(at.tok, "camera angle must be less than 180 degrees");
         continue;
       }
-      if (same_text(w, "aperture") || same_text(w, "focal_point") || same_text(w, "blur_samples") || same_text(w, "confidence") || same_text(w, "variance")) {
+      if (w == "aperture" || w == "focal_point" || w == "blur_samples" || w == "confidence" || w == "variance") {
         fail(k.tok, "focal blur ('" + std::string(w) + "') is not supported by solidray yet");
       }
-      if (same_text(w, "normal")) {
+      if (w == "normal") {
         NormalValue n = parse_normal(k);
         if (n.unsupported || n.has_normal) fail(k.tok, "camera 'normal' is not supported by solidray yet");
         continue;
@@ -227,23 +227,23 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
     std::string_view w = k.tok.text;
     if (is_text(k, "}")) break;
     if (k.tok.kind == TokenKind::keyword) {
-      if (same_text(w, "color") || same_text(w, "colour") || same_text(w, "rgb")) {
+      if (w == "color" || w == "colour" || w == "rgb") {
         p.unget(k);
         VecValue c = p.parse_color();
         l.color = {c.c[0], c.c[1], c.c[2]};
         continue;
       }
-      if (same_text(w, "spotlight")) {
+      if (w == "spotlight") {
         l.kind = LightKind::spotlight;
         l.radius = 30.0, l.falloff = 45.0, l.tightness = 0.0;
         continue;
       }
-      if (same_text(w, "cylinder")) {
+      if (w == "cylinder") {
         l.kind = LightKind::cylinder;
         l.radius = 0.75, l.falloff = 1.0, l.tightness = 0.0, l.parallel = true;
         continue;
       }
-      if (same_text(w, "area_light")) {
+      if (w == "area_light") {
         // area_light <axis1>, <axis2>, size1, size2
         l.area_light = true;
         l.area_axis1 = p.parse_vector();
@@ -255,31 +255,31 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         l.area_size2 = std::max(1, int(p.parse_float()));
         continue;
       }
-      if (same_text(w, "adaptive")) { l.adaptive = std::max(0, int(p.parse_float())); continue; }
-      if (same_text(w, "jitter")) {
+      if (w == "adaptive") { l.adaptive = std::max(0, int(p.parse_float())); continue; }
+      if (w == "jitter") {
         p.warn(k.tok, "area light 'jitter' is ignored by solidray (samples stay on the grid, so renders repeat exactly)");
         continue;
       }
-      if (same_text(w, "circular")) { l.circular = true; continue; }
-      if (same_text(w, "orient")) { l.orient = true; continue; }
-      if (same_text(w, "area_illumination")) {
+      if (w == "circular") { l.circular = true; continue; }
+      if (w == "orient") { l.orient = true; continue; }
+      if (w == "area_illumination") {
         l.area_illumination = p.parse_bool_optional();
         if (l.area_illumination) p.fail(k.tok, "'area_illumination' is not supported by solidray yet");
         continue;
       }
-      if (same_text(w, "parallel")) { l.parallel = true; continue; }
-      if (same_text(w, "shadowless")) { l.shadowless = true; continue; }
-      if (same_text(w, "point_at")) { l.point_at = p.parse_vector(); continue; }
-      if (same_text(w, "radius")) { l.radius = p.parse_float(); continue; }
-      if (same_text(w, "falloff")) { l.falloff = p.parse_float(); continue; }
-      if (same_text(w, "tightness")) { l.tightness = p.parse_float(); continue; }
-      if (same_text(w, "fade_distance")) { l.fade_distance = p.parse_float(); continue; }
-      if (same_text(w, "fade_power")) { l.fade_power = p.parse_float(); continue; }
-      if (same_text(w, "media_interaction") || same_text(w, "media_attenuation")) {
+      if (w == "parallel") { l.parallel = true; continue; }
+      if (w == "shadowless") { l.shadowless = true; continue; }
+      if (w == "point_at") { l.point_at = p.parse_vector(); continue; }
+      if (w == "radius") { l.radius = p.parse_float(); continue; }
+      if (w == "falloff") { l.falloff = p.parse_float(); continue; }
+      if (w == "tightness") { l.tightness = p.parse_float(); continue; }
+      if (w == "fade_distance") { l.fade_distance = p.parse_float(); continue; }
+      if (w == "fade_power") { l.fade_power = p.parse_float(); continue; }
+      if (w == "media_interaction" || w == "media_attenuation") {
         p.parse_bool_optional();
         continue;
       }
-      if (same_text(w, "looks_like") || same_text(w, "projected_through") || same_text(w, "photons"))
+      if (w == "looks_like" || w == "projected_through" || w == "photons")
         p.fail(k.tok, "'" + std::string(w) + "' in 'light_source' is not supported by solidray yet");
       p.unget(k);
       Transform t;
@@ -328,26 +328,26 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         node.children.push_back(child);
         continue;
       }
-      if (same_text(w, "pigment")) {
+      if (w == "pigment") {
         auto tex = own_texture();
         auto pg = p.parse_pigment(k, &tex->layers.front().pigment);
         tex->layers.front().pigment = pg->pigment;
         if (pg->unsupported) tex->unsupported = pg->unsupported;
         continue;
       }
-      if (same_text(w, "finish")) {
+      if (w == "finish") {
         auto tex = own_texture();
         tex->layers.front().finish = p.parse_finish(k, tex->layers.front().finish);
         continue;
       }
-      if (same_text(w, "normal")) {
+      if (w == "normal") {
         NormalValue n = p.parse_normal(k);
         auto tex = own_texture();
         if (n.unsupported) tex->unsupported = n.unsupported;
         tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
         continue;
       }
-      if (same_text(w, "texture")) {
+      if (w == "texture") {
         auto t = p.parse_texture(k);
         if (!node.texture) {
           node.texture = t;
@@ -360,30 +360,30 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         }
         continue;
       }
-      if (same_text(w, "interior")) {
+      if (w == "interior") {
         node.interior = p.parse_interior(k, node.interior.value_or(Interior{}));
         continue;
       }
-      if (same_text(w, "material")) {
+      if (w == "material") {
         auto m = p.parse_material(k);
         if (m->texture) node.texture = m->texture;
         if (m->interior) node.interior = m->interior;
         continue;
       }
-      if (same_text(w, "no_shadow")) { node.flags |= kNoShadow; continue; }
-      if (same_text(w, "no_image")) { node.flags |= kNoImage; continue; }
-      if (same_text(w, "no_reflection")) { node.flags |= kNoReflection; continue; }
-      if (same_text(w, "hollow")) {
+      if (w == "no_shadow") { node.flags |= kNoShadow; continue; }
+      if (w == "no_image") { node.flags |= kNoImage; continue; }
+      if (w == "no_reflection") { node.flags |= kNoReflection; continue; }
+      if (w == "hollow") {
         if (p.parse_bool_optional()) node.flags |= kHollow;
         else node.flags &= ~kHollow;
         continue;
       }
-      if (same_text(w, "inverse")) { node.inverse = !node.inverse; continue; }
-      if (same_text(w, "open") && node.geom) {
+      if (w == "inverse") { node.inverse = !node.inverse; continue; }
+      if (w == "open" && node.geom) {
         if (auto* c = std::get_if<Cylinder>(&*node.geom)) { c->open = true; continue; }
         if (auto* c = std::get_if<Cone>(&*node.geom)) { c->open = true; continue; }
       }
-      if (same_text(w, "clipped_by") || same_text(w, "bounded_by")) {
+      if (w == "clipped_by" || w == "bounded_by") {
         p.expect_open(k);
         std::vector<ObjectPtr> list;
         for (;;) {
@@ -398,30 +398,30 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
             continue;
           }
           if (is_text(c, "clipped_by") || is_text(c, "bounded_by")) {
-            list = same_text(w, "clipped_by") ? node.bounded_by : node.clipped_by;
+            list = w == "clipped_by" ? node.bounded_by : node.clipped_by;
             continue;
           }
           if (c.tok.kind == TokenKind::end_of_file) p.fail_unclosed(k, c);
           p.fail(c.tok, "expected an object in '" + std::string(w) + "', found " + p.describe(c.tok));
         }
-        (same_text(w, "clipped_by") ? node.clipped_by : node.bounded_by) = list;
+        (w == "clipped_by" ? node.clipped_by : node.bounded_by) = list;
         continue;
       }
-      if (same_text(w, "double_illuminate") || same_text(w, "no_radiosity") || same_text(w, "sturm") || same_text(w, "cutaway_textures") ||
-          same_text(w, "uv_mapping")) {
+      if (w == "double_illuminate" || w == "no_radiosity" || w == "sturm" || w == "cutaway_textures" ||
+          w == "uv_mapping") {
         p.warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
         continue;
       }
-      if (same_text(w, "split_union")) {
+      if (w == "split_union") {
         p.parse_bool_optional();
         continue;
       }
-      if (same_text(w, "photons") || same_text(w, "radiosity")) {
+      if (w == "photons" || w == "radiosity") {
         p.warn(k.tok, "'" + std::string(w) + "' block is ignored by solidray");
         p.skip_block(k);
         continue;
       }
-      if (same_text(w, "interior_texture")) p.fail(k.tok, "'interior_texture' is not supported by solidray yet");
+      if (w == "interior_texture") p.fail(k.tok, "'interior_texture' is not supported by solidray yet");
       p.unget(k);
       Transform t;
       if (p.parse_transform_item(&t)) {
@@ -464,7 +464,7 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
 ObjectPtr Parser::parse_object(const PToken& keyword) {
   DepthGuard guard(*this, keyword.tok);
   std::string_view w = keyword.tok.text;
-  if (same_text(w, "light_source")) return parse_light(*this, keyword);
+  if (w == "light_source") return parse_light(*this, keyword);
   auto node = std::make_shared<ObjectNode>();
   node->loc = keyword.tok.loc;
   node->keyword = std::string(w);
@@ -475,20 +475,20 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
   }
   expect_open(keyword);
   bool csg = false;
-  if (same_text(w, "sphere")) {
+  if (w == "sphere") {
     // sphere = "sphere" "{" vector "," float object_mods ;
     Sphere s;
     s.center = parse_vector();
     if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "after the centre of 'sphere'");
     s.radius = parse_float();
     node->geom = s;
-  } else if (same_text(w, "box")) {
+  } else if (w == "box") {
     // box = "box" "{" vector "," vector object_mods ;  corners sorted per axis
     Vec3 a = parse_vector();
     if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "between the corners of 'box'");
     Vec3 b = parse_vector();
     node->geom = Box{glm::min(a, b), glm::max(a, b)};
-  } else if (same_text(w, "plane")) {
+  } else if (w == "plane") {
     // plane = "plane" "{" vector "," float object_mods ;  normal normalised, distance kept
     PToken at = peek();
     Vec3 n = parse_vector();
@@ -499,14 +499,14 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
     node->geom = Plane{n / len, d};
   } else if (parse_primitive(*this, keyword, *node)) {
     // read by parse_primitive
-  } else if (same_text(w, "union") || same_text(w, "merge") || same_text(w, "intersection") || same_text(w, "difference")) {
+  } else if (w == "union" || w == "merge" || w == "intersection" || w == "difference") {
     // csg = ( "union" | "merge" | "intersection" | "difference" ) "{" { object | object_mod } "}" ;
     Csg c;
-    c.op = same_text(w, "union") ? CsgOp::union_op : same_text(w, "merge") ? CsgOp::merge_op
-         : same_text(w, "intersection") ? CsgOp::intersection_op : CsgOp::difference_op;
+    c.op = w == "union" ? CsgOp::union_op : w == "merge" ? CsgOp::merge_op
+         : w == "intersection" ? CsgOp::intersection_op : CsgOp::difference_op;
     node->geom = c;
     csg = true;
-  } else if (same_text(w, "object")) {
+  } else if (w == "object") {
     PToken id = next();
     if (id.tok.kind == TokenKind::keyword && is_object_keyword(id.tok.text)) {
       ObjectPtr inner = parse_object(id);
@@ -552,7 +552,7 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
   if (csg) {
     auto& c = std::get<Csg>(*node->geom);
     (void)c;
-    if (node->children.size() < 2 && !same_text(w, "union"))
+    if (node->children.size() < 2 && w != "union")
       warn(keyword.tok, "'" + std::string(w) + "' should have at least 2 objects");
   }
   return node;
@@ -588,31 +588,31 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
     if (is_text(k, "}")) return;
-    if (same_text(w, "assumed_gamma")) { g.assumed_gamma = p.parse_float(); p.has_assumed_gamma() = true; continue; }
-    if (same_text(w, "max_trace_level")) {
+    if (w == "assumed_gamma") { g.assumed_gamma = p.parse_float(); p.has_assumed_gamma() = true; continue; }
+    if (w == "max_trace_level") {
       PToken at = p.peek();
       double n = p.parse_float();
       if (n < 1 || n > 256) p.fail(at.tok, "max_trace_level must be between 1 and 256");
       g.max_trace_level = static_cast<int>(n);
       continue;
     }
-    if (same_text(w, "adc_bailout")) { g.adc_bailout = p.parse_float(); continue; }
-    if (same_text(w, "ambient_light")) {
+    if (w == "adc_bailout") { g.adc_bailout = p.parse_float(); continue; }
+    if (w == "ambient_light") {
       VecValue c = p.parse_color();
       g.ambient_light = {c.c[0], c.c[1], c.c[2]};
       continue;
     }
-    if (same_text(w, "noise_generator")) { g.noise_generator = std::clamp(int(p.parse_float()), 1, 3); continue; }
-    if (same_text(w, "number_of_waves")) { g.number_of_waves = std::max(1, int(p.parse_float())); continue; }
-    if (same_text(w, "max_intersections")) {
+    if (w == "noise_generator") { g.noise_generator = std::clamp(int(p.parse_float()), 1, 3); continue; }
+    if (w == "number_of_waves") { g.number_of_waves = std::max(1, int(p.parse_float())); continue; }
+    if (w == "max_intersections") {
       p.parse_float();
       p.warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
       continue;
     }
-    if (same_text(w, "irid_wavelength")) { p.parse_color(); p.warn(k.tok, "'irid_wavelength' is ignored by solidray"); continue; }
-    if (same_text(w, "charset")) { p.next(); continue; }
-    if (same_text(w, "hf_gray_16")) { p.parse_bool_optional(); continue; }
-    if (same_text(w, "radiosity") || same_text(w, "photons") || same_text(w, "subsurface") || same_text(w, "mm_per_unit"))
+    if (w == "irid_wavelength") { p.parse_color(); p.warn(k.tok, "'irid_wavelength' is ignored by solidray"); continue; }
+    if (w == "charset") { p.next(); continue; }
+    if (w == "hf_gray_16") { p.parse_bool_optional(); continue; }
+    if (w == "radiosity" || w == "photons" || w == "subsurface" || w == "mm_per_unit")
       p.fail(k.tok, "'" + std::string(w) + "' is not supported by solidray yet");
     if (k.tok.kind == TokenKind::end_of_file || p.is_object_keyword(w) || is_text(k, "camera")) p.fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {"assumed_gamma", "max_trace_level", "adc_bailout",
@@ -672,16 +672,16 @@ void Parser::parse_statement() {
       add_root(obj, t);
       return;
     }
-    if (same_text(w, "camera")) {
+    if (w == "camera") {
       scene_.camera = parse_camera(t);
       has_camera_ = true;
       return;
     }
-    if (same_text(w, "global_settings")) {
+    if (w == "global_settings") {
       parse_global_settings(*this, t);
       return;
     }
-    if (same_text(w, "background")) {
+    if (w == "background") {
       expect_open(t);
       VecValue c = parse_color();
       scene_.background = Color{{c.c[0], c.c[1], c.c[2]}, c.c[3], c.c[4]};
@@ -689,12 +689,12 @@ void Parser::parse_statement() {
       if (!is_text(close, "}")) fail_unclosed(t, close);
       return;
     }
-    if (same_text(w, "default")) {
+    if (w == "default") {
       // Old scenes write 'default { ... }' without '#'; POV-Ray 3.7 still accepts it.
       parse_default_block();
       return;
     }
-    if (same_text(w, "sky_sphere")) {
+    if (w == "sky_sphere") {
       SkySphereValue sky = parse_sky_sphere(t);
       if (sky.unsupported)
         fail(t.tok, describe_unsupported(*sky.unsupported) + " (" + where(sky.unsupported->loc) +
@@ -703,7 +703,7 @@ void Parser::parse_statement() {
       scene_.sky_sphere = sky.sky;
       return;
     }
-    if (same_text(w, "fog")) {
+    if (w == "fog") {
       // fog = "fog" "{" { fog_item } "}" ;
       expect_open(t);
       Fog fog;
@@ -712,25 +712,25 @@ void Parser::parse_statement() {
         const std::string_view fw = k.tok.text;
         if (is_text(k, "}")) break;
         if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(t, k);
-        if (same_text(fw, "fog_type")) {
+        if (fw == "fog_type") {
           PToken at = peek();
           fog.type = int(parse_float());
           if (fog.type != 1 && fog.type != 2) fail(at.tok, "fog_type must be 1 (constant) or 2 (ground fog)");
           continue;
         }
-        if (same_text(fw, "distance")) { fog.distance = parse_float(); continue; }
-        if (same_text(fw, "fog_offset")) { fog.offset = parse_float(); continue; }
-        if (same_text(fw, "fog_alt")) { fog.alt = parse_float(); continue; }
-        if (same_text(fw, "up")) { fog.up = glm::normalize(parse_vector()); continue; }
+        if (fw == "distance") { fog.distance = parse_float(); continue; }
+        if (fw == "fog_offset") { fog.offset = parse_float(); continue; }
+        if (fw == "fog_alt") { fog.alt = parse_float(); continue; }
+        if (fw == "up") { fog.up = glm::normalize(parse_vector()); continue; }
         // A colour keyword, or a colour identifier / expression such as 'Blue+Gray70'.
-        if (same_text(fw, "color") || same_text(fw, "colour") || same_text(fw, "rgb") || same_text(fw, "rgbf") || same_text(fw, "rgbt") || same_text(fw, "rgbft") ||
+        if (fw == "color" || fw == "colour" || fw == "rgb" || fw == "rgbf" || fw == "rgbt" || fw == "rgbft" ||
             (k.sym && std::holds_alternative<VecValue>(k.sym->data))) {
           unget(k);
           VecValue c = parse_color();
           fog.color = Color{{c.c[0], c.c[1], c.c[2]}, c.c[3], c.c[4]};
           continue;
         }
-        if (same_text(fw, "turbulence") || same_text(fw, "turb_depth") || same_text(fw, "octaves") || same_text(fw, "omega") || same_text(fw, "lambda"))
+        if (fw == "turbulence" || fw == "turb_depth" || fw == "octaves" || fw == "omega" || fw == "lambda")
           fail(k.tok, "fog '" + std::string(fw) + "' is not supported by solidray yet");
         unget(k);
         Transform ignored;  // transforms of a fog move its (unsupported) turbulence only
@@ -741,7 +741,7 @@ void Parser::parse_statement() {
       scene_.fogs.push_back(fog);
       return;
     }
-    if (same_text(w, "rainbow") || same_text(w, "media") || same_text(w, "atmosphere")) {
+    if (w == "rainbow" || w == "media" || w == "atmosphere") {
       skip_block(t);
       resync_after_statement();
       fail(t.tok, "'" + std::string(w) + "' is not supported by solidray yet");

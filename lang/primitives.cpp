@@ -115,7 +115,7 @@ std::vector<Vec3> parse_vector_list(Parser& p, const PToken& keyword) {
     list.push_back(p.parse_vector());
   }
   optional_comma(p);  // a trailing comma before '}' is accepted (objects/mesh2.pov has one)
-  p.expect_symbol("}", {"to close '", keyword.tok.text, "'"});
+  p.expect_symbol("}", "to close '" + std::string(keyword.tok.text) + "'");
   return list;
 }
 
@@ -152,7 +152,7 @@ Mesh parse_mesh2(Parser& p, const PToken& keyword) {
           p.parse_float();
         }
       }
-      p.expect_symbol("}", {"to close '", k.tok.text, "'"});
+      p.expect_symbol("}", "to close '" + std::string(k.tok.text) + "'");
     } else if (is_text(k, "inside_vector")) {
       m.inside_vector = p.parse_vector();
       m.has_inside_vector = true;
@@ -186,7 +186,7 @@ Mesh parse_mesh2(Parser& p, const PToken& keyword) {
 // Returns false when the keyword is not one of these primitives.
 bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
   const std::string_view w = keyword.tok.text;
-  if (same_text(w, "cylinder")) {
+  if (w == "cylinder") {
     // cylinder = "cylinder" "{" vector "," vector "," float [ "open" ] ;
     Cylinder c;
     c.base = p.parse_vector();
@@ -196,7 +196,7 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     c.radius = p.parse_float();
     c.open = p.accept_keyword("open");
     node.geom = c;
-  } else if (same_text(w, "cone")) {
+  } else if (w == "cone") {
     // cone = "cone" "{" vector "," float "," vector "," float [ "open" ] ;
     Cone c;
     c.base = p.parse_vector();
@@ -208,7 +208,7 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     c.cap_radius = p.parse_float();
     c.open = p.accept_keyword("open");
     node.geom = c;
-  } else if (same_text(w, "disc")) {
+  } else if (w == "disc") {
     // disc = "disc" "{" vector "," vector "," float [ "," float ] ;
     Disc d;
     d.center = p.parse_vector();
@@ -218,7 +218,7 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     d.radius = p.parse_float();
     if (p.accept_symbol(",")) d.hole_radius = p.parse_float();
     node.geom = d;
-  } else if (same_text(w, "torus")) {
+  } else if (w == "torus") {
     // torus = "torus" "{" float "," float ;
     Torus t;
     const PToken at = p.peek();
@@ -230,7 +230,7 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
       t.major = std::abs(t.major), t.minor = std::abs(t.minor);
     }
     node.geom = t;
-  } else if (same_text(w, "quadric")) {
+  } else if (w == "quadric") {
     // quadric = "quadric" "{" vector "," vector "," vector "," float ;
     Quadric q;
     q.squares = p.parse_vector();
@@ -241,11 +241,11 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
     p.accept_symbol(",");
     q.constant = p.parse_float();
     node.geom = q;
-  } else if (same_text(w, "triangle")) {
+  } else if (w == "triangle") {
     node.geom = parse_triangle_points(p);
-  } else if (same_text(w, "smooth_triangle")) {
+  } else if (w == "smooth_triangle") {
     node.geom = parse_smooth_triangle_points(p);
-  } else if (same_text(w, "polygon")) {
+  } else if (w == "polygon") {
     // polygon = "polygon" "{" float { [","] vector } ;  2-D points lie in z = 0
     Polygon poly;
     const PToken at = p.peek();
@@ -264,9 +264,9 @@ bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
       poly.points.push_back(poly.points[start]);
     }
     node.geom = poly;
-  } else if (same_text(w, "mesh")) {
+  } else if (w == "mesh") {
     node.geom = parse_mesh(p);
-  } else if (same_text(w, "mesh2")) {
+  } else if (w == "mesh2") {
     node.geom = parse_mesh2(p, keyword);
   } else {
     return false;
