@@ -308,8 +308,8 @@ std::shared_ptr<TextureValue> Parser::texture_copy(const ObjectNode& node) const
 // object_mods = { transform_item | material_item | flag | "clipped_by" block | "bounded_by" block
 //               | child_object (CSG only) } "}" ;
 static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword, bool csg) {
-  // The texture this object owns alone (made by an earlier item here): later pigment, finish and
-  // normal items change it in place instead of copying it again.
+  // The texture this object owns alone (made by an earlier item here): later pigment and finish
+  // items change it in place instead of copying it again.
   std::shared_ptr<TextureValue> own;
   auto own_texture = [&]() {
     if (!own || node.texture != own) {
@@ -342,9 +342,10 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
       }
       if (w == "normal") {
         NormalValue n = p.parse_normal(k);
-        auto tex = own_texture();
+        auto tex = p.texture_copy(node);
         if (n.unsupported) tex->unsupported = n.unsupported;
         tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
+        node.texture = tex;
         continue;
       }
       if (w == "texture") {
