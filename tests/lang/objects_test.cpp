@@ -29,21 +29,6 @@ TEST_CASE("objects: flags and inverse", "[lang]") {
   CHECK(root(s, 1).flags == 0);
 }
 
-TEST_CASE("sky_sphere: a declared sky_sphere is placed by name and can be modified", "[lang]") {
-  SceneDesc s = parse_ok(
-      "#declare Sky = sky_sphere { pigment { rgb <0.2, 0.3, 0.9> } emission 0.5 }\n"
-      "sky_sphere { Sky rotate x*10 }\nsphere { 0, 1 }");
-  REQUIRE(s.sky_sphere);
-  REQUIRE(s.sky_sphere->pigments.size() == 1);
-  CHECK(s.sky_sphere->pigments[0].color.rgb == Vec3(0.2, 0.3, 0.9));
-  CHECK(s.sky_sphere->emission == Vec3(0.5));
-  // skies.inc's S_Cloud1 (a gradient with a pigment_map) loads and places.
-  SceneDesc c = parse_ok("#include \"colors.inc\"\n#include \"skies.inc\"\nsky_sphere { S_Cloud1 }\nsphere { 0, 1 }");
-  CHECK(c.sky_sphere);
-  ParseResult bad = parse_scene_text("#declare F = finish { phong 1 }\nsky_sphere { F }", "o.scene", ParseOptions{});
-  CHECK(bad.diagnostics.find("expected a sky_sphere identifier in 'sky_sphere', found a finish") != std::string::npos);
-}
-
 TEST_CASE("objects: clipped_by shapes are stored in the owner's object space", "[lang]") {
   SceneDesc s = parse_ok("sphere { 0, 1 translate <5,0,0> clipped_by { box { -1, 1 } } translate <0,2,0> }");
   const Shape& sph = root(s, 0);
@@ -105,6 +90,21 @@ TEST_CASE("objects: interior is inherited by CSG children", "[lang]") {
   const Csg& c = std::get<Csg>(root(s, 0).geom);
   CHECK(c.op == CsgOp::merge_op);
   CHECK(s.materials[s.shapes.shapes[c.children[1]].material].interior.ior == 1.5);
+}
+
+TEST_CASE("sky_sphere: a declared sky_sphere is placed by name and can be modified", "[lang]") {
+  SceneDesc s = parse_ok(
+      "#declare Sky = sky_sphere { pigment { rgb <0.2, 0.3, 0.9> } emission 0.5 }\n"
+      "sky_sphere { Sky rotate x*10 }\nsphere { 0, 1 }");
+  REQUIRE(s.sky_sphere);
+  REQUIRE(s.sky_sphere->pigments.size() == 1);
+  CHECK(s.sky_sphere->pigments[0].color.rgb == Vec3(0.2, 0.3, 0.9));
+  CHECK(s.sky_sphere->emission == Vec3(0.5));
+  // skies.inc's S_Cloud1 (a gradient with a pigment_map) loads and places.
+  SceneDesc c = parse_ok("#include \"colors.inc\"\n#include \"skies.inc\"\nsky_sphere { S_Cloud1 }\nsphere { 0, 1 }");
+  CHECK(c.sky_sphere);
+  ParseResult bad = parse_scene_text("#declare F = finish { phong 1 }\nsky_sphere { F }", "o.scene", ParseOptions{});
+  CHECK(bad.diagnostics.find("expected a sky_sphere identifier in 'sky_sphere', found a finish") != std::string::npos);
 }
 
 TEST_CASE("camera: every item, orthographic and transforms", "[lang]") {
