@@ -10,7 +10,7 @@ namespace solidray {
 namespace {
 
 bool opens_block(std::string_view d) {
-  return d == "if" || d == "ifdef" || d == "ifndef" || d == "while" || d == "for" || d == "switch" || d == "macro";
+  return same_text(d, "if") || same_text(d, "ifdef") || same_text(d, "ifndef") || same_text(d, "while") || same_text(d, "for") || same_text(d, "switch") || same_text(d, "macro");
 }
 
 Cond make_cond(CondKind kind, const Token& opener, size_t frame_depth) {
@@ -32,7 +32,7 @@ void Parser::skip_conditional(const Token& opener, std::initializer_list<std::st
   int depth = 0;
   for (;;) {
     Frame& f = frames_.back();
-    Token t = lex_in(f);
+    const Token& t = lex_in(f);
     if (t.kind == TokenKind::end_of_file || t.loc.offset >= f.end) {
       std::string d(directive_name(opener));
       fail(opener, "missing '#end' for '#" + d + "' opened at " + loc_text(opener.loc));
@@ -43,7 +43,7 @@ void Parser::skip_conditional(const Token& opener, std::initializer_list<std::st
       depth++;
       continue;
     }
-    if (d == "end") {
+    if (same_text(d, "end")) {
       if (depth == 0) {
         *stopped = t;
         return;
@@ -66,10 +66,9 @@ namespace {
 
 // Reads '(' cond ')' for #if/#elseif/#while.
 bool parse_condition(Parser& p, const Token& directive) {
-  std::string ctx = "after '#" + std::string(directive_name(directive)) + "'";
-  p.expect_symbol("(", ctx);
+  p.expect_symbol("(", {"after '#", directive_name(directive), "'"});
   double v = p.parse_float();
-  p.expect_symbol(")", "to close the condition of '#" + std::string(directive_name(directive)) + "'");
+  p.expect_symbol(")", {"to close the condition of '#", directive_name(directive), "'"});
   return std::fabs(v) > 1e-10;
 }
 
@@ -82,12 +81,12 @@ void Parser::handle_directive(const Token& t) {
     warn(t, "'#' without a directive name is ignored");
     return;
   }
-  if (d == "declare" || d == "local") {
+  if (same_text(d, "declare") || same_text(d, "local")) {
     PToken name = name_token();
     // #declare deprecated [once] "message" NAME = ...: the note is accepted and not repeated.
-    if (name.tok.kind == TokenKind::identifier && name.tok.text == "deprecated") {
+    if (name.tok.kind == TokenKind::identifier && same_text(name.tok.text, "deprecated")) {
       name = name_token();
-      if (name.tok.text == "once") name = name_token();
+      if (same_text(name.tok.text, "once")) name = name_token();
       if (name.tok.kind == TokenKind::string) name = name_token();
     }
     if (name.tok.kind == TokenKind::keyword)
@@ -101,7 +100,7 @@ void Parser::handle_directive(const Token& t) {
       index.push_back(static_cast<int>(std::floor(parse_float())));
       expect_symbol("]", "after the array index");
     }
-    expect_symbol("=", "after '#" + std::string(d) + " " + id + "'");
+    expect_symbol("=", {"after '#", d, " ", id, "'"});
     Value v = parse_rvalue();
     v.loc = name.tok.loc;
     if (!index.empty()) {
@@ -121,19 +120,19 @@ void Parser::handle_directive(const Token& t) {
       }
       a.elems[flat] = v;
     } else {
-      declare(id, std::move(v), d == "local", name.tok);
+      declare(id, std::move(v), same_text(d, "local"), name.tok);
     }
     accept_symbol(";");
     return;
   }
-  if (d == "undef") {
+  if (same_text(d, "undef")) {
     PToken name = name_token();
     for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
       if (it->erase(std::string(name.tok.text))) break;
     }
     return;
   }
-  if (d == "if") {
+  if (same_text(d, "if")) {
     if (parse_condition(*this, t)) {
       conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
       return;
@@ -141,8 +140,8 @@ void Parser::handle_directive(const Token& t) {
     for (;;) {
       skip_conditional(t, {"else", "elseif"}, &stop);
       std::string_view s = directive_name(stop);
-      if (s == "end") return;
-      if (s == "else") {
+      if (same_text(s, "end")) return;
+      if (same_text(s, "else")) {
         conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
         return;
       }
@@ -152,8 +151,8 @@ void Parser::handle_directive(const Token& t) {
       }
     }
   }
-  if (d == "ifdef" || d == "ifndef") {
-    expect_symbol("(", "after '#" + std::string(d) + "'");
+  if (same_text(d, "ifdef") || same_text(d, "ifndef")) {
+    expect_symbol("(", {"after '#", d, "'"});
     PToken name = name_token();
     bool defined = name.tok.kind == TokenKind::identifier && lookup(name.tok.text) != nullptr;
     // #ifdef (A[i]) tests one array element.
@@ -170,8 +169,8 @@ void Parser::handle_directive(const Token& t) {
       }
       defined = arr && flat < (*arr)->elems.size() && (*arr)->elems[flat].has_value();
     }
-    expect_symbol(")", "after the identifier of '#" + std::string(d) + "'");
-    bool run = (d == "ifdef") == defined;
+    expect_symbol(")", {"after the identifier of '#", d, "'"});
+    bool run = (same_text(d, "ifdef")) == defined;
     if (run) {
       conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
       return;
@@ -180,7 +179,7 @@ void Parser::handle_directive(const Token& t) {
     if (directive_name(stop) == "else") conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
     return;
   }
-  if (d == "else" || d == "elseif") {
+  if (same_text(d, "else") || same_text(d, "elseif")) {
     if (!conds_.empty() && conds_.back().kind == CondKind::if_true) {
       // The taken branch ended: skip the rest of the #if.
       Token opener = conds_.back().opener;
@@ -188,10 +187,10 @@ void Parser::handle_directive(const Token& t) {
       skip_conditional(opener, {}, &stop);
       return;
     }
-    if (!conds_.empty() && conds_.back().kind == CondKind::switch_run && d == "else") return;
+    if (!conds_.empty() && conds_.back().kind == CondKind::switch_run && same_text(d, "else")) return;
     fail(t, "'#" + std::string(d) + "' without a matching '#if'");
   }
-  if (d == "while") {
+  if (same_text(d, "while")) {
     LexPos cond_pos = frames_.back().pos;
     if (parse_condition(*this, t)) {
       Cond c = make_cond(CondKind::while_loop, t, frames_.size());
@@ -202,7 +201,7 @@ void Parser::handle_directive(const Token& t) {
     skip_conditional(t, {}, &stop);
     return;
   }
-  if (d == "for") {
+  if (same_text(d, "for")) {
     expect_symbol("(", "after '#for'");
     PToken name = name_token();
     if (name.tok.kind != TokenKind::identifier)
@@ -228,7 +227,7 @@ void Parser::handle_directive(const Token& t) {
     conds_.push_back(c);
     return;
   }
-  if (d == "switch") {
+  if (same_text(d, "switch")) {
     expect_symbol("(", "after '#switch'");
     double v = parse_float();
     expect_symbol(")", "to close the value of '#switch'");
@@ -239,17 +238,17 @@ void Parser::handle_directive(const Token& t) {
     for (;;) {
       skip_conditional(t, {"case", "range", "else"}, &stop);
       std::string_view s = directive_name(stop);
-      if (s == "end") {
+      if (same_text(s, "end")) {
         conds_.pop_back();
         return;
       }
-      if (s == "else") {
+      if (same_text(s, "else")) {
         conds_.back().kind = CondKind::switch_run;
         return;
       }
-      expect_symbol("(", "after '#" + std::string(s) + "'");
+      expect_symbol("(", {"after '#", s, "'"});
       bool match;
-      if (s == "case") {
+      if (same_text(s, "case")) {
         match = std::fabs(parse_float() - v) < 1e-10;
       } else {
         double lo = parse_float();
@@ -257,27 +256,27 @@ void Parser::handle_directive(const Token& t) {
         double hi = parse_float();
         match = v >= lo && v <= hi;
       }
-      expect_symbol(")", "to close '#" + std::string(s) + " ('");
+      expect_symbol(")", {"to close '#", s, " ('"});
       if (match) {
         conds_.back().kind = CondKind::switch_run;
         return;
       }
     }
   }
-  if (d == "case" || d == "range") {
+  if (same_text(d, "case") || same_text(d, "range")) {
     // Reached while running a clause: POV-Ray falls through into the next clause.
     if (conds_.empty() || conds_.back().kind != CondKind::switch_run)
       fail(t, "'#" + std::string(d) + "' outside '#switch'");
-    expect_symbol("(", "after '#" + std::string(d) + "'");
+    expect_symbol("(", {"after '#", d, "'"});
     parse_float();
-    if (d == "range") {
+    if (same_text(d, "range")) {
       expect_symbol(",", "between the bounds of '#range'");
       parse_float();
     }
-    expect_symbol(")", "to close '#" + std::string(d) + " ('");
+    expect_symbol(")", {"to close '#", d, " ('"});
     return;
   }
-  if (d == "break") {
+  if (same_text(d, "break")) {
     // Leave the innermost #switch (skipping out of any #if inside it).
     size_t i = conds_.size();
     while (i > 0 && conds_[i - 1].kind == CondKind::if_true) i--;
@@ -287,7 +286,7 @@ void Parser::handle_directive(const Token& t) {
     conds_.resize(i - 1);
     return;
   }
-  if (d == "end") {
+  if (same_text(d, "end")) {
     if (conds_.empty() || conds_.back().frame_depth != frames_.size())
       fail(t, "'#end' without an open '#if', '#while', '#for', '#switch' or '#macro'");
     Cond& c = conds_.back();
@@ -324,7 +323,7 @@ void Parser::handle_directive(const Token& t) {
     conds_.pop_back();
     return;
   }
-  if (d == "macro") {
+  if (same_text(d, "macro")) {
     PToken name = name_token();
     if (name.tok.kind != TokenKind::identifier)
       fail(name.tok, "expected the macro name after '#macro', found " + describe(name.tok));
@@ -336,10 +335,21 @@ void Parser::handle_directive(const Token& t) {
     for (;;) {
       PToken p = name_token();
       if (is_text(p, ")")) break;
-      if (p.tok.kind == TokenKind::identifier && p.tok.text == "optional") p = name_token();
+      // POV-Ray 3.7.1: 'optional NAME' may be left out by a call; 'optional' alone is a name.
+      bool optional = false;
+      if (p.tok.kind == TokenKind::identifier && same_text(p.tok.text, "optional")) {
+        PToken after = name_token();
+        if (after.tok.kind == TokenKind::identifier) {
+          p = after;
+          optional = true;
+        } else {
+          unget(after);
+        }
+      }
       if (p.tok.kind != TokenKind::identifier)
         fail(p.tok, "expected a parameter name in '#macro " + m->name + "', found " + describe(p.tok));
       m->params.emplace_back(p.tok.text);
+      m->optional.push_back(optional);
       PToken sep = name_token();
       if (is_text(sep, ")")) break;
       if (!is_text(sep, ",")) fail(sep.tok, "expected ',' or ')' in the parameters of '" + m->name + "'");
@@ -351,7 +361,7 @@ void Parser::handle_directive(const Token& t) {
     declare(m->name, Value{std::shared_ptr<const MacroDef>(m), name.tok.loc}, false, name.tok);
     return;
   }
-  if (d == "include") {
+  if (same_text(d, "include")) {
     std::string name = parse_string();
     // The string expression looked one token past its end; give that token back to this file so
     // it is read after the included file.
@@ -360,8 +370,8 @@ void Parser::handle_directive(const Token& t) {
       for (const PToken& p : pushback_) {
         if (p.tok.loc.file != f.file)
           fail(t, "'#include' must be followed by a new statement or directive");
-        if (p.tok.kind == TokenKind::symbol && p.tok.text == "{") brace_depth_--;
-        if (p.tok.kind == TokenKind::symbol && p.tok.text == "}") brace_depth_++;
+        if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "{")) brace_depth_--;
+        if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "}")) brace_depth_++;
       }
       f.pos = lex_pos_of(pushback_.back().tok);  // the earliest token looked at
       pushback_.clear();
@@ -386,17 +396,17 @@ void Parser::handle_directive(const Token& t) {
     frames_.push_back(f);
     return;
   }
-  if (d == "version") {
+  if (same_text(d, "version")) {
     double v = parse_float();
     set_version(v);
     accept_symbol(";");
     return;
   }
-  if (d == "debug" || d == "warning" || d == "error") {
+  if (same_text(d, "debug") || same_text(d, "warning") || same_text(d, "error")) {
     std::string text = parse_string();
-    if (d == "debug") {
+    if (same_text(d, "debug")) {
       messages_ += text;
-    } else if (d == "warning") {
+    } else if (same_text(d, "warning")) {
       warn(t, text);
     } else {
       error(t, "#error: " + text);
@@ -404,14 +414,15 @@ void Parser::handle_directive(const Token& t) {
     }
     return;
   }
-  if (d == "default") {
+  if (same_text(d, "default")) {
     parse_default_block();
     return;
   }
-  if (d == "fopen" || d == "fclose" || d == "read" || d == "write") {
-    fail(t, "'#" + std::string(d) + "' is not supported by solidray yet (scenes cannot read or write files)");
+  if (same_text(d, "fopen") || same_text(d, "fclose") || same_text(d, "read") || same_text(d, "write")) {
+    handle_file_directive(t, d);
+    return;
   }
-  if (d == "render" || d == "statistics") {
+  if (same_text(d, "render") || same_text(d, "statistics")) {
     std::string text = parse_string();
     messages_ += text;
     return;
@@ -419,6 +430,106 @@ void Parser::handle_directive(const Token& t) {
   std::vector<std::string_view> names = all_directives();
   std::string guess = closest_match(d, names);
   fail(t, "unknown directive '#" + std::string(d) + "'" + (guess.empty() ? "" : "; did you mean '#" + guess + "'?"));
+}
+
+namespace {
+
+// One value of a data file: a float (with its sign), a vector <a, b, ...> or a string, as POV-Ray's
+// #write writes them; nothing at the end of the file. Numbers only inside vectors, no expressions.
+std::optional<Value> read_data_value(Parser& p, const SourceFile& file, int id, LexPos& pos, const Token& at) {
+  auto number = [&](Token t) {
+    double sign = 1.0;
+    if (t.kind == TokenKind::symbol && (same_text(t.text, "-") || same_text(t.text, "+"))) {
+      if (same_text(t.text, "-")) sign = -1.0;
+      t = lex_next(file.text, id, pos);
+    }
+    if (t.kind != TokenKind::number)
+      p.fail(at, "'#read' expected a number in '" + file.name + "' at " + std::to_string(t.loc.line) + ":" +
+                     std::to_string(t.loc.col) + ", found " + p.describe(t));
+    return sign * t.number;
+  };
+  Token t = lex_next(file.text, id, pos);
+  if (t.kind == TokenKind::symbol && same_text(t.text, ",")) t = lex_next(file.text, id, pos);
+  if (t.kind == TokenKind::end_of_file) return std::nullopt;
+  if (t.kind == TokenKind::string) return Value{decode_string(t.text), at.loc};
+  if (t.kind == TokenKind::symbol && same_text(t.text, "<")) {
+    VecValue v;
+    v.size = 0;
+    for (;;) {
+      if (v.size == 5) p.fail(at, "'#read' found a vector of more than 5 components in '" + file.name + "'");
+      v.c[v.size++] = number(lex_next(file.text, id, pos));
+      Token sep = lex_next(file.text, id, pos);
+      if (sep.kind == TokenKind::symbol && same_text(sep.text, ">")) break;
+      if (sep.kind != TokenKind::symbol || !same_text(sep.text, ","))
+        p.fail(at, "'#read' expected ',' or '>' in a vector in '" + file.name + "' at " + std::to_string(sep.loc.line) +
+                       ":" + std::to_string(sep.loc.col) + ", found " + p.describe(sep));
+    }
+    if (v.size < 2) p.fail(at, "'#read' found a vector of fewer than 2 components in '" + file.name + "'");
+    return Value{v, at.loc};
+  }
+  return Value{number(t), at.loc};
+}
+
+}  // namespace
+
+// file_directive = "#fopen" IDENT string "read" | "#read" "(" IDENT "," IDENT { "," IDENT } ")"
+//                | "#fclose" IDENT ;  (scenes never write: "write", "append" and #write are refused)
+void Parser::handle_file_directive(const Token& t, std::string_view d) {
+  if (same_text(d, "write"))
+    fail(t, "'#write' is not supported by solidray: scenes cannot write files");
+  if (same_text(d, "fopen")) {
+    PToken name = name_token();
+    if (name.tok.kind != TokenKind::identifier)
+      fail(name.tok, "expected a file identifier after '#fopen', found " + describe(name.tok));
+    std::string file_name = parse_string();
+    PToken mode = next();
+    if (is_text(mode, "write") || is_text(mode, "append"))
+      fail(mode.tok, "'#fopen ... " + std::string(mode.tok.text) + "' is not supported by solidray: scenes cannot write files");
+    if (!is_text(mode, "read"))
+      fail(mode.tok, "expected 'read' after the file name of '#fopen', found " + describe(mode.tok));
+    std::string path = resolve_include(file_name, t, "data file");
+    int id = open_file(path, t.loc);
+    if (id == kNoFile) fail(t, "cannot read data file '" + path + "'");
+    auto f = std::make_shared<ReadFile>();
+    f->file = id;
+    declare(std::string(name.tok.text), Value{f, name.tok.loc}, false, name.tok);
+    return;
+  }
+  if (same_text(d, "read")) {
+    expect_symbol("(", "after '#read'");
+  }
+  PToken name = name_token();
+  Slot slot = name.tok.kind == TokenKind::identifier ? lookup(name.tok) : Slot();
+  auto* fp = slot ? std::get_if<std::shared_ptr<ReadFile>>(&slot->data) : nullptr;
+  if (!fp) {
+    fail(name.tok, "expected a file opened by '#fopen' after '#" + std::string(d) + "', found " +
+                       (slot ? std::string("a ") + type_name(*slot) : describe(name.tok)));
+  }
+  auto close = [&] {
+    // A closed (or exhausted) file is no longer defined, which ends '#while (defined(F))' loops.
+    for (size_t i = scopes_.size(); i-- > 0;)
+      if (scopes_[i].erase(std::string(name.tok.text))) break;
+  };
+  if (same_text(d, "fclose")) {
+    close();
+    return;
+  }
+  std::shared_ptr<ReadFile> file = *fp;
+  const SourceFile& src = sources_.file(file->file);
+  for (;;) {
+    expect_symbol(",", "between the arguments of '#read'");
+    PToken var = name_token();
+    if (var.tok.kind != TokenKind::identifier)
+      fail(var.tok, "expected an identifier to read into, found " + describe(var.tok));
+    std::optional<Value> v = read_data_value(*this, src, file->file, file->pos, var.tok);
+    if (v) declare(std::string(var.tok.text), std::move(*v), false, var.tok);
+    if (accept_symbol(")")) break;
+  }
+  // At the end of the data (a trailing ',' aside), the file closes itself, as in POV-Ray.
+  LexPos probe = file->pos;
+  Token rest = lex_next(src.text, file->file, probe);
+  if (rest.kind == TokenKind::symbol && same_text(rest.text, ",")) rest = lex_next(src.text, file->file, probe);
+  if (rest.kind == TokenKind::end_of_file) close();
 }
 
 // default_block = "{" { texture | pigment | finish | normal } "}" ;  (#default and old 'default')
@@ -463,6 +574,17 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
   if (!accept_symbol(")")) {
     for (;;) {
       PToken first = peek();
+      // An optional parameter left empty ("M(1, )", "M(1, , 3)") stays undefined in the body.
+      if (i < m.params.size() && m.optional[i] && (is_text(first, ",") || is_text(first, ")"))) {
+        i++;
+        if (accept_symbol(")")) break;
+        next();  // the ','
+        if (i == m.params.size() && at_symbol(")")) {
+          next();
+          break;
+        }
+        continue;
+      }
       if (i >= m.params.size())
         fail(first.tok, "too many arguments to macro '" + m.name + "' (it takes " + std::to_string(m.params.size()) + ")",
              {{m.loc, "'" + m.name + "' declared here"}});
@@ -480,7 +602,7 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
       }
       if (!by_ref) {
         Value v = parse_rvalue();
-        args[m.params[i]] = std::make_shared<Value>(std::move(v));
+        args[m.params[i]] = Slot(std::move(v));
       }
       i++;
       PToken sep = next();
@@ -489,10 +611,17 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
         fail(sep.tok, "expected ',' or ')' in the call of macro '" + m.name + "', found " + describe(sep.tok));
     }
   }
-  if (i < m.params.size())
-    fail(t.tok, "macro '" + m.name + "' takes " + std::to_string(m.params.size()) + " argument(s), " +
-                    std::to_string(i) + " given",
+  const size_t given = i;
+  while (i < m.params.size() && m.optional[i]) i++;  // optional parameters left out at the end
+  if (i < m.params.size()) {
+    size_t required = m.params.size();
+    while (required > 0 && m.optional[required - 1]) required--;
+    std::string takes = required == m.params.size()
+                            ? std::to_string(required)
+                            : std::to_string(required) + " to " + std::to_string(m.params.size());
+    fail(t.tok, "macro '" + m.name + "' takes " + takes + " argument(s), " + std::to_string(given) + " given",
          {{m.loc, "'" + m.name + "' declared here"}});
+  }
   if (!pushback_.empty()) fail(t.tok, "internal: lookahead across a macro call");
   Frame f = body_frame(FrameKind::macro, m.file, m.body_begin, m.body_end, t.tok.loc, m.name);
   scopes_.push_back(std::move(args));

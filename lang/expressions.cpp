@@ -29,29 +29,29 @@ const char* type_name(const Value& v) {
     case 15: return "unsupported feature";
     case 16: return "function";
     case 17: return "colour map";
+    case 18: return "sky_sphere";
+    case 19: return "file";
   }
   return "value";
 }
 
 namespace {
 
-// Binary operators and their precedence (higher binds tighter).
-struct BinaryOp {
-  std::string_view text;
-  int precedence;
-};
-constexpr BinaryOp kBinaryOps[] = {
-    {"|", 1}, {"&", 2}, {"=", 3}, {"!=", 3}, {"<", 3}, {"<=", 3}, {">", 3}, {">=", 3},
-    {"+", 4}, {"-", 4}, {"*", 5}, {"/", 5},
-};
-
+// The precedence of a binary operator token (higher binds tighter), 0 when it is none:
+// | 1, & 2, comparisons 3, + - 4, * / 5.
 int precedence_of(const PToken& t, bool in_angle) {
   if (t.tok.kind != TokenKind::symbol) return 0;
-  // Inside < >, a bare '>' closes the vector.
-  if (in_angle && t.tok.text == ">") return 0;
-  for (const BinaryOp& op : kBinaryOps)
-    if (same_text(op.text, t.tok.text)) return op.precedence;
-  return 0;
+  const bool two = t.tok.text.size() == 2;
+  switch (t.tok.text[0]) {
+    case '|': return 1;
+    case '&': return 2;
+    case '=': case '<': return 3;
+    case '!': return two ? 3 : 0;  // "!=", not "!"
+    case '>': return in_angle && !two ? 0 : 3;  // inside < >, a bare '>' closes the vector
+    case '+': case '-': return 4;
+    case '*': case '/': return 5;
+    default: return 0;
+  }
 }
 
 }  // namespace
@@ -81,10 +81,11 @@ double Parser::to_float(const Value& v, const Token& at) {
 Value ExprParser::arith(const Value& a, const Value& b, std::string_view op, const Token& at) {
   auto fa = std::get_if<double>(&a.data);
   auto fb = std::get_if<double>(&b.data);
-  auto apply = [&](double x, double y) {
-    if (op == "+") return x + y;
-    if (op == "-") return x - y;
-    if (op == "*") return x * y;
+  const char o = op[0];  // one of + - * /
+  auto apply = [o](double x, double y) {
+    if (o == '+') return x + y;
+    if (o == '-') return x - y;
+    if (o == '*') return x * y;
     return x / y;  // POV-Ray divides by zero without complaint (inf); so do we
   };
   if (fa && fb) return Value{apply(*fa, *fb), at.loc};
@@ -127,43 +128,52 @@ Value ExprParser::expression() {
 Value ExprParser::binary(int min_prec) {
   Value left = unary();
   for (;;) {
-    PToken op = p.peek();
+    const PToken& next = p.peek();
     bool in_angle = !p.angle_context().empty() && p.angle_context().back();
-    int prec = precedence_of(op, in_angle);
+    int prec = precedence_of(next, in_angle);
     // Comparisons take floats, so a '<' after a vector starts the next vector: box { <0,0,0> <1,1,1> }.
     if (prec == 3 && !std::holds_alternative<double>(left.data)) return left;
     if (prec == 0 || prec < min_prec) return left;
+    const Token op = next.tok;  // a copy: the reference dies with the next token call
     p.next();
     Value right = binary(prec + 1);
-    std::string_view o = op.tok.text;
-    if (o == "+" || o == "-" || o == "*" || o == "/") {
-      left = arith(left, right, o, op.tok);
+    std::string_view o = op.text;
+    const char c = o[0];
+    const bool two = o.size() == 2;  // "!=", "<=", ">="
+    if (c == '+' || c == '-' || c == '*' || c == '/') {
+      if (std::holds_alternative<double>(left.data) && std::holds_alternative<double>(right.data)) {
+        double a = std::get<double>(left.data), b = std::get<double>(right.data);
+        left.data = c == '+' ? a + b : c == '-' ? a - b : c == '*' ? a * b : a / b;
+        left.loc = op.loc;
+      } else {
+        left = arith(left, right, o, op);
+      }
       continue;
     }
     // Comparisons and logic work on floats (POV-Ray compares with a small epsilon for '=').
-    double a = p.to_float(left, op.tok), b = p.to_float(right, op.tok);
+    double a = p.to_float(left, op), b = p.to_float(right, op);
     double r = 0;
-    if (o == "|") r = (std::fabs(a) > 1e-10 || std::fabs(b) > 1e-10);
-    else if (o == "&") r = (std::fabs(a) > 1e-10 && std::fabs(b) > 1e-10);
-    else if (o == "=") r = std::fabs(a - b) < 1e-10;
-    else if (o == "!=") r = std::fabs(a - b) >= 1e-10;
-    else if (o == "<") r = a < b;
-    else if (o == "<=") r = a <= b;
-    else if (o == ">") r = a > b;
-    else if (o == ">=") r = a >= b;
-    left = Value{r, op.tok.loc};
+    if (c == '|') r = (std::fabs(a) > 1e-10 || std::fabs(b) > 1e-10);
+    else if (c == '&') r = (std::fabs(a) > 1e-10 && std::fabs(b) > 1e-10);
+    else if (c == '=') r = std::fabs(a - b) < 1e-10;
+    else if (c == '!') r = std::fabs(a - b) >= 1e-10;
+    else if (c == '<') r = two ? a <= b : a < b;
+    else if (c == '>') r = two ? a >= b : a > b;
+    left = Value{r, op.loc};
   }
 }
 
 // unary = ( "-" | "+" | "!" ) unary | postfix ;
 Value ExprParser::unary() {
-  PToken t = p.peek();
-  if (t.tok.kind == TokenKind::symbol && (t.tok.text == "-" || t.tok.text == "+" || t.tok.text == "!")) {
+  const PToken& next = p.peek();
+  if (next.tok.kind == TokenKind::symbol &&
+      (same_text(next.tok.text, "-") || same_text(next.tok.text, "+") || same_text(next.tok.text, "!"))) {
+    const Token t = next.tok;  // a copy: the reference dies with the next token call
     p.next();
     Value v = unary();
-    if (t.tok.text == "+") return v;
-    if (t.tok.text == "!") return Value{std::fabs(p.to_float(v, t.tok)) < 1e-10 ? 1.0 : 0.0, t.tok.loc};
-    return arith(Value{-1.0, t.tok.loc}, v, "*", t.tok);
+    if (same_text(t.text, "+")) return v;
+    if (same_text(t.text, "!")) return Value{std::fabs(p.to_float(v, t)) < 1e-10 ? 1.0 : 0.0, t.loc};
+    return arith(Value{-1.0, t.loc}, v, "*", t);
   }
   return postfix();
 }
@@ -177,18 +187,18 @@ Value ExprParser::postfix() {
       PToken c = p.next();
       std::string_view n = c.tok.text;
       int idx = -1;
-      if (n == "x" || n == "u" || n == "red") idx = 0;
-      else if (n == "y" || n == "v" || n == "green") idx = 1;
-      else if (n == "z" || n == "blue") idx = 2;
-      else if (n == "t" || n == "filter") idx = 3;
-      else if (n == "transmit") idx = 4;
+      if (same_text(n, "x") || same_text(n, "u") || same_text(n, "red")) idx = 0;
+      else if (same_text(n, "y") || same_text(n, "v") || same_text(n, "green")) idx = 1;
+      else if (same_text(n, "z") || same_text(n, "blue")) idx = 2;
+      else if (same_text(n, "t") || same_text(n, "filter")) idx = 3;
+      else if (same_text(n, "transmit")) idx = 4;
       auto* vec = std::get_if<VecValue>(&v.data);
-      if (n == "gray" || n == "grey") {
+      if (same_text(n, "gray") || same_text(n, "grey")) {
         if (!vec) p.fail(c.tok, std::string("'.gray' needs a colour, found a ") + type_name(v));
         v = Value{0.297 * vec->c[0] + 0.589 * vec->c[1] + 0.114 * vec->c[2], c.tok.loc};
         continue;
       }
-      if (n == "hf") {
+      if (same_text(n, "hf")) {
         if (!vec) p.fail(c.tok, std::string("'.hf' needs a colour, found a ") + type_name(v));
         v = Value{vec->c[0] + vec->c[1] / 256.0, c.tok.loc};
         continue;
@@ -235,10 +245,10 @@ Value ExprParser::vector_literal(const PToken& open) {
   v.size = 0;
   p.angle_context().push_back(true);
   for (;;) {
-    PToken at = p.peek();
+    const Token at = p.peek().tok;
     Value c = expression();
-    if (v.size >= 5) p.fail(at.tok, "a vector has at most 5 components");
-    v.c[v.size++] = p.to_float(c, at.tok);
+    if (v.size >= 5) p.fail(at, "a vector has at most 5 components");
+    v.c[v.size++] = p.to_float(c, at);
     PToken sep = p.next();
     if (is_text(sep, ">")) break;
     if (is_text(sep, ",") && p.at_symbol(">")) {  // POV-Ray accepts a trailing comma: <1,2,3,>
@@ -266,7 +276,7 @@ Value ExprParser::color_term(const PToken& kw) {
   std::string_view k = kw.tok.text;
   bool srgb = k.substr(0, 4) == "srgb";
   std::string_view base = srgb ? k.substr(1) : k;
-  int n = base == "rgb" ? 3 : base == "rgbft" ? 5 : 4;
+  int n = same_text(base, "rgb") ? 3 : same_text(base, "rgbft") ? 5 : 4;
   PToken at = p.peek();
   Value v = binary(4);
   VecValue in = p.to_vec(v, n, at.tok);
@@ -274,9 +284,9 @@ Value ExprParser::color_term(const PToken& kw) {
   out.size = 5;
   out.color = true;
   for (int i = 0; i < 3; i++) out.c[i] = in.c[i];
-  if (base == "rgbf") out.c[3] = in.c[3];
-  if (base == "rgbt") out.c[4] = in.c[3];
-  if (base == "rgbft") {
+  if (same_text(base, "rgbf")) out.c[3] = in.c[3];
+  if (same_text(base, "rgbt")) out.c[4] = in.c[3];
+  if (same_text(base, "rgbft")) {
     out.c[3] = in.c[3];
     out.c[4] = in.c[4];
   }
@@ -301,8 +311,8 @@ VecValue Parser::parse_color() {
   PToken t = peek();
   auto is_item = [](const PToken& k) {
     return k.tok.kind == TokenKind::keyword &&
-           (k.tok.text == "red" || k.tok.text == "green" || k.tok.text == "blue" || k.tok.text == "filter" ||
-            k.tok.text == "transmit");
+           (same_text(k.tok.text, "red") || same_text(k.tok.text, "green") || same_text(k.tok.text, "blue") || same_text(k.tok.text, "filter") ||
+            same_text(k.tok.text, "transmit"));
   };
   if (!is_item(t)) {
     Value v = e.expression();
@@ -319,7 +329,7 @@ VecValue Parser::parse_color() {
     if (!is_item(k)) break;
     next();
     double f = parse_float();
-    int idx = k.tok.text == "red" ? 0 : k.tok.text == "green" ? 1 : k.tok.text == "blue" ? 2 : k.tok.text == "filter" ? 3 : 4;
+    int idx = same_text(k.tok.text, "red") ? 0 : same_text(k.tok.text, "green") ? 1 : same_text(k.tok.text, "blue") ? 2 : same_text(k.tok.text, "filter") ? 3 : 4;
     c.c[idx] = f;
   }
   return c;
@@ -338,14 +348,15 @@ Value ExprParser::primary() {
       return Value{s, tok.loc};
     }
     case TokenKind::symbol:
-      if (tok.text == "(") {
+      if (same_text(tok.text, "(")) {
         p.angle_context().push_back(false);
         Value v = expression();
         p.angle_context().pop_back();
-        p.expect_symbol(")", "to close '(' at " + std::to_string(tok.loc.line) + ":" + std::to_string(tok.loc.col));
+        if (!p.accept_symbol(")"))
+          p.expect_symbol(")", "to close '(' at " + std::to_string(tok.loc.line) + ":" + std::to_string(tok.loc.col));
         return v;
       }
-      if (tok.text == "<") return vector_literal(t);
+      if (same_text(tok.text, "<")) return vector_literal(t);
       break;
     case TokenKind::keyword: {
       // Inside a user function, x y z (and u v t) name its parameters.
@@ -353,15 +364,15 @@ Value ExprParser::primary() {
         if (Slot param = p.lookup(tok.text)) return *param;
       }
       if (tok.role == KeywordRole::constant) {
-        if (auto c = constant(t)) return *c;
+        if (auto c = constant(t)) return std::move(*c);
       } else if (tok.role == KeywordRole::color) {
-        if (tok.text == "color" || tok.text == "colour") {
+        if (same_text(tok.text, "color") || same_text(tok.text, "colour")) {
           p.unget(t);
           return Value{p.parse_color(), tok.loc};
         }
         return color_term(t);
       } else if (tok.role == KeywordRole::function) {
-        if (auto f = function(t)) return *f;
+        if (auto f = function(t)) return std::move(*f);
       }
       break;
     }
@@ -396,10 +407,10 @@ Value Parser::parse_expression() {
 }
 
 double Parser::parse_float() {
-  PToken at = peek();
+  const Token at = peek().tok;
   Value v = parse_expression();
   if (auto* f = std::get_if<double>(&v.data)) return *f;
-  fail(at.tok, std::string("expected a float, found a ") + type_name(v));
+  fail(at, std::string("expected a float, found a ") + type_name(v));
 }
 
 double Parser::parse_float_in(std::string_view context) {

@@ -85,9 +85,9 @@ bool Parser::parse_transform_item(Transform* t) {
     PToken n = peek();
     if (n.sym) {
       next();
-      auto* tr = std::get_if<Transform>(&n.sym->data);
+      auto* tr = std::get_if<std::shared_ptr<const Transform>>(&n.sym->data);
       if (!tr) fail(n.tok, "'" + std::string(n.tok.text) + "' is a " + type_name(*n.sym) + ", not a transform");
-      *t = then(*t, *tr);
+      *t = then(*t, **tr);
     } else {
       *t = then(*t, parse_transform_block(k));
     }
@@ -103,9 +103,9 @@ Transform Parser::parse_transform_block(const PToken& keyword) {
   Transform t;
   for (;;) {
     PToken n = peek();
-    if (n.sym && std::holds_alternative<Transform>(n.sym->data)) {
+    if (n.sym && std::holds_alternative<std::shared_ptr<const Transform>>(n.sym->data)) {
       next();
-      t = then(t, std::get<Transform>(n.sym->data));
+      t = then(t, *std::get<std::shared_ptr<const Transform>>(n.sym->data));
       continue;
     }
     if (accept_keyword("inverse")) {
@@ -124,9 +124,9 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
   expect_open(keyword);
   CameraDesc c;
   PToken first = peek();
-  if (first.sym && std::holds_alternative<CameraDesc>(first.sym->data)) {
+  if (first.sym && std::holds_alternative<std::shared_ptr<const CameraDesc>>(first.sym->data)) {
     next();
-    c = std::get<CameraDesc>(first.sym->data);
+    c = *std::get<std::shared_ptr<const CameraDesc>>(first.sym->data);
   }
   for (;;) {
     PToken k = next();
@@ -323,6 +323,16 @@ std::shared_ptr<TextureValue> Parser::texture_copy(const ObjectNode& node) const
 // object_mods = { transform_item | material_item | flag | "clipped_by" block | "bounded_by" block
 //               | child_object (CSG only) } "}" ;
 static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword, bool csg) {
+  // The texture this object owns alone (made by an earlier item here): later pigment and finish
+  // items change it in place instead of copying it again.
+  std::shared_ptr<TextureValue> own;
+  auto own_texture = [&]() {
+    if (!own || node.texture != own) {
+      own = p.texture_copy(node);
+      node.texture = own;
+    }
+    return own;
+  };
   for (;;) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
@@ -334,17 +344,15 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         continue;
       }
       if (w == "pigment") {
-        auto tex = p.texture_copy(node);
+        auto tex = own_texture();
         auto pg = p.parse_pigment(k, &tex->layers.front().pigment);
         tex->layers.front().pigment = pg->pigment;
         if (pg->unsupported) tex->unsupported = pg->unsupported;
-        node.texture = tex;
         continue;
       }
       if (w == "finish") {
-        auto tex = p.texture_copy(node);
+        auto tex = own_texture();
         tex->layers.front().finish = p.parse_finish(k, tex->layers.front().finish);
-        node.texture = tex;
         continue;
       }
       if (w == "normal") {
@@ -638,6 +646,43 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
   }
 }
 
+SkySphereValue Parser::parse_sky_sphere(const PToken& keyword) {
+  expect_open(keyword);
+  SkySphereValue out;
+  SkySphere& sky = out.sky;
+  if (auto base = block_base()) {
+    auto* b = std::get_if<std::shared_ptr<const SkySphereValue>>(&base->data);
+    if (!b)
+      fail(keyword.tok, "expected a sky_sphere identifier in 'sky_sphere', found a " + std::string(type_name(*base)));
+    out = **b;
+  }
+  for (;;) {
+    PToken k = next();
+    if (is_text(k, "}")) return out;
+    if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, k);
+    if (is_text(k, "pigment")) {
+      auto pg = parse_pigment(k);
+      // Kept for later: a declared sky_sphere with such a pigment is an error only when placed.
+      if (pg->unsupported && !out.unsupported) out.unsupported = pg->unsupported;
+      sky.pigments.push_back(pg->pigment);
+      continue;
+    }
+    if (is_text(k, "emission")) {
+      VecValue c = parse_color();
+      sky.emission = {c.c[0], c.c[1], c.c[2]};
+      continue;
+    }
+    unget(k);
+    Transform tr;
+    if (parse_transform_item(&tr)) {
+      sky.transform = then(sky.transform, tr);
+      continue;
+    }
+    next();
+    fail(k.tok, "unexpected " + describe(k.tok) + " in 'sky_sphere'");
+  }
+}
+
 // statement = object | camera | global_settings | background | ... ;
 void Parser::parse_statement() {
   PToken t = next();
@@ -672,37 +717,12 @@ void Parser::parse_statement() {
       return;
     }
     if (w == "sky_sphere") {
-      // sky_sphere = "sky_sphere" "{" { pigment | "emission" colour | transform } "}" ;
-      expect_open(t);
-      SkySphere sky;
-      for (;;) {
-        PToken k = next();
-        if (is_text(k, "}")) break;
-        if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(t, k);
-        if (is_text(k, "pigment")) {
-          auto pg = parse_pigment(k);
-          if (pg->unsupported)
-            fail(k.tok, describe_unsupported(*pg->unsupported) + " (" + where(pg->unsupported->loc) +
-                            ") is not supported by solidray yet");
-          sky.pigments.push_back(pg->pigment);
-          continue;
-        }
-        if (is_text(k, "emission")) {
-          VecValue c = parse_color();
-          sky.emission = {c.c[0], c.c[1], c.c[2]};
-          continue;
-        }
-        unget(k);
-        Transform tr;
-        if (parse_transform_item(&tr)) {
-          sky.transform = then(sky.transform, tr);
-          continue;
-        }
-        next();
-        if (k.sym) fail(k.tok, "a declared sky_sphere or '" + std::string(k.tok.text) + "' in 'sky_sphere' is not supported by solidray yet");
-        fail(k.tok, "unexpected " + describe(k.tok) + " in 'sky_sphere'");
-      }
-      scene_.sky_sphere = sky;
+      SkySphereValue sky = parse_sky_sphere(t);
+      if (sky.unsupported)
+        fail(t.tok, describe_unsupported(*sky.unsupported) + " (" + where(sky.unsupported->loc) +
+                        ") is not supported by solidray yet",
+             {{sky.unsupported->loc, "'" + sky.unsupported->feature + "' written here"}});
+      scene_.sky_sphere = sky.sky;
       return;
     }
     if (w == "fog") {

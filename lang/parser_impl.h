@@ -42,20 +42,76 @@ struct ParseLimits {
   int max_errors = 20;             // stop after this many errors
 };
 
+// A symbol's storage: one Value shared by the scope that declared it, by-reference macro arguments
+// and the tokens that named it. Counted without atomics (a parse runs on one thread): the token
+// path copies these millions of times.
+class Slot {
+ public:
+  Slot() = default;
+  Slot(std::nullptr_t) {}
+  explicit Slot(Value v) : box_(new Box{std::move(v), 1}) {}
+  Slot(const Slot& o) : box_(o.box_) {
+    if (box_) box_->refs++;
+  }
+  Slot(Slot&& o) noexcept : box_(o.box_) { o.box_ = nullptr; }
+  Slot& operator=(Slot o) noexcept {
+    std::swap(box_, o.box_);
+    return *this;
+  }
+  ~Slot() {
+    if (box_ && --box_->refs == 0) release();
+  }
+  Value& operator*() const { return box_->value; }
+  Value* operator->() const { return &box_->value; }
+  explicit operator bool() const { return box_ != nullptr; }
+  bool operator==(std::nullptr_t) const { return box_ == nullptr; }
+
+ private:
+  struct Box {
+    Value value;
+    int refs;
+  };
+  // Out of line, so the common case (another reference remains) inlines.
+  [[gnu::noinline]] void release() { delete box_; }
+  Box* box_ = nullptr;
+};
+
 // A token handed to the grammar: the lexer token plus the symbol it named when it was read
 // (identifiers are resolved at read time because scopes change as macros return).
 struct PToken {
   Token tok;
-  std::shared_ptr<Value> sym;  // set for declared identifiers
+  Slot sym;  // set for declared identifiers
 };
 
-using Slot = std::shared_ptr<Value>;
-// Hash and equality that accept string_view keys, so lookups do not build a std::string.
+// A name with its name_hash, so a lookup through several scopes hashes it once.
+struct HashedName {
+  std::string_view name;
+  uint32_t hash;
+};
+// Hash and equality that accept string_view and HashedName keys, so lookups build no std::string.
 struct NameHash {
   using is_transparent = void;
-  size_t operator()(std::string_view s) const { return std::hash<std::string_view>{}(s); }
+  size_t operator()(std::string_view s) const { return name_hash(s); }
+  size_t operator()(const HashedName& h) const { return h.hash; }
 };
-using Scope = std::unordered_map<std::string, Slot, NameHash, std::equal_to<>>;
+struct NameEq {
+  using is_transparent = void;
+  bool operator()(std::string_view a, std::string_view b) const { return a == b; }
+  bool operator()(const HashedName& a, std::string_view b) const { return a.name == b; }
+  bool operator()(std::string_view a, const HashedName& b) const { return a == b.name; }
+};
+using Scope = std::unordered_map<std::string, Slot, NameHash, NameEq>;
+
+// Tokens of one file lexed inside loops and macros: `index[offset]` is 1 + the position in
+// `tokens` of the token lexed from that offset, 0 when none was yet.
+struct TokenCache {
+  struct CachedToken {
+    Token tok;
+    LexPos next;  // where the lexer stood after it
+  };
+  std::vector<uint32_t> index;
+  std::vector<CachedToken> tokens;
+};
 
 enum class FrameKind { file, macro, function };
 
@@ -70,6 +126,7 @@ struct Frame {
   size_t cond_depth = 0;    // open conditionals when the frame began
   SourceLoc call_loc;       // where the macro was called / the file included
   std::string macro_name;
+  struct TokenCache* cache = nullptr;  // the file's token cache, once this frame used it
 };
 
 enum class CondKind { if_true, while_loop, for_loop, switch_skip, switch_run };
@@ -84,6 +141,37 @@ struct Cond {
   std::string var;           // #for variable
   double end = 0.0, step = 1.0;
   double switch_value = 0.0;
+};
+
+// The open conditionals, counting the loops among them (tokens are cached while a loop is open).
+class CondStack {
+ public:
+  void push_back(Cond c) {
+    loops_ += is_loop(c);
+    items_.push_back(std::move(c));
+  }
+  void pop_back() {
+    loops_ -= is_loop(items_.back());
+    items_.pop_back();
+  }
+  void resize(size_t n) {
+    while (items_.size() > n) pop_back();
+  }
+  void clear() { resize(0); }
+  Cond& back() { return items_.back(); }
+  const Cond& back() const { return items_.back(); }
+  Cond& operator[](size_t i) { return items_[i]; }
+  size_t size() const { return items_.size(); }
+  bool empty() const { return items_.empty(); }
+  std::vector<Cond>::const_iterator begin() const { return items_.begin(); }
+  std::vector<Cond>::const_iterator end() const { return items_.end(); }
+  // Number of open #while and #for loops.
+  int loops() const { return loops_; }
+
+ private:
+  static int is_loop(const Cond& c) { return c.kind == CondKind::while_loop || c.kind == CondKind::for_loop; }
+  std::vector<Cond> items_;
+  int loops_ = 0;
 };
 
 // The interpreter for one parse.
@@ -107,6 +195,11 @@ class Parser {
   bool at_keyword(std::string_view k);
   bool accept_keyword(std::string_view k);
   void expect_symbol(std::string_view s, std::string_view context);
+  // The same with the context in parts, joined only when the symbol is missing (hot in loops).
+  void expect_symbol(std::string_view s, std::initializer_list<std::string_view> context) {
+    if (!accept_symbol(s)) expect_symbol_failed(s, context);
+  }
+  [[noreturn]] void expect_symbol_failed(std::string_view s, std::initializer_list<std::string_view> context);
   // Reads '{' after a block keyword; returns the keyword token as the opener for messages.
   void expect_open(const PToken& keyword);
   // Reports the missing '}' of the block opened by `keyword` at the token `found`.
@@ -123,6 +216,9 @@ class Parser {
 
   // ---- symbols ----
   Slot lookup(std::string_view name) const;
+  Slot lookup(const HashedName& name) const;
+  // The symbol an identifier token names (its hash was computed by the lexer).
+  Slot lookup(const Token& t) const { return lookup(HashedName{t.text, t.id}); }
   void declare(const std::string& name, Value v, bool local, const Token& at);
   std::vector<std::string_view> visible_names() const;
 
@@ -153,6 +249,8 @@ class Parser {
   NormalValue parse_normal(const PToken& keyword);
   Transform parse_transform_block(const PToken& keyword);
   CameraDesc parse_camera(const PToken& keyword);
+  // sky_sphere = "sky_sphere" "{" [ IDENT ] { pigment | "emission" colour | transform } "}" ;
+  SkySphereValue parse_sky_sphere(const PToken& keyword);
   // Reads one transform item (translate/rotate/scale/matrix/transform) if next; returns whether it did.
   bool parse_transform_item(Transform* t);
 
@@ -167,14 +265,12 @@ class Parser {
   ParseLimits limits_;
   std::string main_dir_;
   std::vector<Frame> frames_;
-  std::vector<Cond> conds_;
+  CondStack conds_;
   std::vector<PToken> pushback_;
   std::vector<Scope> scopes_;
-  struct CachedToken {
-    Token tok;
-    LexPos next;
-  };
-  std::vector<std::unordered_map<uint32_t, CachedToken>> token_cache_;  // per file id
+  std::vector<std::unique_ptr<TokenCache>> token_cache_;  // per file id (stable: frames point at them)
+  Token lexed_;      // the last token lexed outside the cache
+  Token end_token_;  // the end of file (or of a function body) raw_next returned last
   int brace_depth_ = 0;
   int macro_depth_ = 0;
   int function_depth_ = 0;
@@ -184,6 +280,8 @@ class Parser {
   std::vector<bool> angle_context_;  // true inside < > where '>' closes the vector
   std::string messages_;
   std::vector<uint32_t> rand_streams_;
+  std::vector<Value> arg_values_;
+  std::vector<Token> arg_tokens_;
   bool panic_ = false;
   bool resync_here_ = false;  // the failing token was given back: resume right at it
   int pending_closers_ = 0;   // '}' of blocks left open by an error, ignored when they arrive
@@ -202,11 +300,16 @@ class Parser {
 
  public:
   // ---- internals shared across the .cpp files ----
-  Token raw_next();
+  // The next raw token (no directives run); the reference is valid until the next raw read.
+  const Token& raw_next();
   // Lexes the next token of a frame; inside loops and macros the result is cached by position,
   // because those tokens are read again and again.
-  Token lex_in(Frame& f);
+  const Token& lex_in(Frame& f);
   PToken fetch(bool stop_at_directive);
+  // fetch(true) into a new top of pushback_, without copying the token twice (peek's slow path).
+  void read_lookahead();
+  // The symbol bookkeeping of a raw token just read: its slot, the brace depth; fails on errors.
+  void note_raw(PToken& p);
   // True for keywords that start a value (pi, x, on, rgb, functions ...).
   bool peek_is_value_keyword(const PToken& t) const;
   // True when the token can start an expression (for optional values after flags).
@@ -227,7 +330,10 @@ class Parser {
   void skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped);
   void end_frame();
   int open_file(const std::string& path, const SourceLoc& from);
-  std::string resolve_include(const std::string& name, const Token& at);
+  // The readable path of `name` (an "include file", a "data file"), or fails saying so.
+  std::string resolve_include(const std::string& name, const Token& at, const char* what = "include file");
+  // #fopen / #read / #fclose (directives.cpp).
+  void handle_file_directive(const Token& t, std::string_view d);
   bool path_allowed(const std::string& path) const;
   std::vector<DiagnosticNote> macro_chain() const;
   void synchronize();
@@ -256,6 +362,9 @@ class Parser {
   std::vector<bool>& angle_context() { return angle_context_; }
   int& expr_depth() { return expr_depth_; }
   std::vector<uint32_t>& rand_streams() { return rand_streams_; }
+  // Arguments of the built-in function calls being evaluated (reused, so calls do not allocate).
+  std::vector<Value>& arg_values() { return arg_values_; }
+  std::vector<Token>& arg_tokens() { return arg_tokens_; }
   const SourceManager& sources() const { return sources_; }
   SceneDesc& scene() { return scene_; }
   std::string& messages_out() { return messages_; }
@@ -269,11 +378,125 @@ class Parser {
 };
 
 // Word equality without a memcmp call for the one- and two-character symbols that dominate.
-inline bool same_text(std::string_view a, std::string_view b) {
+// Inlined, so a comparison with a literal compiles to a length test and a few byte compares.
+[[gnu::always_inline]] inline bool same_text(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
-  if (a.size() <= 2) return a[0] == b[0] && (a.size() == 1 || a[1] == b[1]);
-  return a == b;
+  if (a.size() <= 2) return a.size() == 0 || (a[0] == b[0] && (a.size() == 1 || a[1] == b[1]));
+  return __builtin_memcmp(a.data(), b.data(), a.size()) == 0;
 }
+// ---- the token fast paths, inline because the grammar calls them for every token ----
+
+[[gnu::always_inline]] inline const Token& Parser::lex_in(Frame& f) {
+  // Straight-line code is read once: lex it directly. Loop and macro bodies are read again and
+  // again, so their tokens are kept, found by the offset they were lexed from.
+  if (f.kind == FrameKind::file && conds_.loops() == 0) {
+    lexed_ = lex_next(f.text, f.file, f.pos);
+    return lexed_;
+  }
+  if (!f.cache) {
+    if (static_cast<int>(token_cache_.size()) <= f.file) token_cache_.resize(f.file + 1);
+    if (!token_cache_[f.file]) {
+      token_cache_[f.file] = std::make_unique<TokenCache>();
+      token_cache_[f.file]->index.assign(f.text.size() + 1, 0);
+    }
+    f.cache = token_cache_[f.file].get();
+  }
+  TokenCache& cache = *f.cache;
+  uint32_t& slot = cache.index[f.pos.offset];
+  if (slot != 0) {
+    const TokenCache::CachedToken& c = cache.tokens[slot - 1];
+    f.pos = c.next;
+    return c.tok;
+  }
+  cache.tokens.push_back(TokenCache::CachedToken{lex_next(f.text, f.file, f.pos), {}});
+  cache.tokens.back().next = f.pos;
+  slot = static_cast<uint32_t>(cache.tokens.size());
+  return cache.tokens.back().tok;
+}
+
+[[gnu::always_inline]] inline const Token& Parser::raw_next() {
+  for (;;) {
+    Frame& f = frames_.back();
+    LexPos before = f.pos;
+    const Token& t = lex_in(f);
+    if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
+    f.pos = before;  // the end is never consumed
+    end_token_ = Token{};
+    end_token_.kind = TokenKind::end_of_file;
+    end_token_.loc = t.loc;
+    if (t.kind == TokenKind::end_of_file) end_token_ = t;
+    // A function body ends like a file: the caller closes the frame (Parser::call_function).
+    if (f.kind == FrameKind::function) return end_token_;
+    if (frames_.size() == 1) {
+      // The main file's end: report unclosed conditionals once, then keep returning end of file.
+      if (!conds_.empty()) {
+        Cond c = conds_.back();
+        conds_.clear();
+        error(c.opener, "missing '#end' for '#" + std::string(directive_name(c.opener)) + "' opened at " +
+                            std::to_string(c.loc.line) + ":" + std::to_string(c.loc.col));
+        panic_ = false;
+      }
+      return end_token_;
+    }
+    end_frame();
+  }
+}
+
+[[gnu::always_inline]] inline void Parser::note_raw(PToken& p) {
+  const Token& t = p.tok;
+  if (t.kind == TokenKind::error) fail(t, t.error);
+  if (t.kind == TokenKind::identifier) {
+    p.sym = lookup(t);
+  } else if (t.kind == TokenKind::symbol) {
+    if (t.text[0] == '{') brace_depth_++;
+    if (t.text[0] == '}') brace_depth_--;
+  }
+}
+
+
+inline PToken Parser::next() {
+  // A looked-at token that is neither a directive nor a macro name comes back as it is.
+  if (!pushback_.empty()) {
+    PToken& top = pushback_.back();
+    bool plain = top.tok.kind != TokenKind::directive &&
+                 !(top.sym && std::holds_alternative<std::shared_ptr<const MacroDef>>(top.sym->data));
+    if (plain) {
+      PToken t = std::move(top);
+      pushback_.pop_back();
+      return t;
+    }
+  }
+  return fetch(false);
+}
+
+inline const PToken& Parser::peek() {
+  // A token already looked at stays on the stack; fetching it again would give the same token.
+  if (pushback_.empty()) read_lookahead();
+  return pushback_.back();
+}
+
+inline bool Parser::at_symbol(std::string_view s) {
+  const PToken& t = peek();
+  return t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s);
+}
+
+inline bool Parser::accept_symbol(std::string_view s) {
+  if (!at_symbol(s)) return false;
+  next();
+  return true;
+}
+
+inline bool Parser::at_keyword(std::string_view k) {
+  const PToken& t = peek();
+  return t.tok.kind == TokenKind::keyword && same_text(t.tok.text, k);
+}
+
+inline bool Parser::accept_keyword(std::string_view k) {
+  if (!at_keyword(k)) return false;
+  next();
+  return true;
+}
+
 // Token text equality helper.
 inline bool is_text(const PToken& t, std::string_view s) { return same_text(t.tok.text, s); }
 // True for an identifier or keyword token.

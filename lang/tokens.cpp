@@ -83,7 +83,7 @@ bool Parser::path_allowed(const std::string& path) const {
   return inside("/usr/share/povray-3.7/include");
 }
 
-std::string Parser::resolve_include(const std::string& name, const Token& at) {
+std::string Parser::resolve_include(const std::string& name, const Token& at, const char* what) {
   std::vector<std::string> dirs;
   dirs.push_back(main_dir_.empty() ? "." : main_dir_);
   for (const auto& d : options_.library_paths) dirs.push_back(d);
@@ -100,7 +100,7 @@ std::string Parser::resolve_include(const std::string& name, const Token& at) {
     if (fs::path(name).is_absolute()) break;
   }
   if (found_outside) fail(at, "'" + name + "' is outside the folders this scene may read (use --allow-read DIR)");
-  fail(at, "cannot find include file '" + name + "' (searched the scene folder, the library paths and /usr/share/povray-3.7/include)");
+  fail(at, std::string("cannot find ") + what + " '" + name + "' (searched the scene folder, the library paths and /usr/share/povray-3.7/include)");
 }
 
 int Parser::open_file(const std::string& path, const SourceLoc& from) {
@@ -138,50 +138,6 @@ void Parser::end_frame() {
   else include_depth_--;
 }
 
-Token Parser::lex_in(Frame& f) {
-  if (!in_repeated_code()) return lex_next(f.text, f.file, f.pos);
-  if (static_cast<int>(token_cache_.size()) <= f.file) token_cache_.resize(f.file + 1);
-  auto& cache = token_cache_[f.file];
-  auto it = cache.find(f.pos.offset);
-  if (it != cache.end()) {
-    f.pos = it->second.next;
-    return it->second.tok;
-  }
-  uint32_t at = f.pos.offset;
-  Token t = lex_next(f.text, f.file, f.pos);
-  cache.emplace(at, CachedToken{t, f.pos});
-  return t;
-}
-
-Token Parser::raw_next() {
-  for (;;) {
-    Frame& f = frames_.back();
-    LexPos before = f.pos;
-    Token t = lex_in(f);
-    if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
-    f.pos = before;  // the end is never consumed
-    if (f.kind == FrameKind::function) {
-      // A function body ends like a file: the caller closes the frame (Parser::call_function).
-      Token e;
-      e.kind = TokenKind::end_of_file;
-      e.loc = t.loc;
-      return e;
-    }
-    if (frames_.size() == 1) {
-      // The main file's end: report unclosed conditionals once, then keep returning end of file.
-      if (!conds_.empty()) {
-        Cond c = conds_.back();
-        conds_.clear();
-        error(c.opener, "missing '#end' for '#" + std::string(directive_name(c.opener)) + "' opened at " +
-                            std::to_string(c.loc.line) + ":" + std::to_string(c.loc.col));
-        panic_ = false;
-      }
-      return t;
-    }
-    end_frame();
-  }
-}
-
 PToken Parser::name_token() {
   if (!pushback_.empty()) {
     PToken t = std::move(pushback_.back());
@@ -189,8 +145,22 @@ PToken Parser::name_token() {
     return t;
   }
   PToken t{raw_next(), nullptr};
-  if (t.tok.kind == TokenKind::identifier) t.sym = lookup(t.tok.text);
+  if (t.tok.kind == TokenKind::identifier) t.sym = lookup(t.tok);
   return t;
+}
+
+void Parser::read_lookahead() {
+  // What fetch(true) does with an empty pushback_, written straight into its new top. Nothing
+  // here runs a directive or a macro, so pushback_ is not touched meanwhile.
+  pushback_.emplace_back();
+  try {
+    PToken& p = pushback_.back();
+    p.tok = raw_next();
+    note_raw(p);
+  } catch (...) {
+    pushback_.pop_back();
+    throw;
+  }
 }
 
 PToken Parser::fetch(bool stop_at_directive) {
@@ -201,14 +171,7 @@ PToken Parser::fetch(bool stop_at_directive) {
       pushback_.pop_back();
     } else {
       p.tok = raw_next();
-      const Token& t = p.tok;
-      if (t.kind == TokenKind::error) fail(t, t.error);
-      if (t.kind == TokenKind::identifier) {
-        p.sym = lookup(t.text);
-      } else if (t.kind == TokenKind::symbol) {
-        if (t.text == "{") brace_depth_++;
-        if (t.text == "}") brace_depth_--;
-      }
+      note_raw(p);
     }
     // Lookahead never runs a directive or calls a macro: that happens when the grammar really
     // moves past it, so "#include "a.inc" #debug ..." includes before it prints, and
@@ -228,37 +191,7 @@ PToken Parser::fetch(bool stop_at_directive) {
   }
 }
 
-PToken Parser::next() { return fetch(false); }
-
-const PToken& Parser::peek() {
-  // A token already looked at stays on the stack; fetching it again would give the same token.
-  if (pushback_.empty()) pushback_.push_back(fetch(true));
-  return pushback_.back();
-}
-
 void Parser::unget(PToken t) { pushback_.push_back(std::move(t)); }
-
-bool Parser::at_symbol(std::string_view s) {
-  const PToken& t = peek();
-  return t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s);
-}
-
-bool Parser::accept_symbol(std::string_view s) {
-  if (!at_symbol(s)) return false;
-  next();
-  return true;
-}
-
-bool Parser::at_keyword(std::string_view k) {
-  const PToken& t = peek();
-  return t.tok.kind == TokenKind::keyword && same_text(t.tok.text, k);
-}
-
-bool Parser::accept_keyword(std::string_view k) {
-  if (!at_keyword(k)) return false;
-  next();
-  return true;
-}
 
 void Parser::expect_symbol(std::string_view s, std::string_view context) {
   PToken t = next();
@@ -268,9 +201,16 @@ void Parser::expect_symbol(std::string_view s, std::string_view context) {
   fail(t.tok, msg + ", found " + describe(t.tok));
 }
 
+void Parser::expect_symbol_failed(std::string_view s, std::initializer_list<std::string_view> context) {
+  std::string joined;
+  for (std::string_view part : context) joined += part;
+  expect_symbol(s, joined);
+  throw ParseAbort{};  // not reached: the symbol is missing, so expect_symbol failed
+}
+
 void Parser::expect_open(const PToken& keyword) {
   PToken t = next();
-  if (t.tok.kind == TokenKind::symbol && t.tok.text == "{") return;
+  if (t.tok.kind == TokenKind::symbol && same_text(t.tok.text, "{")) return;
   fail(t.tok, "expected '{' after '" + std::string(keyword.tok.text) + "', found " + describe(t.tok));
 }
 
@@ -296,15 +236,17 @@ void Parser::skip_block(const PToken& keyword, bool open_read) {
     PToken t = next();
     if (t.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, t);
     if (t.tok.kind == TokenKind::symbol) {
-      if (t.tok.text == "{") depth++;
-      if (t.tok.text == "}") depth--;
+      if (same_text(t.tok.text, "{")) depth++;
+      if (same_text(t.tok.text, "}")) depth--;
     }
   }
 }
 
 // ---------------------------------------------------------------- symbols
 
-Slot Parser::lookup(std::string_view name) const {
+Slot Parser::lookup(std::string_view name) const { return lookup(HashedName{name, name_hash(name)}); }
+
+Slot Parser::lookup(const HashedName& name) const {
   for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
     auto f = it->find(name);
     if (f != it->end()) return f->second;
@@ -315,24 +257,21 @@ Slot Parser::lookup(std::string_view name) const {
 namespace {
 
 // Arrays have value semantics in POV-Ray: a declaration copies them.
-Value deep_copy(const Value& v) {
-  if (auto* a = std::get_if<std::shared_ptr<ArrayValue>>(&v.data)) {
-    auto copy = std::make_shared<ArrayValue>(**a);
-    return Value{copy, v.loc};
-  }
-  return v;
+void copy_arrays(Value& v) {
+  if (auto* a = std::get_if<std::shared_ptr<ArrayValue>>(&v.data)) *a = std::make_shared<ArrayValue>(**a);
 }
 
 }  // namespace
 
-void Parser::declare(const std::string& name, Value v, bool local, const Token& at) {
+void Parser::declare(const std::string& name_text, Value v, bool local, const Token& at) {
   (void)at;
-  v = deep_copy(v);
+  copy_arrays(v);
+  const HashedName name{name_text, name_hash(name_text)};
   if (local) {
     Scope& s = scopes_.back();
     auto f = s.find(name);
     if (f != s.end()) *f->second = std::move(v);
-    else s.emplace(name, std::make_shared<Value>(std::move(v)));
+    else s.emplace(name_text, Slot(std::move(v)));
     return;
   }
   // #declare updates a local of that name if one is visible (POV-Ray 3.7 does the same, which is
@@ -346,7 +285,7 @@ void Parser::declare(const std::string& name, Value v, bool local, const Token& 
   }
   auto f = scopes_[0].find(name);
   if (f != scopes_[0].end()) *f->second = std::move(v);
-  else scopes_[0].emplace(name, std::make_shared<Value>(std::move(v)));
+  else scopes_[0].emplace(name_text, Slot(std::move(v)));
 }
 
 std::vector<std::string_view> Parser::visible_names() const {
@@ -380,20 +319,20 @@ void Parser::synchronize() {
     // A directive at statement level is a safe place to resume: it runs with errors reported again.
     if (t.tok.kind == TokenKind::directive && brace_depth_ <= 0) break;
     bool starter = t.tok.kind == TokenKind::keyword &&
-                   (is_object_keyword(w) || w == "camera" || w == "light_source" || w == "global_settings" ||
-                    w == "background" || w == "sky_sphere" || w == "fog");
+                   (is_object_keyword(w) || same_text(w, "camera") || same_text(w, "light_source") || same_text(w, "global_settings") ||
+                    same_text(w, "background") || same_text(w, "sky_sphere") || same_text(w, "fog"));
     bool top_only = t.tok.kind == TokenKind::keyword &&
-                    (w == "camera" || w == "global_settings" || w == "background" || w == "sky_sphere");
+                    (same_text(w, "camera") || same_text(w, "global_settings") || same_text(w, "background") || same_text(w, "sky_sphere"));
     // An unknown word right after a ';' or '}' at the top level is most likely a misspelt statement.
     bool typo_start = brace_depth_ <= 0 && after_end && t.tok.kind == TokenKind::identifier && !t.sym;
     if ((brace_depth_ <= 0 && starter) || top_only || typo_start) break;
-    after_end = t.tok.kind == TokenKind::symbol && (w == ";" || w == "}");
+    after_end = t.tok.kind == TokenKind::symbol && (same_text(w, ";") || same_text(w, "}"));
     try {
       next();
     } catch (const ParseAbort&) {
       continue;
     }
-    if (t.tok.kind == TokenKind::symbol && w == "}" && brace_depth_ <= 0) break;
+    if (t.tok.kind == TokenKind::symbol && same_text(w, "}") && brace_depth_ <= 0) break;
   }
   brace_depth_ = 0;
   panic_ = false;

@@ -93,6 +93,7 @@ struct ObjectNode {
 struct MacroDef {
   std::string name;
   std::vector<std::string> params;
+  std::vector<bool> optional;  // per parameter: declared 'optional' (may be left out; then undefined)
   int file = kNoFile;
   LexPos body_begin;       // where the body starts
   uint32_t body_end = 0;   // byte offset of the closing #end
@@ -110,16 +111,33 @@ struct FunctionDef {
 
 struct ArrayValue;
 
+// A data file opened by '#fopen NAME "file" read': its buffer (a SourceManager file) and how far
+// '#read' has got in it.
+struct ReadFile {
+  int file = kNoFile;
+  LexPos pos;
+};
+
+// sky_sphere { ... }, declared or placed; `unsupported` is reported only when it is placed.
+struct SkySphereValue {
+  SkySphere sky;
+  std::optional<Unsupported> unsupported;
+};
+
 // color_map { ... } declared on its own.
 struct ColorMapValue {
   std::vector<ColorMapEntry> entries;
 };
 
+// The large alternatives (finish, normal, transform, camera) are held by pointer, so a Value
+// stays about 100 bytes: expressions create and copy Values all the time.
 using ValueData = std::variant<std::monostate, double, VecValue, std::string, std::shared_ptr<ArrayValue>,
-                               ObjectPtr, std::shared_ptr<const PigmentValue>, Finish,
+                               ObjectPtr, std::shared_ptr<const PigmentValue>, std::shared_ptr<const Finish>,
                                std::shared_ptr<const TextureValue>, Interior, std::shared_ptr<const MaterialValue>,
-                               NormalValue, Transform, CameraDesc, std::shared_ptr<const MacroDef>, Unsupported,
-                               std::shared_ptr<const FunctionDef>, std::shared_ptr<const ColorMapValue>>;
+                               std::shared_ptr<const NormalValue>, std::shared_ptr<const Transform>,
+                               std::shared_ptr<const CameraDesc>, std::shared_ptr<const MacroDef>, Unsupported,
+                               std::shared_ptr<const FunctionDef>, std::shared_ptr<const ColorMapValue>,
+                               std::shared_ptr<const SkySphereValue>, std::shared_ptr<ReadFile>>;
 
 // A value with the location of the declaration that produced it.
 struct Value {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -18,7 +19,7 @@ std::string unsupported_feature(const std::string& diagnostics) {
   auto start = diagnostics.find(": error: ");
   if (start == std::string::npos) return "";
   auto line_end = diagnostics.find('\n', start);
-  auto pos = diagnostics.find(" is not supported by solidray yet", start);
+  auto pos = diagnostics.find(" is not supported by solidray", start);
   if (pos == std::string::npos || pos > line_end) return "";
   std::string msg = diagnostics.substr(start + 9, pos - start - 9);
   auto paren = msg.find(" (");
@@ -29,6 +30,10 @@ std::string unsupported_feature(const std::string& diagnostics) {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+// Processor time of this process: the measure that holds on a loaded machine (POV-Ray prints its
+// own as "using 1 thread(s) with N CPU-seconds total" under "Parse Time").
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 }  // namespace
 
@@ -79,9 +84,10 @@ TEST_CASE("bench: parse 10^6 objects and a loop-heavy scene", "[.][bench]") {
     text += "sphere { <" + std::to_string(i % 100) + ", " + std::to_string(i / 100 % 100) + ", " +
             std::to_string(i / 10000) + ">, 0.4 pigment { rgb <1, 0.5, 0.2> } finish { phong 0.5 } }\n";
   auto t0 = std::chrono::steady_clock::now();
+  double c0 = cpu_seconds();
   ParseResult r = parse_scene_text(text, "million.scene", ParseOptions{});
-  std::printf("10^6 spheres (%zu MB of text): %.2f s, %zu shapes, %zu materials\n", text.size() >> 20,
-              seconds_since(t0), r.scene ? r.scene->shapes.shapes.size() : 0, r.scene ? r.scene->materials.size() : 0);
+  std::printf("10^6 spheres (%zu MB of text): %.2f s CPU, %.2f s wall, %zu shapes, %zu materials\n", text.size() >> 20,
+              cpu_seconds() - c0, seconds_since(t0), r.scene ? r.scene->shapes.shapes.size() : 0, r.scene ? r.scene->materials.size() : 0);
   CHECK(r.error_count == 0);
 
   const std::string loop =
@@ -94,4 +100,26 @@ TEST_CASE("bench: parse 10^6 objects and a loop-heavy scene", "[.][bench]") {
   std::printf("300000-iteration #while loop: %.2f s (sum %s; POV-Ray 3.7 prints 193426.699)\n", seconds_since(t0),
               l.messages.c_str());
   CHECK(l.messages == "193426.699");
+}
+
+TEST_CASE("bench: parse the loop-heavy scenes of tests/data/bench", "[.][bench]") {
+  const std::filesystem::path dir = std::filesystem::path(SOLIDRAY_SOURCE_DIR) / "tests/data/bench";
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".pov") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    double best_cpu = 1e30, best_wall = 1e30;
+    ParseResult r;
+    for (int run = 0; run < 3; run++) {  // best of three: the machine is shared
+      double c0 = cpu_seconds();
+      auto t0 = std::chrono::steady_clock::now();
+      r = parse_scene_file(f.string(), ParseOptions{});
+      best_wall = std::min(best_wall, seconds_since(t0));
+      best_cpu = std::min(best_cpu, cpu_seconds() - c0);
+    }
+    std::printf("%-18s %.3f s CPU, %.3f s wall, %zu shapes, #debug %s\n", f.filename().c_str(), best_cpu, best_wall,
+                r.scene ? r.scene->shapes.shapes.size() : 0, r.messages.c_str());
+    CHECK(r.error_count == 0);
+  }
 }
