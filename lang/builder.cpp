@@ -36,7 +36,7 @@ struct Builder {
     // Fast path: most objects use the default interior; the texture remembers its Material.
     if (!interior_owner) {
       if (tex->material < 0) {
-        scene.materials.push_back(Material{tex->layers, Interior{}});
+        scene.materials.push_back(Material{tex->layers, tex->pattern, tex->texture_map, Interior{}});
         tex->material = static_cast<int>(scene.materials.size()) - 1;
       }
       return tex->material;
@@ -47,6 +47,8 @@ struct Builder {
     if (it != material_ids.end()) return it->second;
     Material m;
     m.layers = tex->layers;
+    m.pattern = tex->pattern;
+    m.texture_map = tex->texture_map;
     m.interior = in;
     scene.materials.push_back(std::move(m));
     int id = static_cast<int>(scene.materials.size()) - 1;
@@ -109,7 +111,8 @@ void set_globals(PatternDesc& p, const GlobalSettings& g) {
 void apply_global_pattern_settings(SceneDesc& scene) {
   const GlobalSettings& g = scene.settings;
   if (g.noise_generator == 2 && g.number_of_waves == 10) return;  // the defaults everywhere already
-  for (Material& m : scene.materials)
+  auto set_material = [&](Material& m) {
+    set_globals(m.pattern, g);
     for (Texture& layer : m.layers) {
       set_globals(layer.pigment.pattern, g);
       if (layer.normal) {
@@ -118,6 +121,9 @@ void apply_global_pattern_settings(SceneDesc& scene) {
         layer.normal = normal;
       }
     }
+  };
+  for (Material& m : scene.materials) set_material(m);
+  for (Material& m : scene.texture_pool) set_material(m);
   for (PigmentDesc& p : scene.pigment_pool) set_globals(p.pattern, g);
   for (NormalDesc& n : scene.normal_pool) set_globals(n.pattern, g);
   if (scene.sky_sphere)

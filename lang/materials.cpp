@@ -66,7 +66,7 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword,
     }
     if (k.tok.kind == TokenKind::keyword && w == "pigment_map") {
       next();
-      pig.pigment_map = parse_pigment_map(*this, k);
+      pig.pigment_map = parse_pigment_map(*this, k, pig.pattern.kind);
       continue;
     }
     if (k.tok.kind == TokenKind::keyword && in(kPatterns, w) && w != "color_map" && w != "colour_map") {
@@ -211,54 +211,94 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
   }
 }
 
-// texture = "texture" "{" [ IDENT ] { pigment | finish | normal | transform_item } "}" ;
+// texture = "texture" "{" [ IDENT ] ( { pigment | finish | normal | transform_item }
+//           | pattern [ texture_list ] { pattern_mod | "texture_map" "{" { "[" float TEXTURE_BODY "]" } "}" } ) "}" ;
+// A texture_map entry `[value TEXTURE_BODY]` is read by this rule too, closed by ']'.
 std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword) {
   DepthGuard guard(*this, keyword.tok);
-  expect_open(keyword);
+  const std::string_view closer = is_text(keyword, "[") ? "]" : "}";
+  if (closer == "}") expect_open(keyword);
   auto tex = std::make_shared<TextureValue>(*default_texture_);
   tex->layers.resize(1);
+  // POV-Ray allows a pattern only in a texture that starts with it: after a texture identifier,
+  // a pigment, a normal or a finish the texture stays a plain one.
+  bool plain_only = false;
   if (auto base = block_base()) {
     auto* b = std::get_if<std::shared_ptr<const TextureValue>>(&base->data);
     if (!b) fail(keyword.tok, std::string("expected a texture identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
     // texture { IDENT } alone shares the declared texture, so that the objects using it share
     // one material.
-    if (accept_symbol("}")) return *b;
+    if (accept_symbol(closer)) return *b;
     *tex = **b;
+    plain_only = true;
   }
+  auto no_layers_here = [&](const PToken& k) {
+    if (tex->patterned())
+      fail(k.tok, "'" + std::string(k.tok.text) + "' cannot be added to a patterned texture; put it in the texture_map entries");
+    plain_only = true;
+  };
   for (;;) {
     PToken k = next();
     std::string_view w = k.tok.text;
-    if (is_text(k, "}")) return tex;
-    if (k.tok.kind == TokenKind::keyword) {
+    if (is_text(k, closer)) {
+      if (tex->pattern.kind != PatternKind::solid && !tex->patterned())
+        fail(k.tok, "a patterned texture needs a texture_map (or a texture list after '" +
+                        std::string(tex->pattern.kind == PatternKind::checker ? "checker" : "the pattern") + "')");
+      return tex;
+    }
+    if (k.tok.kind == TokenKind::keyword || is_pattern_keyword(k)) {
       if (w == "pigment") {
+        no_layers_here(k);
         auto pg = parse_pigment(k, &tex->layers.front().pigment);
         for (Texture& layer : tex->layers) layer.pigment = pg->pigment;
         if (pg->unsupported) tex->unsupported = pg->unsupported;
         continue;
       }
       if (w == "finish") {
+        no_layers_here(k);
         Finish f = parse_finish(k, tex->layers.front().finish);
         tex->layers.front().finish = f;
         continue;
       }
       if (w == "normal") {
+        no_layers_here(k);
         NormalValue n = parse_normal(k);
         if (n.unsupported) tex->unsupported = n.unsupported;
         tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
         continue;
       }
-      if (in(kPatterns, w)) {
+      if (is_pattern_keyword(k) && tex->pattern.kind == PatternKind::solid) {
+        if (plain_only)
+          fail(k.tok, "a pattern in 'texture' must come first, before any texture identifier, pigment, normal or finish");
+        parse_pattern_start(*this, k, tex->pattern, nullptr);
+        parse_texture_list(*this, k, *tex);
+        continue;
+      }
+      if (w == "texture_map") {
+        if (tex->pattern.kind == PatternKind::solid)
+          fail(k.tok, "'texture_map' needs a pattern before it in 'texture'");
+        if (pattern_list_size(tex->pattern.kind) > 0)
+          fail(k.tok, "'texture_map' cannot be used with '" + std::string(pattern_name(tex->pattern.kind)) +
+                          "'; list the textures after the pattern instead");
+        tex->texture_map = parse_texture_map(*this, k, tex->pattern.kind);
+        continue;
+      }
+      if (tex->pattern.kind != PatternKind::solid) {
+        // Pattern modifiers and transforms of the patterned texture.
+        if (parse_pattern_modifier(*this, k, tex->pattern, nullptr)) continue;
+      } else if (in(kPatterns, w)) {
         tex->unsupported = Unsupported{std::string(w), k.tok.loc, "texture pattern"};
         skip_rest(*this, keyword);
         return tex;
+      } else {
+        unget(k);
+        Transform t;
+        if (parse_transform_item(&t)) {
+          tex = std::const_pointer_cast<TextureValue>(transform_texture(tex, t));
+          continue;
+        }
+        next();
       }
-      unget(k);
-      Transform t;
-      if (parse_transform_item(&t)) {
-        tex = std::const_pointer_cast<TextureValue>(transform_texture(tex, t));
-        continue;
-      }
-      next();
     }
     if (k.tok.kind == TokenKind::end_of_file || (k.tok.kind == TokenKind::keyword && is_object_keyword(w)))
       fail_unclosed(keyword, k);
@@ -358,7 +398,7 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
     }
     if (k.tok.kind == TokenKind::keyword && w == "bump_size") { n.normal.amount = parse_float(); continue; }
     if (k.tok.kind == TokenKind::keyword && w == "accuracy") { n.normal.delta = parse_float(); continue; }
-    if (k.tok.kind == TokenKind::keyword && w == "normal_map") { n.normal.normal_map = parse_normal_map(*this, k); continue; }
+    if (k.tok.kind == TokenKind::keyword && w == "normal_map") { n.normal.normal_map = parse_normal_map(*this, k, n.normal.pattern.kind); continue; }
     if (k.tok.kind == TokenKind::keyword && w == "slope_map") { n.normal.slope_map = parse_slope_map(*this, k); continue; }
     if (k.tok.kind == TokenKind::keyword && (in(kPatterns, w) || w == "slope_map" || w == "normal_map" ||
                                              w == "bump_map")) {

@@ -318,6 +318,8 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         node.children.push_back(child);
         continue;
       }
+      if ((w == "pigment" || w == "finish" || w == "normal") && node.texture && node.texture->patterned())
+        p.fail(k.tok, "'" + std::string(w) + "' after a patterned texture would layer over it, which POV-Ray does not allow");
       if (w == "pigment") {
         auto tex = p.texture_copy(node);
         auto pg = p.parse_pigment(k, &tex->layers.front().pigment);
@@ -345,6 +347,9 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         if (!node.texture) {
           node.texture = t;
         } else {
+          // POV-Ray's Link_Textures: a patterned texture is never part of a layered one.
+          if (node.texture->patterned()) p.fail(k.tok, "cannot layer a texture over a patterned texture");
+          if (t->patterned()) p.fail(k.tok, "cannot layer a patterned texture over another texture");
           // A second texture is layered on top of the first.
           auto tex = std::make_shared<TextureValue>(*t);
           for (const Texture& layer : node.texture->layers) tex->layers.push_back(layer);

@@ -264,7 +264,13 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::v
 
 std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
                                                       const Transform& t) {
-  if (!texture) return texture;
+  if (!texture || is_identity(t)) return texture;
+  if (texture->patterned()) {
+    // Only the texture's own pattern moves: its entries are evaluated in its pattern space.
+    auto moved = std::make_shared<TextureValue>(*texture);
+    add_transform(moved->pattern, t);
+    return moved;
+  }
   const bool patterned = std::any_of(texture->layers.begin(), texture->layers.end(), [](const Texture& l) {
     return l.pigment.pattern.kind != PatternKind::solid || l.normal;
   });
@@ -327,8 +333,10 @@ std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {
 namespace {
 
 // Reads `[` value [,] then the body with `read(bracket)`, which consumes up to and including ']'.
+// With `average` the entry value is a weight that may be left out (POV's Allow_Float(1.0)).
 template <class Entry, class Read>
-std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char* what, Read read) {
+std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char* what, Read read,
+                                   PatternKind kind = PatternKind::solid) {
   p.expect_open(keyword);
   std::vector<Entry> map;
   for (;;) {
@@ -338,7 +346,11 @@ std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char*
     if (!is_text(k, "["))
       p.fail(k.tok, std::string("expected '[' to start a ") + what + " entry, found " + p.describe(k.tok));
     Entry e;
-    e.value = p.parse_float();
+    const PToken& first = p.peek();
+    const bool has_value = kind != PatternKind::average || first.tok.kind == TokenKind::number ||
+                           is_text(first, "-") || is_text(first, "+") || is_text(first, "(") ||
+                           (first.sym && std::holds_alternative<double>(first.sym->data));
+    e.value = has_value ? p.parse_float() : 1.0;
     p.accept_symbol(",");
     read(k, e);
     map.push_back(e);
@@ -372,16 +384,60 @@ int pool_normal(Parser& p, const PToken& opener) {
 
 }  // namespace
 
-std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword) {
-  return parse_blend_map<PigmentMapEntry>(p, keyword, "pigment map", [&](const PToken& bracket, PigmentMapEntry& e) {
-    e.pigment = pool_pigment(p, bracket);
-  });
+namespace {
+
+// A texture read by the texture rule, added to the pool; unsupported features stop the parse.
+int pool_texture(Parser& p, const std::shared_ptr<const TextureValue>& tex, const PToken& opener) {
+  if (tex->unsupported)
+    p.fail(opener.tok, describe_unsupported(*tex->unsupported) + " (" + p.where(tex->unsupported->loc) +
+                           ") is not supported by solidray yet");
+  Material m;
+  m.layers = tex->layers;
+  m.pattern = tex->pattern;
+  m.texture_map = tex->texture_map;
+  p.scene().texture_pool.push_back(std::move(m));
+  return static_cast<int>(p.scene().texture_pool.size()) - 1;
 }
 
-std::vector<NormalMapEntry> parse_normal_map(Parser& p, const PToken& keyword) {
+}  // namespace
+
+std::vector<TextureMapEntry> parse_texture_map(Parser& p, const PToken& keyword, PatternKind kind) {
+  return parse_blend_map<TextureMapEntry>(p, keyword, "texture map", [&](const PToken& bracket, TextureMapEntry& e) {
+    e.texture = pool_texture(p, p.parse_texture(bracket), bracket);
+  }, kind);
+}
+
+void parse_texture_list(Parser& p, const PToken& keyword, TextureValue& tex) {
+  const int count = list_size(tex.pattern.kind);
+  if (count == 0) return;
+  for (int i = 0; i < count; i++) {
+    if (i > 0) p.accept_symbol(",");
+    if (!is_text(p.peek(), "texture")) {
+      // Missing entries are the default texture.
+      tex.texture_map.push_back({double(i), pool_texture(p, p.default_texture(), keyword)});
+      continue;
+    }
+    const PToken k = p.next();
+    tex.texture_map.push_back({double(i), pool_texture(p, p.parse_texture(k), k)});
+  }
+}
+
+std::string_view pattern_name(PatternKind kind) {
+  for (const PatternName& n : kPatternNames)
+    if (n.kind == kind) return n.name;
+  return "solid";
+}
+
+std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword, PatternKind kind) {
+  return parse_blend_map<PigmentMapEntry>(p, keyword, "pigment map", [&](const PToken& bracket, PigmentMapEntry& e) {
+    e.pigment = pool_pigment(p, bracket);
+  }, kind);
+}
+
+std::vector<NormalMapEntry> parse_normal_map(Parser& p, const PToken& keyword, PatternKind kind) {
   return parse_blend_map<NormalMapEntry>(p, keyword, "normal map", [&](const PToken& bracket, NormalMapEntry& e) {
     e.normal = pool_normal(p, bracket);
-  });
+  }, kind);
 }
 
 std::vector<SlopeMapEntry> parse_slope_map(Parser& p, const PToken& keyword) {

@@ -29,10 +29,11 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pattern, st
 std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
                                                       const Transform& t);
 // pigment_map { [value PIGMENT_BODY] ... } (the '{' follows `keyword`): each entry's pigment is
-// appended to the scene's pigment pool; entries sorted by value.
-std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword);
+// appended to the scene's pigment pool; entries sorted by value. With the `average` pattern `kind`
+// the values are weights and may be left out (1).
+std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword, PatternKind kind);
 // normal_map { [value NORMAL_BODY] ... }: the same with the scene's normal pool.
-std::vector<NormalMapEntry> parse_normal_map(Parser& p, const PToken& keyword);
+std::vector<NormalMapEntry> parse_normal_map(Parser& p, const PToken& keyword, PatternKind kind);
 // slope_map { [value, <height, slope>] ... }, sorted by value.
 std::vector<SlopeMapEntry> parse_slope_map(Parser& p, const PToken& keyword);
 // `checker pigment{A}, pigment{B}` (after the pattern keyword `keyword`): fills pigment_map with
@@ -40,6 +41,16 @@ std::vector<SlopeMapEntry> parse_slope_map(Parser& p, const PToken& keyword);
 void parse_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pigment);
 // `checker normal{A}, normal{B}`: fills normal_map the same way. Returns true when a list was read.
 bool parse_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal);
+// How many entries the list after a pattern keyword may have (checker 2, hexagon 3, ...); 0: none.
+int pattern_list_size(PatternKind kind);
+// The SDL keyword of a pattern kind ("checker").
+std::string_view pattern_name(PatternKind kind);
+// texture_map { [value TEXTURE_BODY] ... }: each entry's texture is appended to the scene's
+// texture pool; entries sorted by value.
+std::vector<TextureMapEntry> parse_texture_map(Parser& p, const PToken& keyword, PatternKind kind);
+// `checker texture{A} texture{B}` (after the pattern keyword `keyword`): fills the texture's map
+// with values 0, 1, ...; entries not written get the default texture, as in POV-Ray.
+void parse_texture_list(Parser& p, const PToken& keyword, TextureValue& texture);
 // color_map { [value colour] ... } (the '{' follows `keyword`), sorted by value.
 std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword);
 

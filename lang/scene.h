@@ -50,10 +50,25 @@ struct Texture {
   std::shared_ptr<const NormalDesc> normal;  // a normal { } perturbing the shading normal, or null
 };
 
+// Index value meaning "no texture".
+constexpr int kNoTexture = -1;
+
+// One `texture_map` entry (or one texture of a `checker texture{A} texture{B}` list): at pattern
+// value `value`, the texture `SceneDesc::texture_pool[texture]`.
+struct TextureMapEntry {
+  double value = 0.0;
+  int texture = kNoTexture;
+};
+
 // What an object's surface and inside look like: layered textures (first = top) and an interior.
+// A patterned texture (`texture { gradient x texture_map { ... } }`) has a pattern and a map
+// instead of layers; POV-Ray shades each neighbouring entry in full (lights, reflection,
+// refraction) and mixes the two results by the pattern value. It cannot be layered.
 struct Material {
-  std::vector<Texture> layers{Texture{}};
-  Interior interior;
+  std::vector<Texture> layers{Texture{}};  // plain texture: used when texture_map is empty
+  PatternDesc pattern;                     // patterned texture: the pattern choosing the entries
+  std::vector<TextureMapEntry> texture_map;  // non-empty: a patterned texture
+  Interior interior;                       // unused for the textures in SceneDesc::texture_pool
 };
 
 enum class CameraKind {
@@ -156,6 +171,7 @@ struct SceneDesc {
   ShapeSet shapes;
   std::vector<PigmentDesc> pigment_pool;  // the pigments that pigment_map entries name
   std::vector<NormalDesc> normal_pool;    // the normals that normal_map entries name
+  std::vector<Material> texture_pool;     // the textures that texture_map entries name
   Color background{Vec3(0.0), 0.0, 1.0};
   std::optional<SkySphere> sky_sphere;
   std::vector<Fog> fogs;  // POV default rgbt <0,0,0,1>: black when composited

@@ -40,9 +40,13 @@ struct PigmentValue {
   std::optional<Unsupported> unsupported;
 };
 
-// texture { ... } (one or more layers, first = top).
+// texture { ... }: one or more layers (first = top), or a patterned texture whose texture_map
+// entries index SceneDesc::texture_pool (then `layers` is unused).
 struct TextureValue {
   std::vector<Texture> layers{Texture{}};
+  PatternDesc pattern;                       // kind != solid for a patterned texture
+  std::vector<TextureMapEntry> texture_map;  // non-empty for a patterned texture
+  bool patterned() const { return !texture_map.empty(); }
   std::optional<Unsupported> unsupported;
   // Builder cache: the Material made from this texture with the default interior. Only the builder
   // sets it, after parsing, so copies made while parsing always start at -1.

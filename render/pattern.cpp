@@ -804,6 +804,14 @@ bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDes
   return false;
 }
 
+Vec3 warp_normal_into(const PatternDesc& pattern, const Vec3& n) {
+  return unit_or(warp_normal(pattern, n), n);
+}
+
+Vec3 unwarp_normal_from(const PatternDesc& pattern, const Vec3& n) {
+  return unit_or(unwarp_normal(pattern, n), n);
+}
+
 Vec3 perturb_normal(const NormalDesc& nd, const Vec3& world_point, const Vec3& n) {
   return perturb_normal(nd, {}, world_point, n);
 }

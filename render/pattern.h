@@ -52,6 +52,12 @@ Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc
 // tracer may treat the surface as opaque for shadows and transmission otherwise.
 bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool);
 
+// A normal carried into a pattern's space (POV's Warp_Normal: through its transforms, then
+// normalised), and back out of it (UnWarp_Normal). Layer normals inside texture_map entries pass
+// through every enclosing patterned texture this way.
+Vec3 warp_normal_into(const PatternDesc& pattern, const Vec3& n);
+Vec3 unwarp_normal_from(const PatternDesc& pattern, const Vec3& n);
+
 // Perturbed unit normal at a world point, given the unit world normal `n` already flipped to face
 // the incoming ray (POV perturbs after flipping; it skips normals below quality 8).
 Vec3 perturb_normal(const NormalDesc& normal, const Vec3& world_point, const Vec3& n);

@@ -114,6 +114,30 @@ LightSample sample_light(const LightDesc& light, const Vec3& p) {
   return s;
 }
 
+// How deep texture_map entries may nest (deeper entries shade black, guarding cyclic pools).
+constexpr int kMaxTextureNesting = 16;
+
+// A patterned texture's mix of its entries at pattern-space point tp (POV's
+// ComputeOneTextureColour and ComputeAverageTextureColours): `sub(i)` gives pool texture i's
+// colour; the two entries around the pattern value are mixed linearly, `average` weighs all.
+template <class Sub>
+Vec3 blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
+  if (tex.pattern.kind == PatternKind::average) {
+    Vec3 sum(0.0);
+    float total = 0.0f;  // POV sums the weights in single precision
+    for (const TextureMapEntry& e : tex.texture_map) {
+      const float w = static_cast<float>(e.value);
+      sum += double(w) * sub(e.texture);
+      total += w;
+    }
+    return total == 0.0f ? Vec3(0.0) : sum / double(total);
+  }
+  const MapSpan span = map_span(tex.texture_map, pattern_value_local(tex.pattern, tp));
+  const Vec3 cur = sub(tex.texture_map[span.cur].texture);
+  if (span.prev == span.cur) return cur;
+  return span.weight * cur + (1.0 - span.weight) * sub(tex.texture_map[span.prev].texture);
+}
+
 class Tracer {
  public:
   Tracer(const RenderScene& scene, TraceContext& ctx)
@@ -168,10 +192,7 @@ class Tracer {
       if (!hit) return color;
       const int material = scene_.geometry.set.shapes[hit->shape].material;
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
-      for (const Texture& layer : desc_.materials[material].layers) {
-        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, hit->point);
-        color *= c.rgb * c.filter + Vec3(c.transmit);
-      }
+      color *= shadow_filter_of(desc_.materials[material], hit->point, 0);
       int* found = std::find(inside, inside + inside_count, material);
       if (found != inside + inside_count) {
         // Leaving the interior: the light faded over the distance it travelled inside.
@@ -185,6 +206,25 @@ class Tracer {
       ray.origin = hit->point;
       remaining -= hit->t;
     }
+  }
+
+  // What a surface lets through of a shadow ray (POV's ComputeShadowTexture): the product of
+  // its layers' filter and transmit; a patterned texture mixes its entries' filters.
+  Vec3 shadow_filter_of(const Material& tex, const Vec3& ep, int depth) const {
+    if (tex.texture_map.empty()) {
+      Vec3 f(1.0);
+      for (const Texture& layer : tex.layers) {
+        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
+        f *= c.rgb * c.filter + Vec3(c.transmit);
+      }
+      return f;
+    }
+    const Vec3 tp = pattern_point(tex.pattern, ep);
+    auto sub = [&](int i) {
+      const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth < kMaxTextureNesting;
+      return ok ? shadow_filter_of(desc_.texture_pool[i], tp, depth + 1) : Vec3(1.0);
+    };
+    return blend_texture_map(tex, tp, sub);
   }
 
   // The light colour after shadows: one ray for a point light, POV's recursive corner
@@ -321,31 +361,83 @@ class Tracer {
     return glm::normalize(r);
   }
 
+  // The hit being shaded, shared by every texture a patterned texture mixes.
+  struct Surface {
+    const Ray& ray;
+    RayKind kind;
+    int level;
+    double weight;
+    double t;           // hit distance
+    Vec3 p;             // hit point (world)
+    Vec3 n;             // unit normal facing the ray
+    int material;       // the object's material index (its interior decides refraction)
+    bool ray_inside;    // the arriving ray travels inside that interior
+    // The patterned textures enclosing the one being shaded, outermost first.
+    const PatternDesc* enclosing[kMaxTextureNesting];
+    int enclosing_count = 0;
+  };
+
   Vec3 shade(const Ray& ray, const Hit& hit, RayKind kind, int level, double weight) {
     const int material_index = scene_.geometry.set.shapes[hit.shape].material;
     static const Material kDefaultMaterial;
     const Material& material = material_index >= 0 ? desc_.materials[material_index] : kDefaultMaterial;
-    const Vec3 d = ray.dir;
     Vec3 n = hit.shading_normal;  // POV-Ray shades smooth triangles with their interpolated normal
-    if (glm::dot(n, d) > 0.0) n = -n;  // POV-Ray always shades the side facing the ray
-    const Vec3 p = hit.point;
-    Vec3 top_normal = n;
+    if (glm::dot(n, ray.dir) > 0.0) n = -n;  // POV-Ray always shades the side facing the ray
     // Is the ray that arrived here travelling inside this object's interior?
     const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
                             ctx_.interiors.end();
+    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, {}, 0};
+    return texture_colour(material, hit.point, s, 0);
+  }
+
+  // POV's ComputeOneTextureColour: a plain texture is lit layer by layer; a patterned one shades
+  // the two entries around its pattern value in full and mixes the colours. `ep` is the point in
+  // the enclosing texture's pattern space (the hit point at the top).
+  Vec3 texture_colour(const Material& tex, const Vec3& ep, Surface& s, int depth) {
+    if (tex.texture_map.empty()) return lighted_layers(tex.layers, ep, s);
+    const Vec3 tp = pattern_point(tex.pattern, ep);
+    s.enclosing[s.enclosing_count++] = &tex.pattern;
+    auto sub = [&](int i) {
+      const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth + 1 < kMaxTextureNesting;
+      return ok ? texture_colour(desc_.texture_pool[i], tp, s, depth + 1) : Vec3(0.0);
+    };
+    const Vec3 c = blend_texture_map(tex, tp, sub);
+    s.enclosing_count--;
+    return c;
+  }
+
+  // POV's ComputeLightedTexture: ambient, lights, transmission and reflection of layered textures.
+  Vec3 lighted_layers(const std::vector<Texture>& layers, const Vec3& ep, const Surface& s) {
+    const Ray& ray = s.ray;
+    const Vec3 d = ray.dir;
+    const Vec3 n = s.n;
+    const Vec3 p = s.p;
+    const int material_index = s.material;
+    static const Material kDefaultMaterial;
+    const Material& material = material_index >= 0 ? desc_.materials[material_index] : kDefaultMaterial;
+    const RayKind kind = s.kind;
+    const int level = s.level;
+    const double weight = s.weight;
+    Vec3 top_normal = n;
 
     Vec3 result(0.0);
     Vec3 filter(1.0);      // what the layers so far let through (POV's filCol)
     double transparency = 1.0;  // its greyscale, which ends the layer loop when small
     LayerReflection reflections[8];
     int layer_count = 0;
-    for (const Texture& layer : material.layers) {
+    for (const Texture& layer : layers) {
       if (transparency <= desc_.settings.adc_bailout || layer_count == 8) break;
-      // The layer's normal: the surface normal, perturbed by the layer's normal pattern.
-      const Vec3 ln = layer.normal ? perturb_normal(*layer.normal, desc_.normal_pool, p, n) : n;
+      // The layer's normal: the surface normal, perturbed by the layer's normal pattern (in the
+      // space of the enclosing patterned textures, as POV-Ray warps it there and back).
+      Vec3 ln = n;
+      if (layer.normal) {
+        for (int i = 0; i < s.enclosing_count; i++) ln = warp_normal_into(*s.enclosing[i], ln);
+        ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
+        for (int i = s.enclosing_count - 1; i >= 0; i--) ln = unwarp_normal_from(*s.enclosing[i], ln);
+      }
       if (layer_count == 0) top_normal = ln;
       const double cos_incidence = -glm::dot(d, ln);
-      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, p);
+      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
       const Finish& f = layer.finish;
       LayerReflection& refl = reflections[layer_count++];
       refl.normal = ln;
@@ -371,7 +463,7 @@ class Tracer {
       const double w = weight * std::max({std::abs(filter.r), std::abs(filter.g), std::abs(filter.b)});
       const Vec3 transmitted = transmit(ray, p, top_normal, n, material_index, kind, level, w, total_reflection);
       Vec3 attenuation(1.0);
-      if (ray_inside) attenuation = fade(material.interior, hit.t, false);
+      if (s.ray_inside) attenuation = fade(material.interior, s.t, false);
       result += total_reflection ? attenuation * transmitted : attenuation * transmitted * filter;
     }
 
@@ -534,6 +626,17 @@ class Tracer {
   const int max_level_;
 };
 
+// True when any layer of the texture, or of any texture its map can pick, has filter or transmit.
+bool material_has_filter(const Material& m, const SceneDesc& desc, int depth) {
+  for (const Texture& layer : m.layers)
+    if (m.texture_map.empty() && pigment_has_filter(layer.pigment, desc.pigment_pool)) return true;
+  for (const TextureMapEntry& e : m.texture_map)
+    if (e.texture >= 0 && e.texture < int(desc.texture_pool.size()) && depth < kMaxTextureNesting &&
+        material_has_filter(desc.texture_pool[e.texture], desc, depth + 1))
+      return true;
+  return false;
+}
+
 }  // namespace
 
 void add_stats(TraceStats& a, const TraceStats& b) {
@@ -551,8 +654,7 @@ RenderScene make_render_scene(SceneDesc desc) {
   scene.camera = make_camera(desc.camera);
   scene.opaque.reserve(desc.materials.size());
   for (const Material& m : desc.materials) {
-    bool opaque = true;
-    for (const Texture& layer : m.layers) opaque = opaque && !pigment_has_filter(layer.pigment, desc.pigment_pool);
+    const bool opaque = !material_has_filter(m, desc, 0);
     scene.opaque.push_back(opaque);
     scene.all_opaque = scene.all_opaque && opaque;
   }

@@ -127,3 +127,45 @@ TEST_CASE("patterns: normal_map, normal lists and slope_map", "[lang]") {
   CHECK(sm[0].slope == 1.0);
   CHECK(sm[1].height == 1.0);
 }
+
+TEST_CASE("patterns: texture_map and texture lists index the scene's texture pool", "[lang]") {
+  const SceneDesc s = parse_sphere(
+      "texture { gradient y texture_map { [1 pigment { color rgb 1 }] [0 pigment { color rgb <1,0,0> } "
+      "finish { phong 1 }] } scale 2 } translate x");
+  const Material& m = s.materials[s.shapes.shapes[0].material];
+  REQUIRE(m.texture_map.size() == 2);
+  CHECK(m.pattern.kind == PatternKind::gradient);
+  CHECK(m.texture_map[0].value == 0.0);  // sorted by value
+  const Material& entry = s.texture_pool[m.texture_map[0].texture];
+  CHECK(entry.layers[0].pigment.color.rgb == Vec3(1, 0, 0));
+  CHECK(entry.layers[0].finish.phong == 1.0);
+  // The object's translate moves the texture's own pattern only.
+  CHECK(apply_point(m.pattern.transform.m, Vec3(0.0)) == Vec3(1, 0, 0));
+  CHECK(is_identity(entry.layers[0].pigment.pattern.transform));
+
+  const SceneDesc c = parse_sphere("texture { checker texture { pigment { color rgb 1 } } }");
+  const Material& cm = c.materials[c.shapes.shapes[0].material];
+  REQUIRE(cm.texture_map.size() == 2);  // the second entry is the default texture
+  CHECK(c.texture_pool[cm.texture_map[1].texture].layers[0].pigment.color.rgb == Vec3(0.0));
+
+  const SceneDesc a = parse_sphere("texture { average texture_map { [pigment { color rgb 1 }] [3 pigment { color rgb 0 }] } }");
+  const Material& am = a.materials[a.shapes.shapes[0].material];
+  REQUIRE(am.texture_map.size() == 2);
+  CHECK(am.texture_map[0].value == 1.0);  // the weight may be left out
+  CHECK(am.texture_map[1].value == 3.0);
+}
+
+TEST_CASE("patterns: patterned textures are not layered and need a map", "[lang]") {
+  auto errors = [](const std::string& body) {
+    ParseResult r = parse_scene_text("sphere { 0, 1 " + body + " }", "p.scene", ParseOptions{});
+    return r.diagnostics;
+  };
+  CHECK_THAT(errors("texture { gradient x }"), Catch::Contains("needs a texture_map"));
+  CHECK_THAT(errors("texture { pigment { color rgb 1 } } texture { checker texture { } texture { } }"),
+             Catch::Contains("cannot layer a patterned texture"));
+  CHECK_THAT(errors("texture { checker texture { } texture { } } pigment { color rgb 1 }"),
+             Catch::Contains("patterned texture"));
+  CHECK_THAT(errors("texture { pigment { color rgb 1 } gradient x texture_map { [0 pigment { color rgb 0 }] } }"),
+             Catch::Contains("must come first"));
+  CHECK_THAT(errors("texture { material_map { png \"a.png\" texture { } } }"), Catch::Contains("not supported"));
+}
