@@ -57,10 +57,11 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword,
     Pigment& pig = pg->pigment;
     if (is_pattern_keyword(k)) {
       next();
-      pig.pattern = PatternDesc{};
+      const PatternDesc old = pig.pattern;
       pig.color_map.clear();
       pig.pigment_map.clear();
       parse_pattern_start(*this, k, pig.pattern, &pig.color_map);
+      keep_pattern_frame(pig.pattern, old);
       parse_pigment_list(*this, k, pig);
       continue;
     }
@@ -262,7 +263,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       }
       if (w == "normal") {
         no_layers_here(k);
-        NormalValue n = parse_normal(k);
+        NormalValue n = parse_normal(k, tex->layers.front().normal.get());
         if (n.unsupported) tex->unsupported = n.unsupported;
         tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
         continue;
@@ -272,6 +273,12 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
           fail(k.tok, "a pattern in 'texture' must come first, before any texture identifier, pigment, normal or finish");
         parse_pattern_start(*this, k, tex->pattern, nullptr);
         parse_texture_list(*this, k, *tex);
+        continue;
+      }
+      if (w == "tiles" && tex->pattern.kind == PatternKind::solid) {
+        if (plain_only)
+          fail(k.tok, "'tiles' in 'texture' must come first, before any texture identifier, pigment, normal or finish");
+        parse_tiles(*this, k, *tex);
         continue;
       }
       if (w == "texture_map") {
@@ -368,11 +375,12 @@ std::shared_ptr<const MaterialValue> Parser::parse_material(const PToken& keywor
 }
 
 // normal = "normal" "{" ... "}" ;  any pattern with a non-zero amount is unsupported for now.
-NormalValue Parser::parse_normal(const PToken& keyword) {
+NormalValue Parser::parse_normal(const PToken& keyword, const NormalDesc* base_normal) {
   // A normal_map entry `[value NORMAL_BODY]` is read by this rule too, closed by ']'.
   const std::string_view closer = is_text(keyword, "[") ? "]" : "}";
   if (closer == "}") expect_open(keyword);
   NormalValue n;
+  if (base_normal) n.normal = *base_normal, n.has_normal = true;
   if (auto base = block_base()) {
     auto* b = std::get_if<NormalValue>(&base->data);
     if (!b) fail(keyword.tok, std::string("expected a normal identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
@@ -384,9 +392,11 @@ NormalValue Parser::parse_normal(const PToken& keyword) {
     if (is_text(k, closer)) return n;
     if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, k);
     if (is_pattern_keyword(k)) {
+      const PatternDesc old = n.normal.pattern;
       n.normal = NormalDesc{};
       n.has_normal = true;
       parse_pattern_start(*this, k, n.normal.pattern, nullptr);
+      keep_pattern_frame(n.normal.pattern, old);
       if (parse_normal_list(*this, k, n.normal)) continue;
       // An optional strength right after the pattern: bumps 0.5.
       accept_symbol(",");  // "gradient x, 5.6": the comma before the strength is optional

@@ -335,8 +335,8 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         continue;
       }
       if (w == "normal") {
-        NormalValue n = p.parse_normal(k);
         auto tex = p.texture_copy(node);
+        NormalValue n = p.parse_normal(k, tex->layers.front().normal.get());
         if (n.unsupported) tex->unsupported = n.unsupported;
         tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
         node.texture = tex;

@@ -148,7 +148,8 @@ class Parser {
   std::shared_ptr<const TextureValue> parse_texture(const PToken& keyword);
   Interior parse_interior(const PToken& keyword, Interior base);
   std::shared_ptr<const MaterialValue> parse_material(const PToken& keyword);
-  NormalValue parse_normal(const PToken& keyword);
+  // `base`: the normal being modified (the texture's current one); a pattern keyword replaces it.
+  NormalValue parse_normal(const PToken& keyword, const NormalDesc* base = nullptr);
   Transform parse_transform_block(const PToken& keyword);
   CameraDesc parse_camera(const PToken& keyword);
   // Reads one transform item (translate/rotate/scale/matrix/transform) if next; returns whether it did.

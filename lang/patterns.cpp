@@ -3,6 +3,7 @@
 #include "lang/patterns.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 namespace solidray {
 
@@ -205,6 +206,15 @@ void parse_pattern_start(Parser& p, const PToken& keyword, PatternDesc& pat, std
 
 int pattern_list_size(PatternKind kind) { return list_size(kind); }
 
+void keep_pattern_frame(PatternDesc& pattern, const PatternDesc& old) {
+  pattern.transform = old.transform;
+  pattern.warps = old.warps;
+  if (old.has_turbulence) {
+    pattern.has_turbulence = true;
+    pattern.turbulence = old.turbulence;
+  }
+}
+
 bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::vector<ColorMapEntry>* map) {
   const std::string_view w = k.tok.text;
   if (k.tok.kind != TokenKind::keyword) {
@@ -333,6 +343,18 @@ std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {
 namespace {
 
 // Reads `[` value [,] then the body with `read(bracket)`, which consumes up to and including ']'.
+// A map entry's value. POV-Ray's Parse_Float reads no comparison at the top level, so in
+// `[0 <0, 1>]` (a slope map) the '<' starts the vector: a plain number before '<' is the value.
+double entry_value(Parser& p) {
+  const PToken first = p.peek();
+  if (first.tok.kind == TokenKind::number) {
+    PToken number = p.next();
+    if (is_text(p.peek(), "<")) return std::strtod(std::string(number.tok.text).c_str(), nullptr);
+    p.unget(number);
+  }
+  return p.parse_float();
+}
+
 // With `average` the entry value is a weight that may be left out (POV's Allow_Float(1.0)).
 template <class Entry, class Read>
 std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char* what, Read read,
@@ -350,7 +372,7 @@ std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char*
     const bool has_value = kind != PatternKind::average || first.tok.kind == TokenKind::number ||
                            is_text(first, "-") || is_text(first, "+") || is_text(first, "(") ||
                            (first.sym && std::holds_alternative<double>(first.sym->data));
-    e.value = has_value ? p.parse_float() : 1.0;
+    e.value = has_value ? entry_value(p) : 1.0;
     p.accept_symbol(",");
     read(k, e);
     map.push_back(e);
@@ -420,6 +442,37 @@ void parse_texture_list(Parser& p, const PToken& keyword, TextureValue& tex) {
     const PToken k = p.next();
     tex.texture_map.push_back({double(i), pool_texture(p, p.parse_texture(k), k)});
   }
+}
+
+void parse_tiles(Parser& p, const PToken& keyword, TextureValue& tex) {
+  p.expect_open(keyword);
+  tex.pattern = make_pattern(PatternKind::checker);
+  // The first tile is checker entry 1 and tile2 entry 0 (POV-Ray keeps the old tiles order).
+  std::shared_ptr<const TextureValue> tiles[2];
+  int tile = 1;
+  for (;;) {
+    const PToken k = p.next();
+    if (is_text(k, "}")) break;
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    if (is_text(k, "tile2") && tile == 1) {
+      tile = 0;
+      continue;
+    }
+    if (!is_text(k, "texture"))
+      p.fail(k.tok, "expected 'texture' or 'tile2' in 'tiles', found " + p.describe(k.tok));
+    auto t = p.parse_texture(k);
+    if (t->patterned()) p.fail(k.tok, "cannot layer a patterned texture in 'tiles'");
+    if (tiles[tile]) {
+      // Further textures of a tile are layered on top, as on an object.
+      auto layered = std::make_shared<TextureValue>(*t);
+      for (const Texture& layer : tiles[tile]->layers) layered->layers.push_back(layer);
+      t = layered;
+    }
+    tiles[tile] = t;
+  }
+  if (!tiles[1]) p.fail(keyword.tok, "the first texture is missing from 'tiles'");
+  for (int i = 0; i < 2; i++)
+    tex.texture_map.push_back({double(i), pool_texture(p, tiles[i] ? tiles[i] : p.default_texture(), keyword)});
 }
 
 std::string_view pattern_name(PatternKind kind) {

@@ -41,6 +41,10 @@ std::vector<SlopeMapEntry> parse_slope_map(Parser& p, const PToken& keyword);
 void parse_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pigment);
 // `checker normal{A}, normal{B}`: fills normal_map the same way. Returns true when a list was read.
 bool parse_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal);
+// A pattern keyword in a pigment or normal that modifies an earlier one (a texture's, the
+// #default's) changes the pattern but, as in POV-Ray, keeps the earlier transforms, warps and
+// turbulence: copies those from `old` into the freshly started `pattern`.
+void keep_pattern_frame(PatternDesc& pattern, const PatternDesc& old);
 // How many entries the list after a pattern keyword may have (checker 2, hexagon 3, ...); 0: none.
 int pattern_list_size(PatternKind kind);
 // The SDL keyword of a pattern kind ("checker").
@@ -51,6 +55,8 @@ std::vector<TextureMapEntry> parse_texture_map(Parser& p, const PToken& keyword,
 // `checker texture{A} texture{B}` (after the pattern keyword `keyword`): fills the texture's map
 // with values 0, 1, ...; entries not written get the default texture, as in POV-Ray.
 void parse_texture_list(Parser& p, const PToken& keyword, TextureValue& texture);
+// tiles { texture{A}... tile2 texture{B}... } (the old form of a checker of textures).
+void parse_tiles(Parser& p, const PToken& keyword, TextureValue& texture);
 // color_map { [value colour] ... } (the '{' follows `keyword`), sorted by value.
 std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword);
 

@@ -169,3 +169,38 @@ TEST_CASE("patterns: patterned textures are not layered and need a map", "[lang]
              Catch::Contains("must come first"));
   CHECK_THAT(errors("texture { material_map { png \"a.png\" texture { } } }"), Catch::Contains("not supported"));
 }
+
+TEST_CASE("patterns: slope_map entries `[0 <0, 1>]` read a value, then a vector", "[lang]") {
+  const SceneDesc s = parse_sphere("normal { onion slope_map { [0 <0, 1>] [0.5, <1, -1>] } }");
+  const auto& map = layer(s).normal->slope_map;
+  REQUIRE(map.size() == 2);
+  CHECK(map[0].value == 0.0);
+  CHECK(map[0].slope == 1.0);
+  CHECK(map[1].height == 1.0);
+}
+
+TEST_CASE("patterns: a normal modifies the inherited one; a new pattern keeps its transforms", "[lang]") {
+  ParseResult r = parse_scene_text(
+      "#default { normal { onion 0.8 scale 0.4 } } sphere { 0, 1 } sphere { 0, 1 normal { radial } }", "p.scene",
+      ParseOptions{});
+  REQUIRE(r.scene);
+  const SceneDesc& s = *r.scene;
+  const auto& first = s.materials[s.shapes.shapes[0].material].layers[0].normal;
+  REQUIRE(first);
+  CHECK(first->pattern.kind == PatternKind::onion);
+  const auto& second = s.materials[s.shapes.shapes[1].material].layers[0].normal;
+  REQUIRE(second);
+  CHECK(second->pattern.kind == PatternKind::radial);
+  CHECK(apply_point(second->pattern.transform.m, Vec3(1.0)) == Vec3(0.4));
+}
+
+TEST_CASE("patterns: tiles is a checker of (layered) textures, the first tile at value 1", "[lang]") {
+  const SceneDesc s = parse_sphere(
+      "texture { tiles { texture { pigment { color rgb 1 } } tile2 texture { pigment { color rgb 0.5 } } "
+      "texture { pigment { color rgbt 1 } } } }");
+  const Material& m = s.materials[s.shapes.shapes[0].material];
+  CHECK(m.pattern.kind == PatternKind::checker);
+  REQUIRE(m.texture_map.size() == 2);
+  CHECK(s.texture_pool[m.texture_map[1].texture].layers[0].pigment.color.rgb == Vec3(1.0));
+  CHECK(s.texture_pool[m.texture_map[0].texture].layers.size() == 2);
+}
