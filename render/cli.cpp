@@ -16,8 +16,8 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: solidray render SCENE [-o OUT] [--width W] [--height H] [--threads N] [--aa T | --no-aa]\n"
-    "                             [--aa-depth R] [--spp N] [--max-depth N] [-L DIR]... [-D NAME=VALUE]...\n"
-    "                             [--allow-read DIR]... [--quiet]\n"
+    "                             [--aa-method M] [--aa-depth R] [--jitter F] [--spp N] [--max-depth N]\n"
+    "                             [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--quiet]\n"
     "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]...\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
     "                              [--min-ssim S [--max-mean-shift L]]\n"
@@ -40,7 +40,11 @@ constexpr const char* kHelp =
     "  --threads N        worker threads (default: all cores)\n"
     "  --aa T             anti-alias: supersample where neighbours differ by T (POV-Ray's +A T)\n"
     "  --no-aa            no anti-aliasing (the default, as in POV-Ray)\n"
-    "  --aa-depth R       R x R samples per supersampled pixel (default 3, POV-Ray's +R3)\n"
+    "  --aa-method M      1: R x R samples where neighbours differ (default); 2: recursive subdivision\n"
+    "                     of the pixel corners, R-1 levels (POV-Ray's +AM)\n"
+    "  --aa-depth R       R for both methods (default 3, POV-Ray's +R3)\n"
+    "  --jitter F         jitter AA samples by up to F/2 of their cell (0..1, POV-Ray's +J F); the\n"
+    "                     jitter is a hash of the position, so renders stay bit-identical (default 0)\n"
     "  --spp N            stratified supersampling: N jittered samples in every pixel (instead of --aa)\n"
     "  --max-depth N      override global_settings max_trace_level\n"
     "  -L DIR             add an include folder (searched after the scene's folder)\n"
@@ -137,6 +141,10 @@ Args parse_args(int argc, char** argv) {
       args.render.antialias = false;
     } else if (renders && a == "--spp") {
       args.render.spp = parse_int(a, value(), 1, 4096);
+    } else if (renders && a == "--aa-method") {
+      args.render.aa_method = parse_int(a, value(), 1, 2);
+    } else if (renders && a == "--jitter") {
+      args.render.jitter = parse_double(a, value(), 0.0, 1.0);
     } else if (renders && a == "--aa-depth") {
       args.render.aa_depth = parse_int(a, value(), 1, 9);
     } else if (renders && a == "--max-depth") {

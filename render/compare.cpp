@@ -190,9 +190,15 @@ int run_compare(const CompareRequest& request) {
     char aa[64];
     std::snprintf(aa, sizeof aa, "+A%g", ro.aa_threshold);
     args.push_back(aa);
-    args.push_back("+AM1");
+    args.push_back("+AM" + std::to_string(ro.aa_method));
     args.push_back("+R" + std::to_string(ro.aa_depth));
-    args.push_back("-J");
+    if (ro.jitter > 0.0) {
+      // POV-Ray jitters by its own table: the samples move alike, not to the same places.
+      std::snprintf(aa, sizeof aa, "+J%g", ro.jitter);
+      args.push_back(aa);
+    } else {
+      args.push_back("-J");
+    }
   } else {
     args.push_back("-A");
   }

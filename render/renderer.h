@@ -15,7 +15,11 @@ struct RenderOptions {
   int threads = 0;             // 0: all cores
   bool antialias = false;
   double aa_threshold = 0.3;   // POV-Ray's +A default
-  int aa_depth = 3;            // R: an R×R grid per supersampled pixel (POV-Ray's +R3)
+  int aa_method = 1;           // POV-Ray's +AM: 1 a grid where neighbours differ, 2 recursive corner subdivision
+  int aa_depth = 3;            // R: method 1 an R×R grid per supersampled pixel, method 2 up to R-1
+                               // subdivisions (POV-Ray's +R3)
+  double jitter = 0.0;         // > 0: AA samples move by up to ±jitter/2 of their cell (POV-Ray's +J,
+                               // Jitter_Amount), by a hash of their position: renders stay reproducible
   int max_trace_level = -1;    // -1: the scene's max_trace_level
   int spp = 0;                 // > 0: stratified supersampling with this many samples per pixel
 };

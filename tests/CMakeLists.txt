@@ -33,6 +33,23 @@ add_test(NAME scene.aa.first_light
           --aa 0.3 --quiet --out ${CMAKE_BINARY_DIR}/compare/aa_first_light)
 set_tests_properties(scene.aa.first_light PROPERTIES LABELS scene)
 
+# Method 2 (+AM2, recursive corner subdivision) matches POV-Ray's exactly without jitter.
+add_test(NAME scene.aa.method2_glass_and_mirrors
+  COMMAND solidray compare ${CMAKE_SOURCE_DIR}/examples/glass_and_mirrors.scene --width 160 --height 120
+          --threads 2 --aa 0.1 --aa-method 2 --aa-depth 3 --quiet --out ${CMAKE_BINARY_DIR}/compare/aa_method2)
+set_tests_properties(scene.aa.method2_glass_and_mirrors PROPERTIES LABELS scene)
+
+# With jitter (+J) both renderers move the AA samples by their own deterministic tables, so edge
+# pixels differ sample by sample: these pass on block SSIM >= 0.95 and a mean colour within 1/255
+# (README, "Tests").
+foreach(method 1 2)
+  add_test(NAME scene.aa.jitter_m${method}_first_light
+    COMMAND solidray compare ${CMAKE_SOURCE_DIR}/examples/first_light.scene --width 160 --height 120 --threads 2
+            --aa 0.3 --aa-method ${method} --jitter 1 --min-ssim 0.95 --max-mean-shift 1 --quiet
+            --out ${CMAKE_BINARY_DIR}/compare/aa_jitter_m${method})
+  set_tests_properties(scene.aa.jitter_m${method}_first_light PROPERTIES LABELS scene)
+endforeach()
+
 # Every POV-Ray sample scene parses or stops at a named feature: no crash, no timeout.
 if(EXISTS /usr/share/doc/povray/examples)
   add_test(NAME corpus.check

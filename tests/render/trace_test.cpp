@@ -154,3 +154,47 @@ TEST_CASE("renderer: stratified supersampling is deterministic and smooths an ed
     if (a.pixels[i].r > 0.0f && c.pixels[i].r == 0.0f) partial++;
   CHECK(partial > 0);
 }
+
+TEST_CASE("renderer: AA method 2 and jitter are the same for one and for two threads", "[render]") {
+  const RenderScene scene = make_render_scene(lit_sphere(Color{Vec3(1.0)}));
+  for (int method : {1, 2}) {
+    for (double jitter : {0.0, 1.0}) {
+      RenderOptions options;
+      options.width = 45;
+      options.height = 35;
+      options.antialias = true;
+      options.aa_method = method;
+      options.jitter = jitter;
+      options.threads = 1;
+      RenderStats s1, s2;
+      const Image a = render_image(scene, options, s1);
+      options.threads = 2;
+      const Image b = render_image(scene, options, s2);
+      INFO("method " << method << " jitter " << jitter);
+      CHECK(a.pixels == b.pixels);
+      CHECK(s1.samples == s2.samples);
+      // Method 2 traces every pixel corner, then subdivides only near the edge.
+      if (method == 2) CHECK(s1.samples > int64_t(46 * 36));
+      CHECK(s1.samples < s1.pixels * 10);
+    }
+  }
+}
+
+TEST_CASE("renderer: AA method 2 averages four equal corners to their colour", "[render]") {
+  SceneDesc desc = lit_sphere(Color{Vec3(1.0)});
+  desc.lights.clear();
+  desc.shapes.shapes.clear();
+  desc.shapes.roots.clear();
+  desc.background = Color{Vec3(0.25), 0.0, 0.0};
+  const RenderScene scene = make_render_scene(desc);
+  RenderOptions options;
+  options.width = 8;
+  options.height = 6;
+  options.antialias = true;
+  options.aa_method = 2;
+  options.aa_threshold = 0.0;  // subdivide everything: every sample is the background
+  RenderStats stats;
+  const Image image = render_image(scene, options, stats);
+  for (const glm::vec3& p : image.pixels) CHECK(p.r == Approx(0.25f));
+  CHECK(stats.samples > int64_t(9 * 7));
+}
