@@ -256,10 +256,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         continue;
       }
       if (w == "adaptive") { l.adaptive = std::max(0, int(p.parse_float())); continue; }
-      if (w == "jitter") {
-        p.warn(k.tok, "area light 'jitter' is ignored by solidray (samples stay on the grid, so renders repeat exactly)");
-        continue;
-      }
+      if (w == "jitter") { l.jitter = true; continue; }
       if (w == "circular") { l.circular = true; continue; }
       if (w == "orient") { l.orient = true; continue; }
       if (w == "area_illumination") {

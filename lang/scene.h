@@ -127,7 +127,7 @@ struct LightDesc {
   int area_size1 = 1;
   int area_size2 = 1;
   int adaptive = 100;  // POV-Ray's default: the full grid
-  bool jitter = false;
+  bool jitter = false;  // each grid sample moves by up to ±½ cell, by a hash of point and sample
   bool circular = false;
   bool orient = false;
   bool area_illumination = false;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace solidray {
 namespace {
@@ -112,6 +113,30 @@ LightSample sample_light(const LightDesc& light, const Vec3& p) {
   }
   s.color = light.color * attenuate_light(light, p, s.dir, s.distance);
   return s;
+}
+
+// A well-mixed 64-bit hash step (splitmix64's finaliser).
+uint64_t mix64(uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ULL;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebULL;
+  x ^= x >> 31;
+  return x;
+}
+
+// Area-light jitter in [-0.5, 0.5)² for grid sample (u, v) of light `light` seen from point p: a
+// pure function of its inputs, so threads and tiles cannot change it.
+glm::dvec2 area_jitter(const Vec3& p, int light, int u, int v) {
+  uint64_t h = 0x9e3779b97f4a7c15ULL;
+  for (double c : {p.x, p.y, p.z}) {
+    uint64_t bits;
+    std::memcpy(&bits, &c, sizeof bits);
+    h = mix64(h ^ bits);
+  }
+  h = mix64(h ^ (uint64_t(uint32_t(light)) << 40 ^ uint64_t(uint32_t(u)) << 20 ^ uint64_t(uint32_t(v))));
+  const double a = double(h >> 40) / double(1 << 24), b = double((h >> 16) & 0xffffff) / double(1 << 24);
+  return {a - 0.5, b - 0.5};
 }
 
 // How deep texture_map entries may nest (deeper entries shade black, guarding cyclic pools).
@@ -262,6 +287,13 @@ class Tracer {
     if (cached.r >= 0.0) return cached;
     const int n1 = g.light.area_size1, n2 = g.light.area_size2;
     double ju = u, jv = v;
+    if (g.light.jitter) {
+      // POV-Ray adds a random ±½ cell here; a hash of the shaded point, the light and the grid
+      // sample gives the same spread while every render of the scene stays bit-identical.
+      const glm::dvec2 j = area_jitter(g.p, g.light_index, u, v);
+      ju += j.x;
+      jv += j.y;
+    }
     Vec3 offset(0.0);
     if (g.light.circular) {
       // Squares of samples mapped onto circles of the same "radius".

@@ -20,6 +20,9 @@ foreach(scene ${SCENE_FILES})
   set(bar "")
   if(name MATCHES "^noise_")
     set(bar --min-ssim 0.75 --max-mean-shift 4)
+  elseif(name MATCHES "^jitter_")
+    # Jittered area lights: POV-Ray's random jitter against our hashed one (README, "Tests").
+    set(bar --min-ssim 0.95 --max-mean-shift 1)
   endif()
   add_test(NAME scene.${name}
     COMMAND solidray compare ${scene} --width 160 --height 120 --threads 2 --no-aa --quiet ${bar}

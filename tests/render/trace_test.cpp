@@ -198,3 +198,39 @@ TEST_CASE("renderer: AA method 2 averages four equal corners to their colour", "
   for (const glm::vec3& p : image.pixels) CHECK(p.r == Approx(0.25f));
   CHECK(stats.samples > int64_t(9 * 7));
 }
+
+TEST_CASE("renderer: a jittered area light gives the same image every time and on any thread count", "[render]") {
+  SceneDesc desc = lit_sphere(Color{Vec3(0.8)});
+  // A floor behind the sphere that catches a soft shadow from a light off to the side.
+  Shape floor;
+  floor.geom = Plane{{0, 0, -1}, -2.0};
+  floor.material = 0;
+  desc.shapes.shapes.push_back(floor);
+  desc.shapes.roots.push_back(1);
+  LightDesc& light = desc.lights[0];
+  light.position = {-2, 1, -3};
+  light.area_light = true;
+  light.area_axis1 = {1, 0, 0};
+  light.area_axis2 = {0, 1, 0};
+  light.area_size1 = light.area_size2 = 4;
+  light.jitter = true;
+  const RenderScene scene = make_render_scene(desc);
+  RenderOptions options;
+  options.width = 40;
+  options.height = 30;
+  options.threads = 1;
+  RenderStats s1, s2, s3;
+  const Image a = render_image(scene, options, s1);
+  const Image b = render_image(scene, options, s2);
+  options.threads = 2;
+  const Image c = render_image(scene, options, s3);
+  CHECK(a.pixels == b.pixels);
+  CHECK(a.pixels == c.pixels);
+  // The jitter moves the samples: the picture is not the grid's.
+  SceneDesc grid = desc;
+  grid.lights[0].jitter = false;
+  RenderStats s4;
+  options.threads = 1;
+  const Image d = render_image(make_render_scene(grid), options, s4);
+  CHECK(a.pixels != d.pixels);
+}
