@@ -658,6 +658,21 @@ class Tracer {
   const int max_level_;
 };
 
+// The materials of the top-level objects containing point p, in item order; hollow objects are
+// left out (POV-Ray would list them but keep fog and media alive, which our fog test cannot
+// tell apart from being outside).
+std::vector<int> containing_interiors(const SceneGeometry& geo, const Vec3& p) {
+  std::vector<int> found;
+  for (int item : geo.items) {
+    const int shape = geo.program.nodes[item].shape;
+    if (shape < 0 || shape >= int(geo.set.shapes.size())) continue;
+    const Shape& s = geo.set.shapes[shape];
+    if (geo.program.nodes[item].flags & kHollow) continue;
+    if (inside(geo.program, item, p)) found.push_back(s.material);
+  }
+  return found;
+}
+
 // True when any layer of the texture, or of any texture its map can pick, has filter or transmit.
 bool material_has_filter(const Material& m, const SceneDesc& desc, int depth) {
   for (const Texture& layer : m.layers)
@@ -692,14 +707,22 @@ RenderScene make_render_scene(SceneDesc desc) {
   }
   scene.geometry = build_geometry(std::move(desc.shapes));
   scene.desc = std::move(desc);
+  scene.camera_interiors = containing_interiors(scene.geometry, scene.camera.location);
   return scene;
 }
 
 Vec3 trace_camera_ray(const RenderScene& scene, const Ray& ray, TraceContext& ctx) {
   ctx.stats.camera_rays++;
+  // The ray starts inside the objects around its origin (the camera location, or a point of an
+  // orthographic camera's plane). Their interiors decide Fresnel and refraction ratios as in
+  // POV-Ray; fog then skips the ray, as POV-Ray's does inside a non-hollow object.
+  if (ray.origin == scene.camera.location) ctx.interiors = scene.camera_interiors;
+  else ctx.interiors = containing_interiors(scene.geometry, ray.origin);
   Tracer tracer(scene, ctx);
   double depth;
-  return tracer.trace(ray, RayKind::camera, 0, 1.0, depth);
+  const Vec3 c = tracer.trace(ray, RayKind::camera, 0, 1.0, depth);
+  ctx.interiors.clear();
+  return c;
 }
 
 }  // namespace solidray

@@ -17,6 +17,9 @@ struct RenderScene {
   Camera camera;
   std::vector<bool> opaque;  // per material: no layer has filter or transmit
   bool all_opaque = true;    // then shadow rays are any-hit queries
+  // The interiors (material indices) of the top-level objects that contain the camera location:
+  // POV-Ray starts every camera ray inside them (TracePixel::InitRayContainerState).
+  std::vector<int> camera_interiors;
 };
 
 // Rays traced by kind; one per thread, summed at the end.
