@@ -15,6 +15,7 @@ struct Builder {
   // alive here because the parse trees are freed while building (a freed address could be reused).
   struct Key {
     const TextureValue* tex;
+    const TextureValue* interior_tex;
     bool has_interior;
     double ior, fade_distance, fade_power;
     Vec3 fade_color;
@@ -22,7 +23,7 @@ struct Builder {
   };
   struct KeyHash {
     size_t operator()(const Key& k) const {
-      size_t h = std::hash<const void*>{}(k.tex);
+      size_t h = std::hash<const void*>{}(k.tex) ^ std::hash<const void*>{}(k.interior_tex) * 31u;
       for (double d : {k.ior, k.fade_distance, k.fade_power, k.fade_color.x, k.fade_color.y, k.fade_color.z})
         h = h * 1000003u ^ std::hash<double>{}(d);
       return h ^ static_cast<size_t>(k.has_interior);
@@ -31,10 +32,12 @@ struct Builder {
   std::unordered_map<Key, int, KeyHash> material_ids;
   std::vector<std::shared_ptr<const TextureValue>> keep_alive;
 
-  // The Material index for a texture and the interior that applies (null: the default interior).
-  int material_for(const std::shared_ptr<const TextureValue>& tex, const ObjectNode* interior_owner) {
+  // The Material index for a texture, the interior texture (may be null) and the interior that
+  // applies (null: the default interior).
+  int material_for(const std::shared_ptr<const TextureValue>& tex, const std::shared_ptr<const TextureValue>& itex,
+                   const ObjectNode* interior_owner) {
     // Fast path: most objects use the default interior; the texture remembers its Material.
-    if (!interior_owner) {
+    if (!interior_owner && !itex) {
       if (tex->material < 0) {
         scene.materials.push_back(Material{tex->layers, tex->pattern, tex->texture_map, Interior{}});
         tex->material = static_cast<int>(scene.materials.size()) - 1;
@@ -42,7 +45,7 @@ struct Builder {
       return tex->material;
     }
     Interior in = interior_owner ? *interior_owner->interior : Interior{};
-    Key key{tex.get(), interior_owner != nullptr, in.ior, in.fade_distance, in.fade_power, in.fade_color};
+    Key key{tex.get(), itex.get(), interior_owner != nullptr, in.ior, in.fade_distance, in.fade_power, in.fade_color};
     auto it = material_ids.find(key);
     if (it != material_ids.end()) return it->second;
     Material m;
@@ -50,6 +53,15 @@ struct Builder {
     m.pattern = tex->pattern;
     m.texture_map = tex->texture_map;
     m.interior = in;
+    if (itex) {
+      Material inside;
+      inside.layers = itex->layers;
+      inside.pattern = itex->pattern;
+      inside.texture_map = itex->texture_map;
+      scene.texture_pool.push_back(std::move(inside));
+      m.interior_texture = static_cast<int>(scene.texture_pool.size()) - 1;
+      keep_alive.push_back(itex);
+    }
     scene.materials.push_back(std::move(m));
     int id = static_cast<int>(scene.materials.size()) - 1;
     material_ids.emplace(key, id);
@@ -60,7 +72,8 @@ struct Builder {
   // Emits a node and its children; returns its index or kNoShape for a light.
   // `world` is the composed transform of the parents (lights need it; shapes keep their own).
   int emit(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
-           const ObjectNode* inherited_interior, const Transform& parents) {
+           const std::shared_ptr<const TextureValue>& inherited_itex, const ObjectNode* inherited_interior,
+           const Transform& parents) {
     if (n.light) {
       LightDesc l = *n.light;
       l.position = apply_point(parents.m, l.position);
@@ -71,26 +84,27 @@ struct Builder {
     // A node's own texture lives in its parent's space: the parents' transforms move it to the
     // world; an inherited texture is already there.
     const auto tex = n.texture ? transform_texture(n.texture, parents) : inherited_tex;
+    const auto itex = n.interior_texture ? transform_texture(n.interior_texture, parents) : inherited_itex;
     const ObjectNode* interior = n.interior ? &n : inherited_interior;
     Shape s;
     s.geom = *n.geom;
     s.world_from_object = n.transform;
     s.inverse = n.inverse;
     s.flags = n.flags;
-    s.material = material_for(tex, interior);
+    s.material = material_for(tex, itex, interior);
     Transform here = then(n.transform, parents);
     std::vector<int> kids;
     for (const auto& c : n.children) {
-      int id = emit(*c, tex, interior, here);
+      int id = emit(*c, tex, itex, interior, here);
       if (id != kNoShape) kids.push_back(id);
     }
     std::vector<int> clips, bounds;
     for (const auto& c : n.clipped_by) {
-      int id = emit(*c, tex, interior, here);
+      int id = emit(*c, tex, itex, interior, here);
       if (id != kNoShape) clips.push_back(id);
     }
     for (const auto& c : n.bounded_by) {
-      int id = emit(*c, tex, interior, here);
+      int id = emit(*c, tex, itex, interior, here);
       if (id != kNoShape) bounds.push_back(id);
     }
     if (auto* csg = std::get_if<Csg>(&s.geom)) csg->children = kids;
@@ -136,7 +150,7 @@ void Parser::build_scene() {
   Builder b{scene_, {}, {}};
   scene_.shapes.shapes.reserve(roots_.size());
   for (size_t i = 0; i < roots_.size(); i++) {
-    int id = b.emit(*roots_[i], root_default_textures_[i], nullptr, Transform{});
+    int id = b.emit(*roots_[i], root_default_textures_[i], nullptr, nullptr, Transform{});
     if (id != kNoShape) scene_.shapes.roots.push_back(id);
     // Free each tree once emitted, so the parse tree and the scene are not both at full size.
     roots_[i].reset();

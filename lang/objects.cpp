@@ -308,7 +308,11 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
   for (;;) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
-    if (is_text(k, "}")) return;
+    if (is_text(k, "}")) {
+      if (node.interior_texture && !node.texture)
+        p.fail(k.tok, "an 'interior_texture' needs a texture on the object too (POV-Ray: interior texture requires an exterior texture)");
+      return;
+    }
     if (k.tok.kind == TokenKind::keyword) {
       if (csg && p.is_object_keyword(w)) {
         ObjectPtr child = p.parse_object(k);
@@ -416,13 +420,28 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         p.skip_block(k);
         continue;
       }
-      if (w == "interior_texture") p.fail(k.tok, "'interior_texture' is not supported by solidray yet");
+      if (w == "interior_texture") {
+        auto t = p.parse_texture(k);
+        if (!node.interior_texture) {
+          node.interior_texture = t;
+        } else {
+          // Layered like `texture`: the new one on top.
+          if (node.interior_texture->patterned()) p.fail(k.tok, "cannot layer a texture over a patterned texture");
+          if (t->patterned()) p.fail(k.tok, "cannot layer a patterned texture over another texture");
+          auto tex = std::make_shared<TextureValue>(*t);
+          for (const Texture& layer : node.interior_texture->layers) tex->layers.push_back(layer);
+          if (node.interior_texture->unsupported && !tex->unsupported) tex->unsupported = node.interior_texture->unsupported;
+          node.interior_texture = tex;
+        }
+        continue;
+      }
       p.unget(k);
       Transform t;
       if (p.parse_transform_item(&t)) {
         // Transforms move the object and the texture written before them.
         node.transform = then(node.transform, t);
         node.texture = transform_texture(node.texture, t);
+        node.interior_texture = transform_texture(node.interior_texture, t);
         continue;
       }
       p.next();
@@ -564,6 +583,7 @@ void Parser::check_supported(const ObjectNode& obj, const PToken& at, bool direc
   };
   if (obj.unsupported) report(*obj.unsupported);
   if (obj.texture && obj.texture->unsupported) report(*obj.texture->unsupported);
+  if (obj.interior_texture && obj.interior_texture->unsupported) report(*obj.interior_texture->unsupported);
   for (const auto& c : obj.children) check_supported(*c, at, direct);
   for (const auto& c : obj.clipped_by) check_supported(*c, at, direct);
   for (const auto& c : obj.bounded_by) check_supported(*c, at, direct);

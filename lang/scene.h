@@ -69,6 +69,8 @@ struct Material {
   PatternDesc pattern;                     // patterned texture: the pattern choosing the entries
   std::vector<TextureMapEntry> texture_map;  // non-empty: a patterned texture
   Interior interior;                       // unused for the textures in SceneDesc::texture_pool
+  int interior_texture = kNoTexture;       // texture_pool index used where a ray meets the surface
+                                           // from inside (interior_texture { }); kNoTexture: none
 };
 
 enum class CameraKind {

@@ -81,6 +81,7 @@ struct ObjectNode {
   bool inverse = false;
   uint32_t flags = 0;
   std::shared_ptr<const TextureValue> texture;  // null: inherit from the parent or the default
+  std::shared_ptr<const TextureValue> interior_texture;  // seen from inside; null: inherit or none
   std::optional<Interior> interior;
   std::vector<ObjectPtr> clipped_by;
   std::vector<ObjectPtr> bounded_by;

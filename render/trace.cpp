@@ -217,7 +217,8 @@ class Tracer {
       if (!hit) return color;
       const int material = scene_.geometry.set.shapes[hit->shape].material;
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
-      color *= shadow_filter_of(desc_.materials[material], hit->point, 0);
+      const bool from_inside = glm::dot(hit->shading_normal, ray.dir) > 0.0;
+      color *= shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0);
       int* found = std::find(inside, inside + inside_count, material);
       if (found != inside + inside_count) {
         // Leaving the interior: the light faded over the distance it travelled inside.
@@ -414,12 +415,22 @@ class Tracer {
     static const Material kDefaultMaterial;
     const Material& material = material_index >= 0 ? desc_.materials[material_index] : kDefaultMaterial;
     Vec3 n = hit.shading_normal;  // POV-Ray shades smooth triangles with their interpolated normal
-    if (glm::dot(n, ray.dir) > 0.0) n = -n;  // POV-Ray always shades the side facing the ray
+    // POV-Ray always shades the side facing the ray; meeting the surface from inside selects the
+    // interior_texture, when there is one.
+    const bool from_inside = glm::dot(n, ray.dir) > 0.0;
+    if (from_inside) n = -n;
     // Is the ray that arrived here travelling inside this object's interior?
     const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
                             ctx_.interiors.end();
     Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, {}, 0};
-    return texture_colour(material, hit.point, s, 0);
+    return texture_colour(surface_texture(material, from_inside), hit.point, s, 0);
+  }
+
+  // The texture seen from outside, or from inside when the material has an interior_texture.
+  const Material& surface_texture(const Material& material, bool from_inside) const {
+    const int i = material.interior_texture;
+    if (from_inside && i >= 0 && i < int(desc_.texture_pool.size())) return desc_.texture_pool[i];
+    return material;
   }
 
   // POV's ComputeOneTextureColour: a plain texture is lit layer by layer; a patterned one shades
@@ -675,6 +686,10 @@ std::vector<int> containing_interiors(const SceneGeometry& geo, const Vec3& p) {
 
 // True when any layer of the texture, or of any texture its map can pick, has filter or transmit.
 bool material_has_filter(const Material& m, const SceneDesc& desc, int depth) {
+  const int inside = m.interior_texture;
+  if (inside >= 0 && inside < int(desc.texture_pool.size()) && depth < kMaxTextureNesting &&
+      material_has_filter(desc.texture_pool[inside], desc, depth + 1))
+    return true;
   for (const Texture& layer : m.layers)
     if (m.texture_map.empty() && pigment_has_filter(layer.pigment, desc.pigment_pool)) return true;
   for (const TextureMapEntry& e : m.texture_map)

@@ -204,3 +204,12 @@ TEST_CASE("patterns: tiles is a checker of (layered) textures, the first tile at
   CHECK(s.texture_pool[m.texture_map[1].texture].layers[0].pigment.color.rgb == Vec3(1.0));
   CHECK(s.texture_pool[m.texture_map[0].texture].layers.size() == 2);
 }
+
+TEST_CASE("patterns: interior_texture goes to the texture pool and needs an exterior texture", "[lang]") {
+  const SceneDesc s = parse_sphere("texture { pigment { color rgb 1 } } interior_texture { pigment { color rgb <1,0,0> } }");
+  const Material& m = s.materials[s.shapes.shapes[0].material];
+  REQUIRE(m.interior_texture >= 0);
+  CHECK(s.texture_pool[m.interior_texture].layers[0].pigment.color.rgb == Vec3(1, 0, 0));
+  ParseResult r = parse_scene_text("sphere { 0, 1 interior_texture { pigment { color rgb 1 } } }", "p.scene", ParseOptions{});
+  CHECK_THAT(r.diagnostics, Catch::Contains("exterior texture"));
+}
