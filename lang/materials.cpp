@@ -195,7 +195,21 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
         warn(k.tok, "'crand' is ignored by solidray");
         continue;
       }
-      if (w == "irid" || w == "subsurface") fail(k.tok, "'" + std::string(w) + "' is not supported by solidray yet");
+      if (w == "irid") {
+        // irid { amount { thickness F | turbulence V } }
+        expect_open(k);
+        f.irid = parse_float();
+        for (;;) {
+          PToken r = next();
+          if (is_text(r, "}")) break;
+          if (is_text(r, "thickness")) { f.irid_thickness = parse_float(); continue; }
+          if (is_text(r, "turbulence")) { f.irid_turbulence = parse_vector().x; continue; }
+          if (r.tok.kind == TokenKind::end_of_file) fail_unclosed(k, r);
+          fail(r.tok, "unexpected " + describe(r.tok) + " in 'irid { }'; expected thickness, turbulence or '}'");
+        }
+        continue;
+      }
+      if (w == "subsurface") fail(k.tok, "'" + std::string(w) + "' is not supported by solidray yet");
       if (w == "refraction" || w == "ior" || w == "caustics" || w == "fade_distance" || w == "fade_power") {
         parse_float();
         warn(k.tok, "'" + std::string(w) + "' in 'finish' is obsolete and ignored; put it in 'interior'");
@@ -206,7 +220,7 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
       fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {
         "ambient", "emission", "diffuse", "brilliance", "phong", "phong_size", "specular", "roughness",
-        "metallic", "reflection", "reflection_exponent", "conserve_energy", "crand", "fresnel"};
+        "metallic", "reflection", "reflection_exponent", "conserve_energy", "crand", "fresnel", "irid"};
     std::string guess = closest_match(w, kItems);
     fail(k.tok, "unexpected " + describe(k.tok) + " in 'finish'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
   }

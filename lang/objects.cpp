@@ -624,7 +624,11 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
       p.warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
       continue;
     }
-    if (w == "irid_wavelength") { p.parse_color(); p.warn(k.tok, "'irid_wavelength' is ignored by solidray"); continue; }
+    if (w == "irid_wavelength") {
+      const VecValue c = p.parse_color();
+      g.irid_wavelength = {c.c[0], c.c[1], c.c[2]};
+      continue;
+    }
     if (w == "charset") { p.next(); continue; }
     if (w == "hf_gray_16") { p.parse_bool_optional(); continue; }
     if (w == "radiosity" || w == "photons" || w == "subsurface" || w == "mm_per_unit")

@@ -33,6 +33,11 @@ struct Finish {
   double reflection_metallic = 0.0;
   bool fresnel = false;
   bool conserve_energy = false;
+  // irid { amount [thickness F] [turbulence F] }: thin-film interference tinting direct light
+  // and reflections (POV-Ray's ComputeIridColour).
+  double irid = 0.0;
+  double irid_thickness = 0.0;
+  double irid_turbulence = 0.0;
 };
 
 // interior { ... }: index of refraction and fading inside the object.
@@ -144,6 +149,7 @@ struct GlobalSettings {
   Vec3 ambient_light{1.0};
   int noise_generator = 2;   // for every pattern that does not name its own
   int number_of_waves = 10;  // waves and ripples
+  Vec3 irid_wavelength{0.70, 0.52, 0.48};  // POV-Ray 3.7's default (scene.cpp)
 };
 
 // sky_sphere { pigment ... [emission C] transforms }: pigments on the unit sphere of directions,

@@ -1,5 +1,6 @@
 #include "render/trace.h"
 
+#include "render/noise.h"
 #include "render/pattern.h"
 
 #include <algorithm>
@@ -380,6 +381,7 @@ class Tracer {
     Vec3 normal{0.0};  // the layer's (possibly perturbed) normal
     double weight = 0.0;
     double exponent = 1.0;
+    const Finish* finish = nullptr;  // for irid
   };
 
   // POV's ComputeReflection: the mirror direction about the layer normal; where a perturbed
@@ -486,6 +488,7 @@ class Tracer {
       refl.normal = ln;
       refl.weight = weight * transparency;
       refl.exponent = f.reflection_exponent;
+      refl.finish = &f;
       refl.reflectivity = reflectivity(f, cos_incidence, material_index, refl.weight);
       if (f.reflection_metallic > 0.0) refl.reflectivity *= metallic_tint(f.reflection_metallic, cos_incidence, c.rgb);
 
@@ -519,8 +522,9 @@ class Tracer {
         if (max_component(glm::abs(refl.reflectivity)) <= 0.0) continue;
         ctx_.stats.reflected_rays++;
         double depth;
-        Vec3 reflected =
-            trace(Ray{p, reflect_dir(d, refl.normal, n)}, RayKind::reflected, level + 1, refl.weight, depth);
+        const Vec3 dir = reflect_dir(d, refl.normal, n);
+        Vec3 reflected = trace(Ray{p, dir}, RayKind::reflected, level + 1, refl.weight, depth);
+        if (refl.finish->irid > 0.0) reflected *= irid_colour(*refl.finish, dir, d, refl.normal, p);
         if (refl.exponent != 1.0) reflected = glm::pow(glm::max(reflected, Vec3(0.0)), Vec3(1.0 / refl.exponent));
         result += refl.reflectivity * reflected;
       }
@@ -541,26 +545,48 @@ class Tracer {
         ls.color = shadow_filter(p, ls, light, li);
         if (max_component(glm::abs(ls.color)) <= kEpsilon) continue;
       }
+      Vec3 here(0.0);  // this light's diffuse and highlights
       if (f.diffuse > 0.0) {
         const double intensity = f.brilliance == 1.0 ? n_dot_l : std::pow(n_dot_l, f.brilliance);
-        sum += f.diffuse * intensity * opacity * c.rgb * ls.color;
+        here += f.diffuse * intensity * opacity * c.rgb * ls.color;
       }
-      if (light.shadowless) continue;  // fill lights give no highlights
-      if (f.phong > 0.0) {
-        const Vec3 r = d - 2.0 * glm::dot(d, n) * n;
-        const double cos_r = glm::dot(r, ls.dir);
-        if (cos_r > 0.0 && (f.phong_size < 60.0 || cos_r > 0.0008))
-          sum += f.phong * std::pow(cos_r, f.phong_size) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
+      if (!light.shadowless) {  // fill lights give no highlights
+        if (f.phong > 0.0) {
+          const Vec3 r = d - 2.0 * glm::dot(d, n) * n;
+          const double cos_r = glm::dot(r, ls.dir);
+          if (cos_r > 0.0 && (f.phong_size < 60.0 || cos_r > 0.0008))
+            here += f.phong * std::pow(cos_r, f.phong_size) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
+        }
+        if (f.specular > 0.0) {
+          const Vec3 h = (ls.dir - d) * 0.5;
+          const double length = glm::length(h);
+          const double cos_h = length > 0.0 ? glm::dot(h, n) / length : 0.0;
+          if (cos_h > 0.0)
+            here += f.specular * std::pow(cos_h, 1.0 / f.roughness) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
+        }
       }
-      if (f.specular > 0.0) {
-        const Vec3 h = (ls.dir - d) * 0.5;
-        const double length = glm::length(h);
-        const double cos_h = length > 0.0 ? glm::dot(h, n) / length : 0.0;
-        if (cos_h > 0.0)
-          sum += f.specular * std::pow(cos_h, 1.0 / f.roughness) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
-      }
+      if (f.irid > 0.0) here *= irid_colour(f, ls.dir, d, n, p);
+      sum += here;
     }
     return sum;
+  }
+
+  // POV-Ray's ComputeIridColour: thin-film interference, a per-channel factor
+  // 1 + irid·cos(2π·thickness·(|N·L| + |N·E|) / wavelength), the thickness varied by turbulence.
+  Vec3 irid_colour(const Finish& f, const Vec3& to_light, const Vec3& eye, const Vec3& n, const Vec3& p) const {
+    double thickness = f.irid_thickness;
+    if (f.irid_turbulence != 0.0) {
+      Turbulence t;
+      t.omega = 0.5;
+      t.lambda = 2.0;
+      t.octaves = 5;
+      const double noise = 2.0 * turbulence(p, t, desc_.settings.noise_generator) - 1.0;
+      thickness *= 1.0 + noise * f.irid_turbulence;
+    }
+    const Vec3& wl = desc_.settings.irid_wavelength;
+    const double interference = 2.0 * kPi * thickness * (std::abs(glm::dot(n, to_light)) + std::abs(glm::dot(n, eye)));
+    return Vec3(1.0 + f.irid * std::cos(interference / wl.x), 1.0 + f.irid * std::cos(interference / wl.y),
+                1.0 + f.irid * std::cos(interference / wl.z));
   }
 
   // POV's ComputeReflectivity: min at normal incidence, max at grazing (or Fresnel's weights);

@@ -213,3 +213,17 @@ TEST_CASE("patterns: interior_texture goes to the texture pool and needs an exte
   ParseResult r = parse_scene_text("sphere { 0, 1 interior_texture { pigment { color rgb 1 } } }", "p.scene", ParseOptions{});
   CHECK_THAT(r.diagnostics, Catch::Contains("exterior texture"));
 }
+
+TEST_CASE("patterns: finish irid { amount thickness turbulence } and irid_wavelength", "[lang]") {
+  ParseResult r = parse_scene_text(
+      "global_settings { irid_wavelength <0.25, 0.18, 0.14> } "
+      "sphere { 0, 1 finish { irid { 0.4 thickness 0.5 turbulence 0.3 } } }", "p.scene", ParseOptions{});
+  INFO(r.diagnostics);
+  REQUIRE(r.scene);
+  const Finish& f = r.scene->materials[r.scene->shapes.shapes[0].material].layers[0].finish;
+  CHECK(f.irid == 0.4);
+  CHECK(f.irid_thickness == 0.5);
+  CHECK(f.irid_turbulence == Approx(0.3));
+  CHECK(r.scene->settings.irid_wavelength == Vec3(0.25, 0.18, 0.14));
+  CHECK(SceneDesc{}.settings.irid_wavelength == Vec3(0.70, 0.52, 0.48));
+}
