@@ -14,6 +14,7 @@ struct SceneBuilder {
   // alive here because the parse trees are freed while building (a freed address could be reused).
   struct Key {
     const TextureValue* tex;
+    const TextureValue* interior_tex;
     bool has_interior;
     double ior, fade_distance, fade_power;
     Vec3 fade_color;
@@ -21,7 +22,7 @@ struct SceneBuilder {
   };
   struct KeyHash {
     size_t operator()(const Key& k) const {
-      size_t h = std::hash<const void*>{}(k.tex);
+      size_t h = std::hash<const void*>{}(k.tex) ^ std::hash<const void*>{}(k.interior_tex) * 31u;
       for (double d : {k.ior, k.fade_distance, k.fade_power, k.fade_color.x, k.fade_color.y, k.fade_color.z})
         h = h * 1000003u ^ std::hash<double>{}(d);
       return h ^ static_cast<size_t>(k.has_interior);
@@ -30,23 +31,36 @@ struct SceneBuilder {
   std::unordered_map<Key, int, KeyHash> material_ids;
   std::vector<std::shared_ptr<const TextureValue>> keep_alive;
 
-  // The Material index for a texture and the interior that applies (null: the default interior).
-  int material_for(const std::shared_ptr<const TextureValue>& tex, const ObjectNode* interior_owner) {
+  // The Material index for a texture, the interior texture (may be null) and the interior that
+  // applies (null: the default interior).
+  int material_for(const std::shared_ptr<const TextureValue>& tex, const std::shared_ptr<const TextureValue>& itex,
+                   const ObjectNode* interior_owner) {
     // Fast path: most objects use the default interior; the texture remembers its Material.
-    if (!interior_owner) {
+    if (!interior_owner && !itex) {
       if (tex->material.index < 0) {
-        scene.materials.push_back(Material{tex->layers, Interior{}});
+        scene.materials.push_back(Material{tex->layers, tex->pattern, tex->texture_map, Interior{}});
         tex->material.index = static_cast<int>(scene.materials.size()) - 1;
       }
       return tex->material.index;
     }
     Interior in = interior_owner ? *interior_owner->interior : Interior{};
-    Key key{tex.get(), interior_owner != nullptr, in.ior, in.fade_distance, in.fade_power, in.fade_color};
+    Key key{tex.get(), itex.get(), interior_owner != nullptr, in.ior, in.fade_distance, in.fade_power, in.fade_color};
     auto it = material_ids.find(key);
     if (it != material_ids.end()) return it->second;
     Material m;
     m.layers = tex->layers;
+    m.pattern = tex->pattern;
+    m.texture_map = tex->texture_map;
     m.interior = in;
+    if (itex) {
+      Material inside;
+      inside.layers = itex->layers;
+      inside.pattern = itex->pattern;
+      inside.texture_map = itex->texture_map;
+      scene.texture_pool.push_back(std::move(inside));
+      m.interior_texture = static_cast<int>(scene.texture_pool.size()) - 1;
+      keep_alive.push_back(itex);
+    }
     scene.materials.push_back(std::move(m));
     int id = static_cast<int>(scene.materials.size()) - 1;
     material_ids.emplace(key, id);
@@ -58,37 +72,39 @@ struct SceneBuilder {
   // looks_like object.
   // `world` is the composed transform of the parents (lights need it; shapes keep their own).
   int emit(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
-           const ObjectNode* inherited_interior, const Transform& parents) {
+           const std::shared_ptr<const TextureValue>& inherited_itex, const ObjectNode* inherited_interior,
+           const Transform& parents) {
     if (n.light) {
       LightDesc l = *n.light;
       l.position = apply_point(parents.m, l.position);
       l.point_at = apply_point(parents.m, l.point_at);
       scene.lights.push_back(l);
       if (n.children.empty()) return kNoShape;
-      return emit(*n.children[0], inherited_tex, inherited_interior, parents);
+      return emit(*n.children[0], inherited_tex, inherited_itex, inherited_interior, parents);
     }
     // A node's own texture lives in its parent's space: the parents' transforms move it to the
     // world; an inherited texture is already there.
     const auto tex = n.texture ? transform_texture(n.texture, parents) : inherited_tex;
+    const auto itex = n.interior_texture ? transform_texture(n.interior_texture, parents) : inherited_itex;
     const ObjectNode* interior = n.interior ? &n : inherited_interior;
     Shape s;
     s.geom = *n.geom;
     s.inverse = n.inverse;
     s.flags = n.flags;
-    s.material = material_for(tex, interior);
+    s.material = material_for(tex, itex, interior);
     Transform here = then(n.transform, parents);
     std::vector<int> kids;
     for (const auto& c : n.children) {
-      int id = emit(*c, tex, interior, here);
+      int id = emit(*c, tex, itex, interior, here);
       if (id != kNoShape) kids.push_back(id);
     }
     std::vector<int> clips, bounds;
     for (const auto& c : n.clipped_by) {
-      int id = emit(*c, tex, interior, here);
+      int id = emit(*c, tex, itex, interior, here);
       if (id != kNoShape) clips.push_back(id);
     }
     for (const auto& c : n.bounded_by) {
-      int id = emit(*c, tex, interior, here);
+      int id = emit(*c, tex, itex, interior, here);
       if (id != kNoShape) bounds.push_back(id);
     }
     if (auto* csg = std::get_if<Csg>(&s.geom)) csg->children = kids;
@@ -113,7 +129,8 @@ void set_globals(PatternDesc& p, const GlobalSettings& g) {
 void apply_global_pattern_settings(SceneDesc& scene) {
   const GlobalSettings& g = scene.settings;
   if (g.noise_generator == 2 && g.number_of_waves == 10) return;  // the defaults everywhere already
-  for (Material& m : scene.materials)
+  auto set_material = [&](Material& m) {
+    set_globals(m.pattern, g);
     for (Texture& layer : m.layers) {
       set_globals(layer.pigment.pattern, g);
       if (layer.normal) {
@@ -122,6 +139,9 @@ void apply_global_pattern_settings(SceneDesc& scene) {
         layer.normal = normal;
       }
     }
+  };
+  for (Material& m : scene.materials) set_material(m);
+  for (Material& m : scene.texture_pool) set_material(m);
   for (PigmentDesc& p : scene.pigment_pool) set_globals(p.pattern, g);
   for (NormalDesc& n : scene.normal_pool) set_globals(n.pattern, g);
   if (scene.sky_sphere)
@@ -132,7 +152,7 @@ void apply_global_pattern_settings(SceneDesc& scene) {
 
 void Parser::emit_root(const ObjectNode& obj) {
   if (!builder_) builder_ = std::make_shared<SceneBuilder>(SceneBuilder{scene_, {}, {}});
-  const int id = builder_->emit(obj, default_texture_, nullptr, Transform{});
+  const int id = builder_->emit(obj, default_texture_, nullptr, nullptr, Transform{});
   if (id != kNoShape) scene_.shapes.roots.push_back(id);
 }
 

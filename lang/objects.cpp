@@ -269,10 +269,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         continue;
       }
       if (w == "adaptive") { l.adaptive = std::max(0, int(p.parse_float())); continue; }
-      if (w == "jitter") {
-        p.warn(k.tok, "area light 'jitter' is ignored by solidray (samples stay on the grid, so renders repeat exactly)");
-        continue;
-      }
+      if (w == "jitter") { l.jitter = true; continue; }
       if (w == "circular") { l.circular = true; continue; }
       if (w == "orient") { l.orient = true; continue; }
       if (w == "area_illumination") {
@@ -336,13 +333,19 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
   for (;;) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
-    if (is_text(k, "}")) return;
+    if (is_text(k, "}")) {
+      if (node.interior_texture && !node.texture)
+        p.fail(k.tok, "an 'interior_texture' needs a texture on the object too (POV-Ray: interior texture requires an exterior texture)");
+      return;
+    }
     if (k.tok.kind == TokenKind::keyword) {
       if (csg && p.is_object_keyword(w)) {
         ObjectPtr child = p.parse_object(k);
         node.children.push_back(child);
         continue;
       }
+      if ((w == "pigment" || w == "finish" || w == "normal") && node.texture && node.texture->patterned())
+        p.fail(k.tok, "'" + std::string(w) + "' after a patterned texture would layer over it, which POV-Ray does not allow");
       if (w == "pigment") {
         auto tex = own_texture();
         auto pg = p.parse_pigment(k, &tex->layers.front().pigment);
@@ -356,8 +359,8 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         continue;
       }
       if (w == "normal") {
-        NormalValue n = p.parse_normal(k);
         auto tex = p.texture_copy(node);
+        NormalValue n = p.parse_normal(k, tex->layers.front().normal.get());
         if (n.unsupported) tex->unsupported = n.unsupported;
         tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
         node.texture = tex;
@@ -368,6 +371,9 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         if (!node.texture) {
           node.texture = t;
         } else {
+          // POV-Ray's Link_Textures: a patterned texture is never part of a layered one.
+          if (node.texture->patterned()) p.fail(k.tok, "cannot layer a texture over a patterned texture");
+          if (t->patterned()) p.fail(k.tok, "cannot layer a patterned texture over another texture");
           // A second texture is layered on top of the first.
           auto tex = std::make_shared<TextureValue>(*t);
           for (const Texture& layer : node.texture->layers) tex->layers.push_back(layer);
@@ -439,13 +445,28 @@ static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword
         p.skip_block(k);
         continue;
       }
-      if (w == "interior_texture") p.fail(k.tok, "'interior_texture' is not supported by solidray yet");
+      if (w == "interior_texture") {
+        auto t = p.parse_texture(k);
+        if (!node.interior_texture) {
+          node.interior_texture = t;
+        } else {
+          // Layered like `texture`: the new one on top.
+          if (node.interior_texture->patterned()) p.fail(k.tok, "cannot layer a texture over a patterned texture");
+          if (t->patterned()) p.fail(k.tok, "cannot layer a patterned texture over another texture");
+          auto tex = std::make_shared<TextureValue>(*t);
+          for (const Texture& layer : node.interior_texture->layers) tex->layers.push_back(layer);
+          if (node.interior_texture->unsupported && !tex->unsupported) tex->unsupported = node.interior_texture->unsupported;
+          node.interior_texture = tex;
+        }
+        continue;
+      }
       p.unget(k);
       Transform t;
       if (p.parse_transform_item(&t)) {
         // Transforms move the object and the texture written before them.
         node.transform = then(node.transform, t);
         node.texture = transform_texture(node.texture, t);
+        node.interior_texture = transform_texture(node.interior_texture, t);
         continue;
       }
       p.next();
@@ -592,6 +613,7 @@ void Parser::check_supported(const ObjectNode& obj, const PToken& at, bool direc
   };
   if (obj.unsupported) report(*obj.unsupported);
   if (obj.texture && obj.texture->unsupported) report(*obj.texture->unsupported);
+  if (obj.interior_texture && obj.interior_texture->unsupported) report(*obj.interior_texture->unsupported);
   for (const auto& c : obj.children) check_supported(*c, at, direct);
   for (const auto& c : obj.clipped_by) check_supported(*c, at, direct);
   for (const auto& c : obj.bounded_by) check_supported(*c, at, direct);
@@ -631,7 +653,11 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
       p.warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
       continue;
     }
-    if (w == "irid_wavelength") { p.parse_color(); p.warn(k.tok, "'irid_wavelength' is ignored by solidray"); continue; }
+    if (w == "irid_wavelength") {
+      const VecValue c = p.parse_color();
+      g.irid_wavelength = {c.c[0], c.c[1], c.c[2]};
+      continue;
+    }
     if (w == "charset") { p.next(); continue; }
     if (w == "hf_gray_16") { p.parse_bool_optional(); continue; }
     if (w == "radiosity" || w == "photons" || w == "subsurface" || w == "mm_per_unit")

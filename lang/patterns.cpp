@@ -3,6 +3,7 @@
 #include "lang/patterns.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 namespace solidray {
 
@@ -205,6 +206,15 @@ void parse_pattern_start(Parser& p, const PToken& keyword, PatternDesc& pat, std
 
 int pattern_list_size(PatternKind kind) { return list_size(kind); }
 
+void keep_pattern_frame(PatternDesc& pattern, const PatternDesc& old) {
+  pattern.transform = old.transform;
+  pattern.warps = old.warps;
+  if (old.has_turbulence) {
+    pattern.has_turbulence = true;
+    pattern.turbulence = old.turbulence;
+  }
+}
+
 bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::vector<ColorMapEntry>* map) {
   const std::string_view w = k.tok.text;
   if (k.tok.kind != TokenKind::keyword) {
@@ -264,7 +274,13 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::v
 
 std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
                                                       const Transform& t) {
-  if (!texture) return texture;
+  if (!texture || is_identity(t)) return texture;
+  if (texture->patterned()) {
+    // Only the texture's own pattern moves: its entries are evaluated in its pattern space.
+    auto moved = std::make_shared<TextureValue>(*texture);
+    add_transform(moved->pattern, t);
+    return moved;
+  }
   const bool patterned = std::any_of(texture->layers.begin(), texture->layers.end(), [](const Texture& l) {
     return l.pigment.pattern.kind != PatternKind::solid || l.normal;
   });
@@ -327,8 +343,22 @@ std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {
 namespace {
 
 // Reads `[` value [,] then the body with `read(bracket)`, which consumes up to and including ']'.
+// A map entry's value. POV-Ray's Parse_Float reads no comparison at the top level, so in
+// `[0 <0, 1>]` (a slope map) the '<' starts the vector: a plain number before '<' is the value.
+double entry_value(Parser& p) {
+  const PToken first = p.peek();
+  if (first.tok.kind == TokenKind::number) {
+    PToken number = p.next();
+    if (is_text(p.peek(), "<")) return std::strtod(std::string(number.tok.text).c_str(), nullptr);
+    p.unget(number);
+  }
+  return p.parse_float();
+}
+
+// With `average` the entry value is a weight that may be left out (POV's Allow_Float(1.0)).
 template <class Entry, class Read>
-std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char* what, Read read) {
+std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char* what, Read read,
+                                   PatternKind kind = PatternKind::solid) {
   p.expect_open(keyword);
   std::vector<Entry> map;
   for (;;) {
@@ -338,7 +368,11 @@ std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char*
     if (!is_text(k, "["))
       p.fail(k.tok, std::string("expected '[' to start a ") + what + " entry, found " + p.describe(k.tok));
     Entry e;
-    e.value = p.parse_float();
+    const PToken& first = p.peek();
+    const bool has_value = kind != PatternKind::average || first.tok.kind == TokenKind::number ||
+                           is_text(first, "-") || is_text(first, "+") || is_text(first, "(") ||
+                           (first.sym && std::holds_alternative<double>(first.sym->data));
+    e.value = has_value ? entry_value(p) : 1.0;
     p.accept_symbol(",");
     read(k, e);
     map.push_back(e);
@@ -372,16 +406,91 @@ int pool_normal(Parser& p, const PToken& opener) {
 
 }  // namespace
 
-std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword) {
-  return parse_blend_map<PigmentMapEntry>(p, keyword, "pigment map", [&](const PToken& bracket, PigmentMapEntry& e) {
-    e.pigment = pool_pigment(p, bracket);
-  });
+namespace {
+
+// A texture read by the texture rule, added to the pool; unsupported features stop the parse.
+int pool_texture(Parser& p, const std::shared_ptr<const TextureValue>& tex, const PToken& opener) {
+  if (tex->unsupported)
+    p.fail(opener.tok, describe_unsupported(*tex->unsupported) + " (" + p.where(tex->unsupported->loc) +
+                           ") is not supported by solidray yet");
+  Material m;
+  m.layers = tex->layers;
+  m.pattern = tex->pattern;
+  m.texture_map = tex->texture_map;
+  p.scene().texture_pool.push_back(std::move(m));
+  return static_cast<int>(p.scene().texture_pool.size()) - 1;
 }
 
-std::vector<NormalMapEntry> parse_normal_map(Parser& p, const PToken& keyword) {
+}  // namespace
+
+std::vector<TextureMapEntry> parse_texture_map(Parser& p, const PToken& keyword, PatternKind kind) {
+  return parse_blend_map<TextureMapEntry>(p, keyword, "texture map", [&](const PToken& bracket, TextureMapEntry& e) {
+    e.texture = pool_texture(p, p.parse_texture(bracket), bracket);
+  }, kind);
+}
+
+void parse_texture_list(Parser& p, const PToken& keyword, TextureValue& tex) {
+  const int count = list_size(tex.pattern.kind);
+  if (count == 0) return;
+  for (int i = 0; i < count; i++) {
+    if (i > 0) p.accept_symbol(",");
+    if (!is_text(p.peek(), "texture")) {
+      // Missing entries are the default texture.
+      tex.texture_map.push_back({double(i), pool_texture(p, p.default_texture(), keyword)});
+      continue;
+    }
+    const PToken k = p.next();
+    tex.texture_map.push_back({double(i), pool_texture(p, p.parse_texture(k), k)});
+  }
+}
+
+void parse_tiles(Parser& p, const PToken& keyword, TextureValue& tex) {
+  p.expect_open(keyword);
+  tex.pattern = make_pattern(PatternKind::checker);
+  // The first tile is checker entry 1 and tile2 entry 0 (POV-Ray keeps the old tiles order).
+  std::shared_ptr<const TextureValue> tiles[2];
+  int tile = 1;
+  for (;;) {
+    const PToken k = p.next();
+    if (is_text(k, "}")) break;
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    if (is_text(k, "tile2") && tile == 1) {
+      tile = 0;
+      continue;
+    }
+    if (!is_text(k, "texture"))
+      p.fail(k.tok, "expected 'texture' or 'tile2' in 'tiles', found " + p.describe(k.tok));
+    auto t = p.parse_texture(k);
+    if (t->patterned()) p.fail(k.tok, "cannot layer a patterned texture in 'tiles'");
+    if (tiles[tile]) {
+      // Further textures of a tile are layered on top, as on an object.
+      auto layered = std::make_shared<TextureValue>(*t);
+      for (const Texture& layer : tiles[tile]->layers) layered->layers.push_back(layer);
+      t = layered;
+    }
+    tiles[tile] = t;
+  }
+  if (!tiles[1]) p.fail(keyword.tok, "the first texture is missing from 'tiles'");
+  for (int i = 0; i < 2; i++)
+    tex.texture_map.push_back({double(i), pool_texture(p, tiles[i] ? tiles[i] : p.default_texture(), keyword)});
+}
+
+std::string_view pattern_name(PatternKind kind) {
+  for (const PatternName& n : kPatternNames)
+    if (n.kind == kind) return n.name;
+  return "solid";
+}
+
+std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword, PatternKind kind) {
+  return parse_blend_map<PigmentMapEntry>(p, keyword, "pigment map", [&](const PToken& bracket, PigmentMapEntry& e) {
+    e.pigment = pool_pigment(p, bracket);
+  }, kind);
+}
+
+std::vector<NormalMapEntry> parse_normal_map(Parser& p, const PToken& keyword, PatternKind kind) {
   return parse_blend_map<NormalMapEntry>(p, keyword, "normal map", [&](const PToken& bracket, NormalMapEntry& e) {
     e.normal = pool_normal(p, bracket);
-  });
+  }, kind);
 }
 
 std::vector<SlopeMapEntry> parse_slope_map(Parser& p, const PToken& keyword) {

@@ -33,6 +33,11 @@ struct Finish {
   double reflection_metallic = 0.0;
   bool fresnel = false;
   bool conserve_energy = false;
+  // irid { amount [thickness F] [turbulence F] }: thin-film interference tinting direct light
+  // and reflections (POV-Ray's ComputeIridColour).
+  double irid = 0.0;
+  double irid_thickness = 0.0;
+  double irid_turbulence = 0.0;
 };
 
 // interior { ... }: index of refraction and fading inside the object.
@@ -50,10 +55,27 @@ struct Texture {
   std::shared_ptr<const NormalDesc> normal;  // a normal { } perturbing the shading normal, or null
 };
 
+// Index value meaning "no texture".
+constexpr int kNoTexture = -1;
+
+// One `texture_map` entry (or one texture of a `checker texture{A} texture{B}` list): at pattern
+// value `value`, the texture `SceneDesc::texture_pool[texture]`.
+struct TextureMapEntry {
+  double value = 0.0;
+  int texture = kNoTexture;
+};
+
 // What an object's surface and inside look like: layered textures (first = top) and an interior.
+// A patterned texture (`texture { gradient x texture_map { ... } }`) has a pattern and a map
+// instead of layers; POV-Ray shades each neighbouring entry in full (lights, reflection,
+// refraction) and mixes the two results by the pattern value. It cannot be layered.
 struct Material {
-  std::vector<Texture> layers{Texture{}};
-  Interior interior;
+  std::vector<Texture> layers{Texture{}};  // plain texture: used when texture_map is empty
+  PatternDesc pattern;                     // patterned texture: the pattern choosing the entries
+  std::vector<TextureMapEntry> texture_map;  // non-empty: a patterned texture
+  Interior interior;                       // unused for the textures in SceneDesc::texture_pool
+  int interior_texture = kNoTexture;       // texture_pool index used where a ray meets the surface
+                                           // from inside (interior_texture { }); kNoTexture: none
 };
 
 enum class CameraKind {
@@ -112,7 +134,7 @@ struct LightDesc {
   int area_size1 = 1;
   int area_size2 = 1;
   int adaptive = 100;  // POV-Ray's default: the full grid
-  bool jitter = false;
+  bool jitter = false;  // each grid sample moves by up to ±½ cell, by a hash of point and sample
   bool circular = false;
   bool orient = false;
   bool area_illumination = false;
@@ -127,6 +149,7 @@ struct GlobalSettings {
   Vec3 ambient_light{1.0};
   int noise_generator = 2;   // for every pattern that does not name its own
   int number_of_waves = 10;  // waves and ripples
+  Vec3 irid_wavelength{0.70, 0.52, 0.48};  // POV-Ray 3.7's default (scene.cpp)
 };
 
 // sky_sphere { pigment ... [emission C] transforms }: pigments on the unit sphere of directions,
@@ -156,6 +179,7 @@ struct SceneDesc {
   ShapeSet shapes;
   std::vector<PigmentDesc> pigment_pool;  // the pigments that pigment_map entries name
   std::vector<NormalDesc> normal_pool;    // the normals that normal_map entries name
+  std::vector<Material> texture_pool;     // the textures that texture_map entries name
   Color background{Vec3(0.0), 0.0, 1.0};
   std::optional<SkySphere> sky_sphere;
   std::vector<Fog> fogs;  // POV default rgbt <0,0,0,1>: black when composited

@@ -40,7 +40,6 @@ struct PigmentValue {
   std::optional<Unsupported> unsupported;
 };
 
-// texture { ... } (one or more layers, first = top).
 // The builder's cache on a texture: the Material made from it with the default interior. A copy
 // of a texture is a new texture (it may be changed), so copying gives an empty cache.
 struct MaterialCache {
@@ -50,8 +49,13 @@ struct MaterialCache {
   MaterialCache& operator=(const MaterialCache&) { return *this; }
 };
 
+// texture { ... }: one or more layers (first = top), or a patterned texture whose texture_map
+// entries index SceneDesc::texture_pool (then `layers` is unused).
 struct TextureValue {
   std::vector<Texture> layers{Texture{}};
+  PatternDesc pattern;                       // kind != solid for a patterned texture
+  std::vector<TextureMapEntry> texture_map;  // non-empty for a patterned texture
+  bool patterned() const { return !texture_map.empty(); }
   std::optional<Unsupported> unsupported;
   MaterialCache material;
 };
@@ -84,6 +88,7 @@ struct ObjectNode {
   bool inverse = false;
   uint32_t flags = 0;
   std::shared_ptr<const TextureValue> texture;  // null: inherit from the parent or the default
+  std::shared_ptr<const TextureValue> interior_texture;  // seen from inside; null: inherit or none
   std::optional<Interior> interior;
   std::vector<ObjectPtr> clipped_by;
   std::vector<ObjectPtr> bounded_by;

@@ -1,9 +1,11 @@
 #include "render/trace.h"
 
+#include "render/noise.h"
 #include "render/pattern.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace solidray {
 namespace {
@@ -114,6 +116,54 @@ LightSample sample_light(const LightDesc& light, const Vec3& p) {
   return s;
 }
 
+// A well-mixed 64-bit hash step (splitmix64's finaliser).
+uint64_t mix64(uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ULL;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebULL;
+  x ^= x >> 31;
+  return x;
+}
+
+// Area-light jitter in [-0.5, 0.5)² for grid sample (u, v) of light `light` seen from point p: a
+// pure function of its inputs, so threads and tiles cannot change it.
+glm::dvec2 area_jitter(const Vec3& p, int light, int u, int v) {
+  uint64_t h = 0x9e3779b97f4a7c15ULL;
+  for (double c : {p.x, p.y, p.z}) {
+    uint64_t bits;
+    std::memcpy(&bits, &c, sizeof bits);
+    h = mix64(h ^ bits);
+  }
+  h = mix64(h ^ (uint64_t(uint32_t(light)) << 40 ^ uint64_t(uint32_t(u)) << 20 ^ uint64_t(uint32_t(v))));
+  const double a = double(h >> 40) / double(1 << 24), b = double((h >> 16) & 0xffffff) / double(1 << 24);
+  return {a - 0.5, b - 0.5};
+}
+
+// How deep texture_map entries may nest (deeper entries shade black, guarding cyclic pools).
+constexpr int kMaxTextureNesting = 16;
+
+// A patterned texture's mix of its entries at pattern-space point tp (POV's
+// ComputeOneTextureColour and ComputeAverageTextureColours): `sub(i)` gives pool texture i's
+// colour; the two entries around the pattern value are mixed linearly, `average` weighs all.
+template <class Sub>
+Vec3 blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
+  if (tex.pattern.kind == PatternKind::average) {
+    Vec3 sum(0.0);
+    float total = 0.0f;  // POV sums the weights in single precision
+    for (const TextureMapEntry& e : tex.texture_map) {
+      const float w = static_cast<float>(e.value);
+      sum += double(w) * sub(e.texture);
+      total += w;
+    }
+    return total == 0.0f ? Vec3(0.0) : sum / double(total);
+  }
+  const MapSpan span = map_span(tex.texture_map, pattern_value_local(tex.pattern, tp));
+  const Vec3 cur = sub(tex.texture_map[span.cur].texture);
+  if (span.prev == span.cur) return cur;
+  return span.weight * cur + (1.0 - span.weight) * sub(tex.texture_map[span.prev].texture);
+}
+
 class Tracer {
  public:
   Tracer(const RenderScene& scene, TraceContext& ctx)
@@ -168,10 +218,8 @@ class Tracer {
       if (!hit) return color;
       const int material = scene_.geometry.shape_materials[hit->shape];
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
-      for (const Texture& layer : desc_.materials[material].layers) {
-        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, hit->point);
-        color *= c.rgb * c.filter + Vec3(c.transmit);
-      }
+      const bool from_inside = glm::dot(hit->shading_normal, ray.dir) > 0.0;
+      color *= shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0);
       int* found = std::find(inside, inside + inside_count, material);
       if (found != inside + inside_count) {
         // Leaving the interior: the light faded over the distance it travelled inside.
@@ -185,6 +233,25 @@ class Tracer {
       ray.origin = hit->point;
       remaining -= hit->t;
     }
+  }
+
+  // What a surface lets through of a shadow ray (POV's ComputeShadowTexture): the product of
+  // its layers' filter and transmit; a patterned texture mixes its entries' filters.
+  Vec3 shadow_filter_of(const Material& tex, const Vec3& ep, int depth) const {
+    if (tex.texture_map.empty()) {
+      Vec3 f(1.0);
+      for (const Texture& layer : tex.layers) {
+        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
+        f *= c.rgb * c.filter + Vec3(c.transmit);
+      }
+      return f;
+    }
+    const Vec3 tp = pattern_point(tex.pattern, ep);
+    auto sub = [&](int i) {
+      const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth < kMaxTextureNesting;
+      return ok ? shadow_filter_of(desc_.texture_pool[i], tp, depth + 1) : Vec3(1.0);
+    };
+    return blend_texture_map(tex, tp, sub);
   }
 
   // The light colour after shadows: one ray for a point light, POV's recursive corner
@@ -222,6 +289,13 @@ class Tracer {
     if (cached.r >= 0.0) return cached;
     const int n1 = g.light.area_size1, n2 = g.light.area_size2;
     double ju = u, jv = v;
+    if (g.light.jitter) {
+      // POV-Ray adds a random ±½ cell here; a hash of the shaded point, the light and the grid
+      // sample gives the same spread while every render of the scene stays bit-identical.
+      const glm::dvec2 j = area_jitter(g.p, g.light_index, u, v);
+      ju += j.x;
+      jv += j.y;
+    }
     Vec3 offset(0.0);
     if (g.light.circular) {
       // Squares of samples mapped onto circles of the same "radius".
@@ -307,6 +381,7 @@ class Tracer {
     Vec3 normal{0.0};  // the layer's (possibly perturbed) normal
     double weight = 0.0;
     double exponent = 1.0;
+    const Finish* finish = nullptr;  // for irid
   };
 
   // POV's ComputeReflection: the mirror direction about the layer normal; where a perturbed
@@ -321,36 +396,99 @@ class Tracer {
     return glm::normalize(r);
   }
 
+  // The hit being shaded, shared by every texture a patterned texture mixes.
+  struct Surface {
+    const Ray& ray;
+    RayKind kind;
+    int level;
+    double weight;
+    double t;           // hit distance
+    Vec3 p;             // hit point (world)
+    Vec3 n;             // unit normal facing the ray
+    int material;       // the object's material index (its interior decides refraction)
+    bool ray_inside;    // the arriving ray travels inside that interior
+    // The patterned textures enclosing the one being shaded, outermost first.
+    const PatternDesc* enclosing[kMaxTextureNesting];
+    int enclosing_count = 0;
+  };
+
   Vec3 shade(const Ray& ray, const Hit& hit, RayKind kind, int level, double weight) {
     const int material_index = scene_.geometry.shape_materials[hit.shape];
     static const Material kDefaultMaterial;
     const Material& material = material_index >= 0 ? desc_.materials[material_index] : kDefaultMaterial;
-    const Vec3 d = ray.dir;
     Vec3 n = hit.shading_normal;  // POV-Ray shades smooth triangles with their interpolated normal
-    if (glm::dot(n, d) > 0.0) n = -n;  // POV-Ray always shades the side facing the ray
-    const Vec3 p = hit.point;
-    Vec3 top_normal = n;
+    // POV-Ray always shades the side facing the ray; meeting the surface from inside selects the
+    // interior_texture, when there is one.
+    const bool from_inside = glm::dot(n, ray.dir) > 0.0;
+    if (from_inside) n = -n;
     // Is the ray that arrived here travelling inside this object's interior?
     const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
                             ctx_.interiors.end();
+    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, {}, 0};
+    return texture_colour(surface_texture(material, from_inside), hit.point, s, 0);
+  }
+
+  // The texture seen from outside, or from inside when the material has an interior_texture.
+  const Material& surface_texture(const Material& material, bool from_inside) const {
+    const int i = material.interior_texture;
+    if (from_inside && i >= 0 && i < int(desc_.texture_pool.size())) return desc_.texture_pool[i];
+    return material;
+  }
+
+  // POV's ComputeOneTextureColour: a plain texture is lit layer by layer; a patterned one shades
+  // the two entries around its pattern value in full and mixes the colours. `ep` is the point in
+  // the enclosing texture's pattern space (the hit point at the top).
+  Vec3 texture_colour(const Material& tex, const Vec3& ep, Surface& s, int depth) {
+    if (tex.texture_map.empty()) return lighted_layers(tex.layers, ep, s);
+    const Vec3 tp = pattern_point(tex.pattern, ep);
+    s.enclosing[s.enclosing_count++] = &tex.pattern;
+    auto sub = [&](int i) {
+      const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth + 1 < kMaxTextureNesting;
+      return ok ? texture_colour(desc_.texture_pool[i], tp, s, depth + 1) : Vec3(0.0);
+    };
+    const Vec3 c = blend_texture_map(tex, tp, sub);
+    s.enclosing_count--;
+    return c;
+  }
+
+  // POV's ComputeLightedTexture: ambient, lights, transmission and reflection of layered textures.
+  Vec3 lighted_layers(const std::vector<Texture>& layers, const Vec3& ep, const Surface& s) {
+    const Ray& ray = s.ray;
+    const Vec3 d = ray.dir;
+    const Vec3 n = s.n;
+    const Vec3 p = s.p;
+    const int material_index = s.material;
+    static const Material kDefaultMaterial;
+    const Material& material = material_index >= 0 ? desc_.materials[material_index] : kDefaultMaterial;
+    const RayKind kind = s.kind;
+    const int level = s.level;
+    const double weight = s.weight;
+    Vec3 top_normal = n;
 
     Vec3 result(0.0);
     Vec3 filter(1.0);      // what the layers so far let through (POV's filCol)
     double transparency = 1.0;  // its greyscale, which ends the layer loop when small
     LayerReflection reflections[8];
     int layer_count = 0;
-    for (const Texture& layer : material.layers) {
+    for (const Texture& layer : layers) {
       if (transparency <= desc_.settings.adc_bailout || layer_count == 8) break;
-      // The layer's normal: the surface normal, perturbed by the layer's normal pattern.
-      const Vec3 ln = layer.normal ? perturb_normal(*layer.normal, desc_.normal_pool, p, n) : n;
+      // The layer's normal: the surface normal, perturbed by the layer's normal pattern (in the
+      // space of the enclosing patterned textures, as POV-Ray warps it there and back).
+      Vec3 ln = n;
+      if (layer.normal) {
+        for (int i = 0; i < s.enclosing_count; i++) ln = warp_normal_into(*s.enclosing[i], ln);
+        ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
+        for (int i = s.enclosing_count - 1; i >= 0; i--) ln = unwarp_normal_from(*s.enclosing[i], ln);
+      }
       if (layer_count == 0) top_normal = ln;
       const double cos_incidence = -glm::dot(d, ln);
-      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, p);
+      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
       const Finish& f = layer.finish;
       LayerReflection& refl = reflections[layer_count++];
       refl.normal = ln;
       refl.weight = weight * transparency;
       refl.exponent = f.reflection_exponent;
+      refl.finish = &f;
       refl.reflectivity = reflectivity(f, cos_incidence, material_index, refl.weight);
       if (f.reflection_metallic > 0.0) refl.reflectivity *= metallic_tint(f.reflection_metallic, cos_incidence, c.rgb);
 
@@ -371,7 +509,7 @@ class Tracer {
       const double w = weight * std::max({std::abs(filter.r), std::abs(filter.g), std::abs(filter.b)});
       const Vec3 transmitted = transmit(ray, p, top_normal, n, material_index, kind, level, w, total_reflection);
       Vec3 attenuation(1.0);
-      if (ray_inside) attenuation = fade(material.interior, hit.t, false);
+      if (s.ray_inside) attenuation = fade(material.interior, s.t, false);
       result += total_reflection ? attenuation * transmitted : attenuation * transmitted * filter;
     }
 
@@ -384,8 +522,9 @@ class Tracer {
         if (max_component(glm::abs(refl.reflectivity)) <= 0.0) continue;
         ctx_.stats.reflected_rays++;
         double depth;
-        Vec3 reflected =
-            trace(Ray{p, reflect_dir(d, refl.normal, n)}, RayKind::reflected, level + 1, refl.weight, depth);
+        const Vec3 dir = reflect_dir(d, refl.normal, n);
+        Vec3 reflected = trace(Ray{p, dir}, RayKind::reflected, level + 1, refl.weight, depth);
+        if (refl.finish->irid > 0.0) reflected *= irid_colour(*refl.finish, dir, d, refl.normal, p);
         if (refl.exponent != 1.0) reflected = glm::pow(glm::max(reflected, Vec3(0.0)), Vec3(1.0 / refl.exponent));
         result += refl.reflectivity * reflected;
       }
@@ -406,26 +545,48 @@ class Tracer {
         ls.color = shadow_filter(p, ls, light, li);
         if (max_component(glm::abs(ls.color)) <= kEpsilon) continue;
       }
+      Vec3 here(0.0);  // this light's diffuse and highlights
       if (f.diffuse > 0.0) {
         const double intensity = f.brilliance == 1.0 ? n_dot_l : std::pow(n_dot_l, f.brilliance);
-        sum += f.diffuse * intensity * opacity * c.rgb * ls.color;
+        here += f.diffuse * intensity * opacity * c.rgb * ls.color;
       }
-      if (light.shadowless) continue;  // fill lights give no highlights
-      if (f.phong > 0.0) {
-        const Vec3 r = d - 2.0 * glm::dot(d, n) * n;
-        const double cos_r = glm::dot(r, ls.dir);
-        if (cos_r > 0.0 && (f.phong_size < 60.0 || cos_r > 0.0008))
-          sum += f.phong * std::pow(cos_r, f.phong_size) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
+      if (!light.shadowless) {  // fill lights give no highlights
+        if (f.phong > 0.0) {
+          const Vec3 r = d - 2.0 * glm::dot(d, n) * n;
+          const double cos_r = glm::dot(r, ls.dir);
+          if (cos_r > 0.0 && (f.phong_size < 60.0 || cos_r > 0.0008))
+            here += f.phong * std::pow(cos_r, f.phong_size) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
+        }
+        if (f.specular > 0.0) {
+          const Vec3 h = (ls.dir - d) * 0.5;
+          const double length = glm::length(h);
+          const double cos_h = length > 0.0 ? glm::dot(h, n) / length : 0.0;
+          if (cos_h > 0.0)
+            here += f.specular * std::pow(cos_h, 1.0 / f.roughness) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
+        }
       }
-      if (f.specular > 0.0) {
-        const Vec3 h = (ls.dir - d) * 0.5;
-        const double length = glm::length(h);
-        const double cos_h = length > 0.0 ? glm::dot(h, n) / length : 0.0;
-        if (cos_h > 0.0)
-          sum += f.specular * std::pow(cos_h, 1.0 / f.roughness) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
-      }
+      if (f.irid > 0.0) here *= irid_colour(f, ls.dir, d, n, p);
+      sum += here;
     }
     return sum;
+  }
+
+  // POV-Ray's ComputeIridColour: thin-film interference, a per-channel factor
+  // 1 + irid·cos(2π·thickness·(|N·L| + |N·E|) / wavelength), the thickness varied by turbulence.
+  Vec3 irid_colour(const Finish& f, const Vec3& to_light, const Vec3& eye, const Vec3& n, const Vec3& p) const {
+    double thickness = f.irid_thickness;
+    if (f.irid_turbulence != 0.0) {
+      Turbulence t;
+      t.omega = 0.5;
+      t.lambda = 2.0;
+      t.octaves = 5;
+      const double noise = 2.0 * turbulence(p, t, desc_.settings.noise_generator) - 1.0;
+      thickness *= 1.0 + noise * f.irid_turbulence;
+    }
+    const Vec3& wl = desc_.settings.irid_wavelength;
+    const double interference = 2.0 * kPi * thickness * (std::abs(glm::dot(n, to_light)) + std::abs(glm::dot(n, eye)));
+    return Vec3(1.0 + f.irid * std::cos(interference / wl.x), 1.0 + f.irid * std::cos(interference / wl.y),
+                1.0 + f.irid * std::cos(interference / wl.z));
   }
 
   // POV's ComputeReflectivity: min at normal incidence, max at grazing (or Fresnel's weights);
@@ -534,6 +695,35 @@ class Tracer {
   const int max_level_;
 };
 
+// The materials of the top-level objects containing point p, in item order; hollow objects are
+// left out (POV-Ray would list them but keep fog and media alive, which our fog test cannot
+// tell apart from being outside).
+std::vector<int> containing_interiors(const SceneGeometry& geo, const Vec3& p) {
+  std::vector<int> found;
+  for (int item : geo.items) {
+    const int shape = geo.program.nodes[item].shape;
+    if (shape < 0 || shape >= int(geo.shape_materials.size())) continue;
+    if (geo.program.nodes[item].flags & kHollow) continue;
+    if (inside(geo.program, item, p)) found.push_back(geo.shape_materials[shape]);
+  }
+  return found;
+}
+
+// True when any layer of the texture, or of any texture its map can pick, has filter or transmit.
+bool material_has_filter(const Material& m, const SceneDesc& desc, int depth) {
+  const int inside = m.interior_texture;
+  if (inside >= 0 && inside < int(desc.texture_pool.size()) && depth < kMaxTextureNesting &&
+      material_has_filter(desc.texture_pool[inside], desc, depth + 1))
+    return true;
+  for (const Texture& layer : m.layers)
+    if (m.texture_map.empty() && pigment_has_filter(layer.pigment, desc.pigment_pool)) return true;
+  for (const TextureMapEntry& e : m.texture_map)
+    if (e.texture >= 0 && e.texture < int(desc.texture_pool.size()) && depth < kMaxTextureNesting &&
+        material_has_filter(desc.texture_pool[e.texture], desc, depth + 1))
+      return true;
+  return false;
+}
+
 }  // namespace
 
 void add_stats(TraceStats& a, const TraceStats& b) {
@@ -553,21 +743,28 @@ RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry) {
   scene.camera = make_camera(desc.camera);
   scene.opaque.reserve(desc.materials.size());
   for (const Material& m : desc.materials) {
-    bool opaque = true;
-    for (const Texture& layer : m.layers) opaque = opaque && !pigment_has_filter(layer.pigment, desc.pigment_pool);
+    const bool opaque = !material_has_filter(m, desc, 0);
     scene.opaque.push_back(opaque);
     scene.all_opaque = scene.all_opaque && opaque;
   }
   scene.geometry = build_geometry(std::move(desc.shapes), geometry);
   scene.desc = std::move(desc);
+  scene.camera_interiors = containing_interiors(scene.geometry, scene.camera.location);
   return scene;
 }
 
 Vec3 trace_camera_ray(const RenderScene& scene, const Ray& ray, TraceContext& ctx) {
   ctx.stats.camera_rays++;
+  // The ray starts inside the objects around its origin (the camera location, or a point of an
+  // orthographic camera's plane). Their interiors decide Fresnel and refraction ratios as in
+  // POV-Ray; fog then skips the ray, as POV-Ray's does inside a non-hollow object.
+  if (ray.origin == scene.camera.location) ctx.interiors = scene.camera_interiors;
+  else ctx.interiors = containing_interiors(scene.geometry, ray.origin);
   Tracer tracer(scene, ctx);
   double depth;
-  return tracer.trace(ray, RayKind::camera, 0, 1.0, depth);
+  const Vec3 c = tracer.trace(ray, RayKind::camera, 0, 1.0, depth);
+  ctx.interiors.clear();
+  return c;
 }
 
 }  // namespace solidray

@@ -127,3 +127,103 @@ TEST_CASE("patterns: normal_map, normal lists and slope_map", "[lang]") {
   CHECK(sm[0].slope == 1.0);
   CHECK(sm[1].height == 1.0);
 }
+
+TEST_CASE("patterns: texture_map and texture lists index the scene's texture pool", "[lang]") {
+  const SceneDesc s = parse_sphere(
+      "texture { gradient y texture_map { [1 pigment { color rgb 1 }] [0 pigment { color rgb <1,0,0> } "
+      "finish { phong 1 }] } scale 2 } translate x");
+  const Material& m = s.materials[s.shapes.shapes[0].material];
+  REQUIRE(m.texture_map.size() == 2);
+  CHECK(m.pattern.kind == PatternKind::gradient);
+  CHECK(m.texture_map[0].value == 0.0);  // sorted by value
+  const Material& entry = s.texture_pool[m.texture_map[0].texture];
+  CHECK(entry.layers[0].pigment.color.rgb == Vec3(1, 0, 0));
+  CHECK(entry.layers[0].finish.phong == 1.0);
+  // The object's translate moves the texture's own pattern only.
+  CHECK(apply_point(m.pattern.transform.m, Vec3(0.0)) == Vec3(1, 0, 0));
+  CHECK(is_identity(entry.layers[0].pigment.pattern.transform));
+
+  const SceneDesc c = parse_sphere("texture { checker texture { pigment { color rgb 1 } } }");
+  const Material& cm = c.materials[c.shapes.shapes[0].material];
+  REQUIRE(cm.texture_map.size() == 2);  // the second entry is the default texture
+  CHECK(c.texture_pool[cm.texture_map[1].texture].layers[0].pigment.color.rgb == Vec3(0.0));
+
+  const SceneDesc a = parse_sphere("texture { average texture_map { [pigment { color rgb 1 }] [3 pigment { color rgb 0 }] } }");
+  const Material& am = a.materials[a.shapes.shapes[0].material];
+  REQUIRE(am.texture_map.size() == 2);
+  CHECK(am.texture_map[0].value == 1.0);  // the weight may be left out
+  CHECK(am.texture_map[1].value == 3.0);
+}
+
+TEST_CASE("patterns: patterned textures are not layered and need a map", "[lang]") {
+  auto errors = [](const std::string& body) {
+    ParseResult r = parse_scene_text("sphere { 0, 1 " + body + " }", "p.scene", ParseOptions{});
+    return r.diagnostics;
+  };
+  CHECK_THAT(errors("texture { gradient x }"), Catch::Contains("needs a texture_map"));
+  CHECK_THAT(errors("texture { pigment { color rgb 1 } } texture { checker texture { } texture { } }"),
+             Catch::Contains("cannot layer a patterned texture"));
+  CHECK_THAT(errors("texture { checker texture { } texture { } } pigment { color rgb 1 }"),
+             Catch::Contains("patterned texture"));
+  CHECK_THAT(errors("texture { pigment { color rgb 1 } gradient x texture_map { [0 pigment { color rgb 0 }] } }"),
+             Catch::Contains("must come first"));
+  CHECK_THAT(errors("texture { material_map { png \"a.png\" texture { } } }"), Catch::Contains("not supported"));
+}
+
+TEST_CASE("patterns: slope_map entries `[0 <0, 1>]` read a value, then a vector", "[lang]") {
+  const SceneDesc s = parse_sphere("normal { onion slope_map { [0 <0, 1>] [0.5, <1, -1>] } }");
+  const auto& map = layer(s).normal->slope_map;
+  REQUIRE(map.size() == 2);
+  CHECK(map[0].value == 0.0);
+  CHECK(map[0].slope == 1.0);
+  CHECK(map[1].height == 1.0);
+}
+
+TEST_CASE("patterns: a normal modifies the inherited one; a new pattern keeps its transforms", "[lang]") {
+  ParseResult r = parse_scene_text(
+      "#default { normal { onion 0.8 scale 0.4 } } sphere { 0, 1 } sphere { 0, 1 normal { radial } }", "p.scene",
+      ParseOptions{});
+  REQUIRE(r.scene);
+  const SceneDesc& s = *r.scene;
+  const auto& first = s.materials[s.shapes.shapes[0].material].layers[0].normal;
+  REQUIRE(first);
+  CHECK(first->pattern.kind == PatternKind::onion);
+  const auto& second = s.materials[s.shapes.shapes[1].material].layers[0].normal;
+  REQUIRE(second);
+  CHECK(second->pattern.kind == PatternKind::radial);
+  CHECK(apply_point(second->pattern.transform.m, Vec3(1.0)) == Vec3(0.4));
+}
+
+TEST_CASE("patterns: tiles is a checker of (layered) textures, the first tile at value 1", "[lang]") {
+  const SceneDesc s = parse_sphere(
+      "texture { tiles { texture { pigment { color rgb 1 } } tile2 texture { pigment { color rgb 0.5 } } "
+      "texture { pigment { color rgbt 1 } } } }");
+  const Material& m = s.materials[s.shapes.shapes[0].material];
+  CHECK(m.pattern.kind == PatternKind::checker);
+  REQUIRE(m.texture_map.size() == 2);
+  CHECK(s.texture_pool[m.texture_map[1].texture].layers[0].pigment.color.rgb == Vec3(1.0));
+  CHECK(s.texture_pool[m.texture_map[0].texture].layers.size() == 2);
+}
+
+TEST_CASE("patterns: interior_texture goes to the texture pool and needs an exterior texture", "[lang]") {
+  const SceneDesc s = parse_sphere("texture { pigment { color rgb 1 } } interior_texture { pigment { color rgb <1,0,0> } }");
+  const Material& m = s.materials[s.shapes.shapes[0].material];
+  REQUIRE(m.interior_texture >= 0);
+  CHECK(s.texture_pool[m.interior_texture].layers[0].pigment.color.rgb == Vec3(1, 0, 0));
+  ParseResult r = parse_scene_text("sphere { 0, 1 interior_texture { pigment { color rgb 1 } } }", "p.scene", ParseOptions{});
+  CHECK_THAT(r.diagnostics, Catch::Contains("exterior texture"));
+}
+
+TEST_CASE("patterns: finish irid { amount thickness turbulence } and irid_wavelength", "[lang]") {
+  ParseResult r = parse_scene_text(
+      "global_settings { irid_wavelength <0.25, 0.18, 0.14> } "
+      "sphere { 0, 1 finish { irid { 0.4 thickness 0.5 turbulence 0.3 } } }", "p.scene", ParseOptions{});
+  INFO(r.diagnostics);
+  REQUIRE(r.scene);
+  const Finish& f = r.scene->materials[r.scene->shapes.shapes[0].material].layers[0].finish;
+  CHECK(f.irid == 0.4);
+  CHECK(f.irid_thickness == 0.5);
+  CHECK(f.irid_turbulence == Approx(0.3));
+  CHECK(r.scene->settings.irid_wavelength == Vec3(0.25, 0.18, 0.14));
+  CHECK(SceneDesc{}.settings.irid_wavelength == Vec3(0.70, 0.52, 0.48));
+}
