@@ -130,6 +130,7 @@ void Parser::handle_directive(const Token& t) {
     for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
       if (it->erase(std::string(name.tok.text))) break;
     }
+    symbols_changed();
     return;
   }
   if (same_text(d, "if")) {
@@ -392,6 +393,7 @@ void Parser::handle_directive(const Token& t) {
     f.cond_depth = conds_.size();
     f.call_loc = t.loc;
     scopes_.emplace_back();
+    symbols_changed();
     include_depth_++;
     frames_.push_back(f);
     return;
@@ -509,6 +511,7 @@ void Parser::handle_file_directive(const Token& t, std::string_view d) {
     // A closed (or exhausted) file is no longer defined, which ends '#while (defined(F))' loops.
     for (size_t i = scopes_.size(); i-- > 0;)
       if (scopes_[i].erase(std::string(name.tok.text))) break;
+    symbols_changed();
   };
   if (same_text(d, "fclose")) {
     close();
@@ -626,6 +629,7 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
   if (!pushback_.empty()) fail(t.tok, "internal: lookahead across a macro call");
   Frame f = body_frame(FrameKind::macro, m.file, m.body_begin, m.body_end, t.tok.loc, m.name);
   scopes_.push_back(std::move(args));
+  symbols_changed();
   macro_depth_++;
   frames_.push_back(f);
 }

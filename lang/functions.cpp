@@ -721,6 +721,7 @@ Value Parser::call_function(const PToken& name, const FunctionDef& f) {
                         std::string(name.tok.text));
   size_t depth = frames_.size();
   scopes_.push_back(std::move(args));
+  symbols_changed();
   function_depth_++;
   frames_.push_back(fr);
   // On an error inside the body, close the body's frame so recovery goes on in the caller.
@@ -734,6 +735,7 @@ Value Parser::call_function(const PToken& name, const FunctionDef& f) {
       while (p.frames_.size() > depth) {
         const Frame& f = p.frames_.back();
         p.scopes_.resize(f.scope_depth);
+        p.symbols_changed();
         p.conds_.resize(std::min(p.conds_.size(), f.cond_depth));
         if (f.kind == FrameKind::function) p.function_depth_--;
         else if (f.kind == FrameKind::macro) p.macro_depth_--;

@@ -23,6 +23,7 @@ std::optional<SceneDesc> Parser::run(int main_file) {
     auto res = std::from_chars(value.data(), value.data() + value.size(), d);
     if (res.ec == std::errc() && res.ptr == value.data() + value.size()) scopes_[0][name] = Slot(Value{d, {}});
     else scopes_[0][name] = Slot(Value{value, {}});
+    symbols_changed();
   }
 
   try {

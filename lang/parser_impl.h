@@ -104,10 +104,14 @@ using Scope = std::unordered_map<std::string, Slot, NameHash, NameEq>;
 
 // Tokens of one file lexed inside loops and macros: `index[offset]` is 1 + the position in
 // `tokens` of the token lexed from that offset, 0 when none was yet.
+// An identifier's symbol is remembered with the symbol generation it was found in: while no
+// scope gained or lost a name, reading the token again needs no lookup.
 struct TokenCache {
   struct CachedToken {
     Token tok;
-    LexPos next;  // where the lexer stood after it
+    LexPos next;              // where the lexer stood after it
+    uint32_t symbols_gen = 0;  // Parser::symbols_gen_ when `sym` was found (0: never)
+    const Slot* sym = nullptr;  // the slot in its scope's table, or nullptr for an undeclared name
   };
   std::vector<uint32_t> index;
   std::vector<CachedToken> tokens;
@@ -217,6 +221,12 @@ class Parser {
   // ---- symbols ----
   Slot lookup(std::string_view name) const;
   Slot lookup(const HashedName& name) const;
+  // The slot a name is stored in (in its scope's table), or nullptr when none is visible.
+  const Slot* find_slot(const HashedName& name) const;
+  // The symbol of an identifier token raw_next just returned, remembered in the token cache.
+  Slot lookup_raw(const Token& t);
+  // Called whenever a scope gains or loses a name, or a scope is pushed or popped.
+  void symbols_changed() { symbols_gen_++; }
   // The symbol an identifier token names (its hash was computed by the lexer).
   Slot lookup(const Token& t) const { return lookup(HashedName{t.text, t.id}); }
   void declare(const std::string& name, Value v, bool local, const Token& at);
@@ -271,6 +281,10 @@ class Parser {
   std::vector<Scope> scopes_;
   std::vector<std::unique_ptr<TokenCache>> token_cache_;  // per file id (stable: frames point at them)
   Token lexed_;      // the last token lexed outside the cache
+  TokenCache::CachedToken* last_cached_ = nullptr;  // where lex_in's last token came from, if cached
+  // Counts changes to which names the scopes hold (a name added or removed, a scope pushed or
+  // popped); a remembered lookup of an older generation is looked up again.
+  uint32_t symbols_gen_ = 1;
   Token end_token_;  // the end of file (or of a function body) raw_next returned last
   int brace_depth_ = 0;
   int macro_depth_ = 0;
@@ -387,11 +401,22 @@ class Parser {
 }
 // ---- the token fast paths, inline because the grammar calls them for every token ----
 
+[[gnu::always_inline]] inline Slot Parser::lookup_raw(const Token& t) {
+  TokenCache::CachedToken* c = last_cached_;
+  if (!c) return lookup(t);
+  if (c->symbols_gen != symbols_gen_) {
+    c->sym = find_slot(HashedName{t.text, t.id});
+    c->symbols_gen = symbols_gen_;
+  }
+  return c->sym ? *c->sym : Slot();
+}
+
 [[gnu::always_inline]] inline const Token& Parser::lex_in(Frame& f) {
   // Straight-line code is read once: lex it directly. Loop and macro bodies are read again and
   // again, so their tokens are kept, found by the offset they were lexed from.
   if (f.kind == FrameKind::file && conds_.loops() == 0) {
     lexed_ = lex_next(f.text, f.file, f.pos);
+    last_cached_ = nullptr;
     return lexed_;
   }
   if (!f.cache) {
@@ -405,13 +430,15 @@ class Parser {
   TokenCache& cache = *f.cache;
   uint32_t& slot = cache.index[f.pos.offset];
   if (slot != 0) {
-    const TokenCache::CachedToken& c = cache.tokens[slot - 1];
+    TokenCache::CachedToken& c = cache.tokens[slot - 1];
     f.pos = c.next;
+    last_cached_ = &c;
     return c.tok;
   }
   cache.tokens.push_back(TokenCache::CachedToken{lex_next(f.text, f.file, f.pos), {}});
   cache.tokens.back().next = f.pos;
   slot = static_cast<uint32_t>(cache.tokens.size());
+  last_cached_ = &cache.tokens.back();
   return cache.tokens.back().tok;
 }
 
@@ -447,7 +474,7 @@ class Parser {
   const Token& t = p.tok;
   if (t.kind == TokenKind::error) fail(t, t.error);
   if (t.kind == TokenKind::identifier) {
-    p.sym = lookup(t);
+    p.sym = lookup_raw(t);
   } else if (t.kind == TokenKind::symbol) {
     if (t.text[0] == '{') brace_depth_++;
     if (t.text[0] == '}') brace_depth_--;

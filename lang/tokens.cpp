@@ -15,6 +15,7 @@ namespace fs = std::filesystem;
 Parser::Parser(SourceManager& sources, DiagnosticSink& sink, const ParseOptions& options, std::string main_dir)
     : sources_(sources), sink_(sink), options_(options), main_dir_(std::move(main_dir)) {
   scopes_.emplace_back();  // the global table
+  symbols_changed();
   default_texture_ = std::make_shared<TextureValue>();
 }
 
@@ -125,6 +126,7 @@ void Parser::end_frame() {
     at.text = "#";
     frames_.pop_back();
     scopes_.resize(f.scope_depth);
+    symbols_changed();
     if (f.kind == FrameKind::macro) macro_depth_--;
     else if (f.kind == FrameKind::function) function_depth_--;
     else include_depth_--;
@@ -133,6 +135,7 @@ void Parser::end_frame() {
   }
   frames_.pop_back();
   scopes_.resize(f.scope_depth);
+  symbols_changed();
   if (f.kind == FrameKind::macro) macro_depth_--;
   else if (f.kind == FrameKind::function) function_depth_--;
   else include_depth_--;
@@ -145,7 +148,7 @@ PToken Parser::name_token() {
     return t;
   }
   PToken t{raw_next(), nullptr};
-  if (t.tok.kind == TokenKind::identifier) t.sym = lookup(t.tok);
+  if (t.tok.kind == TokenKind::identifier) t.sym = lookup_raw(t.tok);
   return t;
 }
 
@@ -247,9 +250,14 @@ void Parser::skip_block(const PToken& keyword, bool open_read) {
 Slot Parser::lookup(std::string_view name) const { return lookup(HashedName{name, name_hash(name)}); }
 
 Slot Parser::lookup(const HashedName& name) const {
+  const Slot* s = find_slot(name);
+  return s ? *s : Slot();
+}
+
+const Slot* Parser::find_slot(const HashedName& name) const {
   for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
     auto f = it->find(name);
-    if (f != it->end()) return f->second;
+    if (f != it->end()) return &f->second;
   }
   return nullptr;
 }
@@ -270,8 +278,12 @@ void Parser::declare(const std::string& name_text, Value v, bool local, const To
   if (local) {
     Scope& s = scopes_.back();
     auto f = s.find(name);
-    if (f != s.end()) *f->second = std::move(v);
-    else s.emplace(name_text, Slot(std::move(v)));
+    if (f != s.end()) {
+      *f->second = std::move(v);
+    } else {
+      s.emplace(name_text, Slot(std::move(v)));
+      symbols_changed();
+    }
     return;
   }
   // #declare updates a local of that name if one is visible (POV-Ray 3.7 does the same, which is
@@ -284,8 +296,12 @@ void Parser::declare(const std::string& name_text, Value v, bool local, const To
     }
   }
   auto f = scopes_[0].find(name);
-  if (f != scopes_[0].end()) *f->second = std::move(v);
-  else scopes_[0].emplace(name_text, Slot(std::move(v)));
+  if (f != scopes_[0].end()) {
+    *f->second = std::move(v);
+  } else {
+    scopes_[0].emplace(name_text, Slot(std::move(v)));
+    symbols_changed();
+  }
 }
 
 std::vector<std::string_view> Parser::visible_names() const {
