@@ -323,6 +323,8 @@ class Parser {
   PToken fetch(bool stop_at_directive);
   // fetch(true) into a new top of pushback_, without copying the token twice (peek's slow path).
   void read_lookahead();
+  // read_lookahead for a token not yet cached, a frame's end or an error token.
+  [[gnu::noinline]] void read_lookahead_slow();
   // The symbol bookkeeping of a raw token just read: its slot, the brace depth; fails on errors.
   void note_raw(PToken& p);
   // True for keywords that start a value (pi, x, on, rgb, functions ...).

@@ -153,6 +153,33 @@ PToken Parser::name_token() {
 }
 
 void Parser::read_lookahead() {
+  // The common case inside loops and macros: the next token of the frame is in its cache, lies
+  // before the frame's end and is no error. It goes straight from the cache onto pushback_.
+  Frame& f = frames_.back();
+  if (f.cache && !(f.kind == FrameKind::file && conds_.loops() == 0)) {
+    const uint32_t slot = f.cache->index[f.pos.offset];
+    if (slot != 0) {
+      TokenCache::CachedToken& c = f.cache->tokens[slot - 1];
+      const Token& t = c.tok;
+      if (t.kind != TokenKind::end_of_file && t.kind != TokenKind::error && t.loc.offset < f.end) {
+        f.pos = c.next;
+        last_cached_ = &c;
+        PToken& p = pushback_.emplace_back();
+        p.tok = t;
+        if (t.kind == TokenKind::identifier) {
+          p.sym = lookup_raw(t);
+        } else if (t.kind == TokenKind::symbol) {
+          if (t.text[0] == '{') brace_depth_++;
+          if (t.text[0] == '}') brace_depth_--;
+        }
+        return;
+      }
+    }
+  }
+  read_lookahead_slow();
+}
+
+void Parser::read_lookahead_slow() {
   // What fetch(true) does with an empty pushback_, written straight into its new top. Nothing
   // here runs a directive or a macro, so pushback_ is not touched meanwhile.
   pushback_.emplace_back();
