@@ -135,7 +135,7 @@ Value ExprParser::binary(int min_prec) {
     if (prec == 3 && !std::holds_alternative<double>(left.data)) return left;
     if (prec == 0 || prec < min_prec) return left;
     const Token op = next.tok;  // a copy: the reference dies with the next token call
-    p.next();
+    p.drop_peeked();
     Value right = binary(prec + 1);
     std::string_view o = op.text;
     const char c = o[0];
@@ -169,7 +169,7 @@ Value ExprParser::unary() {
   if (next.tok.kind == TokenKind::symbol &&
       (same_text(next.tok.text, "-") || same_text(next.tok.text, "+") || same_text(next.tok.text, "!"))) {
     const Token t = next.tok;  // a copy: the reference dies with the next token call
-    p.next();
+    p.drop_peeked();
     Value v = unary();
     if (same_text(t.text, "+")) return v;
     if (same_text(t.text, "!")) return Value{std::fabs(p.to_float(v, t)) < 1e-10 ? 1.0 : 0.0, t.loc};

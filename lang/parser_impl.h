@@ -194,6 +194,8 @@ class Parser {
   // The reference is valid until the next token call.
   const PToken& peek();
   void unget(PToken t);
+  // Moves past the symbol or keyword peek() just returned (cheaper than next(), which copies it out).
+  void drop_peeked();
   bool at_symbol(std::string_view s);
   bool accept_symbol(std::string_view s);
   bool at_keyword(std::string_view k);
@@ -510,9 +512,15 @@ inline bool Parser::at_symbol(std::string_view s) {
   return t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s);
 }
 
+inline void Parser::drop_peeked() {
+  // A symbol or keyword on top of pushback_ is neither a directive nor a macro name, so next()
+  // would hand it out as it is.
+  pushback_.pop_back();
+}
+
 inline bool Parser::accept_symbol(std::string_view s) {
   if (!at_symbol(s)) return false;
-  next();
+  drop_peeked();
   return true;
 }
 
@@ -523,7 +531,7 @@ inline bool Parser::at_keyword(std::string_view k) {
 
 inline bool Parser::accept_keyword(std::string_view k) {
   if (!at_keyword(k)) return false;
-  next();
+  drop_peeked();
   return true;
 }
 
