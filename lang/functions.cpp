@@ -126,7 +126,8 @@ struct StackView {
   size_t size() const { return stack.size() - base; }
   bool empty() const { return size() == 0; }
   T& operator[](size_t i) { return stack[base + i]; }
-  void push_back(T v) { stack.push_back(std::move(v)); }
+  void push_back(const T& v) { stack.push_back(v); }
+  void push_back(T&& v) { stack.push_back(std::move(v)); }
 };
 
 // The built-in functions, found once per call by name so the rules below compare integers.
