@@ -7,6 +7,14 @@
 
 namespace solidray {
 
+Material material_of(const TextureValue& tex) {
+  Material m;
+  m.layers = tex.layers;
+  if (tex.patterned()) m.pattern = std::make_shared<PatternDesc>(tex.pattern);
+  m.texture_map = tex.texture_map;
+  return m;
+}
+
 // Builder state that lives from the first top-level object to the last.
 struct SceneBuilder {
   SceneDesc& scene;
@@ -38,7 +46,7 @@ struct SceneBuilder {
     // Fast path: most objects use the default interior; the texture remembers its Material.
     if (!interior_owner && !itex) {
       if (tex->material.index < 0) {
-        scene.materials.push_back(Material{tex->layers, tex->pattern, tex->texture_map, Interior{}});
+        scene.materials.push_back(material_of(*tex));
         tex->material.index = static_cast<int>(scene.materials.size()) - 1;
       }
       return tex->material.index;
@@ -47,17 +55,10 @@ struct SceneBuilder {
     Key key{tex.get(), itex.get(), interior_owner != nullptr, in.ior, in.fade_distance, in.fade_power, in.fade_color};
     auto it = material_ids.find(key);
     if (it != material_ids.end()) return it->second;
-    Material m;
-    m.layers = tex->layers;
-    m.pattern = tex->pattern;
-    m.texture_map = tex->texture_map;
+    Material m = material_of(*tex);
     m.interior = in;
     if (itex) {
-      Material inside;
-      inside.layers = itex->layers;
-      inside.pattern = itex->pattern;
-      inside.texture_map = itex->texture_map;
-      scene.texture_pool.push_back(std::move(inside));
+      scene.texture_pool.push_back(material_of(*itex));
       m.interior_texture = static_cast<int>(scene.texture_pool.size()) - 1;
       keep_alive.push_back(itex);
     }
@@ -130,7 +131,7 @@ void apply_global_pattern_settings(SceneDesc& scene) {
   const GlobalSettings& g = scene.settings;
   if (g.noise_generator == 2 && g.number_of_waves == 10) return;  // the defaults everywhere already
   auto set_material = [&](Material& m) {
-    set_globals(m.pattern, g);
+    if (m.pattern) set_globals(*m.pattern, g);
     for (Texture& layer : m.layers) {
       set_globals(layer.pigment.pattern, g);
       if (layer.normal) {

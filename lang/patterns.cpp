@@ -413,11 +413,7 @@ int pool_texture(Parser& p, const std::shared_ptr<const TextureValue>& tex, cons
   if (tex->unsupported)
     p.fail(opener.tok, describe_unsupported(*tex->unsupported) + " (" + p.where(tex->unsupported->loc) +
                            ") is not supported by solidray yet");
-  Material m;
-  m.layers = tex->layers;
-  m.pattern = tex->pattern;
-  m.texture_map = tex->texture_map;
-  p.scene().texture_pool.push_back(std::move(m));
+  p.scene().texture_pool.push_back(material_of(*tex));
   return static_cast<int>(p.scene().texture_pool.size()) - 1;
 }
 

@@ -71,7 +71,8 @@ struct TextureMapEntry {
 // refraction) and mixes the two results by the pattern value. It cannot be layered.
 struct Material {
   std::vector<Texture> layers{Texture{}};  // plain texture: used when texture_map is empty
-  PatternDesc pattern;                     // patterned texture: the pattern choosing the entries
+  std::shared_ptr<PatternDesc> pattern;    // patterned texture: the pattern choosing the entries
+                                           // (null for a plain one: most materials of a big scene)
   std::vector<TextureMapEntry> texture_map;  // non-empty: a patterned texture
   Interior interior;                       // unused for the textures in SceneDesc::texture_pool
   int interior_texture = kNoTexture;       // texture_pool index used where a ray meets the surface

@@ -60,6 +60,9 @@ struct TextureValue {
   MaterialCache material;
 };
 
+// The Material a texture makes, with the default interior.
+Material material_of(const TextureValue& tex);
+
 // normal { ... }: a pattern perturbing the shading normal (has_normal), or nothing.
 struct NormalValue {
   NormalDesc normal;

@@ -148,7 +148,7 @@ constexpr int kMaxTextureNesting = 16;
 // colour; the two entries around the pattern value are mixed linearly, `average` weighs all.
 template <class Sub>
 Vec3 blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
-  if (tex.pattern.kind == PatternKind::average) {
+  if (tex.pattern->kind == PatternKind::average) {
     Vec3 sum(0.0);
     float total = 0.0f;  // POV sums the weights in single precision
     for (const TextureMapEntry& e : tex.texture_map) {
@@ -158,7 +158,7 @@ Vec3 blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
     }
     return total == 0.0f ? Vec3(0.0) : sum / double(total);
   }
-  const MapSpan span = map_span(tex.texture_map, pattern_value_local(tex.pattern, tp));
+  const MapSpan span = map_span(tex.texture_map, pattern_value_local(*tex.pattern, tp));
   const Vec3 cur = sub(tex.texture_map[span.cur].texture);
   if (span.prev == span.cur) return cur;
   return span.weight * cur + (1.0 - span.weight) * sub(tex.texture_map[span.prev].texture);
@@ -246,7 +246,7 @@ class Tracer {
       }
       return f;
     }
-    const Vec3 tp = pattern_point(tex.pattern, ep);
+    const Vec3 tp = pattern_point(*tex.pattern, ep);
     auto sub = [&](int i) {
       const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth < kMaxTextureNesting;
       return ok ? shadow_filter_of(desc_.texture_pool[i], tp, depth + 1) : Vec3(1.0);
@@ -440,8 +440,8 @@ class Tracer {
   // the enclosing texture's pattern space (the hit point at the top).
   Vec3 texture_colour(const Material& tex, const Vec3& ep, Surface& s, int depth) {
     if (tex.texture_map.empty()) return lighted_layers(tex.layers, ep, s);
-    const Vec3 tp = pattern_point(tex.pattern, ep);
-    s.enclosing[s.enclosing_count++] = &tex.pattern;
+    const Vec3 tp = pattern_point(*tex.pattern, ep);
+    s.enclosing[s.enclosing_count++] = tex.pattern.get();
     auto sub = [&](int i) {
       const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth + 1 < kMaxTextureNesting;
       return ok ? texture_colour(desc_.texture_pool[i], tp, s, depth + 1) : Vec3(0.0);

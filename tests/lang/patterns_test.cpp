@@ -134,13 +134,13 @@ TEST_CASE("patterns: texture_map and texture lists index the scene's texture poo
       "finish { phong 1 }] } scale 2 } translate x");
   const Material& m = s.materials[s.shapes.shapes[0].material];
   REQUIRE(m.texture_map.size() == 2);
-  CHECK(m.pattern.kind == PatternKind::gradient);
+  CHECK(m.pattern->kind == PatternKind::gradient);
   CHECK(m.texture_map[0].value == 0.0);  // sorted by value
   const Material& entry = s.texture_pool[m.texture_map[0].texture];
   CHECK(entry.layers[0].pigment.color.rgb == Vec3(1, 0, 0));
   CHECK(entry.layers[0].finish.phong == 1.0);
   // The object's translate moves the texture's own pattern only.
-  CHECK(apply_point(m.pattern.transform.m, Vec3(0.0)) == Vec3(1, 0, 0));
+  CHECK(apply_point(m.pattern->transform.m, Vec3(0.0)) == Vec3(1, 0, 0));
   CHECK(is_identity(entry.layers[0].pigment.pattern.transform));
 
   const SceneDesc c = parse_sphere("texture { checker texture { pigment { color rgb 1 } } }");
@@ -199,7 +199,7 @@ TEST_CASE("patterns: tiles is a checker of (layered) textures, the first tile at
       "texture { tiles { texture { pigment { color rgb 1 } } tile2 texture { pigment { color rgb 0.5 } } "
       "texture { pigment { color rgbt 1 } } } }");
   const Material& m = s.materials[s.shapes.shapes[0].material];
-  CHECK(m.pattern.kind == PatternKind::checker);
+  CHECK(m.pattern->kind == PatternKind::checker);
   REQUIRE(m.texture_map.size() == 2);
   CHECK(s.texture_pool[m.texture_map[1].texture].layers[0].pigment.color.rgb == Vec3(1.0));
   CHECK(s.texture_pool[m.texture_map[0].texture].layers.size() == 2);
