@@ -188,6 +188,23 @@ void line_powers(double o, double d, int n, double out[kMaxPolynomialOrder + 1])
     for (int m = e; m >= 0; m--) out[m] = out[m] * o + (m > 0 ? out[m - 1] * d : 0.0);
 }
 
+// A ray as a unit-speed line measured from its point closest to the origin: origin + t dir is
+// o + s d with s = t * speed - s0. Solving in s keeps a polynomial's coefficients of the size of
+// the object whatever the ray origin. Absent for a zero direction.
+struct CentredLine {
+  double speed;
+  double s0;
+  Vec3 o;
+  Vec3 d;
+};
+std::optional<CentredLine> centred_line(const Ray& ray) {
+  const double speed = glm::length(ray.dir);
+  if (!(speed > 0.0)) return std::nullopt;
+  const Vec3 d = ray.dir / speed;
+  const double s0 = -glm::dot(ray.origin, d);
+  return CentredLine{speed, s0, ray.origin + s0 * d, d};
+}
+
 }  // namespace
 
 std::optional<Span> intersect_span(const Ray& ray, const Sphere& s) {
@@ -366,14 +383,10 @@ LineCrossings line_crossings(const Ray& ray, const Disc& d) {
 
 LineCrossings line_crossings(const Ray& ray, const Torus& tor) {
   LineCrossings lc;
-  // Work in a unit-speed parameter s measured from the point of the line closest to the centre:
-  // that keeps the quartic's coefficients of the size of the torus whatever the ray origin, and
-  // makes the cubic term vanish.
-  const double speed = glm::length(ray.dir);
-  if (!(speed > 0.0)) return lc;
-  const Vec3 d = ray.dir / speed;
-  const double s0 = -glm::dot(ray.origin, d);
-  const Vec3 o = ray.origin + s0 * d;
+  // The unit-speed line from its point closest to the centre also makes the cubic term vanish.
+  const auto line = centred_line(ray);
+  if (!line) return lc;
+  const auto [speed, s0, o, d] = *line;
   const double R = std::abs(tor.major), r = std::abs(tor.minor);
   const double reach = (R + r) * (1.0 + kTorusSearchPad) + kPovEpsilon;
   const double c0 = glm::dot(o, o);
@@ -403,13 +416,9 @@ LineCrossings line_crossings(const Ray& ray, const Torus& tor) {
 
 LineCrossings line_crossings(const Ray& ray, const Polynomial& poly) {
   LineCrossings lc;
-  // A unit-speed parameter s from the point of the line closest to the origin keeps the
-  // coefficients of the size of the object whatever the ray origin (as for the torus).
-  const double speed = glm::length(ray.dir);
-  if (!(speed > 0.0)) return lc;
-  const Vec3 d = ray.dir / speed;
-  const double s0 = -glm::dot(ray.origin, d);
-  const Vec3 o = ray.origin + s0 * d;
+  const auto line = centred_line(ray);
+  if (!line) return lc;
+  const auto [speed, s0, o, d] = *line;
   // The polynomial along the line: substitute x = o.x + d.x s (and y, z) into every term.
   double px[kMaxPolynomialOrder + 1][kMaxPolynomialOrder + 1], py[kMaxPolynomialOrder + 1][kMaxPolynomialOrder + 1],
       pz[kMaxPolynomialOrder + 1][kMaxPolynomialOrder + 1];
