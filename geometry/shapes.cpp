@@ -7,6 +7,15 @@ const Transform& transform_of(const ShapeSet& set, const Shape& shape) {
   return shape.transform == kIdentityTransform ? identity : set.transforms[shape.transform];
 }
 
+int polynomial_term_index(int order, int xi, int yj, int zk) {
+  int n = 0;
+  for (int i = order; i >= 0; i--)
+    for (int j = order - i; j >= 0; j--)
+      for (int k = order - i - j; k >= 0; k--, n++)
+        if (i == xi && j == yj && k == zk) return n;
+  return -1;
+}
+
 void set_transform(ShapeSet& set, int index, const Transform& t) {
   Shape& shape = set.shapes[index];
   if (shape.transform != kIdentityTransform) {

@@ -86,6 +86,8 @@ struct Polynomial {
 };
 // The number of coefficients of a polynomial of the order.
 constexpr int polynomial_terms(int order) { return (order + 1) * (order + 2) * (order + 3) / 6; }
+// The index of term x^i y^j z^k among the coefficients, or -1 when it is beyond the order.
+int polynomial_term_index(int order, int i, int j, int k);
 
 // triangle { p0, p1, p2 }: an open surface (never inside).
 struct Triangle {

@@ -87,16 +87,6 @@ std::vector<double> parse_coefficients(Parser& p, std::string_view keyword, int 
   return coeffs;
 }
 
-// The index of term x^i y^j z^k among a polynomial's coefficients, or -1 beyond its order.
-int polynomial_term_index(int order, int xi, int yj, int zk) {
-  int n = 0;
-  for (int i = order; i >= 0; i--)
-    for (int j = order - i; j >= 0; j--)
-      for (int k = order - i - j; k >= 0; k--, n++)
-        if (i == xi && j == yj && k == zk) return n;
-  return -1;
-}
-
 int add_vertex(Mesh& m, const Vec3& v) {
   m.vertices.push_back(v);
   return int(m.vertices.size()) - 1;

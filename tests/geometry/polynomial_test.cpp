@@ -13,13 +13,7 @@ Polynomial make_polynomial(int order, std::initializer_list<std::tuple<int, int,
   Polynomial p;
   p.order = order;
   p.coeffs.assign(polynomial_terms(order), 0.0);
-  for (const auto& [xi, yj, zk, c] : terms) {
-    int n = 0;
-    for (int i = order; i >= 0; i--)
-      for (int j = order - i; j >= 0; j--)
-        for (int k = order - i - j; k >= 0; k--, n++)
-          if (i == xi && j == yj && k == zk) p.coeffs[n] = c;
-  }
+  for (const auto& [xi, yj, zk, c] : terms) p.coeffs[polynomial_term_index(order, xi, yj, zk)] = c;
   return p;
 }
 
