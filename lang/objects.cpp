@@ -204,6 +204,15 @@ void transform_light(LightDesc& l, const Transform& t) {
   l.area_axis2 = apply_vector(t.m, l.area_axis2);
 }
 
+// Moves a light's looks_like object with the light (copies: the nodes may be shared).
+void transform_light_children(std::vector<ObjectPtr>& children, const Transform& t) {
+  for (auto& child : children) {
+    auto moved = std::make_shared<ObjectNode>(*child);
+    moved->transform = then(moved->transform, t);
+    child = moved;
+  }
+}
+
 }  // namespace
 
 // light_source = "light_source" "{" vector "," colour { light_item } "}" ;
@@ -223,7 +232,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
     VecValue c = p.parse_color();
     l.color = {c.c[0], c.c[1], c.c[2]};
   }
-  std::shared_ptr<ObjectNode> looks_like;  // the object shown at the light (POV-Ray's only child)
+  std::vector<ObjectPtr> looks_like;  // the object shown at the light (POV-Ray's only child)
   for (;;) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
@@ -238,12 +247,13 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
       if (w == "looks_like") {
         // looks_like { object object_mods }: read as 'object { ... }', moved to where the light is
         // now; the light's later transforms move both. It casts no shadows (POV-Ray).
-        if (looks_like) p.fail(k.tok, "only one 'looks_like' is allowed per light_source");
+        if (!looks_like.empty()) p.fail(k.tok, "only one 'looks_like' is allowed per light_source");
         PToken as_object = k;
         as_object.tok.text = "object";
-        looks_like = std::make_shared<ObjectNode>(*p.parse_object(as_object));
-        looks_like->transform = then(looks_like->transform, translation(l.position));
-        looks_like->flags |= kNoShadow;
+        auto object = std::make_shared<ObjectNode>(*p.parse_object(as_object));
+        object->flags |= kNoShadow;
+        looks_like.push_back(object);
+        transform_light_children(looks_like, translation(l.position));
         continue;
       }
       if (w == "spotlight") {
@@ -295,7 +305,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
       Transform t;
       if (p.parse_transform_item(&t)) {
         transform_light(l, t);
-        if (looks_like) looks_like->transform = then(looks_like->transform, t);
+        transform_light_children(looks_like, t);
         continue;
       }
       p.next();
@@ -309,7 +319,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
                       (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
   }
   node->light = std::make_shared<const LightDesc>(l);
-  if (looks_like) node->children.push_back(looks_like);
+  node->children = std::move(looks_like);
   return node;
 }
 
@@ -576,11 +586,7 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
         Transform t;
         if (parse_transform_item(&t)) {
           transform_light(l, t);
-          for (auto& child : node->children) {  // the looks_like object moves with it
-            auto moved = std::make_shared<ObjectNode>(*child);
-            moved->transform = then(moved->transform, t);
-            child = moved;
-          }
+          transform_light_children(node->children, t);
           continue;
         }
         PToken close = next();
