@@ -22,14 +22,15 @@ double half_area(const Aabb& b) {
   return e.x * e.y + e.y * e.z + e.z * e.x;
 }
 
-Vec3 centroid(const Aabb& b) { return 0.5 * (b.lo + b.hi); }
-
-// One item during the build: its box, centroid and index together, so that every sweep over a
-// node's items reads memory in order (the array is permuted in place as nodes split).
+// One item during the build: its box, rounded outwards to floats as the nodes will hold it, and its
+// index together, so that every sweep over a node's items reads memory in order (the array is
+// permuted in place as nodes split). 28 bytes: 10^6 items take 28 MB.
 struct BuildItem {
-  Aabb box;
-  Vec3 centroid;
+  float lo[3];
+  float hi[3];
   int item;
+  double centroid(int axis) const { return 0.5 * (double(lo[axis]) + double(hi[axis])); }
+  Aabb box() const { return {Vec3(lo[0], lo[1], lo[2]), Vec3(hi[0], hi[1], hi[2])}; }
 };
 
 // The build state.
@@ -48,7 +49,10 @@ struct Split {
 Split split_sah(Builder& b, int begin, int end, const Aabb& node_box) {
   const int count = end - begin;
   Aabb cbox;
-  for (int i = begin; i < end; i++) cbox = merge(cbox, b.items[i].centroid);
+  for (int i = begin; i < end; i++) {
+    const BuildItem& it = b.items[i];
+    cbox = merge(cbox, Vec3(it.centroid(0), it.centroid(1), it.centroid(2)));
+  }
   const Vec3 extent = cbox.hi - cbox.lo;
   int axis = 0;
   if (extent.y > extent[axis]) axis = 1;
@@ -60,13 +64,13 @@ Split split_sah(Builder& b, int begin, int end, const Aabb& node_box) {
   int bin_count[32] = {};
   const double scale = bins / extent[axis];
   auto bin_of = [&](const BuildItem& it) {
-    const int k = int((it.centroid[axis] - cbox.lo[axis]) * scale);
+    const int k = int((it.centroid(axis) - cbox.lo[axis]) * scale);
     return std::clamp(k, 0, bins - 1);
   };
   for (int i = begin; i < end; i++) {
     const int k = bin_of(b.items[i]);
     bin_count[k]++;
-    bin_box[k] = merge(bin_box[k], b.items[i].box);
+    bin_box[k] = merge(bin_box[k], b.items[i].box());
   }
   // Sweep from the right to get suffix areas, then from the left to evaluate each boundary.
   double right_area[32];
@@ -102,7 +106,7 @@ Split split_sah(Builder& b, int begin, int end, const Aabb& node_box) {
     const int mid = begin + count / 2;
     std::nth_element(b.items.begin() + begin, b.items.begin() + mid, b.items.begin() + end,
                      [&](const BuildItem& x, const BuildItem& y) {
-                       const double cx = x.centroid[axis], cy = y.centroid[axis];
+                       const double cx = x.centroid(axis), cy = y.centroid(axis);
                        return cx < cy || (cx == cy && x.item < y.item);
                      });
     return {axis, mid};
@@ -113,51 +117,64 @@ Split split_sah(Builder& b, int begin, int end, const Aabb& node_box) {
   return {axis, int(it - b.items.begin())};
 }
 
-// Builds the subtree over order[begin, end) and returns its node index.
-uint32_t build(Builder& b, int begin, int end, int depth) {
-  Aabb box;
-  for (int i = begin; i < end; i++) box = merge(box, b.items[i].box);
-  const uint32_t index = uint32_t(b.nodes.size());
-  BvhNode node{};
+// Float bounds of a box that hold the double ones.
+void round_box(const Aabb& box, float lo[3], float hi[3]) {
   for (int a = 0; a < 3; a++) {
-    node.lo[a] = round_down(box.lo[a]);
-    node.hi[a] = round_up(box.hi[a]);
+    lo[a] = round_down(box.lo[a]);
+    hi[a] = round_up(box.hi[a]);
   }
-  b.nodes.push_back(node);
+}
+
+// Builds the subtree over items[begin, end); returns it and its box (its items' boxes are floats
+// already, so the box rounds to itself).
+BvhChild build(Builder& b, int begin, int end, int depth, Aabb& box) {
+  box = Aabb{};
+  for (int i = begin; i < end; i++) box = merge(box, b.items[i].box());
   // The depth cap keeps every traversal within its fixed stack.
   const int count = end - begin;
   Split split;
   if (count > 1 && depth < kBvhStackSize - 2) split = split_sah(b, begin, end, box);
-  if (split.axis < 0 && count > 65535) split = {0, begin + count / 2};  // coincident centroids
-  if (split.axis < 0) {
-    b.nodes[index].index = uint32_t(begin);
-    b.nodes[index].count = uint16_t(count);
-    return index;
-  }
-  build(b, begin, split.mid, depth + 1);
-  const uint32_t right = build(b, split.mid, end, depth + 1);
-  b.nodes[index].index = right;
-  b.nodes[index].count = 0;
-  b.nodes[index].axis = uint16_t(split.axis);
-  return index;
+  if (split.axis < 0) return {uint32_t(begin), uint32_t(count)};
+  const uint32_t index = uint32_t(b.nodes.size());
+  b.nodes.push_back(BvhNode{});
+  Aabb left_box, right_box;
+  const BvhChild left = build(b, begin, split.mid, depth + 1, left_box);
+  const BvhChild right = build(b, split.mid, end, depth + 1, right_box);
+  BvhNode& node = b.nodes[index];
+  round_box(left_box, node.lo[0], node.hi[0]);
+  round_box(right_box, node.lo[1], node.hi[1]);
+  node.child[0] = left;
+  node.child[1] = right;
+  return {index, 0};
 }
 
 }  // namespace
 
-Bvh make_bvh(std::vector<Aabb> boxes, const BvhSettings& settings) {
+Bvh make_bvh(int count, const std::function<Aabb(int)>& box_of, const BvhSettings& settings) {
   Bvh bvh;
-  if (boxes.empty()) return bvh;
+  if (count <= 0) return bvh;
   Builder b{settings, {}, {}};
-  b.items.reserve(boxes.size());
-  for (size_t i = 0; i < boxes.size(); i++) b.items.push_back({boxes[i], centroid(boxes[i]), int(i)});
-  boxes = std::vector<Aabb>{};  // copied into the items: make room
-  b.nodes.reserve(2 * b.items.size());
-  build(b, 0, int(b.items.size()), 0);
-  bvh.nodes = std::move(b.nodes);
-  bvh.nodes.shrink_to_fit();
+  b.items.reserve(count);
+  for (int i = 0; i < count; i++) {
+    const Aabb box = box_of(i);
+    BuildItem it;
+    round_box(box, it.lo, it.hi);
+    it.item = i;
+    b.items.push_back(it);
+  }
+  b.nodes.reserve(b.items.size());  // address space only: pages are touched as nodes are made
+  Aabb box;
+  bvh.root = build(b, 0, int(b.items.size()), 0, box);
+  round_box(box, bvh.lo, bvh.hi);
   bvh.items.reserve(b.items.size());
   for (const BuildItem& it : b.items) bvh.items.push_back(it.item);
+  b.items = {};
+  bvh.nodes = std::move(b.nodes);  // no shrink_to_fit: the unused capacity was never touched
   return bvh;
+}
+
+Bvh make_bvh(const std::vector<Aabb>& boxes, const BvhSettings& settings) {
+  return make_bvh(int(boxes.size()), [&](int i) { return boxes[i]; }, settings);
 }
 
 BvhRay make_bvh_ray(const Ray& ray) {

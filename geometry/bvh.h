@@ -1,12 +1,14 @@
-// Bounding volume hierarchy over boxes: binned-SAH build, flat 32-byte nodes, and iterative
-// near-child-first traversal with a fixed stack. Used for top-level objects, mesh faces and the
-// operands of large CSG nodes. Items are indices into the caller's own arrays.
+// Bounding volume hierarchy over boxes: binned-SAH build, 64-byte nodes that hold both children's
+// boxes, and iterative nearest-child-first traversal with a fixed stack. Used for top-level
+// objects, mesh faces and the operands of large CSG nodes. Items are indices into the caller's
+// own arrays.
 #pragma once
 
 #include "geometry/math.h"
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <utility>
 #include <vector>
 
@@ -20,25 +22,38 @@ struct BvhSettings {
   double item_cost = 1.0;    // relative cost of testing one item (SAH intersection term)
 };
 
-// One node, 32 bytes: float bounds rounded outwards; count == 0 marks an inner node whose left
-// child follows it and whose right child is `index`; a leaf holds items[index .. index+count).
-struct BvhNode {
-  float lo[3];
-  float hi[3];
-  uint32_t index;
-  uint16_t count;
-  uint16_t axis;  // split axis of an inner node (its near child depends on the ray's sign there)
+// A reference to a subtree: an inner node (count == 0, nodes[index]) or a leaf holding
+// items[index .. index + count).
+struct BvhChild {
+  uint32_t index = 0;
+  uint32_t count = 0;
 };
-static_assert(sizeof(BvhNode) == 32);
 
-// A built hierarchy. Empty when built from no boxes.
+// One inner node, 64 bytes (one cache line): the boxes of its two children, float bounds rounded
+// outwards, and the children themselves. A traversal step reads one node and tests both boxes,
+// so a child whose box the ray misses is never read.
+struct BvhNode {
+  float lo[2][3];
+  float hi[2][3];
+  BvhChild child[2];
+};
+static_assert(sizeof(BvhNode) == 64);
+
+// A built hierarchy: the root's box and the root, which is a leaf when there are few items.
+// Empty when built from no boxes.
 struct Bvh {
   std::vector<BvhNode> nodes;
   std::vector<int> items;
+  float lo[3] = {0.f, 0.f, 0.f};
+  float hi[3] = {-1.f, -1.f, -1.f};
+  BvhChild root;
 };
 
-// Builds a hierarchy over finite boxes (item i has box boxes[i]); deterministic for equal input.
-Bvh make_bvh(std::vector<Aabb> boxes, const BvhSettings& settings = {});
+// Builds a hierarchy over `count` finite boxes, item i's box being box_of(i) (asked once per item);
+// deterministic for equal input.
+Bvh make_bvh(int count, const std::function<Aabb(int)>& box_of, const BvhSettings& settings = {});
+// The same over boxes[i].
+Bvh make_bvh(const std::vector<Aabb>& boxes, const BvhSettings& settings = {});
 
 // A ray prepared for box tests: reciprocal direction and per-axis direction sign.
 struct BvhRay {
@@ -68,32 +83,35 @@ bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max
 // ---- implementation of the template ----
 
 namespace detail {
-// Slab test of a float node box; kept inline because it is the inner loop of every traversal.
-inline bool hit_node(const BvhRay& r, const BvhNode& n, double t0, double t1) {
-  // Doubles on purpose: the node's float bounds are exact in double, so the only rounding is that
-  // of the slab arithmetic itself, which the padding covers even for far-away ray origins.
+// Slab test of a float box: the entry parameter `t_enter` when the ray meets it within [t0, t1].
+// Kept inline because it is the inner loop of every traversal.
+inline bool hit_float_box(const BvhRay& r, const float lo[3], const float hi[3], double t0, double t1,
+                          double& t_enter) {
+  // Doubles on purpose: the float bounds are exact in double, so the only rounding is that of the
+  // slab arithmetic itself, which the padding covers even for far-away ray origins.
   constexpr double pad = 4.0 * std::numeric_limits<double>::epsilon();
   if (r.zero_axes == 0) {
     // The common case, without branches: the ray's signs pick each slab's near and far plane.
     for (int a = 0; a < 3; a++) {
       const bool neg = r.negative[a] != 0;
-      double tn = (double(neg ? n.hi[a] : n.lo[a]) - r.origin[a]) * r.inv_dir[a];
-      double tf = (double(neg ? n.lo[a] : n.hi[a]) - r.origin[a]) * r.inv_dir[a];
+      double tn = (double(neg ? hi[a] : lo[a]) - r.origin[a]) * r.inv_dir[a];
+      double tf = (double(neg ? lo[a] : hi[a]) - r.origin[a]) * r.inv_dir[a];
       tn -= std::abs(tn) * pad;
       tf += std::abs(tf) * pad;
       t0 = tn > t0 ? tn : t0;
       t1 = tf < t1 ? tf : t1;
     }
+    t_enter = t0;
     return t0 <= t1;
   }
   for (int a = 0; a < 3; a++) {
     if (r.zero_axes & (1 << a)) {
       // Parallel to the slab: 0 * inf would give NaN exactly on a face, so decide directly.
-      if (r.origin[a] < n.lo[a] || r.origin[a] > n.hi[a]) return false;
+      if (r.origin[a] < lo[a] || r.origin[a] > hi[a]) return false;
       continue;
     }
-    double tn = (double(n.lo[a]) - r.origin[a]) * r.inv_dir[a];
-    double tf = (double(n.hi[a]) - r.origin[a]) * r.inv_dir[a];
+    double tn = (double(lo[a]) - r.origin[a]) * r.inv_dir[a];
+    double tf = (double(hi[a]) - r.origin[a]) * r.inv_dir[a];
     if (tn > tf) std::swap(tn, tf);
     tn -= std::abs(tn) * pad;
     tf += std::abs(tf) * pad;
@@ -101,6 +119,7 @@ inline bool hit_node(const BvhRay& r, const BvhNode& n, double t0, double t1) {
     if (tf < t1) t1 = tf;
     if (t0 > t1) return false;
   }
+  t_enter = t0;
   return true;
 }
 }  // namespace detail
@@ -108,32 +127,48 @@ inline bool hit_node(const BvhRay& r, const BvhNode& n, double t0, double t1) {
 template <class Visit>
 bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max, Visit&& visit,
                   uint64_t* node_tests) {
-  if (bvh.nodes.empty()) return false;
-  uint32_t stack[kBvhStackSize];
+  if (bvh.items.empty()) return false;
+  // Subtrees still to visit, with where the ray enters their boxes: one that starts beyond the
+  // nearest hit found meanwhile is dropped without reading its node.
+  struct Pending {
+    BvhChild child;
+    double t;
+  };
+  Pending stack[kBvhStackSize];
   int top = 0;
-  uint32_t node = 0;
+  if (node_tests) ++*node_tests;
+  Pending current{bvh.root, 0.0};
+  if (!detail::hit_float_box(ray, bvh.lo, bvh.hi, t_min, t_max, current.t)) return false;
   while (true) {
-    const BvhNode& n = bvh.nodes[node];
-    if (node_tests) ++*node_tests;
-    if (detail::hit_node(ray, n, t_min, t_max)) {
-      if (n.count > 0) {
-        for (uint32_t i = n.index; i < n.index + n.count; i++)
-          if (visit(bvh.items[i], t_max)) return true;
-      } else {
-        // Near child first: the left child holds the lower half along the split axis.
-        const uint32_t left = node + 1, right = n.index;
-        if (ray.negative[n.axis]) {
-          stack[top++] = left;
-          node = right;
-        } else {
-          stack[top++] = right;
-          node = left;
-        }
+    if (current.child.count > 0) {
+      const uint32_t end = current.child.index + current.child.count;
+      for (uint32_t i = current.child.index; i < end; i++)
+        if (visit(bvh.items[i], t_max)) return true;
+    } else {
+      const BvhNode& n = bvh.nodes[current.child.index];
+      if (node_tests) *node_tests += 2;
+      // Start loading the children while their boxes are tested: big trees miss the cache.
+      if (n.child[0].count == 0) __builtin_prefetch(&bvh.nodes[n.child[0].index]);
+      if (n.child[1].count == 0) __builtin_prefetch(&bvh.nodes[n.child[1].index]);
+      double t0 = 0.0, t1 = 0.0;
+      const bool hit0 = detail::hit_float_box(ray, n.lo[0], n.hi[0], t_min, t_max, t0);
+      const bool hit1 = detail::hit_float_box(ray, n.lo[1], n.hi[1], t_min, t_max, t1);
+      if (hit0 && hit1) {
+        // Nearest child first; the other waits on the stack.
+        const bool second_first = t1 < t0;
+        stack[top++] = second_first ? Pending{n.child[0], t0} : Pending{n.child[1], t1};
+        current = second_first ? Pending{n.child[1], t1} : Pending{n.child[0], t0};
+        continue;
+      }
+      if (hit0 || hit1) {
+        current = hit0 ? Pending{n.child[0], t0} : Pending{n.child[1], t1};
         continue;
       }
     }
-    if (top == 0) return false;
-    node = stack[--top];
+    do {
+      if (top == 0) return false;
+      current = stack[--top];
+    } while (current.t > t_max);
   }
 }
 

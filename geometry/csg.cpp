@@ -13,17 +13,6 @@ constexpr double kFoldTolerance = 1e-12;
 // ---------------------------------------------------------------------------------------------
 // Compilation
 
-// The upper 3x3 of a transform is s·R (a rotation times a uniform scale): returns s, or 0.
-double similarity_scale(const Transform& t) {
-  const Vec3 c0(t.m[0]), c1(t.m[1]), c2(t.m[2]);
-  const double l0 = glm::dot(c0, c0), l1 = glm::dot(c1, c1), l2 = glm::dot(c2, c2);
-  const double tol = kFoldTolerance * l0;
-  if (std::abs(l0 - l1) > tol || std::abs(l0 - l2) > tol) return 0.0;
-  if (std::abs(glm::dot(c0, c1)) > tol || std::abs(glm::dot(c0, c2)) > tol || std::abs(glm::dot(c1, c2)) > tol)
-    return 0.0;
-  return std::sqrt(l0);
-}
-
 // True when the upper 3x3 is diagonal (scales along the axes only).
 bool axis_aligned(const Transform& t) {
   const double scale = std::abs(t.m[0][0]) + std::abs(t.m[1][1]) + std::abs(t.m[2][2]);
@@ -55,7 +44,7 @@ CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgr
       [&](const auto& g) -> CsgLeaf {
         using T = std::decay_t<decltype(g)>;
         if constexpr (std::is_same_v<T, Sphere>) {
-          if (s > 0.0) return folded(Sphere{point(g.center), g.radius * s});
+          if (const auto f = folded_sphere(g, w)) return folded(*f);
           return keep(g);
         } else if constexpr (std::is_same_v<T, Box>) {
           const Box sorted{glm::min(g.lo, g.hi), glm::max(g.lo, g.hi)};  // corners in any order
@@ -761,8 +750,7 @@ void event_normals(const CsgProgram& prog, const CsgEvent& e, Vec3& normal, Vec3
     ng = apply_normal(*w, ng);
     if (smooth) ns = apply_normal(*w, ns);
   }
-  const double len = glm::length(ng);
-  normal = len > 0.0 ? ng / len : Vec3(0.0, 1.0, 0.0);
+  normal = unit_or_up(ng);
   shading = smooth ? glm::normalize(ns) : normal;
   if (n.flip_normal) {
     normal = -normal;

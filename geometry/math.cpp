@@ -3,6 +3,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 namespace solidray {
 
@@ -66,6 +67,17 @@ Aabb transform_bounds(const Transform& t, const Aabb& b) {
     out = merge(out, apply_point(t.m, corner));
   }
   return out;
+}
+
+double similarity_scale(const Transform& t) {
+  constexpr double kFoldTolerance = 1e-12;
+  const Vec3 c0(t.m[0]), c1(t.m[1]), c2(t.m[2]);
+  const double l0 = glm::dot(c0, c0), l1 = glm::dot(c1, c1), l2 = glm::dot(c2, c2);
+  const double tol = kFoldTolerance * l0;
+  if (std::abs(l0 - l1) > tol || std::abs(l0 - l2) > tol) return 0.0;
+  if (std::abs(glm::dot(c0, c1)) > tol || std::abs(glm::dot(c0, c2)) > tol || std::abs(glm::dot(c1, c2)) > tol)
+    return 0.0;
+  return std::sqrt(l0);
 }
 
 }  // namespace solidray

@@ -63,12 +63,20 @@ Transform pov_matrix(const double values[12]);
 Transform then(const Transform& first, const Transform& second);
 // True when the transform is exactly the identity.
 bool is_identity(const Transform& t);
+// The scale s when the upper 3x3 is s·R (a rotation times a uniform scale, within a relative
+// 1e-12), else 0: such a transform can be folded into a sphere's or cone's parameters.
+double similarity_scale(const Transform& t);
 
 // Point, direction and normal mapping (normals use the inverse transpose).
 inline Vec3 apply_point(const Mat4& m, const Vec3& p) { return Vec3(m * Vec4(p, 1.0)); }
 inline Vec3 apply_vector(const Mat4& m, const Vec3& v) { return Vec3(m * Vec4(v, 0.0)); }
 inline Vec3 apply_normal(const Transform& t, const Vec3& n) {
   return Vec3(glm::transpose(t.inv) * Vec4(n, 0.0));
+}
+// The unit vector along n, or +y for the zero vector.
+inline Vec3 unit_or_up(const Vec3& n) {
+  const double len = glm::length(n);
+  return len > 0.0 ? n / len : Vec3(0.0, 1.0, 0.0);
 }
 // World box of an object-space box under the transform.
 Aabb transform_bounds(const Transform& t, const Aabb& b);

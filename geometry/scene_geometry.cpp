@@ -10,6 +10,10 @@ namespace {
 // links them to the scene one by one, and so do we (composing transforms and flags).
 void add_items(const ShapeSet& set, int index, const Transform& parent, uint32_t flags, SceneGeometry& geo) {
   const Shape& shape = set.shapes[index];
+  if (const auto sphere = compact_sphere(shape, then(transform_of(set, shape), parent), flags)) {
+    geo.spheres.push_back({sphere->sphere, index, sphere->flags});
+    return;
+  }
   const Csg* csg = std::get_if<Csg>(&shape.geom);
   if (csg && csg->op == CsgOp::union_op && !shape.inverse && shape.clipped_by.empty() && shape.bounded_by.empty()) {
     const Transform world = then(transform_of(set, shape), parent);
@@ -50,7 +54,7 @@ void order_items_like_bvh(SceneGeometry& geo) {
   CsgProgram& prog = geo.program;
   std::vector<int> moved;  // item indices, in hierarchy order
   for (int item : geo.bvh.items)
-    if (prog.nodes[geo.items[item]].is_leaf) moved.push_back(item);
+    if (item < int(geo.items.size()) && prog.nodes[geo.items[item]].is_leaf) moved.push_back(item);
   std::vector<int> node_slots, leaf_slots;
   for (int item : moved) {
     node_slots.push_back(geo.items[item]);
@@ -70,12 +74,65 @@ void order_items_like_bvh(SceneGeometry& geo) {
   for (size_t k = 0; k < moved.size(); k++) prog.nodes[node_slots[k]].leaf = leaf_slots[k];
 }
 
-Hit make_hit(const SceneGeometry& geo, const Ray& ray, const CsgEvent& e) {
+// The same for the compact spheres: their item numbers follow the hierarchy's leaf order.
+void order_spheres_like_bvh(SceneGeometry& geo) {
+  const int first = int(geo.items.size()), count = int(geo.spheres.size());
+  std::vector<int> from, renumber(count, -1);  // from[new] = old; renumber[old] = new
+  from.reserve(count);
+  auto place = [&](int old) {
+    renumber[old] = int(from.size());
+    from.push_back(old);
+  };
+  for (int item : geo.bvh.items)
+    if (item >= first) place(item - first);
+  for (int k = 0; k < count; k++)
+    if (renumber[k] < 0) place(k);  // not in the hierarchy (empty or unbounded boxes)
+  permute_in_place(geo.spheres, from);
+  auto renumber_items = [&](std::vector<int>& list) {
+    for (int& item : list)
+      if (item >= first) item = first + renumber[item - first];
+  };
+  renumber_items(geo.bvh.items);
+  renumber_items(geo.unbounded);
+}
+
+// The surface box of an item (what the accelerators hold and early hits are judged by).
+Aabb item_box(const SceneGeometry& geo, int item) {
+  const int regular = int(geo.items.size());
+  return item < regular ? geo.program.nodes[geo.items[item]].surface_box : bounds(geo.spheres[item - regular].sphere);
+}
+
+// The shape index of an item, which decides between hits at equal t.
+int item_shape(const SceneGeometry& geo, int item) {
+  const int regular = int(geo.items.size());
+  return item < regular ? geo.program.nodes[geo.items[item]].shape : geo.spheres[item - regular].shape;
+}
+
+// The first visible crossing of a compact sphere in (lo, hi), exactly as nearest_surface finds it
+// for the same sphere compiled into a leaf; `entry` gets where the ray enters the sphere's box.
+// The leaf's box test comes first there; here it runs only on a hit, which gives the same answer.
+std::optional<CsgEvent> sphere_surface(const SphereItem& s, const CsgRay& cr, double lo, double hi, uint32_t skip,
+                                       double& entry) {
+  if (s.flags & skip) return std::nullopt;
+  const std::optional<Span> span = intersect_span(cr.ray, s.sphere);
+  if (!span) return std::nullopt;
+  const Crossing& c = span->enter.t > lo ? span->enter : span->exit;
+  if (!(c.t > lo && c.t < hi)) return std::nullopt;
+  if (!hit_box(cr.box_ray, bounds(s.sphere), lo, hi, &entry)) return std::nullopt;
+  return CsgEvent{c.t, c.normal, kNoNode, c.face, c.u, c.v, false, false};
+}
+
+Hit make_hit(const SceneGeometry& geo, const Ray& ray, int item, const CsgEvent& e) {
   Hit hit;
   hit.t = e.t;
   hit.point = ray_at(ray, e.t);
-  hit.shape = geo.program.nodes[e.leaf_node].shape;
   hit.face = e.face;
+  if (item >= int(geo.items.size())) {
+    hit.shape = geo.spheres[item - geo.items.size()].shape;
+    hit.normal = hit.shading_normal = unit_or_up(e.normal);
+    return hit;
+  }
+  hit.shape = geo.program.nodes[e.leaf_node].shape;
   event_normals(geo.program, e, hit.normal, hit.shading_normal);
   return hit;
 }
@@ -95,6 +152,7 @@ double ray_scale(const Ray& ray) {
 template <class Visit>
 bool visit_finite(const SceneGeometry& geo, const CsgRay& cr, double t_min, double& t_max, QueryScratch& scratch,
                   Visit&& visit) {
+  if (geo.accel == Accel::none) return false;  // every item is in `unbounded`
   if (geo.accel == Accel::grid) return traverse_grid(geo.grid, cr.ray, t_min, t_max, scratch.mailbox, visit);
   return traverse_bvh(geo.bvh, cr.box_ray, t_min, t_max, visit, &scratch.box_tests);
 }
@@ -123,30 +181,39 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   geo.program.leaves.reserve(set.shapes.size());
   geo.items.reserve(set.roots.size());
   for (int root : set.roots) add_items(set, root, Transform{}, 0, geo);
-  geo.shape_materials.reserve(set.shapes.size());
+  const int shape_count = int(set.shapes.size());
+  geo.shape_materials.reserve(set.shapes.size() + set.spheres.size());
   for (const Shape& shape : set.shapes) geo.shape_materials.push_back(shape.material);
+  geo.spheres.reserve(geo.spheres.size() + set.spheres.size());
+  for (size_t k = 0; k < set.spheres.size(); k++) {
+    const SphereObject& s = set.spheres[k];
+    geo.shape_materials.push_back(s.material);
+    geo.spheres.push_back({s.sphere, shape_count + int(k), s.flags});
+  }
   set = ShapeSet{};  // all compiled: the hierarchy below needs the room more
-  std::vector<Aabb> boxes;
-  std::vector<int> finite;
   geo.accel = options.accel;
-  std::vector<Aabb> item_boxes(geo.accel == Accel::grid ? geo.items.size() : 0);  // per item, for the grid
-  for (int i = 0; i < int(geo.items.size()); i++) {
-    const Aabb& b = geo.program.nodes[geo.items[i]].surface_box;
+  const int item_count = int(geo.items.size() + geo.spheres.size());
+  std::vector<int> finite;
+  for (int i = 0; i < item_count; i++) {
+    const Aabb b = item_box(geo, i);
     if (is_empty(b)) continue;  // nothing visible
-    if (is_unbounded(b)) {
-      geo.unbounded.push_back(i);
-    } else {
-      boxes.push_back(b);
-      finite.push_back(i);
-      if (!item_boxes.empty()) item_boxes[i] = b;
-    }
+    if (is_unbounded(b) || geo.accel == Accel::none) geo.unbounded.push_back(i);
+    else finite.push_back(i);
   }
   if (geo.accel == Accel::grid) {
+    std::vector<Aabb> item_boxes(item_count);
+    for (int i : finite) item_boxes[i] = item_box(geo, i);
     geo.grid = make_grid(item_boxes);
-  } else {
-    geo.bvh = make_bvh(std::move(boxes));
+  } else if (geo.accel == Accel::bvh) {
+    // Leaves of about two objects: a third fewer nodes than the default's single objects (10^6
+    // spheres: 118 MB at the peak instead of 147 MB) for the same render time (bench/scaling).
+    BvhSettings top;
+    top.item_cost = 0.5;
+    geo.bvh = make_bvh(int(finite.size()), [&](int i) { return item_box(geo, finite[i]); }, top);
     for (int& item : geo.bvh.items) item = finite[item];
+    finite = {};
     order_items_like_bvh(geo);
+    order_spheres_like_bvh(geo);
   }
   return geo;
 }
@@ -165,21 +232,31 @@ std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_
   //   hit, which every visiting order finds the same (POV-Ray's rule, made order-free).
   const CsgRay cr = make_csg_ray(ray);
   const double scale = ray_scale(ray);
+  const int regular = int(geo.items.size());
   std::optional<CsgEvent> best;
   int best_item = 0;
   double t_best = t_max;
   scratch.early.clear();
+  auto better = [&](double t, int item) {
+    return !best || t < t_best || (t == t_best && item_shape(geo, item) < item_shape(geo, best_item));
+  };
   auto test = [&](int item, double& t_far) {
     scratch.object_tests++;
     const double hi = best ? std::min(t_max, t_best + kWindowSlack * (scale + std::abs(t_best))) : t_max;
-    const int node = geo.items[item];
-    const auto e = nearest_surface(geo.program, node, cr, t_min, hi, skip_flags, scratch.csg);
-    if (!e) return false;
     double entry = t_min;
-    hit_box(cr.box_ray, geo.program.nodes[node].surface_box, t_min, kInfinity, &entry);
+    std::optional<CsgEvent> e;
+    if (item < regular) {
+      const int node = geo.items[item];
+      e = nearest_surface(geo.program, node, cr, t_min, hi, skip_flags, scratch.csg);
+      if (!e) return false;
+      hit_box(cr.box_ray, geo.program.nodes[node].surface_box, t_min, kInfinity, &entry);
+    } else {
+      e = sphere_surface(geo.spheres[item - regular], cr, t_min, hi, skip_flags, entry);
+      if (!e) return false;
+    }
     if (e->t < entry) {
       scratch.early.push_back({entry, item, *e});
-    } else if (!best || e->t < t_best || (e->t == t_best && item < best_item)) {
+    } else if (better(e->t, item)) {
       best = e;
       best_item = item;
       t_best = e->t;
@@ -194,14 +271,14 @@ std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_
   const double t_ordinary = t_best;
   for (const EarlyHit& h : scratch.early) {
     if (!(h.entry < t_ordinary)) continue;
-    if (!best || h.event.t < t_best || (h.event.t == t_best && h.item < best_item)) {
+    if (better(h.event.t, h.item)) {
       best = h.event;
       best_item = h.item;
       t_best = h.event.t;
     }
   }
   if (!best) return std::nullopt;
-  return make_hit(geo, ray, *best);
+  return make_hit(geo, ray, best_item, *best);
 }
 
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
@@ -212,14 +289,19 @@ std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_
 bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,
               QueryScratch& scratch, ShadowCache& cache) {
   const CsgRay cr = make_csg_ray(ray);
+  const int regular = int(geo.items.size());
   auto test = [&](int item, double& t_far) {
     scratch.object_tests++;
+    if (item >= regular) {
+      double entry;
+      return sphere_surface(geo.spheres[item - regular], cr, t_min, t_far, skip_flags, entry).has_value();
+    }
     return nearest_surface(geo.program, geo.items[item], cr, t_min, t_far, skip_flags, scratch.csg, true)
         .has_value();
   };
   double t_far = t_max;
   // Neighbouring shadow rays are usually blocked by the same object: try it first.
-  if (cache.item >= 0 && cache.item < int(geo.items.size()) && test(cache.item, t_far)) return true;
+  if (cache.item >= 0 && cache.item < regular + int(geo.spheres.size()) && test(cache.item, t_far)) return true;
   auto remember = [&](int item, double& tf) {
     if (item == cache.item || !test(item, tf)) return false;
     cache.item = item;
@@ -241,9 +323,23 @@ bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_m
 }
 
 bool inside_any(const SceneGeometry& geo, const Vec3& point) {
-  for (int item : geo.items)
-    if (inside(geo.program, item, point)) return true;
+  for (int node : geo.items)
+    if (inside(geo.program, node, point)) return true;
+  for (const SphereItem& s : geo.spheres)
+    if (inside(point, s.sphere)) return true;
   return false;
+}
+
+std::vector<int> containing_shapes(const SceneGeometry& geo, const Vec3& point, uint32_t skip_flags) {
+  std::vector<int> found;
+  for (int node : geo.items) {
+    const CsgNode& n = geo.program.nodes[node];
+    if (!(n.flags & skip_flags) && inside(geo.program, node, point)) found.push_back(n.shape);
+  }
+  for (const SphereItem& s : geo.spheres)
+    if (!(s.flags & skip_flags) && inside(point, s.sphere)) found.push_back(s.shape);
+  std::sort(found.begin(), found.end());
+  return found;
 }
 
 }  // namespace solidray

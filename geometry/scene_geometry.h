@@ -24,19 +24,31 @@ struct Hit {
 };
 
 // The accelerator over the top-level objects with finite bounds (meshes and large CSG operands
-// keep their own hierarchies either way).
-enum class Accel { bvh, grid };
+// keep their own hierarchies either way); `none` tests every object on every ray (for checking).
+enum class Accel { bvh, grid, none };
+
+// A compact top-level sphere as the queries hold it (ShapeSet::spheres and plain top-level
+// spheres of the shape set end up here): 40 bytes, tested without a compiled program node.
+struct SphereItem {
+  Sphere sphere;
+  int shape = kNoShape;  // Hit::shape of its surface
+  uint32_t flags = 0;
+};
 
 // Geometry prepared for ray queries. Built once, then read-only and shared by all threads.
 // The shape set itself is not kept: only what the renderer asks of a hit shape.
 struct SceneGeometry {
   std::vector<int> shape_materials;  // Shape::material of every shape, by Hit::shape
   CsgProgram program;                // the compiled shapes
-  std::vector<int> items;          // top-level program nodes (top-level unions dissolved)
+  // The top-level objects (top-level unions dissolved), numbered as items: item i < items.size()
+  // is program node items[i], item items.size() + k is spheres[k].
+  std::vector<int> items;
+  std::vector<SphereItem> spheres;
   Accel accel = Accel::bvh;        // which of bvh and grid is built and queried
-  Bvh bvh;                         // over the items with finite bounds (items indices)
-  Grid grid;                       // the same items in a regular grid (items indices)
-  std::vector<int> unbounded;      // items with infinite bounds (planes, quadrics), tested always
+  Bvh bvh;                         // over the items with finite bounds
+  Grid grid;                       // the same items in a regular grid
+  std::vector<int> unbounded;      // items with infinite bounds (planes, quadrics), tested always;
+                                   // with Accel::none every item
 };
 
 // A surface of a top-level object met before the ray enters the object's culling box (POV-Ray's
@@ -73,8 +85,9 @@ SceneGeometry build_geometry(ShapeSet set);
 SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options);
 // Nearest hit with t in (t_min, t_max), skipping shapes whose flags intersect skip_flags. The
 // answer does not depend on the accelerator: of two top-level objects hit at exactly the same t
-// the one written first wins, and a surface lying before its object's culling box counts only
-// when the ray enters that box before the nearest other hit.
+// the one with the lower shape index wins (for a parsed scene the one written first, except that
+// compact spheres come after all other shapes), and a surface lying before its object's culling
+// box counts only when the ray enters that box before the nearest other hit.
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
                              uint32_t skip_flags = 0);
 // The same with explicit scratch memory.
@@ -91,6 +104,9 @@ bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_m
               QueryScratch& scratch, ShadowCache& cache);
 // True when a world point is inside a top-level object (POV-Ray's Inside_Object over the roots).
 bool inside_any(const SceneGeometry& geo, const Vec3& point);
+// The shapes (Hit::shape of the top-level objects) whose inside holds a world point, skipping
+// objects with skip_flags, by increasing shape index.
+std::vector<int> containing_shapes(const SceneGeometry& geo, const Vec3& point, uint32_t skip_flags = 0);
 // World bounds of one shape under its own transform (empty for an empty shape, infinite for unbounded ones).
 Aabb shape_bounds(const ShapeSet& set, int shape);
 

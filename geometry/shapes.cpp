@@ -26,4 +26,18 @@ void set_transform(ShapeSet& set, int index, const Transform& t) {
   }
 }
 
+std::optional<Sphere> folded_sphere(const Sphere& sphere, const Transform& world) {
+  const double s = similarity_scale(world);
+  if (!(s > 0.0)) return std::nullopt;
+  return Sphere{apply_point(world.m, sphere.center), sphere.radius * s};
+}
+
+std::optional<SphereObject> compact_sphere(const Shape& shape, const Transform& world, uint32_t flags) {
+  const Sphere* sphere = std::get_if<Sphere>(&shape.geom);
+  if (!sphere || shape.inverse || !shape.clipped_by.empty() || !shape.bounded_by.empty()) return std::nullopt;
+  const auto folded = folded_sphere(*sphere, world);
+  if (!folded) return std::nullopt;
+  return SphereObject{*folded, shape.material, flags | shape.flags};
+}
+
 }  // namespace solidray

@@ -5,6 +5,7 @@
 #include "geometry/math.h"
 
 #include <cstdint>
+#include <optional>
 #include <variant>
 #include <vector>
 
@@ -156,17 +157,33 @@ struct Shape {
                                 // default, as POV-Ray's Remove_Bounds; see GeometryOptions)
 };
 
+// A top-level sphere in compact form: no CSG, clip, bound or inverse, its transform folded into
+// centre and radius (a scene of 10^6 spheres holds 40 bytes per sphere instead of a Shape).
+struct SphereObject {
+  Sphere sphere;
+  int material = kNoMaterial;
+  uint32_t flags = 0;
+};
+
 // All nodes of a scene, the top-level objects among them, and the transforms that are not the
-// identity (kept apart: most shapes of a big scene have none).
+// identity (kept apart: most shapes of a big scene have none). Top-level spheres may instead be
+// kept in `spheres`; sphere k there has shape index shapes.size() + k (Hit::shape).
 struct ShapeSet {
   std::vector<Shape> shapes;
   std::vector<int> roots;
   std::vector<Transform> transforms;
+  std::vector<SphereObject> spheres;
 };
 
 // A shape's world_from_object.
 const Transform& transform_of(const ShapeSet& set, const Shape& shape);
 // Sets shape `index`'s world_from_object.
 void set_transform(ShapeSet& set, int index, const Transform& t);
+// The sphere under a transform that keeps it a sphere (rotation, uniform scale, translation),
+// or nothing for any other transform.
+std::optional<Sphere> folded_sphere(const Sphere& sphere, const Transform& world);
+// A top-level shape as a compact sphere: a plain sphere (no inverse, clipped_by or bounded_by)
+// whose world transform folds; `flags` are its ancestors' flags. Nothing otherwise.
+std::optional<SphereObject> compact_sphere(const Shape& shape, const Transform& world, uint32_t flags);
 
 }  // namespace solidray

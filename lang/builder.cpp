@@ -70,11 +70,12 @@ struct SceneBuilder {
   }
 
   // Emits a node and its children; returns its index, or for a light kNoShape or the shape of its
-  // looks_like object.
+  // looks_like object. A plain top-level sphere (`top`) goes into ShapeSet::spheres in compact
+  // form instead, and kNoShape is returned.
   // `world` is the composed transform of the parents (lights need it; shapes keep their own).
   int emit(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
            const std::shared_ptr<const TextureValue>& inherited_itex, const ObjectNode* inherited_interior,
-           const Transform& parents) {
+           const Transform& parents, bool top = false) {
     if (n.light) {
       LightDesc l = *n.light;
       l.position = apply_point(parents.m, l.position);
@@ -94,6 +95,12 @@ struct SceneBuilder {
     s.flags = n.flags;
     s.material = material_for(tex, itex, interior);
     Transform here = then(n.transform, parents);
+    if (top && n.children.empty() && n.clipped_by.empty() && n.bounded_by.empty()) {
+      if (const auto sphere = compact_sphere(s, here, 0)) {
+        scene.shapes.spheres.push_back(*sphere);
+        return kNoShape;
+      }
+    }
     std::vector<int> kids;
     for (const auto& c : n.children) {
       int id = emit(*c, tex, itex, interior, here);
@@ -153,7 +160,7 @@ void apply_global_pattern_settings(SceneDesc& scene) {
 
 void Parser::emit_root(const ObjectNode& obj) {
   if (!builder_) builder_ = std::make_shared<SceneBuilder>(SceneBuilder{scene_, {}, {}});
-  const int id = builder_->emit(obj, default_texture_, nullptr, nullptr, Transform{});
+  const int id = builder_->emit(obj, default_texture_, nullptr, nullptr, Transform{}, true);
   if (id != kNoShape) scene_.shapes.roots.push_back(id);
 }
 

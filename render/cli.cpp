@@ -17,8 +17,8 @@ namespace {
 constexpr const char* kUsage =
     "usage: solidray render SCENE [-o OUT] [--width W] [--height H] [--threads N] [--aa T | --no-aa]\n"
     "                             [--aa-method M] [--aa-depth R] [--jitter F] [--spp N] [--max-depth N]\n"
-    "                             [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid] [--quiet]\n"
-    "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid]\n"
+    "                             [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none] [--quiet]\n"
+    "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none]\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
     "                              [--min-ssim S [--max-mean-shift L]]\n"
     "       solidray compare --corpus DIR [--out DIR] [--width W] [--height H] [--time-limit S] [--check-only]\n"
@@ -50,8 +50,8 @@ constexpr const char* kHelp =
     "  -L DIR             add an include folder (searched after the scene's folder)\n"
     "  -D NAME=VALUE      declare NAME before parsing (a float, or else a string)\n"
     "  --allow-read DIR   let #include read below DIR too\n"
-    "  --accel bvh|grid   top-level accelerator: bounding hierarchy (default) or regular grid;\n"
-    "                     both give the same image\n"
+    "  --accel bvh|grid|none  top-level accelerator: bounding hierarchy (default), regular grid,\n"
+    "                     or none (every object on every ray, slow); all give the same image\n"
     "  --quiet            no progress line and no statistics\n"
     "  --out DIR          compare: report folder (default compare-<scene>)\n"
     "  --max-bad-share F  compare: largest share of pixels over 8/255 (default 0.005)\n"
@@ -133,7 +133,8 @@ Args parse_args(int argc, char** argv) {
       const std::string v = value();
       if (v == "bvh") args.geometry.accel = Accel::bvh;
       else if (v == "grid") args.geometry.accel = Accel::grid;
-      else throw UsageError{"bad value '" + v + "' for --accel (expected bvh or grid)"};
+      else if (v == "none") args.geometry.accel = Accel::none;
+      else throw UsageError{"bad value '" + v + "' for --accel (expected bvh, grid or none)"};
     } else if (renders && a == "-o") {
       args.output = value();
     } else if (renders && a == "--width") {

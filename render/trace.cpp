@@ -695,17 +695,13 @@ class Tracer {
   const int max_level_;
 };
 
-// The materials of the top-level objects containing point p, in item order; hollow objects are
+// The materials of the top-level objects containing point p, by shape index; hollow objects are
 // left out (POV-Ray would list them but keep fog and media alive, which our fog test cannot
 // tell apart from being outside).
 std::vector<int> containing_interiors(const SceneGeometry& geo, const Vec3& p) {
   std::vector<int> found;
-  for (int item : geo.items) {
-    const int shape = geo.program.nodes[item].shape;
-    if (shape < 0 || shape >= int(geo.shape_materials.size())) continue;
-    if (geo.program.nodes[item].flags & kHollow) continue;
-    if (inside(geo.program, item, p)) found.push_back(geo.shape_materials[shape]);
-  }
+  for (int shape : containing_shapes(geo, p, kHollow))
+    if (shape >= 0 && shape < int(geo.shape_materials.size())) found.push_back(geo.shape_materials[shape]);
   return found;
 }
 

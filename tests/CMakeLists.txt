@@ -96,4 +96,4 @@ foreach(entry ${ACCEL_SCENES})
 endforeach()
 add_test(NAME accel.bad_value COMMAND solidray render x.scene --accel kd)
 set_tests_properties(accel.bad_value PROPERTIES LABELS unit
-  PASS_REGULAR_EXPRESSION "bad value 'kd' for --accel \\(expected bvh or grid\\)")
+  PASS_REGULAR_EXPRESSION "bad value 'kd' for --accel \\(expected bvh, grid or none\\)")

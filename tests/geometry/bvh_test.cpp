@@ -23,10 +23,10 @@ std::vector<Aabb> random_boxes(std::mt19937_64& rng, int n) {
 
 }  // namespace
 
-TEST_CASE("bvh: nodes are 32 bytes and every item appears once", "[geometry]") {
+TEST_CASE("bvh: nodes are 64 bytes and every item appears once", "[geometry]") {
   std::mt19937_64 rng(1);
   const Bvh bvh = make_bvh(random_boxes(rng, 1000));
-  CHECK(sizeof(BvhNode) == 32);
+  CHECK(sizeof(BvhNode) == 64);
   std::vector<int> items = bvh.items;
   std::sort(items.begin(), items.end());
   REQUIRE(items.size() == 1000);
@@ -41,8 +41,10 @@ TEST_CASE("bvh: build is deterministic", "[geometry]") {
   REQUIRE(a.nodes.size() == b.nodes.size());
   CHECK(a.items == b.items);
   for (size_t i = 0; i < a.nodes.size(); i++) {
-    CHECK(a.nodes[i].index == b.nodes[i].index);
-    CHECK(a.nodes[i].count == b.nodes[i].count);
+    for (int c = 0; c < 2; c++) {
+      CHECK(a.nodes[i].child[c].index == b.nodes[i].child[c].index);
+      CHECK(a.nodes[i].child[c].count == b.nodes[i].child[c].count);
+    }
   }
 }
 

@@ -153,16 +153,30 @@ TEST_CASE("scene property: BVH closest hit equals a brute-force loop, occluded a
       const Ray ray{o, random_dir(rng)};
       const CsgRay cr = make_csg_ray(ray);
       std::optional<CsgEvent> brute;
+      int brute_shape = kNoShape;
       for (int item : geo.items) {
         auto e = nearest_surface(geo.program, item, cr, kMinIsectDepth, brute ? brute->t : kInfinity, 0, sc);
-        if (e) brute = e;
+        if (e) {
+          brute = e;
+          brute_shape = geo.program.nodes[e->leaf_node].shape;
+        }
+      }
+      for (const SphereItem& s : geo.spheres) {  // the top-level spheres kept in compact form
+        const LineCrossings lc = line_crossings(ray, s.sphere);
+        for (int i = 0; i < lc.count; i++) {
+          if (lc.c[i].t > kMinIsectDepth && (!brute || lc.c[i].t < brute->t)) {
+            brute = CsgEvent{lc.c[i].t};
+            brute_shape = s.shape;
+            break;
+          }
+        }
       }
       const auto h = intersect(geo, ray, kMinIsectDepth, kInfinity);
       REQUIRE(bool(h) == bool(brute));
       if (h) {
         hits++;
         CHECK(h->t == brute->t);
-        CHECK(h->shape == geo.program.nodes[brute->leaf_node].shape);
+        CHECK(h->shape == brute_shape);
         CHECK(std::abs(glm::length(h->normal) - 1.0) < 1e-9);
       }
       const double t_max = uniform(rng, 0.0, 20.0);

@@ -49,41 +49,24 @@ Ray random_ray(std::mt19937_64& rng, double size) {
   }
 }
 
-// Compares BVH and grid (and the brute-force loop over all items) on `rays` random rays; returns
-// the number of rays that hit something.
+// Compares BVH and grid with testing every item on every ray (Accel::none) on `rays` random rays;
+// returns the number of rays that hit something.
 int check_same(const ShapeSet& set, std::mt19937_64& rng, double size, int rays,
                Ray (*make_ray)(std::mt19937_64&, double) = random_ray) {
   const SceneGeometry bvh = build_with(set, Accel::bvh);
   const SceneGeometry grid = build_with(set, Accel::grid);
-  REQUIRE(grid.grid.item_count == int(grid.items.size()));
-  QueryScratch scratch_bvh, scratch_grid;
+  const SceneGeometry none = build_with(set, Accel::none);
+  REQUIRE(grid.grid.item_count == int(grid.items.size() + grid.spheres.size()));
+  QueryScratch scratch_bvh, scratch_grid, scratch_none;
   ShadowCache cache_bvh, cache_grid;
-  CsgScratch sc;
   int hits = 0;
   for (int r = 0; r < rays; r++) {
     const Ray ray = make_ray(rng, size);
     INFO(describe(ray));
     const auto a = intersect(bvh, ray, kMinIsectDepth, kInfinity, 0, scratch_bvh);
     const auto b = intersect(grid, ray, kMinIsectDepth, kInfinity, 0, scratch_grid);
+    const auto brute = intersect(none, ray, kMinIsectDepth, kInfinity, 0, scratch_none);
     REQUIRE(a.has_value() == b.has_value());
-    // Brute force: every item over the whole ray, the first written winning a tie, and a surface
-    // before its object's culling box counting when that box is entered before the nearest other hit.
-    const CsgRay cr = make_csg_ray(ray);
-    std::optional<CsgEvent> brute;
-    std::vector<std::pair<double, CsgEvent>> early;
-    for (int item : bvh.items) {
-      const auto e = nearest_surface(bvh.program, item, cr, kMinIsectDepth, kInfinity, 0, sc);
-      if (!e) continue;
-      double entry = kMinIsectDepth;
-      hit_box(cr.box_ray, bvh.program.nodes[item].surface_box, kMinIsectDepth, kInfinity, &entry);
-      if (e->t < entry)
-        early.push_back({entry, *e});
-      else if (!brute || e->t < brute->t)
-        brute = e;
-    }
-    const double t_ordinary = brute ? brute->t : kInfinity;
-    for (const auto& [entry, e] : early)
-      if (entry < t_ordinary && (!brute || e.t < brute->t)) brute = e;
     REQUIRE(brute.has_value() == a.has_value());
     if (a) {
       hits++;
@@ -94,7 +77,8 @@ int check_same(const ShapeSet& set, std::mt19937_64& rng, double size, int rays,
       REQUIRE(a->shading_normal == b->shading_normal);
       REQUIRE(a->point == b->point);
       REQUIRE(brute->t == a->t);
-      REQUIRE(bvh.program.nodes[brute->leaf_node].shape == a->shape);
+      REQUIRE(brute->shape == a->shape);
+      REQUIRE(brute->normal == a->normal);
     }
     // A window ending early (shadow rays through transparent objects are closest-hit queries).
     const double t_end = uniform(rng, 0.0, 2.5 * size);
@@ -202,6 +186,12 @@ TEST_CASE("grid: random spheres and boxes give the BVH's hits exactly", "[geomet
   }
   // One long object across many cells.
   set.roots.push_back(add(set, Box{{-20, -0.2, -0.2}, {20, 0.2, 0.2}}));
+  // Compact spheres of the set, some coinciding with sphere shapes (ties decided by shape index).
+  for (int i = 0; i < 300; i++) {
+    const Shape& twin = set.shapes[set.roots[2 * (i % 300) + 1]];
+    const Sphere s = i % 3 == 0 ? std::get<Sphere>(twin.geom) : Sphere{rand_point(rng, 20), uniform(rng, 0.1, 1.5)};
+    set.spheres.push_back({s, kNoMaterial, i % 7 == 0 ? uint32_t(kNoShadow) : 0u});
+  }
   CHECK(check_same(set, rng, 20, 4000) > 1000);
 }
 

@@ -19,7 +19,8 @@ TEST_CASE("scene: top-level unions dissolve into the hierarchy, others stay whol
   const int m = add_csg(set, CsgOp::merge_op, {d, e});
   set.roots = {u, m};
   const SceneGeometry geo = build_geometry(set);
-  CHECK(geo.items.size() == 4);  // a, b, c and the merge
+  CHECK(geo.items.size() == 1);    // the merge
+  CHECK(geo.spheres.size() == 3);  // a, b and c, plain spheres kept in compact form
   const auto h = intersect(geo, Ray{{6, 5, 0}, {0, -1, 0}}, kMinIsectDepth, kInfinity);
   REQUIRE(h);
   CHECK(h->shape == c);
@@ -110,4 +111,70 @@ TEST_CASE("scene: open surfaces in CSG follow POV-Ray", "[geometry]") {
   REQUIRE(h);
   // The cut at the disc's plane has no surface outside the disc: the far face shows from inside.
   CHECK(h->point.z == Approx(1));
+}
+
+TEST_CASE("scene: compact top-level spheres answer exactly as compiled spheres do", "[geometry]") {
+  const uint64_t seed = 12;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  // The same spheres three ways: as shapes (made compact by build_geometry), as ShapeSet::spheres,
+  // and each in a union with a bound, which keeps it a compiled program leaf.
+  ShapeSet shapes, compact, compiled;
+  for (int i = 0; i < 300; i++) {
+    const Sphere s{rand_point(rng, 8), uniform(rng, 0.2, 1.5)};
+    shapes.roots.push_back(add(shapes, s, translation(Vec3(0.5, 0, 0))));
+    compact.spheres.push_back({Sphere{s.center + Vec3(0.5, 0, 0), s.radius}, kNoMaterial, 0});
+    const int leaf = add(compiled, Sphere{s.center + Vec3(0.5, 0, 0), s.radius});
+    const int bound = add(compiled, Box{Vec3(-100), Vec3(100)});
+    const int u = add_csg(compiled, CsgOp::union_op, {leaf});
+    compiled.shapes[u].bounded_by = {bound};
+    compiled.roots.push_back(u);
+  }
+  const SceneGeometry a = build_geometry(shapes), b = build_geometry(compact), c = build_geometry(compiled);
+  REQUIRE(a.spheres.size() == 300);
+  REQUIRE(b.spheres.size() == 300);
+  REQUIRE(c.spheres.empty());
+  int hits = 0;
+  for (int r = 0; r < 3000; r++) {
+    const Ray ray{rand_point(rng, 12), random_dir(rng)};
+    const auto ha = intersect(a, ray, kMinIsectDepth, kInfinity);
+    const auto hb = intersect(b, ray, kMinIsectDepth, kInfinity);
+    const auto hc = intersect(c, ray, kMinIsectDepth, kInfinity);
+    REQUIRE(bool(ha) == bool(hc));
+    REQUIRE(bool(hb) == bool(hc));
+    if (!hc) continue;
+    hits++;
+    CHECK(ha->t == hc->t);
+    CHECK(hb->t == hc->t);
+    CHECK(ha->normal == hc->normal);
+    CHECK(hb->normal == hc->normal);
+    CHECK(ha->point == hc->point);
+    const double t_max = uniform(rng, 0.0, 20.0);
+    CHECK(occluded(a, ray, kMinIsectDepth, t_max) == occluded(c, ray, kMinIsectDepth, t_max));
+    CHECK(occluded(b, ray, kMinIsectDepth, t_max) == occluded(c, ray, kMinIsectDepth, t_max));
+    CHECK(inside_any(b, ray.origin) == inside_any(c, ray.origin));
+  }
+  CHECK(hits > 800);
+}
+
+TEST_CASE("scene: of coincident top-level spheres the lower shape index wins, whatever the accelerator", "[geometry]") {
+  ShapeSet set;
+  const Sphere s{{0, 0, 0}, 1};
+  set.roots.push_back(add(set, Box{{5, 5, 5}, {6, 6, 6}}));
+  set.spheres.push_back({s, 7, 0});                            // shape 2
+  set.roots.push_back(add(set, s, translation(Vec3(0.0))));    // shape 1, made compact too
+  set.spheres.push_back({s, 8, kNoImage});                     // shape 3
+  for (Accel accel : {Accel::bvh, Accel::grid, Accel::none}) {
+    GeometryOptions options;
+    options.accel = accel;
+    const SceneGeometry geo = build_geometry(set, options);
+    CHECK(geo.shape_materials.size() == 4);
+    CHECK(geo.shape_materials[2] == 7);
+    const auto h = intersect(geo, Ray{{0, 0, -5}, {0, 0, 1}}, kMinIsectDepth, kInfinity);
+    REQUIRE(h);
+    CHECK(h->t == 4.0);
+    CHECK(h->shape == 1);
+    CHECK(containing_shapes(geo, Vec3(0.0)) == std::vector<int>{1, 2, 3});
+    CHECK(containing_shapes(geo, Vec3(0.0), kNoImage) == std::vector<int>{1, 2});
+  }
 }

@@ -69,7 +69,7 @@ TEST_CASE("#version sets the scene version and the version constant", "[lang]") 
 TEST_CASE("#default changes the texture of later objects", "[lang]") {
   ParseResult r = parse("#default { finish { ambient 0.3 } pigment { rgb <0,1,0> } }\nsphere{0,1}");
   REQUIRE(r.scene);
-  const Material& m = r.scene->materials[r.scene->shapes.shapes[0].material];
+  const Material& m = r.scene->materials[r.scene->shapes.spheres.at(0).material];
   CHECK(m.layers[0].finish.ambient == Vec3(0.3));
   CHECK(m.layers[0].pigment.color.rgb == Vec3(0, 1, 0));
 }
@@ -137,7 +137,8 @@ TEST_CASE("block bases: array elements holding textures, 'metallic on'", "[lang]
                         "sphere { 0, 1 texture { T[1] } }\nsphere { 0, 1 texture { T[0] } }");
   INFO(r.diagnostics);
   REQUIRE(r.scene);
-  const auto& sh = r.scene->shapes.shapes;
+  const auto& sh = r.scene->shapes.spheres;  // top-level spheres are kept in compact form
+  REQUIRE(sh.size() == 2);
   CHECK(r.scene->materials[sh[0].material].layers[0].finish.metallic == 1.0);
   CHECK(r.scene->materials[sh[1].material].layers[0].finish.phong == 0.7);
 }
@@ -162,7 +163,7 @@ TEST_CASE("vectors and colours accept a trailing comma before '>', as POV-Ray do
   ParseResult r = parse("sphere { <1, 2, 3,>, 1 pigment { rgb <1, 0.5, 0.25,> } }");
   INFO(r.diagnostics);
   REQUIRE(r.scene);
-  CHECK(r.scene->materials[r.scene->shapes.shapes[0].material].layers[0].pigment.color.rgb.y == Approx(0.5));
+  CHECK(r.scene->materials[r.scene->shapes.spheres.at(0).material].layers[0].pigment.color.rgb.y == Approx(0.5));
 }
 
 TEST_CASE("#fopen/#read/#fclose read data files from the scene folder; the file closes itself at its end",

@@ -39,8 +39,8 @@ TEST_CASE("standard include values are usable: colours, finishes, metals, macros
   REQUIRE(r.scene);
   CHECK(r.messages == "1.0995");  // POV-Ray 3.7 prints the same
   const SceneDesc& s = *r.scene;
-  REQUIRE(s.shapes.roots.size() == 2);
-  const Material& m0 = s.materials[s.shapes.shapes[s.shapes.roots[0]].material];
+  REQUIRE(s.shapes.spheres.size() == 2);  // top-level plain spheres, in compact form
+  const Material& m0 = s.materials[s.shapes.spheres[0].material];
   CHECK(m0.layers[0].pigment.color.rgb == Vec3(1, 0, 0));
   CHECK(m0.layers[0].finish.specular == Approx(1.0));  // finish.inc Shiny
   CHECK(m0.layers[0].finish.roughness == Approx(0.001));

@@ -17,7 +17,9 @@ SceneDesc parse_ok(const std::string& text) {
   return *r.scene;
 }
 
-const Shape& root(const SceneDesc& s, int i) { return s.shapes.shapes[s.shapes.roots[i]]; }
+const Shape& root(const SceneDesc& s, int i) { return s.shapes.shapes.at(s.shapes.roots.at(i)); }
+// Top-level plain spheres are kept in compact form, in ShapeSet::spheres.
+const SphereObject& top_sphere(const SceneDesc& s, int i) { return s.shapes.spheres.at(i); }
 
 }  // namespace
 
@@ -26,7 +28,8 @@ TEST_CASE("objects: flags and inverse", "[lang]") {
   const Shape& a = root(s, 0);
   CHECK(a.flags == (kNoShadow | kNoImage | kNoReflection | kHollow));
   CHECK(a.inverse);
-  CHECK(root(s, 1).flags == 0);
+  CHECK(s.shapes.roots.size() == 1);  // the second is a plain sphere
+  CHECK(top_sphere(s, 0).flags == 0);
 }
 
 TEST_CASE("objects: clipped_by shapes are stored in the owner's object space", "[lang]") {
@@ -55,23 +58,27 @@ TEST_CASE("objects: a light inside a union moves with it", "[lang]") {
 
 TEST_CASE("objects: transform blocks, identifiers, inverse and matrix", "[lang]") {
   SceneDesc s = parse_ok("#declare T = transform { scale 2 translate x }\n"
-                         "sphere { 0, 1 transform T }\n"
-                         "sphere { 0, 1 transform { T inverse } }\n"
-                         "sphere { 0, 1 matrix <1,0,0, 0,1,0, 0,0,1, 4,5,6> }");
+                         "box { 0, 1 transform T }\n"
+                         "box { 0, 1 transform { T inverse } }\n"
+                         "box { 0, 1 matrix <1,0,0, 0,1,0, 0,0,1, 4,5,6> }\n"
+                         "sphere { 0, 1 transform T }");
   CHECK(apply_point(transform_of(s.shapes, root(s, 0)).m, Vec3(1, 0, 0)) == Vec3(3, 0, 0));
   Vec3 back = apply_point(transform_of(s.shapes, root(s, 1)).m, Vec3(3, 0, 0));
   CHECK(back.x == Approx(1));
   CHECK(apply_point(transform_of(s.shapes, root(s, 2)).m, Vec3(0)) == Vec3(4, 5, 6));
+  // A top-level sphere has its similarity transform folded into centre and radius.
+  CHECK(top_sphere(s, 0).sphere.center == Vec3(1, 0, 0));
+  CHECK(top_sphere(s, 0).sphere.radius == 2.0);
 }
 
 TEST_CASE("objects: material blocks and layered textures (later layer on top)", "[lang]") {
   SceneDesc s = parse_ok("#declare M = material { texture { pigment { rgb x } } interior { ior 1.33 } }\n"
                          "sphere { 0, 1 material { M } }\n"
                          "sphere { 0, 1 texture { pigment { rgb y } } texture { pigment { rgbt <0,0,1,0.5> } } }");
-  const Material& m = s.materials[root(s, 0).material];
+  const Material& m = s.materials[top_sphere(s, 0).material];
   CHECK(m.layers[0].pigment.color.rgb == Vec3(1, 0, 0));
   CHECK(m.interior.ior == 1.33);
-  const Material& l = s.materials[root(s, 1).material];
+  const Material& l = s.materials[top_sphere(s, 1).material];
   REQUIRE(l.layers.size() == 2);
   CHECK(l.layers[0].pigment.color.rgb == Vec3(0, 0, 1));
   CHECK(l.layers[1].pigment.color.rgb == Vec3(0, 1, 0));
@@ -165,10 +172,10 @@ TEST_CASE("objects: a texture changed after an object used it makes a new materi
       "sphere { 0, 1 texture { T } }\n"
       "sphere { 0, 1 texture { T pigment { rgb <1,0,0> } } }\n"
       "sphere { 0, 1 texture { T } }\n");
-  const Shape& a = root(s, 0);
-  const Shape& b = root(s, 1);
+  const SphereObject& a = top_sphere(s, 0);
+  const SphereObject& b = top_sphere(s, 1);
   CHECK(a.material != b.material);
-  CHECK(root(s, 2).material == a.material);
+  CHECK(top_sphere(s, 2).material == a.material);
   CHECK(s.materials[b.material].layers[0].pigment.color.rgb == Vec3(1, 0, 0));
   CHECK(s.materials[a.material].layers[0].pigment.color.rgb == Vec3(1, 1, 1));
 }

@@ -65,8 +65,8 @@ TEST_CASE("parser: box corners are sorted per axis, plane normal is normalised",
 
 TEST_CASE("parser: finish defaults are POV-Ray 3.7's and pigment defaults to black", "[lang]") {
   SceneDesc s = parse_ok("sphere { 0, 1 }");
-  REQUIRE(s.shapes.roots.size() == 1);
-  const Material& m = s.materials[s.shapes.shapes[s.shapes.roots[0]].material];
+  REQUIRE(s.shapes.spheres.size() == 1);  // a top-level plain sphere is kept in compact form
+  const Material& m = s.materials[s.shapes.spheres[0].material];
   const Finish& f = m.layers[0].finish;
   CHECK(f.ambient == Vec3(0.1));
   CHECK(f.diffuse == 0.6);
@@ -79,7 +79,7 @@ TEST_CASE("parser: finish defaults are POV-Ray 3.7's and pigment defaults to bla
 TEST_CASE("parser: pigment and finish set the object's material", "[lang]") {
   SceneDesc s = parse_ok(
       "sphere { 0, 1 pigment { color rgb <1,0,0> } finish { ambient 0.2 diffuse 0.8 phong 1 phong_size 60 reflection 0.3 } }");
-  const Material& m = s.materials[s.shapes.shapes[s.shapes.roots[0]].material];
+  const Material& m = s.materials[s.shapes.spheres.at(0).material];
   CHECK(m.layers[0].pigment.color.rgb == Vec3(1, 0, 0));
   CHECK(m.layers[0].finish.ambient == Vec3(0.2));
   CHECK(m.layers[0].finish.diffuse == 0.8);
@@ -113,18 +113,21 @@ TEST_CASE("parser: declared objects, colours and textures are used by name", "[l
       "#declare Ball = sphere { <0,1,0>, 0.5 texture { T } }\n"
       "object { Ball translate <2,0,0> }\n"
       "object { Ball scale 2 no_shadow }\n");
-  REQUIRE(s.shapes.roots.size() == 2);
-  const Shape& a = s.shapes.shapes[s.shapes.roots[0]];
-  const Shape& b = s.shapes.shapes[s.shapes.roots[1]];
-  CHECK(apply_point(transform_of(s.shapes, a).m, Vec3(0)) == Vec3(2, 0, 0));
-  CHECK(apply_point(transform_of(s.shapes, b).m, Vec3(1)) == Vec3(2));
+  // Top-level plain spheres are kept in compact form, their transforms folded in.
+  REQUIRE(s.shapes.spheres.size() == 2);
+  const SphereObject& a = s.shapes.spheres[0];
+  const SphereObject& b = s.shapes.spheres[1];
+  CHECK(a.sphere.center == Vec3(2, 1, 0));
+  CHECK(a.sphere.radius == 0.5);
+  CHECK(b.sphere.center == Vec3(0, 2, 0));
+  CHECK(b.sphere.radius == 1.0);
   CHECK((b.flags & kNoShadow) != 0);
   CHECK(a.material == b.material);
   CHECK(s.materials[a.material].layers[0].finish.phong == 0.5);
 }
 
 TEST_CASE("parser: transforms compose in written order", "[lang]") {
-  SceneDesc s = parse_ok("sphere { 0, 1 translate <1,0,0> rotate <0,0,90> scale 2 }");
+  SceneDesc s = parse_ok("box { 0, 1 translate <1,0,0> rotate <0,0,90> scale 2 }");
   const Shape& sh = s.shapes.shapes[s.shapes.roots[0]];
   Vec3 p = apply_point(transform_of(s.shapes, sh).m, Vec3(0));
   CHECK(p.x == Approx(0).margin(1e-12));
@@ -159,7 +162,7 @@ TEST_CASE("parser: colour forms rgb rgbf rgbt rgbft and component keywords", "[l
       "sphere{0,1 pigment{rgbf <1,0,0,0.5>}} sphere{0,1 pigment{rgbt <0,1,0,0.25>}}"
       "sphere{0,1 pigment{rgbft <0,0,1,0.1,0.2>}} sphere{0,1 pigment{color red 0.5 filter 0.3 transmit 0.1}}"
       "sphere{0,1 pigment{rgb 1}}");
-  auto col = [&](int i) { return s.materials[s.shapes.shapes[s.shapes.roots[i]].material].layers[0].pigment.color; };
+  auto col = [&](int i) { return s.materials[s.shapes.spheres.at(i).material].layers[0].pigment.color; };
   CHECK(col(0).filter == 0.5);
   CHECK(col(1).transmit == 0.25);
   CHECK(col(2).filter == 0.1);
@@ -174,7 +177,7 @@ TEST_CASE("parser: interior and finish block reflection", "[lang]") {
   SceneDesc s = parse_ok(
       "sphere{0,1 interior { ior 1.5 fade_distance 2 fade_power 1 fade_color rgb <1,0,0> }"
       " finish { reflection { 0.1, 0.9 fresnel on falloff 2 exponent 0.5 metallic 0.3 } conserve_energy metallic brilliance 2 specular 0.4 roughness 0.01 emission 0.2 } }");
-  const Material& m = s.materials[s.shapes.shapes[s.shapes.roots[0]].material];
+  const Material& m = s.materials[s.shapes.spheres.at(0).material];
   CHECK(m.interior.ior == 1.5);
   CHECK(m.interior.fade_distance == 2);
   CHECK(m.interior.fade_color == Vec3(1, 0, 0));

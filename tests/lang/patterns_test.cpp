@@ -16,8 +16,8 @@ SceneDesc parse_sphere(const std::string& body) {
   return *r.scene;
 }
 
-// The top texture layer of the first shape.
-const Texture& layer(const SceneDesc& s) { return s.materials[s.shapes.shapes[0].material].layers[0]; }
+// The top texture layer of the first sphere (a top-level sphere is kept in compact form).
+const Texture& layer(const SceneDesc& s) { return s.materials[s.shapes.spheres.at(0).material].layers[0]; }
 
 }  // namespace
 
@@ -132,7 +132,7 @@ TEST_CASE("patterns: texture_map and texture lists index the scene's texture poo
   const SceneDesc s = parse_sphere(
       "texture { gradient y texture_map { [1 pigment { color rgb 1 }] [0 pigment { color rgb <1,0,0> } "
       "finish { phong 1 }] } scale 2 } translate x");
-  const Material& m = s.materials[s.shapes.shapes[0].material];
+  const Material& m = s.materials[s.shapes.spheres.at(0).material];
   REQUIRE(m.texture_map.size() == 2);
   CHECK(m.pattern->kind == PatternKind::gradient);
   CHECK(m.texture_map[0].value == 0.0);  // sorted by value
@@ -144,12 +144,12 @@ TEST_CASE("patterns: texture_map and texture lists index the scene's texture poo
   CHECK(is_identity(entry.layers[0].pigment.pattern.transform));
 
   const SceneDesc c = parse_sphere("texture { checker texture { pigment { color rgb 1 } } }");
-  const Material& cm = c.materials[c.shapes.shapes[0].material];
+  const Material& cm = c.materials[c.shapes.spheres.at(0).material];
   REQUIRE(cm.texture_map.size() == 2);  // the second entry is the default texture
   CHECK(c.texture_pool[cm.texture_map[1].texture].layers[0].pigment.color.rgb == Vec3(0.0));
 
   const SceneDesc a = parse_sphere("texture { average texture_map { [pigment { color rgb 1 }] [3 pigment { color rgb 0 }] } }");
-  const Material& am = a.materials[a.shapes.shapes[0].material];
+  const Material& am = a.materials[a.shapes.spheres.at(0).material];
   REQUIRE(am.texture_map.size() == 2);
   CHECK(am.texture_map[0].value == 1.0);  // the weight may be left out
   CHECK(am.texture_map[1].value == 3.0);
@@ -185,10 +185,10 @@ TEST_CASE("patterns: a normal modifies the inherited one; a new pattern keeps it
       ParseOptions{});
   REQUIRE(r.scene);
   const SceneDesc& s = *r.scene;
-  const auto& first = s.materials[s.shapes.shapes[0].material].layers[0].normal;
+  const auto& first = s.materials[s.shapes.spheres.at(0).material].layers[0].normal;
   REQUIRE(first);
   CHECK(first->pattern.kind == PatternKind::onion);
-  const auto& second = s.materials[s.shapes.shapes[1].material].layers[0].normal;
+  const auto& second = s.materials[s.shapes.spheres.at(1).material].layers[0].normal;
   REQUIRE(second);
   CHECK(second->pattern.kind == PatternKind::radial);
   CHECK(apply_point(second->pattern.transform.m, Vec3(1.0)) == Vec3(0.4));
@@ -198,7 +198,7 @@ TEST_CASE("patterns: tiles is a checker of (layered) textures, the first tile at
   const SceneDesc s = parse_sphere(
       "texture { tiles { texture { pigment { color rgb 1 } } tile2 texture { pigment { color rgb 0.5 } } "
       "texture { pigment { color rgbt 1 } } } }");
-  const Material& m = s.materials[s.shapes.shapes[0].material];
+  const Material& m = s.materials[s.shapes.spheres.at(0).material];
   CHECK(m.pattern->kind == PatternKind::checker);
   REQUIRE(m.texture_map.size() == 2);
   CHECK(s.texture_pool[m.texture_map[1].texture].layers[0].pigment.color.rgb == Vec3(1.0));
@@ -207,7 +207,7 @@ TEST_CASE("patterns: tiles is a checker of (layered) textures, the first tile at
 
 TEST_CASE("patterns: interior_texture goes to the texture pool and needs an exterior texture", "[lang]") {
   const SceneDesc s = parse_sphere("texture { pigment { color rgb 1 } } interior_texture { pigment { color rgb <1,0,0> } }");
-  const Material& m = s.materials[s.shapes.shapes[0].material];
+  const Material& m = s.materials[s.shapes.spheres.at(0).material];
   REQUIRE(m.interior_texture >= 0);
   CHECK(s.texture_pool[m.interior_texture].layers[0].pigment.color.rgb == Vec3(1, 0, 0));
   ParseResult r = parse_scene_text("sphere { 0, 1 interior_texture { pigment { color rgb 1 } } }", "p.scene", ParseOptions{});
@@ -220,7 +220,7 @@ TEST_CASE("patterns: finish irid { amount thickness turbulence } and irid_wavele
       "sphere { 0, 1 finish { irid { 0.4 thickness 0.5 turbulence 0.3 } } }", "p.scene", ParseOptions{});
   INFO(r.diagnostics);
   REQUIRE(r.scene);
-  const Finish& f = r.scene->materials[r.scene->shapes.shapes[0].material].layers[0].finish;
+  const Finish& f = r.scene->materials[r.scene->shapes.spheres.at(0).material].layers[0].finish;
   CHECK(f.irid == 0.4);
   CHECK(f.irid_thickness == 0.5);
   CHECK(f.irid_turbulence == Approx(0.3));
