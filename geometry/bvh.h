@@ -80,6 +80,10 @@ template <class Visit>
 bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max, Visit&& visit,
                   uint64_t* node_tests = nullptr);
 
+// Visits the items of every leaf whose box holds point p (so every item whose box holds p).
+template <class Visit>
+void visit_bvh_point(const Bvh& bvh, const Vec3& p, Visit&& visit);
+
 // ---- implementation of the template ----
 
 namespace detail {
@@ -92,15 +96,20 @@ inline bool hit_float_box(const BvhRay& r, const float lo[3], const float hi[3],
   constexpr double pad = 4.0 * std::numeric_limits<double>::epsilon();
   if (r.zero_axes == 0) {
     // The common case, without branches: the ray's signs pick each slab's near and far plane.
+    // The padding grows with |t| and so keeps the order of t: padding the latest entry and the
+    // earliest exit gives what padding each slab's would.
+    double near = -kInfinity, far = kInfinity;
     for (int a = 0; a < 3; a++) {
       const bool neg = r.negative[a] != 0;
-      double tn = (double(neg ? hi[a] : lo[a]) - r.origin[a]) * r.inv_dir[a];
-      double tf = (double(neg ? lo[a] : hi[a]) - r.origin[a]) * r.inv_dir[a];
-      tn -= std::abs(tn) * pad;
-      tf += std::abs(tf) * pad;
-      t0 = tn > t0 ? tn : t0;
-      t1 = tf < t1 ? tf : t1;
+      const double tn = (double(neg ? hi[a] : lo[a]) - r.origin[a]) * r.inv_dir[a];
+      const double tf = (double(neg ? lo[a] : hi[a]) - r.origin[a]) * r.inv_dir[a];
+      near = tn > near ? tn : near;
+      far = tf < far ? tf : far;
     }
+    near -= std::abs(near) * pad;
+    far += std::abs(far) * pad;
+    t0 = near > t0 ? near : t0;
+    t1 = far < t1 ? far : t1;
     t_enter = t0;
     return t0 <= t1;
   }
@@ -169,6 +178,28 @@ bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max
       if (top == 0) return false;
       current = stack[--top];
     } while (current.t > t_max);
+  }
+}
+
+template <class Visit>
+void visit_bvh_point(const Bvh& bvh, const Vec3& p, Visit&& visit) {
+  auto holds = [&](const float lo[3], const float hi[3]) {
+    return p.x >= lo[0] && p.x <= hi[0] && p.y >= lo[1] && p.y <= hi[1] && p.z >= lo[2] && p.z <= hi[2];
+  };
+  if (bvh.items.empty() || !holds(bvh.lo, bvh.hi)) return;
+  BvhChild stack[kBvhStackSize];  // each level adds at most one entry
+  int top = 0;
+  BvhChild current = bvh.root;
+  while (true) {
+    if (current.count > 0) {
+      for (uint32_t i = current.index; i < current.index + current.count; i++) visit(bvh.items[i]);
+    } else {
+      const BvhNode& n = bvh.nodes[current.index];
+      for (int c = 1; c >= 0; c--)
+        if (holds(n.lo[c], n.hi[c])) stack[top++] = n.child[c];
+    }
+    if (top == 0) return;
+    current = stack[--top];
   }
 }
 

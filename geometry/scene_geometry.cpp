@@ -108,6 +108,17 @@ int item_shape(const SceneGeometry& geo, int item) {
   return item < regular ? geo.program.nodes[geo.items[item]].shape : geo.spheres[item - regular].shape;
 }
 
+// True when the item's inside lies within its box in the accelerators, so that a point query
+// may skip it wherever that box does not hold the point (compact spheres always qualify).
+bool inside_within_box(const SceneGeometry& geo, int item) {
+  const Aabb box = item_box(geo, item);
+  if (is_empty(box) || is_unbounded(box)) return false;  // not in the hierarchy
+  if (item >= int(geo.items.size())) return true;
+  const CsgNode& n = geo.program.nodes[geo.items[item]];
+  return !n.outer && n.bound_count == 0 && glm::all(glm::greaterThanEqual(n.box.lo, box.lo)) &&
+         glm::all(glm::lessThanEqual(n.box.hi, box.hi));
+}
+
 // The first visible crossing of a compact sphere in (lo, hi), exactly as nearest_surface finds it
 // for the same sphere compiled into a leaf; `entry` gets where the ray enters the sphere's box.
 // The leaf's box test comes first there; here it runs only on a hit, which gives the same answer.
@@ -214,6 +225,8 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
     finite = {};
     order_items_like_bvh(geo);
     order_spheres_like_bvh(geo);
+    for (int i = 0; i < item_count; i++)
+      if (!inside_within_box(geo, i)) geo.inside_anywhere.push_back(i);
   }
   return geo;
 }
@@ -332,12 +345,25 @@ bool inside_any(const SceneGeometry& geo, const Vec3& point) {
 
 std::vector<int> containing_shapes(const SceneGeometry& geo, const Vec3& point, uint32_t skip_flags) {
   std::vector<int> found;
-  for (int node : geo.items) {
-    const CsgNode& n = geo.program.nodes[node];
-    if (!(n.flags & skip_flags) && inside(geo.program, node, point)) found.push_back(n.shape);
+  const int regular = int(geo.items.size());
+  auto test = [&](int item) {
+    if (item < regular) {
+      const CsgNode& n = geo.program.nodes[geo.items[item]];
+      if (!(n.flags & skip_flags) && inside(geo.program, geo.items[item], point)) found.push_back(n.shape);
+    } else {
+      const SphereItem& s = geo.spheres[item - regular];
+      if (!(s.flags & skip_flags) && inside(point, s.sphere)) found.push_back(s.shape);
+    }
+  };
+  if (geo.accel == Accel::bvh) {
+    // Through the hierarchy (an orthographic camera asks this for every ray).
+    for (int item : geo.inside_anywhere) test(item);
+    visit_bvh_point(geo.bvh, point, [&](int item) {
+      if (inside_within_box(geo, item)) test(item);
+    });
+  } else {
+    for (int item = 0; item < regular + int(geo.spheres.size()); item++) test(item);
   }
-  for (const SphereItem& s : geo.spheres)
-    if (!(s.flags & skip_flags) && inside(point, s.sphere)) found.push_back(s.shape);
   std::sort(found.begin(), found.end());
   return found;
 }

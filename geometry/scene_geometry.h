@@ -49,6 +49,9 @@ struct SceneGeometry {
   Grid grid;                       // the same items in a regular grid
   std::vector<int> unbounded;      // items with infinite bounds (planes, quadrics), tested always;
                                    // with Accel::none every item
+  // With the BVH: the items whose inside may reach beyond their box in it (inverse objects,
+  // bounded_by, infinite or empty boxes), which every point query tests.
+  std::vector<int> inside_anywhere;
 };
 
 // A surface of a top-level object met before the ray enters the object's culling box (POV-Ray's

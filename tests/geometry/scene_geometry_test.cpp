@@ -178,3 +178,34 @@ TEST_CASE("scene: of coincident top-level spheres the lower shape index wins, wh
     CHECK(containing_shapes(geo, Vec3(0.0), kNoImage) == std::vector<int>{1, 2});
   }
 }
+
+TEST_CASE("scene: point queries through the hierarchy find what testing every object finds", "[geometry]") {
+  const uint64_t seed = 13;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  ShapeSet set;
+  for (int i = 0; i < 150; i++) {
+    const int id = random_tree(set, rng, i % 3, true);
+    set_transform(set, id, then(transform_of(set, set.shapes[id]), translation(rand_point(rng, 10))));
+    if (i % 10 == 0) set.shapes[id].inverse = true;  // inside everywhere outside it
+    if (i % 13 == 0) {
+      const int bound = add(set, Box{Vec3(-0.5), Vec3(0.5)});
+      set.shapes[id].bounded_by = {bound};
+    }
+    set.roots.push_back(id);
+  }
+  set.roots.push_back(add(set, Plane{{0, 1, 0}, -3}));
+  for (int i = 0; i < 300; i++) set.spheres.push_back({Sphere{rand_point(rng, 10), uniform(rng, 0.2, 2)}, 0, 0});
+  GeometryOptions none;
+  none.accel = Accel::none;
+  const SceneGeometry fast = build_geometry(set), all = build_geometry(set, none);
+  REQUIRE_FALSE(fast.inside_anywhere.empty());
+  int nonempty = 0;
+  for (int i = 0; i < 3000; i++) {
+    const Vec3 p = rand_point(rng, 12);
+    const std::vector<int> a = containing_shapes(fast, p), b = containing_shapes(all, p);
+    CHECK(a == b);
+    nonempty += a.empty() ? 0 : 1;
+  }
+  CHECK(nonempty > 1000);
+}
