@@ -345,6 +345,12 @@ bool inside_any(const SceneGeometry& geo, const Vec3& point) {
 
 std::vector<int> containing_shapes(const SceneGeometry& geo, const Vec3& point, uint32_t skip_flags) {
   std::vector<int> found;
+  containing_shapes(geo, point, skip_flags, found);
+  return found;
+}
+
+void containing_shapes(const SceneGeometry& geo, const Vec3& point, uint32_t skip_flags, std::vector<int>& found) {
+  found.clear();
   const int regular = int(geo.items.size());
   auto test = [&](int item) {
     if (item < regular) {
@@ -365,7 +371,6 @@ std::vector<int> containing_shapes(const SceneGeometry& geo, const Vec3& point, 
     for (int item = 0; item < regular + int(geo.spheres.size()); item++) test(item);
   }
   std::sort(found.begin(), found.end());
-  return found;
 }
 
 }  // namespace solidray

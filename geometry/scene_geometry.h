@@ -110,6 +110,8 @@ bool inside_any(const SceneGeometry& geo, const Vec3& point);
 // The shapes (Hit::shape of the top-level objects) whose inside holds a world point, skipping
 // objects with skip_flags, by increasing shape index.
 std::vector<int> containing_shapes(const SceneGeometry& geo, const Vec3& point, uint32_t skip_flags = 0);
+// The same into `found` (cleared first), which keeps its memory from call to call.
+void containing_shapes(const SceneGeometry& geo, const Vec3& point, uint32_t skip_flags, std::vector<int>& found);
 // World bounds of one shape under its own transform (empty for an empty shape, infinite for unbounded ones).
 Aabb shape_bounds(const ShapeSet& set, int shape);
 

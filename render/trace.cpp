@@ -695,14 +695,16 @@ class Tracer {
   const int max_level_;
 };
 
-// The materials of the top-level objects containing point p, by shape index; hollow objects are
-// left out (POV-Ray would list them but keep fog and media alive, which our fog test cannot
-// tell apart from being outside).
-std::vector<int> containing_interiors(const SceneGeometry& geo, const Vec3& p) {
-  std::vector<int> found;
-  for (int shape : containing_shapes(geo, p, kHollow))
-    if (shape >= 0 && shape < int(geo.shape_materials.size())) found.push_back(geo.shape_materials[shape]);
-  return found;
+// Sets `found` to the materials of the top-level objects containing point p, by shape index,
+// reusing its memory (orthographic cameras ask this for every ray); hollow objects are left out
+// (POV-Ray would list them but keep fog and media alive, which our fog test cannot tell apart
+// from being outside).
+void containing_interiors(const SceneGeometry& geo, const Vec3& p, std::vector<int>& found) {
+  containing_shapes(geo, p, kHollow, found);
+  size_t n = 0;
+  for (int shape : found)
+    if (shape >= 0 && shape < int(geo.shape_materials.size())) found[n++] = geo.shape_materials[shape];
+  found.resize(n);
 }
 
 // True when any layer of the texture, or of any texture its map can pick, has filter or transmit.
@@ -745,7 +747,7 @@ RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry) {
   }
   scene.geometry = build_geometry(std::move(desc.shapes), geometry);
   scene.desc = std::move(desc);
-  scene.camera_interiors = containing_interiors(scene.geometry, scene.camera.location);
+  containing_interiors(scene.geometry, scene.camera.location, scene.camera_interiors);
   return scene;
 }
 
@@ -755,7 +757,7 @@ Vec3 trace_camera_ray(const RenderScene& scene, const Ray& ray, TraceContext& ct
   // orthographic camera's plane). Their interiors decide Fresnel and refraction ratios as in
   // POV-Ray; fog then skips the ray, as POV-Ray's does inside a non-hollow object.
   if (ray.origin == scene.camera.location) ctx.interiors = scene.camera_interiors;
-  else ctx.interiors = containing_interiors(scene.geometry, ray.origin);
+  else containing_interiors(scene.geometry, ray.origin, ctx.interiors);
   Tracer tracer(scene, ctx);
   double depth;
   const Vec3 c = tracer.trace(ray, RayKind::camera, 0, 1.0, depth);
