@@ -156,9 +156,6 @@ bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max
     } else {
       const BvhNode& n = bvh.nodes[current.child.index];
       if (node_tests) *node_tests += 2;
-      // Start loading the children while their boxes are tested: big trees miss the cache.
-      if (n.child[0].count == 0) __builtin_prefetch(&bvh.nodes[n.child[0].index]);
-      if (n.child[1].count == 0) __builtin_prefetch(&bvh.nodes[n.child[1].index]);
       double t0 = 0.0, t1 = 0.0;
       const bool hit0 = detail::hit_float_box(ray, n.lo[0], n.hi[0], t_min, t_max, t0);
       const bool hit1 = detail::hit_float_box(ray, n.lo[1], n.hi[1], t_min, t_max, t1);
