@@ -335,13 +335,7 @@ bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_m
   return occluded(geo, ray, t_min, t_max, skip_flags, thread_scratch());
 }
 
-bool inside_any(const SceneGeometry& geo, const Vec3& point) {
-  for (int node : geo.items)
-    if (inside(geo.program, node, point)) return true;
-  for (const SphereItem& s : geo.spheres)
-    if (inside(point, s.sphere)) return true;
-  return false;
-}
+bool inside_any(const SceneGeometry& geo, const Vec3& point) { return !containing_shapes(geo, point).empty(); }
 
 std::vector<int> containing_shapes(const SceneGeometry& geo, const Vec3& point, uint32_t skip_flags) {
   std::vector<int> found;
