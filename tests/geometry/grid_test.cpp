@@ -188,7 +188,7 @@ TEST_CASE("grid: random spheres and boxes give the BVH's hits exactly", "[geomet
   set.roots.push_back(add(set, Box{{-20, -0.2, -0.2}, {20, 0.2, 0.2}}));
   // Compact spheres of the set, some coinciding with sphere shapes (ties decided by shape index).
   for (int i = 0; i < 300; i++) {
-    const Shape& twin = set.shapes[set.roots[2 * (i % 300) + 1]];
+    const Shape& twin = set.shapes[set.roots[2 * i + 1]];
     const Sphere s = i % 3 == 0 ? std::get<Sphere>(twin.geom) : Sphere{rand_point(rng, 20), uniform(rng, 0.1, 1.5)};
     set.spheres.push_back({s, kNoMaterial, i % 7 == 0 ? uint32_t(kNoShadow) : 0u});
   }
