@@ -86,8 +86,9 @@ TEST_CASE("bench: parse 10^6 objects and a loop-heavy scene", "[.][bench]") {
   auto t0 = std::chrono::steady_clock::now();
   double c0 = cpu_seconds();
   ParseResult r = parse_scene_text(text, "million.scene", ParseOptions{});
-  std::printf("10^6 spheres (%zu MB of text): %.2f s CPU, %.2f s wall, %zu shapes, %zu materials\n", text.size() >> 20,
-              cpu_seconds() - c0, seconds_since(t0), r.scene ? r.scene->shapes.shapes.size() : 0, r.scene ? r.scene->materials.size() : 0);
+  std::printf("10^6 spheres (%zu MB of text): %.2f s CPU, %.2f s wall, %zu shapes, %zu compact spheres, %zu materials\n",
+              text.size() >> 20, cpu_seconds() - c0, seconds_since(t0), r.scene ? r.scene->shapes.shapes.size() : 0,
+              r.scene ? r.scene->shapes.spheres.size() : 0, r.scene ? r.scene->materials.size() : 0);
   CHECK(r.error_count == 0);
 
   const std::string loop =
@@ -118,8 +119,9 @@ TEST_CASE("bench: parse the loop-heavy scenes of tests/data/bench", "[.][bench]"
       best_wall = std::min(best_wall, seconds_since(t0));
       best_cpu = std::min(best_cpu, cpu_seconds() - c0);
     }
-    std::printf("%-18s %.3f s CPU, %.3f s wall, %zu shapes, #debug %s\n", f.filename().c_str(), best_cpu, best_wall,
-                r.scene ? r.scene->shapes.shapes.size() : 0, r.messages.c_str());
+    std::printf("%-18s %.3f s CPU, %.3f s wall, %zu shapes and compact spheres, #debug %s\n", f.filename().c_str(),
+                best_cpu, best_wall, r.scene ? r.scene->shapes.shapes.size() + r.scene->shapes.spheres.size() : 0,
+                r.messages.c_str());
     CHECK(r.error_count == 0);
   }
 }
