@@ -1,19 +1,31 @@
 #include "geometry/bvh.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace solidray {
 namespace {
 
+// The neighbouring float towards -infinity and +infinity (std::nextafter's answers, without the
+// library call: every ray rounds its origin both ways).
+float float_below(float f) {
+  if (f == 0.0f) return -std::numeric_limits<float>::denorm_min();
+  return std::bit_cast<float>(std::bit_cast<uint32_t>(f) + (f > 0.0f ? -1u : 1u));
+}
+float float_above(float f) {
+  if (f == 0.0f) return std::numeric_limits<float>::denorm_min();
+  return std::bit_cast<float>(std::bit_cast<uint32_t>(f) + (f > 0.0f ? 1u : -1u));
+}
+
 // Float bounds that contain the double ones: round the low corner down and the high corner up.
 float round_down(double x) {
-  float f = float(x);
-  return double(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+  const float f = float(x);
+  return double(f) > x ? float_below(f) : f;
 }
 float round_up(double x) {
-  float f = float(x);
-  return double(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+  const float f = float(x);
+  return double(f) < x ? float_above(f) : f;
 }
 
 double half_area(const Aabb& b) {
@@ -125,26 +137,66 @@ void round_box(const Aabb& box, float lo[3], float hi[3]) {
   }
 }
 
-// Builds the subtree over items[begin, end); returns it and its box (its items' boxes are floats
-// already, so the box rounds to itself).
-BvhChild build(Builder& b, int begin, int end, int depth, Aabb& box) {
-  box = Aabb{};
+// The box of items[begin, end) (floats already, so it rounds to itself).
+Aabb items_box(const Builder& b, int begin, int end) {
+  Aabb box;
   for (int i = begin; i < end; i++) box = merge(box, b.items[i].box());
-  // The depth cap keeps every traversal within its fixed stack.
+  return box;
+}
+
+// Where items[begin, end), of box `box`, splits in two (axis < 0: it stays a leaf). `depth`
+// counts halvings.
+Split split_at(Builder& b, int begin, int end, int depth, const Aabb& box) {
   const int count = end - begin;
   Split split;
-  if (count > 1 && depth < kBvhStackSize - 2) split = split_sah(b, begin, end, box);
-  if (split.axis < 0) return {uint32_t(begin), uint32_t(count)};
+  if (count > 1 && depth < kBvhMaxDepth) split = split_sah(b, begin, end, box);
+  if (split.axis < 0 && count > int(UINT16_MAX)) split = {0, begin + count / 2};  // too many for one leaf
+  return split;
+}
+
+// Builds the subtree over items[begin, end) of box `box`: SAH halves, and the halves halved again
+// where that pays, give a node of up to four children. Nodes come out depth first, parents first.
+BvhChild build(Builder& b, int begin, int end, int depth, const Aabb& box) {
+  const Split split = split_at(b, begin, end, depth, box);
+  if (split.axis < 0) return {uint32_t(begin), uint32_t(end - begin)};
+  struct Part {
+    int begin, end;
+    Aabb box;
+    bool leaf;  // split_at kept it whole already
+  };
+  Part parts[4];
+  int size = 0;
+  for (const auto& [from, to] : {std::pair{begin, split.mid}, std::pair{split.mid, end}}) {
+    const Aabb half_box = items_box(b, from, to);
+    const Split half = split_at(b, from, to, depth + 1, half_box);
+    if (half.axis < 0) {
+      parts[size++] = {from, to, half_box, true};
+    } else {
+      parts[size++] = {from, half.mid, items_box(b, from, half.mid), false};
+      parts[size++] = {half.mid, to, items_box(b, half.mid, to), false};
+    }
+  }
   const uint32_t index = uint32_t(b.nodes.size());
   b.nodes.push_back(BvhNode{});
-  Aabb left_box, right_box;
-  const BvhChild left = build(b, begin, split.mid, depth + 1, left_box);
-  const BvhChild right = build(b, split.mid, end, depth + 1, right_box);
+  BvhChild children[4];
+  for (int c = 0; c < size; c++) {
+    const Part& p = parts[c];
+    children[c] = p.leaf ? BvhChild{uint32_t(p.begin), uint32_t(p.end - p.begin)} : build(b, p.begin, p.end, depth + 2, p.box);
+  }
   BvhNode& node = b.nodes[index];
-  round_box(left_box, node.lo[0], node.hi[0]);
-  round_box(right_box, node.lo[1], node.hi[1]);
-  node.child[0] = left;
-  node.child[1] = right;
+  node.size = uint8_t(size);
+  for (int c = 0; c < 4; c++) {
+    float lo[3] = {0.f, 0.f, 0.f}, hi[3] = {0.f, 0.f, 0.f};  // unused slots: never tested
+    if (c < size) {
+      round_box(parts[c].box, lo, hi);
+      node.index[c] = children[c].index;
+      node.count[c] = uint16_t(children[c].count);
+    }
+    for (int a = 0; a < 3; a++) {
+      node.lo[a][c] = lo[a];
+      node.hi[a][c] = hi[a];
+    }
+  }
   return {index, 0};
 }
 
@@ -163,7 +215,7 @@ Bvh make_bvh(int count, const std::function<Aabb(int)>& box_of, const BvhSetting
     b.items.push_back(it);
   }
   b.nodes.reserve(b.items.size());  // address space only: pages are touched as nodes are made
-  Aabb box;
+  const Aabb box = items_box(b, 0, int(b.items.size()));
   bvh.root = build(b, 0, int(b.items.size()), 0, box);
   round_box(box, bvh.lo, bvh.hi);
   bvh.items.reserve(b.items.size());
@@ -185,6 +237,15 @@ BvhRay make_bvh_ray(const Ray& ray) {
     r.inv_dir[a] = d != 0.0 ? 1.0 / d : 0.0;
     r.negative[a] = std::signbit(d) ? 1 : 0;
     if (d == 0.0) r.zero_axes |= 1 << a;
+  }
+  // Float tests need every slab: no zero axis, inverses and origin well inside the float range.
+  r.float_tests = r.zero_axes == 0;
+  for (int a = 0; a < 3; a++) {
+    const double inv = std::abs(r.inv_dir[a]);
+    if (!(inv >= 1e-30 && inv <= 1e30 && std::abs(r.origin[a]) <= 1e30)) r.float_tests = false;
+    r.origin_down[a] = round_down(r.origin[a]);
+    r.origin_up[a] = round_up(r.origin[a]);
+    r.inv_dir_f[a] = float(r.inv_dir[a]);
   }
   return r;
 }

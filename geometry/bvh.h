@@ -1,16 +1,21 @@
-// Bounding volume hierarchy over boxes: binned-SAH build, 64-byte nodes that hold both children's
-// boxes, and iterative nearest-child-first traversal with a fixed stack. Used for top-level
-// objects, mesh faces and the operands of large CSG nodes. Items are indices into the caller's
-// own arrays.
+// Bounding volume hierarchy over boxes: binned-SAH build into nodes of up to four children, whose
+// float boxes one SSE instruction tests together, and iterative nearest-child-first traversal
+// with a fixed stack. Used for top-level objects, mesh faces and the operands of large CSG nodes.
+// Items are indices into the caller's own arrays.
 #pragma once
 
 #include "geometry/math.h"
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <utility>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
 
 namespace solidray {
 
@@ -29,15 +34,20 @@ struct BvhChild {
   uint32_t count = 0;
 };
 
-// One inner node, 64 bytes (one cache line): the boxes of its two children, float bounds rounded
-// outwards, and the children themselves. A traversal step reads one node and tests both boxes,
-// so a child whose box the ray misses is never read.
-struct BvhNode {
-  float lo[2][3];
-  float hi[2][3];
-  BvhChild child[2];
+// One inner node of two to four children, 128 bytes (two cache lines): the children's boxes in
+// floats rounded outwards, laid out by axis so that one SSE instruction handles all four, and the
+// children themselves. A traversal step reads one node and tests every child's box, so a child
+// whose box the ray misses is never read.
+struct alignas(64) BvhNode {
+  float lo[3][4];
+  float hi[3][4];
+  uint32_t index[4];  // as BvhChild::index
+  uint16_t count[4];  // as BvhChild::count: 0 for an inner node (leaves hold at most 65535 items)
+  uint8_t size = 0;   // children in slots [0, size)
 };
-static_assert(sizeof(BvhNode) == 64);
+static_assert(sizeof(BvhNode) == 128);
+
+inline BvhChild bvh_child(const BvhNode& n, int c) { return {n.index[c], n.count[c]}; }
 
 // A built hierarchy: the root's box and the root, which is a leaf when there are few items.
 // Empty when built from no boxes.
@@ -55,12 +65,18 @@ Bvh make_bvh(int count, const std::function<Aabb(int)>& box_of, const BvhSetting
 // The same over boxes[i].
 Bvh make_bvh(const std::vector<Aabb>& boxes, const BvhSettings& settings = {});
 
-// A ray prepared for box tests: reciprocal direction and per-axis direction sign.
+// A ray prepared for box tests: reciprocal direction and per-axis direction sign, and the same in
+// floats for the nodes' four-wide tests: the origin rounded down and up, so that each float slab
+// lies on the safe side of the exact one.
 struct BvhRay {
   Vec3 origin{0.0};
   Vec3 inv_dir{0.0};
   int negative[3] = {0, 0, 0};
   int zero_axes = 0;  // bit a set: dir[a] == 0, the slab is all or nothing
+  bool float_tests = false;  // the float fields below are usable (no zero or overflowing axis)
+  float origin_down[3] = {0.f, 0.f, 0.f};
+  float origin_up[3] = {0.f, 0.f, 0.f};
+  float inv_dir_f[3] = {0.f, 0.f, 0.f};
 };
 
 // Prepares a ray for repeated box tests.
@@ -70,8 +86,11 @@ BvhRay make_bvh_ray(const Ray& ray);
 // Padded by kSlabPad so that rounding never makes a ray miss a box it touches.
 bool hit_box(const BvhRay& ray, const Aabb& box, double t0, double t1, double* t_enter = nullptr);
 
-// The maximum stack depth of a traversal; trees are far shallower for any real input.
-constexpr int kBvhStackSize = 64;
+// The depth of the SAH splits. Past it, only a leaf too large for a node's 16-bit count splits
+// further, by halves: at most 16 more levels for 2^31 items.
+constexpr int kBvhMaxDepth = 48;
+// A traversal step pushes at most three children, and a node is at most (48 + 16) / 2 + 1 levels deep.
+constexpr int kBvhStackSize = 3 * ((kBvhMaxDepth + 16) / 2 + 1) + 1;
 
 // Visits the leaves' items whose boxes the ray meets within [t_min, t_max], near child first.
 // `visit(item, t_max)` may lower t_max (closest-hit) and returns true to stop (any-hit).
@@ -131,6 +150,47 @@ inline bool hit_float_box(const BvhRay& r, const float lo[3], const float hi[3],
   t_enter = t0;
   return true;
 }
+
+// Slab tests of a node's children within [t0, t1]: bit c of the result is set when the ray may
+// meet child c, and t_enter[c] is then where it enters, never later than the exact entry. Four
+// children per SSE instruction in floats: each low face is measured from the origin rounded up
+// and each high face from it rounded down, so every float slab holds the exact one, and the
+// padding covers the three roundings of (face - origin) * inverse and its own two. Rays whose
+// inverse direction does not fit a float take the double test of hit_float_box.
+inline unsigned hit_children(const BvhRay& r, const BvhNode& n, double t0, double t1, double t_enter[4]) {
+  const unsigned used = (1u << n.size) - 1u;
+#if defined(__SSE2__)
+  if (r.float_tests) {
+    constexpr float pad = 16.0f * (std::numeric_limits<float>::epsilon() / 2.0f);  // 16 units of rounding
+    const __m128 sign = _mm_set1_ps(-0.0f), pads = _mm_set1_ps(pad);
+    __m128 near = _mm_set1_ps(-std::numeric_limits<float>::infinity());
+    __m128 far = _mm_set1_ps(std::numeric_limits<float>::infinity());
+    for (int a = 0; a < 3; a++) {
+      const __m128 inv = _mm_set1_ps(r.inv_dir_f[a]);
+      const __m128 t_lo = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.lo[a]), _mm_set1_ps(r.origin_up[a])), inv);
+      const __m128 t_hi = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.hi[a]), _mm_set1_ps(r.origin_down[a])), inv);
+      // max(x, y) is x > y ? x : y, as in hit_float_box.
+      near = _mm_max_ps(r.negative[a] ? t_hi : t_lo, near);
+      far = _mm_min_ps(r.negative[a] ? t_lo : t_hi, far);
+    }
+    near = _mm_sub_ps(near, _mm_mul_ps(_mm_andnot_ps(sign, near), pads));
+    far = _mm_add_ps(far, _mm_mul_ps(_mm_andnot_ps(sign, far), pads));
+    const float lo_t = float(t0), hi_t = float(t1);
+    near = _mm_max_ps(near, _mm_set1_ps(lo_t - std::abs(lo_t) * pad));
+    far = _mm_min_ps(far, _mm_set1_ps(hi_t + std::abs(hi_t) * pad));
+    alignas(16) float entry[4];
+    _mm_store_ps(entry, near);
+    for (int c = 0; c < 4; c++) t_enter[c] = entry[c];
+    return unsigned(_mm_movemask_ps(_mm_cmple_ps(near, far))) & used;
+  }
+#endif
+  unsigned hits = 0;
+  for (int c = 0; c < n.size; c++) {
+    const float lo[3] = {n.lo[0][c], n.lo[1][c], n.lo[2][c]}, hi[3] = {n.hi[0][c], n.hi[1][c], n.hi[2][c]};
+    if (hit_float_box(r, lo, hi, t0, t1, t_enter[c])) hits |= 1u << c;
+  }
+  return hits & used;
+}
 }  // namespace detail
 
 template <class Visit>
@@ -155,19 +215,23 @@ bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max
         if (visit(bvh.items[i], t_max)) return true;
     } else {
       const BvhNode& n = bvh.nodes[current.child.index];
-      if (node_tests) *node_tests += 2;
-      double t0 = 0.0, t1 = 0.0;
-      const bool hit0 = detail::hit_float_box(ray, n.lo[0], n.hi[0], t_min, t_max, t0);
-      const bool hit1 = detail::hit_float_box(ray, n.lo[1], n.hi[1], t_min, t_max, t1);
-      if (hit0 && hit1) {
-        // Nearest child first; the other waits on the stack.
-        const bool second_first = t1 < t0;
-        stack[top++] = second_first ? Pending{n.child[0], t0} : Pending{n.child[1], t1};
-        current = second_first ? Pending{n.child[1], t1} : Pending{n.child[0], t0};
-        continue;
-      }
-      if (hit0 || hit1) {
-        current = hit0 ? Pending{n.child[0], t0} : Pending{n.child[1], t1};
+      const int base = top;  // entries below this are older than the node's children
+      if (node_tests) *node_tests += n.size;
+      double t[4];
+      const unsigned hits = detail::hit_children(ray, n, t_min, t_max, t);
+      if (hits != 0) {
+        // Nearest child first; the others wait on the stack, the nearer of them on top.
+        const int first = std::countr_zero(hits);
+        current = Pending{bvh_child(n, first), t[first]};
+        for (unsigned rest = hits & (hits - 1); rest != 0; rest &= rest - 1) {
+          const int c = std::countr_zero(rest);
+          Pending next{bvh_child(n, c), t[c]};
+          if (next.t < current.t) std::swap(next, current);
+          // Keep the stack's new entries in falling order of t: sink the farther one into place.
+          int j = top++;
+          for (; j > base && stack[j - 1].t < next.t; j--) stack[j] = stack[j - 1];
+          stack[j] = next;
+        }
         continue;
       }
     }
@@ -184,7 +248,7 @@ void visit_bvh_point(const Bvh& bvh, const Vec3& p, Visit&& visit) {
     return p.x >= lo[0] && p.x <= hi[0] && p.y >= lo[1] && p.y <= hi[1] && p.z >= lo[2] && p.z <= hi[2];
   };
   if (bvh.items.empty() || !holds(bvh.lo, bvh.hi)) return;
-  BvhChild stack[kBvhStackSize];  // each level adds at most one entry
+  BvhChild stack[kBvhStackSize];
   int top = 0;
   BvhChild current = bvh.root;
   while (true) {
@@ -192,8 +256,10 @@ void visit_bvh_point(const Bvh& bvh, const Vec3& p, Visit&& visit) {
       for (uint32_t i = current.index; i < current.index + current.count; i++) visit(bvh.items[i]);
     } else {
       const BvhNode& n = bvh.nodes[current.index];
-      for (int c = 1; c >= 0; c--)
-        if (holds(n.lo[c], n.hi[c])) stack[top++] = n.child[c];
+      for (int c = n.size - 1; c >= 0; c--) {
+        const float lo[3] = {n.lo[0][c], n.lo[1][c], n.lo[2][c]}, hi[3] = {n.hi[0][c], n.hi[1][c], n.hi[2][c]};
+        if (holds(lo, hi)) stack[top++] = bvh_child(n, c);
+      }
     }
     if (top == 0) return;
     current = stack[--top];

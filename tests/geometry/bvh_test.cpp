@@ -23,10 +23,10 @@ std::vector<Aabb> random_boxes(std::mt19937_64& rng, int n) {
 
 }  // namespace
 
-TEST_CASE("bvh: nodes are 64 bytes and every item appears once", "[geometry]") {
+TEST_CASE("bvh: nodes are 128 bytes and every item appears once", "[geometry]") {
   std::mt19937_64 rng(1);
   const Bvh bvh = make_bvh(random_boxes(rng, 1000));
-  CHECK(sizeof(BvhNode) == 64);
+  CHECK(sizeof(BvhNode) == 128);
   std::vector<int> items = bvh.items;
   std::sort(items.begin(), items.end());
   REQUIRE(items.size() == 1000);
@@ -41,9 +41,11 @@ TEST_CASE("bvh: build is deterministic", "[geometry]") {
   REQUIRE(a.nodes.size() == b.nodes.size());
   CHECK(a.items == b.items);
   for (size_t i = 0; i < a.nodes.size(); i++) {
-    for (int c = 0; c < 2; c++) {
-      CHECK(a.nodes[i].child[c].index == b.nodes[i].child[c].index);
-      CHECK(a.nodes[i].child[c].count == b.nodes[i].child[c].count);
+    REQUIRE(a.nodes[i].size == b.nodes[i].size);
+    CHECK(a.nodes[i].size >= 2);
+    for (int c = 0; c < a.nodes[i].size; c++) {
+      CHECK(a.nodes[i].index[c] == b.nodes[i].index[c]);
+      CHECK(a.nodes[i].count[c] == b.nodes[i].count[c]);
     }
   }
 }
@@ -87,4 +89,50 @@ TEST_CASE("bvh: axis-parallel rays and rays along box faces are not rejected", "
     });
     CHECK(count >= 1);
   }
+}
+
+TEST_CASE("bvh: four-wide float tests accept every child box the double test accepts", "[geometry]") {
+  const uint64_t seed = 5;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  int double_hits = 0;
+  for (int trial = 0; trial < 20000; trial++) {
+    // Four boxes around a random place, some far from the origin of coordinates.
+    const double scale = trial % 3 == 0 ? 1e4 : trial % 3 == 1 ? 1.0 : 1e-3;
+    const Vec3 centre{uniform(rng, -1, 1) * scale, uniform(rng, -1, 1) * scale, uniform(rng, -1, 1) * scale};
+    BvhNode node;
+    node.size = uint8_t(2 + trial % 3);
+    for (int c = 0; c < 4; c++)
+      for (int a = 0; a < 3; a++) {
+        const float lo = float(centre[a] + uniform(rng, -2, 1) * scale * 1e-2);
+        node.lo[a][c] = lo;
+        node.hi[a][c] = float(lo + uniform(rng, 0, 1) * scale * 1e-2);
+      }
+    // A ray through a point on a face of one box (grazing often), from near or far away.
+    const int c = trial % node.size;
+    Vec3 p{uniform(rng, node.lo[0][c], node.hi[0][c]), uniform(rng, node.lo[1][c], node.hi[1][c]),
+           uniform(rng, node.lo[2][c], node.hi[2][c])};
+    const int face_axis = trial % 3;
+    p[face_axis] = trial % 2 ? node.lo[face_axis][c] : node.hi[face_axis][c];
+    const Vec3 dir = random_dir(rng);
+    const double back = uniform(rng, 0, 1) * scale * (trial % 5 == 0 ? 100.0 : 1.0);
+    const Ray ray{p - dir * back, dir};
+    const BvhRay br = make_bvh_ray(ray);
+    REQUIRE(br.float_tests);
+    const double t0 = trial % 4 == 0 ? 0.0 : back * uniform(rng, 0, 1), t1 = trial % 7 == 0 ? kInfinity : back * 2;
+    double t_float[4];
+    const unsigned hits = detail::hit_children(br, node, t0, t1, t_float);
+    for (int k = 0; k < node.size; k++) {
+      const float lo[3] = {node.lo[0][k], node.lo[1][k], node.lo[2][k]};
+      const float hi[3] = {node.hi[0][k], node.hi[1][k], node.hi[2][k]};
+      double t_double = 0.0;
+      if (!detail::hit_float_box(br, lo, hi, t0, t1, t_double)) continue;
+      double_hits++;
+      INFO("trial " << trial << " child " << k);
+      REQUIRE((hits & (1u << k)) != 0);
+      CHECK(t_float[k] <= t_double);
+    }
+    CHECK((hits >> node.size) == 0u);
+  }
+  CHECK(double_hits > 5000);
 }
