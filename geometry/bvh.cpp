@@ -239,14 +239,19 @@ BvhRay make_bvh_ray(const Ray& ray) {
     if (d == 0.0) r.zero_axes |= 1 << a;
   }
   // Float tests need every slab: no zero axis, inverses and origin well inside the float range.
-  r.float_tests = r.zero_axes == 0;
+  bool usable = r.zero_axes == 0;
   for (int a = 0; a < 3; a++) {
     const double inv = std::abs(r.inv_dir[a]);
-    if (!(inv >= 1e-30 && inv <= 1e30 && std::abs(r.origin[a]) <= 1e30)) r.float_tests = false;
-    r.origin_down[a] = round_down(r.origin[a]);
-    r.origin_up[a] = round_up(r.origin[a]);
+    usable &= (inv >= 1e-30) & (inv <= 1e30) & (std::abs(r.origin[a]) <= 1e30);
+    // float(o) is within half a unit in the last place of o; two units either way, or the
+    // smallest normal float near zero, put the bounds on either side of o after their own rounding.
+    const float f = float(r.origin[a]);
+    const float slack = std::abs(f) * 0x1p-22f + std::numeric_limits<float>::min();
+    r.origin_down[a] = f - slack;
+    r.origin_up[a] = f + slack;
     r.inv_dir_f[a] = float(r.inv_dir[a]);
   }
+  r.float_tests = usable;
   return r;
 }
 

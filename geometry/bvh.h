@@ -74,8 +74,8 @@ struct BvhRay {
   int negative[3] = {0, 0, 0};
   int zero_axes = 0;  // bit a set: dir[a] == 0, the slab is all or nothing
   bool float_tests = false;  // the float fields below are usable (no zero or overflowing axis)
-  float origin_down[3] = {0.f, 0.f, 0.f};
-  float origin_up[3] = {0.f, 0.f, 0.f};
+  float origin_down[3] = {0.f, 0.f, 0.f};  // at most the origin
+  float origin_up[3] = {0.f, 0.f, 0.f};    // at least the origin
   float inv_dir_f[3] = {0.f, 0.f, 0.f};
 };
 
