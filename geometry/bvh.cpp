@@ -1,31 +1,19 @@
 #include "geometry/bvh.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 
 namespace solidray {
 namespace {
 
-// The neighbouring float towards -infinity and +infinity (std::nextafter's answers, without the
-// library call: every ray rounds its origin both ways).
-float float_below(float f) {
-  if (f == 0.0f) return -std::numeric_limits<float>::denorm_min();
-  return std::bit_cast<float>(std::bit_cast<uint32_t>(f) + (f > 0.0f ? -1u : 1u));
-}
-float float_above(float f) {
-  if (f == 0.0f) return std::numeric_limits<float>::denorm_min();
-  return std::bit_cast<float>(std::bit_cast<uint32_t>(f) + (f > 0.0f ? 1u : -1u));
-}
-
 // Float bounds that contain the double ones: round the low corner down and the high corner up.
 float round_down(double x) {
-  const float f = float(x);
-  return double(f) > x ? float_below(f) : f;
+  float f = float(x);
+  return double(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
 }
 float round_up(double x) {
-  const float f = float(x);
-  return double(f) < x ? float_above(f) : f;
+  float f = float(x);
+  return double(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
 }
 
 double half_area(const Aabb& b) {

@@ -48,6 +48,13 @@ struct alignas(64) BvhNode {
 static_assert(sizeof(BvhNode) == 128);
 
 inline BvhChild bvh_child(const BvhNode& n, int c) { return {n.index[c], n.count[c]}; }
+// Child c's box as two corners.
+inline void bvh_child_box(const BvhNode& n, int c, float lo[3], float hi[3]) {
+  for (int a = 0; a < 3; a++) {
+    lo[a] = n.lo[a][c];
+    hi[a] = n.hi[a][c];
+  }
+}
 
 // A built hierarchy: the root's box and the root, which is a leaf when there are few items.
 // Empty when built from no boxes.
@@ -186,7 +193,8 @@ inline unsigned hit_children(const BvhRay& r, const BvhNode& n, double t0, doubl
 #endif
   unsigned hits = 0;
   for (int c = 0; c < n.size; c++) {
-    const float lo[3] = {n.lo[0][c], n.lo[1][c], n.lo[2][c]}, hi[3] = {n.hi[0][c], n.hi[1][c], n.hi[2][c]};
+    float lo[3], hi[3];
+    bvh_child_box(n, c, lo, hi);
     if (hit_float_box(r, lo, hi, t0, t1, t_enter[c])) hits |= 1u << c;
   }
   return hits & used;
@@ -257,7 +265,8 @@ void visit_bvh_point(const Bvh& bvh, const Vec3& p, Visit&& visit) {
     } else {
       const BvhNode& n = bvh.nodes[current.index];
       for (int c = n.size - 1; c >= 0; c--) {
-        const float lo[3] = {n.lo[0][c], n.lo[1][c], n.lo[2][c]}, hi[3] = {n.hi[0][c], n.hi[1][c], n.hi[2][c]};
+        float lo[3], hi[3];
+        bvh_child_box(n, c, lo, hi);
         if (holds(lo, hi)) stack[top++] = bvh_child(n, c);
       }
     }
