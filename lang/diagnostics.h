@@ -62,6 +62,9 @@ struct Diagnostic {
   SourceLoc end;  // one past the last character; equal to begin for a single caret
   std::string message;
   std::vector<DiagnosticNote> notes;
+  // Set on errors about a POV-Ray feature solidray recognises but cannot render yet: the feature's
+  // keyword ("text", "radiosity", "#fopen write"); empty for every other diagnostic.
+  std::string feature;
 };
 
 // Collects diagnostics during a parse; the parser decides what to report, the sink only stores.
