@@ -6,141 +6,10 @@
 namespace solidray {
 namespace {
 
-// Relative tolerance when deciding whether a transform is a similarity or axis-aligned, so that
-// it can be folded into the primitive's parameters.
-constexpr double kFoldTolerance = 1e-12;
-
 // ---------------------------------------------------------------------------------------------
 // Compilation
 
-// True when the upper 3x3 is diagonal (scales along the axes only).
-bool axis_aligned(const Transform& t) {
-  const double scale = std::abs(t.m[0][0]) + std::abs(t.m[1][1]) + std::abs(t.m[2][2]);
-  for (int c = 0; c < 3; c++)
-    for (int r = 0; r < 3; r++)
-      if (c != r && std::abs(t.m[c][r]) > kFoldTolerance * scale) return false;
-  return true;
-}
-
-// Turns a shape description into a program leaf, folding the transform into the parameters when
-// the result is the same primitive (cheaper: no per-ray transform).
-CsgLeaf make_leaf(const ShapeGeom& geom, int shape, const Transform& w, CsgProgram& prog) {
-  CsgLeaf leaf;
-  auto keep = [&](PrimGeom g) {
-    leaf.geom = std::move(g);
-    if (!is_identity(w)) {
-      prog.transforms.push_back(w);
-      leaf.transform = int(prog.transforms.size()) - 1;
-    }
-    return leaf;
-  };
-  auto folded = [&](PrimGeom g) {
-    leaf.geom = std::move(g);
-    return leaf;
-  };
-  const double s = similarity_scale(w);
-  auto point = [&](const Vec3& p) { return apply_point(w.m, p); };
-  return std::visit(
-      [&](const auto& g) -> CsgLeaf {
-        using T = std::decay_t<decltype(g)>;
-        if constexpr (std::is_same_v<T, Sphere>) {
-          if (const auto f = folded_sphere(g, w)) return folded(*f);
-          return keep(g);
-        } else if constexpr (std::is_same_v<T, Box>) {
-          const Box sorted{glm::min(g.lo, g.hi), glm::max(g.lo, g.hi)};  // corners in any order
-          if (axis_aligned(w)) {
-            const Vec3 a = point(sorted.lo), b = point(sorted.hi);
-            return folded(Box{glm::min(a, b), glm::max(a, b)});
-          }
-          return keep(sorted);
-        } else if constexpr (std::is_same_v<T, Plane>) {
-          // POV-Ray normalises the normal but keeps the distance: plane{<0,2,0>,1} is y = 1.
-          const double n0 = glm::length(g.normal);
-          if (!(n0 > 0.0)) return keep(g);
-          const Plane unit{g.normal / n0, g.distance};
-          // n·p < d in object space with p = A q + b (A, b: the inverse) is (Aᵀn)·q < d - n·b.
-          const glm::dmat3 a(w.inv);
-          const Vec3 b(w.inv[3]);
-          const Vec3 n = glm::transpose(a) * unit.normal;
-          const double len = glm::length(n);
-          if (!(len > 0.0)) return keep(unit);
-          return folded(Plane{n / len, (unit.distance - glm::dot(unit.normal, b)) / len});
-        } else if constexpr (std::is_same_v<T, Cylinder> || std::is_same_v<T, Cone>) {
-          Cone c;
-          if constexpr (std::is_same_v<T, Cylinder>) c = as_cone(g);
-          else c = g;
-          if (s > 0.0)
-            return folded(Cone{point(c.base), c.base_radius * s, point(c.cap), c.cap_radius * s, c.open});
-          return keep(c);
-        } else if constexpr (std::is_same_v<T, Disc>) {
-          if (s > 0.0)
-            return folded(Disc{point(g.center), apply_vector(w.m, g.normal) / s, g.radius * s, g.hole_radius * s});
-          return keep(g);
-        } else if constexpr (std::is_same_v<T, Triangle>) {
-          return folded(Triangle{point(g.p0), point(g.p1), point(g.p2)});
-        } else if constexpr (std::is_same_v<T, SmoothTriangle>) {
-          return folded(SmoothTriangle{point(g.p0), point(g.p1), point(g.p2), apply_normal(w, g.n0),
-                                       apply_normal(w, g.n1), apply_normal(w, g.n2)});
-        } else if constexpr (std::is_same_v<T, Polygon>) {
-          // An affine map keeps a polygon planar and its even-odd regions, so fold it always.
-          Polygon p;
-          for (const Vec3& v : g.points) p.points.push_back(point(v));
-          return folded(prepare_polygon(p));
-        } else if constexpr (std::is_same_v<T, Mesh>) {
-          // Every instance of a declared mesh shares one prepared copy (and one hierarchy).
-          for (size_t k = 0; k < prog.mesh_shapes.size(); k++)
-            if (prog.mesh_shapes[k] == shape) return keep(MeshRef{int(k)});
-          if (prog.bounds_only) {
-            PreparedMesh m;
-            m.mesh.has_inside_vector = g.has_inside_vector;
-            for (const Vec3& v : g.vertices) m.box = merge(m.box, v);
-            prog.meshes.push_back(std::move(m));
-          } else {
-            prog.meshes.push_back(prepare_mesh(g));
-          }
-          prog.mesh_shapes.push_back(shape);
-          return keep(MeshRef{int(prog.meshes.size()) - 1});
-        } else if constexpr (std::is_same_v<T, Torus> || std::is_same_v<T, Quadric> || std::is_same_v<T, Polynomial>) {
-          return keep(g);
-        } else {
-          return keep(Sphere{Vec3(0.0), 0.0});  // Csg never reaches here
-        }
-      },
-      geom);
-}
-
-Aabb prim_bounds(const CsgProgram& prog, const PrimGeom& g) {
-  return std::visit(
-      [&](const auto& p) -> Aabb {
-        using T = std::decay_t<decltype(p)>;
-        if constexpr (std::is_same_v<T, MeshRef>) return bounds(prog.meshes[p.index]);
-        else return bounds(p);
-      },
-      g);
-}
-
 Aabb everything() { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
-
-// The box POV-Ray gives a quadric without cross terms: along an axis with a positive square term
-// the solid is confined when every other axis is too or has no term at all (an ellipsoid is
-// finite, x² + z² < 1 is finite in x and z); anything else is unbounded.
-Aabb quadric_pov_bounds(const Quadric& q) {
-  if (q.mixed != Vec3(0.0)) return everything();
-  double k = -q.constant;  // Σ A_i (x_i - c_i)² <= k with the squares completed
-  for (int i = 0; i < 3; i++) {
-    if (q.squares[i] > 0.0) k += q.linear[i] * q.linear[i] / (4.0 * q.squares[i]);
-    else if (q.squares[i] < 0.0 || q.linear[i] != 0.0) return everything();
-  }
-  Aabb b = everything();
-  if (k < 0.0) return Aabb{};
-  for (int i = 0; i < 3; i++) {
-    if (q.squares[i] <= 0.0) continue;
-    const double c = -q.linear[i] / (2.0 * q.squares[i]), r = std::sqrt(k / q.squares[i]);
-    b.lo[i] = c - r;
-    b.hi[i] = c + r;
-  }
-  return b;
-}
 
 // Box and outer state of an AND of operands (intersection, clipping): outside the box of any
 // operand that is outside there, the AND is outside too.
@@ -240,28 +109,10 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
         CsgEvent{c.t, c.normal, visible ? id : kNoNode, c.face, c.u, c.v, state != n.complement, n.at_boundary});
     out.end++;
   };
-  if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
-    const PreparedMesh& mesh = prog.meshes[mr->index];
-    // A solid mesh needs its crossings before the window too, for the parity at its start.
-    const double from = mesh.mesh.has_inside_vector ? -kInfinity : lo;
-    sc.crossings.clear();
-    mesh_crossings(local, mesh, from, hi, [&](const Crossing& c) {
-      sc.crossings.push_back(c);
-      return false;
-    });
-    std::sort(sc.crossings.begin(), sc.crossings.end(), [](const Crossing& a, const Crossing& b) {
-      return a.t < b.t || (a.t == b.t && a.face < b.face);
-    });
-    for (const Crossing& c : sc.crossings) add(c);
-  } else {
-    const LineCrossings lc =
-        std::visit([&](const auto& g) -> LineCrossings {
-          if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return {};
-          else return line_crossings(local, g);
-        }, leaf.geom);
-    state = lc.starts_inside;
-    for (int i = 0; i < lc.count && lc.c[i].t < hi; i++) add(lc.c[i]);
-  }
+  LineCrossings fixed;
+  const CrossingView lc = leaf_crossings(leaf.geom, local, lo, hi, fixed, sc.crossings);
+  state = lc.starts_inside;
+  for (const Crossing* c = lc.begin; c != lc.end && c->t < hi; c++) add(*c);
   if (out.end == out.begin) out.starts_inside = state != n.complement;
   return out;
 }
@@ -465,6 +316,143 @@ bool ray_in_bound(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, do
 
 }  // namespace
 
+namespace {
+
+// An operation node: its operands compiled below it, its op after POV-Ray's rewrites, its boxes.
+void compile_csg(const ShapeSet& set, const Csg& csg, const CompileParent& for_children, bool complemented,
+                 CsgNode& node, CsgProgram& prog) {
+  node.is_leaf = false;
+  std::vector<int> ops;
+  for (size_t i = 0; i < csg.children.size(); i++) {
+    const bool subtract = csg.op == CsgOp::difference_op && i > 0;
+    ops.push_back(compile_shape(set, csg.children[i], for_children, subtract, prog));
+  }
+  node.op = csg.op == CsgOp::difference_op ? CsgOp::intersection_op : csg.op;
+  // POV-Ray inverts a union into an intersection of inverted children, whose filter is a
+  // merge's; inverting again gives a merge, never a union back. So any complement on the way
+  // from the root makes a union filter like a merge.
+  if (complemented && node.op == CsgOp::union_op) node.op = CsgOp::merge_op;
+  node.first = int(prog.links.size());
+  node.count = int(ops.size());
+  prog.links.insert(prog.links.end(), ops.begin(), ops.end());
+  bool outer = false;
+  if (node.op == CsgOp::intersection_op) {
+    and_bounds(prog, ops.data(), node.count, node.box, outer);
+    Aabb surfaces;
+    for (int c : ops) surfaces = merge(surfaces, prog.nodes[c].surface_box);
+    node.surface_box = intersect_bounds(node.box, surfaces);
+  } else {
+    or_bounds(prog, ops.data(), node.count, node.box, outer, node.surface_box);
+  }
+  node.outer = outer != node.complement;
+  for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
+  // POV-Ray's own box: an intersection's is the meet of its non-inverted operands' boxes, a
+  // union's the join (an inverted CSG gets none: all of space).
+  if (node.complement) {
+    node.pov_box = everything();
+  } else if (node.op == CsgOp::intersection_op) {
+    node.pov_box = everything();
+    for (int c : ops)
+      if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
+  } else {
+    node.pov_box = Aabb{};
+    for (int c : ops) node.pov_box = merge(node.pov_box, prog.nodes[c].pov_box);
+  }
+  if (node.count >= kCsgBvhMinOperands && !prog.prepare.bounds_only) {
+    prog.operand_indices.push_back(make_operand_index(prog, ops));
+    node.operand_index = int(prog.operand_indices.size()) - 1;
+  }
+}
+
+// A leaf's boxes and POV-Ray's inside rules for it, from its prepared solid.
+void set_leaf_bounds_and_rules(const CsgProgram& prog, const CompileParent& parent, CsgNode& node) {
+  const CsgLeaf& leaf = prog.leaves[node.leaf];
+  const Transform* w = leaf_transform(prog, leaf);
+  auto to_world = [&](const Aabb& b) { return w ? transform_bounds(*w, b) : b; };
+  const SolidRules rules = leaf_rules(leaf.geom);
+  node.surface_box = to_world(leaf_bounds(leaf.geom));
+  node.box = rules.inside_beyond_box ? everything() : node.surface_box;
+  node.pov_box = to_world(leaf_culling_bounds(leaf.geom));
+  // Solids that are never inside stay outside inverted or not (checked against renders), whatever
+  // the complements above: make the leaf's state the constant that those turn back into "outside".
+  if (!rules.has_inside) node.complement = parent.parity;
+  node.outer = node.complement;
+  // POV-Ray's inside test on the surface itself (checked against renders of merges of two
+  // identical objects: inclusive tests make them vanish, exclusive ones keep them). Inverting
+  // flips the answer, except for a plane: POV-Ray inverts it by negating its normal and distance,
+  // so its surface stays inside whatever the complements above it.
+  node.at_boundary = rules.inverts_as_plane ? !parent.parity : rules.surface_inside != node.complement;
+}
+
+// A primitive node: its solid prepared under the composed transform (folded in where it can be).
+template <class Solid>
+void compile_leaf(const Solid& solid, int index, const Transform& world, const CompileParent& parent,
+                  CsgNode& node, CsgProgram& prog) {
+  node.is_leaf = true;
+  node.flip_normal = parent.parity != node.complement;
+  prog.prepare.shape = index;
+  Prepared prepared = prepare(solid, world, prog.prepare);
+  CsgLeaf leaf{std::move(prepared.geom)};
+  if (!prepared.folded && !is_identity(world)) {
+    prog.transforms.push_back(world);
+    leaf.transform = int(prog.transforms.size()) - 1;
+  }
+  prog.leaves.push_back(std::move(leaf));
+  node.leaf = int(prog.leaves.size()) - 1;
+  set_leaf_bounds_and_rules(prog, parent, node);
+}
+
+// clipped_by: the node becomes an AND of itself and its clip objects for inside and bounds.
+void compile_clips(const ShapeSet& set, const Shape& shape, const Transform& world, const CompileParent& parent,
+                   int id, CsgNode& node, CsgProgram& prog) {
+  // POV-Ray pushes an inversion from above into the object but not into its clip objects:
+  // inverted, a clipped X is (not X) and C, not the complement of (X and C). With an odd
+  // number of complements above, complement X before clipping and the result after, so that
+  // the complements above turn it back into POV-Ray's answer.
+  if (parent.parity) {
+    node.complement = !node.complement;
+    node.outer = !node.outer;
+    node.at_boundary = !node.at_boundary;
+    node.clip_flip = true;
+  }
+  const std::vector<int> clips = compile_list(set, shape.clipped_by, world, prog);
+  node.clip_first = int(prog.links.size());
+  node.clip_count = int(clips.size());
+  prog.links.insert(prog.links.end(), clips.begin(), clips.end());
+  prog.nodes[id] = node;
+  std::vector<int> all{id};
+  all.insert(all.end(), clips.begin(), clips.end());
+  Aabb box;
+  bool outer;
+  and_bounds(prog, all.data(), int(all.size()), box, outer);
+  for (int c : clips) {
+    if (!prog.nodes[c].outer) node.surface_box = intersect_bounds(node.surface_box, prog.nodes[c].box);
+    if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
+  }
+  node.box = box;
+  node.outer = outer != node.clip_flip;
+}
+
+// bounded_by: the bound objects the ray must meet, and the boxes they shrink.
+void compile_bounds(const ShapeSet& set, const Shape& shape, const Transform& world, CsgNode& node,
+                    CsgProgram& prog) {
+  const std::vector<int> bounds_nodes = compile_list(set, shape.bounded_by, world, prog);
+  node.bound_first = int(prog.links.size());
+  node.bound_count = int(bounds_nodes.size());
+  prog.links.insert(prog.links.end(), bounds_nodes.begin(), bounds_nodes.end());
+  // POV-Ray replaces the object's box by the bound's when smaller; rays missing that box miss
+  // the bound (or start inside it, and then meet the box), so this skips nothing it would show.
+  for (int b : bounds_nodes) {
+    const CsgNode& bn = prog.nodes[b];
+    if (bn.outer) continue;
+    node.surface_box = intersect_bounds(node.surface_box, bn.box);
+    node.pov_box = intersect_bounds(node.pov_box, bn.box);
+    if (!node.outer) node.box = intersect_bounds(node.box, bn.box);
+  }
+}
+
+}  // namespace
+
 int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, bool complement, CsgProgram& prog) {
   const Shape& shape = set.shapes[index];
   const Transform world = then(transform_of(set, shape), parent.world);
@@ -477,154 +465,21 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
   const CompileParent for_children{world, node.flags, parity, complemented};
   const int id = int(prog.nodes.size());
   prog.nodes.push_back(node);
-  if (const Csg* csg = std::get_if<Csg>(&shape.geom)) {
-    node.is_leaf = false;
-    std::vector<int> ops;
-    for (size_t i = 0; i < csg->children.size(); i++) {
-      const bool subtract = csg->op == CsgOp::difference_op && i > 0;
-      ops.push_back(compile_shape(set, csg->children[i], for_children, subtract, prog));
-    }
-    node.op = csg->op == CsgOp::difference_op ? CsgOp::intersection_op : csg->op;
-    // POV-Ray inverts a union into an intersection of inverted children, whose filter is a
-    // merge's; inverting again gives a merge, never a union back. So any complement on the way
-    // from the root makes a union filter like a merge.
-    if (complemented && node.op == CsgOp::union_op) node.op = CsgOp::merge_op;
-    node.first = int(prog.links.size());
-    node.count = int(ops.size());
-    prog.links.insert(prog.links.end(), ops.begin(), ops.end());
-    bool outer = false;
-    if (node.op == CsgOp::intersection_op) {
-      and_bounds(prog, ops.data(), node.count, node.box, outer);
-      Aabb surfaces;
-      for (int c : ops) surfaces = merge(surfaces, prog.nodes[c].surface_box);
-      node.surface_box = intersect_bounds(node.box, surfaces);
-    } else {
-      or_bounds(prog, ops.data(), node.count, node.box, outer, node.surface_box);
-    }
-    node.outer = outer != node.complement;
-    for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
-    // POV-Ray's own box: an intersection's is the meet of its non-inverted operands' boxes, a
-    // union's the join (an inverted CSG gets none: all of space).
-    if (node.complement) {
-      node.pov_box = everything();
-    } else if (node.op == CsgOp::intersection_op) {
-      node.pov_box = everything();
-      for (int c : ops)
-        if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
-    } else {
-      node.pov_box = Aabb{};
-      for (int c : ops) node.pov_box = merge(node.pov_box, prog.nodes[c].pov_box);
-    }
-    if (node.count >= kCsgBvhMinOperands && !prog.bounds_only) {
-      prog.operand_indices.push_back(make_operand_index(prog, ops));
-      node.operand_index = int(prog.operand_indices.size()) - 1;
-    }
-  } else {
-    node.is_leaf = true;
-    node.flip_normal = parity;
-    prog.leaves.push_back(make_leaf(shape.geom, index, world, prog));
-    node.leaf = int(prog.leaves.size()) - 1;
-    const CsgLeaf& leaf = prog.leaves[node.leaf];
-    const Transform* w = leaf_transform(prog, leaf);
-    auto to_world = [&](const Aabb& b) { return w ? transform_bounds(*w, b) : b; };
-    const Aabb local = prim_bounds(prog, leaf.geom);
-    node.surface_box = to_world(local);
-    // A disc's inside is a half-space, not bounded by its surface.
-    node.box = std::holds_alternative<Disc>(leaf.geom) ? everything() : node.surface_box;
-    if (const Quadric* q = std::get_if<Quadric>(&leaf.geom)) {
-      const Aabb local_box = quadric_pov_bounds(*q);
-      node.pov_box = to_world(local_box);
-    } else if (const Disc* d = std::get_if<Disc>(&leaf.geom)) {
-      // POV-Ray boxes a disc by a square of side 2r in its plane: exactly r along the other axes
-      // when the normal is an axis; otherwise the square's orientation is POV-Ray's own, so take
-      // the largest box any orientation gives (culls no ray that POV-Ray keeps).
-      const Vec3 n = glm::normalize(d->normal);
-      const bool axis = std::abs(std::abs(n.x) + std::abs(n.y) + std::abs(n.z) - 1.0) < 1e-12;
-      const Vec3 e = axis ? (Vec3(1.0) - glm::abs(n)) * d->radius
-                          : glm::sqrt(2.0 * glm::max(Vec3(1.0) - n * n, Vec3(0.0))) * d->radius;
-      const Aabb local_box{d->center - e, d->center + e};
-      node.pov_box = to_world(local_box);
-    } else {
-      node.pov_box = node.surface_box;
-    }
-    // Triangles, polygons and meshes without inside_vector are never inside, inverted or not
-    // (checked against renders), whatever the complements above: make the leaf's state the
-    // constant that the complements above turn back into "outside".
-    const bool never_inside = std::visit(
-        [&](const auto& g) -> bool {
-          using T = std::decay_t<decltype(g)>;
-          if constexpr (std::is_same_v<T, MeshRef>) return !prog.meshes[g.index].mesh.has_inside_vector;
-          else return std::is_same_v<T, Triangle> || std::is_same_v<T, SmoothTriangle> || std::is_same_v<T, PreparedPolygon>;
-        },
-        leaf.geom);
-    if (never_inside) node.complement = parent.parity;
-    node.outer = node.complement;
-    // POV-Ray's inside tests on the surface itself (checked against renders of merges of two
-    // identical objects: inclusive tests make them vanish, exclusive ones keep them; a polynomial's
-    // test is inclusive by its tolerance).
-    const bool on_surface_inside = std::visit(
-        [](const auto& g) -> bool {
-          using T = std::decay_t<decltype(g)>;
-          if constexpr (std::is_same_v<T, Box> || std::is_same_v<T, Plane> || std::is_same_v<T, Torus> ||
-                        std::is_same_v<T, Polynomial>)
-            return true;
-          else if constexpr (std::is_same_v<T, Cone>) return g.open;
-          else return false;  // sphere, disc, quadric; open surfaces are never inside
-        },
-        leaf.geom);
-    // Inverting flips the answer, except for a plane: POV-Ray inverts it by negating its normal
-    // and distance, so its surface stays inside whatever the complements above it.
-    node.at_boundary = std::holds_alternative<Plane>(leaf.geom) ? !parent.parity
-                                                                 : on_surface_inside != node.complement;
-  }
-  if (!shape.clipped_by.empty()) {
-    // POV-Ray pushes an inversion from above into the object but not into its clip objects:
-    // inverted, a clipped X is (not X) and C, not the complement of (X and C). With an odd
-    // number of complements above, complement X before clipping and the result after, so that
-    // the complements above turn it back into POV-Ray's answer.
-    if (parent.parity) {
-      node.complement = !node.complement;
-      node.outer = !node.outer;
-      node.at_boundary = !node.at_boundary;
-      node.clip_flip = true;
-    }
-    const std::vector<int> clips = compile_list(set, shape.clipped_by, world, prog);
-    node.clip_first = int(prog.links.size());
-    node.clip_count = int(clips.size());
-    prog.links.insert(prog.links.end(), clips.begin(), clips.end());
-    // The clipped node is an AND of itself and its clips for inside and bounds.
-    prog.nodes[id] = node;
-    std::vector<int> all{id};
-    all.insert(all.end(), clips.begin(), clips.end());
-    Aabb box;
-    bool outer;
-    and_bounds(prog, all.data(), int(all.size()), box, outer);
-    for (int c : clips) {
-      if (!prog.nodes[c].outer) node.surface_box = intersect_bounds(node.surface_box, prog.nodes[c].box);
-      if (!prog.nodes[c].complement) node.pov_box = intersect_bounds(node.pov_box, prog.nodes[c].pov_box);
-    }
-    node.box = box;
-    node.outer = outer != node.clip_flip;
-  }
+  std::visit(
+      [&](const auto& geom) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(geom)>, Csg>)
+          compile_csg(set, geom, for_children, complemented, node, prog);
+        else
+          compile_leaf(geom, index, world, parent, node, prog);
+      },
+      shape.geom);
+  if (!shape.clipped_by.empty()) compile_clips(set, shape, world, parent, id, node, prog);
   // POV-Ray's default Remove_Bounds drops bounded_by on everything but CSG objects and polynomials
   // (checked against renders: a bounded sphere, box, torus or mesh renders whole, a bounded quartic
   // is cut where rays miss the bound).
-  const bool removable = node.is_leaf && !std::holds_alternative<Polynomial>(prog.leaves[node.leaf].geom);
-  if (!shape.bounded_by.empty() && !(prog.remove_primitive_bounds && removable)) {
-    const std::vector<int> bounds_nodes = compile_list(set, shape.bounded_by, world, prog);
-    node.bound_first = int(prog.links.size());
-    node.bound_count = int(bounds_nodes.size());
-    prog.links.insert(prog.links.end(), bounds_nodes.begin(), bounds_nodes.end());
-    // POV-Ray replaces the object's box by the bound's when smaller; rays missing that box miss
-    // the bound (or start inside it, and then meet the box), so this skips nothing it would show.
-    for (int b : bounds_nodes) {
-      const CsgNode& bn = prog.nodes[b];
-      if (bn.outer) continue;
-      node.surface_box = intersect_bounds(node.surface_box, bn.box);
-      node.pov_box = intersect_bounds(node.pov_box, bn.box);
-      if (!node.outer) node.box = intersect_bounds(node.box, bn.box);
-    }
-  }
+  const bool removable = node.is_leaf && !leaf_rules(prog.leaves[node.leaf].geom).keeps_bounded_by;
+  if (!shape.bounded_by.empty() && !(prog.remove_primitive_bounds && removable))
+    compile_bounds(set, shape, world, node, prog);
   node.unbounded = is_unbounded(node.box) && glm::all(glm::isinf(node.box.lo)) && glm::all(glm::isinf(node.box.hi));
   prog.nodes[id] = node;
   return id;
@@ -665,37 +520,9 @@ std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const Cs
     const CsgLeaf& leaf = prog.leaves[n.leaf];
     const Transform* w = leaf_transform(prog, leaf);
     const Ray local = !w ? cr.ray : Ray{apply_point(w->inv, cr.ray.origin), apply_vector(w->inv, cr.ray.dir)};
-    if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
-      // Closest hit through the mesh hierarchy, shrinking the search as faces are found.
-      const PreparedMesh& mesh = prog.meshes[mr->index];
-      const BvhRay br = !w ? cr.box_ray : make_bvh_ray(local);
-      std::optional<CsgEvent> best;
-      double t_far = hi;
-      traverse_bvh(mesh.bvh, br, lo, t_far, [&](int face, double& tf) {
-        const MeshFace& f = mesh.mesh.faces[face];
-        const auto c = triangle_crossing(local, mesh.mesh.vertices[f.v[0]], mesh.mesh.vertices[f.v[1]],
-                                         mesh.mesh.vertices[f.v[2]], lo, tf);
-        if (c) {
-          tf = c->t;
-          best = CsgEvent{c->t, c->normal, id, face, c->u, c->v, false, false};
-        }
-        return best.has_value() && any_hit;
-      });
-      return best;
-    }
-    {
-      const LineCrossings lc = std::visit(
-          [&](const auto& g) -> LineCrossings {
-            if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return {};
-            else return line_crossings(local, g);
-          },
-          leaf.geom);
-      for (int i = 0; i < lc.count; i++) {
-        const Crossing& c = lc.c[i];
-        if (c.visible && c.t > lo && c.t < hi) return CsgEvent{c.t, c.normal, id, c.face, c.u, c.v, false, false};
-      }
-      return std::nullopt;
-    }
+    const auto c = leaf_first_crossing(leaf.geom, local, lo, hi, any_hit, sc.crossings);
+    if (!c) return std::nullopt;
+    return CsgEvent{c->t, c->normal, id, c->face, c->u, c->v, false, false};
   }
   const CsgSpans s = evaluate(prog, id, cr, lo, hi, skip, sc);
   std::optional<CsgEvent> best;
@@ -716,12 +543,7 @@ bool inside(const CsgProgram& prog, int id, const Vec3& p) {
     const CsgLeaf& leaf = prog.leaves[n.leaf];
     const Transform* w = leaf_transform(prog, leaf);
     const Vec3 q = !w ? p : apply_point(w->inv, p);
-    in = std::visit(
-        [&](const auto& g) -> bool {
-          if constexpr (std::is_same_v<std::decay_t<decltype(g)>, MeshRef>) return inside(q, prog.meshes[g.index]);
-          else return inside(q, g);
-        },
-        leaf.geom);
+    in = leaf_inside(leaf.geom, q);
   } else if (n.op == CsgOp::intersection_op) {
     in = n.count > 0;
     for (int k = 0; k < n.count && in; k++) in = inside(prog, prog.links[n.first + k], p);
@@ -738,14 +560,9 @@ void event_normals(const CsgProgram& prog, const CsgEvent& e, Vec3& normal, Vec3
   const CsgNode& n = prog.nodes[e.leaf_node];
   const CsgLeaf& leaf = prog.leaves[n.leaf];
   Vec3 ng = e.normal, ns{0.0};
-  bool smooth = false;
-  if (const SmoothTriangle* st = std::get_if<SmoothTriangle>(&leaf.geom)) {
-    ns = shading_normal(*st, e.u, e.v);
-    smooth = true;
-  } else if (const MeshRef* mr = std::get_if<MeshRef>(&leaf.geom)) {
-    ns = shading_normal(prog.meshes[mr->index], e.face, e.u, e.v);
-    smooth = true;
-  }
+  const std::optional<Vec3> interpolated = leaf_shading_normal(leaf.geom, e.face, e.u, e.v);
+  const bool smooth = interpolated.has_value();
+  if (smooth) ns = *interpolated;
   if (const Transform* w = leaf_transform(prog, leaf)) {
     ng = apply_normal(*w, ng);
     if (smooth) ns = apply_normal(*w, ns);

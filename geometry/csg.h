@@ -15,7 +15,8 @@
 #pragma once
 
 #include "geometry/bvh.h"
-#include "geometry/primitives.h"
+#include "geometry/leaf.h"
+#include "geometry/shapes.h"
 
 #include <variant>
 
@@ -29,19 +30,10 @@ constexpr double kCoincidentRel = 1e-9;
 // An operation with at least this many operands gets a hierarchy over their boxes.
 constexpr int kCsgBvhMinOperands = 6;
 
-// A mesh leaf refers to a prepared mesh of the program.
-struct MeshRef {
-  int index = -1;
-};
-
-// The primitives a program leaf can hold (cylinders become cones, polygons and meshes prepared).
-using PrimGeom = std::variant<Sphere, Box, Plane, Cone, Disc, Torus, Quadric, Polynomial, Triangle, SmoothTriangle,
-                              PreparedPolygon, MeshRef>;
-
-// A primitive and its composed world transform: an index into CsgProgram::transforms, or
-// kIdentityTransform when there is none or it was folded into the geometry.
+// A prepared primitive and its composed world transform: an index into CsgProgram::transforms,
+// or kIdentityTransform when there is none or it was folded into the geometry.
 struct CsgLeaf {
-  PrimGeom geom;
+  LeafGeom geom;
   int transform = kIdentityTransform;
 };
 
@@ -81,10 +73,8 @@ struct CsgProgram {
   std::vector<CsgLeaf> leaves;
   std::vector<Transform> transforms;  // the leaves' world_from_object that did not fold
   std::vector<int> links;
-  std::vector<PreparedMesh> meshes;
-  std::vector<int> mesh_shapes;  // the ShapeSet shape of each prepared mesh (instances share it)
   std::vector<OperandIndex> operand_indices;
-  bool bounds_only = false;      // compile for bounds: meshes get no hierarchy
+  PrepareContext prepare;        // bounds_only: compile for bounds (meshes get no hierarchy)
   bool remove_primitive_bounds = true;  // POV-Ray's Remove_Bounds: ignore bounded_by on primitives
 };
 
@@ -129,7 +119,7 @@ struct CsgScratch {
   std::vector<detail::OrderKey> order;
   std::vector<detail::InputState> inputs;
   std::vector<int> active;
-  std::vector<Crossing> crossings;  // a mesh leaf's crossings before sorting
+  CrossingList crossings;  // crossings of a leaf whose solid lists them (meshes)
   int stamp = 0;
 };
 

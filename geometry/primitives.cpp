@@ -15,6 +15,31 @@ constexpr double kPovEpsilon = 1e-10;
 constexpr double kTorusSearchPad = 1e-6;
 // Newton/bisection iterations when polishing a polynomial root; bisection alone converges in ~60.
 constexpr int kRootIterations = 80;
+// Relative tolerance when deciding whether a transform is axis-aligned, so that it can be folded
+// into a box's corners.
+constexpr double kFoldTolerance = 1e-12;
+
+// True when the upper 3x3 is diagonal (scales along the axes only).
+bool axis_aligned(const Transform& t) {
+  const double scale = std::abs(t.m[0][0]) + std::abs(t.m[1][1]) + std::abs(t.m[2][2]);
+  for (int c = 0; c < 3; c++)
+    for (int r = 0; r < 3; r++)
+      if (c != r && std::abs(t.m[c][r]) > kFoldTolerance * scale) return false;
+  return true;
+}
+
+// A solid kept as it is: the leaf applies the transform to every ray.
+template <class P>
+Prepared<P> kept(const P& geom) {
+  return {geom, false};
+}
+// A solid with the transform folded into its parameters.
+template <class P>
+Prepared<P> folded(const P& geom) {
+  return {geom, true};
+}
+
+Aabb everything() { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
 
 // Crossings of a convex span (infinite ends become the starting state or are dropped).
 LineCrossings from_span(const std::optional<Span>& span) {
@@ -682,7 +707,7 @@ bool inside(const Vec3& p, const PreparedMesh& m) {
   return count % 2 == 1;
 }
 
-Vec3 shading_normal(const SmoothTriangle& t, double u, double v) {
+Vec3 shading_normal(const SmoothTriangle& t, int, double u, double v) {
   const Vec3 n = (1.0 - u - v) * t.n0 + u * t.n1 + v * t.n2;
   const double len = glm::length(n);
   return len > 0.0 ? n / len : glm::normalize(glm::cross(t.p1 - t.p0, t.p2 - t.p0));
@@ -696,6 +721,193 @@ Vec3 shading_normal(const PreparedMesh& m, int face, double u, double v) {
   const Vec3 n = (1.0 - u - v) * m.mesh.normals[f.n[0]] + u * m.mesh.normals[f.n[1]] + v * m.mesh.normals[f.n[2]];
   const double len = glm::length(n);
   return len > 0.0 ? n / len : glm::normalize(geometric);
+}
+
+// ---- preparation: the transform folded in where the result is still the same solid -----------
+
+std::optional<Sphere> folded_sphere(const Sphere& sphere, const Transform& world) {
+  const double s = similarity_scale(world);
+  if (!(s > 0.0)) return std::nullopt;
+  return Sphere{apply_point(world.m, sphere.center), sphere.radius * s};
+}
+
+Prepared<Sphere> prepare(const Sphere& s, const Transform& w, PrepareContext&) {
+  if (const auto f = folded_sphere(s, w)) return folded(*f);
+  return kept(s);
+}
+
+Prepared<Box> prepare(const Box& b, const Transform& w, PrepareContext&) {
+  const Box sorted{glm::min(b.lo, b.hi), glm::max(b.lo, b.hi)};  // corners in any order
+  if (!axis_aligned(w)) return kept(sorted);
+  const Vec3 lo = apply_point(w.m, sorted.lo), hi = apply_point(w.m, sorted.hi);
+  return folded(Box{glm::min(lo, hi), glm::max(lo, hi)});
+}
+
+Prepared<Plane> prepare(const Plane& p, const Transform& w, PrepareContext&) {
+  // POV-Ray normalises the normal but keeps the distance: plane{<0,2,0>,1} is y = 1.
+  const double n0 = glm::length(p.normal);
+  if (!(n0 > 0.0)) return kept(p);
+  const Plane unit{p.normal / n0, p.distance};
+  // n·p < d in object space with p = A q + b (A, b: the inverse) is (Aᵀn)·q < d - n·b.
+  const glm::dmat3 a(w.inv);
+  const Vec3 b(w.inv[3]);
+  const Vec3 n = glm::transpose(a) * unit.normal;
+  const double len = glm::length(n);
+  if (!(len > 0.0)) return kept(unit);
+  return folded(Plane{n / len, (unit.distance - glm::dot(unit.normal, b)) / len});
+}
+
+Prepared<Cone> prepare(const Cone& c, const Transform& w, PrepareContext&) {
+  const double s = similarity_scale(w);
+  if (!(s > 0.0)) return kept(c);
+  return folded(Cone{apply_point(w.m, c.base), c.base_radius * s, apply_point(w.m, c.cap), c.cap_radius * s, c.open});
+}
+
+Prepared<Cylinder> prepare(const Cylinder& c, const Transform& w, PrepareContext&) {
+  const double s = similarity_scale(w);
+  if (!(s > 0.0)) return kept(c);
+  return folded(Cylinder{apply_point(w.m, c.base), apply_point(w.m, c.cap), c.radius * s, c.open});
+}
+
+Prepared<Disc> prepare(const Disc& d, const Transform& w, PrepareContext&) {
+  const double s = similarity_scale(w);
+  if (!(s > 0.0)) return kept(d);
+  return folded(Disc{apply_point(w.m, d.center), apply_vector(w.m, d.normal) / s, d.radius * s, d.hole_radius * s});
+}
+
+Prepared<Torus> prepare(const Torus& t, const Transform&, PrepareContext&) { return kept(t); }
+Prepared<Quadric> prepare(const Quadric& q, const Transform&, PrepareContext&) { return kept(q); }
+Prepared<Polynomial> prepare(const Polynomial& p, const Transform&, PrepareContext&) { return kept(p); }
+
+Prepared<Triangle> prepare(const Triangle& t, const Transform& w, PrepareContext&) {
+  return folded(Triangle{apply_point(w.m, t.p0), apply_point(w.m, t.p1), apply_point(w.m, t.p2)});
+}
+
+Prepared<SmoothTriangle> prepare(const SmoothTriangle& t, const Transform& w, PrepareContext&) {
+  return folded(SmoothTriangle{apply_point(w.m, t.p0), apply_point(w.m, t.p1), apply_point(w.m, t.p2),
+                               apply_normal(w, t.n0), apply_normal(w, t.n1), apply_normal(w, t.n2)});
+}
+
+Prepared<PreparedPolygon> prepare(const Polygon& p, const Transform& w, PrepareContext&) {
+  Polygon moved;
+  moved.points.reserve(p.points.size());
+  for (const Vec3& v : p.points) moved.points.push_back(apply_point(w.m, v));
+  return folded(prepare_polygon(moved));
+}
+
+Prepared<MeshLeaf> prepare(const Mesh& m, const Transform&, PrepareContext& ctx) {
+  // Every instance of one mesh shape shares one prepared copy (and one hierarchy).
+  for (const auto& [shape, prepared] : ctx.meshes)
+    if (shape == ctx.shape) return kept(MeshLeaf{prepared});
+  std::shared_ptr<PreparedMesh> prepared;
+  if (ctx.bounds_only) {
+    prepared = std::make_shared<PreparedMesh>();
+    prepared->mesh.has_inside_vector = m.has_inside_vector;
+    for (const Vec3& v : m.vertices) prepared->box = merge(prepared->box, v);
+  } else {
+    prepared = std::make_shared<PreparedMesh>(prepare_mesh(m));
+  }
+  ctx.meshes.emplace_back(ctx.shape, prepared);
+  return kept(MeshLeaf{prepared});
+}
+
+// ---- POV-Ray's rules per solid (see SolidRules) ------------------------------------------------
+
+SolidRules solid_rules(const Sphere&) { return {}; }
+SolidRules solid_rules(const Box&) { return {.surface_inside = true}; }
+SolidRules solid_rules(const Plane&) { return {.surface_inside = true, .inverts_as_plane = true}; }
+SolidRules solid_rules(const Cone& c) { return {.surface_inside = c.open}; }
+SolidRules solid_rules(const Cylinder& c) { return {.surface_inside = c.open}; }
+SolidRules solid_rules(const Disc&) { return {.inside_beyond_box = true}; }
+SolidRules solid_rules(const Torus&) { return {.surface_inside = true}; }
+SolidRules solid_rules(const Quadric&) { return {}; }
+// A polynomial's inside test is inclusive by its tolerance.
+SolidRules solid_rules(const Polynomial&) { return {.surface_inside = true, .keeps_bounded_by = true}; }
+SolidRules solid_rules(const Triangle&) { return {.has_inside = false}; }
+SolidRules solid_rules(const SmoothTriangle&) { return {.has_inside = false}; }
+SolidRules solid_rules(const PreparedPolygon&) { return {.has_inside = false}; }
+SolidRules solid_rules(const MeshLeaf& m) { return {.has_inside = m.prepared->mesh.has_inside_vector}; }
+
+// ---- POV-Ray's own boxes where they differ from the surface's -----------------------------------
+
+Aabb culling_bounds(const Quadric& q) {
+  // Along an axis with a positive square term the solid is confined when every other axis is too
+  // or has no term at all (an ellipsoid is finite, x² + z² < 1 is finite in x and z); anything
+  // else is unbounded, and so is any quadric with cross terms.
+  if (q.mixed != Vec3(0.0)) return everything();
+  double k = -q.constant;  // Σ A_i (x_i - c_i)² <= k with the squares completed
+  for (int i = 0; i < 3; i++) {
+    if (q.squares[i] > 0.0) k += q.linear[i] * q.linear[i] / (4.0 * q.squares[i]);
+    else if (q.squares[i] < 0.0 || q.linear[i] != 0.0) return everything();
+  }
+  Aabb b = everything();
+  if (k < 0.0) return Aabb{};
+  for (int i = 0; i < 3; i++) {
+    if (q.squares[i] <= 0.0) continue;
+    const double c = -q.linear[i] / (2.0 * q.squares[i]), r = std::sqrt(k / q.squares[i]);
+    b.lo[i] = c - r;
+    b.hi[i] = c + r;
+  }
+  return b;
+}
+
+Aabb culling_bounds(const Disc& d) {
+  // Exactly r along the other axes when the normal is an axis; otherwise the square's orientation
+  // is POV-Ray's own, so take the largest box any orientation gives (culls no ray it keeps).
+  const Vec3 n = glm::normalize(d.normal);
+  const bool axis = std::abs(std::abs(n.x) + std::abs(n.y) + std::abs(n.z) - 1.0) < 1e-12;
+  const Vec3 e = axis ? (Vec3(1.0) - glm::abs(n)) * d.radius
+                      : glm::sqrt(2.0 * glm::max(Vec3(1.0) - n * n, Vec3(0.0))) * d.radius;
+  return {d.center - e, d.center + e};
+}
+
+// ---- mesh leaves ----------------------------------------------------------------------------------
+
+Aabb bounds(const MeshLeaf& m) { return m.prepared->box; }
+bool inside(const Vec3& p, const MeshLeaf& m) { return inside(p, *m.prepared); }
+Vec3 shading_normal(const MeshLeaf& m, int face, double u, double v) { return shading_normal(*m.prepared, face, u, v); }
+
+void line_crossings(const Ray& ray, const MeshLeaf& leaf, double t_lo, double t_hi, CrossingList& out) {
+  const PreparedMesh& mesh = *leaf.prepared;
+  // A solid mesh needs its crossings before the window too, for the parity at its start.
+  const double from = mesh.mesh.has_inside_vector ? -kInfinity : t_lo;
+  out.starts_inside = false;
+  out.items.clear();
+  mesh_crossings(ray, mesh, from, t_hi, [&](const Crossing& c) {
+    out.items.push_back(c);
+    return false;
+  });
+  std::sort(out.items.begin(), out.items.end(),
+            [](const Crossing& a, const Crossing& b) { return a.t < b.t || (a.t == b.t && a.face < b.face); });
+}
+
+std::optional<Crossing> first_crossing(const Ray& ray, const MeshLeaf& leaf, double t_lo, double t_hi,
+                                       bool any_hit) {
+  // Closest hit through the mesh hierarchy, shrinking the search as faces are found.
+  const PreparedMesh& mesh = *leaf.prepared;
+  std::optional<Crossing> best;
+  double t_far = t_hi;
+  traverse_bvh(mesh.bvh, make_bvh_ray(ray), t_lo, t_far, [&](int face, double& tf) {
+    const MeshFace& f = mesh.mesh.faces[face];
+    auto c = triangle_crossing(ray, mesh.mesh.vertices[f.v[0]], mesh.mesh.vertices[f.v[1]],
+                               mesh.mesh.vertices[f.v[2]], t_lo, tf);
+    if (c) {
+      tf = c->t;
+      c->face = face;
+      best = c;
+    }
+    return best.has_value() && any_hit;
+  });
+  return best;
+}
+
+int polynomial_term_index(int order, int xi, int yj, int zk) {
+  int n = 0;
+  for (int i = order; i >= 0; i--)
+    for (int j = order - i; j >= 0; j--)
+      for (int k = order - i - j; k >= 0; k--, n++)
+        if (i == xi && j == yj && k == zk) return n;
+  return -1;
 }
 
 }  // namespace solidray

@@ -1,26 +1,37 @@
-// Analytic primitives as ray crossings: where along the whole ray line a primitive's surface is
-// met, and whether its solid's inside changes there. All functions work in the primitive's own
-// space; callers transform the ray. Every primitive has line_crossings, bounds, inside, and the
-// closest-hit / any-hit pair `intersect` / `occluded` built on them.
+// The primitive solids, each in one place: its description (what the parser fills in), how it is
+// prepared for ray queries (with the transform folded in where it stays the same solid), POV-Ray's
+// rules for its inside and surface, its bounds, its inside test and its crossings with a ray line.
+// `SolidList` names every solid once; the scene's shape variant, the compiled leaf variant and
+// every dispatch over solids (geometry/leaf.h) derive from it, and `static_assert(LeafSolid<P>)`
+// there names any part a new solid lacks. All functions work in the solid's own space.
+//
+// Adding a solid: its description struct, `prepare`, `solid_rules`, `bounds`, `inside` and one
+// form of `line_crossings` here (definitions in primitives.cpp or a family .cpp of their own), its
+// entry in SolidList, and its parameter parser in lang/primitives.cpp (docs/ARCHITECTURE.md).
 #pragma once
 
 #include "geometry/bvh.h"
-#include "geometry/shapes.h"
 
+#include <memory>
 #include <optional>
+#include <variant>
+#include <vector>
 
 namespace solidray {
 
-// Most crossings one primitive has along a line (a torus has four); meshes use a callback instead.
+constexpr int kNoNormal = -1;  // a mesh face without per-vertex normals
+
+// Most crossings a solid with fixed crossings has along a line (a torus has four); solids with
+// more (meshes) list them in a CrossingList instead.
 constexpr int kMaxCrossings = 4;
 
 // One surface crossing along a ray.
 struct Crossing {
   double t = 0.0;
-  Vec3 normal{0.0};      // outward normal of the solid there (object space, unnormalised)
-  bool toggles = true;   // the primitive's inside changes here (false for open surfaces)
-  bool visible = true;   // a surface is there (false where only the inside changes: open caps)
-  int face = 0;          // mesh face index
+  Vec3 normal{0.0};        // outward normal of the solid there (object space, unnormalised)
+  bool toggles = true;     // the primitive's inside changes here (false for open surfaces)
+  bool visible = true;     // a surface is there (false where only the inside changes: open caps)
+  int face = 0;            // mesh face index
   float u = 0.f, v = 0.f;  // barycentric coordinates of p1 and p2 on triangles
 };
 
@@ -31,12 +42,209 @@ struct LineCrossings {
   Crossing c[kMaxCrossings];
 };
 
+// The same for solids with any number of crossings, in memory the caller reuses from ray to ray.
+struct CrossingList {
+  bool starts_inside = false;
+  std::vector<Crossing> items;
+};
+
 // The interval of the ray line inside a convex solid; enter.t may be -inf and exit.t +inf.
 struct Span {
   Crossing enter;
   Crossing exit;
 };
 
+// What CSG needs to know of a solid beyond its crossings: POV-Ray's rules, each checked against
+// renders of the real binary (tests/geometry/pov_compare_test.cpp, POVRAY_FACTS §1.1).
+struct SolidRules {
+  bool has_inside = true;           // false: never inside, inverted or not (triangles, polygons)
+  bool surface_inside = false;      // POV-Ray's inside test answers "inside" on the surface itself
+  bool inverts_as_plane = false;    // inverse negates the solid, so its surface stays inside
+  bool inside_beyond_box = false;   // the inside reaches past the surface's box (a disc's half-space)
+  bool keeps_bounded_by = false;    // bounded_by survives POV-Ray's Remove_Bounds (polynomials)
+};
+
+// What preparation may consult: whether only bounds are wanted, and the meshes prepared so far
+// (instances of one mesh shape share one hierarchy).
+struct PrepareContext {
+  bool bounds_only = false;  // no hierarchies: the result answers bounds and rules only
+  int shape = -1;            // the ShapeSet shape being prepared
+  std::vector<std::pair<int, std::shared_ptr<const struct PreparedMesh>>> meshes;  // by shape
+};
+
+// A prepared solid and whether the world transform was folded into it (then the leaf needs no
+// transform of its own).
+template <class P>
+struct Prepared {
+  P geom;
+  bool folded = false;
+};
+
+// ---- sphere { center, radius } ----------------------------------------------------------------
+struct Sphere {
+  Vec3 center{0.0};
+  double radius = 1.0;
+};
+Prepared<Sphere> prepare(const Sphere& s, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Sphere& s);
+Aabb bounds(const Sphere& s);
+bool inside(const Vec3& p, const Sphere& s);
+LineCrossings line_crossings(const Ray& ray, const Sphere& s);
+// Span computed from the point of the line closest to the centre, for stability.
+std::optional<Span> intersect_span(const Ray& ray, const Sphere& sphere);
+// The sphere under a transform that keeps it a sphere (rotation, uniform scale, translation),
+// or nothing for any other transform.
+std::optional<Sphere> folded_sphere(const Sphere& sphere, const Transform& world);
+
+// ---- box { corner1, corner2 } (corners in any order; prepare sorts them) -----------------------
+struct Box {
+  Vec3 lo{-1.0};
+  Vec3 hi{1.0};
+};
+Prepared<Box> prepare(const Box& b, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Box& b);
+Aabb bounds(const Box& b);
+bool inside(const Vec3& p, const Box& b);
+LineCrossings line_crossings(const Ray& ray, const Box& b);
+// Span by the slab method (faces count as inside, as in POV-Ray).
+std::optional<Span> intersect_span(const Ray& ray, const Box& box);
+
+// ---- plane { normal, distance }: the half-space n·p < distance, n normalised and the distance
+// not rescaled (POV-Ray); pass the normal as written, prepare normalises it. --------------------
+struct Plane {
+  Vec3 normal{0.0, 1.0, 0.0};
+  double distance = 0.0;
+};
+Prepared<Plane> prepare(const Plane& p, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Plane& p);
+Aabb bounds(const Plane& p);
+bool inside(const Vec3& p, const Plane& pl);
+LineCrossings line_crossings(const Ray& ray, const Plane& p);
+// Span of the half-space; a ray parallel to the plane is inside everywhere or nowhere.
+std::optional<Span> intersect_span(const Ray& ray, const Plane& plane);
+
+// ---- cone { base, base_radius, cap, cap_radius [open] } ----------------------------------------
+// `open` removes the end caps (the surface, not the solid: inside tests still see the caps).
+struct Cone {
+  Vec3 base{0.0};
+  double base_radius = 1.0;
+  Vec3 cap{0.0, 1.0, 0.0};
+  double cap_radius = 0.0;
+  bool open = false;
+};
+Prepared<Cone> prepare(const Cone& c, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Cone& c);
+Aabb bounds(const Cone& c);
+bool inside(const Vec3& p, const Cone& c);
+LineCrossings line_crossings(const Ray& ray, const Cone& c);
+// Span of a closed truncated cone; caps marked invisible if open.
+std::optional<Span> intersect_span(const Ray& ray, const Cone& cone);
+
+// ---- cylinder { base, cap, radius [open] }: the cone of equal radii ------------------------------
+struct Cylinder {
+  Vec3 base{0.0};
+  Vec3 cap{0.0, 1.0, 0.0};
+  double radius = 1.0;
+  bool open = false;
+};
+// The same cylinder as a cone description.
+Cone as_cone(const Cylinder& cylinder);
+Prepared<Cylinder> prepare(const Cylinder& c, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Cylinder& c);
+Aabb bounds(const Cylinder& c);
+bool inside(const Vec3& p, const Cylinder& c);
+LineCrossings line_crossings(const Ray& ray, const Cylinder& c);
+
+// ---- disc { center, normal, radius [, hole_radius] }: an open surface whose inside is the
+// half-space behind the normal, (p - center)·normal < 0 (POV-Ray). ------------------------------
+struct Disc {
+  Vec3 center{0.0};
+  Vec3 normal{0.0, 0.0, 1.0};
+  double radius = 1.0;
+  double hole_radius = 0.0;
+};
+Prepared<Disc> prepare(const Disc& d, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Disc& d);
+Aabb bounds(const Disc& d);
+// POV-Ray's box of a disc: a square of side 2r in its plane (top-level rays are culled by it).
+Aabb culling_bounds(const Disc& d);
+bool inside(const Vec3& p, const Disc& d);
+LineCrossings line_crossings(const Ray& ray, const Disc& d);
+
+// ---- torus { major, minor }: in the XZ plane around the y axis (radii taken by absolute value) --
+struct Torus {
+  double major = 1.0;
+  double minor = 0.25;
+};
+Prepared<Torus> prepare(const Torus& t, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Torus& t);
+Aabb bounds(const Torus& t);
+bool inside(const Vec3& p, const Torus& t);
+LineCrossings line_crossings(const Ray& ray, const Torus& t);
+
+// ---- quadric { <A,B,C>, <D,E,F>, <G,H,I>, J }:
+// A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J = 0, inside where negative. -------
+struct Quadric {
+  Vec3 squares{1.0, 1.0, 1.0};  // A B C
+  Vec3 mixed{0.0};              // D E F (xy, xz, yz)
+  Vec3 linear{0.0};             // G H I
+  double constant = -1.0;       // J
+};
+Prepared<Quadric> prepare(const Quadric& q, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Quadric& q);
+Aabb bounds(const Quadric& q);
+// The box POV-Ray gives a quadric (finite along the axes where the solid is confined).
+Aabb culling_bounds(const Quadric& q);
+bool inside(const Vec3& p, const Quadric& q);
+LineCrossings line_crossings(const Ray& ray, const Quadric& q);
+
+// ---- poly { order, <coefficients> }, cubic { <20> }, quartic { <35> }, polynomial { xyz(i,j,k): c }:
+// the solid where the polynomial in x, y, z is below POV-Ray's inside tolerance. The coefficients
+// run over the terms x^i y^j z^k with i + j + k <= order by descending i, then j, then k
+// (POV-Ray's order: x^4, x^3 y, x^3 z, x^3, x^2 y^2, ...). Orders 2 to kMaxPolynomialOrder. --------
+constexpr int kMaxPolynomialOrder = 4;
+struct Polynomial {
+  int order = 4;
+  std::vector<double> coeffs;  // polynomial_terms(order) of them
+};
+// The number of coefficients of a polynomial of the order.
+constexpr int polynomial_terms(int order) { return (order + 1) * (order + 2) * (order + 3) / 6; }
+// The index of term x^i y^j z^k among the coefficients, or -1 when it is beyond the order.
+int polynomial_term_index(int order, int i, int j, int k);
+Prepared<Polynomial> prepare(const Polynomial& p, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Polynomial& p);
+Aabb bounds(const Polynomial& p);
+bool inside(const Vec3& p, const Polynomial& poly);
+LineCrossings line_crossings(const Ray& ray, const Polynomial& p);
+
+// ---- triangle { p0, p1, p2 }: an open surface (never inside) ------------------------------------
+struct Triangle {
+  Vec3 p0{0.0}, p1{1.0, 0.0, 0.0}, p2{0.0, 1.0, 0.0};
+};
+Prepared<Triangle> prepare(const Triangle& t, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Triangle& t);
+Aabb bounds(const Triangle& t);
+bool inside(const Vec3& p, const Triangle& t);
+LineCrossings line_crossings(const Ray& ray, const Triangle& t);
+
+// ---- smooth_triangle { p0, n0, p1, n1, p2, n2 }: shading normals interpolated across the face ---
+struct SmoothTriangle {
+  Vec3 p0{0.0}, p1{1.0, 0.0, 0.0}, p2{0.0, 1.0, 0.0};
+  Vec3 n0{0.0, 0.0, 1.0}, n1{0.0, 0.0, 1.0}, n2{0.0, 0.0, 1.0};
+};
+Prepared<SmoothTriangle> prepare(const SmoothTriangle& t, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const SmoothTriangle& t);
+Aabb bounds(const SmoothTriangle& t);
+bool inside(const Vec3& p, const SmoothTriangle& t);
+LineCrossings line_crossings(const Ray& ray, const SmoothTriangle& t);
+// Interpolated shading normal at barycentrics (u, v) (object space, unit).
+Vec3 shading_normal(const SmoothTriangle& t, int face, double u, double v);
+
+// ---- polygon { N, points }: coplanar points (2-D points are given with z = 0); a sub-polygon is
+// closed by repeating its first point, and the sub-polygons combine by the even-odd rule. Open. ---
+struct Polygon {
+  std::vector<Vec3> points;
+};
 // A polygon prepared for ray tests: its plane, and its points projected on the plane's dominant
 // axis, with the sub-polygon ranges (each without its repeated closing point).
 struct PreparedPolygon {
@@ -47,89 +255,91 @@ struct PreparedPolygon {
   std::vector<int> starts;  // sub-polygon k is points[starts[k] .. starts[k+1])
   Aabb box;
 };
+// Prepares a polygon (projection, sub-polygon split); a polygon with fewer than 3 points is empty.
+PreparedPolygon prepare_polygon(const Polygon& polygon);
+// Always folds the transform: an affine map keeps a polygon planar and its even-odd regions.
+Prepared<PreparedPolygon> prepare(const Polygon& p, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PreparedPolygon& p);
+Aabb bounds(const PreparedPolygon& p);
+bool inside(const Vec3& p, const PreparedPolygon& poly);
+LineCrossings line_crossings(const Ray& ray, const PreparedPolygon& p);
+// True when a point of the polygon's plane lies in the polygon: even-odd over the sub-polygons,
+// a point on any edge or vertex counts as in (decided by exact predicates).
+bool polygon_contains(const PreparedPolygon& poly, const Vec3& plane_point);
 
+// ---- mesh / mesh2: shared vertices and normals, faces indexing them. With `inside_vector` the
+// mesh is a closed solid whose inside is decided by crossing parity; without, an open surface. ----
+// One mesh face: vertex indices and, for smooth faces, normal indices (kNoNormal when flat).
+struct MeshFace {
+  int v[3] = {0, 0, 0};
+  int n[3] = {kNoNormal, kNoNormal, kNoNormal};
+};
+struct Mesh {
+  std::vector<Vec3> vertices;
+  std::vector<Vec3> normals;
+  std::vector<MeshFace> faces;
+  bool has_inside_vector = false;
+  Vec3 inside_vector{0.0, 0.0, 1.0};
+};
 // A mesh with its face hierarchy.
 struct PreparedMesh {
   Mesh mesh;
   Bvh bvh;
   Aabb box;
 };
-
-// Span of a sphere, computed from the point of the line closest to the centre for stability.
-std::optional<Span> intersect_span(const Ray& ray, const Sphere& sphere);
-// Span of a box by the slab method (faces count as inside, as in POV-Ray).
-std::optional<Span> intersect_span(const Ray& ray, const Box& box);
-// Span of a plane's half-space n·p < d; a ray parallel to the plane is inside everywhere or nowhere.
-std::optional<Span> intersect_span(const Ray& ray, const Plane& plane);
-// Span of a closed truncated cone (a cylinder is the equal-radii case); caps marked invisible if open.
-std::optional<Span> intersect_span(const Ray& ray, const Cone& cone);
-
-// The same cone as a cylinder description.
-Cone as_cone(const Cylinder& cylinder);
-// Prepares a polygon (projection, sub-polygon split); a polygon with fewer than 3 points is empty.
-PreparedPolygon prepare_polygon(const Polygon& polygon);
+// A compiled mesh leaf: instances of one mesh shape share the prepared mesh.
+struct MeshLeaf {
+  std::shared_ptr<const PreparedMesh> prepared;
+};
 // Prepares a mesh (builds its face hierarchy).
 PreparedMesh prepare_mesh(Mesh mesh);
-
-// All crossings of the ray line with each primitive.
-LineCrossings line_crossings(const Ray& ray, const Sphere& s);
-LineCrossings line_crossings(const Ray& ray, const Box& b);
-LineCrossings line_crossings(const Ray& ray, const Plane& p);
-LineCrossings line_crossings(const Ray& ray, const Cylinder& c);
-LineCrossings line_crossings(const Ray& ray, const Cone& c);
-LineCrossings line_crossings(const Ray& ray, const Disc& d);
-LineCrossings line_crossings(const Ray& ray, const Torus& t);
-LineCrossings line_crossings(const Ray& ray, const Quadric& q);
-LineCrossings line_crossings(const Ray& ray, const Polynomial& p);
-LineCrossings line_crossings(const Ray& ray, const Triangle& t);
-LineCrossings line_crossings(const Ray& ray, const SmoothTriangle& t);
-LineCrossings line_crossings(const Ray& ray, const PreparedPolygon& p);
-
+Prepared<MeshLeaf> prepare(const Mesh& m, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const MeshLeaf& m);
+Aabb bounds(const PreparedMesh& m);
+Aabb bounds(const MeshLeaf& m);
+bool inside(const Vec3& p, const PreparedMesh& m);
+bool inside(const Vec3& p, const MeshLeaf& m);
+// The face crossings with t < t_hi, sorted by (t, face); below t_lo only for solid meshes (whose
+// parity needs them).
+void line_crossings(const Ray& ray, const MeshLeaf& m, double t_lo, double t_hi, CrossingList& out);
+// The nearest face crossing in (t_lo, t_hi) through the hierarchy (with `any_hit`, some crossing).
+std::optional<Crossing> first_crossing(const Ray& ray, const MeshLeaf& m, double t_lo, double t_hi, bool any_hit);
+// Shading normal of a mesh face at barycentrics (u, v); the face normal for flat faces.
+Vec3 shading_normal(const PreparedMesh& m, int face, double u, double v);
+Vec3 shading_normal(const MeshLeaf& m, int face, double u, double v);
 // Calls visit(const Crossing&) for every face crossing of the mesh with t in (t0, t1), unordered.
 // Crossings toggle the inside only for meshes with an inside_vector. visit returns true to stop.
 template <class Visit>
 void mesh_crossings(const Ray& ray, const PreparedMesh& m, double t0, double t1, Visit&& visit);
 
-// Object-space bounds of each primitive (infinite for planes, quadrics and polynomials).
-Aabb bounds(const Sphere& s);
-Aabb bounds(const Box& b);
-Aabb bounds(const Plane& p);
-Aabb bounds(const Cylinder& c);
-Aabb bounds(const Cone& c);
-Aabb bounds(const Disc& d);
-Aabb bounds(const Torus& t);
-Aabb bounds(const Quadric& q);
-Aabb bounds(const Polynomial& p);
-Aabb bounds(const Triangle& t);
-Aabb bounds(const SmoothTriangle& t);
-Aabb bounds(const PreparedPolygon& p);
-Aabb bounds(const PreparedMesh& m);
+// ---- the list of solids ------------------------------------------------------------------------
 
-// POV-Ray's point inside tests (see POVRAY_FACTS §1.1 for which surfaces count as inside).
-bool inside(const Vec3& p, const Sphere& s);
-bool inside(const Vec3& p, const Box& b);
-bool inside(const Vec3& p, const Plane& pl);
-bool inside(const Vec3& p, const Cylinder& c);
-bool inside(const Vec3& p, const Cone& c);
-bool inside(const Vec3& p, const Disc& d);
-bool inside(const Vec3& p, const Torus& t);
-bool inside(const Vec3& p, const Quadric& q);
-bool inside(const Vec3& p, const Polynomial& poly);
-bool inside(const Vec3& p, const Triangle& t);
-bool inside(const Vec3& p, const SmoothTriangle& t);
-bool inside(const Vec3& p, const PreparedPolygon& p2);
-bool inside(const Vec3& p, const PreparedMesh& m);
+// A list of types, to derive variants from.
+template <class... Ts>
+struct TypeList {
+  static constexpr size_t size = sizeof...(Ts);
+  // std::variant of the types and `More`.
+  template <class... More>
+  using variant_with = std::variant<Ts..., More...>;
+  // std::variant of F<T>::type for every type.
+  template <template <class> class F>
+  using variant_of = std::variant<typename F<Ts>::type...>;
+};
 
-// True when a point of the polygon's plane lies in the polygon: even-odd over the sub-polygons,
-// a point on any edge or vertex counts as in (decided by exact predicates).
-bool polygon_contains(const PreparedPolygon& poly, const Vec3& plane_point);
+// Every primitive solid, by its description type. The order is the variants' order.
+using SolidList = TypeList<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Polynomial, Triangle,
+                           SmoothTriangle, Polygon, Mesh>;
 
-// Interpolated shading normal of a smooth triangle at barycentrics (u, v) (object space).
-Vec3 shading_normal(const SmoothTriangle& t, double u, double v);
-// Shading normal of a mesh face at barycentrics (u, v); the face normal for flat faces.
-Vec3 shading_normal(const PreparedMesh& m, int face, double u, double v);
+// The prepared (leaf) type of a solid's description, as its `prepare` returns it.
+template <class D>
+struct LeafOf {
+  using type = decltype(prepare(std::declval<const D&>(), std::declval<const Transform&>(),
+                                std::declval<PrepareContext&>()).geom);
+};
 
-// Nearest visible crossing with t in (t_min, t_max).
+// ---- generic queries built on the crossings ----------------------------------------------------
+
+// Nearest visible crossing with t in (t_min, t_max) of a solid with fixed crossings.
 template <class Prim>
 std::optional<Crossing> intersect(const Ray& ray, const Prim& prim, double t_min, double t_max) {
   const LineCrossings lc = line_crossings(ray, prim);

@@ -177,7 +177,7 @@ QueryScratch& thread_scratch() {
 
 Aabb shape_bounds(const ShapeSet& set, int index) {
   CsgProgram program;
-  program.bounds_only = true;
+  program.prepare.bounds_only = true;
   const int node = compile_shape(set, index, CompileParent{}, false, program);
   return program.nodes[node].surface_box;
 }

@@ -7,15 +7,6 @@ const Transform& transform_of(const ShapeSet& set, const Shape& shape) {
   return shape.transform == kIdentityTransform ? identity : set.transforms[shape.transform];
 }
 
-int polynomial_term_index(int order, int xi, int yj, int zk) {
-  int n = 0;
-  for (int i = order; i >= 0; i--)
-    for (int j = order - i; j >= 0; j--)
-      for (int k = order - i - j; k >= 0; k--, n++)
-        if (i == xi && j == yj && k == zk) return n;
-  return -1;
-}
-
 void set_transform(ShapeSet& set, int index, const Transform& t) {
   Shape& shape = set.shapes[index];
   if (shape.transform != kIdentityTransform) {
@@ -24,12 +15,6 @@ void set_transform(ShapeSet& set, int index, const Transform& t) {
     set.transforms.push_back(t);
     shape.transform = int(set.transforms.size()) - 1;
   }
-}
-
-std::optional<Sphere> folded_sphere(const Sphere& sphere, const Transform& world) {
-  const double s = similarity_scale(world);
-  if (!(s > 0.0)) return std::nullopt;
-  return Sphere{apply_point(world.m, sphere.center), sphere.radius * s};
 }
 
 std::optional<SphereObject> compact_sphere(const Shape& shape, const Transform& world, uint32_t flags) {

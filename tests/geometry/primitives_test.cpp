@@ -194,7 +194,7 @@ TEST_CASE("smooth triangle: shading normal is interpolated", "[geometry]") {
   const SmoothTriangle t{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}};
   const auto h = intersect(Ray{{0.5, 0, 5}, {0, 0, -1}}, t, 0, kInfinity);
   REQUIRE(h);
-  const Vec3 n = shading_normal(t, h->u, h->v);
+  const Vec3 n = shading_normal(t, 0, h->u, h->v);
   CHECK(n.x == Approx(0.5 / std::sqrt(1.25)));
   CHECK(n.z == Approx(1.0 / std::sqrt(1.25)));
 }

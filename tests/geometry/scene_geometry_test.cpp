@@ -80,7 +80,11 @@ TEST_CASE("scene: mesh instances share one prepared mesh; smooth triangles repor
   set_transform(set, i2, translation({5, 0, 0}));
   set.roots = {i1, i2};
   const SceneGeometry geo = build_geometry(set);
-  CHECK(geo.program.meshes.size() == 1);
+  REQUIRE(geo.program.leaves.size() == 2);
+  const auto* a = std::get_if<MeshLeaf>(&geo.program.leaves[0].geom);
+  const auto* b = std::get_if<MeshLeaf>(&geo.program.leaves[1].geom);
+  REQUIRE((a && b));
+  CHECK(a->prepared == b->prepared);
   const auto h = intersect(geo, Ray{{5.25, 0.25, -3}, {0, 0, 1}}, kMinIsectDepth, kInfinity);
   REQUIRE(h);
   CHECK(h->shape == m);
