@@ -2,32 +2,15 @@
 // CSG, object { IDENT } and the object modifiers.
 #include "lang/expressions.h"
 #include "lang/patterns.h"
+#include "lang/solids.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace solidray {
 
-// lang/primitives.cpp: the parameters of cylinder, cone, disc, torus, quadric, triangle,
-// smooth_triangle, polygon, mesh and mesh2.
-bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node);
-
 namespace {
 
-constexpr std::string_view kSupportedShapes[] = {
-    "sphere", "box", "plane", "cylinder", "cone", "disc", "torus", "quadric", "poly", "cubic", "quartic", "polynomial",
-    "triangle", "smooth_triangle", "polygon", "mesh", "mesh2", "union", "merge", "intersection", "difference", "object",
-    "light_source"};
-// Shapes POV-Ray has and solidray does not render yet: parsed as balanced blocks.
-constexpr std::string_view kUnsupportedShapes[] = {
-    "lathe", "sor", "prism", "superellipsoid", "blob", "height_field", "isosurface",
-    "parametric", "julia_fractal", "text", "bicubic_patch", "sphere_sweep", "ovus"};
-// Object modifiers, for "did you mean".
-constexpr std::string_view kModifiers[] = {
-    "translate", "rotate", "scale", "matrix", "transform", "inverse", "pigment", "finish", "texture", "normal",
-    "interior", "material", "no_shadow", "no_image", "no_reflection", "hollow", "clipped_by", "bounded_by",
-    "double_illuminate", "no_radiosity", "interior_texture", "photons", "radiosity", "sturm", "cutaway_textures",
-    "split_union", "uv_mapping", "open"};
 constexpr std::string_view kStatements[] = {"camera", "light_source", "global_settings", "background",
                                             "sky_sphere", "fog", "rainbow", "media", "atmosphere", "sphere",
                                             "box", "plane", "union", "merge", "intersection", "difference",
@@ -40,9 +23,15 @@ bool in(const std::string_view (&list)[N], std::string_view w) {
 
 std::string at_text(const SourceLoc& l) { return std::to_string(l.line) + ":" + std::to_string(l.col); }
 
+// The keywords that start an object besides the solids.
+constexpr std::string_view kCompoundObjects[] = {"union", "merge", "intersection", "difference", "object",
+                                                 "light_source"};
+
 }  // namespace
 
-bool Parser::is_object_keyword(std::string_view w) const { return in(kSupportedShapes, w) || in(kUnsupportedShapes, w); }
+bool Parser::is_object_keyword(std::string_view w) const {
+  return find_solid_syntax(w) != nullptr || in(kCompoundObjects, w);
+}
 
 // transform_item = "translate" vector | "rotate" vector | "scale" vector | "matrix" vector12
 //                | "transform" ( IDENT | "{" ... "}" ) ;
@@ -327,189 +316,313 @@ std::shared_ptr<TextureValue> Parser::texture_copy(const ObjectNode& node) const
   return std::make_shared<TextureValue>(node.texture ? *node.texture : *default_texture_);
 }
 
-// object_mods = { transform_item | material_item | flag | "clipped_by" block | "bounded_by" block
-//               | child_object (CSG only) } "}" ;
-static void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword, bool csg) {
+namespace {
+
+// What the modifiers of one object share while they are read.
+struct ModsState {
+  Parser& p;
+  ObjectNode& node;
+  const PToken& keyword;  // the object's keyword, for messages
+  bool csg;               // child objects may follow
   // The texture this object owns alone (made by an earlier item here): later pigment and finish
   // items change it in place instead of copying it again.
   std::shared_ptr<TextureValue> own;
-  auto own_texture = [&]() {
+
+  std::shared_ptr<TextureValue> own_texture() {
     if (!own || node.texture != own) {
       own = p.texture_copy(node);
       node.texture = own;
     }
     return own;
-  };
+  }
+};
+
+// POV-Ray's Link_Textures: a patterned texture is never part of a layered one.
+void refuse_layer_over_pattern(Parser& p, const PToken& k, const std::shared_ptr<const TextureValue>& texture) {
+  if (texture && texture->patterned())
+    p.fail(k.tok, "'" + std::string(k.tok.text) + "' after a patterned texture would layer over it, which POV-Ray does not allow");
+}
+
+// `layer` on top of `below` (POV-Ray layers a second texture over the first).
+std::shared_ptr<const TextureValue> layered(Parser& p, const PToken& k, const std::shared_ptr<const TextureValue>& below,
+                                            const std::shared_ptr<const TextureValue>& layer) {
+  if (!below) return layer;
+  if (below->patterned()) p.fail(k.tok, "cannot layer a texture over a patterned texture");
+  if (layer->patterned()) p.fail(k.tok, "cannot layer a patterned texture over another texture");
+  auto tex = std::make_shared<TextureValue>(*layer);
+  for (const Texture& l : below->layers) tex->layers.push_back(l);
+  if (below->unsupported && !tex->unsupported) tex->unsupported = below->unsupported;
+  return tex;
+}
+
+// pigment_item = "pigment" pigment_block ;
+void mod_pigment(ModsState& m, const PToken& k) {
+  refuse_layer_over_pattern(m.p, k, m.node.texture);
+  auto tex = m.own_texture();
+  auto pg = m.p.parse_pigment(k, &tex->layers.front().pigment);
+  tex->layers.front().pigment = pg->pigment;
+  if (pg->unsupported) tex->unsupported = pg->unsupported;
+}
+
+// finish_item = "finish" finish_block ;
+void mod_finish(ModsState& m, const PToken& k) {
+  refuse_layer_over_pattern(m.p, k, m.node.texture);
+  auto tex = m.own_texture();
+  tex->layers.front().finish = m.p.parse_finish(k, tex->layers.front().finish);
+}
+
+// normal_item = "normal" normal_block ;
+void mod_normal(ModsState& m, const PToken& k) {
+  refuse_layer_over_pattern(m.p, k, m.node.texture);
+  auto tex = m.p.texture_copy(m.node);
+  NormalValue n = m.p.parse_normal(k, tex->layers.front().normal.get());
+  if (n.unsupported) tex->unsupported = n.unsupported;
+  tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
+  m.node.texture = tex;
+}
+
+// texture_item = "texture" texture_block ;  a second one is layered on top of the first
+void mod_texture(ModsState& m, const PToken& k) { m.node.texture = layered(m.p, k, m.node.texture, m.p.parse_texture(k)); }
+
+// interior_texture_item = "interior_texture" texture_block ;  layered like `texture`
+void mod_interior_texture(ModsState& m, const PToken& k) {
+  m.node.interior_texture = layered(m.p, k, m.node.interior_texture, m.p.parse_texture(k));
+}
+
+// interior_item = "interior" interior_block ;
+void mod_interior(ModsState& m, const PToken& k) {
+  m.node.interior = m.p.parse_interior(k, m.node.interior.value_or(Interior{}));
+}
+
+// material_item = "material" material_block ;
+void mod_material(ModsState& m, const PToken& k) {
+  auto mat = m.p.parse_material(k);
+  if (mat->texture) m.node.texture = mat->texture;
+  if (mat->interior) m.node.interior = mat->interior;
+}
+
+void mod_no_shadow(ModsState& m, const PToken&) { m.node.flags |= kNoShadow; }
+void mod_no_image(ModsState& m, const PToken&) { m.node.flags |= kNoImage; }
+void mod_no_reflection(ModsState& m, const PToken&) { m.node.flags |= kNoReflection; }
+// hollow_item = "hollow" [ bool ] ;
+void mod_hollow(ModsState& m, const PToken&) {
+  if (m.p.parse_bool_optional()) m.node.flags |= kHollow;
+  else m.node.flags &= ~kHollow;
+}
+void mod_inverse(ModsState& m, const PToken&) { m.node.inverse = !m.node.inverse; }
+
+// clip_item = ( "clipped_by" | "bounded_by" ) "{" ( object { object } | "clipped_by" | "bounded_by" ) "}" ;
+// The other list's keyword inside shares that list (POV-Ray).
+void mod_clip_or_bound(ModsState& m, const PToken& k) {
+  Parser& p = m.p;
+  const bool clip = is_text(k, "clipped_by");
+  p.expect_open(k);
+  std::vector<ObjectPtr> list;
+  for (;;) {
+    PToken c = p.next();
+    if (is_text(c, "}")) break;
+    if (c.tok.kind == TokenKind::keyword && p.is_object_keyword(c.tok.text)) {
+      auto obj = std::make_shared<ObjectNode>(*p.parse_object(c));
+      // Stored in the owner's object space: undo the owner's transforms so far, so later
+      // transforms (composed by the geometry through the owner) move both together.
+      obj->transform = then(obj->transform, Transform{m.node.transform.inv, m.node.transform.m});
+      list.push_back(obj);
+      continue;
+    }
+    if (is_text(c, "clipped_by") || is_text(c, "bounded_by")) {
+      list = clip ? m.node.bounded_by : m.node.clipped_by;
+      continue;
+    }
+    if (c.tok.kind == TokenKind::end_of_file) p.fail_unclosed(k, c);
+    p.fail(c.tok, "expected an object in '" + std::string(k.tok.text) + "', found " + p.describe(c.tok));
+  }
+  (clip ? m.node.clipped_by : m.node.bounded_by) = list;
+}
+
+// Items POV-Ray has that change nothing solidray renders.
+void mod_ignored(ModsState& m, const PToken& k) { m.p.warn(k.tok, "'" + std::string(k.tok.text) + "' is ignored by solidray"); }
+void mod_split_union(ModsState& m, const PToken&) { m.p.parse_bool_optional(); }
+void mod_ignored_block(ModsState& m, const PToken& k) {
+  m.p.warn(k.tok, "'" + std::string(k.tok.text) + "' block is ignored by solidray");
+  m.p.skip_block(k);
+}
+
+// One object modifier keyword and what it does.
+struct ModifierRule {
+  std::string_view keyword;
+  void (*apply)(ModsState& m, const PToken& k);
+};
+
+// The object modifiers besides transforms and the items of single solids (open, sturm), in the
+// order "did you mean" offers them.
+constexpr ModifierRule kModifierRules[] = {
+    {"inverse", mod_inverse},
+    {"pigment", mod_pigment},
+    {"finish", mod_finish},
+    {"texture", mod_texture},
+    {"normal", mod_normal},
+    {"interior", mod_interior},
+    {"material", mod_material},
+    {"no_shadow", mod_no_shadow},
+    {"no_image", mod_no_image},
+    {"no_reflection", mod_no_reflection},
+    {"hollow", mod_hollow},
+    {"clipped_by", mod_clip_or_bound},
+    {"bounded_by", mod_clip_or_bound},
+    {"double_illuminate", mod_ignored},
+    {"no_radiosity", mod_ignored},
+    {"interior_texture", mod_interior_texture},
+    {"photons", mod_ignored_block},
+    {"radiosity", mod_ignored_block},
+    {"sturm", mod_ignored},
+    {"cutaway_textures", mod_ignored},
+    {"split_union", mod_split_union},
+    {"uv_mapping", mod_ignored},
+};
+
+const ModifierRule* find_modifier(std::string_view w) {
+  for (const ModifierRule& r : kModifierRules)
+    if (r.keyword == w) return &r;
+  return nullptr;
+}
+
+// Every word that may follow an object's parameters, for "did you mean": the transforms, the
+// modifiers, `open` and, in CSG, the objects solidray renders.
+std::vector<std::string_view> modifier_candidates(bool csg) {
+  std::vector<std::string_view> out = {"translate", "rotate", "scale", "matrix", "transform"};
+  for (const ModifierRule& r : kModifierRules) out.push_back(r.keyword);
+  out.push_back("open");
+  if (!csg) return out;
+  for (std::string_view w : solid_keywords())
+    if (find_solid_syntax(w)->parse) out.push_back(w);
+  for (std::string_view w : kCompoundObjects) out.push_back(w);
+  return out;
+}
+
+// Reports a word that is no modifier of the object, with the likeliest intended one.
+[[noreturn]] void fail_bad_modifier(const ModsState& m, const PToken& k) {
+  Parser& p = m.p;
+  const std::string_view w = k.tok.text;
+  const std::string object(m.keyword.tok.text);
+  if (k.tok.kind == TokenKind::identifier && k.sym && m.csg && std::holds_alternative<ObjectPtr>(k.sym->data))
+    p.fail(k.tok, "'" + std::string(w) + "' is an object; write 'object { " + std::string(w) + " }' to use it here");
+  if (k.tok.kind == TokenKind::end_of_file || is_text(k, "camera") || is_text(k, "global_settings") ||
+      is_text(k, "background") || (!m.csg && p.is_object_keyword(w)))
+    p.fail_unclosed(m.keyword, k);
+  // Finish items written directly in the object are a common slip.
+  static const std::vector<std::string_view> kFinishItems = {
+      "ambient", "diffuse", "brilliance", "phong", "phong_size", "specular", "roughness", "reflection",
+      "emission", "metallic", "conserve_energy"};
+  if (k.tok.kind == TokenKind::keyword && std::find(kFinishItems.begin(), kFinishItems.end(), w) != kFinishItems.end())
+    p.fail(k.tok, "'" + std::string(w) + "' belongs inside 'finish { }', not directly in '" + object + "'");
+  if (k.tok.kind == TokenKind::identifier && !k.sym) {
+    const std::string guess = closest_match(w, modifier_candidates(m.csg));
+    const std::string finish_guess = guess.empty() ? closest_match(w, kFinishItems) : "";
+    p.fail(k.tok, "unknown keyword '" + std::string(w) + "' in '" + object + "'" +
+                      (!guess.empty() ? "; did you mean '" + guess + "'?"
+                       : !finish_guess.empty() ? "; did you mean '" + finish_guess + "' (inside 'finish { }')?" : ""));
+  }
+  p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in '" + object +
+                    "'; expected an object modifier or '}' to close it (opened at " + at_text(m.keyword.tok.loc) + ")");
+}
+
+// A transform item, if one is next: it moves the object and the textures written before it.
+bool apply_transform_item(ModsState& m) {
+  Transform t;
+  if (!m.p.parse_transform_item(&t)) return false;
+  m.node.transform = then(m.node.transform, t);
+  m.node.texture = transform_texture(m.node.texture, t);
+  m.node.interior_texture = transform_texture(m.node.interior_texture, t);
+  return true;
+}
+
+// object_mods = { transform_item | modifier | solid_item | child_object (CSG only) } "}" ;
+void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword, bool csg) {
+  ModsState m{p, node, keyword, csg, nullptr};
   for (;;) {
     PToken k = p.next();
-    std::string_view w = k.tok.text;
     if (is_text(k, "}")) {
       if (node.interior_texture && !node.texture)
         p.fail(k.tok, "an 'interior_texture' needs a texture on the object too (POV-Ray: interior texture requires an exterior texture)");
       return;
     }
     if (k.tok.kind == TokenKind::keyword) {
-      if (csg && p.is_object_keyword(w)) {
-        ObjectPtr child = p.parse_object(k);
-        node.children.push_back(child);
+      if (csg && p.is_object_keyword(k.tok.text)) {
+        node.children.push_back(p.parse_object(k));
         continue;
       }
-      if ((w == "pigment" || w == "finish" || w == "normal") && node.texture && node.texture->patterned())
-        p.fail(k.tok, "'" + std::string(w) + "' after a patterned texture would layer over it, which POV-Ray does not allow");
-      if (w == "pigment") {
-        auto tex = own_texture();
-        auto pg = p.parse_pigment(k, &tex->layers.front().pigment);
-        tex->layers.front().pigment = pg->pigment;
-        if (pg->unsupported) tex->unsupported = pg->unsupported;
-        continue;
-      }
-      if (w == "finish") {
-        auto tex = own_texture();
-        tex->layers.front().finish = p.parse_finish(k, tex->layers.front().finish);
-        continue;
-      }
-      if (w == "normal") {
-        auto tex = p.texture_copy(node);
-        NormalValue n = p.parse_normal(k, tex->layers.front().normal.get());
-        if (n.unsupported) tex->unsupported = n.unsupported;
-        tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
-        node.texture = tex;
-        continue;
-      }
-      if (w == "texture") {
-        auto t = p.parse_texture(k);
-        if (!node.texture) {
-          node.texture = t;
-        } else {
-          // POV-Ray's Link_Textures: a patterned texture is never part of a layered one.
-          if (node.texture->patterned()) p.fail(k.tok, "cannot layer a texture over a patterned texture");
-          if (t->patterned()) p.fail(k.tok, "cannot layer a patterned texture over another texture");
-          // A second texture is layered on top of the first.
-          auto tex = std::make_shared<TextureValue>(*t);
-          for (const Texture& layer : node.texture->layers) tex->layers.push_back(layer);
-          if (node.texture->unsupported && !tex->unsupported) tex->unsupported = node.texture->unsupported;
-          node.texture = tex;
-        }
-        continue;
-      }
-      if (w == "interior") {
-        node.interior = p.parse_interior(k, node.interior.value_or(Interior{}));
-        continue;
-      }
-      if (w == "material") {
-        auto m = p.parse_material(k);
-        if (m->texture) node.texture = m->texture;
-        if (m->interior) node.interior = m->interior;
-        continue;
-      }
-      if (w == "no_shadow") { node.flags |= kNoShadow; continue; }
-      if (w == "no_image") { node.flags |= kNoImage; continue; }
-      if (w == "no_reflection") { node.flags |= kNoReflection; continue; }
-      if (w == "hollow") {
-        if (p.parse_bool_optional()) node.flags |= kHollow;
-        else node.flags &= ~kHollow;
-        continue;
-      }
-      if (w == "inverse") { node.inverse = !node.inverse; continue; }
-      if (w == "open" && node.geom) {
-        if (auto* c = std::get_if<Cylinder>(&*node.geom)) { c->open = true; continue; }
-        if (auto* c = std::get_if<Cone>(&*node.geom)) { c->open = true; continue; }
-      }
-      if (w == "clipped_by" || w == "bounded_by") {
-        p.expect_open(k);
-        std::vector<ObjectPtr> list;
-        for (;;) {
-          PToken c = p.next();
-          if (is_text(c, "}")) break;
-          if (c.tok.kind == TokenKind::keyword && p.is_object_keyword(c.tok.text)) {
-            auto obj = std::make_shared<ObjectNode>(*p.parse_object(c));
-            // Stored in the owner's object space: undo the owner's transforms so far, so later
-            // transforms (composed by the geometry through the owner) move both together.
-            obj->transform = then(obj->transform, Transform{node.transform.inv, node.transform.m});
-            list.push_back(obj);
-            continue;
-          }
-          if (is_text(c, "clipped_by") || is_text(c, "bounded_by")) {
-            list = w == "clipped_by" ? node.bounded_by : node.clipped_by;
-            continue;
-          }
-          if (c.tok.kind == TokenKind::end_of_file) p.fail_unclosed(k, c);
-          p.fail(c.tok, "expected an object in '" + std::string(w) + "', found " + p.describe(c.tok));
-        }
-        (w == "clipped_by" ? node.clipped_by : node.bounded_by) = list;
-        continue;
-      }
-      if (w == "sturm" && node.geom && (std::holds_alternative<Polynomial>(*node.geom) || std::holds_alternative<Torus>(*node.geom)))
-        continue;  // roots are always isolated robustly (POV-Ray's Sturm sequences ask for the same)
-      if (w == "double_illuminate" || w == "no_radiosity" || w == "sturm" || w == "cutaway_textures" ||
-          w == "uv_mapping") {
-        p.warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
-        continue;
-      }
-      if (w == "split_union") {
-        p.parse_bool_optional();
-        continue;
-      }
-      if (w == "photons" || w == "radiosity") {
-        p.warn(k.tok, "'" + std::string(w) + "' block is ignored by solidray");
-        p.skip_block(k);
-        continue;
-      }
-      if (w == "interior_texture") {
-        auto t = p.parse_texture(k);
-        if (!node.interior_texture) {
-          node.interior_texture = t;
-        } else {
-          // Layered like `texture`: the new one on top.
-          if (node.interior_texture->patterned()) p.fail(k.tok, "cannot layer a texture over a patterned texture");
-          if (t->patterned()) p.fail(k.tok, "cannot layer a patterned texture over another texture");
-          auto tex = std::make_shared<TextureValue>(*t);
-          for (const Texture& layer : node.interior_texture->layers) tex->layers.push_back(layer);
-          if (node.interior_texture->unsupported && !tex->unsupported) tex->unsupported = node.interior_texture->unsupported;
-          node.interior_texture = tex;
-        }
+      if (node.geom && take_solid_item(p, k, *node.geom)) continue;
+      if (const ModifierRule* rule = find_modifier(k.tok.text)) {
+        rule->apply(m, k);
         continue;
       }
       p.unget(k);
-      Transform t;
-      if (p.parse_transform_item(&t)) {
-        // Transforms move the object and the texture written before them.
-        node.transform = then(node.transform, t);
-        node.texture = transform_texture(node.texture, t);
-        node.interior_texture = transform_texture(node.interior_texture, t);
-        continue;
-      }
+      if (apply_transform_item(m)) continue;
       p.next();
     }
-    if (k.tok.kind == TokenKind::identifier && k.sym && csg && std::holds_alternative<ObjectPtr>(k.sym->data))
-      p.fail(k.tok, "'" + std::string(w) + "' is an object; write 'object { " + std::string(w) + " }' to use it here");
-    if (k.tok.kind == TokenKind::end_of_file || is_text(k, "camera") || is_text(k, "global_settings") ||
-        is_text(k, "background") || (!csg && p.is_object_keyword(w)))
-      p.fail_unclosed(keyword, k);
-    std::vector<std::string_view> cands(std::begin(kModifiers), std::end(kModifiers));
-    if (csg) cands.insert(cands.end(), std::begin(kSupportedShapes), std::end(kSupportedShapes));
-    // Finish and pigment items written directly in the object are a common slip.
-    static const std::vector<std::string_view> kFinishItems = {
-        "ambient", "diffuse", "brilliance", "phong", "phong_size", "specular", "roughness", "reflection",
-        "emission", "metallic", "conserve_energy"};
-    if (k.tok.kind == TokenKind::keyword &&
-        std::find(kFinishItems.begin(), kFinishItems.end(), w) != kFinishItems.end())
-      p.fail(k.tok, "'" + std::string(w) + "' belongs inside 'finish { }', not directly in '" +
-                        std::string(keyword.tok.text) + "'");
-    std::string guess = (k.tok.kind == TokenKind::identifier && !k.sym) ? closest_match(w, cands) : "";
-    std::string finish_guess = (k.tok.kind == TokenKind::identifier && !k.sym && guess.empty())
-                                   ? closest_match(w, kFinishItems) : "";
-    if (k.tok.kind == TokenKind::identifier && !k.sym)
-      p.fail(k.tok, "unknown keyword '" + std::string(w) + "' in '" + std::string(keyword.tok.text) + "'" +
-                        (!guess.empty() ? "; did you mean '" + guess + "'?"
-                         : !finish_guess.empty() ? "; did you mean '" + finish_guess + "' (inside 'finish { }')?" : ""));
-    p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in '" + std::string(keyword.tok.text) +
-                      "'; expected an object modifier or '}' to close it (opened at " + at_text(keyword.tok.loc) + ")");
+    fail_bad_modifier(m, k);
   }
 }
 
-// object = sphere | box | plane | csg | "object" "{" ( IDENT | object ) object_mods | light_source
-//        | unsupported_shape "{" ... "}" ;
+}  // namespace
+
+namespace {
+
+// csg = ( "union" | "merge" | "intersection" | "difference" ) "{" { object | object_mod } "}" ;
+Csg csg_of(std::string_view w) {
+  Csg c;
+  c.op = w == "union" ? CsgOp::union_op : w == "merge" ? CsgOp::merge_op
+       : w == "intersection" ? CsgOp::intersection_op : CsgOp::difference_op;
+  return c;
+}
+
+// Modifiers of a light placed with object { }: its transforms move the light.
+void parse_light_object_mods(Parser& p, ObjectNode& node) {
+  LightDesc l = *node.light;
+  for (;;) {
+    Transform t;
+    if (p.parse_transform_item(&t)) {
+      transform_light(l, t);
+      transform_light_children(node.children, t);
+      continue;
+    }
+    PToken close = p.next();
+    if (is_text(close, "}")) break;
+    p.fail(close.tok, "unexpected " + p.describe(close.tok) + " in 'object' holding a light_source");
+  }
+  node.light = std::make_shared<const LightDesc>(l);
+}
+
+}  // namespace
+
+// object_ref = "object" "{" ( IDENT | IDENT "[" ... "]" | object ) ;  copies the object named
+void Parser::parse_object_reference(ObjectNode& node) {
+  PToken id = next();
+  if (id.tok.kind == TokenKind::keyword && is_object_keyword(id.tok.text)) {
+    node = *parse_object(id);
+  } else if (id.sym && std::holds_alternative<ObjectPtr>(id.sym->data)) {
+    node = *std::get<ObjectPtr>(id.sym->data);
+  } else if (id.sym && std::holds_alternative<std::shared_ptr<ArrayValue>>(id.sym->data)) {
+    // object { Parts[i] }: an array element holding an object.
+    unget(id);
+    Value v = parse_expression();
+    auto* obj = std::get_if<ObjectPtr>(&v.data);
+    if (!obj) fail(id.tok, std::string("this element of '") + std::string(id.tok.text) + "' is a " + type_name(v) + ", not an object");
+    node = **obj;
+  } else if (id.sym) {
+    fail(id.tok, "'" + std::string(id.tok.text) + "' is a " + type_name(*id.sym) + ", not an object");
+  } else if (id.tok.kind == TokenKind::identifier) {
+    std::vector<std::string_view> names = visible_names();
+    std::string guess = closest_match(id.tok.text, names);
+    fail(id.tok, "undeclared identifier '" + std::string(id.tok.text) + "'" +
+                     (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
+  } else {
+    fail(id.tok, "expected an object identifier after 'object {', found " + describe(id.tok));
+  }
+}
+
+// object = solid object_mods | csg | "object" object_ref object_mods | light_source
+//        | unrendered_solid "{" ... "}" ;
 ObjectPtr Parser::parse_object(const PToken& keyword) {
   DepthGuard guard(*this, keyword.tok);
   std::string_view w = keyword.tok.text;
@@ -517,94 +630,28 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
   auto node = std::make_shared<ObjectNode>();
   node->loc = keyword.tok.loc;
   node->keyword = std::string(w);
-  if (in(kUnsupportedShapes, w)) {
+  const SolidSyntax* solid = find_solid_syntax(w);
+  if (solid && !solid->parse) {
     skip_block(keyword);
     node->unsupported = Unsupported{std::string(w), keyword.tok.loc, ""};
     return node;
   }
   expect_open(keyword);
-  bool csg = false;
-  if (w == "sphere") {
-    // sphere = "sphere" "{" vector "," float object_mods ;
-    Sphere s;
-    s.center = parse_vector();
-    if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "after the centre of 'sphere'");
-    s.radius = parse_float();
-    node->geom = s;
-  } else if (w == "box") {
-    // box = "box" "{" vector "," vector object_mods ;  corners sorted per axis
-    Vec3 a = parse_vector();
-    if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "between the corners of 'box'");
-    Vec3 b = parse_vector();
-    node->geom = Box{glm::min(a, b), glm::max(a, b)};
-  } else if (w == "plane") {
-    // plane = "plane" "{" vector "," float object_mods ;  normal normalised, distance kept
-    PToken at = peek();
-    Vec3 n = parse_vector();
-    if (!accept_symbol(",") && !starts_value(peek())) expect_symbol(",", "after the normal of 'plane'");
-    double d = parse_float();
-    double len = glm::length(n);
-    if (len == 0.0) fail(at.tok, "the normal of 'plane' is the zero vector");
-    node->geom = Plane{n / len, d};
-  } else if (parse_primitive(*this, keyword, *node)) {
-    // read by parse_primitive
-  } else if (w == "union" || w == "merge" || w == "intersection" || w == "difference") {
-    // csg = ( "union" | "merge" | "intersection" | "difference" ) "{" { object | object_mod } "}" ;
-    Csg c;
-    c.op = w == "union" ? CsgOp::union_op : w == "merge" ? CsgOp::merge_op
-         : w == "intersection" ? CsgOp::intersection_op : CsgOp::difference_op;
-    node->geom = c;
-    csg = true;
-  } else if (w == "object") {
-    PToken id = next();
-    if (id.tok.kind == TokenKind::keyword && is_object_keyword(id.tok.text)) {
-      ObjectPtr inner = parse_object(id);
-      *node = *inner;
-    } else if (id.sym && std::holds_alternative<ObjectPtr>(id.sym->data)) {
-      *node = *std::get<ObjectPtr>(id.sym->data);
-    } else if (id.sym && std::holds_alternative<std::shared_ptr<ArrayValue>>(id.sym->data)) {
-      // object { Parts[i] }: an array element holding an object.
-      unget(id);
-      Value v = parse_expression();
-      auto* obj = std::get_if<ObjectPtr>(&v.data);
-      if (!obj) fail(id.tok, std::string("this element of '") + std::string(id.tok.text) + "' is a " + type_name(v) + ", not an object");
-      *node = **obj;
-    } else if (id.sym) {
-      fail(id.tok, "'" + std::string(id.tok.text) + "' is a " + type_name(*id.sym) + ", not an object");
-    } else if (id.tok.kind == TokenKind::identifier) {
-      std::vector<std::string_view> names = visible_names();
-      std::string guess = closest_match(id.tok.text, names);
-      fail(id.tok, "undeclared identifier '" + std::string(id.tok.text) + "'" +
-                       (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
-    } else {
-      fail(id.tok, "expected an object identifier after 'object {', found " + describe(id.tok));
-    }
+  const bool csg = w == "union" || w == "merge" || w == "intersection" || w == "difference";
+  if (solid) {
+    node->geom = solid->parse(*this, keyword, *node);
+  } else if (csg) {
+    node->geom = csg_of(w);
+  } else {
+    parse_object_reference(*node);
     if (node->light) {
-      // Modifiers of a light object move the light.
-      LightDesc l = *node->light;
-      for (;;) {
-        Transform t;
-        if (parse_transform_item(&t)) {
-          transform_light(l, t);
-          transform_light_children(node->children, t);
-          continue;
-        }
-        PToken close = next();
-        if (is_text(close, "}")) break;
-        fail(close.tok, "unexpected " + describe(close.tok) + " in 'object' holding a light_source");
-      }
-      node->light = std::make_shared<const LightDesc>(l);
+      parse_light_object_mods(*this, *node);
       return node;
     }
-    csg = node->geom && std::holds_alternative<Csg>(*node->geom) && false;
   }
   parse_object_mods(*this, *node, keyword, csg);
-  if (csg) {
-    auto& c = std::get<Csg>(*node->geom);
-    (void)c;
-    if (node->children.size() < 2 && w != "union")
-      warn(keyword.tok, "'" + std::string(w) + "' should have at least 2 objects");
-  }
+  if (csg && node->children.size() < 2 && w != "union")
+    warn(keyword.tok, "'" + std::string(w) + "' should have at least 2 objects");
   return node;
 }
 
@@ -817,7 +864,8 @@ void Parser::parse_statement() {
   }
   if (t.tok.kind == TokenKind::identifier) {
     std::vector<std::string_view> cands(std::begin(kStatements), std::end(kStatements));
-    for (auto s : kUnsupportedShapes) cands.push_back(s);
+    for (std::string_view s : solid_keywords())
+      if (!find_solid_syntax(s)->parse) cands.push_back(s);
     std::string guess = closest_match(w, cands);
     if (guess.empty()) guess = closest_match(w, visible_names());
     fail(t.tok, "unknown keyword '" + std::string(w) + "'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?"));

@@ -250,6 +250,8 @@ class Parser {
   // ---- scene items (objects.cpp, materials.cpp) ----
   void parse_statement();
   ObjectPtr parse_object(const PToken& keyword);
+  // The object an object { } names, read into `node` (after '{').
+  void parse_object_reference(ObjectNode& node);
   bool is_object_keyword(std::string_view w) const;
   // `base`: the pigment being modified (a texture's or an object's current one); POV-Ray applies
   // a pigment block's modifiers to it, and a colour or a pattern keyword replaces it.

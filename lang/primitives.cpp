@@ -1,7 +1,6 @@
-// The bodies of POV-Ray's finite and open primitives beyond sphere, box and plane: cylinder, cone,
-// disc, torus, quadric, triangle, smooth_triangle, polygon, mesh and mesh2. Each reads the
-// primitive's own parameters; the object modifiers that follow are read by parse_object.
-#include "lang/parser_impl.h"
+// The syntax of every solid: one parameter reader per keyword and the table of them (kSolids).
+// Each reads the solid's own parameters; the object modifiers that follow are read by parse_object.
+#include "lang/solids.h"
 
 #include <array>
 
@@ -215,137 +214,276 @@ Mesh parse_mesh2(Parser& p, const PToken& keyword) {
   return m;
 }
 
-}  // namespace
+// sphere = "sphere" "{" vector "," float ;
+std::optional<ShapeGeom> parse_sphere(Parser& p, const PToken&, ObjectNode&) {
+  Sphere s;
+  s.center = p.parse_vector();
+  if (!p.accept_symbol(",") && !p.starts_value(p.peek())) p.expect_symbol(",", "after the centre of 'sphere'");
+  s.radius = p.parse_float();
+  return s;
+}
 
-// Reads the parameters of the primitive named by `keyword` (after its '{') into node.geom.
-// Returns false when the keyword is not one of these primitives.
-bool parse_primitive(Parser& p, const PToken& keyword, ObjectNode& node) {
+// box = "box" "{" vector "," vector ;  corners sorted per axis
+std::optional<ShapeGeom> parse_box(Parser& p, const PToken&, ObjectNode&) {
+  const Vec3 a = p.parse_vector();
+  if (!p.accept_symbol(",") && !p.starts_value(p.peek())) p.expect_symbol(",", "between the corners of 'box'");
+  const Vec3 b = p.parse_vector();
+  return Box{glm::min(a, b), glm::max(a, b)};
+}
+
+// plane = "plane" "{" vector "," float ;  normal normalised, distance kept
+std::optional<ShapeGeom> parse_plane(Parser& p, const PToken&, ObjectNode&) {
+  const PToken at = p.peek();
+  const Vec3 n = p.parse_vector();
+  if (!p.accept_symbol(",") && !p.starts_value(p.peek())) p.expect_symbol(",", "after the normal of 'plane'");
+  const double d = p.parse_float();
+  const double len = glm::length(n);
+  if (len == 0.0) p.fail(at.tok, "the normal of 'plane' is the zero vector");
+  return Plane{n / len, d};
+}
+
+// cylinder = "cylinder" "{" vector "," vector "," float [ "open" ] ;
+std::optional<ShapeGeom> parse_cylinder(Parser& p, const PToken&, ObjectNode&) {
+  Cylinder c;
+  c.base = p.parse_vector();
+  p.accept_symbol(",");
+  c.cap = p.parse_vector();
+  p.accept_symbol(",");
+  c.radius = p.parse_float();
+  c.open = p.accept_keyword("open");
+  return c;
+}
+
+// cone = "cone" "{" vector "," float "," vector "," float [ "open" ] ;
+std::optional<ShapeGeom> parse_cone(Parser& p, const PToken&, ObjectNode&) {
+  Cone c;
+  c.base = p.parse_vector();
+  p.accept_symbol(",");
+  c.base_radius = p.parse_float();
+  p.accept_symbol(",");
+  c.cap = p.parse_vector();
+  p.accept_symbol(",");
+  c.cap_radius = p.parse_float();
+  c.open = p.accept_keyword("open");
+  return c;
+}
+
+// disc = "disc" "{" vector "," vector "," float [ "," float ] ;
+std::optional<ShapeGeom> parse_disc(Parser& p, const PToken&, ObjectNode&) {
+  Disc d;
+  d.center = p.parse_vector();
+  p.accept_symbol(",");
+  d.normal = p.parse_vector();
+  p.accept_symbol(",");
+  d.radius = p.parse_float();
+  if (p.accept_symbol(",")) d.hole_radius = p.parse_float();
+  return d;
+}
+
+// torus = "torus" "{" float "," float ;
+std::optional<ShapeGeom> parse_torus(Parser& p, const PToken&, ObjectNode&) {
+  Torus t;
+  const PToken at = p.peek();
+  t.major = p.parse_float();
+  p.accept_symbol(",");
+  t.minor = p.parse_float();
+  if (t.major < 0.0 || t.minor < 0.0) {
+    p.warn(at.tok, "negative radii of 'torus' are taken as positive");
+    t.major = std::abs(t.major), t.minor = std::abs(t.minor);
+  }
+  return t;
+}
+
+// quadric = "quadric" "{" vector "," vector "," vector "," float ;
+std::optional<ShapeGeom> parse_quadric(Parser& p, const PToken&, ObjectNode&) {
+  Quadric q;
+  q.squares = p.parse_vector();
+  p.accept_symbol(",");
+  q.mixed = p.parse_vector();
+  p.accept_symbol(",");
+  q.linear = p.parse_vector();
+  p.accept_symbol(",");
+  q.constant = p.parse_float();
+  return q;
+}
+
+// cubic = "cubic" "{" coefficients ;  quartic = "quartic" "{" coefficients ;
+// poly = "poly" "{" float "," coefficients ;
+std::optional<ShapeGeom> parse_poly(Parser& p, const PToken& keyword, ObjectNode& node) {
   const std::string_view w = keyword.tok.text;
-  if (w == "cylinder") {
-    // cylinder = "cylinder" "{" vector "," vector "," float [ "open" ] ;
-    Cylinder c;
-    c.base = p.parse_vector();
-    p.accept_symbol(",");
-    c.cap = p.parse_vector();
-    p.accept_symbol(",");
-    c.radius = p.parse_float();
-    c.open = p.accept_keyword("open");
-    node.geom = c;
-  } else if (w == "cone") {
-    // cone = "cone" "{" vector "," float "," vector "," float [ "open" ] ;
-    Cone c;
-    c.base = p.parse_vector();
-    p.accept_symbol(",");
-    c.base_radius = p.parse_float();
-    p.accept_symbol(",");
-    c.cap = p.parse_vector();
-    p.accept_symbol(",");
-    c.cap_radius = p.parse_float();
-    c.open = p.accept_keyword("open");
-    node.geom = c;
-  } else if (w == "disc") {
-    // disc = "disc" "{" vector "," vector "," float [ "," float ] ;
-    Disc d;
-    d.center = p.parse_vector();
-    p.accept_symbol(",");
-    d.normal = p.parse_vector();
-    p.accept_symbol(",");
-    d.radius = p.parse_float();
-    if (p.accept_symbol(",")) d.hole_radius = p.parse_float();
-    node.geom = d;
-  } else if (w == "torus") {
-    // torus = "torus" "{" float "," float ;
-    Torus t;
-    const PToken at = p.peek();
-    t.major = p.parse_float();
-    p.accept_symbol(",");
-    t.minor = p.parse_float();
-    if (t.major < 0.0 || t.minor < 0.0) {
-      p.warn(at.tok, "negative radii of 'torus' are taken as positive");
-      t.major = std::abs(t.major), t.minor = std::abs(t.minor);
-    }
-    node.geom = t;
-  } else if (w == "quadric") {
-    // quadric = "quadric" "{" vector "," vector "," vector "," float ;
-    Quadric q;
-    q.squares = p.parse_vector();
-    p.accept_symbol(",");
-    q.mixed = p.parse_vector();
-    p.accept_symbol(",");
-    q.linear = p.parse_vector();
-    p.accept_symbol(",");
-    q.constant = p.parse_float();
-    node.geom = q;
-  } else if (w == "cubic" || w == "quartic" || w == "poly") {
-    // cubic = "cubic" "{" coefficients ;  quartic = "quartic" "{" coefficients ;
-    // poly = "poly" "{" float "," coefficients ;
-    Polynomial poly;
-    if (w == "poly") {
-      poly.order = parse_polynomial_order(p, w, node);
-      p.accept_symbol(",");
-    } else {
-      poly.order = w == "cubic" ? 3 : 4;
-    }
-    poly.coeffs = parse_coefficients(p, w, poly.order);
-    if (!node.unsupported) node.geom = poly;
-  } else if (w == "polynomial") {
-    // polynomial = "polynomial" "{" float [","] { "xyz" "(" float "," float "," float ")" ":" float [","] } ;
-    Polynomial poly;
+  Polynomial poly;
+  if (w == "poly") {
     poly.order = parse_polynomial_order(p, w, node);
-    poly.coeffs.assign(polynomial_terms(poly.order), 0.0);
     p.accept_symbol(",");
-    while (is_text(p.peek(), "xyz")) {
-      p.next();
-      p.expect_symbol("(", "after 'xyz'");
-      const PToken at = p.peek();
-      const double i = p.parse_float();
-      p.accept_symbol(",");
-      const double j = p.parse_float();
-      p.accept_symbol(",");
-      const double k = p.parse_float();
-      p.expect_symbol(")", "to close 'xyz('");
-      p.expect_symbol(":", "after 'xyz(...)'");
-      const double value = p.parse_float();
-      const int index = i < 0 || j < 0 || k < 0 ? -1 : polynomial_term_index(poly.order, int(i), int(j), int(k));
-      if (index < 0)
-        p.fail(at.tok, "the term xyz(" + std::to_string(int(i)) + "," + std::to_string(int(j)) + "," +
-                           std::to_string(int(k)) + ") is beyond the order " + std::to_string(poly.order) +
-                           " of the polynomial");
-      poly.coeffs[index] = value;
-      p.accept_symbol(",");
-    }
-    if (!node.unsupported) node.geom = poly;
-  } else if (w == "triangle") {
-    node.geom = parse_triangle_points(p);
-  } else if (w == "smooth_triangle") {
-    node.geom = parse_smooth_triangle_points(p);
-  } else if (w == "polygon") {
-    // polygon = "polygon" "{" float { [","] vector } ;  2-D points lie in z = 0
-    Polygon poly;
-    const PToken at = p.peek();
-    const int n = int(p.parse_float());
-    if (n < 3) p.fail(at.tok, "'polygon' needs at least 3 points, found " + std::to_string(n));
-    size_t start = 0;  // first point of the sub-polygon being read
-    for (int i = 0; i < n; i++) {
-      optional_comma(p);
-      poly.points.push_back(p.parse_vector());
-      // A sub-polygon ends where its first point comes again.
-      if (poly.points.size() - 1 > start && poly.points.back() == poly.points[start]) start = poly.points.size();
-    }
-    if (start < poly.points.size()) {
-      p.warn(at.tok, "the last sub-polygon of 'polygon' is not closed (its first point does not come again); "
-                     "closing it");
-      poly.points.push_back(poly.points[start]);
-    }
-    node.geom = poly;
-  } else if (w == "mesh") {
-    node.geom = parse_mesh(p);
-  } else if (w == "mesh2") {
-    node.geom = parse_mesh2(p, keyword);
   } else {
-    return false;
+    poly.order = w == "cubic" ? 3 : 4;
+  }
+  poly.coeffs = parse_coefficients(p, w, poly.order);
+  if (node.unsupported) return std::nullopt;
+  return poly;
+}
+
+// polynomial = "polynomial" "{" float [","] { "xyz" "(" float "," float "," float ")" ":" float [","] } ;
+std::optional<ShapeGeom> parse_polynomial(Parser& p, const PToken& keyword, ObjectNode& node) {
+  Polynomial poly;
+  poly.order = parse_polynomial_order(p, keyword.tok.text, node);
+  poly.coeffs.assign(polynomial_terms(poly.order), 0.0);
+  p.accept_symbol(",");
+  while (is_text(p.peek(), "xyz")) {
+    p.next();
+    p.expect_symbol("(", "after 'xyz'");
+    const PToken at = p.peek();
+    const double i = p.parse_float();
+    p.accept_symbol(",");
+    const double j = p.parse_float();
+    p.accept_symbol(",");
+    const double k = p.parse_float();
+    p.expect_symbol(")", "to close 'xyz('");
+    p.expect_symbol(":", "after 'xyz(...)'");
+    const double value = p.parse_float();
+    const int index = i < 0 || j < 0 || k < 0 ? -1 : polynomial_term_index(poly.order, int(i), int(j), int(k));
+    if (index < 0)
+      p.fail(at.tok, "the term xyz(" + std::to_string(int(i)) + "," + std::to_string(int(j)) + "," +
+                         std::to_string(int(k)) + ") is beyond the order " + std::to_string(poly.order) +
+                         " of the polynomial");
+    poly.coeffs[index] = value;
+    p.accept_symbol(",");
+  }
+  if (node.unsupported) return std::nullopt;
+  return poly;
+}
+
+std::optional<ShapeGeom> parse_triangle(Parser& p, const PToken&, ObjectNode&) { return parse_triangle_points(p); }
+
+std::optional<ShapeGeom> parse_smooth_triangle(Parser& p, const PToken&, ObjectNode&) {
+  return parse_smooth_triangle_points(p);
+}
+
+// polygon = "polygon" "{" float { [","] vector } ;  2-D points lie in z = 0
+std::optional<ShapeGeom> parse_polygon(Parser& p, const PToken&, ObjectNode&) {
+  Polygon poly;
+  const PToken at = p.peek();
+  const int n = int(p.parse_float());
+  if (n < 3) p.fail(at.tok, "'polygon' needs at least 3 points, found " + std::to_string(n));
+  size_t start = 0;  // first point of the sub-polygon being read
+  for (int i = 0; i < n; i++) {
+    optional_comma(p);
+    poly.points.push_back(p.parse_vector());
+    // A sub-polygon ends where its first point comes again.
+    if (poly.points.size() - 1 > start && poly.points.back() == poly.points[start]) start = poly.points.size();
+  }
+  if (start < poly.points.size()) {
+    p.warn(at.tok, "the last sub-polygon of 'polygon' is not closed (its first point does not come again); "
+                   "closing it");
+    poly.points.push_back(poly.points[start]);
+  }
+  return poly;
+}
+
+std::optional<ShapeGeom> parse_mesh_object(Parser& p, const PToken&, ObjectNode&) { return parse_mesh(p); }
+std::optional<ShapeGeom> parse_mesh2_object(Parser& p, const PToken& keyword, ObjectNode&) {
+  return parse_mesh2(p, keyword);
+}
+
+// The index of a description type in ShapeGeom.
+template <class T, size_t I = 0>
+constexpr size_t geom_index() {
+  if constexpr (std::is_same_v<std::variant_alternative_t<I, ShapeGeom>, T>) return I;
+  else return geom_index<T, I + 1>();
+}
+
+// One row per solid keyword: the parameters' parser and the description it makes.
+struct SolidRow {
+  SolidSyntax syntax;
+  size_t makes;  // the ShapeGeom alternative (for the coverage check below)
+};
+
+constexpr size_t kNotRendered = std::variant_size_v<ShapeGeom>;
+
+constexpr SolidRow kSolids[] = {
+    {{"sphere", parse_sphere}, geom_index<Sphere>()},
+    {{"box", parse_box}, geom_index<Box>()},
+    {{"plane", parse_plane}, geom_index<Plane>()},
+    {{"cylinder", parse_cylinder}, geom_index<Cylinder>()},
+    {{"cone", parse_cone}, geom_index<Cone>()},
+    {{"disc", parse_disc}, geom_index<Disc>()},
+    {{"torus", parse_torus}, geom_index<Torus>()},
+    {{"quadric", parse_quadric}, geom_index<Quadric>()},
+    {{"poly", parse_poly}, geom_index<Polynomial>()},
+    {{"cubic", parse_poly}, geom_index<Polynomial>()},
+    {{"quartic", parse_poly}, geom_index<Polynomial>()},
+    {{"polynomial", parse_polynomial}, geom_index<Polynomial>()},
+    {{"triangle", parse_triangle}, geom_index<Triangle>()},
+    {{"smooth_triangle", parse_smooth_triangle}, geom_index<SmoothTriangle>()},
+    {{"polygon", parse_polygon}, geom_index<Polygon>()},
+    {{"mesh", parse_mesh_object}, geom_index<Mesh>()},
+    {{"mesh2", parse_mesh2_object}, geom_index<Mesh>()},
+    // POV-Ray's solids that solidray does not render yet: parsed as balanced blocks.
+    {{"lathe", nullptr}, kNotRendered},
+    {{"sor", nullptr}, kNotRendered},
+    {{"prism", nullptr}, kNotRendered},
+    {{"superellipsoid", nullptr}, kNotRendered},
+    {{"blob", nullptr}, kNotRendered},
+    {{"height_field", nullptr}, kNotRendered},
+    {{"isosurface", nullptr}, kNotRendered},
+    {{"parametric", nullptr}, kNotRendered},
+    {{"julia_fractal", nullptr}, kNotRendered},
+    {{"text", nullptr}, kNotRendered},
+    {{"bicubic_patch", nullptr}, kNotRendered},
+    {{"sphere_sweep", nullptr}, kNotRendered},
+    {{"ovus", nullptr}, kNotRendered},
+};
+
+// Every solid of ShapeGeom (all alternatives but Csg) has a row that makes it.
+constexpr bool every_solid_has_syntax() {
+  for (size_t alt = 0; alt < std::variant_size_v<ShapeGeom>; alt++) {
+    if (alt == geom_index<Csg>()) continue;
+    bool found = false;
+    for (const SolidRow& row : kSolids) found = found || row.makes == alt;
+    if (!found) return false;
   }
   return true;
+}
+static_assert(every_solid_has_syntax(), "a solid of SolidList has no parser row in kSolids");
+
+// ---- items only some solids take after their parameters ----
+
+bool take_item(Parser&, const PToken& item, Cylinder& c) {
+  if (!is_text(item, "open")) return false;
+  c.open = true;
+  return true;
+}
+bool take_item(Parser&, const PToken& item, Cone& c) {
+  if (!is_text(item, "open")) return false;
+  c.open = true;
+  return true;
+}
+// Roots are always isolated robustly (POV-Ray's Sturm sequences ask for the same), so `sturm`
+// changes nothing.
+bool take_item(Parser&, const PToken& item, Polynomial&) { return is_text(item, "sturm"); }
+bool take_item(Parser&, const PToken& item, Torus&) { return is_text(item, "sturm"); }
+// The other solids take no items of their own.
+template <class Geom>
+bool take_item(Parser&, const PToken&, Geom&) {
+  return false;
+}
+
+}  // namespace
+
+const SolidSyntax* find_solid_syntax(std::string_view keyword) {
+  for (const SolidRow& row : kSolids)
+    if (row.syntax.keyword == keyword) return &row.syntax;
+  return nullptr;
+}
+
+std::vector<std::string_view> solid_keywords() {
+  std::vector<std::string_view> out;
+  for (const SolidRow& row : kSolids) out.push_back(row.syntax.keyword);
+  return out;
+}
+
+bool take_solid_item(Parser& p, const PToken& item, ShapeGeom& geom) {
+  return std::visit([&](auto& g) { return take_item(p, item, g); }, geom);
 }
 
 }  // namespace solidray
