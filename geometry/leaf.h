@@ -52,14 +52,15 @@ inline Aabb leaf_bounds(const LeafGeom& g) {
   return std::visit([](const auto& p) { return bounds(p); }, g);
 }
 
-// POV-Ray's own box of the leaf (what it culls top-level rays by), object space.
+// POV-Ray's own box of a prepared solid (what it culls top-level rays by), object space: the
+// surface's box unless the solid says otherwise.
+template <class P>
+Aabb culling_box(const P& p) {
+  if constexpr (requires { culling_bounds(p); }) return culling_bounds(p);
+  else return bounds(p);
+}
 inline Aabb leaf_culling_bounds(const LeafGeom& g) {
-  return std::visit(
-      [](const auto& p) {
-        if constexpr (requires { culling_bounds(p); }) return culling_bounds(p);
-        else return bounds(p);
-      },
-      g);
+  return std::visit([](const auto& p) { return culling_box(p); }, g);
 }
 
 // POV-Ray's rules for the leaf's solid.

@@ -823,10 +823,13 @@ SolidRules solid_rules(const Torus&) { return {.surface_inside = true}; }
 SolidRules solid_rules(const Quadric&) { return {}; }
 // A polynomial's inside test is inclusive by its tolerance.
 SolidRules solid_rules(const Polynomial&) { return {.surface_inside = true, .keeps_bounded_by = true}; }
-SolidRules solid_rules(const Triangle&) { return {.has_inside = false}; }
-SolidRules solid_rules(const SmoothTriangle&) { return {.has_inside = false}; }
+SolidRules solid_rules(const Triangle&) { return {.has_inside = false, .patch = true}; }
+SolidRules solid_rules(const SmoothTriangle&) { return {.has_inside = false, .patch = true}; }
 SolidRules solid_rules(const PreparedPolygon&) { return {.has_inside = false}; }
-SolidRules solid_rules(const MeshLeaf& m) { return {.has_inside = m.prepared->mesh.has_inside_vector}; }
+SolidRules solid_rules(const MeshLeaf& m) {
+  const bool solid = m.prepared->mesh.has_inside_vector;
+  return {.has_inside = solid, .patch = !solid};
+}
 
 // ---- POV-Ray's own boxes where they differ from the surface's -----------------------------------
 
@@ -852,12 +855,15 @@ Aabb culling_bounds(const Quadric& q) {
 }
 
 Aabb culling_bounds(const Disc& d) {
-  // Exactly r along the other axes when the normal is an axis; otherwise the square's orientation
-  // is POV-Ray's own, so take the largest box any orientation gives (culls no ray it keeps).
+  // A square of side 2r in the disc's plane, 2 Small_Tolerance (0.001) thick: exactly r along the
+  // other axes when the normal is an axis; otherwise the square's orientation is POV-Ray's own, so
+  // take the largest box any orientation gives (culls no ray that POV-Ray keeps).
+  constexpr double kPovSmallTolerance = 1e-3;
   const Vec3 n = glm::normalize(d.normal);
   const bool axis = std::abs(std::abs(n.x) + std::abs(n.y) + std::abs(n.z) - 1.0) < 1e-12;
-  const Vec3 e = axis ? (Vec3(1.0) - glm::abs(n)) * d.radius
-                      : glm::sqrt(2.0 * glm::max(Vec3(1.0) - n * n, Vec3(0.0))) * d.radius;
+  const Vec3 e = axis ? (Vec3(1.0) - glm::abs(n)) * d.radius + glm::abs(n) * kPovSmallTolerance
+                      : glm::sqrt(2.0 * glm::max(Vec3(1.0) - n * n, Vec3(0.0))) * d.radius +
+                            glm::abs(n) * kPovSmallTolerance;
   return {d.center - e, d.center + e};
 }
 

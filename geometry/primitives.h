@@ -62,6 +62,7 @@ struct SolidRules {
   bool inverts_as_plane = false;    // inverse negates the solid, so its surface stays inside
   bool inside_beyond_box = false;   // the inside reaches past the surface's box (a disc's half-space)
   bool keeps_bounded_by = false;    // bounded_by survives POV-Ray's Remove_Bounds (polynomials)
+  bool patch = false;               // a surface patch: POV-Ray's inside() refuses objects holding one
 };
 
 // What preparation may consult: whether only bounds are wanted, and the meshes prepared so far

@@ -1,5 +1,7 @@
 #include "geometry/scene_geometry.h"
 
+#include "geometry/leaf.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -168,6 +170,31 @@ bool visit_finite(const SceneGeometry& geo, const CsgRay& cr, double t_min, doub
   return traverse_bvh(geo.bvh, cr.box_ray, t_min, t_max, visit, &scratch.box_tests);
 }
 
+// POV-Ray's box of a primitive under its own transform: the folded solid's box where the transform
+// folds in, else the box in its own space through the transform.
+template <class Solid>
+Aabb pov_solid_bounds(const Solid& solid, const Transform& own) {
+  PrepareContext ctx;
+  ctx.bounds_only = true;
+  const auto moved = prepare(solid, own, ctx);
+  if (moved.folded) return culling_box(moved.geom);
+  return transform_bounds(own, culling_box(prepare(solid, Transform{}, ctx).geom));
+}
+
+// POV-Ray's box of a CSG operation in its own space: the union of its operands' boxes, or for an
+// intersection (and a difference) the meet of the operands' that are not inverted.
+Aabb pov_csg_bounds(const ShapeSet& set, const Csg& csg) {
+  const bool meet = csg.op == CsgOp::intersection_op || csg.op == CsgOp::difference_op;
+  Aabb b = meet ? Aabb{Vec3(-kInfinity), Vec3(kInfinity)} : Aabb{};
+  for (size_t i = 0; i < csg.children.size(); i++) {
+    const int child = csg.children[i];
+    const bool inverted = set.shapes[child].inverse != (csg.op == CsgOp::difference_op && i > 0);
+    if (!meet) b = merge(b, pov_bounds(set, child));
+    else if (!inverted) b = intersect_bounds(b, pov_bounds(set, child));
+  }
+  return b;
+}
+
 QueryScratch& thread_scratch() {
   thread_local QueryScratch scratch;
   return scratch;
@@ -180,6 +207,25 @@ Aabb shape_bounds(const ShapeSet& set, int index) {
   program.prepare.bounds_only = true;
   const int node = compile_shape(set, index, CompileParent{}, false, program);
   return program.nodes[node].surface_box;
+}
+
+Aabb pov_bounds(const ShapeSet& set, int index) {
+  const Shape& shape = set.shapes[index];
+  const Transform& own = transform_of(set, shape);
+  auto moved = [&](const Aabb& b) { return is_empty(b) ? b : transform_bounds(own, b); };
+  Aabb b = std::visit(
+      [&](const auto& geom) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(geom)>, Csg>)
+          return shape.inverse ? Aabb{Vec3(-kInfinity), Vec3(kInfinity)} : moved(pov_csg_bounds(set, geom));
+        else
+          return pov_solid_bounds(geom, own);
+      },
+      shape.geom);
+  // clipped_by and bounded_by objects (in the shape's own space) shrink the box to theirs.
+  for (const auto* list : {&shape.clipped_by, &shape.bounded_by})
+    for (int other : *list)
+      if (!set.shapes[other].inverse) b = intersect_bounds(b, moved(pov_bounds(set, other)));
+  return b;
 }
 
 SceneGeometry build_geometry(ShapeSet set) { return build_geometry(std::move(set), GeometryOptions{}); }

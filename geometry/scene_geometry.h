@@ -114,5 +114,10 @@ std::vector<int> containing_shapes(const SceneGeometry& geo, const Vec3& point, 
 void containing_shapes(const SceneGeometry& geo, const Vec3& point, uint32_t skip_flags, std::vector<int>& found);
 // World bounds of one shape under its own transform (empty for an empty shape, infinite for unbounded ones).
 Aabb shape_bounds(const ShapeSet& set, int shape);
+// POV-Ray's bounding box of one shape under its own transform, as min_extent and max_extent
+// report it: a primitive's box in its own space through its transform (exact where POV-Ray folds
+// the transform into the primitive: spheres under similarities, boxes under axis scales,
+// triangles), a CSG's box from its operands' boxes in its own space, then through its transform.
+Aabb pov_bounds(const ShapeSet& set, int shape);
 
 }  // namespace solidray

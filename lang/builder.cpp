@@ -1,7 +1,7 @@
 // Turns the parsed object trees into the flat SceneDesc: shapes by index, one Material per
 // distinct texture/interior, textures inherited down CSG trees, lights collected from anywhere.
-#include "lang/parser_impl.h"
 #include "lang/patterns.h"
+#include "lang/solids.h"
 
 #include <unordered_map>
 
@@ -124,6 +124,14 @@ struct SceneBuilder {
     return id;
   }
 };
+
+std::pair<ShapeSet, int> shapes_of_object(const ObjectNode& obj) {
+  SceneDesc scene;
+  SceneBuilder builder{scene, {}, {}};
+  const auto texture = std::make_shared<const TextureValue>();
+  const int root = builder.emit(obj, texture, nullptr, nullptr, Transform{});
+  return {std::move(scene.shapes), root};
+}
 
 namespace {
 

@@ -9,7 +9,8 @@
 #include <filesystem>
 #include <unordered_map>
 
-#include "geometry/primitives.h"
+#include "geometry/scene_geometry.h"
+#include "lang/solids.h"
 
 namespace solidray {
 
@@ -30,31 +31,25 @@ Value vec_value(std::initializer_list<double> c, const SourceLoc& loc) {
   return Value{out, loc};
 }
 
-// World bounds of a parsed object, as min_extent/max_extent report them. POV-Ray reports unbounded
-// objects (planes) with +-1e10 extents; `unsupported` receives the first shape we cannot bound.
-Aabb object_bounds(const ObjectNode& n, const Unsupported** unsupported) {
-  Aabb b;
-  if (n.unsupported) {
-    if (!*unsupported) *unsupported = &*n.unsupported;
-    return b;
-  }
-  if (!n.geom) return b;  // a light
-  if (const auto* s = std::get_if<Sphere>(&*n.geom)) b = bounds(*s);
-  else if (const auto* x = std::get_if<Box>(&*n.geom)) b = bounds(*x);
-  else if (const auto* pl = std::get_if<Plane>(&*n.geom)) b = bounds(*pl);
-  else if (const auto* c = std::get_if<Csg>(&*n.geom)) {
-    bool first = true;
-    for (const auto& child : n.children) {
-      if (child->light) continue;
-      Aabb cb = object_bounds(*child, unsupported);
-      if (first) b = cb;
-      else if (c->op == CsgOp::intersection_op) b = intersect_bounds(b, cb);
-      else if (c->op != CsgOp::difference_op) b = merge(b, cb);
-      first = false;
-    }
-  }
-  for (const auto& clip : n.clipped_by) b = intersect_bounds(b, object_bounds(*clip, unsupported));
-  b = transform_bounds(n.transform, b);
+// The first shape of an object's tree that solidray cannot render, or null.
+const Unsupported* first_unsupported(const ObjectNode& n) {
+  if (n.unsupported) return &*n.unsupported;
+  for (const auto* list : {&n.children, &n.clipped_by, &n.bounded_by})
+    for (const ObjectPtr& c : *list)
+      if (const Unsupported* u = first_unsupported(*c)) return u;
+  return nullptr;
+}
+
+// World bounds of a parsed object, as `fn` (min_extent, max_extent) reports them: geometry's
+// POV-Ray box of the object, with unbounded sides at +-1e10 as POV-Ray reports them.
+Aabb object_bounds(Parser& p, const Token& at, std::string_view fn, const ObjectNode& n) {
+  if (const Unsupported* u = first_unsupported(n))
+    p.fail(at, "'" + std::string(fn) + "' of " + describe_unsupported(*u) + " (" + p.where(u->loc) +
+                   ") is not supported by solidray yet");
+  const auto [set, root] = shapes_of_object(n);
+  if (root == kNoShape) return {};
+  Aabb b = pov_bounds(set, root);
+  if (is_empty(b)) return b;
   for (int i = 0; i < 3; i++) {
     b.lo[i] = std::max(b.lo[i], -1e10);
     b.hi[i] = std::min(b.hi[i], 1e10);
@@ -62,46 +57,22 @@ Aabb object_bounds(const ObjectNode& n, const Unsupported** unsupported) {
   return b;
 }
 
-// POV-Ray's inside(OBJECT, POINT): whether a point (in the space around `n`) is inside the object,
-// through its CSG tree, inverse and clipped_by; `unsupported` receives the first shape we cannot test.
-bool object_inside(const ObjectNode& n, const Vec3& outer, const Unsupported** unsupported) {
-  if (n.unsupported) {
-    if (!*unsupported) *unsupported = &*n.unsupported;
-    return false;
-  }
-  if (!n.geom) return false;  // a light
-  const Vec3 p = apply_point(n.transform.inv, outer);
-  bool in = false;
-  if (const auto* c = std::get_if<Csg>(&*n.geom)) {
-    bool first = true;
-    in = c->op == CsgOp::intersection_op;
-    for (const auto& child : n.children) {
-      if (child->light) continue;
-      const bool ci = object_inside(*child, p, unsupported);
-      if (c->op == CsgOp::intersection_op) in = in && ci;
-      else if (c->op == CsgOp::difference_op) in = first ? ci : in && !ci;
-      else in = in || ci;
-      first = false;
-    }
-  } else {
-    in = std::visit(
-        [&](const auto& g) {
-          using G = std::decay_t<decltype(g)>;
-          if constexpr (std::is_same_v<G, Polygon> || std::is_same_v<G, Mesh> || std::is_same_v<G, Csg>) {
-            return false;  // handled below: these need their prepared forms
-          } else {
-            return inside(p, g);
-          }
-        },
-        *n.geom);
-    if (std::holds_alternative<Polygon>(*n.geom) || std::holds_alternative<Mesh>(*n.geom)) {
-      static const Unsupported kNoPrepared{"mesh or polygon", {}, ""};
-      if (!*unsupported) *unsupported = &kNoPrepared;
-    }
-  }
-  if (n.inverse) in = !in;
-  for (const auto& clip : n.clipped_by) in = in && object_inside(*clip, p, unsupported);
-  return in;
+// POV-Ray's inside(OBJECT, POINT): geometry's inside test of the compiled object (its CSG tree,
+// inverse and clipped_by). Like POV-Ray, refuses objects holding a surface patch (a triangle, a
+// mesh without inside_vector), which have no inside.
+bool object_inside(Parser& p, const Token& at, const ObjectNode& n, const Vec3& point) {
+  if (const Unsupported* u = first_unsupported(n))
+    p.fail(at, "'inside' of " + describe_unsupported(*u) + (is_valid(u->loc) ? " (" + p.where(u->loc) + ")" : std::string()) +
+                   " is not supported by solidray yet");
+  const auto [set, root] = shapes_of_object(n);
+  if (root == kNoShape) return false;
+  CsgProgram program;
+  const int node = compile_shape(set, root, CompileParent{}, false, program);
+  for (const CsgLeaf& leaf : program.leaves)
+    if (leaf_rules(leaf.geom).patch)
+      p.fail(at, "'inside' needs a solid object; this one holds a surface without an inside (a triangle, or a "
+                 "mesh without inside_vector), which POV-Ray refuses too");
+  return inside(program, node, point);
 }
 
 // printf-style formatting of str(): negative width pads with zeros, negative precision means 6.
@@ -483,24 +454,13 @@ std::optional<Value> ExprParser::function(const PToken& t) {
     need(2, 2);
     auto* obj = std::get_if<ObjectPtr>(&args[0].data);
     if (!obj) p.fail(arg_at[0], "'inside' needs an object, found a " + std::string(type_name(args[0])));
-    const Vec3 point = V(1);
-    const Unsupported* u = nullptr;
-    const bool in = object_inside(**obj, point, &u);
-    if (u)
-      p.fail(arg_at[0], "'inside' of " + describe_unsupported(*u) +
-                            (is_valid(u->loc) ? " (" + p.where(u->loc) + ")" : std::string()) +
-                            " is not supported by solidray yet");
-    return Value{in ? 1.0 : 0.0, l};
+    return Value{object_inside(p, arg_at[0], **obj, V(1)) ? 1.0 : 0.0, l};
   }
   if (fn == Builtin::min_extent || fn == Builtin::max_extent) {
     need(1, 1);
     auto* obj = std::get_if<ObjectPtr>(&args[0].data);
     if (!obj) p.fail(arg_at[0], std::string("'") + std::string(k) + "' needs an object, found a " + type_name(args[0]));
-    const Unsupported* u = nullptr;
-    Aabb b = object_bounds(**obj, &u);
-    if (u)
-      p.fail(arg_at[0], "'" + std::string(k) + "' of " + describe_unsupported(*u) + " (" + p.where(u->loc) +
-                            ") is not supported by solidray yet");
+    const Aabb b = object_bounds(p, arg_at[0], k, **obj);
     if (is_empty(b)) return vec3_value(Vec3(0.0), l);
     return vec3_value(fn == Builtin::min_extent ? b.lo : b.hi, l);
   }

@@ -26,4 +26,9 @@ std::vector<std::string_view> solid_keywords();
 // solid takes no item of that name.
 bool take_solid_item(Parser& p, const PToken& item, ShapeGeom& geom);
 
+// The shape tree of one object in a shape set of its own, as the scene would hold it (lang/
+// builder.cpp): the set and the object's root shape (kNoShape for a light without looks_like).
+// The language asks geometry about objects through it (min_extent, max_extent, inside).
+std::pair<ShapeSet, int> shapes_of_object(const ObjectNode& obj);
+
 }  // namespace solidray

@@ -1,0 +1,155 @@
+// min_extent, max_extent and inside() of every solid against live `povray`: the same objects are
+// declared for both, POV-Ray prints its values with #debug, solidray evaluates the same text.
+#include "lang/parser.h"
+
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace solidray;
+
+namespace {
+
+// Objects whose boxes solidray reports as POV-Ray does (name, declaration).
+const std::vector<std::pair<std::string, std::string>> kObjects = {
+    {"Sph", "sphere { <1,2,3>, 1 scale 2 }"},
+    {"SphRot", "sphere { <1,0,0>, 1 rotate 30*z translate y }"},
+    {"SphScaled", "sphere { 0, 1 scale <1,2,3> rotate 30*z }"},
+    {"Bx", "box { <1,2,3>, <-1,0,1> }"},
+    {"BxRot", "box { 0, 1 rotate <10,20,30> }"},
+    {"Pl", "plane { y, 1 }"},
+    {"Cyl", "cylinder { 0, 2*y, 1 }"},
+    {"CylX", "cylinder { <-1,0,0>, <2,0,0>, 0.5 open }"},
+    {"Cn", "cone { 0, 1, 3*z, 0.25 }"},
+    {"Dsc", "disc { <1,0,0>, y, 2 }"},
+    {"DscZ", "disc { 0, z, 1, 0.5 translate <0,1,0> }"},
+    {"Tor", "torus { 2, 0.5 }"},
+    {"TorRot", "torus { 2, 0.5 rotate 45*x }"},
+    {"QuadEll", "quadric { <1,4,9>, <0,0,0>, <0,0,0>, -1 }"},
+    {"Tri", "triangle { <0,0,0>, <1,0,0>, <0,1,0> rotate 45*z }"},
+    {"STri", "smooth_triangle { <0,0,0>, y, <2,0,0>, y, <0,0,3>, y }"},
+    {"Msh", "mesh { triangle { <0,0,0>, <1,0,0>, <0,1,0> } triangle { <0,0,0>, <0,0,1>, <1,0,0> } "
+            "inside_vector x }"},
+    {"Un", "union { sphere { 0, 1 } box { <2,2,2>, <3,3,3> } rotate 45*y }"},
+    {"Int", "intersection { box { -1, 1 } sphere { <1,0,0>, 1 } }"},
+    {"Dif", "difference { box { -1, 1 } sphere { 0, 1.2 } translate x }"},
+    {"Clip", "sphere { 0, 2 clipped_by { box { -1, 1 } } }"},
+    {"Mrg", "merge { cylinder { 0, y, 1 } sphere { y, 1 } scale 2 }"},
+    {"Obj", "object { box { 0, 1 } scale <2,3,4> translate -1 }"},
+};
+
+// Points for inside() per object (the object's name, then the point).
+const std::vector<std::pair<std::string, std::string>> kPoints = {
+    {"Sph", "<2,4,6>"},     {"Sph", "<0,4,6>"},       {"Bx", "<0,1,2>"},        {"Bx", "<1,2,3>"},
+    {"Pl", "<0,1,0>"},      {"Pl", "<0,2,0>"},        {"Cyl", "<0,1,0.99>"},    {"CylX", "<0,0,0>"},
+    {"Cn", "<0,0,2.5>"},    {"Dsc", "<5,-1,5>"},      {"Tor", "<2,0,0>"},       {"Tor", "<0,0,0>"},
+    {"QuadEll", "<0,0.4,0>"}, {"Msh", "<0.1,0.1,0.1>"}, {"Msh", "<0.9,0.9,0.9>"},
+    {"Int", "<0.5,0,0>"},   {"Int", "<-0.5,0,0>"},    {"Dif", "<1.95,0.95,0.95>"}, {"Dif", "<1,0,0>"},
+    {"Clip", "<0,0,0>"},    {"Clip", "<1.5,0,0>"},    {"Mrg", "<0,3,0>"},       {"Obj", "<0,1,2>"},
+};
+
+// The probe: every object declared, then one #debug line per extent and per inside() point.
+std::string probe_scene() {
+  std::ostringstream s;
+  s << "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n";
+  for (const auto& [name, decl] : kObjects) s << "#declare " << name << " = " << decl << "\n";
+  // One value per line: POV-Ray wraps long #debug lines.
+  for (const auto& [name, decl] : kObjects)
+    for (const char* fn : {"min_extent", "max_extent"})
+      s << "#debug concat(\"" << name << " " << fn << " \", vstr(3, " << fn << "(" << name << "), \",\", 0, 5), \"\\n\")\n";
+  for (const auto& [name, point] : kPoints)
+    s << "#debug concat(\"in " << name << " \", str(inside(" << name << ", " << point << "), 0, 0), \"\\n\")\n";
+  return s.str();
+}
+
+// The lines of the probe's output that start with an object name or "in ".
+std::vector<std::string> probe_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    for (const auto& [name, decl] : kObjects)
+      if (line.rfind(name + " ", 0) == 0) out.push_back(line);
+    if (line.rfind("in ", 0) == 0) out.push_back(line);
+  }
+  return out;
+}
+
+// The words of a probe line, with "," separating numbers too.
+std::vector<std::string> words(std::string line) {
+  for (char& c : line)
+    if (c == ',') c = ' ';
+  std::istringstream in(line);
+  std::vector<std::string> out;
+  for (std::string w; in >> w;) out.push_back(w);
+  return out;
+}
+
+// True when two probe lines say the same: the same words, numbers within the 5 printed decimals
+// (POV-Ray prints -0.00000 where the box is padded by its EPSILON).
+bool same_line(const std::string& a, const std::string& b) {
+  const std::vector<std::string> wa = words(a), wb = words(b);
+  if (wa.size() != wb.size()) return false;
+  for (size_t i = 0; i < wa.size(); i++) {
+    char* end_a = nullptr;
+    char* end_b = nullptr;
+    const double x = std::strtod(wa[i].c_str(), &end_a), y = std::strtod(wb[i].c_str(), &end_b);
+    const bool numbers = *end_a == 0 && *end_b == 0 && !wa[i].empty() && !wb[i].empty();
+    if (numbers ? std::abs(x - y) > 1.5e-5 : wa[i] != wb[i]) return false;
+  }
+  return true;
+}
+
+std::string run_povray(const std::string& scene) {
+  const std::string path = "/tmp/solidray_extents_probe.pov";
+  std::ofstream(path) << scene;
+  const std::string cmd = "povray +I" + path + " +O/dev/null +W2 +H2 -D -GR -GS -GW 2>&1";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  REQUIRE(pipe);
+  std::string out;
+  std::array<char, 4096> buf;
+  while (size_t n = fread(buf.data(), 1, buf.size(), pipe.get())) out.append(buf.data(), n);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("min_extent, max_extent and inside() of every solid match live povray", "[lang][povray]") {
+  REQUIRE(std::system("command -v povray >/dev/null 2>&1") == 0);  // the oracle must be there
+  const std::string scene = probe_scene();
+  const std::vector<std::string> pov = probe_lines(run_povray(scene));
+  ParseResult ours = parse_scene_text(scene, "probe.pov", ParseOptions{});
+  INFO(ours.diagnostics);
+  REQUIRE(ours.error_count == 0);
+  const std::vector<std::string> mine = probe_lines(ours.messages);
+  REQUIRE(pov.size() == 2 * kObjects.size() + kPoints.size());
+  REQUIRE(mine.size() == pov.size());
+  for (size_t i = 0; i < pov.size(); i++) {
+    INFO("povray:   " << pov[i] << "\nsolidray: " << mine[i]);
+    CHECK(same_line(mine[i], pov[i]));
+  }
+}
+
+TEST_CASE("inside() refuses objects holding a surface patch, as povray does", "[lang]") {
+  for (const char* decl : {"triangle { 0, x, y }", "mesh { triangle { 0, x, y } }",
+                           "union { triangle { 0, x, y } sphere { 0, 1 } }"}) {
+    const std::string scene = std::string("#declare O = ") + decl + "\n#declare R = inside(O, <0.1, 0.1, 0.1>);\n";
+    ParseResult r = parse_scene_text(scene, "i.pov", ParseOptions{});
+    INFO(decl << "\n" << r.diagnostics);
+    CHECK(r.error_count == 1);
+    CHECK(r.diagnostics.find("i.pov:2:21: error: 'inside' needs a solid object") != std::string::npos);
+  }
+  ParseResult polygon = parse_scene_text(
+      "#declare P = polygon { 4, 0, x, y, 0 }\n#declare R = inside(P, <0.1, 0.1, 0>);\n#debug str(R,0,0)", "i.pov",
+      ParseOptions{});
+  CHECK(polygon.error_count == 0);  // POV-Ray's polygon is no patch: never inside
+  CHECK(polygon.messages == "0");
+}
