@@ -9,18 +9,6 @@ namespace solidray {
 
 namespace {
 
-constexpr std::string_view kPatterns[] = {
-    "agate", "aoi", "average", "boxed", "brick", "bozo", "bumps", "cells", "checker", "crackle", "cylindrical",
-    "density_file", "dents", "facets", "function", "gradient", "granite", "hexagon", "image_map", "image_pattern",
-    "julia", "leopard", "magnet", "mandel", "marble", "onion", "pavement", "pigment_pattern", "planar", "quilted",
-    "radial", "ripples", "slope", "spherical", "spiral1", "spiral2", "spotted", "square", "tiling", "triangular",
-    "waves", "wood", "wrinkles", "object", "color_map", "colour_map", "pigment_map", "normal_map", "slope_map",
-    "texture_map", "material_map", "tiles", "cubic", "fractal", "bump_map", "uv_mapping"};
-// Pattern modifiers that mean nothing for a solid colour.
-constexpr std::string_view kPatternMods[] = {"turbulence", "octaves", "omega", "lambda", "frequency", "phase",
-                                             "noise_generator", "ramp_wave", "triangle_wave", "sine_wave",
-                                             "scallop_wave", "cubic_wave", "poly_wave"};
-
 template <size_t N>
 bool in(const std::string_view (&list)[N], std::string_view w) {
   return std::find(std::begin(list), std::end(list), w) != std::end(list);
@@ -70,7 +58,7 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword,
       pig.pigment_map = parse_pigment_map(*this, k, pig.pattern.kind);
       continue;
     }
-    if (k.tok.kind == TokenKind::keyword && in(kPatterns, w) && w != "color_map" && w != "colour_map") {
+    if (k.tok.kind == TokenKind::keyword && is_unrendered_pattern_item(w) && w != "color_map" && w != "colour_map") {
       next();
       if (!pg->unsupported) pg->unsupported = Unsupported{std::string(w), k.tok.loc, "pigment pattern"};
       skip_rest(*this, keyword);
@@ -307,7 +295,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       if (tex->pattern.kind != PatternKind::solid) {
         // Pattern modifiers and transforms of the patterned texture.
         if (parse_pattern_modifier(*this, k, tex->pattern, nullptr)) continue;
-      } else if (in(kPatterns, w)) {
+      } else if (is_unrendered_pattern_item(w)) {
         tex->unsupported = Unsupported{std::string(w), k.tok.loc, "texture pattern"};
         skip_rest(*this, keyword);
         return tex;
@@ -424,8 +412,7 @@ NormalValue Parser::parse_normal(const PToken& keyword, const NormalDesc* base_n
     if (k.tok.kind == TokenKind::keyword && w == "accuracy") { n.normal.delta = parse_float(); continue; }
     if (k.tok.kind == TokenKind::keyword && w == "normal_map") { n.normal.normal_map = parse_normal_map(*this, k, n.normal.pattern.kind); continue; }
     if (k.tok.kind == TokenKind::keyword && w == "slope_map") { n.normal.slope_map = parse_slope_map(*this, k); continue; }
-    if (k.tok.kind == TokenKind::keyword && (in(kPatterns, w) || w == "slope_map" || w == "normal_map" ||
-                                             w == "bump_map")) {
+    if (k.tok.kind == TokenKind::keyword && is_unrendered_pattern_item(w)) {
       if (!n.unsupported) n.unsupported = Unsupported{std::string(w), k.tok.loc, "normal pattern"};
       skip_rest(*this, keyword);
       return n;

@@ -72,10 +72,11 @@ enum class PatternKind {
   square,       // four-colour squares in the xz plane (values 0..3)
   triangular,   // six-colour triangles in the xz plane (values 0..5)
   cubic,        // six pyramids around the axes (values 0..5)
+  count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
 // Number of PatternKind values (for tables indexed by kind).
-constexpr int kPatternKindCount = static_cast<int>(PatternKind::cubic) + 1;
+constexpr int kPatternKindCount = static_cast<int>(PatternKind::count);
 
 // How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
 enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };
@@ -245,87 +246,22 @@ inline void add_warp(PatternDesc& p, const WarpDesc& w) {
   p.warps.push_back(w);
 }
 
+// POV-Ray's per-pattern defaults live in one table, one row per kind (lang/patterns.cpp), with
+// each pattern's keyword and its parameters' syntax.
+
 // POV-Ray's built-in colour map for a pattern used without `color_map` (bozo, wood, marble, agate,
 // radial, checker, hexagon, brick have their own; everything else black to white).
-inline std::vector<ColorMapEntry> default_color_map(PatternKind kind) {
-  auto c = [](double v, double r, double g, double b) { return ColorMapEntry{v, Color{Vec3(r, g, b)}}; };
-  switch (kind) {
-    case PatternKind::bozo:
-      return {c(0.4, 1, 1, 1), c(0.4, 0, 1, 0), c(0.6, 0, 1, 0),
-              c(0.6, 0, 0, 1), c(0.8, 0, 0, 1), c(0.8, 1, 0, 0)};
-    case PatternKind::wood:
-      return {c(0.6, 0.666, 0.312, 0.2), c(0.6, 0.4, 0.1333, 0.066)};
-    case PatternKind::marble:
-      return {c(0.0, 0.9, 0.8, 0.8), c(0.9, 0.9, 0.08, 0.08), c(0.9, 0, 0, 0)};
-    case PatternKind::agate:
-      return {c(0.0, 1, 1, 1),       c(0.5, 0.95, 0.75, 0.5), c(0.5, 0.9, 0.7, 0.5),
-              c(0.6, 0.9, 0.7, 0.4), c(0.6, 1.0, 0.7, 0.4),   c(1.0, 0.6, 0.3, 0.0)};
-    case PatternKind::radial:
-      return {c(0.0, 0, 1, 1), c(0.333, 1, 1, 0), c(0.666, 1, 0, 1), c(1.0, 0, 1, 1)};
-    case PatternKind::checker:
-      return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0)};
-    case PatternKind::hexagon:
-      return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0), c(2.0, 1, 0, 0)};
-    case PatternKind::brick:
-      return {c(0.0, 0.5, 0.5, 0.5), c(1.0, 0.6, 0.15, 0.15)};
-    case PatternKind::square:
-      return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0)};
-    case PatternKind::triangular:
-    case PatternKind::cubic:
-      return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0), c(4, 0, 1, 1), c(5, 1, 0, 1)};
-    default:
-      return {c(0.0, 0, 0, 0), c(1.0, 1, 1, 1)};
-  }
-}
-
+std::vector<ColorMapEntry> default_color_map(PatternKind kind);
 // Colour map for a colour list (`checker c1, c2`, `hexagon c1, c2, c3`, `brick mortar, brick`,
-// square/triangular/cubic with 4/6 colours):
-// entry i at value i, missing colours taken from the default map.
-inline std::vector<ColorMapEntry> color_list_map(PatternKind kind, const std::vector<Color>& colors) {
-  std::vector<ColorMapEntry> map = default_color_map(kind);
-  for (size_t i = 0; i < colors.size() && i < map.size(); i++) map[i].color = colors[i];
-  return map;
-}
-
+// square/triangular/cubic with 4/6 colours): entry i at value i, missing colours taken from the
+// default map.
+std::vector<ColorMapEntry> color_list_map(PatternKind kind, const std::vector<Color>& colors);
 // Wave type POV-Ray gives a pattern when none is written (triangle for marble, wood, spiral1/2).
-inline WaveType default_wave(PatternKind kind) {
-  switch (kind) {
-    case PatternKind::marble:
-    case PatternKind::wood:
-    case PatternKind::spiral1:
-    case PatternKind::spiral2:
-      return WaveType::triangle;
-    default:
-      return WaveType::ramp;
-  }
-}
-
+WaveType default_wave(PatternKind kind);
 // Frequency POV-Ray gives a pattern when none is written (0 for checker, hexagon and brick, whose
 // values 0/1/2 index a colour list and must not be wrapped, and for quilted).
-inline double default_frequency(PatternKind kind) {
-  switch (kind) {
-    case PatternKind::checker:
-    case PatternKind::hexagon:
-    case PatternKind::brick:
-    case PatternKind::quilted:
-    case PatternKind::square:
-    case PatternKind::triangular:
-    case PatternKind::cubic:
-      return 0.0;
-    default:
-      return 1.0;
-  }
-}
-
+double default_frequency(PatternKind kind);
 // A PatternDesc for `kind` with all of POV-Ray's per-pattern defaults filled in.
-inline PatternDesc make_pattern(PatternKind kind) {
-  PatternDesc p;
-  p.kind = kind;
-  p.wave = default_wave(kind);
-  p.frequency = default_frequency(kind);
-  // agate always carries a turbulence record (zero amount) for its octaves/omega/lambda.
-  p.has_turbulence = kind == PatternKind::agate;
-  return p;
-}
+PatternDesc make_pattern(PatternKind kind);
 
 }  // namespace solidray

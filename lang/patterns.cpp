@@ -9,42 +9,155 @@ namespace solidray {
 
 namespace {
 
-struct PatternName {
-  std::string_view name;
+// The colour map POV-Ray gives a pattern used without `color_map`.
+enum class DefaultMap { gray, bozo, wood, marble, agate, radial, checker, hexagon, brick, four, six };
+
+std::vector<ColorMapEntry> colour_map_of(DefaultMap map) {
+  auto c = [](double v, double r, double g, double b) { return ColorMapEntry{v, Color{Vec3(r, g, b)}}; };
+  switch (map) {
+    case DefaultMap::gray:
+      return {c(0.0, 0, 0, 0), c(1.0, 1, 1, 1)};
+    case DefaultMap::bozo:
+      return {c(0.4, 1, 1, 1), c(0.4, 0, 1, 0), c(0.6, 0, 1, 0), c(0.6, 0, 0, 1), c(0.8, 0, 0, 1), c(0.8, 1, 0, 0)};
+    case DefaultMap::wood:
+      return {c(0.6, 0.666, 0.312, 0.2), c(0.6, 0.4, 0.1333, 0.066)};
+    case DefaultMap::marble:
+      return {c(0.0, 0.9, 0.8, 0.8), c(0.9, 0.9, 0.08, 0.08), c(0.9, 0, 0, 0)};
+    case DefaultMap::agate:
+      return {c(0.0, 1, 1, 1),       c(0.5, 0.95, 0.75, 0.5), c(0.5, 0.9, 0.7, 0.5),
+              c(0.6, 0.9, 0.7, 0.4), c(0.6, 1.0, 0.7, 0.4),   c(1.0, 0.6, 0.3, 0.0)};
+    case DefaultMap::radial:
+      return {c(0.0, 0, 1, 1), c(0.333, 1, 1, 0), c(0.666, 1, 0, 1), c(1.0, 0, 1, 1)};
+    case DefaultMap::checker:
+      return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0)};
+    case DefaultMap::hexagon:
+      return {c(0.0, 0, 0, 1), c(1.0, 0, 1, 0), c(2.0, 1, 0, 0)};
+    case DefaultMap::brick:
+      return {c(0.0, 0.5, 0.5, 0.5), c(1.0, 0.6, 0.15, 0.15)};
+    case DefaultMap::four:
+      return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0)};
+    case DefaultMap::six:
+      return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0), c(4, 0, 1, 1), c(5, 1, 0, 1)};
+  }
+  return {};
+}
+
+// gradient = "gradient" vector ;  the direction, normalised (POV-Ray)
+void start_gradient(Parser& p, PatternDesc& pat) {
+  const PToken at = p.peek();
+  const Vec3 v = p.parse_vector();
+  if (glm::dot(v, v) == 0.0) p.fail(at.tok, "the direction of 'gradient' is the zero vector");
+  pat.gradient = glm::normalize(v);
+}
+
+// spiral = ( "spiral1" | "spiral2" ) float ;  the number of arms, truncated
+void start_spiral(Parser& p, PatternDesc& pat) { pat.arms = int(p.parse_float()); }
+
+// crackle_item = "form" vector | "metric" float | "offset" float | "solid" ;
+bool crackle_item(Parser& p, std::string_view w, PatternDesc& pat) {
+  if (w == "form") pat.crackle_form = p.parse_vector();
+  else if (w == "metric") pat.crackle_metric = p.parse_float();
+  else if (w == "offset") pat.crackle_offset = p.parse_float();
+  else if (w == "solid") pat.crackle_solid = true;
+  else return false;
+  return true;
+}
+
+// quilted_item = "control0" float | "control1" float ;
+bool quilted_item(Parser& p, std::string_view w, PatternDesc& pat) {
+  if (w == "control0") pat.quilt_control0 = p.parse_float();
+  else if (w == "control1") pat.quilt_control1 = p.parse_float();
+  else return false;
+  return true;
+}
+
+// facets_item = "size" float | "coords" float | "metric" float ;
+bool facets_item(Parser& p, std::string_view w, PatternDesc& pat) {
+  if (w == "size") pat.facets_size = p.parse_float();
+  else if (w == "coords") pat.facets_coords = p.parse_float();
+  else if (w == "metric") pat.facets_metric = p.parse_float();
+  else return false;
+  return true;
+}
+
+// One pattern: its keyword, POV-Ray's defaults for it, and the syntax of its own parameters.
+struct PatternRow {
   PatternKind kind;
+  std::string_view name;  // the SDL keyword
+  int list_size;          // colours (or pigments, normals, textures) a list after the keyword holds
+  WaveType wave;          // default wave type
+  double frequency;       // default frequency (0: the values index a list and are not wrapped)
+  DefaultMap map;         // default colour map
+  void (*start)(Parser& p, PatternDesc& pat);  // what follows the keyword, or null
+  bool (*item)(Parser& p, std::string_view w, PatternDesc& pat);  // its own modifiers, or null
 };
 
-constexpr PatternName kPatternNames[] = {
-    {"agate", PatternKind::agate},       {"boxed", PatternKind::boxed},       {"brick", PatternKind::brick},
-    {"bozo", PatternKind::bozo},         {"bumps", PatternKind::bumps},       {"cells", PatternKind::cells},
-    {"checker", PatternKind::checker},   {"crackle", PatternKind::crackle},   {"cylindrical", PatternKind::cylindrical},
-    {"dents", PatternKind::dents},       {"gradient", PatternKind::gradient}, {"granite", PatternKind::granite},
-    {"hexagon", PatternKind::hexagon},   {"leopard", PatternKind::leopard},   {"marble", PatternKind::marble},
-    {"onion", PatternKind::onion},       {"planar", PatternKind::planar},     {"radial", PatternKind::radial},
-    {"ripples", PatternKind::ripples},   {"spherical", PatternKind::spherical}, {"spiral1", PatternKind::spiral1},
-    {"spiral2", PatternKind::spiral2},   {"spotted", PatternKind::spotted},   {"waves", PatternKind::waves},
-    {"wood", PatternKind::wood},         {"wrinkles", PatternKind::wrinkles}, {"quilted", PatternKind::quilted},
-    {"average", PatternKind::average},   {"facets", PatternKind::facets},     {"square", PatternKind::square},
-    {"triangular", PatternKind::triangular}, {"cubic", PatternKind::cubic},
+using PK = PatternKind;
+using WT = WaveType;
+using DM = DefaultMap;
+
+// Every pattern kind, in PatternKind's order (checked below).
+constexpr PatternRow kPatternRows[] = {
+    {PK::solid, "solid", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::agate, "agate", 0, WT::ramp, 1.0, DM::agate, nullptr, nullptr},
+    {PK::bozo, "bozo", 0, WT::ramp, 1.0, DM::bozo, nullptr, nullptr},
+    {PK::brick, "brick", 2, WT::ramp, 0.0, DM::brick, nullptr, nullptr},
+    {PK::bumps, "bumps", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::cells, "cells", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::checker, "checker", 2, WT::ramp, 0.0, DM::checker, nullptr, nullptr},
+    {PK::crackle, "crackle", 0, WT::ramp, 1.0, DM::gray, nullptr, crackle_item},
+    {PK::dents, "dents", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::gradient, "gradient", 0, WT::ramp, 1.0, DM::gray, start_gradient, nullptr},
+    {PK::granite, "granite", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::hexagon, "hexagon", 3, WT::ramp, 0.0, DM::hexagon, nullptr, nullptr},
+    {PK::leopard, "leopard", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::marble, "marble", 0, WT::triangle, 1.0, DM::marble, nullptr, nullptr},
+    {PK::onion, "onion", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::radial, "radial", 0, WT::ramp, 1.0, DM::radial, nullptr, nullptr},
+    {PK::ripples, "ripples", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::spiral1, "spiral1", 0, WT::triangle, 1.0, DM::gray, start_spiral, nullptr},
+    {PK::spiral2, "spiral2", 0, WT::triangle, 1.0, DM::gray, start_spiral, nullptr},
+    {PK::spotted, "spotted", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::waves, "waves", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::wood, "wood", 0, WT::triangle, 1.0, DM::wood, nullptr, nullptr},
+    {PK::wrinkles, "wrinkles", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::planar, "planar", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::spherical, "spherical", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::cylindrical, "cylindrical", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::boxed, "boxed", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::quilted, "quilted", 0, WT::ramp, 0.0, DM::gray, nullptr, quilted_item},
+    {PK::average, "average", 0, WT::ramp, 1.0, DM::gray, nullptr, nullptr},
+    {PK::facets, "facets", 0, WT::ramp, 1.0, DM::gray, nullptr, facets_item},
+    {PK::square, "square", 4, WT::ramp, 0.0, DM::four, nullptr, nullptr},
+    {PK::triangular, "triangular", 6, WT::ramp, 0.0, DM::six, nullptr, nullptr},
+    {PK::cubic, "cubic", 6, WT::ramp, 0.0, DM::six, nullptr, nullptr},
 };
+static_assert(std::size(kPatternRows) == kPatternKindCount, "one row per PatternKind");
+constexpr bool rows_in_kind_order() {
+  for (size_t i = 0; i < std::size(kPatternRows); i++)
+    if (kPatternRows[i].kind != static_cast<PatternKind>(i)) return false;
+  return true;
+}
+static_assert(rows_in_kind_order(), "kPatternRows must follow PatternKind's order");
+
+const PatternRow& row_of(PatternKind kind) { return kPatternRows[static_cast<size_t>(kind)]; }
+
+// The pattern a keyword names (solid for none).
+PatternKind kind_named(std::string_view w) {
+  for (size_t i = 1; i < std::size(kPatternRows); i++)
+    if (kPatternRows[i].name == w) return kPatternRows[i].kind;
+  return PatternKind::solid;
+}
 
 // How many entries a colour (or pigment/normal) list after the pattern keyword may have; 0: none.
-int list_size(PatternKind kind) {
-  switch (kind) {
-    case PatternKind::checker:
-    case PatternKind::brick:
-      return 2;
-    case PatternKind::hexagon:
-      return 3;
-    case PatternKind::square:
-      return 4;
-    case PatternKind::triangular:
-    case PatternKind::cubic:
-      return 6;
-    default:
-      return 0;
-  }
-}
+int list_size(PatternKind kind) { return row_of(kind).list_size; }
+
+// Pattern keywords, maps and pattern items POV-Ray has that solidray recognises but does not
+// evaluate yet: a pigment or normal using one is unsupported.
+constexpr std::string_view kUnrenderedPatternItems[] = {
+    "aoi", "density_file", "function", "image_map", "image_pattern", "julia", "magnet", "mandel", "pavement",
+    "pigment_pattern", "slope", "tiling", "object", "color_map", "colour_map", "pigment_map", "normal_map",
+    "slope_map", "texture_map", "material_map", "tiles", "fractal", "bump_map", "uv_mapping"};
 
 Color colour_of(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }
 
@@ -161,8 +274,32 @@ bool starts_colour(const PToken& t) {
   return t.sym && (std::holds_alternative<VecValue>(t.sym->data) || std::holds_alternative<double>(t.sym->data));
 }
 
-bool is_supported_pattern(std::string_view w) {
-  return std::any_of(std::begin(kPatternNames), std::end(kPatternNames), [&](const auto& n) { return n.name == w; });
+bool is_supported_pattern(std::string_view w) { return kind_named(w) != PatternKind::solid; }
+
+bool is_unrendered_pattern_item(std::string_view w) {
+  return std::find(std::begin(kUnrenderedPatternItems), std::end(kUnrenderedPatternItems), w) !=
+         std::end(kUnrenderedPatternItems);
+}
+
+std::vector<ColorMapEntry> default_color_map(PatternKind kind) { return colour_map_of(row_of(kind).map); }
+
+std::vector<ColorMapEntry> color_list_map(PatternKind kind, const std::vector<Color>& colors) {
+  std::vector<ColorMapEntry> map = default_color_map(kind);
+  for (size_t i = 0; i < colors.size() && i < map.size(); i++) map[i].color = colors[i];
+  return map;
+}
+
+WaveType default_wave(PatternKind kind) { return row_of(kind).wave; }
+double default_frequency(PatternKind kind) { return row_of(kind).frequency; }
+
+PatternDesc make_pattern(PatternKind kind) {
+  PatternDesc p;
+  p.kind = kind;
+  p.wave = default_wave(kind);
+  p.frequency = default_frequency(kind);
+  // agate always carries a turbulence record (zero amount) for its octaves/omega/lambda.
+  p.has_turbulence = kind == PatternKind::agate;
+  return p;
 }
 
 bool is_pattern_keyword(const PToken& t) {
@@ -172,18 +309,8 @@ bool is_pattern_keyword(const PToken& t) {
 
 void parse_pattern_start(Parser& p, const PToken& keyword, PatternDesc& pat, std::vector<ColorMapEntry>* list) {
   const std::string_view w = keyword.tok.text;
-  PatternKind kind = PatternKind::solid;
-  for (const PatternName& n : kPatternNames)
-    if (n.name == w) kind = n.kind;
-  pat = make_pattern(kind);
-  if (pat.kind == PatternKind::gradient) {
-    const PToken at = p.peek();
-    const Vec3 v = p.parse_vector();
-    if (glm::dot(v, v) == 0.0) p.fail(at.tok, "the direction of 'gradient' is the zero vector");
-    pat.gradient = glm::normalize(v);
-  } else if (pat.kind == PatternKind::spiral1 || pat.kind == PatternKind::spiral2) {
-    pat.arms = int(p.parse_float());
-  }
+  pat = make_pattern(kind_named(w));
+  if (const auto start = row_of(pat.kind).start) start(p, pat);
   // checker / hexagon / brick / square / triangular / cubic take an optional list of colours.
   const int count = list_size(pat.kind);
   if (!list || count == 0) return;
@@ -245,15 +372,7 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pat, std::v
   if (w == "agate_turb") { pat.agate_turb = p.parse_float(); return true; }
   if (w == "brick_size") { pat.brick_size = p.parse_vector(); return true; }
   if (w == "mortar") { pat.mortar = p.parse_float(); return true; }
-  if (w == "form" && pat.kind == PatternKind::crackle) { pat.crackle_form = p.parse_vector(); return true; }
-  if (w == "metric" && pat.kind == PatternKind::crackle) { pat.crackle_metric = p.parse_float(); return true; }
-  if (w == "offset" && pat.kind == PatternKind::crackle) { pat.crackle_offset = p.parse_float(); return true; }
-  if (w == "solid" && pat.kind == PatternKind::crackle) { pat.crackle_solid = true; return true; }
-  if (w == "control0" && pat.kind == PatternKind::quilted) { pat.quilt_control0 = p.parse_float(); return true; }
-  if (w == "control1" && pat.kind == PatternKind::quilted) { pat.quilt_control1 = p.parse_float(); return true; }
-  if (w == "size" && pat.kind == PatternKind::facets) { pat.facets_size = p.parse_float(); return true; }
-  if (w == "coords" && pat.kind == PatternKind::facets) { pat.facets_coords = p.parse_float(); return true; }
-  if (w == "metric" && pat.kind == PatternKind::facets) { pat.facets_metric = p.parse_float(); return true; }
+  if (const auto item = row_of(pat.kind).item; item && item(p, w, pat)) return true;
   if (w == "warp") {
     parse_warp(p, k, pat);
     return true;
@@ -471,11 +590,7 @@ void parse_tiles(Parser& p, const PToken& keyword, TextureValue& tex) {
     tex.texture_map.push_back({double(i), pool_texture(p, tiles[i] ? tiles[i] : p.default_texture(), keyword)});
 }
 
-std::string_view pattern_name(PatternKind kind) {
-  for (const PatternName& n : kPatternNames)
-    if (n.kind == kind) return n.name;
-  return "solid";
-}
+std::string_view pattern_name(PatternKind kind) { return row_of(kind).name; }
 
 std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword, PatternKind kind) {
   return parse_blend_map<PigmentMapEntry>(p, keyword, "pigment map", [&](const PToken& bracket, PigmentMapEntry& e) {

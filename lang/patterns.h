@@ -13,6 +13,9 @@ namespace solidray {
 bool starts_colour(const PToken& t);
 // True for the pattern keywords solidray evaluates.
 bool is_supported_pattern(std::string_view keyword);
+// True for the pattern keywords, maps and pattern items POV-Ray has that solidray does not
+// evaluate yet (image_map, function, material_map, ...).
+bool is_unrendered_pattern_item(std::string_view keyword);
 // True when the token is a pattern keyword solidray evaluates (`square` is not a lexer keyword, so an
 // undeclared identifier of that name counts too).
 bool is_pattern_keyword(const PToken& t);

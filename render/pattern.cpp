@@ -383,6 +383,8 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       if (p.y < 0 && p.y <= -a.x && p.y <= -a.z) return 4.0;
       return 5.0;
     }
+    case PatternKind::count:
+      return 0.0;  // not a pattern
   }
   return 0.0;
 }
@@ -515,9 +517,36 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::facets:
       n = facets(p, n, d);
       return true;
-    default:
-      return false;
+    case PatternKind::solid:
+    case PatternKind::agate:
+    case PatternKind::bozo:
+    case PatternKind::brick:
+    case PatternKind::cells:
+    case PatternKind::checker:
+    case PatternKind::crackle:
+    case PatternKind::gradient:
+    case PatternKind::granite:
+    case PatternKind::hexagon:
+    case PatternKind::leopard:
+    case PatternKind::marble:
+    case PatternKind::onion:
+    case PatternKind::radial:
+    case PatternKind::spiral1:
+    case PatternKind::spiral2:
+    case PatternKind::spotted:
+    case PatternKind::wood:
+    case PatternKind::planar:
+    case PatternKind::spherical:
+    case PatternKind::cylindrical:
+    case PatternKind::boxed:
+    case PatternKind::average:
+    case PatternKind::square:
+    case PatternKind::triangular:
+    case PatternKind::cubic:
+    case PatternKind::count:
+      return false;  // differentiated numerically
   }
+  return false;
 }
 
 // POV's black hole warp: points within the radius are pulled towards (inverse: pushed from) the
@@ -610,9 +639,13 @@ Vec3 mapping_warp(const WarpDesc& w, const Vec3& p) {
         return {0.25 + 0.25 * (p.x / a.y + 1.0) / 2.0, (1.0 / 3.0) * (p.z / a.y + 1.0) / 2.0, a.y};
       return {1.0 - 0.25 * (p.x / a.z + 1.0) / 2.0, 1.0 / 3.0 + (1.0 / 3.0) * (p.y / a.z + 1.0) / 2.0, a.z};
     }
-    default:
-      return p;
+    case WarpKind::transform:
+    case WarpKind::turbulence:
+    case WarpKind::repeat:
+    case WarpKind::black_hole:
+      return p;  // not mapping warps (apply_warp handles them)
   }
+  return p;
 }
 
 // One warp stage applied to a point on its way into pattern space.
