@@ -78,14 +78,6 @@ std::vector<int> compile_list(const ShapeSet& set, const std::vector<int>& shape
 // ---------------------------------------------------------------------------------------------
 // Evaluation
 
-// The coincidence tolerance at t is kCoincidentRel * (scale + |t|): relative to the size of the
-// numbers involved (the origin's coordinates, t·|dir|), in units of t.
-double ray_eps_scale(const Ray& ray) {
-  const double speed = glm::length(ray.dir);
-  const Vec3 o = glm::abs(ray.origin);
-  return (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
-}
-
 // Leaf spans: the primitive's line crossings clipped to the window.
 CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
                    uint32_t skip, CsgScratch& sc) {
@@ -160,7 +152,7 @@ bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int
   } else {
     std::sort(sc.order.begin() + ob, sc.order.end(), before);
   }
-  const double eps_scale = ray_eps_scale(cr.ray);
+  const double eps_scale = ray_length_scale(cr.ray);
   int cnt = count_in;
   const bool start = result(cnt) != complement;
   for (int i = ob; i < m;) {
@@ -483,6 +475,12 @@ int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, b
   node.unbounded = is_unbounded(node.box) && glm::all(glm::isinf(node.box.lo)) && glm::all(glm::isinf(node.box.hi));
   prog.nodes[id] = node;
   return id;
+}
+
+double ray_length_scale(const Ray& ray) {
+  const double speed = glm::length(ray.dir);
+  const Vec3 o = glm::abs(ray.origin);
+  return (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
 }
 
 CsgRay make_csg_ray(const Ray& ray) {

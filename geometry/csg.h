@@ -24,7 +24,7 @@ namespace solidray {
 
 constexpr int kNoNode = -1;
 
-// Crossings closer than this (relative to the ray's scale, see ray_eps_scale) are one event: it decides
+// Crossings closer than this (relative to the ray's scale, see ray_length_scale) are one event: it decides
 // coincident surfaces deterministically, far above rounding noise and far below any real feature.
 constexpr double kCoincidentRel = 1e-9;
 // An operation with at least this many operands gets a hierarchy over their boxes.
@@ -143,6 +143,10 @@ struct CompileParent {
 int compile_shape(const ShapeSet& set, int index, const CompileParent& parent, bool complement, CsgProgram& program);
 // Prepares a ray for evaluation.
 CsgRay make_csg_ray(const Ray& ray);
+// The ray's length scale in parameter units: the coincidence tolerance at t is
+// kCoincidentRel * (scale + |t|), relative to the size of the numbers involved (the origin's
+// coordinates, t·|dir|).
+double ray_length_scale(const Ray& ray);
 // Evaluates a node's spans; surfaces of leaves with flags in skip_flags are invisible (their
 // inside still counts). The result stays in scratch until the caller truncates it.
 CsgSpans evaluate(const CsgProgram& program, int node, const CsgRay& ray, double t_lo, double t_hi,

@@ -154,13 +154,6 @@ Hit make_hit(const SceneGeometry& geo, const Ray& ray, int item, const CsgEvent&
 // coincidence tolerance of csg.cpp and far below any feature of a scene.
 constexpr double kWindowSlack = 1e-6;
 
-// The ray's length scale in parameter units, as csg.cpp's coincidence tolerance measures it.
-double ray_scale(const Ray& ray) {
-  const double speed = glm::length(ray.dir);
-  const Vec3 o = glm::abs(ray.origin);
-  return (1.0 + std::max({o.x, o.y, o.z})) / (speed > 0.0 ? speed : 1.0);
-}
-
 // Visits the finite items the ray may meet, through whichever accelerator was built.
 template <class Visit>
 bool visit_finite(const SceneGeometry& geo, const CsgRay& cr, double t_min, double& t_max, QueryScratch& scratch,
@@ -290,7 +283,7 @@ std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_
   //   Early hits are kept aside and count when their box entry lies before the nearest ordinary
   //   hit, which every visiting order finds the same (POV-Ray's rule, made order-free).
   const CsgRay cr = make_csg_ray(ray);
-  const double scale = ray_scale(ray);
+  const double scale = ray_length_scale(ray);
   const int regular = int(geo.items.size());
   std::optional<CsgEvent> best;
   int best_item = 0;
