@@ -9,7 +9,6 @@ namespace solidray {
 
 namespace {
 
-
 Color to_color(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }
 
 // Skips the rest of a block whose '{' was already read (patterns, maps, warps ...).
