@@ -11,13 +11,13 @@ namespace {
 
 // POV-Ray's lattice noise (generators 1 and 2) sums, over the 8 corners of the unit cell, a
 // smoothstep weight times a linear function c + g.(p - corner). The coefficients come from a
-// table of 267 random numbers indexed by a hashed corner. POV's own table is not reproduced:
-// ours holds values drawn uniformly from [-1,1] by a fixed generator, and the seed was chosen
-// so that the output statistics (mean, spread, clipped share) match POV-Ray's; see
-// tests/render/pattern_test.cpp. The hash is POV's documented 4096-entry permutation built with
-// its LCG, so the lattice structure (cell, period 4096, offsets) is the same.
+// table of 267 numbers indexed by a hashed corner. The table was measured from the installed
+// povray by tools/noise/derive.py (probe scenes, least squares, see tools/noise/README.md); the
+// hash is the 4096-entry permutation POV builds with its LCG, confirmed by the same fit.
 constexpr int kValueCount = 267;
-constexpr std::uint64_t kValueSeed = 0x5EED000000000676ull;
+constexpr double kLatticeValues[kValueCount] = {
+#include "render/noise_table.inc"
+};
 
 // The LCG POV-Ray uses to build its tables (state kept as 32-bit two's complement).
 struct Lcg {
@@ -29,17 +29,9 @@ struct Lcg {
   }
 };
 
-std::uint64_t splitmix64(std::uint64_t& s) {
-  std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 struct Tables {
-  std::array<int, 8192> hash{};             // permutation of 0..4095, stored twice
-  std::array<double, kValueCount> value{};  // corner coefficients in [-1,1]
-  std::vector<double> pattern_random;       // 32768 uniform [0,1) values
+  std::array<int, 8192> hash{};        // permutation of 0..4095, stored twice
+  std::vector<double> pattern_random;  // 32768 uniform [0,1) values
   // Perlin noise (generator 3): permutation and unit gradients, both fully LCG-generated.
   std::array<int, 2 * 2049> perm{};
   std::array<Vec3, 2 * 2049> grad{};
@@ -52,10 +44,8 @@ Tables build_tables() {
   for (int i = 4095; i >= 0; i--) std::swap(t.hash[i], t.hash[lcg.next() % 4096]);
   for (int i = 0; i < 4096; i++) t.hash[4096 + i] = t.hash[i];
 
-  std::uint64_t s = kValueSeed;
-  for (double& v : t.value) v = static_cast<double>(splitmix64(s) >> 11) * 0x1.0p-53 * 2.0 - 1.0;
-
-  // boost's uniform_real over mt19937 (default seed) maps each 32-bit output u to u / 2^32.
+  // boost's uniform_real over mt19937 (default seed) maps each 32-bit output u to u / 2^32
+  // (checked against povray's cells pattern by tools/noise/derive.py).
   std::mt19937 mt;
   t.pattern_random.resize(32768);
   for (double& v : t.pattern_random) v = static_cast<double>(mt()) / 4294967296.0;
@@ -69,7 +59,7 @@ Tables build_tables() {
       for (int j = 0; j < 3; j++) v[j] = static_cast<double>((g.next() % (n << 1)) - n) / n;
       len2 = glm::dot(v, v);
     } while (len2 > 1.0 || len2 < 1.0e-5);
-    t.grad[i] = v / std::sqrt(len2);
+    t.grad[i] = v * (1.0 / std::sqrt(len2));  // POV scales by the reciprocal
   }
   for (int i = 0; i < n; i++) t.perm[i] = i;
   for (int i = n; i > 0; i -= 2) {
@@ -108,6 +98,9 @@ Axis lattice_axis(double x) {
 
 double scurve(double a) { return a * a * (3.0 - 2.0 * a); }
 
+// POV keeps turbulence's lambda and omega in single precision; the octaves multiply those.
+double single(double v) { return static_cast<double>(static_cast<float>(v)); }
+
 // Everything the 8 corners of a cell share: hashes of the four (x,y) columns and the weights.
 struct Cell {
   Axis ax, ay, az;
@@ -136,8 +129,9 @@ int corner_index(const Tables& t, const Cell& c, int k, int dz) {
 }
 
 // The linear corner term c + g.d with coefficients starting at value[m].
-double corner_term(const Tables& t, int m, const Vec3& d) {
-  return 0.5 * t.value[m] + t.value[m + 1] * d.x + t.value[m + 2] * d.y + t.value[m + 3] * d.z;
+double corner_term(int m, const Vec3& d) {
+  const double* v = kLatticeValues + m;
+  return 0.5 * v[0] + v[1] * d.x + v[2] * d.y + v[3] * d.z;
 }
 
 // Raw lattice sum, roughly in [-1.05, 1].
@@ -150,7 +144,7 @@ double lattice_noise(const Vec3& p) {
       const int dx = k & 1, dy = k >> 1;
       const double w = (dx ? c.sx : 1 - c.sx) * (dy ? c.sy : 1 - c.sy) * (dz ? c.sz : 1 - c.sz);
       const Vec3 d{c.ax.frac - dx, c.ay.frac - dy, c.az.frac - dz};
-      sum += w * corner_term(t, corner_index(t, c, k, dz), d);
+      sum += w * corner_term(corner_index(t, c, k, dz), d);
     }
   }
   return sum;
@@ -202,16 +196,19 @@ double noise(const Vec3& p, int generator) {
 
 Vec3 dnoise(const Vec3& p) {
   // Same cell and weights as the scalar noise; component a uses the table 4a entries further on.
+  // POV visits the corners in a loop around the cell (columns 0,1,3,2 at z, then back 2,3,1,0 at
+  // z+1); summing in its order keeps the result equal to the last bit.
+  constexpr int kColumnOrder[2][4] = {{0, 1, 3, 2}, {2, 3, 1, 0}};
   const Tables& t = tables();
   const Cell c = make_cell(t, p);
   Vec3 result(0.0);
   for (int dz = 0; dz < 2; dz++) {
-    for (int k = 0; k < 4; k++) {
+    for (const int k : kColumnOrder[dz]) {
       const int dx = k & 1, dy = k >> 1;
       const double w = (dx ? c.sx : 1 - c.sx) * (dy ? c.sy : 1 - c.sy) * (dz ? c.sz : 1 - c.sz);
       const Vec3 d{c.ax.frac - dx, c.ay.frac - dy, c.az.frac - dz};
       const int m = corner_index(t, c, k, dz);
-      for (int a = 0; a < 3; a++) result[a] += w * corner_term(t, m + 4 * a, d);
+      for (int a = 0; a < 3; a++) result[a] += w * corner_term(m + 4 * a, d);
     }
   }
   return result;
@@ -221,13 +218,14 @@ double turbulence(const Vec3& p, const Turbulence& t, int generator) {
   // Generators 2 and 3 stretch each octave to 2n-0.5 (only the first is clipped), as POV does.
   const bool stretch = generator > 1;
   double value = stretch ? std::clamp(2.0 * noise(p, generator) - 0.5, 0.0, 1.0) : noise(p, generator);
-  double l = t.lambda, o = t.omega;
+  const double lambda = single(t.lambda), omega = single(t.omega);
+  double l = lambda, o = omega;
   for (int i = 2; i <= t.octaves; i++) {
     const double n = noise(p * l, generator);
     value += o * (stretch ? 2.0 * n - 0.5 : n);
     if (i < t.octaves) {
-      l *= t.lambda;
-      o *= t.omega;
+      l *= lambda;
+      o *= omega;
     }
   }
   return value;
@@ -235,12 +233,13 @@ double turbulence(const Vec3& p, const Turbulence& t, int generator) {
 
 Vec3 dturbulence(const Vec3& p, const Turbulence& t) {
   Vec3 result = dnoise(p);
-  double l = t.lambda, o = t.omega;
+  const double lambda = single(t.lambda), omega = single(t.omega);
+  double l = lambda, o = omega;
   for (int i = 2; i <= t.octaves; i++) {
     result += o * dnoise(p * l);
     if (i < t.octaves) {
-      l *= t.lambda;
-      o *= t.omega;
+      l *= lambda;
+      o *= omega;
     }
   }
   return result;
@@ -266,21 +265,9 @@ double pattern_random(std::uint32_t i) { return tables().pattern_random[i % 3276
 
 namespace {
 
-// Directions of POV-Ray's first 10 wave sources (its default number_of_waves). POV derives them
-// from its own random table, which we do not have; these were measured from povray 3.7.0.10
-// renders (one source added per render, each fitted to 16-bit output; every fit came out unit
-// length within 5e-7). Later sources come from our own vector noise, the way POV derives them.
-constexpr Vec3 kMeasuredWaveSources[10] = {
-    {-0.6043782, 0.4920484, -0.6265903},  {-0.5525732, -0.2460754, -0.7963103},
-    {-0.4445511, 0.6233289, 0.6433007},   {0.4965862, 0.6689482, 0.5530915},
-    {-0.0643719, -0.8059517, -0.5884710}, {0.2461901, -0.9145568, -0.3208992},
-    {-0.6660894, -0.5918783, -0.4538777}, {-0.5204887, -0.3860277, -0.7616258},
-    {0.1379495, -0.7046420, -0.6960240},  {0.5648972, 0.7220406, -0.3994364}};
-
 constexpr int kWaveTableSize = 64;
 
 Vec3 compute_wave_source(int i) {
-  if (i < 10) return glm::normalize(kMeasuredWaveSources[i]);
   // POV places source i at the direction of the vector noise at <i,0,0>.
   const Vec3 d = dnoise(Vec3(static_cast<double>(i), 0.0, 0.0));
   const double len = glm::length(d);

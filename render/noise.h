@@ -1,7 +1,8 @@
-// POV-Ray 3.7's noise design: lattice noise with smoothstep-weighted linear corner terms
-// (noise_generator 1 and 2), Perlin's gradient noise (noise_generator 3), their vector
-// derivatives for normals, fractal turbulence, and the hashed random numbers that cells and
-// crackle use. All tables are constants built deterministically on first use.
+// POV-Ray 3.7's noise, equal to povray's to the last bits: lattice noise with smoothstep-weighted
+// linear corner terms (noise_generator 1 and 2), Perlin's gradient noise (noise_generator 3), the
+// vector noise for normals and warps, fractal turbulence, and the hashed random numbers that
+// cells and crackle use. The one measured table (render/noise_table.inc) comes from povray by
+// tools/noise/derive.py; the rest is built from POV's generators on first use.
 #pragma once
 
 #include <cstdint>
