@@ -336,7 +336,8 @@ std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {
     p.expect_symbol("]", "to close the colour map entry");
   }
   if (map.size() > 256) p.fail(keyword.tok, "a colour map has at most 256 entries");
-  std::stable_sort(map.begin(), map.end(), [](const auto& a, const auto& b) { return a.value < b.value; });
+  // Kept in the written order, unsorted, as POV-Ray keeps it (woods.inc's T_Wood32 has an entry
+  // out of order, and POV's search takes the first entry above the value).
   return map;
 }
 
@@ -378,7 +379,6 @@ std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char*
     map.push_back(e);
   }
   if (map.size() > 256) p.fail(keyword.tok, std::string("a ") + what + " has at most 256 entries");
-  std::stable_sort(map.begin(), map.end(), [](const auto& a, const auto& b) { return a.value < b.value; });
   return map;
 }
 

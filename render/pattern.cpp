@@ -12,6 +12,9 @@ namespace {
 // POV-Ray's EPSILON, used by several patterns to nudge lattice boundaries.
 constexpr double kEpsilon = 1e-10;
 
+// v rounded to single precision, as POV stores frequency, phase, exponent and agate_turb.
+double single(double v) { return static_cast<double>(static_cast<float>(v)); }
+
 // An integer-valued double as an int with the same low bits (exact below 2^31, where POV's own
 // int casts are defined), so parity and the 12-bit hashes stay right for far-away points.
 int low_bits(double v) {
@@ -215,7 +218,7 @@ double ripples(const Vec3& p, const PatternDesc& d) {
   for (int i = 0; i < n; i++) {
     double len = glm::length(p - wave_source(i));
     if (len == 0.0) len = 1.0;
-    sum += cycloidal(len * d.frequency + d.phase);
+    sum += cycloidal(len * single(d.frequency) + single(d.phase));
   }
   return 0.5 * (1.0 + sum / n);
 }
@@ -227,7 +230,7 @@ double waves(const Vec3& p, const PatternDesc& d) {
     double len = glm::length(p - wave_source(i));
     if (len == 0.0) len = 1.0;
     const double f = wave_frequency(i);
-    sum += cycloidal(len * d.frequency * f + d.phase) / f;
+    sum += cycloidal(len * single(d.frequency) * f + single(d.phase)) / f;
   }
   return 0.2 * (2.5 + sum / n);
 }
@@ -254,7 +257,7 @@ double wrinkles(const Vec3& p, int gen) {
 }
 
 double agate(const Vec3& p, const PatternDesc& d) {
-  const double turb = d.agate_turb * turbulence(p, d.turbulence, d.noise_generator);
+  const double turb = single(d.agate_turb) * turbulence(p, d.turbulence, d.noise_generator);
   double v = 0.5 * (cycloidal(1.3 * turb + 1.1 * p.z) + 1.0);
   if (v < 0.0) return 0.0;
   return std::pow(std::min(1.0, v), 0.77);
@@ -479,13 +482,14 @@ Vec3 facets(const Vec3& p, const Vec3& normal, const PatternDesc& d) {
 // Displacement of the pattern-space normal by the special normal forms; false for other kinds.
 bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
   const PatternDesc& d = nd.pattern;
+  const double amount = single(nd.amount);  // POV keeps bump_size in single precision
   switch (d.kind) {
     case PatternKind::bumps:
-      n += nd.amount * dnoise(p);
+      n += amount * dnoise(p);
       return true;
     case PatternKind::dents: {
       const double v = noise(p, d.noise_generator);
-      n += (v * v * v * nd.amount) * dnoise(p);
+      n += (v * v * v * amount) * dnoise(p);
       return true;
     }
     case PatternKind::ripples:
@@ -497,7 +501,7 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
         double len = glm::length(v);
         if (len == 0.0) len = 1.0;
         const double f = is_waves ? wave_frequency(i) : 1.0;
-        const double s = cycloidal(len * d.frequency * f + d.phase) * nd.amount / f;
+        const double s = cycloidal(len * single(d.frequency) * f + single(d.phase)) * amount / f;
         n += (s / (len * count)) * v;
       }
       return true;
@@ -506,11 +510,11 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
       Vec3 sum(0.0);
       double scale = 1.0;
       for (int i = 0; i < 10; i++, scale *= 2.0) sum += glm::abs(dnoise(p * scale) / scale);
-      n += nd.amount * sum;
+      n += amount * sum;
       return true;
     }
     case PatternKind::quilted:
-      n += nd.amount * quilt_offset(p, d);
+      n += amount * quilt_offset(p, d);
       return true;
     case PatternKind::facets:
       n = facets(p, n, d);
@@ -711,9 +715,10 @@ Vec3 perturb_at(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const
              : (1.0 - span.weight) * sub(nd.normal_map[span.prev].normal) + span.weight * cur;
   } else if (!special_normal(nd, tp, pn)) {
     // Numeric form: sample the pattern at four tetrahedral offsets around the warped point.
-    const double amount = nd.amount * -5.0 * (0.02 / nd.delta);
+    const double delta = single(nd.delta);
+    const double amount = single(nd.amount) * -5.0 * (0.02 / delta);
     for (const Vec3& v : kPyramid) {
-      pn += (slope_map_value(nd.slope_map, pattern_value_local(d, tp + nd.delta * v)) * amount) * v;
+      pn += (slope_map_value(nd.slope_map, pattern_value_local(d, tp + delta * v)) * amount) * v;
     }
   }
   return unit_or(unwarp_normal(d, unit_or(pn, pn)), n);
@@ -737,7 +742,7 @@ Vec3 pattern_point(const PatternDesc& d, const Vec3& world_point) {
 double pattern_value_local(const PatternDesc& d, const Vec3& p) {
   double v = raw_value(d, p);
   // POV wraps with 1.00001 rather than 1, so a ramp reaches its last colour before repeating.
-  if (d.frequency != 0.0) v = std::fmod(v * d.frequency + d.phase, 1.00001);
+  if (d.frequency != 0.0) v = std::fmod(v * single(d.frequency) + single(d.phase), 1.00001);
   if (v < 0.0) v -= std::floor(v);
   switch (d.wave) {
     case WaveType::ramp:
@@ -755,7 +760,7 @@ double pattern_value_local(const PatternDesc& d, const Vec3& p) {
       v = v * v * (3.0 - 2.0 * v);
       break;
     case WaveType::poly:
-      v = std::pow(v, d.exponent);
+      v = std::pow(v, single(d.exponent));
       break;
   }
   return v;

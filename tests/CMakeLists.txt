@@ -13,14 +13,12 @@ catch_discover_tests(solidray_tests PROPERTIES LABELS unit)
 # One comparison test per scene: solidray against a live POV-Ray render of the same file.
 # The examples are compared too.
 file(GLOB SCENE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/scenes/*.scene ${CMAKE_SOURCE_DIR}/examples/*.scene)
-# Scenes named noise_* use noise patterns, which cannot match POV-Ray pixel for pixel without
-# its own random tables: they pass on block SSIM and mean colour (README, "Tests").
+# Scenes named noise_* use noise patterns; solidray's noise is POV-Ray's (measured from povray,
+# tools/noise/), so they pass on the default strict bar like every other scene.
 foreach(scene ${SCENE_FILES})
   get_filename_component(name ${scene} NAME_WE)
   set(bar "")
-  if(name MATCHES "^noise_")
-    set(bar --min-ssim 0.75 --max-mean-shift 4)
-  elseif(name MATCHES "^jitter_")
+  if(name MATCHES "^jitter_")
     # Jittered area lights: POV-Ray's random jitter against our hashed one (README, "Tests").
     set(bar --min-ssim 0.95 --max-mean-shift 1)
   endif()

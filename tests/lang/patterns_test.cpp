@@ -99,9 +99,9 @@ TEST_CASE("patterns: pigment_map and pigment lists index the scene's pigment poo
       "pigment { gradient y pigment_map { [1 checker rgb 1, rgb 0] [0 rgb <1, 0, 0>] } }");
   const PigmentDesc& pig = layer(s).pigment;
   REQUIRE(pig.pigment_map.size() == 2);
-  CHECK(pig.pigment_map[0].value == 0.0);  // sorted
-  CHECK(s.pigment_pool.at(pig.pigment_map[0].pigment).color.rgb == Vec3(1, 0, 0));
-  CHECK(s.pigment_pool.at(pig.pigment_map[1].pigment).pattern.kind == PatternKind::checker);
+  CHECK(pig.pigment_map[0].value == 1.0);  // in the written order: POV-Ray does not sort maps
+  CHECK(s.pigment_pool.at(pig.pigment_map[1].pigment).color.rgb == Vec3(1, 0, 0));
+  CHECK(s.pigment_pool.at(pig.pigment_map[0].pigment).pattern.kind == PatternKind::checker);
   const SceneDesc l = parse_sphere("pigment { brick pigment { rgb 1 }, pigment { bozo } }");
   const PigmentDesc& b = layer(l).pigment;
   REQUIRE(b.pigment_map.size() == 2);
@@ -135,8 +135,8 @@ TEST_CASE("patterns: texture_map and texture lists index the scene's texture poo
   const Material& m = s.materials[s.shapes.spheres.at(0).material];
   REQUIRE(m.texture_map.size() == 2);
   CHECK(m.pattern->kind == PatternKind::gradient);
-  CHECK(m.texture_map[0].value == 0.0);  // sorted by value
-  const Material& entry = s.texture_pool[m.texture_map[0].texture];
+  CHECK(m.texture_map[0].value == 1.0);  // in the written order: POV-Ray does not sort maps
+  const Material& entry = s.texture_pool[m.texture_map[1].texture];
   CHECK(entry.layers[0].pigment.color.rgb == Vec3(1, 0, 0));
   CHECK(entry.layers[0].finish.phong == 1.0);
   // The object's translate moves the texture's own pattern only.

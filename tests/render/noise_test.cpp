@@ -9,6 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "lang/parser.h"
+#include "render/pattern.h"
+
 using namespace solidray;
 
 namespace {
@@ -99,4 +102,64 @@ TEST_CASE("noise: the fixture reaches negative cells and both ends of the range"
   CHECK(negative > 1000);
   CHECK(low == 0.0);
   CHECK(high == 1.0);
+}
+
+namespace {
+
+// tests/data/noise/povray_patterns.txt: each pattern's text, then its value at each point.
+struct PatternFixture {
+  std::vector<std::string> bodies;
+  std::vector<Vec3> points;
+  std::vector<std::vector<double>> values;  // values[point][pattern]
+};
+
+PatternFixture load_pattern_fixture() {
+  std::ifstream f(std::string(SOLIDRAY_SOURCE_DIR) + "/tests/data/noise/povray_patterns.txt");
+  PatternFixture out;
+  std::string line;
+  const std::string tag = "# pattern ";
+  while (std::getline(f, line)) {
+    if (line.rfind(tag, 0) == 0) {
+      out.bodies.push_back(line.substr(line.find(": ") + 2));
+      continue;
+    }
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream in(line);
+    Vec3 p;
+    in >> p.x >> p.y >> p.z;
+    std::vector<double> v(out.bodies.size());
+    for (double& x : v) in >> x;
+    if (!in) continue;
+    out.points.push_back(p);
+    out.values.push_back(std::move(v));
+  }
+  return out;
+}
+
+// The pigment pattern solidray's parser makes of `pigment { body }`.
+PatternDesc parse_pattern(const std::string& body) {
+  ParseResult r = parse_scene_text("sphere { 0, 1 pigment { " + body + " } }", "p.scene", ParseOptions{});
+  INFO(body << "\n" << r.diagnostics);
+  REQUIRE(r.error_count == 0);
+  REQUIRE(r.scene);
+  const SceneDesc& s = *r.scene;
+  return s.materials[s.shapes.spheres.at(0).material].layers[0].pigment.pattern;
+}
+
+}  // namespace
+
+TEST_CASE("noise: patterns built on noise equal povray's function { pattern { ... } }", "[render]") {
+  // Bozo, granite, wrinkles, dents, agate, marble, wood, spiral, crackle, cells, turbulence warps
+  // and the wave sources: 24 patterns at 1,000 points, written with 10 decimals by povray.
+  const PatternFixture fx = load_pattern_fixture();
+  REQUIRE(fx.bodies.size() == 24);
+  REQUIRE(fx.points.size() == 1000);
+  for (size_t k = 0; k < fx.bodies.size(); k++) {
+    const PatternDesc d = parse_pattern(fx.bodies[k]);
+    double worst = 0.0;
+    for (size_t i = 0; i < fx.points.size(); i++)
+      worst = std::max(worst, std::fabs(pattern_value(d, fx.points[i]) - fx.values[i][k]));
+    INFO("pattern { " << fx.bodies[k] << " }: max |diff| " << worst);
+    CHECK(worst <= kTolerance);
+  }
 }

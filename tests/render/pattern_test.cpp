@@ -141,52 +141,6 @@ double agreement(const Image& a, const Image& b) {
   return double(ok) / a.pixels.size();
 }
 
-// Mean and standard deviation of the luminance-like channel average over the image.
-std::pair<double, double> mean_sd(const Image& a) {
-  double s = 0, s2 = 0;
-  for (const auto& p : a.pixels) {
-    const double v = 0.2126 * p.r + 0.7152 * p.g + 0.0722 * p.b;
-    s += v;
-    s2 += v * v;
-  }
-  const double n = a.pixels.size();
-  return {s / n, std::sqrt(std::max(0.0, s2 / n - (s / n) * (s / n)))};
-}
-
-// SSIM of 10x10-pixel block means (grey), a coarse "do they look alike" score.
-double block_ssim(const Image& a, const Image& b) {
-  constexpr int kBlock = 10;
-  std::vector<double> ma, mb;
-  for (int by = 0; by + kBlock <= kHeight; by += kBlock)
-    for (int bx = 0; bx + kBlock <= kWidth; bx += kBlock) {
-      double sa = 0, sb = 0;
-      for (int y = by; y < by + kBlock; y++)
-        for (int x = bx; x < bx + kBlock; x++) {
-          const auto& pa = pixel(a, x, y);
-          const auto& pb = pixel(b, x, y);
-          sa += (pa.r + pa.g + pa.b) / 3.0;
-          sb += (pb.r + pb.g + pb.b) / 3.0;
-        }
-      ma.push_back(sa / (kBlock * kBlock));
-      mb.push_back(sb / (kBlock * kBlock));
-    }
-  double xa = 0, xb = 0;
-  for (size_t i = 0; i < ma.size(); i++) xa += ma[i], xb += mb[i];
-  xa /= ma.size();
-  xb /= mb.size();
-  double va = 0, vb = 0, cov = 0;
-  for (size_t i = 0; i < ma.size(); i++) {
-    va += (ma[i] - xa) * (ma[i] - xa);
-    vb += (mb[i] - xb) * (mb[i] - xb);
-    cov += (ma[i] - xa) * (mb[i] - xb);
-  }
-  va /= ma.size();
-  vb /= ma.size();
-  cov /= ma.size();
-  const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
-  return ((2 * xa * xb + c1) * (2 * cov + c2)) / ((xa * xa + xb * xb + c1) * (va + vb + c2));
-}
-
 struct PovCase {
   std::string pov;  // the pigment body as POV-Ray reads it
   PigmentDesc ours;
@@ -344,7 +298,7 @@ TEST_CASE("noise: range and statistics match POV-Ray's generator 2", "[pattern]"
 
 TEST_CASE("noise patterns: value statistics match POV-Ray's", "[pattern]") {
   // mean and sd of each pattern over 4000 random points in [-50,50]^3, printed by povray 3.7.0.10
-  // (#debug of function { pattern { ... } }); ours use other points and our own random table.
+  // (#debug of function { pattern { ... } }); ours use other points, hence the margins.
   struct Reference {
     const char* name;
     PatternDesc pattern;
@@ -792,11 +746,12 @@ TEST_CASE("povray: deterministic patterns agree pixel for pixel", "[pattern][pov
   }
 }
 
-TEST_CASE("povray: noise patterns look alike (own random table, same statistics)", "[pattern][povray]") {
+TEST_CASE("povray: noise patterns agree pixel for pixel", "[pattern][povray]") {
   if (!have_povray()) {
     WARN("povray not found on PATH; skipping the comparison with POV-Ray");
     return;
   }
+  // Our noise is POV-Ray's (tools/noise/), so noise patterns meet the deterministic patterns' bar.
   const std::vector<PovCase> cases = noise_cases();
   std::vector<std::string> bodies;
   for (const PovCase& c : cases) bodies.push_back(flat(c.pov));
@@ -804,15 +759,9 @@ TEST_CASE("povray: noise patterns look alike (own random table, same statistics)
   REQUIRE(images.has_value());
   for (size_t i = 0; i < cases.size(); i++) {
     const PovCase& c = cases[i];
-    const Image* pov = &(*images)[i];
-    const Image ours = render_ours(c.ours, c.pool);
-    const auto [pm, ps] = mean_sd(*pov);
-    const auto [om, os] = mean_sd(ours);
-    const double ssim = block_ssim(*pov, ours);
-    WARN("pigment { " << c.pov << " }: mean " << pm << " vs " << om << ", sd " << ps << " vs " << os
-                      << ", block SSIM " << ssim << ", exact " << agreement(*pov, ours) * 100 << "%");
-    // Different random tables give different pictures; only the overall tone must agree.
-    CHECK(std::fabs(pm - om) < 0.12);
+    const double share = agreement((*images)[i], render_ours(c.ours, c.pool));
+    INFO("pigment { " << c.pov << " }: " << share * 100 << "% of pixels within 1/255");
+    CHECK(share >= 0.99);
   }
 }
 
@@ -957,7 +906,7 @@ TEST_CASE("povray: deterministic normals agree pixel for pixel", "[pattern][povr
   }
 }
 
-TEST_CASE("povray: noise normals look alike (own random table, same statistics)", "[pattern][povray]") {
+TEST_CASE("povray: noise normals agree pixel for pixel", "[pattern][povray]") {
   if (!have_povray()) {
     WARN("povray not found on PATH; skipping the comparison with POV-Ray");
     return;
@@ -968,13 +917,8 @@ TEST_CASE("povray: noise normals look alike (own random table, same statistics)"
   const auto images = render_pov(bodies);
   REQUIRE(images.has_value());
   for (size_t i = 0; i < cases.size(); i++) {
-    const Image ours = render_ours_normal(cases[i].ours);
-    const auto [pm, ps] = mean_sd((*images)[i]);
-    const auto [om, os] = mean_sd(ours);
-    WARN("normal { " << cases[i].pov << " }: mean " << pm << " vs " << om << ", sd " << ps << " vs " << os
-                     << ", block SSIM " << block_ssim((*images)[i], ours) << ", exact "
-                     << agreement((*images)[i], ours) * 100 << "%");
-    CHECK(std::fabs(pm - om) < 0.05);
-    CHECK(std::fabs(ps - os) < 0.05);
+    const double share = agreement((*images)[i], render_ours_normal(cases[i].ours));
+    INFO("normal { " << cases[i].pov << " }: " << share * 100 << "% of pixels within 1/255");
+    CHECK(share >= 0.99);
   }
 }
