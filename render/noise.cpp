@@ -128,7 +128,7 @@ int corner_index(const Tables& t, const Cell& c, int k, int dz) {
   return t.hash[c.h[k] ^ (c.az.index + dz)] & 0xFF;
 }
 
-// The linear corner term c + g.d with coefficients starting at value[m].
+// The linear corner term c + g.d with coefficients starting at kLatticeValues[m].
 double corner_term(int m, const Vec3& d) {
   const double* v = kLatticeValues + m;
   return 0.5 * v[0] + v[1] * d.x + v[2] * d.y + v[3] * d.z;
