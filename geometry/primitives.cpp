@@ -385,6 +385,29 @@ LineCrossings line_crossings(const Ray& ray, const Plane& p) { return from_span(
 LineCrossings line_crossings(const Ray& ray, const Cone& c) { return from_span(intersect_span(ray, c)); }
 LineCrossings line_crossings(const Ray& ray, const Cylinder& c) { return line_crossings(ray, as_cone(c)); }
 
+std::optional<Crossing> first_of_span(const std::optional<Span>& span, double t_lo, double t_hi) {
+  if (!span) return std::nullopt;
+  // Infinite ends are no crossings, and (t_lo, t_hi) never holds them.
+  if (span->enter.visible && span->enter.t > t_lo && span->enter.t < t_hi) return span->enter;
+  if (span->exit.visible && span->exit.t > t_lo && span->exit.t < t_hi) return span->exit;
+  return std::nullopt;
+}
+std::optional<Crossing> first_crossing(const Ray& ray, const Sphere& s, double t_lo, double t_hi, bool) {
+  return first_of_span(intersect_span(ray, s), t_lo, t_hi);
+}
+std::optional<Crossing> first_crossing(const Ray& ray, const Box& b, double t_lo, double t_hi, bool) {
+  return first_of_span(intersect_span(ray, b), t_lo, t_hi);
+}
+std::optional<Crossing> first_crossing(const Ray& ray, const Plane& p, double t_lo, double t_hi, bool) {
+  return first_of_span(intersect_span(ray, p), t_lo, t_hi);
+}
+std::optional<Crossing> first_crossing(const Ray& ray, const Cone& c, double t_lo, double t_hi, bool) {
+  return first_of_span(intersect_span(ray, c), t_lo, t_hi);
+}
+std::optional<Crossing> first_crossing(const Ray& ray, const Cylinder& c, double t_lo, double t_hi, bool) {
+  return first_of_span(intersect_span(ray, as_cone(c)), t_lo, t_hi);
+}
+
 LineCrossings line_crossings(const Ray& ray, const Disc& d) {
   LineCrossings lc;
   const Vec3 n = glm::normalize(d.normal);

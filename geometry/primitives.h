@@ -81,6 +81,10 @@ struct Prepared {
   bool folded = false;
 };
 
+// The first visible crossing of a convex solid's span with t in (t_lo, t_hi), as line_crossings
+// would list it (the fast closest hit of spheres, boxes, planes, cones and cylinders).
+std::optional<Crossing> first_of_span(const std::optional<Span>& span, double t_lo, double t_hi);
+
 // ---- sphere { center, radius } ----------------------------------------------------------------
 struct Sphere {
   Vec3 center{0.0};
@@ -91,6 +95,7 @@ SolidRules solid_rules(const Sphere& s);
 Aabb bounds(const Sphere& s);
 bool inside(const Vec3& p, const Sphere& s);
 LineCrossings line_crossings(const Ray& ray, const Sphere& s);
+std::optional<Crossing> first_crossing(const Ray& ray, const Sphere& s, double t_lo, double t_hi, bool any_hit);
 // Span computed from the point of the line closest to the centre, for stability.
 std::optional<Span> intersect_span(const Ray& ray, const Sphere& sphere);
 // The sphere under a transform that keeps it a sphere (rotation, uniform scale, translation),
@@ -107,6 +112,7 @@ SolidRules solid_rules(const Box& b);
 Aabb bounds(const Box& b);
 bool inside(const Vec3& p, const Box& b);
 LineCrossings line_crossings(const Ray& ray, const Box& b);
+std::optional<Crossing> first_crossing(const Ray& ray, const Box& b, double t_lo, double t_hi, bool any_hit);
 // Span by the slab method (faces count as inside, as in POV-Ray).
 std::optional<Span> intersect_span(const Ray& ray, const Box& box);
 
@@ -121,6 +127,7 @@ SolidRules solid_rules(const Plane& p);
 Aabb bounds(const Plane& p);
 bool inside(const Vec3& p, const Plane& pl);
 LineCrossings line_crossings(const Ray& ray, const Plane& p);
+std::optional<Crossing> first_crossing(const Ray& ray, const Plane& p, double t_lo, double t_hi, bool any_hit);
 // Span of the half-space; a ray parallel to the plane is inside everywhere or nowhere.
 std::optional<Span> intersect_span(const Ray& ray, const Plane& plane);
 
@@ -138,6 +145,7 @@ SolidRules solid_rules(const Cone& c);
 Aabb bounds(const Cone& c);
 bool inside(const Vec3& p, const Cone& c);
 LineCrossings line_crossings(const Ray& ray, const Cone& c);
+std::optional<Crossing> first_crossing(const Ray& ray, const Cone& c, double t_lo, double t_hi, bool any_hit);
 // Span of a closed truncated cone; caps marked invisible if open.
 std::optional<Span> intersect_span(const Ray& ray, const Cone& cone);
 
@@ -155,6 +163,7 @@ SolidRules solid_rules(const Cylinder& c);
 Aabb bounds(const Cylinder& c);
 bool inside(const Vec3& p, const Cylinder& c);
 LineCrossings line_crossings(const Ray& ray, const Cylinder& c);
+std::optional<Crossing> first_crossing(const Ray& ray, const Cylinder& c, double t_lo, double t_hi, bool any_hit);
 
 // ---- disc { center, normal, radius [, hole_radius] }: an open surface whose inside is the
 // half-space behind the normal, (p - center)·normal < 0 (POV-Ray). ------------------------------
