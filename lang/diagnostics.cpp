@@ -40,8 +40,6 @@ void DiagnosticSink::report(Diagnostic d) {
   diagnostics_.push_back(std::move(d));
 }
 
-namespace {
-
 const char* severity_name(Severity s) {
   switch (s) {
     case Severity::note: return "note";
@@ -50,6 +48,8 @@ const char* severity_name(Severity s) {
   }
   return "error";
 }
+
+namespace {
 
 // The quoted source line and a caret line; whitespace before the caret copies the source's tabs so
 // the caret lines up in any tab width.

@@ -49,6 +49,9 @@ class SourceManager {
 
 enum class Severity { note, warning, error };
 
+// "note", "warning" or "error", as diagnostics print it.
+const char* severity_name(Severity s);
+
 // A note attached to a diagnostic, with its own location (may be invalid for a plain note).
 struct DiagnosticNote {
   SourceLoc loc;

@@ -65,17 +65,19 @@ std::optional<SceneDesc> Parser::run(int main_file) {
 namespace {
 
 ParseResult parse_with(const std::string& text, const std::string& name, const ParseOptions& options) {
-  SourceManager sources;
+  auto sources = std::make_shared<SourceManager>();
   DiagnosticSink sink;
-  int id = sources.add(name, text);
+  int id = sources->add(name, text);
   std::string dir = std::filesystem::path(name).parent_path().string();
-  Parser parser(sources, sink, options, dir);
+  Parser parser(*sources, sink, options, dir);
   ParseResult result;
   result.scene = parser.run(id);
   result.error_count = sink.error_count();
   result.warning_count = sink.warning_count();
-  result.diagnostics = format_all(sink, sources);
+  result.diagnostics = format_all(sink, *sources);
   result.messages = parser.messages();
+  result.diagnostic_list = sink.all();
+  result.sources = std::move(sources);
   return result;
 }
 
@@ -87,6 +89,14 @@ ParseResult parse_scene_file(const std::string& path, const ParseOptions& option
     ParseResult r;
     r.error_count = 1;
     r.diagnostics = path + ": error: cannot open the scene file\n";
+    // Line 0: the error is about the file as a whole, not a place in it.
+    auto sources = std::make_shared<SourceManager>();
+    const SourceLoc file{sources->add(path, ""), 0, 0, 0};
+    Diagnostic d;
+    d.begin = d.end = file;
+    d.message = "cannot open the scene file";
+    r.diagnostic_list.push_back(std::move(d));
+    r.sources = std::move(sources);
     return r;
   }
   std::stringstream ss;

@@ -1,8 +1,10 @@
 // Entry point of the scene language: reads a .scene/.pov file into a SceneDesc.
 #pragma once
 
+#include "lang/diagnostics.h"
 #include "lang/scene.h"
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -20,13 +22,15 @@ struct ParseOptions {
   double clock = 0.0;
 };
 
-// The parsed scene (absent when there were errors) and the rendered diagnostics.
+// The parsed scene (absent when there were errors) and the diagnostics, rendered and as values.
 struct ParseResult {
   std::optional<SceneDesc> scene;
   int error_count = 0;
   int warning_count = 0;
   std::string diagnostics;  // "file:line:col: error: ..." blocks with source lines and carets
   std::string messages;     // text printed by #debug (and #render/#statistics)
+  std::vector<Diagnostic> diagnostic_list;       // the same diagnostics as values, in order
+  std::shared_ptr<const SourceManager> sources;  // the files their locations point into
 };
 
 // Parses the scene file at path.
