@@ -18,7 +18,8 @@ constexpr const char* kUsage =
     "usage: solidray render SCENE [-o OUT] [--width W] [--height H] [--threads N] [--aa T | --no-aa]\n"
     "                             [--aa-method M] [--aa-depth R] [--jitter F] [--spp N] [--max-depth N]\n"
     "                             [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none] [--quiet]\n"
-    "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none]\n"
+    "                             [--json]\n"
+    "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none] [--json]\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
     "                              [--min-ssim S [--max-mean-shift L]]\n"
     "       solidray compare --corpus DIR [--out DIR] [--width W] [--height H] [--time-limit S] [--check-only]\n"
@@ -53,6 +54,8 @@ constexpr const char* kHelp =
     "  --accel bvh|grid|none  top-level accelerator: bounding hierarchy (default), regular grid,\n"
     "                     or none (every object on every ray, slow); all give the same image\n"
     "  --quiet            no progress line and no statistics\n"
+    "  --json             print the diagnostics as one JSON document on stdout instead of text on\n"
+    "                     stderr (check, render and compare; the format is in README.md)\n"
     "  --out DIR          compare: report folder (default compare-<scene>)\n"
     "  --max-bad-share F  compare: largest share of pixels over 8/255 (default 0.005)\n"
     "  --min-psnr DB      compare: smallest PSNR in dB (default 40)\n"
@@ -82,6 +85,7 @@ struct Args {
   double min_ssim = 0.0;
   double max_mean_shift = 4.0;
   bool quiet = false;
+  bool json = false;
   std::string corpus;
   double time_limit = 60.0;
   bool check_only = false;
@@ -127,6 +131,8 @@ Args parse_args(int argc, char** argv) {
       const size_t eq = d.find('=');
       if (eq == 0 || eq == std::string::npos) throw UsageError{"-D needs NAME=VALUE, got '" + d + "'"};
       args.parse.defines.emplace_back(d.substr(0, eq), d.substr(eq + 1));
+    } else if (a == "--json") {
+      args.json = true;
     } else if (a == "--allow-read") {
       args.parse.allow_read.push_back(value());
     } else if (a == "--accel") {
@@ -184,6 +190,7 @@ Args parse_args(int argc, char** argv) {
       throw UsageError{"unexpected argument '" + a + "' (one scene at a time)"};
     }
   }
+  if (!args.corpus.empty() && args.json) throw UsageError{"--json does not go with --corpus (it writes summary.json)"};
   if (!args.corpus.empty() && !args.scene.empty())
     throw UsageError{"give either a SCENE or --corpus DIR, not both"};
   if (args.scene.empty() && args.corpus.empty()) throw UsageError{"missing SCENE for '" + args.command + "'"};
@@ -230,7 +237,8 @@ int run_cli(int argc, char** argv) {
     std::fprintf(stderr, "solidray: error: cannot read scene '%s': no such file\n", args.scene.c_str());
     return kExitIoError;
   }
-  if (args.command == "check") return check_file(args.scene, args.parse, args.geometry);
+  const DiagnosticFormat format = args.json ? DiagnosticFormat::json : DiagnosticFormat::text;
+  if (args.command == "check") return check_file(args.scene, args.parse, args.geometry, format);
 
   RenderRequest request;
   request.scene_path = args.scene;
@@ -240,6 +248,7 @@ int run_cli(int argc, char** argv) {
   request.geometry = args.geometry;
   request.progress = !args.quiet && isatty(2);
   request.statistics = !args.quiet;
+  request.diagnostics = format;
   if (args.command == "compare") {
     CompareRequest compare;
     compare.render = request;

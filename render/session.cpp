@@ -2,6 +2,7 @@
 
 #include "render/cli.h"
 #include "render/image_io.h"
+#include "render/json.h"
 
 #include <chrono>
 #include <cstdio>
@@ -33,9 +34,21 @@ uint64_t peak_memory() {
 }
 
 // Parses the scene and prints its diagnostics; the scene is absent when it had errors.
-std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOptions& options) {
+std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOptions& options,
+                                          DiagnosticFormat format) {
   ParseResult result = parse_scene_file(path, options);
-  if (!result.diagnostics.empty()) std::fputs(result.diagnostics.c_str(), stderr);
+  switch (format) {
+    case DiagnosticFormat::text:
+      if (!result.diagnostics.empty()) std::fputs(result.diagnostics.c_str(), stderr);
+      break;
+    case DiagnosticFormat::json: {
+      static const SourceManager kNoSources;  // a parse always returns its sources; only a guard
+      const SourceManager& sources = result.sources ? *result.sources : kNoSources;
+      std::fputs(diagnostics_json(path, result.diagnostic_list, sources).c_str(), stdout);
+      std::fflush(stdout);
+      break;
+    }
+  }
   if (result.error_count > 0 || !result.scene) return std::nullopt;
   return std::move(result.scene);
 }
@@ -76,8 +89,9 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
 
 }  // namespace
 
-int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry) {
-  std::optional<SceneDesc> scene = parse_and_report(scene_path, options);
+int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry,
+               DiagnosticFormat format) {
+  std::optional<SceneDesc> scene = parse_and_report(scene_path, options, format);
   if (!scene) return kExitSceneError;
   make_render_scene(std::move(*scene), geometry);
   return kExitOk;
@@ -88,7 +102,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   ParseOptions parse = request.parse;
   parse.image_width = request.render.width;
   parse.image_height = request.render.height;
-  std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse);
+  std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse, request.diagnostics);
   times.parse = seconds_since(start);
   times.peak_after_parse = peak_memory();
   if (!desc) return kExitSceneError;

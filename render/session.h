@@ -23,6 +23,9 @@ struct SessionTimes {
   uint64_t peak = 0;
 };
 
+// How diagnostics are printed: text blocks on stderr, or one JSON document on stdout (`--json`).
+enum class DiagnosticFormat { text, json };
+
 // What to render and where.
 struct RenderRequest {
   std::string scene_path;
@@ -32,11 +35,14 @@ struct RenderRequest {
   GeometryOptions geometry;  // --accel
   bool progress = false;    // progress line on stderr
   bool statistics = false;  // statistics block on stderr
+  DiagnosticFormat diagnostics = DiagnosticFormat::text;
 };
 
-// Parses, builds, renders and writes atomically. Diagnostics go to stderr. Returns an ExitCode.
+// Parses, builds, renders and writes atomically. Diagnostics are printed in request.diagnostics'
+// format. Returns an ExitCode.
 int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& stats);
 // Parses and builds only, printing diagnostics; returns kExitOk or kExitSceneError.
-int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry = {});
+int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry = {},
+               DiagnosticFormat format = DiagnosticFormat::text);
 
 }  // namespace solidray

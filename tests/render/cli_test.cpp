@@ -1,4 +1,6 @@
 // The command line as a user meets it: exit codes, messages, and files left behind.
+#include "render/json.h"
+
 #include <catch2/catch.hpp>
 
 #include <cstdio>
@@ -13,12 +15,12 @@ namespace {
 
 struct Run {
   int code = -1;
-  std::string output;  // stdout and stderr together
+  std::string output;  // stdout and stderr together, or stdout alone
 };
 
-// Runs the solidray binary with the arguments (a shell-quoted string).
-Run run(const std::string& args) {
-  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' " + args + " 2>&1";
+// Runs the solidray binary with the arguments (a shell-quoted string); `stdout_only` drops stderr.
+Run run(const std::string& args, bool stdout_only = false) {
+  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' " + args + (stdout_only ? " 2>/dev/null" : " 2>&1");
   Run r;
   FILE* pipe = popen(command.c_str(), "r");
   REQUIRE(pipe);
@@ -120,4 +122,39 @@ TEST_CASE("cli: an unwritable output folder is an I/O failure, exit 3", "[render
                     "' --width 8 --height 8 --quiet");
   CHECK(r.code == 3);
   CHECK_FALSE(fs::exists(dir / "missing"));
+}
+
+TEST_CASE("cli: check --json prints the diagnostics as JSON on stdout only, exit codes unchanged", "[render][cli]") {
+  const fs::path dir = scratch_dir("json");
+  write_file(dir / "bad.scene", "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n  sphear { 0, 1 }\nbox { 0 }\n");
+  write_file(dir / "ok.scene", kGoodScene);
+  const std::string bad = "'" + (dir / "bad.scene").string() + "'";
+  CHECK(run("check " + bad + " --json 2>&1 >/dev/null").output.empty());  // nothing on stderr
+  const Run r = run("check " + bad + " --json", true);
+  CHECK(r.code == 1);
+  INFO(r.output);
+  const auto doc = solidray::parse_json(r.output);
+  REQUIRE(doc);
+  const solidray::JsonValue* list = solidray::json_member(*doc, "diagnostics");
+  REQUIRE(list);
+  REQUIRE(list->array.size() >= 2);  // recovery reports the second error too
+  const solidray::JsonValue& first = list->array[0];
+  CHECK(solidray::json_string_member(first, "severity") == "error");
+  CHECK(solidray::json_string_member(first, "file") == (dir / "bad.scene").string());
+  CHECK(solidray::json_member(first, "line")->number == 3);
+  CHECK(solidray::json_member(first, "col")->number == 3);
+  CHECK(solidray::json_member(first, "end_col")->number == 9);
+  CHECK(solidray::json_string_member(first, "message").find("did you mean 'sphere'?") != std::string::npos);
+
+  const Run ok = run("check '" + (dir / "ok.scene").string() + "' --json", true);
+  CHECK(ok.code == 0);
+  const auto clean = solidray::parse_json(ok.output);
+  REQUIRE(clean);
+  CHECK(solidray::json_member(*clean, "errors")->number == 0);
+  // render and compare take it too: the failed render prints the same document.
+  const Run render = run("render " + bad + " --json --quiet -o '" + (dir / "x.png").string() + "'", true);
+  CHECK(render.code == 1);
+  CHECK(render.output == r.output);
+  CHECK(run("check /nonexistent/x.scene --json").code == 3);
+  CHECK(run("compare --corpus . --json").code == 2);
 }
