@@ -1,18 +1,17 @@
 #include "render/corpus.h"
 
 #include "render/cli.h"
+#include "render/json.h"
 #include "render/process.h"
 
 #include <algorithm>
-#include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
+#include <string>
 #include <vector>
 
 namespace solidray {
@@ -39,54 +38,10 @@ const char* outcome_name(Outcome o) {
 struct SceneResult {
   std::string path;
   Outcome outcome = Outcome::error;
-  std::string detail;  // the blocking feature, the first error line, or the PSNR
+  std::string detail;  // the unsupported features, the first error, or the PSNR
+  SceneErrors errors;  // when it stopped with errors
   double seconds = 0.0;
 };
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// The feature named in a "... is not supported by solidray yet" diagnostic, or "": the quoted
-// text before "is not supported", without a trailing "(file:line)".
-std::string unsupported_feature(const std::string& log) {
-  const size_t at = log.find("is not supported by solidray");
-  if (at == std::string::npos) return "";
-  const size_t line_start = log.rfind('\n', at) == std::string::npos ? 0 : log.rfind('\n', at) + 1;
-  std::string text = log.substr(line_start, at - line_start);
-  const size_t error = text.find("error: ");
-  if (error != std::string::npos) text = text.substr(error + 7);
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  if (!text.empty() && text.back() == ')') {
-    const size_t open = text.rfind(" (");
-    if (open != std::string::npos) text = text.substr(0, open);
-  }
-  // Strip the quotes around a single quoted name ('text'), not those of "'a' in 'b'".
-  const bool quoted = text.size() >= 2 && (text.front() == '\'' || text.front() == '`') && text.back() == text.front();
-  if (quoted && text.find(text.front(), 1) == text.size() - 1) text = text.substr(1, text.size() - 2);
-  return text.empty() ? "unnamed feature" : text;
-}
-
-std::string first_error(const std::string& log) {
-  const size_t at = log.find("error:");
-  if (at == std::string::npos) return "";
-  const size_t end = log.find('\n', at);
-  return log.substr(at + 7, end == std::string::npos ? std::string::npos : end - at - 7);
-}
-
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') { out += "\\n"; continue; }
-    if (static_cast<unsigned char>(c) < 0x20) continue;
-    out += c;
-  }
-  return out;
-}
 
 std::string html_escape(const std::string& s) {
   std::string out;
@@ -99,64 +54,190 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
+std::string join(const std::vector<std::string>& words, const char* separator) {
+  std::string out;
+  for (size_t i = 0; i < words.size(); i++) out += (i ? separator : "") + words[i];
+  return out;
+}
+
+// The outcome of a scene whose child stopped with errors, from the diagnostics it printed with
+// --json into `json_file`: unsupported when any error names a feature, else error.
+void classify_errors(const fs::path& json_file, const fs::path& log, SceneResult& r) {
+  r.errors = scene_errors(read_file(json_file));
+  const SceneErrors& e = r.errors;
+  r.outcome = e.features.empty() ? Outcome::error : Outcome::unsupported;
+  if (!e.read) {
+    r.detail = "no diagnostics (see " + log.string() + ")";
+  } else if (e.features.empty()) {
+    r.detail = e.other_errors ? e.first_error : "failed with no error reported (see " + log.string() + ")";
+  } else {
+    r.detail = join(e.features, ", ");
+    if (e.other_errors) r.detail += " (and " + std::to_string(e.other_errors) + " other errors: " + e.first_error + ")";
+  }
+}
+
+// The PSNR line of a compare's metrics.json, or "" without one.
+std::string psnr_detail(const fs::path& metrics_file) {
+  const std::optional<JsonValue> metrics = parse_json(read_file(metrics_file));
+  const JsonValue* psnr = metrics ? json_member(*metrics, "psnr") : nullptr;
+  if (!psnr) return "";
+  if (psnr->kind == JsonValue::Kind::string) return "PSNR " + psnr->string;
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "PSNR %.2f", psnr->number);
+  return buffer;
+}
+
+// Sets a timeout or a crash from how the child ended; false when it ended normally.
+bool abnormal_end(const ChildResult& child, const char* step, SceneResult& r) {
+  if (child.timed_out) {
+    r.outcome = Outcome::timeout;
+    r.detail = step;
+  } else if (child.signal) {
+    r.outcome = Outcome::crash;
+    r.detail = "signal " + std::to_string(child.signal) + " in " + step;
+  }
+  return child.timed_out || child.signal;
+}
+
 SceneResult run_scene(const CorpusRequest& request, const fs::path& scene, const fs::path& scene_out) {
   SceneResult r;
   r.path = scene.string();
   fs::create_directories(scene_out);
-  const fs::path check_log = scene_out / "check.log";
-  const ChildResult check = run_child({request.self, "check", scene.string()}, "", check_log, request.time_limit);
+  const fs::path check_log = scene_out / "check.log", check_json = scene_out / "check.json";
+  const ChildResult check =
+      run_child({request.self, "check", scene.string(), "--json"}, "", check_log, request.time_limit, check_json);
   r.seconds = check.seconds;
-  const std::string log = read_text(check_log);
-  if (check.timed_out) {
-    r.outcome = Outcome::timeout;
-    r.detail = "check";
-    return r;
-  }
-  if (check.signal) {
-    r.outcome = Outcome::crash;
-    r.detail = "signal " + std::to_string(check.signal) + " in check";
-    return r;
-  }
+  if (abnormal_end(check, "check", r)) return r;
   if (check.exit_code != kExitOk) {
-    const std::string feature = unsupported_feature(log);
-    r.outcome = feature.empty() ? Outcome::error : Outcome::unsupported;
-    r.detail = feature.empty() ? first_error(log) : feature;
+    classify_errors(check_json, check_log, r);
     return r;
   }
   if (request.check_only) {
     r.outcome = Outcome::parsed;
     return r;
   }
-  const fs::path compare_log = scene_out / "compare.log";
+  const fs::path compare_log = scene_out / "compare.log", compare_json = scene_out / "compare.json";
   const ChildResult cmp = run_child({request.self, "compare", scene.string(), "--width", std::to_string(request.width),
                                      "--height", std::to_string(request.height), "--threads", "2", "--quiet",
-                                     "--out", scene_out.string()},
-                                    "", compare_log, request.time_limit);
+                                     "--json", "--out", scene_out.string()},
+                                    "", compare_log, request.time_limit, compare_json);
   r.seconds += cmp.seconds;
-  const std::string clog = read_text(compare_log);
-  if (cmp.timed_out) {
-    r.outcome = Outcome::timeout;
-    r.detail = "render";
-  } else if (cmp.signal) {
-    r.outcome = Outcome::crash;
-    r.detail = "signal " + std::to_string(cmp.signal) + " in render";
-  } else if (cmp.exit_code == kExitOk || cmp.exit_code == kExitImagesDiffer) {
+  if (abnormal_end(cmp, "render", r)) return r;
+  if (cmp.exit_code == kExitOk || cmp.exit_code == kExitImagesDiffer) {
     r.outcome = cmp.exit_code == kExitOk ? Outcome::matched : Outcome::differs;
-    const std::string metrics = read_text(scene_out / "metrics.json");
-    const size_t at = metrics.find("\"psnr\": ");
-    r.detail = at == std::string::npos ? "" : "PSNR " + metrics.substr(at + 8, metrics.find(',', at) - at - 8);
-  } else if (clog.find("povray failed") != std::string::npos) {
+    r.detail = psnr_detail(scene_out / "metrics.json");
+  } else if (cmp.exit_code == kExitSceneError) {
+    classify_errors(compare_json, compare_log, r);
+  } else if (read_file(compare_log).find("povray failed") != std::string::npos) {
     r.outcome = Outcome::povray_failed;
     r.detail = "see " + (scene_out / "povray.log").string();
   } else {
-    const std::string feature = unsupported_feature(clog);
-    r.outcome = feature.empty() ? Outcome::error : Outcome::unsupported;
-    r.detail = feature.empty() ? first_error(clog) : feature;
+    r.outcome = Outcome::error;
+    r.detail = "compare exit " + std::to_string(cmp.exit_code) + " (see " + compare_log.string() + ")";
   }
   return r;
 }
 
+// The three summary files share these.
+struct Summary {
+  const CorpusRequest& request;
+  size_t scene_count;
+  std::vector<Outcome> order;  // the outcomes to list, in this order
+  std::map<Outcome, int> counts;
+  std::vector<FeatureCount> ranking;
+  std::vector<SceneResult> results;
+};
+
+std::string summary_text(const Summary& s) {
+  std::ostringstream txt;
+  txt << "solidray corpus: " << s.request.dir << " (" << s.scene_count << " scenes, "
+      << (s.request.check_only ? "check only"
+                               : std::to_string(s.request.width) + "x" + std::to_string(s.request.height))
+      << ")\n\n";
+  for (Outcome o : s.order) txt << "  " << outcome_name(o) << ": " << s.counts.at(o) << "\n";
+  txt << "\nunsupported features: scenes they alone block, scenes that use them\n";
+  for (const FeatureCount& f : s.ranking) txt << "  " << f.alone << "  " << f.uses << "  " << f.feature << "\n";
+  txt << "\nscenes:\n";
+  for (const SceneResult& r : s.results) txt << "  " << r.path << "  " << outcome_name(r.outcome) << "  " << r.detail << "\n";
+  return txt.str();
+}
+
+std::string summary_json(const Summary& s) {
+  std::ostringstream json;
+  json << "{\n  \"dir\": " << json_string(s.request.dir) << ",\n  \"scenes\": " << s.scene_count << ",\n  \"counts\": {";
+  for (size_t i = 0; i < s.order.size(); i++)
+    json << (i ? ", " : "") << json_string(outcome_name(s.order[i])) << ": " << s.counts.at(s.order[i]);
+  json << "},\n  \"blockers\": [";
+  for (size_t i = 0; i < s.ranking.size(); i++)
+    json << (i ? ",\n    " : "\n    ") << "{\"feature\": " << json_string(s.ranking[i].feature)
+         << ", \"alone\": " << s.ranking[i].alone << ", \"uses\": " << s.ranking[i].uses << "}";
+  json << "],\n  \"results\": [\n";
+  for (size_t i = 0; i < s.results.size(); i++) {
+    const SceneResult& r = s.results[i];
+    json << "    {\"scene\": " << json_string(r.path) << ", \"outcome\": " << json_string(outcome_name(r.outcome))
+         << ", \"detail\": " << json_string(r.detail) << ", \"features\": [";
+    for (size_t k = 0; k < r.errors.features.size(); k++) json << (k ? ", " : "") << json_string(r.errors.features[k]);
+    json << "], \"seconds\": " << r.seconds << "}" << (i + 1 < s.results.size() ? ",\n" : "\n");
+  }
+  json << "  ]\n}\n";
+  return json.str();
+}
+
+std::string summary_html(const Summary& s) {
+  std::ostringstream html;
+  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>solidray corpus</title><style>"
+       << "body{font-family:sans-serif;margin:2em}td,th{padding:2px 10px;text-align:left}</style></head><body>"
+       << "<h1>solidray corpus: " << html_escape(s.request.dir) << "</h1><table>";
+  for (Outcome o : s.order) html << "<tr><th>" << outcome_name(o) << "</th><td>" << s.counts.at(o) << "</td></tr>";
+  html << "</table><h2>Unsupported features</h2><table><tr><th>scenes it alone blocks</th><th>scenes that use it</th>"
+       << "<th>feature</th></tr>";
+  for (const FeatureCount& f : s.ranking)
+    html << "<tr><td>" << f.alone << "</td><td>" << f.uses << "</td><td>" << html_escape(f.feature) << "</td></tr>";
+  html << "</table><h2>Scenes</h2><table><tr><th>scene</th><th>outcome</th><th>detail</th><th>seconds</th></tr>";
+  for (const SceneResult& r : s.results)
+    html << "<tr><td>" << html_escape(r.path) << "</td><td>" << outcome_name(r.outcome) << "</td><td>"
+         << html_escape(r.detail) << "</td><td>" << r.seconds << "</td></tr>";
+  html << "</table></body></html>\n";
+  return html.str();
+}
+
 }  // namespace
+
+SceneErrors scene_errors(std::string_view diagnostics_json) {
+  SceneErrors e;
+  const std::optional<JsonValue> doc = parse_json(diagnostics_json);
+  const JsonValue* list = doc ? json_member(*doc, "diagnostics") : nullptr;
+  if (!list || list->kind != JsonValue::Kind::array) return e;
+  e.read = true;
+  for (const JsonValue& d : list->array) {
+    if (json_string_member(d, "severity") != "error") continue;
+    const std::string feature = json_string_member(d, "feature");
+    if (feature.empty()) {
+      if (e.other_errors++ == 0) e.first_error = json_string_member(d, "message");
+    } else if (std::find(e.features.begin(), e.features.end(), feature) == e.features.end()) {
+      e.features.push_back(feature);
+    }
+  }
+  return e;
+}
+
+std::vector<FeatureCount> rank_features(const std::vector<SceneErrors>& scenes) {
+  std::vector<FeatureCount> ranking;
+  for (const SceneErrors& scene : scenes) {
+    for (const std::string& feature : scene.features) {
+      auto it = std::find_if(ranking.begin(), ranking.end(), [&](const FeatureCount& f) { return f.feature == feature; });
+      if (it == ranking.end()) it = ranking.insert(ranking.end(), FeatureCount{feature});
+      it->uses++;
+      if (scene.features.size() == 1 && scene.other_errors == 0) it->alone++;
+    }
+  }
+  std::sort(ranking.begin(), ranking.end(), [](const FeatureCount& a, const FeatureCount& b) {
+    if (a.alone != b.alone) return a.alone > b.alone;
+    if (a.uses != b.uses) return a.uses > b.uses;
+    return a.feature < b.feature;
+  });
+  return ranking;
+}
 
 int run_corpus(const CorpusRequest& request) {
   std::vector<fs::path> scenes;
@@ -177,73 +258,35 @@ int run_corpus(const CorpusRequest& request) {
     return kExitIoError;
   }
 
-  std::vector<SceneResult> results;
-  std::map<Outcome, int> counts;
-  std::map<std::string, int> blockers;
+  Summary summary{request, scenes.size(), {}, {}, {}, {}};
+  summary.order = {Outcome::matched, Outcome::differs, Outcome::unsupported, Outcome::error,
+                   Outcome::povray_failed, Outcome::crash, Outcome::timeout};
+  if (request.check_only)
+    summary.order = {Outcome::parsed, Outcome::unsupported, Outcome::error, Outcome::crash, Outcome::timeout};
+  for (Outcome o : summary.order) summary.counts[o] = 0;
   for (size_t i = 0; i < scenes.size(); i++) {
     const fs::path rel = fs::relative(scenes[i], request.dir);
     std::string name = rel.string();
     std::replace(name.begin(), name.end(), '/', '_');
     SceneResult r = run_scene(request, scenes[i], fs::path(request.out_dir) / fs::path(name).stem());
     r.path = rel.string();
-    counts[r.outcome]++;
-    if (r.outcome == Outcome::unsupported) blockers[r.detail]++;
+    summary.counts[r.outcome]++;
     std::fprintf(stderr, "[%zu/%zu] %-50s %-13s %s\n", i + 1, scenes.size(), r.path.c_str(), outcome_name(r.outcome),
                  r.detail.c_str());
-    results.push_back(r);
+    summary.results.push_back(r);
   }
+  std::vector<SceneErrors> stopped;
+  for (const SceneResult& r : summary.results) stopped.push_back(r.errors);
+  summary.ranking = rank_features(stopped);
 
-  std::vector<std::pair<std::string, int>> ranking(blockers.begin(), blockers.end());
-  std::stable_sort(ranking.begin(), ranking.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-  std::vector<Outcome> order = {Outcome::matched, Outcome::differs, Outcome::unsupported, Outcome::error,
-                                Outcome::povray_failed, Outcome::crash, Outcome::timeout};
-  if (request.check_only) order = {Outcome::parsed, Outcome::unsupported, Outcome::error, Outcome::crash, Outcome::timeout};
-
-  std::ostringstream txt;
-  txt << "solidray corpus: " << request.dir << " (" << scenes.size() << " scenes, "
-      << (request.check_only ? "check only" : std::to_string(request.width) + "x" + std::to_string(request.height))
-      << ")\n\n";
-  for (Outcome o : order) txt << "  " << outcome_name(o) << ": " << counts[o] << "\n";
-  txt << "\nunsupported features by scenes blocked:\n";
-  for (const auto& [feature, n] : ranking) txt << "  " << n << "  " << feature << "\n";
-  txt << "\nscenes:\n";
-  for (const SceneResult& r : results)
-    txt << "  " << r.path << "  " << outcome_name(r.outcome) << "  " << r.detail << "\n";
-  std::ofstream(fs::path(request.out_dir) / "summary.txt") << txt.str();
-
-  std::ostringstream json;
-  json << "{\n  \"dir\": \"" << json_escape(request.dir) << "\",\n  \"scenes\": " << scenes.size() << ",\n  \"counts\": {";
-  bool first = true;
-  for (Outcome o : order) json << (first ? "" : ", ") << "\"" << outcome_name(o) << "\": " << counts[o], first = false;
-  json << "},\n  \"blockers\": [";
-  first = true;
-  for (const auto& [feature, n] : ranking)
-    json << (first ? "" : ", ") << "{\"feature\": \"" << json_escape(feature) << "\", \"scenes\": " << n << "}", first = false;
-  json << "],\n  \"results\": [\n";
-  for (size_t i = 0; i < results.size(); i++)
-    json << "    {\"scene\": \"" << json_escape(results[i].path) << "\", \"outcome\": \"" << outcome_name(results[i].outcome)
-         << "\", \"detail\": \"" << json_escape(results[i].detail) << "\", \"seconds\": " << results[i].seconds << "}"
-         << (i + 1 < results.size() ? ",\n" : "\n");
-  json << "  ]\n}\n";
-  std::ofstream(fs::path(request.out_dir) / "summary.json") << json.str();
-
-  std::ofstream html(fs::path(request.out_dir) / "summary.html");
-  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>solidray corpus</title><style>"
-       << "body{font-family:sans-serif;margin:2em}td,th{padding:2px 10px;text-align:left}</style></head><body>"
-       << "<h1>solidray corpus: " << html_escape(request.dir) << "</h1><table>";
-  for (Outcome o : order) html << "<tr><th>" << outcome_name(o) << "</th><td>" << counts[o] << "</td></tr>";
-  html << "</table><h2>Unsupported features by scenes blocked</h2><table>";
-  for (const auto& [feature, n] : ranking) html << "<tr><td>" << n << "</td><td>" << html_escape(feature) << "</td></tr>";
-  html << "</table><h2>Scenes</h2><table><tr><th>scene</th><th>outcome</th><th>detail</th><th>seconds</th></tr>";
-  for (const SceneResult& r : results)
-    html << "<tr><td>" << html_escape(r.path) << "</td><td>" << outcome_name(r.outcome) << "</td><td>"
-         << html_escape(r.detail) << "</td><td>" << r.seconds << "</td></tr>";
-  html << "</table></body></html>\n";
-
-  std::fputs(txt.str().substr(0, txt.str().find("\nscenes:")).c_str(), stdout);
+  const std::string txt = summary_text(summary);
+  std::ofstream(fs::path(request.out_dir) / "summary.txt") << txt;
+  std::ofstream(fs::path(request.out_dir) / "summary.json") << summary_json(summary);
+  std::ofstream(fs::path(request.out_dir) / "summary.html") << summary_html(summary);
+  std::fputs(txt.substr(0, txt.find("\nscenes:")).c_str(), stdout);
   std::fputs("\n", stdout);
   // A crash or a timeout is a failure of solidray whatever the scene asks for.
-  return counts[Outcome::crash] + counts[Outcome::timeout] > 0 ? kExitImagesDiffer : kExitOk;
+  return summary.counts[Outcome::crash] + summary.counts[Outcome::timeout] > 0 ? kExitImagesDiffer : kExitOk;
 }
 
 }  // namespace solidray

@@ -3,24 +3,27 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
 
 namespace solidray {
 namespace fs = std::filesystem;
 
-ChildResult run_child(const std::vector<std::string>& argv, const fs::path& cwd, const fs::path& log, double limit) {
+ChildResult run_child(const std::vector<std::string>& argv, const fs::path& cwd, const fs::path& log, double limit,
+                      const fs::path& out) {
   ChildResult result;
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = fork();
   if (pid < 0) return result;
   if (pid == 0) {
     setpgid(0, 0);  // its own group, so that a timeout also ends the povray it started
-    FILE* out = std::fopen(log.c_str(), "w");
-    if (out) {
-      dup2(fileno(out), 1);
-      dup2(fileno(out), 2);
-    }
+    FILE* err_file = std::fopen(log.c_str(), "w");
+    if (err_file) dup2(fileno(err_file), 2);
+    FILE* out_file = out.empty() ? nullptr : std::fopen(out.c_str(), "w");
+    if (!out_file) out_file = err_file;  // never the parent's stdout
+    if (out_file) dup2(fileno(out_file), 1);
     if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(127);
     std::vector<char*> args;
     for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -47,6 +50,13 @@ ChildResult run_child(const std::vector<std::string>& argv, const fs::path& cwd,
   if (WIFEXITED(status)) result.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) result.signal = WTERMSIG(status);
   return result;
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace solidray

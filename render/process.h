@@ -16,9 +16,13 @@ struct ChildResult {
   double seconds = 0.0;  // wall time
 };
 
-// Runs argv (argv[0] a path) in folder `cwd` (empty: this one) with stdout and stderr into `log`;
-// after `limit` seconds the child and everything it started are killed (no limit: infinity).
+// Runs argv (argv[0] a path) in folder `cwd` (empty: this one) with stderr into `log` and stdout
+// into `out` (empty: into `log` too); after `limit` seconds the child and everything it started are
+// killed (no limit: infinity).
 ChildResult run_child(const std::vector<std::string>& argv, const std::filesystem::path& cwd,
-                      const std::filesystem::path& log, double limit);
+                      const std::filesystem::path& log, double limit, const std::filesystem::path& out = {});
+// The whole content of a file (a child's log, an image to embed), byte for byte; "" when it
+// cannot be read.
+std::string read_file(const std::filesystem::path& path);
 
 }  // namespace solidray

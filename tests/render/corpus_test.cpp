@@ -1,0 +1,147 @@
+#include "render/corpus.h"
+
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "render/json.h"
+
+using namespace solidray;
+namespace fs = std::filesystem;
+
+namespace {
+
+// An error diagnostic at line 1 of a.pov, about `feature` when one is given.
+Diagnostic error(const std::string& message, const std::string& feature = "") {
+  Diagnostic d;
+  d.begin = d.end = {0, 1, 1, 0};
+  d.message = message;
+  d.feature = feature;
+  return d;
+}
+
+// The errors of a scene as the corpus reads them: through the JSON that `check --json` prints.
+SceneErrors errors_of(const std::vector<Diagnostic>& diagnostics) {
+  SourceManager sources;
+  sources.add("a.pov", "");
+  return scene_errors(diagnostics_json("a.pov", diagnostics, sources));
+}
+
+}  // namespace
+
+TEST_CASE("corpus: a scene's errors list each unsupported feature once, in order",
+          "[render][corpus_summary]") {
+  Diagnostic warning = error("'radiosity' block is ignored", "");
+  warning.severity = Severity::warning;
+  const SceneErrors e = errors_of({error("'text' is not supported", "text"), warning,
+                                   error("'media' is not supported", "media"), error("expected '}'"),
+                                   error("'text' is not supported", "text"), error("unknown identifier")});
+  CHECK(e.read);
+  CHECK(e.features == std::vector<std::string>{"text", "media"});
+  CHECK(e.other_errors == 2);
+  CHECK(e.first_error == "expected '}'");
+  CHECK_FALSE(scene_errors("not json").read);
+}
+
+TEST_CASE("corpus: the ranking counts the scenes a feature alone blocks beside those that use it",
+          "[render][corpus_summary]") {
+  const std::vector<SceneErrors> scenes = {
+      errors_of({error("t", "text")}),                              // text alone
+      errors_of({error("t", "text"), error("r", "radiosity")}),     // both, neither alone
+      errors_of({error("r", "radiosity"), error("syntax")}),        // radiosity with another error
+      errors_of({error("m", "media"), error("m again", "media")}),  // media alone, twice
+      errors_of({error("syntax")}),                                 // no feature
+      errors_of({error("f", "#fopen write")}),
+      errors_of({error("f", "#fopen write")}),  // alone, twice
+  };
+  const std::vector<FeatureCount> ranking = rank_features(scenes);
+  REQUIRE(ranking.size() == 4);
+  CHECK(ranking[0].feature == "#fopen write");
+  CHECK(ranking[0].alone == 2);
+  CHECK(ranking[0].uses == 2);
+  CHECK(ranking[1].feature == "text");  // ties on alone go to the most used
+  CHECK(ranking[1].alone == 1);
+  CHECK(ranking[1].uses == 2);
+  CHECK(ranking[2].feature == "media");
+  CHECK(ranking[2].alone == 1);
+  CHECK(ranking[2].uses == 1);
+  CHECK(ranking[3].feature == "radiosity");
+  CHECK(ranking[3].alone == 0);
+  CHECK(ranking[3].uses == 2);
+}
+
+TEST_CASE("corpus: --check-only sorts scenes into parsed and error and writes the summaries",
+          "[render][corpus_summary]") {
+  const fs::path dir = fs::temp_directory_path() / "solidray_corpus_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "scenes" / "sub");
+  std::ofstream(dir / "scenes" / "good.pov") << "#version 3.7;\nglobal_settings { assumed_gamma 1 }\ncamera "
+                                                "{ location -3 look_at 0 }\nsphere { 0, 1 }\n";
+  std::ofstream(dir / "scenes" / "sub" / "bad.pov") << "sphere { 0, 1\n";
+  std::ofstream(dir / "scenes" / "notes.txt") << "not a scene\n";
+  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' compare --corpus '" +
+                              (dir / "scenes").string() + "' --check-only --out '" + (dir / "out").string() +
+                              "' >/dev/null 2>&1";
+  const int status = std::system(command.c_str());
+  CHECK(WEXITSTATUS(status) == 0);
+  std::ifstream in(dir / "out" / "summary.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  INFO(text);
+  const auto summary = parse_json(text);
+  REQUIRE(summary);
+  const JsonValue* counts = json_member(*summary, "counts");
+  REQUIRE(counts);
+  CHECK(json_member(*counts, "parsed")->number == 1);
+  CHECK(json_member(*counts, "error")->number == 1);
+  const JsonValue* results = json_member(*summary, "results");
+  REQUIRE(results);
+  REQUIRE(results->array.size() == 2);
+  CHECK(json_string_member(results->array[0], "scene") == "good.pov");
+  CHECK(json_string_member(results->array[1], "scene") == "sub/bad.pov");
+  CHECK(json_string_member(results->array[1], "outcome") == "error");
+  CHECK(json_string_member(results->array[1], "detail").find("expected '}' to close 'sphere'") == 0);
+  CHECK(fs::exists(dir / "out" / "summary.txt"));
+  CHECK(fs::exists(dir / "out" / "summary.html"));
+  CHECK(fs::exists(dir / "out" / "sub_bad" / "check.json"));
+}
+
+// Pending until the parser sets Diagnostic::feature (the lang side of issue #13): then drop the
+// "[.]" so that it runs. The messages are reported today; only their `feature` is still empty.
+TEST_CASE("corpus: stopped scenes list every unsupported feature from check --json", "[.][corpus_summary]") {
+  const fs::path dir = fs::temp_directory_path() / "solidray_corpus_features_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "scenes");
+  const char* head = "#version 3.7;\nglobal_settings { assumed_gamma 1 }\ncamera { location -3 look_at 0 }\n";
+  std::ofstream(dir / "scenes" / "a_text.pov") << head << "text { ttf \"timrom.ttf\" \"hi\" 0.2, 0 }\n";
+  std::ofstream(dir / "scenes" / "b_text_media.pov")
+      << head << "text { ttf \"timrom.ttf\" \"hi\" 0.2, 0 }\n"
+      << "sphere { 0, 1 hollow interior { media { scattering { 1, 0.5 } } } }\n";
+  std::ofstream(dir / "scenes" / "c_ok.pov") << head << "sphere { 0, 1 }\n";
+  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' compare --corpus '" +
+                              (dir / "scenes").string() + "' --check-only --out '" + (dir / "out").string() +
+                              "' >/dev/null 2>&1";
+  CHECK(WEXITSTATUS(std::system(command.c_str())) == 0);
+  std::ifstream in(dir / "out" / "summary.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  INFO(text);
+  const auto summary = parse_json(text);
+  REQUIRE(summary);
+  CHECK(json_member(*json_member(*summary, "counts"), "unsupported")->number == 2);
+  const JsonValue& results = *json_member(*summary, "results");
+  REQUIRE(results.array.size() == 3);
+  const JsonValue& both = *json_member(results.array[1], "features");
+  REQUIRE(both.array.size() == 2);
+  CHECK(both.array[0].string == "text");
+  CHECK(both.array[1].string == "media");
+  const JsonValue& blockers = *json_member(*summary, "blockers");
+  REQUIRE(blockers.array.size() == 2);
+  CHECK(json_string_member(blockers.array[0], "feature") == "text");
+  CHECK(json_member(blockers.array[0], "alone")->number == 1);
+  CHECK(json_member(blockers.array[0], "uses")->number == 2);
+  CHECK(json_string_member(blockers.array[1], "feature") == "media");
+  CHECK(json_member(blockers.array[1], "alone")->number == 0);
+  CHECK(json_member(blockers.array[1], "uses")->number == 1);
+}
