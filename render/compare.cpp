@@ -2,6 +2,7 @@
 
 #include "render/cli.h"
 #include "render/image_io.h"
+#include "render/json.h"
 #include "render/process.h"
 
 #include <algorithm>
@@ -12,7 +13,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
 #include <unistd.h>
 
 namespace solidray {
@@ -56,13 +56,6 @@ double pov_seconds(const std::string& log, const std::string& label) {
   at = log.find('(', at);
   if (at == std::string::npos) return -1.0;
   return std::atof(log.c_str() + at + 1);
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 std::string base64(const std::string& bytes) {
@@ -153,35 +146,29 @@ ImageMetrics compare_images(const Image& a, const Image& b) {
   return m;
 }
 
-int run_compare(const CompareRequest& request) {
-  const std::string povray = find_on_path("povray");
-  if (povray.empty()) {
-    std::fprintf(stderr,
-                 "solidray: error: 'povray' was not found on PATH; comparisons need POV-Ray 3.7.\n"
-                 "  install it with: apt-get install povray povray-includes\n");
-    return kExitIoError;
-  }
-  const RenderRequest& render = request.render;
-  const fs::path scene = fs::absolute(render.scene_path);
-  const fs::path out_dir = fs::absolute(request.out_dir);
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) {
-    std::fprintf(stderr, "solidray: error: cannot create '%s': %s\n", out_dir.c_str(), ec.message().c_str());
-    return kExitIoError;
-  }
+namespace {
 
-  // POV-Ray's default I/O policy lets it write only below /tmp and the working folder, so it
-  // renders into a private temporary folder, run from the scene's own folder.
-  char temp_template[] = "/tmp/solidray-compare-XXXXXX";
-  const char* temp_dir = mkdtemp(temp_template);
-  if (!temp_dir) {
-    std::fprintf(stderr, "solidray: error: cannot create a temporary folder\n");
-    return kExitIoError;
-  }
-  const fs::path pov_out = fs::path(temp_dir) / "povray.png";
+// POV-Ray's side of a comparison.
+struct PovRun {
+  double wall = 0.0;  // seconds, the whole process
+  std::string log;    // its console output, with the statistics
+};
+
+// Everything the report files say about one comparison.
+struct CompareResult {
+  fs::path scene;
+  fs::path out_dir;
+  ImageMetrics metrics;
+  bool pass = false;
+  PovRun pov;
+  SessionTimes times;  // solidray's
+};
+
+// The povray command line that renders the picture solidray renders for `render`.
+std::vector<std::string> povray_arguments(const std::string& povray, const fs::path& scene, const fs::path& image,
+                                          const RenderRequest& render) {
   const RenderOptions& ro = render.render;
-  std::vector<std::string> args = {povray, "+I" + scene.string(), "+O" + pov_out.string(),
+  std::vector<std::string> args = {povray, "+I" + scene.string(), "+O" + image.string(),
                                    "+W" + std::to_string(ro.width), "+H" + std::to_string(ro.height), "-D",
                                    "+FN8"};
   const int threads = ro.threads > 0 ? ro.threads : 2;
@@ -204,49 +191,50 @@ int run_compare(const CompareRequest& request) {
   }
   for (const std::string& dir : render.parse.library_paths) args.push_back("+L" + fs::absolute(dir).string());
   for (const auto& [name, value] : render.parse.defines) args.push_back("Declare=" + name + "=" + value);
-  if (ro.max_trace_level >= 0)
-    std::fprintf(stderr, "solidray: warning: --max-depth is not passed to povray (it has no such switch)\n");
+  return args;
+}
 
-  const ChildResult pov = run_child(args, scene.parent_path(), out_dir / "povray.log", kInfinity);
-  const int pov_status = pov.exit_code;
-  const double pov_wall = pov.seconds;
-  const std::string pov_log = read_text(out_dir / "povray.log");
-  if (pov_status != 0 || !fs::exists(pov_out)) {
-    std::fprintf(stderr, "solidray: error: povray failed on '%s' (exit %d); see %s\n", scene.c_str(), pov_status,
+// Renders the scene with povray into out_dir/povray.png (log: povray.log); returns an ExitCode.
+int render_with_povray(const std::string& povray, const fs::path& scene, const fs::path& out_dir,
+                       const RenderRequest& render, PovRun& run) {
+  // POV-Ray's default I/O policy lets it write only below /tmp and the working folder, so it
+  // renders into a private temporary folder, run from the scene's own folder.
+  char temp_template[] = "/tmp/solidray-compare-XXXXXX";
+  const char* temp_dir = mkdtemp(temp_template);
+  if (!temp_dir) {
+    std::fprintf(stderr, "solidray: error: cannot create a temporary folder\n");
+    return kExitIoError;
+  }
+  const fs::path pov_out = fs::path(temp_dir) / "povray.png";
+  if (render.render.max_trace_level >= 0)
+    std::fprintf(stderr, "solidray: warning: --max-depth is not passed to povray (it has no such switch)\n");
+  const ChildResult pov =
+      run_child(povray_arguments(povray, scene, pov_out, render), scene.parent_path(), out_dir / "povray.log", kInfinity);
+  run.wall = pov.seconds;
+  run.log = read_file(out_dir / "povray.log");
+  std::error_code ec;
+  if (pov.exit_code != 0 || !fs::exists(pov_out)) {
+    std::fprintf(stderr, "solidray: error: povray failed on '%s' (exit %d); see %s\n", scene.c_str(), pov.exit_code,
                  (out_dir / "povray.log").c_str());
     fs::remove_all(temp_dir, ec);
     return kExitIoError;
   }
   fs::copy_file(pov_out, out_dir / "povray.png", fs::copy_options::overwrite_existing, ec);
   fs::remove_all(temp_dir, ec);
+  return kExitOk;
+}
 
-  RenderRequest ours = render;
-  ours.output_path = (out_dir / "solidray.png").string();
-  ours.progress = false;
-  SessionTimes times;
-  RenderStats stats;
-  const int status = render_file(ours, times, stats);
-  if (status != kExitOk) return status;
+// Whether the metrics are within the request's bar.
+bool within_bar(const CompareRequest& request, const ImageMetrics& m) {
+  return request.min_ssim > 0.0 ? m.ssim >= request.min_ssim && m.mean_shift <= request.max_mean_shift
+                                : m.share_over_8 <= request.max_bad_share && m.psnr >= request.min_psnr;
+}
 
-  std::string error;
-  const std::optional<Image> pov_image = read_image((out_dir / "povray.png").string(), error);
-  const std::optional<Image> our_image = read_image(ours.output_path, error);
-  if (!pov_image || !our_image) {
-    std::fprintf(stderr, "solidray: error: %s\n", error.c_str());
-    return kExitIoError;
-  }
-  if (pov_image->width != our_image->width || pov_image->height != our_image->height) {
-    std::fprintf(stderr, "solidray: error: image sizes differ\n");
-    return kExitImagesDiffer;
-  }
-  const ImageMetrics m = compare_images(*pov_image, *our_image);
-  const bool pass = request.min_ssim > 0.0
-                        ? m.ssim >= request.min_ssim && m.mean_shift <= request.max_mean_shift
-                        : m.share_over_8 <= request.max_bad_share && m.psnr >= request.min_psnr;
-
-  const Image heat = diff_heat_map(*pov_image, *our_image);
+// Writes diff.png (the heat map) and side_by_side.png; returns an ExitCode.
+int write_difference_images(const Image& pov_image, const Image& our_image, const fs::path& out_dir) {
+  const Image heat = diff_heat_map(pov_image, our_image);
   // The files hold encoded values; undo the encoding the writer applies so they come out unchanged.
-  Image pov_linear = *pov_image, our_linear = *our_image;
+  Image pov_linear = pov_image, our_linear = our_image;
   working_to_linear(pov_linear, 0.0);
   working_to_linear(our_linear, 0.0);
   const Image strip = side_by_side({&pov_linear, &our_linear, &heat});
@@ -257,14 +245,20 @@ int run_compare(const CompareRequest& request) {
       return kExitIoError;
     }
   }
+  return kExitOk;
+}
 
-  const double pov_parse = pov_seconds(pov_log, "Parse Time:");
-  const double pov_trace = pov_seconds(pov_log, "Trace Time:");
-  const double speed = times.total > 0.0 ? pov_wall / times.total : 0.0;
+// metrics.json: the numbers of the comparison and both renderers' times.
+std::string metrics_json(const CompareRequest& request, const CompareResult& r) {
+  const ImageMetrics& m = r.metrics;
+  const RenderOptions& ro = request.render.render;
+  const double pov_parse = pov_seconds(r.pov.log, "Parse Time:");
+  const double pov_trace = pov_seconds(r.pov.log, "Trace Time:");
+  const double speed = r.times.total > 0.0 ? r.pov.wall / r.times.total : 0.0;
   const std::string psnr = std::isfinite(m.psnr) ? std::to_string(m.psnr) : "\"inf\"";
   std::ostringstream json;
-  json << "{\n  \"scene\": \"" << scene.string() << "\",\n  \"width\": " << ro.width << ",\n  \"height\": "
-       << ro.height << ",\n  \"pass\": " << (pass ? "true" : "false") << ",\n  \"mean_error\": " << m.mean_error
+  json << "{\n  \"scene\": " << json_string(r.scene.string()) << ",\n  \"width\": " << ro.width << ",\n  \"height\": "
+       << ro.height << ",\n  \"pass\": " << (r.pass ? "true" : "false") << ",\n  \"mean_error\": " << m.mean_error
        << ",\n  \"max_error\": " << m.max_error << ",\n  \"rms\": " << m.rms << ",\n  \"psnr\": " << psnr
        << ",\n  \"share_over_8\": " << m.share_over_8 << ",\n  \"share_over_1\": " << m.share_over_1
        << ",\n  \"ssim\": " << m.ssim << ",\n  \"mean_shift\": " << m.mean_shift << ",\n  \"bar\": \""
@@ -273,23 +267,26 @@ int run_compare(const CompareRequest& request) {
     json << (i ? ", " : "") << "{\"x\": " << m.worst[i].x << ", \"y\": " << m.worst[i].y
          << ", \"error\": " << m.worst[i].error << "}";
   json << "],\n  \"povray\": {\"parse_seconds\": " << pov_parse << ", \"trace_seconds\": " << pov_trace
-       << ", \"wall_seconds\": " << pov_wall << "},\n  \"solidray\": {\"parse_seconds\": " << times.parse
-       << ", \"render_seconds\": " << times.render << ", \"wall_seconds\": " << times.total
+       << ", \"wall_seconds\": " << r.pov.wall << "},\n  \"solidray\": {\"parse_seconds\": " << r.times.parse
+       << ", \"render_seconds\": " << r.times.render << ", \"wall_seconds\": " << r.times.total
        << "},\n  \"speed_ratio\": " << speed << "\n}\n";
-  std::ofstream(out_dir / "metrics.json") << json.str();
+  return json.str();
+}
 
-  auto embed = [&](const char* name) {
-    std::ifstream in(out_dir / name, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return "data:image/png;base64," + base64(s.str());
-  };
-  std::ofstream html(out_dir / "report.html");
-  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>solidray vs POV-Ray: "
-       << scene.filename().string() << "</title><style>body{font-family:sans-serif;margin:2em}"
+// report.html: the three images embedded, and the numbers against the bar.
+std::string report_html(const CompareRequest& request, const CompareResult& r) {
+  const ImageMetrics& m = r.metrics;
+  const double pov_parse = pov_seconds(r.pov.log, "Parse Time:");
+  const double pov_trace = pov_seconds(r.pov.log, "Trace Time:");
+  const double speed = r.times.total > 0.0 ? r.pov.wall / r.times.total : 0.0;
+  auto embed = [&](const char* name) { return "data:image/png;base64," + base64(read_file(r.out_dir / name)); };
+  const std::string title = r.scene.filename().string();
+  std::ostringstream html;
+  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>solidray vs POV-Ray: " << title
+       << "</title><style>body{font-family:sans-serif;margin:2em}"
        << "img{image-rendering:pixelated;width:320px;border:1px solid #888;margin-right:8px}"
        << "td,th{padding:2px 10px;text-align:left}.pass{color:#080}.fail{color:#b00}</style></head><body>"
-       << "<h1>" << scene.filename().string() << ": <span class=\"" << (pass ? "pass\">match" : "fail\">differs")
+       << "<h1>" << title << ": <span class=\"" << (r.pass ? "pass\">match" : "fail\">differs")
        << "</span></h1><p><figure style=\"display:inline-block\"><img src=\"" << embed("povray.png")
        << "\"><figcaption>POV-Ray</figcaption></figure><figure style=\"display:inline-block\"><img src=\""
        << embed("solidray.png") << "\"><figcaption>solidray</figcaption></figure>"
@@ -300,22 +297,73 @@ int run_compare(const CompareRequest& request) {
        << "<tr><th>PSNR</th><td>" << (std::isfinite(m.psnr) ? std::to_string(m.psnr) : "identical")
        << " dB (bar " << request.min_psnr << " dB)</td></tr><tr><th>mean / max / RMS error</th><td>" << m.mean_error
        << " / " << m.max_error << " / " << m.rms << " (of 255)</td></tr><tr><th>block SSIM</th><td>" << m.ssim
-       << "</td></tr><tr><th>POV-Ray</th><td>wall " << pov_wall << " s, parse " << pov_parse << " s, trace "
-       << pov_trace << " s</td></tr><tr><th>solidray</th><td>wall " << times.total << " s, parse " << times.parse
-       << " s, render " << times.render << " s</td></tr><tr><th>speed ratio</th><td>" << speed
+       << "</td></tr><tr><th>POV-Ray</th><td>wall " << r.pov.wall << " s, parse " << pov_parse << " s, trace "
+       << pov_trace << " s</td></tr><tr><th>solidray</th><td>wall " << r.times.total << " s, parse " << r.times.parse
+       << " s, render " << r.times.render << " s</td></tr><tr><th>speed ratio</th><td>" << speed
        << "×</td></tr></table></body></html>\n";
+  return html.str();
+}
 
-  {
+// The verdict line on stderr, with the worst pixels and the report's path when the images differ.
+void print_verdict(const CompareResult& r) {
+  const ImageMetrics& m = r.metrics;
+  const double speed = r.times.total > 0.0 ? r.pov.wall / r.times.total : 0.0;
+  std::fprintf(stderr,
+               "%s: %s  over 8/255: %.3f%%  over 1/255: %.3f%%  PSNR: %.2f dB  max: %.0f  SSIM: %.4f  "
+               "mean shift: %.2f  povray %.3f s, solidray %.3f s (%.2fx)\n",
+               r.scene.filename().c_str(), r.pass ? "match" : "DIFFERS", m.share_over_8 * 100, m.share_over_1 * 100,
+               m.psnr, m.max_error, m.ssim, m.mean_shift, r.pov.wall, r.times.total, speed);
+  for (size_t i = 0; i < std::min<size_t>(m.worst.size(), r.pass ? 0 : 5); i++)
+    std::fprintf(stderr, "  worst pixel (%d, %d): %.0f/255\n", m.worst[i].x, m.worst[i].y, m.worst[i].error);
+  if (!r.pass) std::fprintf(stderr, "  report: %s\n", (r.out_dir / "report.html").c_str());
+}
+
+}  // namespace
+
+int run_compare(const CompareRequest& request) {
+  const std::string povray = find_on_path("povray");
+  if (povray.empty()) {
     std::fprintf(stderr,
-                 "%s: %s  over 8/255: %.3f%%  over 1/255: %.3f%%  PSNR: %.2f dB  max: %.0f  SSIM: %.4f  "
-                 "mean shift: %.2f  povray %.3f s, solidray %.3f s (%.2fx)\n",
-                 scene.filename().c_str(), pass ? "match" : "DIFFERS", m.share_over_8 * 100, m.share_over_1 * 100,
-                 m.psnr, m.max_error, m.ssim, m.mean_shift, pov_wall, times.total, speed);
-    for (size_t i = 0; i < std::min<size_t>(m.worst.size(), pass ? 0 : 5); i++)
-      std::fprintf(stderr, "  worst pixel (%d, %d): %.0f/255\n", m.worst[i].x, m.worst[i].y, m.worst[i].error);
-    if (!pass) std::fprintf(stderr, "  report: %s\n", (out_dir / "report.html").c_str());
+                 "solidray: error: 'povray' was not found on PATH; comparisons need POV-Ray 3.7.\n"
+                 "  install it with: apt-get install povray povray-includes\n");
+    return kExitIoError;
   }
-  return pass ? kExitOk : kExitImagesDiffer;
+  CompareResult r;
+  r.scene = fs::absolute(request.render.scene_path);
+  r.out_dir = fs::absolute(request.out_dir);
+  std::error_code ec;
+  fs::create_directories(r.out_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "solidray: error: cannot create '%s': %s\n", r.out_dir.c_str(), ec.message().c_str());
+    return kExitIoError;
+  }
+  if (const int status = render_with_povray(povray, r.scene, r.out_dir, request.render, r.pov); status != kExitOk)
+    return status;
+
+  RenderRequest ours = request.render;
+  ours.output_path = (r.out_dir / "solidray.png").string();
+  ours.progress = false;
+  RenderStats stats;
+  if (const int status = render_file(ours, r.times, stats); status != kExitOk) return status;
+
+  std::string error;
+  const std::optional<Image> pov_image = read_image((r.out_dir / "povray.png").string(), error);
+  const std::optional<Image> our_image = read_image(ours.output_path, error);
+  if (!pov_image || !our_image) {
+    std::fprintf(stderr, "solidray: error: %s\n", error.c_str());
+    return kExitIoError;
+  }
+  if (pov_image->width != our_image->width || pov_image->height != our_image->height) {
+    std::fprintf(stderr, "solidray: error: image sizes differ\n");
+    return kExitImagesDiffer;
+  }
+  r.metrics = compare_images(*pov_image, *our_image);
+  r.pass = within_bar(request, r.metrics);
+  if (const int status = write_difference_images(*pov_image, *our_image, r.out_dir); status != kExitOk) return status;
+  std::ofstream(r.out_dir / "metrics.json") << metrics_json(request, r);
+  std::ofstream(r.out_dir / "report.html") << report_html(request, r);
+  print_verdict(r);
+  return r.pass ? kExitOk : kExitImagesDiffer;
 }
 
 }  // namespace solidray
