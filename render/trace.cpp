@@ -375,15 +375,6 @@ class Tracer {
     return color + desc_.background.rgb * filter;
   }
 
-  // One layer's reflection, traced after all layers and the transmitted ray (POV-Ray's order).
-  struct LayerReflection {
-    Vec3 reflectivity{0.0};
-    Vec3 normal{0.0};  // the layer's (possibly perturbed) normal
-    double weight = 0.0;
-    double exponent = 1.0;
-    const Finish* finish = nullptr;  // for irid
-  };
-
   // POV's ComputeReflection: the mirror direction about the layer normal; where a perturbed
   // normal would send the ray below the true surface, the raw normal fixes it.
   static Vec3 reflect_dir(const Vec3& d, const Vec3& n, const Vec3& raw) {
@@ -468,10 +459,13 @@ class Tracer {
     Vec3 result(0.0);
     Vec3 filter(1.0);      // what the layers so far let through (POV's filCol)
     double transparency = 1.0;  // its greyscale, which ends the layer loop when small
-    LayerReflection reflections[8];
-    int layer_count = 0;
+    // Every layer's reflection waits until all layers and the transmitted ray are done. They go on
+    // the thread's stack of them, above those of the hits that led here, and come off at the end:
+    // any number of layers, and no allocation per ray once the stack has grown.
+    std::vector<LayerReflection>& reflections = ctx_.layer_reflections;
+    const size_t first_layer = reflections.size();
     for (const Texture& layer : layers) {
-      if (transparency <= desc_.settings.adc_bailout || layer_count == 8) break;
+      if (transparency <= desc_.settings.adc_bailout) break;
       // The layer's normal: the surface normal, perturbed by the layer's normal pattern (in the
       // space of the enclosing patterned textures, as POV-Ray warps it there and back).
       Vec3 ln = n;
@@ -480,11 +474,11 @@ class Tracer {
         ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
         for (int i = s.enclosing_count - 1; i >= 0; i--) ln = unwarp_normal_from(*s.enclosing[i], ln);
       }
-      if (layer_count == 0) top_normal = ln;
+      if (reflections.size() == first_layer) top_normal = ln;
       const double cos_incidence = -glm::dot(d, ln);
       const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
       const Finish& f = layer.finish;
-      LayerReflection& refl = reflections[layer_count++];
+      LayerReflection refl;
       refl.normal = ln;
       refl.weight = weight * transparency;
       refl.exponent = f.reflection_exponent;
@@ -500,6 +494,7 @@ class Tracer {
       filter *= c.rgb * c.filter + Vec3(c.transmit);
       if (f.conserve_energy) filter *= glm::min(Vec3(1.0), Vec3(1.0) - refl.reflectivity);
       transparency = std::min(1.0, std::abs(0.297 * filter.r + 0.589 * filter.g + 0.114 * filter.b));
+      reflections.push_back(refl);
     }
 
     // Light passing through the surface: straight on when the index does not change, bent by
@@ -515,8 +510,8 @@ class Tracer {
 
     // Reflections; after total internal reflection the mirror ray about the top normal was
     // traced already, so layers sharing that normal are skipped.
-    for (int i = 0; i < layer_count; i++) {
-      const LayerReflection& refl = reflections[i];
+    for (size_t i = first_layer; i < reflections.size(); i++) {
+      const LayerReflection refl = reflections[i];  // a copy: the rays traced below use the stack too
       if (total_reflection && refl.normal == top_normal) continue;
       {
         if (max_component(glm::abs(refl.reflectivity)) <= 0.0) continue;
@@ -529,6 +524,7 @@ class Tracer {
         result += refl.reflectivity * reflected;
       }
     }
+    reflections.resize(first_layer);
     return result;
   }
 

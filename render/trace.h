@@ -38,6 +38,15 @@ struct TraceStats {
 // Adds b's counts to a.
 void add_stats(TraceStats& a, const TraceStats& b);
 
+// One texture layer's reflection, traced after all layers and the transmitted ray (POV-Ray's order).
+struct LayerReflection {
+  Vec3 reflectivity{0.0};
+  Vec3 normal{0.0};  // the layer's (possibly perturbed) normal
+  double weight = 0.0;
+  double exponent = 1.0;
+  const Finish* finish = nullptr;  // for irid
+};
+
 // Per-thread scratch: statistics and the stack of interiors the current ray is inside.
 struct TraceContext {
   TraceStats stats;
@@ -45,6 +54,8 @@ struct TraceContext {
   std::vector<Vec3> area_samples;  // reused grid of one area light's shadow samples
   QueryScratch scratch;            // geometry query memory, reused by every ray of the thread
   std::vector<ShadowCache> shadow_caches;  // per light: its last occluder
+  // The layer reflections still to trace, of the hit being shaded and of the hits that led to it.
+  std::vector<LayerReflection> layer_reflections;
   int max_trace_level = -1;    // the --max-depth override; -1: global_settings max_trace_level
 };
 
