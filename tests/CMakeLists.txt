@@ -8,7 +8,9 @@ target_link_libraries(solidray_tests PRIVATE solidray_render Catch2::Catch2WithM
 target_compile_definitions(solidray_tests PRIVATE
   SOLIDRAY_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SOLIDRAY_BINARY="$<TARGET_FILE:solidray>")
 add_dependencies(solidray_tests solidray)
-catch_discover_tests(solidray_tests PROPERTIES LABELS unit)
+# A test whose oracle is missing (povray, POV-Ray's include files) prints SOLIDRAY-SKIP
+# (tests/oracle.h) and is reported as skipped, not passed; `tools/dev test` fails on any skip.
+catch_discover_tests(solidray_tests PROPERTIES LABELS unit SKIP_REGULAR_EXPRESSION "SOLIDRAY-SKIP:")
 
 # One comparison test per scene: solidray against a live POV-Ray render of the same file.
 # The examples are compared too.
@@ -53,13 +55,22 @@ foreach(method 1 2)
   set_tests_properties(scene.aa.jitter_m${method}_first_light PROPERTIES LABELS scene)
 endforeach()
 
-# Every POV-Ray sample scene parses or stops at a named feature: no crash, no timeout.
-if(EXISTS /usr/share/doc/povray/examples)
-  add_test(NAME corpus.check
-    COMMAND solidray compare --corpus /usr/share/doc/povray/examples --check-only --time-limit 60
-            --out ${CMAKE_BINARY_DIR}/corpus-check)
-  set_tests_properties(corpus.check PROPERTIES LABELS corpus TIMEOUT 1800)
-endif()
+# Without povray on PATH `solidray compare` says so (exit 3): every comparison above is then
+# skipped, not passed.
+get_property(registered_tests DIRECTORY PROPERTY TESTS)
+foreach(test ${registered_tests})
+  if(test MATCHES "^scene\\.")
+    set_tests_properties(${test} PROPERTIES SKIP_REGULAR_EXPRESSION "'povray' was not found on PATH")
+  endif()
+endforeach()
+
+# Every POV-Ray sample scene parses or stops at a named feature: no crash, no timeout. Without
+# povray-examples the corpus cannot be read: skipped, not passed.
+add_test(NAME corpus.check
+  COMMAND solidray compare --corpus /usr/share/doc/povray/examples --check-only --time-limit 60
+          --out ${CMAKE_BINARY_DIR}/corpus-check)
+set_tests_properties(corpus.check PROPERTIES LABELS corpus TIMEOUT 1800
+  SKIP_REGULAR_EXPRESSION "cannot read '/usr/share/doc/povray/examples'")
 
 # Every example parses with no diagnostic at all and renders at 32x32.
 file(GLOB EXAMPLE_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.scene)

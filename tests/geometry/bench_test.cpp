@@ -1,4 +1,6 @@
-// Timings of the geometry queries alone (hidden: run with `solidray_tests "[.bench]"`).
+// The cost of the geometry queries: counted (a unit test: hierarchy nodes and objects tested per
+// ray, which are deterministic) and timed (hidden benchmarks: run with `solidray_tests "[.bench]"`;
+// times are printed, never asserted).
 #include "geometry/scene_geometry.h"
 
 #include "tests/geometry/scene_builder.h"
@@ -6,8 +8,10 @@
 #include <catch2/catch.hpp>
 
 #include <chrono>
-#include <ctime>
+#include <cmath>
 #include <cstdio>
+#include <ctime>
+#include <random>
 
 using namespace solidray;
 using namespace solidray::test;
@@ -70,9 +74,63 @@ ShapeSet plate_with_holes(int n, bool union_of_holes = false) {
   return set;
 }
 
+// n spheres on a jittered grid filling [-10,10]^3, each a third of its cell across: the same
+// picture at every n, with ever smaller spheres.
+ShapeSet sphere_cloud(int n) {
+  ShapeSet set;
+  const int side = int(std::ceil(std::cbrt(double(n))));
+  const double cell = 20.0 / side;
+  std::mt19937_64 rng{uint64_t(n)};
+  for (int k = 0; k < n; k++) {
+    const Vec3 corner{-10 + cell * (k % side), -10 + cell * (k / side % side), -10 + cell * (k / side / side)};
+    const Vec3 jitter{uniform(rng, 0.35, 0.65), uniform(rng, 0.35, 0.65), uniform(rng, 0.35, 0.65)};
+    set.roots.push_back(add(set, Sphere{corner + jitter * cell, cell / 6}));
+  }
+  return set;
+}
+
+// Top-level hierarchy nodes and objects tested per ray, over a 64×48 image of rays from outside
+// the cloud (some of them miss it).
+struct QueryCost {
+  double box_tests = 0.0;
+  double object_tests = 0.0;
+};
+
+QueryCost cost_per_ray(const SceneGeometry& geo) {
+  const Vec3 eye{6, 9, -40}, fwd = glm::normalize(-eye);
+  const Vec3 right = glm::normalize(glm::cross(Vec3(0, 1, 0), fwd)) * 0.8;
+  const Vec3 up = glm::normalize(glm::cross(fwd, right)) * 0.6;
+  const int w = 64, h = 48;
+  QueryScratch scratch;
+  for (int j = 0; j < h; j++)
+    for (int i = 0; i < w; i++) {
+      const double x = (i + 0.5) / w - 0.5, y = 0.5 - (j + 0.5) / h;
+      (void)intersect(geo, Ray{eye, glm::normalize(fwd + x * right + y * up)}, kMinIsectDepth, kInfinity, 0, scratch);
+    }
+  return {double(scratch.box_tests) / (w * h), double(scratch.object_tests) / (w * h)};
+}
+
 }  // namespace
 
-TEST_CASE("bench: plate minus N holes costs O(log N) per ray", "[.bench]") {
+TEST_CASE("bvh: a ray tests logarithmically many nodes, from 10^3 to 10^5 objects", "[geometry][bvh]") {
+  // A flat list would test 100 times more nodes at 10^5 objects than at 10^3, and a walk through a
+  // grid of cells 10^(2/3) = 4.6 times more; a hierarchy adds about the same count per decade of
+  // objects (logarithmic growth). The counts are exact: the build and the rays are deterministic.
+  const QueryCost small = cost_per_ray(build_geometry(sphere_cloud(1000)));
+  const QueryCost medium = cost_per_ray(build_geometry(sphere_cloud(10000)));
+  const QueryCost large = cost_per_ray(build_geometry(sphere_cloud(100000)));
+  INFO("box tests per ray: " << small.box_tests << ", " << medium.box_tests << ", " << large.box_tests);
+  INFO("object tests per ray: " << small.object_tests << ", " << medium.object_tests << ", " << large.object_tests);
+  CHECK(small.box_tests > 1.0);
+  CHECK(small.box_tests < medium.box_tests);
+  CHECK(medium.box_tests < large.box_tests);
+  CHECK(large.box_tests - medium.box_tests <= 1.25 * (medium.box_tests - small.box_tests));
+  CHECK(large.box_tests < 3.0 * small.box_tests);
+  // The objects tested are those near the ray, about as many at every size.
+  CHECK(large.object_tests < 3.0 * small.object_tests);
+}
+
+TEST_CASE("bench: plate minus N holes, build time and rays per second", "[.bench]") {
   for (int n : {10, 100, 1000, 10000, -1000}) {
     const auto t0 = std::chrono::steady_clock::now();
     const SceneGeometry geo = build_geometry(plate_with_holes(std::abs(n), n < 0));

@@ -4,6 +4,7 @@
 #include "geometry/scene_geometry.h"
 
 #include "tests/geometry/scene_builder.h"
+#include "tests/oracle.h"
 
 #include <catch2/catch.hpp>
 
@@ -135,9 +136,8 @@ std::vector<unsigned char> read_ppm(const std::string& path) {
   return px;
 }
 
-// Fraction of pixels whose colour differs between POV-Ray and us (-1 when povray is missing).
+// Fraction of pixels whose colour differs between POV-Ray and us (all of them when povray fails).
 double compare_with_povray(const std::string& name, const ShapeSet& set, const Camera& cam) {
-  if (std::system("command -v povray >/dev/null 2>&1") != 0) return -1.0;
   const std::string dir = std::string(SOLIDRAY_BINARY) + "-pov";
   std::system(("mkdir -p '" + dir + "'").c_str());
   const std::string pov = dir + "/" + name + ".pov", ppm = dir + "/" + name + ".ppm";
@@ -307,12 +307,9 @@ std::vector<Case> cases() {
 }  // namespace
 
 TEST_CASE("pov: CSG scenes render as POV-Ray renders them", "[geometry][pov]") {
+  SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
   for (const Case& c : cases()) {
     const double frac = compare_with_povray(c.name, c.build(), c.cam);
-    if (frac < 0) {
-      WARN("povray not installed: scene comparisons skipped");
-      return;
-    }
     INFO(c.name << ": " << frac * 100 << " % of pixels differ");
     CHECK(frac <= c.tolerance);
   }
@@ -321,6 +318,7 @@ TEST_CASE("pov: CSG scenes render as POV-Ray renders them", "[geometry][pov]") {
 // Shrinks a mismatching random scene to a small one that still mismatches (hidden; set
 // SOLIDRAY_POVMIN_SEED=n to pick the random case).
 TEST_CASE("pov: minimise a mismatching random scene", "[.povmin]") {
+  SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH");
   const char* env = std::getenv("SOLIDRAY_POVMIN_SEED");
   const int seed = env ? std::atoi(env) : 2;
   std::mt19937_64 rng(uint64_t(seed) * 7919);

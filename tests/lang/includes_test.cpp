@@ -1,6 +1,8 @@
 // POV-Ray's standard include files must load without errors (the test machine has povray-includes).
 #include "lang/parser.h"
 
+#include "tests/oracle.h"
+
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -8,10 +10,8 @@
 using namespace solidray;
 
 TEST_CASE("standard include files load without errors", "[lang]") {
-  if (!std::filesystem::exists("/usr/share/povray-3.7/include/colors.inc")) {
-    WARN("povray-includes is not installed; skipping");
-    return;
-  }
+  SOLIDRAY_SKIP_IF(!std::filesystem::exists("/usr/share/povray-3.7/include/colors.inc"),
+                   "povray-includes is not installed");
   const char* files[] = {"colors.inc", "finish.inc", "metals.inc", "golds.inc", "glass.inc", "shapes.inc",
                          "shapes2.inc", "textures.inc", "stones.inc", "woods.inc", "consts.inc", "math.inc",
                          "transforms.inc", "rand.inc", "strings.inc", "skies.inc"};
@@ -26,7 +26,8 @@ TEST_CASE("standard include files load without errors", "[lang]") {
 }
 
 TEST_CASE("standard include values are usable: colours, finishes, metals, macros", "[lang]") {
-  if (!std::filesystem::exists("/usr/share/povray-3.7/include/colors.inc")) return;
+  SOLIDRAY_SKIP_IF(!std::filesystem::exists("/usr/share/povray-3.7/include/colors.inc"),
+                   "povray-includes is not installed");
   ParseResult r = parse_scene_text(
       "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n"
       "#include \"colors.inc\"\n#include \"finish.inc\"\n#include \"metals.inc\"\n#include \"rand.inc\"\n"

@@ -16,8 +16,10 @@
 #include "render/image.h"
 #include "render/image_io.h"
 #include "render/noise.h"
+#include "tests/oracle.h"
 
 using namespace solidray;
+using solidray::test::have_povray;
 
 namespace {
 
@@ -35,8 +37,6 @@ PigmentDesc pigment_of(const PatternDesc& p, std::vector<ColorMapEntry> map = {}
 // ---- POV-Ray comparison helpers ---------------------------------------------------------------
 
 constexpr int kWidth = 80, kHeight = 60;
-
-bool have_povray() { return std::system("command -v povray >/dev/null 2>&1") == 0; }
 
 // Renders the plane z=0 with each of the given modifier texts (pigment, normal, finish), seen by
 // an orthographic camera covering x in [-2,2] and y in [-1.5,1.5] and lit by a parallel white
@@ -773,10 +773,7 @@ std::vector<PovCase> noise_cases() {
 }  // namespace
 
 TEST_CASE("povray: deterministic patterns agree pixel for pixel", "[pattern][povray]") {
-  if (!have_povray()) {
-    WARN("povray not found on PATH; skipping the comparison with POV-Ray");
-    return;
-  }
+  SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
   const std::vector<PovCase> cases = deterministic_cases();
   std::vector<std::string> bodies;
   for (const PovCase& c : cases) bodies.push_back(flat(c.pov));
@@ -793,10 +790,7 @@ TEST_CASE("povray: deterministic patterns agree pixel for pixel", "[pattern][pov
 }
 
 TEST_CASE("povray: noise patterns look alike (own random table, same statistics)", "[pattern][povray]") {
-  if (!have_povray()) {
-    WARN("povray not found on PATH; skipping the comparison with POV-Ray");
-    return;
-  }
+  SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
   const std::vector<PovCase> cases = noise_cases();
   std::vector<std::string> bodies;
   for (const PovCase& c : cases) bodies.push_back(flat(c.pov));
@@ -939,10 +933,7 @@ std::vector<NormalCase> noise_normal_cases() {
 }  // namespace
 
 TEST_CASE("povray: deterministic normals agree pixel for pixel", "[pattern][povray]") {
-  if (!have_povray()) {
-    WARN("povray not found on PATH; skipping the comparison with POV-Ray");
-    return;
-  }
+  SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
   const std::vector<NormalCase> cases = deterministic_normal_cases();
   std::vector<std::string> bodies;
   for (const NormalCase& c : cases) bodies.push_back(lit(c.pov));
@@ -958,10 +949,7 @@ TEST_CASE("povray: deterministic normals agree pixel for pixel", "[pattern][povr
 }
 
 TEST_CASE("povray: noise normals look alike (own random table, same statistics)", "[pattern][povray]") {
-  if (!have_povray()) {
-    WARN("povray not found on PATH; skipping the comparison with POV-Ray");
-    return;
-  }
+  SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
   const std::vector<NormalCase> cases = noise_normal_cases();
   std::vector<std::string> bodies;
   for (const NormalCase& c : cases) bodies.push_back(lit(c.pov));
