@@ -1,4 +1,5 @@
 #include "render/pattern.h"
+#include "lang/parser.h"
 
 #include <unistd.h>
 
@@ -141,11 +142,30 @@ double agreement(const Image& a, const Image& b) {
   return double(ok) / a.pixels.size();
 }
 
-struct PovCase {
-  std::string pov;  // the pigment body as POV-Ray reads it
-  PigmentDesc ours;
-  std::vector<PigmentDesc> pool = {};
-};
+// The scene solidray's parser makes of one plane with the given modifiers (the same text
+// POV-Ray renders), so the comparisons below test the parser and the evaluator together.
+SceneDesc parsed_plane(const std::string& modifiers) {
+  const ParseResult r = parse_scene_text(
+      "#version 3.7;\nglobal_settings { assumed_gamma 1 }\nplane { z, 0 " + modifiers + " }\n", "p.pov", ParseOptions{});
+  INFO(modifiers << "\n" << r.diagnostics);
+  REQUIRE(r.scene);
+  return *r.scene;
+}
+
+// Our picture of flat(body): the parsed pigment evaluated on the plane.
+Image render_ours_pigment(const std::string& body) {
+  const SceneDesc s = parsed_plane("pigment { " + body + " }");
+  const Material& m = s.materials[s.shapes.shapes[0].material];
+  return render_ours(m.layers.front().pigment, s.pigment_pool);
+}
+
+// Our picture of lit(body): the parsed normal perturbing the plane's.
+Image render_ours_lit(const std::string& body) {
+  const SceneDesc s = parsed_plane("normal { " + body + " }");
+  const Material& m = s.materials[s.shapes.shapes[0].material];
+  REQUIRE(m.layers.front().normal);
+  return render_ours_normal(*m.layers.front().normal, s.normal_pool);
+}
 
 }  // namespace
 
@@ -456,457 +476,153 @@ TEST_CASE("normals: perturbed normals stay unit length and amount 0 changes noth
 
 namespace {
 
-PatternDesc with_transform(PatternDesc p, const Transform& t) {
-  p.transform = t;
-  return p;
-}
-
-PatternDesc noise3(PatternKind kind) {
-  PatternDesc p = make_pattern(kind);
-  p.noise_generator = 3;
-  return p;
-}
-
-const Transform kFlatXZ = rotation({-90, 0, 0});  // brings the XZ-plane patterns onto the view
-
-std::vector<PovCase> deterministic_cases() {
-  std::vector<PovCase> cases;
-  auto add = [&](std::string pov, PigmentDesc ours, std::vector<PigmentDesc> pool = {}) {
-    cases.push_back({std::move(pov), std::move(ours), std::move(pool)});
-  };
-  add("checker", pigment_of(pattern(PatternKind::checker)));
-  add("checker color rgb <1,0.2,0.1> color rgb <0.1,0.3,0.9> scale 0.5",
-      pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5))),
-                 color_list_map(PatternKind::checker, {rgb(1, 0.2, 0.1), rgb(0.1, 0.3, 0.9)})));
-  add("hexagon scale 0.3 rotate -90*x",
-      pigment_of(with_transform(pattern(PatternKind::hexagon), then(scaling(Vec3(0.3)), kFlatXZ))));
-  add("brick scale 0.08", pigment_of(with_transform(pattern(PatternKind::brick), scaling(Vec3(0.08)))));
-  {
-    PatternDesc b = pattern(PatternKind::brick);
-    b.brick_size = {1, 0.4, 1};
-    b.mortar = 0.05;
-    add("brick color rgb 0.9 color rgb <0.5,0.1,0> brick_size <1,0.4,1> mortar 0.05",
-        pigment_of(b, color_list_map(PatternKind::brick, {rgb(0.9, 0.9, 0.9), rgb(0.5, 0.1, 0)})));
-  }
-  add("gradient x color_map { [0 rgb <1,0,0>] [0.5 rgb <0,1,0>] [1 rgb <0,0,1>] }",
-      pigment_of(pattern(PatternKind::gradient),
-                 {{0, rgb(1, 0, 0)}, {0.5, rgb(0, 1, 0)}, {1, rgb(0, 0, 1)}}));
-  {
-    PatternDesc g = pattern(PatternKind::gradient);
-    g.gradient = glm::normalize(Vec3(1, 1, 0));
-    g.frequency = 2;
-    g.wave = WaveType::sine;
-    add("gradient <1,1,0> frequency 2 sine_wave", pigment_of(g));
-  }
-  {
-    PatternDesc r = with_transform(pattern(PatternKind::radial), kFlatXZ);
-    r.frequency = 6;
-    add("radial frequency 6 rotate -90*x", pigment_of(r));
-  }
-  add("onion scale 0.7", pigment_of(with_transform(pattern(PatternKind::onion), scaling(Vec3(0.7)))));
-  {
-    PatternDesc s = with_transform(pattern(PatternKind::spiral1), scaling(Vec3(0.5)));
-    s.arms = 4;
-    add("spiral1 4 scale 0.5 color_map { [0 rgb <1,1,0>] [1 rgb <0,0,0.5>] }",
-        pigment_of(s, {{0, rgb(1, 1, 0)}, {1, rgb(0, 0, 0.5)}}));
-    s.kind = PatternKind::spiral2;
-    s.arms = 3;
-    add("spiral2 3 scale 0.5", pigment_of(s));
-  }
-  // Ripples and waves use POV's wave sources (measured from povray, see render/noise.cpp).
-  add("ripples scale 0.3", pigment_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3)))));
-  {
-    PatternDesc w = with_transform(pattern(PatternKind::waves), scaling(Vec3(0.5)));
-    w.frequency = 2;
-    w.phase = 0.3;
-    add("waves frequency 2 phase 0.3 scale 0.5", pigment_of(w));
-  }
-  add("leopard scale 0.1", pigment_of(with_transform(pattern(PatternKind::leopard), scaling(Vec3(0.1)))));
-  add("cells scale 0.3", pigment_of(with_transform(pattern(PatternKind::cells), scaling(Vec3(0.3)))));
-  add("crackle scale 0.5", pigment_of(with_transform(pattern(PatternKind::crackle), scaling(Vec3(0.5)))));
-  {
-    PatternDesc m = with_transform(pattern(PatternKind::marble), scaling(Vec3(0.5)));
-    m.wave = WaveType::cubic;
-    add("marble scale 0.5 cubic_wave", pigment_of(m));
-  }
-  add("wood scale 0.3", pigment_of(with_transform(pattern(PatternKind::wood), scaling(Vec3(0.3)))));
-  // Noise generator 3 is built only from POV's documented generator, so it matches exactly too.
-  add("bozo noise_generator 3 scale 0.3",
-      pigment_of(with_transform(noise3(PatternKind::bozo), scaling(Vec3(0.3)))));
-  add("agate noise_generator 3 scale 0.5",
-      pigment_of(with_transform(noise3(PatternKind::agate), scaling(Vec3(0.5)))));
-  add("granite noise_generator 3 scale 2",
-      pigment_of(with_transform(noise3(PatternKind::granite), scaling(Vec3(2.0)))));
-  {
-    PatternDesc m = with_transform(noise3(PatternKind::marble), scaling(Vec3(0.5)));
-    m.has_turbulence = true;
-    m.turbulence.amount = Vec3(0.5);
-    add("marble turbulence 0.5 noise_generator 3 scale 0.5", pigment_of(m));
-  }
-  {
+// Pigment bodies that povray and solidray must render alike.
+const std::vector<std::string> kDeterministicPigments = {
+    "checker",
+    "checker color rgb <1,0.2,0.1> color rgb <0.1,0.3,0.9> scale 0.5",
+    "hexagon scale 0.3 rotate -90*x",
+    "brick scale 0.08",
+    "brick color rgb 0.9 color rgb <0.5,0.1,0> brick_size <1,0.4,1> mortar 0.05",
+    "gradient x color_map { [0 rgb <1,0,0>] [0.5 rgb <0,1,0>] [1 rgb <0,0,1>] }",
+    "gradient <1,1,0> frequency 2 sine_wave",
+    "radial frequency 6 rotate -90*x",
+    "onion scale 0.7",
+    "spiral1 4 scale 0.5 color_map { [0 rgb <1,1,0>] [1 rgb <0,0,0.5>] }",
+    "spiral2 3 scale 0.5",
+    // Ripples and waves use POV's wave sources (measured from povray, see render/noise.cpp).
+    "ripples scale 0.3",
+    "waves frequency 2 phase 0.3 scale 0.5",
+    "leopard scale 0.1",
+    "cells scale 0.3",
+    "crackle scale 0.5",
+    "marble scale 0.5 cubic_wave",
+    "wood scale 0.3",
+    "bozo noise_generator 3 scale 0.3",
+    "agate noise_generator 3 scale 0.5",
+    "granite noise_generator 3 scale 2",
+    "marble turbulence 0.5 noise_generator 3 scale 0.5",
     // A colour list of pigments; the inner gradient runs in the checker's (scaled) space.
-    std::vector<PigmentDesc> pool(2);
-    pool[0] = pigment_of(pattern(PatternKind::gradient), {{0, rgb(0, 0, 0)}, {1, rgb(1, 1, 1)}});
-    pool[1].color = rgb(1, 0.5, 0);
-    PigmentDesc outer = pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5))));
-    outer.pigment_map = {{0, 0}, {1, 1}};
-    add("checker pigment { gradient x color_map { [0 rgb 0] [1 rgb 1] } } pigment { rgb <1,0.5,0> } scale "
-        "0.5",
-        outer, pool);
-  }
-  {
-    std::vector<PigmentDesc> pool(2);
-    pool[0] = pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.2))),
-                         color_list_map(PatternKind::checker, {rgb(1, 1, 1), rgb(0, 0, 0)}));
-    pool[1].color = rgb(0, 0, 1);
-    PigmentDesc outer = pigment_of(pattern(PatternKind::gradient));
-    outer.pigment_map = {{0, 0}, {1, 1}};
-    add("gradient x pigment_map { [0 checker rgb 1, rgb 0 scale 0.2] [1 rgb <0,0,1>] }", outer, pool);
-  }
-  add("spherical scale 1.8", pigment_of(with_transform(pattern(PatternKind::spherical), scaling(Vec3(1.8)))));
-  add("boxed scale 1.4 rotate 30*z",
-      pigment_of(
-          with_transform(pattern(PatternKind::boxed), then(scaling(Vec3(1.4)), rotation({0, 0, 30})))));
-  add("cylindrical scale 1.6 rotate -90*x",
-      pigment_of(with_transform(pattern(PatternKind::cylindrical), then(scaling(Vec3(1.6)), kFlatXZ))));
-  add("quilted scale 0.5", pigment_of(with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.5)))));
-  {
-    PatternDesc q = with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.7)));
-    q.quilt_control0 = 0.3;
-    q.quilt_control1 = 0.8;
-    add("quilted control0 0.3 control1 0.8 scale 0.7", pigment_of(q));
-  }
-  add("square scale 0.5 rotate -90*x",
-      pigment_of(with_transform(pattern(PatternKind::square), then(scaling(Vec3(0.5)), kFlatXZ))));
-  add("square color rgb 1 color rgb 0.5 scale 0.3 rotate -90*x",
-      pigment_of(with_transform(pattern(PatternKind::square), then(scaling(Vec3(0.3)), kFlatXZ)),
-                 color_list_map(PatternKind::square, {rgb(1, 1, 1), rgb(0.5, 0.5, 0.5)})));
-  add("triangular scale 0.5 rotate -90*x",
-      pigment_of(with_transform(pattern(PatternKind::triangular), then(scaling(Vec3(0.5)), kFlatXZ))));
-  add("cubic rotate <20,30,0>",
-      pigment_of(with_transform(pattern(PatternKind::cubic), rotation({20, 30, 0}))));
-  {
-    PatternDesc c = pattern(PatternKind::checker);
-    add_transform(c, scaling(Vec3(0.3)));
-    WarpDesc hole;
-    hole.kind = WarpKind::black_hole;
-    hole.hole_center = {0.5, 0, 0};
-    hole.hole_radius = 1.2;
-    hole.hole_strength = 0.8;
-    hole.hole_falloff = 1.5;
-    add_warp(c, hole);
-    add("checker scale 0.3 warp { black_hole <0.5,0,0>, 1.2 strength 0.8 falloff 1.5 }", pigment_of(c));
-    PatternDesc o = pattern(PatternKind::onion);
-    add_transform(o, scaling(Vec3(0.3)));
-    WarpDesc grid;
-    grid.kind = WarpKind::black_hole;
-    grid.hole_radius = 0.5;
-    grid.hole_inverse = true;
-    grid.hole_repeat = {1, 1, 0};
-    fix_black_hole(grid);
-    grid.hole_uncertainty = {0.3, 0.3, 0};
-    fix_black_hole(grid);
-    add_warp(o, grid);
-    add("onion scale 0.3 warp { black_hole <0,0,0>, 0.5 inverse repeat <1,1,0> turbulence <0.3,0.3,0> }",
-        pigment_of(o));
-  }
-  {
-    // Mapping warps: the SDL is `<pattern> [scale s] warp { ... } [transform]`.
-    auto mapped = [&](const std::string& pov, PatternKind kind, double scale, const WarpDesc& w,
-                      const Transform& after) {
-      PatternDesc p = pattern(kind);
-      if (scale != 1.0) add_transform(p, scaling(Vec3(scale)));
-      add_warp(p, w);
-      add_transform(p, after);
-      add(pov, pigment_of(p));
-    };
-    WarpDesc cyl;
-    cyl.kind = WarpKind::cylindrical;
-    mapped("gradient x warp { cylindrical } rotate -90*x", PatternKind::gradient, 1.0, cyl, kFlatXZ);
-    cyl.map_orientation = {0, 1, 0};
-    cyl.map_dist_exp = 0.5;
-    mapped("checker scale 0.2 warp { cylindrical orientation <0,1,0> dist_exp 0.5 } rotate -90*x",
-           PatternKind::checker, 0.2, cyl, kFlatXZ);
-    WarpDesc sph;
-    sph.kind = WarpKind::spherical;
-    sph.map_dist_exp = 1.0;
-    mapped("onion scale 0.3 warp { spherical dist_exp 1 } translate <0,0,0.5>", PatternKind::onion, 0.3, sph,
-           translation({0, 0, 0.5}));
-    WarpDesc tor;
-    tor.kind = WarpKind::toroidal;
-    tor.map_major_radius = 1.0;
-    mapped("checker scale 0.2 warp { toroidal major_radius 1 } rotate -90*x", PatternKind::checker, 0.2, tor,
-           kFlatXZ);
-    WarpDesc pla;
-    pla.kind = WarpKind::planar;
-    pla.map_orientation = {0, 1, 0};
-    pla.map_offset = 0.5;
-    mapped("checker scale 0.25 warp { planar <0,1,0>, 0.5 } rotate 20*z", PatternKind::checker, 0.25, pla,
-           rotation({0, 0, 20}));
-    WarpDesc cub;
-    cub.kind = WarpKind::cubic;
-    mapped("checker scale 0.1 warp { cubic } rotate <30,40,0> translate <0,0,0.3>", PatternKind::checker, 0.1,
-           cub, then(rotation({30, 40, 0}), translation({0, 0, 0.3})));
-  }
-  add("planar scale 1.2", pigment_of(with_transform(pattern(PatternKind::planar), scaling(Vec3(1.2)))));
-  {
+    "checker pigment { gradient x color_map { [0 rgb 0] [1 rgb 1] } } pigment { rgb <1,0.5,0> } scale 0.5",
+    "gradient x pigment_map { [0 checker rgb 1, rgb 0 scale 0.2] [1 rgb <0,0,1>] }",
+    "spherical scale 1.8",
+    "boxed scale 1.4 rotate 30*z",
+    "cylindrical scale 1.6 rotate -90*x",
+    "quilted scale 0.5",
+    "quilted control0 0.3 control1 0.8 scale 0.7",
+    "square scale 0.5 rotate -90*x",
+    "square color rgb 1 color rgb 0.5 scale 0.3 rotate -90*x",
+    "triangular scale 0.5 rotate -90*x",
+    "cubic rotate <20,30,0>",
+    "checker scale 0.3 warp { black_hole <0.5,0,0>, 1.2 strength 0.8 falloff 1.5 }",
+    "onion scale 0.3 warp { black_hole <0,0,0>, 0.5 inverse repeat <1,1,0> turbulence <0.3,0.3,0> }",
+    // Mapping warps: `<pattern> [scale s] warp { ... } [transform]`.
+    "gradient x warp { cylindrical } rotate -90*x",
+    "checker scale 0.2 warp { cylindrical orientation <0,1,0> dist_exp 0.5 } rotate -90*x",
+    "onion scale 0.3 warp { spherical dist_exp 1 } translate <0,0,0.5>",
+    "checker scale 0.2 warp { toroidal major_radius 1 } rotate -90*x",
+    "checker scale 0.25 warp { planar <0,1,0>, 0.5 } rotate 20*z",
+    "checker scale 0.1 warp { cubic } rotate <30,40,0> translate <0,0,0.3>",
+    "planar scale 1.2",
     // warp{} blocks apply in written order, with transforms before and after them.
-    PatternDesc o = pattern(PatternKind::onion);
-    add_transform(o, scaling(Vec3(0.5)));
-    WarpDesc rep;
-    rep.kind = WarpKind::repeat;
-    rep.repeat_axis = 0;
-    rep.repeat_width = 0.8;
-    rep.repeat_flip = {-1, 1, 1};
-    add_warp(o, rep);
-    add_transform(o, translation({0.3, 0.2, 0}));
-    add("onion scale 0.5 warp { repeat x*0.8 flip x } translate <0.3,0.2,0>", pigment_of(o));
-    PatternDesc c = pattern(PatternKind::checker);
-    add_transform(c, scaling(Vec3(0.3)));
-    rep.repeat_axis = 1;
-    rep.repeat_width = 1.0;
-    rep.repeat_flip = Vec3(1.0);
-    rep.repeat_offset = {0.5, 0, 0};
-    add_warp(c, rep);
-    add_transform(c, rotation({0, 0, 10}));
-    add("checker scale 0.3 warp { repeat y offset <0.5,0,0> } rotate 10*z", pigment_of(c));
-  }
-  {
-    std::vector<PigmentDesc> pool(3);
-    pool[0] = pigment_of(with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5))),
-                         color_list_map(PatternKind::checker, {rgb(1, 1, 1), rgb(0, 0, 0)}));
-    pool[1] = pigment_of(pattern(PatternKind::gradient), {{0, rgb(1, 0, 0)}, {1, rgb(0, 0, 1)}});
-    pool[2].color = rgb(0, 1, 0);
-    PigmentDesc avg = pigment_of(with_transform(pattern(PatternKind::average), rotation({0, 0, 15})));
-    avg.pigment_map = {{1, 0}, {2, 1}, {0.5, 2}};
-    add("average pigment_map { [1 checker rgb 1, rgb 0 scale 0.5] [2 gradient x color_map { [0 rgb <1,0,0>] "
-        "[1 rgb <0,0,1>] }] [0.5 rgb <0,1,0>] } rotate 15*z",
-        avg, pool);
-  }
-  add("gradient y color_map { [0 rgbt <1,0,0,0.5>] [1 rgbf <0,1,0,0.4>] }",
-      pigment_of(
-          [] {
-            PatternDesc g = pattern(PatternKind::gradient);
-            g.gradient = {0, 1, 0};
-            return g;
-          }(),
-          {{0, Color{Vec3(1, 0, 0), 0.0, 0.5}}, {1, Color{Vec3(0, 1, 0), 0.4, 0.0}}}));
-  return cases;
-}
+    "onion scale 0.5 warp { repeat x*0.8 flip x } translate <0.3,0.2,0>",
+    "checker scale 0.3 warp { repeat y offset <0.5,0,0> } rotate 10*z",
+    "average pigment_map { [1 checker rgb 1, rgb 0 scale 0.5] [2 gradient x color_map { [0 rgb <1,0,0>] "
+    "[1 rgb <0,0,1>] }] [0.5 rgb <0,1,0>] } rotate 15*z",
+    "gradient y color_map { [0 rgbt <1,0,0,0.5>] [1 rgbf <0,1,0,0.4>] }",
+};
 
-std::vector<PovCase> noise_cases() {
-  std::vector<PovCase> cases;
-  auto add = [&](std::string pov, PatternDesc p) { cases.push_back({std::move(pov), pigment_of(p)}); };
-  add("bozo scale 0.3", with_transform(pattern(PatternKind::bozo), scaling(Vec3(0.3))));
-  add("spotted scale 0.3", with_transform(pattern(PatternKind::spotted), scaling(Vec3(0.3))));
-  add("granite", pattern(PatternKind::granite));
-  add("agate scale 0.5", with_transform(pattern(PatternKind::agate), scaling(Vec3(0.5))));
-  add("wrinkles scale 0.5", with_transform(pattern(PatternKind::wrinkles), scaling(Vec3(0.5))));
-  add("dents scale 0.5", with_transform(pattern(PatternKind::dents), scaling(Vec3(0.5))));
-  {
-    PatternDesc m = with_transform(pattern(PatternKind::marble), scaling(Vec3(0.5)));
-    m.has_turbulence = true;
-    m.turbulence.amount = Vec3(0.8);
-    add("marble turbulence 0.8 scale 0.5", m);
+// Noise-based pigment bodies: our noise is POV-Ray's (tools/noise/), so they meet the same bar.
+const std::vector<std::string> kNoisePigments = {
+    "bozo scale 0.3",      "spotted scale 0.3", "granite", "agate scale 0.5", "wrinkles scale 0.5",
+    "dents scale 0.5",     "marble turbulence 0.8 scale 0.5", "wood turbulence 0.1 scale 0.3",
+    "checker turbulence 0.3 scale 0.5",
+};
+
+// Compares povray's and our pictures of each pigment body (flat-lit planes, see render_pov).
+void compare_pigments(const std::vector<std::string>& cases) {
+  std::vector<std::string> bodies;
+  for (const std::string& c : cases) bodies.push_back(flat(c));
+  const auto images = render_pov(bodies);
+  REQUIRE(images.has_value());
+  for (size_t i = 0; i < cases.size(); i++) {
+    const double share = agreement((*images)[i], render_ours_pigment(cases[i]));
+    INFO("pigment { " << cases[i] << " }: " << share * 100 << "% of pixels within 1/255");
+    CHECK(share >= 0.99);
+    if (std::getenv("SOLIDRAY_PATTERN_REPORT")) WARN("pigment { " << cases[i] << " }: " << share * 100 << "%");
   }
-  {
-    PatternDesc w = with_transform(pattern(PatternKind::wood), scaling(Vec3(0.3)));
-    w.has_turbulence = true;
-    w.turbulence.amount = Vec3(0.1);
-    add("wood turbulence 0.1 scale 0.3", w);
-  }
-  {
-    PatternDesc c = with_transform(pattern(PatternKind::checker), scaling(Vec3(0.5)));
-    c.has_turbulence = true;
-    c.turbulence.amount = Vec3(0.3);
-    add("checker turbulence 0.3 scale 0.5", c);
-  }
-  return cases;
 }
 
 }  // namespace
 
 TEST_CASE("povray: deterministic patterns agree pixel for pixel", "[pattern][povray]") {
   SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
-  const std::vector<PovCase> cases = deterministic_cases();
-  std::vector<std::string> bodies;
-  for (const PovCase& c : cases) bodies.push_back(flat(c.pov));
-  const auto images = render_pov(bodies);
-  REQUIRE(images.has_value());
-  for (size_t i = 0; i < cases.size(); i++) {
-    const PovCase& c = cases[i];
-    const Image* pov = &(*images)[i];
-    const double share = agreement(*pov, render_ours(c.ours, c.pool));
-    INFO("pigment { " << c.pov << " }: " << share * 100 << "% of pixels within 1/255");
-    CHECK(share >= 0.99);
-    if (std::getenv("SOLIDRAY_PATTERN_REPORT")) WARN("pigment { " << c.pov << " }: " << share * 100 << "%");
-  }
+  compare_pigments(kDeterministicPigments);
 }
 
 TEST_CASE("povray: noise patterns agree pixel for pixel", "[pattern][povray]") {
   SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
-  // Our noise is POV-Ray's (tools/noise/), so noise patterns meet the deterministic patterns' bar.
-  const std::vector<PovCase> cases = noise_cases();
-  std::vector<std::string> bodies;
-  for (const PovCase& c : cases) bodies.push_back(flat(c.pov));
-  const auto images = render_pov(bodies);
-  REQUIRE(images.has_value());
-  for (size_t i = 0; i < cases.size(); i++) {
-    const PovCase& c = cases[i];
-    const double share = agreement((*images)[i], render_ours(c.ours, c.pool));
-    INFO("pigment { " << c.pov << " }: " << share * 100 << "% of pixels within 1/255");
-    CHECK(share >= 0.99);
-  }
+  compare_pigments(kNoisePigments);
 }
 
 namespace {
 
-struct NormalCase {
-  std::string pov;  // the normal body as POV-Ray reads it
-  NormalDesc ours;
-  std::vector<NormalDesc> pool = {};
+// Normal bodies that povray and solidray must render alike.
+const std::vector<std::string> kDeterministicNormals = {
+    "ripples bump_size 0.5 scale 0.3",
+    "waves bump_size 0.6 frequency 2 phase 0.1 scale 0.5",
+    "gradient x bump_size 0.5 scale 0.5",
+    "gradient x bump_size 0.5 accuracy 0.05 scale 0.5",
+    "onion bump_size 0.8 scale 0.7",
+    "leopard bump_size 0.6 scale 0.1",
+    "marble bump_size 0.5 scale 0.5",
+    "wood bump_size 0.5 scale 0.3",
+    "crackle bump_size 1 scale 0.5",
+    "brick bump_size 0.5 scale 0.08",
+    "hexagon bump_size 0.5 scale 0.3 rotate -90*x",
+    "granite bump_size 0.4 noise_generator 3 scale 2",
+    "spiral1 3 bump_size 0.5 scale <0.5,0.8,1> rotate 20*z",
+    "marble bump_size 0.5 turbulence 0.5 octaves 4 noise_generator 3 scale 0.6",
+    "agate bump_size 0.4 noise_generator 3 scale 0.5",
+    // On a plane the facet normal is the same everywhere; these pin down its value.
+    "facets size 0.3 rotate 25*z",
+    "facets size 0.5 rotate 25*z",
+    "facets size 0.7 rotate 25*z",
+    "quilted bump_size 0.6 scale 0.4",
+    "quilted bump_size 0.6 control0 0.1 control1 0.9 scale 0.4",
+    "average normal_map { [1 ripples bump_size 0.5 scale 0.3] [3 gradient y bump_size 0.5 scale 0.5] }",
+    "gradient x bump_size 0.5 slope_map { [0 <0,1>] [0.5 <1,0>] [1 <0,-1>] } scale 0.5",
+    "gradient x normal_map { [0 ripples bump_size 0.5 scale 0.3] [1 onion bump_size 0.8 scale 0.2] } scale 2",
 };
 
-NormalDesc normal_of(PatternDesc p, double amount, double delta = 0.02) {
-  NormalDesc n;
-  n.pattern = std::move(p);
-  n.amount = amount;
-  n.delta = delta;
-  return n;
-}
+const std::vector<std::string> kNoiseNormals = {
+    "bumps bump_size 0.5 scale 0.3",
+    "dents bump_size 0.8 scale 0.3",
+    "wrinkles bump_size 0.5 scale 0.5",
+    "granite bump_size 0.3 scale 2",
+};
 
-std::vector<NormalCase> deterministic_normal_cases() {
-  std::vector<NormalCase> cases;
-  auto add = [&](std::string pov, NormalDesc n) { cases.push_back({std::move(pov), std::move(n)}); };
-  add("ripples bump_size 0.5 scale 0.3",
-      normal_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))), 0.5));
-  {
-    PatternDesc w = with_transform(pattern(PatternKind::waves), scaling(Vec3(0.5)));
-    w.frequency = 2;
-    w.phase = 0.1;
-    add("waves bump_size 0.6 frequency 2 phase 0.1 scale 0.5", normal_of(w, 0.6));
+// Compares povray's and our pictures of each normal body (lit planes, see render_pov).
+void compare_normals(const std::vector<std::string>& cases) {
+  std::vector<std::string> bodies;
+  for (const std::string& c : cases) bodies.push_back(lit(c));
+  const auto images = render_pov(bodies);
+  REQUIRE(images.has_value());
+  for (size_t i = 0; i < cases.size(); i++) {
+    const double share = agreement((*images)[i], render_ours_lit(cases[i]));
+    INFO("normal { " << cases[i] << " }: " << share * 100 << "% of pixels within 1/255");
+    CHECK(share >= 0.99);
+    if (std::getenv("SOLIDRAY_PATTERN_REPORT")) WARN("normal { " << cases[i] << " }: " << share * 100 << "%");
   }
-  add("gradient x bump_size 0.5 scale 0.5",
-      normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5));
-  add("gradient x bump_size 0.5 accuracy 0.05 scale 0.5",
-      normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5, 0.05));
-  add("onion bump_size 0.8 scale 0.7",
-      normal_of(with_transform(pattern(PatternKind::onion), scaling(Vec3(0.7))), 0.8));
-  add("leopard bump_size 0.6 scale 0.1",
-      normal_of(with_transform(pattern(PatternKind::leopard), scaling(Vec3(0.1))), 0.6));
-  add("marble bump_size 0.5 scale 0.5",
-      normal_of(with_transform(pattern(PatternKind::marble), scaling(Vec3(0.5))), 0.5));
-  add("wood bump_size 0.5 scale 0.3",
-      normal_of(with_transform(pattern(PatternKind::wood), scaling(Vec3(0.3))), 0.5));
-  add("crackle bump_size 1 scale 0.5",
-      normal_of(with_transform(pattern(PatternKind::crackle), scaling(Vec3(0.5))), 1.0));
-  add("brick bump_size 0.5 scale 0.08",
-      normal_of(with_transform(pattern(PatternKind::brick), scaling(Vec3(0.08))), 0.5));
-  add("hexagon bump_size 0.5 scale 0.3 rotate -90*x",
-      normal_of(with_transform(pattern(PatternKind::hexagon), then(scaling(Vec3(0.3)), kFlatXZ)), 0.5));
-  add("granite bump_size 0.4 noise_generator 3 scale 2",
-      normal_of(with_transform(noise3(PatternKind::granite), scaling(Vec3(2.0))), 0.4));
-  {
-    PatternDesc s =
-        with_transform(pattern(PatternKind::spiral1), then(scaling({0.5, 0.8, 1.0}), rotation({0, 0, 20})));
-    s.arms = 3;
-    add("spiral1 3 bump_size 0.5 scale <0.5,0.8,1> rotate 20*z", normal_of(s, 0.5));
-  }
-  {
-    PatternDesc m = with_transform(noise3(PatternKind::marble), scaling(Vec3(0.6)));
-    m.has_turbulence = true;
-    m.turbulence.amount = Vec3(0.5);
-    m.turbulence.octaves = 4;
-    add("marble bump_size 0.5 turbulence 0.5 octaves 4 noise_generator 3 scale 0.6", normal_of(m, 0.5));
-    add("agate bump_size 0.4 noise_generator 3 scale 0.5",
-        normal_of(with_transform(noise3(PatternKind::agate), scaling(Vec3(0.5))), 0.4));
-  }
-  for (double size : {0.3, 0.5, 0.7}) {
-    // On a plane the facet normal is the same everywhere; this pins down its value.
-    PatternDesc f = with_transform(pattern(PatternKind::facets), rotation({0, 0, 25}));
-    f.facets_size = size;
-    add("facets size " + std::to_string(size) + " rotate 25*z", normal_of(f, 0.5));
-  }
-  {
-    PatternDesc q = with_transform(pattern(PatternKind::quilted), scaling(Vec3(0.4)));
-    add("quilted bump_size 0.6 scale 0.4", normal_of(q, 0.6));
-    q.quilt_control0 = 0.1;
-    q.quilt_control1 = 0.9;
-    add("quilted bump_size 0.6 control0 0.1 control1 0.9 scale 0.4", normal_of(q, 0.6));
-  }
-  {
-    PatternDesc gy = with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5)));
-    gy.gradient = {0, 1, 0};
-    std::vector<NormalDesc> pool = {
-        normal_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))), 0.5),
-        normal_of(gy, 0.5)};
-    NormalDesc avg = normal_of(pattern(PatternKind::average), 0.5);
-    avg.normal_map = {{1, 0}, {3, 1}};
-    cases.push_back(
-        {"average normal_map { [1 ripples bump_size 0.5 scale 0.3] [3 gradient y bump_size 0.5 scale 0.5] }",
-         avg, pool});
-  }
-  {
-    NormalDesc g = normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(0.5))), 0.5);
-    g.slope_map = {{0, 0, 1}, {0.5, 1, 0}, {1, 0, -1}};
-    add("gradient x bump_size 0.5 slope_map { [0 <0,1>] [0.5 <1,0>] [1 <0,-1>] } scale 0.5", g);
-  }
-  {
-    std::vector<NormalDesc> pool = {
-        normal_of(with_transform(pattern(PatternKind::ripples), scaling(Vec3(0.3))), 0.5),
-        normal_of(with_transform(pattern(PatternKind::onion), scaling(Vec3(0.2))), 0.8)};
-    NormalDesc g = normal_of(with_transform(pattern(PatternKind::gradient), scaling(Vec3(2.0))), 0.5);
-    g.normal_map = {{0, 0}, {1, 1}};
-    cases.push_back(
-        {"gradient x normal_map { [0 ripples bump_size 0.5 scale 0.3] [1 onion bump_size 0.8 scale 0.2] } "
-         "scale 2",
-         g, pool});
-  }
-  return cases;
-}
-
-std::vector<NormalCase> noise_normal_cases() {
-  std::vector<NormalCase> cases;
-  auto add = [&](std::string pov, NormalDesc n) { cases.push_back({std::move(pov), std::move(n)}); };
-  add("bumps bump_size 0.5 scale 0.3",
-      normal_of(with_transform(pattern(PatternKind::bumps), scaling(Vec3(0.3))), 0.5));
-  add("dents bump_size 0.8 scale 0.3",
-      normal_of(with_transform(pattern(PatternKind::dents), scaling(Vec3(0.3))), 0.8));
-  add("wrinkles bump_size 0.5 scale 0.5",
-      normal_of(with_transform(pattern(PatternKind::wrinkles), scaling(Vec3(0.5))), 0.5));
-  add("granite bump_size 0.3 scale 2",
-      normal_of(with_transform(pattern(PatternKind::granite), scaling(Vec3(2.0))), 0.3));
-  return cases;
 }
 
 }  // namespace
 
 TEST_CASE("povray: deterministic normals agree pixel for pixel", "[pattern][povray]") {
   SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
-  const std::vector<NormalCase> cases = deterministic_normal_cases();
-  std::vector<std::string> bodies;
-  for (const NormalCase& c : cases) bodies.push_back(lit(c.pov));
-  const auto images = render_pov(bodies);
-  REQUIRE(images.has_value());
-  for (size_t i = 0; i < cases.size(); i++) {
-    const double share = agreement((*images)[i], render_ours_normal(cases[i].ours, cases[i].pool));
-    INFO("normal { " << cases[i].pov << " }: " << share * 100 << "% of pixels within 1/255");
-    CHECK(share >= 0.99);
-    if (std::getenv("SOLIDRAY_PATTERN_REPORT"))
-      WARN("normal { " << cases[i].pov << " }: " << share * 100 << "%");
-  }
+  compare_normals(kDeterministicNormals);
 }
 
 TEST_CASE("povray: noise normals agree pixel for pixel", "[pattern][povray]") {
   SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
-  const std::vector<NormalCase> cases = noise_normal_cases();
-  std::vector<std::string> bodies;
-  for (const NormalCase& c : cases) bodies.push_back(lit(c.pov));
-  const auto images = render_pov(bodies);
-  REQUIRE(images.has_value());
-  for (size_t i = 0; i < cases.size(); i++) {
-    const double share = agreement((*images)[i], render_ours_normal(cases[i].ours));
-    INFO("normal { " << cases[i].pov << " }: " << share * 100 << "% of pixels within 1/255");
-    CHECK(share >= 0.99);
-  }
+  compare_normals(kNoiseNormals);
 }
