@@ -10,9 +10,15 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(SOLIDRAY_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(SOLIDRAY_FUZZ "Build the libFuzzer targets (clang; see tools/dev fuzz)" OFF)
 add_compile_options(-Wall -Wextra)
 if(SOLIDRAY_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SOLIDRAY_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -56,6 +62,7 @@ add_dependencies(solidray solidray_oiio)
 # The binary lands at build/solidray, as the README promises.
 set_target_properties(solidray PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+add_subdirectory(fuzz)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -63,6 +63,10 @@ std::string write_png8(const std::string& path, int width, int height, const std
   return std::fclose(raw) == 0 ? "" : "write failed";
 }
 
+// The largest image read (2^28 pixels, 768 MB of RGB): a damaged or hostile header cannot make
+// the reader ask for more memory than that.
+constexpr uint64_t kMaxReadPixels = uint64_t(1) << 28;
+
 bool read_png8(const std::string& path, int& width, int& height, std::vector<uint8_t>& rgb, std::string& error) {
   File file(std::fopen(path.c_str(), "rb"));
   if (!file) {
@@ -77,6 +81,8 @@ bool read_png8(const std::string& path, int& width, int& height, std::vector<uin
     error = "out of memory";
     return false;
   }
+  // Declared before setjmp: libpng's errors longjmp back here, past anything made after it.
+  std::vector<png_bytep> rows;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
     error = "cannot read '" + path + "': " + state.message;
@@ -91,8 +97,14 @@ bool read_png8(const std::string& path, int& width, int& height, std::vector<uin
   png_read_update_info(png, info);
   width = int(png_get_image_width(png, info));
   height = int(png_get_image_height(png, info));
+  if (uint64_t(width) * uint64_t(height) > kMaxReadPixels) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    error = "cannot read '" + path + "': " + std::to_string(width) + "x" + std::to_string(height) +
+            " pixels is more than the " + std::to_string(kMaxReadPixels) + " solidray reads";
+    return false;
+  }
   rgb.assign(size_t(width) * height * 3, 0);
-  std::vector<png_bytep> rows(height);
+  rows.resize(height);
   for (int y = 0; y < height; y++) rows[y] = rgb.data() + size_t(y) * width * 3;
   png_read_image(png, rows.data());
   png_read_end(png, nullptr);
