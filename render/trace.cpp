@@ -366,6 +366,7 @@ class Tracer {
     if (!desc_.sky_sphere) return desc_.background.rgb;
     const SkySphere& sky = *desc_.sky_sphere;
     const Vec3 p = apply_point(sky.transform.inv, dir);
+    if (desc_.version < 3.7) return legacy_sky(sky, p);
     Vec3 color(0.0), filter(1.0);
     for (int i = int(sky.pigments.size()) - 1; i >= 0; i--) {
       const Color c = pigment_at(sky.pigments[i], desc_.pigment_pool, p);
@@ -373,6 +374,25 @@ class Tracer {
       filter *= c.rgb * c.filter + Vec3(c.transmit);
     }
     return color + desc_.background.rgb * filter;
+  }
+
+  // POV-Ray 3.6's sky_sphere, which 3.7 keeps for scenes of earlier versions: each layer shows
+  // in proportion to what the layers above pass (the sum of their multiplied filters and
+  // transmits), and the background shows through the product of all the layers' colours,
+  // weighted by the product of their filters plus that of their transmits.
+  Vec3 legacy_sky(const SkySphere& sky, const Vec3& p) const {
+    Vec3 color(0.0), through(1.0);
+    double through_filter = 1.0, through_transmit = 1.0, pass = 1.0;
+    for (int i = int(sky.pigments.size()) - 1; i >= 0; i--) {
+      const Color c = pigment_at(sky.pigments[i], desc_.pigment_pool, p);
+      color += c.rgb * (pass * (1.0 - c.filter - c.transmit));
+      through *= c.rgb;
+      through_filter *= c.filter;
+      through_transmit *= c.transmit;
+      pass = std::abs(through_filter) + std::abs(through_transmit);
+    }
+    color *= sky.emission;
+    return color + desc_.background.rgb * (through * through_filter + Vec3(through_transmit));
   }
 
   // POV's ComputeReflection: the mirror direction about the layer normal; where a perturbed
@@ -486,7 +506,7 @@ class Tracer {
       refl.reflectivity = reflectivity(f, cos_incidence, material_index, refl.weight);
       if (f.reflection_metallic > 0.0) refl.reflectivity *= metallic_tint(f.reflection_metallic, cos_incidence, c.rgb);
 
-      const double opacity = 1.0 - c.filter - c.transmit;
+      const double opacity = layer_opacity(c);
       Vec3 local = c.rgb * (f.ambient * desc_.settings.ambient_light + f.emission) * opacity;
       if (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0) local += direct_light(f, c, p, ln, d, opacity);
       result += local * filter;
@@ -526,6 +546,14 @@ class Tracer {
     }
     reflections.resize(first_layer);
     return result;
+  }
+
+  // How much of a layer's own colour shows: 1 - filter - transmit, or for scenes of POV-Ray
+  // versions before 3.7 the older rule 1 - (filter * max(r, g, b) + transmit) (measured against
+  // povray with tests/scenes/legacy_layer_opacity.scene).
+  double layer_opacity(const Color& c) const {
+    if (desc_.version < 3.7) return 1.0 - (c.filter * max_component(c.rgb) + c.transmit);
+    return 1.0 - c.filter - c.transmit;
   }
 
   // Diffuse, phong and specular light from every light source at p (POV's ComputeDiffuseLight).
