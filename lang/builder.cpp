@@ -159,9 +159,25 @@ void apply_global_pattern_settings(SceneDesc& scene) {
 }  // namespace
 
 void Parser::emit_root(const ObjectNode& obj) {
+  if (sink_.error_count() > 0) return;  // the scene is discarded: build nothing more
   if (!builder_) builder_ = std::make_shared<SceneBuilder>(SceneBuilder{scene_, {}, {}});
   const int id = builder_->emit(obj, default_texture_, nullptr, nullptr, Transform{}, true);
   if (id != kNoShape) scene_.shapes.roots.push_back(id);
+}
+
+int Parser::add_pool_pigment(const PigmentDesc& p) {
+  scene_.pigment_pool.push_back(p);
+  return static_cast<int>(scene_.pigment_pool.size()) - 1;
+}
+
+int Parser::add_pool_normal(const NormalDesc& n) {
+  scene_.normal_pool.push_back(n);
+  return static_cast<int>(scene_.normal_pool.size()) - 1;
+}
+
+int Parser::add_pool_texture(Material m) {
+  scene_.texture_pool.push_back(std::move(m));
+  return static_cast<int>(scene_.texture_pool.size()) - 1;
 }
 
 void Parser::build_scene() {

@@ -58,13 +58,14 @@ struct DiagnosticNote {
 // One message: severity, the span [begin, end) it is about, text and notes.
 struct Diagnostic {
   Severity severity = Severity::error;
-  SourceLoc begin;
-  SourceLoc end;  // one past the last character; equal to begin for a single caret
-  std::string message;
-  std::vector<DiagnosticNote> notes;
-  // Set on errors about a POV-Ray feature solidray recognises but cannot render yet: the feature's
-  // keyword ("text", "radiosity", "#fopen write"); empty for every other diagnostic.
-  std::string feature;
+  SourceLoc begin = {};
+  SourceLoc end = {};  // one past the last character; equal to begin for a single caret
+  std::string message = {};
+  std::vector<DiagnosticNote> notes = {};
+  // Set on errors about a POV-Ray feature solidray recognises but cannot render yet: the feature as
+  // the message names it, without quotes ("text", "radiosity", "fog turbulence", "pigment pattern
+  // image_map", "#fopen ... write"); empty for every other diagnostic (Parser::unsupported).
+  std::string feature = {};
 };
 
 // Collects diagnostics during a parse; the parser decides what to report, the sink only stores.

@@ -1,16 +1,18 @@
-// The directives: #declare/#local/#undef, #if/#ifdef/#ifndef/#else/#elseif, #while, #for, #switch,
-// #macro and macro calls, #include, #version, #default, #debug/#warning/#error.
+// The directives, one small handler each, run through one table indexed by the directive token's
+// id: #declare/#local/#undef, #if/#ifdef/#ifndef/#else/#elseif, #while, #for, #switch/#case/#range/
+// #break, #end, #macro and macro calls, #include, #version, #default, #debug/#warning/#error,
+// #fopen/#read/#fclose (#write and writing modes are refused), #render/#statistics.
 #include "lang/parser_impl.h"
 
 #include <cmath>
-#include <filesystem>
 
 namespace solidray {
 
 namespace {
 
 bool opens_block(std::string_view d) {
-  return same_text(d, "if") || same_text(d, "ifdef") || same_text(d, "ifndef") || same_text(d, "while") || same_text(d, "for") || same_text(d, "switch") || same_text(d, "macro");
+  return same_text(d, "if") || same_text(d, "ifdef") || same_text(d, "ifndef") || same_text(d, "while") ||
+         same_text(d, "for") || same_text(d, "switch") || same_text(d, "macro");
 }
 
 Cond make_cond(CondKind kind, const Token& opener, size_t frame_depth) {
@@ -62,377 +64,416 @@ void Parser::skip_conditional(const Token& opener, std::initializer_list<std::st
   }
 }
 
-namespace {
-
-// Reads '(' cond ')' for #if/#elseif/#while.
-bool parse_condition(Parser& p, const Token& directive) {
-  p.expect_symbol("(", {"after '#", directive_name(directive), "'"});
-  double v = p.parse_float();
-  p.expect_symbol(")", {"to close the condition of '#", directive_name(directive), "'"});
-  return std::fabs(v) > 1e-10;
+std::optional<double> Parser::directive_float() {
+  try {
+    return parse_float();
+  } catch (const UnsupportedAbort&) {
+    // Reported, and the expression was read to its end. A loop whose progress depends on such a
+    // value could run for ever, so their number is limited.
+    if (++unknown_conditions_ > limits_.max_unknown_conditions) {
+      note("too many conditions depend on unsupported features; parsing stopped");
+      throw ParseStop{};
+    }
+    return std::nullopt;
+  }
 }
 
-}  // namespace
+std::optional<bool> Parser::condition(const Token& directive) {
+  expect_symbol("(", {"after '#", directive_name(directive), "'"});
+  const std::optional<double> v = directive_float();
+  expect_symbol(")", {"to close the condition of '#", directive_name(directive), "'"});
+  if (!v) return std::nullopt;
+  return std::fabs(*v) > 1e-10;
+}
 
 void Parser::handle_directive(const Token& t) {
+  using Handler = void (Parser::*)(const Token&);
+  struct DirectiveRule {
+    std::string_view name;
+    Handler handle;
+  };
+  // One row per directive, in the order of kDirectiveNames: a directive token's id is its row + 1.
+  static constexpr DirectiveRule kRules[] = {
+      {"break", &Parser::directive_break},     {"case", &Parser::directive_case},
+      {"debug", &Parser::directive_message},   {"declare", &Parser::directive_declare},
+      {"default", &Parser::directive_default}, {"else", &Parser::directive_else},
+      {"elseif", &Parser::directive_else},     {"end", &Parser::directive_end},
+      {"error", &Parser::directive_message},   {"fclose", &Parser::directive_fclose},
+      {"fopen", &Parser::directive_fopen},     {"for", &Parser::directive_for},
+      {"if", &Parser::directive_if},           {"ifdef", &Parser::directive_ifdef},
+      {"ifndef", &Parser::directive_ifdef},    {"include", &Parser::directive_include},
+      {"local", &Parser::directive_declare},   {"macro", &Parser::directive_macro},
+      {"range", &Parser::directive_case},      {"read", &Parser::directive_read},
+      {"render", &Parser::directive_render},   {"statistics", &Parser::directive_render},
+      {"switch", &Parser::directive_switch},   {"undef", &Parser::directive_undef},
+      {"version", &Parser::directive_version}, {"warning", &Parser::directive_message},
+      {"while", &Parser::directive_while},     {"write", &Parser::directive_write},
+  };
+  static_assert(std::size(kRules) == std::size(kDirectiveNames), "one rule per directive name");
+  static_assert(
+      [] {
+        for (size_t i = 0; i < std::size(kRules); i++)
+          if (kRules[i].name != kDirectiveNames[i]) return false;
+        return true;
+      }(),
+      "the rules follow kDirectiveNames");
+  if (t.id != 0) return (this->*kRules[t.id - 1].handle)(t);
   const std::string_view d = directive_name(t);
-  Token stop;
   if (d.empty()) {
     warn(t, "'#' without a directive name is ignored");
     return;
   }
-  if (same_text(d, "declare") || same_text(d, "local")) {
-    PToken name = name_token();
-    // #declare deprecated [once] "message" NAME = ...: the note is accepted and not repeated.
-    if (name.tok.kind == TokenKind::identifier && same_text(name.tok.text, "deprecated")) {
-      name = name_token();
-      if (same_text(name.tok.text, "once")) name = name_token();
-      if (name.tok.kind == TokenKind::string) name = name_token();
-    }
-    if (name.tok.kind == TokenKind::keyword)
-      fail(name.tok, "'" + std::string(name.tok.text) + "' is a reserved keyword and cannot be declared");
-    if (name.tok.kind != TokenKind::identifier)
-      fail(name.tok, "expected an identifier after '#" + std::string(d) + "', found " + describe(name.tok));
-    std::string id(name.tok.text);
-    // #declare A[i][j] = ...: assignment into an array element.
-    std::vector<int> index;
-    while (accept_symbol("[")) {
-      index.push_back(static_cast<int>(std::floor(parse_float())));
-      expect_symbol("]", "after the array index");
-    }
-    expect_symbol("=", {"after '#", d, " ", id, "'"});
-    Value v = parse_rvalue();
-    v.loc = name.tok.loc;
-    if (!index.empty()) {
-      Slot slot = lookup(id);
-      auto* arr = slot ? std::get_if<std::shared_ptr<ArrayValue>>(&slot->data) : nullptr;
-      if (!arr) fail(name.tok, "'" + id + "' is not an array");
-      ArrayValue& a = **arr;
-      if (index.size() != a.dims.size())
-        fail(name.tok, "'" + id + "' has " + std::to_string(a.dims.size()) + " dimension(s), indexed with " +
-                           std::to_string(index.size()));
-      size_t flat = 0;
-      for (size_t i = 0; i < index.size(); i++) {
-        if (index[i] < 0 || index[i] >= a.dims[i])
-          fail(name.tok, "array index " + std::to_string(index[i]) + " is out of range 0.." +
-                             std::to_string(a.dims[i] - 1) + " of '" + id + "'");
-        flat = flat * a.dims[i] + index[i];
-      }
-      a.elems[flat] = v;
-    } else {
-      declare(id, std::move(v), same_text(d, "local"), name.tok);
-    }
-    accept_symbol(";");
-    return;
-  }
-  if (same_text(d, "undef")) {
-    PToken name = name_token();
-    for (auto it = scopes_.rbegin(); it != scopes_.rend(); ++it) {
-      if (it->erase(std::string(name.tok.text))) break;
-    }
-    symbols_changed();
-    return;
-  }
-  if (same_text(d, "if")) {
-    if (parse_condition(*this, t)) {
-      conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
-      return;
-    }
-    for (;;) {
-      skip_conditional(t, {"else", "elseif"}, &stop);
-      std::string_view s = directive_name(stop);
-      if (same_text(s, "end")) return;
-      if (same_text(s, "else")) {
-        conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
-        return;
-      }
-      if (parse_condition(*this, stop)) {
-        conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
-        return;
-      }
-    }
-  }
-  if (same_text(d, "ifdef") || same_text(d, "ifndef")) {
-    expect_symbol("(", {"after '#", d, "'"});
-    PToken name = name_token();
-    bool defined = name.tok.kind == TokenKind::identifier && lookup(name.tok.text) != nullptr;
-    // #ifdef (A[i]) tests one array element.
-    if (defined && at_symbol("[")) {
-      Slot s = lookup(name.tok.text);
-      auto* arr = std::get_if<std::shared_ptr<ArrayValue>>(&s->data);
-      size_t flat = 0;
-      size_t k = 0;
-      while (accept_symbol("[")) {
-        int i = static_cast<int>(parse_float());
-        expect_symbol("]", "after the array index");
-        if (arr && k < (*arr)->dims.size()) flat = flat * (*arr)->dims[k] + std::max(i, 0);
-        k++;
-      }
-      defined = arr && flat < (*arr)->elems.size() && (*arr)->elems[flat].has_value();
-    }
-    expect_symbol(")", {"after the identifier of '#", d, "'"});
-    bool run = (same_text(d, "ifdef")) == defined;
-    if (run) {
-      conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
-      return;
-    }
-    skip_conditional(t, {"else"}, &stop);
-    if (directive_name(stop) == "else") conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
-    return;
-  }
-  if (same_text(d, "else") || same_text(d, "elseif")) {
-    if (!conds_.empty() && conds_.back().kind == CondKind::if_true) {
-      // The taken branch ended: skip the rest of the #if.
-      Token opener = conds_.back().opener;
-      conds_.pop_back();  // first, so a missing '#end' is reported once
-      skip_conditional(opener, {}, &stop);
-      return;
-    }
-    if (!conds_.empty() && conds_.back().kind == CondKind::switch_run && same_text(d, "else")) return;
-    fail(t, "'#" + std::string(d) + "' without a matching '#if'");
-  }
-  if (same_text(d, "while")) {
-    LexPos cond_pos = frames_.back().pos;
-    if (parse_condition(*this, t)) {
-      Cond c = make_cond(CondKind::while_loop, t, frames_.size());
-      c.resume_pos = cond_pos;
-      conds_.push_back(c);
-      return;
-    }
-    skip_conditional(t, {}, &stop);
-    return;
-  }
-  if (same_text(d, "for")) {
-    expect_symbol("(", "after '#for'");
-    PToken name = name_token();
-    if (name.tok.kind != TokenKind::identifier)
-      fail(name.tok, "expected the loop variable after '#for (', found " + describe(name.tok));
-    expect_symbol(",", "after the loop variable");
-    double start = parse_float();
-    expect_symbol(",", "after the start value of '#for'");
-    double end = parse_float();
-    double step = 1.0;
-    if (accept_symbol(",")) step = parse_float();
-    expect_symbol(")", "to close '#for ('");
-    if (step == 0.0) fail(t, "'#for' step must not be 0");
-    declare(std::string(name.tok.text), Value{start, name.tok.loc}, false, name.tok);
-    if ((step > 0 && start > end) || (step < 0 && start < end)) {
-      skip_conditional(t, {}, &stop);
-      return;
-    }
-    Cond c = make_cond(CondKind::for_loop, t, frames_.size());
-    c.resume_pos = frames_.back().pos;
-    c.var = std::string(name.tok.text);
-    c.end = end;
-    c.step = step;
-    conds_.push_back(c);
-    return;
-  }
-  if (same_text(d, "switch")) {
-    expect_symbol("(", "after '#switch'");
-    double v = parse_float();
-    expect_symbol(")", "to close the value of '#switch'");
-    Cond c = make_cond(CondKind::switch_skip, t, frames_.size());
-    c.switch_value = v;
-    conds_.push_back(c);
-    // Find the first clause that matches.
-    for (;;) {
-      skip_conditional(t, {"case", "range", "else"}, &stop);
-      std::string_view s = directive_name(stop);
-      if (same_text(s, "end")) {
-        conds_.pop_back();
-        return;
-      }
-      if (same_text(s, "else")) {
-        conds_.back().kind = CondKind::switch_run;
-        return;
-      }
-      expect_symbol("(", {"after '#", s, "'"});
-      bool match;
-      if (same_text(s, "case")) {
-        match = std::fabs(parse_float() - v) < 1e-10;
-      } else {
-        double lo = parse_float();
-        expect_symbol(",", "between the bounds of '#range'");
-        double hi = parse_float();
-        match = v >= lo && v <= hi;
-      }
-      expect_symbol(")", {"to close '#", s, " ('"});
-      if (match) {
-        conds_.back().kind = CondKind::switch_run;
-        return;
-      }
-    }
-  }
-  if (same_text(d, "case") || same_text(d, "range")) {
-    // Reached while running a clause: POV-Ray falls through into the next clause.
-    if (conds_.empty() || conds_.back().kind != CondKind::switch_run)
-      fail(t, "'#" + std::string(d) + "' outside '#switch'");
-    expect_symbol("(", {"after '#", d, "'"});
-    parse_float();
-    if (same_text(d, "range")) {
-      expect_symbol(",", "between the bounds of '#range'");
-      parse_float();
-    }
-    expect_symbol(")", {"to close '#", d, " ('"});
-    return;
-  }
-  if (same_text(d, "break")) {
-    // Leave the innermost #switch (skipping out of any #if inside it).
-    size_t i = conds_.size();
-    while (i > 0 && conds_[i - 1].kind == CondKind::if_true) i--;
-    if (i == 0 || conds_[i - 1].kind != CondKind::switch_run) fail(t, "'#break' outside '#switch'");
-    size_t extra = conds_.size() - i;
-    for (size_t k = 0; k <= extra; k++) skip_conditional(t, {}, &stop);
-    conds_.resize(i - 1);
-    return;
-  }
-  if (same_text(d, "end")) {
-    if (conds_.empty() || conds_.back().frame_depth != frames_.size())
-      fail(t, "'#end' without an open '#if', '#while', '#for', '#switch' or '#macro'");
-    Cond& c = conds_.back();
-    if (c.kind == CondKind::while_loop) {
-      if (++loop_iterations_ > limits_.max_loop_iterations) {
-        error(t, "loop limit of " + std::to_string(limits_.max_loop_iterations) + " iterations reached");
-        throw ParseStop{};
-      }
-      Token opener = c.opener;
-      frames_.back().pos = c.resume_pos;
-      if (!parse_condition(*this, opener)) {
-        conds_.pop_back();
-        skip_conditional(opener, {}, &stop);
-      }
-      return;
-    }
-    if (c.kind == CondKind::for_loop) {
-      if (++loop_iterations_ > limits_.max_loop_iterations) {
-        error(t, "loop limit of " + std::to_string(limits_.max_loop_iterations) + " iterations reached");
-        throw ParseStop{};
-      }
-      Slot s = lookup(c.var);
-      double cur = (s && std::holds_alternative<double>(s->data)) ? std::get<double>(s->data) : c.end;
-      double nv = cur + c.step;
-      if ((c.step > 0 && nv <= c.end + 1e-12) || (c.step < 0 && nv >= c.end - 1e-12)) {
-        declare(c.var, Value{nv, t.loc}, false, t);
-        frames_.back().pos = c.resume_pos;
-      } else {
-        declare(c.var, Value{nv, t.loc}, false, t);
-        conds_.pop_back();
-      }
-      return;
-    }
-    conds_.pop_back();
-    return;
-  }
-  if (same_text(d, "macro")) {
-    PToken name = name_token();
-    if (name.tok.kind != TokenKind::identifier)
-      fail(name.tok, "expected the macro name after '#macro', found " + describe(name.tok));
-    auto m = std::make_shared<MacroDef>();
-    m->name = std::string(name.tok.text);
-    m->loc = name.tok.loc;
-    PToken open = name_token();
-    if (!is_text(open, "(")) fail(open.tok, "expected '(' after the macro name, found " + describe(open.tok));
-    for (;;) {
-      PToken p = name_token();
-      if (is_text(p, ")")) break;
-      // POV-Ray 3.7.1: 'optional NAME' may be left out by a call; 'optional' alone is a name.
-      bool optional = false;
-      if (p.tok.kind == TokenKind::identifier && same_text(p.tok.text, "optional")) {
-        PToken after = name_token();
-        if (after.tok.kind == TokenKind::identifier) {
-          p = after;
-          optional = true;
-        } else {
-          unget(after);
-        }
-      }
-      if (p.tok.kind != TokenKind::identifier)
-        fail(p.tok, "expected a parameter name in '#macro " + m->name + "', found " + describe(p.tok));
-      m->params.emplace_back(p.tok.text);
-      m->optional.push_back(optional);
-      PToken sep = name_token();
-      if (is_text(sep, ")")) break;
-      if (!is_text(sep, ",")) fail(sep.tok, "expected ',' or ')' in the parameters of '" + m->name + "'");
-    }
-    m->file = frames_.back().file;
-    m->body_begin = frames_.back().pos;
-    skip_conditional(t, {}, &stop);
-    m->body_end = stop.loc.offset;
-    declare(m->name, Value{std::shared_ptr<const MacroDef>(m), name.tok.loc}, false, name.tok);
-    return;
-  }
-  if (same_text(d, "include")) {
-    std::string name = parse_string();
-    // The string expression looked one token past its end; give that token back to this file so
-    // it is read after the included file.
-    if (!pushback_.empty()) {
-      Frame& f = frames_.back();
-      for (const PToken& p : pushback_) {
-        if (p.tok.loc.file != f.file)
-          fail(t, "'#include' must be followed by a new statement or directive");
-        if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "{")) brace_depth_--;
-        if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "}")) brace_depth_++;
-      }
-      f.pos = lex_pos_of(pushback_.back().tok);  // the earliest token looked at
-      pushback_.clear();
-    }
-    if (include_depth_ + 1 > limits_.max_include_depth) {
-      error(t, "include depth limit of " + std::to_string(limits_.max_include_depth) + " reached");
-      throw ParseStop{};
-    }
-    std::string path = resolve_include(name, t);
-    int id = open_file(path, t.loc);
-    if (id == kNoFile) fail(t, "cannot read include file '" + path + "'");
-    Frame f;
-    f.kind = FrameKind::file;
-    f.file = id;
-    f.text = sources_.file(id).text;
-    f.end = static_cast<uint32_t>(f.text.size());
-    f.scope_depth = scopes_.size();
-    f.cond_depth = conds_.size();
-    f.call_loc = t.loc;
-    scopes_.emplace_back();
-    symbols_changed();
-    include_depth_++;
-    frames_.push_back(f);
-    return;
-  }
-  if (same_text(d, "version")) {
-    double v = parse_float();
-    set_version(v);
-    accept_symbol(";");
-    return;
-  }
-  if (same_text(d, "debug") || same_text(d, "warning") || same_text(d, "error")) {
-    std::string text = parse_string();
-    if (same_text(d, "debug")) {
-      messages_ += text;
-    } else if (same_text(d, "warning")) {
-      warn(t, text);
-    } else {
-      error(t, "#error: " + text);
-      throw ParseStop{};
-    }
-    return;
-  }
-  if (same_text(d, "default")) {
-    parse_default_block();
-    return;
-  }
-  if (same_text(d, "fopen") || same_text(d, "fclose") || same_text(d, "read") || same_text(d, "write")) {
-    handle_file_directive(t, d);
-    return;
-  }
-  if (same_text(d, "render") || same_text(d, "statistics")) {
-    std::string text = parse_string();
-    messages_ += text;
-    return;
-  }
-  std::vector<std::string_view> names = all_directives();
-  std::string guess = closest_match(d, names);
+  const std::string guess = closest_match(d, all_directives());
   fail(t, "unknown directive '#" + std::string(d) + "'" + (guess.empty() ? "" : "; did you mean '#" + guess + "'?"));
 }
+
+// declare = ( "#declare" | "#local" ) [ "deprecated" [ "once" ] [ string ] ] IDENT { "[" float "]" } "=" rvalue [ ";" ] ;
+void Parser::directive_declare(const Token& t) {
+  const std::string_view d = directive_name(t);
+  const bool local = same_text(d, "local");
+  PToken name = name_token();
+  // #declare deprecated [once] "message" NAME = ...: the note is accepted and not repeated.
+  if (name.tok.kind == TokenKind::identifier && same_text(name.tok.text, "deprecated")) {
+    name = name_token();
+    if (same_text(name.tok.text, "once")) name = name_token();
+    if (name.tok.kind == TokenKind::string) name = name_token();
+  }
+  if (name.tok.kind == TokenKind::keyword)
+    fail(name.tok, "'" + std::string(name.tok.text) + "' is a reserved keyword and cannot be declared");
+  if (name.tok.kind != TokenKind::identifier)
+    fail(name.tok, "expected an identifier after '#" + std::string(d) + "', found " + describe(name.tok));
+  std::string id(name.tok.text);
+  // #declare A[i][j] = ...: assignment into an array element.
+  std::vector<int> index;
+  while (accept_symbol("[")) {
+    index.push_back(static_cast<int>(std::floor(parse_float())));
+    expect_symbol("]", "after the array index");
+  }
+  expect_symbol("=", {"after '#", d, " ", id, "'"});
+  auto read = [&]() -> Value {
+    try {
+      return parse_rvalue();
+    } catch (const UnsupportedAbort&) {
+      // The name holds the feature, so using it reports that (once) rather than an unknown name.
+      if (index.empty()) declare(id, abandoned_value_, local, name.tok);
+      throw;
+    }
+  };
+  Value v = read();
+  v.loc = name.tok.loc;
+  if (index.empty()) {
+    declare(id, std::move(v), local, name.tok);
+    accept_symbol(";");
+    return;
+  }
+  Slot slot = lookup(id);
+  auto* arr = slot ? std::get_if<std::shared_ptr<ArrayValue>>(&slot->data) : nullptr;
+  if (!arr) fail(name.tok, "'" + id + "' is not an array");
+  ArrayValue& a = **arr;
+  if (index.size() != a.dims.size())
+    fail(name.tok, "'" + id + "' has " + std::to_string(a.dims.size()) + " dimension(s), indexed with " +
+                       std::to_string(index.size()));
+  size_t flat = 0;
+  for (size_t i = 0; i < index.size(); i++) {
+    if (index[i] < 0 || index[i] >= a.dims[i])
+      fail(name.tok, "array index " + std::to_string(index[i]) + " is out of range 0.." +
+                         std::to_string(a.dims[i] - 1) + " of '" + id + "'");
+    flat = flat * a.dims[i] + index[i];
+  }
+  a.elems[flat] = v;
+  accept_symbol(";");
+}
+
+// undef = "#undef" IDENT ;
+void Parser::directive_undef(const Token&) { undeclare(name_token().tok.text); }
+
+// if = "#if" condition { statement } { "#elseif" condition { statement } } [ "#else" { statement } ] "#end" ;
+// condition = "(" float ")" ;  one that needs an unsupported feature is false.
+void Parser::directive_if(const Token& t) {
+  Token stop = t;
+  for (std::optional<bool> holds = condition(t); !holds.value_or(false); holds = condition(stop)) {
+    skip_conditional(t, {"else", "elseif"}, &stop);
+    const std::string_view s = directive_name(stop);
+    if (same_text(s, "end")) return;
+    if (same_text(s, "else")) break;
+  }
+  conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
+}
+
+// ifdef = ( "#ifdef" | "#ifndef" ) "(" IDENT { "[" float "]" } ")" { statement } [ "#else" { statement } ] "#end" ;
+void Parser::directive_ifdef(const Token& t) {
+  const std::string_view d = directive_name(t);
+  expect_symbol("(", {"after '#", d, "'"});
+  PToken name = name_token();
+  bool defined = name.tok.kind == TokenKind::identifier && lookup(name.tok.text) != nullptr;
+  // #ifdef (A[i]) tests one array element.
+  if (defined && at_symbol("[")) {
+    Slot s = lookup(name.tok.text);
+    auto* arr = std::get_if<std::shared_ptr<ArrayValue>>(&s->data);
+    size_t flat = 0;
+    size_t k = 0;
+    while (accept_symbol("[")) {
+      int i = static_cast<int>(parse_float());
+      expect_symbol("]", "after the array index");
+      if (arr && k < (*arr)->dims.size()) flat = flat * (*arr)->dims[k] + std::max(i, 0);
+      k++;
+    }
+    defined = arr && flat < (*arr)->elems.size() && (*arr)->elems[flat].has_value();
+  }
+  expect_symbol(")", {"after the identifier of '#", d, "'"});
+  if (same_text(d, "ifdef") != defined) {
+    Token stop;
+    skip_conditional(t, {"else"}, &stop);
+    if (directive_name(stop) != "else") return;
+  }
+  conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
+}
+
+// The "#else" or "#elseif" after a branch that ran: the rest of the #if is skipped. ("#else" also
+// opens the default clause of a #switch.)
+void Parser::directive_else(const Token& t) {
+  const std::string_view d = directive_name(t);
+  if (!conds_.empty() && conds_.back().kind == CondKind::if_true) {
+    const Token opener = conds_.back().opener;
+    conds_.pop_back();  // first, so a missing '#end' is reported once
+    Token stop;
+    skip_conditional(opener, {}, &stop);
+    return;
+  }
+  if (!conds_.empty() && conds_.back().kind == CondKind::switch_run && same_text(d, "else")) return;
+  fail(t, "'#" + std::string(d) + "' without a matching '#if'");
+}
+
+// while = "#while" condition { statement } "#end" ;
+void Parser::directive_while(const Token& t) {
+  const LexPos cond_pos = frames_.back().pos;
+  if (condition(t).value_or(false)) {
+    Cond c = make_cond(CondKind::while_loop, t, frames_.size());
+    c.resume_pos = cond_pos;
+    conds_.push_back(c);
+    return;
+  }
+  Token stop;
+  skip_conditional(t, {}, &stop);
+}
+
+// for = "#for" "(" IDENT "," float "," float [ "," float ] ")" { statement } "#end" ;
+// Bounds that need an unsupported feature: the loop does not run.
+void Parser::directive_for(const Token& t) {
+  expect_symbol("(", "after '#for'");
+  PToken name = name_token();
+  if (name.tok.kind != TokenKind::identifier)
+    fail(name.tok, "expected the loop variable after '#for (', found " + describe(name.tok));
+  expect_symbol(",", "after the loop variable");
+  const std::optional<double> start = directive_float();
+  expect_symbol(",", "after the start value of '#for'");
+  const std::optional<double> end = directive_float();
+  std::optional<double> step = 1.0;
+  if (accept_symbol(",")) step = directive_float();
+  expect_symbol(")", "to close '#for ('");
+  Token stop;
+  if (!start || !end || !step) return skip_conditional(t, {}, &stop);
+  if (*step == 0.0) fail(t, "'#for' step must not be 0");
+  declare(std::string(name.tok.text), Value{*start, name.tok.loc}, false, name.tok);
+  if ((*step > 0 && *start > *end) || (*step < 0 && *start < *end)) return skip_conditional(t, {}, &stop);
+  Cond c = make_cond(CondKind::for_loop, t, frames_.size());
+  c.resume_pos = frames_.back().pos;
+  c.var = std::string(name.tok.text);
+  c.end = *end;
+  c.step = *step;
+  conds_.push_back(c);
+}
+
+// switch = "#switch" "(" float ")" { clause { statement } [ "#break" ] } [ "#else" { statement } ] "#end" ;
+// clause = "#case" "(" float ")" | "#range" "(" float "," float ")" ;
+// The first clause that matches runs and falls through; none runs when the value needs an
+// unsupported feature.
+void Parser::directive_switch(const Token& t) {
+  expect_symbol("(", "after '#switch'");
+  const std::optional<double> value = directive_float();
+  expect_symbol(")", "to close the value of '#switch'");
+  Cond c = make_cond(CondKind::switch_skip, t, frames_.size());
+  c.switch_value = value.value_or(0.0);
+  conds_.push_back(c);
+  for (;;) {
+    Token stop;
+    skip_conditional(t, {"case", "range", "else"}, &stop);
+    const std::string_view s = directive_name(stop);
+    if (same_text(s, "end")) {
+      conds_.pop_back();
+      return;
+    }
+    bool match = value.has_value();
+    if (!same_text(s, "else")) {
+      expect_symbol("(", {"after '#", s, "'"});
+      const std::optional<double> lo = directive_float();
+      std::optional<double> hi = lo;
+      if (same_text(s, "range")) {
+        expect_symbol(",", "between the bounds of '#range'");
+        hi = directive_float();
+      }
+      expect_symbol(")", {"to close '#", s, " ('"});
+      match = value && lo && hi &&
+              (same_text(s, "case") ? std::fabs(*lo - *value) < 1e-10 : *value >= *lo && *value <= *hi);
+    }
+    if (match) {
+      conds_.back().kind = CondKind::switch_run;
+      return;
+    }
+  }
+}
+
+// A "#case" or "#range" reached while running a clause: POV-Ray falls through into it.
+void Parser::directive_case(const Token& t) {
+  const std::string_view d = directive_name(t);
+  if (conds_.empty() || conds_.back().kind != CondKind::switch_run) fail(t, "'#" + std::string(d) + "' outside '#switch'");
+  expect_symbol("(", {"after '#", d, "'"});
+  directive_float();
+  if (same_text(d, "range")) {
+    expect_symbol(",", "between the bounds of '#range'");
+    directive_float();
+  }
+  expect_symbol(")", {"to close '#", d, " ('"});
+}
+
+// break = "#break" ;  leaves the innermost #switch (skipping out of any #if inside it).
+void Parser::directive_break(const Token& t) {
+  size_t i = conds_.size();
+  while (i > 0 && conds_[i - 1].kind == CondKind::if_true) i--;
+  if (i == 0 || conds_[i - 1].kind != CondKind::switch_run) fail(t, "'#break' outside '#switch'");
+  const size_t extra = conds_.size() - i;
+  Token stop;
+  for (size_t k = 0; k <= extra; k++) skip_conditional(t, {}, &stop);
+  conds_.resize(i - 1);
+}
+
+// The "#end" of an #if, #while, #for or #switch (a #macro's closes its body and is never run).
+void Parser::directive_end(const Token& t) {
+  if (conds_.empty() || conds_.back().frame_depth != frames_.size())
+    fail(t, "'#end' without an open '#if', '#while', '#for', '#switch' or '#macro'");
+  const CondKind kind = conds_.back().kind;
+  if (kind == CondKind::while_loop || kind == CondKind::for_loop) return end_loop(t);
+  conds_.pop_back();
+}
+
+void Parser::end_loop(const Token& t) {
+  if (++loop_iterations_ > limits_.max_loop_iterations)
+    stop_at_limit(t, "loop limit of " + std::to_string(limits_.max_loop_iterations) + " iterations reached");
+  Cond& c = conds_.back();
+  if (c.kind == CondKind::while_loop) {
+    const Token opener = c.opener;
+    frames_.back().pos = c.resume_pos;
+    if (!condition(opener).value_or(false)) {
+      conds_.pop_back();
+      Token stop;
+      skip_conditional(opener, {}, &stop);
+    }
+    return;
+  }
+  // #for: the variable takes one more step and the loop goes round while it is within the end.
+  Slot s = lookup(c.var);
+  const double cur = (s && std::holds_alternative<double>(s->data)) ? std::get<double>(s->data) : c.end;
+  const double nv = cur + c.step;
+  declare(c.var, Value{nv, t.loc}, false, t);
+  if ((c.step > 0 && nv <= c.end + 1e-12) || (c.step < 0 && nv >= c.end - 1e-12)) {
+    frames_.back().pos = c.resume_pos;
+  } else {
+    conds_.pop_back();
+  }
+}
+
+// macro = "#macro" IDENT "(" [ param { "," param } ] ")" body "#end" ;  param = [ "optional" ] IDENT ;
+void Parser::directive_macro(const Token& t) {
+  PToken name = name_token();
+  if (name.tok.kind != TokenKind::identifier)
+    fail(name.tok, "expected the macro name after '#macro', found " + describe(name.tok));
+  auto m = std::make_shared<MacroDef>();
+  m->name = std::string(name.tok.text);
+  m->loc = name.tok.loc;
+  PToken open = name_token();
+  if (!is_text(open, "(")) fail(open.tok, "expected '(' after the macro name, found " + describe(open.tok));
+  for (;;) {
+    PToken p = name_token();
+    if (is_text(p, ")")) break;
+    // POV-Ray 3.7.1: 'optional NAME' may be left out by a call; 'optional' alone is a name.
+    bool optional = false;
+    if (p.tok.kind == TokenKind::identifier && same_text(p.tok.text, "optional")) {
+      PToken after = name_token();
+      if (after.tok.kind == TokenKind::identifier) {
+        p = after;
+        optional = true;
+      } else {
+        unget(after);
+      }
+    }
+    if (p.tok.kind != TokenKind::identifier)
+      fail(p.tok, "expected a parameter name in '#macro " + m->name + "', found " + describe(p.tok));
+    m->params.emplace_back(p.tok.text);
+    m->optional.push_back(optional);
+    PToken sep = name_token();
+    if (is_text(sep, ")")) break;
+    if (!is_text(sep, ",")) fail(sep.tok, "expected ',' or ')' in the parameters of '" + m->name + "'");
+  }
+  m->file = frames_.back().file;
+  m->body_begin = frames_.back().pos;
+  Token stop;
+  skip_conditional(t, {}, &stop);
+  m->body_end = stop.loc.offset;
+  declare(m->name, Value{std::shared_ptr<const MacroDef>(m), name.tok.loc}, false, name.tok);
+}
+
+// include = "#include" string ;  the file is read in a frame and a #local scope of its own.
+void Parser::directive_include(const Token& t) {
+  const std::string name = parse_string();
+  // The string expression looked one token past its end; give that token back to this file so
+  // it is read after the included file.
+  if (!pushback_.empty()) {
+    Frame& f = frames_.back();
+    for (const PToken& p : pushback_) {
+      if (p.tok.loc.file != f.file) fail(t, "'#include' must be followed by a new statement or directive");
+      if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "{")) brace_depth_--;
+      if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "}")) brace_depth_++;
+    }
+    f.pos = lex_pos_of(pushback_.back().tok);  // the earliest token looked at
+    pushback_.clear();
+  }
+  const std::string path = resolve_include(name, t);
+  const int id = open_file(path, t.loc);
+  if (id == kNoFile) fail(t, "cannot read include file '" + path + "'");
+  Frame f;
+  f.kind = FrameKind::file;
+  f.file = id;
+  f.text = sources_.file(id).text;
+  f.end = static_cast<uint32_t>(f.text.size());
+  f.call_loc = t.loc;
+  push_frame(f, Scope{}, t);
+}
+
+// version = "#version" float [ ";" ] ;
+void Parser::directive_version(const Token&) {
+  set_version(parse_float());
+  accept_symbol(";");
+}
+
+// message = ( "#debug" | "#warning" | "#error" ) string ;
+void Parser::directive_message(const Token& t) {
+  const std::string_view d = directive_name(t);
+  const std::string text = parse_string();
+  if (same_text(d, "debug")) {
+    messages_ += text;
+  } else if (same_text(d, "warning")) {
+    warn(t, text);
+  } else {
+    error(t, "#error: " + text);
+    throw ParseStop{};
+  }
+}
+
+// render = ( "#render" | "#statistics" ) string ;  printed like #debug.
+void Parser::directive_render(const Token&) { messages_ += parse_string(); }
+
+// default = "#default" default_block ;
+void Parser::directive_default(const Token&) { parse_default_block(); }
 
 namespace {
 
@@ -474,50 +515,50 @@ std::optional<Value> read_data_value(Parser& p, const SourceFile& file, int id, 
 
 }  // namespace
 
-// file_directive = "#fopen" IDENT string "read" | "#read" "(" IDENT "," IDENT { "," IDENT } ")"
-//                | "#fclose" IDENT ;  (scenes never write: "write", "append" and #write are refused)
-void Parser::handle_file_directive(const Token& t, std::string_view d) {
-  if (same_text(d, "write"))
-    fail(t, "'#write' is not supported by solidray: scenes cannot write files");
-  if (same_text(d, "fopen")) {
-    PToken name = name_token();
-    if (name.tok.kind != TokenKind::identifier)
-      fail(name.tok, "expected a file identifier after '#fopen', found " + describe(name.tok));
-    std::string file_name = parse_string();
-    PToken mode = next();
-    if (is_text(mode, "write") || is_text(mode, "append"))
-      fail(mode.tok, "'#fopen ... " + std::string(mode.tok.text) + "' is not supported by solidray: scenes cannot write files");
-    if (!is_text(mode, "read"))
-      fail(mode.tok, "expected 'read' after the file name of '#fopen', found " + describe(mode.tok));
-    std::string path = resolve_include(file_name, t, "data file");
-    int id = open_file(path, t.loc);
-    if (id == kNoFile) fail(t, "cannot read data file '" + path + "'");
-    auto f = std::make_shared<ReadFile>();
-    f->file = id;
-    declare(std::string(name.tok.text), Value{f, name.tok.loc}, false, name.tok);
-    return;
-  }
-  if (same_text(d, "read")) {
-    expect_symbol("(", "after '#read'");
-  }
-  PToken name = name_token();
-  Slot slot = name.tok.kind == TokenKind::identifier ? lookup(name.tok) : Slot();
+namespace {
+
+// The data file a '#read' or '#fclose' names, or a failure saying what it is instead.
+std::shared_ptr<ReadFile> opened_file(Parser& p, const PToken& name, std::string_view directive) {
+  Slot slot = name.tok.kind == TokenKind::identifier ? p.lookup(name.tok) : Slot();
   auto* fp = slot ? std::get_if<std::shared_ptr<ReadFile>>(&slot->data) : nullptr;
-  if (!fp) {
-    fail(name.tok, "expected a file opened by '#fopen' after '#" + std::string(d) + "', found " +
-                       (slot ? std::string("a ") + type_name(*slot) : describe(name.tok)));
-  }
-  auto close = [&] {
-    // A closed (or exhausted) file is no longer defined, which ends '#while (defined(F))' loops.
-    for (size_t i = scopes_.size(); i-- > 0;)
-      if (scopes_[i].erase(std::string(name.tok.text))) break;
-    symbols_changed();
-  };
-  if (same_text(d, "fclose")) {
-    close();
+  if (fp) return *fp;
+  // A file opened for writing was reported at its '#fopen'.
+  if (auto* u = slot ? std::get_if<Unsupported>(&slot->data) : nullptr) p.fail_unsupported(name.tok, *u);
+  p.fail(name.tok, "expected a file opened by '#fopen' after '#" + std::string(directive) + "', found " +
+                       (slot ? std::string("a ") + type_name(*slot) : p.describe(name.tok)));
+}
+
+}  // namespace
+
+// fopen = "#fopen" IDENT string "read" ;  "write" and "append" are refused: scenes never write.
+void Parser::directive_fopen(const Token& t) {
+  PToken name = name_token();
+  if (name.tok.kind != TokenKind::identifier)
+    fail(name.tok, "expected a file identifier after '#fopen', found " + describe(name.tok));
+  const std::string file_name = parse_string();
+  PToken mode = next();
+  if (is_text(mode, "write") || is_text(mode, "append")) {
+    const Unsupported u{"#fopen ... " + std::string(mode.tok.text), mode.tok.loc, ""};
+    unsupported(mode.tok, u);
+    // The name holds the refusal: '#fclose' of it is quiet, '#write' to it is reported itself.
+    declare(std::string(name.tok.text), Value{u, name.tok.loc}, false, name.tok);
     return;
   }
-  std::shared_ptr<ReadFile> file = *fp;
+  if (!is_text(mode, "read"))
+    fail(mode.tok, "expected 'read' after the file name of '#fopen', found " + describe(mode.tok));
+  const std::string path = resolve_include(file_name, t, "data file");
+  const int id = open_file(path, t.loc);
+  if (id == kNoFile) fail(t, "cannot read data file '" + path + "'");
+  auto f = std::make_shared<ReadFile>();
+  f->file = id;
+  declare(std::string(name.tok.text), Value{f, name.tok.loc}, false, name.tok);
+}
+
+// read = "#read" "(" IDENT "," IDENT { "," IDENT } ")" ;  at the end of the data the file closes itself.
+void Parser::directive_read(const Token&) {
+  expect_symbol("(", "after '#read'");
+  const PToken name = name_token();
+  const std::shared_ptr<ReadFile> file = opened_file(*this, name, "read");
   const SourceFile& src = sources_.file(file->file);
   for (;;) {
     expect_symbol(",", "between the arguments of '#read'");
@@ -528,11 +569,26 @@ void Parser::handle_file_directive(const Token& t, std::string_view d) {
     if (v) declare(std::string(var.tok.text), std::move(*v), false, var.tok);
     if (accept_symbol(")")) break;
   }
-  // At the end of the data (a trailing ',' aside), the file closes itself, as in POV-Ray.
+  // At the end of the data (a trailing ',' aside), the file closes itself, as in POV-Ray: it is no
+  // longer defined, which ends '#while (defined(F))' loops.
   LexPos probe = file->pos;
   Token rest = lex_next(src.text, file->file, probe);
   if (rest.kind == TokenKind::symbol && same_text(rest.text, ",")) rest = lex_next(src.text, file->file, probe);
-  if (rest.kind == TokenKind::end_of_file) close();
+  if (rest.kind == TokenKind::end_of_file) undeclare(name.tok.text);
+}
+
+// fclose = "#fclose" IDENT ;
+void Parser::directive_fclose(const Token&) {
+  const PToken name = name_token();
+  Slot slot = name.tok.kind == TokenKind::identifier ? lookup(name.tok) : Slot();
+  if (!(slot && std::holds_alternative<Unsupported>(slot->data))) opened_file(*this, name, "fclose");
+  undeclare(name.tok.text);
+}
+
+// write = "#write" "(" IDENT { "," value } ")" ;  refused: scenes never write files.
+void Parser::directive_write(const Token& t) {
+  unsupported(t, Unsupported{"#write", t.loc, ""});
+  skip_parens(PToken{t, nullptr});
 }
 
 // default_block = "{" { texture | pigment | finish | normal } "}" ;  (#default and old 'default')
@@ -563,12 +619,8 @@ void Parser::parse_default_block() {
   }
 }
 
+// macro_call = IDENT "(" [ arg { "," arg } ] ")" ;  a lone identifier argument is passed by reference.
 void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
-  if (macro_depth_ + 1 > limits_.max_macro_depth) {
-    error(t.tok, "macro recursion limit of " + std::to_string(limits_.max_macro_depth) + " nested calls reached in '" +
-                     m.name + "'");
-    throw ParseStop{};
-  }
   PToken open = next();
   if (!is_text(open, "("))
     fail(open.tok, "expected '(' to call macro '" + m.name + "', found " + describe(open.tok),
@@ -627,11 +679,7 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
          {{m.loc, "'" + m.name + "' declared here"}});
   }
   if (!pushback_.empty()) fail(t.tok, "internal: lookahead across a macro call");
-  Frame f = body_frame(FrameKind::macro, m.file, m.body_begin, m.body_end, t.tok.loc, m.name);
-  scopes_.push_back(std::move(args));
-  symbols_changed();
-  macro_depth_++;
-  frames_.push_back(f);
+  push_frame(body_frame(FrameKind::macro, m.file, m.body_begin, m.body_end, t.tok.loc, m.name), std::move(args), t.tok);
 }
 
 Frame Parser::body_frame(FrameKind kind, int file, LexPos begin, uint32_t end, SourceLoc call,

@@ -69,16 +69,20 @@ VecValue Parser::to_vec(const Value& v, int n, const Token& at) {
     out.size = std::max(n, out.size);
     return out;
   }
+  if (auto* u = std::get_if<Unsupported>(&v.data)) fail_unsupported(at, *u);
   fail(at, std::string("expected a vector, found a ") + type_name(v));
 }
 
 double Parser::to_float(const Value& v, const Token& at) {
   if (auto* f = std::get_if<double>(&v.data)) return *f;
+  if (auto* u = std::get_if<Unsupported>(&v.data)) fail_unsupported(at, *u);
   fail(at, std::string("expected a float, found a ") + type_name(v));
 }
 
 // Combines two values with an arithmetic operator, promoting floats to vectors.
 Value ExprParser::arith(const Value& a, const Value& b, std::string_view op, const Token& at) {
+  if (is_unsupported(a)) return a;
+  if (is_unsupported(b)) return b;
   auto fa = std::get_if<double>(&a.data);
   auto fb = std::get_if<double>(&b.data);
   const char o = op[0];  // one of + - * /
@@ -111,14 +115,16 @@ Value ExprParser::arith(const Value& a, const Value& b, std::string_view op, con
 
 // expression = ternary ;  ternary = binary [ "?" expression ":" expression ] ;
 Value ExprParser::expression() {
-  DepthGuard guard(p, p.peek().tok);
+  Parser::DepthGuard guard(p, p.peek().tok);
   Value cond = binary(1);
   if (p.at_symbol("?")) {
     PToken q = p.next();
-    double c = p.to_float(cond, q.tok);
+    const bool unknown = is_unsupported(cond);
+    double c = unknown ? 0.0 : p.to_float(cond, q.tok);
     Value a = expression();
     p.expect_symbol(":", "in the '?:' expression");
     Value b = expression();
+    if (unknown) return cond;
     return std::fabs(c) > 1e-10 ? a : b;
   }
   return cond;
@@ -129,10 +135,9 @@ Value ExprParser::binary(int min_prec) {
   Value left = unary();
   for (;;) {
     const PToken& next = p.peek();
-    bool in_angle = !p.angle_context().empty() && p.angle_context().back();
-    int prec = precedence_of(next, in_angle);
+    int prec = precedence_of(next, p.in_angle());
     // Comparisons take floats, so a '<' after a vector starts the next vector: box { <0,0,0> <1,1,1> }.
-    if (prec == 3 && !std::holds_alternative<double>(left.data)) return left;
+    if (prec == 3 && !std::holds_alternative<double>(left.data) && !is_unsupported(left)) return left;
     if (prec == 0 || prec < min_prec) return left;
     const Token op = next.tok;  // a copy: the reference dies with the next token call
     p.drop_peeked();
@@ -151,6 +156,13 @@ Value ExprParser::binary(int min_prec) {
       continue;
     }
     // Comparisons and logic work on floats (POV-Ray compares with a small epsilon for '=').
+    if (!std::holds_alternative<double>(left.data) || !std::holds_alternative<double>(right.data)) {
+      if (is_unsupported(left)) continue;
+      if (is_unsupported(right)) {
+        left = std::move(right);
+        continue;
+      }
+    }
     double a = p.to_float(left, op), b = p.to_float(right, op);
     double r = 0;
     if (c == '|') r = (std::fabs(a) > 1e-10 || std::fabs(b) > 1e-10);
@@ -171,7 +183,7 @@ Value ExprParser::unary() {
     const Token t = next.tok;  // a copy: the reference dies with the next token call
     p.drop_peeked();
     Value v = unary();
-    if (same_text(t.text, "+")) return v;
+    if (same_text(t.text, "+") || is_unsupported(v)) return v;
     if (same_text(t.text, "!")) return Value{std::fabs(p.to_float(v, t)) < 1e-10 ? 1.0 : 0.0, t.loc};
     return arith(Value{-1.0, t.loc}, v, "*", t);
   }
@@ -185,6 +197,7 @@ Value ExprParser::postfix() {
     if (p.at_symbol(".")) {
       PToken dot = p.next();
       PToken c = p.next();
+      if (is_unsupported(v)) continue;  // a component of it is made with the feature too
       std::string_view n = c.tok.text;
       int idx = -1;
       if (same_text(n, "x") || same_text(n, "u") || same_text(n, "red")) idx = 0;
@@ -222,19 +235,27 @@ Value ExprParser::element(const Value& arr_value) {
   const ArrayValue& a = *std::get<std::shared_ptr<ArrayValue>>(arr_value.data);
   size_t flat = 0;
   PToken first = p.peek();
+  std::unique_ptr<Value> unknown;  // an index made with an unsupported feature
   for (size_t d = 0; d < a.dims.size(); d++) {
     PToken open = p.next();
     if (!is_text(open, "[")) p.fail(open.tok, "expected '[' for dimension " + std::to_string(d + 1) + " of the array, found " + p.describe(open.tok));
-    p.angle_context().push_back(false);
     PToken at = p.peek();
-    double f = p.parse_float();
-    p.angle_context().pop_back();
+    Value index = [&] {
+      Parser::AngleContext angle(p, false);
+      return expression();
+    }();
     p.expect_symbol("]", "after the array index");
+    if (is_unsupported(index)) {
+      unknown = std::make_unique<Value>(std::move(index));  // the other indices are still read
+      continue;
+    }
+    const double f = p.to_float(index, at.tok);
     int i = static_cast<int>(std::floor(f + 1e-9));
     if (i < 0 || i >= a.dims[d])
       p.fail(at.tok, "array index " + std::to_string(i) + " is out of range 0.." + std::to_string(a.dims[d] - 1));
     flat = flat * a.dims[d] + i;
   }
+  if (unknown) return std::move(*unknown);
   if (!a.elems[flat]) p.fail(first.tok, "this array element was never assigned");
   return *a.elems[flat];
 }
@@ -243,12 +264,14 @@ Value ExprParser::element(const Value& arr_value) {
 Value ExprParser::vector_literal(const PToken& open) {
   VecValue v;
   v.size = 0;
-  p.angle_context().push_back(true);
+  std::unique_ptr<Value> unknown;  // a component made with an unsupported feature: the vector is too
+  Parser::AngleContext angle(p, true);
   for (;;) {
     const Token at = p.peek().tok;
     Value c = expression();
     if (v.size >= 5) p.fail(at, "a vector has at most 5 components");
-    v.c[v.size++] = p.to_float(c, at);
+    if (is_unsupported(c)) unknown = std::make_unique<Value>(c);
+    v.c[v.size++] = is_unsupported(c) ? 0.0 : p.to_float(c, at);
     PToken sep = p.next();
     if (is_text(sep, ">")) break;
     if (is_text(sep, ",") && p.at_symbol(">")) {  // POV-Ray accepts a trailing comma: <1,2,3,>
@@ -266,8 +289,8 @@ Value ExprParser::vector_literal(const PToken& open) {
       p.unget(sep);
     }
   }
-  p.angle_context().pop_back();
   if (v.size < 2) p.fail(open.tok, "a vector needs at least 2 components");
+  if (unknown) return std::move(*unknown);
   return Value{v, open.tok.loc};
 }
 
@@ -279,6 +302,7 @@ Value ExprParser::color_term(const PToken& kw) {
   int n = same_text(base, "rgb") ? 3 : same_text(base, "rgbft") ? 5 : 4;
   PToken at = p.peek();
   Value v = binary(4);
+  if (is_unsupported(v)) return v;
   VecValue in = p.to_vec(v, n, at.tok);
   VecValue out;
   out.size = 5;
@@ -302,37 +326,53 @@ Value ExprParser::color_term(const PToken& kw) {
 
 // colour = [ "color" | "colour" ] ( colour_items | expression colour_items ) ;
 // colour_items = { ( "red" | "green" | "blue" | "filter" | "transmit" ) float | colour_term } ;
-VecValue Parser::parse_color() {
-  ExprParser e(*this);
-  accept_keyword("color") || accept_keyword("colour");
+Value ExprParser::color_value() {
+  p.accept_keyword("color") || p.accept_keyword("colour");
   VecValue c;
   c.size = 5;
   c.color = true;
-  PToken t = peek();
+  PToken t = p.peek();
   auto is_item = [](const PToken& k) {
     return k.tok.kind == TokenKind::keyword &&
-           (same_text(k.tok.text, "red") || same_text(k.tok.text, "green") || same_text(k.tok.text, "blue") || same_text(k.tok.text, "filter") ||
-            same_text(k.tok.text, "transmit"));
+           (same_text(k.tok.text, "red") || same_text(k.tok.text, "green") || same_text(k.tok.text, "blue") ||
+            same_text(k.tok.text, "filter") || same_text(k.tok.text, "transmit"));
   };
+  std::unique_ptr<Value> unknown;  // a part made with an unsupported feature
   if (!is_item(t)) {
-    Value v = e.expression();
-    c = to_vec(v, 5, t.tok);
-    if (!std::get_if<VecValue>(&v.data) || !std::get<VecValue>(v.data).color) {
-      // A plain float or vector used as a colour: rgb only, POV-Ray's usual reading.
+    Value v = expression();
+    if (is_unsupported(v)) {
+      unknown = std::make_unique<Value>(std::move(v));
+    } else {
+      c = p.to_vec(v, 5, t.tok);
+      // A plain float used as a colour: rgb only, POV-Ray's usual reading.
       if (std::holds_alternative<double>(v.data)) c.c[3] = c.c[4] = 0.0;
     }
     c.size = 5;
     c.color = true;
   }
   for (;;) {
-    PToken k = peek();
+    PToken k = p.peek();
     if (!is_item(k)) break;
-    next();
-    double f = parse_float();
-    int idx = same_text(k.tok.text, "red") ? 0 : same_text(k.tok.text, "green") ? 1 : same_text(k.tok.text, "blue") ? 2 : same_text(k.tok.text, "filter") ? 3 : 4;
-    c.c[idx] = f;
+    p.next();
+    const Token at = p.peek().tok;
+    Value f = expression();
+    if (is_unsupported(f)) {
+      unknown = std::make_unique<Value>(std::move(f));
+      continue;
+    }
+    const std::string_view w = k.tok.text;
+    const int idx = same_text(w, "red") ? 0 : same_text(w, "green") ? 1 : same_text(w, "blue") ? 2 : same_text(w, "filter") ? 3 : 4;
+    c.c[idx] = p.to_float(f, at);
   }
-  return c;
+  if (unknown) return std::move(*unknown);
+  return Value{c, t.tok.loc};
+}
+
+VecValue Parser::parse_color() {
+  ExprParser e(*this);
+  Value v = e.color_value();
+  if (auto* u = std::get_if<Unsupported>(&v.data)) fail_unsupported(*u);
+  return std::get<VecValue>(v.data);
 }
 
 // primary = number | string | "(" expression ")" | vector | constant | colour_term | function
@@ -349,9 +389,10 @@ Value ExprParser::primary() {
     }
     case TokenKind::symbol:
       if (same_text(tok.text, "(")) {
-        p.angle_context().push_back(false);
-        Value v = expression();
-        p.angle_context().pop_back();
+        Value v = [&] {
+          Parser::AngleContext angle(p, false);
+          return expression();
+        }();
         if (!p.accept_symbol(")"))
           p.expect_symbol(")", "to close '(' at " + std::to_string(tok.loc.line) + ":" + std::to_string(tok.loc.col));
         return v;
@@ -368,11 +409,19 @@ Value ExprParser::primary() {
       } else if (tok.role == KeywordRole::color) {
         if (same_text(tok.text, "color") || same_text(tok.text, "colour")) {
           p.unget(t);
-          return Value{p.parse_color(), tok.loc};
+          Value c = color_value();
+          c.loc = tok.loc;
+          return c;
         }
         return color_term(t);
       } else if (tok.role == KeywordRole::function) {
         if (auto f = function(t)) return std::move(*f);
+      } else if (same_text(tok.text, "internal") || same_text(tok.text, "pattern")) {
+        // Parts of function bodies (functions.inc's internal(N), pattern { ... }) that are not
+        // computed: the value is the feature's.
+        const bool internal = same_text(tok.text, "internal");
+        p.skip_unsupported(t, internal ? Skip::parens : Skip::block, "function");
+        return Value{Unsupported{std::string(tok.text), tok.loc, "function"}, tok.loc};
       }
       break;
     }
@@ -384,9 +433,11 @@ Value ExprParser::primary() {
                         (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
       }
       const Value& v = *t.sym;
+      // A value made with an unsupported feature is reported where it is used, then passed on
+      // (a call of it, such as a spline's, is read and gives the same value).
       if (auto* u = std::get_if<Unsupported>(&v.data)) {
-        p.fail(tok, describe_unsupported(*u) + " (" + p.where(u->loc) + ") is not supported by solidray yet",
-               {{u->loc, "'" + std::string(tok.text) + "' declared here"}});
+        p.unsupported(tok, *u);
+        if (p.at_symbol("(")) p.skip_parens(t);
       }
       if (std::holds_alternative<std::monostate>(v.data)) p.fail(tok, "'" + std::string(tok.text) + "' has no value");
       if (auto* fn = std::get_if<std::shared_ptr<const FunctionDef>>(&v.data)) {
@@ -403,7 +454,9 @@ Value ExprParser::primary() {
 
 Value Parser::parse_expression() {
   ExprParser e(*this);
-  return e.expression();
+  Value v = e.expression();
+  if (auto* u = std::get_if<Unsupported>(&v.data)) fail_unsupported(*u);
+  return v;
 }
 
 double Parser::parse_float() {

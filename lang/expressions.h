@@ -7,22 +7,9 @@
 
 namespace solidray {
 
-// Caps the nesting of expressions and blocks so a hostile file cannot overflow the stack.
-struct DepthGuard {
-  Parser& p;
-  DepthGuard(Parser& parser, const Token& at) : p(parser) {
-    if (++p.expr_depth() > p.limits().max_expression_depth) {
-      p.expr_depth() = 0;
-      p.error(at, "expressions or blocks nested deeper than " + std::to_string(p.limits().max_expression_depth) + " levels");
-      throw ParseStop{};
-    }
-  }
-  ~DepthGuard() { p.expr_depth() = std::max(0, p.expr_depth() - 1); }
-  DepthGuard(const DepthGuard&) = delete;
-  DepthGuard& operator=(const DepthGuard&) = delete;
-};
-
-// Recursive-descent rules for expressions; a thin view over the Parser.
+// Recursive-descent rules for expressions; a thin view over the Parser. A value made with an
+// unsupported feature (an Unsupported) passes through every rule, so the whole expression is still
+// read; Parser::parse_expression and the other entry points then report it.
 class ExprParser {
  public:
   explicit ExprParser(Parser& parser) : p(parser) {}
@@ -36,6 +23,8 @@ class ExprParser {
   Value element(const Value& array);
   Value vector_literal(const PToken& open);
   Value color_term(const PToken& keyword);
+  // Parser::parse_color's rule, as a value (an Unsupported when a part needs one).
+  Value color_value();
   // Built-in constants (pi, x, clock, ...) or nothing.
   std::optional<Value> constant(const PToken& t);
   // Built-in functions called with '(' (abs, vrotate, str, ...) or nothing.

@@ -114,107 +114,319 @@ std::string format_float(double v, int width, int precision) {
   return buf;
 }
 
-// The top of a stack from `base` up, popped when it goes out of scope (also on errors).
-template <class T>
-struct StackView {
-  std::vector<T>& stack;
-  size_t base;
-  explicit StackView(std::vector<T>& s) : stack(s), base(s.size()) {}
-  ~StackView() { stack.resize(base); }
-  StackView(const StackView&) = delete;
-  StackView& operator=(const StackView&) = delete;
-  size_t size() const { return stack.size() - base; }
-  bool empty() const { return size() == 0; }
-  T& operator[](size_t i) { return stack[base + i]; }
-  void push_back(const T& v) { stack.push_back(v); }
-  void push_back(T&& v) { stack.push_back(std::move(v)); }
-};
+// ---------------------------------------------------------------- the built-in functions
 
-// The built-in functions, found once per call by name so the rules below compare integers.
-enum class Builtin {
-  none, abs, acos, acosh, asin, asinh, atan, atanh, atan2, ceil, cos, cosh, degrees, radians, exp, floor,
+// The built-in functions; kBuiltins below has one row for each, in this order.
+enum class Builtin : uint8_t {
+  abs, acos, acosh, asin, asinh, atan, atanh, atan2, ceil, cos, cosh, degrees, radians, exp, floor,
   int_, ln, log, max, min, mod, div, pow, sin, sinh, sqrt, tan, tanh, select, vdot, vcross, vlength,
   vnormalize, vrotate, vaxis_rotate, seed, rand, str, concat, chr, strlen, substr, strupr, strlwr, val, asc,
   defined, dimensions, dimension_size, file_exists, strcmp, vstr, bitwise_and, bitwise_or, bitwise_xor, sqr,
-  min_extent, max_extent, inside,
+  min_extent, max_extent, inside, trace, vturbulence, datetime, prod, sum,
+  kCount
 };
 
-Builtin builtin_named(std::string_view name) {
-  static const std::unordered_map<std::string_view, Builtin> kTable = {
-      {"abs", Builtin::abs},
-      {"acos", Builtin::acos},
-      {"acosh", Builtin::acosh},
-      {"asin", Builtin::asin},
-      {"asinh", Builtin::asinh},
-      {"atan", Builtin::atan},
-      {"atanh", Builtin::atanh},
-      {"atan2", Builtin::atan2},
-      {"ceil", Builtin::ceil},
-      {"cos", Builtin::cos},
-      {"cosh", Builtin::cosh},
-      {"degrees", Builtin::degrees},
-      {"radians", Builtin::radians},
-      {"exp", Builtin::exp},
-      {"floor", Builtin::floor},
-      {"int", Builtin::int_},
-      {"ln", Builtin::ln},
-      {"log", Builtin::log},
-      {"max", Builtin::max},
-      {"min", Builtin::min},
-      {"mod", Builtin::mod},
-      {"div", Builtin::div},
-      {"pow", Builtin::pow},
-      {"sin", Builtin::sin},
-      {"sinh", Builtin::sinh},
-      {"sqrt", Builtin::sqrt},
-      {"tan", Builtin::tan},
-      {"tanh", Builtin::tanh},
-      {"select", Builtin::select},
-      {"vdot", Builtin::vdot},
-      {"vcross", Builtin::vcross},
-      {"vlength", Builtin::vlength},
-      {"vnormalize", Builtin::vnormalize},
-      {"vrotate", Builtin::vrotate},
-      {"vaxis_rotate", Builtin::vaxis_rotate},
-      {"seed", Builtin::seed},
-      {"rand", Builtin::rand},
-      {"str", Builtin::str},
-      {"concat", Builtin::concat},
-      {"chr", Builtin::chr},
-      {"strlen", Builtin::strlen},
-      {"substr", Builtin::substr},
-      {"strupr", Builtin::strupr},
-      {"strlwr", Builtin::strlwr},
-      {"val", Builtin::val},
-      {"asc", Builtin::asc},
-      {"defined", Builtin::defined},
-      {"dimensions", Builtin::dimensions},
-      {"dimension_size", Builtin::dimension_size},
-      {"file_exists", Builtin::file_exists},
-      {"strcmp", Builtin::strcmp},
-      {"vstr", Builtin::vstr},
-      {"bitwise_and", Builtin::bitwise_and},
-      {"bitwise_or", Builtin::bitwise_or},
-      {"bitwise_xor", Builtin::bitwise_xor},
-      {"sqr", Builtin::sqr},
-      {"min_extent", Builtin::min_extent},
-      {"max_extent", Builtin::max_extent},
-      {"inside", Builtin::inside},
+constexpr int kUnbounded = 1 << 30;
+
+// The arguments a built-in takes, one letter each: f float, v vector (a float is promoted),
+// s string, o object, r array, a anything, n a name read without evaluating it. Those after '|'
+// may be left out, and a '+' after the last letter lets it repeat ("f+": one or more floats).
+struct Signature {
+  int min = 0;
+  int max = 0;
+  int count = 0;
+  std::array<char, 6> kinds{};
+  // The kind of argument i (later arguments take the last one).
+  char kind(size_t i) const { return count == 0 ? 'a' : kinds[std::min<size_t>(i, count - 1)]; }
 };
-  auto it = kTable.find(name);
-  return it == kTable.end() ? Builtin::none : it->second;
+
+constexpr Signature signature(std::string_view spec) {
+  Signature s;
+  bool optional = false;
+  for (char c : spec) {
+    if (c == '|') {
+      optional = true;
+    } else if (c == '+') {
+      s.max = kUnbounded;
+    } else {
+      s.kinds[s.count++] = c;
+      s.min += optional ? 0 : 1;
+      s.max++;
+    }
+  }
+  return s;
 }
 
-// The built-in a keyword token names, by its keyword index (Builtin::none for other keywords).
-Builtin builtin_of(const Token& t) {
-  static const std::vector<Builtin> kByKeyword = [] {
-    std::vector<Builtin> v;
-    for (std::string_view k : all_keywords()) v.push_back(builtin_named(k));
+// True when a value is of the kind a signature letter asks for.
+bool fits(const Value& v, char kind) {
+  switch (kind) {
+    case 'f': return std::holds_alternative<double>(v.data);
+    case 'v': return std::holds_alternative<double>(v.data) || std::holds_alternative<VecValue>(v.data);
+    case 's': return std::holds_alternative<std::string>(v.data);
+    case 'o': return std::holds_alternative<ObjectPtr>(v.data);
+    case 'r': return std::holds_alternative<std::shared_ptr<ArrayValue>>(v.data);
+    default: return true;  // 'a', 'n'
+  }
+}
+
+// One call being evaluated: its arguments, already checked against the signature.
+struct BuiltinCall {
+  Parser& p;
+  Builtin fn;
+  const Token& at;  // the function's name
+  const Parser::CallArgs& args;
+
+  double f(size_t i) const { return *std::get_if<double>(&args[i].data); }
+  Vec3 v(size_t i) const {
+    const VecValue w = p.to_vec(args[i], 3, args.at(i));
+    return {w.c[0], w.c[1], w.c[2]};
+  }
+  const std::string& s(size_t i) const { return *std::get_if<std::string>(&args[i].data); }
+  const ObjectNode& object(size_t i) const { return **std::get_if<ObjectPtr>(&args[i].data); }
+  const ArrayValue& array(size_t i) const { return **std::get_if<std::shared_ptr<ArrayValue>>(&args[i].data); }
+  void domain(bool ok) const {
+    if (!ok) p.fail(at, "argument of '" + std::string(at.text) + "' is outside its domain");
+  }
+  Value number(double d) const { return Value{d, at.loc}; }
+  Value vector(const Vec3& v) const { return vec3_value(v, at.loc); }
+  Value text(std::string s) const {
+    if (s.size() > p.limits().max_string_length)
+      p.stop_at_limit(at, "string longer than the limit of " + std::to_string(p.limits().max_string_length) + " characters");
+    return Value{std::move(s), at.loc};
+  }
+  // The value of a call on an object solidray cannot bound or test: the feature is reported
+  // ("'min_extent' of 'text'") and the value is the feature's.
+  Value unsupported_object(const Unsupported& u) const {
+    const Unsupported of{u.feature, u.loc, "'" + std::string(at.text) + "' of" + (u.kind.empty() ? "" : " " + u.kind)};
+    p.unsupported(args.at(0), of);
+    return Value{of, at.loc};
+  }
+};
+
+// The handlers longer than a line.
+
+Value eval_extremes(const BuiltinCall& c) {
+  double r = c.f(0);
+  for (size_t i = 1; i < c.args.size(); i++) r = c.fn == Builtin::max ? std::max(r, c.f(i)) : std::min(r, c.f(i));
+  return c.number(r);
+}
+
+Value eval_select(const BuiltinCall& c) {
+  const double s = c.f(0);
+  if (c.args.size() == 3) return s < 0 ? c.args[1] : c.args[2];
+  return s < 0 ? c.args[1] : (s == 0 ? c.args[2] : c.args[3]);
+}
+
+Value eval_bitwise(const BuiltinCall& c) {
+  long long r = static_cast<long long>(c.f(0));
+  for (size_t i = 1; i < c.args.size(); i++) {
+    const long long b = static_cast<long long>(c.f(i));
+    r = c.fn == Builtin::bitwise_and ? (r & b) : c.fn == Builtin::bitwise_or ? (r | b) : (r ^ b);
+  }
+  return c.number(static_cast<double>(r));
+}
+
+Value eval_vnormalize(const BuiltinCall& c) {
+  const Vec3 a = c.v(0);
+  const double len = glm::length(a);
+  if (len == 0.0) {
+    c.p.warn(c.at, "vnormalize of a zero vector gives <0,0,0>");
+    return c.vector(Vec3(0.0));
+  }
+  return c.vector(a / len);
+}
+
+Value eval_vaxis_rotate(const BuiltinCall& c) {
+  Vec3 axis = c.v(1);
+  const double len = glm::length(axis);
+  c.domain(len > 0.0);
+  axis /= len;
+  // Rodrigues' rotation in POV-Ray's left-handed sense (same sign as rotate about a basis axis).
+  const Vec3 v = c.v(0);
+  const double a = c.f(2) * kPi / 180.0;
+  return c.vector(v * std::cos(a) + glm::cross(axis, v) * std::sin(a) + axis * glm::dot(axis, v) * (1 - std::cos(a)));
+}
+
+Value eval_vstr(const BuiltinCall& c) {
+  const int n = std::clamp(static_cast<int>(c.f(0)), 1, 5);
+  const VecValue v = c.p.to_vec(c.args[1], n, c.args.at(1));
+  std::string out;
+  for (int i = 0; i < n; i++) {
+    if (i) out += c.s(2);
+    out += format_float(v.c[i], static_cast<int>(c.f(3)), static_cast<int>(c.f(4)));
+  }
+  return c.text(out);
+}
+
+Value eval_concat(const BuiltinCall& c) {
+  std::string out;
+  for (size_t i = 0; i < c.args.size(); i++) {
+    out += c.s(i);
+    if (out.size() > c.p.limits().max_string_length) break;  // reported by text()
+  }
+  return c.text(out);
+}
+
+Value eval_chr(const BuiltinCall& c) {
+  const int code = static_cast<int>(c.f(0));
+  c.domain(code >= 0 && code < 0x110000);
+  std::string s;
+  append_utf8(s, static_cast<unsigned>(code));
+  return Value{s, c.at.loc};
+}
+
+Value eval_substr(const BuiltinCall& c) {
+  const std::string& s = c.s(0);
+  const int pos = static_cast<int>(c.f(1)), len = static_cast<int>(c.f(2));
+  if (pos < 1 || len < 0 || static_cast<size_t>(pos - 1 + len) > s.size())
+    c.p.fail(c.at, "substr(\"" + s + "\", " + std::to_string(pos) + ", " + std::to_string(len) + ") is out of range");
+  return Value{s.substr(pos - 1, len), c.at.loc};
+}
+
+Value eval_case(const BuiltinCall& c) {
+  std::string s = c.s(0);
+  for (char& ch : s)
+    ch = static_cast<char>(c.fn == Builtin::strupr ? std::toupper(static_cast<unsigned char>(ch))
+                                                   : std::tolower(static_cast<unsigned char>(ch)));
+  return Value{s, c.at.loc};
+}
+
+Value eval_dimensions(const BuiltinCall& c) {
+  const ArrayValue& a = c.array(0);
+  if (c.fn == Builtin::dimensions) return c.number(static_cast<double>(a.dims.size()));
+  const int d = static_cast<int>(c.f(1));
+  if (d < 1 || d > static_cast<int>(a.dims.size())) return c.number(0.0);
+  return c.number(static_cast<double>(a.dims[d - 1]));
+}
+
+Value eval_file_exists(const BuiltinCall& c) {
+  std::error_code ec;
+  // Only files the scene is allowed to read can be seen.
+  for (const std::string& path : {c.s(0), std::string("/usr/share/povray-3.7/include/") + c.s(0)}) {
+    if (std::filesystem::is_regular_file(path, ec) && c.p.path_allowed(path)) return c.number(1.0);
+  }
+  return c.number(0.0);
+}
+
+Value eval_inside(const BuiltinCall& c) {
+  const Unsupported* u = nullptr;
+  const bool in = object_inside(c.object(0), c.v(1), &u);
+  if (u) return c.unsupported_object(*u);
+  return c.number(in ? 1.0 : 0.0);
+}
+
+Value eval_extent(const BuiltinCall& c) {
+  const Unsupported* u = nullptr;
+  const Aabb b = object_bounds(c.object(0), &u);
+  if (u) return c.unsupported_object(*u);
+  if (is_empty(b)) return c.vector(Vec3(0.0));
+  return c.vector(c.fn == Builtin::min_extent ? b.lo : b.hi);
+}
+
+// One row per built-in: its name, its arguments (Signature) and how it is computed; no
+// evaluator for the ones solidray recognises but does not compute.
+struct BuiltinRule {
+  Builtin fn;
+  std::string_view name;
+  Signature args;
+  Value (*eval)(const BuiltinCall&);
+};
+
+using C = const BuiltinCall&;
+constexpr BuiltinRule kBuiltins[] = {
+    {Builtin::abs, "abs", signature("f"), [](C c) { return c.number(std::fabs(c.f(0))); }},
+    {Builtin::acos, "acos", signature("f"), [](C c) { c.domain(std::fabs(c.f(0)) <= 1.0); return c.number(std::acos(c.f(0))); }},
+    {Builtin::acosh, "acosh", signature("f"), [](C c) { c.domain(c.f(0) >= 1.0); return c.number(std::acosh(c.f(0))); }},
+    {Builtin::asin, "asin", signature("f"), [](C c) { c.domain(std::fabs(c.f(0)) <= 1.0); return c.number(std::asin(c.f(0))); }},
+    {Builtin::asinh, "asinh", signature("f"), [](C c) { return c.number(std::asinh(c.f(0))); }},
+    {Builtin::atan, "atan", signature("f"), [](C c) { return c.number(std::atan(c.f(0))); }},
+    {Builtin::atanh, "atanh", signature("f"), [](C c) { c.domain(std::fabs(c.f(0)) < 1.0); return c.number(std::atanh(c.f(0))); }},
+    {Builtin::atan2, "atan2", signature("ff"), [](C c) { return c.number(std::atan2(c.f(0), c.f(1))); }},
+    {Builtin::ceil, "ceil", signature("f"), [](C c) { return c.number(std::ceil(c.f(0))); }},
+    {Builtin::cos, "cos", signature("f"), [](C c) { return c.number(std::cos(c.f(0))); }},
+    {Builtin::cosh, "cosh", signature("f"), [](C c) { return c.number(std::cosh(c.f(0))); }},
+    {Builtin::degrees, "degrees", signature("f"), [](C c) { return c.number(c.f(0) * 180.0 / kPi); }},
+    {Builtin::radians, "radians", signature("f"), [](C c) { return c.number(c.f(0) * kPi / 180.0); }},
+    {Builtin::exp, "exp", signature("f"), [](C c) { return c.number(std::exp(c.f(0))); }},
+    {Builtin::floor, "floor", signature("f"), [](C c) { return c.number(std::floor(c.f(0))); }},
+    {Builtin::int_, "int", signature("f"), [](C c) { return c.number(std::trunc(c.f(0))); }},
+    {Builtin::ln, "ln", signature("f"), [](C c) { c.domain(c.f(0) > 0.0); return c.number(std::log(c.f(0))); }},
+    {Builtin::log, "log", signature("f"), [](C c) { c.domain(c.f(0) > 0.0); return c.number(std::log10(c.f(0))); }},
+    {Builtin::max, "max", signature("f+"), eval_extremes},
+    {Builtin::min, "min", signature("f+"), eval_extremes},
+    {Builtin::mod, "mod", signature("ff"), [](C c) { c.domain(c.f(1) != 0.0); return c.number(std::fmod(c.f(0), c.f(1))); }},
+    {Builtin::div, "div", signature("ff"), [](C c) { c.domain(c.f(1) != 0.0); return c.number(std::trunc(c.f(0) / c.f(1))); }},
+    {Builtin::pow, "pow", signature("ff"), [](C c) { return c.number(std::pow(c.f(0), c.f(1))); }},
+    {Builtin::sin, "sin", signature("f"), [](C c) { return c.number(std::sin(c.f(0))); }},
+    {Builtin::sinh, "sinh", signature("f"), [](C c) { return c.number(std::sinh(c.f(0))); }},
+    {Builtin::sqrt, "sqrt", signature("f"), [](C c) { c.domain(c.f(0) >= 0.0); return c.number(std::sqrt(c.f(0))); }},
+    {Builtin::tan, "tan", signature("f"), [](C c) { return c.number(std::tan(c.f(0))); }},
+    {Builtin::tanh, "tanh", signature("f"), [](C c) { return c.number(std::tanh(c.f(0))); }},
+    {Builtin::select, "select", signature("faa|a"), eval_select},
+    {Builtin::vdot, "vdot", signature("vv"), [](C c) { return c.number(glm::dot(c.v(0), c.v(1))); }},
+    {Builtin::vcross, "vcross", signature("vv"), [](C c) { return c.vector(glm::cross(c.v(0), c.v(1))); }},
+    {Builtin::vlength, "vlength", signature("v"), [](C c) { return c.number(glm::length(c.v(0))); }},
+    {Builtin::vnormalize, "vnormalize", signature("v"), eval_vnormalize},
+    {Builtin::vrotate, "vrotate", signature("vv"), [](C c) { return c.vector(apply_point(rotation(c.v(1)).m, c.v(0))); }},
+    {Builtin::vaxis_rotate, "vaxis_rotate", signature("vvf"), eval_vaxis_rotate},
+    {Builtin::seed, "seed", signature("f"), [](C c) { return c.number(c.p.add_rand_stream(c.f(0))); }},
+    {Builtin::rand, "rand", signature("f"), [](C c) { return c.number(c.p.next_rand(c.f(0), c.args.at(0))); }},
+    {Builtin::str, "str", signature("fff"),
+     [](C c) { return c.text(format_float(c.f(0), static_cast<int>(c.f(1)), static_cast<int>(c.f(2)))); }},
+    {Builtin::concat, "concat", signature("|s+"), eval_concat},
+    {Builtin::chr, "chr", signature("f"), eval_chr},
+    {Builtin::strlen, "strlen", signature("s"), [](C c) { return c.number(static_cast<double>(c.s(0).size())); }},
+    {Builtin::substr, "substr", signature("sff"), eval_substr},
+    {Builtin::strupr, "strupr", signature("s"), eval_case},
+    {Builtin::strlwr, "strlwr", signature("s"), eval_case},
+    {Builtin::val, "val", signature("s"), [](C c) { return c.number(std::strtod(c.s(0).c_str(), nullptr)); }},
+    {Builtin::asc, "asc", signature("s"),
+     [](C c) { return c.number(c.s(0).empty() ? 0.0 : static_cast<double>(static_cast<unsigned char>(c.s(0)[0]))); }},
+    {Builtin::defined, "defined", signature("n"), [](C c) { return c.number(c.p.lookup(c.s(0)) != nullptr ? 1.0 : 0.0); }},
+    {Builtin::dimensions, "dimensions", signature("r"), eval_dimensions},
+    {Builtin::dimension_size, "dimension_size", signature("rf"), eval_dimensions},
+    {Builtin::file_exists, "file_exists", signature("s"), eval_file_exists},
+    {Builtin::strcmp, "strcmp", signature("ss"),
+     [](C c) {
+       const int r = c.s(0).compare(c.s(1));
+       return c.number(r < 0 ? -1.0 : r > 0 ? 1.0 : 0.0);
+     }},
+    {Builtin::vstr, "vstr", signature("fvsff"), eval_vstr},
+    {Builtin::bitwise_and, "bitwise_and", signature("f+"), eval_bitwise},
+    {Builtin::bitwise_or, "bitwise_or", signature("f+"), eval_bitwise},
+    {Builtin::bitwise_xor, "bitwise_xor", signature("f+"), eval_bitwise},
+    {Builtin::sqr, "sqr", signature("f"), [](C c) { return c.number(c.f(0) * c.f(0)); }},
+    {Builtin::min_extent, "min_extent", signature("o"), eval_extent},
+    {Builtin::max_extent, "max_extent", signature("o"), eval_extent},
+    {Builtin::inside, "inside", signature("ov"), eval_inside},
+    {Builtin::trace, "trace", signature(""), nullptr},
+    {Builtin::vturbulence, "vturbulence", signature(""), nullptr},
+    {Builtin::datetime, "datetime", signature(""), nullptr},
+    {Builtin::prod, "prod", signature(""), nullptr},
+    {Builtin::sum, "sum", signature(""), nullptr},
+};
+static_assert(std::size(kBuiltins) == static_cast<size_t>(Builtin::kCount), "one row per built-in");
+static_assert(
+    [] {
+      for (size_t i = 0; i < std::size(kBuiltins); i++)
+        if (kBuiltins[i].fn != static_cast<Builtin>(i)) return false;
+      return true;
+    }(),
+    "the rows follow the Builtin enum");
+
+// The built-in a keyword token names, found by its keyword index; nullptr for other keywords.
+const BuiltinRule* builtin_of(const Token& t) {
+  static const std::vector<const BuiltinRule*> kByKeyword = [] {
+    std::vector<const BuiltinRule*> v(all_keywords().size(), nullptr);
+    for (const BuiltinRule& r : kBuiltins) {
+      const auto& k = all_keywords();
+      const auto it = std::find(k.begin(), k.end(), r.name);
+      if (it != k.end()) v[it - k.begin()] = &r;
+    }
     return v;
   }();
-  return t.id < kByKeyword.size() ? kByKeyword[t.id] : Builtin::none;
+  return t.id < kByKeyword.size() ? kByKeyword[t.id] : nullptr;
 }
-
 
 }  // namespace
 
@@ -243,278 +455,56 @@ std::optional<Value> ExprParser::constant(const PToken& t) {
   return std::nullopt;
 }
 
+// call = BUILTIN "(" [ argument { "," argument } ] ")" ;  arguments as the built-in's Signature says
 std::optional<Value> ExprParser::function(const PToken& t) {
-  std::string_view k = t.tok.text;
+  const BuiltinRule* rule = builtin_of(t.tok);
+  if (!rule) return std::nullopt;
   const Token& at = t.tok;
-  const SourceLoc& l = at.loc;
-  const Builtin fn = builtin_of(t.tok);
-  if (fn == Builtin::none) {
-    static constexpr std::string_view kUnsupported[] = {"trace", "vturbulence", "datetime", "prod", "sum",
-                                                        "eval_pigment"};
-    if (std::find(std::begin(kUnsupported), std::end(kUnsupported), k) != std::end(kUnsupported))
-      p.fail(at, "'" + std::string(k) + "' is not supported by solidray yet");
-    return std::nullopt;
+  if (!rule->eval) {
+    // Recognised, not computed: the arguments are skipped and the value is the feature's.
+    const Unsupported u{std::string(at.text), at.loc, ""};
+    p.unsupported(at, u);
+    p.skip_parens(t);
+    return Value{u, at.loc};
   }
-  p.expect_symbol("(", {"after '", k, "'"});
-  p.angle_context().push_back(false);
-
-  // defined(IDENT) looks at the name without evaluating it.
-  if (fn == Builtin::defined) {
-    PToken name = p.name_token();
-    bool d = name.tok.kind == TokenKind::identifier && p.lookup(name.tok.text) != nullptr;
-    p.expect_symbol(")", "after the identifier of 'defined'");
-    p.angle_context().pop_back();
-    return Value{d ? 1.0 : 0.0, l};
-  }
-
-  // Arguments live on the parser's argument stacks, so a call allocates nothing once they are warm.
-  StackView<Value> args(p.arg_values());
-  StackView<Token> arg_at(p.arg_tokens());
+  p.expect_symbol("(", {"after '", at.text, "'"});
+  Parser::AngleContext angle(p, false);
+  const Signature& sig = rule->args;
+  Parser::CallArgs args(p);
   if (!p.at_symbol(")")) {
     for (;;) {
-      arg_at.push_back(p.peek().tok);
-      args.push_back(expression());
+      if (sig.kind(args.size()) == 'n') {
+        // A name, looked at without being evaluated: defined(IDENT).
+        const PToken name = p.name_token();
+        const std::string_view text = name.tok.kind == TokenKind::identifier ? name.tok.text : "";
+        args.push_token(name.tok);
+        args.push_value(Value{std::string(text), name.tok.loc});
+      } else {
+        args.push_token(p.peek().tok);
+        args.push_value(expression());
+      }
       if (!p.accept_symbol(",")) break;
     }
   }
-  p.expect_symbol(")", {"to close the arguments of '", k, "'"});
-  p.angle_context().pop_back();
-
-  auto need = [&](size_t lo, size_t hi) {
-    if (args.size() < lo || args.size() > hi) {
-      std::string n = lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi);
-      p.fail(at, "'" + std::string(k) + "' takes " + n + " argument(s), " + std::to_string(args.size()) + " given");
-    }
-  };
-  auto F = [&](size_t i) { return p.to_float(args[i], arg_at[i]); };
-  auto V = [&](size_t i) {
-    VecValue v = p.to_vec(args[i], 3, arg_at[i]);
-    return Vec3(v.c[0], v.c[1], v.c[2]);
-  };
-  auto S = [&](size_t i) -> std::string {
-    if (auto* s = std::get_if<std::string>(&args[i].data)) return *s;
-    p.fail(arg_at[i], std::string("expected a string argument to '") + std::string(k) + "', found a " + type_name(args[i]));
-  };
-  auto domain = [&](bool ok) {
-    if (!ok) p.fail(at, "argument of '" + std::string(k) + "' is outside its domain");
-  };
-  auto checked_string = [&](std::string s) {
-    if (s.size() > p.limits().max_string_length) {
-      p.error(at, "string longer than the limit of " + std::to_string(p.limits().max_string_length) + " characters");
-      throw ParseStop{};
-    }
-    return Value{std::move(s), l};
-  };
-
-  // One-argument float functions.
-  struct Unary {
-    Builtin name;
-    double (*fn)(double);
-  };
-  static const Unary kUnary[] = {
-      {Builtin::abs, [](double a) { return std::fabs(a); }}, {Builtin::ceil, [](double a) { return std::ceil(a); }},
-      {Builtin::cos, [](double a) { return std::cos(a); }},  {Builtin::cosh, [](double a) { return std::cosh(a); }},
-      {Builtin::exp, [](double a) { return std::exp(a); }},  {Builtin::floor, [](double a) { return std::floor(a); }},
-      {Builtin::int_, [](double a) { return std::trunc(a); }}, {Builtin::sin, [](double a) { return std::sin(a); }},
-      {Builtin::sinh, [](double a) { return std::sinh(a); }}, {Builtin::tan, [](double a) { return std::tan(a); }},
-      {Builtin::tanh, [](double a) { return std::tanh(a); }}, {Builtin::atan, [](double a) { return std::atan(a); }},
-      {Builtin::asinh, [](double a) { return std::asinh(a); }}, {Builtin::sqr, [](double a) { return a * a; }},
-      {Builtin::degrees, [](double a) { return a * 180.0 / kPi; }}, {Builtin::radians, [](double a) { return a * kPi / 180.0; }},
-  };
-  // rand first: it is the built-in loops call most.
-  if (fn == Builtin::rand) {
-    need(1, 1);
-    // POV-Ray's generator: a 32-bit LCG, scaled to [0, 1].
-    uint32_t& s = p.rand_stream(F(0), arg_at[0]);
-    s = s * 1812433253u + 12345u;
-    return Value{static_cast<double>(s) / 4294967295.0, l};
+  p.expect_symbol(")", {"to close the arguments of '", at.text, "'"});
+  const int given = static_cast<int>(args.size());
+  if (given < sig.min || given > sig.max) {
+    const std::string n = sig.max == kUnbounded ? "at least " + std::to_string(sig.min)
+                          : sig.min == sig.max  ? std::to_string(sig.min)
+                                                : std::to_string(sig.min) + " to " + std::to_string(sig.max);
+    p.fail(at, "'" + std::string(at.text) + "' takes " + n + " argument(s), " + std::to_string(given) + " given");
   }
-  // The one-argument float functions, found by index rather than by a walk over kUnary.
-  static const std::vector<double (*)(double)> kUnaryOf = [] {
-    std::vector<double (*)(double)> v(static_cast<size_t>(Builtin::inside) + 1, nullptr);
-    for (const Unary& u : kUnary) v[static_cast<size_t>(u.name)] = u.fn;
-    return v;
-  }();
-  if (double (*unary_fn)(double) = kUnaryOf[static_cast<size_t>(fn)]) {
-    need(1, 1);
-    return Value{unary_fn(F(0)), l};
+  for (size_t i = 0; i < args.size(); i++) {
+    const char kind = sig.kind(i);
+    if (kind == 'f' ? std::holds_alternative<double>(args[i].data) : fits(args[i], kind)) continue;
+    if (is_unsupported(args[i])) return args[i];  // the call's value is made with it too
+    const std::string k(at.text);
+    if (kind == 'f') p.to_float(args[i], args.at(i));
+    if (kind == 'v') p.to_vec(args[i], 3, args.at(i));
+    if (kind == 's') p.fail(args.at(i), "expected a string argument to '" + k + "', found a " + type_name(args[i]));
+    p.fail(args.at(i), "'" + k + "' needs " + (kind == 'o' ? "an object" : "an array") + ", found a " + type_name(args[i]));
   }
-  if (fn == Builtin::acos || fn == Builtin::asin) {
-    need(1, 1);
-    double a = F(0);
-    domain(a >= -1.0 && a <= 1.0);
-    return Value{fn == Builtin::acos ? std::acos(a) : std::asin(a), l};
-  }
-  if (fn == Builtin::acosh) { need(1, 1); domain(F(0) >= 1.0); return Value{std::acosh(F(0)), l}; }
-  if (fn == Builtin::atanh) { need(1, 1); domain(std::fabs(F(0)) < 1.0); return Value{std::atanh(F(0)), l}; }
-  if (fn == Builtin::sqrt) { need(1, 1); domain(F(0) >= 0.0); return Value{std::sqrt(F(0)), l}; }
-  if (fn == Builtin::ln) { need(1, 1); domain(F(0) > 0.0); return Value{std::log(F(0)), l}; }
-  if (fn == Builtin::log) { need(1, 1); domain(F(0) > 0.0); return Value{std::log10(F(0)), l}; }
-  if (fn == Builtin::atan2) { need(2, 2); return Value{std::atan2(F(0), F(1)), l}; }
-  if (fn == Builtin::pow) { need(2, 2); return Value{std::pow(F(0), F(1)), l}; }
-  if (fn == Builtin::mod) { need(2, 2); domain(F(1) != 0.0); return Value{std::fmod(F(0), F(1)), l}; }
-  if (fn == Builtin::div) { need(2, 2); domain(F(1) != 0.0); return Value{std::trunc(F(0) / F(1)), l}; }
-  if (fn == Builtin::max || fn == Builtin::min) {
-    if (args.empty()) need(1, 64);
-    double r = F(0);
-    for (size_t i = 1; i < args.size(); i++) r = fn == Builtin::max ? std::max(r, F(i)) : std::min(r, F(i));
-    return Value{r, l};
-  }
-  if (fn == Builtin::select) {
-    need(3, 4);
-    double s = F(0);
-    if (args.size() == 3) return s < 0 ? args[1] : args[2];
-    return s < 0 ? args[1] : (s == 0 ? args[2] : args[3]);
-  }
-  if (fn == Builtin::bitwise_and || fn == Builtin::bitwise_or || fn == Builtin::bitwise_xor) {
-    if (args.empty()) need(1, 64);
-    long long r = static_cast<long long>(F(0));
-    for (size_t i = 1; i < args.size(); i++) {
-      long long b = static_cast<long long>(F(i));
-      r = fn == Builtin::bitwise_and ? (r & b) : fn == Builtin::bitwise_or ? (r | b) : (r ^ b);
-    }
-    return Value{static_cast<double>(r), l};
-  }
-  if (fn == Builtin::vdot) { need(2, 2); return Value{glm::dot(V(0), V(1)), l}; }
-  if (fn == Builtin::vcross) { need(2, 2); return vec3_value(glm::cross(V(0), V(1)), l); }
-  if (fn == Builtin::vlength) { need(1, 1); return Value{glm::length(V(0)), l}; }
-  if (fn == Builtin::vnormalize) {
-    need(1, 1);
-    Vec3 a = V(0);
-    double len = glm::length(a);
-    if (len == 0.0) {
-      p.warn(at, "vnormalize of a zero vector gives <0,0,0>");
-      return vec3_value(Vec3(0.0), l);
-    }
-    return vec3_value(a / len, l);
-  }
-  if (fn == Builtin::vrotate) {
-    need(2, 2);
-    return vec3_value(apply_point(rotation(V(1)).m, V(0)), l);
-  }
-  if (fn == Builtin::vaxis_rotate) {
-    need(3, 3);
-    Vec3 axis = V(1);
-    double len = glm::length(axis);
-    domain(len > 0.0);
-    axis /= len;
-    // Rodrigues' rotation in POV-Ray's left-handed sense (same sign as rotate about a basis axis).
-    Vec3 v = V(0);
-    double a = F(2) * kPi / 180.0;
-    Vec3 r = v * std::cos(a) + glm::cross(axis, v) * std::sin(a) + axis * glm::dot(axis, v) * (1 - std::cos(a));
-    return vec3_value(r, l);
-  }
-  if (fn == Builtin::seed) {
-    need(1, 1);
-    p.rand_streams().push_back(static_cast<uint32_t>(static_cast<int64_t>(F(0))));
-    return Value{static_cast<double>(p.rand_streams().size() - 1), l};
-  }
-  if (fn == Builtin::str) {
-    need(3, 3);
-    return checked_string(format_float(F(0), static_cast<int>(F(1)), static_cast<int>(F(2))));
-  }
-  if (fn == Builtin::vstr) {
-    need(5, 5);
-    int n = static_cast<int>(F(0));
-    VecValue v = p.to_vec(args[1], std::clamp(n, 1, 5), arg_at[1]);
-    std::string sep = S(2), out;
-    for (int i = 0; i < std::clamp(n, 1, 5); i++) {
-      if (i) out += sep;
-      out += format_float(v.c[i], static_cast<int>(F(3)), static_cast<int>(F(4)));
-    }
-    return checked_string(out);
-  }
-  if (fn == Builtin::concat) {
-    std::string out;
-    for (size_t i = 0; i < args.size(); i++) {
-      out += S(i);
-      if (out.size() > p.limits().max_string_length) return checked_string(out);
-    }
-    return checked_string(out);
-  }
-  if (fn == Builtin::chr) {
-    need(1, 1);
-    int c = static_cast<int>(F(0));
-    domain(c >= 0 && c < 0x110000);
-    std::string s;
-    if (c < 0x80) s += static_cast<char>(c);
-    else if (c < 0x800) { s += static_cast<char>(0xC0 | (c >> 6)); s += static_cast<char>(0x80 | (c & 0x3F)); }
-    else { s += static_cast<char>(0xE0 | (c >> 12)); s += static_cast<char>(0x80 | ((c >> 6) & 0x3F)); s += static_cast<char>(0x80 | (c & 0x3F)); }
-    return Value{s, l};
-  }
-  if (fn == Builtin::strlen) { need(1, 1); return Value{static_cast<double>(S(0).size()), l}; }
-  if (fn == Builtin::substr) {
-    need(3, 3);
-    std::string s = S(0);
-    int pos = static_cast<int>(F(1)), len = static_cast<int>(F(2));
-    if (pos < 1 || len < 0 || static_cast<size_t>(pos - 1 + len) > s.size())
-      p.fail(at, "substr(\"" + s + "\", " + std::to_string(pos) + ", " + std::to_string(len) + ") is out of range");
-    return Value{s.substr(pos - 1, len), l};
-  }
-  if (fn == Builtin::strupr || fn == Builtin::strlwr) {
-    need(1, 1);
-    std::string s = S(0);
-    for (char& c : s) c = fn == Builtin::strupr ? static_cast<char>(std::toupper(static_cast<unsigned char>(c)))
-                                        : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return Value{s, l};
-  }
-  if (fn == Builtin::val) { need(1, 1); return Value{std::strtod(S(0).c_str(), nullptr), l}; }
-  if (fn == Builtin::asc) {
-    need(1, 1);
-    std::string s = S(0);
-    return Value{s.empty() ? 0.0 : static_cast<double>(static_cast<unsigned char>(s[0])), l};
-  }
-  if (fn == Builtin::strcmp) {
-    need(2, 2);
-    int c = S(0).compare(S(1));
-    return Value{static_cast<double>(c < 0 ? -1 : c > 0 ? 1 : 0), l};
-  }
-  if (fn == Builtin::dimensions || fn == Builtin::dimension_size) {
-    need(fn == Builtin::dimensions ? 1 : 2, fn == Builtin::dimensions ? 1 : 2);
-    auto* arr = std::get_if<std::shared_ptr<ArrayValue>>(&args[0].data);
-    if (!arr) p.fail(arg_at[0], std::string("'") + std::string(k) + "' needs an array, found a " + type_name(args[0]));
-    const ArrayValue& a = **arr;
-    if (fn == Builtin::dimensions) return Value{static_cast<double>(a.dims.size()), l};
-    int d = static_cast<int>(F(1));
-    if (d < 1 || d > static_cast<int>(a.dims.size())) return Value{0.0, l};
-    return Value{static_cast<double>(a.dims[d - 1]), l};
-  }
-  if (fn == Builtin::inside) {
-    need(2, 2);
-    auto* obj = std::get_if<ObjectPtr>(&args[0].data);
-    if (!obj) p.fail(arg_at[0], "'inside' needs an object, found a " + std::string(type_name(args[0])));
-    const Vec3 point = V(1);
-    const Unsupported* u = nullptr;
-    const bool in = object_inside(**obj, point, &u);
-    if (u)
-      p.fail(arg_at[0], "'inside' of " + describe_unsupported(*u) +
-                            (is_valid(u->loc) ? " (" + p.where(u->loc) + ")" : std::string()) +
-                            " is not supported by solidray yet");
-    return Value{in ? 1.0 : 0.0, l};
-  }
-  if (fn == Builtin::min_extent || fn == Builtin::max_extent) {
-    need(1, 1);
-    auto* obj = std::get_if<ObjectPtr>(&args[0].data);
-    if (!obj) p.fail(arg_at[0], std::string("'") + std::string(k) + "' needs an object, found a " + type_name(args[0]));
-    const Unsupported* u = nullptr;
-    Aabb b = object_bounds(**obj, &u);
-    if (u)
-      p.fail(arg_at[0], "'" + std::string(k) + "' of " + describe_unsupported(*u) + " (" + p.where(u->loc) +
-                            ") is not supported by solidray yet");
-    if (is_empty(b)) return vec3_value(Vec3(0.0), l);
-    return vec3_value(fn == Builtin::min_extent ? b.lo : b.hi, l);
-  }
-  if (fn == Builtin::file_exists) {
-    need(1, 1);
-    std::string name = S(0);
-    std::error_code ec;
-    // Only files the scene is allowed to read can be seen.
-    for (const std::string& path : {name, std::string("/usr/share/povray-3.7/include/") + name}) {
-      if (std::filesystem::is_regular_file(path, ec) && p.path_allowed(path)) return Value{1.0, l};
-    }
-    return Value{0.0, l};
-  }
-  p.fail(at, "'" + std::string(k) + "' is not supported by solidray yet");
+  return rule->eval(BuiltinCall{p, rule->fn, at, args});
 }
 
 namespace {
@@ -556,7 +546,7 @@ void parse_array_init(Parser& p, ArrayValue& a, size_t dim, size_t base, const P
 
 bool is_unsupported_value_keyword(std::string_view w) {
   static constexpr std::string_view kWords[] = {
-      "function", "spline", "media", "density", "fog", "rainbow", "photons", "interior_texture",
+      "spline", "media", "density", "fog", "rainbow", "photons", "interior_texture",
       "pigment_map", "normal_map", "slope_map", "texture_map", "density_map",
       "material_map", "radiosity", "light_group"};
   return std::find(std::begin(kWords), std::end(kWords), w) != std::end(kWords);
@@ -564,95 +554,115 @@ bool is_unsupported_value_keyword(std::string_view w) {
 
 }  // namespace
 
+// rvalue = object | pigment | finish | texture { texture } | interior | color_map | material | normal
+//        | camera | sky_sphere | transform | array | function_decl | unsupported_block | expression ;
 Value Parser::parse_rvalue() {
   PToken t = next();  // expands a macro call, so '#declare S = MakeBall(2)' sees the 'sphere'
   unget(t);
-  std::string_view w = t.tok.text;
-  const SourceLoc& l = t.tok.loc;
   if (t.tok.kind == TokenKind::keyword) {
-    if (is_object_keyword(w)) {
-      next();
-      return Value{parse_object(t), l};
-    }
-    if (same_text(w, "pigment")) { next(); return Value{parse_pigment(t), l}; }
-    if (same_text(w, "finish")) { next(); return Value{std::make_shared<const Finish>(parse_finish(t, Finish{})), l}; }
-    if (same_text(w, "texture")) {
-      // Several textures in a row make one layered texture; each later one goes on top.
-      next();
-      std::shared_ptr<const TextureValue> tex = parse_texture(t);
-      while (at_keyword("texture")) {
-        PToken k = next();
-        auto top = std::make_shared<TextureValue>(*parse_texture(k));
-        for (const Texture& layer : tex->layers) top->layers.push_back(layer);
-        if (!top->unsupported) top->unsupported = tex->unsupported;
-        tex = top;
-      }
-      return Value{tex, l};
-    }
-    if (same_text(w, "interior")) { next(); return Value{parse_interior(t, Interior{}), l}; }
-    if (same_text(w, "color_map") || same_text(w, "colour_map")) {
-      next();
-      auto map = std::make_shared<ColorMapValue>();
-      map->entries = parse_color_map(*this, t);
-      return Value{std::shared_ptr<const ColorMapValue>(map), l};
-    }
-    if (same_text(w, "material")) { next(); return Value{parse_material(t), l}; }
-    if (same_text(w, "normal")) { next(); return Value{std::make_shared<const NormalValue>(parse_normal(t)), l}; }
-    if (same_text(w, "camera")) { next(); return Value{std::make_shared<const CameraDesc>(parse_camera(t)), l}; }
-    if (same_text(w, "sky_sphere")) {
-      next();
-      return Value{std::make_shared<const SkySphereValue>(parse_sky_sphere(t)), l};
-    }
-    if (same_text(w, "transform")) { next(); return Value{std::make_shared<const Transform>(parse_transform_block(t)), l}; }
-    if (same_text(w, "array")) {
-      next();
-      auto a = std::make_shared<ArrayValue>();
-      size_t total = 1;
-      while (at_symbol("[")) {
-        next();
-        PToken at = peek();
-        double n = parse_float();
-        expect_symbol("]", "after the array size");
-        if (n < 1 || n > static_cast<double>(limits_.max_array_elements))
-          fail(at.tok, "array size " + std::to_string(static_cast<long long>(n)) + " is out of range");
-        a->dims.push_back(static_cast<int>(n));
-        total *= static_cast<size_t>(n);
-        if (total > limits_.max_array_elements) {
-          error(at.tok, "array larger than the limit of " + std::to_string(limits_.max_array_elements) + " elements");
-          throw ParseStop{};
-        }
-      }
-      if (a->dims.empty()) fail(t.tok, "expected '[' and a size after 'array'");
-      a->elems.resize(total);
-      if (at_symbol("{")) parse_array_init(*this, *a, 0, 0, t);
-      return Value{a, l};
-    }
-    if (same_text(w, "function")) {
-      next();
-      return parse_function_decl(t);
-    }
-    if (is_unsupported_value_keyword(w)) {
-      next();
-      // function(x,y,z) { ... } has a parameter list before the block.
-      if (same_text(w, "function") && at_symbol("(")) {
-        int depth = 0;
-        do {
-          PToken k = next();
-          if (k.tok.kind == TokenKind::end_of_file) fail(k.tok, "unterminated parameter list of 'function'");
-          if (is_text(k, "(")) depth++;
-          if (is_text(k, ")")) depth--;
-        } while (depth > 0);
-      }
-      skip_block(t);
-      return Value{Unsupported{std::string(w), l, ""}, l};
+    try {
+      if (std::optional<Value> v = block_value(t)) return std::move(*v);
+    } catch (const UnsupportedAbort&) {
+      abandoned_value_ = unsupported_value(t.tok, abandoned_for_);
+      throw;
     }
   }
-  return parse_expression();
+  // An expression; one made with an unsupported feature is declared as it is.
+  ExprParser e(*this);
+  return e.expression();
 }
 
-}  // namespace solidray
+std::optional<Value> Parser::block_value(const PToken& t) {
+  std::string_view w = t.tok.text;
+  const SourceLoc& l = t.tok.loc;
+  if (is_object_keyword(w)) {
+    next();
+    return Value{parse_object(t), l};
+  }
+  if (same_text(w, "pigment")) { next(); return Value{parse_pigment(t), l}; }
+  if (same_text(w, "finish")) { next(); return Value{std::make_shared<const Finish>(parse_finish(t, Finish{})), l}; }
+  if (same_text(w, "texture")) {
+    // Several textures in a row make one layered texture; each later one goes on top.
+    next();
+    std::shared_ptr<const TextureValue> tex = parse_texture(t);
+    while (at_keyword("texture")) {
+      PToken k = next();
+      auto top = std::make_shared<TextureValue>(*parse_texture(k));
+      for (const Texture& layer : tex->layers) top->layers.push_back(layer);
+      if (!top->unsupported) top->unsupported = tex->unsupported;
+      tex = top;
+    }
+    return Value{tex, l};
+  }
+  if (same_text(w, "interior")) { next(); return Value{parse_interior(t, Interior{}), l}; }
+  if (same_text(w, "color_map") || same_text(w, "colour_map")) {
+    next();
+    auto map = std::make_shared<ColorMapValue>();
+    map->entries = parse_color_map(*this, t);
+    return Value{std::shared_ptr<const ColorMapValue>(map), l};
+  }
+  if (same_text(w, "material")) { next(); return Value{parse_material(t), l}; }
+  if (same_text(w, "normal")) { next(); return Value{std::make_shared<const NormalValue>(parse_normal(t)), l}; }
+  if (same_text(w, "camera")) { next(); return Value{std::make_shared<const CameraDesc>(parse_camera(t)), l}; }
+  if (same_text(w, "sky_sphere")) {
+    next();
+    return Value{std::make_shared<const SkySphereValue>(parse_sky_sphere(t)), l};
+  }
+  if (same_text(w, "transform")) { next(); return Value{std::make_shared<const Transform>(parse_transform_block(t)), l}; }
+  if (same_text(w, "array")) {
+    next();
+    auto a = std::make_shared<ArrayValue>();
+    size_t total = 1;
+    while (at_symbol("[")) {
+      next();
+      PToken at = peek();
+      double n = parse_float();
+      expect_symbol("]", "after the array size");
+      if (n < 1 || n > static_cast<double>(limits_.max_array_elements))
+        fail(at.tok, "array size " + std::to_string(static_cast<long long>(n)) + " is out of range");
+      a->dims.push_back(static_cast<int>(n));
+      total *= static_cast<size_t>(n);
+      if (total > limits_.max_array_elements)
+        stop_at_limit(at.tok, "array larger than the limit of " + std::to_string(limits_.max_array_elements) + " elements");
+    }
+    if (a->dims.empty()) fail(t.tok, "expected '[' and a size after 'array'");
+    a->elems.resize(total);
+    if (at_symbol("{")) parse_array_init(*this, *a, 0, 0, t);
+    return Value{a, l};
+  }
+  if (same_text(w, "function")) {
+    next();
+    return parse_function_decl(t);
+  }
+  if (is_unsupported_value_keyword(w)) {
+    // Declared, not used yet: reported where a value is needed.
+    next();
+    skip_block(t);
+    return Value{Unsupported{std::string(w), l, ""}, l};
+  }
+  return std::nullopt;
+}
 
-namespace solidray {
+Value Parser::unsupported_value(const Token& first, const Unsupported& u) const {
+  const std::string_view w = first.text;
+  if (first.kind == TokenKind::keyword && is_object_keyword(w)) {
+    auto node = std::make_shared<ObjectNode>();
+    node->loc = first.loc;
+    node->keyword = std::string(w);
+    node->unsupported = u;
+    return Value{ObjectPtr(node), first.loc};
+  }
+  // The kinds of value that carry an unsupported feature of their own.
+  auto holding = [&](auto value) {
+    value->unsupported = u;
+    return Value{std::shared_ptr<const typename decltype(value)::element_type>(std::move(value)), first.loc};
+  };
+  if (same_text(w, "pigment")) return holding(std::make_shared<PigmentValue>());
+  if (same_text(w, "texture")) return holding(std::make_shared<TextureValue>(*default_texture_));
+  if (same_text(w, "normal")) return holding(std::make_shared<NormalValue>());
+  if (same_text(w, "sky_sphere")) return holding(std::make_shared<SkySphereValue>());
+  return Value{u, first.loc};
+}
 
 Value Parser::parse_function_decl(const PToken& keyword) {
   auto f = std::make_shared<FunctionDef>();
@@ -693,38 +703,33 @@ Value Parser::call_function(const PToken& name, const FunctionDef& f) {
   expect_symbol("(", {"to call '", name.tok.text, "'"});
   Scope args;
   size_t i = 0;
-  angle_context().push_back(false);
+  std::unique_ptr<Value> unknown;  // an argument made with an unsupported feature: so is the call's value
+  ExprParser e(*this);
   if (!accept_symbol(")")) {
+    AngleContext angle(*this, false);
     for (;;) {
       PToken at = peek();
-      Value v = parse_expression();
+      Value v = e.expression();
       if (i >= f.params.size())
         fail(at.tok, "too many arguments to function '" + std::string(name.tok.text) + "' (it takes " +
                          std::to_string(f.params.size()) + ")");
-      args[f.params[i++]] = Slot(Value{to_float(v, at.tok), at.tok.loc});
+      if (is_unsupported(v)) unknown = std::make_unique<Value>(v);
+      args[f.params[i++]] = Slot(Value{is_unsupported(v) ? 0.0 : to_float(v, at.tok), at.tok.loc});
       if (accept_symbol(")")) break;
       expect_symbol(",", {"between the arguments of '", name.tok.text, "'"});
     }
   }
-  angle_context().pop_back();
   if (i != f.params.size())
     fail(name.tok, "function '" + std::string(name.tok.text) + "' takes " + std::to_string(f.params.size()) +
                        " argument(s), " + std::to_string(i) + " given");
-  if (macro_depth_ + function_depth_ + 1 > limits_.max_macro_depth) {
-    error(name.tok, "function call depth limit of " + std::to_string(limits_.max_macro_depth) + " reached");
-    throw ParseStop{};
-  }
+  if (unknown) return std::move(*unknown);
   // The body is read as a frame of its own; its end reads as end of file, which closes the
   // expression so the caller's operators cannot run into it.
   std::vector<PToken> saved = std::move(pushback_);
   pushback_.clear();
-  Frame fr = body_frame(FrameKind::function, f.file, f.body_begin, f.body_end, name.tok.loc,
-                        std::string(name.tok.text));
-  size_t depth = frames_.size();
-  scopes_.push_back(std::move(args));
-  symbols_changed();
-  function_depth_++;
-  frames_.push_back(fr);
+  const size_t depth = frames_.size();
+  push_frame(body_frame(FrameKind::function, f.file, f.body_begin, f.body_end, name.tok.loc, std::string(name.tok.text)),
+             std::move(args), name.tok);
   // On an error inside the body, close the body's frame so recovery goes on in the caller.
   struct Unwind {
     Parser& p;
@@ -733,41 +738,27 @@ Value Parser::call_function(const PToken& name, const FunctionDef& f) {
     bool done = false;
     ~Unwind() {
       if (done) return;
-      while (p.frames_.size() > depth) {
-        const Frame& f = p.frames_.back();
-        p.scopes_.resize(f.scope_depth);
-        p.symbols_changed();
-        p.conds_.resize(std::min(p.conds_.size(), f.cond_depth));
-        if (f.kind == FrameKind::function) p.function_depth_--;
-        else if (f.kind == FrameKind::macro) p.macro_depth_--;
-        else p.include_depth_--;
-        p.frames_.pop_back();
-      }
+      while (p.frames_.size() > depth) p.pop_frame();
       p.pushback_ = std::move(*saved);
     }
   } unwind{*this, depth, &saved};
   PToken at = peek();
-  Value v = parse_expression();
+  Value v = e.expression();
   PToken end = next();
   if (end.tok.kind != TokenKind::end_of_file)
     fail(end.tok, "unexpected " + describe(end.tok) + " in the body of function '" + std::string(name.tok.text) + "'");
   while (frames_.size() > depth) end_frame();
   unwind.done = true;
   pushback_ = std::move(saved);
+  if (is_unsupported(v)) return v;
   if (!std::holds_alternative<double>(v.data))
     fail(at.tok, std::string("function '") + std::string(name.tok.text) + "' must give a float, not a " + type_name(v));
   return Value{std::get<double>(v.data), name.tok.loc};
 }
 
 bool Parser::peek_is_value_keyword(const PToken& t) const {
-  static constexpr std::string_view kWords[] = {
-      "pi", "x", "y", "z", "t", "u", "v", "true", "false", "yes", "no", "on", "off", "clock", "clock_delta",
-      "frame_number", "image_width", "image_height", "version", "rgb", "rgbf", "rgbt", "rgbft", "color", "colour",
-      "abs", "acos", "asin", "atan", "atan2", "ceil", "cos", "cosh", "degrees", "radians", "exp", "floor", "int",
-      "ln", "log", "max", "min", "mod", "div", "pow", "sin", "sinh", "sqrt", "tan", "tanh", "select", "vdot",
-      "vlength", "vcross", "vnormalize", "vrotate", "vaxis_rotate", "rand", "seed", "strlen", "val", "asc",
-      "defined", "dimensions", "dimension_size", "file_exists", "strcmp", "initial_clock", "final_clock"};
-  return t.tok.kind == TokenKind::keyword && std::find(std::begin(kWords), std::end(kWords), t.tok.text) != std::end(kWords);
+  // The lexer marks constants, built-in functions and colour keywords (KeywordRole).
+  return t.tok.kind == TokenKind::keyword && t.tok.role != KeywordRole::other;
 }
 
 bool Parser::starts_value(const PToken& t) const {
@@ -785,6 +776,7 @@ std::optional<Value> Parser::block_base() {
   if (first.tok.kind != TokenKind::identifier || !first.sym) return std::nullopt;
   if (std::holds_alternative<double>(first.sym->data) || std::holds_alternative<VecValue>(first.sym->data))
     return std::nullopt;  // a colour or float: the block's own grammar reads it
+  if (auto* u = std::get_if<Unsupported>(&first.sym->data)) fail_unsupported(first.tok, *u);
   if (std::holds_alternative<std::shared_ptr<ArrayValue>>(first.sym->data)) {
     PToken at = peek();
     Value v = parse_expression();

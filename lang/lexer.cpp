@@ -1,3 +1,4 @@
+// The lexer: scans tokens on demand from a byte position, with exact locations; errors are tokens.
 #include "lang/lexer.h"
 
 #include <algorithm>
@@ -78,11 +79,6 @@ const std::vector<std::string_view> kKeywords = {
     "interior_texture", "ovus", "blur_samples", "hf_gray_16", "max_intersections", "mesh_camera",
 };
 
-const std::vector<std::string_view> kDirectives = {
-    "break", "case", "debug", "declare", "default", "else", "elseif", "end", "error", "fclose", "fopen",
-    "for", "if", "ifdef", "ifndef", "include", "local", "macro", "range", "read", "render", "statistics",
-    "switch", "undef", "version", "warning", "while", "write",
-};
 
 // Keywords that are constants, built-in functions and colour terms in expressions.
 KeywordRole keyword_role(std::string_view w) {
@@ -158,8 +154,14 @@ class Scanner {
       // A '#' with no name is a directive token with an empty name; POV-Ray ignores it (the
       // parser warns).
       if (!is_ident_start(peek())) return make(TokenKind::directive, start);
+      const size_t name_start = pos_;
       while (is_ident_char(peek())) advance();
-      return make(TokenKind::directive, start);
+      Token t = make(TokenKind::directive, start);
+      // The directive's index + 1 (0: unknown), so running it needs no string compares.
+      const std::string_view name = text_.substr(name_start, pos_ - name_start);
+      const auto* found = std::find(std::begin(kDirectiveNames), std::end(kDirectiveNames), name);
+      if (found != std::end(kDirectiveNames)) t.id = static_cast<uint32_t>(found - std::begin(kDirectiveNames)) + 1;
+      return t;
     }
     advance();
     // Two-character operators first.
@@ -313,6 +315,19 @@ std::string_view directive_name(const Token& t) {
   return s.substr(i);
 }
 
+void append_utf8(std::string& out, unsigned code) {
+  if (code < 0x80) {
+    out += static_cast<char>(code);
+  } else if (code < 0x800) {
+    out += static_cast<char>(0xC0 | (code >> 6));
+    out += static_cast<char>(0x80 | (code & 0x3F));
+  } else {
+    out += static_cast<char>(0xE0 | (code >> 12));
+    out += static_cast<char>(0x80 | ((code >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (code & 0x3F));
+  }
+}
+
 std::string decode_string(std::string_view quoted, bool* bad_escape) {
   std::string out;
   std::string_view s = quoted.substr(1, quoted.size() >= 2 ? quoted.size() - 2 : 0);
@@ -338,16 +353,7 @@ std::string decode_string(std::string_view quoted, bool* bad_escape) {
         unsigned code = 0;
         if (i + 4 < s.size() + 0 && std::from_chars(s.data() + i + 1, s.data() + i + 5, code, 16).ec == std::errc()) {
           i += 4;
-          if (code < 0x80) {
-            out += static_cast<char>(code);
-          } else if (code < 0x800) {
-            out += static_cast<char>(0xC0 | (code >> 6));
-            out += static_cast<char>(0x80 | (code & 0x3F));
-          } else {
-            out += static_cast<char>(0xE0 | (code >> 12));
-            out += static_cast<char>(0x80 | ((code >> 6) & 0x3F));
-            out += static_cast<char>(0x80 | (code & 0x3F));
-          }
+          append_utf8(out, code);
         } else if (bad_escape) {
           *bad_escape = true;
         }
@@ -370,6 +376,9 @@ bool is_keyword(std::string_view word) {
 }
 
 const std::vector<std::string_view>& all_keywords() { return kKeywords; }
-const std::vector<std::string_view>& all_directives() { return kDirectives; }
+const std::vector<std::string_view>& all_directives() {
+  static const std::vector<std::string_view> names(std::begin(kDirectiveNames), std::end(kDirectiveNames));
+  return names;
+}
 
 }  // namespace solidray

@@ -31,7 +31,8 @@ struct Token {
   TokenKind kind = TokenKind::end_of_file;
   KeywordRole role = KeywordRole::other;  // for keywords
   // identifier: name_hash(text), so symbol lookups do not hash again; keyword: its index in
-  // all_keywords(), so rules can look keywords up in tables
+  // all_keywords(), so rules can look keywords up in tables; directive: its index in
+  // kDirectiveNames + 1 (0 for an unknown name)
   uint32_t id = 0;
   std::string_view text;
   SourceLoc loc;
@@ -66,12 +67,21 @@ std::vector<Token> lex(std::string_view text, int file_id);
 SourceLoc token_end(const Token& t);
 // The word of a directive token without '#' and spaces ("declare").
 std::string_view directive_name(const Token& t);
+// Appends a character code as UTF-8 (string escapes, chr()); three bytes at most, so codes past
+// 0xFFFF do not come out right.
+void append_utf8(std::string& out, unsigned code);
 // The value of a string token with escapes decoded; `bad_escape` is set when an escape was unknown.
 std::string decode_string(std::string_view quoted, bool* bad_escape = nullptr);
 // True when the word is a reserved POV-Ray keyword.
 bool is_keyword(std::string_view word);
 // Every reserved keyword (for "did you mean").
 const std::vector<std::string_view>& all_keywords();
+// Every directive name, in the order of the directive table in lang/directives.cpp (which checks it).
+inline constexpr std::string_view kDirectiveNames[] = {
+    "break", "case", "debug", "declare", "default", "else", "elseif", "end", "error", "fclose", "fopen",
+    "for", "if", "ifdef", "ifndef", "include", "local", "macro", "range", "read", "render", "statistics",
+    "switch", "undef", "version", "warning", "while", "write",
+};
 // Every directive name (for "did you mean").
 const std::vector<std::string_view>& all_directives();
 

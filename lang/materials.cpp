@@ -131,7 +131,7 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
         f.diffuse = parse_float();
         if (accept_symbol(",")) {
           PToken at = peek();
-          if (parse_float() != 0.0) fail(at.tok, "diffuse_back (a second 'diffuse' value) is not supported by solidray yet");
+          if (parse_float() != 0.0) unsupported(at.tok, Unsupported{"diffuse", at.tok.loc, "a second value of"});
         }
         continue;
       }
@@ -209,7 +209,7 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
         }
         continue;
       }
-      if (w == "subsurface") fail(k.tok, "'" + std::string(w) + "' is not supported by solidray yet");
+      if (w == "subsurface") { skip_unsupported(k, Skip::block); continue; }
       if (w == "refraction" || w == "ior" || w == "caustics" || w == "fade_distance" || w == "fade_power") {
         parse_float();
         warn(k.tok, "'" + std::string(w) + "' in 'finish' is obsolete and ignored; put it in 'interior'");
@@ -355,7 +355,7 @@ Interior Parser::parse_interior(const PToken& keyword, Interior base) {
       warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
       continue;
     }
-    if (w == "media") fail(k.tok, "'media' is not supported by solidray yet");
+    if (w == "media") { skip_unsupported(k, Skip::block); continue; }
     if (k.tok.kind == TokenKind::end_of_file || (k.tok.kind == TokenKind::keyword && is_object_keyword(w)))
       fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {"ior", "fade_distance", "fade_power", "fade_color", "caustics",

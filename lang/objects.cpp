@@ -72,12 +72,11 @@ bool Parser::parse_transform_item(Transform* t) {
     PToken open = next();
     if (!is_text(open, "<")) fail(open.tok, "expected '<' and 12 values after 'matrix', found " + describe(open.tok));
     double m[12];
-    angle_context().push_back(true);
+    AngleContext angle(*this, true);
     for (int i = 0; i < 12; i++) {
       m[i] = parse_float();
       if (i < 11) expect_symbol(",", "between the 12 values of 'matrix'");
     }
-    angle_context().pop_back();
     expect_symbol(">", "after the 12 values of 'matrix'");
     *t = then(*t, pov_matrix(m));
   } else if (w == "transform") {
@@ -150,7 +149,7 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         c.kind = kinds[type - 1];
         continue;
       }
-      if (w == "mesh_camera") fail(k.tok, "camera type 'mesh_camera' is not supported by solidray yet");
+      if (w == "mesh_camera") { skip_unsupported(k, Skip::block, "camera type"); continue; }
       if (w == "location") { c.location = parse_vector(); continue; }
       if (w == "look_at") { c.look_at = parse_vector(); c.has_look_at = true; continue; }
       if (w == "right") { c.right = parse_vector(); c.has_right = true; continue; }
@@ -173,11 +172,11 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         continue;
       }
       if (w == "aperture" || w == "focal_point" || w == "blur_samples" || w == "confidence" || w == "variance") {
-        fail(k.tok, "focal blur ('" + std::string(w) + "') is not supported by solidray yet");
+        skip_unsupported(k, Skip::value, "focal blur"); continue;
       }
       if (w == "normal") {
         NormalValue n = parse_normal(k);
-        if (n.unsupported || n.has_normal) fail(k.tok, "camera 'normal' is not supported by solidray yet");
+        if (n.unsupported || n.has_normal) skip_unsupported(k, Skip::nothing, "camera");
         continue;
       }
       unget(k);
@@ -284,7 +283,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
       if (w == "orient") { l.orient = true; continue; }
       if (w == "area_illumination") {
         l.area_illumination = p.parse_bool_optional();
-        if (l.area_illumination) p.fail(k.tok, "'area_illumination' is not supported by solidray yet");
+        if (l.area_illumination) p.skip_unsupported(k, Skip::nothing);
         continue;
       }
       if (w == "parallel") { l.parallel = true; continue; }
@@ -300,7 +299,7 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         continue;
       }
       if (w == "projected_through" || w == "photons")
-        p.fail(k.tok, "'" + std::string(w) + "' in 'light_source' is not supported by solidray yet");
+        { p.skip_unsupported(k, Skip::block, "light_source"); continue; }
       p.unget(k);
       Transform t;
       if (p.parse_transform_item(&t)) {
@@ -610,13 +609,7 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
 
 // Reports a use of something solidray cannot render: the object itself, a child, or its texture.
 void Parser::check_supported(const ObjectNode& obj, const PToken& at, bool direct) {
-  auto report = [&](const Unsupported& u) {
-    resync_after_statement();
-    bool same = u.loc.file == at.tok.loc.file && u.loc.offset == at.tok.loc.offset;
-    if (direct && same) fail(at.tok, describe_unsupported(u) + " is not supported by solidray yet");
-    fail(at.tok, describe_unsupported(u) + " (" + where(u.loc) + ") is not supported by solidray yet",
-         {{u.loc, "'" + u.feature + "' written here"}});
-  };
+  auto report = [&](const Unsupported& u) { unsupported(at.tok, u); };
   if (obj.unsupported) report(*obj.unsupported);
   if (obj.texture && obj.texture->unsupported) report(*obj.texture->unsupported);
   if (obj.interior_texture && obj.interior_texture->unsupported) report(*obj.interior_texture->unsupported);
@@ -633,12 +626,12 @@ void Parser::add_root(ObjectPtr obj, const PToken& at) {
 // global_settings = "global_settings" "{" { setting } "}" ;
 static void parse_global_settings(Parser& p, const PToken& keyword) {
   p.expect_open(keyword);
-  GlobalSettings& g = p.scene().settings;
+  GlobalSettings g = p.global_settings();
   for (;;) {
     PToken k = p.next();
     std::string_view w = k.tok.text;
-    if (is_text(k, "}")) return;
-    if (w == "assumed_gamma") { g.assumed_gamma = p.parse_float(); p.has_assumed_gamma() = true; continue; }
+    if (is_text(k, "}")) return p.set_global_settings(g);
+    if (w == "assumed_gamma") { g.assumed_gamma = p.parse_float(); g.has_assumed_gamma = true; continue; }
     if (w == "max_trace_level") {
       PToken at = p.peek();
       double n = p.parse_float();
@@ -667,7 +660,7 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
     if (w == "charset") { p.next(); continue; }
     if (w == "hf_gray_16") { p.parse_bool_optional(); continue; }
     if (w == "radiosity" || w == "photons" || w == "subsurface" || w == "mm_per_unit")
-      p.fail(k.tok, "'" + std::string(w) + "' is not supported by solidray yet");
+      { p.skip_unsupported(k, w == "mm_per_unit" ? Skip::value : Skip::block); continue; }
     if (k.tok.kind == TokenKind::end_of_file || p.is_object_keyword(w) || is_text(k, "camera")) p.fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {"assumed_gamma", "max_trace_level", "adc_bailout",
                                                          "ambient_light", "number_of_waves", "noise_generator",
@@ -728,7 +721,6 @@ void Parser::parse_statement() {
     }
     if (w == "camera") {
       scene_.camera = parse_camera(t);
-      has_camera_ = true;
       return;
     }
     if (w == "global_settings") {
@@ -750,10 +742,7 @@ void Parser::parse_statement() {
     }
     if (w == "sky_sphere") {
       SkySphereValue sky = parse_sky_sphere(t);
-      if (sky.unsupported)
-        fail(t.tok, describe_unsupported(*sky.unsupported) + " (" + where(sky.unsupported->loc) +
-                        ") is not supported by solidray yet",
-             {{sky.unsupported->loc, "'" + sky.unsupported->feature + "' written here"}});
+      if (sky.unsupported) return unsupported(t.tok, *sky.unsupported);
       scene_.sky_sphere = sky.sky;
       return;
     }
@@ -785,7 +774,7 @@ void Parser::parse_statement() {
           continue;
         }
         if (fw == "turbulence" || fw == "turb_depth" || fw == "octaves" || fw == "omega" || fw == "lambda")
-          fail(k.tok, "fog '" + std::string(fw) + "' is not supported by solidray yet");
+          { skip_unsupported(k, Skip::value, "fog"); continue; }
         unget(k);
         Transform ignored;  // transforms of a fog move its (unsupported) turbulence only
         if (parse_transform_item(&ignored)) continue;
@@ -796,9 +785,7 @@ void Parser::parse_statement() {
       return;
     }
     if (w == "rainbow" || w == "media" || w == "atmosphere") {
-      skip_block(t);
-      resync_after_statement();
-      fail(t.tok, "'" + std::string(w) + "' is not supported by solidray yet");
+      return skip_unsupported(t, Skip::block);
     }
   }
   if (is_text(t, "}") && pending_closers_ > 0) {

@@ -4,8 +4,6 @@
 
 #include <charconv>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 namespace solidray {
 
@@ -31,6 +29,15 @@ std::optional<SceneDesc> Parser::run(int main_file) {
       try {
         if (peek().tok.kind == TokenKind::end_of_file) break;
         parse_statement();
+      } catch (const UnsupportedAbort&) {
+        // The statement needed a value made with an unsupported feature (reported once): skip it
+        // and go on, in loops and macros too, so that every feature the scene uses is listed.
+        if (++unsupported_aborts_ > limits_.max_unsupported_aborts) {
+          note("too many statements skipped for unsupported features; parsing stopped");
+          throw ParseStop{};
+        }
+        panic_ = true;  // what the skipped statement would cause is muted, as after an error
+        synchronize();
       } catch (const ParseAbort&) {
         // Inside a loop or a macro the same code runs again and would repeat the error; stop
         // there (POV-Ray stops at its first error anyway). Elsewhere resume at the next statement.
@@ -45,19 +52,19 @@ std::optional<SceneDesc> Parser::run(int main_file) {
   // POV-Ray 3.7: without assumed_gamma, a 3.7+ scene gets 1.0 and a warning.
   // POV-Ray 3.7 (checked with the binary): with '#version 3.7' or later and no assumed_gamma,
   // 1.0 is implied with a warning; with no #version at all, gamma correction is turned off.
-  if (!has_assumed_gamma_) {
+  if (!scene_.settings.has_assumed_gamma) {
     LexPos start;
     SourceLoc at = lex_next(sources_.file(main_file).text, main_file, start).loc;
     if (has_version_ && version_ >= 3.7) {
-      sink_.report({Severity::warning, at, at, "assumed_gamma not specified in this POV-Ray 3.7 or later scene; using 1.0", {}});
+      sink_.report({.severity = Severity::warning, .begin = at, .end = at,
+                    .message = "assumed_gamma not specified in this POV-Ray 3.7 or later scene; using 1.0"});
       scene_.settings.assumed_gamma = 1.0;
     } else if (!has_version_) {
-      sink_.report({Severity::warning, at, at,
-                    "no #version and no assumed_gamma: gamma correction is off, as POV-Ray 3.7 does for pre-3.7 scenes", {}});
+      sink_.report({.severity = Severity::warning, .begin = at, .end = at,
+                    .message = "no #version and no assumed_gamma: gamma correction is off, as POV-Ray 3.7 does for pre-3.7 scenes"});
     }
   }
   scene_.has_version = has_version_;
-  scene_.settings.has_assumed_gamma = has_assumed_gamma_;
   build_scene();
   return std::move(scene_);
 }
@@ -82,16 +89,14 @@ ParseResult parse_with(const std::string& text, const std::string& name, const P
 }  // namespace
 
 ParseResult parse_scene_file(const std::string& path, const ParseOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::optional<std::string> text = read_file(path);
+  if (!text) {
     ParseResult r;
     r.error_count = 1;
     r.diagnostics = path + ": error: cannot open the scene file\n";
     return r;
   }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_with(ss.str(), path, options);
+  return parse_with(*text, path, options);
 }
 
 ParseResult parse_scene_text(const std::string& text, const std::string& name, const ParseOptions& options) {

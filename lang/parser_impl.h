@@ -1,7 +1,7 @@
 // The scene-language interpreter (internal to lang/): a token layer that runs directives and macros,
 // an expression evaluator, and recursive-descent rules for scene items. Split over several .cpp files:
-// tokens.cpp (token stream, symbols, directives), expressions.cpp, functions.cpp, objects.cpp,
-// materials.cpp and builder.cpp.
+// tokens.cpp (token stream, frames, symbols, diagnostics, recovery), directives.cpp, expressions.cpp,
+// functions.cpp, objects.cpp, primitives.cpp, materials.cpp, patterns.cpp, builder.cpp and parser.cpp.
 #pragma once
 
 // GCC 12 reports a false -Wrestrict inside libstdc++ for `"literal" + std::string` (GCC bug 105329);
@@ -15,10 +15,14 @@
 #include "lang/parser.h"
 #include "lang/values.h"
 
+#include <array>
+#include <cmath>
 #include <initializer_list>
 #include <memory>
+#include <set>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <unordered_map>
 #include <vector>
 
@@ -28,18 +32,28 @@ struct SceneBuilder;
 
 // Thrown after an error has been reported: unwinds to the statement loop, which resynchronises.
 struct ParseAbort {};
+// Thrown when a statement needs a value made with an unsupported feature (already reported): the
+// statement is abandoned like after an error, but parsing goes on, in loops and macros too.
+struct UnsupportedAbort : ParseAbort {};
 // Thrown when parsing must end now (#error, a limit, too many errors).
 struct ParseStop {};
 
+// What the nesting limits count. Macro and function calls share one limit.
+enum class Nesting : uint8_t { macro, function, include, expression, kCount };
+
 // Limits that protect against hostile or runaway scene files.
 struct ParseLimits {
-  int max_macro_depth = 200;       // nested macro calls
+  int max_call_depth = 200;        // nested macro and function calls
   int max_include_depth = 64;      // nested #include
+  int max_expression_depth = 256;  // nested parentheses / sub-expressions / blocks
   long long max_loop_iterations = 20'000'000;  // all #while/#for iterations of one parse
   size_t max_array_elements = 10'000'000;
   size_t max_string_length = 1 << 20;
-  int max_expression_depth = 256;  // nested parentheses / sub-expressions / blocks
-  int max_errors = 20;             // stop after this many errors
+  int max_errors = 20;             // stop after this many errors (unsupported features not counted)
+  int max_unsupported = 100;       // list this many unsupported features; later ones are not listed
+  int max_unsupported_aborts = 10'000;  // stop after abandoning this many statements for them
+  int max_unknown_conditions = 10'000;  // stop after this many conditions needed them (loops
+                                        // that depend on such a value may never end)
 };
 
 // A symbol's storage: one Value shared by the scope that declared it, by-reference macro arguments
@@ -178,6 +192,14 @@ class CondStack {
   int loops_ = 0;
 };
 
+// What follows an unsupported feature's keyword, skipped after it is reported.
+enum class Skip : uint8_t {
+  nothing,  // already read by the caller
+  block,    // "{" ... "}"
+  parens,   // "(" ... ")"
+  value,    // an expression, or several separated by commas
+};
+
 // The interpreter for one parse.
 class Parser {
  public:
@@ -202,7 +224,7 @@ class Parser {
   bool accept_keyword(std::string_view k);
   void expect_symbol(std::string_view s, std::string_view context);
   // The same with the context in parts, joined only when the symbol is missing (hot in loops).
-  void expect_symbol(std::string_view s, std::initializer_list<std::string_view> context) {
+  [[gnu::always_inline]] void expect_symbol(std::string_view s, std::initializer_list<std::string_view> context) {
     if (!accept_symbol(s)) expect_symbol_failed(s, context);
   }
   [[noreturn]] void expect_symbol_failed(std::string_view s, std::initializer_list<std::string_view> context);
@@ -212,15 +234,35 @@ class Parser {
   [[noreturn]] void fail_unclosed(const PToken& keyword, const PToken& found);
   // Skips a balanced { ... } block whose '{' is next (or already read when `open_read`).
   void skip_block(const PToken& keyword, bool open_read = false);
+  // Skips a balanced ( ... ) whose '(' is next.
+  void skip_parens(const PToken& keyword);
 
-  // ---- diagnostics ----
+  // ---- diagnostics (tokens.cpp) ----
   [[noreturn]] void fail(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes = {});
   void error(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes = {});
   void warn(const Token& at, const std::string& message);
+  // A note without a place (why parsing stopped, what was left out).
+  void note(const std::string& message);
+  // Reports a limit reached at `at` and ends the parse (throws ParseStop).
+  [[noreturn]] void stop_at_limit(const Token& at, const std::string& message);
   std::string describe(const Token& t) const;  // "'sphere'", "end of file", "number 3"
   std::string where(const SourceLoc& loc) const;  // "file:line"
 
-  // ---- symbols ----
+  // ---- unsupported features (tokens.cpp) ----
+  // Reports at `at` a use of a POV-Ray feature solidray recognises but cannot render yet:
+  // "<feature> (file:line) is not supported by solidray yet", the place shown (with a note) when it
+  // is written elsewhere, Diagnostic::feature set. Once per feature and place, so loops and macros
+  // report it once; these errors do not count toward ParseLimits::max_errors. Does not throw: the
+  // caller skips the item and parsing goes on (the scene still fails).
+  void unsupported(const Token& at, const Unsupported& u);
+  // Reports the feature `keyword` names ("fog 'turbulence'" with kind "fog") and skips what follows it.
+  void skip_unsupported(const PToken& keyword, Skip skip, std::string kind = {});
+  // Reports it (if not yet) and abandons the statement, which needs a value made with it
+  // (throws UnsupportedAbort; a declaration being read then holds the feature instead).
+  [[noreturn]] void fail_unsupported(const Token& at, const Unsupported& u);
+  [[noreturn]] void fail_unsupported(const Unsupported& u);
+
+  // ---- symbols (tokens.cpp) ----
   Slot lookup(std::string_view name) const;
   Slot lookup(const HashedName& name) const;
   // The slot a name is stored in (in its scope's table), or nullptr when none is visible.
@@ -232,11 +274,17 @@ class Parser {
   // The symbol an identifier token names (its hash was computed by the lexer).
   Slot lookup(const Token& t) const { return lookup(HashedName{t.text, t.id}); }
   void declare(const std::string& name, Value v, bool local, const Token& at);
+  // Removes the innermost visible symbol of that name (#undef, a closed data file).
+  void undeclare(std::string_view name);
   std::vector<std::string_view> visible_names() const;
 
   // ---- expressions (expressions.cpp, functions.cpp) ----
+  // These give a value made with an unsupported feature to no one: they report it and abandon
+  // the statement (fail_unsupported). Only parse_rvalue hands such a value on (to be declared).
   Value parse_expression();
   Value parse_rvalue();  // anything #declare accepts
+  // The block values of parse_rvalue (an object, pigment, ...) when `keyword` starts one.
+  std::optional<Value> block_value(const PToken& keyword);
   double parse_float();
   double parse_float_in(std::string_view context);
   Vec3 parse_vector();
@@ -246,6 +294,10 @@ class Parser {
   bool parse_bool_optional();  // an optional boolean after a flag keyword (hollow on)
   double to_float(const Value& v, const Token& at);
   VecValue to_vec(const Value& v, int n, const Token& at);
+  // The value a declaration gets when reading it met an unsupported feature: the feature held in
+  // the kind of value the declaration starts with (an object, pigment, texture ...), so using it
+  // reports the feature rather than an unknown name.
+  Value unsupported_value(const Token& first, const Unsupported& u) const;
 
   // ---- scene items (objects.cpp, materials.cpp) ----
   void parse_statement();
@@ -267,11 +319,90 @@ class Parser {
   // Reads one transform item (translate/rotate/scale/matrix/transform) if next; returns whether it did.
   bool parse_transform_item(Transform* t);
 
- private:
-  friend struct ExprRules;
-  friend struct DirectiveRules;
-  friend struct ObjectRules;
+  // ---- the scene being filled ----
+  // The global settings so far (global_settings blocks add to them).
+  const GlobalSettings& global_settings() const { return scene_.settings; }
+  void set_global_settings(const GlobalSettings& g) { scene_.settings = g; }
+  // Adds a pigment, normal or texture used by a map entry to its pool; returns its index there.
+  int add_pool_pigment(const PigmentDesc& p);
+  int add_pool_normal(const NormalDesc& n);
+  int add_pool_texture(Material m);
 
+  // ---- nesting limits and the angle-bracket context ----
+  // Counts one more level of `what` (`name`: the macro or function called), or reports the limit
+  // and ends the parse.
+  void enter(Nesting what, const Token& at, std::string_view name = {}) {
+    if (nested(what) >= nesting_limit(what)) nesting_limit_reached(what, at, name);
+    depth_[static_cast<size_t>(what)]++;
+  }
+  void leave(Nesting what) { depth_[static_cast<size_t>(what)]--; }
+  // Depth of user function calls now being evaluated (x, y, z name parameters inside them).
+  int function_depth() const { return depth_[static_cast<size_t>(Nesting::function)]; }
+  // True directly inside '<' '>', where a bare '>' closes the vector instead of comparing.
+  bool in_angle() const { return !angle_context_.empty() && angle_context_.back(); }
+
+  // One level of expression or block nesting, counted while it lives.
+  class DepthGuard {
+   public:
+    DepthGuard(Parser& p, const Token& at) : p_(p) { p_.enter(Nesting::expression, at); }
+    ~DepthGuard() { p_.leave(Nesting::expression); }
+    DepthGuard(const DepthGuard&) = delete;
+    DepthGuard& operator=(const DepthGuard&) = delete;
+
+   private:
+    Parser& p_;
+  };
+  // While it lives, '>' closes a vector (`in_angle` true: inside '<' '>') or compares (false:
+  // inside '(' ')' or '[' ']' within a vector).
+  class AngleContext {
+   public:
+    AngleContext(Parser& p, bool in_angle) : p_(p) { p_.angle_context_.push_back(in_angle); }
+    ~AngleContext() { p_.angle_context_.pop_back(); }
+    AngleContext(const AngleContext&) = delete;
+    AngleContext& operator=(const AngleContext&) = delete;
+
+   private:
+    Parser& p_;
+  };
+  // The arguments of one built-in function call, on stacks the parser reuses so that calls do not
+  // allocate; popped when it goes out of scope (also on errors).
+  class CallArgs {
+   public:
+    explicit CallArgs(Parser& p) : p_(p), values_(p.arg_values_.size()), tokens_(p.arg_tokens_.size()) {}
+    [[gnu::always_inline]] ~CallArgs() {
+      // Popped one by one: calls have few arguments, and this stays inline.
+      while (p_.arg_values_.size() > values_) p_.arg_values_.pop_back();
+      while (p_.arg_tokens_.size() > tokens_) p_.arg_tokens_.pop_back();
+    }
+    CallArgs(const CallArgs&) = delete;
+    CallArgs& operator=(const CallArgs&) = delete;
+    // An argument is pushed in two steps, its token first: evaluating it may push calls of its own.
+    void push_token(const Token& at) { p_.arg_tokens_.push_back(at); }
+    void push_value(Value v) { p_.arg_values_.push_back(std::move(v)); }
+    size_t size() const { return p_.arg_values_.size() - values_; }
+    bool empty() const { return size() == 0; }
+    const Value& operator[](size_t i) const { return p_.arg_values_[values_ + i]; }
+    const Token& at(size_t i) const { return p_.arg_tokens_[tokens_ + i]; }
+
+   private:
+    Parser& p_;
+    size_t values_;  // where this call's arguments start on the two stacks
+    size_t tokens_;
+  };
+
+  // ---- rand() streams ----
+  // seed(value): a new stream; returns its number.
+  double add_rand_stream(double seed);
+  // rand(stream): the stream's next number in [0, 1] (POV-Ray's generator: a 32-bit LCG).
+  double next_rand(double stream, const Token& at) {
+    const long i = std::lround(stream);
+    if (i < 0 || i >= static_cast<long>(rand_streams_.size())) fail(at, "rand() needs a stream made by seed()");
+    uint32_t& s = rand_streams_[i];
+    s = s * 1812433253u + 12345u;
+    return static_cast<double>(s) / 4294967295.0;
+  }
+
+ private:
   SourceManager& sources_;
   DiagnosticSink& sink_;
   const ParseOptions& options_;
@@ -289,11 +420,8 @@ class Parser {
   uint32_t symbols_gen_ = 1;
   Token end_token_;  // the end of file (or of a function body) raw_next returned last
   int brace_depth_ = 0;
-  int macro_depth_ = 0;
-  int function_depth_ = 0;
-  int include_depth_ = 0;
+  std::array<int, static_cast<size_t>(Nesting::kCount)> depth_{};  // current nesting per kind
   long long loop_iterations_ = 0;
-  int expr_depth_ = 0;
   std::vector<bool> angle_context_;  // true inside < > where '>' closes the vector
   std::string messages_;
   std::vector<uint32_t> rand_streams_;
@@ -302,6 +430,14 @@ class Parser {
   bool panic_ = false;
   bool resync_here_ = false;  // the failing token was given back: resume right at it
   int pending_closers_ = 0;   // '}' of blocks left open by an error, ignored when they arrive
+  int errors_ = 0;            // errors reported, unsupported features aside
+  // Unsupported features reported: (description, file, offset) of where each is written.
+  std::set<std::tuple<std::string, int, uint32_t>> unsupported_seen_;
+  int unsupported_listed_ = 0;
+  int unsupported_aborts_ = 0;
+  int unknown_conditions_ = 0;
+  Unsupported abandoned_for_;  // what the last UnsupportedAbort was thrown for
+  Value abandoned_value_;      // what a declaration then holds (Parser::unsupported_value)
 
   // The scene under construction: each top-level object goes into it as soon as it is parsed,
   // so the parse trees of a million objects never exist at once.
@@ -310,10 +446,56 @@ class Parser {
   std::shared_ptr<const TextureValue> default_texture_;
   double version_ = 3.7;
   bool has_version_ = false;
-  bool has_assumed_gamma_ = false;
-  bool has_camera_ = false;
 
-  friend class ExprParser;
+  // One handler per directive (directives.cpp), found through the directive token's index.
+  void directive_declare(const Token& t);
+  void directive_undef(const Token& t);
+  void directive_if(const Token& t);
+  void directive_ifdef(const Token& t);
+  void directive_else(const Token& t);
+  void directive_while(const Token& t);
+  void directive_for(const Token& t);
+  void directive_switch(const Token& t);
+  void directive_case(const Token& t);
+  void directive_break(const Token& t);
+  void directive_end(const Token& t);
+  void directive_macro(const Token& t);
+  void directive_include(const Token& t);
+  void directive_version(const Token& t);
+  void directive_message(const Token& t);
+  void directive_default(const Token& t);
+  void directive_fopen(const Token& t);
+  void directive_read(const Token& t);
+  void directive_fclose(const Token& t);
+  void directive_write(const Token& t);
+  void directive_render(const Token& t);
+  // The #end of a #while or #for: counts the turn and goes round again or leaves the loop.
+  void end_loop(const Token& t);
+  // '(' float ')' of #if/#elseif/#while; nothing when it needs an unsupported feature (reported).
+  std::optional<bool> condition(const Token& directive);
+  // A float a directive needs; nothing when it needs an unsupported feature (reported).
+  std::optional<double> directive_float();
+  // Pushes a frame (a macro or function body, an included file) with its own scope, counting its
+  // nesting at `at`; pop_frame removes the top one with its scope and open conditionals.
+  void push_frame(Frame f, Scope scope, const Token& at);
+  void pop_frame();
+  // The nesting that counts toward the limit of `what` (macro and function calls count together).
+  int nested(Nesting what) const {
+    const auto depth = [&](Nesting n) { return depth_[static_cast<size_t>(n)]; };
+    if (what == Nesting::macro || what == Nesting::function) return depth(Nesting::macro) + depth(Nesting::function);
+    return depth(what);
+  }
+  int nesting_limit(Nesting what) const {
+    switch (what) {
+      case Nesting::macro:
+      case Nesting::function: return limits_.max_call_depth;
+      case Nesting::include: return limits_.max_include_depth;
+      case Nesting::expression: return limits_.max_expression_depth;
+      case Nesting::kCount: break;
+    }
+    return 0;
+  }
+  [[noreturn]] void nesting_limit_reached(Nesting what, const Token& at, std::string_view name);
 
  public:
   // ---- internals shared across the .cpp files ----
@@ -336,6 +518,7 @@ class Parser {
   // A block's leading identifier (pigment { P_Gold } / texture { Textures[i] }) as a value, if any.
   std::optional<Value> block_base();
   PToken name_token();  // next token without macro expansion or directive processing
+  // Runs the directive `t` (directives.cpp).
   void handle_directive(const Token& t);
   void invoke_macro(const PToken& t, const MacroDef& m);
   // A frame reading the body [begin, end) of a macro or function in `file`, called at `call`.
@@ -343,16 +526,15 @@ class Parser {
   void parse_default_block();
   // function_decl = "function" [ "(" IDENT { "," IDENT } ")" ] "{" body "}" ;  the body is kept, not read
   Value parse_function_decl(const PToken& keyword);
-  // Calls a user function: reads '(' args ')' and evaluates the body with the arguments bound.
+  // Calls a user function: reads '(' args ')' and evaluates the body with the arguments bound
+  // (a value made with an unsupported feature when an argument or the body needs one).
   Value call_function(const PToken& name, const FunctionDef& f);
-  int function_depth() const { return function_depth_; }
   void skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped);
   void end_frame();
+  // Reads a file into the source manager; kNoFile when it cannot be read.
   int open_file(const std::string& path, const SourceLoc& from);
   // The readable path of `name` (an "include file", a "data file"), or fails saying so.
   std::string resolve_include(const std::string& name, const Token& at, const char* what = "include file");
-  // #fopen / #read / #fclose (directives.cpp).
-  void handle_file_directive(const Token& t, std::string_view d);
   bool path_allowed(const std::string& path) const;
   std::vector<DiagnosticNote> macro_chain() const;
   void synchronize();
@@ -361,40 +543,34 @@ class Parser {
   // True while reading a macro body or a loop body.
   bool in_repeated_code() const {
     for (const Frame& f : frames_) if (f.kind == FrameKind::macro) return true;
-    for (const Cond& c : conds_) if (c.kind == CondKind::while_loop || c.kind == CondKind::for_loop) return true;
-    return false;
+    return conds_.loops() > 0;
   }
   void add_root(ObjectPtr obj, const PToken& at);
   void check_supported(const ObjectNode& obj, const PToken& at, bool direct);
   // Puts a top-level object (and the lights in it) into the scene, with the #default texture in
-  // force where it was written (builder.cpp).
+  // force where it was written (builder.cpp); nothing once an error was reported.
   void emit_root(const ObjectNode& obj);
   // Finishes the scene after the last statement (builder.cpp).
   void build_scene();
-  uint32_t& rand_stream(double id, const Token& at);
   std::shared_ptr<TextureValue> texture_copy(const ObjectNode& node) const;
   const std::shared_ptr<const TextureValue>& default_texture() const { return default_texture_; }
   void set_default_texture(std::shared_ptr<const TextureValue> t) { default_texture_ = std::move(t); }
   double version() const { return version_; }
   const ParseOptions& options() const { return options_; }
   const ParseLimits& limits() const { return limits_; }
-  std::vector<bool>& angle_context() { return angle_context_; }
-  int& expr_depth() { return expr_depth_; }
-  std::vector<uint32_t>& rand_streams() { return rand_streams_; }
-  // Arguments of the built-in function calls being evaluated (reused, so calls do not allocate).
-  std::vector<Value>& arg_values() { return arg_values_; }
-  std::vector<Token>& arg_tokens() { return arg_tokens_; }
   const SourceManager& sources() const { return sources_; }
-  SceneDesc& scene() { return scene_; }
-  std::string& messages_out() { return messages_; }
-  bool& has_assumed_gamma() { return has_assumed_gamma_; }
-  bool& has_camera() { return has_camera_; }
   // #version: include files switch the version and restore it; only the scene's own counts as given.
   void set_version(double v) {
     version_ = v;
     if (frames_.size() == 1) has_version_ = true;
   }
 };
+
+// The bytes of a file, or nothing when it cannot be read (tokens.cpp).
+std::optional<std::string> read_file(const std::string& path);
+
+// True for a value made with an unsupported feature (already reported where it was made).
+inline bool is_unsupported(const Value& v) { return std::holds_alternative<Unsupported>(v.data); }
 
 // Word equality without a memcmp call for the one- and two-character symbols that dominate.
 // Inlined, so a comparison with a literal compiles to a length test and a few byte compares.
@@ -501,24 +677,24 @@ inline PToken Parser::next() {
   return fetch(false);
 }
 
-inline const PToken& Parser::peek() {
+[[gnu::always_inline]] inline const PToken& Parser::peek() {
   // A token already looked at stays on the stack; fetching it again would give the same token.
   if (pushback_.empty()) read_lookahead();
   return pushback_.back();
 }
 
-inline bool Parser::at_symbol(std::string_view s) {
+[[gnu::always_inline]] inline bool Parser::at_symbol(std::string_view s) {
   const PToken& t = peek();
   return t.tok.kind == TokenKind::symbol && same_text(t.tok.text, s);
 }
 
-inline void Parser::drop_peeked() {
+[[gnu::always_inline]] inline void Parser::drop_peeked() {
   // A symbol or keyword on top of pushback_ is neither a directive nor a macro name, so next()
   // would hand it out as it is.
   pushback_.pop_back();
 }
 
-inline bool Parser::accept_symbol(std::string_view s) {
+[[gnu::always_inline]] inline bool Parser::accept_symbol(std::string_view s) {
   if (!at_symbol(s)) return false;
   drop_peeked();
   return true;

@@ -313,8 +313,7 @@ std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {
           map = (*m)->entries;
           continue;
         }
-        if (auto* u = std::get_if<Unsupported>(&k.sym->data))
-          p.fail(k.tok, describe_unsupported(*u) + " (" + p.where(u->loc) + ") is not supported by solidray yet");
+        if (auto* u = std::get_if<Unsupported>(&k.sym->data)) { p.unsupported(k.tok, *u); continue; }
         p.fail(k.tok, "'" + std::string(k.tok.text) + "' is a " + type_name(*k.sym) + ", not a colour map");
       }
       p.fail(k.tok, "expected '[' to start a colour map entry, found " + p.describe(k.tok));
@@ -382,39 +381,30 @@ std::vector<Entry> parse_blend_map(Parser& p, const PToken& keyword, const char*
   return map;
 }
 
-// A pigment read by the pigment rule, added to the pool; unsupported features stop the parse.
+// A pigment read by the pigment rule, added to the pool; an unsupported feature in it is reported.
 int pool_pigment(Parser& p, const PToken& opener) {
   auto pg = p.parse_pigment(opener);
-  if (pg->unsupported)
-    p.fail(opener.tok, describe_unsupported(*pg->unsupported) + " (" + p.where(pg->unsupported->loc) +
-                           ") is not supported by solidray yet");
-  p.scene().pigment_pool.push_back(pg->pigment);
-  return static_cast<int>(p.scene().pigment_pool.size()) - 1;
+  if (pg->unsupported) p.unsupported(opener.tok, *pg->unsupported);
+  return p.add_pool_pigment(pg->pigment);
 }
 
 // A normal read by the normal rule, added to the pool (no pattern: a flat normal).
 int pool_normal(Parser& p, const PToken& opener) {
   NormalValue n = p.parse_normal(opener);
-  if (n.unsupported)
-    p.fail(opener.tok, describe_unsupported(*n.unsupported) + " (" + p.where(n.unsupported->loc) +
-                           ") is not supported by solidray yet");
+  if (n.unsupported) p.unsupported(opener.tok, *n.unsupported);
   NormalDesc d = n.normal;
   if (!n.has_normal) d = NormalDesc{}, d.amount = 0.0;
-  p.scene().normal_pool.push_back(d);
-  return static_cast<int>(p.scene().normal_pool.size()) - 1;
+  return p.add_pool_normal(d);
 }
 
 }  // namespace
 
 namespace {
 
-// A texture read by the texture rule, added to the pool; unsupported features stop the parse.
+// A texture read by the texture rule, added to the pool; an unsupported feature in it is reported.
 int pool_texture(Parser& p, const std::shared_ptr<const TextureValue>& tex, const PToken& opener) {
-  if (tex->unsupported)
-    p.fail(opener.tok, describe_unsupported(*tex->unsupported) + " (" + p.where(tex->unsupported->loc) +
-                           ") is not supported by solidray yet");
-  p.scene().texture_pool.push_back(material_of(*tex));
-  return static_cast<int>(p.scene().texture_pool.size()) - 1;
+  if (tex->unsupported) p.unsupported(opener.tok, *tex->unsupported);
+  return p.add_pool_texture(material_of(*tex));
 }
 
 }  // namespace

@@ -73,14 +73,13 @@ std::vector<double> parse_coefficients(Parser& p, std::string_view keyword, int 
     p.fail(open.tok, "expected '<' and the " + std::to_string(count) + " coefficients of '" + std::string(keyword) +
                          "', found " + p.describe(open.tok));
   std::vector<double> coeffs;
-  p.angle_context().push_back(true);
+  Parser::AngleContext angle(p, true);
   for (;;) {
     coeffs.push_back(p.parse_float());
     if (p.accept_symbol(">")) break;
     p.accept_symbol(",");
     if (p.accept_symbol(">")) break;  // a trailing comma
   }
-  p.angle_context().pop_back();
   if (int(coeffs.size()) != count)
     p.fail(open.tok, "'" + std::string(keyword) + "' of order " + std::to_string(order) + " needs " +
                          std::to_string(count) + " coefficients, found " + std::to_string(coeffs.size()));

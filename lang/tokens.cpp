@@ -1,6 +1,7 @@
-// Token layer of the interpreter: frames (files and macro bodies), the symbol table, conditionals,
-// loops, macros and includes. Directives run here, between any two tokens the grammar asks for.
-#include "lang/parser_impl.h"
+// Token layer of the interpreter: frames (files, macro and function bodies) and nesting limits,
+// lookahead, the symbol table, diagnostics (unsupported features among them) and error recovery.
+// Directives (directives.cpp) run here, between any two tokens the grammar asks for.
+#include "lang/expressions.h"
 
 #include <algorithm>
 #include <cmath>
@@ -45,12 +46,19 @@ std::vector<DiagnosticNote> Parser::macro_chain() const {
 void Parser::error(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes) {
   if (panic_) return;  // cascades of the first error are muted until resynchronisation
   for (auto& n : macro_chain()) notes.push_back(n);
-  sink_.report({Severity::error, at.loc, token_end(at), message, std::move(notes)});
+  sink_.report({.severity = Severity::error, .begin = at.loc, .end = token_end(at), .message = message, .notes = std::move(notes)});
   panic_ = true;
-  if (sink_.error_count() >= limits_.max_errors) {
-    sink_.report({Severity::note, {}, {}, "too many errors; parsing stopped", {}});
+  if (++errors_ >= limits_.max_errors) {
+    note("too many errors; parsing stopped");
     throw ParseStop{};
   }
+}
+
+void Parser::note(const std::string& message) { sink_.report({.severity = Severity::note, .message = message}); }
+
+void Parser::stop_at_limit(const Token& at, const std::string& message) {
+  error(at, message);
+  throw ParseStop{};
 }
 
 void Parser::fail(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes) {
@@ -61,7 +69,76 @@ void Parser::fail(const Token& at, const std::string& message, std::vector<Diagn
 void Parser::warn(const Token& at, const std::string& message) {
   // Warnings about POV-Ray's own include files are noise for the scene author.
   if (is_valid(at.loc) && sources_.file(at.loc.file).name.rfind("/usr/share/povray-3.7/include/", 0) == 0) return;
-  sink_.report({Severity::warning, at.loc, token_end(at), message, macro_chain()});
+  sink_.report({.severity = Severity::warning, .begin = at.loc, .end = token_end(at), .message = message, .notes = macro_chain()});
+}
+
+// ---------------------------------------------------------------- unsupported features
+
+namespace {
+
+// Why a feature will never be supported, or "" for the ones that are not supported yet.
+std::string_view never_reason(const Unsupported& u) {
+  static constexpr std::string_view kNever[] = {"#write", "#fopen ... write", "#fopen ... append"};
+  for (std::string_view f : kNever)
+    if (u.kind.empty() && u.feature == f) return "scenes cannot write files";
+  return "";
+}
+
+}  // namespace
+
+void Parser::unsupported(const Token& at, const Unsupported& u) {
+  if (panic_) return;  // inside a cascade being skipped, like errors
+  const std::string what = describe_unsupported(u);
+  const bool elsewhere = is_valid(u.loc) && (u.loc.file != at.loc.file || u.loc.offset != at.loc.offset);
+  const SourceLoc& place = is_valid(u.loc) ? u.loc : at.loc;
+  if (!unsupported_seen_.emplace(what, place.file, place.offset).second) return;
+  if (++unsupported_listed_ > limits_.max_unsupported) {
+    if (unsupported_listed_ == limits_.max_unsupported + 1)
+      note("too many unsupported features; the others are not listed");
+    return;
+  }
+  std::vector<DiagnosticNote> notes;
+  if (elsewhere) notes.push_back({u.loc, "'" + u.feature + "' written here"});
+  for (auto& n : macro_chain()) notes.push_back(n);
+  Diagnostic d{.severity = Severity::error, .begin = at.loc, .end = token_end(at),
+               .message = what + (elsewhere ? " (" + where(u.loc) + ")" : std::string()) + " is not supported by solidray" +
+                          (never_reason(u).empty() ? " yet" : ": " + std::string(never_reason(u))),
+               .notes = std::move(notes)};
+  // The feature without quotes: "text", "pigment pattern image_map", "#fopen ... write".
+  for (char c : what)
+    if (c != '\'') d.feature += c;
+  sink_.report(std::move(d));
+}
+
+void Parser::skip_unsupported(const PToken& keyword, Skip skip, std::string kind) {
+  unsupported(keyword.tok, Unsupported{std::string(keyword.tok.text), keyword.tok.loc, std::move(kind)});
+  switch (skip) {
+    case Skip::nothing: return;
+    case Skip::block: return skip_block(keyword);
+    case Skip::parens: return skip_parens(keyword);
+    case Skip::value: {
+      // Read to its end and dropped; one needing another unsupported feature abandons nothing.
+      ExprParser e(*this);
+      do e.expression();
+      while (accept_symbol(","));
+      return;
+    }
+  }
+}
+
+void Parser::fail_unsupported(const Token& at, const Unsupported& u) {
+  unsupported(at, u);
+  abandoned_for_ = u;
+  abandoned_value_ = Value{u, u.loc};
+  throw UnsupportedAbort{};
+}
+
+void Parser::fail_unsupported(const Unsupported& u) {
+  Token at;
+  at.kind = TokenKind::keyword;
+  at.text = u.feature;  // only its length is used (for the caret)
+  at.loc = u.loc;
+  fail_unsupported(at, u);
 }
 
 // ---------------------------------------------------------------- files
@@ -104,41 +181,76 @@ std::string Parser::resolve_include(const std::string& name, const Token& at, co
   fail(at, std::string("cannot find ") + what + " '" + name + "' (searched the scene folder, the library paths and /usr/share/povray-3.7/include)");
 }
 
-int Parser::open_file(const std::string& path, const SourceLoc& from) {
+std::optional<std::string> read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return kNoFile;
+  if (!in) return std::nullopt;
   std::stringstream ss;
   ss << in.rdbuf();
-  return sources_.add(path, ss.str(), from);
+  return ss.str();
+}
+
+int Parser::open_file(const std::string& path, const SourceLoc& from) {
+  std::optional<std::string> text = read_file(path);
+  return text ? sources_.add(path, std::move(*text), from) : kNoFile;
 }
 
 // ---------------------------------------------------------------- raw tokens and frames
 
-void Parser::end_frame() {
-  Frame f = frames_.back();
-  // Conditionals opened in this frame must be closed in it.
-  if (conds_.size() > f.cond_depth) {
-    Cond c = conds_.back();
-    conds_.resize(f.cond_depth);
-    Token at;
-    at.kind = TokenKind::directive;
-    at.loc = c.loc;
-    at.text = "#";
-    frames_.pop_back();
-    scopes_.resize(f.scope_depth);
-    symbols_changed();
-    if (f.kind == FrameKind::macro) macro_depth_--;
-    else if (f.kind == FrameKind::function) function_depth_--;
-    else include_depth_--;
-    fail(at, f.kind == FrameKind::macro ? "missing '#end' for this directive before the end of the macro"
-                                        : "missing '#end' for this directive before the end of the file");
+void Parser::nesting_limit_reached(Nesting what, const Token& at, std::string_view name) {
+  const std::string limit = std::to_string(nesting_limit(what));
+  switch (what) {
+    case Nesting::macro: stop_at_limit(at, "macro recursion limit of " + limit + " nested calls reached in '" + std::string(name) + "'");
+    case Nesting::function: stop_at_limit(at, "function call depth limit of " + limit + " reached");
+    case Nesting::include: stop_at_limit(at, "include depth limit of " + limit + " reached");
+    case Nesting::expression: stop_at_limit(at, "expressions or blocks nested deeper than " + limit + " levels");
+    case Nesting::kCount: break;
   }
-  frames_.pop_back();
+  stop_at_limit(at, "nesting limit reached");
+}
+
+namespace {
+
+Nesting nesting_of(FrameKind kind) {
+  switch (kind) {
+    case FrameKind::file: return Nesting::include;
+    case FrameKind::macro: return Nesting::macro;
+    case FrameKind::function: return Nesting::function;
+  }
+  return Nesting::include;
+}
+
+}  // namespace
+
+void Parser::push_frame(Frame f, Scope scope, const Token& at) {
+  enter(nesting_of(f.kind), at, f.macro_name);
+  f.scope_depth = scopes_.size();
+  f.cond_depth = conds_.size();
+  scopes_.push_back(std::move(scope));
+  symbols_changed();
+  frames_.push_back(std::move(f));
+}
+
+void Parser::pop_frame() {
+  const Frame& f = frames_.back();
   scopes_.resize(f.scope_depth);
   symbols_changed();
-  if (f.kind == FrameKind::macro) macro_depth_--;
-  else if (f.kind == FrameKind::function) function_depth_--;
-  else include_depth_--;
+  conds_.resize(std::min(conds_.size(), f.cond_depth));
+  leave(nesting_of(f.kind));
+  frames_.pop_back();
+}
+
+void Parser::end_frame() {
+  // Conditionals opened in this frame must be closed in it.
+  const Frame& f = frames_.back();
+  if (conds_.size() <= f.cond_depth) return pop_frame();
+  Token at;
+  at.kind = TokenKind::directive;
+  at.loc = conds_.back().loc;
+  at.text = "#";
+  const bool macro = f.kind == FrameKind::macro;
+  pop_frame();
+  fail(at, macro ? "missing '#end' for this directive before the end of the macro"
+                 : "missing '#end' for this directive before the end of the file");
 }
 
 PToken Parser::name_token() {
@@ -259,6 +371,17 @@ void Parser::fail_unclosed(const PToken& keyword, const PToken& found) {
        {{keyword.tok.loc, "to close '" + kw + "' opened here"}});
 }
 
+void Parser::skip_parens(const PToken& keyword) {
+  expect_symbol("(", {"after '", keyword.tok.text, "'"});
+  for (int depth = 1; depth > 0;) {
+    PToken t = next();
+    if (t.tok.kind == TokenKind::end_of_file)
+      fail(t.tok, "expected ')' to close '(' after '" + std::string(keyword.tok.text) + "', found end of file");
+    if (is_text(t, "(")) depth++;
+    if (is_text(t, ")")) depth--;
+  }
+}
+
 void Parser::skip_block(const PToken& keyword, bool open_read) {
   if (!open_read) expect_open(keyword);
   int depth = 1;
@@ -331,6 +454,17 @@ void Parser::declare(const std::string& name_text, Value v, bool local, const To
   }
 }
 
+void Parser::undeclare(std::string_view name) {
+  for (size_t i = scopes_.size(); i-- > 0;) {
+    auto f = scopes_[i].find(name);
+    if (f != scopes_[i].end()) {
+      scopes_[i].erase(f);
+      break;
+    }
+  }
+  symbols_changed();
+}
+
 std::vector<std::string_view> Parser::visible_names() const {
   std::vector<std::string_view> out;
   for (const Scope& s : scopes_)
@@ -338,10 +472,9 @@ std::vector<std::string_view> Parser::visible_names() const {
   return out;
 }
 
-uint32_t& Parser::rand_stream(double id, const Token& at) {
-  long i = std::lround(id);
-  if (i < 0 || i >= static_cast<long>(rand_streams_.size())) fail(at, "rand() needs a stream made by seed()");
-  return rand_streams_[i];
+double Parser::add_rand_stream(double seed) {
+  rand_streams_.push_back(static_cast<uint32_t>(static_cast<int64_t>(seed)));
+  return static_cast<double>(rand_streams_.size() - 1);
 }
 
 // ---------------------------------------------------------------- recovery

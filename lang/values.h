@@ -16,10 +16,12 @@
 namespace solidray {
 
 // A POV-Ray feature solidray recognises but cannot render yet, and where it was written.
+// Held as a value, it is one made with that feature: expressions pass it on, and whatever needs the
+// value reports the feature (Parser::unsupported).
 struct Unsupported {
   std::string feature;  // the keyword: "isosurface", "checker"
   SourceLoc loc;
-  std::string kind;     // what it is when the keyword alone is unclear: "pigment pattern", "normal"
+  std::string kind;     // what it is when the keyword alone is unclear: "pigment pattern", "fog"
 };
 
 // "'isosurface'" or "pigment pattern 'checker'", for messages.

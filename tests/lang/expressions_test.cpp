@@ -124,6 +124,30 @@ TEST_CASE("expressions: type errors and domain errors are diagnostics", "[lang]"
   CHECK(err("#declare A = substr(\"ab\", 2, 5);").find("out of range") != std::string::npos);
 }
 
+TEST_CASE("expressions: after an error inside < >, a later '>' compares again", "[lang]") {
+  ParseResult r = parse_scene_text("sphere { <1, Missing, 3>, 1 }\n#declare A = 2 > 1;\n#debug str(A, 0, 0)\n",
+                                   "a.scene", ParseOptions{});
+  CHECK(r.error_count == 1);
+  CHECK(r.diagnostics.find("a.scene:1:14: error: undeclared identifier 'Missing'") != std::string::npos);
+  CHECK(r.messages == "1");
+}
+
+TEST_CASE("functions: arity and argument kinds come from one table", "[lang]") {
+  auto err = [](const std::string& text) {
+    return parse_scene_text(text, "f.scene", ParseOptions{}).diagnostics;
+  };
+  CHECK(err("#declare A = pow(2);").find("'pow' takes 2 argument(s), 1 given") != std::string::npos);
+  CHECK(err("#declare A = select(1, 2);").find("'select' takes 3 to 4 argument(s), 2 given") != std::string::npos);
+  CHECK(err("#declare A = max();").find("'max' takes at least 1 argument(s), 0 given") != std::string::npos);
+  CHECK(err("#declare A = strlen(3);").find("expected a string argument to 'strlen', found a float") != std::string::npos);
+  CHECK(err("#declare A = vlength(\"a\");").find("expected a vector, found a string") != std::string::npos);
+  CHECK(err("#declare A = dimensions(1);").find("'dimensions' needs an array, found a float") != std::string::npos);
+  CHECK(num("max(1, 7, 3) + min(4, 2) + bitwise_or(1, 2, 4) + select(-1, 10, 20)") == "26.0000");
+  CHECK(eval("concat()") == "");
+  CHECK(num("defined(Nothing) + defined(pi)") == "0.0000");
+  CHECK(eval("#declare B = 1; str(defined(B), 0, 0)") == "1");
+}
+
 TEST_CASE("user functions: parameters, implicit x y z, nesting, and the body closes the expression", "[lang]") {
   CHECK(eval("#declare F = function(a, b) { a * 10 + b } str(F(1, 2) * 2, 0, 0)") == "24");
   CHECK(eval("#declare G = function { x + y * z } str(G(1, 2, 3), 0, 0)") == "7");

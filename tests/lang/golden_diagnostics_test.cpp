@@ -1,6 +1,7 @@
 // Golden diagnostics: every tests/data/errors/*.scene carries "// expect error L:C: text" comments;
 // the errors the parser reports (in order, with recovery) must be exactly those.
 #include "lang/parser.h"
+#include "lang/parser_impl.h"
 
 #include <catch2/catch.hpp>
 
@@ -85,4 +86,42 @@ TEST_CASE("diagnostics: errors in a macro body name the call site", "[lang]") {
   ParseResult r = parse_scene_text("#macro M(a) sphere { 0, a + Q } #end\nM(1)\n", "m.scene", ParseOptions{});
   CHECK(r.error_count == 1);
   CHECK(r.diagnostics.find("m.scene:2:1: note: in macro 'M' called here") != std::string::npos);
+}
+
+TEST_CASE("unsupported features: one error each, naming the feature, once per place", "[lang]") {
+  SourceManager sources;
+  DiagnosticSink sink;
+  ParseOptions options;
+  const int id = sources.add("u.scene",
+                             "global_settings { radiosity { } }\n"
+                             "#declare T = text { ttf \"a.ttf\" \"x\" 1, 0 }\n"
+                             "#for (I, 1, 50) object { T } fog { turbulence 0.5 } #end\n"
+                             "#fopen F \"out.txt\" write\n"
+                             "sphere { 0, 1 pigment { image_map { png \"x.png\" } } }\n");
+  Parser parser(sources, sink, options, "");
+  CHECK_FALSE(parser.run(id).has_value());
+  std::vector<std::string> features;
+  for (const Diagnostic& d : sink.all()) {
+    CHECK(d.severity == Severity::error);
+    features.push_back(d.feature);
+  }
+  CHECK(features == std::vector<std::string>{"radiosity", "text", "fog turbulence", "#fopen ... write",
+                                             "pigment pattern image_map"});
+}
+
+TEST_CASE("unsupported features: listed apart from the error budget, real errors still reported", "[lang]") {
+  // 30 unsupported features, more than the 20 errors that stop a parse, then a real error.
+  std::string text;
+  for (int i = 0; i < 30; i++) text += "lathe { linear_spline 2, <0,0>, <1,1> }\n";
+  ParseResult r = parse_scene_text(text + "sphere { 0, Missing }\n", "b.scene", ParseOptions{});
+  CHECK(r.error_count == 31);
+  CHECK(r.diagnostics.find("b.scene:31:13: error: undeclared identifier 'Missing'") != std::string::npos);
+  CHECK(r.diagnostics.find("too many errors") == std::string::npos);
+  // Past 100 of them the rest are not listed, and a real error after them still is.
+  text.clear();
+  for (int i = 0; i < 150; i++) text += "lathe { linear_spline 2, <0,0>, <1,1> }\n";
+  r = parse_scene_text(text + "sphere { 0, Missing }\n", "c.scene", ParseOptions{});
+  CHECK(r.error_count == 101);
+  CHECK(r.diagnostics.find("too many unsupported features; the others are not listed") != std::string::npos);
+  CHECK(r.diagnostics.find("c.scene:151:13: error: undeclared identifier 'Missing'") != std::string::npos);
 }
