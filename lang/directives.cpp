@@ -150,19 +150,20 @@ void Parser::directive_declare(const Token& t) {
     expect_symbol("]", "after the array index");
   }
   expect_symbol("=", {"after '#", d, " ", id, "'"});
+  const size_t scopes = scopes_.size();
   auto read = [&]() -> Value {
     try {
       return parse_rvalue();
     } catch (const UnsupportedAbort&) {
       // The name holds the feature, so using it reports that (once) rather than an unknown name.
-      if (index.empty()) declare(id, abandoned_value_, local, name.tok);
+      if (index.empty()) declare(id, abandoned_value_, local, name.tok, scopes);
       throw;
     }
   };
   Value v = read();
   v.loc = name.tok.loc;
   if (index.empty()) {
-    declare(id, std::move(v), local, name.tok);
+    declare(id, std::move(v), local, name.tok, scopes);
     accept_symbol(";");
     return;
   }

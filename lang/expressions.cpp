@@ -416,12 +416,6 @@ Value ExprParser::primary() {
         return color_term(t);
       } else if (tok.role == KeywordRole::function) {
         if (auto f = function(t)) return std::move(*f);
-      } else if (same_text(tok.text, "internal") || same_text(tok.text, "pattern")) {
-        // Parts of function bodies (functions.inc's internal(N), pattern { ... }) that are not
-        // computed: the value is the feature's.
-        const bool internal = same_text(tok.text, "internal");
-        p.skip_unsupported(t, internal ? Skip::parens : Skip::block, "function");
-        return Value{Unsupported{std::string(tok.text), tok.loc, "function"}, tok.loc};
       }
       break;
     }

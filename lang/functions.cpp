@@ -686,9 +686,15 @@ Value Parser::parse_function_decl(const PToken& keyword) {
   f->file = fr.file;
   f->body_begin = fr.pos;
   int depth = 1;
-  for (;;) {
+  for (bool first = true;; first = false) {
     Token t = lex_next(fr.text, fr.file, fr.pos);
     if (t.kind == TokenKind::end_of_file || t.loc.offset >= fr.end) fail_unclosed(keyword, PToken{t, nullptr});
+    // Bodies that are not float expressions: functions.inc's internal(N), pigment, pattern and
+    // spline functions. Calling one is reported.
+    static constexpr std::string_view kNotComputed[] = {"internal", "pigment", "pattern", "spline", "transform"};
+    if (first && t.kind == TokenKind::keyword &&
+        std::find(std::begin(kNotComputed), std::end(kNotComputed), t.text) != std::end(kNotComputed))
+      f->not_computed = std::string(t.text);
     if (t.kind == TokenKind::symbol && same_text(t.text, "{")) depth++;
     if (t.kind == TokenKind::symbol && same_text(t.text, "}") && --depth == 0) {
       f->body_end = t.loc.offset;
@@ -700,6 +706,12 @@ Value Parser::parse_function_decl(const PToken& keyword) {
 }
 
 Value Parser::call_function(const PToken& name, const FunctionDef& f) {
+  if (!f.not_computed.empty()) {
+    const Unsupported u{std::string(name.tok.text), f.loc, f.not_computed + " function"};
+    unsupported(name.tok, u);
+    skip_parens(name);
+    return Value{u, name.tok.loc};
+  }
   expect_symbol("(", {"to call '", name.tok.text, "'"});
   Scope args;
   size_t i = 0;

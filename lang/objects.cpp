@@ -101,7 +101,8 @@ Transform Parser::parse_transform_block(const PToken& keyword) {
   expect_open(keyword);
   Transform t;
   for (;;) {
-    PToken n = peek();
+    PToken n = next();  // runs a directive or macro call first (transforms.inc's #if inside 'transform {')
+    unget(n);
     if (n.sym && std::holds_alternative<std::shared_ptr<const Transform>>(n.sym->data)) {
       next();
       t = then(t, *std::get<std::shared_ptr<const Transform>>(n.sym->data));

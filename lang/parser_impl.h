@@ -232,7 +232,8 @@ class Parser {
   void expect_open(const PToken& keyword);
   // Reports the missing '}' of the block opened by `keyword` at the token `found`.
   [[noreturn]] void fail_unclosed(const PToken& keyword, const PToken& found);
-  // Skips a balanced { ... } block whose '{' is next (or already read when `open_read`).
+  // Skips a balanced { ... } block whose '{' is next (or already read when `open_read`; with
+  // `keyword` '[', the rest of a map entry up to its ']').
   void skip_block(const PToken& keyword, bool open_read = false);
   // Skips a balanced ( ... ) whose '(' is next.
   void skip_parens(const PToken& keyword);
@@ -273,7 +274,9 @@ class Parser {
   void symbols_changed() { symbols_gen_++; }
   // The symbol an identifier token names (its hash was computed by the lexer).
   Slot lookup(const Token& t) const { return lookup(HashedName{t.text, t.id}); }
-  void declare(const std::string& name, Value v, bool local, const Token& at);
+  // #declare (`local` false) or #local; `scopes`: how many scopes were open where the declaration
+  // began (a macro its value calls may not have ended yet), 0 for all.
+  void declare(const std::string& name, Value v, bool local, const Token& at, size_t scopes = 0);
   // Removes the innermost visible symbol of that name (#undef, a closed data file).
   void undeclare(std::string_view name);
   std::vector<std::string_view> visible_names() const;

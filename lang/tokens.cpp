@@ -384,13 +384,16 @@ void Parser::skip_parens(const PToken& keyword) {
 
 void Parser::skip_block(const PToken& keyword, bool open_read) {
   if (!open_read) expect_open(keyword);
+  // The rest of a map entry "[value BODY]" (its '[' is the keyword) ends at its ']'.
+  const bool entry = open_read && is_text(keyword, "[");
+  const std::string_view open = entry ? "[" : "{", close = entry ? "]" : "}";
   int depth = 1;
   while (depth > 0) {
     PToken t = next();
     if (t.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, t);
     if (t.tok.kind == TokenKind::symbol) {
-      if (same_text(t.tok.text, "{")) depth++;
-      if (same_text(t.tok.text, "}")) depth--;
+      if (same_text(t.tok.text, open)) depth++;
+      if (same_text(t.tok.text, close)) depth--;
     }
   }
 }
@@ -421,12 +424,14 @@ void copy_arrays(Value& v) {
 
 }  // namespace
 
-void Parser::declare(const std::string& name_text, Value v, bool local, const Token& at) {
+void Parser::declare(const std::string& name_text, Value v, bool local, const Token& at, size_t scopes) {
   (void)at;
   copy_arrays(v);
   const HashedName name{name_text, name_hash(name_text)};
+  // The scopes the declaration sees: a macro called by its value may still be open.
+  const size_t visible = scopes == 0 || scopes > scopes_.size() ? scopes_.size() : scopes;
   if (local) {
-    Scope& s = scopes_.back();
+    Scope& s = scopes_[visible - 1];
     auto f = s.find(name);
     if (f != s.end()) {
       *f->second = std::move(v);
@@ -438,7 +443,7 @@ void Parser::declare(const std::string& name_text, Value v, bool local, const To
   }
   // #declare updates a local of that name if one is visible (POV-Ray 3.7 does the same, which is
   // how macros write back through their parameters); otherwise it writes the global table.
-  for (size_t i = scopes_.size(); i-- > 1;) {
+  for (size_t i = visible; i-- > 1;) {
     auto f = scopes_[i].find(name);
     if (f != scopes_[i].end()) {
       *f->second = std::move(v);

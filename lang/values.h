@@ -117,6 +117,7 @@ struct FunctionDef {
   LexPos body_begin;      // just after '{'
   uint32_t body_end = 0;  // byte offset of the closing '}'
   SourceLoc loc;
+  std::string not_computed;  // "internal", "pigment", "spline" ...: a body that is no float expression
 };
 
 struct ArrayValue;

@@ -145,6 +145,13 @@ TEST_CASE("warnings: scale by zero and ignored features carry locations", "[lang
   CHECK(r.diagnostics.find("w.scene:1:29: warning: 'double_illuminate' is ignored") != std::string::npos);
 }
 
+TEST_CASE("transform blocks run directives and macro calls inside them", "[lang]") {
+  SceneDesc s = parse_ok("#macro Up() translate y #end\n"
+                         "#declare T = transform { #if (1) translate x #else scale 2 #end Up() }\n"
+                         "sphere { 0, 1 transform { T } }\n");
+  CHECK(top_sphere(s, 0).sphere.center == Vec3(1, 1, 0));
+}
+
 TEST_CASE("unsupported: declaring is fine, using reports the feature and where it was written", "[lang]") {
   ParseResult ok = parse_scene_text("#declare N = normal { bumps 0.5 }\n#declare F = function(x) { x * 2 }\nsphere{0,1}",
                                     "u.scene", ParseOptions{});
