@@ -230,8 +230,8 @@ void Parser::directive_ifdef(const Token& t) {
   conds_.push_back(make_cond(CondKind::if_true, t, frames_.size()));
 }
 
-// The "#else" or "#elseif" after a branch that ran: the rest of the #if is skipped. ("#else" also
-// opens the default clause of a #switch.)
+// else = "#else" | "#elseif" condition ;  reached after a branch that ran, so the rest of the #if
+// is skipped ("#else" also opens the default clause of a #switch).
 void Parser::directive_else(const Token& t) {
   const std::string_view d = directive_name(t);
   if (!conds_.empty() && conds_.back().kind == CondKind::if_true) {
@@ -324,7 +324,8 @@ void Parser::directive_switch(const Token& t) {
   }
 }
 
-// A "#case" or "#range" reached while running a clause: POV-Ray falls through into it.
+// case = "#case" "(" float ")" | "#range" "(" float "," float ")" ;  reached while running a
+// clause: POV-Ray falls through into the next one.
 void Parser::directive_case(const Token& t) {
   const std::string_view d = directive_name(t);
   if (conds_.empty() || conds_.back().kind != CondKind::switch_run) fail(t, "'#" + std::string(d) + "' outside '#switch'");
@@ -348,7 +349,7 @@ void Parser::directive_break(const Token& t) {
   conds_.resize(i - 1);
 }
 
-// The "#end" of an #if, #while, #for or #switch (a #macro's closes its body and is never run).
+// end = "#end" ;  of an #if, #while, #for or #switch (a #macro's closes its body and is never run).
 void Parser::directive_end(const Token& t) {
   if (conds_.empty() || conds_.back().frame_depth != frames_.size())
     fail(t, "'#end' without an open '#if', '#while', '#for', '#switch' or '#macro'");

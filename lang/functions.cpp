@@ -1,5 +1,6 @@
-// Built-in constants and functions of the expression language, arrays, and the right-hand side of
-// #declare (any value: expression, object, pigment, texture, array, ...).
+// Built-in constants and functions of the expression language (one table, kBuiltins), arrays,
+// user functions, and the right-hand side of #declare (any value: expression, object, pigment,
+// texture, array, ...).
 #include "lang/expressions.h"
 #include "lang/patterns.h"
 
