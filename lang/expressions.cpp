@@ -270,8 +270,14 @@ Value ExprParser::vector_literal(const PToken& open) {
     const Token at = p.peek().tok;
     Value c = expression();
     if (v.size >= 5) p.fail(at, "a vector has at most 5 components");
-    if (is_unsupported(c)) unknown = std::make_unique<Value>(c);
-    v.c[v.size++] = is_unsupported(c) ? 0.0 : p.to_float(c, at);
+    if (const double* f = std::get_if<double>(&c.data)) {
+      v.c[v.size++] = *f;
+    } else if (is_unsupported(c)) {
+      unknown = std::make_unique<Value>(std::move(c));
+      v.c[v.size++] = 0.0;
+    } else {
+      p.to_float(c, at);  // fails, naming what it found
+    }
     PToken sep = p.next();
     if (is_text(sep, ">")) break;
     if (is_text(sep, ",") && p.at_symbol(">")) {  // POV-Ray accepts a trailing comma: <1,2,3,>
@@ -326,7 +332,7 @@ Value ExprParser::color_term(const PToken& kw) {
 
 // colour = [ "color" | "colour" ] ( colour_items | expression colour_items ) ;
 // colour_items = { ( "red" | "green" | "blue" | "filter" | "transmit" ) float | colour_term } ;
-Value ExprParser::color_value() {
+VecValue ExprParser::color(std::unique_ptr<Value>& unknown) {
   p.accept_keyword("color") || p.accept_keyword("colour");
   VecValue c;
   c.size = 5;
@@ -337,7 +343,6 @@ Value ExprParser::color_value() {
            (same_text(k.tok.text, "red") || same_text(k.tok.text, "green") || same_text(k.tok.text, "blue") ||
             same_text(k.tok.text, "filter") || same_text(k.tok.text, "transmit"));
   };
-  std::unique_ptr<Value> unknown;  // a part made with an unsupported feature
   if (!is_item(t)) {
     Value v = expression();
     if (is_unsupported(v)) {
@@ -364,15 +369,15 @@ Value ExprParser::color_value() {
     const int idx = same_text(w, "red") ? 0 : same_text(w, "green") ? 1 : same_text(w, "blue") ? 2 : same_text(w, "filter") ? 3 : 4;
     c.c[idx] = p.to_float(f, at);
   }
-  if (unknown) return std::move(*unknown);
-  return Value{c, t.tok.loc};
+  return c;
 }
 
 VecValue Parser::parse_color() {
   ExprParser e(*this);
-  Value v = e.color_value();
-  if (auto* u = std::get_if<Unsupported>(&v.data)) fail_unsupported(*u);
-  return std::get<VecValue>(v.data);
+  std::unique_ptr<Value> unknown;
+  const VecValue c = e.color(unknown);
+  if (unknown) fail_unsupported(std::get<Unsupported>(unknown->data));
+  return c;
 }
 
 // primary = number | string | "(" expression ")" | vector | constant | colour_term | function
@@ -409,9 +414,10 @@ Value ExprParser::primary() {
       } else if (tok.role == KeywordRole::color) {
         if (same_text(tok.text, "color") || same_text(tok.text, "colour")) {
           p.unget(t);
-          Value c = color_value();
-          c.loc = tok.loc;
-          return c;
+          std::unique_ptr<Value> unknown;
+          const VecValue c = color(unknown);
+          if (unknown) return std::move(*unknown);
+          return Value{c, tok.loc};
         }
         return color_term(t);
       } else if (tok.role == KeywordRole::function) {

@@ -3,6 +3,7 @@
 
 #include "lang/parser_impl.h"
 
+#include <memory>
 #include <optional>
 
 namespace solidray {
@@ -23,8 +24,8 @@ class ExprParser {
   Value element(const Value& array);
   Value vector_literal(const PToken& open);
   Value color_term(const PToken& keyword);
-  // Parser::parse_color's rule, as a value (an Unsupported when a part needs one).
-  Value color_value();
+  // Parser::parse_color's rule; `unknown` receives a part made with an unsupported feature.
+  VecValue color(std::unique_ptr<Value>& unknown);
   // Built-in constants (pi, x, clock, ...) or nothing.
   std::optional<Value> constant(const PToken& t);
   // Built-in functions called with '(' (abs, vrotate, str, ...) or nothing.

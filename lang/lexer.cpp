@@ -101,6 +101,13 @@ KeywordRole keyword_role(std::string_view w) {
   return KeywordRole::other;
 }
 
+// A directive's index in kDirectiveNames + 1, 0 for an unknown name: running it then needs no
+// string compares. Out of line, to keep the scanner's hot loop small.
+[[gnu::noinline]] uint32_t directive_id(std::string_view name) {
+  const auto* found = std::find(std::begin(kDirectiveNames), std::end(kDirectiveNames), name);
+  return found == std::end(kDirectiveNames) ? 0 : static_cast<uint32_t>(found - std::begin(kDirectiveNames)) + 1;
+}
+
 bool is_ident_start(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; }
 bool is_ident_char(char c) { return is_ident_start(c) || (c >= '0' && c <= '9'); }
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
@@ -157,10 +164,7 @@ class Scanner {
       const size_t name_start = pos_;
       while (is_ident_char(peek())) advance();
       Token t = make(TokenKind::directive, start);
-      // The directive's index + 1 (0: unknown), so running it needs no string compares.
-      const std::string_view name = text_.substr(name_start, pos_ - name_start);
-      const auto* found = std::find(std::begin(kDirectiveNames), std::end(kDirectiveNames), name);
-      if (found != std::end(kDirectiveNames)) t.id = static_cast<uint32_t>(found - std::begin(kDirectiveNames)) + 1;
+      t.id = directive_id(text_.substr(name_start, pos_ - name_start));
       return t;
     }
     advance();

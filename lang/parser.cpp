@@ -61,7 +61,8 @@ std::optional<SceneDesc> Parser::run(int main_file) {
       scene_.settings.assumed_gamma = 1.0;
     } else if (!has_version_) {
       sink_.report({.severity = Severity::warning, .begin = at, .end = at,
-                    .message = "no #version and no assumed_gamma: gamma correction is off, as POV-Ray 3.7 does for pre-3.7 scenes"});
+                    .message = "no #version and no assumed_gamma: gamma correction is off, as POV-Ray 3.7 "
+                               "does for pre-3.7 scenes"});
     }
   }
   scene_.has_version = has_version_;

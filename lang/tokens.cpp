@@ -46,7 +46,8 @@ std::vector<DiagnosticNote> Parser::macro_chain() const {
 void Parser::error(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes) {
   if (panic_) return;  // cascades of the first error are muted until resynchronisation
   for (auto& n : macro_chain()) notes.push_back(n);
-  sink_.report({.severity = Severity::error, .begin = at.loc, .end = token_end(at), .message = message, .notes = std::move(notes)});
+  sink_.report({.severity = Severity::error, .begin = at.loc, .end = token_end(at), .message = message,
+                .notes = std::move(notes)});
   panic_ = true;
   if (++errors_ >= limits_.max_errors) {
     note("too many errors; parsing stopped");
@@ -69,7 +70,8 @@ void Parser::fail(const Token& at, const std::string& message, std::vector<Diagn
 void Parser::warn(const Token& at, const std::string& message) {
   // Warnings about POV-Ray's own include files are noise for the scene author.
   if (is_valid(at.loc) && sources_.file(at.loc.file).name.rfind("/usr/share/povray-3.7/include/", 0) == 0) return;
-  sink_.report({.severity = Severity::warning, .begin = at.loc, .end = token_end(at), .message = message, .notes = macro_chain()});
+  sink_.report({.severity = Severity::warning, .begin = at.loc, .end = token_end(at), .message = message,
+                .notes = macro_chain()});
 }
 
 // ---------------------------------------------------------------- unsupported features
@@ -100,9 +102,10 @@ void Parser::unsupported(const Token& at, const Unsupported& u) {
   std::vector<DiagnosticNote> notes;
   if (elsewhere) notes.push_back({u.loc, "'" + u.feature + "' written here"});
   for (auto& n : macro_chain()) notes.push_back(n);
+  const std::string_view never = never_reason(u);
   Diagnostic d{.severity = Severity::error, .begin = at.loc, .end = token_end(at),
-               .message = what + (elsewhere ? " (" + where(u.loc) + ")" : std::string()) + " is not supported by solidray" +
-                          (never_reason(u).empty() ? " yet" : ": " + std::string(never_reason(u))),
+               .message = what + (elsewhere ? " (" + where(u.loc) + ")" : std::string()) +
+                          " is not supported by solidray" + (never.empty() ? " yet" : ": " + std::string(never)),
                .notes = std::move(notes)};
   // The feature without quotes: "text", "pigment pattern image_map", "#fopen ... write".
   for (char c : what)
@@ -199,7 +202,8 @@ int Parser::open_file(const std::string& path, const SourceLoc& from) {
 void Parser::nesting_limit_reached(Nesting what, const Token& at, std::string_view name) {
   const std::string limit = std::to_string(nesting_limit(what));
   switch (what) {
-    case Nesting::macro: stop_at_limit(at, "macro recursion limit of " + limit + " nested calls reached in '" + std::string(name) + "'");
+    case Nesting::macro:
+      stop_at_limit(at, "macro recursion limit of " + limit + " nested calls reached in '" + std::string(name) + "'");
     case Nesting::function: stop_at_limit(at, "function call depth limit of " + limit + " reached");
     case Nesting::include: stop_at_limit(at, "include depth limit of " + limit + " reached");
     case Nesting::expression: stop_at_limit(at, "expressions or blocks nested deeper than " + limit + " levels");
