@@ -337,18 +337,18 @@ VecValue ExprParser::color(std::unique_ptr<Value>& unknown) {
   VecValue c;
   c.size = 5;
   c.color = true;
-  PToken t = p.peek();
-  auto is_item = [](const PToken& k) {
-    return k.tok.kind == TokenKind::keyword &&
-           (same_text(k.tok.text, "red") || same_text(k.tok.text, "green") || same_text(k.tok.text, "blue") ||
-            same_text(k.tok.text, "filter") || same_text(k.tok.text, "transmit"));
+  const Token t = p.peek().tok;
+  auto is_item = [](const Token& k) {
+    return k.kind == TokenKind::keyword && (same_text(k.text, "red") || same_text(k.text, "green") ||
+                                            same_text(k.text, "blue") || same_text(k.text, "filter") ||
+                                            same_text(k.text, "transmit"));
   };
   if (!is_item(t)) {
     Value v = expression();
     if (is_unsupported(v)) {
       unknown = std::make_unique<Value>(std::move(v));
     } else {
-      c = p.to_vec(v, 5, t.tok);
+      c = p.to_vec(v, 5, t);
       // A plain float used as a colour: rgb only, POV-Ray's usual reading.
       if (std::holds_alternative<double>(v.data)) c.c[3] = c.c[4] = 0.0;
     }
@@ -356,16 +356,16 @@ VecValue ExprParser::color(std::unique_ptr<Value>& unknown) {
     c.color = true;
   }
   for (;;) {
-    PToken k = p.peek();
+    const Token k = p.peek().tok;
     if (!is_item(k)) break;
-    p.next();
+    p.drop_peeked();
     const Token at = p.peek().tok;
     Value f = expression();
     if (is_unsupported(f)) {
       unknown = std::make_unique<Value>(std::move(f));
       continue;
     }
-    const std::string_view w = k.tok.text;
+    const std::string_view w = k.text;
     const int idx = same_text(w, "red") ? 0 : same_text(w, "green") ? 1 : same_text(w, "blue") ? 2 : same_text(w, "filter") ? 3 : 4;
     c.c[idx] = p.to_float(f, at);
   }

@@ -355,7 +355,8 @@ void Parser::expect_symbol_failed(std::string_view s, std::initializer_list<std:
 }
 
 void Parser::expect_open(const PToken& keyword) {
-  PToken t = next();
+  if (accept_symbol("{")) return;  // the common case, without copying the token out
+  PToken t = next();  // runs a directive or macro call first
   if (t.tok.kind == TokenKind::symbol && same_text(t.tok.text, "{")) return;
   fail(t.tok, "expected '{' after '" + std::string(keyword.tok.text) + "', found " + describe(t.tok));
 }
