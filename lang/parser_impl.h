@@ -286,8 +286,6 @@ class Parser {
   // the statement (fail_unsupported). Only parse_rvalue hands such a value on (to be declared).
   Value parse_expression();
   Value parse_rvalue();  // anything #declare accepts
-  // The block values of parse_rvalue (an object, pigment, ...) when `keyword` starts one.
-  std::optional<Value> block_value(const PToken& keyword);
   double parse_float();
   double parse_float_in(std::string_view context);
   Vec3 parse_vector();
@@ -297,10 +295,6 @@ class Parser {
   bool parse_bool_optional();  // an optional boolean after a flag keyword (hollow on)
   double to_float(const Value& v, const Token& at);
   VecValue to_vec(const Value& v, int n, const Token& at);
-  // The value a declaration gets when reading it met an unsupported feature: the feature held in
-  // the kind of value the declaration starts with (an object, pigment, texture ...), so using it
-  // reports the feature rather than an unknown name.
-  Value unsupported_value(const Token& first, const Unsupported& u) const;
 
   // ---- scene items (objects.cpp, materials.cpp) ----
   void parse_statement();
@@ -331,14 +325,7 @@ class Parser {
   int add_pool_normal(const NormalDesc& n);
   int add_pool_texture(Material m);
 
-  // ---- nesting limits and the angle-bracket context ----
-  // Counts one more level of `what` (`name`: the macro or function called), or reports the limit
-  // and ends the parse.
-  void enter(Nesting what, const Token& at, std::string_view name = {}) {
-    if (nested(what) >= nesting_limit(what)) nesting_limit_reached(what, at, name);
-    depth_[static_cast<size_t>(what)]++;
-  }
-  void leave(Nesting what) { depth_[static_cast<size_t>(what)]--; }
+  // ---- nesting (counted by DepthGuard and frames) and the angle-bracket context ----
   // Depth of user function calls now being evaluated (x, y, z name parameters inside them).
   int function_depth() const { return depth_[static_cast<size_t>(Nesting::function)]; }
   // True directly inside '<' '>', where a bare '>' closes the vector instead of comparing.
@@ -478,6 +465,19 @@ class Parser {
   std::optional<bool> condition(const Token& directive);
   // A float a directive needs; nothing when it needs an unsupported feature (reported).
   std::optional<double> directive_float();
+  // The block values of parse_rvalue (an object, pigment, ...) when `keyword` starts one.
+  std::optional<Value> block_value(const PToken& keyword);
+  // The value a declaration gets when reading it met an unsupported feature: the feature held in
+  // the kind of value the declaration starts with (an object, pigment, texture ...), so using it
+  // reports the feature rather than an unknown name.
+  Value unsupported_value(const Token& first, const Unsupported& u) const;
+  // Counts one more level of `what` (`name`: the macro or function called), or reports the limit
+  // and ends the parse.
+  void enter(Nesting what, const Token& at, std::string_view name = {}) {
+    if (nested(what) >= nesting_limit(what)) nesting_limit_reached(what, at, name);
+    depth_[static_cast<size_t>(what)]++;
+  }
+  void leave(Nesting what) { depth_[static_cast<size_t>(what)]--; }
   // Pushes a frame (a macro or function body, an included file) with its own scope, counting its
   // nesting at `at`; pop_frame removes the top one with its scope and open conditionals.
   void push_frame(Frame f, Scope scope, const Token& at);
@@ -541,8 +541,6 @@ class Parser {
   bool path_allowed(const std::string& path) const;
   std::vector<DiagnosticNote> macro_chain() const;
   void synchronize();
-  // The statement was complete when the error was found: resume right after it.
-  void resync_after_statement() { resync_here_ = true; }
   // True while reading a macro body or a loop body.
   bool in_repeated_code() const {
     for (const Frame& f : frames_) if (f.kind == FrameKind::macro) return true;
@@ -557,11 +555,9 @@ class Parser {
   void build_scene();
   std::shared_ptr<TextureValue> texture_copy(const ObjectNode& node) const;
   const std::shared_ptr<const TextureValue>& default_texture() const { return default_texture_; }
-  void set_default_texture(std::shared_ptr<const TextureValue> t) { default_texture_ = std::move(t); }
   double version() const { return version_; }
   const ParseOptions& options() const { return options_; }
   const ParseLimits& limits() const { return limits_; }
-  const SourceManager& sources() const { return sources_; }
   // #version: include files switch the version and restore it; only the scene's own counts as given.
   void set_version(double v) {
     version_ = v;
