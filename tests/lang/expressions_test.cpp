@@ -15,6 +15,8 @@ std::string eval(const std::string& expr) {
 
 std::string num(const std::string& expr) { return eval("str(" + expr + ", 0, 4)"); }
 std::string vec(const std::string& expr) { return eval("vstr(3, " + expr + ", \",\", 0, 3)"); }
+// The diagnostics of a scene text.
+std::string err(const std::string& text) { return parse_scene_text(text, "x.scene", ParseOptions{}).diagnostics; }
 
 }  // namespace
 
@@ -115,9 +117,6 @@ TEST_CASE("constants: true/false/yes/no/on/off, pi, image size, clock", "[lang]"
 }
 
 TEST_CASE("expressions: type errors and domain errors are diagnostics", "[lang]") {
-  auto err = [](const std::string& text) {
-    return parse_scene_text(text, "x.scene", ParseOptions{}).diagnostics;
-  };
   CHECK(err("#declare A = sqrt(-1);").find("outside its domain") != std::string::npos);
   CHECK(err("#declare A = 2 < <1,2,3>;").find("expected a float, found a vector") != std::string::npos);
   CHECK(err("#declare A = x.w;").find("unknown component 'w'") != std::string::npos);
@@ -133,9 +132,6 @@ TEST_CASE("expressions: after an error inside < >, a later '>' compares again", 
 }
 
 TEST_CASE("functions: arity and argument kinds come from one table", "[lang]") {
-  auto err = [](const std::string& text) {
-    return parse_scene_text(text, "f.scene", ParseOptions{}).diagnostics;
-  };
   CHECK(err("#declare A = pow(2);").find("'pow' takes 2 argument(s), 1 given") != std::string::npos);
   CHECK(err("#declare A = select(1, 2);").find("'select' takes 3 to 4 argument(s), 2 given") != std::string::npos);
   CHECK(err("#declare A = max();").find("'max' takes at least 1 argument(s), 0 given") != std::string::npos);
