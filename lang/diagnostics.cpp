@@ -1,3 +1,5 @@
+// Source buffers and their lines, the diagnostic sink, rendering a diagnostic (include chain,
+// file:line:col, the source line with caret and tildes, notes), and "did you mean" by edit distance.
 #include "lang/diagnostics.h"
 
 // GCC 12 reports a false -Wrestrict inside libstdc++ for `"literal" + std::string` (GCC bug 105329);
