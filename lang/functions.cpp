@@ -509,8 +509,8 @@ std::optional<Value> ExprParser::function(const PToken& t) {
   }
   const BuiltinCall call{p, rule->fn, at, args};
   // rand, the built-in loops call most, is called directly: a call through the table's pointer is
-  // an indirect branch, which the processor predicts badly when built-ins alternate (the bench
-  // scenes of tests/data/bench call rand more than all other built-ins together).
+  // an indirect branch, which the processor predicts badly when built-ins alternate (in three of
+  // the four scenes of tests/data/bench most calls are rand's).
   if (rule->eval == eval_rand) return eval_rand(call);
   return rule->eval(call);
 }
