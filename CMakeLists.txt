@@ -25,13 +25,15 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+# FreeType reads the TrueType outlines of text { } (geometry/font.cpp only).
+pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 
 # Each folder is one static library; the sources are found by glob so that adding a file
 # needs no edit here (CONFIGURE_DEPENDS re-globs at build time).
 file(GLOB GEOMETRY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/geometry/*.cpp)
 add_library(solidray_geometry STATIC ${GEOMETRY_SOURCES})
 target_include_directories(solidray_geometry PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(solidray_geometry PUBLIC glm::glm PRIVATE CGAL::CGAL)
+target_link_libraries(solidray_geometry PUBLIC glm::glm PRIVATE CGAL::CGAL PkgConfig::FREETYPE)
 
 file(GLOB LANG_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lang/*.cpp)
 add_library(solidray_lang STATIC ${LANG_SOURCES})

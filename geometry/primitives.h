@@ -12,6 +12,7 @@
 
 #include "geometry/bvh.h"
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <variant>
@@ -313,6 +314,103 @@ Vec3 shading_normal(const MeshLeaf& m, int face, double u, double v);
 template <class Visit>
 void mesh_crossings(const Ray& ray, const PreparedMesh& m, double t0, double t1, Visit&& visit);
 
+// ---- extruded outlines: prism { } and the glyphs of text { } (geometry/extrusions.cpp) ---------
+// A closed 2-D outline in (u, v) swept along a third axis w between two planes, either straight
+// (linear sweep) or scaled by w from the origin (conic sweep: the outline at w is w times the
+// outline). Closed curves combine by the even-odd rule.
+
+// One piece of an outline: p(s) = ((a s + b) s + c) s + d for s in [0, 1] from d to `end` (kept
+// exactly, so that joined pieces meet in the same point), and its exact box.
+struct OutlinePiece {
+  Vec2 a{0.0}, b{0.0}, c{0.0}, d{0.0};
+  Vec2 end{0.0};
+  Vec2 lo{0.0}, hi{0.0};
+  int prev = -1;  // the piece ending where this one starts (make_outline), or -1
+};
+// A part of a piece along which v is monotone (what the inside test walks).
+struct OutlineRun {
+  int piece = 0;
+  double s0 = 0.0, s1 = 1.0;      // the part of the piece
+  double v0 = 0.0, v1 = 0.0;      // v at its ends
+  double v_lo = 0.0, v_hi = 0.0;  // the same, ordered
+  double u_lo = 0.0, u_hi = 0.0;  // the part's extent in u
+};
+// The pieces of an outline with what its queries need.
+struct Outline {
+  std::vector<OutlinePiece> pieces;
+  std::vector<OutlineRun> runs;
+  Vec2 lo{kInfinity}, hi{-kInfinity};  // box of the pieces
+};
+// The outline of these pieces (boxes and monotone runs computed); degenerate pieces are dropped.
+Outline make_outline(const std::vector<OutlinePiece>& pieces);
+// The piece of a straight segment, of a quadratic Bézier (p0, control p1, p2), of a cubic Bézier.
+OutlinePiece line_piece(const Vec2& p0, const Vec2& p1);
+OutlinePiece quadratic_bezier_piece(const Vec2& p0, const Vec2& p1, const Vec2& p2);
+OutlinePiece cubic_bezier_piece(const Vec2& p0, const Vec2& p1, const Vec2& p2, const Vec2& p3);
+// True when the point lies inside the outline: an odd number of crossings towards +u, each
+// monotone run counted on (v_lo, v_hi] so that joints count once.
+bool outline_contains(const Outline& outline, const Vec2& p);
+
+// prism { [linear_sweep | conic_sweep] [linear_spline | quadratic_spline | cubic_spline |
+// bezier_spline] height1, height2, n, <u, v> ... [open] [sturm] }: the outline lies in the XZ
+// plane (u = x, v = z) and is swept along y from height1 to height2 (heights sorted).
+enum class PrismSweep : uint8_t { linear, conic };
+enum class PrismSpline : uint8_t { linear, quadratic, cubic, bezier };
+struct Prism {
+  PrismSweep sweep = PrismSweep::linear;
+  PrismSpline spline = PrismSpline::linear;
+  double height1 = 0.0, height2 = 1.0;
+  std::vector<Vec2> points;
+  bool open = false;  // no caps: the surface only (the inside still ends at the heights)
+};
+// The curve pieces POV-Ray makes of a prism's points (a sub-prism ends where its first point comes
+// again), whether every sub-prism is closed (a Bézier prism's segments must join up) and POV-Ray's
+// rectangle of the outline (control points for Bézier splines, the curves' extent otherwise).
+struct PrismCurves {
+  std::vector<OutlinePiece> pieces;
+  bool closed = true;
+  bool too_few_points = false;  // a spline ran past the last point (POV-Ray: "Too few points")
+  Vec2 restart{0.0};            // the first point of the last sub-prism (closes a linear one)
+  Vec2 lo{kInfinity}, hi{-kInfinity};
+};
+PrismCurves prism_curves(const Prism& prism);
+// A prism prepared for ray queries: its outline and POV-Ray's box (which it culls rays by).
+struct PreparedPrism {
+  std::shared_ptr<const Outline> outline;
+  PrismSweep sweep = PrismSweep::linear;
+  double height1 = 0.0, height2 = 1.0;
+  bool open = false;
+  bool ignored = false;  // not closed: POV-Ray shows no surface (its inside test still answers)
+  Aabb box;
+};
+Prepared<PreparedPrism> prepare(const Prism& p, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PreparedPrism& p);
+Aabb bounds(const PreparedPrism& p);
+// POV-Ray's inside: height1 <= y < height2 and the point (scaled by 1/y for a conic sweep) in the outline.
+bool inside(const Vec3& p, const PreparedPrism& prism);
+// Every crossing with t < t_hi, sorted (caps, then the swept curves).
+void line_crossings(const Ray& ray, const PreparedPrism& p, double t_lo, double t_hi, CrossingList& out);
+
+// One glyph of a text { } object: its outline in em units (1 unit per em, the baseline at v = 0)
+// swept along z from 0 to `depth`, and POV-Ray's box of it (the glyph's extent in font units).
+struct GlyphShape {
+  Outline outline;
+  Vec2 lo{0.0}, hi{0.0};
+};
+struct Glyph {
+  std::shared_ptr<const GlyphShape> shape;
+  double depth = 1.0;
+};
+Prepared<Glyph> prepare(const Glyph& g, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Glyph& g);
+Aabb bounds(const Glyph& g);
+// POV-Ray's box of a glyph: its extent with z from -1e-6 to depth + 1e-6.
+Aabb culling_bounds(const Glyph& g);
+// POV-Ray's inside: 0 <= z <= depth and (x, y) in the outline (never for a negative depth).
+bool inside(const Vec3& p, const Glyph& g);
+// Every crossing with t < t_hi, sorted. A negative depth leaves only the two faces, as in POV-Ray.
+void line_crossings(const Ray& ray, const Glyph& g, double t_lo, double t_hi, CrossingList& out);
+
 // ---- the list of solids ------------------------------------------------------------------------
 
 // A list of types, to derive variants from.
@@ -329,7 +427,7 @@ struct TypeList {
 
 // Every primitive solid, by its description type. The order is the variants' order.
 using SolidList = TypeList<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Polynomial, Triangle,
-                           SmoothTriangle, Polygon, Mesh>;
+                           SmoothTriangle, Polygon, Mesh, Prism, Glyph>;
 
 // The prepared (leaf) type of a solid's description, as its `prepare` returns it.
 template <class D>

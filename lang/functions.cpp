@@ -203,10 +203,10 @@ std::optional<Value> ExprParser::constant(const PToken& t) {
   if (same_text(k, "u")) return vec_value({1, 0}, l);
   if (same_text(k, "v")) return vec_value({0, 1}, l);
   if (same_text(k, "clock")) return Value{o.clock, l};
-  if (same_text(k, "clock_delta")) return Value{1.0, l};
+  if (same_text(k, "clock_delta")) return Value{0.0, l};  // no animation: povray prints 0 for both
   if (same_text(k, "clock_on")) return Value{0.0, l};
   if (same_text(k, "initial_clock")) return Value{0.0, l};
-  if (same_text(k, "final_clock")) return Value{1.0, l};
+  if (same_text(k, "final_clock")) return Value{0.0, l};
   if (same_text(k, "frame_number") || same_text(k, "initial_frame") || same_text(k, "final_frame")) return Value{0.0, l};
   if (same_text(k, "image_width")) return Value{static_cast<double>(o.image_width), l};
   if (same_text(k, "image_height")) return Value{static_cast<double>(o.image_height), l};

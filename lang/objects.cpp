@@ -711,7 +711,14 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
       g.irid_wavelength = {c.c[0], c.c[1], c.c[2]};
       continue;
     }
-    if (w == "charset") { p.next(); continue; }
+    if (w == "charset") {
+      const PToken c = p.next();
+      if (is_text(c, "ascii") || is_text(c, "utf8") || is_text(c, "sys")) {
+        p.charset() = is_text(c, "ascii") ? 0 : is_text(c, "utf8") ? 1 : 2;
+        continue;
+      }
+      p.fail(c.tok, "expected 'ascii', 'utf8' or 'sys' after 'charset', found " + p.describe(c.tok));
+    }
     if (w == "hf_gray_16") { p.parse_bool_optional(); continue; }
     if (w == "radiosity" || w == "photons" || w == "subsurface" || w == "mm_per_unit")
       p.fail(k.tok, "'" + std::string(w) + "' is not supported by solidray yet");

@@ -25,6 +25,7 @@
 namespace solidray {
 
 struct SceneBuilder;
+class FontFile;  // geometry/font.h
 
 // Thrown after an error has been reported: unwinds to the statement loop, which resynchronises.
 struct ParseAbort {};
@@ -314,6 +315,9 @@ class Parser {
   bool has_version_ = false;
   bool has_assumed_gamma_ = false;
   bool has_camera_ = false;
+  int charset_ = 0;  // global_settings charset: 0 ascii, 1 utf8, 2 sys (POV-Ray's stringEncoding)
+  // Fonts opened by text { }, by resolved path (shared_ptr: the type is complete in primitives.cpp).
+  std::vector<std::pair<std::string, std::shared_ptr<FontFile>>> fonts_;
 
   friend class ExprParser;
 
@@ -391,6 +395,10 @@ class Parser {
   std::string& messages_out() { return messages_; }
   bool& has_assumed_gamma() { return has_assumed_gamma_; }
   bool& has_camera() { return has_camera_; }
+  // The scene's charset as global_settings set it so far (0 ascii, 1 utf8, 2 sys).
+  int& charset() { return charset_; }
+  // The font file `name` names, found like an include file and opened once per parse (text { }).
+  FontFile& font_file(const std::string& name, const Token& at);
   // #version: include files switch the version and restore it; only the scene's own counts as given.
   void set_version(double v) {
     version_ = v;

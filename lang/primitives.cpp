@@ -2,7 +2,11 @@
 // Each reads the solid's own parameters; the object modifiers that follow are read by parse_object.
 #include "lang/solids.h"
 
+#include "geometry/font.h"
+#include "lang/expressions.h"
+
 #include <array>
+#include <filesystem>
 
 namespace solidray {
 
@@ -385,6 +389,164 @@ std::optional<ShapeGeom> parse_mesh2_object(Parser& p, const PToken& keyword, Ob
   return parse_mesh2(p, keyword);
 }
 
+// prism = "prism" "{" { "linear_sweep" | "conic_sweep" | "linear_spline" | "quadratic_spline"
+//         | "cubic_spline" | "bezier_spline" } float [","] float [","] float { [","] uv_vector }
+//         [ "open" ] ;  heights sorted; the count and closing rules are POV-Ray's
+std::optional<ShapeGeom> parse_prism(Parser& p, const PToken& keyword, ObjectNode&) {
+  Prism prism;
+  for (;;) {
+    const PToken& k = p.peek();
+    if (is_text(k, "linear_sweep")) prism.sweep = PrismSweep::linear;
+    else if (is_text(k, "conic_sweep")) prism.sweep = PrismSweep::conic;
+    else if (is_text(k, "linear_spline")) prism.spline = PrismSpline::linear;
+    else if (is_text(k, "quadratic_spline")) prism.spline = PrismSpline::quadratic;
+    else if (is_text(k, "cubic_spline")) prism.spline = PrismSpline::cubic;
+    else if (is_text(k, "bezier_spline")) prism.spline = PrismSpline::bezier;
+    else break;
+    p.next();
+  }
+  prism.height1 = p.parse_float();
+  optional_comma(p);
+  prism.height2 = p.parse_float();
+  optional_comma(p);
+  if (prism.height1 > prism.height2) std::swap(prism.height1, prism.height2);
+  const PToken count_at = p.peek();
+  // A literal count is read alone: in "4 <-1, -0.3>" the '<' starts the first point.
+  double count;
+  if (count_at.tok.kind == TokenKind::number) {
+    p.next();
+    count = count_at.tok.number;
+  } else {
+    count = p.parse_float();
+  }
+  // POV-Ray's least counts of points for linear, quadratic and cubic splines.
+  static constexpr int kMinimum[] = {3, 5, 6};
+  static constexpr const char* kSplineName[] = {"linear", "quadratic", "cubic"};
+  const int n = int(count);
+  const int spline = int(prism.spline);
+  if (prism.spline != PrismSpline::bezier && n < kMinimum[spline])
+    p.fail(count_at.tok, std::string("a 'prism' with ") + kSplineName[spline] + " splines needs at least " +
+                             std::to_string(kMinimum[spline]) + " points, found " + std::to_string(n));
+  if (prism.spline == PrismSpline::bezier && (n < 4 || n % 4 != 0))
+    p.fail(count_at.tok, "a 'prism' with Bezier splines must have four points per segment, found " + std::to_string(n));
+  for (int i = 0; i < n; i++) {
+    optional_comma(p);
+    const VecValue v = p.parse_vector_n(2);
+    prism.points.emplace_back(v.c[0], v.c[1]);
+  }
+  prism.open = p.accept_keyword("open");
+  PrismCurves curves = prism_curves(prism);
+  if (!curves.closed && prism.spline == PrismSpline::linear) {
+    p.warn(keyword.tok, "the last sub-prism of 'prism' is not closed (its first point does not come again); "
+                        "closing it, as POV-Ray does");
+    prism.points.push_back(curves.restart);
+    curves = prism_curves(prism);
+  } else if (!curves.closed) {
+    p.warn(keyword.tok, "'prism' is not closed (a sub-prism does not end at its first point); POV-Ray ignores it, "
+                        "so it has no surface");
+  }
+  if (curves.too_few_points)
+    p.fail(count_at.tok, "too few points in 'prism': the last spline segment needs points beyond the " +
+                             std::to_string(n) + " given (is a sub-prism not closed, or a control point missing?)");
+  return prism;
+}
+
+// The characters of a text string as POV-Ray 3.7 reads them: with charset ascii (the default)
+// every byte, a non-ASCII byte becoming a space from #version 3.5 on; with charset utf8 the UTF-8
+// sequences. (solidray's strings hold \uXXXX escapes as UTF-8, so in ascii mode they become spaces
+// too, where POV-Ray would look the code up in the font.)
+std::vector<uint32_t> text_characters(Parser& p, const std::string& text, const PToken& at) {
+  std::vector<uint32_t> out;
+  if (p.charset() == 2)
+    p.fail(at.tok, "cannot convert a string of charset 'sys' to Unicode (POV-Ray on Unix cannot either)");
+  if (p.charset() == 0) {
+    bool replaced = false;
+    for (const unsigned char c : text) {
+      if (c >= 0x80 && p.version() >= 3.5) {
+        replaced = true;
+        out.push_back(' ');
+      } else {
+        out.push_back(c);
+      }
+    }
+    if (replaced)
+      p.warn(at.tok, "non-ASCII characters of the text are replaced by spaces (charset ascii; use "
+                     "global_settings { charset utf8 })");
+    return out;
+  }
+  for (size_t i = 0; i < text.size();) {
+    const unsigned char c = text[i];
+    const int extra = c < 0x80 ? 0 : (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xE ? 2 : (c >> 3) == 0x1E ? 3 : -1;
+    bool valid = extra >= 0 && i + extra < text.size();
+    uint32_t code = extra <= 0 ? c : c & (0x3F >> extra);
+    for (int k = 1; valid && k <= extra; k++) {
+      const unsigned char next = text[i + k];
+      valid = (next & 0xC0) == 0x80;
+      code = (code << 6) | (next & 0x3F);
+    }
+    if (!valid) p.fail(at.tok, "the text is not valid UTF-8 (charset utf8)");
+    out.push_back(code);
+    i += 1 + extra;
+  }
+  return out;
+}
+
+// A string term (POV-Ray reads a string, not an expression, so in `"A" -1` the -1 comes next).
+std::string parse_string_term(Parser& p) {
+  const PToken at = p.peek();
+  const Value v = ExprParser(p).postfix();
+  if (const auto* s = std::get_if<std::string>(&v.data)) return *s;
+  p.fail(at.tok, std::string("expected a string, found a ") + type_name(v));
+}
+
+// POV-Ray's built-in fonts (internal 1, 2, 3; anything else is the logo font), compiled into it
+// from the same files as its include folder holds.
+std::string internal_font(int id) {
+  const char* name = id == 1 ? "timrom.ttf" : id == 2 ? "cyrvetic.ttf" : id == 3 ? "crystal.ttf" : "povlogo.ttf";
+  return std::string("/usr/share/povray-3.7/include/") + name;
+}
+
+// text = "text" "{" ( "ttf" string | "internal" float ) [","] string [","] float [","] vector ;
+// POV-Ray's text is a union of one solid per character, turned by 0.001 degrees about each axis
+// (against cracks along the axes) before the object's own modifiers. That turn moves the union's
+// box as a step of its own (POV-Ray boxes the turned box), so the glyphs sit in an inner union
+// that carries it.
+std::optional<ShapeGeom> parse_text(Parser& p, const PToken&, ObjectNode& node) {
+  const PToken kind = p.next();
+  std::string font;
+  const PToken font_at = p.peek();
+  if (is_text(kind, "ttf")) {
+    font = parse_string_term(p);
+  } else if (is_text(kind, "internal")) {
+    font = internal_font(int(p.parse_float()));
+  } else {
+    p.fail(kind.tok, "expected 'ttf' or 'internal' and a font in 'text', found " + p.describe(kind.tok));
+  }
+  optional_comma(p);
+  const PToken text_at = p.peek();
+  const std::string text = parse_string_term(p);
+  optional_comma(p);
+  const double depth = p.parse_float();
+  optional_comma(p);
+  const Vec3 offset = p.parse_vector();
+  FontFile& file = p.font_file(font, font_at.tok);
+  auto glyphs = std::make_shared<ObjectNode>();
+  glyphs->loc = node.loc;
+  glyphs->keyword = node.keyword;
+  glyphs->geom = Csg{};
+  glyphs->transform = rotation(Vec3(0.001));
+  for (const PlacedGlyph& g : file.layout(text_characters(p, text, text_at), offset)) {
+    auto child = std::make_shared<ObjectNode>();
+    child->loc = node.loc;
+    child->keyword = node.keyword;
+    child->geom = Glyph{g.shape, depth};
+    child->transform = translation(Vec3(g.origin, 0.0));
+    glyphs->children.push_back(std::move(child));
+  }
+  node.children.push_back(std::move(glyphs));
+  return Csg{};
+}
+
 // The index of a description type in ShapeGeom.
 template <class T, size_t I = 0>
 constexpr size_t geom_index() {
@@ -418,17 +580,17 @@ constexpr SolidRow kSolids[] = {
     {{"polygon", parse_polygon}, geom_index<Polygon>()},
     {{"mesh", parse_mesh_object}, geom_index<Mesh>()},
     {{"mesh2", parse_mesh2_object}, geom_index<Mesh>()},
+    {{"prism", parse_prism}, geom_index<Prism>()},
+    {{"text", parse_text}, geom_index<Glyph>()},  // a union of glyphs
     // POV-Ray's solids that solidray does not render yet: parsed as balanced blocks.
     {{"lathe", nullptr}, kNotRendered},
     {{"sor", nullptr}, kNotRendered},
-    {{"prism", nullptr}, kNotRendered},
     {{"superellipsoid", nullptr}, kNotRendered},
     {{"blob", nullptr}, kNotRendered},
     {{"height_field", nullptr}, kNotRendered},
     {{"isosurface", nullptr}, kNotRendered},
     {{"parametric", nullptr}, kNotRendered},
     {{"julia_fractal", nullptr}, kNotRendered},
-    {{"text", nullptr}, kNotRendered},
     {{"bicubic_patch", nullptr}, kNotRendered},
     {{"sphere_sweep", nullptr}, kNotRendered},
     {{"ovus", nullptr}, kNotRendered},
@@ -462,6 +624,11 @@ bool take_item(Parser&, const PToken& item, Cone& c) {
 // changes nothing.
 bool take_item(Parser&, const PToken& item, Polynomial&) { return is_text(item, "sturm"); }
 bool take_item(Parser&, const PToken& item, Torus&) { return is_text(item, "sturm"); }
+bool take_item(Parser& p, const PToken& item, Prism&) {
+  if (!is_text(item, "sturm")) return false;
+  p.parse_bool_optional();
+  return true;
+}
 // The other solids take no items of their own.
 template <class Geom>
 bool take_item(Parser&, const PToken&, Geom&) {
@@ -480,6 +647,36 @@ std::vector<std::string_view> solid_keywords() {
   std::vector<std::string_view> out;
   for (const SolidRow& row : kSolids) out.push_back(row.syntax.keyword);
   return out;
+}
+
+FontFile& Parser::font_file(const std::string& name, const Token& at) {
+  // POV-Ray tries the name with ".ttf" and ".TTF" appended, after the name itself when it ends in
+  // one of them, before it otherwise; each in the scene folder, the library paths, its includes.
+  const bool has_ext = name.size() > 4 && (name.ends_with(".ttf") || name.ends_with(".TTF"));
+  std::vector<std::string> names = {name + ".ttf", name + ".TTF"};
+  names.insert(has_ext ? names.begin() : names.end(), name);
+  std::vector<std::string> dirs = {main_dir_.empty() ? "." : main_dir_};
+  dirs.insert(dirs.end(), options_.library_paths.begin(), options_.library_paths.end());
+  dirs.push_back("/usr/share/povray-3.7/include");
+  std::string found = name;
+  for (size_t i = 0; i < names.size() && found == name; i++)
+    for (const std::string& d : dirs) {
+      std::error_code ec;
+      const std::filesystem::path candidate =
+          std::filesystem::path(names[i]).is_absolute() ? std::filesystem::path(names[i]) : std::filesystem::path(d) / names[i];
+      if (std::filesystem::is_regular_file(candidate, ec)) {
+        found = names[i];
+        break;
+      }
+    }
+  const std::string path = resolve_include(found, at, "font file");
+  for (const auto& [opened, file] : fonts_)
+    if (opened == path) return *file;
+  std::string why;
+  std::unique_ptr<FontFile> file = FontFile::open(path, charset_ == 1 ? FontCharset::utf8 : FontCharset::ascii, why);
+  if (!file) fail(at, "cannot use font file '" + name + "': " + why);
+  fonts_.emplace_back(path, std::shared_ptr<FontFile>(std::move(file)));
+  return *fonts_.back().second;
 }
 
 bool take_solid_item(Parser& p, const PToken& item, ShapeGeom& geom) {

@@ -44,6 +44,33 @@ const std::vector<std::pair<std::string, std::string>> kObjects = {
     {"Clip", "sphere { 0, 2 clipped_by { box { -1, 1 } } }"},
     {"Mrg", "merge { cylinder { 0, y, 1 } sphere { y, 1 } scale 2 }"},
     {"Obj", "object { box { 0, 1 } scale <2,3,4> translate -1 }"},
+    // prism: every spline and sweep; POV-Ray's box is the outline's rectangle (a Bézier's control
+    // points) between the heights, scaled by the heights for a conic sweep.
+    {"PrLin", "prism { 0, 2, 5, <0,0>, <2,0>, <2,1>, <0,1>, <0,0> rotate 30*y }"},
+    {"PrQuad", "prism { quadratic_spline -1, 1, 6, <0,-1>, <1,0>, <0,1>, <-1,0>, <0,-1>, <1,0> }"},
+    {"PrCub", "prism { cubic_spline 0, 1, 8, <0,-1>, <1,0>, <0,1.2>, <-1,0>, <0,-1>, <1,0>, <0,1.2>, <-1,0> }"},
+    {"PrBez", "prism { bezier_spline 0, 1, 8, <-1,0>, <-1,1>, <1,1>, <1,0>, <1,0>, <1,-1>, <-1,-1>, <-1,0> }"},
+    {"PrCon", "prism { conic_sweep linear_spline 0.5, 1, 5, <1,1>, <-1,1>, <-1,-1>, <1,-1>, <1,1> translate x }"},
+    {"PrOpen", "prism { 0.2, 1.4, 4, <0,-1>, <1,0.5>, <-1,0.5>, <0,-1> open }"},
+    // text: POV-Ray's layout (advance, kerning, a leading or trailing space's box, offsets), its
+    // tiny rotation, each of its four fonts, the built-in ones and an empty glyph that takes the
+    // next glyph's outline (a tab in crystal.ttf).
+    {"TxA", "text { ttf \"timrom.ttf\" \"A\" 1, 0 }"},
+    {"TxAV", "text { ttf \"timrom.ttf\" \"AV\" 1, 0 }"},
+    {"TxVA", "text { ttf \"timrom.ttf\" \"VA\" 1, 0 }"},
+    {"TxSp", "text { ttf \"timrom.ttf\" \"A \" 1, 0 }"},
+    {"TxLead", "text { ttf \"timrom.ttf\" \" A\" 1, 0 }"},
+    {"TxOff", "text { ttf \"timrom.ttf\" \"AA\" 0.5, <0.1,0.2,0.3> }"},
+    {"TxInt", "text { internal 1 \"Hello\" 1, 0 }"},
+    {"TxCyr", "text { ttf \"cyrvetic.ttf\" \"Cyrvetic AVTo\" 0.2, 0 scale 2 }"},
+    {"TxCry", "text { ttf \"crystal.ttf\" \"Crystal 123\" 0.5, 0 rotate 20*y }"},
+    {"TxLogo", "text { ttf \"povlogo.ttf\" \"P\" 1, 0 }"},
+    {"TxTab", "text { ttf \"crystal.ttf\" \"\\t\" 1, 0 }"},
+    {"TxNeg", "text { ttf \"timrom.ttf\" \"A\" -1, 0 }"},
+    {"TxAo", "text { ttf \"timrom.ttf\" \"Ao\" 1, 0 }"},
+    {"TxLong", "text { ttf \"cyrvetic.ttf\" \"A twenty-char string\" 0.1, 0 rotate 90*y }"},
+    // The usual centring: the text moved by minus the middle of its box.
+    {"TxCentre", "object { TxLong translate -(min_extent(TxLong) + max_extent(TxLong)) / 2 }"},
 };
 
 // Points for inside() per object (the object's name, then the point).
@@ -54,6 +81,11 @@ const std::vector<std::pair<std::string, std::string>> kPoints = {
     {"QuadEll", "<0,0.4,0>"}, {"Msh", "<0.1,0.1,0.1>"}, {"Msh", "<0.9,0.9,0.9>"},
     {"Int", "<0.5,0,0>"},   {"Int", "<-0.5,0,0>"},    {"Dif", "<1.95,0.95,0.95>"}, {"Dif", "<1,0,0>"},
     {"Clip", "<0,0,0>"},    {"Clip", "<1.5,0,0>"},    {"Mrg", "<0,3,0>"},       {"Obj", "<0,1,2>"},
+    {"PrLin", "<0.5,1,0.2>"}, {"PrLin", "<0.5,2,0.2>"}, {"PrLin", "<0.5,2.5,0.2>"}, {"PrQuad", "<0.1,-1,0.1>"},
+    {"PrQuad", "<0.9,0,0.9>"}, {"PrCub", "<0,0.5,0.5>"}, {"PrBez", "<0,0.5,0.7>"}, {"PrBez", "<0,0.5,0.8>"},
+    {"PrCon", "<1.2,0.75,0.3>"}, {"PrCon", "<1.2,0.3,0.1>"}, {"PrOpen", "<0,0.2,0>"}, {"PrOpen", "<0,0.1,0>"},
+    {"TxA", "<0.37,0.3,0.5>"}, {"TxA", "<0.37,0.45,0.5>"}, {"TxA", "<0.37,0.3,1>"}, {"TxA", "<0.37,0.3,1.1>"},
+    {"TxAV", "<1.0,0.6,0.5>"}, {"TxNeg", "<0.37,0.3,-0.5>"},
 };
 
 // The probe: every object declared, then one #debug line per extent and per inside() point.
