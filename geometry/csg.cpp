@@ -98,7 +98,8 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
     if (out.end == out.begin) out.starts_inside = state != n.complement;
     if (c.toggles) state = !state;
     sc.events.push_back(
-        CsgEvent{c.t, c.normal, visible ? id : kNoNode, c.face, c.u, c.v, state != n.complement, n.at_boundary});
+        CsgEvent{c.t, c.normal, visible ? id : kNoNode, c.face, c.u, c.v, state != n.complement,
+                 n.at_boundary != c.boundary_flip});
     out.end++;
   };
   LineCrossings fixed;

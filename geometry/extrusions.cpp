@@ -130,6 +130,7 @@ struct Sweep {
   bool caps_visible = true;    // false: open prism (the caps still bound the inside)
   bool walls = true;           // false: only the two faces (a glyph of negative depth)
   bool toggles = true;         // false: the faces bound no inside (a glyph of negative depth)
+  bool top_inside = true;      // w = w1 is inside (a glyph's back face), or not (a prism's top)
 };
 
 // One crossing in the outline's frame before its normal is oriented.
@@ -247,14 +248,22 @@ void sweep_crossings(const Vec3& o, const Vec3& d, const Sweep& sw, double t_hi,
     const double along = glm::dot(c.normal, d);
     if (c.toggles ? (in ? along < 0.0 : along > 0.0) : along > 0.0) c.normal = -c.normal;
     if (c.toggles) in = !in;
+    // POV-Ray's inside test on the surface (both solids say "inside" by default): false on a
+    // prism's top; on a wall the point's own crossing counts towards +u, so the walls facing +u
+    // are inside and the others not (in the mirrored half of a conic sweep, the reverse).
+    if (c.normal.z != 0.0 && c.normal.x == 0.0 && c.normal.y == 0.0) {
+      c.boundary_flip = !sw.top_inside && c.normal.z > 0.0;
+    } else {
+      const bool mirrored = sw.conic && o.z + c.t * d.z < 0.0;
+      c.boundary_flip = !((c.normal.x > 0.0) != mirrored);
+    }
   }
 }
 
-// POV-Ray's inside test of the sweep at a point of the outline's frame; `upper_inclusive` says
-// whether w = w1 is inside (a glyph's back face is, a prism's top is not).
-bool sweep_inside(const Vec3& p, const Sweep& sw, bool upper_inclusive) {
+// POV-Ray's inside test of the sweep at a point of the outline's frame.
+bool sweep_inside(const Vec3& p, const Sweep& sw) {
   if (!sw.toggles) return false;
-  if (p.z < sw.w0 || p.z > sw.w1 || (!upper_inclusive && p.z == sw.w1)) return false;
+  if (p.z < sw.w0 || p.z > sw.w1 || (!sw.top_inside && p.z == sw.w1)) return false;
   Vec2 q(p.x, p.y);
   if (sw.conic) {
     if (std::abs(p.z) <= kPovEpsilon) return false;
@@ -272,6 +281,7 @@ Sweep prism_sweep(const PreparedPrism& p) {
   sw.conic = p.sweep == PrismSweep::conic;
   sw.w0 = p.height1, sw.w1 = p.height2;
   sw.caps_visible = !p.open;
+  sw.top_inside = false;
   return sw;
 }
 
@@ -497,13 +507,14 @@ Prepared<PreparedPrism> prepare(const Prism& p, const Transform&, PrepareContext
   return {out, false};
 }
 
-// A prism's inside test includes its base and not its top; the base decides coincident caps.
+// POV-Ray's inside test includes a prism's base and its walls facing +x; the crossings of the top
+// and of the other walls say otherwise (Crossing::boundary_flip).
 SolidRules solid_rules(const PreparedPrism&) { return {.surface_inside = true}; }
 
 Aabb bounds(const PreparedPrism& p) { return p.box; }
 
 bool inside(const Vec3& p, const PreparedPrism& prism) {
-  return sweep_inside(prism_frame(p), prism_sweep(prism), false);
+  return sweep_inside(prism_frame(p), prism_sweep(prism));
 }
 
 void line_crossings(const Ray& ray, const PreparedPrism& p, double, double t_hi, CrossingList& out) {
@@ -518,7 +529,7 @@ void line_crossings(const Ray& ray, const PreparedPrism& p, double, double t_hi,
 
 Prepared<Glyph> prepare(const Glyph& g, const Transform&, PrepareContext&) { return {g, false}; }
 
-// Both faces of a glyph count as inside.
+// Both faces of a glyph and its walls facing +x count as inside (see the prism's).
 SolidRules solid_rules(const Glyph&) { return {.surface_inside = true}; }
 
 Aabb bounds(const Glyph& g) { return culling_bounds(g); }
@@ -528,7 +539,7 @@ Aabb culling_bounds(const Glyph& g) {
   return Aabb{Vec3(g.shape->lo, std::min(z0, z1)), Vec3(g.shape->hi, std::max(z0, z1))};
 }
 
-bool inside(const Vec3& p, const Glyph& g) { return sweep_inside(p, glyph_sweep(g), true); }
+bool inside(const Vec3& p, const Glyph& g) { return sweep_inside(p, glyph_sweep(g)); }
 
 void line_crossings(const Ray& ray, const Glyph& g, double, double t_hi, CrossingList& out) {
   sweep_crossings(ray.origin, ray.dir, glyph_sweep(g), t_hi, out);

@@ -34,6 +34,8 @@ struct Crossing {
   bool visible = true;     // a surface is there (false where only the inside changes: open caps)
   int face = 0;            // mesh face index
   float u = 0.f, v = 0.f;  // barycentric coordinates of p1 and p2 on triangles
+  bool boundary_flip = false;  // POV-Ray's inside test answers the opposite of SolidRules::surface_inside
+                               // at this crossing (a prism's top, the walls of an outline facing -x)
 };
 
 // Crossings over the whole line t in (-inf, +inf), sorted by t, and the inside state at t = -inf.

@@ -91,6 +91,13 @@ TEST_CASE("prism: square prism walls and caps along the axes, base inside, top n
   CHECK(down[0].t == Approx(3.0));
   CHECK(down[1].t == Approx(5.0));
   CHECK(glm::normalize(down[0].normal).y == Approx(1.0));
+  // POV-Ray's inside test on the surface: the top and the walls facing -x say outside.
+  CHECK(down[0].boundary_flip);
+  CHECK_FALSE(down[1].boundary_flip);
+  const auto along_x = crossings(Ray{{-5, 1, 0.2}, {1, 0, 0}}, p);
+  REQUIRE(along_x.size() == 2);
+  CHECK(along_x[0].boundary_flip);
+  CHECK_FALSE(along_x[1].boundary_flip);
   CHECK(inside(Vec3(0, 1, 0), p));
   CHECK(inside(Vec3(0, 0, 0), p));  // the base is inside
   CHECK_FALSE(inside(Vec3(0, 2, 0), p));  // the top is not (POV-Ray: height1 <= y < height2)
