@@ -91,20 +91,20 @@ Transform Parser::parse_transform_block(const PToken& keyword) {
   expect_open(keyword);
   Transform t;
   for (;;) {
-    PToken n = peek();
+    // next() first: it runs any directive before the item (#if ... #end inside the block).
+    PToken n = next();
+    if (is_text(n, "}")) return t;
     if (n.sym && std::holds_alternative<std::shared_ptr<const Transform>>(n.sym->data)) {
-      next();
       t = then(t, *std::get<std::shared_ptr<const Transform>>(n.sym->data));
       continue;
     }
-    if (accept_keyword("inverse")) {
+    if (is_text(n, "inverse")) {
       t = Transform{t.inv, t.m};
       continue;
     }
+    unget(n);
     if (parse_transform_item(&t)) continue;
-    PToken close = next();
-    if (is_text(close, "}")) return t;
-    fail_unclosed(keyword, close);
+    fail_unclosed(keyword, next());
   }
 }
 

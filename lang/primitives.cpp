@@ -389,6 +389,27 @@ std::optional<ShapeGeom> parse_mesh2_object(Parser& p, const PToken& keyword, Ob
   return parse_mesh2(p, keyword);
 }
 
+// POV-Ray's least number of points of a prism per spline (Bézier: one segment).
+int least_prism_points(PrismSpline s) {
+  switch (s) {
+    case PrismSpline::linear: return 3;
+    case PrismSpline::quadratic: return 5;
+    case PrismSpline::cubic: return 6;
+    case PrismSpline::bezier: return 4;
+  }
+  return 0;
+}
+
+const char* spline_name(PrismSpline s) {
+  switch (s) {
+    case PrismSpline::linear: return "linear";
+    case PrismSpline::quadratic: return "quadratic";
+    case PrismSpline::cubic: return "cubic";
+    case PrismSpline::bezier: return "Bezier";
+  }
+  return "";
+}
+
 // prism = "prism" "{" { "linear_sweep" | "conic_sweep" | "linear_spline" | "quadratic_spline"
 //         | "cubic_spline" | "bezier_spline" } float [","] float [","] float { [","] uv_vector }
 //         [ "open" ] ;  heights sorted; the count and closing rules are POV-Ray's
@@ -419,15 +440,12 @@ std::optional<ShapeGeom> parse_prism(Parser& p, const PToken& keyword, ObjectNod
   } else {
     count = p.parse_float();
   }
-  // POV-Ray's least counts of points for linear, quadratic and cubic splines.
-  static constexpr int kMinimum[] = {3, 5, 6};
-  static constexpr const char* kSplineName[] = {"linear", "quadratic", "cubic"};
   const int n = int(count);
-  const int spline = int(prism.spline);
-  if (prism.spline != PrismSpline::bezier && n < kMinimum[spline])
-    p.fail(count_at.tok, std::string("a 'prism' with ") + kSplineName[spline] + " splines needs at least " +
-                             std::to_string(kMinimum[spline]) + " points, found " + std::to_string(n));
-  if (prism.spline == PrismSpline::bezier && (n < 4 || n % 4 != 0))
+  const int least = least_prism_points(prism.spline);
+  if (prism.spline != PrismSpline::bezier && n < least)
+    p.fail(count_at.tok, "a 'prism' with " + std::string(spline_name(prism.spline)) + " splines needs at least " +
+                             std::to_string(least) + " points, found " + std::to_string(n));
+  if (prism.spline == PrismSpline::bezier && (n < least || n % 4 != 0))
     p.fail(count_at.tok, "a 'prism' with Bezier splines must have four points per segment, found " + std::to_string(n));
   for (int i = 0; i < n; i++) {
     optional_comma(p);

@@ -237,3 +237,11 @@ TEST_CASE("objects: looks_like moves with the light and casts no shadow", "[lang
   CHECK((looks.flags & kNoShadow) != 0);
   CHECK(apply_point(transform_of(s.shapes, looks).m, Vec3(0)) == Vec3(11, 3, 3));
 }
+
+TEST_CASE("objects: directives inside a transform block (transforms.inc's Align_Trans)", "[lang]") {
+  SceneDesc s = parse_ok("#declare A = -x;\n"
+                         "#declare T = transform { #if (A.x < -0.5) translate x #end #if (0) scale 2 #end translate y }\n"
+                         "box { 0, 1 transform T }");
+  const Vec3 p = apply_point(transform_of(s.shapes, root(s, 0)).m, Vec3(0));
+  CHECK(p == Vec3(1, 1, 0));
+}
