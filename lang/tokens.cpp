@@ -82,10 +82,9 @@ bool Parser::path_allowed(const std::string& path) const {
   for (const auto& d : options_.library_paths) if (inside(d)) return true;
   for (const auto& d : options_.allow_read) if (inside(d)) return true;
   if (inside("/usr/share/povray-3.7/include")) return true;
-  // POV-Ray's include folder as installed: its fonts are links into /usr/share/fonts.
+  // A file right in POV-Ray's include folder as installed: its fonts are links into /usr/share/fonts.
   const fs::path rel = fs::absolute(path, ec).lexically_normal().lexically_relative("/usr/share/povray-3.7/include");
-  return !rel.empty() && *rel.begin() != ".." && fs::path(path).filename() == rel.filename() &&
-         std::distance(rel.begin(), rel.end()) == 1;
+  return std::distance(rel.begin(), rel.end()) == 1 && rel != ".." && rel != ".";
 }
 
 std::string Parser::resolve_include(const std::string& name, const Token& at, const char* what) {
