@@ -366,6 +366,7 @@ class Tracer {
     if (!desc_.sky_sphere) return desc_.background.rgb;
     const SkySphere& sky = *desc_.sky_sphere;
     const Vec3 p = apply_point(sky.transform.inv, dir);
+    if (desc_.version < 3.7) return legacy_sky(sky, p);
     Vec3 color(0.0), filter(1.0);
     for (int i = int(sky.pigments.size()) - 1; i >= 0; i--) {
       const Color c = pigment_at(sky.pigments[i], desc_.pigment_pool, p);
@@ -375,14 +376,24 @@ class Tracer {
     return color + desc_.background.rgb * filter;
   }
 
-  // One layer's reflection, traced after all layers and the transmitted ray (POV-Ray's order).
-  struct LayerReflection {
-    Vec3 reflectivity{0.0};
-    Vec3 normal{0.0};  // the layer's (possibly perturbed) normal
-    double weight = 0.0;
-    double exponent = 1.0;
-    const Finish* finish = nullptr;  // for irid
-  };
+  // POV-Ray 3.6's sky_sphere, which 3.7 keeps for scenes of earlier versions: each layer shows
+  // in proportion to what the layers above pass (the sum of their multiplied filters and
+  // transmits), and the background shows through the product of all the layers' colours,
+  // weighted by the product of their filters plus that of their transmits.
+  Vec3 legacy_sky(const SkySphere& sky, const Vec3& p) const {
+    Vec3 color(0.0), through(1.0);
+    double through_filter = 1.0, through_transmit = 1.0, pass = 1.0;
+    for (int i = int(sky.pigments.size()) - 1; i >= 0; i--) {
+      const Color c = pigment_at(sky.pigments[i], desc_.pigment_pool, p);
+      color += c.rgb * (pass * (1.0 - c.filter - c.transmit));
+      through *= c.rgb;
+      through_filter *= c.filter;
+      through_transmit *= c.transmit;
+      pass = std::abs(through_filter) + std::abs(through_transmit);
+    }
+    color *= sky.emission;
+    return color + desc_.background.rgb * (through * through_filter + Vec3(through_transmit));
+  }
 
   // POV's ComputeReflection: the mirror direction about the layer normal; where a perturbed
   // normal would send the ray below the true surface, the raw normal fixes it.
@@ -468,10 +479,13 @@ class Tracer {
     Vec3 result(0.0);
     Vec3 filter(1.0);      // what the layers so far let through (POV's filCol)
     double transparency = 1.0;  // its greyscale, which ends the layer loop when small
-    LayerReflection reflections[8];
-    int layer_count = 0;
+    // Every layer's reflection waits until all layers and the transmitted ray are done. They go on
+    // the thread's stack of them, above those of the hits that led here, and come off at the end:
+    // any number of layers, and no allocation per ray once the stack has grown.
+    std::vector<LayerReflection>& reflections = ctx_.layer_reflections;
+    const size_t first_layer = reflections.size();
     for (const Texture& layer : layers) {
-      if (transparency <= desc_.settings.adc_bailout || layer_count == 8) break;
+      if (transparency <= desc_.settings.adc_bailout) break;
       // The layer's normal: the surface normal, perturbed by the layer's normal pattern (in the
       // space of the enclosing patterned textures, as POV-Ray warps it there and back).
       Vec3 ln = n;
@@ -480,11 +494,11 @@ class Tracer {
         ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
         for (int i = s.enclosing_count - 1; i >= 0; i--) ln = unwarp_normal_from(*s.enclosing[i], ln);
       }
-      if (layer_count == 0) top_normal = ln;
+      if (reflections.size() == first_layer) top_normal = ln;
       const double cos_incidence = -glm::dot(d, ln);
       const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
       const Finish& f = layer.finish;
-      LayerReflection& refl = reflections[layer_count++];
+      LayerReflection refl;
       refl.normal = ln;
       refl.weight = weight * transparency;
       refl.exponent = f.reflection_exponent;
@@ -492,7 +506,7 @@ class Tracer {
       refl.reflectivity = reflectivity(f, cos_incidence, material_index, refl.weight);
       if (f.reflection_metallic > 0.0) refl.reflectivity *= metallic_tint(f.reflection_metallic, cos_incidence, c.rgb);
 
-      const double opacity = 1.0 - c.filter - c.transmit;
+      const double opacity = layer_opacity(c);
       Vec3 local = c.rgb * (f.ambient * desc_.settings.ambient_light + f.emission) * opacity;
       if (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0) local += direct_light(f, c, p, ln, d, opacity);
       result += local * filter;
@@ -500,6 +514,7 @@ class Tracer {
       filter *= c.rgb * c.filter + Vec3(c.transmit);
       if (f.conserve_energy) filter *= glm::min(Vec3(1.0), Vec3(1.0) - refl.reflectivity);
       transparency = std::min(1.0, std::abs(0.297 * filter.r + 0.589 * filter.g + 0.114 * filter.b));
+      reflections.push_back(refl);
     }
 
     // Light passing through the surface: straight on when the index does not change, bent by
@@ -515,8 +530,8 @@ class Tracer {
 
     // Reflections; after total internal reflection the mirror ray about the top normal was
     // traced already, so layers sharing that normal are skipped.
-    for (int i = 0; i < layer_count; i++) {
-      const LayerReflection& refl = reflections[i];
+    for (size_t i = first_layer; i < reflections.size(); i++) {
+      const LayerReflection refl = reflections[i];  // a copy: the rays traced below use the stack too
       if (total_reflection && refl.normal == top_normal) continue;
       {
         if (max_component(glm::abs(refl.reflectivity)) <= 0.0) continue;
@@ -529,7 +544,16 @@ class Tracer {
         result += refl.reflectivity * reflected;
       }
     }
+    reflections.resize(first_layer);
     return result;
+  }
+
+  // How much of a layer's own colour shows: 1 - filter - transmit, or for scenes of POV-Ray
+  // versions before 3.7 the older rule 1 - (filter * max(r, g, b) + transmit) (measured against
+  // povray with tests/scenes/legacy_layer_opacity.scene).
+  double layer_opacity(const Color& c) const {
+    if (desc_.version < 3.7) return 1.0 - (c.filter * max_component(c.rgb) + c.transmit);
+    return 1.0 - c.filter - c.transmit;
   }
 
   // Diffuse, phong and specular light from every light source at p (POV's ComputeDiffuseLight).
