@@ -7,8 +7,11 @@
 #include "geometry/primitives.h"
 
 #include "tests/geometry/scene_builder.h"
+#include "tests/oracle.h"
 
 #include <catch2/catch.hpp>
+
+#include <filesystem>
 
 using namespace solidray;
 using namespace solidray::test;
@@ -66,6 +69,13 @@ Glyph ring_glyph(double depth) {
 }
 
 const char* const kFontDir = "/usr/share/povray-3.7/include/";
+
+// POV-Ray's four fonts are there (the povray-includes package).
+bool have_fonts() {
+  for (const char* f : {"timrom.ttf", "cyrvetic.ttf", "crystal.ttf", "povlogo.ttf"})
+    if (!std::filesystem::exists(std::string(kFontDir) + f)) return false;
+  return true;
+}
 
 // The glyphs of a string in one of POV-Ray's fonts.
 std::vector<PlacedGlyph> glyphs_of(const char* font, const std::string& text) {
@@ -264,6 +274,7 @@ TEST_CASE("glyph: a negative depth leaves two faces and no inside", "[geometry]"
 }
 
 TEST_CASE("font: POV-Ray's layout rules on its fonts", "[geometry]") {
+  SOLIDRAY_SKIP_IF(!have_fonts(), "POV-Ray's fonts not found in /usr/share/povray-3.7/include");
   std::string error;
   CHECK_FALSE(FontFile::open("/nonexistent.ttf", FontCharset::ascii, error));
   CHECK_FALSE(error.empty());
@@ -292,6 +303,7 @@ TEST_CASE("font: POV-Ray's layout rules on its fonts", "[geometry]") {
 
 TEST_CASE("extrusions property: crossings agree with inside tests under random rays and transforms",
           "[geometry]") {
+  SOLIDRAY_SKIP_IF(!have_fonts(), "POV-Ray's fonts not found in /usr/share/povray-3.7/include");
   const uint64_t seed = 20240517;
   INFO("seed " << seed);
   std::mt19937_64 rng(seed);
@@ -380,6 +392,7 @@ TEST_CASE("extrusions property: crossings agree with inside tests under random r
 }
 
 TEST_CASE("extrusions property: prisms and glyphs in CSG with a box and a sphere", "[geometry]") {
+  SOLIDRAY_SKIP_IF(!have_fonts(), "POV-Ray's fonts not found in /usr/share/povray-3.7/include");
   const uint64_t seed = 424242;
   INFO("seed " << seed);
   std::mt19937_64 rng(seed);

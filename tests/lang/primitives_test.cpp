@@ -2,7 +2,11 @@
 // POV-Ray's warnings and fix-ups.
 #include "lang/parser.h"
 
+#include "tests/oracle.h"
+
 #include <catch2/catch.hpp>
+
+#include <filesystem>
 
 using namespace solidray;
 
@@ -53,6 +57,7 @@ TEST_CASE("prism: an unclosed linear prism is closed, an unclosed Bezier prism i
 }
 
 TEST_CASE("text: one glyph per character in a turned union; fonts found with .ttf appended", "[lang]") {
+  SOLIDRAY_SKIP_IF(!std::filesystem::exists("/usr/share/povray-3.7/include/timrom.ttf"), "POV-Ray's fonts not found");
   ParseResult r = parse("text { ttf \"timrom\", \"Hi you\", 0.5, <0.1, 0, 0> }\ntext { internal 3 \"A\" -1 0 }");
   INFO(r.diagnostics);
   REQUIRE(r.error_count == 0);
@@ -69,6 +74,7 @@ TEST_CASE("text: one glyph per character in a turned union; fonts found with .tt
 }
 
 TEST_CASE("text: charset ascii replaces non-ASCII bytes by spaces, utf8 decodes them", "[lang]") {
+  SOLIDRAY_SKIP_IF(!std::filesystem::exists("/usr/share/povray-3.7/include/timrom.ttf"), "POV-Ray's fonts not found");
   ParseResult ascii = parse("text { ttf \"timrom.ttf\" \"\xC3\xA9\" 1, 0 }");
   CHECK(ascii.error_count == 0);
   CHECK(ascii.warning_count == 1);
