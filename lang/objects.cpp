@@ -90,21 +90,20 @@ Transform Parser::parse_transform_block(const PToken& keyword) {
   expect_open(keyword);
   Transform t;
   for (;;) {
-    PToken n = next();  // runs a directive or macro call first (transforms.inc's #if inside 'transform {')
-    unget(n);
+    // next() first: it runs any directive before the item (#if ... #end inside the block).
+    PToken n = next();
+    if (is_text(n, "}")) return t;
     if (n.sym && std::holds_alternative<std::shared_ptr<const Transform>>(n.sym->data)) {
-      next();
       t = then(t, *std::get<std::shared_ptr<const Transform>>(n.sym->data));
       continue;
     }
-    if (accept_keyword("inverse")) {
+    if (is_text(n, "inverse")) {
       t = Transform{t.inv, t.m};
       continue;
     }
+    unget(n);
     if (parse_transform_item(&t)) continue;
-    PToken close = next();
-    if (is_text(close, "}")) return t;
-    fail_unclosed(keyword, close);
+    fail_unclosed(keyword, next());
   }
 }
 
@@ -705,7 +704,14 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
       g.irid_wavelength = {c.c[0], c.c[1], c.c[2]};
       continue;
     }
-    if (w == "charset") { p.next(); continue; }
+    if (w == "charset") {
+      const PToken c = p.next();
+      if (is_text(c, "ascii") || is_text(c, "utf8") || is_text(c, "sys")) {
+        p.charset() = is_text(c, "ascii") ? 0 : is_text(c, "utf8") ? 1 : 2;
+        continue;
+      }
+      p.fail(c.tok, "expected 'ascii', 'utf8' or 'sys' after 'charset', found " + p.describe(c.tok));
+    }
     if (w == "hf_gray_16") { p.parse_bool_optional(); continue; }
     if (w == "radiosity" || w == "photons" || w == "subsurface" || w == "mm_per_unit")
       { p.skip_unsupported(k, w == "mm_per_unit" ? Skip::value : Skip::block); continue; }

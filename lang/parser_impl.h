@@ -29,6 +29,7 @@
 namespace solidray {
 
 struct SceneBuilder;
+class FontFile;  // geometry/font.h
 
 // Thrown after an error has been reported: unwinds to the statement loop, which resynchronises.
 struct ParseAbort {};
@@ -438,6 +439,9 @@ class Parser {
   std::shared_ptr<const TextureValue> default_texture_;
   double version_ = 3.7;
   bool has_version_ = false;
+  int charset_ = 0;  // global_settings charset: 0 ascii, 1 utf8, 2 sys (POV-Ray's stringEncoding)
+  // Fonts opened by text { }, by resolved path (shared_ptr: the type is complete in primitives.cpp).
+  std::vector<std::pair<std::string, std::shared_ptr<FontFile>>> fonts_;
 
   // One handler per directive (directives.cpp), found through the directive token's index.
   void directive_declare(const Token& t);
@@ -560,6 +564,10 @@ class Parser {
   double version() const { return version_; }
   const ParseOptions& options() const { return options_; }
   const ParseLimits& limits() const { return limits_; }
+  // The scene's charset as global_settings set it so far (0 ascii, 1 utf8, 2 sys).
+  int& charset() { return charset_; }
+  // The font file `name` names, found like an include file and opened once per parse (text { }).
+  FontFile& font_file(const std::string& name, const Token& at);
   // #version: include files switch the version and restore it; only the scene's own counts as given.
   void set_version(double v) {
     version_ = v;
