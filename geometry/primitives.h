@@ -313,6 +313,157 @@ Vec3 shading_normal(const MeshLeaf& m, int face, double u, double v);
 template <class Visit>
 void mesh_crossings(const Ray& ray, const PreparedMesh& m, double t0, double t1, Visit&& visit);
 
+// ---- lathe { [linear_spline | quadratic_spline | cubic_spline | bezier_spline] N, <x, y>... } -----
+// The surface of revolution about the y axis of a 2-D spline (geometry/revolution.cpp). POV-Ray's
+// segments: linear from point to point, quadratic and cubic (Catmull-Rom) through points 1 to
+// N-2 (the first and last steer the ends), Bézier four points per segment. Its inside is
+// POV-Ray's parity test: a point is inside when the spline crosses its height an odd number of
+// times at an x >= its distance from the axis (flat segments do not count), within the bounding
+// cylinder. `sturm` changes nothing: the roots are always isolated robustly.
+enum class LatheSpline { linear, quadratic, cubic, bezier };
+struct Lathe {
+  LatheSpline spline = LatheSpline::linear;
+  std::vector<Vec2> points;  // <x, y>: x the radius, y the height, as written
+};
+// One spline segment: x(w) and y(w), cubics in w over [0, 1] (coefficients of w^0 .. w^3).
+struct LatheSegment {
+  double x[4] = {0, 0, 0, 0};
+  double y[4] = {0, 0, 0, 0};
+  bool flat = false;              // y is constant: an annulus, not counted by POV-Ray's inside test
+  Vec2 start{0.0}, end{0.0};      // the end points as written (exact, so that neighbours agree)
+  double r_hi = 0, y_lo = 0, y_hi = 0;  // largest radius |x| and the heights the segment spans
+};
+// A flat segment's annulus: the radii it spans and POV-Ray's normal there (+y or -y, by the way
+// the profile runs).
+struct LatheFlat {
+  double r_lo = 0.0, r_hi = 0.0;
+  double normal_y = 1.0;
+};
+// A plane y = height where a ray changes POV-Ray's inside or meets flat segments.
+struct LatheLevel {
+  double height = 0.0;
+  std::vector<double> end_x;     // x of the non-flat segment ends at this height (parity steps)
+  std::vector<LatheFlat> flats;  // the flat segments at this height
+};
+struct PreparedLathe {
+  std::vector<LatheSegment> segments;
+  std::vector<LatheLevel> levels;
+  std::vector<double> end_heights;  // the heights of all non-flat segment ends, sorted
+  double radius_lo = 0, radius_hi = 0, height_lo = 0, height_hi = 0;  // POV-Ray's bounding cylinder
+};
+// The segments, levels and POV-Ray's bounding cylinder of a lathe.
+PreparedLathe prepare_lathe(const Lathe& l);
+Prepared<PreparedLathe> prepare(const Lathe& l, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PreparedLathe& l);
+Aabb bounds(const PreparedLathe& l);
+bool inside(const Vec3& p, const PreparedLathe& l);
+// Every crossing of the line, sorted: the spline's surface (toggling where x > 0), the flat
+// segments and the invisible planes and cylinder where POV-Ray's parity test changes.
+void line_crossings(const Ray& ray, const PreparedLathe& l, double t_lo, double t_hi, CrossingList& out);
+
+// ---- sor { N, <x, y>... [open] }: POV-Ray's surface of revolution: on each of its N-3 segments
+// between points 1 and N-2 (heights strictly rising) x² is a cubic in y through the points with
+// slopes from their neighbours; caps close it at the lowest and highest point unless `open`,
+// which keeps POV-Ray's inside (the caps then only bound it, unseen). -------------------------------
+struct Sor {
+  std::vector<Vec2> points;
+  bool open = false;
+};
+// The first point that POV-Ray rejects ("Incorrect point in surface of revolution"), or -1.
+int sor_bad_point(const Sor& s);
+// One segment: x² as a cubic in s = (y - y0) / (y1 - y0).
+struct SorSegment {
+  double y0 = 0.0, y1 = 1.0;
+  double c[4] = {0, 0, 0, 0};
+  double r2_start = 0.0, r2_end = 0.0;  // x² of its end points, exactly
+  double r2_max = 0.0;                  // the largest x² on the segment
+};
+struct PreparedSor {
+  std::vector<SorSegment> segments;
+  double radius_hi = 0.0, height_lo = 0.0, height_hi = 0.0;  // POV-Ray's bounding cylinder
+  double base_r2 = 0.0, cap_r2 = 0.0;                         // squared radii of the caps
+  bool open = false;
+};
+PreparedSor prepare_sor(const Sor& s);
+Prepared<PreparedSor> prepare(const Sor& s, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PreparedSor& s);
+Aabb bounds(const PreparedSor& s);
+bool inside(const Vec3& p, const PreparedSor& s);
+void line_crossings(const Ray& ray, const PreparedSor& s, double t_lo, double t_hi, CrossingList& out);
+
+// ---- ovus { bottom_radius, top_radius }: POV-Ray 3.7's egg: a sphere of the bottom radius at the
+// origin and one of the top radius at <0, bottom_radius, 0>, joined by a band of a spindle torus
+// tangent to both (geometry/revolution.cpp). POV-Ray makes it a sphere when top_radius >=
+// 2 bottom_radius, and so does the parser. Convex: at most two crossings. --------------------------
+struct Ovus {
+  double bottom_radius = 1.0;
+  double top_radius = 0.5;
+};
+// The ovus with its band: the torus circle (x + horizontal)² + (y - vertical)² = connecting² in the
+// half-plane x >= 0, used where band_lo < y < band_hi.
+struct PreparedOvus {
+  double bottom = 1.0, top = 0.5;
+  double connecting = 1.0, horizontal = 0.0, vertical = 0.0;
+  double band_lo = 0.0, band_hi = 0.0;
+};
+PreparedOvus prepare_ovus(const Ovus& o);
+Prepared<PreparedOvus> prepare(const Ovus& o, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PreparedOvus& o);
+Aabb bounds(const PreparedOvus& o);
+bool inside(const Vec3& p, const PreparedOvus& o);
+LineCrossings line_crossings(const Ray& ray, const PreparedOvus& o);
+
+// ---- superellipsoid { <e, n> }: (|x|^(2/e) + |y|^(2/e))^(e/n) + |z|^(2/n) <= 1 (geometry/
+// superellipsoid.cpp), with POV-Ray's inside tolerance (its surface counts as inside). Shapes
+// with e or n above 2 are not convex and cross a line up to a dozen times. --------------------------
+struct Superellipsoid {
+  double e = 1.0;
+  double n = 1.0;
+};
+Prepared<Superellipsoid> prepare(const Superellipsoid& s, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const Superellipsoid& s);
+Aabb bounds(const Superellipsoid& s);
+bool inside(const Vec3& p, const Superellipsoid& s);
+void line_crossings(const Ray& ray, const Superellipsoid& s, double t_lo, double t_hi, CrossingList& out);
+// The nearest crossing in (t_lo, t_hi), searching no further than it.
+std::optional<Crossing> first_crossing(const Ray& ray, const Superellipsoid& s, double t_lo, double t_hi, bool any_hit);
+
+// ---- sphere_sweep { linear_spline | b_spline | cubic_spline N, <centre>, radius, ... [tolerance F] }:
+// the union of the spheres whose centre and radius follow the spline (geometry/sweeps.cpp);
+// cubic_spline is Catmull-Rom through spheres 1 to N-2. Its inside is POV-Ray's test: inside a
+// segment when some sphere of it has the point on its surface, which leaves out points inside
+// every sphere of a short, fat segment. Crossings closer than the tolerance are not seen. --------------
+enum class SweepSpline { linear, b_spline, cubic };
+struct SphereSweep {
+  SweepSpline spline = SweepSpline::linear;
+  std::vector<Vec3> centers;
+  std::vector<double> radii;
+  double tolerance = 1e-6;  // POV-Ray's default depth tolerance
+};
+// One segment: centre c(u) and radius r(u), cubics in u over [0, 1] (coefficients of u^0 .. u^3).
+struct SweepSegment {
+  Vec3 c[4] = {Vec3(0.0), Vec3(0.0), Vec3(0.0), Vec3(0.0)};
+  double r[4] = {0, 0, 0, 0};
+  int degree = 1;
+  Aabb box;                   // holds every sphere of the segment
+  bool hole = false;          // its end spheres overlap: POV-Ray's inside test may leave a hole
+};
+struct PreparedSweep {
+  std::vector<SweepSegment> segments;
+  Aabb pov_box;  // POV-Ray's box: the written spheres, twice their radius for Catmull-Rom
+  Aabb box;      // the union of the segments' boxes
+  double tolerance = 1e-6;
+};
+PreparedSweep prepare_sweep(const SphereSweep& s);
+// Folds rotations, uniform scales and translations into the spheres, as POV-Ray does.
+Prepared<PreparedSweep> prepare(const SphereSweep& s, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PreparedSweep& s);
+Aabb bounds(const PreparedSweep& s);
+Aabb culling_bounds(const PreparedSweep& s);
+bool inside(const Vec3& p, const PreparedSweep& s);
+// The surface of the union of spheres (visible, toggling) and the invisible ends of POV-Ray's holes.
+void line_crossings(const Ray& ray, const PreparedSweep& s, double t_lo, double t_hi, CrossingList& out);
+
 // ---- the list of solids ------------------------------------------------------------------------
 
 // A list of types, to derive variants from.
@@ -329,7 +480,7 @@ struct TypeList {
 
 // Every primitive solid, by its description type. The order is the variants' order.
 using SolidList = TypeList<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Polynomial, Triangle,
-                           SmoothTriangle, Polygon, Mesh>;
+                           SmoothTriangle, Polygon, Mesh, Lathe, Sor, Ovus, Superellipsoid, SphereSweep>;
 
 // The prepared (leaf) type of a solid's description, as its `prepare` returns it.
 template <class D>

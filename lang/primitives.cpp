@@ -380,6 +380,117 @@ std::optional<ShapeGeom> parse_polygon(Parser& p, const PToken&, ObjectNode&) {
   return poly;
 }
 
+// ---- solids of revolution and sweeps (geometry/revolution.cpp, superellipsoid.cpp, sweeps.cpp) ----
+
+// A count of points (or spheres): a whole number of at least `least`. `with` names the spline.
+int parse_point_count(Parser& p, std::string_view keyword, int least, std::string_view with, std::string_view noun) {
+  const PToken at = p.peek();
+  const double n = p.parse_float();
+  if (n != std::floor(n) || n < least)
+    p.fail(at.tok, "'" + std::string(keyword) + "'" + (with.empty() ? "" : " with " + std::string(with)) +
+                       " needs at least " + std::to_string(least) + " " + std::string(noun) + ", found " +
+                       p.describe(at.tok));
+  return int(n);
+}
+
+// lathe = "lathe" "{" [ "linear_spline" | "quadratic_spline" | "cubic_spline" | "bezier_spline" ]
+//         float { [","] vector2 } ;
+std::optional<ShapeGeom> parse_lathe(Parser& p, const PToken& keyword, ObjectNode&) {
+  static constexpr std::pair<std::string_view, LatheSpline> kSplines[] = {
+      {"linear_spline", LatheSpline::linear},
+      {"quadratic_spline", LatheSpline::quadratic},
+      {"cubic_spline", LatheSpline::cubic},
+      {"bezier_spline", LatheSpline::bezier}};
+  Lathe l;
+  std::string_view kind = "linear_spline";  // POV-Ray's default
+  for (const auto& [word, spline] : kSplines)
+    if (p.accept_keyword(word)) l.spline = spline, kind = word;
+  const int least = l.spline == LatheSpline::linear ? 2 : l.spline == LatheSpline::quadratic ? 3 : 4;
+  const PToken at = p.peek();
+  const int n = parse_point_count(p, keyword.tok.text, least, kind, "points");
+  if (l.spline == LatheSpline::bezier && n % 4 != 0)
+    p.fail(at.tok, "'lathe' with bezier_spline needs four points per segment, found " + std::to_string(n) + " points");
+  for (int i = 0; i < n; i++) {
+    optional_comma(p);
+    const PToken pt = p.peek();
+    const VecValue v = p.parse_vector_n(2);
+    // POV-Ray: only the first and last point (which may be control points) may lie at x < 0.
+    if (i > 0 && i < n - 1 && v.c[0] < 0.0)
+      p.fail(pt.tok, "point " + std::to_string(i + 1) + " of 'lathe' has x < 0 (only the first and last may)");
+    l.points.push_back({v.c[0], v.c[1]});
+  }
+  return l;
+}
+
+// sor = "sor" "{" float { [","] vector2 } [ "open" ] ;  heights rising from point 2 to N-1
+std::optional<ShapeGeom> parse_sor(Parser& p, const PToken& keyword, ObjectNode&) {
+  Sor s;
+  const int n = parse_point_count(p, keyword.tok.text, 4, "", "points");
+  std::vector<PToken> at;
+  for (int i = 0; i < n; i++) {
+    optional_comma(p);
+    at.push_back(p.peek());
+    const VecValue v = p.parse_vector_n(2);
+    s.points.push_back({v.c[0], v.c[1]});
+  }
+  s.open = p.accept_keyword("open");
+  const int bad = sor_bad_point(s);
+  if (bad >= 0)
+    p.fail(at[bad].tok, "point " + std::to_string(bad + 1) + " of 'sor' is not allowed: every x must be >= 0 and the "
+                        "heights must rise from the second point to the one before last (POV-Ray: incorrect point)");
+  return s;
+}
+
+// superellipsoid = "superellipsoid" "{" vector2 ;  <e, n>
+std::optional<ShapeGeom> parse_superellipsoid(Parser& p, const PToken&, ObjectNode&) {
+  const PToken at = p.peek();
+  const VecValue v = p.parse_vector_n(2);
+  if (v.c[0] < 0.0 || v.c[1] < 0.0)
+    p.fail(at.tok, "the exponents <e, n> of 'superellipsoid' must not be negative");
+  return Superellipsoid{v.c[0], v.c[1]};
+}
+
+// ovus = "ovus" "{" float [","] float ;  bottom and top radius
+std::optional<ShapeGeom> parse_ovus(Parser& p, const PToken& keyword, ObjectNode&) {
+  const PToken at = p.peek();
+  Ovus o;
+  o.bottom_radius = p.parse_float();
+  optional_comma(p);
+  o.top_radius = p.parse_float();
+  if (o.bottom_radius < 0.0 || o.top_radius < 0.0) p.fail(at.tok, "both radii of 'ovus' must be positive");
+  if (o.top_radius >= 2.0 * o.bottom_radius) {
+    // POV-Ray's "possible parse error": it renders the top sphere alone.
+    p.warn(keyword.tok, "the top radius of 'ovus' is at least twice its bottom radius; it is a sphere (as in POV-Ray)");
+    return Sphere{Vec3(0.0, o.bottom_radius, 0.0), o.top_radius};
+  }
+  return o;
+}
+
+// sphere_sweep = "sphere_sweep" "{" ( "linear_spline" | "b_spline" | "cubic_spline" ) [","] float
+//                { [","] vector [","] float } [ "tolerance" float ] ;
+std::optional<ShapeGeom> parse_sphere_sweep(Parser& p, const PToken& keyword, ObjectNode&) {
+  static constexpr std::pair<std::string_view, SweepSpline> kSplines[] = {
+      {"linear_spline", SweepSpline::linear}, {"b_spline", SweepSpline::b_spline}, {"cubic_spline", SweepSpline::cubic}};
+  SphereSweep s;
+  std::string_view kind;
+  for (const auto& [word, spline] : kSplines)
+    if (kind.empty() && p.accept_keyword(word)) s.spline = spline, kind = word;
+  if (kind.empty())
+    p.fail(p.peek().tok, "expected linear_spline, b_spline or cubic_spline after 'sphere_sweep {', found " +
+                             p.describe(p.peek().tok));
+  optional_comma(p);
+  const int least = s.spline == SweepSpline::linear ? 2 : 4;
+  const int n = parse_point_count(p, keyword.tok.text, least, kind, "spheres");
+  for (int i = 0; i < n; i++) {
+    optional_comma(p);
+    s.centers.push_back(p.parse_vector());
+    optional_comma(p);
+    s.radii.push_back(p.parse_float());
+  }
+  if (p.accept_keyword("tolerance")) s.tolerance = p.parse_float();
+  return s;
+}
+
 std::optional<ShapeGeom> parse_mesh_object(Parser& p, const PToken&, ObjectNode&) { return parse_mesh(p); }
 std::optional<ShapeGeom> parse_mesh2_object(Parser& p, const PToken& keyword, ObjectNode&) {
   return parse_mesh2(p, keyword);
@@ -418,11 +529,13 @@ constexpr SolidRow kSolids[] = {
     {{"polygon", parse_polygon}, geom_index<Polygon>()},
     {{"mesh", parse_mesh_object}, geom_index<Mesh>()},
     {{"mesh2", parse_mesh2_object}, geom_index<Mesh>()},
+    {{"lathe", parse_lathe}, geom_index<Lathe>()},
+    {{"sor", parse_sor}, geom_index<Sor>()},
+    {{"ovus", parse_ovus}, geom_index<Ovus>()},
+    {{"superellipsoid", parse_superellipsoid}, geom_index<Superellipsoid>()},
+    {{"sphere_sweep", parse_sphere_sweep}, geom_index<SphereSweep>()},
     // POV-Ray's solids that solidray does not render yet: parsed as balanced blocks.
-    {{"lathe", nullptr}, kNotRendered},
-    {{"sor", nullptr}, kNotRendered},
     {{"prism", nullptr}, kNotRendered},
-    {{"superellipsoid", nullptr}, kNotRendered},
     {{"blob", nullptr}, kNotRendered},
     {{"height_field", nullptr}, kNotRendered},
     {{"isosurface", nullptr}, kNotRendered},
@@ -430,8 +543,6 @@ constexpr SolidRow kSolids[] = {
     {{"julia_fractal", nullptr}, kNotRendered},
     {{"text", nullptr}, kNotRendered},
     {{"bicubic_patch", nullptr}, kNotRendered},
-    {{"sphere_sweep", nullptr}, kNotRendered},
-    {{"ovus", nullptr}, kNotRendered},
 };
 
 // Every solid of ShapeGeom (all alternatives but Csg) has a row that makes it.
@@ -462,6 +573,12 @@ bool take_item(Parser&, const PToken& item, Cone& c) {
 // changes nothing.
 bool take_item(Parser&, const PToken& item, Polynomial&) { return is_text(item, "sturm"); }
 bool take_item(Parser&, const PToken& item, Torus&) { return is_text(item, "sturm"); }
+bool take_item(Parser&, const PToken& item, Lathe&) { return is_text(item, "sturm"); }
+bool take_item(Parser&, const PToken& item, Ovus&) { return is_text(item, "sturm"); }
+bool take_item(Parser&, const PToken& item, Sor& s) {
+  if (is_text(item, "open")) s.open = true;
+  return is_text(item, "open") || is_text(item, "sturm");
+}
 // The other solids take no items of their own.
 template <class Geom>
 bool take_item(Parser&, const PToken&, Geom&) {

@@ -3,6 +3,7 @@
 #include "geometry/csg.h"
 #include "geometry/primitives.h"
 
+#include "tests/geometry/pov_filter.h"
 #include "tests/geometry/scene_builder.h"
 
 #include <catch2/catch.hpp>
@@ -13,47 +14,6 @@ using namespace solidray;
 using namespace solidray::test;
 
 namespace {
-
-// POV-Ray's algorithm on the compiled program: every visible leaf crossing, filtered by the
-// inside tests of the siblings at each level (union: none; merge: not inside any other;
-// intersection: inside all others) and by clip objects.
-void pov_candidates(const CsgProgram& prog, int id, const Ray& ray, std::vector<std::pair<double, int>>& out) {
-  const CsgNode& n = prog.nodes[id];
-  std::vector<std::pair<double, int>> mine;
-  if (n.is_leaf) {
-    const CsgRay cr = make_csg_ray(ray);
-    CsgScratch sc;
-    // The leaf's own crossings over the whole line (events double as crossings here).
-    const CsgSpans s = evaluate(prog, id, cr, -kInfinity, kInfinity, 0, sc);
-    for (int i = s.begin; i < s.end; i++)
-      if (sc.events[i].leaf_node != kNoNode) mine.push_back({sc.events[i].t, id});
-    // Clipping was already applied by evaluate; the filters below are the CSG ones.
-  } else {
-    for (int k = 0; k < n.count; k++) {
-      const int child = prog.links[n.first + k];
-      std::vector<std::pair<double, int>> sub;
-      pov_candidates(prog, child, ray, sub);
-      for (auto& c : sub) {
-        const Vec3 p = ray_at(ray, c.first);
-        bool keep = true;
-        for (int j = 0; j < n.count && keep; j++) {
-          if (j == k) continue;
-          const bool in = inside(prog, prog.links[n.first + j], p);
-          if (n.op == CsgOp::merge_op && in) keep = false;
-          if (n.op == CsgOp::intersection_op && !in) keep = false;
-        }
-        if (keep) mine.push_back(c);
-      }
-    }
-    for (auto& c : mine) {
-      const Vec3 p = ray_at(ray, c.first);
-      for (int j = 0; j < n.clip_count; j++)
-        if (!inside(prog, prog.links[n.clip_first + j], p)) c.second = kNoNode;
-    }
-  }
-  for (auto& c : mine)
-    if (c.second != kNoNode) out.push_back(c);
-}
 
 Ray random_ray(std::mt19937_64& rng) {
   const Vec3 o = 5.0 * random_dir(rng);

@@ -44,6 +44,25 @@ const std::vector<std::pair<std::string, std::string>> kObjects = {
     {"Clip", "sphere { 0, 2 clipped_by { box { -1, 1 } } }"},
     {"Mrg", "merge { cylinder { 0, y, 1 } sphere { y, 1 } scale 2 }"},
     {"Obj", "object { box { 0, 1 } scale <2,3,4> translate -1 }"},
+    {"Lth", "lathe { linear_spline 5, <1,0>, <2,0>, <2,1>, <1,1>, <1,0> }"},
+    {"LthQ", "lathe { quadratic_spline 5, <2,0>, <3,0>, <3,5>, <2,5>, <2,0> scale 0.2 }"},
+    {"LthC", "lathe { cubic_spline 9, <0.870,0.571>, <1.325,0.623>, <1.579,0.404>, <1.412,0.069>, <0.709,0.011>, "
+             "<0.593,0.236>, <0.853,0.357>, <1.124,0.184>, <1.274,0.149> rotate 30*x }"},
+    {"LthB", "lathe { bezier_spline 8, <0,0>, <1.5,0>, <1.5,1>, <0.5,1.5>, <0.5,1.5>, <0.2,1.7>, <0.1,2>, <0,2> }"},
+    {"LthOpen", "lathe { bezier_spline 4, <1,0>, <2,0.5>, <2,1.5>, <1,2> }"},
+    {"Sr", "sor { 7, <0,0> <0.118143,0> <0.620253,0.540084> <0.210970,0.827004> <0.194093,0.962025> "
+           "<0.286920,1> <0.468354,1.033755> }"},
+    {"SrOpen", "sor { 4, <1,-1>, <1,0>, <1.5,1>, <2,2> open translate y }"},
+    {"Ov", "ovus { 1, 0.6 }"},
+    {"OvTop", "ovus { 0.5, 0.9 rotate 20*z }"},
+    {"Sup", "superellipsoid { <0.5, 1.5> scale <1,2,3> rotate 20*y }"},
+    {"SupStar", "superellipsoid { <3, 3> }"},
+    {"SwL", "sphere_sweep { linear_spline 3, <0,0,0>, 0.5, <1,1,0>, 0.3, <2,0,1>, 0.4 }"},
+    {"SwB", "sphere_sweep { b_spline 4, <0,0,0>, 0.5, <1,1,0>, 0.3, <2,0,1>, 0.4, <3,1,1>, 0.2 }"},
+    {"SwC", "sphere_sweep { cubic_spline 4, <0,0,0>, 0.5, <1,1,0>, 0.3, <2,0,1>, 0.4, <3,1,1>, 0.2 }"},
+    {"SwRot", "sphere_sweep { linear_spline 2, <0,0,0>, 0.5, <2,0,0>, 0.3 rotate 45*z }"},
+    {"SwScaled", "sphere_sweep { linear_spline 2, <0,0,0>, 0.5, <2,0,0>, 0.3 scale <1,2,1> }"},
+    {"SwHole", "sphere_sweep { linear_spline 2, <0,0,0>, 1, <0.5,0,0>, 1 }"},
 };
 
 // Points for inside() per object (the object's name, then the point).
@@ -54,6 +73,14 @@ const std::vector<std::pair<std::string, std::string>> kPoints = {
     {"QuadEll", "<0,0.4,0>"}, {"Msh", "<0.1,0.1,0.1>"}, {"Msh", "<0.9,0.9,0.9>"},
     {"Int", "<0.5,0,0>"},   {"Int", "<-0.5,0,0>"},    {"Dif", "<1.95,0.95,0.95>"}, {"Dif", "<1,0,0>"},
     {"Clip", "<0,0,0>"},    {"Clip", "<1.5,0,0>"},    {"Mrg", "<0,3,0>"},       {"Obj", "<0,1,2>"},
+    {"Lth", "<1.5,0.5,0>"}, {"Lth", "<0.5,0.5,0>"},   {"Lth", "<0,0.5,1.9>"},   {"LthQ", "<0.5,0.5,0>"},
+    {"LthQ", "<0.3,0.5,0>"}, {"LthC", "<1.2,0.2,0.1>"}, {"LthC", "<0,0,0>"},    {"LthB", "<0.5,0.5,0>"},
+    {"LthB", "<0.1,1.9,0>"}, {"LthOpen", "<1.5,1,0>"}, {"LthOpen", "<0.5,1,0>"}, {"Sr", "<0.3,0.5,0>"},
+    {"Sr", "<0.7,0.5,0>"},  {"SrOpen", "<0.5,1.5,0>"}, {"SrOpen", "<1.6,1.5,0>"}, {"Ov", "<0,1.5,0>"},
+    {"Ov", "<0.95,-0.3,0>"}, {"Ov", "<0,1.65,0>"},    {"OvTop", "<0,1,0>"},     {"Sup", "<0.5,1,1>"},
+    {"Sup", "<1.2,0,0>"},   {"SupStar", "<0.9,0,0>"},  {"SupStar", "<0.3,0.3,0>"}, {"SwL", "<1,1,0>"},
+    {"SwL", "<0.5,0.5,0.3>"}, {"SwB", "<1,0.6,0.3>"},  {"SwC", "<1.5,0.5,0.5>"},  {"SwC", "<1,0,1>"},
+    {"SwHole", "<0.25,0,0>"}, {"SwHole", "<-0.9,0,0>"}, {"SwHole", "<1.4,0,0>"},
 };
 
 // The probe: every object declared, then one #debug line per extent and per inside() point.
