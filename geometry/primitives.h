@@ -425,7 +425,8 @@ SolidRules solid_rules(const Superellipsoid& s);
 Aabb bounds(const Superellipsoid& s);
 bool inside(const Vec3& p, const Superellipsoid& s);
 void line_crossings(const Ray& ray, const Superellipsoid& s, double t_lo, double t_hi, CrossingList& out);
-// The nearest crossing in (t_lo, t_hi), searching no further than it.
+// The nearest crossing in (t_lo, t_hi), searching no further than it; with `any_hit` some crossing
+// there, whose t is only known to lie in the window (for shadow rays).
 std::optional<Crossing> first_crossing(const Ray& ray, const Superellipsoid& s, double t_lo, double t_hi, bool any_hit);
 
 // ---- sphere_sweep { linear_spline | b_spline | cubic_spline N, <centre>, radius, ... [tolerance F] }:

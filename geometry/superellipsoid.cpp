@@ -172,15 +172,25 @@ std::optional<double> find_opposite(const LineFunction& f, double a, double b, b
 
 // Where the crossings go, in ascending order: all of them into a list, or only the first one
 // in the window (t_lo, t_hi), after which the search stops.
+// With `any`, some crossing in the window will do (shadow rays ask only whether there is one):
+// a bracket wholly inside the window then answers without its root being polished.
 struct Sink {
   std::vector<Crossing>* list = nullptr;
   double t_lo = -kInfinity, t_hi = kInfinity;
+  bool any = false;
   std::optional<Crossing> first;
 };
 
 void add_root(const LineFunction& f, double a, double b, bool neg_a, double speed, Sink& sink) {
   // Without a list only the window matters: a bracket wholly outside it holds no wanted root.
   if (!sink.list && (b / speed <= sink.t_lo || a / speed >= sink.t_hi)) return;
+  if (sink.any && a / speed > sink.t_lo && b / speed < sink.t_hi) {
+    Crossing c;
+    c.t = 0.5 * (a + b) / speed;
+    c.normal = Vec3(0.0, 1.0, 0.0);
+    sink.first = c;
+    return;
+  }
   const double s = bracketed_root(f, a, b, neg_a);
   Vec3 g;
   value(f.sh, f.o + s * f.u, &g);
@@ -273,9 +283,10 @@ void line_crossings(const Ray& ray, const Superellipsoid& s, double, double, Cro
   find_crossings(ray, s, sink);
 }
 
-std::optional<Crossing> first_crossing(const Ray& ray, const Superellipsoid& s, double t_lo, double t_hi, bool) {
+std::optional<Crossing> first_crossing(const Ray& ray, const Superellipsoid& s, double t_lo, double t_hi,
+                                       bool any_hit) {
   Sink sink;
-  sink.t_lo = t_lo, sink.t_hi = t_hi;
+  sink.t_lo = t_lo, sink.t_hi = t_hi, sink.any = any_hit;
   find_crossings(ray, s, sink);
   return sink.first;
 }
