@@ -1,5 +1,6 @@
 #include "geometry/primitives.h"
 
+#include "geometry/polynomial.h"
 #include "geometry/predicates.h"
 
 #include <algorithm>
@@ -13,8 +14,6 @@ constexpr double kPovEpsilon = 1e-10;
 // Padding of the torus root search interval beyond its bounding sphere, relative to its radius,
 // so that the quartic is surely positive at both ends of the interval.
 constexpr double kTorusSearchPad = 1e-6;
-// Newton/bisection iterations when polishing a polynomial root; bisection alone converges in ~60.
-constexpr int kRootIterations = 80;
 // Relative tolerance when deciding whether a transform is axis-aligned, so that it can be folded
 // into a box's corners.
 constexpr double kFoldTolerance = 1e-12;
@@ -51,99 +50,6 @@ LineCrossings from_span(const std::optional<Span>& span) {
   return lc;
 }
 
-// Real roots of a t² + b t + c in ascending order (count returned); stable for tiny a.
-int solve_quadratic(double a, double b, double c, double roots[2]) {
-  if (a == 0.0) {
-    if (b == 0.0) return 0;
-    roots[0] = -c / b;
-    return 1;
-  }
-  const double disc = b * b - 4.0 * a * c;
-  if (disc < 0.0) return 0;
-  // q has the sign of b so that no subtraction of nearly equal numbers happens.
-  const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
-  if (q == 0.0) {  // b == 0 and c == 0: a double root at zero
-    roots[0] = roots[1] = 0.0;
-    return 2;
-  }
-  double r0 = q / a, r1 = c / q;
-  if (r0 > r1) std::swap(r0, r1);
-  roots[0] = r0;
-  roots[1] = r1;
-  return 2;
-}
-
-// A polynomial of degree <= 4 with coefficients c[0] + c[1] x + ... (c[degree] != 0).
-struct Poly {
-  double c[5] = {0, 0, 0, 0, 0};
-  int degree = 0;
-};
-
-double eval(const Poly& p, double x) {
-  double v = p.c[p.degree];
-  for (int i = p.degree - 1; i >= 0; i--) v = v * x + p.c[i];
-  return v;
-}
-
-Poly derivative(const Poly& p) {
-  Poly d;
-  d.degree = std::max(p.degree - 1, 0);
-  for (int i = 1; i <= p.degree; i++) d.c[i - 1] = i * p.c[i];
-  return d;
-}
-
-// The root of p in [lo, hi] where p(lo) and p(hi) have opposite signs: Newton steps kept inside
-// a shrinking bracket, falling back to bisection (never leaves the bracket, so never diverges).
-double polish_root(const Poly& p, const Poly& dp, double lo, double hi, double flo) {
-  double x = 0.5 * (lo + hi);
-  for (int i = 0; i < kRootIterations; i++) {
-    const double fx = eval(p, x);
-    if (fx == 0.0) return x;
-    if ((fx < 0.0) == (flo < 0.0)) lo = x, flo = fx;
-    else hi = x;
-    const double d = eval(dp, x);
-    double next = d != 0.0 ? x - fx / d : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (next == x || hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * std::abs(x)) return next;
-    x = next;
-  }
-  return x;
-}
-
-// All real roots of p within [lo, hi], ascending, by isolating them between the roots of p'
-// (where p is monotone, so each piece holds at most one root). Touching (double) roots give no
-// sign change and are skipped, which is right for ray tracing: the ray grazes the surface.
-int real_roots(const Poly& p, double lo, double hi, double* out) {
-  if (p.degree == 0) return 0;
-  if (p.degree == 1) {
-    const double r = -p.c[0] / p.c[1];
-    if (r >= lo && r <= hi) {
-      out[0] = r;
-      return 1;
-    }
-    return 0;
-  }
-  const Poly dp = derivative(p);
-  double crit[4];
-  const int nc = real_roots(dp, lo, hi, crit);
-  double bounds[6];
-  int nb = 0;
-  bounds[nb++] = lo;
-  for (int i = 0; i < nc; i++) bounds[nb++] = crit[i];
-  bounds[nb++] = hi;
-  int n = 0;
-  double f_prev = eval(p, bounds[0]);
-  for (int i = 0; i + 1 < nb; i++) {
-    const double a = bounds[i], b = bounds[i + 1];
-    const double fb = eval(p, b);
-    if (f_prev == 0.0 && i == 0) out[n++] = a;
-    if ((f_prev < 0.0 && fb > 0.0) || (f_prev > 0.0 && fb < 0.0)) out[n++] = polish_root(p, dp, a, b, f_prev);
-    else if (fb == 0.0 && i + 2 == nb) out[n++] = b;
-    f_prev = fb;
-  }
-  return n;
-}
-
 // Quadratic part of a quadric along a line: f(o + t d) = a t² + b t + c.
 double quadric_value(const Quadric& q, const Vec3& p) {
   return q.squares.x * p.x * p.x + q.squares.y * p.y * p.y + q.squares.z * p.z * p.z + q.mixed.x * p.x * p.y +
@@ -166,68 +72,6 @@ Vec3 cone_side_normal(const Cone& c, const Vec3& a, double k, const Vec3& p) {
   const Vec3 w = p - c.base;
   const double h = glm::dot(w, a);
   return (w - h * a) - (c.base_radius + k * h) * k * a;
-}
-
-// POV-Ray's inside tolerance of polynomial solids: a point is inside where the value is below it.
-constexpr double kPolynomialInsideTolerance = 1e-4;
-
-// Calls term(i, j, k, coefficient) for every non-zero term x^i y^j z^k of the polynomial, in
-// POV-Ray's coefficient order.
-template <class Term>
-void for_each_term(const Polynomial& poly, Term&& term) {
-  int n = 0;
-  for (int i = poly.order; i >= 0; i--)
-    for (int j = poly.order - i; j >= 0; j--)
-      for (int k = poly.order - i - j; k >= 0; k--, n++)
-        if (poly.coeffs[n] != 0.0) term(i, j, k, poly.coeffs[n]);
-}
-
-double ipow(double x, int n) {
-  double r = 1.0;
-  for (int i = 0; i < n; i++) r *= x;
-  return r;
-}
-
-double polynomial_value(const Polynomial& poly, const Vec3& p) {
-  double v = 0.0;
-  for_each_term(poly, [&](int i, int j, int k, double c) { v += c * ipow(p.x, i) * ipow(p.y, j) * ipow(p.z, k); });
-  return v;
-}
-
-Vec3 polynomial_gradient(const Polynomial& poly, const Vec3& p) {
-  Vec3 g(0.0);
-  for_each_term(poly, [&](int i, int j, int k, double c) {
-    const double x = ipow(p.x, i), y = ipow(p.y, j), z = ipow(p.z, k);
-    if (i > 0) g.x += c * i * ipow(p.x, i - 1) * y * z;
-    if (j > 0) g.y += c * j * x * ipow(p.y, j - 1) * z;
-    if (k > 0) g.z += c * k * x * y * ipow(p.z, k - 1);
-  });
-  return g;
-}
-
-// (o + d s)^n as coefficients of s^0 .. s^n.
-void line_powers(double o, double d, int n, double out[kMaxPolynomialOrder + 1]) {
-  for (int m = 0; m <= kMaxPolynomialOrder; m++) out[m] = 0.0;
-  out[0] = 1.0;
-  for (int e = 1; e <= n; e++)
-    for (int m = e; m >= 0; m--) out[m] = out[m] * o + (m > 0 ? out[m - 1] * d : 0.0);
-}
-
-// A ray as a unit-speed line measured from its point closest to the origin: origin + t dir is
-// o + s d with s = t * speed - s0. Solving in s keeps a polynomial's coefficients of the size of
-// the object whatever the ray origin. Absent for a zero direction.
-struct CentredLine {
-  double speed;
-  double s0;
-  Vec3 o;
-  Vec3 d;
-};
-std::optional<CentredLine> centred_line(const Ray& ray) {
-  const double speed = glm::length(ray.dir);
-  if (!(speed > 0.0)) return std::nullopt;
-  const Vec3 d = ray.dir / speed;
-  const double s0 = -glm::dot(ray.origin, d);
-  return CentredLine{speed, s0, ray.origin + s0 * d, d};
 }
 
 }  // namespace
@@ -427,7 +271,7 @@ LineCrossings line_crossings(const Ray& ray, const Torus& tor) {
   p.c[1] = -8.0 * R * R * (o.x * d.x + o.z * d.z);
   p.c[0] = kk * kk - 4.0 * R * R * (o.x * o.x + o.z * o.z);
   double roots[4];
-  const int n = real_roots(p, -h, h, roots);
+  const int n = sign_changes(p, -h, h, roots).count;
   for (int i = 0; i < n && lc.count < kMaxCrossings; i++) {
     Crossing& c = lc.c[lc.count++];
     c.t = (s0 + roots[i]) / speed;
@@ -436,48 +280,6 @@ LineCrossings line_crossings(const Ray& ray, const Torus& tor) {
   // The quartic is positive at both ends, so sign changes come in pairs; an odd count can only
   // come from a root landing exactly on an end, and the last one is then dropped.
   if (lc.count % 2 == 1) lc.count--;
-  return lc;
-}
-
-LineCrossings line_crossings(const Ray& ray, const Polynomial& poly) {
-  LineCrossings lc;
-  const auto line = centred_line(ray);
-  if (!line) return lc;
-  const auto [speed, s0, o, d] = *line;
-  // The polynomial along the line: substitute x = o.x + d.x s (and y, z) into every term.
-  double px[kMaxPolynomialOrder + 1][kMaxPolynomialOrder + 1], py[kMaxPolynomialOrder + 1][kMaxPolynomialOrder + 1],
-      pz[kMaxPolynomialOrder + 1][kMaxPolynomialOrder + 1];
-  for (int e = 0; e <= poly.order; e++) {
-    line_powers(o.x, d.x, e, px[e]);
-    line_powers(o.y, d.y, e, py[e]);
-    line_powers(o.z, d.z, e, pz[e]);
-  }
-  Poly p;
-  for_each_term(poly, [&](int i, int j, int k, double c) {
-    for (int a = 0; a <= i; a++)
-      for (int b = 0; b <= j; b++)
-        for (int e = 0; e <= k; e++) p.c[a + b + e] += c * px[i][a] * py[j][b] * pz[k][e];
-  });
-  // Drop leading coefficients that are rounding noise of cancelled terms.
-  double largest = 0.0;
-  for (int m = 0; m <= poly.order; m++) largest = std::max(largest, std::abs(p.c[m]));
-  p.degree = poly.order;
-  while (p.degree > 0 && std::abs(p.c[p.degree]) <= 1e-14 * largest) p.degree--;
-  // Inside at s = -inf: the sign of the leading term there.
-  const double at_minus_inf = (p.degree % 2 == 0) ? p.c[p.degree] : -p.c[p.degree];
-  lc.starts_inside = p.degree == 0 ? p.c[0] < kPolynomialInsideTolerance : at_minus_inf < 0.0;
-  if (p.degree == 0) return lc;
-  // Every real root lies within Cauchy's bound.
-  double bound = 0.0;
-  for (int m = 0; m < p.degree; m++) bound = std::max(bound, std::abs(p.c[m] / p.c[p.degree]));
-  bound = 1.0 + bound;
-  double roots[kMaxPolynomialOrder];
-  const int n = real_roots(p, -bound, bound, roots);
-  for (int i = 0; i < n && lc.count < kMaxCrossings; i++) {
-    Crossing& c = lc.c[lc.count++];
-    c.t = (s0 + roots[i]) / speed;
-    c.normal = polynomial_gradient(poly, ray_at(ray, c.t));
-  }
   return lc;
 }
 
@@ -647,7 +449,6 @@ Aabb bounds(const Torus& t) {
   return {Vec3(-(R + r), -r, -(R + r)), Vec3(R + r, r, R + r)};
 }
 Aabb bounds(const Quadric&) { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
-Aabb bounds(const Polynomial&) { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
 Aabb bounds(const Triangle& t) { return merge(merge(Aabb{t.p0, t.p0}, t.p1), t.p2); }
 Aabb bounds(const SmoothTriangle& t) { return merge(merge(Aabb{t.p0, t.p0}, t.p1), t.p2); }
 Aabb bounds(const PreparedPolygon& p) { return p.box; }
@@ -679,7 +480,6 @@ bool inside(const Vec3& p, const Torus& t) {
   return rho * rho + p.y * p.y <= t.minor * t.minor;
 }
 bool inside(const Vec3& p, const Quadric& q) { return quadric_value(q, p) < 0.0; }
-bool inside(const Vec3& p, const Polynomial& poly) { return polynomial_value(poly, p) < kPolynomialInsideTolerance; }
 bool inside(const Vec3&, const Triangle&) { return false; }
 bool inside(const Vec3&, const SmoothTriangle&) { return false; }
 bool inside(const Vec3&, const PreparedPolygon&) { return false; }
@@ -777,7 +577,6 @@ Prepared<Disc> prepare(const Disc& d, const Transform& w, PrepareContext&) {
 
 Prepared<Torus> prepare(const Torus& t, const Transform&, PrepareContext&) { return kept(t); }
 Prepared<Quadric> prepare(const Quadric& q, const Transform&, PrepareContext&) { return kept(q); }
-Prepared<Polynomial> prepare(const Polynomial& p, const Transform&, PrepareContext&) { return kept(p); }
 
 Prepared<Triangle> prepare(const Triangle& t, const Transform& w, PrepareContext&) {
   return folded(Triangle{apply_point(w.m, t.p0), apply_point(w.m, t.p1), apply_point(w.m, t.p2)});
@@ -821,8 +620,6 @@ SolidRules solid_rules(const Cylinder& c) { return {.surface_inside = c.open}; }
 SolidRules solid_rules(const Disc&) { return {.inside_beyond_box = true}; }
 SolidRules solid_rules(const Torus&) { return {.surface_inside = true}; }
 SolidRules solid_rules(const Quadric&) { return {}; }
-// A polynomial's inside test is inclusive by its tolerance.
-SolidRules solid_rules(const Polynomial&) { return {.surface_inside = true, .keeps_bounded_by = true}; }
 SolidRules solid_rules(const Triangle&) { return {.has_inside = false, .patch = true}; }
 SolidRules solid_rules(const SmoothTriangle&) { return {.has_inside = false, .patch = true}; }
 SolidRules solid_rules(const PreparedPolygon&) { return {.has_inside = false}; }
@@ -905,15 +702,6 @@ std::optional<Crossing> first_crossing(const Ray& ray, const MeshLeaf& leaf, dou
     return best.has_value() && any_hit;
   });
   return best;
-}
-
-int polynomial_term_index(int order, int xi, int yj, int zk) {
-  int n = 0;
-  for (int i = order; i >= 0; i--)
-    for (int j = order - i; j >= 0; j--)
-      for (int k = order - i - j; k >= 0; k--, n++)
-        if (i == xi && j == yj && k == zk) return n;
-  return -1;
 }
 
 }  // namespace solidray

@@ -202,8 +202,9 @@ LineCrossings line_crossings(const Ray& ray, const Quadric& q);
 // ---- poly { order, <coefficients> }, cubic { <20> }, quartic { <35> }, polynomial { xyz(i,j,k): c }:
 // the solid where the polynomial in x, y, z is below POV-Ray's inside tolerance. The coefficients
 // run over the terms x^i y^j z^k with i + j + k <= order by descending i, then j, then k
-// (POV-Ray's order: x^4, x^3 y, x^3 z, x^3, x^2 y^2, ...). Orders 2 to kMaxPolynomialOrder. --------
-constexpr int kMaxPolynomialOrder = 4;
+// (POV-Ray's order: x^4, x^3 y, x^3 z, x^3, x^2 y^2, ...). Orders 2 to kMaxPolynomialOrder; more
+// than 4 crossings per line, so they are listed. Definitions in geometry/polynomial.cpp. ---------
+constexpr int kMaxPolynomialOrder = 15;
 struct Polynomial {
   int order = 4;
   std::vector<double> coeffs;  // polynomial_terms(order) of them
@@ -212,11 +213,24 @@ struct Polynomial {
 constexpr int polynomial_terms(int order) { return (order + 1) * (order + 2) * (order + 3) / 6; }
 // The index of term x^i y^j z^k among the coefficients, or -1 when it is beyond the order.
 int polynomial_term_index(int order, int i, int j, int k);
-Prepared<Polynomial> prepare(const Polynomial& p, const Transform& world, PrepareContext& ctx);
-SolidRules solid_rules(const Polynomial& p);
-Aabb bounds(const Polynomial& p);
-bool inside(const Vec3& p, const Polynomial& poly);
-LineCrossings line_crossings(const Ray& ray, const Polynomial& p);
+// A polynomial ready for ray tests. POV-Ray's coefficient order is the order of a nested Horner
+// scheme (in x, then y, then z), so the coefficients are kept as they are, with the highest
+// non-zero power of z of every column (i, j) (-1 for an empty one) to skip the zero terms.
+struct PreparedPolynomial {
+  int order = 4;
+  std::vector<double> coeffs;
+  std::vector<int> column_top;  // per (i, j) in POV-Ray's order
+};
+PreparedPolynomial prepare_polynomial(const Polynomial& p);
+Prepared<PreparedPolynomial> prepare(const Polynomial& p, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PreparedPolynomial& p);
+Aabb bounds(const PreparedPolynomial& p);
+bool inside(const Vec3& p, const PreparedPolynomial& poly);
+// The value at a point, and the gradient there when asked for.
+double polynomial_value(const PreparedPolynomial& poly, const Vec3& p, Vec3* gradient = nullptr);
+// The crossings with t in (t_lo, t_hi), sorted, and the inside state just after t_lo (the state
+// there is all CSG needs, so no crossing before t_lo is listed).
+void line_crossings(const Ray& ray, const PreparedPolynomial& p, double t_lo, double t_hi, CrossingList& out);
 
 // ---- triangle { p0, p1, p2 }: an open surface (never inside) ------------------------------------
 struct Triangle {

@@ -11,7 +11,7 @@
 namespace solidray {
 
 // One solid keyword. `parse` reads what follows '{' up to the object modifiers and returns the
-// description, or nothing when it marked the node unsupported (a poly of order 5); a row without
+// description, or nothing when it marked the node unsupported (a poly of order 16); a row without
 // `parse` is a solid POV-Ray has and solidray does not render yet.
 struct SolidSyntax {
   std::string_view keyword;

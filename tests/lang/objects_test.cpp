@@ -209,21 +209,28 @@ TEST_CASE("objects: quartic, cubic, poly and polynomial read POV-Ray's coefficie
   CHECK(std::get<Polynomial>(root(s, 3).geom).order == 2);
 }
 
-TEST_CASE("objects: polynomial errors and orders beyond 4", "[lang]") {
+TEST_CASE("objects: polynomial errors and orders beyond 15", "[lang]") {
   ParseResult r = parse_scene_text("quartic { <1, 2, 3> }\n", "o.scene", ParseOptions{});
   CHECK(r.error_count == 1);
   CHECK(r.diagnostics.find("'quartic' of order 4 needs 35 coefficients, found 3") != std::string::npos);
   r = parse_scene_text("polynomial { 2, xyz(3,0,0):1 }\n", "o.scene", ParseOptions{});
   CHECK(r.diagnostics.find("beyond the order 2") != std::string::npos);
-  // A declared order-5 poly (as in shapesq.inc) loads; using it says it is not supported.
-  std::string five = "#declare P = poly { 5, <";
-  for (int i = 0; i < 56; i++) five += i ? ",0" : "1";
-  five += "> }\n";
-  r = parse_scene_text(five, "o.scene", ParseOptions{});
+  // Orders 5 to 15 render (shapesq.inc's Glob_5 is one).
+  auto poly_of_order = [](int order) {
+    std::string s = "#declare P = poly { " + std::to_string(order) + ", <";
+    for (int i = 0; i < polynomial_terms(order); i++) s += i ? ",0" : "1";
+    return s + "> }\n";
+  };
+  r = parse_scene_text(poly_of_order(5) + "object { P }\n", "o.scene", ParseOptions{});
   CHECK(r.error_count == 0);
-  r = parse_scene_text(five + "object { P }\n", "o.scene", ParseOptions{});
+  r = parse_scene_text(poly_of_order(15) + "object { P }\n", "o.scene", ParseOptions{});
+  CHECK(r.error_count == 0);
+  // Beyond, up to POV-Ray's 35, a declared poly loads; using it says it is not supported.
+  r = parse_scene_text(poly_of_order(16), "o.scene", ParseOptions{});
+  CHECK(r.error_count == 0);
+  r = parse_scene_text(poly_of_order(16) + "object { P }\n", "o.scene", ParseOptions{});
   CHECK(r.error_count == 1);
-  CHECK(r.diagnostics.find("order 5 'poly'") != std::string::npos);
+  CHECK(r.diagnostics.find("order 16 'poly'") != std::string::npos);
   CHECK(r.diagnostics.find("is not supported by solidray yet") != std::string::npos);
 }
 
