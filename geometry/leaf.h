@@ -95,7 +95,9 @@ inline std::optional<Crossing> leaf_first_crossing(const LeafGeom& g, const Ray&
                                                    bool any_hit, CrossingList& list) {
   return std::visit(
       [&](const auto& p) -> std::optional<Crossing> {
-        if constexpr (requires { first_crossing(ray, p, t_lo, t_hi, any_hit); }) {
+        if constexpr (requires { first_crossing(ray, p, t_lo, t_hi, any_hit, list); }) {
+          return first_crossing(ray, p, t_lo, t_hi, any_hit, list);  // with working memory
+        } else if constexpr (requires { first_crossing(ray, p, t_lo, t_hi, any_hit); }) {
           return first_crossing(ray, p, t_lo, t_hi, any_hit);
         } else {
           LineCrossings fixed;

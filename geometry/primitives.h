@@ -46,6 +46,9 @@ struct LineCrossings {
 struct CrossingList {
   bool starts_inside = false;
   std::vector<Crossing> items;
+  // Working memory such a solid may reuse from ray to ray (a blob keeps its intervals here).
+  std::vector<double> values;
+  std::vector<int> order;
 };
 
 // The interval of the ray line inside a convex solid; enter.t may be -inf and exit.t +inf.
@@ -327,6 +330,143 @@ Vec3 shading_normal(const MeshLeaf& m, int face, double u, double v);
 template <class Visit>
 void mesh_crossings(const Ray& ray, const PreparedMesh& m, double t0, double t1, Visit&& visit);
 
+// ---- blob { threshold T, components [sturm] [hierarchy] }: the solid where the summed field of
+// the components exceeds the threshold (POV-Ray). A component of strength S and radius R adds
+// S (1 - d²/R²)² where d < R, d being the distance to its centre (sphere) or to its segment
+// (cylinder: a capsule of field), measured in the component's own space; negative strengths
+// subtract. Definitions in geometry/blob.cpp. ------------------------------------------------------
+enum class BlobKind : uint8_t { sphere, cylinder };
+struct BlobComponent {
+  BlobKind kind = BlobKind::sphere;
+  double strength = 1.0;
+  double radius = 1.0;
+  Vec3 center{0.0};                    // sphere
+  Vec3 base{0.0}, apex{0.0, 0.0, 1.0};  // cylinder
+  bool has_transform = false;  // the component has a transform of its own (POV-Ray's ellipsoid form)
+  Transform transform;         // component space to blob space, after centre, base and apex
+};
+struct Blob {
+  double threshold = 1.0;
+  std::vector<BlobComponent> components;
+  bool hierarchy = true;  // a hierarchy over the components (`hierarchy off` drops it; speed only)
+};
+// Applies a component modifier as POV-Ray does: a sphere without a transform of its own keeps
+// it so when translated, rotated or uniformly scaled (`keeps_sphere`), moving its centre and
+// radius; anything else (and anything on a cylinder) composes into the component's transform.
+void transform_component(BlobComponent& c, const Transform& t, bool keeps_sphere);
+// One piece of the field: a sphere component, or a cylinder's body or one of its end caps.
+// Piece space is p_local = linear p + offset; there the sphere and caps are centred at `centre`
+// and the body runs along z from 0 to `length`.
+enum class BlobPieceKind : uint8_t { sphere, body, base_cap, apex_cap };
+struct BlobPiece {
+  BlobPieceKind kind = BlobPieceKind::sphere;
+  glm::dmat3 linear{1.0};
+  Vec3 offset{0.0};
+  Vec3 centre{0.0};
+  double length = 0.0;
+  double radius2 = 1.0;
+  double c[3] = {0.0, 0.0, 0.0};  // field c0 r⁴ + c1 r² + c2 where r² < radius2
+  Aabb box;                       // blob space
+};
+// A blob ready for ray tests: its pieces, a hierarchy over them when there are many, its box and
+// POV-Ray's (from its components' bounding spheres), shared by the leaves of one blob.
+struct PreparedBlob {
+  double threshold = 1.0;
+  std::vector<BlobPiece> pieces;
+  Bvh bvh;
+  bool use_bvh = false;
+  Vec3 centre{0.0};  // of the box: rays are solved around it
+  Aabb box;
+  Aabb pov_box;
+};
+struct BlobLeaf {
+  std::shared_ptr<const PreparedBlob> prepared;
+};
+PreparedBlob prepare_blob(const Blob& b);
+Prepared<BlobLeaf> prepare(const Blob& b, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const BlobLeaf& b);
+Aabb bounds(const BlobLeaf& b);
+// POV-Ray's box of a blob: the boxes of its positive components' bounding spheres.
+Aabb culling_bounds(const BlobLeaf& b);
+// The field at a point (blob space), and its gradient when asked for.
+double blob_field(const PreparedBlob& b, const Vec3& p, Vec3* gradient = nullptr);
+// POV-Ray's inside test: the field exceeds the threshold less 1e-6.
+bool inside(const Vec3& p, const BlobLeaf& b);
+// The crossings with t in (t_lo, t_hi), sorted, and the inside state just after t_lo; like
+// POV-Ray, a blob ignores its own surfaces closer than 0.01 to the ray origin.
+void line_crossings(const Ray& ray, const BlobLeaf& b, double t_lo, double t_hi, CrossingList& out);
+// The nearest crossing in (t_lo, t_hi), stopping the sweep there.
+std::optional<Crossing> first_crossing(const Ray& ray, const BlobLeaf& b, double t_lo, double t_hi, bool any_hit,
+                                       CrossingList& scratch);
+
+// ---- julia_fractal { <4-D parameter> [quaternion | hypercomplex] [function] [max_iteration N]
+// [precision F] [slice <4-D normal>, distance] }: the 3-D slice of a 4-D Julia set, traced as
+// POV-Ray does (marching by its distance estimate, then bisection). Definitions in
+// geometry/fractal.cpp. ----------------------------------------------------------------------------
+enum class FractalAlgebra : uint8_t { quaternion, hypercomplex };
+// The iterated function z -> f(z) + c; quaternions take sqr and cube only.
+enum class FractalFunction : uint8_t {
+  sqr, cube, reciprocal, exp, ln, sin, asin, cos, acos, tan, atan, sinh, asinh, cosh, acosh, tanh, atanh, pwr,
+  count
+};
+struct JuliaFractal {
+  Vec4 julia{1.0, 0.0, 0.0, 0.0};
+  FractalAlgebra algebra = FractalAlgebra::quaternion;
+  FractalFunction function = FractalFunction::sqr;
+  Vec2 exponent{0.0};  // pwr(x, y)
+  int max_iteration = 20;
+  double precision = 1.0 / 20.0;  // the smallest marching step (POV-Ray keeps 1 / precision)
+  Vec4 slice{0.0, 0.0, 0.0, 1.0};  // unit normal of the slicing hyperplane (its w part not 0)
+  double slice_distance = 0.0;
+};
+// A fractal ready for ray tests: with its bounding sphere's radius and the escape value.
+struct PreparedFractal {
+  JuliaFractal f;
+  double radius = 2.0;
+  double exit_value = 4.0;
+  bool transformed = false;  // the leaf has a transform (rays then have their direction normalised)
+};
+Prepared<PreparedFractal> prepare(const JuliaFractal& f, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PreparedFractal& f);
+Aabb bounds(const PreparedFractal& f);
+// POV-Ray's inside test: the orbit of the point stays bounded for max_iteration steps.
+bool inside(const Vec3& p, const PreparedFractal& f);
+// The crossings POV-Ray's marcher finds from the ray origin (or the bounding sphere) within
+// (t_lo, t_hi), and the inside state just after t_lo.
+void line_crossings(const Ray& ray, const PreparedFractal& f, double t_lo, double t_hi, CrossingList& out);
+// The first crossing the marcher finds, if within (t_lo, t_hi): like POV-Ray outside CSG, it
+// marches no further (a crossing too near to count hides the ones beyond).
+std::optional<Crossing> first_crossing(const Ray& ray, const PreparedFractal& f, double t_lo, double t_hi,
+                                       bool any_hit, CrossingList& scratch);
+
+// ---- bicubic_patch { type 0|1 [flatness F] [u_steps N] [v_steps N] 16 control points }: a Bezier
+// patch, subdivided as POV-Ray does (until flat within F or N levels deep in each direction) into
+// pairs of triangles with the patch's own normals at their corners. An open surface. Both types
+// give the same triangles (type 0 finds them per ray, type 1 ahead), so both are tessellated
+// ahead, in world space (the flatness is measured there). Definitions in geometry/patches.cpp. -----
+struct BicubicPatch {
+  int type = 0;
+  double flatness = 0.0;
+  int u_steps = 0, v_steps = 0;
+  Vec3 points[4][4];  // points[u][v]
+};
+// A tessellated patch: its triangles as a mesh with normals, and POV-Ray's box (the control points').
+struct PatchLeaf {
+  std::shared_ptr<const PreparedMesh> mesh;
+  Aabb pov_box;
+};
+// The triangles of a patch (control points in the space of the result).
+Mesh tessellate_patch(const BicubicPatch& patch);
+// Always folds the transform: POV-Ray transforms the control points before subdividing.
+Prepared<PatchLeaf> prepare(const BicubicPatch& p, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PatchLeaf& p);
+Aabb bounds(const PatchLeaf& p);
+Aabb culling_bounds(const PatchLeaf& p);
+bool inside(const Vec3& p, const PatchLeaf& patch);
+void line_crossings(const Ray& ray, const PatchLeaf& p, double t_lo, double t_hi, CrossingList& out);
+std::optional<Crossing> first_crossing(const Ray& ray, const PatchLeaf& p, double t_lo, double t_hi, bool any_hit);
+Vec3 shading_normal(const PatchLeaf& p, int face, double u, double v);
+
 // ---- the list of solids ------------------------------------------------------------------------
 
 // A list of types, to derive variants from.
@@ -343,7 +483,7 @@ struct TypeList {
 
 // Every primitive solid, by its description type. The order is the variants' order.
 using SolidList = TypeList<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Polynomial, Triangle,
-                           SmoothTriangle, Polygon, Mesh>;
+                           SmoothTriangle, Polygon, Mesh, Blob, JuliaFractal, BicubicPatch>;
 
 // The prepared (leaf) type of a solid's description, as its `prepare` returns it.
 template <class D>

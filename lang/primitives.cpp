@@ -2,7 +2,9 @@
 // Each reads the solid's own parameters; the object modifiers that follow are read by parse_object.
 #include "lang/solids.h"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace solidray {
 
@@ -10,6 +12,15 @@ namespace {
 
 // An optional comma between list items: POV-Ray's commas between parameters are all optional.
 void optional_comma(Parser& p) { p.accept_symbol(","); }
+
+// A float that a vector may follow without a comma: a literal number is read alone, so that in
+// "v_steps 8 <0, 0, 2>" or "poly { 4 <1, ...> }" the '<' starts the vector instead of a comparison.
+double parse_number_before_vector(Parser& p) {
+  const PToken at = p.peek();
+  if (at.tok.kind != TokenKind::number) return p.parse_float();
+  p.next();
+  return at.tok.number;
+}
 
 // triangle = "triangle" "{" vector "," vector "," vector ;
 Triangle parse_triangle_points(Parser& p) {
@@ -55,7 +66,7 @@ void finish_mesh_triangle(Parser& p, const PToken& keyword) {
 // object unsupported, so that include files declaring them still load.
 int parse_polynomial_order(Parser& p, std::string_view keyword, ObjectNode& node) {
   const PToken at = p.peek();
-  const double order = p.parse_float();
+  const double order = parse_number_before_vector(p);
   if (order < 2 || order > 35 || order != std::floor(order))
     p.fail(at.tok, "the order of '" + std::string(keyword) + "' must be a whole number from 2 to 35, found " +
                        p.describe(at.tok));
@@ -385,6 +396,214 @@ std::optional<ShapeGeom> parse_mesh2_object(Parser& p, const PToken& keyword, Ob
   return parse_mesh2(p, keyword);
 }
 
+// ---- blob ----
+
+// One modifier of a blob component, if one is next: a transform (as POV-Ray applies it to the
+// component) or a texture item, which solidray cannot blend per component yet.
+bool parse_component_modifier(Parser& p, BlobComponent& c, ObjectNode& node) {
+  const PToken k = p.peek();
+  const std::string_view w = k.tok.text;
+  Transform t;
+  if (p.parse_transform_item(&t)) {
+    // A sphere stays one under moves, turns and uniform scales (its centre and radius change).
+    const bool uniform = t.m[0][0] == t.m[1][1] && t.m[1][1] == t.m[2][2];
+    transform_component(c, t, w == "translate" || w == "rotate" || (w == "scale" && uniform));
+    return true;
+  }
+  if (w == "texture" || w == "pigment" || w == "normal" || w == "finish") {
+    p.next();
+    // POV-Ray blends the components' textures by their share of the field at each point.
+    if (!node.unsupported) node.unsupported = Unsupported{std::string(w), k.tok.loc, "blob component"};
+    p.skip_block(k);
+    return true;
+  }
+  return false;
+}
+
+// The rest of a sphere or cylinder component after its radius: "," [ "strength" ] float, the
+// modifiers and the closing brace.
+void parse_component_end(Parser& p, const PToken& keyword, BlobComponent& c, ObjectNode& node) {
+  optional_comma(p);
+  p.accept_keyword("strength");
+  c.strength = p.parse_float();
+  while (parse_component_modifier(p, c, node)) {
+  }
+  p.expect_symbol("}", "to close the blob component '" + std::string(keyword.tok.text) + "'");
+}
+
+// blob = "blob" "{" { "threshold" float | blob_component } ;
+// blob_component = "sphere" "{" vector "," float "," [ "strength" ] float { component_mod } "}"
+//                | "cylinder" "{" vector "," vector "," float "," [ "strength" ] float { component_mod } "}"
+//                | "component" float "," float "," vector ;
+// component_mod = transform_item | "texture" "{" ... "}" | "pigment" ... | "normal" ... | "finish" ... ;
+std::optional<ShapeGeom> parse_blob(Parser& p, const PToken& keyword, ObjectNode& node) {
+  Blob b;
+  for (;;) {
+    const PToken k = p.next();
+    BlobComponent c;
+    if (is_text(k, "threshold")) {
+      b.threshold = p.parse_float();
+      continue;
+    }
+    if (is_text(k, "component")) {  // the old syntax: strength, radius, centre
+      c.strength = p.parse_float();
+      optional_comma(p);
+      c.radius = p.parse_float();
+      optional_comma(p);
+      c.center = p.parse_vector();
+    } else if (is_text(k, "sphere")) {
+      p.expect_open(k);
+      c.center = p.parse_vector();
+      optional_comma(p);
+      c.radius = p.parse_float();
+      parse_component_end(p, k, c, node);
+    } else if (is_text(k, "cylinder")) {
+      p.expect_open(k);
+      c.kind = BlobKind::cylinder;
+      c.base = p.parse_vector();
+      optional_comma(p);
+      c.apex = p.parse_vector();
+      optional_comma(p);
+      c.radius = p.parse_float();
+      if (glm::length(c.apex - c.base) < 1e-10) p.fail(k.tok, "degenerate cylindrical component in 'blob': its ends coincide");
+      parse_component_end(p, k, c, node);
+    } else {
+      p.unget(k);
+      break;
+    }
+    b.components.push_back(c);
+  }
+  if (b.components.empty()) p.fail(keyword.tok, "'blob' needs at least one component");
+  if (node.unsupported) return std::nullopt;
+  return b;
+}
+
+// ---- julia_fractal ----
+
+// The function keywords of julia_fractal (pwr takes its exponent after it).
+struct FractalFunctionName {
+  std::string_view keyword;
+  FractalFunction function;
+};
+constexpr FractalFunctionName kFractalFunctions[] = {
+    {"sqr", FractalFunction::sqr},     {"cube", FractalFunction::cube},   {"reciprocal", FractalFunction::reciprocal},
+    {"exp", FractalFunction::exp},     {"ln", FractalFunction::ln},       {"sin", FractalFunction::sin},
+    {"asin", FractalFunction::asin},   {"cos", FractalFunction::cos},     {"acos", FractalFunction::acos},
+    {"tan", FractalFunction::tan},     {"atan", FractalFunction::atan},   {"sinh", FractalFunction::sinh},
+    {"asinh", FractalFunction::asinh}, {"cosh", FractalFunction::cosh},   {"acosh", FractalFunction::acosh},
+    {"tanh", FractalFunction::tanh},   {"atanh", FractalFunction::atanh}, {"pwr", FractalFunction::pwr},
+};
+static_assert(std::size(kFractalFunctions) == size_t(FractalFunction::count), "a fractal function without a keyword");
+
+// A 4-D vector.
+Vec4 parse_vector4(Parser& p) {
+  const VecValue v = p.parse_vector_n(4);
+  return {v.c[0], v.c[1], v.c[2], v.c[3]};
+}
+
+// julia_fractal = "julia_fractal" "{" vector4 { "quaternion" | "hypercomplex" | function
+//                 | "max_iteration" float | "precision" float | "slice" vector4 "," float } ;
+// function = "sqr" | "cube" | "reciprocal" | "exp" | ... | "pwr" "(" float "," float ")" ;
+std::optional<ShapeGeom> parse_julia_fractal(Parser& p, const PToken& keyword, ObjectNode&) {
+  JuliaFractal f;
+  f.julia = parse_vector4(p);
+  PToken function_at = keyword;
+  for (;;) {
+    const PToken k = p.next();
+    const std::string_view w = k.tok.text;
+    const auto named = std::find_if(std::begin(kFractalFunctions), std::end(kFractalFunctions),
+                                    [&](const FractalFunctionName& n) { return k.tok.kind == TokenKind::keyword && w == n.keyword; });
+    if (named != std::end(kFractalFunctions)) {
+      f.function = named->function;
+      function_at = k;
+      if (f.function == FractalFunction::pwr) {
+        p.expect_symbol("(", "after 'pwr'");
+        f.exponent.x = p.parse_float();
+        p.expect_symbol(",", "between the two parts of the exponent of 'pwr'");
+        f.exponent.y = p.parse_float();
+        p.expect_symbol(")", "to close 'pwr('");
+      }
+    } else if (w == "quaternion" || w == "hypercomplex") {
+      f.algebra = w == "quaternion" ? FractalAlgebra::quaternion : FractalAlgebra::hypercomplex;
+    } else if (w == "max_iteration") {
+      f.max_iteration = std::max(1, int(std::floor(p.parse_float())));
+    } else if (w == "precision") {
+      f.precision = 1.0 / std::max(1.0, p.parse_float());
+    } else if (w == "slice") {
+      const Vec4 n = parse_vector4(p);
+      optional_comma(p);
+      f.slice_distance = p.parse_float();
+      if (glm::dot(n, n) < 1e-10) p.fail(k.tok, "the slice vector of 'julia_fractal' is zero");
+      if (std::abs(n.w) < 1e-10) p.fail(k.tok, "the fourth component of the slice vector of 'julia_fractal' is zero");
+      f.slice = n / glm::length(n);
+    } else {
+      p.unget(k);
+      break;
+    }
+  }
+  if (f.algebra == FractalAlgebra::quaternion && f.function != FractalFunction::sqr && f.function != FractalFunction::cube)
+    p.fail(function_at.tok, "a quaternion 'julia_fractal' takes only 'sqr' and 'cube', found '" +
+                                std::string(function_at.tok.text) + "' (the other functions need 'hypercomplex')");
+  return f;
+}
+
+// ---- bicubic_patch ----
+
+// bicubic_patch = "bicubic_patch" "{" { "type" float | "flatness" float | "u_steps" float | "v_steps" float
+//                 | "accuracy" float | "uv_vectors" uv "," uv "," uv "," uv } vector { [","] vector } ;
+//                 (16 control points, row by row; an old form puts type, [flatness], u_steps and
+//                 v_steps first as bare numbers)
+std::optional<ShapeGeom> parse_bicubic_patch(Parser& p, const PToken& keyword, ObjectNode&) {
+  BicubicPatch b;
+  b.type = -1;  // POV-Ray's default: none, which it refuses
+  for (bool more = true; more;) {
+    const PToken k = p.next();
+    const std::string_view w = k.tok.text;
+    if (k.tok.kind == TokenKind::number) {
+      p.warn(k.tok, "should use keywords for the parameters of 'bicubic_patch'");
+      p.unget(k);
+      b.type = int(parse_number_before_vector(p));
+      optional_comma(p);
+      b.flatness = 0.1;
+      if (b.type == 2 || b.type == 3) b.flatness = parse_number_before_vector(p), optional_comma(p);
+      b.u_steps = int(parse_number_before_vector(p));
+      optional_comma(p);
+      b.v_steps = int(parse_number_before_vector(p));
+      more = false;
+    } else if (w == "type") {
+      b.type = int(parse_number_before_vector(p));
+    } else if (w == "flatness") {
+      b.flatness = parse_number_before_vector(p);
+    } else if (w == "u_steps") {
+      b.u_steps = int(parse_number_before_vector(p));
+    } else if (w == "v_steps") {
+      b.v_steps = int(parse_number_before_vector(p));
+    } else if (w == "accuracy") {
+      parse_number_before_vector(p);  // POV-Ray 3.7 reads it and does not use it
+    } else if (w == "uv_vectors") {
+      p.warn(k.tok, "'uv_vectors' of 'bicubic_patch' are ignored by solidray");
+      for (int i = 0; i < 4; i++) {
+        if (i > 0) optional_comma(p);
+        p.parse_vector_n(2);
+      }
+      more = false;
+    } else {
+      p.unget(k);
+      more = false;
+    }
+  }
+  if (b.type > 1) {
+    p.warn(keyword.tok, "patch type " + std::to_string(b.type) + " is no longer supported; using type 1");
+    b.type = 1;
+  }
+  if (b.type < 0) p.fail(keyword.tok, "'bicubic_patch' needs 'type 0' or 'type 1'");
+  for (int i = 0; i < 16; i++) {
+    optional_comma(p);
+    b.points[i / 4][i % 4] = p.parse_vector();
+  }
+  return b;
+}
+
 // The index of a description type in ShapeGeom.
 template <class T, size_t I = 0>
 constexpr size_t geom_index() {
@@ -418,18 +637,18 @@ constexpr SolidRow kSolids[] = {
     {{"polygon", parse_polygon}, geom_index<Polygon>()},
     {{"mesh", parse_mesh_object}, geom_index<Mesh>()},
     {{"mesh2", parse_mesh2_object}, geom_index<Mesh>()},
+    {{"blob", parse_blob}, geom_index<Blob>()},
+    {{"julia_fractal", parse_julia_fractal}, geom_index<JuliaFractal>()},
+    {{"bicubic_patch", parse_bicubic_patch}, geom_index<BicubicPatch>()},
     // POV-Ray's solids that solidray does not render yet: parsed as balanced blocks.
     {{"lathe", nullptr}, kNotRendered},
     {{"sor", nullptr}, kNotRendered},
     {{"prism", nullptr}, kNotRendered},
     {{"superellipsoid", nullptr}, kNotRendered},
-    {{"blob", nullptr}, kNotRendered},
     {{"height_field", nullptr}, kNotRendered},
     {{"isosurface", nullptr}, kNotRendered},
     {{"parametric", nullptr}, kNotRendered},
-    {{"julia_fractal", nullptr}, kNotRendered},
     {{"text", nullptr}, kNotRendered},
-    {{"bicubic_patch", nullptr}, kNotRendered},
     {{"sphere_sweep", nullptr}, kNotRendered},
     {{"ovus", nullptr}, kNotRendered},
 };
@@ -462,6 +681,13 @@ bool take_item(Parser&, const PToken& item, Cone& c) {
 // changes nothing.
 bool take_item(Parser&, const PToken& item, Polynomial&) { return is_text(item, "sturm"); }
 bool take_item(Parser&, const PToken& item, Torus&) { return is_text(item, "sturm"); }
+bool take_item(Parser& p, const PToken& item, Blob& b) {
+  if (is_text(item, "hierarchy")) {
+    b.hierarchy = p.parse_bool_optional();
+    return true;
+  }
+  return is_text(item, "sturm");
+}
 // The other solids take no items of their own.
 template <class Geom>
 bool take_item(Parser&, const PToken&, Geom&) {

@@ -44,6 +44,21 @@ const std::vector<std::pair<std::string, std::string>> kObjects = {
     {"Clip", "sphere { 0, 2 clipped_by { box { -1, 1 } } }"},
     {"Mrg", "merge { cylinder { 0, y, 1 } sphere { y, 1 } scale 2 }"},
     {"Obj", "object { box { 0, 1 } scale <2,3,4> translate -1 }"},
+    // Blobs: POV-Ray's box is made of its positive components' bounding spheres, a transformed
+    // component's widened by its transform.
+    {"Blb", "blob { threshold 0.5 sphere { <1,0,0>, 1, 1 } sphere { <-1,0,0>, 0.5, -1 } }"},
+    {"BlbCyl", "blob { threshold 0.5 cylinder { <0,0,0>, <1,2,3>, 0.5, 2 } sphere { 0, 1, 1 scale <1,2,1> rotate 30*z } }"},
+    {"BlbOld", "blob { threshold 0.6 component 1, 1, <0.75,0,0> component 1, 1, <-0.375,0.65,0> rotate 30*y translate x }"},
+    {"BlbMod", "blob { threshold 0.5 cylinder { <-1,0,0>, <1,0,0>, 0.5, 1 rotate 20*z } cylinder { 0, <0,0,-2>, 0.3, 1 } "
+               "scale <1,2,3> }"},
+    {"Jul", "julia_fractal { <-0.083,0.0,-0.83,-0.025> quaternion max_iteration 8 precision 15 }"},
+    {"JulHyp", "julia_fractal { <0.4,0.3,0.2,0.1> hypercomplex sin scale 0.5 rotate 20*x }"},
+    {"JulBig", "julia_fractal { <2,2,0,0> quaternion cube }"},
+    {"Bez", "bicubic_patch { type 1 flatness 0.1 u_steps 3 v_steps 3 <0,0,2>, <1,0,0>, <2,0,0>, <3,0,-2>, "
+            "<0,1,0>, <1,1,0>, <2,1,0>, <3,1,0>, <0,2,0>, <1,2,0>, <2,2,0>, <3,2,0>, "
+            "<0,3,2>, <1,3,0>, <2,3,0>, <3,3,-2> rotate 30*y }"},
+    {"Pol6", "poly { 6, <4,0,0,0,0,0,0,0,0,-4, 0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, "
+             "0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, 1,0,0,0,0,0,0,0,0,0, 0,1,0,0> }"},
 };
 
 // Points for inside() per object (the object's name, then the point).
@@ -54,6 +69,10 @@ const std::vector<std::pair<std::string, std::string>> kPoints = {
     {"QuadEll", "<0,0.4,0>"}, {"Msh", "<0.1,0.1,0.1>"}, {"Msh", "<0.9,0.9,0.9>"},
     {"Int", "<0.5,0,0>"},   {"Int", "<-0.5,0,0>"},    {"Dif", "<1.95,0.95,0.95>"}, {"Dif", "<1,0,0>"},
     {"Clip", "<0,0,0>"},    {"Clip", "<1.5,0,0>"},    {"Mrg", "<0,3,0>"},       {"Obj", "<0,1,2>"},
+    {"Blb", "<1,0,0>"},     {"Blb", "<1.9,0,0>"},     {"Blb", "<-1,0,0>"},      {"BlbCyl", "<0.5,1,1.5>"},
+    {"BlbOld", "<1,0,0>"},  {"BlbOld", "<1.6,0,-0.5>"}, {"Jul", "<0,0,0>"},     {"Jul", "<1.5,0,0>"},
+    {"JulHyp", "<0,0,0>"},  {"JulHyp", "<0.1,0.2,0.05>"}, {"Pol6", "<0,0,0>"},  {"Pol6", "<0.5,0,0>"},
+    {"Pol6", "<0,0.9,0>"},
 };
 
 // The probe: every object declared, then one #debug line per extent and per inside() point.
@@ -140,7 +159,9 @@ TEST_CASE("min_extent, max_extent and inside() of every solid match live povray"
 
 TEST_CASE("inside() refuses objects holding a surface patch, as povray does", "[lang]") {
   for (const char* decl : {"triangle { 0, x, y }", "mesh { triangle { 0, x, y } }",
-                           "union { triangle { 0, x, y } sphere { 0, 1 } }"}) {
+                           "union { triangle { 0, x, y } sphere { 0, 1 } }",
+                           "bicubic_patch { type 0 <0,0,0>, x, 2*x, 3*x, y, x+y, 2*x+y, 3*x+y, 2*y, x+2*y, 2*x+2*y, "
+                           "3*x+2*y, 3*y, x+3*y, 2*x+3*y, 3*x+3*y }"}) {
     const std::string scene = std::string("#declare O = ") + decl + "\n#declare R = inside(O, <0.1, 0.1, 0.1>);\n";
     ParseResult r = parse_scene_text(scene, "i.pov", ParseOptions{});
     INFO(decl << "\n" << r.diagnostics);
