@@ -308,10 +308,17 @@ bool sphere_span(const Vec3& origin, const Vec3& dir, double r2, double& t0, dou
   return true;
 }
 
+// Where a march starts and ends: the inside state at its start, and where the ray leaves the
+// bounding sphere (-inf for a ray that misses it).
+struct MarchEnds {
+  bool starts_inside = false;
+  double exit = -kInfinity;
+};
+
 // The marcher. Calls found(t, normal) for each crossing, in order, with t along the ray; stops
-// when found returns true. Returns the inside state where the march starts.
+// when found returns true.
 template <class Found>
-bool march(const Ray& ray, const PreparedFractal& f, std::vector<double>& memory, Found&& found) {
+MarchEnds march(const Ray& ray, const PreparedFractal& f, std::vector<double>& memory, Found&& found) {
   // The direction as POV-Ray makes it: kept when the fractal has no transform, else scaled by
   // the reciprocal of its length unless that is exactly 1 (the march is rounding-sensitive: a
   // point on the bounding sphere escapes or not by one ulp, so the same rounding is kept).
@@ -319,15 +326,16 @@ bool march(const Ray& ray, const PreparedFractal& f, std::vector<double>& memory
   double len = 1.0;
   if (f.transformed) {
     const double len2 = glm::dot(dir, dir);
-    if (len2 == 0.0) return false;
+    if (len2 == 0.0) return {};
     if (len2 != 1.0) {
       len = 1.0 / std::sqrt(len2);
       dir *= len;
     }
   }
   double depth, depth_max;
-  if (!sphere_span(ray.origin, dir, f.radius * f.radius, depth, depth_max) || depth_max < kMarchTolerance) return false;
+  if (!sphere_span(ray.origin, dir, f.radius * f.radius, depth, depth_max) || depth_max < kMarchTolerance) return {};
   depth = std::max(depth, kMarchTolerance);
+  MarchEnds ends{false, depth_max * len};
   memory.resize(4 * size_t(f.f.max_iteration + 1));
   Orbit orbit{memory.data()};
   Vec3 next = ray.origin + depth * dir;
@@ -336,10 +344,10 @@ bool march(const Ray& ray, const PreparedFractal& f, std::vector<double>& memory
   if (current) {  // starting inside: step off the surface the ray may have left
     next += 2.0 * kMarchTolerance * dir;
     depth += 2.0 * kMarchTolerance;
-    if (depth > depth_max) return true;
+    if (depth > depth_max) return {true, ends.exit};
     current = iterate_estimate(f, next, dir, dist, orbit);
   }
-  const bool starts_inside = current;
+  ends.starts_inside = current;
   bool last = false;
   while (depth < depth_max) {
     // Step until the state changes, keeping the last point before the change.
@@ -348,7 +356,7 @@ bool march(const Ray& ray, const PreparedFractal& f, std::vector<double>& memory
     for (;;) {
       dist = std::max(dist, f.f.precision);
       depth += dist;
-      if (depth > depth_max) return starts_inside;
+      if (depth > depth_max) return ends;
       p = next;
       next += dist * dir;
       next_state = iterate_estimate(f, next, dir, dist_next, orbit);
@@ -366,7 +374,7 @@ bool march(const Ray& ray, const PreparedFractal& f, std::vector<double>& memory
       if (last == current) {
         p = mid;
         depth += dist;
-        if (depth > depth_max) return starts_inside;
+        if (depth > depth_max) return ends;
       }
     }
     // The normal from the orbit of the point just inside.
@@ -377,13 +385,13 @@ bool march(const Ray& ray, const PreparedFractal& f, std::vector<double>& memory
     } else if (last != current) {
       iterate(f, p, &orbit);
     }
-    if (found(depth * len, orbit_normal(f, f.f.max_iteration, orbit))) return starts_inside;
+    if (found(depth * len, orbit_normal(f, f.f.max_iteration, orbit))) return ends;
     // Go on from the point past the change (POV-Ray also keeps its depth there).
     depth = glm::dot(next - ray.origin, dir);
     dist = dist_next;
     current = next_state;
   }
-  return starts_inside;
+  return ends;
 }
 
 }  // namespace
@@ -408,13 +416,23 @@ bool inside(const Vec3& p, const PreparedFractal& f) { return iterate(f, p, null
 void line_crossings(const Ray& ray, const PreparedFractal& f, double t_lo, double t_hi, CrossingList& out) {
   out.items.clear();
   bool state = false;
-  out.starts_inside = march(ray, f, out.values, [&](double t, const Vec3& n) {
+  int count = 0;
+  const MarchEnds ends = march(ray, f, out.values, [&](double t, const Vec3& n) {
     if (t >= t_hi) return true;
+    count++;
     if (t <= t_lo) state = !state;
     else out.items.push_back(Crossing{t, n});
     return false;
   });
-  out.starts_inside = out.starts_inside != state;
+  out.starts_inside = ends.starts_inside != state;
+  // A set reaching the bounding sphere is left there without a crossing the marcher sees (nor
+  // does POV-Ray, which tests points instead): the state changes with no visible surface.
+  if (ends.starts_inside != (count % 2 == 1) && ends.exit < t_hi) {
+    Crossing leave{ends.exit, ray.dir};
+    leave.visible = false;
+    if (ends.exit <= t_lo) out.starts_inside = !out.starts_inside;
+    else out.items.push_back(leave);
+  }
 }
 
 std::optional<Crossing> first_crossing(const Ray& ray, const PreparedFractal& f, double t_lo, double t_hi, bool,

@@ -92,9 +92,9 @@ SignChanges quadratic_sign_changes(const Poly& p, double lo, double hi, double* 
 
 // POV-Ray's inside tolerance of polynomial solids: a point is inside where the value is below it.
 constexpr double kPolynomialInsideTolerance = 1e-4;
-// Leading coefficients of the polynomial along a ray this small against the largest one are the
-// rounding noise of cancelled terms (a ray along an asymptotic direction), and are dropped.
-constexpr double kNoiseCoefficient = 1e-14;
+// A coefficient of the polynomial along a ray within this many times order * epsilon of the sum
+// of the magnitudes of its terms is rounding noise (Horner's error bound, with room to spare).
+constexpr double kNoiseFactor = 8.0;
 
 // A polynomial in s being built by Horner steps; degree -1 is the zero polynomial.
 struct Acc {
@@ -130,7 +130,10 @@ void times_linear_plus(Acc& p, double a, double b, double constant) {
 
 // The polynomial along the line o + s d: x, y and z replaced by o + s d in the nested Horner
 // scheme the coefficient order follows (i, then j, then k descending), in polynomial arithmetic.
-Poly along_line(const PreparedPolynomial& poly, const Vec3& o, const Vec3& d) {
+// With `magnitudes`, the same with every coefficient and coordinate taken by absolute value: a
+// bound on the size of the terms each coefficient sums, which scales its rounding error.
+Acc substitute(const PreparedPolynomial& poly, Vec3 o, Vec3 d, bool magnitudes) {
+  if (magnitudes) o = glm::abs(o), d = glm::abs(d);
   const int n = poly.order;
   Acc q;
   int index = 0, column = 0;
@@ -140,19 +143,29 @@ Poly along_line(const PreparedPolynomial& poly, const Vec3& o, const Vec3& d) {
       const int m = n - i - j;  // the column holds z^m .. z^0
       const int top = poly.column_top[column++];
       Acc r;
-      for (int k = top; k >= 0; k--) times_linear_plus(r, o.z, d.z, poly.coeffs[index + (m - k)]);
+      for (int k = top; k >= 0; k--) {
+        const double c = poly.coeffs[index + (m - k)];
+        times_linear_plus(r, o.z, d.z, magnitudes ? std::abs(c) : c);
+      }
       index += m + 1;
       times_linear_plus(s, o.y, d.y, r);
     }
     times_linear_plus(q, o.x, d.x, s);
   }
+  return q;
+}
+
+// The polynomial along the line o + s d, without leading coefficients that are only the rounding
+// noise of cancelled terms (a ray along an asymptotic direction, where the top terms cancel).
+Poly along_line(const PreparedPolynomial& poly, const Vec3& o, const Vec3& d) {
+  const Acc q = substitute(poly, o, d, false);
   Poly out;
   out.degree = std::max(q.degree, 0);
   for (int k = 0; k <= q.degree; k++) out.c[k] = q.c[k];
-  // Drop leading coefficients that are rounding noise of cancelled terms.
-  double largest = 0.0;
-  for (int k = 0; k <= out.degree; k++) largest = std::max(largest, std::abs(out.c[k]));
-  while (out.degree > 0 && std::abs(out.c[out.degree]) <= kNoiseCoefficient * largest) out.degree--;
+  // A leading coefficient is noise when it is small against the terms it sums.
+  const Acc size = substitute(poly, o, d, true);
+  const double noise = kNoiseFactor * poly.order * std::numeric_limits<double>::epsilon();
+  while (out.degree > 0 && std::abs(out.c[out.degree]) <= noise * size.c[out.degree]) out.degree--;
   return out;
 }
 

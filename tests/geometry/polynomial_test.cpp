@@ -1,11 +1,18 @@
+#include "geometry/csg.h"
 #include "geometry/polynomial.h"
 #include "geometry/primitives.h"
+
+#include "tests/geometry/scene_builder.h"
 
 #include <catch2/catch.hpp>
 
 #include <random>
 
 using namespace solidray;
+using solidray::test::add;
+using solidray::test::add_csg;
+using solidray::test::all_hits;
+using solidray::test::build_root;
 
 namespace {
 
@@ -20,6 +27,9 @@ Polynomial polynomial_of(int order, std::initializer_list<std::tuple<int, int, i
 PreparedPolynomial make_polynomial(int order, std::initializer_list<std::tuple<int, int, int, double>> terms) {
   return prepare_polynomial(polynomial_of(order, terms));
 }
+
+// The polynomial's value at x on the line y = 0.3, z = 0 (for the ten-root test).
+double eval_at(const PreparedPolynomial& p, double x) { return polynomial_value(p, Vec3(x, 0.3, 0)); }
 
 // Every crossing of the whole line.
 CrossingList all_crossings(const Ray& ray, const PreparedPolynomial& p) {
@@ -110,4 +120,156 @@ TEST_CASE("polynomial: a ray along an asymptotic direction loses its leading ter
   REQUIRE(lc.items.size() == 1);
   CHECK(lc.items[0].t == Approx(5.0 - 0.75));
   CHECK_FALSE(lc.starts_inside);  // far below, x² - y - 1 > 0
+}
+
+namespace {
+
+// (x² + y² + z²)^n - 1 (the unit sphere as a polynomial of order 2n), times x when `times_x`.
+PreparedPolynomial sphere_power(int n, bool times_x) {
+  const int order = 2 * n + (times_x ? 1 : 0);
+  Polynomial p;
+  p.order = order;
+  p.coeffs.assign(polynomial_terms(order), 0.0);
+  auto factorial = [](int k) { double f = 1; for (int i = 2; i <= k; i++) f *= i; return f; };
+  for (int a = 0; a <= n; a++)
+    for (int b = 0; a + b <= n; b++) {
+      const int c = n - a - b;
+      p.coeffs[polynomial_term_index(order, 2 * a + (times_x ? 1 : 0), 2 * b, 2 * c)] +=
+          factorial(n) / (factorial(a) * factorial(b) * factorial(c));
+    }
+  p.coeffs[polynomial_term_index(order, times_x ? 1 : 0, 0, 0)] -= 1.0;
+  return prepare_polynomial(p);
+}
+
+}  // namespace
+
+TEST_CASE("polynomial: orders 6 to 14 of the unit sphere cross where the sphere does", "[geometry]") {
+  const Sphere s{Vec3(0.0), 1.0};
+  std::mt19937 rng(21);
+  for (int n : {3, 5, 7}) {
+    const PreparedPolynomial p = sphere_power(n, false);
+    for (int i = 0; i < 300; i++) {
+      const Ray ray{random_unit(rng) * 4.0, random_unit(rng) * (0.5 + i % 3)};
+      const CrossingList a = all_crossings(ray, p);
+      const LineCrossings b = line_crossings(ray, s);
+      INFO("order " << 2 * n << " ray " << i);
+      REQUIRE(int(a.items.size()) == b.count);
+      for (int k = 0; k < b.count; k++) CHECK(a.items[k].t == Approx(b.c[k].t).epsilon(1e-7));
+    }
+    CHECK(inside(Vec3(0.3, 0.4, 0.5), p));
+    CHECK_FALSE(inside(Vec3(0.75, 0.7, 0.1), p));
+  }
+}
+
+TEST_CASE("polynomial: order 15 lists more than four crossings", "[geometry]") {
+  // x ((x² + y² + z²)^7 - 1): the plane x = 0 and the unit sphere.
+  const PreparedPolynomial p = sphere_power(7, true);
+  const CrossingList c = all_crossings(Ray{{-3, 0.1, 0.2}, {1, 0, 0}}, p);
+  const double h = std::sqrt(1 - 0.05);
+  REQUIRE(c.items.size() == 3);
+  CHECK(c.items[0].t == Approx(3 - h));
+  CHECK(c.items[1].t == Approx(3.0));
+  CHECK(c.items[2].t == Approx(3 + h));
+  // Ten roots along x: prod (x - k), k = 1 .. 10, and a window keeps the ones within it.
+  Polynomial ten;
+  ten.order = 10;
+  ten.coeffs.assign(polynomial_terms(10), 0.0);
+  double prod[11] = {1};
+  for (int k = 1; k <= 10; k++)
+    for (int e = k; e >= 0; e--) prod[e] = (e > 0 ? prod[e - 1] : 0.0) - k * prod[e];
+  for (int e = 0; e <= 10; e++) ten.coeffs[polynomial_term_index(10, e, 0, 0)] = prod[e];
+  const PreparedPolynomial tp = prepare_polynomial(ten);
+  const CrossingList all = all_crossings(Ray{{0, 0.3, 0}, {1, 0, 0}}, tp);
+  REQUIRE(all.items.size() == 10);
+  // Wilkinson's lesson: the coefficients' rounding alone moves these roots by ~1e-8.
+  for (int k = 0; k < 10; k++) CHECK(all.items[k].t == Approx(k + 1.0).epsilon(1e-7));
+  CrossingList window;
+  line_crossings(Ray{{0, 0.3, 0}, {1, 0, 0}}, tp, 3.5, 7.5, window);
+  REQUIRE(window.items.size() == 4);
+  CHECK(window.items[0].t == Approx(4.0));
+  CHECK(window.starts_inside == (eval_at(tp, 3.6) < 0));
+}
+
+TEST_CASE("polynomial: rays far from a high-order solid find no rounding-noise roots", "[geometry]") {
+  // x^12 + y^12 + z^12 = 1 seen from far away: the leading coefficient is tiny against the others
+  // but not noise; dropping it (as a relative test does) invents roots.
+  Polynomial p;
+  p.order = 12;
+  p.coeffs.assign(polynomial_terms(12), 0.0);
+  p.coeffs[polynomial_term_index(12, 12, 0, 0)] = 1;
+  p.coeffs[polynomial_term_index(12, 0, 12, 0)] = 1;
+  p.coeffs[polynomial_term_index(12, 0, 0, 12)] = 1;
+  p.coeffs[polynomial_term_index(12, 0, 0, 0)] = -1;
+  const PreparedPolynomial pp = prepare_polynomial(p);
+  std::mt19937 rng(5);
+  for (int i = 0; i < 500; i++) {
+    const Vec3 o = random_unit(rng) * 40.0;
+    const Vec3 d = glm::normalize(random_unit(rng) * 30.0 - o);  // passing 10 to 70 units away
+    const CrossingList c = all_crossings(Ray{o, d}, pp);
+    const Vec3 q = o - glm::dot(o, d) * d;  // the nearest point to the origin
+    if (glm::length(q) > 2.0) CHECK(c.items.empty());
+  }
+}
+
+TEST_CASE("polynomial property: crossings agree with the inside test under transforms", "[geometry]") {
+  const uint64_t seed = 31337;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  const PreparedPolynomial solids[] = {sphere_power(3, false), torus_polynomial(1.0, 0.3), sphere_power(4, true)};
+  int checked = 0, which = 0;
+  for (const PreparedPolynomial& p : solids) {
+    INFO("solid " << which++);
+    ShapeSet set;
+    Polynomial desc;
+    desc.order = p.order;
+    desc.coeffs = p.coeffs;
+    const Transform world =
+        then(scaling({solidray::test::uniform(rng, 0.5, 1.5), 1.0, solidray::test::uniform(rng, 0.5, 1.5)}),
+             rotation({30, 60, 10}));
+    const int id = add(set, desc, world);
+    CsgProgram prog;
+    const int node = compile_shape(set, id, CompileParent{}, false, prog);
+    CsgScratch sc;
+    for (int r = 0; r < 300; r++) {
+      const Vec3 o = 4.0 * solidray::test::random_dir(rng);
+      const Ray ray{o, glm::normalize(solidray::test::rand_point(rng, 0.8) - o)};
+      const CsgSpans s = evaluate(prog, node, make_csg_ray(ray), 0.0, kInfinity, 0, sc);
+      bool state = s.starts_inside;
+      double t = 0.0;
+      for (int i = s.begin; i <= s.end; i++) {
+        const double next = i < s.end ? sc.events[i].t : t + 10.0;
+        // Skip slivers, and points within POV-Ray's inside tolerance of the surface (near the
+        // plane x = 0 of the third solid its inside test and the sign of the value differ).
+        const Vec3 mid = ray_at(ray, 0.5 * (t + next));
+        if (next - t > 1e-6 && std::abs(polynomial_value(p, apply_point(world.inv, mid))) > 1e-3) {
+          CHECK(inside(prog, node, mid) == state);
+          checked++;
+        }
+        if (i < s.end) state = sc.events[i].inside_after, t = next;
+      }
+      sc.events.resize(s.begin);
+    }
+  }
+  CHECK(checked > 1500);
+}
+
+TEST_CASE("polynomial: an order-6 solid in CSG with a box and a sphere", "[geometry]") {
+  ShapeSet set;
+  Polynomial desc;
+  const PreparedPolynomial sixth = sphere_power(3, false);
+  desc.order = 6;
+  desc.coeffs = sixth.coeffs;
+  const int ball = add(set, desc);
+  const int box = add(set, Box{{-3, -3, -3}, {0.5, 3, 3}});
+  const int cut = add_csg(set, CsgOp::difference_op, {ball, box});
+  const int sphere = add(set, Sphere{{3, 0, 0}, 0.5});
+  const SceneGeometry geo = build_root(set, add_csg(set, CsgOp::union_op, {cut, sphere}));
+  const auto hits = all_hits(geo, Ray{{-5, 0, 0}, {1, 0, 0}});
+  REQUIRE(hits.size() == 4);
+  CHECK(hits[0].point.x == Approx(0.5));
+  CHECK(hits[0].shape == box);
+  CHECK(hits[0].normal.x == Approx(-1.0));
+  CHECK(hits[1].point.x == Approx(1.0));
+  CHECK(hits[1].shape == ball);
+  CHECK(hits[2].point.x == Approx(2.5));
 }
