@@ -6,6 +6,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <ctime>
+#include <cstdio>
 #include <random>
 
 using namespace solidray;
@@ -272,4 +275,160 @@ TEST_CASE("polynomial: an order-6 solid in CSG with a box and a sphere", "[geome
   CHECK(hits[1].point.x == Approx(1.0));
   CHECK(hits[1].shape == ball);
   CHECK(hits[2].point.x == Approx(2.5));
+}
+
+namespace {
+
+// ---- the alternative measured against: Sturm sequences (POV-Ray's polysolve, reimplemented
+// here for the comparison only) ----
+
+struct SturmSequence {
+  Poly p[kMaxPolyDegree + 1];
+  int count = 0;
+};
+
+// The remainder of a / b (degrees as given), its rounding noise cut at `tiny` of its size.
+Poly remainder(Poly a, const Poly& b) {
+  for (int k = a.degree; k >= b.degree; k--) {
+    const double q = a.c[k] / b.c[b.degree];
+    for (int j = 0; j <= b.degree; j++) a.c[k - b.degree + j] -= q * b.c[j];
+  }
+  Poly r;
+  r.degree = std::max(b.degree - 1, 0);
+  double largest = 0.0;
+  for (int k = 0; k <= r.degree; k++) r.c[k] = a.c[k], largest = std::max(largest, std::abs(a.c[k]));
+  while (r.degree > 0 && std::abs(r.c[r.degree]) <= 1e-12 * largest) r.degree--;
+  return r;
+}
+
+SturmSequence sturm_sequence(const Poly& p) {
+  SturmSequence s;
+  s.p[s.count++] = p;
+  s.p[s.count++] = derivative(p);
+  while (s.p[s.count - 1].degree > 0) {
+    Poly r = remainder(s.p[s.count - 2], s.p[s.count - 1]);
+    const double scale = std::abs(r.c[r.degree]);
+    if (scale == 0.0) break;
+    for (int k = 0; k <= r.degree; k++) r.c[k] = -r.c[k] / scale;
+    s.p[s.count++] = r;
+  }
+  return s;
+}
+
+int sign_variations(const SturmSequence& s, double x) {
+  int changes = 0;
+  double last = 0.0;
+  for (int i = 0; i < s.count; i++) {
+    const double v = eval(s.p[i], x);
+    if (v == 0.0) continue;
+    if (last != 0.0 && (v < 0.0) != (last < 0.0)) changes++;
+    last = v;
+  }
+  return changes;
+}
+
+// Roots in (lo, hi): bisect until each interval holds one, then bisect that one to convergence.
+void sturm_isolate(const SturmSequence& s, double lo, double hi, int vlo, int vhi, int depth, std::vector<double>& out) {
+  const int n = vlo - vhi;
+  if (n <= 0) return;
+  if (n == 1 || depth > 60) {
+    double flo = eval(s.p[0], lo), fhi = eval(s.p[0], hi);
+    if ((flo < 0.0) == (fhi < 0.0)) return;  // an even root: no crossing
+    for (int i = 0; i < 100 && hi - lo > 1e-15 * std::max(1.0, std::abs(lo)); i++) {
+      const double m = 0.5 * (lo + hi), fm = eval(s.p[0], m);
+      if ((fm < 0.0) == (flo < 0.0)) lo = m, flo = fm;
+      else hi = m;
+    }
+    out.push_back(0.5 * (lo + hi));
+    return;
+  }
+  const double m = 0.5 * (lo + hi);
+  const int vm = sign_variations(s, m);
+  sturm_isolate(s, lo, m, vlo, vm, depth + 1, out);
+  sturm_isolate(s, m, hi, vm, vhi, depth + 1, out);
+}
+
+// A polynomial with the given real roots and complex pairs (re ± i im), scaled by k.
+Poly poly_with_roots(const std::vector<double>& real, const std::vector<std::pair<double, double>>& pairs, double k) {
+  Poly p;
+  p.c[0] = k;
+  auto times = [&](const double* f, int n) {  // p *= f (n + 1 coefficients)
+    Poly q;
+    q.degree = p.degree + n;
+    for (int i = 0; i <= p.degree; i++)
+      for (int j = 0; j <= n; j++) q.c[i + j] += p.c[i] * f[j];
+    p = q;
+  };
+  for (double r : real) {
+    const double f[2] = {-r, 1.0};
+    times(f, 1);
+  }
+  for (const auto& [re, im] : pairs) {
+    const double f[3] = {re * re + im * im, -2.0 * re, 1.0};
+    times(f, 2);
+  }
+  return p;
+}
+
+// Thread CPU seconds: steadier than wall time on a shared machine.
+double cpu_now() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+}  // namespace
+
+TEST_CASE("polynomial solver: derivative isolation against Sturm sequences (timing)", "[.bench]") {
+  // Random polynomials of degrees 5 to 15 with known real roots in [-2, 2] (kept 0.05 apart) and
+  // complex pairs; both solvers on [-3, 3]; roots found within 1e-6 of a true one, and time.
+  std::mt19937_64 rng(2024);
+  for (int degree : {5, 8, 12, 15}) {
+    std::vector<Poly> polys;
+    std::vector<std::vector<double>> truth;
+    for (int n = 0; n < 2000; n++) {
+      const int real = degree % 2 + 2 * int(rng() % (degree / 2 + 1));
+      std::vector<double> roots;
+      while (int(roots.size()) < real) {
+        const double r = solidray::test::uniform(rng, -2, 2);
+        bool apart = true;
+        for (double q : roots) apart = apart && std::abs(q - r) > 0.05;
+        if (apart) roots.push_back(r);
+      }
+      std::sort(roots.begin(), roots.end());
+      std::vector<std::pair<double, double>> pairs;
+      for (int i = real; i < degree; i += 2)
+        pairs.push_back({solidray::test::uniform(rng, -2, 2), solidray::test::uniform(rng, 0.05, 1.0)});
+      polys.push_back(poly_with_roots(roots, pairs, solidray::test::uniform(rng, 0.5, 2.0)));
+      truth.push_back(roots);
+    }
+    auto score = [&](const std::vector<std::vector<double>>& found) {
+      int right = 0, total = 0;
+      for (size_t i = 0; i < truth.size(); i++) {
+        total += int(truth[i].size());
+        if (found[i].size() != truth[i].size()) continue;
+        for (size_t k = 0; k < truth[i].size(); k++) right += std::abs(found[i][k] - truth[i][k]) < 1e-6;
+      }
+      return std::make_pair(right, total);
+    };
+    std::vector<std::vector<double>> mine(polys.size()), sturm(polys.size());
+    const double t0 = cpu_now();
+    for (size_t i = 0; i < polys.size(); i++) {
+      double roots[kMaxPolyDegree];
+      const int n = sign_changes(polys[i], -3.0, 3.0, roots).count;
+      mine[i].assign(roots, roots + n);
+    }
+    const double t1 = cpu_now();
+    for (size_t i = 0; i < polys.size(); i++) {
+      const SturmSequence s = sturm_sequence(polys[i]);
+      sturm_isolate(s, -3.0, 3.0, sign_variations(s, -3.0), sign_variations(s, 3.0), 0, sturm[i]);
+    }
+    const double t2 = cpu_now();
+    const auto [mr, mt] = score(mine);
+    const auto [sr, st] = score(sturm);
+    const double us = 1e6 / double(polys.size());
+    std::printf("degree %2d: derivative isolation %6.2f us, %d of %d roots; Sturm %6.2f us, %d of %d roots\n", degree,
+                (t1 - t0) * us, mr, mt, (t2 - t1) * us, sr, st);
+    CHECK(mr >= mt * 999 / 1000);
+  }
 }

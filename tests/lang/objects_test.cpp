@@ -244,3 +244,72 @@ TEST_CASE("objects: looks_like moves with the light and casts no shadow", "[lang
   CHECK((looks.flags & kNoShadow) != 0);
   CHECK(apply_point(transform_of(s.shapes, looks).m, Vec3(0)) == Vec3(11, 3, 3));
 }
+
+TEST_CASE("objects: blob components, strengths and their modifiers", "[lang]") {
+  SceneDesc s = parse_ok(
+      "blob { threshold 0.4\n"
+      "  sphere { <1,0,0>, 2, strength -1.5 translate y }\n"
+      "  sphere { 0, 1, 2 scale <1,2,1> }\n"
+      "  cylinder { 0, 2*y, 0.5, 1 rotate 90*z }\n"
+      "  component 3, 0.5, <0,0,1>\n"
+      "  sturm hierarchy off\n"
+      "  pigment { rgb 1 } }\n");
+  const Blob& b = std::get<Blob>(root(s, 0).geom);
+  CHECK(b.threshold == 0.4);
+  CHECK_FALSE(b.hierarchy);
+  REQUIRE(b.components.size() == 4);
+  CHECK(b.components[0].strength == -1.5);
+  CHECK(b.components[0].center == Vec3(1, 1, 0));  // moved as a sphere
+  CHECK_FALSE(b.components[0].has_transform);
+  CHECK(b.components[1].has_transform);  // an uneven scale makes an ellipsoid
+  CHECK(b.components[2].kind == BlobKind::cylinder);
+  CHECK(b.components[2].has_transform);
+  CHECK(b.components[3].strength == 3);
+  CHECK(b.components[3].radius == 0.5);
+  CHECK(b.components[3].center == Vec3(0, 0, 1));
+}
+
+TEST_CASE("objects: julia_fractal parameters as POV-Ray reads them", "[lang]") {
+  SceneDesc s = parse_ok(
+      "julia_fractal { <0.1, 0.2, 0.3, 0.4> hypercomplex pwr(2, 0.5) max_iteration 5.7 precision 0.5\n"
+      "  slice <0, 0, 3, 4>, 0.2 }\n"
+      "julia_fractal { <0.1, 0.2, 0.3, 0.4> cube }\n");
+  const JuliaFractal& a = std::get<JuliaFractal>(root(s, 0).geom);
+  CHECK(a.julia == Vec4(0.1, 0.2, 0.3, 0.4));
+  CHECK(a.algebra == FractalAlgebra::hypercomplex);
+  CHECK(a.function == FractalFunction::pwr);
+  CHECK(a.exponent == Vec2(2, 0.5));
+  CHECK(a.max_iteration == 5);   // floor
+  CHECK(a.precision == 1.0);     // precision below 1 is 1, and the step is its reciprocal
+  CHECK(a.slice == Vec4(0, 0, 0.6, 0.8));  // normalised
+  CHECK(a.slice_distance == 0.2);
+  const JuliaFractal& b = std::get<JuliaFractal>(root(s, 1).geom);
+  CHECK(b.algebra == FractalAlgebra::quaternion);
+  CHECK(b.function == FractalFunction::cube);
+  CHECK(b.max_iteration == 20);
+  CHECK(b.precision == 1.0 / 20.0);
+}
+
+TEST_CASE("objects: bicubic_patch parameters, types and the old numeric form", "[lang]") {
+  const std::string points =
+      "<0,0,0>, <1,0,0>, <2,0,0>, <3,0,0>, <0,1,0>, <1,1,1>, <2,1,0>, <3,1,0>, "
+      "<0,2,0>, <1,2,0>, <2,2,1>, <3,2,0>, <0,3,0>, <1,3,0>, <2,3,0>, <3,3,0>";
+  SceneDesc s = parse_ok("bicubic_patch { type 1 flatness 0.05 u_steps 3 v_steps 2 " + points + " }\n");
+  const BicubicPatch& b = std::get<BicubicPatch>(root(s, 0).geom);
+  CHECK(b.type == 1);
+  CHECK(b.flatness == 0.05);
+  CHECK(b.u_steps == 3);
+  CHECK(b.v_steps == 2);
+  CHECK(b.points[1][1] == Vec3(1, 1, 1));
+  CHECK(b.points[3][3] == Vec3(3, 3, 0));
+  // Type 2 and 3 are gone (type 1 with a warning); the old form lists type [flatness] u v.
+  ParseResult r = parse_scene_text("bicubic_patch { type 3 " + points + " }\nbicubic_patch { 1, 4, 4, " + points + " }\n",
+                                   "o.scene", ParseOptions{});
+  CHECK(r.error_count == 0);
+  CHECK(r.diagnostics.find("patch type 3 is no longer supported; using type 1") != std::string::npos);
+  CHECK(r.diagnostics.find("should use keywords for the parameters of 'bicubic_patch'") != std::string::npos);
+  REQUIRE(r.scene);
+  const BicubicPatch& old = std::get<BicubicPatch>(r.scene->shapes.shapes.at(r.scene->shapes.roots.at(1)).geom);
+  CHECK(old.u_steps == 4);
+  CHECK(old.flatness == 0.1);
+}
