@@ -155,6 +155,29 @@ Acc substitute(const PreparedPolynomial& poly, Vec3 o, Vec3 d, bool magnitudes) 
   return q;
 }
 
+// The sum of the magnitudes of the full-order terms at direction d, which the leading coefficient
+// of the polynomial along the line sums: sum |c_ijk| |dx|^i |dy|^j |dz|^k over i + j + k = order
+// (the first coefficient of every column).
+double top_size(const PreparedPolynomial& poly, const Vec3& d) {
+  const int n = poly.order;
+  double px[kMaxPolyDegree + 1], py[kMaxPolyDegree + 1], pz[kMaxPolyDegree + 1];
+  px[0] = py[0] = pz[0] = 1.0;
+  for (int e = 1; e <= n; e++) {
+    px[e] = px[e - 1] * std::abs(d.x);
+    py[e] = py[e - 1] * std::abs(d.y);
+    pz[e] = pz[e - 1] * std::abs(d.z);
+  }
+  double size = 0.0;
+  int index = 0;
+  for (int i = n; i >= 0; i--)
+    for (int j = n - i; j >= 0; j--) {
+      const int m = n - i - j;
+      size += std::abs(poly.coeffs[index]) * px[i] * py[j] * pz[m];
+      index += m + 1;
+    }
+  return size;
+}
+
 // The polynomial along the line o + s d, without leading coefficients that are only the rounding
 // noise of cancelled terms (a ray along an asymptotic direction, where the top terms cancel).
 Poly along_line(const PreparedPolynomial& poly, const Vec3& o, const Vec3& d) {
@@ -162,9 +185,11 @@ Poly along_line(const PreparedPolynomial& poly, const Vec3& o, const Vec3& d) {
   Poly out;
   out.degree = std::max(q.degree, 0);
   for (int k = 0; k <= q.degree; k++) out.c[k] = q.c[k];
-  // A leading coefficient is noise when it is small against the terms it sums.
-  const Acc size = substitute(poly, o, d, true);
+  // A leading coefficient is noise when it is small against the terms it sums. The top one sums
+  // only the terms of the full order, at the direction: checked first, cheaply.
   const double noise = kNoiseFactor * poly.order * std::numeric_limits<double>::epsilon();
+  if (out.degree == poly.order && std::abs(out.c[out.degree]) > noise * top_size(poly, d)) return out;
+  const Acc size = substitute(poly, o, d, true);
   while (out.degree > 0 && std::abs(out.c[out.degree]) <= noise * size.c[out.degree]) out.degree--;
   return out;
 }
