@@ -203,11 +203,13 @@ std::optional<Value> ExprParser::constant(const PToken& t) {
   if (same_text(k, "u")) return vec_value({1, 0}, l);
   if (same_text(k, "v")) return vec_value({0, 1}, l);
   if (same_text(k, "clock")) return Value{o.clock, l};
-  if (same_text(k, "clock_delta")) return Value{1.0, l};
-  if (same_text(k, "clock_on")) return Value{0.0, l};
-  if (same_text(k, "initial_clock")) return Value{0.0, l};
-  if (same_text(k, "final_clock")) return Value{1.0, l};
-  if (same_text(k, "frame_number") || same_text(k, "initial_frame") || same_text(k, "final_frame")) return Value{0.0, l};
+  if (same_text(k, "clock_delta")) return Value{o.clock_delta, l};
+  if (same_text(k, "clock_on")) return Value{o.clock_on ? 1.0 : 0.0, l};
+  if (same_text(k, "initial_clock")) return Value{o.initial_clock, l};
+  if (same_text(k, "final_clock")) return Value{o.final_clock, l};
+  if (same_text(k, "frame_number")) return Value{o.frame_number, l};
+  if (same_text(k, "initial_frame")) return Value{o.initial_frame, l};
+  if (same_text(k, "final_frame")) return Value{o.final_frame, l};
   if (same_text(k, "image_width")) return Value{static_cast<double>(o.image_width), l};
   if (same_text(k, "image_height")) return Value{static_cast<double>(o.image_height), l};
   if (same_text(k, "version")) return Value{p.version(), l};

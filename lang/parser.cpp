@@ -2,6 +2,8 @@
 // command-line defines and the end-of-parse rules (assumed_gamma), and render the diagnostics.
 #include "lang/parser_impl.h"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +21,10 @@ std::optional<SceneDesc> Parser::run(int main_file) {
 
   // -D NAME=VALUE: a float when the value reads as a number, else a string.
   for (const auto& [name, value] : options_.defines) {
+    if (const std::string why = define_name_error(name); !why.empty()) {
+      sink_.report({Severity::error, {}, {}, why, {}});
+      continue;
+    }
     double d = 0;
     auto res = std::from_chars(value.data(), value.data() + value.size(), d);
     if (res.ec == std::errc() && res.ptr == value.data() + value.size()) scopes_[0][name] = Slot(Value{d, {}});
@@ -60,6 +66,20 @@ std::optional<SceneDesc> Parser::run(int main_file) {
   scene_.settings.has_assumed_gamma = has_assumed_gamma_;
   build_scene();
   return std::move(scene_);
+}
+
+std::string define_name_error(const std::string& name) {
+  const bool identifier = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_') &&
+                          std::all_of(name.begin(), name.end(), [](char c) {
+                            return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+                          });
+  if (!identifier) return "-D " + name + ": '" + name + "' is not an identifier";
+  if (!is_keyword(name)) return "";
+  static constexpr std::string_view kAnimation[] = {"clock", "clock_delta", "clock_on", "frame_number",
+                                                    "initial_frame", "final_frame", "initial_clock", "final_clock"};
+  const bool animation = std::find(std::begin(kAnimation), std::end(kAnimation), name) != std::end(kAnimation);
+  return "-D " + name + ": '" + name + "' is a reserved word and cannot be declared" +
+         (animation ? " (the animation options --clock, --frames, --subset and --cyclic set it)" : "");
 }
 
 namespace {

@@ -19,8 +19,21 @@ struct ParseOptions {
   std::vector<std::string> allow_read;                     // extra folders #include may read
   int image_width = 800;
   int image_height = 600;
+  // The animation values as POV-Ray 3.7 declares them (render/animation.cpp works them out):
+  // outside an animation all are 0, and clock_on is true only when a clock was given.
   double clock = 0.0;
+  bool clock_on = false;
+  double clock_delta = 0.0;
+  double initial_clock = 0.0;
+  double final_clock = 0.0;
+  double frame_number = 0.0;
+  double initial_frame = 0.0;
+  double final_frame = 0.0;
 };
+
+// Why NAME cannot be declared with -D (a reserved word such as clock or frame_number, or not an
+// identifier); empty when it can.
+std::string define_name_error(const std::string& name);
 
 // The parsed scene (absent when there were errors) and the diagnostics, rendered and as values.
 struct ParseResult {

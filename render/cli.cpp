@@ -3,10 +3,16 @@
 #include "render/compare.h"
 #include "render/corpus.h"
 #include "render/image_io.h"
+#include "render/merge.h"
 #include "render/session.h"
+#include "render/slurm.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <optional>
+#include <strings.h>
 #include <filesystem>
 #include <string>
 #include <unistd.h>
@@ -18,11 +24,15 @@ constexpr const char* kUsage =
     "usage: solidray render SCENE [-o OUT] [--width W] [--height H] [--threads N] [--aa T | --no-aa]\n"
     "                             [--aa-method M] [--aa-depth R] [--jitter F] [--spp N] [--max-depth N]\n"
     "                             [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none] [--quiet]\n"
-    "                             [--json]\n"
+    "                             [--json] [--region X0,Y0,X1,Y1 | --tile I/N] [--frames A:B] [--clock X[:Y]]\n"
+    "                             [--subset S:E] [--cyclic]\n"
     "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none] [--json]\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
     "                              [--min-ssim S [--max-mean-shift L]]\n"
     "       solidray compare --corpus DIR [--out DIR] [--width W] [--height H] [--time-limit S] [--check-only]\n"
+    "       solidray merge PART... -o OUT [--quiet]\n"
+    "       solidray slurm SCENE [render options] --tiles N [--frames A:B] [--partition P] [--time T]\n"
+    "                            [--cpus-per-task C] [--out DIR] [--submit [--wait]] [--resume]\n"
     "       solidray --help | --version\n";
 
 constexpr const char* kHelp =
@@ -33,6 +43,8 @@ constexpr const char* kHelp =
     "  render    render SCENE to an image (PNG by default; the extension of -o picks the format)\n"
     "  check     parse and build SCENE, print diagnostics; exit 1 on errors\n"
     "  compare   render SCENE with povray and with solidray and write a report\n"
+    "  merge     put partial images (--region, --tile) back together into the whole picture\n"
+    "  slurm     split a render into tiles and frames as a Slurm job array plus a merge job\n"
     "\n"
     "options:\n"
     "  -o OUT             output image (default: the scene's base name + .png, in this folder)\n"
@@ -56,7 +68,24 @@ constexpr const char* kHelp =
     "  --quiet            no progress line and no statistics\n"
     "  --json             print the diagnostics as one JSON document on stdout instead of text on\n"
     "                     stderr (check, render and compare; the format is in README.md)\n"
-    "  --out DIR          compare: report folder (default compare-<scene>)\n"
+    "  --region X0,Y0,X1,Y1  render only these pixels (half-open, origin top left); the file holds\n"
+    "                     them alone and records its place and what it was rendered from\n"
+    "  --tile I/N         render tile I (0-based) of N tiles in solidray's fixed layout\n"
+    "  --frames A:B       animate frames A to B (POV-Ray's +KFI +KFF); files get the frame number\n"
+    "  --clock X:Y        the clock runs from X to Y over the frames (+KI +KF, default 0:1);\n"
+    "                     --clock X alone sets the clock of a single picture (+K)\n"
+    "  --subset S:E       render frames S to E only (+SF +EF; fractions below 1 are of the frames)\n"
+    "  --cyclic           cyclic animation: the last frame stops one step short of the end (+KC)\n"
+    "  +SC +EC +SR +ER, +KFI +KFF +KI +KF +K +SF +EF +KC  POV-Ray's switches for the same\n"
+    "  --tiles N          slurm: tiles per frame (one array task each)\n"
+    "  --partition P      slurm: the partition to run in\n"
+    "  --time T           slurm: time limit of each task (Slurm's format, e.g. 30:00)\n"
+    "  --cpus-per-task C  slurm: cores (render threads) per task (default 1)\n"
+    "  --submit           slurm: submit with sbatch (default: write the scripts, print the command)\n"
+    "  --wait             slurm: with --submit, follow the jobs; exit 5 if a task or the merge failed\n"
+    "  --resume           slurm: submit only the pieces and frames that are not done yet\n"
+    "  --out DIR          compare: report folder (default compare-<scene>); slurm: output folder\n"
+    "                     (default slurm-<scene>), shared by all nodes\n"
     "  --max-bad-share F  compare: largest share of pixels over 8/255 (default 0.005)\n"
     "  --min-psnr DB      compare: smallest PSNR in dB (default 40)\n"
     "  --min-ssim S       compare: pass on block SSIM >= S and mean colour instead (noise patterns)\n"
@@ -65,8 +94,8 @@ constexpr const char* kHelp =
     "  --time-limit S     corpus: seconds per scene and step (default 60)\n"
     "  --check-only       corpus: parse and build only, no renders\n"
     "\n"
-    "exit codes: 0 success, 1 errors in the scene, 2 bad command line, 3 I/O failure,\n"
-    "            4 compare: the images differ\n";
+    "exit codes: 0 success, 1 errors in the scene (merge: the parts do not fit), 2 bad command\n"
+    "            line, 3 I/O failure, 4 compare: the images differ, 5 slurm: a job failed\n";
 
 struct UsageError {
   std::string message;
@@ -89,6 +118,14 @@ struct Args {
   std::string corpus;
   double time_limit = 60.0;
   bool check_only = false;
+  // Pieces and frames (render, slurm); resolved against the picture size after parsing.
+  std::optional<PixelRect> region;
+  std::optional<std::pair<int, int>> tile;
+  PovRegion pov_region;
+  AnimationOptions animation;
+  std::vector<std::string> parts;  // merge
+  SlurmRequest slurm;
+  std::vector<std::string> passthrough;  // slurm: the render options, as given, for every task
 };
 
 int parse_int(const std::string& option, const std::string& text, int lo, int hi) {
@@ -109,19 +146,162 @@ double parse_double(const std::string& option, const std::string& text, double l
   return v;
 }
 
+// "A:B" as two numbers; a usage error naming the option when it is not.
+std::pair<double, double> parse_pair(const std::string& option, const std::string& text) {
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) throw UsageError{"bad value '" + text + "' for " + option + " (expected A:B)"};
+  return {parse_double(option, text.substr(0, colon), -1e30, 1e30),
+          parse_double(option, text.substr(colon + 1), -1e30, 1e30)};
+}
+
+int whole(const std::string& option, double v) {
+  if (v != std::floor(v) || v < 0 || v > 1e9)
+    throw UsageError{"bad value for " + option + " (expected frame numbers from 0)"};
+  return int(v);
+}
+
+// --region and --tile; false when `a` is neither.
+template <typename Value>
+bool take_piece_option(const std::string& a, Value value, Args& args) {
+  if (a == "--region") {
+    const std::string v = value();
+    args.region = parse_region(v);
+    if (!args.region) throw UsageError{"bad value '" + v + "' for --region (expected X0,Y0,X1,Y1)"};
+  } else if (a == "--tile") {
+    const std::string v = value();
+    args.tile = parse_tile(v);
+    if (!args.tile) throw UsageError{"bad value '" + v + "' for --tile (expected I/N)"};
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// --frames, --clock, --subset, --cyclic; false when `a` is none of them.
+template <typename Value>
+bool take_animation_option(const std::string& a, Value value, Args& args) {
+  AnimationOptions& anim = args.animation;
+  if (a == "--frames") {
+    const auto [first, last] = parse_pair(a, value());
+    anim.initial_frame = whole(a, first);
+    anim.final_frame = whole(a, last);
+  } else if (a == "--clock") {
+    const std::string v = value();
+    if (v.find(':') == std::string::npos) {
+      anim.clock = parse_double(a, v, -1e30, 1e30);
+    } else {
+      const auto [from, to] = parse_pair(a, v);
+      anim.initial_clock = from;
+      anim.final_clock = to;
+    }
+  } else if (a == "--subset") {
+    const auto [from, to] = parse_pair(a, value());
+    anim.subset_start = from;
+    anim.subset_end = to;
+  } else if (a == "--cyclic") {
+    anim.cyclic = true;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// POV-Ray's switches for partial renders and animation, "+NAMEvalue" (or "-NAMEvalue"): each sets
+// what one of solidray's options sets. Longer names come first so that KFI is not read as KF.
+struct PovSwitch {
+  const char* name;
+  void (*apply)(Args&, double);
+};
+constexpr PovSwitch kPovSwitches[] = {
+    {"KFI", [](Args& a, double v) { a.animation.initial_frame = whole("+KFI", v); }},
+    {"KFF", [](Args& a, double v) { a.animation.final_frame = whole("+KFF", v); }},
+    {"KI", [](Args& a, double v) { a.animation.initial_clock = v; }},
+    {"KF", [](Args& a, double v) { a.animation.final_clock = v; }},
+    {"K", [](Args& a, double v) { a.animation.clock = v; }},
+    {"SF", [](Args& a, double v) { a.animation.subset_start = v; }},
+    {"EF", [](Args& a, double v) { a.animation.subset_end = v; }},
+    {"SC", [](Args& a, double v) { a.pov_region.start_column = v; }},
+    {"EC", [](Args& a, double v) { a.pov_region.end_column = v; }},
+    {"SR", [](Args& a, double v) { a.pov_region.start_row = v; }},
+    {"ER", [](Args& a, double v) { a.pov_region.end_row = v; }},
+};
+
+// One POV-Ray switch; false when `a` is not one of them. +KC / -KC turn cyclic animation on / off.
+bool take_pov_switch(const std::string& a, Args& args) {
+  if (a.size() < 2 || (a[0] != '+' && a[0] != '-')) return false;
+  const std::string body = a.substr(1);
+  if (body == "KC" || body == "kc") {
+    args.animation.cyclic = a[0] == '+';
+    return true;
+  }
+  for (const PovSwitch& sw : kPovSwitches) {
+    const size_t n = std::strlen(sw.name);
+    if (body.size() <= n || strncasecmp(body.c_str(), sw.name, n) != 0) continue;
+    const std::string text = body.substr(n);
+    if (!std::isdigit(static_cast<unsigned char>(text[0])) && text[0] != '.' && text[0] != '-') continue;
+    sw.apply(args, parse_double(a.substr(0, n + 1), text, -1e30, 1e30));
+    return true;
+  }
+  return false;
+}
+
+// The slurm command's own options; false when `a` is not one of them.
+template <typename Value>
+bool take_slurm_option(const std::string& a, Value value, Args& args) {
+  SlurmRequest& s = args.slurm;
+  if (a == "--tiles") s.tiles = parse_int(a, value(), 1, 1 << 20);
+  else if (a == "--partition") s.partition = value();
+  else if (a == "--time") s.time_limit = value();
+  else if (a == "--cpus-per-task") s.cpus_per_task = parse_int(a, value(), 1, 1024);
+  else if (a == "--out") s.out_dir = value();
+  else if (a == "--submit") s.submit = true;
+  else if (a == "--wait") s.wait = true;
+  else if (a == "--resume") s.resume = true;
+  else return false;
+  return true;
+}
+
 Args parse_args(int argc, char** argv) {
   Args args;
   if (argc < 2) throw UsageError{"missing command"};
   args.command = argv[1];
-  if (args.command != "render" && args.command != "check" && args.command != "compare")
+  if (args.command != "render" && args.command != "check" && args.command != "compare" && args.command != "merge" &&
+      args.command != "slurm")
     throw UsageError{"unknown command '" + args.command + "'"};
-  const bool renders = args.command != "check";
+  const bool renders = args.command != "check" && args.command != "merge";
+  const bool pieces = args.command == "render" || args.command == "slurm";
+  const bool slurm = args.command == "slurm";
   for (int i = 2; i < argc; i++) {
     const std::string a = argv[i];
+    const int start = i;
     auto value = [&]() -> std::string {
       if (i + 1 >= argc) throw UsageError{"option " + a + " needs a value"};
       return argv[++i];
     };
+    // slurm hands its render options on to every task, except the subset (each task renders one
+    // frame of it) and the pieces (each task renders one tile).
+    if (slurm && take_slurm_option(a, value, args)) continue;
+    if (slurm && (a == "-o" || a == "--region" || a == "--tile"))
+      throw UsageError{a + " does not go with slurm (it picks the tiles and names the files in --out)"};
+    if (slurm && (a == "--subset" || (a.size() > 3 && (a[0] == '+' || a[0] == '-') &&
+                                     (strncasecmp(a.c_str() + 1, "SF", 2) == 0 || strncasecmp(a.c_str() + 1, "EF", 2) == 0)))) {
+      if (a == "--subset") take_animation_option(a, value, args);
+      else take_pov_switch(a, args);
+      continue;
+    }
+    if (args.command == "merge") {
+      if (a == "-o") args.output = value();
+      else if (a == "--quiet") args.quiet = true;
+      else if (!a.empty() && a[0] == '-') throw UsageError{"unknown option '" + a + "' for 'merge'"};
+      else args.parts.push_back(a);
+      continue;
+    }
+    if (pieces && (take_piece_option(a, value, args) || take_animation_option(a, value, args) ||
+                   take_pov_switch(a, args))) {
+      if (slurm)
+        for (int k = start; k <= i; k++) args.passthrough.push_back(argv[k]);
+      continue;
+    }
     if (a == "-L") {
       args.parse.library_paths.push_back(value());
     } else if (a.rfind("-L", 0) == 0 && a.size() > 2) {
@@ -130,6 +310,7 @@ Args parse_args(int argc, char** argv) {
       const std::string d = value();
       const size_t eq = d.find('=');
       if (eq == 0 || eq == std::string::npos) throw UsageError{"-D needs NAME=VALUE, got '" + d + "'"};
+      if (const std::string why = define_name_error(d.substr(0, eq)); !why.empty()) throw UsageError{why};
       args.parse.defines.emplace_back(d.substr(0, eq), d.substr(eq + 1));
     } else if (a == "--json") {
       args.json = true;
@@ -182,13 +363,21 @@ Args parse_args(int argc, char** argv) {
       args.time_limit = parse_double(a, value(), 0.1, 86400.0);
     } else if (args.command == "compare" && a == "--check-only") {
       args.check_only = true;
-    } else if (!a.empty() && a[0] == '-') {
+    } else if (!a.empty() && (a[0] == '-' || a[0] == '+')) {
       throw UsageError{"unknown option '" + a + "' for '" + args.command + "'"};
     } else if (args.scene.empty()) {
       args.scene = a;
+      continue;
     } else {
       throw UsageError{"unexpected argument '" + a + "' (one scene at a time)"};
     }
+    if (slurm && a != "--quiet")
+      for (int k = start; k <= i; k++) args.passthrough.push_back(argv[k]);
+  }
+  if (args.command == "merge") {
+    if (args.parts.empty()) throw UsageError{"merge needs the PART files"};
+    if (args.output.empty()) throw UsageError{"merge needs -o OUT"};
+    return args;
   }
   if (!args.corpus.empty() && args.json) throw UsageError{"--json does not go with --corpus (it writes summary.json)"};
   if (!args.corpus.empty() && !args.scene.empty())
@@ -199,6 +388,48 @@ Args parse_args(int argc, char** argv) {
 
 std::string default_output(const std::string& scene) {
   return std::filesystem::path(scene).stem().string() + ".png";
+}
+
+// The region the options name (--region, --tile or POV-Ray's +SC +EC +SR +ER, one of them),
+// checked against the picture; empty when none was given.
+PixelRect resolve_region(const Args& args) {
+  const int width = args.render.width, height = args.render.height;
+  const PovRegion& pov = args.pov_region;
+  const bool has_pov = pov.start_column || pov.end_column || pov.start_row || pov.end_row;
+  if (int(args.region.has_value()) + int(args.tile.has_value()) + int(has_pov) > 1)
+    throw UsageError{"give one of --region, --tile and +SC/+EC/+SR/+ER"};
+  if (args.tile) {
+    const auto [index, count] = *args.tile;
+    if (count < 1 || count > max_tiles(width, height))
+      throw UsageError{"--tile " + std::to_string(index) + "/" + std::to_string(count) + ": a " + std::to_string(width) +
+                       "x" + std::to_string(height) + " picture has 1 to " +
+                       std::to_string(max_tiles(width, height)) + " tiles"};
+    if (index < 0 || index >= count)
+      throw UsageError{"--tile " + std::to_string(index) + "/" + std::to_string(count) + ": tiles are numbered 0 to " +
+                       std::to_string(count - 1)};
+    return tile_rect(index, count, width, height);
+  }
+  if (args.region) {
+    const PixelRect& r = *args.region;
+    if (r.x0 < 0 || r.y0 < 0 || r.x1 > width || r.y1 > height || r.x1 <= r.x0 || r.y1 <= r.y0)
+      throw UsageError{"--region " + describe_rect(r) + " is empty or not inside the " + std::to_string(width) + "x" +
+                       std::to_string(height) + " picture (X0,Y0,X1,Y1, half-open)"};
+    return r;
+  }
+  if (has_pov) {
+    std::string error;
+    const std::optional<PixelRect> r = resolve_pov_region(pov, width, height, error);
+    if (!r) throw UsageError{error};
+    return *r;
+  }
+  return {};
+}
+
+// The absolute path of this binary.
+std::string self_path(const char* argv0) {
+  std::error_code ec;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  return ec ? std::filesystem::absolute(argv0).string() : self;
 }
 
 }  // namespace
@@ -214,11 +445,27 @@ int run_cli(int argc, char** argv) {
     return kExitOk;
   }
   Args args;
+  FramePlan plan;
   try {
     args = parse_args(argc, argv);
+    if (args.command == "render" || args.command == "slurm") {
+      args.render.region = resolve_region(args);
+      std::string error;
+      const std::optional<FramePlan> p = plan_frames(args.animation, error);
+      if (!p) throw UsageError{error};
+      plan = *p;
+    }
+    if (args.command == "slurm" && args.slurm.wait && !args.slurm.submit) throw UsageError{"--wait needs --submit"};
   } catch (const UsageError& e) {
     std::fprintf(stderr, "solidray: error: %s\n%s", e.message.c_str(), kUsage);
     return kExitUsage;
+  }
+  if (args.command == "merge") {
+    MergeRequest merge;
+    merge.parts = args.parts;
+    merge.output = args.output;
+    merge.quiet = args.quiet;
+    return merge_parts(merge);
   }
   if (!args.corpus.empty()) {
     CorpusRequest corpus;
@@ -261,15 +508,36 @@ int run_cli(int argc, char** argv) {
     compare.quiet = args.quiet;
     return run_compare(compare);
   }
+  if (rect_area(args.render.region) > 0 && !is_part_format(request.output_path)) {
+    std::fprintf(stderr, "solidray: error: a partial image (--region, --tile, +SC/+EC/+SR/+ER) is written as .png or .exr, not '%s'\n%s",
+                 request.output_path.c_str(), kUsage);
+    return kExitUsage;
+  }
   if (!is_writable_format(request.output_path)) {
     std::fprintf(stderr, "solidray: error: cannot write '%s': unknown image format\n%s",
                  request.output_path.c_str(), kUsage);
     return kExitUsage;
   }
-  SessionTimes times;
-  RenderStats stats;
-  const int status = render_file(request, times, stats);
-  if (status == kExitOk && !args.quiet) std::fprintf(stderr, "wrote %s\n", request.output_path.c_str());
+  if (args.command == "slurm") {
+    SlurmRequest slurm = args.slurm;
+    slurm.self = self_path(argv[0]);
+    slurm.scene = std::filesystem::absolute(args.scene).lexically_normal().string();
+    slurm.render_args = args.passthrough;
+    slurm.plan = plan;
+    slurm.parse = args.parse;
+    slurm.render = args.render;
+    const std::string out = slurm.out_dir.empty() ? "slurm-" + std::filesystem::path(args.scene).stem().string()
+                                                  : slurm.out_dir;
+    slurm.out_dir = std::filesystem::absolute(out).lexically_normal().string();
+    if (slurm.tiles > max_tiles(args.render.width, args.render.height)) {
+      std::fprintf(stderr, "solidray: error: --tiles %d: a %dx%d picture has at most %d tiles\n%s", slurm.tiles,
+                   args.render.width, args.render.height, max_tiles(args.render.width, args.render.height), kUsage);
+      return kExitUsage;
+    }
+    return run_slurm(slurm);
+  }
+  const int status = render_animation(request, plan);
+  if (status == kExitOk && !args.quiet && !plan.animated) std::fprintf(stderr, "wrote %s\n", request.output_path.c_str());
   return status;
 }
 

@@ -1,4 +1,4 @@
-// The solidray command line: render, check, compare.
+// The solidray command line: render, check, compare, merge, slurm.
 #pragma once
 
 namespace solidray {
@@ -10,6 +10,7 @@ enum ExitCode : int {
   kExitUsage = 2,
   kExitIoError = 3,
   kExitImagesDiffer = 4,
+  kExitJobsFailed = 5,
 };
 
 // Runs the command line and returns the process exit code.

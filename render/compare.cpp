@@ -39,16 +39,6 @@ double block_ssim(const Image& a, const Image& b, int x0, int y0, int size) {
   return ((2 * ma * mb + kC1) * (2 * cov + kC2)) / ((ma * ma + mb * mb + kC1) * (va + vb + kC2));
 }
 
-std::string find_on_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "/usr/bin:/bin");
-  for (std::string dir; std::getline(dirs, dir, ':');) {
-    const fs::path candidate = fs::path(dir) / name;
-    if (!dir.empty() && access(candidate.c_str(), X_OK) == 0) return candidate.string();
-  }
-  return "";
-}
-
 // Seconds in "Parse Time: ... (0.123 seconds)" style lines of POV-Ray's statistics, or -1.
 double pov_seconds(const std::string& log, const std::string& label) {
   size_t at = log.find(label);

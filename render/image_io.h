@@ -8,14 +8,43 @@
 
 namespace solidray {
 
+// Where a partial image belongs: its place in a full_width × full_height picture and `part`, the
+// text that says what it was rendered from (render/merge.h). PNG files keep the text in a tEXt
+// chunk "solidray:part"; EXR files keep the place as their data window and the text as the
+// attribute "solidray:part".
+struct ImagePlacement {
+  int full_width = 0;
+  int full_height = 0;
+  int x = 0;
+  int y = 0;
+  std::string part;
+};
+
+// An image file's pixels as stored: 8-bit RGB values, or linear float RGB for float formats.
+struct StoredImage {
+  int width = 0;
+  int height = 0;
+  bool is_float = false;
+  std::vector<uint8_t> bytes;  // 8-bit formats
+  std::vector<float> floats;   // float formats
+  std::optional<ImagePlacement> placement;  // a partial image's place (full size from `part`)
+};
+
 // Writes the image to path, choosing the format from the extension. 8-bit formats (PNG, JPEG,
 // TIFF, ...) get POV-Ray's sRGB encoding; float formats (EXR, HDR) keep linear values. The file is
 // written to a temporary name in the same folder and renamed, so a failure never leaves a partial
-// file. Returns an error message, empty on success.
-std::string write_image(const Image& image, const std::string& path);
+// file. With a placement (PNG and EXR only) the file says where it belongs. Returns an error
+// message, empty on success.
+std::string write_image(const Image& image, const std::string& path, const ImagePlacement* placement = nullptr);
+// Writes stored pixels as they are (PNG for 8 bits, EXR for floats), atomically as write_image.
+std::string write_stored_image(const StoredImage& image, const std::string& path);
+// Reads a PNG or EXR file's pixels as stored and its placement if it has one.
+std::optional<StoredImage> read_stored_image(const std::string& path, std::string& error);
 // Reads an image as stored (8-bit values scaled to [0,1], no decoding); nullopt and error on failure.
 std::optional<Image> read_image(const std::string& path, std::string& error);
 // True when OpenImageIO can write files with this path's extension.
 bool is_writable_format(const std::string& path);
+// True for the formats a partial image can be written in (.png, .exr).
+bool is_part_format(const std::string& path);
 
 }  // namespace solidray

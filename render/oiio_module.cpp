@@ -22,15 +22,26 @@ extern "C" {
 // 1 when OpenImageIO has a writer for the path's extension.
 int solidray_oiio_can_write(const char* path) { return OIIO::ImageOutput::create(path) ? 1 : 0; }
 
-// Writes RGB pixels, float (linear) or uint8 (encoded); 1 on success.
-int solidray_oiio_write(const char* path, int width, int height, int is_float, const void* pixels, char* error,
-                        int error_size) {
+// Writes RGB pixels, float (linear) or uint8 (encoded); 1 on success. With a `part` text the
+// pixels are the window at (x, y) of a full_width × full_height picture (the EXR data window) and
+// the text is stored as the attribute "solidray:part".
+int solidray_oiio_write(const char* path, int width, int height, int is_float, const void* pixels, int x, int y,
+                        int full_width, int full_height, const char* part, char* error, int error_size) {
   auto out = OIIO::ImageOutput::create(path);
   if (!out) return set_error(error, error_size, "unknown image format"), 0;
   const OIIO::TypeDesc type = is_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
   OIIO::ImageSpec spec(width, height, 3, type);
   spec.attribute("oiio:ColorSpace", is_float ? "linear" : "sRGB");
   spec.attribute("Software", "solidray");
+  if (part && *part) {
+    spec.x = x;
+    spec.y = y;
+    spec.full_x = 0;
+    spec.full_y = 0;
+    spec.full_width = full_width;
+    spec.full_height = full_height;
+    spec.attribute("solidray:part", part);
+  }
   if (!out->open(path, spec) || !out->write_image(type, pixels)) {
     set_error(error, error_size, out->geterror());
     out->close();
@@ -41,10 +52,15 @@ int solidray_oiio_write(const char* path, int width, int height, int is_float, c
 }
 
 // Reads an image as float RGB into a buffer the caller frees with solidray_oiio_free; 1 on success.
-int solidray_oiio_read(const char* path, int* width, int* height, float** pixels, char* error, int error_size) {
+// Its data window's origin goes to (x, y) and the "solidray:part" attribute, if any, to `part`.
+int solidray_oiio_read(const char* path, int* width, int* height, float** pixels, int* x, int* y, char* part,
+                       int part_size, char* error, int error_size) {
   auto in = OIIO::ImageInput::open(path);
   if (!in) return set_error(error, error_size, OIIO::geterror()), 0;
   const OIIO::ImageSpec& spec = in->spec();
+  *x = spec.x;
+  *y = spec.y;
+  set_error(part, part_size, spec.get_string_attribute("solidray:part"));
   std::vector<float> data(size_t(spec.width) * spec.height * spec.nchannels);
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, data.data()))
     return set_error(error, error_size, in->geterror()), 0;

@@ -5,6 +5,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 namespace solidray {
 namespace {
@@ -31,7 +32,10 @@ void on_warning(png_structp, png_const_charp) {}
 
 }  // namespace
 
-std::string write_png8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
+// Writes the PNG with these text chunks; setjmp lives here, in a frame that owns no object with a
+// destructor, so that libpng's longjmp skips none.
+static std::string write_png_with_text(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb,
+                                png_text* chunks, int chunk_count) {
   File file(std::fopen(path.c_str(), "wb"));
   if (!file) return "cannot open for writing";
   ErrorState state;
@@ -49,11 +53,7 @@ std::string write_png8(const std::string& path, int width, int height, const std
   png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
   png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
-  png_text text{};
-  text.compression = PNG_TEXT_COMPRESSION_NONE;
-  text.key = const_cast<char*>("Software");
-  text.text = const_cast<char*>("solidray");
-  png_set_text(png, info, &text, 1);
+  png_set_text(png, info, chunks, chunk_count);
   png_write_info(png, info);
   for (int y = 0; y < height; y++) png_write_row(png, rgb.data() + size_t(y) * width * 3);
   png_write_end(png, info);
@@ -63,7 +63,22 @@ std::string write_png8(const std::string& path, int width, int height, const std
   return std::fclose(raw) == 0 ? "" : "write failed";
 }
 
-bool read_png8(const std::string& path, int& width, int& height, std::vector<uint8_t>& rgb, std::string& error) {
+std::string write_png8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb,
+                       const PngText& extra) {
+  std::vector<png_text> chunks(1 + extra.size());
+  chunks[0].compression = PNG_TEXT_COMPRESSION_NONE;
+  chunks[0].key = const_cast<char*>("Software");
+  chunks[0].text = const_cast<char*>("solidray");
+  for (size_t i = 0; i < extra.size(); i++) {
+    chunks[i + 1].compression = PNG_TEXT_COMPRESSION_NONE;
+    chunks[i + 1].key = const_cast<char*>(extra[i].first.c_str());
+    chunks[i + 1].text = const_cast<char*>(extra[i].second.c_str());
+  }
+  return write_png_with_text(path, width, height, rgb, chunks.data(), int(chunks.size()));
+}
+
+bool read_png8(const std::string& path, int& width, int& height, std::vector<uint8_t>& rgb, std::string& error,
+               PngText* text) {
   File file(std::fopen(path.c_str(), "rb"));
   if (!file) {
     error = "cannot open '" + path + "'";
@@ -84,6 +99,11 @@ bool read_png8(const std::string& path, int& width, int& height, std::vector<uin
   }
   png_init_io(png, file.get());
   png_read_info(png, info);
+  if (text) {
+    png_textp chunks = nullptr;
+    const int count = png_get_text(png, info, &chunks, nullptr);
+    for (int i = 0; i < count; i++) text->emplace_back(chunks[i].key, chunks[i].text ? chunks[i].text : "");
+  }
   png_set_expand(png);
   png_set_strip_16(png);
   png_set_strip_alpha(png);

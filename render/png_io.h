@@ -4,14 +4,21 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace solidray {
 
-// Writes 8-bit RGB rows (top first) as a PNG tagged sRGB, as POV-Ray 3.7 does. Returns an error
-// message, empty on success.
-std::string write_png8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
-// Reads a PNG as 8-bit RGB (grey expanded, alpha dropped, 16-bit reduced); error on failure.
-bool read_png8(const std::string& path, int& width, int& height, std::vector<uint8_t>& rgb, std::string& error);
+// PNG text chunks: keyword and text.
+using PngText = std::vector<std::pair<std::string, std::string>>;
+
+// Writes 8-bit RGB rows (top first) as a PNG tagged sRGB, as POV-Ray 3.7 does, with a "Software"
+// text chunk and then `text`. Returns an error message, empty on success.
+std::string write_png8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb,
+                       const PngText& text = {});
+// Reads a PNG as 8-bit RGB (grey expanded, alpha dropped, 16-bit reduced), and its text chunks
+// before the pixels into `text` when given; error on failure.
+bool read_png8(const std::string& path, int& width, int& height, std::vector<uint8_t>& rgb, std::string& error,
+               PngText* text = nullptr);
 
 }  // namespace solidray

@@ -21,6 +21,8 @@ struct ChildResult {
 // killed (no limit: infinity).
 ChildResult run_child(const std::vector<std::string>& argv, const std::filesystem::path& cwd,
                       const std::filesystem::path& log, double limit, const std::filesystem::path& out = {});
+// The full path of `name` in the folders of $PATH; "" when it is in none.
+std::string find_on_path(const std::string& name);
 // The whole content of a file (a child's log, an image to embed), byte for byte; "" when it
 // cannot be read.
 std::string read_file(const std::filesystem::path& path);

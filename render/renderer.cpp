@@ -11,16 +11,22 @@ namespace {
 
 constexpr int kTileSize = 32;
 
-struct Tile {
-  int x0, y0, x1, y1;
-};
+using Tile = PixelRect;
 
-std::vector<Tile> make_tiles(int width, int height) {
+// The rectangle cut into kTileSize squares (smaller at its right and bottom edges), in picture
+// coordinates.
+std::vector<Tile> make_tiles(const PixelRect& area) {
   std::vector<Tile> tiles;
-  for (int y = 0; y < height; y += kTileSize)
-    for (int x = 0; x < width; x += kTileSize)
-      tiles.push_back({x, y, std::min(x + kTileSize, width), std::min(y + kTileSize, height)});
+  for (int y = area.y0; y < area.y1; y += kTileSize)
+    for (int x = area.x0; x < area.x1; x += kTileSize)
+      tiles.push_back({x, y, std::min(x + kTileSize, area.x1), std::min(y + kTileSize, area.y1)});
   return tiles;
+}
+
+// The pixel at picture position (x, y) of an image that holds the rectangle `area`.
+inline glm::vec3& at(Image& image, const PixelRect& area, int x, int y) { return pixel(image, x - area.x0, y - area.y0); }
+inline const glm::vec3& at(const Image& image, const PixelRect& area, int x, int y) {
+  return pixel(image, x - area.x0, y - area.y0);
 }
 
 // Runs work(tile, ctx) for every tile on `threads` workers pulling from an atomic counter.
@@ -159,39 +165,41 @@ struct Subdivider {
   }
 };
 
-// Method 2 over the whole image: every pixel corner traced once (corners are shared, and no
-// decision reads anything but the pixel's own corners), then each pixel subdivided on its own.
-Image render_method2(const RenderScene& scene, const RenderOptions& options, int threads, RenderStats& stats,
-                     const ProgressFn& progress) {
+// Method 2 over the area: every pixel corner traced once (corners are shared, and no decision
+// reads anything but the pixel's own corners, so a region needs only its own corners), then each
+// pixel subdivided on its own.
+Image render_method2(const RenderScene& scene, const RenderOptions& options, const PixelRect& area, int threads,
+                     RenderStats& stats, const ProgressFn& progress) {
   const int width = options.width, height = options.height;
-  const int cw = width + 1, ch = height + 1;
+  const int cw = area.x1 - area.x0 + 1, ch = area.y1 - area.y0 + 1;
   std::vector<glm::vec3> corners(size_t(cw) * ch);
+  auto corner = [&](int x, int y) -> glm::vec3& { return corners[size_t(y - area.y0) * cw + (x - area.x0)]; };
   ProgressFn pass1 = progress ? ProgressFn([&](double f) { progress(f * 0.5); }) : ProgressFn();
-  for_each_tile(make_tiles(cw, ch), threads, options.max_trace_level, stats.trace, pass1,
-                [&](const Tile& tile, TraceContext& ctx) {
+  for_each_tile(make_tiles({area.x0, area.y0, area.x1 + 1, area.y1 + 1}), threads, options.max_trace_level,
+                stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
                   for (int y = tile.y0; y < tile.y1; y++)
                     for (int x = tile.x0; x < tile.x1; x++)
-                      corners[size_t(y) * cw + x] = glm::vec3(sample_pixel(scene, x, y, width, height, ctx));
+                      corner(x, y) = glm::vec3(sample_pixel(scene, x, y, width, height, ctx));
                 });
   stats.samples = int64_t(cw) * ch;
   const int r = std::max(1, options.aa_depth);
   const int sub = 1 << r;
   const double jitter_scale = options.jitter / double(sub + 1);
-  Image image = make_image(width, height);
+  Image image = make_image(area.x1 - area.x0, area.y1 - area.y0);
   std::atomic<int64_t> extra{0};
   ProgressFn pass2 = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn();
-  for_each_tile(make_tiles(width, height), threads, options.max_trace_level, stats.trace, pass2,
+  for_each_tile(make_tiles(area), threads, options.max_trace_level, stats.trace, pass2,
                 [&](const Tile& tile, TraceContext& ctx) {
                   Subdivider s{scene, options, jitter_scale, ctx, sub + 1, {}, {}, 0};
                   s.colors.resize(size_t(s.size) * s.size);
                   for (int y = tile.y0; y < tile.y1; y++)
                     for (int x = tile.x0; x < tile.x1; x++) {
                       s.sampled.assign(size_t(s.size) * s.size, 0);
-                      s.set(0, 0, corners[size_t(y) * cw + x]);
-                      s.set(0, sub, corners[size_t(y + 1) * cw + x]);
-                      s.set(sub, 0, corners[size_t(y) * cw + x + 1]);
-                      s.set(sub, sub, corners[size_t(y + 1) * cw + x + 1]);
-                      pixel(image, x, y) = s.subdivide(x + 0.5, y + 0.5, 0.5, 0, 0, sub, r - 1);
+                      s.set(0, 0, corner(x, y));
+                      s.set(0, sub, corner(x, y + 1));
+                      s.set(sub, 0, corner(x + 1, y));
+                      s.set(sub, sub, corner(x + 1, y + 1));
+                      at(image, area, x, y) = s.subdivide(x + 0.5, y + 0.5, 0.5, 0, 0, sub, r - 1);
                     }
                   extra += s.samples;
                 });
@@ -214,73 +222,87 @@ Vec3 stratified_pixel(const RenderScene& scene, int x, int y, int width, int hei
   return sum / double(nx * ny);
 }
 
+// POV-Ray's method 1 decision for pixel (x, y): it differs by the threshold from its left or top
+// neighbour, or its right or bottom neighbour differs from it (that neighbour then refines both).
+// It reads only pass-1 centres, of the pixel and its four neighbours: a region needs a one-pixel
+// apron, and then decides exactly as the whole picture does.
+bool needs_refining(const Image& centres, const PixelRect& apron, int x, int y, int width, int height, double t) {
+  const glm::vec3& c = at(centres, apron, x, y);
+  return (x > 0 && aa_distance(c, at(centres, apron, x - 1, y)) >= t) ||
+         (y > 0 && aa_distance(c, at(centres, apron, x, y - 1)) >= t) ||
+         (x + 1 < width && aa_distance(at(centres, apron, x + 1, y), c) >= t) ||
+         (y + 1 < height && aa_distance(at(centres, apron, x, y + 1), c) >= t);
+}
+
 }  // namespace
+
+PixelRect render_area(const RenderOptions& options) {
+  return rect_area(options.region) > 0 ? options.region : PixelRect{0, 0, options.width, options.height};
+}
 
 Image render_image(const RenderScene& scene, const RenderOptions& options, RenderStats& stats,
                    const ProgressFn& progress) {
   const int width = options.width, height = options.height;
   const int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   const int max_level = options.max_trace_level;
+  const PixelRect area = render_area(options);
   stats = RenderStats{};
   stats.threads = threads;
-  stats.pixels = int64_t(width) * height;
+  stats.pixels = rect_area(area);
 
-  Image image = make_image(width, height);
-  const std::vector<Tile> tiles = make_tiles(width, height);
   if (options.spp > 0) {
-    for_each_tile(tiles, threads, max_level, stats.trace, progress, [&](const Tile& tile, TraceContext& ctx) {
+    Image image = make_image(area.x1 - area.x0, area.y1 - area.y0);
+    for_each_tile(make_tiles(area), threads, max_level, stats.trace, progress, [&](const Tile& tile, TraceContext& ctx) {
       for (int y = tile.y0; y < tile.y1; y++)
         for (int x = tile.x0; x < tile.x1; x++)
-          pixel(image, x, y) = glm::vec3(stratified_pixel(scene, x, y, width, height, options.spp, ctx));
+          at(image, area, x, y) = glm::vec3(stratified_pixel(scene, x, y, width, height, options.spp, ctx));
     });
     const int nx = int(std::ceil(std::sqrt(double(options.spp))));
     stats.samples = stats.pixels * nx * ((options.spp + nx - 1) / nx);
     return image;
   }
-  if (options.antialias && options.aa_method == 2) return render_method2(scene, options, threads, stats, progress);
-  // Pass 1: one ray through every pixel centre. Progress covers this pass alone without AA,
-  // and the first half with it.
+  if (options.antialias && options.aa_method == 2) return render_method2(scene, options, area, threads, stats, progress);
+  // Pass 1: one ray through every pixel centre of the area, and with AA of a one-pixel apron
+  // around it (clipped to the picture) that method 1's decisions read. Progress covers this pass
+  // alone without AA, and the first half with it.
+  const PixelRect apron = options.antialias ? PixelRect{std::max(0, area.x0 - 1), std::max(0, area.y0 - 1),
+                                                        std::min(width, area.x1 + 1), std::min(height, area.y1 + 1)}
+                                            : area;
+  Image centres = make_image(apron.x1 - apron.x0, apron.y1 - apron.y0);
   const double pass_share = options.antialias ? 0.5 : 1.0;
   ProgressFn pass1 = progress ? ProgressFn([&](double f) { progress(f * pass_share); }) : ProgressFn();
-  for_each_tile(tiles, threads, max_level, stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
+  for_each_tile(make_tiles(apron), threads, max_level, stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
     for (int y = tile.y0; y < tile.y1; y++)
-      for (int x = tile.x0; x < tile.x1; x++) {
-        pixel(image, x, y) = glm::vec3(sample_pixel(scene, x + 0.5, y + 0.5, width, height, ctx));
-      }
+      for (int x = tile.x0; x < tile.x1; x++)
+        at(centres, apron, x, y) = glm::vec3(sample_pixel(scene, x + 0.5, y + 0.5, width, height, ctx));
   });
-  stats.samples = stats.pixels;
-  if (!options.antialias) return image;
+  stats.samples = rect_area(apron);
+  if (!options.antialias) return centres;
 
-  // Pass 2 (POV-Ray's method 1): a pixel that differs from its left or top neighbour by the
-  // threshold is supersampled on an R×R grid (each sample jittered by up to jitter/R), and so is
-  // that neighbour; the grid samples are averaged with the centre sample. Decisions read only
-  // pass-1 values, so tiles stay independent.
-  std::vector<uint8_t> refine(size_t(width) * height, 0);
-  for (int y = 0; y < height; y++)
-    for (int x = 0; x < width; x++) {
-      const glm::vec3& c = pixel(image, x, y);
-      if (x > 0 && aa_distance(c, pixel(image, x - 1, y)) >= options.aa_threshold)
-        refine[size_t(y) * width + x] = refine[size_t(y) * width + x - 1] = 1;
-      if (y > 0 && aa_distance(c, pixel(image, x, y - 1)) >= options.aa_threshold)
-        refine[size_t(y) * width + x] = refine[size_t(y - 1) * width + x] = 1;
-    }
+  // Pass 2 (POV-Ray's method 1): a pixel that differs from a neighbour by the threshold is
+  // supersampled on an R×R grid (each sample jittered by up to jitter/R); the grid samples are
+  // averaged with the centre sample. Decisions read only pass-1 values, so tiles stay independent.
   const int r = std::max(1, options.aa_depth);
   std::atomic<int64_t> extra{0};
-  const Image centres = image;
+  Image image = make_image(area.x1 - area.x0, area.y1 - area.y0);
   ProgressFn pass2 = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn();
-  for_each_tile(tiles, threads, max_level, stats.trace, pass2, [&](const Tile& tile, TraceContext& ctx) {
+  for_each_tile(make_tiles(area), threads, max_level, stats.trace, pass2, [&](const Tile& tile, TraceContext& ctx) {
     int64_t count = 0;
     for (int y = tile.y0; y < tile.y1; y++)
       for (int x = tile.x0; x < tile.x1; x++) {
-        if (!refine[size_t(y) * width + x]) continue;
-        Vec3 sum(pixel(centres, x, y));
+        const glm::vec3& centre = at(centres, apron, x, y);
+        if (!needs_refining(centres, apron, x, y, width, height, options.aa_threshold)) {
+          at(image, area, x, y) = centre;
+          continue;
+        }
+        Vec3 sum(centre);
         for (int j = 0; j < r; j++)
           for (int i = 0; i < r; i++) {
             const double px = x + (i + 0.5) / r, py = y + (j + 0.5) / r;
             sum += aa_sample(scene, px, py, options.jitter / r, width, height, ctx);
           }
         count += r * r;
-        pixel(image, x, y) = glm::vec3(sum / double(r * r + 1));
+        at(image, area, x, y) = glm::vec3(sum / double(r * r + 1));
       }
     extra += count;
   });

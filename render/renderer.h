@@ -8,6 +8,20 @@
 
 namespace solidray {
 
+// A rectangle of pixels, half-open (x0 <= x < x1, y0 <= y < y1), (0, 0) the top-left pixel.
+struct PixelRect {
+  int x0 = 0;
+  int y0 = 0;
+  int x1 = 0;
+  int y1 = 0;
+  bool operator==(const PixelRect&) const = default;
+};
+
+// Pixels in the rectangle (0 when it is empty).
+inline int64_t rect_area(const PixelRect& r) {
+  return r.x1 > r.x0 && r.y1 > r.y0 ? int64_t(r.x1 - r.x0) * (r.y1 - r.y0) : 0;
+}
+
 // How to render; defaults follow POV-Ray 3.7 (800×600 from its Debian povray.ini, AA off).
 struct RenderOptions {
   int width = 800;
@@ -22,7 +36,11 @@ struct RenderOptions {
                                // Jitter_Amount), by a hash of their position: renders stay reproducible
   int max_trace_level = -1;    // -1: the scene's max_trace_level
   int spp = 0;                 // > 0: stratified supersampling with this many samples per pixel
+  PixelRect region;            // the pixels to render (inside width × height); empty: all of them
 };
+
+// The pixels a render makes: options.region, or the whole picture when that is empty.
+PixelRect render_area(const RenderOptions& options);
 
 // What one render did.
 struct RenderStats {
@@ -35,7 +53,9 @@ struct RenderStats {
 // Called now and then with the fraction done (0..1); may be empty.
 using ProgressFn = std::function<void(double)>;
 
-// Renders the scene. The image is bit-identical for any thread count and tile order.
+// Renders the scene's render_area: an image of that rectangle's size. Its pixels are bit for bit
+// those of the same rectangle in a render of the whole picture, for any thread count, tile order
+// and region (anti-aliasing reads a one-pixel apron around the region).
 Image render_image(const RenderScene& scene, const RenderOptions& options, RenderStats& stats,
                    const ProgressFn& progress = {});
 

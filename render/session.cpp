@@ -3,6 +3,7 @@
 #include "render/cli.h"
 #include "render/image_io.h"
 #include "render/json.h"
+#include "render/merge.h"
 
 #include <chrono>
 #include <cstdio>
@@ -33,10 +34,13 @@ uint64_t peak_memory() {
   return uint64_t(usage.ru_maxrss) * 1024;
 }
 
-// Parses the scene and prints its diagnostics; the scene is absent when it had errors.
+// Parses the scene and prints its diagnostics; the scene is absent when it had errors. The files
+// the parse read go to `sources` when it is given.
 std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOptions& options,
-                                          DiagnosticFormat format) {
+                                          DiagnosticFormat format,
+                                          std::shared_ptr<const SourceManager>* sources = nullptr) {
   ParseResult result = parse_scene_file(path, options);
+  if (sources) *sources = result.sources;
   switch (format) {
     case DiagnosticFormat::text:
       if (!result.diagnostics.empty()) std::fputs(result.diagnostics.c_str(), stderr);
@@ -102,7 +106,8 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   ParseOptions parse = request.parse;
   parse.image_width = request.render.width;
   parse.image_height = request.render.height;
-  std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse, request.diagnostics);
+  std::shared_ptr<const SourceManager> sources;
+  std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse, request.diagnostics, &sources);
   times.parse = seconds_since(start);
   times.peak_after_parse = peak_memory();
   if (!desc) return kExitSceneError;
@@ -135,7 +140,20 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   // POV-Ray 3.7 turns gamma handling off for pre-3.7 scenes and for scenes with no #version.
   const bool legacy = !settings.has_assumed_gamma && (!scene.desc.has_version || scene.desc.version < 3.7);
   working_to_linear(image, legacy ? 0.0 : settings.assumed_gamma);
-  const std::string error = write_image(image, request.output_path);
+  std::string error;
+  if (rect_area(request.render.region) > 0) {
+    // A piece of the picture: it says where it belongs and what it was rendered from.
+    PartInfo part;
+    part.full_width = request.render.width;
+    part.full_height = request.render.height;
+    part.region = request.render.region;
+    part.frame = int(parse.frame_number);
+    part.fingerprint = render_fingerprint(*sources, parse, request.render);
+    const ImagePlacement placement{part.full_width, part.full_height, part.region.x0, part.region.y0, part_text(part)};
+    error = write_image(image, request.output_path, &placement);
+  } else {
+    error = write_image(image, request.output_path);
+  }
   times.write = seconds_since(phase);
   times.total = seconds_since(start);
   times.peak = peak_memory();
@@ -144,6 +162,31 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
     return kExitIoError;
   }
   if (request.statistics) print_statistics(scene, stats, times);
+  return kExitOk;
+}
+
+int render_animation(const RenderRequest& request, const FramePlan& plan) {
+  if (!plan.animated) {
+    RenderRequest still = request;
+    set_frame_values(plan, 0, still.parse);
+    SessionTimes times;
+    RenderStats stats;
+    return render_file(still, times, stats);
+  }
+  for (int frame = plan.first; frame <= plan.last; frame++) {
+    RenderRequest one = request;
+    set_frame_values(plan, frame, one.parse);
+    one.output_path = frame_output_path(request.output_path, frame, plan.digits);
+    if (request.statistics)
+      std::fprintf(stderr, "frame %d (%d of %d), clock %.6g\n", frame, frame - plan.first + 1,
+                   plan.last - plan.first + 1, one.parse.clock);
+    SessionTimes times;
+    RenderStats stats;
+    // Each frame parses the scene anew, as POV-Ray does; the first failure ends the animation.
+    const int status = render_file(one, times, stats);
+    if (status != kExitOk) return status;
+    if (request.statistics) std::fprintf(stderr, "wrote %s\n", one.output_path.c_str());
+  }
   return kExitOk;
 }
 

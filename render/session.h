@@ -2,6 +2,7 @@
 #pragma once
 
 #include "lang/parser.h"
+#include "render/animation.h"
 #include "render/renderer.h"
 
 #include <cstdint>
@@ -41,6 +42,10 @@ struct RenderRequest {
 // Parses, builds, renders and writes atomically. Diagnostics are printed in request.diagnostics'
 // format. Returns an ExitCode.
 int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& stats);
+// Renders every frame of the plan (a single picture when it is not animated) to POV-Ray's frame
+// file names made from request.output_path, each frame parsed anew with its clock; stops at the
+// first frame that fails and returns its ExitCode.
+int render_animation(const RenderRequest& request, const FramePlan& plan);
 // Parses and builds only, printing diagnostics; returns kExitOk or kExitSceneError.
 int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry = {},
                DiagnosticFormat format = DiagnosticFormat::text);

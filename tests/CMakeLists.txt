@@ -106,3 +106,18 @@ endforeach()
 add_test(NAME accel.bad_value COMMAND solidray render x.scene --accel kd)
 set_tests_properties(accel.bad_value PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "bad value 'kd' for --accel \\(expected bvh, grid or none\\)")
+
+# Rendering across a real Slurm: tools/slurm installs Debian's slurm-wlm and munge if needed and
+# starts a one-node cluster on this machine (a fixture, so that these never skip: a failed set-up
+# fails them); the daemons are stopped afterwards.
+set(SLURM_ENV "SLURM_CONF=/tmp/solidray-slurm/slurm.conf")
+add_test(NAME slurm.start COMMAND bash ${CMAKE_SOURCE_DIR}/tools/slurm start)
+add_test(NAME slurm.stop COMMAND bash ${CMAKE_SOURCE_DIR}/tools/slurm stop)
+set_tests_properties(slurm.start PROPERTIES FIXTURES_SETUP slurm LABELS slurm TIMEOUT 600)
+set_tests_properties(slurm.stop PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm)
+foreach(name end_to_end resume)
+  add_test(NAME slurm.${name}
+    COMMAND bash ${CMAKE_SOURCE_DIR}/tests/slurm/${name}.sh $<TARGET_FILE:solidray> ${CMAKE_BINARY_DIR}/slurm/${name})
+  set_tests_properties(slurm.${name} PROPERTIES FIXTURES_REQUIRED slurm RESOURCE_LOCK slurm LABELS slurm
+    TIMEOUT 300 ENVIRONMENT "${SLURM_ENV}" PASS_REGULAR_EXPRESSION "PASS")
+endforeach()
