@@ -5,21 +5,26 @@
 source "$(dirname "$0")/common.sh"
 render_reference
 
-# While $work/hold exists every task spins in its parse (the scene's #while loop), so the test
-# can catch one running and cancel it.
-touch "$work/hold"
+# While $work/hold exists a task spins in its parse (the scene's #while loop), so the test can catch
+# one running and cancel it. The hold goes up once the jobs are submitted (solidray slurm parses
+# the scene itself before it submits); tasks that started before it finish at once, the others spin.
 "$bin" slurm "$scene" "${opts[@]}" --tiles 4 --out "$work/out" --submit --wait > "$work/submit.txt" 2> "$work/wait.txt" &
 waiter=$!
+for _ in $(seq 1 240); do [ -s "$work/out/slurm/jobs" ] && break; sleep 0.25; done
+[ -s "$work/out/slurm/jobs" ] || fail "nothing was submitted: $(cat "$work/wait.txt")"
+touch "$work/hold"
+array=$(cut -d' ' -f1 "$work/out/slurm/jobs")
 victim=
 for _ in $(seq 1 120); do
-  if [ -f "$work/out/slurm/jobs" ]; then
-    array=$(cut -d' ' -f1 "$work/out/slurm/jobs")
-    victim=$(squeue -h -r -t RUNNING -j "$array" -o %i | head -n 1)
-    [ -n "$victim" ] && break
+  candidate=$(squeue -h -r -t RUNNING -j "$array" -o %i | head -n 1)
+  # Still running two seconds later: it is spinning (a piece takes a fraction of a second).
+  if [ -n "$candidate" ] && sleep 2 && squeue -h -r -t RUNNING -j "$array" -o %i | grep -qx "$candidate"; then
+    victim=$candidate
+    break
   fi
   sleep 0.5
 done
-[ -n "$victim" ] || { rm -f "$work/hold"; fail "no task started running"; }
+[ -n "$victim" ] || { rm -f "$work/hold"; fail "no task was caught running"; }
 scancel "$victim"
 echo "cancelled running task $victim"
 sleep 2
