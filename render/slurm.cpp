@@ -283,8 +283,10 @@ bool wait_for(const SlurmRequest& r, const std::vector<std::string>& ids, const 
   const bool tty = isatty(2);
   std::string last;
   std::map<std::string, std::string> states;
+  int unseen = 0;  // polls in a row in which Slurm knew none of the jobs
   for (;;) {
     states = job_states(ids, log);
+    unseen = states.empty() ? unseen + 1 : 0;
     std::map<std::string, int> counts;
     bool active = false;
     for (const auto& [id, state] : states) {
@@ -304,8 +306,9 @@ bool wait_for(const SlurmRequest& r, const std::vector<std::string>& ids, const 
       std::fprintf(stderr, tty ? "\r\033[K%s" : "%s\n", line.c_str());
       last = line;
     }
-    // Jobs unknown to squeue right after submission would look finished: wait for them to show.
-    if (!active && !states.empty()) break;
+    // Jobs unknown to squeue right after submission would look finished: wait for them to show,
+    // but not forever (a job Slurm has forgotten has ended; the files then tell the outcome).
+    if ((!active && !states.empty()) || unseen > 60) break;
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
   if (tty) std::fputs("\n", stderr);
