@@ -33,6 +33,8 @@ int solidray_oiio_write(const char* path, int width, int height, int is_float, c
   OIIO::ImageSpec spec(width, height, 3, type);
   spec.attribute("oiio:ColorSpace", is_float ? "linear" : "sRGB");
   spec.attribute("Software", "solidray");
+  // No time stamp: the same render gives the same file, and a merge the one-piece render's bytes.
+  spec.attribute("DateTime", "");
   if (part && *part) {
     spec.x = x;
     spec.y = y;

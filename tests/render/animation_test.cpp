@@ -47,7 +47,7 @@ std::vector<std::string> povray_values(const std::string& switches, std::vector<
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "print.pov") << kPrintScene;
-  const std::string cmd = "cd '" + dir.string() + "' && povray -D +W8 +H6 -GA +GD print.pov " + switches + " 2>&1";
+  const std::string cmd = "cd '" + dir.string() + "' && povray -D +W8 +H6 -GR -GS -GW print.pov " + switches + " 2>&1";
   std::vector<std::string> lines;
   FILE* pipe = popen(cmd.c_str(), "r");
   REQUIRE(pipe);
