@@ -245,6 +245,12 @@ bool take_pov_switch(const std::string& a, Args& args) {
   return false;
 }
 
+// True for POV-Ray's +SF / +EF (the subset of frames).
+bool is_subset_switch(const std::string& a) {
+  return a.size() > 3 && (a[0] == '+' || a[0] == '-') &&
+         (strncasecmp(a.c_str() + 1, "SF", 2) == 0 || strncasecmp(a.c_str() + 1, "EF", 2) == 0);
+}
+
 // The slurm command's own options; false when `a` is not one of them.
 template <typename Value>
 bool take_slurm_option(const std::string& a, Value value, Args& args) {
@@ -283,10 +289,12 @@ Args parse_args(int argc, char** argv) {
     if (slurm && take_slurm_option(a, value, args)) continue;
     if (slurm && (a == "-o" || a == "--region" || a == "--tile"))
       throw UsageError{a + " does not go with slurm (it picks the tiles and names the files in --out)"};
-    if (slurm && (a == "--subset" || (a.size() > 3 && (a[0] == '+' || a[0] == '-') &&
-                                     (strncasecmp(a.c_str() + 1, "SF", 2) == 0 || strncasecmp(a.c_str() + 1, "EF", 2) == 0)))) {
-      if (a == "--subset") take_animation_option(a, value, args);
-      else take_pov_switch(a, args);
+    if (slurm && a == "--subset") {
+      take_animation_option(a, value, args);
+      continue;
+    }
+    if (slurm && is_subset_switch(a)) {
+      take_pov_switch(a, args);
       continue;
     }
     if (args.command == "merge") {
@@ -450,6 +458,8 @@ int run_cli(int argc, char** argv) {
     args = parse_args(argc, argv);
     if (args.command == "render" || args.command == "slurm") {
       args.render.region = resolve_region(args);
+      if (args.command == "slurm" && rect_area(args.render.region) > 0)
+        throw UsageError{"+SC/+EC/+SR/+ER do not go with slurm (it renders the whole picture in --tiles)"};
       std::string error;
       const std::optional<FramePlan> p = plan_frames(args.animation, error);
       if (!p) throw UsageError{error};

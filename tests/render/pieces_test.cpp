@@ -176,3 +176,48 @@ TEST_CASE("pieces: --frames renders every frame under POV-Ray's names, each pars
   CHECK(slurp(dir / "f10.png") == slurp(dir / "c1.png"));
   CHECK(slurp(dir / "f09.png") != slurp(dir / "f10.png"));
 }
+
+TEST_CASE("pieces: slurm without --submit writes the scripts and prints the sbatch commands", "[render][pieces]") {
+  const fs::path dir = scratch_dir("slurm_dry");
+  std::ofstream(dir / "s.pov") << kScene;
+  const std::string base = "slurm " + q(dir / "s.pov") + " --width 97 --height 61 --out " + q(dir / "out");
+  const Run dry = run(base + " --tiles 4 --frames 1:10 --subset 2:4");
+  REQUIRE(dry.code == 0);
+  CHECK(dry.output.find("12 pieces to render (4 tiles x 3 frames)") != std::string::npos);
+  CHECK(dry.output.find("sbatch --parsable --array=0-11") != std::string::npos);
+  CHECK(dry.output.find("--dependency=afterok") != std::string::npos);
+  const std::string render = slurp(dir / "out" / "slurm" / "render.sbatch");
+  CHECK(render.find("frame=$(( 2 + piece / tiles ))") != std::string::npos);
+  CHECK(render.find("--subset \"$frame:$frame\" --tile \"$tile/$tiles\"") != std::string::npos);
+  CHECK(render.find("'--subset'") == std::string::npos);  // the user's subset is not handed on
+  const std::string merge = slurp(dir / "out" / "slurm" / "merge.sbatch");
+  CHECK(merge.find("tile-3-of-4/s04.png' -o '" + (dir / "out" / "s04.png").string() + "'") != std::string::npos);
+  CHECK(run(base + " --tiles 4 --wait").code == 2);
+  CHECK(run(base + " --tile 0/4").code == 2);
+  CHECK(run(base + " +SR10").code == 2);
+  // More pieces than Slurm's default MaxArraySize: arrays of at most 1000 tasks, with offsets.
+  const Run many = run(base + " --tiles 5500");
+  CHECK(many.code == 0);
+  CHECK(many.output.find("--array=0-999 ") != std::string::npos);
+  CHECK(many.output.find("--array=0-499 '" + (dir / "out" / "slurm" / "render.sbatch").string() + "' 5000") !=
+        std::string::npos);
+  CHECK(run(base + " --tiles 6000").code == 2);  // more tiles than pixels
+}
+
+TEST_CASE("pieces: slurm --resume keeps finished pieces of the same render and redoes the rest", "[render][pieces]") {
+  const fs::path dir = scratch_dir("slurm_resume");
+  std::ofstream(dir / "s.pov") << kScene;
+  const fs::path parts = dir / "out" / "parts";
+  for (int i = 0; i < 3; i++) {
+    const fs::path tile_dir = parts / ("tile-" + std::to_string(i) + "-of-4");
+    fs::create_directories(tile_dir);
+    // Tile 2 is of another render (another clock): it does not count as done.
+    REQUIRE(run("render " + q(dir / "s.pov") + kSize + (i == 2 ? " --clock 0.3" : "") + " --tile " + std::to_string(i) +
+                "/4 -o " + q(tile_dir / "s.png"))
+                .code == 0);
+  }
+  const Run r = run("slurm " + q(dir / "s.pov") + " --width 97 --height 61 --tiles 4 --out " + q(dir / "out") + " --resume");
+  REQUIRE(r.code == 0);
+  CHECK(r.output.find("2 pieces to render") != std::string::npos);
+  CHECK(r.output.find("--array=2-3 ") != std::string::npos);
+}
