@@ -365,7 +365,7 @@ std::optional<Crossing> triangle_crossing(const Ray& ray, const Vec3& p0, const 
   if (!(t > t0 && t < t1)) return std::nullopt;
   Crossing c;
   c.t = t;
-  c.normal = glm::cross(p1 - p0, p2 - p0);
+  c.normal = glm::cross(p2 - p0, p1 - p0);  // POV-Ray's orientation (what trace() reports)
   c.toggles = false;
   c.u = float(v / det);
   c.v = float(w / det);
@@ -533,13 +533,13 @@ bool inside(const Vec3& p, const PreparedMesh& m) {
 Vec3 shading_normal(const SmoothTriangle& t, int, double u, double v) {
   const Vec3 n = (1.0 - u - v) * t.n0 + u * t.n1 + v * t.n2;
   const double len = glm::length(n);
-  return len > 0.0 ? n / len : glm::normalize(glm::cross(t.p1 - t.p0, t.p2 - t.p0));
+  return len > 0.0 ? n / len : glm::normalize(glm::cross(t.p2 - t.p0, t.p1 - t.p0));
 }
 
 Vec3 shading_normal(const PreparedMesh& m, int face, double u, double v) {
   const MeshFace& f = m.mesh.faces[face];
-  const Vec3 geometric = glm::cross(m.mesh.vertices[f.v[1]] - m.mesh.vertices[f.v[0]],
-                                    m.mesh.vertices[f.v[2]] - m.mesh.vertices[f.v[0]]);
+  const Vec3 geometric = glm::cross(m.mesh.vertices[f.v[2]] - m.mesh.vertices[f.v[0]],
+                                    m.mesh.vertices[f.v[1]] - m.mesh.vertices[f.v[0]]);
   if (f.n[0] == kNoNormal || f.n[1] == kNoNormal || f.n[2] == kNoNormal) return glm::normalize(geometric);
   const Vec3 n = (1.0 - u - v) * m.mesh.normals[f.n[0]] + u * m.mesh.normals[f.n[1]] + v * m.mesh.normals[f.n[2]];
   const double len = glm::length(n);

@@ -71,6 +71,27 @@ bool object_inside(Parser& p, const Token& at, const ObjectNode& n, const Vec3& 
   return inside(program, node, point);
 }
 
+// POV-Ray's trace(OBJECT, A, B [, N]): the nearest point where the ray from A along B (normalised)
+// meets the object's surface at a distance of at least MIN_ISECT_DEPTH, and there the surface's
+// normal (outward, reversed on complemented surfaces as POV-Ray reverses inverted ones); no hit
+// gives <0,0,0> for both.
+std::pair<Vec3, Vec3> object_trace(const ObjectNode& n, const Vec3& origin, const Vec3& direction) {
+  const Vec3 none(0.0);
+  const double length = glm::length(direction);
+  const auto [set, root] = shapes_of_object(n);
+  if (root == kNoShape || !(length > 0.0)) return {none, none};
+  CsgProgram program;
+  const int node = compile_shape(set, root, CompileParent{}, false, program);
+  const Ray ray{origin, direction / length};
+  CsgScratch scratch;
+  const std::optional<CsgEvent> hit =
+      nearest_surface(program, node, make_csg_ray(ray), kMinIsectDepth, kInfinity, 0, scratch);
+  if (!hit || hit->leaf_node == kNoNode) return {none, none};
+  Vec3 normal, shading;
+  event_normals(program, *hit, normal, shading);
+  return {ray_at(ray, hit->t), shading};
+}
+
 // printf-style formatting of str(): negative width pads with zeros, negative precision means 6.
 std::string format_float(double v, int width, int precision) {
   char buf[512];
@@ -282,6 +303,21 @@ Value eval_inside(const BuiltinCall& c) {
   return c.number(object_inside(c.p, c.args.at(0), c.object(0), c.v(1)) ? 1.0 : 0.0);
 }
 
+Value eval_trace(const BuiltinCall& c) {
+  if (const Unsupported* u = first_unsupported(c.object(0))) return c.unsupported_object(*u);
+  const auto [point, normal] = object_trace(c.object(0), c.v(1), c.v(2));
+  if (c.args.size() == 4) {
+    // POV-Ray assigns the normal to a vector variable that exists already.
+    const Slot slot = c.p.lookup(c.s(3));
+    const VecValue* old = slot ? std::get_if<VecValue>(&slot->data) : nullptr;
+    if (!old || old->size != 3)
+      c.p.fail(c.args.at(3), "the fourth argument of 'trace' must be a declared vector variable, which "
+                             "receives the normal");
+    *slot = vec3_value(normal, slot->loc);
+  }
+  return c.vector(point);
+}
+
 Value eval_extent(const BuiltinCall& c) {
   if (const Unsupported* u = first_unsupported(c.object(0))) return c.unsupported_object(*u);
   const Aabb b = object_bounds(c.object(0));
@@ -365,7 +401,7 @@ constexpr BuiltinRule kBuiltins[] = {
     {Builtin::min_extent, "min_extent", signature("o"), eval_extent},
     {Builtin::max_extent, "max_extent", signature("o"), eval_extent},
     {Builtin::inside, "inside", signature("ov"), eval_inside},
-    {Builtin::trace, "trace", signature(""), nullptr},
+    {Builtin::trace, "trace", signature("ovv|n"), eval_trace},
     {Builtin::vturbulence, "vturbulence", signature(""), nullptr},
     {Builtin::datetime, "datetime", signature(""), nullptr},
     {Builtin::prod, "prod", signature(""), nullptr},

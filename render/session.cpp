@@ -34,13 +34,18 @@ uint64_t peak_memory() {
   return uint64_t(usage.ru_maxrss) * 1024;
 }
 
-// Parses the scene and prints its diagnostics; the scene is absent when it had errors. The files
+// Parses the scene and prints what its #debug and #render directives wrote (on stderr, as POV-Ray
+// prints its debug stream) and its diagnostics; the scene is absent when it had errors. The files
 // the parse read go to `sources` when it is given.
 std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOptions& options,
                                           DiagnosticFormat format,
                                           std::shared_ptr<const SourceManager>* sources = nullptr) {
   ParseResult result = parse_scene_file(path, options);
   if (sources) *sources = result.sources;
+  if (!result.messages.empty()) {
+    std::fputs(result.messages.c_str(), stderr);
+    if (result.messages.back() != '\n') std::fputc('\n', stderr);
+  }
   switch (format) {
     case DiagnosticFormat::text:
       if (!result.diagnostics.empty()) std::fputs(result.diagnostics.c_str(), stderr);

@@ -1,4 +1,4 @@
-// min_extent, max_extent and inside() of every solid against live `povray`: the same objects are
+// min_extent, max_extent, inside() and trace() of every solid against live `povray`: the same objects are
 // declared for both, POV-Ray prints its values with #debug, solidray evaluates the same text.
 #include "lang/parser.h"
 #include "tests/oracle.h"
@@ -135,6 +135,22 @@ const std::vector<std::pair<std::string, std::string>> kPoints = {
     {"Pol6", "<0,0.9,0>"},
 };
 
+// trace(OBJECT, START, DIRECTION, NORMAL) probes: (object, start, direction), printed point and normal.
+const std::vector<std::array<std::string, 3>> kTraces = {
+    {"Sph", "<2,4,-10>", "z"},        {"Sph", "<2,4,6>", "<0,0,0.5>"},  {"Sph", "<2,4,-10>", "-z"},
+    {"SphScaled", "<0.3,0.2,-9>", "z"}, {"Bx", "<0.5,5,2>", "-y"},   {"BxRot", "<0.5,0.5,-5>", "z"},
+    {"Pl", "<1,5,1>", "<1,-1,0>"},    {"Cyl", "<0.3,5,0.2>", "-y"},  {"Cyl", "<-5,1,0.3>", "x"},
+    {"Cn", "<0,3,1>", "-y"},          {"Dsc", "<1.5,3,0.5>", "-y"},  {"Tor", "<2,3,0.1>", "-y"},
+    {"TorRot", "<0,0,-5>", "<0.3,0.7,1>"}, {"QuadEll", "<0.2,0,-5>", "z"}, {"STri", "<0.5,3,0.5>", "-y"},
+    {"Msh", "<0.2,0.2,-3>", "z"},     {"Un", "<2.5,2.5,-9>", "z"},   {"Int", "<0.5,0,-5>", "z"},
+    {"Dif", "<1,0,-5>", "z"},         {"Dif", "<1.5,0.9,-5>", "z"},  {"Clip", "<0.5,0.5,-5>", "z"},
+    {"Mrg", "<0,9,0.1>", "-y"},       {"PrLin", "<0.5,9,0.2>", "-y"}, {"PrBez", "<-5,0.5,0.3>", "x"},
+    {"TxA", "<0.37,0.3,-5>", "z"},    {"Lth", "<-5,0.5,0.1>", "x"},  {"Sr", "<0.1,5,0.05>", "-y"},
+    {"Ov", "<0,5,0.1>", "-y"},        {"Sup", "<0.3,0.2,-9>", "z"},  {"SwL", "<1,9,0.05>", "-y"},
+    {"Blb", "<-5,0.1,0.05>", "x"},    {"Pol6", "<-5,0.1,0.05>", "x"}, {"Sph", "<20,20,20>", "x"},
+    {"Tri", "<0.2,0.5,-3>", "z"},     {"Tri", "<0.2,0.5,3>", "-z"},  {"STri", "<0.5,-3,0.5>", "y"},
+};
+
 // The probe: every object declared, then one #debug line per extent and per inside() point.
 std::string probe_scene() {
   std::ostringstream s;
@@ -146,6 +162,10 @@ std::string probe_scene() {
       s << "#debug concat(\"" << name << " " << fn << " \", vstr(3, " << fn << "(" << name << "), \",\", 0, 5), \"\\n\")\n";
   for (const auto& [name, point] : kPoints)
     s << "#debug concat(\"in " << name << " \", str(inside(" << name << ", " << point << "), 0, 0), \"\\n\")\n";
+  s << "#declare N = <9, 9, 9>;\n";
+  for (const auto& [name, start, dir] : kTraces)
+    s << "#declare P = trace(" << name << ", " << start << ", " << dir << ", N);\n"
+      << "#debug concat(\"tr " << name << " \", vstr(3, P, \",\", 0, 5), \" \", vstr(3, N, \",\", 0, 5), \"\\n\")\n";
   return s.str();
 }
 
@@ -157,7 +177,7 @@ std::vector<std::string> probe_lines(const std::string& text) {
   while (std::getline(in, line)) {
     for (const auto& [name, decl] : kObjects)
       if (line.rfind(name + " ", 0) == 0) out.push_back(line);
-    if (line.rfind("in ", 0) == 0) out.push_back(line);
+    if (line.rfind("in ", 0) == 0 || line.rfind("tr ", 0) == 0) out.push_back(line);
   }
   return out;
 }
@@ -201,7 +221,7 @@ std::string run_povray(const std::string& scene) {
 
 }  // namespace
 
-TEST_CASE("min_extent, max_extent and inside() of every solid match live povray", "[lang][povray]") {
+TEST_CASE("min_extent, max_extent, inside() and trace() of every solid match live povray", "[lang][povray]") {
   SOLIDRAY_SKIP_IF(!solidray::test::have_povray(), "povray not found on PATH; no comparison with POV-Ray");
   const std::string scene = probe_scene();
   const std::vector<std::string> pov = probe_lines(run_povray(scene));
@@ -209,7 +229,7 @@ TEST_CASE("min_extent, max_extent and inside() of every solid match live povray"
   INFO(ours.diagnostics);
   REQUIRE(ours.error_count == 0);
   const std::vector<std::string> mine = probe_lines(ours.messages);
-  REQUIRE(pov.size() == 2 * kObjects.size() + kPoints.size());
+  REQUIRE(pov.size() == 2 * kObjects.size() + kPoints.size() + kTraces.size());
   REQUIRE(mine.size() == pov.size());
   for (size_t i = 0; i < pov.size(); i++) {
     INFO("povray:   " << pov[i] << "\nsolidray: " << mine[i]);

@@ -83,6 +83,18 @@ TEST_CASE("cli: a scene error prints file:line:col, the line and a caret, exit 1
   CHECK(r.output.find("\n  sphear { 0, 1 }\n  ^~~~~~") != std::string::npos);
 }
 
+TEST_CASE("cli: what #debug writes is printed on stderr, as povray prints it, and never on stdout", "[render][cli]") {
+  const fs::path dir = scratch_dir("debug");
+  write_file(dir / "d.scene", std::string(kGoodScene) + "#debug concat(\"r = \", str(2 * 3, 0, 0), \"\\n\")\n#debug \"no newline\"\n");
+  const Run all = run("check '" + (dir / "d.scene").string() + "'");
+  CHECK(all.code == 0);
+  CHECK(all.output.find("r = 6\nno newline\n") != std::string::npos);
+  const Run json = run("check --json '" + (dir / "d.scene").string() + "'", true);
+  CHECK(json.code == 0);
+  CHECK(json.output.find("r = 6") == std::string::npos);
+  CHECK(solidray::parse_json(json.output).has_value());
+}
+
 TEST_CASE("cli: a failed render leaves an existing image untouched and no temporary file", "[render][cli]") {
   const fs::path dir = scratch_dir("atomic");
   write_file(dir / "bad.scene", "sphere { 0, 1\n");
