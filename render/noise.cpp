@@ -92,7 +92,10 @@ Axis lattice_axis(double x) {
   // beyond the int range (where POV's cast is undefined) still get a well-defined cell.
   if (!std::isfinite(x)) return {0, 0.0};
   const double tmp = std::trunc(x >= 0 ? x : x - (1 - kEpsilon));
-  const long long low = static_cast<long long>(std::fmod(tmp, 4096.0));
+  // fmod(tmp, 4096) has tmp's residue modulo 4096, which is all the mask keeps: where tmp fits
+  // an integer the integer itself gives the same index, without the division.
+  const long long low =
+      std::abs(tmp) < 4.0e18 ? static_cast<long long>(tmp) : static_cast<long long>(std::fmod(tmp, 4096.0));
   return {static_cast<int>((low + 10000) & 0xFFF), x - tmp};
 }
 
@@ -158,7 +161,10 @@ double solid_noise(const Vec3& p) {
   for (int a = 0; a < 3; a++) {
     const double v = p[a] + 10000000.023157213;  // POV's rollover offset
     const double it = std::isfinite(v) ? std::floor(v) : 0.0;
-    b0[a] = static_cast<int>(static_cast<long long>(std::fmod(it, 2048.0)) & 2047);
+    // As in lattice_axis: the integer's residue is fmod's where it fits.
+    const long long whole =
+        std::abs(it) < 4.0e18 ? static_cast<long long>(it) : static_cast<long long>(std::fmod(it, 2048.0));
+    b0[a] = static_cast<int>(whole & 2047);
     b1[a] = (b0[a] + 1) & 2047;
     r0[a] = std::isfinite(v) ? v - it : 0.0;
     r1[a] = r0[a] - 1.0;
