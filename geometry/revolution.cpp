@@ -441,8 +441,8 @@ void sor_segment_crossings(const AxisLine& l, const SorSegment& seg, double reac
   double s0 = s_start, s1 = s_end;
   double f0 = seg.r2_start - axis_dist2(l, s0), f1 = seg.r2_end - axis_dist2(l, s1);
   if (s0 > s1) std::swap(s0, s1), std::swap(f0, f1);
-  if (s0 < reach_lo) s0 = reach_lo, f0 = poly_value(f, s0 - l.s_axis);
-  if (s1 > reach_hi) s1 = reach_hi, f1 = poly_value(f, s1 - l.s_axis);
+  if (s0 < reach_lo) s0 = reach_lo, f0 = eval(f, s0 - l.s_axis);
+  if (s1 > reach_hi) s1 = reach_hi, f1 = eval(f, s1 - l.s_axis);
   if (!(s0 < s1)) return;
   double v[3];
   const int n = sign_change_roots(f, s0 - l.s_axis, s1 - l.s_axis, f0, f1, v);

@@ -18,11 +18,11 @@ double polish(const RootPoly& p, const RootPoly& dp, double a, double b, bool ne
   constexpr double kEps = std::numeric_limits<double>::epsilon();
   double x = 0.5 * (a + b);
   for (int i = 0; i < kPolishIterations; i++) {
-    const double fx = poly_value(p, x);
+    const double fx = eval(p, x);
     if (fx == 0.0) return x;
     if (negative(fx) == neg_a) a = x;
     else b = x;
-    const double d = poly_value(dp, x);
+    const double d = eval(dp, x);
     double next = d != 0.0 ? x - fx / d : 0.5 * (a + b);
     if (!(next > a && next < b)) next = 0.5 * (a + b);
     const double scale = std::max(std::abs(a), std::abs(b));
@@ -33,19 +33,6 @@ double polish(const RootPoly& p, const RootPoly& dp, double a, double b, bool ne
 }
 
 }  // namespace
-
-double poly_value(const RootPoly& p, double x) {
-  double v = p.c[p.degree];
-  for (int i = p.degree - 1; i >= 0; i--) v = v * x + p.c[i];
-  return v;
-}
-
-RootPoly poly_derivative(const RootPoly& p) {
-  RootPoly d;
-  d.degree = std::max(p.degree - 1, 0);
-  for (int i = 1; i <= p.degree; i++) d.c[i - 1] = i * p.c[i];
-  return d;
-}
 
 RootPoly poly_sum(const RootPoly& a, const RootPoly& b) {
   RootPoly s;
@@ -90,14 +77,14 @@ int isolate(const RootPoly& p_in, double lo, double hi, double f_lo, double f_hi
     roots[0] = negative(p.c[0]) == negative(f_lo) ? hi : lo;
     return 1;
   }
-  const RootPoly dp = poly_derivative(p);
+  const RootPoly dp = derivative(p);
   if (p.degree >= 2) n_extrema = sign_change_roots(dp, lo, hi, extrema);
   // Breakpoints: the ends and the extrema of p between them; p is monotone between two.
   double at[kMaxRootDegree + 1];
   double value[kMaxRootDegree + 1];
   int n = 0;
   at[n] = lo, value[n++] = f_lo;
-  for (int i = 0; i < n_extrema; i++) at[n] = extrema[i], value[n++] = poly_value(p, extrema[i]);
+  for (int i = 0; i < n_extrema; i++) at[n] = extrema[i], value[n++] = eval(p, extrema[i]);
   at[n] = hi, value[n++] = f_hi;
   int count = 0;
   for (int i = 0; i + 1 < n; i++)
@@ -117,7 +104,7 @@ int sign_change_roots(const RootPoly& p, double lo, double hi, double f_lo, doub
 int roots_and_extrema(const RootPoly& p, double lo, double hi, double* out) {
   double extrema[kMaxRootDegree];
   int n_extrema = 0;
-  const int n = isolate(p, lo, hi, poly_value(p, lo), poly_value(p, hi), out, extrema, n_extrema);
+  const int n = isolate(p, lo, hi, eval(p, lo), eval(p, hi), out, extrema, n_extrema);
   std::copy(extrema, extrema + n_extrema, out + n);
   std::inplace_merge(out, out + n, out + n + n_extrema);
   return n + n_extrema;
@@ -140,7 +127,7 @@ int sign_change_roots(const RootPoly& p_in, double lo, double hi, double* out) {
       if (r > lo && r < hi) out[n++] = r;
     return n;
   }
-  return sign_change_roots(p, lo, hi, poly_value(p, lo), poly_value(p, hi), out);
+  return sign_change_roots(p, lo, hi, eval(p, lo), eval(p, hi), out);
 }
 
 bool no_root_in_unit(const RootPoly& p) {
@@ -161,13 +148,13 @@ bool no_root_in_unit(const RootPoly& p) {
 }
 
 void poly_range(const RootPoly& p, double lo, double hi, double& min_value, double& max_value) {
-  min_value = std::min(poly_value(p, lo), poly_value(p, hi));
-  max_value = std::max(poly_value(p, lo), poly_value(p, hi));
+  min_value = std::min(eval(p, lo), eval(p, hi));
+  max_value = std::max(eval(p, lo), eval(p, hi));
   if (p.degree < 2) return;
   double crit[kMaxRootDegree];
-  const int nc = sign_change_roots(poly_derivative(p), lo, hi, crit);
+  const int nc = sign_change_roots(derivative(p), lo, hi, crit);
   for (int i = 0; i < nc; i++) {
-    const double v = poly_value(p, crit[i]);
+    const double v = eval(p, crit[i]);
     min_value = std::min(min_value, v);
     max_value = std::max(max_value, v);
   }

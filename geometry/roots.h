@@ -5,24 +5,18 @@
 // grazing a surface, which changes nothing). Used by the solids of revolution and the sweeps.
 #pragma once
 
+#include "geometry/polynomial.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace solidray {
 
-// Highest degree handled (a cubic sphere sweep's envelope is of degree 10).
-constexpr int kMaxRootDegree = 10;
+// The polynomials are polynomial.h's (degree up to kMaxPolyDegree; a cubic sphere sweep's
+// envelope is of degree 10), with its eval and derivative.
+using RootPoly = Poly;
+constexpr int kMaxRootDegree = kMaxPolyDegree;
 
-// The polynomial c[0] + c[1] x + ... + c[degree] x^degree.
-struct RootPoly {
-  double c[kMaxRootDegree + 1] = {};
-  int degree = 0;
-};
-
-// The polynomial's value at x (Horner).
-double poly_value(const RootPoly& p, double x);
-// The derivative.
-RootPoly poly_derivative(const RootPoly& p);
 // a + b.
 RootPoly poly_sum(const RootPoly& a, const RootPoly& b);
 // k a.

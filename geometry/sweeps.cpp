@@ -101,12 +101,12 @@ SegmentLine segment_line(const SweepSegment& seg, const LineOf& l) {
   SegmentLine sl;
   RootPoly K, L, G;
   const RootPoly r = radius_poly(seg);
-  K = poly_scaled(poly_product(r, poly_derivative(r)), -1.0);
+  K = poly_scaled(poly_product(r, derivative(r)), -1.0);
   G = poly_scaled(poly_product(r, r), -1.0);
   for (int axis = 0; axis < 3; axis++) {
     RootPoly q = poly_scaled(centre_poly(seg, axis), -1.0);
     q.c[0] += l.o[axis];
-    const RootPoly dq = poly_derivative(q);
+    const RootPoly dq = derivative(q);
     K = poly_sum(K, poly_product(q, dq));
     L = poly_sum(L, poly_scaled(dq, l.d[axis]));
     sl.Q = poly_sum(sl.Q, poly_scaled(q, l.d[axis]));
@@ -134,7 +134,7 @@ Extremes extremes(const SegmentLine& sl, double ua, double ub) {
   Extremes x;
   for (int i = 0; i < n; i++) {
     const double u = at[i];
-    const double q = poly_value(sl.Q, u), h = std::sqrt(std::max(poly_value(sl.D, u), 0.0));
+    const double q = eval(sl.Q, u), h = std::sqrt(std::max(eval(sl.D, u), 0.0));
     const double lo = -q - h, hi = -q + h;
     if (lo < x.low) x.low = lo, x.low_u = u;
     if (hi > x.high) x.high = hi, x.high_u = u;
@@ -151,7 +151,7 @@ Extremes extremes(const SegmentLine& sl, double ua, double ub) {
 void segment_events(const SweepSegment& seg, const LineOf& l, std::vector<Crossing>& out) {
   if (!line_meets(l.o, l.d, seg.box)) return;
   const SegmentLine sl = segment_line(seg, l);
-  const bool meets_at_0 = poly_value(sl.D, 0.0) >= 0.0, meets_at_1 = poly_value(sl.D, 1.0) >= 0.0;
+  const bool meets_at_0 = eval(sl.D, 0.0) >= 0.0, meets_at_1 = eval(sl.D, 1.0) >= 0.0;
   if (!meets_at_0 && !meets_at_1 && sl.D.c[0] < 0.0 && no_root_in_unit(sl.D)) return;
   double cuts[kMaxRootDegree + 2];
   int n = 0;
