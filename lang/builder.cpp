@@ -183,6 +183,21 @@ int Parser::add_pool_normal(const NormalDesc& n) {
   return static_cast<int>(scene_.normal_pool.size()) - 1;
 }
 
+int Parser::pool_texture_nesting(int index) {
+  // Entries name earlier pool textures (they are added before the map that holds them), so the
+  // recursion ends; each answer is remembered.
+  if (pool_texture_nesting_.size() < scene_.texture_pool.size())
+    pool_texture_nesting_.resize(scene_.texture_pool.size(), -1);
+  if (pool_texture_nesting_[static_cast<size_t>(index)] < 0) {
+    int nesting = 0;
+    for (const TextureMapEntry& e : scene_.texture_pool[static_cast<size_t>(index)].texture_map)
+      if (e.texture >= 0 && e.texture < index) nesting = std::max(nesting, 1 + pool_texture_nesting(e.texture));
+      else nesting = std::max(nesting, 1);
+    pool_texture_nesting_[static_cast<size_t>(index)] = nesting;
+  }
+  return pool_texture_nesting_[static_cast<size_t>(index)];
+}
+
 int Parser::add_pool_texture(Material m) {
   scene_.texture_pool.push_back(std::move(m));
   return static_cast<int>(scene_.texture_pool.size()) - 1;

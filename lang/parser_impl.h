@@ -327,6 +327,9 @@ class Parser {
   int add_pool_pigment(const PigmentDesc& p);
   int add_pool_normal(const NormalDesc& n);
   int add_pool_texture(Material m);
+  // How many patterned textures nest in pool texture `index`, its own pattern included (0 for a
+  // plain texture).
+  int pool_texture_nesting(int index);
 
   // ---- nesting (counted by DepthGuard and frames) and the angle-bracket context ----
   // Depth of user function calls now being evaluated (x, y, z name parameters inside them).
@@ -439,6 +442,7 @@ class Parser {
   std::shared_ptr<const TextureValue> default_texture_;
   double version_ = 3.7;
   bool has_version_ = false;
+  std::vector<int> pool_texture_nesting_;  // per SceneDesc::texture_pool entry, -1 until asked
   int charset_ = 0;  // global_settings charset: 0 ascii, 1 utf8, 2 sys (POV-Ray's stringEncoding)
   // Fonts opened by text { }, by resolved path (shared_ptr: the type is complete in primitives.cpp).
   std::vector<std::pair<std::string, std::shared_ptr<FontFile>>> fonts_;

@@ -523,7 +523,14 @@ namespace {
 // A texture read by the texture rule, added to the pool; an unsupported feature in it is reported.
 int pool_texture(Parser& p, const std::shared_ptr<const TextureValue>& tex, const PToken& opener) {
   if (tex->unsupported) p.unsupported(opener.tok, *tex->unsupported);
-  return p.add_pool_texture(material_of(*tex));
+  const int index = p.add_pool_texture(material_of(*tex));
+  // The entry nests inside the map being read: with it, the nesting must stay within the limit.
+  constexpr int kMostPatterned = kMaxTextureNesting - 1;
+  if (p.pool_texture_nesting(index) + 1 > kMostPatterned)
+    p.fail(opener.tok, "patterned textures (texture_map, texture lists) nested more than " +
+                           std::to_string(kMostPatterned) + " deep; solidray shades at most " +
+                           std::to_string(kMostPatterned) + " levels");
+  return index;
 }
 
 }  // namespace

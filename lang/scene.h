@@ -58,6 +58,11 @@ struct Texture {
 // Index value meaning "no texture".
 constexpr int kNoTexture = -1;
 
+// The depth of texture_map entries render/trace.cpp shades: the top texture at depth 0, its
+// entries at 1, theirs at 2 ... below kMaxTextureNesting. So at most kMaxTextureNesting - 1
+// patterned textures (texture_map, texture lists) may enclose one another; the parser refuses more.
+constexpr int kMaxTextureNesting = 16;
+
 // One `texture_map` entry (or one texture of a `checker texture{A} texture{B}` list): at pattern
 // value `value`, the texture `SceneDesc::texture_pool[texture]`.
 struct TextureMapEntry {

@@ -140,8 +140,6 @@ glm::dvec2 area_jitter(const Vec3& p, int light, int u, int v) {
   return {a - 0.5, b - 0.5};
 }
 
-// How deep texture_map entries may nest (deeper entries shade black, guarding cyclic pools).
-constexpr int kMaxTextureNesting = 16;
 
 // A patterned texture's mix of its entries at pattern-space point tp (POV's
 // ComputeOneTextureColour and ComputeAverageTextureColours): `sub(i)` gives pool texture i's

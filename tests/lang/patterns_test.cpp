@@ -227,3 +227,18 @@ TEST_CASE("patterns: finish irid { amount thickness turbulence } and irid_wavele
   CHECK(r.scene->settings.irid_wavelength == Vec3(0.25, 0.18, 0.14));
   CHECK(SceneDesc{}.settings.irid_wavelength == Vec3(0.70, 0.52, 0.48));
 }
+
+TEST_CASE("patterns: patterned textures nest 15 deep, one more is an error naming the limit", "[lang]") {
+  const auto nested = [](int levels) {
+    return "#declare T = texture { pigment { rgb 1 } }\n#for (I, 1, " + std::to_string(levels) +
+           ")\n#declare T = texture { gradient x texture_map { [0 T] [1 pigment { rgb 0 }] } }\n#end\n"
+           "sphere { 0, 1 texture { T } }\n";
+  };
+  ParseResult ok = parse_scene_text(nested(15), "n.pov", ParseOptions{});
+  INFO(ok.diagnostics);
+  CHECK(ok.error_count == 0);
+  ParseResult deep = parse_scene_text(nested(16), "n.pov", ParseOptions{});
+  CHECK(deep.error_count == 1);
+  CHECK(deep.diagnostics.find("n.pov:3:49: error: patterned textures (texture_map, texture lists) nested more "
+                              "than 15 deep") != std::string::npos);
+}
