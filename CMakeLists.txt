@@ -36,10 +36,15 @@ pkg_check_modules(FREETYPE REQUIRED IMPORTED_TARGET freetype2)
 
 # Each folder is one static library; the sources are found by glob so that adding a file
 # needs no edit here (CONFIGURE_DEPENDS re-globs at build time).
+# func: compiled user functions and POV-Ray's internal functions, below geometry (isosurfaces).
+file(GLOB FUNC_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/func/*.cpp)
+add_library(solidray_func STATIC ${FUNC_SOURCES})
+target_include_directories(solidray_func PUBLIC ${CMAKE_SOURCE_DIR})
+
 file(GLOB GEOMETRY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/geometry/*.cpp)
 add_library(solidray_geometry STATIC ${GEOMETRY_SOURCES})
 target_include_directories(solidray_geometry PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(solidray_geometry PUBLIC glm::glm PRIVATE CGAL::CGAL PkgConfig::FREETYPE)
+target_link_libraries(solidray_geometry PUBLIC solidray_func glm::glm PRIVATE CGAL::CGAL PkgConfig::FREETYPE)
 
 file(GLOB LANG_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lang/*.cpp)
 add_library(solidray_lang STATIC ${LANG_SOURCES})

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <variant>
 #include <vector>
 
@@ -726,6 +727,52 @@ void line_crossings(const Ray& ray, const PatchLeaf& p, double t_lo, double t_hi
 std::optional<Crossing> first_crossing(const Ray& ray, const PatchLeaf& p, double t_lo, double t_hi, bool any_hit);
 Vec3 shading_normal(const PatchLeaf& p, int face, double u, double v);
 
+// ---- isosurface { function { ... } [contained_by { box { lo, hi } | sphere { c, r } }]
+// [threshold F] [accuracy F] [max_gradient F] [evaluate P0, P1, P2] [open] [max_trace N |
+// all_intersections] }: the surface f(p) = threshold inside its container, found along each ray
+// as POV-Ray 3.7 finds it (bisection guided by the maximum gradient). Inside: in the container
+// and f(p) <= threshold. Definitions in geometry/isosurface.cpp. -------------------------------
+struct CompiledFunction;  // func/function.h
+struct Isosurface {
+  std::shared_ptr<const CompiledFunction> function;  // f(x, y, z)
+  bool sphere_container = false;
+  Vec3 box_lo{-1.0}, box_hi{1.0};          // contained_by box (the default: <-1,-1,-1>, <1,1,1>)
+  Vec3 sphere_center{0.0};                 // contained_by sphere
+  double sphere_radius = 1.0;
+  double threshold = 0.0;
+  double accuracy = 0.001;
+  double max_gradient = 1.1;
+  bool evaluate = false;                   // evaluate P0, P1, P2: max_gradient adapts as rays find more
+  double eval[3] = {0.0, 0.0, 0.0};
+  bool open = false;                       // the container's walls are no surface
+  int max_trace = 1;                       // surfaces found per ray (all_intersections: 10)
+};
+constexpr int kIsosurfaceMaxTrace = 10;    // POV-Ray's ISOSURFACE_MAXTRACE
+// What the rays learn as they go (shared by all threads; lock-free): the largest gradient seen,
+// for POV-Ray's warning, and the adapted max_gradient of `evaluate`.
+struct IsosurfaceStats;
+struct IsosurfaceLeaf {
+  Isosurface iso;
+  std::shared_ptr<IsosurfaceStats> stats;
+};
+Prepared<IsosurfaceLeaf> prepare(const Isosurface& iso, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const IsosurfaceLeaf& iso);
+// The container's box.
+Aabb bounds(const IsosurfaceLeaf& iso);
+// POV-Ray's inside test: in the container and f(p) - threshold <= 0.
+bool inside(const Vec3& p, const IsosurfaceLeaf& iso);
+// The surfaces POV-Ray's solver finds from the ray origin on (the first max_trace of them
+// visible, later sign changes up to kIsosurfaceMaxTrace as invisible state changes), and the
+// container's walls where the state changes there; t along the ray, origin state first.
+void line_crossings(const Ray& ray, const IsosurfaceLeaf& iso, double t_lo, double t_hi, CrossingList& out);
+// The first surface POV-Ray's solver lists in (t_lo, t_hi).
+std::optional<Crossing> first_crossing(const Ray& ray, const IsosurfaceLeaf& iso, double t_lo, double t_hi,
+                                       bool any_hit, CrossingList& scratch);
+// The largest gradient the rays found so far and the max_gradient in use (adapted by evaluate).
+double isosurface_found_gradient(const IsosurfaceLeaf& iso);
+// POV-Ray's warning about max_gradient after a render (empty when there is none to give).
+std::string isosurface_gradient_warning(const IsosurfaceLeaf& iso);
+
 // ---- the list of solids ------------------------------------------------------------------------
 
 // A list of types, to derive variants from.
@@ -743,7 +790,7 @@ struct TypeList {
 // Every primitive solid, by its description type. The order is the variants' order.
 using SolidList = TypeList<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Polynomial, Triangle,
                            SmoothTriangle, Polygon, Mesh, Prism, Glyph, Lathe, Sor, Ovus, Superellipsoid,
-                           SphereSweep, Blob, JuliaFractal, BicubicPatch>;
+                           SphereSweep, Blob, JuliaFractal, BicubicPatch, Isosurface>;
 
 // The prepared (leaf) type of a solid's description, as its `prepare` returns it.
 template <class D>

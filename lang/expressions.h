@@ -8,6 +8,11 @@
 
 namespace solidray {
 
+struct CompiledFunction;
+
+// Compiles a function body's expression (up to the '}' after it) into f's code (function_compiler.cpp).
+void compile_function_expression(Parser& p, CompiledFunction& f);
+
 // Recursive-descent rules for expressions; a thin view over the Parser. A value made with an
 // unsupported feature (an Unsupported) passes through every rule, so the whole expression is still
 // read; Parser::parse_expression and the other entry points then report it.

@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "geometry/scene_geometry.h"
+#include "func/function.h"
 #include "lang/solids.h"
 
 namespace solidray {
@@ -637,13 +638,26 @@ Value Parser::unsupported_value(const Token& first, const Unsupported& u) const 
   return Value{u, first.loc};
 }
 
+namespace {
+
+// Hidden names for the parameters of an internal function past x, y, z: they cannot be written.
+std::string hidden_param(int i) { return "#" + std::to_string(i); }
+
+}  // namespace
+
+// function_decl = "function" [ "(" IDENT { "," IDENT } ")" ] "{" body "}" ;
+// body = expression | "internal" "(" INT ")" | "pattern" "{" ... "}" | "pigment" "{" ... "}"
+//      | ( "spline" | "transform" ) "{" ... "}" ;
 Value Parser::parse_function_decl(const PToken& keyword) {
-  auto f = std::make_shared<FunctionDef>();
-  f->loc = keyword.tok.loc;
-  if (accept_symbol("(")) {
+  auto def = std::make_shared<FunctionDef>();
+  auto f = std::make_shared<CompiledFunction>();
+  def->loc = keyword.tok.loc;
+  const bool listed = accept_symbol("(");
+  if (listed) {
     for (;;) {
       PToken p = next();
       if (!is_word(p)) fail(p.tok, "expected a parameter name in 'function (', found " + describe(p.tok));
+      if (f->param_count() >= kMaxFnParams) fail(p.tok, "a function takes at most " + std::to_string(kMaxFnParams) + " parameters");
       f->params.emplace_back(p.tok.text);
       PToken sep = next();
       if (is_text(sep, ")")) break;
@@ -653,41 +667,80 @@ Value Parser::parse_function_decl(const PToken& keyword) {
     f->params = {"x", "y", "z"};
   }
   expect_open(keyword);
-  if (!pushback_.empty()) fail(keyword.tok, "internal: lookahead inside a function declaration");
-  // Record the body and skip it without running anything: it is read again at each call.
-  Frame& fr = frames_.back();
-  f->file = fr.file;
-  f->body_begin = fr.pos;
-  int depth = 1;
-  for (bool first = true;; first = false) {
-    Token t = lex_next(fr.text, fr.file, fr.pos);
-    if (t.kind == TokenKind::end_of_file || t.loc.offset >= fr.end) fail_unclosed(keyword, PToken{t, nullptr});
-    // Bodies that are not float expressions: functions.inc's internal(N), pigment, pattern and
-    // spline functions. Calling one is reported.
-    static constexpr std::string_view kNotComputed[] = {"internal", "pigment", "pattern", "spline", "transform"};
-    if (first && t.kind == TokenKind::keyword &&
-        std::find(std::begin(kNotComputed), std::end(kNotComputed), t.text) != std::end(kNotComputed))
-      f->not_computed = std::string(t.text);
-    if (t.kind == TokenKind::symbol && same_text(t.text, "{")) depth++;
-    if (t.kind == TokenKind::symbol && same_text(t.text, "}") && --depth == 0) {
-      f->body_end = t.loc.offset;
-      brace_depth_--;  // the '{' was counted when read; this '}' was read raw
-      break;
+  PToken first = peek();
+  const std::string_view w = first.tok.kind == TokenKind::keyword ? first.tok.text : std::string_view{};
+  if (w == "internal") {
+    next();
+    expect_symbol("(", "after 'internal'");
+    PToken at = peek();
+    const double n = parse_float();
+    expect_symbol(")", "after the number of the internal function");
+    const InternalFunction* fn = internal_function(static_cast<int>(n));
+    if (!fn || n != std::floor(n)) fail(at.tok, "there is no internal function " + std::to_string(n) + " (POV-Ray has 0 to 78)");
+    if (!listed)
+      for (int i = 3; i < fn->params; i++) f->params.push_back(hidden_param(i));
+    if (f->param_count() != fn->params)
+      fail(at.tok, "internal function " + std::string(fn->name) + " takes " + std::to_string(fn->params) + " parameters");
+    for (int i = 0; i < fn->params; i++) f->code.push_back(FnInstr{FnOp::load, static_cast<uint32_t>(i), 0.0});
+    f->var_count = f->stack_size = fn->params;
+    const int id = static_cast<int>(n);
+    const PatternFunctions* services = options().pattern_functions.get();
+    if (fn->formula) {
+      f->code.push_back(FnInstr{FnOp::internal, static_cast<uint32_t>(id), 0.0});
+    } else if ((id == 76 || id == 78) && services) {
+      // POV-Ray's noise: the scene's generator, or the fourth argument's (then a constant).
+      f->externals.push_back(services->noise(global_settings().noise_generator));
+      f->code.resize(3);
+      f->code.push_back(FnInstr{FnOp::external, 0, 0.0});
+      if (id == 78) def->not_computed = "internal function '" + std::string(fn->name) + "'";
+    } else {
+      def->not_computed = "internal function '" + std::string(fn->name) + "'";
     }
+  } else if (w == "pattern" || w == "pigment") {
+    next();
+    std::shared_ptr<const PigmentValue> pig = parse_pigment(first);
+    const PatternFunctions* services = options().pattern_functions.get();
+    if (pig->unsupported || !services) {
+      def->not_computed = std::string(w);
+    } else if (w == "pattern") {
+      PatternDesc pattern = pig->pigment.pattern;
+      if (!pattern.noise_generator_set) pattern.noise_generator = global_settings().noise_generator;
+      pattern.number_of_waves = global_settings().number_of_waves;
+      f->externals.push_back(services->pattern(pattern));
+      for (uint32_t i = 0; i < 3; i++) f->code.push_back(FnInstr{FnOp::load, i, 0.0});
+      f->code.push_back(FnInstr{FnOp::external, 0, 0.0});
+      f->var_count = f->stack_size = 3;
+    } else {
+      f->vector_body = services->pigment(pig->pigment, scene_.pigment_pool);
+      f->var_count = 3;
+    }
+  } else if (w == "spline" || w == "transform") {
+    next();
+    skip_block(first);
+    def->not_computed = std::string(w);
+  } else {
+    compile_function_expression(*this, *f);
   }
-  return Value{std::shared_ptr<const FunctionDef>(f), keyword.tok.loc};
+  PToken close = next();
+  if (!is_text(close, "}")) {
+    if (close.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, close);
+    fail(close.tok, "expected an operator or '}' to close the 'function' opened at " + std::to_string(keyword.tok.loc.line) +
+                        ":" + std::to_string(keyword.tok.loc.col) + ", found " + describe(close.tok));
+  }
+  def->params = f->params;
+  if (def->not_computed.empty()) def->compiled = f;
+  return Value{std::shared_ptr<const FunctionDef>(def), keyword.tok.loc};
 }
 
 Value Parser::call_function(const PToken& name, const FunctionDef& f) {
-  if (!f.not_computed.empty()) {
+  if (!f.compiled) {
     const Unsupported u{std::string(name.tok.text), f.loc, f.not_computed + " function"};
     unsupported(name.tok, u);
     skip_parens(name);
     return Value{u, name.tok.loc};
   }
   expect_symbol("(", {"to call '", name.tok.text, "'"});
-  Scope args;
-  size_t i = 0;
+  std::vector<double> args;
   std::unique_ptr<Value> unknown;  // an argument made with an unsupported feature: so is the call's value
   ExprParser e(*this);
   if (!accept_symbol(")")) {
@@ -695,50 +748,30 @@ Value Parser::call_function(const PToken& name, const FunctionDef& f) {
     for (;;) {
       PToken at = peek();
       Value v = e.expression();
-      if (i >= f.params.size())
+      if (args.size() >= f.params.size())
         fail(at.tok, "too many arguments to function '" + std::string(name.tok.text) + "' (it takes " +
                          std::to_string(f.params.size()) + ")");
       if (is_unsupported(v)) unknown = std::make_unique<Value>(v);
-      args[f.params[i++]] = Slot(Value{is_unsupported(v) ? 0.0 : to_float(v, at.tok), at.tok.loc});
+      args.push_back(is_unsupported(v) ? 0.0 : to_float(v, at.tok));
       if (accept_symbol(")")) break;
       expect_symbol(",", {"between the arguments of '", name.tok.text, "'"});
     }
   }
-  if (i != f.params.size())
+  if (args.size() != f.params.size())
     fail(name.tok, "function '" + std::string(name.tok.text) + "' takes " + std::to_string(f.params.size()) +
-                       " argument(s), " + std::to_string(i) + " given");
+                       " argument(s), " + std::to_string(args.size()) + " given");
   if (unknown) return std::move(*unknown);
-  // The body is read as a frame of its own; its end reads as end of file, which closes the
-  // expression so the caller's operators cannot run into it.
-  std::vector<PToken> saved = std::move(pushback_);
-  pushback_.clear();
-  const size_t depth = frames_.size();
-  push_frame(body_frame(FrameKind::function, f.file, f.body_begin, f.body_end, name.tok.loc, std::string(name.tok.text)),
-             std::move(args), name.tok);
-  // On an error inside the body, close the body's frame so recovery goes on in the caller.
-  struct Unwind {
-    Parser& p;
-    size_t depth;
-    std::vector<PToken>* saved;
-    bool done = false;
-    ~Unwind() {
-      if (done) return;
-      while (p.frames_.size() > depth) p.pop_frame();
-      p.pushback_ = std::move(*saved);
-    }
-  } unwind{*this, depth, &saved};
-  PToken at = peek();
-  Value v = e.expression();
-  PToken end = next();
-  if (end.tok.kind != TokenKind::end_of_file)
-    fail(end.tok, "unexpected " + describe(end.tok) + " in the body of function '" + std::string(name.tok.text) + "'");
-  while (frames_.size() > depth) end_frame();
-  unwind.done = true;
-  pushback_ = std::move(saved);
-  if (is_unsupported(v)) return v;
-  if (!std::holds_alternative<double>(v.data))
-    fail(at.tok, std::string("function '") + std::string(name.tok.text) + "' must give a float, not a " + type_name(v));
-  return Value{std::get<double>(v.data), name.tok.loc};
+  if (f.compiled->vector_body) {
+    // A pigment function called while parsing gives its colour.
+    VecValue c;
+    c.size = 5;
+    c.color = true;
+    double out[5] = {0, 0, 0, 0, 0};
+    f.compiled->vector_body->evaluate(args[0], args[1], args[2], out);
+    for (int i = 0; i < 5; i++) c.c[i] = out[i];
+    return Value{c, name.tok.loc};
+  }
+  return Value{evaluate(*f.compiled, args.data()), name.tok.loc};
 }
 
 bool Parser::peek_is_value_keyword(const PToken& t) const {

@@ -12,8 +12,23 @@
 
 namespace solidray {
 
+struct FnExternal;  // func/function.h
+
+// How functions call patterns, pigments and noise, which render/ evaluates: the renderer gives
+// one (render/session.cpp); without it, such functions are reported as not supported.
+struct PatternFunctions {
+  virtual ~PatternFunctions() = default;
+  // The pattern's value at a point (component 0; its warps, turbulence and wave included).
+  virtual std::shared_ptr<const FnExternal> pattern(const PatternDesc& pattern) const = 0;
+  // The pigment's colour at a point; its pigment_map entries index `pool`.
+  virtual std::shared_ptr<const FnExternal> pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool) const = 0;
+  // POV-Ray's Noise with generator 1, 2 or 3 (f_noise3d).
+  virtual std::shared_ptr<const FnExternal> noise(int generator) const = 0;
+};
+
 // What the command line passes to the parser.
 struct ParseOptions {
+  std::shared_ptr<const PatternFunctions> pattern_functions;  // patterns in functions (see above)
   std::vector<std::string> library_paths;                  // -L DIR, searched after the scene's folder
   std::vector<std::pair<std::string, std::string>> defines;  // -D NAME=VALUE (a float or a string)
   std::vector<std::string> allow_read;                     // extra folders #include may read

@@ -297,6 +297,9 @@ class Parser {
   double to_float(const Value& v, const Token& at);
   VecValue to_vec(const Value& v, int n, const Token& at);
 
+  // function_decl after its keyword (functions.cpp): a FunctionDef value, compiled.
+  Value parse_function(const PToken& keyword) { return parse_function_decl(keyword); }
+
   // ---- scene items (objects.cpp, materials.cpp) ----
   void parse_statement();
   ObjectPtr parse_object(const PToken& keyword);
@@ -535,7 +538,7 @@ class Parser {
   void parse_default_block();
   // function_decl = "function" [ "(" IDENT { "," IDENT } ")" ] "{" body "}" ;  the body is kept, not read
   Value parse_function_decl(const PToken& keyword);
-  // Calls a user function: reads '(' args ')' and evaluates the body with the arguments bound
+  // Calls a user function: reads '(' args ')' and evaluates its compiled code with them
   // (a value made with an unsupported feature when an argument or the body needs one).
   Value call_function(const PToken& name, const FunctionDef& f);
   void skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped);

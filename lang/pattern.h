@@ -24,11 +24,14 @@
 //                           NormalDesc::amount, NormalDesc::delta
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "geometry/math.h"
 
 namespace solidray {
+
+struct CompiledFunction;  // func/function.h
 
 // A POV-Ray colour: rgb plus filter (coloured transparency) and transmit (plain transparency).
 struct Color {
@@ -72,6 +75,7 @@ enum class PatternKind {
   square,       // four-colour squares in the xz plane (values 0..3)
   triangular,   // six-colour triangles in the xz plane (values 0..5)
   cubic,        // six pyramids around the axes (values 0..5)
+  function,     // a user function of the point (PatternDesc::function)
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
@@ -180,6 +184,7 @@ struct PatternDesc {
   int noise_generator = 2;            // 1, 2 or 3; the builder copies global_settings' value
   bool noise_generator_set = false;   // written in the pattern itself (then the global one is not used)
   int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
+  std::shared_ptr<const CompiledFunction> function;  // PatternKind::function: f(x, y, z)
 };
 
 // One `color_map` entry: at pattern value `value`, colour `color`.

@@ -2,6 +2,8 @@
 // the pattern modifiers (turbulence, waves, frequency, warps, transforms) and colour maps.
 #include "lang/patterns.h"
 
+#include "func/function.h"
+
 #include <algorithm>
 #include <cstdlib>
 
@@ -80,6 +82,17 @@ bool facets_item(Parser& p, std::string_view w, PatternDesc& pat) {
   return true;
 }
 
+// function = "function" "{" body "}" ;  a function of x, y, z (lang/function_compiler.cpp)
+void start_function(Parser& p, PatternDesc& pat) {
+  const PToken at = p.peek();
+  const Value v = p.parse_function(at);
+  const FunctionDef& def = **std::get_if<std::shared_ptr<const FunctionDef>>(&v.data);
+  if (!def.compiled) p.fail_unsupported(at.tok, Unsupported{"function", def.loc, def.not_computed + " function in a pattern"});
+  if (def.compiled->vector_body || def.compiled->param_count() != 3)
+    p.fail(at.tok, "a function pattern needs a float function of x, y, z");
+  pat.function = def.compiled;
+}
+
 // One pattern: its keyword, POV-Ray's defaults for it, and the syntax of its own parameters.
 struct PatternRow {
   PatternKind kind;
@@ -131,6 +144,7 @@ constexpr PatternRow kPatternRows[] = {
     {PK::square, "square", 4, WT::ramp, 0.0, DM::four, nullptr, nullptr},
     {PK::triangular, "triangular", 6, WT::ramp, 0.0, DM::six, nullptr, nullptr},
     {PK::cubic, "cubic", 6, WT::ramp, 0.0, DM::six, nullptr, nullptr},
+    {PK::function, "function", 0, WT::ramp, 1.0, DM::gray, start_function, nullptr},
 };
 static_assert(std::size(kPatternRows) == kPatternKindCount, "one row per PatternKind");
 constexpr bool rows_in_kind_order() {
@@ -155,7 +169,7 @@ int list_size(PatternKind kind) { return row_of(kind).list_size; }
 // Pattern keywords, maps and pattern items POV-Ray has that solidray recognises but does not
 // evaluate yet: a pigment or normal using one is unsupported.
 constexpr std::string_view kUnrenderedPatternItems[] = {
-    "aoi", "density_file", "function", "image_map", "image_pattern", "julia", "magnet", "mandel", "pavement",
+    "aoi", "density_file", "image_map", "image_pattern", "julia", "magnet", "mandel", "pavement",
     "pigment_pattern", "slope", "tiling", "object", "color_map", "colour_map", "pigment_map", "normal_map",
     "slope_map", "texture_map", "material_map", "tiles", "fractal", "bump_map", "uv_mapping"};
 

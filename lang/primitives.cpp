@@ -2,6 +2,7 @@
 // Each reads the solid's own parameters; the object modifiers that follow are read by parse_object.
 #include "lang/solids.h"
 
+#include "func/function.h"
 #include "geometry/font.h"
 #include "lang/expressions.h"
 
@@ -768,6 +769,93 @@ std::optional<ShapeGeom> parse_blob(Parser& p, const PToken& keyword, ObjectNode
   return b;
 }
 
+// ---- isosurface ----
+
+// The float function of x, y, z after 'function' (an isosurface's or a parametric's part).
+std::shared_ptr<const CompiledFunction> parse_point_function(Parser& p, const PToken& keyword, int params) {
+  const Value v = p.parse_function(keyword);
+  const FunctionDef& def = **std::get_if<std::shared_ptr<const FunctionDef>>(&v.data);
+  if (!def.compiled) p.fail_unsupported(keyword.tok, Unsupported{"function", def.loc, def.not_computed + " function"});
+  if (def.compiled->vector_body || def.compiled->param_count() != params)
+    p.fail(keyword.tok, "expected a float function of " + std::string(params == 3 ? "x, y, z" : "u, v") + " here");
+  return def.compiled;
+}
+
+// isosurface = "isosurface" "{" "function" "{" body "}" { iso_item } ;
+// iso_item = "contained_by" "{" ( "box" "{" vector "," vector "}" | "sphere" "{" vector "," float "}" ) "}"
+//          | "threshold" float | "accuracy" float | "max_gradient" float | "evaluate" float "," float "," float
+//          | "open" | "max_trace" float | "all_intersections" ;
+std::optional<ShapeGeom> parse_isosurface(Parser& p, const PToken& keyword, ObjectNode&) {
+  Isosurface iso;
+  const PToken fn = p.next();
+  if (!is_text(fn, "function")) p.fail(fn.tok, "expected 'function' to start the 'isosurface', found " + p.describe(fn.tok));
+  iso.function = parse_point_function(p, fn, 3);
+  for (;;) {
+    const PToken k = p.next();
+    if (is_text(k, "contained_by")) {
+      p.expect_open(k);
+      const PToken shape = p.next();
+      p.expect_open(shape);
+      if (is_text(shape, "box")) {
+        const Vec3 a = p.parse_vector();
+        optional_comma(p);
+        const Vec3 b = p.parse_vector();
+        iso.sphere_container = false;
+        iso.box_lo = glm::min(a, b);
+        iso.box_hi = glm::max(a, b);
+      } else if (is_text(shape, "sphere")) {
+        iso.sphere_center = p.parse_vector();
+        optional_comma(p);
+        iso.sphere_radius = p.parse_float();
+        iso.sphere_container = true;
+      } else {
+        p.fail(shape.tok, "expected 'box' or 'sphere' in 'contained_by', found " + p.describe(shape.tok));
+      }
+      p.expect_symbol("}", "to close the container's shape");
+      p.expect_symbol("}", "to close 'contained_by'");
+    } else if (is_text(k, "threshold")) {
+      iso.threshold = p.parse_float();
+    } else if (is_text(k, "accuracy")) {
+      iso.accuracy = p.parse_float();
+      if (iso.accuracy <= 0.0) {
+        p.warn(k.tok, "isosurface 'accuracy' is not positive; using 0.001 (the default), as POV-Ray does");
+        iso.accuracy = 0.001;
+      }
+    } else if (is_text(k, "max_gradient")) {
+      iso.max_gradient = p.parse_float();
+      if (iso.max_gradient <= 0.0) {
+        p.warn(k.tok, "isosurface 'max_gradient' is not positive; using 1.1 (the default), as POV-Ray does");
+        iso.max_gradient = 1.1;
+      }
+    } else if (is_text(k, "evaluate")) {
+      iso.evaluate = true;
+      for (int i = 0; i < 3; i++) {
+        if (i) optional_comma(p);
+        iso.eval[i] = p.parse_float();
+      }
+    } else if (is_text(k, "open")) {
+      iso.open = true;
+    } else if (is_text(k, "max_trace")) {
+      iso.max_trace = static_cast<int>(static_cast<short>(p.parse_float()));
+      if (iso.max_trace > kIsosurfaceMaxTrace) {
+        p.warn(k.tok, "isosurface 'max_trace' exceeds the maximum of 10; using 10, as POV-Ray does");
+        iso.max_trace = kIsosurfaceMaxTrace;
+      }
+      if (iso.max_trace < 1) {
+        p.warn(k.tok, "isosurface 'max_trace' is not positive; using 1 (the default), as POV-Ray does");
+        iso.max_trace = 1;
+      }
+    } else if (is_text(k, "all_intersections")) {
+      iso.max_trace = kIsosurfaceMaxTrace;
+    } else {
+      p.unget(k);
+      break;
+    }
+  }
+  (void)keyword;
+  return iso;
+}
+
 // ---- julia_fractal ----
 
 // The function keywords of julia_fractal (pwr takes its exponent after it).
@@ -939,7 +1027,7 @@ constexpr SolidRow kSolids[] = {
     {{"bicubic_patch", parse_bicubic_patch}, geom_index<BicubicPatch>()},
     // POV-Ray's solids that solidray does not render yet: parsed as balanced blocks.
     {{"height_field", nullptr}, kNotRendered},
-    {{"isosurface", nullptr}, kNotRendered},
+    {{"isosurface", parse_isosurface}, geom_index<Isosurface>()},
     {{"parametric", nullptr}, kNotRendered},
 };
 

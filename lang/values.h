@@ -110,14 +110,16 @@ struct MacroDef {
   SourceLoc loc;
 };
 
-// #declare F = function(a, b) { expr }: a float function evaluated by re-reading its body.
+struct CompiledFunction;  // func/function.h
+
+// #declare F = function(a, b) { expr }: compiled when declared (lang/function_compiler.cpp).
 struct FunctionDef {
   std::vector<std::string> params;  // x, y, z when the declaration lists none
-  int file = kNoFile;
-  LexPos body_begin;      // just after '{'
-  uint32_t body_end = 0;  // byte offset of the closing '}'
   SourceLoc loc;
-  std::string not_computed;  // "internal", "pigment", "spline" ...: a body that is no float expression
+  // Set when the body is one solidray cannot compute ("spline", "transform", an internal function
+  // without a formula here); `compiled` is then null.
+  std::string not_computed;
+  std::shared_ptr<const CompiledFunction> compiled;
 };
 
 struct ArrayValue;

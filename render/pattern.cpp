@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "func/function.h"
 #include "render/noise.h"
 
 namespace solidray {
@@ -386,6 +387,12 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       if (p.y < 0 && p.y <= -a.x && p.y <= -a.z) return 4.0;
       return 5.0;
     }
+    case PatternKind::function: {
+      // POV-Ray's function pattern wraps values above 1 (not those below 0).
+      const double args[3] = {p.x, p.y, p.z};
+      const double v = evaluate(*d.function, args);
+      return v > 1.0 ? std::fmod(v, 1.0) : v;
+    }
     case PatternKind::count:
       return 0.0;  // not a pattern
   }
@@ -547,6 +554,7 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::square:
     case PatternKind::triangular:
     case PatternKind::cubic:
+    case PatternKind::function:
     case PatternKind::count:
       return false;  // differentiated numerically
   }

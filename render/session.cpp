@@ -1,4 +1,5 @@
 #include "render/session.h"
+#include "render/function_patterns.h"
 
 #include "render/cli.h"
 #include "render/image_io.h"
@@ -39,7 +40,7 @@ uint64_t peak_memory() {
 std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOptions& options,
                                           DiagnosticFormat format,
                                           std::shared_ptr<const SourceManager>* sources = nullptr) {
-  ParseResult result = parse_scene_file(path, options);
+  ParseResult result = parse_scene_file(path, with_pattern_functions(options));
   if (sources) *sources = result.sources;
   switch (format) {
     case DiagnosticFormat::text:

@@ -1,4 +1,5 @@
 #include "render/slurm.h"
+#include "render/function_patterns.h"
 
 #include "render/cli.h"
 #include "render/image_io.h"
@@ -58,7 +59,7 @@ std::string frame_fingerprint(const SlurmRequest& r, int frame) {
   parse.image_width = r.render.width;
   parse.image_height = r.render.height;
   set_frame_values(r.plan, frame, parse);
-  const ParseResult result = parse_scene_file(r.scene, parse);
+  const ParseResult result = parse_scene_file(r.scene, with_pattern_functions(parse));
   if (!result.diagnostics.empty()) std::fputs(result.diagnostics.c_str(), stderr);
   if (result.error_count > 0 || !result.scene || !result.sources) return "";
   RenderOptions render = r.render;

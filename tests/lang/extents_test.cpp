@@ -101,6 +101,10 @@ const std::vector<std::pair<std::string, std::string>> kObjects = {
     {"Jul", "julia_fractal { <-0.083,0.0,-0.83,-0.025> quaternion max_iteration 8 precision 15 }"},
     {"JulHyp", "julia_fractal { <0.4,0.3,0.2,0.1> hypercomplex sin scale 0.5 rotate 20*x }"},
     {"JulBig", "julia_fractal { <2,2,0,0> quaternion cube }"},
+    // isosurface: the container's box; inside = in the container and f <= threshold.
+    {"Iso", "isosurface { function { x*x + y*y + z*z - 1 } contained_by { box { <-2,-1,-3>, <1,2,0.5> } } rotate 20*y }"},
+    {"IsoSph", "isosurface { function { abs(x) + abs(y) - 0.5 } threshold 0.2 contained_by { sphere { <1,0,0>, 1.5 } } "
+               "open translate y }"},
     {"Bez", "bicubic_patch { type 1 flatness 0.1 u_steps 3 v_steps 3 <0,0,2>, <1,0,0>, <2,0,0>, <3,0,-2>, "
             "<0,1,0>, <1,1,0>, <2,1,0>, <3,1,0>, <0,2,0>, <1,2,0>, <2,2,0>, <3,2,0>, "
             "<0,3,2>, <1,3,0>, <2,3,0>, <3,3,-2> rotate 30*y }"},

@@ -94,7 +94,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
   ParseOptions options;
   const int id = sources.add("u.scene",
                              "global_settings { radiosity { } }\n"
-                             "#declare T = isosurface { function { x } }\n"
+                             "#declare T = parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> }\n"
                              "#for (I, 1, 50) object { T } fog { turbulence 0.5 } #end\n"
                              "#fopen F \"out.txt\" write\n"
                              "sphere { 0, 1 pigment { image_map { png \"x.png\" } } }\n");
@@ -105,7 +105,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     CHECK(d.severity == Severity::error);
     features.push_back(d.feature);
   }
-  CHECK(features == std::vector<std::string>{"radiosity", "isosurface", "fog turbulence", "#fopen ... write",
+  CHECK(features == std::vector<std::string>{"radiosity", "parametric", "fog turbulence", "#fopen ... write",
                                              "pigment pattern image_map"});
 }
 
