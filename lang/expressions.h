@@ -10,8 +10,9 @@ namespace solidray {
 
 struct CompiledFunction;
 
-// Compiles a function body's expression (up to the '}' after it) into f's code (function_compiler.cpp).
-void compile_function_expression(Parser& p, CompiledFunction& f);
+// Compiles a function body's expression (up to the '}' after it) into f's code (function_compiler.cpp);
+// returns the kind of a function it calls that solidray cannot compute ("internal", "spline"), or "".
+std::string compile_function_expression(Parser& p, CompiledFunction& f);
 
 // Recursive-descent rules for expressions; a thin view over the Parser. A value made with an
 // unsupported feature (an Unsupported) passes through every rule, so the whole expression is still

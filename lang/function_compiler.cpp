@@ -75,6 +75,9 @@ class FnCompiler {
   // expression = logic_or ;  (stops before the ')' ',' or '}' that follows it)
   void expression() { binary(1); }
 
+  // Set when the body calls a function solidray cannot compute: that function's kind.
+  std::string uncomputed;
+
  private:
   Parser& p_;
   CompiledFunction& f_;
@@ -259,7 +262,17 @@ class FnCompiler {
   }
 
   void call(const PToken& name, const FunctionDef& def) {
-    if (!def.compiled) p_.fail_unsupported(name.tok, Unsupported{std::string(name.tok.text), def.loc, def.not_computed + " function"});
+    if (!def.compiled) {
+      // A call of a function solidray cannot compute: so is this one (reported where it is used).
+      if (uncomputed.empty()) uncomputed = def.not_computed;
+      p_.skip_parens(name);
+      if (p_.at_symbol(".")) {
+        p_.next();
+        p_.next();
+      }
+      emit(FnOp::constant, 0, 0.0);
+      return;
+    }
     const CompiledFunction& callee = *def.compiled;
     const int n = arguments(name);
     if (n != callee.param_count())
@@ -410,9 +423,10 @@ class FnCompiler {
 
 }  // namespace
 
-void compile_function_expression(Parser& p, CompiledFunction& f) {
+std::string compile_function_expression(Parser& p, CompiledFunction& f) {
   FnCompiler c(p, f);
   c.expression();
+  return c.uncomputed;
 }
 
 }  // namespace solidray

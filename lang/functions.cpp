@@ -692,9 +692,9 @@ Value Parser::parse_function_decl(const PToken& keyword) {
       f->externals.push_back(services->noise(global_settings().noise_generator));
       f->code.resize(3);
       f->code.push_back(FnInstr{FnOp::external, 0, 0.0});
-      if (id == 78) def->not_computed = "internal function '" + std::string(fn->name) + "'";
+      if (id == 78) def->not_computed = "internal";
     } else {
-      def->not_computed = "internal function '" + std::string(fn->name) + "'";
+      def->not_computed = "internal";
     }
   } else if (w == "pattern" || w == "pigment") {
     next();
@@ -719,7 +719,8 @@ Value Parser::parse_function_decl(const PToken& keyword) {
     skip_block(first);
     def->not_computed = std::string(w);
   } else {
-    compile_function_expression(*this, *f);
+    const std::string calls = compile_function_expression(*this, *f);
+    if (!calls.empty()) def->not_computed = calls;
   }
   PToken close = next();
   if (!is_text(close, "}")) {

@@ -134,6 +134,12 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   Image image = render_image(scene, request.render, stats, progress);
   if (request.progress) std::fputs("\r\033[K", stderr);
   times.render = seconds_since(phase);
+  // POV-Ray's warning when an isosurface's rays met a larger gradient than its max_gradient.
+  for (const CsgLeaf& leaf : scene.geometry.program.leaves)
+    if (const auto* iso = std::get_if<IsosurfaceLeaf>(&leaf.geom)) {
+      const std::string warning = isosurface_gradient_warning(*iso);
+      if (!warning.empty()) std::fprintf(stderr, "solidray: warning: %s\n", warning.c_str());
+    }
   times.render_cpu = cpu_seconds() - cpu_before;
 
   phase = Clock::now();

@@ -101,7 +101,7 @@ TEST_CASE("function compiler: POV-Ray's function language, hand-computed", "[lan
         "7.000000");
   CHECK(value("#declare F = function { radians(180) - pi + degrees(pi) }", "F(0, 0, 0)") == "180.000000");
   CHECK(value("#declare F = function(a) { pow(a, 3) + sqr(a) + mod(7, a) + div(7, a) + int(-2.5) + abs(-1) }", "F(2)") ==
-        "16.000000");
+        "15.000000");  // 8 + 4 + 1 + 3 - 2 + 1
 }
 
 TEST_CASE("function compiler: internal functions as functions.inc declares them", "[lang]") {
