@@ -30,6 +30,39 @@ double f_heart(const double* p) {
   return clip10(p[3], -(s * s * s - 0.1 * x2 * z2 * p[2] - y2 * z2 * p[2]));
 }
 
+// Helices around y: p[3] of them, period p[4], tube radius p[5] around the major radius p[6],
+// stretched along the helix by p[7], cross section p[8] (1 circle, 2 diamond, below 1 rounded
+// rectangle, 0 square) turned by p[9] degrees.
+double f_helix1(const double* p) {
+  const double x = p[0], y = p[1], z = p[2];
+  const double count = p[3], period = p[4], minor = p[5], major = p[6], shape = p[7], section = p[8];
+  const double r = std::sqrt(x * x + z * z);
+  const double ax = (x == 0 && z == 0) ? 0.000001 : x;
+  constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+  double th = std::fmod(std::atan2(z, ax) * count + y * period * count, kTwoPi);
+  if (th < 0) th += kTwoPi;
+  double v = (th - kTwoPi / 2) / shape / (period * count);
+  double u = r - major;
+  double r2;
+  if (section == 1) {
+    r2 = std::sqrt(u * u + v * v);
+  } else {
+    if (p[9] != 0) {
+      const double c = std::cos(p[9] * kTwoPi / 360), s = std::sin(p[9] * kTwoPi / 360);
+      const double u2 = u * c - v * s;
+      v = u * s + v * c;
+      u = u2;
+    }
+    if (section != 0) {
+      const double e = 2.0 / section;
+      r2 = std::pow(std::pow(std::fabs(u), e) + std::pow(std::fabs(v), e), section * 0.5);
+    } else {
+      r2 = std::max(std::fabs(u), std::fabs(v));
+    }
+  }
+  return -minor + std::min(major + r, r2);
+}
+
 double f_paraboloid(const double* p) { return clip10(p[3], -(p[0] * p[0] - p[1] + p[2] * p[2])); }
 
 double f_ph(const double* p) { return std::atan2(std::sqrt(p[0] * p[0] + p[2] * p[2]), p[1]); }
@@ -89,7 +122,7 @@ constexpr InternalFunction kInternals[] = {
     {"f_enneper", 4, nullptr},           {"f_flange_cover", 7, nullptr},
     {"f_folium_surface", 6, nullptr},    {"f_folium_surface_2d", 9, nullptr},
     {"f_glob", 4, f_glob},               {"f_heart", 4, f_heart},
-    {"f_helical_torus", 13, nullptr},    {"f_helix1", 10, nullptr},
+    {"f_helical_torus", 13, nullptr},    {"f_helix1", 10, f_helix1},
     {"f_helix2", 10, nullptr},           {"f_hex_x", 4, nullptr},
     {"f_hex_y", 4, nullptr},             {"f_hetero_mf", 9, nullptr},
     {"f_hunt_surface", 4, nullptr},      {"f_hyperbolic_torus", 6, nullptr},
