@@ -51,12 +51,10 @@ int pops(FnOp op) {
   }
   return 0;
 }
+// Whether an operation leaves a value on the stack (all but stores and jumps do).
 bool pushes(FnOp op) {
-  switch (op) {
-    case FnOp::store: case FnOp::jump: case FnOp::jump_unless_neg: case FnOp::jump_unless_zero:
-    case FnOp::jump_if_greater: case FnOp::kCount: return false;
-    default: return true;  // NOLINT: every other operation leaves one value
-  }
+  return !(op == FnOp::store || op == FnOp::jump || op == FnOp::jump_unless_neg || op == FnOp::jump_unless_zero ||
+           op == FnOp::jump_if_greater || op == FnOp::kCount);
 }
 
 class FnCompiler {
