@@ -1,4 +1,5 @@
 #include "render/session.h"
+#include "render/function_patterns.h"
 
 #include "render/cli.h"
 #include "render/image_io.h"
@@ -40,7 +41,7 @@ uint64_t peak_memory() {
 std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOptions& options,
                                           DiagnosticFormat format,
                                           std::shared_ptr<const SourceManager>* sources = nullptr) {
-  ParseResult result = parse_scene_file(path, options);
+  ParseResult result = parse_scene_file(path, with_pattern_functions(options));
   if (sources) *sources = result.sources;
   if (!result.messages.empty()) {
     std::fputs(result.messages.c_str(), stderr);
@@ -138,6 +139,12 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   Image image = render_image(scene, request.render, stats, progress);
   if (request.progress) std::fputs("\r\033[K", stderr);
   times.render = seconds_since(phase);
+  // POV-Ray's warning when an isosurface's rays met a larger gradient than its max_gradient.
+  for (const CsgLeaf& leaf : scene.geometry.program.leaves)
+    if (const auto* iso = std::get_if<IsosurfaceLeaf>(&leaf.geom)) {
+      const std::string warning = isosurface_gradient_warning(*iso);
+      if (!warning.empty()) std::fprintf(stderr, "solidray: warning: %s\n", warning.c_str());
+    }
   times.render_cpu = cpu_seconds() - cpu_before;
 
   phase = Clock::now();
