@@ -1,7 +1,7 @@
 # Fuzz targets. With SOLIDRAY_FUZZ=ON (a clang build made by `tools/dev fuzz`) each links libFuzzer;
 # in ordinary builds each gets a replay main instead, and CTest replays the inputs kept in
 # tests/data/fuzz/<target>/ (every input that ever broke something) through it.
-set(SOLIDRAY_FUZZ_TARGETS lexer scene expression png)
+set(SOLIDRAY_FUZZ_TARGETS lexer scene expression png ini)
 foreach(target ${SOLIDRAY_FUZZ_TARGETS})
   if(SOLIDRAY_FUZZ)
     add_executable(fuzz_${target} ${target}_fuzz.cpp)

@@ -4,12 +4,14 @@
 #include "render/corpus.h"
 #include "render/image_io.h"
 #include "render/merge.h"
+#include "render/pov_options.h"
 #include "render/session.h"
 #include "render/slurm.h"
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cerrno>
 #include <cstring>
 #include <optional>
 #include <strings.h>
@@ -25,7 +27,8 @@ constexpr const char* kUsage =
     "                             [--aa-method M] [--aa-depth R] [--jitter F] [--spp N] [--max-depth N]\n"
     "                             [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none] [--quiet]\n"
     "                             [--json] [--region X0,Y0,X1,Y1 | --tile I/N] [--frames A:B] [--clock X[:Y]]\n"
-    "                             [--subset S:E] [--cyclic]\n"
+    "                             [--subset S:E] [--cyclic] [--alpha] [--bits 8|16] [--format EXT]\n"
+    "       solidray render SCENE.pov [FILE.ini[SECTION]]... [POV-Ray switches: +W320 +H240 +A0.3 +Oout.png ...]\n"
     "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none] [--json]\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
     "                              [--min-ssim S [--max-mean-shift L]]\n"
@@ -76,7 +79,11 @@ constexpr const char* kHelp =
     "                     --clock X alone sets the clock of a single picture (+K)\n"
     "  --subset S:E       render frames S to E only (+SF +EF; fractions below 1 are of the frames)\n"
     "  --cyclic           cyclic animation: the last frame stops one step short of the end (+KC)\n"
-    "  +SC +EC +SR +ER, +KFI +KFF +KI +KF +K +SF +EF +KC  POV-Ray's switches for the same\n"
+    "  --alpha            write an alpha channel: the background and the light through transparent\n"
+    "                     objects, as POV-Ray's +UA (PNG)\n"
+    "  --bits 8|16        bits per colour of a PNG file (POV-Ray's +FN16, Bits_Per_Color)\n"
+    "  --format EXT       the output format when -o has no extension (POV-Ray's +F: +FN png, +FE exr)\n"
+    "  --name=value       the same as --name value\n"
     "  --tiles N          slurm: tiles per frame (one array task each)\n"
     "  --partition P      slurm: the partition to run in\n"
     "  --time T           slurm: time limit of each task (Slurm's format, e.g. 30:00)\n"
@@ -94,19 +101,29 @@ constexpr const char* kHelp =
     "  --time-limit S     corpus: seconds per scene and step (default 60)\n"
     "  --check-only       corpus: parse and build only, no renders\n"
     "\n"
+    "POV-Ray's command line works too (README.md has the table): +W +H +A -A +AM +R +J +O +I +L +WT\n"
+    "+KFI +KFF +KI +KF +K +SF +EF +KC +SR +ER +SC +EC +UA +F +FN16 +MV3.7 +Q9, display and pause\n"
+    "switches (+D -D +P -P +V ...) accepted and ignored, KEY=VALUE (Declare=N=V, Width=320), and INI\n"
+    "files: FILE.ini, FILE.ini[SECTION], read with POV-Ray's keys, comments and switches; -D alone is\n"
+    "display off, -D NAME=VALUE a declare.\n"
+    "\n"
     "exit codes: 0 success, 1 errors in the scene (merge: the parts do not fit), 2 bad command\n"
     "            line, 3 I/O failure, 4 compare: the images differ, 5 slurm: a job failed\n";
 
 struct UsageError {
   std::string message;
+  bool located = false;  // the message already says where (an INI file's line)
 };
 
 struct Args {
   std::string command;
   std::string scene;
+  bool scene_from_ini = false;  // the scene came from an INI file's Input_File_Name
   std::string output;
+  std::string format;  // --format (+F): the output's extension when -o has none
   std::string out_dir;
   RenderOptions render;
+  OutputOptions output_options;  // --alpha, --bits
   ParseOptions parse;
   GeometryOptions geometry;
   double max_bad_share = 0.005;
@@ -267,120 +284,200 @@ bool take_slurm_option(const std::string& a, Value value, Args& args) {
   return true;
 }
 
+// solidray's long options; those that take a value say so (POV-Ray's switches pass their values
+// through them, and "did you mean" picks from them).
+struct LongOption {
+  const char* name;
+  bool takes_value;
+};
+constexpr LongOption kLongOptions[] = {
+    {"--width", true}, {"--height", true}, {"--threads", true}, {"--aa", true}, {"--no-aa", false},
+    {"--aa-method", true}, {"--aa-depth", true}, {"--jitter", true}, {"--spp", true}, {"--max-depth", true},
+    {"--allow-read", true}, {"--accel", true}, {"--quiet", false}, {"--json", false}, {"--region", true},
+    {"--tile", true}, {"--frames", true}, {"--clock", true}, {"--subset", true}, {"--cyclic", false},
+    {"--alpha", false}, {"--no-alpha", false}, {"--bits", true}, {"--format", true}, {"--tiles", true},
+    {"--partition", true}, {"--time", true}, {"--cpus-per-task", true}, {"--submit", false}, {"--wait", false},
+    {"--resume", false}, {"--out", true}, {"--max-bad-share", true}, {"--min-psnr", true}, {"--min-ssim", true},
+    {"--max-mean-shift", true}, {"--corpus", true}, {"--time-limit", true}, {"--check-only", false},
+    {"--help", false},
+};
+
+std::vector<std::string> long_option_names(bool valued_only) {
+  std::vector<std::string> names;
+  for (const LongOption& o : kLongOptions)
+    if (o.takes_value || !valued_only) names.push_back(o.name);
+  return names;
+}
+
+// The arguments after the command as solidray's own options: POV-Ray's switches, KEY=VALUE
+// options and INI files expanded (render/pov_options.h), "--name=value" split in two. INI
+// warnings are printed here; an INI error is a usage error.
+std::vector<SourcedArg> expand_arguments(int argc, char** argv) {
+  const PovExpansion expansion = expand_pov_arguments(std::vector<std::string>(argv + 2, argv + argc), long_option_names(true));
+  for (const std::string& w : expansion.warnings) std::fprintf(stderr, "%s\n", w.c_str());
+  if (!expansion.error.empty())
+    throw UsageError{expansion.error_origin.empty() ? expansion.error : expansion.error_origin + ": error: " + expansion.error,
+                     !expansion.error_origin.empty()};
+  std::vector<SourcedArg> items;
+  for (const SourcedArg& a : expansion.args) {
+    const size_t eq = a.text.find('=');
+    if (a.text.rfind("--", 0) == 0 && eq != std::string::npos) {
+      items.push_back({a.text.substr(0, eq), a.origin, a.written});
+      items.push_back({a.text.substr(eq + 1), a.origin, a.written});
+    } else {
+      items.push_back(a);
+    }
+  }
+  return items;
+}
+
+// "unknown option" with the nearest known one.
+UsageError unknown_option(const std::string& a, const std::string& command) {
+  std::string near = nearest_name(a, long_option_names(false));
+  return UsageError{"unknown option '" + a + "' for '" + command + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)")};
+}
+
+// Reads argument `a` (and its value, through `value`) into args. True when a slurm task must get it
+// too: the render options, as given (not the scene, --quiet, slurm's own options, the subset).
+template <typename Value>
+bool take_argument(const std::string& a, Value value, const SourcedArg& item, Args& args) {
+  const bool renders = args.command != "check" && args.command != "merge";
+  const bool pieces = args.command == "render" || args.command == "slurm";
+  const bool slurm = args.command == "slurm";
+  const bool compare = args.command == "compare";
+  // slurm hands its render options on to every task, except the subset (each task renders one
+  // frame of it) and the pieces (each task renders one tile).
+  if (slurm && take_slurm_option(a, value, args)) return false;
+  if (slurm && (a == "-o" || a == "--region" || a == "--tile"))
+    throw UsageError{a + " does not go with slurm (it picks the tiles and names the files in --out)"};
+  if (slurm && a == "--subset") return !take_animation_option(a, value, args);
+  if (slurm && is_subset_switch(a)) return !take_pov_switch(a, args);
+  if (args.command == "merge") {
+    if (a == "-o") args.output = value();
+    else if (a == "--quiet") args.quiet = true;
+    else if (!a.empty() && a[0] == '-') throw unknown_option(a, args.command);
+    else args.parts.push_back(a);
+    return false;
+  }
+  if (pieces && (take_piece_option(a, value, args) || take_animation_option(a, value, args) || take_pov_switch(a, args)))
+    return true;
+  if (a == "-L") {
+    args.parse.library_paths.push_back(value());
+  } else if (a.rfind("-L", 0) == 0 && a.size() > 2) {
+    args.parse.library_paths.push_back(a.substr(2));
+  } else if (a == "-D") {
+    const std::string d = value();
+    const size_t eq = d.find('=');
+    if (eq == 0 || eq == std::string::npos) throw UsageError{"-D needs NAME=VALUE, got '" + d + "'"};
+    if (const std::string why = define_name_error(d.substr(0, eq)); !why.empty()) throw UsageError{why};
+    args.parse.defines.emplace_back(d.substr(0, eq), d.substr(eq + 1));
+  } else if (a == "--json") {
+    args.json = true;
+  } else if (a == "--allow-read") {
+    args.parse.allow_read.push_back(value());
+  } else if (a == "--accel") {
+    const std::string v = value();
+    if (v == "bvh") args.geometry.accel = Accel::bvh;
+    else if (v == "grid") args.geometry.accel = Accel::grid;
+    else if (v == "none") args.geometry.accel = Accel::none;
+    else throw UsageError{"bad value '" + v + "' for --accel (expected bvh, grid or none)"};
+  } else if (renders && a == "-o") {
+    args.output = value();
+  } else if (renders && a == "--width") {
+    args.render.width = parse_int(a, value(), 1, 65536);
+  } else if (renders && a == "--height") {
+    args.render.height = parse_int(a, value(), 1, 65536);
+  } else if (renders && a == "--threads") {
+    args.render.threads = parse_int(a, value(), 1, 1024);
+  } else if (renders && a == "--aa") {
+    args.render.antialias = true;
+    args.render.aa_threshold = parse_double(a, value(), 0.0, 3.0);
+  } else if (renders && a == "--no-aa") {
+    args.render.antialias = false;
+  } else if (renders && a == "--spp") {
+    args.render.spp = parse_int(a, value(), 1, 4096);
+  } else if (renders && a == "--aa-method") {
+    args.render.aa_method = parse_int(a, value(), 1, 2);
+  } else if (renders && a == "--jitter") {
+    args.render.jitter = parse_double(a, value(), 0.0, 1.0);
+  } else if (renders && a == "--aa-depth") {
+    args.render.aa_depth = parse_int(a, value(), 1, 9);
+  } else if (renders && a == "--max-depth") {
+    args.render.max_trace_level = parse_int(a, value(), 1, 256);
+  } else if (renders && (a == "--alpha" || a == "--no-alpha")) {
+    args.output_options.alpha = args.render.alpha = a == "--alpha";
+  } else if (renders && a == "--bits") {
+    args.output_options.bits = parse_int(a, value(), 8, 16);
+    if (args.output_options.bits != 8 && args.output_options.bits != 16)
+      throw UsageError{"bad value for --bits (expected 8 or 16)"};
+  } else if (renders && a == "--format") {
+    args.format = value();
+    if (args.format.empty() || args.format.find_first_of("./") != std::string::npos)
+      throw UsageError{"bad value '" + args.format + "' for --format (expected an extension such as png or exr)"};
+  } else if (renders && a == "--quiet") {
+    args.quiet = true;
+    return false;
+  } else if (compare && a == "--out") {
+    args.out_dir = value();
+  } else if (compare && a == "--max-bad-share") {
+    args.max_bad_share = parse_double(a, value(), 0.0, 1.0);
+  } else if (compare && a == "--min-psnr") {
+    args.min_psnr = parse_double(a, value(), 0.0, 1000.0);
+  } else if (compare && a == "--min-ssim") {
+    args.min_ssim = parse_double(a, value(), 0.0, 1.0);
+  } else if (compare && a == "--max-mean-shift") {
+    args.max_mean_shift = parse_double(a, value(), 0.0, 255.0);
+  } else if (compare && a == "--corpus") {
+    args.corpus = value();
+  } else if (compare && a == "--time-limit") {
+    args.time_limit = parse_double(a, value(), 0.1, 86400.0);
+  } else if (compare && a == "--check-only") {
+    args.check_only = true;
+  } else if (!a.empty() && (a[0] == '-' || a[0] == '+')) {
+    throw unknown_option(a, args.command);
+  } else {
+    // The scene: one on the command line; an INI file's Input_File_Name and the command line's
+    // scene replace each other, the last one given wins, as in POV-Ray.
+    const bool from_ini = !item.origin.empty();
+    if (!args.scene.empty() && !from_ini && !args.scene_from_ini)
+      throw UsageError{"unexpected argument '" + a + "' (one scene at a time)"};
+    args.scene = a;
+    args.scene_from_ini = from_ini;
+    return false;
+  }
+  return true;
+}
+
 Args parse_args(int argc, char** argv) {
   Args args;
   if (argc < 2) throw UsageError{"missing command"};
   args.command = argv[1];
   if (args.command != "render" && args.command != "check" && args.command != "compare" && args.command != "merge" &&
-      args.command != "slurm")
-    throw UsageError{"unknown command '" + args.command + "'"};
-  const bool renders = args.command != "check" && args.command != "merge";
-  const bool pieces = args.command == "render" || args.command == "slurm";
+      args.command != "slurm") {
+    const std::string near = nearest_name(args.command, {"render", "check", "compare", "merge", "slurm"});
+    throw UsageError{"unknown command '" + args.command + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)")};
+  }
+  const std::vector<SourcedArg> items = expand_arguments(argc, argv);
   const bool slurm = args.command == "slurm";
-  for (int i = 2; i < argc; i++) {
-    const std::string a = argv[i];
-    const int start = i;
+  for (size_t i = 0; i < items.size(); i++) {
+    const SourcedArg& item = items[i];
+    const std::string& a = item.text;
+    const size_t start = i;
     auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw UsageError{"option " + a + " needs a value"};
-      return argv[++i];
+      if (i + 1 >= items.size()) throw UsageError{"option " + a + " needs a value"};
+      return items[++i].text;
     };
-    // slurm hands its render options on to every task, except the subset (each task renders one
-    // frame of it) and the pieces (each task renders one tile).
-    if (slurm && take_slurm_option(a, value, args)) continue;
-    if (slurm && (a == "-o" || a == "--region" || a == "--tile"))
-      throw UsageError{a + " does not go with slurm (it picks the tiles and names the files in --out)"};
-    if (slurm && a == "--subset") {
-      take_animation_option(a, value, args);
-      continue;
+    try {
+      const bool passed = take_argument(a, value, item, args);
+      if (slurm && passed)
+        for (size_t k = start; k <= i; k++) args.passthrough.push_back(items[k].text);
+    } catch (UsageError& e) {
+      // An option read from an INI file: say where it was written.
+      if (!item.origin.empty() && !e.located)
+        e.message = item.origin + ": error: " + e.message + " (from '" + item.written + "')";
+      e.located = e.located || !item.origin.empty();
+      throw;
     }
-    if (slurm && is_subset_switch(a)) {
-      take_pov_switch(a, args);
-      continue;
-    }
-    if (args.command == "merge") {
-      if (a == "-o") args.output = value();
-      else if (a == "--quiet") args.quiet = true;
-      else if (!a.empty() && a[0] == '-') throw UsageError{"unknown option '" + a + "' for 'merge'"};
-      else args.parts.push_back(a);
-      continue;
-    }
-    if (pieces && (take_piece_option(a, value, args) || take_animation_option(a, value, args) ||
-                   take_pov_switch(a, args))) {
-      if (slurm)
-        for (int k = start; k <= i; k++) args.passthrough.push_back(argv[k]);
-      continue;
-    }
-    if (a == "-L") {
-      args.parse.library_paths.push_back(value());
-    } else if (a.rfind("-L", 0) == 0 && a.size() > 2) {
-      args.parse.library_paths.push_back(a.substr(2));
-    } else if (a == "-D") {
-      const std::string d = value();
-      const size_t eq = d.find('=');
-      if (eq == 0 || eq == std::string::npos) throw UsageError{"-D needs NAME=VALUE, got '" + d + "'"};
-      if (const std::string why = define_name_error(d.substr(0, eq)); !why.empty()) throw UsageError{why};
-      args.parse.defines.emplace_back(d.substr(0, eq), d.substr(eq + 1));
-    } else if (a == "--json") {
-      args.json = true;
-    } else if (a == "--allow-read") {
-      args.parse.allow_read.push_back(value());
-    } else if (a == "--accel") {
-      const std::string v = value();
-      if (v == "bvh") args.geometry.accel = Accel::bvh;
-      else if (v == "grid") args.geometry.accel = Accel::grid;
-      else if (v == "none") args.geometry.accel = Accel::none;
-      else throw UsageError{"bad value '" + v + "' for --accel (expected bvh, grid or none)"};
-    } else if (renders && a == "-o") {
-      args.output = value();
-    } else if (renders && a == "--width") {
-      args.render.width = parse_int(a, value(), 1, 65536);
-    } else if (renders && a == "--height") {
-      args.render.height = parse_int(a, value(), 1, 65536);
-    } else if (renders && a == "--threads") {
-      args.render.threads = parse_int(a, value(), 1, 1024);
-    } else if (renders && a == "--aa") {
-      args.render.antialias = true;
-      args.render.aa_threshold = parse_double(a, value(), 0.0, 3.0);
-    } else if (renders && a == "--no-aa") {
-      args.render.antialias = false;
-    } else if (renders && a == "--spp") {
-      args.render.spp = parse_int(a, value(), 1, 4096);
-    } else if (renders && a == "--aa-method") {
-      args.render.aa_method = parse_int(a, value(), 1, 2);
-    } else if (renders && a == "--jitter") {
-      args.render.jitter = parse_double(a, value(), 0.0, 1.0);
-    } else if (renders && a == "--aa-depth") {
-      args.render.aa_depth = parse_int(a, value(), 1, 9);
-    } else if (renders && a == "--max-depth") {
-      args.render.max_trace_level = parse_int(a, value(), 1, 256);
-    } else if (renders && a == "--quiet") {
-      args.quiet = true;
-    } else if (args.command == "compare" && a == "--out") {
-      args.out_dir = value();
-    } else if (args.command == "compare" && a == "--max-bad-share") {
-      args.max_bad_share = parse_double(a, value(), 0.0, 1.0);
-    } else if (args.command == "compare" && a == "--min-psnr") {
-      args.min_psnr = parse_double(a, value(), 0.0, 1000.0);
-    } else if (args.command == "compare" && a == "--min-ssim") {
-      args.min_ssim = parse_double(a, value(), 0.0, 1.0);
-    } else if (args.command == "compare" && a == "--max-mean-shift") {
-      args.max_mean_shift = parse_double(a, value(), 0.0, 255.0);
-    } else if (args.command == "compare" && a == "--corpus") {
-      args.corpus = value();
-    } else if (args.command == "compare" && a == "--time-limit") {
-      args.time_limit = parse_double(a, value(), 0.1, 86400.0);
-    } else if (args.command == "compare" && a == "--check-only") {
-      args.check_only = true;
-    } else if (!a.empty() && (a[0] == '-' || a[0] == '+')) {
-      throw UsageError{"unknown option '" + a + "' for '" + args.command + "'"};
-    } else if (args.scene.empty()) {
-      args.scene = a;
-      continue;
-    } else {
-      throw UsageError{"unexpected argument '" + a + "' (one scene at a time)"};
-    }
-    if (slurm && a != "--quiet")
-      for (int k = start; k <= i; k++) args.passthrough.push_back(argv[k]);
   }
   if (args.command == "merge") {
     if (args.parts.empty()) throw UsageError{"merge needs the PART files"};
@@ -394,8 +491,34 @@ Args parse_args(int argc, char** argv) {
   return args;
 }
 
-std::string default_output(const std::string& scene) {
-  return std::filesystem::path(scene).stem().string() + ".png";
+// The image file: -o (+O, Output_File_Name) as given; a folder gets the scene's base name in it and a
+// name with no extension gets the format's (--format, +F; PNG by default), as POV-Ray names them.
+std::string output_path(const Args& args) {
+  namespace fs = std::filesystem;
+  const std::string ext = args.format.empty() ? "png" : args.format;
+  const std::string base = fs::path(args.scene).stem().string() + "." + ext;
+  std::error_code ec;
+  if (args.output.empty()) return base;
+  if (args.output.back() == '/' || fs::is_directory(args.output, ec)) return (fs::path(args.output) / base).string();
+  const std::string given = fs::path(args.output).extension().string();
+  if (given.empty()) return args.output + "." + ext;
+  if (!args.format.empty() && strcasecmp(given.c_str() + 1, ext.c_str()) != 0)
+    throw UsageError{"the output file type (" + ext + ") and the output name '" + args.output + "' disagree"};
+  return args.output;
+}
+
+// Why the image cannot be written to `path` (its folder is missing or not writable), or "": said
+// before rendering, not after.
+std::string output_path_error(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+  std::error_code ec;
+  if (!fs::exists(folder, ec)) return "cannot write '" + path + "': the folder '" + folder.string() + "' does not exist";
+  if (!fs::is_directory(folder, ec)) return "cannot write '" + path + "': '" + folder.string() + "' is not a folder";
+  if (access(folder.c_str(), W_OK) != 0)
+    return "cannot write '" + path + "' in '" + folder.string() + "': " + std::strerror(errno);
+  if (fs::is_directory(path, ec)) return "cannot write '" + path + "': it is a folder";
+  return "";
 }
 
 // The region the options name (--region, --tile or POV-Ray's +SC +EC +SR +ER, one of them),
@@ -440,10 +563,32 @@ std::string self_path(const char* argv0) {
   return ec ? std::filesystem::absolute(argv0).string() : self;
 }
 
+// Why the scene file cannot be read, or "".
+std::string scene_error(const std::string& scene) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(scene, ec)) return "it is a folder, not a scene file";
+  if (!std::filesystem::exists(scene, ec)) return "no such file";
+  if (access(scene.c_str(), R_OK) != 0) return std::strerror(errno);
+  if (!std::filesystem::is_regular_file(scene, ec)) return "not a regular file";
+  return "";
+}
+
+// "try 'solidray render --help'" (the command's, when it is one), a whole line.
+std::string help_hint(int argc, char** argv) {
+  const std::string command = argc >= 2 ? argv[1] : "";
+  const bool known = command == "render" || command == "check" || command == "compare" || command == "merge" ||
+                     command == "slurm";
+  return "try 'solidray " + (known ? command + " " : std::string()) + "--help'\n";
+}
+
+// True for --help and -h.
+bool is_help(const char* a) { return std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0; }
+
 }  // namespace
 
 int run_cli(int argc, char** argv) {
-  if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+  // --help anywhere (solidray --help, solidray render --help) prints the usage and the options.
+  if (argc >= 2 && (is_help(argv[1]) || (argc >= 3 && is_help(argv[2])))) {
     std::fputs(kUsage, stdout);
     std::fputs(kHelp, stdout);
     return kExitOk;
@@ -467,7 +612,10 @@ int run_cli(int argc, char** argv) {
     }
     if (args.command == "slurm" && args.slurm.wait && !args.slurm.submit) throw UsageError{"--wait needs --submit"};
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "solidray: error: %s\n%s", e.message.c_str(), kUsage);
+    // One line, and where to read more: the usage would bury the message.
+    if (e.located) std::fprintf(stderr, "%s\n", e.message.c_str());
+    else std::fprintf(stderr, "solidray: error: %s\n", e.message.c_str());
+    std::fputs(help_hint(argc, argv).c_str(), stderr);
     return kExitUsage;
   }
   if (args.command == "merge") {
@@ -490,8 +638,8 @@ int run_cli(int argc, char** argv) {
     corpus.check_only = args.check_only;
     return run_corpus(corpus);
   }
-  if (!std::filesystem::is_regular_file(args.scene)) {
-    std::fprintf(stderr, "solidray: error: cannot read scene '%s': no such file\n", args.scene.c_str());
+  if (const std::string why = scene_error(args.scene); !why.empty()) {
+    std::fprintf(stderr, "solidray: error: cannot read scene '%s': %s\n", args.scene.c_str(), why.c_str());
     return kExitIoError;
   }
   const DiagnosticFormat format = args.json ? DiagnosticFormat::json : DiagnosticFormat::text;
@@ -499,7 +647,13 @@ int run_cli(int argc, char** argv) {
 
   RenderRequest request;
   request.scene_path = args.scene;
-  request.output_path = args.output.empty() ? default_output(args.scene) : args.output;
+  try {
+    request.output_path = output_path(args);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "solidray: error: %s\n%s", e.message.c_str(), help_hint(argc, argv).c_str());
+    return kExitUsage;
+  }
+  request.output = args.output_options;
   request.parse = args.parse;
   request.render = args.render;
   request.geometry = args.geometry;
@@ -520,13 +674,31 @@ int run_cli(int argc, char** argv) {
   }
   if (rect_area(args.render.region) > 0 && !is_part_format(request.output_path)) {
     std::fprintf(stderr, "solidray: error: a partial image (--region, --tile, +SC/+EC/+SR/+ER) is written as .png or .exr, not '%s'\n%s",
-                 request.output_path.c_str(), kUsage);
+                 request.output_path.c_str(), help_hint(argc, argv).c_str());
+    return kExitUsage;
+  }
+  if (rect_area(args.render.region) > 0 && (request.output.alpha || request.output.bits != 8)) {
+    std::fprintf(stderr, "solidray: error: a partial image (--region, --tile, +SC/+EC/+SR/+ER) is written without alpha, in 8 bits per colour\n%s",
+                 help_hint(argc, argv).c_str());
     return kExitUsage;
   }
   if (!is_writable_format(request.output_path)) {
     std::fprintf(stderr, "solidray: error: cannot write '%s': unknown image format\n%s",
-                 request.output_path.c_str(), kUsage);
+                 request.output_path.c_str(), help_hint(argc, argv).c_str());
     return kExitUsage;
+  }
+  const bool png = strcasecmp(std::filesystem::path(request.output_path).extension().c_str(), ".png") == 0;
+  if ((request.output.alpha || request.output.bits == 16) && !png) {
+    std::fprintf(stderr, "solidray: error: cannot write '%s': %s is written to PNG files only\n%s",
+                 request.output_path.c_str(), request.output.alpha ? "an alpha channel (+UA, --alpha)" : "16 bits per colour (+FN16, --bits 16)",
+                 help_hint(argc, argv).c_str());
+    return kExitUsage;
+  }
+  if (args.command == "render") {
+    if (const std::string why = output_path_error(request.output_path); !why.empty()) {
+      std::fprintf(stderr, "solidray: error: %s\n", why.c_str());
+      return kExitIoError;
+    }
   }
   if (args.command == "slurm") {
     SlurmRequest slurm = args.slurm;
@@ -541,7 +713,7 @@ int run_cli(int argc, char** argv) {
     slurm.out_dir = std::filesystem::absolute(out).lexically_normal().string();
     if (slurm.tiles > max_tiles(args.render.width, args.render.height)) {
       std::fprintf(stderr, "solidray: error: --tiles %d: a %dx%d picture has at most %d tiles\n%s", slurm.tiles,
-                   args.render.width, args.render.height, max_tiles(args.render.width, args.render.height), kUsage);
+                   args.render.width, args.render.height, max_tiles(args.render.width, args.render.height), help_hint(argc, argv).c_str());
       return kExitUsage;
     }
     return run_slurm(slurm);
