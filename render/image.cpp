@@ -37,4 +37,9 @@ uint8_t encode_srgb8(double linear) {
   return uint8_t(std::floor(srgb_encode(clipped) * 255.0 + 0.5));
 }
 
+uint16_t encode_srgb16(double linear) {
+  const double clipped = std::clamp(linear, 0.0, 1.0);
+  return uint16_t(std::floor(srgb_encode(clipped) * 65535.0 + 0.5));
+}
+
 }  // namespace solidray

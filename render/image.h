@@ -13,6 +13,7 @@ struct Image {
   int width = 0;
   int height = 0;
   std::vector<glm::vec3> pixels;
+  std::vector<float> alpha;  // per pixel, 0 transparent .. 1 opaque, colours not premultiplied; empty: opaque
 };
 
 // A black image of the given size.
@@ -28,5 +29,7 @@ void working_to_linear(Image& image, double gamma);
 double srgb_encode(double linear);
 // POV-Ray 3.7's 8-bit sRGB file value: floor(sRGB(clip(x)) * 255 + 0.5).
 uint8_t encode_srgb8(double linear);
+// The 16-bit file value by the same rule: floor(sRGB(clip(x)) * 65535 + 0.5).
+uint16_t encode_srgb16(double linear);
 
 }  // namespace solidray

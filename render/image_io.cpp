@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <mutex>
 
@@ -120,9 +121,43 @@ bool is_part_format(const std::string& path) {
   return ext == ".png" || ext == ".exr";
 }
 
-std::string write_image(const Image& image, const std::string& path, const ImagePlacement* placement) {
+// The PNG file values of an image with alpha or 16 bits per colour: POV-Ray's sRGB encoding of the
+// (not premultiplied) colour, the alpha value linear, floor(a * max + 0.5); 16-bit values big-endian.
+std::vector<uint8_t> png_values(const Image& image, const OutputOptions& output) {
+  const int channels = output.alpha ? 4 : 3;
+  const size_t size = output.bits == 16 ? 2 : 1;
+  std::vector<uint8_t> data(image.pixels.size() * channels * size);
+  auto put = [&](size_t at, unsigned value) {
+    if (size == 2) {
+      data[at * 2] = uint8_t(value >> 8);
+      data[at * 2 + 1] = uint8_t(value & 255);
+    } else {
+      data[at] = uint8_t(value);
+    }
+  };
+  const double max_value = output.bits == 16 ? 65535.0 : 255.0;
+  for (size_t i = 0; i < image.pixels.size(); i++) {
+    for (int c = 0; c < 3; c++) {
+      const double v = image.pixels[i][c];
+      put(i * channels + c, output.bits == 16 ? encode_srgb16(v) : encode_srgb8(v));
+    }
+    if (output.alpha) {
+      const double a = image.alpha.empty() ? 1.0 : std::clamp(double(image.alpha[i]), 0.0, 1.0);
+      put(i * channels + 3, unsigned(std::floor(a * max_value + 0.5)));
+    }
+  }
+  return data;
+}
+
+std::string write_image(const Image& image, const std::string& path, const ImagePlacement* placement,
+                        const OutputOptions& output) {
   return write_atomically(path, [&](const std::string& temp, const std::string& ext) -> std::string {
     if (placement && !is_part_format(path)) return "a partial image must be a .png or .exr file";
+    if (output.alpha || output.bits == 16) {
+      if (ext != ".png") return "alpha and 16 bits per colour are written to PNG files only";
+      if (placement) return "a partial image is written without alpha, in 8 bits per colour";
+      return write_png(temp, image.width, image.height, output.alpha ? 4 : 3, output.bits, png_values(image, output));
+    }
     if (is_float_format(ext)) {
       return write_pixels(temp, ext, image.width, image.height, nullptr, &image.pixels[0].r, placement);
     }

@@ -30,12 +30,20 @@ struct StoredImage {
   std::optional<ImagePlacement> placement;  // a partial image's place (full size from `part`)
 };
 
+// How the image file is written beyond its format: an alpha channel (POV-Ray's +UA, Output_Alpha)
+// and the bits per colour of a PNG file (+FN16, Bits_Per_Color).
+struct OutputOptions {
+  bool alpha = false;
+  int bits = 8;  // 8 or 16, PNG only
+};
+
 // Writes the image to path, choosing the format from the extension. 8-bit formats (PNG, JPEG,
 // TIFF, ...) get POV-Ray's sRGB encoding; float formats (EXR, HDR) keep linear values. The file is
 // written to a temporary name in the same folder and renamed, so a failure never leaves a partial
 // file. With a placement (PNG and EXR only) the file says where it belongs. Returns an error
-// message, empty on success.
-std::string write_image(const Image& image, const std::string& path, const ImagePlacement* placement = nullptr);
+// message, empty on success. `output` asks for alpha (from image.alpha) and 16 bits (PNG only).
+std::string write_image(const Image& image, const std::string& path, const ImagePlacement* placement = nullptr,
+                        const OutputOptions& output = {});
 // Writes stored pixels as they are (PNG for 8 bits, EXR for floats), atomically as write_image.
 std::string write_stored_image(const StoredImage& image, const std::string& path);
 // Reads a PNG or EXR file's pixels as stored and its placement if it has one.

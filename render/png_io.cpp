@@ -34,8 +34,8 @@ void on_warning(png_structp, png_const_charp) {}
 
 // Writes the PNG with these text chunks; setjmp lives here, in a frame that owns no object with a
 // destructor, so that libpng's longjmp skips none.
-static std::string write_png_with_text(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb,
-                                png_text* chunks, int chunk_count) {
+static std::string write_png_with_text(const std::string& path, int width, int height, int channels, int bits,
+                                       const std::vector<uint8_t>& data, png_text* chunks, int chunk_count) {
   File file(std::fopen(path.c_str(), "wb"));
   if (!file) return "cannot open for writing";
   ErrorState state;
@@ -50,12 +50,13 @@ static std::string write_png_with_text(const std::string& path, int width, int h
     return state.message.empty() ? "libpng failed" : state.message;
   }
   png_init_io(png, file.get());
-  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, width, height, bits, channels == 4 ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   png_set_text(png, info, chunks, chunk_count);
   png_write_info(png, info);
-  for (int y = 0; y < height; y++) png_write_row(png, rgb.data() + size_t(y) * width * 3);
+  const size_t row_bytes = size_t(width) * channels * (bits / 8);
+  for (int y = 0; y < height; y++) png_write_row(png, data.data() + size_t(y) * row_bytes);
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
   if (std::fflush(file.get()) != 0 || std::ferror(file.get())) return "write failed";
@@ -65,6 +66,11 @@ static std::string write_png_with_text(const std::string& path, int width, int h
 
 std::string write_png8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb,
                        const PngText& extra) {
+  return write_png(path, width, height, 3, 8, rgb, extra);
+}
+
+std::string write_png(const std::string& path, int width, int height, int channels, int bits,
+                      const std::vector<uint8_t>& data, const PngText& extra) {
   std::vector<png_text> chunks(1 + extra.size());
   chunks[0].compression = PNG_TEXT_COMPRESSION_NONE;
   chunks[0].key = const_cast<char*>("Software");
@@ -74,7 +80,7 @@ std::string write_png8(const std::string& path, int width, int height, const std
     chunks[i + 1].key = const_cast<char*>(extra[i].first.c_str());
     chunks[i + 1].text = const_cast<char*>(extra[i].second.c_str());
   }
-  return write_png_with_text(path, width, height, rgb, chunks.data(), int(chunks.size()));
+  return write_png_with_text(path, width, height, channels, bits, data, chunks.data(), int(chunks.size()));
 }
 
 // The largest image read (2^28 pixels, 768 MB of RGB): a damaged or hostile header cannot make
@@ -126,6 +132,50 @@ bool read_png8(const std::string& path, int& width, int& height, std::vector<uin
   rgb.assign(size_t(width) * height * 3, 0);
   rows.resize(height);
   for (int y = 0; y < height; y++) rows[y] = rgb.data() + size_t(y) * width * 3;
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+bool read_png_values(const std::string& path, PngValues& values, std::string& error) {
+  File file(std::fopen(path.c_str(), "rb"));
+  if (!file) {
+    error = "cannot open '" + path + "'";
+    return false;
+  }
+  ErrorState state;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    error = "out of memory";
+    return false;
+  }
+  std::vector<png_bytep> rows;  // before setjmp, as in read_png8
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    error = "cannot read '" + path + "': " + state.message;
+    return false;
+  }
+  png_init_io(png, file.get());
+  png_read_info(png, info);
+  png_set_expand(png);
+  png_set_gray_to_rgb(png);
+  png_read_update_info(png, info);
+  values.width = int(png_get_image_width(png, info));
+  values.height = int(png_get_image_height(png, info));
+  values.channels = int(png_get_channels(png, info));
+  values.bits = int(png_get_bit_depth(png, info));
+  if (uint64_t(values.width) * uint64_t(values.height) > kMaxReadPixels) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    error = "cannot read '" + path + "': too many pixels";
+    return false;
+  }
+  const size_t row_bytes = png_get_rowbytes(png, info);
+  values.data.assign(row_bytes * values.height, 0);
+  rows.resize(values.height);
+  for (int y = 0; y < values.height; y++) rows[y] = values.data.data() + size_t(y) * row_bytes;
   png_read_image(png, rows.data());
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);

@@ -16,9 +16,30 @@ using PngText = std::vector<std::pair<std::string, std::string>>;
 // text chunk and then `text`. Returns an error message, empty on success.
 std::string write_png8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb,
                        const PngText& text = {});
+// Writes rows of `channels` values (3 RGB, 4 RGBA; alpha not premultiplied) of `bits` bits (8, or
+// 16 as big-endian byte pairs, as PNG stores them), tagged sRGB like write_png8.
+std::string write_png(const std::string& path, int width, int height, int channels, int bits,
+                      const std::vector<uint8_t>& data, const PngText& text = {});
 // Reads a PNG as 8-bit RGB (grey expanded, alpha dropped, 16-bit reduced), and its text chunks
 // before the pixels into `text` when given; error on failure.
 bool read_png8(const std::string& path, int& width, int& height, std::vector<uint8_t>& rgb, std::string& error,
                PngText* text = nullptr);
+
+// A PNG file's values as stored: RGB or RGBA (grey expanded), 8 or 16 bits, 16-bit values
+// big-endian as in the file; no gamma decoding, no premultiplication.
+struct PngValues {
+  int width = 0;
+  int height = 0;
+  int channels = 3;
+  int bits = 8;
+  std::vector<uint8_t> data;
+  // Channel c of pixel (x, y).
+  unsigned at(int x, int y, int c) const {
+    const size_t i = (size_t(y) * width + x) * channels + c;
+    return bits == 16 ? unsigned(data[i * 2]) << 8 | data[i * 2 + 1] : data[i];
+  }
+};
+// Reads a PNG file's values as stored; false and error on failure.
+bool read_png_values(const std::string& path, PngValues& values, std::string& error);
 
 }  // namespace solidray

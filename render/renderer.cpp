@@ -32,7 +32,7 @@ inline const glm::vec3& at(const Image& image, const PixelRect& area, int x, int
 // Runs work(tile, ctx) for every tile on `threads` workers pulling from an atomic counter.
 // Each worker has its own TraceContext; their statistics are summed into `stats`.
 template <typename Work>
-void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, TraceStats& stats,
+void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, bool alpha, TraceStats& stats,
                    const ProgressFn& progress, Work work) {
   std::atomic<size_t> next{0};
   std::atomic<size_t> done{0};
@@ -40,6 +40,7 @@ void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, T
   auto worker = [&] {
     TraceContext ctx;
     ctx.max_trace_level = max_level;
+    ctx.alpha = alpha;
     for (size_t i; (i = next.fetch_add(1)) < tiles.size();) {
       work(tiles[i], ctx);
       const size_t finished = done.fetch_add(1) + 1;
@@ -74,8 +75,32 @@ double aa_distance(const glm::vec3& a, const glm::vec3& b) {
 // Radiance through image position (px, py); black where the projection has no ray.
 Vec3 sample_pixel(const RenderScene& scene, double px, double py, int width, int height, TraceContext& ctx) {
   Ray ray;
-  if (!camera_ray(scene.camera, px, py, width, height, ray)) return Vec3(0.0);
+  if (!camera_ray(scene.camera, px, py, width, height, ray)) {
+    ctx.transmittance = 0.0;
+    return Vec3(0.0);
+  }
   return trace_camera_ray(scene, ray, ctx);
+}
+
+// A sample's colour and alpha (1 - the transmittance its ray left in ctx), in single precision.
+glm::vec4 with_alpha(const Vec3& c, const TraceContext& ctx) { return glm::vec4(glm::vec3(c), float(1.0 - ctx.transmittance)); }
+
+// Stores a colour and alpha at picture position (x, y) of an image holding `area`; the alpha only
+// when the image keeps one.
+void store(Image& image, const PixelRect& area, int x, int y, const glm::vec4& c) {
+  at(image, area, x, y) = glm::vec3(c);
+  if (!image.alpha.empty()) image.alpha[size_t(y - area.y0) * image.width + (x - area.x0)] = c.w;
+}
+glm::vec4 load(const Image& image, const PixelRect& area, int x, int y) {
+  const float a = image.alpha.empty() ? 1.0f : image.alpha[size_t(y - area.y0) * image.width + (x - area.x0)];
+  return glm::vec4(at(image, area, x, y), a);
+}
+
+// An image of the given size, with an alpha channel when the options ask for one.
+Image make_output_image(int width, int height, const RenderOptions& options) {
+  Image image = make_image(width, height);
+  if (options.alpha) image.alpha.assign(size_t(width) * height, 1.0f);
+  return image;
 }
 
 // A well-mixed 32-bit hash (lowbias32), so that jitter is a pure function of pixel and sample.
@@ -122,26 +147,27 @@ struct Subdivider {
   double jitter_scale;  // jitter / (2^R + 1)
   TraceContext& ctx;
   int size;  // 2^R + 1
-  std::vector<glm::vec3> colors;
+  std::vector<glm::vec4> colors;  // colour and alpha
   std::vector<uint8_t> sampled;
   int64_t samples = 0;
 
-  void set(int bx, int by, const glm::vec3& c) {
+  void set(int bx, int by, const glm::vec4& c) {
     colors[size_t(by) * size + bx] = c;
     sampled[size_t(by) * size + bx] = 1;
   }
   // The sample at buffer (bx, by), image position (px, py), traced on first use.
-  const glm::vec3& at(int bx, int by, double px, double py) {
+  const glm::vec4& at(int bx, int by, double px, double py) {
     const size_t i = size_t(by) * size + bx;
     if (!sampled[i]) {
-      set(bx, by, glm::vec3(aa_sample(scene, px, py, jitter_scale, options.width, options.height, ctx)));
+      const Vec3 c = aa_sample(scene, px, py, jitter_scale, options.width, options.height, ctx);
+      set(bx, by, with_alpha(c, ctx));
       samples++;
     }
     return colors[i];
   }
   // (cx, cy): image position of the square's centre, d its half size; (bx, by) its corner in the
   // buffer and bstep its size there.
-  glm::vec3 subdivide(double cx, double cy, double d, int bx, int by, int bstep, int level) {
+  glm::vec4 subdivide(double cx, double cy, double d, int bx, int by, int bstep, int level) {
     const glm::vec3 c00 = colors[size_t(by) * size + bx], c02 = colors[size_t(by + bstep) * size + bx];
     const glm::vec3 c20 = colors[size_t(by) * size + bx + bstep], c22 = colors[size_t(by + bstep) * size + bx + bstep];
     const double t = options.aa_threshold;
@@ -155,13 +181,14 @@ struct Subdivider {
       at(bx + h, by + bstep, cx, cy + d);
       at(bx + h, by + h, cx, cy);
       const double d2 = d * 0.5;
-      const glm::vec3 r00 = subdivide(cx - d2, cy - d2, d2, bx, by, h, level - 1);
-      const glm::vec3 r01 = subdivide(cx - d2, cy + d2, d2, bx, by + h, h, level - 1);
-      const glm::vec3 r10 = subdivide(cx + d2, cy - d2, d2, bx + h, by, h, level - 1);
-      const glm::vec3 r11 = subdivide(cx + d2, cy + d2, d2, bx + h, by + h, h, level - 1);
+      const glm::vec4 r00 = subdivide(cx - d2, cy - d2, d2, bx, by, h, level - 1);
+      const glm::vec4 r01 = subdivide(cx - d2, cy + d2, d2, bx, by + h, h, level - 1);
+      const glm::vec4 r10 = subdivide(cx + d2, cy - d2, d2, bx + h, by, h, level - 1);
+      const glm::vec4 r11 = subdivide(cx + d2, cy + d2, d2, bx + h, by + h, h, level - 1);
       return (r00 + r01 + r10 + r11) / 4.0f;
     }
-    return (c00 + c02 + c20 + c22) / 4.0f;
+    const size_t i00 = size_t(by) * size + bx, i02 = size_t(by + bstep) * size + bx;
+    return (colors[i00] + colors[i02] + colors[i00 + bstep] + colors[i02 + bstep]) / 4.0f;
   }
 };
 
@@ -172,23 +199,25 @@ Image render_method2(const RenderScene& scene, const RenderOptions& options, con
                      RenderStats& stats, const ProgressFn& progress) {
   const int width = options.width, height = options.height;
   const int cw = area.x1 - area.x0 + 1, ch = area.y1 - area.y0 + 1;
-  std::vector<glm::vec3> corners(size_t(cw) * ch);
-  auto corner = [&](int x, int y) -> glm::vec3& { return corners[size_t(y - area.y0) * cw + (x - area.x0)]; };
+  std::vector<glm::vec4> corners(size_t(cw) * ch);
+  auto corner = [&](int x, int y) -> glm::vec4& { return corners[size_t(y - area.y0) * cw + (x - area.x0)]; };
   ProgressFn pass1 = progress ? ProgressFn([&](double f) { progress(f * 0.5); }) : ProgressFn();
   for_each_tile(make_tiles({area.x0, area.y0, area.x1 + 1, area.y1 + 1}), threads, options.max_trace_level,
-                stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
+                options.alpha, stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
                   for (int y = tile.y0; y < tile.y1; y++)
-                    for (int x = tile.x0; x < tile.x1; x++)
-                      corner(x, y) = glm::vec3(sample_pixel(scene, x, y, width, height, ctx));
+                    for (int x = tile.x0; x < tile.x1; x++) {
+                      const Vec3 c = sample_pixel(scene, x, y, width, height, ctx);
+                      corner(x, y) = with_alpha(c, ctx);
+                    }
                 });
   stats.samples = int64_t(cw) * ch;
   const int r = std::max(1, options.aa_depth);
   const int sub = 1 << r;
   const double jitter_scale = options.jitter / double(sub + 1);
-  Image image = make_image(area.x1 - area.x0, area.y1 - area.y0);
+  Image image = make_output_image(area.x1 - area.x0, area.y1 - area.y0, options);
   std::atomic<int64_t> extra{0};
   ProgressFn pass2 = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn();
-  for_each_tile(make_tiles(area), threads, options.max_trace_level, stats.trace, pass2,
+  for_each_tile(make_tiles(area), threads, options.max_trace_level, options.alpha, stats.trace, pass2,
                 [&](const Tile& tile, TraceContext& ctx) {
                   Subdivider s{scene, options, jitter_scale, ctx, sub + 1, {}, {}, 0};
                   s.colors.resize(size_t(s.size) * s.size);
@@ -199,7 +228,7 @@ Image render_method2(const RenderScene& scene, const RenderOptions& options, con
                       s.set(0, sub, corner(x, y + 1));
                       s.set(sub, 0, corner(x + 1, y));
                       s.set(sub, sub, corner(x + 1, y + 1));
-                      at(image, area, x, y) = s.subdivide(x + 0.5, y + 0.5, 0.5, 0, 0, sub, r - 1);
+                      store(image, area, x, y, s.subdivide(x + 0.5, y + 0.5, 0.5, 0, 0, sub, r - 1));
                     }
                   extra += s.samples;
                 });
@@ -209,17 +238,18 @@ Image render_method2(const RenderScene& scene, const RenderOptions& options, con
 
 // Stratified supersampling: an nx × ny grid of cells covering the pixel (nx·ny ≥ spp), one
 // jittered sample in each; the jitter depends only on the pixel and the cell.
-Vec3 stratified_pixel(const RenderScene& scene, int x, int y, int width, int height, int spp, TraceContext& ctx) {
+glm::vec4 stratified_pixel(const RenderScene& scene, int x, int y, int width, int height, int spp, TraceContext& ctx) {
   const int nx = int(std::ceil(std::sqrt(double(spp))));
   const int ny = (spp + nx - 1) / nx;
-  Vec3 sum(0.0);
+  glm::dvec4 sum(0.0);
   for (int j = 0; j < ny; j++)
     for (int i = 0; i < nx; i++) {
       const uint32_t h = hash32(uint32_t(x) * 73856093u ^ uint32_t(y) * 19349663u ^ uint32_t(j * nx + i) * 83492791u);
       const double jx = unit_from_hash(h), jy = unit_from_hash(hash32(h));
-      sum += sample_pixel(scene, x + (i + jx) / nx, y + (j + jy) / ny, width, height, ctx);
+      const Vec3 c = sample_pixel(scene, x + (i + jx) / nx, y + (j + jy) / ny, width, height, ctx);
+      sum += glm::dvec4(c, 1.0 - ctx.transmittance);
     }
-  return sum / double(nx * ny);
+  return glm::vec4(sum / double(nx * ny));
 }
 
 // POV-Ray's method 1 decision for pixel (x, y): it differs by the threshold from its left or top
@@ -232,6 +262,14 @@ bool needs_refining(const Image& centres, const PixelRect& apron, int x, int y, 
          (y > 0 && aa_distance(c, at(centres, apron, x, y - 1)) >= t) ||
          (x + 1 < width && aa_distance(at(centres, apron, x + 1, y), c) >= t) ||
          (y + 1 < height && aa_distance(at(centres, apron, x, y + 1), c) >= t);
+}
+
+// Colours kept premultiplied by alpha while rendering (as POV-Ray does), divided by it for the file,
+// which stores them straight as PNG asks.
+Image unpremultiplied(Image image) {
+  for (size_t i = 0; i < image.alpha.size(); i++)
+    if (image.alpha[i] > 0.0f) image.pixels[i] /= image.alpha[i];
+  return image;
 }
 
 }  // namespace
@@ -250,64 +288,71 @@ Image render_image(const RenderScene& scene, const RenderOptions& options, Rende
   stats.threads = threads;
   stats.pixels = rect_area(area);
 
+
   if (options.spp > 0) {
-    Image image = make_image(area.x1 - area.x0, area.y1 - area.y0);
-    for_each_tile(make_tiles(area), threads, max_level, stats.trace, progress, [&](const Tile& tile, TraceContext& ctx) {
-      for (int y = tile.y0; y < tile.y1; y++)
-        for (int x = tile.x0; x < tile.x1; x++)
-          at(image, area, x, y) = glm::vec3(stratified_pixel(scene, x, y, width, height, options.spp, ctx));
-    });
+    Image image = make_output_image(area.x1 - area.x0, area.y1 - area.y0, options);
+    for_each_tile(make_tiles(area), threads, max_level, options.alpha, stats.trace, progress,
+                  [&](const Tile& tile, TraceContext& ctx) {
+                    for (int y = tile.y0; y < tile.y1; y++)
+                      for (int x = tile.x0; x < tile.x1; x++)
+                        store(image, area, x, y, stratified_pixel(scene, x, y, width, height, options.spp, ctx));
+                  });
     const int nx = int(std::ceil(std::sqrt(double(options.spp))));
     stats.samples = stats.pixels * nx * ((options.spp + nx - 1) / nx);
-    return image;
+    return unpremultiplied(std::move(image));
   }
-  if (options.antialias && options.aa_method == 2) return render_method2(scene, options, area, threads, stats, progress);
+  if (options.antialias && options.aa_method == 2)
+    return unpremultiplied(render_method2(scene, options, area, threads, stats, progress));
   // Pass 1: one ray through every pixel centre of the area, and with AA of a one-pixel apron
   // around it (clipped to the picture) that method 1's decisions read. Progress covers this pass
   // alone without AA, and the first half with it.
   const PixelRect apron = options.antialias ? PixelRect{std::max(0, area.x0 - 1), std::max(0, area.y0 - 1),
                                                         std::min(width, area.x1 + 1), std::min(height, area.y1 + 1)}
                                             : area;
-  Image centres = make_image(apron.x1 - apron.x0, apron.y1 - apron.y0);
+  Image centres = make_output_image(apron.x1 - apron.x0, apron.y1 - apron.y0, options);
   const double pass_share = options.antialias ? 0.5 : 1.0;
   ProgressFn pass1 = progress ? ProgressFn([&](double f) { progress(f * pass_share); }) : ProgressFn();
-  for_each_tile(make_tiles(apron), threads, max_level, stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
-    for (int y = tile.y0; y < tile.y1; y++)
-      for (int x = tile.x0; x < tile.x1; x++)
-        at(centres, apron, x, y) = glm::vec3(sample_pixel(scene, x + 0.5, y + 0.5, width, height, ctx));
-  });
+  for_each_tile(make_tiles(apron), threads, max_level, options.alpha, stats.trace, pass1,
+                [&](const Tile& tile, TraceContext& ctx) {
+                  for (int y = tile.y0; y < tile.y1; y++)
+                    for (int x = tile.x0; x < tile.x1; x++) {
+                      const Vec3 c = sample_pixel(scene, x + 0.5, y + 0.5, width, height, ctx);
+                      store(centres, apron, x, y, with_alpha(c, ctx));
+                    }
+                });
   stats.samples = rect_area(apron);
-  if (!options.antialias) return centres;
+  if (!options.antialias) return unpremultiplied(std::move(centres));
 
   // Pass 2 (POV-Ray's method 1): a pixel that differs from a neighbour by the threshold is
   // supersampled on an R×R grid (each sample jittered by up to jitter/R); the grid samples are
   // averaged with the centre sample. Decisions read only pass-1 values, so tiles stay independent.
   const int r = std::max(1, options.aa_depth);
   std::atomic<int64_t> extra{0};
-  Image image = make_image(area.x1 - area.x0, area.y1 - area.y0);
+  Image image = make_output_image(area.x1 - area.x0, area.y1 - area.y0, options);
   ProgressFn pass2 = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn();
-  for_each_tile(make_tiles(area), threads, max_level, stats.trace, pass2, [&](const Tile& tile, TraceContext& ctx) {
+  for_each_tile(make_tiles(area), threads, max_level, options.alpha, stats.trace, pass2, [&](const Tile& tile, TraceContext& ctx) {
     int64_t count = 0;
     for (int y = tile.y0; y < tile.y1; y++)
       for (int x = tile.x0; x < tile.x1; x++) {
-        const glm::vec3& centre = at(centres, apron, x, y);
+        const glm::vec4 centre = load(centres, apron, x, y);
         if (!needs_refining(centres, apron, x, y, width, height, options.aa_threshold)) {
-          at(image, area, x, y) = centre;
+          store(image, area, x, y, centre);
           continue;
         }
-        Vec3 sum(centre);
+        glm::dvec4 sum(centre);
         for (int j = 0; j < r; j++)
           for (int i = 0; i < r; i++) {
             const double px = x + (i + 0.5) / r, py = y + (j + 0.5) / r;
-            sum += aa_sample(scene, px, py, options.jitter / r, width, height, ctx);
+            const Vec3 c = aa_sample(scene, px, py, options.jitter / r, width, height, ctx);
+            sum += glm::dvec4(c, 1.0 - ctx.transmittance);
           }
         count += r * r;
-        at(image, area, x, y) = glm::vec3(sum / double(r * r + 1));
+        store(image, area, x, y, glm::vec4(sum / double(r * r + 1)));
       }
     extra += count;
   });
   stats.samples += extra.load();
-  return image;
+  return unpremultiplied(std::move(image));
 }
 
 }  // namespace solidray

@@ -37,6 +37,7 @@ struct RenderOptions {
   int max_trace_level = -1;    // -1: the scene's max_trace_level
   int spp = 0;                 // > 0: stratified supersampling with this many samples per pixel
   PixelRect region;            // the pixels to render (inside width × height); empty: all of them
+  bool alpha = false;          // keep an alpha channel (Image::alpha): POV-Ray's +UA
 };
 
 // The pixels a render makes: options.region, or the whole picture when that is empty.

@@ -152,7 +152,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
     const ImagePlacement placement{part.full_width, part.full_height, part.region.x0, part.region.y0, part_text(part)};
     error = write_image(image, request.output_path, &placement);
   } else {
-    error = write_image(image, request.output_path);
+    error = write_image(image, request.output_path, nullptr, request.output);
   }
   times.write = seconds_since(phase);
   times.total = seconds_since(start);

@@ -3,6 +3,7 @@
 
 #include "lang/parser.h"
 #include "render/animation.h"
+#include "render/image_io.h"
 #include "render/renderer.h"
 
 #include <cstdint>
@@ -34,6 +35,7 @@ struct RenderRequest {
   ParseOptions parse;
   RenderOptions render;
   GeometryOptions geometry;  // --accel
+  OutputOptions output;      // --alpha, --bits
   bool progress = false;    // progress line on stderr
   bool statistics = false;  // statistics block on stderr
   DiagnosticFormat diagnostics = DiagnosticFormat::text;

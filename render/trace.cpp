@@ -147,22 +147,26 @@ constexpr int kMaxTextureNesting = 16;
 // ComputeOneTextureColour and ComputeAverageTextureColours): `sub(i)` gives pool texture i's
 // colour; the two entries around the pattern value are mixed linearly, `average` weighs all.
 template <class Sub>
-Vec3 blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
+auto blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
+  using Value = std::decay_t<decltype(sub(0))>;  // a colour, or a colour and its transmittance
   if (tex.pattern->kind == PatternKind::average) {
-    Vec3 sum(0.0);
+    Value sum(0.0);
     float total = 0.0f;  // POV sums the weights in single precision
     for (const TextureMapEntry& e : tex.texture_map) {
       const float w = static_cast<float>(e.value);
       sum += double(w) * sub(e.texture);
       total += w;
     }
-    return total == 0.0f ? Vec3(0.0) : sum / double(total);
+    return total == 0.0f ? Value(0.0) : sum / double(total);
   }
   const MapSpan span = map_span(tex.texture_map, pattern_value_local(*tex.pattern, tp));
-  const Vec3 cur = sub(tex.texture_map[span.cur].texture);
+  const Value cur = sub(tex.texture_map[span.cur].texture);
   if (span.prev == span.cur) return cur;
   return span.weight * cur + (1.0 - span.weight) * sub(tex.texture_map[span.prev].texture);
 }
+
+// POV-Ray's greyscale of a colour (its Colour::greyscale weights).
+double greyscale(const Vec3& c) { return 0.297 * c.r + 0.589 * c.g + 0.114 * c.b; }
 
 class Tracer {
  public:
@@ -178,6 +182,7 @@ class Tracer {
     depth = kInfinity;
     if (level >= max_level_ || weight < desc_.settings.adc_bailout) {
       if (weight < desc_.settings.adc_bailout) ctx_.stats.adc_saves++;
+      ctx_.transmittance = 0.0;
       return Vec3(0.0);  // POV-Ray returns black, not the background, at the limit
     }
     ctx_.stats.max_level = std::max(ctx_.stats.max_level, level + 1);
@@ -361,19 +366,35 @@ class Tracer {
   }
 
   // What a ray that hits nothing sees (POV-Ray 3.7's ComputeSky): the sky_sphere's pigments, the
-  // last written on top, then the background behind them (its filter and transmit ignored).
-  Vec3 sky(const Vec3& dir) const {
-    if (!desc_.sky_sphere) return desc_.background.rgb;
-    const SkySphere& sky = *desc_.sky_sphere;
-    const Vec3 p = apply_point(sky.transform.inv, dir);
-    if (desc_.version < 3.7) return legacy_sky(sky, p);
-    Vec3 color(0.0), filter(1.0);
-    for (int i = int(sky.pigments.size()) - 1; i >= 0; i--) {
-      const Color c = pigment_at(sky.pigments[i], desc_.pigment_pool, p);
-      color += c.rgb * (1.0 - c.filter - c.transmit) * filter * sky.emission;
-      filter *= c.rgb * c.filter + Vec3(c.transmit);
+  // last written on top, then the background behind them, its filter and transmit ignored unless
+  // the render has an alpha channel (+UA) and the ray is not a reflection. Sets the ray's
+  // transmittance: what the filter and transmit of the sky and background let through.
+  Vec3 sky(const Vec3& dir) {
+    ctx_.transmittance = 0.0;
+    const bool alpha = ctx_.alpha && ctx_.alpha_background;
+    Color background = desc_.background;
+    if (!alpha) background.filter = background.transmit = 0.0;
+    if (!desc_.sky_sphere && !alpha) return desc_.background.rgb;
+    if (alpha && desc_.version < 3.7) {
+      // POV-Ray 3.7 gives scenes of earlier versions a fully transparent black background.
+      ctx_.transmittance = 1.0;
+      return Vec3(0.0);
     }
-    return color + desc_.background.rgb * filter;
+    Vec3 color(0.0), filter(1.0);
+    if (desc_.sky_sphere) {
+      const SkySphere& sky = *desc_.sky_sphere;
+      const Vec3 p = apply_point(sky.transform.inv, dir);
+      if (desc_.version < 3.7) return legacy_sky(sky, p);
+      for (int i = int(sky.pigments.size()) - 1; i >= 0; i--) {
+        const Color c = pigment_at(sky.pigments[i], desc_.pigment_pool, p);
+        color += c.rgb * (1.0 - c.filter - c.transmit) * filter * sky.emission;
+        filter *= c.rgb * c.filter + Vec3(c.transmit);
+      }
+    }
+    color += background.rgb * (1.0 - background.filter - background.transmit) * filter;
+    filter *= background.rgb * background.filter + Vec3(background.transmit);
+    if (alpha) ctx_.transmittance = std::min(1.0, std::abs(greyscale(filter)));
+    return color;
   }
 
   // POV-Ray 3.6's sky_sphere, which 3.7 keeps for scenes of earlier versions: each layer shows
@@ -449,17 +470,21 @@ class Tracer {
   // POV's ComputeOneTextureColour: a plain texture is lit layer by layer; a patterned one shades
   // the two entries around its pattern value in full and mixes the colours. `ep` is the point in
   // the enclosing texture's pattern space (the hit point at the top).
+  // Sets the transmittance of the mix, mixed as the colours are.
   Vec3 texture_colour(const Material& tex, const Vec3& ep, Surface& s, int depth) {
     if (tex.texture_map.empty()) return lighted_layers(tex.layers, ep, s);
     const Vec3 tp = pattern_point(*tex.pattern, ep);
     s.enclosing[s.enclosing_count++] = tex.pattern.get();
     auto sub = [&](int i) {
       const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth + 1 < kMaxTextureNesting;
-      return ok ? texture_colour(desc_.texture_pool[i], tp, s, depth + 1) : Vec3(0.0);
+      ctx_.transmittance = 0.0;
+      const Vec3 c = ok ? texture_colour(desc_.texture_pool[i], tp, s, depth + 1) : Vec3(0.0);
+      return glm::dvec4(c, ctx_.transmittance);
     };
-    const Vec3 c = blend_texture_map(tex, tp, sub);
+    const glm::dvec4 c = blend_texture_map(tex, tp, sub);
     s.enclosing_count--;
-    return c;
+    ctx_.transmittance = c.w;
+    return Vec3(c);
   }
 
   // POV's ComputeLightedTexture: ambient, lights, transmission and reflection of layered textures.
@@ -520,13 +545,19 @@ class Tracer {
     // Light passing through the surface: straight on when the index does not change, bent by
     // Snell's law otherwise, or totally reflected (then unfiltered by the surface colour).
     bool total_reflection = false;
+    double transmittance = 0.0;  // for the alpha channel: what of the background shows through here
     if (transparency > desc_.settings.adc_bailout) {
       const double w = weight * std::max({std::abs(filter.r), std::abs(filter.g), std::abs(filter.b)});
+      ctx_.transmittance = 0.0;
       const Vec3 transmitted = transmit(ray, p, top_normal, n, material_index, kind, level, w, total_reflection);
       Vec3 attenuation(1.0);
       if (s.ray_inside) attenuation = fade(material.interior, s.t, false);
       result += total_reflection ? attenuation * transmitted : attenuation * transmitted * filter;
+      if (!total_reflection) transmittance = greyscale(attenuation) * ctx_.transmittance * transparency;
     }
+    // Reflected rays see the background opaque, as in POV-Ray (ComputeReflection).
+    const bool alpha_background = ctx_.alpha_background;
+    ctx_.alpha_background = false;
 
     // Reflections; after total internal reflection the mirror ray about the top normal was
     // traced already, so layers sharing that normal are skipped.
@@ -545,6 +576,8 @@ class Tracer {
       }
     }
     reflections.resize(first_layer);
+    ctx_.alpha_background = alpha_background;
+    ctx_.transmittance = transmittance;
     return result;
   }
 
@@ -694,7 +727,10 @@ class Tracer {
         total_reflection = true;
         restore();
         ctx_.stats.reflected_rays++;
+        const bool alpha_background = ctx_.alpha_background;
+        ctx_.alpha_background = false;
         color = trace(Ray{p, reflect_dir(ray.dir, n, raw)}, RayKind::reflected, level + 1, weight, depth);
+        ctx_.alpha_background = alpha_background;
       } else {
         ctx_.stats.refracted_rays++;
         const Vec3 dir = ratio * ray.dir + (ratio * cos_n - std::sqrt(k)) * n;
@@ -784,6 +820,8 @@ Vec3 trace_camera_ray(const RenderScene& scene, const Ray& ray, TraceContext& ct
   else containing_interiors(scene.geometry, ray.origin, ctx.interiors);
   Tracer tracer(scene, ctx);
   double depth;
+  ctx.alpha_background = ctx.alpha;
+  ctx.transmittance = 0.0;
   const Vec3 c = tracer.trace(ray, RayKind::camera, 0, 1.0, depth);
   ctx.interiors.clear();
   return c;

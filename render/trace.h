@@ -57,11 +57,15 @@ struct TraceContext {
   // The layer reflections still to trace, of the hit being shaded and of the hits that led to it.
   std::vector<LayerReflection> layer_reflections;
   int max_trace_level = -1;    // the --max-depth override; -1: global_settings max_trace_level
+  bool alpha = false;             // the render writes an alpha channel (+UA): rays keep a transmittance
+  bool alpha_background = false;  // the ray being traced sees the background's transmit (not under reflections)
+  double transmittance = 0.0;     // of the ray traced last: how much of the background shows (alpha = 1 - it)
 };
 
 // Prepares a parsed scene for rendering (geometry build with the given options, camera setup).
 RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry = {});
-// Linear radiance seen along a camera ray.
+// Linear radiance seen along a camera ray; with ctx.alpha, premultiplied by the alpha that
+// ctx.transmittance then gives (alpha = 1 - transmittance), as POV-Ray keeps it.
 Vec3 trace_camera_ray(const RenderScene& scene, const Ray& ray, TraceContext& ctx);
 
 }  // namespace solidray
