@@ -594,10 +594,12 @@ PovExpansion expand_pov_arguments(const std::vector<std::string>& args, const st
       continue;
     }
     if (a == "-D") {
-      // -D NAME=VALUE is solidray's declare; -D alone (or before another option) is POV-Ray's
-      // display off.
-      if (k + 1 < args.size() && args[k + 1].find('=') != std::string::npos && args[k + 1][0] != '+' &&
-          args[k + 1][0] != '-' && !is_ini_name(args[k + 1])) {
+      // -D NAME=VALUE is solidray's declare; -D alone, or before another option or a POV-Ray
+      // KEY=VALUE (-D Declare=N=V, -D Width=320), is POV-Ray's display off.
+      const std::string next = k + 1 < args.size() ? args[k + 1] : "";
+      const size_t eq = next.find('=');
+      if (eq != std::string::npos && eq > 0 && next[0] != '+' && next[0] != '-' && !is_ini_name(next) &&
+          !find_key(next.substr(0, eq))) {
         e.emit({a, args[++k]});
       }
       continue;
