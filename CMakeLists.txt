@@ -49,8 +49,9 @@ file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
 list(REMOVE_ITEM RENDER_SOURCES ${CMAKE_SOURCE_DIR}/render/main.cpp ${CMAKE_SOURCE_DIR}/render/oiio_module.cpp)
 add_library(solidray_render STATIC ${RENDER_SOURCES})
 target_link_libraries(solidray_render PUBLIC solidray_lang Threads::Threads ${CMAKE_DL_LIBS} PRIVATE PkgConfig::PNG)
-target_compile_definitions(solidray_render PRIVATE SOLIDRAY_VERSION="${PROJECT_VERSION}"
-                           SOLIDRAY_MODULE_DIR="${CMAKE_BINARY_DIR}")
+# No build-folder path is compiled in: the binary finds its OpenImageIO module beside itself or in
+# ../lib/solidray (render/image_io.cpp), so a copy or an install works anywhere.
+target_compile_definitions(solidray_render PRIVATE SOLIDRAY_VERSION="${PROJECT_VERSION}")
 
 # OpenImageIO pulls in ~260 shared libraries (~0.4 s at start-up), so it lives in a module that
 # is loaded only for formats other than PNG (render/image_io.cpp).
@@ -63,6 +64,12 @@ target_link_libraries(solidray PRIVATE solidray_render)
 add_dependencies(solidray solidray_oiio)
 # The binary lands at build/solidray, as the README promises.
 set_target_properties(solidray PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# cmake --install build --prefix P: P/bin/solidray, P/lib/solidray/libsolidray_oiio.so, the docs.
+install(TARGETS solidray RUNTIME DESTINATION bin)
+install(TARGETS solidray_oiio LIBRARY DESTINATION lib/solidray)
+install(FILES README.md DESTINATION share/doc/solidray)
+install(DIRECTORY docs/ DESTINATION share/doc/solidray)
 
 add_subdirectory(fuzz)
 if(BUILD_TESTING)

@@ -341,7 +341,9 @@ UsageError unknown_option(const std::string& a, const std::string& command) {
 // too: the render options, as given (not the scene, --quiet, slurm's own options, the subset).
 template <typename Value>
 bool take_argument(const std::string& a, Value value, const SourcedArg& item, Args& args) {
-  const bool renders = args.command != "check" && args.command != "merge";
+  // check takes the render options too (an INI file or POV-Ray switches written for render), and
+  // the picture size, which the scene sees as image_width and image_height.
+  const bool renders = args.command != "merge";
   const bool pieces = args.command == "render" || args.command == "slurm";
   const bool slurm = args.command == "slurm";
   const bool compare = args.command == "compare";
@@ -643,7 +645,11 @@ int run_cli(int argc, char** argv) {
     return kExitIoError;
   }
   const DiagnosticFormat format = args.json ? DiagnosticFormat::json : DiagnosticFormat::text;
-  if (args.command == "check") return check_file(args.scene, args.parse, args.geometry, format);
+  if (args.command == "check") {
+    args.parse.image_width = args.render.width;
+    args.parse.image_height = args.render.height;
+    return check_file(args.scene, args.parse, args.geometry, format);
+  }
 
   RenderRequest request;
   request.scene_path = args.scene;
@@ -682,9 +688,18 @@ int run_cli(int argc, char** argv) {
                  help_hint(argc, argv).c_str());
     return kExitUsage;
   }
+  const std::string extension = std::filesystem::path(request.output_path).extension().string();
+  if (strcasecmp(extension.c_str(), ".png") != 0) {
+    if (const std::string why = image_module_error(); !why.empty()) {
+      std::fprintf(stderr, "solidray: error: cannot write '%s': %s\n", request.output_path.c_str(), why.c_str());
+      return kExitIoError;
+    }
+  }
   if (!is_writable_format(request.output_path)) {
-    std::fprintf(stderr, "solidray: error: cannot write '%s': unknown image format\n%s",
-                 request.output_path.c_str(), help_hint(argc, argv).c_str());
+    std::fprintf(stderr,
+                 "solidray: error: cannot write '%s': unknown image format '%s' (known: .png, .exr, .hdr, .tif, .jpg, "
+                 ".tga, .bmp, .ppm, .pfm and OpenImageIO's other formats)\n%s",
+                 request.output_path.c_str(), extension.c_str(), help_hint(argc, argv).c_str());
     return kExitUsage;
   }
   const bool png = strcasecmp(std::filesystem::path(request.output_path).extension().c_str(), ".png") == 0;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <mutex>
@@ -23,6 +24,8 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
+constexpr const char* kModuleName = "libsolidray_oiio.so";
+
 // The OpenImageIO module's entry points (render/oiio_module.cpp), loaded on first use.
 struct OiioModule {
   int (*can_write)(const char*) = nullptr;
@@ -32,21 +35,27 @@ struct OiioModule {
   std::string error;  // why it could not be loaded
 };
 
-// Looks for the module beside the executable, then in the build folder it was built in.
+// Looks for the module in $SOLIDRAY_MODULE_DIR when it is set (the tests, which are not beside
+// it), beside the executable (the build folder), then in ../lib/solidray (an install).
 const OiioModule& oiio_module() {
   static OiioModule module;
   static std::once_flag once;
   std::call_once(once, [] {
     std::vector<fs::path> candidates;
+    if (const char* dir = std::getenv("SOLIDRAY_MODULE_DIR"); dir && *dir) candidates.push_back(fs::path(dir) / kModuleName);
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) candidates.push_back(exe.parent_path() / "libsolidray_oiio.so");
-    candidates.push_back(fs::path(SOLIDRAY_MODULE_DIR) / "libsolidray_oiio.so");
+    if (!ec) {
+      candidates.push_back(exe.parent_path() / kModuleName);
+      candidates.push_back(exe.parent_path().parent_path() / "lib" / "solidray" / kModuleName);
+    }
     void* handle = nullptr;
     for (const fs::path& candidate : candidates)
       if ((handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL))) break;
     if (!handle) {
-      module.error = "the OpenImageIO module libsolidray_oiio.so was not found beside the solidray binary";
+      module.error = "formats other than PNG need the OpenImageIO module " + std::string(kModuleName) + ", which is in none of";
+      for (size_t i = 0; i < candidates.size(); i++) module.error += (i ? ", " : " ") + candidates[i].parent_path().string();
+      module.error += " (build it, or install solidray with cmake --install)";
       return;
     }
     module.can_write = reinterpret_cast<int (*)(const char*)>(dlsym(handle, "solidray_oiio_can_write"));
@@ -109,6 +118,8 @@ std::string write_atomically(const std::string& path, Write write) {
 }
 
 }  // namespace
+
+std::string image_module_error() { return oiio_module().error; }
 
 bool is_writable_format(const std::string& path) {
   if (lower_extension(path) == ".png") return true;

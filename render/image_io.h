@@ -50,6 +50,8 @@ std::string write_stored_image(const StoredImage& image, const std::string& path
 std::optional<StoredImage> read_stored_image(const std::string& path, std::string& error);
 // Reads an image as stored (8-bit values scaled to [0,1], no decoding); nullopt and error on failure.
 std::optional<Image> read_image(const std::string& path, std::string& error);
+// Why the OpenImageIO module (every format but PNG) cannot be used, or "" when it can.
+std::string image_module_error();
 // True when OpenImageIO can write files with this path's extension.
 bool is_writable_format(const std::string& path);
 // True for the formats a partial image can be written in (.png, .exr).

@@ -41,6 +41,12 @@ std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOp
                                           std::shared_ptr<const SourceManager>* sources = nullptr) {
   ParseResult result = parse_scene_file(path, options);
   if (sources) *sources = result.sources;
+  // #debug (and #render, #statistics) text goes to stderr as POV-Ray prints it on its console,
+  // also with --json, whose document alone is on stdout.
+  if (!result.messages.empty()) {
+    std::fputs(result.messages.c_str(), stderr);
+    if (result.messages.back() != '\n') std::fputc('\n', stderr);
+  }
   switch (format) {
     case DiagnosticFormat::text:
       if (!result.diagnostics.empty()) std::fputs(result.diagnostics.c_str(), stderr);

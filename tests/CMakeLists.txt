@@ -10,7 +10,10 @@ target_compile_definitions(solidray_tests PRIVATE
 add_dependencies(solidray_tests solidray)
 # A test whose oracle is missing (povray, POV-Ray's include files) prints SOLIDRAY-SKIP
 # (tests/oracle.h) and is reported as skipped, not passed; `tools/dev test` fails on any skip.
-catch_discover_tests(solidray_tests PROPERTIES LABELS unit SKIP_REGULAR_EXPRESSION "SOLIDRAY-SKIP:")
+# The tests write EXR files in-process: they find the OpenImageIO module through SOLIDRAY_MODULE_DIR,
+# as no build path is compiled into the library.
+catch_discover_tests(solidray_tests PROPERTIES LABELS unit SKIP_REGULAR_EXPRESSION "SOLIDRAY-SKIP:"
+                     ENVIRONMENT "SOLIDRAY_MODULE_DIR=${CMAKE_BINARY_DIR}")
 
 # One comparison test per scene: solidray against a live POV-Ray render of the same file.
 # The examples are compared too.
@@ -121,3 +124,9 @@ foreach(name end_to_end resume)
   set_tests_properties(slurm.${name} PROPERTIES FIXTURES_REQUIRED slurm RESOURCE_LOCK slurm LABELS slurm
     TIMEOUT 300 ENVIRONMENT "${SLURM_ENV}" PASS_REGULAR_EXPRESSION "PASS")
 endforeach()
+
+# The install: binary, module and docs in a prefix, the module found there and not in the build.
+add_test(NAME install.prefix
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSCENE=${CMAKE_SOURCE_DIR}/examples/first_light.scene
+          -DOUT=${CMAKE_BINARY_DIR}/install-test -P ${CMAKE_SOURCE_DIR}/tests/install.cmake)
+set_tests_properties(install.prefix PROPERTIES LABELS unit)
