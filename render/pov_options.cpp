@@ -594,12 +594,12 @@ PovExpansion expand_pov_arguments(const std::vector<std::string>& args, const st
       continue;
     }
     if (a == "-D") {
-      // -D NAME=VALUE is solidray's declare; -D alone, or before another option or a POV-Ray
-      // KEY=VALUE (-D Declare=N=V, -D Width=320), is POV-Ray's display off.
+      // -D NAME=VALUE is solidray's declare (so -D clock=1 is refused: a reserved word); -D alone,
+      // or before another option, an INI file or POV-Ray's Declare=N=V, is POV-Ray's display off.
       const std::string next = k + 1 < args.size() ? args[k + 1] : "";
       const size_t eq = next.find('=');
       if (eq != std::string::npos && eq > 0 && next[0] != '+' && next[0] != '-' && !is_ini_name(next) &&
-          !find_key(next.substr(0, eq))) {
+          strcasecmp(next.substr(0, eq).c_str(), "Declare") != 0) {
         e.emit({a, args[++k]});
       }
       continue;

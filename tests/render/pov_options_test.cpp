@@ -60,8 +60,9 @@ TEST_CASE("pov options: display, pause and speed switches are accepted and dropp
   // -D NAME=VALUE stays solidray's declare; -D alone is display off.
   CHECK(expand({"-D", "R=2", "s.pov", "-D"}) == "-D R=2 s.pov");
   CHECK(expand({"Declare=R=2", "Width=64"}) == "-D R=2 --width 64");
-  // Before a POV-Ray KEY=VALUE, -D is display off, as povray reads it.
-  CHECK(expand({"-D", "Declare=R=2", "-D", "width=64"}) == "-D R=2 --width 64");
+  // Before POV-Ray's Declare=N=V, -D is display off, as povray reads it; before any other
+  // NAME=VALUE it is solidray's declare (so -D clock=1 is refused as a reserved word).
+  CHECK(expand({"-D", "Declare=R=2", "-D", "clock=1"}) == "-D R=2 -D clock=1");
 }
 
 TEST_CASE("pov options: long options and their values pass through untouched", "[render][pov]") {
