@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <cmath>
 #include <filesystem>
 #include <mutex>
 
@@ -22,6 +24,8 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
+constexpr const char* kModuleName = "libsolidray_oiio.so";
+
 // The OpenImageIO module's entry points (render/oiio_module.cpp), loaded on first use.
 struct OiioModule {
   int (*can_write)(const char*) = nullptr;
@@ -31,21 +35,27 @@ struct OiioModule {
   std::string error;  // why it could not be loaded
 };
 
-// Looks for the module beside the executable, then in the build folder it was built in.
+// Looks for the module in $SOLIDRAY_MODULE_DIR when it is set (the tests, which are not beside
+// it), beside the executable (the build folder), then in ../lib/solidray (an install).
 const OiioModule& oiio_module() {
   static OiioModule module;
   static std::once_flag once;
   std::call_once(once, [] {
     std::vector<fs::path> candidates;
+    if (const char* dir = std::getenv("SOLIDRAY_MODULE_DIR"); dir && *dir) candidates.push_back(fs::path(dir) / kModuleName);
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) candidates.push_back(exe.parent_path() / "libsolidray_oiio.so");
-    candidates.push_back(fs::path(SOLIDRAY_MODULE_DIR) / "libsolidray_oiio.so");
+    if (!ec) {
+      candidates.push_back(exe.parent_path() / kModuleName);
+      candidates.push_back(exe.parent_path().parent_path() / "lib" / "solidray" / kModuleName);
+    }
     void* handle = nullptr;
     for (const fs::path& candidate : candidates)
       if ((handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL))) break;
     if (!handle) {
-      module.error = "the OpenImageIO module libsolidray_oiio.so was not found beside the solidray binary";
+      module.error = "formats other than PNG need the OpenImageIO module " + std::string(kModuleName) + ", which is in none of";
+      for (size_t i = 0; i < candidates.size(); i++) module.error += (i ? ", " : " ") + candidates[i].parent_path().string();
+      module.error += " (build it, or install solidray with cmake --install)";
       return;
     }
     module.can_write = reinterpret_cast<int (*)(const char*)>(dlsym(handle, "solidray_oiio_can_write"));
@@ -109,6 +119,8 @@ std::string write_atomically(const std::string& path, Write write) {
 
 }  // namespace
 
+std::string image_module_error() { return oiio_module().error; }
+
 bool is_writable_format(const std::string& path) {
   if (lower_extension(path) == ".png") return true;
   const OiioModule& oiio = oiio_module();
@@ -120,9 +132,43 @@ bool is_part_format(const std::string& path) {
   return ext == ".png" || ext == ".exr";
 }
 
-std::string write_image(const Image& image, const std::string& path, const ImagePlacement* placement) {
+// The PNG file values of an image with alpha or 16 bits per colour: POV-Ray's sRGB encoding of the
+// (not premultiplied) colour, the alpha value linear, floor(a * max + 0.5); 16-bit values big-endian.
+std::vector<uint8_t> png_values(const Image& image, const OutputOptions& output) {
+  const int channels = output.alpha ? 4 : 3;
+  const size_t size = output.bits == 16 ? 2 : 1;
+  std::vector<uint8_t> data(image.pixels.size() * channels * size);
+  auto put = [&](size_t at, unsigned value) {
+    if (size == 2) {
+      data[at * 2] = uint8_t(value >> 8);
+      data[at * 2 + 1] = uint8_t(value & 255);
+    } else {
+      data[at] = uint8_t(value);
+    }
+  };
+  const double max_value = output.bits == 16 ? 65535.0 : 255.0;
+  for (size_t i = 0; i < image.pixels.size(); i++) {
+    for (int c = 0; c < 3; c++) {
+      const double v = image.pixels[i][c];
+      put(i * channels + c, output.bits == 16 ? encode_srgb16(v) : encode_srgb8(v));
+    }
+    if (output.alpha) {
+      const double a = image.alpha.empty() ? 1.0 : std::clamp(double(image.alpha[i]), 0.0, 1.0);
+      put(i * channels + 3, unsigned(std::floor(a * max_value + 0.5)));
+    }
+  }
+  return data;
+}
+
+std::string write_image(const Image& image, const std::string& path, const ImagePlacement* placement,
+                        const OutputOptions& output) {
   return write_atomically(path, [&](const std::string& temp, const std::string& ext) -> std::string {
     if (placement && !is_part_format(path)) return "a partial image must be a .png or .exr file";
+    if (output.alpha || output.bits == 16) {
+      if (ext != ".png") return "alpha and 16 bits per colour are written to PNG files only";
+      if (placement) return "a partial image is written without alpha, in 8 bits per colour";
+      return write_png(temp, image.width, image.height, output.alpha ? 4 : 3, output.bits, png_values(image, output));
+    }
     if (is_float_format(ext)) {
       return write_pixels(temp, ext, image.width, image.height, nullptr, &image.pixels[0].r, placement);
     }

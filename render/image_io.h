@@ -30,18 +30,28 @@ struct StoredImage {
   std::optional<ImagePlacement> placement;  // a partial image's place (full size from `part`)
 };
 
+// How the image file is written beyond its format: an alpha channel (POV-Ray's +UA, Output_Alpha)
+// and the bits per colour of a PNG file (+FN16, Bits_Per_Color).
+struct OutputOptions {
+  bool alpha = false;
+  int bits = 8;  // 8 or 16, PNG only
+};
+
 // Writes the image to path, choosing the format from the extension. 8-bit formats (PNG, JPEG,
 // TIFF, ...) get POV-Ray's sRGB encoding; float formats (EXR, HDR) keep linear values. The file is
 // written to a temporary name in the same folder and renamed, so a failure never leaves a partial
 // file. With a placement (PNG and EXR only) the file says where it belongs. Returns an error
-// message, empty on success.
-std::string write_image(const Image& image, const std::string& path, const ImagePlacement* placement = nullptr);
+// message, empty on success. `output` asks for alpha (from image.alpha) and 16 bits (PNG only).
+std::string write_image(const Image& image, const std::string& path, const ImagePlacement* placement = nullptr,
+                        const OutputOptions& output = {});
 // Writes stored pixels as they are (PNG for 8 bits, EXR for floats), atomically as write_image.
 std::string write_stored_image(const StoredImage& image, const std::string& path);
 // Reads a PNG or EXR file's pixels as stored and its placement if it has one.
 std::optional<StoredImage> read_stored_image(const std::string& path, std::string& error);
 // Reads an image as stored (8-bit values scaled to [0,1], no decoding); nullopt and error on failure.
 std::optional<Image> read_image(const std::string& path, std::string& error);
+// Why the OpenImageIO module (every format but PNG) cannot be used, or "" when it can.
+std::string image_module_error();
 // True when OpenImageIO can write files with this path's extension.
 bool is_writable_format(const std::string& path);
 // True for the formats a partial image can be written in (.png, .exr).

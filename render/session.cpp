@@ -43,6 +43,8 @@ std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOp
                                           std::shared_ptr<const SourceManager>* sources = nullptr) {
   ParseResult result = parse_scene_file(path, with_pattern_functions(options));
   if (sources) *sources = result.sources;
+  // #debug (and #render, #statistics) text goes to stderr as POV-Ray prints it on its console,
+  // also with --json, whose document alone is on stdout.
   if (!result.messages.empty()) {
     std::fputs(result.messages.c_str(), stderr);
     if (result.messages.back() != '\n') std::fputc('\n', stderr);
@@ -164,7 +166,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
     const ImagePlacement placement{part.full_width, part.full_height, part.region.x0, part.region.y0, part_text(part)};
     error = write_image(image, request.output_path, &placement);
   } else {
-    error = write_image(image, request.output_path);
+    error = write_image(image, request.output_path, nullptr, request.output);
   }
   times.write = seconds_since(phase);
   times.total = seconds_since(start);
