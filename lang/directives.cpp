@@ -5,8 +5,11 @@
 #include "lang/parser_impl.h"
 
 #include <cmath>
+#include <filesystem>
 
 namespace solidray {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -426,9 +429,18 @@ void Parser::directive_macro(const Token& t) {
 
 // include = "#include" string ;  the file is read in a frame and a #local scope of its own.
 void Parser::directive_include(const Token& t) {
-  const std::string name = parse_string();
+  const size_t held = held_frame_;
+  held_frame_ = frames_.size();
+  std::string name;
+  try {
+    name = parse_string();
+  } catch (...) {
+    held_frame_ = held;
+    throw;
+  }
+  held_frame_ = held;
   // The string expression looked one token past its end; give that token back to this file so
-  // it is read after the included file.
+  // it is read after the included file (at the file's end that is its end, not yet consumed).
   if (!pushback_.empty()) {
     Frame& f = frames_.back();
     for (const PToken& p : pushback_) {
@@ -436,10 +448,11 @@ void Parser::directive_include(const Token& t) {
       if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "{")) brace_depth_--;
       if (p.tok.kind == TokenKind::symbol && same_text(p.tok.text, "}")) brace_depth_++;
     }
-    f.pos = lex_pos_of(pushback_.back().tok);  // the earliest token looked at
+    if (pushback_.back().tok.kind != TokenKind::end_of_file) f.pos = lex_pos_of(pushback_.back().tok);
     pushback_.clear();
   }
   const std::string path = resolve_include(name, t);
+  check_include_cycle(path, t);
   const int id = open_file(path, t.loc);
   if (id == kNoFile) fail(t, "cannot read include file '" + path + "'");
   Frame f;
@@ -449,6 +462,25 @@ void Parser::directive_include(const Token& t) {
   f.end = static_cast<uint32_t>(f.text.size());
   f.call_loc = t.loc;
   push_frame(f, Scope{}, t);
+}
+
+void Parser::check_include_cycle(const std::string& path, const Token& at) {
+  // A file may not include itself while it is open: without a guard that never ends, and POV-Ray
+  // would only stop at its include depth after the same file was read 64 times.
+  std::error_code ec;
+  const fs::path key = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  std::vector<std::string> chain;
+  bool cycle = false;
+  for (const Frame& f : frames_) {
+    if (f.kind != FrameKind::file || f.file == kNoFile) continue;
+    const std::string& open = sources_.file(f.file).name;
+    if (!cycle) cycle = fs::weakly_canonical(fs::absolute(open, ec), ec) == key;
+    if (cycle) chain.push_back(open);
+  }
+  if (!cycle) return;
+  std::string names;
+  for (const std::string& n : chain) names += "'" + n + "' -> ";
+  stop_at_limit(at, "include cycle: " + names + "'" + path + "' (a file may not include itself while it is open)");
 }
 
 // version = "#version" float [ ";" ] ;

@@ -413,8 +413,16 @@ class Parser {
   uint32_t symbols_gen_ = 1;
   Token end_token_;  // the end of file (or of a function body) raw_next returned last
   int brace_depth_ = 0;
+  size_t held_frame_ = 0;  // frames_.size() while an #include reads its name (raw_next keeps it open)
   std::array<int, static_cast<size_t>(Nesting::kCount)> depth_{};  // current nesting per kind
   long long loop_iterations_ = 0;
+  long long tokens_ = 0;           // tokens read (count_token)
+  long long next_work_check_ = 0;  // tokens_ at which work_check runs next
+  size_t heap_at_start_ = 0;       // heap in use when the parse began
+  int suggestions_ = 0;            // "did you mean" searches made
+  std::set<std::tuple<int, uint32_t, std::string>> warned_;  // (file, offset, message) of warn_once
+  // The token budget and the memory check of count_token.
+  [[gnu::noinline]] void work_check(const Token& at);
   std::vector<bool> angle_context_;  // true inside < > where '>' closes the vector
   std::string messages_;
   std::vector<uint32_t> rand_streams_;
@@ -457,6 +465,8 @@ class Parser {
   void directive_end(const Token& t);
   void directive_macro(const Token& t);
   void directive_include(const Token& t);
+  // Ends the parse with a diagnostic naming the cycle when `path` is a file already open.
+  void check_include_cycle(const std::string& path, const Token& at);
   void directive_version(const Token& t);
   void directive_message(const Token& t);
   void directive_default(const Token& t);
@@ -644,6 +654,9 @@ inline bool is_unsupported(const Value& v) { return std::holds_alternative<Unsup
     if (t.kind == TokenKind::end_of_file) end_token_ = t;
     // A function body ends like a file: the caller closes the frame (Parser::call_function).
     if (f.kind == FrameKind::function) return end_token_;
+    // The string of an #include looks one token past it: at the end of its frame that frame stays
+    // open, so the included file nests inside it (and counts toward the include depth).
+    if (held_frame_ == frames_.size()) return end_token_;
     if (frames_.size() == 1) {
       // The main file's end: report unclosed conditionals once, then keep returning end of file.
       if (!conds_.empty()) {
