@@ -11,6 +11,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   solidray::ParseOptions options;
   options.image_width = 32;
   options.image_height = 24;
+  // A budget that ends every runaway parse well within the fuzzer's 10 s under the sanitizers
+  // (the defaults bound a release build's parse to seconds, an instrumented one's to minutes).
+  options.limits.max_tokens = 2'000'000;
+  options.limits.max_memory = size_t{512} << 20;
   solidray::ParseResult r = solidray::parse_scene_text(text, "fuzz.pov", options);
   if (r.scene) {
     const solidray::SceneGeometry geo = solidray::build_geometry(std::move(r.scene->shapes));

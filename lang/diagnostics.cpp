@@ -58,9 +58,25 @@ namespace {
 void append_excerpt(std::string& out, const SourceLoc& begin, const SourceLoc& end, const SourceManager& sources) {
   if (!is_valid(begin)) return;
   std::string_view line = sources.line_text(begin);
-  out += line;
-  out += '\n';
   size_t col = static_cast<size_t>(std::max(begin.col, 1)) - 1;
+  // A long line (a generated mesh on one line) is quoted as a window around the caret, with
+  // "..." where it was cut.
+  constexpr size_t kBefore = 60, kAfter = 100;
+  bool cut_front = false, cut_back = false;
+  if (line.size() > kBefore + kAfter) {
+    const size_t at = std::min(col, line.size());
+    const size_t from = at > kBefore ? at - kBefore : 0;
+    const size_t to = std::min(line.size(), at + kAfter);
+    cut_front = from > 0;
+    cut_back = to < line.size();
+    line = line.substr(from, to - from);
+    col = at - from;
+  }
+  if (cut_front) out += "...";
+  out += line;
+  if (cut_back) out += "...";
+  out += '\n';
+  if (cut_front) out += "   ";
   for (size_t i = 0; i < col; i++) out += (i < line.size() && line[i] == '\t') ? '\t' : ' ';
   out += '^';
   // Tildes only within the same line as the caret.

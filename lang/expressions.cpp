@@ -79,6 +79,18 @@ double Parser::to_float(const Value& v, const Token& at) {
   fail(at, std::string("expected a float, found a ") + type_name(v));
 }
 
+namespace {
+
+// x / y as POV-Ray 3.7 divides: by exactly zero the value is +infinity, whatever x is, and
+// `by_zero` is set so the caller warns (POV-Ray's "Divide by zero.").
+double divide(double x, double y, bool& by_zero) {
+  if (y != 0.0) return x / y;
+  by_zero = true;
+  return HUGE_VAL;
+}
+
+}  // namespace
+
 // Combines two values with an arithmetic operator, promoting floats to vectors.
 Value ExprParser::arith(const Value& a, const Value& b, std::string_view op, const Token& at) {
   if (is_unsupported(a)) return a;
@@ -86,13 +98,18 @@ Value ExprParser::arith(const Value& a, const Value& b, std::string_view op, con
   auto fa = std::get_if<double>(&a.data);
   auto fb = std::get_if<double>(&b.data);
   const char o = op[0];  // one of + - * /
-  auto apply = [o](double x, double y) {
+  bool divided_by_zero = false;
+  auto apply = [o, &divided_by_zero](double x, double y) {
     if (o == '+') return x + y;
     if (o == '-') return x - y;
     if (o == '*') return x * y;
-    return x / y;  // POV-Ray divides by zero without complaint (inf); so do we
+    return divide(x, y, divided_by_zero);
   };
-  if (fa && fb) return Value{apply(*fa, *fb), at.loc};
+  if (fa && fb) {
+    const double r = apply(*fa, *fb);
+    if (divided_by_zero) p.warn_once(at, "division by zero (the value is taken as infinity, as POV-Ray does)");
+    return Value{r, at.loc};
+  }
   auto is_vec = [](const Value& v) { return std::holds_alternative<VecValue>(v.data) || std::holds_alternative<double>(v.data); };
   if (!is_vec(a) || !is_vec(b)) {
     const Value& bad = is_vec(a) ? b : a;
@@ -110,6 +127,7 @@ Value ExprParser::arith(const Value& a, const Value& b, std::string_view op, con
   out.size = n;
   out.color = color;
   for (int i = 0; i < n; i++) out.c[i] = apply(va.c[i], vb.c[i]);
+  if (divided_by_zero) p.warn_once(at, "division by zero (the value is taken as infinity, as POV-Ray does)");
   return Value{out, at.loc};
 }
 
@@ -148,6 +166,10 @@ Value ExprParser::binary(int min_prec) {
     if (c == '+' || c == '-' || c == '*' || c == '/') {
       if (std::holds_alternative<double>(left.data) && std::holds_alternative<double>(right.data)) {
         double a = std::get<double>(left.data), b = std::get<double>(right.data);
+        if (c == '/' && b == 0.0) {
+          left = arith(left, right, o, op);  // the warning, and POV-Ray's value
+          continue;
+        }
         left.data = c == '+' ? a + b : c == '-' ? a - b : c == '*' ? a * b : a / b;
         left.loc = op.loc;
       } else {
@@ -386,7 +408,9 @@ Value ExprParser::primary() {
   PToken t = p.next();
   const Token& tok = t.tok;
   switch (tok.kind) {
-    case TokenKind::number: return Value{tok.number, tok.loc};
+    case TokenKind::number:
+      if (std::isinf(tok.number)) p.warn_once(tok, "number " + p.describe(tok).substr(7) + " is too large for a double: it reads as infinity");
+      return Value{tok.number, tok.loc};
     case TokenKind::string: {
       bool bad = false;
       std::string s = decode_string(tok.text, &bad);
@@ -427,8 +451,7 @@ Value ExprParser::primary() {
     }
     case TokenKind::identifier: {
       if (!t.sym) {
-        std::vector<std::string_view> names = p.visible_names();
-        std::string guess = closest_match(tok.text, names);
+        const std::string guess = p.want_suggestion() ? closest_match(tok.text, p.visible_names()) : "";
         p.fail(tok, "undeclared identifier '" + std::string(tok.text) + "'" +
                         (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
       }

@@ -272,7 +272,7 @@ Value eval_file_exists(const BuiltinCall& c) {
   std::error_code ec;
   // Only files the scene is allowed to read can be seen.
   for (const std::string& path : {c.s(0), std::string("/usr/share/povray-3.7/include/") + c.s(0)}) {
-    if (std::filesystem::is_regular_file(path, ec) && c.p.path_allowed(path)) return c.number(1.0);
+    if (c.p.path_allowed(path) && std::filesystem::is_regular_file(path, ec)) return c.number(1.0);
   }
   return c.number(0.0);
 }
@@ -477,7 +477,18 @@ std::optional<Value> ExprParser::function(const PToken& t) {
   // an indirect branch, which the processor predicts badly when built-ins alternate (in three of
   // the four scenes of tests/data/bench most calls are rand's).
   if (rule->eval == eval_rand) return eval_rand(call);
-  return rule->eval(call);
+  Value result = rule->eval(call);
+  if (const double* d = std::get_if<double>(&result.data); d && !std::isfinite(*d)) {
+    // inf or nan out of finite arguments (pow(0, -1), mod(1, 0), ln(0)) is worth a word: it
+    // renders as nothing or everything without another sign.
+    bool finite_args = true;
+    for (size_t i = 0; i < args.size(); i++)
+      if (const double* a = std::get_if<double>(&args[i].data); a && !std::isfinite(*a)) finite_args = false;
+    if (finite_args)
+      p.warn_once(at, "'" + std::string(at.text) + "' gives " + (std::isnan(*d) ? "nan (not a number)" : "infinity") +
+                          " for these arguments");
+  }
+  return result;
 }
 
 namespace {
@@ -591,14 +602,16 @@ std::optional<Value> Parser::block_value(const PToken& t) {
       PToken at = peek();
       double n = parse_float();
       expect_symbol("]", "after the array size");
-      if (n < 1 || n > static_cast<double>(limits_.max_array_elements))
-        fail(at.tok, "array size " + std::to_string(static_cast<long long>(n)) + " is out of range");
+      if (!(n >= 1 && n <= static_cast<double>(limits_.max_array_elements)))
+        fail(at.tok, "array size " + format_count(n) + " is out of range (1 to " +
+                         std::to_string(limits_.max_array_elements) + ")");
       a->dims.push_back(static_cast<int>(n));
       total *= static_cast<size_t>(n);
       if (total > limits_.max_array_elements)
         stop_at_limit(at.tok, "array larger than the limit of " + std::to_string(limits_.max_array_elements) + " elements");
     }
     if (a->dims.empty()) fail(t.tok, "expected '[' and a size after 'array'");
+    check_memory(t.tok, total * sizeof(Value), "an array");
     a->elems.resize(total);
     if (at_symbol("{")) parse_array_init(*this, *a, 0, 0, t);
     return Value{a, l};

@@ -119,7 +119,11 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
   for (;;) {
     PToken k = next();
     std::string_view w = k.tok.text;
-    if (is_text(k, "}")) return c;
+    if (is_text(k, "}")) {
+      // POV-Ray 3.7 checks this at the end of the block (its message, an error there too).
+      if (c.has_look_at && c.location == c.look_at) fail(k.tok, "camera location and look_at point must be different");
+      return c;
+    }
     if (k.tok.kind == TokenKind::keyword) {
       if (w == "perspective") { c.kind = CameraKind::perspective; continue; }
       if (w == "orthographic") { c.kind = CameraKind::orthographic; continue; }
@@ -611,8 +615,7 @@ void Parser::parse_object_reference(ObjectNode& node) {
   } else if (id.sym) {
     fail(id.tok, "'" + std::string(id.tok.text) + "' is a " + type_name(*id.sym) + ", not an object");
   } else if (id.tok.kind == TokenKind::identifier) {
-    std::vector<std::string_view> names = visible_names();
-    std::string guess = closest_match(id.tok.text, names);
+    const std::string guess = want_suggestion() ? closest_match(id.tok.text, visible_names()) : "";
     fail(id.tok, "undeclared identifier '" + std::string(id.tok.text) + "'" +
                      (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
   } else {
@@ -861,7 +864,7 @@ void Parser::parse_statement() {
     for (std::string_view s : solid_keywords())
       if (!find_solid_syntax(s)->parse) cands.push_back(s);
     std::string guess = closest_match(w, cands);
-    if (guess.empty()) guess = closest_match(w, visible_names());
+    if (guess.empty() && want_suggestion()) guess = closest_match(w, visible_names());
     fail(t.tok, "unknown keyword '" + std::string(w) + "'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
   }
   fail(t.tok, "expected an object, camera, light_source or global_settings, found " + describe(t.tok));

@@ -104,6 +104,7 @@ ParseResult parse_with(const std::string& text, const std::string& name, const P
   result.warning_count = sink.warning_count();
   result.diagnostics = format_all(sink, *sources);
   result.messages = parser.messages();
+  result.tokens = parser.tokens_read();
   result.diagnostic_list = sink.all();
   result.sources = std::move(sources);
   return result;

@@ -12,11 +12,31 @@
 
 namespace solidray {
 
+// Limits that protect against hostile or runaway scene files; reaching one ends the parse with an
+// error naming it. The README lists them with their defaults.
+struct ParseLimits {
+  int max_call_depth = 200;        // nested macro and function calls
+  int max_include_depth = 64;      // nested #include (a file may never include itself while open)
+  int max_expression_depth = 256;  // nested parentheses / sub-expressions / blocks
+  long long max_loop_iterations = 20'000'000;  // all #while/#for iterations of one parse
+  long long max_tokens = 1'000'000'000;  // all tokens read in one parse: loops and macros re-read theirs
+  size_t max_memory = size_t{8} << 30;   // heap the parse may grow by (objects, arrays, strings), bytes
+  size_t max_array_elements = 10'000'000;
+  size_t max_string_length = 1 << 20;
+  int max_errors = 20;             // stop after this many errors (unsupported features not counted)
+  int max_unsupported = 100;       // list this many unsupported features; later ones are not listed
+  int max_unsupported_aborts = 10'000;  // stop after abandoning this many statements for them
+  int max_unknown_conditions = 10'000;  // stop after this many conditions needed them (loops
+                                        // that depend on such a value may never end)
+  int max_suggestions = 100;       // "did you mean" searches; later messages go without one
+};
+
 // What the command line passes to the parser.
 struct ParseOptions {
   std::vector<std::string> library_paths;                  // -L DIR, searched after the scene's folder
   std::vector<std::pair<std::string, std::string>> defines;  // -D NAME=VALUE (a float or a string)
   std::vector<std::string> allow_read;                     // extra folders #include may read
+  ParseLimits limits;
   int image_width = 800;
   int image_height = 600;
   // The animation values as POV-Ray 3.7 declares them (render/animation.cpp works them out):
@@ -42,6 +62,7 @@ struct ParseResult {
   int warning_count = 0;
   std::string diagnostics;  // "file:line:col: error: ..." blocks with source lines and carets
   std::string messages;     // text printed by #debug (and #render/#statistics)
+  long long tokens = 0;     // tokens the parse read, as ParseLimits::max_tokens counts them
   std::vector<Diagnostic> diagnostic_list;       // the same diagnostics as values, in order
   std::shared_ptr<const SourceManager> sources;  // the files their locations point into
 };

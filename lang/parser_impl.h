@@ -42,20 +42,6 @@ struct ParseStop {};
 // What the nesting limits count. Macro and function calls share one limit.
 enum class Nesting : uint8_t { macro, function, include, expression, kCount };
 
-// Limits that protect against hostile or runaway scene files.
-struct ParseLimits {
-  int max_call_depth = 200;        // nested macro and function calls
-  int max_include_depth = 64;      // nested #include
-  int max_expression_depth = 256;  // nested parentheses / sub-expressions / blocks
-  long long max_loop_iterations = 20'000'000;  // all #while/#for iterations of one parse
-  size_t max_array_elements = 10'000'000;
-  size_t max_string_length = 1 << 20;
-  int max_errors = 20;             // stop after this many errors (unsupported features not counted)
-  int max_unsupported = 100;       // list this many unsupported features; later ones are not listed
-  int max_unsupported_aborts = 10'000;  // stop after abandoning this many statements for them
-  int max_unknown_conditions = 10'000;  // stop after this many conditions needed them (loops
-                                        // that depend on such a value may never end)
-};
 
 // A symbol's storage: one Value shared by the scope that declared it, by-reference macro arguments
 // and the tokens that named it. Counted without atomics (a parse runs on one thread): the token
@@ -243,8 +229,22 @@ class Parser {
   [[noreturn]] void fail(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes = {});
   void error(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes = {});
   void warn(const Token& at, const std::string& message);
+  // A warning reported once per place and message: loops and macros would repeat it every pass.
+  void warn_once(const Token& at, const std::string& message);
+  // True when a message may search for a "did you mean" suggestion (not muted, and fewer than
+  // ParseLimits::max_suggestions searched so far).
+  bool want_suggestion();
   // A note without a place (why parsing stopped, what was left out).
   void note(const std::string& message);
+  // Counts one token read toward ParseLimits::max_tokens; now and then also checks the memory.
+  [[gnu::always_inline]] void count_token(const Token& at) {
+    if (++tokens_ >= next_work_check_) work_check(at);
+  }
+  // Ends the parse when `bytes` more (`what`: "an array") would take the heap past
+  // ParseLimits::max_memory.
+  void check_memory(const Token& at, size_t bytes, const char* what);
+  // Tokens read so far.
+  long long tokens_read() const { return tokens_; }
   // Reports a limit reached at `at` and ends the parse (throws ParseStop).
   [[noreturn]] void stop_at_limit(const Token& at, const std::string& message);
   std::string describe(const Token& t) const;  // "'sphere'", "end of file", "number 3"
@@ -399,7 +399,7 @@ class Parser {
   SourceManager& sources_;
   DiagnosticSink& sink_;
   const ParseOptions& options_;
-  ParseLimits limits_;
+  const ParseLimits limits_;
   std::string main_dir_;
   std::vector<Frame> frames_;
   CondStack conds_;
@@ -588,6 +588,9 @@ class Parser {
 // The bytes of a file, or nothing when it cannot be read (tokens.cpp).
 std::optional<std::string> read_file(const std::string& path);
 
+// A count for a message: the integer when it is one a long long holds, else "1e+300", "inf", "nan".
+std::string format_count(double n);
+
 // True for a value made with an unsupported feature (already reported where it was made).
 inline bool is_unsupported(const Value& v) { return std::holds_alternative<Unsupported>(v.data); }
 
@@ -646,6 +649,7 @@ inline bool is_unsupported(const Value& v) { return std::holds_alternative<Unsup
     Frame& f = frames_.back();
     LexPos before = f.pos;
     const Token& t = lex_in(f);
+    count_token(t);
     if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
     f.pos = before;  // the end is never consumed
     end_token_ = Token{};

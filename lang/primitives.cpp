@@ -8,11 +8,19 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 namespace solidray {
 
 namespace {
+
+// A number for a message: "-0.5", "0", "1e+300".
+std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
 
 // An optional comma between list items: POV-Ray's commas between parameters are all optional.
 void optional_comma(Parser& p) { p.accept_symbol(","); }
@@ -24,6 +32,12 @@ double parse_number_before_vector(Parser& p) {
   if (at.tok.kind != TokenKind::number) return p.parse_float();
   p.next();
   return at.tok.number;
+}
+
+// True when the corners lie on one line (or coincide): the triangle has no surface.
+bool is_degenerate(const Triangle& t) {
+  const Vec3 e1 = t.p1 - t.p0, e2 = t.p2 - t.p0;
+  return glm::length(glm::cross(e1, e2)) <= 1e-12 * glm::length(e1) * glm::length(e2);
 }
 
 // triangle = "triangle" "{" vector "," vector "," vector ;
@@ -111,8 +125,9 @@ int add_normal(Mesh& m, const Vec3& n) {
 }
 
 // mesh = "mesh" "{" { triangle | smooth_triangle } [ "inside_vector" vector ] [ "hierarchy" bool ] ;
-Mesh parse_mesh(Parser& p) {
+Mesh parse_mesh(Parser& p, const PToken& keyword) {
   Mesh m;
+  int surfaces = 0;  // triangles that are not degenerate
   for (;;) {
     PToken k = p.next();
     if (is_text(k, "triangle") || is_text(k, "smooth_triangle")) {
@@ -120,9 +135,11 @@ Mesh parse_mesh(Parser& p) {
       MeshFace f;
       if (is_text(k, "triangle")) {
         const Triangle t = parse_triangle_points(p);
+        surfaces += !is_degenerate(t);
         f.v[0] = add_vertex(m, t.p0), f.v[1] = add_vertex(m, t.p1), f.v[2] = add_vertex(m, t.p2);
       } else {
         const SmoothTriangle t = parse_smooth_triangle_points(p);
+        surfaces += !is_degenerate(Triangle{.p0 = t.p0, .p1 = t.p1, .p2 = t.p2});
         f.v[0] = add_vertex(m, t.p0), f.v[1] = add_vertex(m, t.p1), f.v[2] = add_vertex(m, t.p2);
         f.n[0] = add_normal(m, t.n0), f.n[1] = add_normal(m, t.n1), f.n[2] = add_normal(m, t.n2);
       }
@@ -130,6 +147,8 @@ Mesh parse_mesh(Parser& p) {
       m.faces.push_back(f);
       continue;
     }
+    // POV-Ray drops degenerate triangles from a mesh and refuses one left with none.
+    if (surfaces == 0 && is_text(k, "}")) p.fail(keyword.tok, "no triangles in 'mesh' (POV-Ray refuses an empty mesh)");
     if (is_text(k, "inside_vector")) {
       m.inside_vector = p.parse_vector();
       m.has_inside_vector = true;
@@ -233,7 +252,9 @@ std::optional<ShapeGeom> parse_sphere(Parser& p, const PToken&, ObjectNode&) {
   Sphere s;
   s.center = p.parse_vector();
   if (!p.accept_symbol(",") && !p.starts_value(p.peek())) p.expect_symbol(",", "after the centre of 'sphere'");
+  const PToken at = p.peek();
   s.radius = p.parse_float();
+  if (!(s.radius > 0.0)) p.warn_once(at.tok, "sphere radius " + format_number(s.radius) + " is not positive");
   return s;
 }
 
@@ -367,7 +388,11 @@ std::optional<ShapeGeom> parse_polynomial(Parser& p, const PToken& keyword, Obje
   return poly;
 }
 
-std::optional<ShapeGeom> parse_triangle(Parser& p, const PToken&, ObjectNode&) { return parse_triangle_points(p); }
+std::optional<ShapeGeom> parse_triangle(Parser& p, const PToken& keyword, ObjectNode&) {
+  const Triangle t = parse_triangle_points(p);
+  if (is_degenerate(t)) p.warn_once(keyword.tok, "degenerate triangle: its corners lie on one line, so it is never seen");
+  return t;
+}
 
 std::optional<ShapeGeom> parse_smooth_triangle(Parser& p, const PToken&, ObjectNode&) {
   return parse_smooth_triangle_points(p);
@@ -505,7 +530,7 @@ std::optional<ShapeGeom> parse_sphere_sweep(Parser& p, const PToken& keyword, Ob
   return s;
 }
 
-std::optional<ShapeGeom> parse_mesh_object(Parser& p, const PToken&, ObjectNode&) { return parse_mesh(p); }
+std::optional<ShapeGeom> parse_mesh_object(Parser& p, const PToken& keyword, ObjectNode&) { return parse_mesh(p, keyword); }
 std::optional<ShapeGeom> parse_mesh2_object(Parser& p, const PToken& keyword, ObjectNode&) {
   return parse_mesh2(p, keyword);
 }
@@ -1024,7 +1049,8 @@ FontFile& Parser::font_file(const std::string& name, const Token& at) {
       std::error_code ec;
       const std::filesystem::path candidate =
           std::filesystem::path(names[i]).is_absolute() ? std::filesystem::path(names[i]) : std::filesystem::path(d) / names[i];
-      if (std::filesystem::is_regular_file(candidate, ec)) {
+      // Only places the scene may read are looked at (what exists elsewhere is not its business).
+      if (path_allowed(candidate.string()) && std::filesystem::is_regular_file(candidate, ec)) {
         found = names[i];
         break;
       }

@@ -6,15 +6,30 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define SOLIDRAY_SANITIZER_HEAP 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SOLIDRAY_SANITIZER_HEAP 1
+#endif
+#ifdef SOLIDRAY_SANITIZER_HEAP
+#include <sanitizer/allocator_interface.h>
+#else
+#include <malloc.h>
+#endif
 
 namespace solidray {
 
 namespace fs = std::filesystem;
 
 Parser::Parser(SourceManager& sources, DiagnosticSink& sink, const ParseOptions& options, std::string main_dir)
-    : sources_(sources), sink_(sink), options_(options), main_dir_(std::move(main_dir)) {
+    : sources_(sources), sink_(sink), options_(options), limits_(options.limits), main_dir_(std::move(main_dir)) {
   scopes_.emplace_back();  // the global table
   symbols_changed();
   default_texture_ = std::make_shared<TextureValue>();
@@ -23,22 +38,36 @@ Parser::Parser(SourceManager& sources, DiagnosticSink& sink, const ParseOptions&
 // ---------------------------------------------------------------- diagnostics
 
 std::string Parser::describe(const Token& t) const {
+  // A long token (a string of a megabyte) is named by its start.
+  constexpr size_t kLongest = 60;
+  const std::string text = t.text.size() <= kLongest ? std::string(t.text) : std::string(t.text.substr(0, kLongest)) + "...";
   switch (t.kind) {
     case TokenKind::end_of_file: return "end of file";
-    case TokenKind::number: return "number '" + std::string(t.text) + "'";
-    case TokenKind::string: return "string " + std::string(t.text);
-    default: return "'" + std::string(t.text) + "'";
+    case TokenKind::number: return "number '" + text + "'";
+    case TokenKind::string: return "string " + text;
+    default: return "'" + text + "'";
   }
 }
 
 std::string Parser::where(const SourceLoc& loc) const { return sources_.describe(loc, false); }
 
 std::vector<DiagnosticNote> Parser::macro_chain() const {
+  // The innermost calls and the outermost one; a deep recursion in between is one line.
+  constexpr size_t kInner = 8;
   std::vector<DiagnosticNote> notes;
+  size_t calls = 0, left_out = 0;
   for (auto it = frames_.rbegin(); it != frames_.rend(); ++it) {
-    if (it->kind == FrameKind::macro) notes.push_back({it->call_loc, "in macro '" + it->macro_name + "' called here"});
-    if (it->kind == FrameKind::function)
-      notes.push_back({it->call_loc, "in function '" + it->macro_name + "' called here"});
+    if (it->kind == FrameKind::file) continue;
+    const bool outermost = std::none_of(it + 1, frames_.rend(), [](const Frame& f) { return f.kind != FrameKind::file; });
+    if (++calls > kInner && !outermost) {
+      left_out++;
+      continue;
+    }
+    if (left_out > 0)
+      notes.push_back({{}, "... " + std::to_string(left_out) + " more nested calls not shown"});
+    left_out = 0;
+    const char* kind = it->kind == FrameKind::macro ? "macro" : "function";
+    notes.push_back({it->call_loc, std::string("in ") + kind + " '" + it->macro_name + "' called here"});
   }
   return notes;
 }
@@ -55,9 +84,20 @@ void Parser::error(const Token& at, const std::string& message, std::vector<Diag
   }
 }
 
+void Parser::warn_once(const Token& at, const std::string& message) {
+  if (warned_.emplace(at.loc.file, at.loc.offset, message).second) warn(at, message);
+}
+
+bool Parser::want_suggestion() {
+  // Muted messages need none, and a scene that misspells a name in a loop would search again and
+  // again (each search compares with every visible name).
+  return !panic_ && ++suggestions_ <= limits_.max_suggestions;
+}
+
 void Parser::note(const std::string& message) { sink_.report({.severity = Severity::note, .message = message}); }
 
 void Parser::stop_at_limit(const Token& at, const std::string& message) {
+  panic_ = false;  // a limit reached while skipping after an error is still reported
   error(at, message);
   throw ParseStop{};
 }
@@ -72,6 +112,56 @@ void Parser::warn(const Token& at, const std::string& message) {
   if (is_valid(at.loc) && sources_.file(at.loc.file).name.rfind("/usr/share/povray-3.7/include/", 0) == 0) return;
   sink_.report({.severity = Severity::warning, .begin = at.loc, .end = token_end(at), .message = message,
                 .notes = macro_chain()});
+}
+
+// ---------------------------------------------------------------- parse work and memory
+
+namespace {
+
+// Bytes of heap in use by this process (the sanitizers' allocators keep their own count).
+size_t heap_in_use() {
+#ifdef SOLIDRAY_SANITIZER_HEAP
+  return __sanitizer_get_current_allocated_bytes();
+#else
+  const struct mallinfo2 m = mallinfo2();
+  return m.uordblks + m.hblkhd;
+#endif
+}
+
+// How often (in tokens) count_token looks at the heap: rarely enough to cost nothing.
+constexpr long long kMemoryCheckEvery = 1 << 18;
+
+std::string megabytes(size_t bytes) { return std::to_string((bytes + (1 << 20) - 1) >> 20) + " MB"; }
+
+}  // namespace
+
+std::string format_count(double n) {
+  if (std::isnan(n)) return "nan";
+  if (std::fabs(n) < 1e15) return std::to_string(static_cast<long long>(n));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", n);
+  return buf;
+}
+
+void Parser::work_check(const Token& at) {
+  if (tokens_ == 1) heap_at_start_ = heap_in_use();
+  if (tokens_ > limits_.max_tokens)
+    stop_at_limit(at, "parse work limit of " + std::to_string(limits_.max_tokens) +
+                          " tokens reached (loops and macros count every token they read again); "
+                          "the scene never ends or needs a higher limit");
+  check_memory(at, 0, nullptr);
+  next_work_check_ = std::min(limits_.max_tokens + 1, tokens_ + kMemoryCheckEvery);
+}
+
+void Parser::check_memory(const Token& at, size_t bytes, const char* what) {
+  const size_t heap = heap_in_use();
+  const size_t used = heap > heap_at_start_ ? heap - heap_at_start_ : 0;
+  if (bytes <= limits_.max_memory && used <= limits_.max_memory - bytes) return;
+  if (what)
+    stop_at_limit(at, std::string(what) + " of " + megabytes(bytes) + " would take the parse past its memory limit of " +
+                          megabytes(limits_.max_memory) + " (" + megabytes(used) + " in use; --max-memory)");
+  stop_at_limit(at, "the parse reached its memory limit of " + megabytes(limits_.max_memory) + " (" + megabytes(used) +
+                        " of objects, arrays and strings; --max-memory)");
 }
 
 // ---------------------------------------------------------------- unsupported features
@@ -172,18 +262,20 @@ std::string Parser::resolve_include(const std::string& name, const Token& at, co
   dirs.push_back(main_dir_.empty() ? "." : main_dir_);
   for (const auto& d : options_.library_paths) dirs.push_back(d);
   dirs.push_back("/usr/share/povray-3.7/include");
-  bool found_outside = false;
-  std::vector<std::string> tried;
+  // A place outside the allowed folders is refused by its name alone, before anything looks at
+  // the disk: whether a file exists there is not the scene's business.
+  bool refused = false;
   for (const auto& d : dirs) {
     fs::path p = fs::path(name).is_absolute() ? fs::path(name) : fs::path(d) / name;
     std::error_code ec;
-    if (fs::is_regular_file(p, ec)) {
-      if (path_allowed(p.string())) return p.string();
-      found_outside = true;
+    if (!path_allowed(p.string())) {
+      refused = true;
+    } else if (fs::is_regular_file(p, ec)) {
+      return p.string();
     }
     if (fs::path(name).is_absolute()) break;
   }
-  if (found_outside) fail(at, "'" + name + "' is outside the folders this scene may read (use --allow-read DIR)");
+  if (refused) fail(at, "'" + name + "' is outside the folders this scene may read (use --allow-read DIR)");
   fail(at, std::string("cannot find ") + what + " '" + name + "' (searched the scene folder, the library paths and /usr/share/povray-3.7/include)");
 }
 
@@ -281,6 +373,7 @@ void Parser::read_lookahead() {
       TokenCache::CachedToken& c = f.cache->tokens[slot - 1];
       const Token& t = c.tok;
       if (t.kind != TokenKind::end_of_file && t.kind != TokenKind::error && t.loc.offset < f.end) {
+        count_token(t);
         f.pos = c.next;
         last_cached_ = &c;
         PToken& p = pushback_.emplace_back();
