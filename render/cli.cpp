@@ -63,6 +63,8 @@ constexpr const char* kHelp =
     "  -L DIR             add an include folder (searched after the scene's folder)\n"
     "  -D NAME=VALUE      declare NAME before parsing (a float, or else a string)\n"
     "  --allow-read DIR   let #include read below DIR too\n"
+    "  --max-memory MB    memory the parse (objects, arrays, strings) and the picture's buffers may\n"
+    "                     each use (default 8192); a larger picture is refused before rendering\n"
     "  --accel bvh|grid|none  top-level accelerator: bounding hierarchy (default), regular grid,\n"
     "                     or none (every object on every ray, slow); all give the same image\n"
     "  --quiet            no progress line and no statistics\n"
@@ -144,6 +146,13 @@ double parse_double(const std::string& option, const std::string& text, double l
     throw UsageError{"bad value '" + text + "' for " + option + " (expected a number from " +
                      std::to_string(lo) + " to " + std::to_string(hi) + ")"};
   return v;
+}
+
+// --max-memory MB: the limit of the parse's heap growth and of the picture's buffers (each).
+void take_max_memory(const std::string& text, Args& args) {
+  const size_t bytes = size_t(parse_int("--max-memory", text, 1, 1 << 24)) << 20;
+  args.parse.limits.max_memory = bytes;
+  args.render.max_memory = bytes;
 }
 
 // "A:B" as two numbers; a usage error naming the option when it is not.
@@ -324,6 +333,8 @@ Args parse_args(int argc, char** argv) {
       args.json = true;
     } else if (a == "--allow-read") {
       args.parse.allow_read.push_back(value());
+    } else if (a == "--max-memory") {
+      take_max_memory(value(), args);
     } else if (a == "--accel") {
       const std::string v = value();
       if (v == "bvh") args.geometry.accel = Accel::bvh;

@@ -3,9 +3,12 @@
 #include "render/png_io.h"
 
 #include <dlfcn.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 
@@ -83,8 +86,53 @@ std::string write_pixels(const std::string& path, const std::string& ext, int wi
              : error;
 }
 
+// The temporary file being written, for the handler of SIGINT and SIGTERM. A signal handler may
+// only call async-signal-safe functions and read what is already in memory, so the name sits in
+// a static buffer (the one mutable global of the program, for that reason). Writes happen on the
+// main thread, one at a time.
+char g_temp_path[4096];
+volatile sig_atomic_t g_temp_active = 0;
+
+void remove_temp_and_die(int sig) {
+  if (g_temp_active) unlink(g_temp_path);
+  // Die of the same signal, as if it had not been caught (the shell sees the usual status).
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
+
+// While alive, SIGINT and SIGTERM remove the temporary file `temp` before the process ends; the
+// handlers in force before come back afterwards. (SIGKILL cannot be caught: it leaves the
+// temporary file, never a partial output.)
+class TempFileGuard {
+ public:
+  explicit TempFileGuard(const std::string& temp) {
+    if (temp.size() >= sizeof g_temp_path) return;  // too long to remember: left as before
+    std::memcpy(g_temp_path, temp.c_str(), temp.size() + 1);
+    g_temp_active = 1;
+    struct sigaction action {};
+    action.sa_handler = remove_temp_and_die;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+    installed_ = true;
+  }
+  ~TempFileGuard() {
+    if (!installed_) return;
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+    g_temp_active = 0;
+  }
+  TempFileGuard(const TempFileGuard&) = delete;
+  TempFileGuard& operator=(const TempFileGuard&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+  bool installed_ = false;
+};
+
 // Runs write(temp) on a temporary name beside `path` and renames it to `path`: the rename is
-// atomic, so readers (and a merge) see the whole file or none, even if this process is killed.
+// atomic, so readers (and a merge) see the whole file or none, even if this process is killed;
+// SIGINT and SIGTERM during the write also remove the temporary file.
 template <typename Write>
 std::string write_atomically(const std::string& path, Write write) {
   const std::string ext = lower_extension(path);
@@ -96,6 +144,7 @@ std::string write_atomically(const std::string& path, Write write) {
   temp_name += std::to_string(getpid());
   temp_name += ext;
   const fs::path temp = target.parent_path() / temp_name;
+  const TempFileGuard guard(temp.string());
   std::string error = write(temp.string(), ext);
   std::error_code ec;
   if (error.empty()) {

@@ -240,6 +240,17 @@ PixelRect render_area(const RenderOptions& options) {
   return rect_area(options.region) > 0 ? options.region : PixelRect{0, 0, options.width, options.height};
 }
 
+uint64_t render_memory(const RenderOptions& options) {
+  const PixelRect area = render_area(options);
+  const uint64_t w = uint64_t(area.x1 - area.x0), h = uint64_t(area.y1 - area.y0);
+  constexpr uint64_t kPixel = sizeof(glm::vec3);
+  // The image itself and the writer's copy (at most float RGB); AA adds the centres (an apron
+  // larger) or the corners (one row and column more).
+  uint64_t bytes = 2 * w * h * kPixel;
+  if (options.antialias && options.spp == 0) bytes += (w + 2) * (h + 2) * kPixel;
+  return bytes;
+}
+
 Image render_image(const RenderScene& scene, const RenderOptions& options, RenderStats& stats,
                    const ProgressFn& progress) {
   const int width = options.width, height = options.height;

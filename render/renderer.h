@@ -37,7 +37,13 @@ struct RenderOptions {
   int max_trace_level = -1;    // -1: the scene's max_trace_level
   int spp = 0;                 // > 0: stratified supersampling with this many samples per pixel
   PixelRect region;            // the pixels to render (inside width × height); empty: all of them
+  uint64_t max_memory = uint64_t{8} << 30;  // bytes the picture's buffers may take (render_memory);
+                                            // a larger render is refused before it starts
 };
+
+// Bytes the buffers of a render of render_area(options) take: the float pixels, the AA pass's
+// centres or corners, and the copy the image writer encodes.
+uint64_t render_memory(const RenderOptions& options);
 
 // The pixels a render makes: options.region, or the whole picture when that is empty.
 PixelRect render_area(const RenderOptions& options);

@@ -101,7 +101,25 @@ int check_file(const std::string& scene_path, const ParseOptions& options, const
   return kExitOk;
 }
 
+namespace {
+
+// True when the render's buffers fit --max-memory; otherwise says what it needs and false.
+bool render_fits_memory(const RenderOptions& options) {
+  const uint64_t need = render_memory(options);
+  if (need <= options.max_memory) return true;
+  const PixelRect area = render_area(options);
+  std::fprintf(stderr,
+               "solidray: error: a %dx%d picture needs %llu MB for its pixels, more than the limit of %llu MB "
+               "(--max-memory MB; or render it in pieces with --tile)\n",
+               area.x1 - area.x0, area.y1 - area.y0, (unsigned long long)((need + (1 << 20) - 1) >> 20),
+               (unsigned long long)(options.max_memory >> 20));
+  return false;
+}
+
+}  // namespace
+
 int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& stats) {
+  if (!render_fits_memory(request.render)) return kExitUsage;
   const Clock::time_point start = Clock::now();
   ParseOptions parse = request.parse;
   parse.image_width = request.render.width;
