@@ -216,7 +216,9 @@ std::optional<Crossing> sweep(const Ray& ray, const PreparedBlob& blob, double t
   t_lo = std::max(t_lo, kBlobDepthTolerance);
   const auto line = centred_line(ray, blob.centre);
   if (!line || !(t_lo < t_hi)) return std::nullopt;
-  const auto [speed, s0, o, d] = *line;
+  // Plain names, not a structured binding: clang 14 (the fuzz build) cannot capture those.
+  const double speed = line->speed, s0 = line->s0;
+  const Vec3 o = line->o, d = line->d;
   const double s_lo = t_lo * speed - s0, s_hi = t_hi * speed - s0;
   const Vec3 origin = blob.centre + o;
   auto gather = [&](int i) {
