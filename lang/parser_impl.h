@@ -42,20 +42,6 @@ struct ParseStop {};
 // What the nesting limits count. Macro and function calls share one limit.
 enum class Nesting : uint8_t { macro, function, include, expression, kCount };
 
-// Limits that protect against hostile or runaway scene files.
-struct ParseLimits {
-  int max_call_depth = 200;        // nested macro and function calls
-  int max_include_depth = 64;      // nested #include
-  int max_expression_depth = 256;  // nested parentheses / sub-expressions / blocks
-  long long max_loop_iterations = 20'000'000;  // all #while/#for iterations of one parse
-  size_t max_array_elements = 10'000'000;
-  size_t max_string_length = 1 << 20;
-  int max_errors = 20;             // stop after this many errors (unsupported features not counted)
-  int max_unsupported = 100;       // list this many unsupported features; later ones are not listed
-  int max_unsupported_aborts = 10'000;  // stop after abandoning this many statements for them
-  int max_unknown_conditions = 10'000;  // stop after this many conditions needed them (loops
-                                        // that depend on such a value may never end)
-};
 
 // A symbol's storage: one Value shared by the scope that declared it, by-reference macro arguments
 // and the tokens that named it. Counted without atomics (a parse runs on one thread): the token
@@ -243,8 +229,22 @@ class Parser {
   [[noreturn]] void fail(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes = {});
   void error(const Token& at, const std::string& message, std::vector<DiagnosticNote> notes = {});
   void warn(const Token& at, const std::string& message);
+  // A warning reported once per place and message: loops and macros would repeat it every pass.
+  void warn_once(const Token& at, const std::string& message);
+  // True when a message may search for a "did you mean" suggestion (not muted, and fewer than
+  // ParseLimits::max_suggestions searched so far).
+  bool want_suggestion();
   // A note without a place (why parsing stopped, what was left out).
   void note(const std::string& message);
+  // Counts one token read toward ParseLimits::max_tokens; now and then also checks the memory.
+  [[gnu::always_inline]] void count_token(const Token& at) {
+    if (++tokens_ >= next_work_check_) work_check(at);
+  }
+  // Ends the parse when `bytes` more (`what`: "an array") would take the heap past
+  // ParseLimits::max_memory.
+  void check_memory(const Token& at, size_t bytes, const char* what);
+  // Tokens read so far.
+  long long tokens_read() const { return tokens_; }
   // Reports a limit reached at `at` and ends the parse (throws ParseStop).
   [[noreturn]] void stop_at_limit(const Token& at, const std::string& message);
   std::string describe(const Token& t) const;  // "'sphere'", "end of file", "number 3"
@@ -405,7 +405,7 @@ class Parser {
   SourceManager& sources_;
   DiagnosticSink& sink_;
   const ParseOptions& options_;
-  ParseLimits limits_;
+  const ParseLimits limits_;
   std::string main_dir_;
   std::vector<Frame> frames_;
   CondStack conds_;
@@ -419,8 +419,16 @@ class Parser {
   uint32_t symbols_gen_ = 1;
   Token end_token_;  // the end of file (or of a function body) raw_next returned last
   int brace_depth_ = 0;
+  size_t held_frame_ = 0;  // frames_.size() while an #include reads its name (raw_next keeps it open)
   std::array<int, static_cast<size_t>(Nesting::kCount)> depth_{};  // current nesting per kind
   long long loop_iterations_ = 0;
+  long long tokens_ = 0;           // tokens read (count_token)
+  long long next_work_check_ = 0;  // tokens_ at which work_check runs next
+  size_t heap_at_start_ = 0;       // heap in use when the parse began
+  int suggestions_ = 0;            // "did you mean" searches made
+  std::set<std::tuple<int, uint32_t, std::string>> warned_;  // (file, offset, message) of warn_once
+  // The token budget and the memory check of count_token.
+  [[gnu::noinline]] void work_check(const Token& at);
   std::vector<bool> angle_context_;  // true inside < > where '>' closes the vector
   std::string messages_;
   std::vector<uint32_t> rand_streams_;
@@ -464,6 +472,8 @@ class Parser {
   void directive_end(const Token& t);
   void directive_macro(const Token& t);
   void directive_include(const Token& t);
+  // Ends the parse with a diagnostic naming the cycle when `path` is a file already open.
+  void check_include_cycle(const std::string& path, const Token& at);
   void directive_version(const Token& t);
   void directive_message(const Token& t);
   void directive_default(const Token& t);
@@ -585,6 +595,9 @@ class Parser {
 // The bytes of a file, or nothing when it cannot be read (tokens.cpp).
 std::optional<std::string> read_file(const std::string& path);
 
+// A count for a message: the integer when it is one a long long holds, else "1e+300", "inf", "nan".
+std::string format_count(double n);
+
 // True for a value made with an unsupported feature (already reported where it was made).
 inline bool is_unsupported(const Value& v) { return std::holds_alternative<Unsupported>(v.data); }
 
@@ -643,6 +656,7 @@ inline bool is_unsupported(const Value& v) { return std::holds_alternative<Unsup
     Frame& f = frames_.back();
     LexPos before = f.pos;
     const Token& t = lex_in(f);
+    count_token(t);
     if (t.kind != TokenKind::end_of_file && t.loc.offset < f.end) return t;
     f.pos = before;  // the end is never consumed
     end_token_ = Token{};
@@ -651,6 +665,9 @@ inline bool is_unsupported(const Value& v) { return std::holds_alternative<Unsup
     if (t.kind == TokenKind::end_of_file) end_token_ = t;
     // A function body ends like a file: the caller closes the frame (Parser::call_function).
     if (f.kind == FrameKind::function) return end_token_;
+    // The string of an #include looks one token past it: at the end of its frame that frame stays
+    // open, so the included file nests inside it (and counts toward the include depth).
+    if (held_frame_ == frames_.size()) return end_token_;
     if (frames_.size() == 1) {
       // The main file's end: report unclosed conditionals once, then keep returning end of file.
       if (!conds_.empty()) {

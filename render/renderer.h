@@ -38,7 +38,13 @@ struct RenderOptions {
   int spp = 0;                 // > 0: stratified supersampling with this many samples per pixel
   PixelRect region;            // the pixels to render (inside width × height); empty: all of them
   bool alpha = false;          // keep an alpha channel (Image::alpha): POV-Ray's +UA
+  uint64_t max_memory = uint64_t{8} << 30;  // bytes the picture's buffers may take (render_memory);
+                                            // a larger render is refused before it starts
 };
+
+// Bytes the buffers of a render of render_area(options) take: the float pixels, the AA pass's
+// centres or corners, and the copy the image writer encodes.
+uint64_t render_memory(const RenderOptions& options);
 
 // The pixels a render makes: options.region, or the whole picture when that is empty.
 PixelRect render_area(const RenderOptions& options);
