@@ -41,20 +41,29 @@ add_library(solidray_geometry STATIC ${GEOMETRY_SOURCES})
 target_include_directories(solidray_geometry PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(solidray_geometry PUBLIC glm::glm PRIVATE CGAL::CGAL PkgConfig::FREETYPE)
 
+# Image files: scene images decoded as POV-Ray does, PNG through libpng, the rest through the
+# OpenImageIO module; below lang (which reads scene images at parse time) and render (which
+# writes pictures).
+file(GLOB IMAGEFILE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/imagefile/*.cpp)
+list(REMOVE_ITEM IMAGEFILE_SOURCES ${CMAKE_SOURCE_DIR}/imagefile/oiio_module.cpp)
+add_library(solidray_imagefile STATIC ${IMAGEFILE_SOURCES})
+target_include_directories(solidray_imagefile PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(solidray_imagefile PUBLIC ${CMAKE_DL_LIBS} PRIVATE PkgConfig::PNG)
+target_compile_definitions(solidray_imagefile PRIVATE SOLIDRAY_MODULE_DIR="${CMAKE_BINARY_DIR}")
+
 file(GLOB LANG_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lang/*.cpp)
 add_library(solidray_lang STATIC ${LANG_SOURCES})
-target_link_libraries(solidray_lang PUBLIC solidray_geometry)
+target_link_libraries(solidray_lang PUBLIC solidray_geometry solidray_imagefile)
 
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
-list(REMOVE_ITEM RENDER_SOURCES ${CMAKE_SOURCE_DIR}/render/main.cpp ${CMAKE_SOURCE_DIR}/render/oiio_module.cpp)
+list(REMOVE_ITEM RENDER_SOURCES ${CMAKE_SOURCE_DIR}/render/main.cpp)
 add_library(solidray_render STATIC ${RENDER_SOURCES})
-target_link_libraries(solidray_render PUBLIC solidray_lang Threads::Threads ${CMAKE_DL_LIBS} PRIVATE PkgConfig::PNG)
-target_compile_definitions(solidray_render PRIVATE SOLIDRAY_VERSION="${PROJECT_VERSION}"
-                           SOLIDRAY_MODULE_DIR="${CMAKE_BINARY_DIR}")
+target_link_libraries(solidray_render PUBLIC solidray_lang Threads::Threads)
+target_compile_definitions(solidray_render PRIVATE SOLIDRAY_VERSION="${PROJECT_VERSION}")
 
 # OpenImageIO pulls in ~260 shared libraries (~0.4 s at start-up), so it lives in a module that
-# is loaded only for formats other than PNG (render/image_io.cpp).
-add_library(solidray_oiio MODULE render/oiio_module.cpp)
+# is loaded only for formats other than PNG (imagefile/oiio_loader.cpp).
+add_library(solidray_oiio MODULE imagefile/oiio_module.cpp)
 target_link_libraries(solidray_oiio PRIVATE PkgConfig::OIIO)
 set_target_properties(solidray_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

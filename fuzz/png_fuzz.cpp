@@ -1,5 +1,5 @@
 // libFuzzer target: the PNG reader over arbitrary bytes (written to a file, as it reads files).
-#include "render/png_io.h"
+#include "imagefile/png_io.h"
 
 #include <unistd.h>
 

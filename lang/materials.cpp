@@ -394,6 +394,7 @@ NormalValue Parser::parse_normal(const PToken& keyword, const NormalDesc* base_n
       n.has_normal = true;
       parse_pattern_start(*this, k, n.normal.pattern, nullptr);
       keep_pattern_frame(n.normal.pattern, old);
+      if (n.normal.pattern.image && n.normal.pattern.image->bump_size) n.normal.amount = *n.normal.pattern.image->bump_size;
       if (parse_normal_list(*this, k, n.normal)) continue;
       // An optional strength right after the pattern: bumps 0.5.
       accept_symbol(",");  // "gradient x, 5.6": the comma before the strength is optional

@@ -14,6 +14,7 @@
 #include "lang/lexer.h"
 #include "lang/parser.h"
 #include "lang/values.h"
+#include "imagefile/decode.h"
 
 #include <array>
 #include <cmath>
@@ -562,12 +563,18 @@ class Parser {
   std::shared_ptr<TextureValue> texture_copy(const ObjectNode& node) const;
   const std::shared_ptr<const TextureValue>& default_texture() const { return default_texture_; }
   double version() const { return version_; }
+  // True once the scene's own #version was read.
+  bool has_version() const { return has_version_; }
   const ParseOptions& options() const { return options_; }
   const ParseLimits& limits() const { return limits_; }
   // The scene's charset as global_settings set it so far (0 ascii, 1 utf8, 2 sys).
   int& charset() { return charset_; }
   // The font file `name` names, found like an include file and opened once per parse (text { }).
   FontFile& font_file(const std::string& name, const Token& at);
+  // The image file `name` names, found like an include file and decoded (lang/images.cpp); fails
+  // at `at` naming the file when it is missing, outside the readable folders or unreadable.
+  std::shared_ptr<const DecodedImage> read_scene_image(const std::string& name, ImageFileType type,
+                                                       const ImageReadOptions& options, const Token& at);
   // #version: include files switch the version and restore it; only the scene's own counts as given.
   void set_version(double v) {
     version_ = v;

@@ -24,9 +24,12 @@
 //                           NormalDesc::amount, NormalDesc::delta
 #pragma once
 
+#include <memory>
+#include <optional>
 #include <vector>
 
 #include "geometry/math.h"
+#include "imagefile/decode.h"
 
 namespace solidray {
 
@@ -72,6 +75,9 @@ enum class PatternKind {
   square,       // four-colour squares in the xz plane (values 0..3)
   triangular,   // six-colour triangles in the xz plane (values 0..5)
   cubic,        // six pyramids around the axes (values 0..5)
+  image_map,    // pigment only: the colour of an image (PatternDesc::image)
+  bump_map,     // normal only: bumps from an image's brightness (PatternDesc::image)
+  image_pattern,  // the brightness (or alpha, or index) of an image as the pattern value
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
@@ -148,6 +154,30 @@ inline int fix_black_hole(WarpDesc& w) {
   return increased;
 }
 
+// POV-Ray's image projections (`map_type`), interpolations and what image_pattern reads.
+enum class ImageMapType { planar = 0, spherical = 1, cylindrical = 2, torus = 5 };
+enum class ImageInterpolation { none = 0, bilinear = 2, bicubic = 3, normalized = 4 };
+enum class ImageUse { colour, index, alpha };
+
+// image_map { }, bump_map { } and image_pattern { }: the decoded image and how it is laid on space
+// (POV-Ray's ImageData). The image covers the unit square <0,0>-<1,1> of the x-y plane by default.
+struct ImageMapDesc {
+  std::shared_ptr<const DecodedImage> image;
+  ImageFileType image_type = ImageFileType::png;
+  std::vector<PaletteEntry> palette;  // the image's palette with `filter N`/`transmit N` applied
+  ImageMapType map_type = ImageMapType::planar;
+  ImageInterpolation interpolate = ImageInterpolation::none;
+  bool once = false;
+  ImageUse use = ImageUse::colour;  // image_map/bump_map: colour unless use_index (palettes)
+  double width = 0.0;               // image width × repeat (`repeat <u, v>`)
+  double height = 0.0;
+  double offset_u = 0.0;            // `offset <u, v>` in pixels (already scaled by -width/-height)
+  double offset_v = 0.0;
+  double all_filter = 0.0;          // `filter all F` (added to every non-palette pixel)
+  double all_transmit = 0.0;        // `transmit all F`
+  std::optional<double> bump_size;  // bump_map's `bump_size` (the normal's amount)
+};
+
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
   PatternKind kind = PatternKind::solid;
@@ -180,6 +210,7 @@ struct PatternDesc {
   int noise_generator = 2;            // 1, 2 or 3; the builder copies global_settings' value
   bool noise_generator_set = false;   // written in the pattern itself (then the global one is not used)
   int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
+  std::shared_ptr<const ImageMapDesc> image;  // image_map, bump_map, image_pattern
 };
 
 // One `color_map` entry: at pattern value `value`, colour `color`.

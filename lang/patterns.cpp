@@ -2,6 +2,8 @@
 // the pattern modifiers (turbulence, waves, frequency, warps, transforms) and colour maps.
 #include "lang/patterns.h"
 
+#include "lang/images.h"
+
 #include <algorithm>
 #include <cstdlib>
 
@@ -131,6 +133,9 @@ constexpr PatternRow kPatternRows[] = {
     {PK::square, "square", 4, WT::ramp, 0.0, DM::four, nullptr, nullptr},
     {PK::triangular, "triangular", 6, WT::ramp, 0.0, DM::six, nullptr, nullptr},
     {PK::cubic, "cubic", 6, WT::ramp, 0.0, DM::six, nullptr, nullptr},
+    {PK::image_map, "image_map", 0, WT::ramp, 1.0, DM::gray, parse_image_map_block, nullptr},
+    {PK::bump_map, "bump_map", 0, WT::ramp, 1.0, DM::gray, parse_bump_map_block, nullptr},
+    {PK::image_pattern, "image_pattern", 0, WT::ramp, 1.0, DM::gray, parse_image_pattern_block, nullptr},
 };
 static_assert(std::size(kPatternRows) == kPatternKindCount, "one row per PatternKind");
 constexpr bool rows_in_kind_order() {
@@ -155,9 +160,9 @@ int list_size(PatternKind kind) { return row_of(kind).list_size; }
 // Pattern keywords, maps and pattern items POV-Ray has that solidray recognises but does not
 // evaluate yet: a pigment or normal using one is unsupported.
 constexpr std::string_view kUnrenderedPatternItems[] = {
-    "aoi", "density_file", "function", "image_map", "image_pattern", "julia", "magnet", "mandel", "pavement",
+    "aoi", "density_file", "function", "julia", "magnet", "mandel", "pavement",
     "pigment_pattern", "slope", "tiling", "object", "color_map", "colour_map", "pigment_map", "normal_map",
-    "slope_map", "texture_map", "material_map", "tiles", "fractal", "bump_map", "uv_mapping"};
+    "slope_map", "texture_map", "material_map", "tiles", "fractal", "uv_mapping"};
 
 Color colour_of(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }
 

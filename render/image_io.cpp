@@ -1,13 +1,12 @@
 #include "render/image_io.h"
 
-#include "render/png_io.h"
+#include "imagefile/oiio_loader.h"
+#include "imagefile/png_io.h"
 
-#include <dlfcn.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
-#include <mutex>
 
 namespace solidray {
 namespace fs = std::filesystem;
@@ -20,42 +19,6 @@ std::string lower_extension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   return ext;
-}
-
-// The OpenImageIO module's entry points (render/oiio_module.cpp), loaded on first use.
-struct OiioModule {
-  int (*can_write)(const char*) = nullptr;
-  int (*write)(const char*, int, int, int, const void*, int, int, int, int, const char*, char*, int) = nullptr;
-  int (*read)(const char*, int*, int*, float**, int*, int*, char*, int, char*, int) = nullptr;
-  void (*free_pixels)(float*) = nullptr;
-  std::string error;  // why it could not be loaded
-};
-
-// Looks for the module beside the executable, then in the build folder it was built in.
-const OiioModule& oiio_module() {
-  static OiioModule module;
-  static std::once_flag once;
-  std::call_once(once, [] {
-    std::vector<fs::path> candidates;
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) candidates.push_back(exe.parent_path() / "libsolidray_oiio.so");
-    candidates.push_back(fs::path(SOLIDRAY_MODULE_DIR) / "libsolidray_oiio.so");
-    void* handle = nullptr;
-    for (const fs::path& candidate : candidates)
-      if ((handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL))) break;
-    if (!handle) {
-      module.error = "the OpenImageIO module libsolidray_oiio.so was not found beside the solidray binary";
-      return;
-    }
-    module.can_write = reinterpret_cast<int (*)(const char*)>(dlsym(handle, "solidray_oiio_can_write"));
-    module.write = reinterpret_cast<decltype(module.write)>(dlsym(handle, "solidray_oiio_write"));
-    module.read = reinterpret_cast<decltype(module.read)>(dlsym(handle, "solidray_oiio_read"));
-    module.free_pixels = reinterpret_cast<void (*)(float*)>(dlsym(handle, "solidray_oiio_free"));
-    if (!module.can_write || !module.write || !module.read || !module.free_pixels)
-      module.error = "libsolidray_oiio.so lacks its entry points";
-  });
-  return module;
 }
 
 constexpr const char* kPartKey = "solidray:part";

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "render/image_map.h"
 #include "render/noise.h"
 
 namespace solidray {
@@ -386,6 +387,11 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       if (p.y < 0 && p.y <= -a.x && p.y <= -a.z) return 4.0;
       return 5.0;
     }
+    case PatternKind::image_map:
+    case PatternKind::bump_map:
+      return 0.0;  // colours and normals of their own (pigment_at, special_normal)
+    case PatternKind::image_pattern:
+      return d.image ? image_pattern_value(*d.image, p) : 0.0;
     case PatternKind::count:
       return 0.0;  // not a pattern
   }
@@ -410,6 +416,8 @@ const std::vector<ColorMapEntry>& cached_default_map(PatternKind kind) {
 Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth) {
   if (pig.pattern.kind == PatternKind::solid) return pig.color;
   const Vec3 tp = pattern_point(pig.pattern, point);
+  if (pig.pattern.kind == PatternKind::image_map)
+    return pig.pattern.image ? image_map_color(*pig.pattern.image, tp) : Color{};
   if (pig.pattern.kind == PatternKind::average) {
     // Weighted mean of the entries (POV accumulates the weights in single precision).
     Color sum{Vec3(0.0), 0.0, 0.0};
@@ -521,6 +529,9 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::facets:
       n = facets(p, n, d);
       return true;
+    case PatternKind::bump_map:
+      if (d.image) n = bump_map_normal(*d.image, amount, p, n);
+      return true;
     case PatternKind::solid:
     case PatternKind::agate:
     case PatternKind::bozo:
@@ -547,6 +558,8 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::square:
     case PatternKind::triangular:
     case PatternKind::cubic:
+    case PatternKind::image_map:
+    case PatternKind::image_pattern:
     case PatternKind::count:
       return false;  // differentiated numerically
   }
@@ -827,6 +840,10 @@ bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDes
     todo.pop_back();
     if (pig->pattern.kind == PatternKind::solid) {
       if (clear(pig->color)) return true;
+      continue;
+    }
+    if (pig->pattern.kind == PatternKind::image_map) {
+      if (pig->pattern.image && image_map_has_filter(*pig->pattern.image)) return true;
       continue;
     }
     if (pig->pigment_map.empty()) {

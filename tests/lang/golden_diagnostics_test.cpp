@@ -95,9 +95,9 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
   const int id = sources.add("u.scene",
                              "global_settings { radiosity { } }\n"
                              "#declare T = isosurface { function { x } }\n"
-                             "#for (I, 1, 50) object { T } fog { turbulence 0.5 } #end\n"
+                             "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { mandel 20 } } #end\n"
                              "#fopen F \"out.txt\" write\n"
-                             "sphere { 0, 1 pigment { image_map { png \"x.png\" } } }\n");
+                             "sphere { 0, 1 texture { material_map { png \"x.png\" texture { } } } }\n");
   Parser parser(sources, sink, options, "");
   CHECK_FALSE(parser.run(id).has_value());
   std::vector<std::string> features;
@@ -105,8 +105,8 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     CHECK(d.severity == Severity::error);
     features.push_back(d.feature);
   }
-  CHECK(features == std::vector<std::string>{"radiosity", "isosurface", "fog turbulence", "#fopen ... write",
-                                             "pigment pattern image_map"});
+  CHECK(features == std::vector<std::string>{"radiosity", "isosurface", "pigment pattern mandel", "#fopen ... write",
+                                             "texture pattern material_map"});
 }
 
 TEST_CASE("unsupported features: listed apart from the error budget, real errors still reported", "[lang]") {

@@ -2,6 +2,7 @@
 // than PNG is asked for: linking OpenImageIO into the binary costs ~0.4 s at every start.
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -74,6 +75,42 @@ int solidray_oiio_read(const char* path, int* width, int* height, float** pixels
   return 1;
 }
 
-// Frees a buffer from solidray_oiio_read.
+// Reads every channel of the first subimage for a scene (imagefile/decode.cpp): integer formats
+// as floats in [0,1] with their bits per sample, float formats (bits 0) as stored. The size is
+// checked against max_pixels before any pixel buffer is allocated.
+int solidray_oiio_decode(const char* path, long long max_pixels, int* width, int* height, int* channels, int* alpha,
+                         int* bits, float** pixels, char* error, int error_size) {
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) return set_error(error, error_size, OIIO::geterror()), 0;
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+    return set_error(error, error_size, "the image has no pixels"), 0;
+  if ((long long)spec.width * spec.height > max_pixels)
+    return set_error(error, error_size,
+                     std::to_string(spec.width) + "x" + std::to_string(spec.height) + " pixels is more than the " +
+                         std::to_string(max_pixels) + " solidray reads"),
+           0;
+  const OIIO::TypeDesc::BASETYPE base = OIIO::TypeDesc::BASETYPE(spec.format.basetype);
+  *bits = base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::INT8 ? 8
+          : base == OIIO::TypeDesc::UINT16 || base == OIIO::TypeDesc::INT16 ? 16
+          : base == OIIO::TypeDesc::UINT32 || base == OIIO::TypeDesc::INT32 ? 32
+                                                                             : 0;
+  // A declared bit depth below the container's (a PGM with maxval 4095) still scales to [0,1].
+  const int declared = spec.get_int_attribute("oiio:BitsPerSample", 0);
+  if (*bits == 16 && declared > 8 && declared < 16) *bits = 16;
+  const size_t count = size_t(spec.width) * spec.height * spec.nchannels;
+  std::vector<float> data(count);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, data.data()))
+    return set_error(error, error_size, in->geterror()), 0;
+  *width = spec.width;
+  *height = spec.height;
+  *channels = spec.nchannels;
+  *alpha = spec.alpha_channel;
+  *pixels = new float[count];
+  std::copy(data.begin(), data.end(), *pixels);
+  return 1;
+}
+
+// Frees a buffer from solidray_oiio_read or solidray_oiio_decode.
 void solidray_oiio_free(float* pixels) { delete[] pixels; }
 }

@@ -1,4 +1,4 @@
-#include "render/png_io.h"
+#include "imagefile/png_io.h"
 
 #include <png.h>
 
@@ -129,6 +129,77 @@ bool read_png8(const std::string& path, int& width, int& height, std::vector<uin
   png_read_image(png, rows.data());
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+bool read_png_native(const std::string& path, uint64_t max_pixels, PngNative& out, std::string& error) {
+  File file(std::fopen(path.c_str(), "rb"));
+  if (!file) {
+    error = "cannot open '" + path + "'";
+    return false;
+  }
+  ErrorState state;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    error = "out of memory";
+    return false;
+  }
+  // Declared before setjmp: libpng's errors longjmp back here, past anything made after it.
+  std::vector<uint8_t> bytes;
+  std::vector<png_bytep> rows;
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    error = "cannot read '" + path + "': " + state.message;
+    return false;
+  }
+  png_init_io(png, file.get());
+  png_read_info(png, info);
+  out.width = int(png_get_image_width(png, info));
+  out.height = int(png_get_image_height(png, info));
+  out.bit_depth = png_get_bit_depth(png, info);
+  out.color_type = png_get_color_type(png, info);
+  if (uint64_t(out.width) * uint64_t(out.height) > max_pixels) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    error = "cannot read '" + path + "': " + std::to_string(out.width) + "x" + std::to_string(out.height) +
+            " pixels is more than the " + std::to_string(max_pixels) + " solidray reads";
+    return false;
+  }
+  out.has_srgb = png_get_valid(png, info, PNG_INFO_sRGB) != 0;
+  out.has_gama = png_get_valid(png, info, PNG_INFO_gAMA) != 0;
+  if (out.has_gama) png_get_gAMA(png, info, &out.gama);
+  if (out.color_type == PNG_COLOR_TYPE_PALETTE) {
+    png_colorp palette = nullptr;
+    int count = 0;
+    png_get_PLTE(png, info, &palette, &count);
+    for (int i = 0; i < count; i++) out.palette.insert(out.palette.end(), {palette[i].red, palette[i].green, palette[i].blue});
+  }
+  if (png_get_valid(png, info, PNG_INFO_tRNS)) {
+    png_bytep trans = nullptr;
+    int count = 0;
+    png_get_tRNS(png, info, &trans, &count, nullptr);
+    if (out.color_type == PNG_COLOR_TYPE_PALETTE && trans) out.palette_alpha.assign(trans, trans + count);
+    if ((out.color_type & PNG_COLOR_MASK_COLOR) == 0) out.grey_has_trns = true;
+  }
+  if (out.bit_depth < 8) png_set_packing(png);  // one sample per byte, values unscaled
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  out.channels = png_get_channels(png, info);
+  const size_t row_bytes = png_get_rowbytes(png, info);
+  bytes.resize(row_bytes * out.height);
+  rows.resize(out.height);
+  for (int y = 0; y < out.height; y++) rows[y] = bytes.data() + row_bytes * y;
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  const size_t per_row = size_t(out.width) * out.channels;
+  out.samples.resize(per_row * out.height);
+  const bool wide = out.bit_depth == 16;
+  for (int y = 0; y < out.height; y++)
+    for (size_t i = 0; i < per_row; i++)
+      out.samples[y * per_row + i] =
+          wide ? uint16_t(rows[y][2 * i] << 8 | rows[y][2 * i + 1]) : uint16_t(rows[y][i]);
   return true;
 }
 
