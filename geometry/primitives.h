@@ -726,6 +726,53 @@ void line_crossings(const Ray& ray, const PatchLeaf& p, double t_lo, double t_hi
 std::optional<Crossing> first_crossing(const Ray& ray, const PatchLeaf& p, double t_lo, double t_hi, bool any_hit);
 Vec3 shading_normal(const PatchLeaf& p, int face, double u, double v);
 
+// ---- height_field { image [smooth] [water_level F] [hierarchy B] }: POV-Ray's grid of heights
+// over the unit square of the x-z plane, one vertex per image pixel (the image's bottom row at
+// z = 0), heights 0..65535 mapped to y in [0, 1) by 1/65536; each cell is two triangles split
+// along its (x+1, z)-(x, z+1) diagonal. The inside is everything below the surface (or below the
+// water level) over the square, unbounded downwards; the sides are open (no surface), as are the
+// parts below water_level. Definitions in geometry/heightfield.cpp. ---------------------------------
+struct HeightField {
+  int width = 0;  // vertices along x (image columns), at least 2
+  int depth = 0;  // vertices along z (image rows), at least 2
+  std::shared_ptr<const std::vector<uint16_t>> heights;  // [z * width + x], POV-Ray's HF_VAL
+  double water_level = 0.0;  // in [0, 1]: the part below is cut off
+  bool smooth = false;       // shading normals blended from POV-Ray's vertex normals
+  bool hierarchy = true;     // POV-Ray's block hierarchy (speed only here)
+};
+// The grid shared by a height field's leaves: heights in raw units, each cell's height range,
+// the box's floor and ceiling (POV-Ray's bounding corners) and the quantized vertex normals.
+struct HeightFieldGrid {
+  int width = 0, depth = 0;
+  std::vector<double> heights;
+  std::vector<float> cell_lo, cell_hi;  // per cell: lowest and highest corner, floor included
+  double floor = 0.0;    // max(lowest height, 65536 water_level) - 0.001
+  double ceiling = 0.0;  // highest height + 0.001
+  std::vector<Vec3> normals;  // smooth: per vertex, as POV-Ray stores them (short / 32767)
+  bool smooth = false;
+};
+struct PreparedHeightField {
+  std::shared_ptr<const HeightFieldGrid> grid;
+  glm::dmat3 normal_to_world{1.0};    // raw grid normals to world normals (smooth shading)
+  glm::dmat3 world_to_object_n{1.0};  // world normals back to object normals (the leaf maps them out)
+};
+Prepared<PreparedHeightField> prepare(const HeightField& h, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const PreparedHeightField& h);
+// POV-Ray's box: the unit square from the floor to the ceiling (heights / 65536).
+Aabb bounds(const PreparedHeightField& h);
+// POV-Ray's inside test: over the square, below the ceiling, and below the floor or the surface
+// (heights raised to the floor).
+bool inside(const Vec3& p, const PreparedHeightField& h);
+// Every crossing with t < t_hi, sorted: the surface (visible), and where the inside begins or ends
+// without a surface (the open sides, the floor under cells below the water level).
+void line_crossings(const Ray& ray, const PreparedHeightField& h, double t_lo, double t_hi, CrossingList& out);
+// The nearest surface crossing in (t_lo, t_hi), walking the cells along the ray.
+std::optional<Crossing> first_crossing(const Ray& ray, const PreparedHeightField& h, double t_lo, double t_hi,
+                                       bool any_hit);
+// The cell's triangle normal, or with `smooth` POV-Ray's blend of its corners' normals (face: the
+// cell, u and v: the position in it).
+Vec3 shading_normal(const PreparedHeightField& h, int face, double u, double v);
+
 // ---- the list of solids ------------------------------------------------------------------------
 
 // A list of types, to derive variants from.
@@ -743,7 +790,7 @@ struct TypeList {
 // Every primitive solid, by its description type. The order is the variants' order.
 using SolidList = TypeList<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Polynomial, Triangle,
                            SmoothTriangle, Polygon, Mesh, Prism, Glyph, Lathe, Sor, Ovus, Superellipsoid,
-                           SphereSweep, Blob, JuliaFractal, BicubicPatch>;
+                           SphereSweep, Blob, JuliaFractal, BicubicPatch, HeightField>;
 
 // The prepared (leaf) type of a solid's description, as its `prepare` returns it.
 template <class D>

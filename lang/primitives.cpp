@@ -4,6 +4,7 @@
 
 #include "geometry/font.h"
 #include "lang/expressions.h"
+#include "lang/images.h"
 
 #include <algorithm>
 #include <array>
@@ -894,6 +895,61 @@ std::optional<ShapeGeom> parse_bicubic_patch(Parser& p, const PToken& keyword, O
   return b;
 }
 
+// ---- height_field ----
+
+// POV-Ray's image_height_at: a pixel's height 0..65535. Palette images give index × 256, grey
+// images their value, 16-bit colour images their brightness, 8-bit colour images red as the high
+// byte and green as the low byte.
+uint16_t image_height(const DecodedImage& img, int x, int y) {
+  const size_t at = size_t(y) * img.width + x;
+  if (img.indexed) return uint16_t(img.indices[at] * 256);
+  const float* px = &img.rgba[4 * at];
+  if (img.grayscale) return uint16_t(px[0] * 65535.0f);
+  if (img.max_value > 255) return uint16_t((0.297 * px[0] + 0.589 * px[1] + 0.114 * px[2]) * 65535.0f);
+  return uint16_t((px[0] * 256.0 + px[1]) * 255.0);
+}
+
+// height_field = "height_field" "{" ( image_spec | "function" float "," float "{" body "}" )
+//                { "water_level" float | "smooth" | "hierarchy" [ bool ] } ;
+std::optional<ShapeGeom> parse_height_field(Parser& p, const PToken& keyword, ObjectNode& node) {
+  HeightField h;
+  if (is_text(p.peek(), "function")) {
+    // The function form needs the function compiler; the block is skipped.
+    const PToken k = p.next();
+    p.parse_float();
+    optional_comma(p);
+    p.parse_float();
+    p.skip_block(k);
+    node.unsupported = Unsupported{"function", k.tok.loc, "height_field"};
+  } else {
+    const PToken at = p.peek();
+    const std::shared_ptr<const DecodedImage> img = parse_image_spec(p, keyword, false);
+    if (img->width < 2 || img->height < 2)
+      p.fail(at.tok, "a height_field image needs at least 2x2 pixels, not " + std::to_string(img->width) + "x" +
+                         std::to_string(img->height));
+    h.width = img->width;
+    h.depth = img->height;
+    auto heights = std::make_shared<std::vector<uint16_t>>(size_t(h.width) * h.depth);
+    for (int z = 0; z < h.depth; z++)
+      for (int x = 0; x < h.width; x++) (*heights)[size_t(z) * h.width + x] = image_height(*img, x, h.depth - z - 1);
+    h.heights = heights;
+  }
+  for (;;) {
+    const PToken& k = p.peek();
+    if (is_text(k, "water_level")) {
+      p.next();
+      h.water_level = p.parse_float();
+    } else if (is_text(k, "smooth")) {
+      p.next();
+      h.smooth = true;
+    } else {
+      break;
+    }
+  }
+  if (node.unsupported) return std::nullopt;
+  return h;
+}
+
 // The index of a description type in ShapeGeom.
 template <class T, size_t I = 0>
 constexpr size_t geom_index() {
@@ -937,8 +993,8 @@ constexpr SolidRow kSolids[] = {
     {{"blob", parse_blob}, geom_index<Blob>()},
     {{"julia_fractal", parse_julia_fractal}, geom_index<JuliaFractal>()},
     {{"bicubic_patch", parse_bicubic_patch}, geom_index<BicubicPatch>()},
+    {{"height_field", parse_height_field}, geom_index<HeightField>()},
     // POV-Ray's solids that solidray does not render yet: parsed as balanced blocks.
-    {{"height_field", nullptr}, kNotRendered},
     {{"isosurface", nullptr}, kNotRendered},
     {{"parametric", nullptr}, kNotRendered},
 };
@@ -988,6 +1044,22 @@ bool take_item(Parser& p, const PToken& item, Blob& b) {
     return true;
   }
   return is_text(item, "sturm");
+}
+bool take_item(Parser& p, const PToken& item, HeightField& h) {
+  // POV-Ray takes smooth and water_level among the object modifiers too.
+  if (is_text(item, "hierarchy")) {
+    h.hierarchy = p.parse_bool_optional();
+    return true;
+  }
+  if (is_text(item, "smooth")) {
+    h.smooth = true;
+    return true;
+  }
+  if (is_text(item, "water_level")) {
+    h.water_level = p.parse_float();
+    return true;
+  }
+  return false;
 }
 // The other solids take no items of their own.
 template <class Geom>

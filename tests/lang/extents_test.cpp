@@ -104,6 +104,10 @@ const std::vector<std::pair<std::string, std::string>> kObjects = {
     {"Bez", "bicubic_patch { type 1 flatness 0.1 u_steps 3 v_steps 3 <0,0,2>, <1,0,0>, <2,0,0>, <3,0,-2>, "
             "<0,1,0>, <1,1,0>, <2,1,0>, <3,1,0>, <0,2,0>, <1,2,0>, <2,2,0>, <3,2,0>, "
             "<0,3,2>, <1,3,0>, <2,3,0>, <3,3,-2> rotate 30*y }"},
+    // height_field: the unit square between its lowest (or water_level) and highest heights.
+    {"Hf", "height_field { png \"" SOLIDRAY_SOURCE_DIR "/tests/scenes/images/dome16.png\" scale <2,3,4> translate -1 }"},
+    {"HfW", "height_field { png \"" SOLIDRAY_SOURCE_DIR "/tests/scenes/images/dome_rg.png\" water_level 0.3 "
+            "smooth rotate 20*y }"},
     {"Pol6", "poly { 6, <4,0,0,0,0,0,0,0,0,-4, 0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, "
              "0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, 1,0,0,0,0,0,0,0,0,0, 0,1,0,0> }"},
 };
@@ -133,6 +137,8 @@ const std::vector<std::pair<std::string, std::string>> kPoints = {
     {"BlbOld", "<1,0,0>"},  {"BlbOld", "<1.6,0,-0.5>"}, {"Jul", "<0,0,0>"},     {"Jul", "<1.5,0,0>"},
     {"JulHyp", "<0,0,0>"},  {"JulHyp", "<0.1,0.2,0.05>"}, {"Pol6", "<0,0,0>"},  {"Pol6", "<0.5,0,0>"},
     {"Pol6", "<0,0.9,0>"},
+    {"Hf", "<0,1,1>"},      {"Hf", "<0,1.9,1>"},      {"Hf", "<0.5,-5,0.5>"},   {"Hf", "<1.5,-5,1>"},
+    {"HfW", "<0.5,0.1,0.5>"}, {"HfW", "<0.5,0.29,0.05>"}, {"HfW", "<0.5,0.9,0.5>"},
 };
 
 // The probe: every object declared, then one #debug line per extent and per inside() point.
@@ -205,7 +211,9 @@ TEST_CASE("min_extent, max_extent and inside() of every solid match live povray"
   SOLIDRAY_SKIP_IF(!solidray::test::have_povray(), "povray not found on PATH; no comparison with POV-Ray");
   const std::string scene = probe_scene();
   const std::vector<std::string> pov = probe_lines(run_povray(scene));
-  ParseResult ours = parse_scene_text(scene, "probe.pov", ParseOptions{});
+  ParseOptions options;
+  options.allow_read.push_back(std::string(SOLIDRAY_SOURCE_DIR) + "/tests/scenes/images");
+  ParseResult ours = parse_scene_text(scene, "probe.pov", options);
   INFO(ours.diagnostics);
   REQUIRE(ours.error_count == 0);
   const std::vector<std::string> mine = probe_lines(ours.messages);
