@@ -827,10 +827,18 @@ void Parser::parse_statement() {
           fog.color = Color{{c.c[0], c.c[1], c.c[2]}, c.c[3], c.c[4]};
           continue;
         }
-        if (fw == "turbulence" || fw == "turb_depth" || fw == "octaves" || fw == "omega" || fw == "lambda")
-          { skip_unsupported(k, Skip::value, "fog"); continue; }
+        // Any of the four turbulence items gives the fog a turbulence (POV-Ray's Create_Warp).
+        if (fw == "turbulence") { fog.has_turbulence = true; fog.turbulence.amount = parse_vector(); continue; }
+        if (fw == "octaves") {
+          fog.has_turbulence = true;
+          fog.turbulence.octaves = std::clamp(int(parse_float()), 1, 10);
+          continue;
+        }
+        if (fw == "omega") { fog.has_turbulence = true; fog.turbulence.omega = parse_float(); continue; }
+        if (fw == "lambda") { fog.has_turbulence = true; fog.turbulence.lambda = parse_float(); continue; }
+        if (fw == "turb_depth") { fog.turb_depth = parse_float(); continue; }
         unget(k);
-        Transform ignored;  // transforms of a fog move its (unsupported) turbulence only
+        Transform ignored;  // transforms of a fog do not move its turbulence in POV-Ray
         if (parse_transform_item(&ignored)) continue;
         next();
         fail(k.tok, "unexpected " + describe(k.tok) + " in 'fog'");

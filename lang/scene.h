@@ -170,6 +170,9 @@ struct Fog {
   double offset = 0.0;
   double alt = 1.0;
   Vec3 up{0.0, 1.0, 0.0};
+  bool has_turbulence = false;  // turbulence, octaves, omega or lambda was written
+  Turbulence turbulence;        // its amount scales the point where the turbulence is sampled
+  double turb_depth = 0.5;      // how much of the fog the turbulence may remove
 };
 
 // The whole scene.

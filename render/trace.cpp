@@ -342,7 +342,15 @@ class Tracer {
     Vec3 attenuation(1.0), added(0.0);
     for (const Fog& fog : desc_.fogs) {
       if (std::abs(fog.distance) <= kEpsilon) continue;
-      double density = 1.0;
+      double density = 1.0, fog_width = width;
+      if (fog.has_turbulence) {
+        // POV-Ray samples the turbulence at the middle of the stretch, scaled by its amount, and
+        // thins the fog by it, the less the further the stretch reaches.
+        const Vec3 mid = (ray.origin + ray.dir * (0.5 * width)) * fog.turbulence.amount;
+        const double k = std::exp(-width / fog.distance);
+        const double turb = turbulence(mid, fog.turbulence, desc_.settings.noise_generator);
+        fog_width = width * (1.0 - k * std::min(1.0, turb * fog.turb_depth));
+      }
       if (fog.type == 2) {
         // Ground fog: density 1 below fog_offset, 1/(1+y²) above it (in fog_alt units); its
         // integral along the ray is atan.
@@ -353,7 +361,7 @@ class Tracer {
         else if (std::abs(start - end) > kEpsilon) density = (std::atan(start) - std::atan(end)) / (start - end);
         else density = 1.0 / (start * start + 1.0);
       }
-      const double att = std::max(std::exp(-width * density / fog.distance), fog.color.transmit);
+      const double att = std::max(std::exp(-fog_width * density / fog.distance), fog.color.transmit);
       attenuation *= att * ((1.0 - fog.color.filter) + fog.color.filter * fog.color.rgb);
       added += (1.0 - att) * fog.color.rgb;
     }
