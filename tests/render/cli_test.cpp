@@ -2,7 +2,7 @@
 #include "render/compare.h"
 #include "render/image_io.h"
 #include "render/json.h"
-#include "render/png_io.h"
+#include "imagefile/png_io.h"
 #include "tests/oracle.h"
 
 #include <catch2/catch.hpp>
