@@ -32,6 +32,7 @@ enum ShapeFlags : uint32_t {
   kNoImage = 1u << 1,
   kNoReflection = 1u << 2,
   kHollow = 1u << 3,
+  kNoRadiosity = 1u << 4,  // invisible to radiosity sample rays
 };
 
 // One node: its geometry, its own transform and what the renderer attaches to it.

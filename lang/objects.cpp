@@ -403,6 +403,7 @@ void mod_material(ModsState& m, const PToken& k) {
 void mod_no_shadow(ModsState& m, const PToken&) { m.node.flags |= kNoShadow; }
 void mod_no_image(ModsState& m, const PToken&) { m.node.flags |= kNoImage; }
 void mod_no_reflection(ModsState& m, const PToken&) { m.node.flags |= kNoReflection; }
+void mod_no_radiosity(ModsState& m, const PToken&) { m.node.flags |= kNoRadiosity; }
 // hollow_item = "hollow" [ bool ] ;
 void mod_hollow(ModsState& m, const PToken&) {
   if (m.p.parse_bool_optional()) m.node.flags |= kHollow;
@@ -469,7 +470,7 @@ constexpr ModifierRule kModifierRules[] = {
     {"clipped_by", mod_clip_or_bound},
     {"bounded_by", mod_clip_or_bound},
     {"double_illuminate", mod_ignored},
-    {"no_radiosity", mod_ignored},
+    {"no_radiosity", mod_no_radiosity},
     {"interior_texture", mod_interior_texture},
     {"photons", mod_ignored_block},
     {"radiosity", mod_ignored_block},
@@ -670,6 +671,91 @@ void Parser::add_root(ObjectPtr obj, const PToken& at) {
   emit_root(*obj);
 }
 
+// A number read for a radiosity setting, which must pass `ok` (POV-Ray's range checks, parse.cpp).
+static double radiosity_value(Parser& p, bool (*ok)(double), const char* rule) {
+  const PToken at = p.peek();
+  const double v = p.parse_float();
+  if (!ok(v)) p.fail(at.tok, std::string("radiosity ") + rule);
+  return v;
+}
+
+// radiosity = "radiosity" "{" { radiosity_item } "}" ;
+// radiosity_item = ("brightness" | "error_bound" | "low_error_factor" | "gray_threshold" |
+//   "minimum_reuse" | "maximum_reuse" | "pretrace_start" | "pretrace_end" | "adc_bailout" |
+//   "max_sample" | "recursion_limit" | "always_sample" | "normal" | "media" | "subsurface") float
+//   | ("count" | "nearest_count") float [ "," float ] | ("save_file" | "load_file") string ;
+static void parse_radiosity(Parser& p, const PToken& keyword, RadiositySettings& r) {
+  p.expect_open(keyword);
+  r.enabled = true;
+  bool min_set = false, max_set = false;
+  auto positive = [](double v) { return v > 0.0; };
+  auto unit = [](double v) { return v > 0.0 && v <= 1.0; };
+  for (;;) {
+    PToken k = p.next();
+    const std::string_view w = k.tok.text;
+    if (is_text(k, "}")) break;
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    if (w == "brightness") r.brightness = radiosity_value(p, positive, "brightness must be a positive number");
+    else if (w == "error_bound") r.error_bound = radiosity_value(p, positive, "error_bound must be a positive number");
+    else if (w == "low_error_factor")
+      r.low_error_factor = radiosity_value(p, positive, "low_error_factor must be a positive number");
+    else if (w == "gray_threshold")
+      r.gray_threshold = radiosity_value(p, [](double v) { return v >= 0.0 && v <= 1.0; },
+                                         "gray_threshold must be from 0 to 1");
+    else if (w == "minimum_reuse") {
+      r.minimum_reuse = radiosity_value(p, [](double v) { return v >= 0.0; }, "minimum_reuse cannot be negative");
+      min_set = true;
+    } else if (w == "maximum_reuse") {
+      r.maximum_reuse = radiosity_value(p, positive, "maximum_reuse must be a positive number");
+      max_set = true;
+    } else if (w == "pretrace_start")
+      r.pretrace_start = radiosity_value(p, unit, "pretrace_start must be greater than 0 and at most 1");
+    else if (w == "pretrace_end") r.pretrace_end = radiosity_value(p, unit, "pretrace_end must be greater than 0 and at most 1");
+    else if (w == "adc_bailout") r.adc_bailout = radiosity_value(p, positive, "adc_bailout must be a positive number");
+    else if (w == "max_sample") r.max_sample = p.parse_float();
+    else if (w == "recursion_limit")
+      r.recursion_limit = int(radiosity_value(p, [](double v) { return int(v) >= 1 && int(v) <= 20; },
+                                              "recursion_limit must be from 1 to 20"));
+    else if (w == "always_sample") r.always_sample = int(p.parse_float()) != 0;
+    else if (w == "normal") r.normal = int(p.parse_float()) != 0;
+    else if (w == "media") r.media = int(p.parse_float()) != 0;
+    else if (w == "count") {
+      r.count = int(radiosity_value(p, [](double v) { return int(v) > 0; }, "count must be a positive number"));
+      r.direction_pool = std::max(1600, r.count);
+      if (p.accept_symbol(",") || p.starts_value(p.peek()))
+        r.direction_pool = int(radiosity_value(p, [](double v) { return v >= 1.0; }, "count's pool size must be positive"));
+      if (r.direction_pool < r.count) p.fail(k.tok, "radiosity count cannot be more than its direction pool size");
+    } else if (w == "nearest_count") {
+      r.nearest_count = int(radiosity_value(p, [](double v) { return int(v) >= 1 && int(v) <= 20; },
+                                            "nearest_count must be from 1 to 20"));
+      r.nearest_count_pretrace = 0;
+      if (p.accept_symbol(",") || p.starts_value(p.peek())) r.nearest_count_pretrace = int(p.parse_float());
+      if (r.nearest_count_pretrace < 0 || r.nearest_count_pretrace >= r.nearest_count)
+        p.fail(k.tok, "radiosity nearest_count for the adaptive pretrace must be from 0 to below nearest_count");
+    } else if (w == "subsurface") {
+      if (int(p.parse_float()) != 0) p.unsupported(k.tok, Unsupported{"radiosity subsurface", k.tok.loc, {}});
+    } else if (w == "save_file" || w == "load_file") {
+      p.parse_string();
+      p.warn(k.tok, "'" + std::string(w) + "' in 'radiosity' is ignored, as POV-Ray 3.7 ignores it");
+    } else {
+      static const std::vector<std::string_view> kItems = {
+          "brightness", "count", "error_bound", "gray_threshold", "low_error_factor", "minimum_reuse", "maximum_reuse",
+          "nearest_count", "recursion_limit", "max_sample", "adc_bailout", "normal", "media", "pretrace_start",
+          "pretrace_end", "always_sample", "subsurface"};
+      const std::string guess = closest_match(w, kItems);
+      p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'radiosity'" +
+                        (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
+    }
+  }
+  if (r.pretrace_end > r.pretrace_start) p.fail(keyword.tok, "radiosity pretrace_end must not exceed pretrace_start");
+  // POV-Ray moves whichever reuse bound was not written when the two are too close (parse.cpp).
+  if (r.minimum_reuse > r.maximum_reuse * 0.5) {
+    if (!min_set) r.minimum_reuse = r.maximum_reuse * 0.5;
+    else if (!max_set) r.maximum_reuse = r.minimum_reuse * 2.0;
+    else if (r.minimum_reuse >= r.maximum_reuse) p.fail(keyword.tok, "radiosity maximum_reuse must be larger than minimum_reuse");
+  }
+}
+
 // global_settings = "global_settings" "{" { setting } "}" ;
 static void parse_global_settings(Parser& p, const PToken& keyword) {
   p.expect_open(keyword);
@@ -713,7 +799,8 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
       p.fail(c.tok, "expected 'ascii', 'utf8' or 'sys' after 'charset', found " + p.describe(c.tok));
     }
     if (w == "hf_gray_16") { p.parse_bool_optional(); continue; }
-    if (w == "radiosity" || w == "photons" || w == "subsurface" || w == "mm_per_unit")
+    if (w == "radiosity") { parse_radiosity(p, k, g.radiosity); continue; }
+    if (w == "photons" || w == "subsurface" || w == "mm_per_unit")
       { p.skip_unsupported(k, w == "mm_per_unit" ? Skip::value : Skip::block); continue; }
     if (k.tok.kind == TokenKind::end_of_file || p.is_object_keyword(w) || is_text(k, "camera")) p.fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {"assumed_gamma", "max_trace_level", "adc_bailout",

@@ -142,6 +142,29 @@ struct LightDesc {
 };
 
 // global_settings { ... }.
+// global_settings { radiosity { ... } }: POV-Ray 3.7's radiosity, its defaults (radiosity.h).
+struct RadiositySettings {
+  bool enabled = false;
+  double brightness = 1.0;
+  int count = 35;                // sample rays per gather at the top bounce
+  int direction_pool = 1600;     // count's second value: the length of the direction sequence
+  double error_bound = 1.8;
+  double gray_threshold = 0.0;
+  double low_error_factor = 0.5;  // error_bound is scaled by it during the pretrace
+  double minimum_reuse = 0.015;
+  double maximum_reuse = 0.2;
+  int nearest_count = 5;
+  int nearest_count_pretrace = 0;  // nearest_count's second value (adaptive pretrace); 0: off
+  int recursion_limit = 2;
+  double max_sample = -1.0;  // <= 0: no limit on a sample ray's brightness
+  double adc_bailout = 0.01;
+  bool normal = false;  // gather about the perturbed normal
+  bool media = false;
+  double pretrace_start = 0.08;
+  double pretrace_end = 0.04;
+  bool always_sample = false;
+};
+
 struct GlobalSettings {
   double assumed_gamma = 1.0;
   bool has_assumed_gamma = false;  // without it, #version < 3.7 scenes get no gamma handling
@@ -151,6 +174,7 @@ struct GlobalSettings {
   int noise_generator = 2;   // for every pattern that does not name its own
   int number_of_waves = 10;  // waves and ripples
   Vec3 irid_wavelength{0.70, 0.52, 0.48};  // POV-Ray 3.7's default (scene.cpp)
+  RadiositySettings radiosity;
 };
 
 // sky_sphere { pigment ... [emission C] transforms }: pigments on the unit sphere of directions,

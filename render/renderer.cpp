@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 namespace solidray {
@@ -32,14 +33,16 @@ inline const glm::vec3& at(const Image& image, const PixelRect& area, int x, int
 // Runs work(tile, ctx) for every tile on `threads` workers pulling from an atomic counter.
 // Each worker has its own TraceContext; their statistics are summed into `stats`.
 template <typename Work>
-void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, TraceStats& stats,
-                   const ProgressFn& progress, Work work) {
+void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, const RadiosityCache* radiosity,
+                   TraceStats& stats, const ProgressFn& progress, Work work) {
   std::atomic<size_t> next{0};
   std::atomic<size_t> done{0};
   std::mutex mutex;
   auto worker = [&] {
     TraceContext ctx;
     ctx.max_trace_level = max_level;
+    ctx.radiosity.cache = radiosity;
+    ctx.radiosity.final = true;
     for (size_t i; (i = next.fetch_add(1)) < tiles.size();) {
       work(tiles[i], ctx);
       const size_t finished = done.fetch_add(1) + 1;
@@ -169,13 +172,13 @@ struct Subdivider {
 // reads anything but the pixel's own corners, so a region needs only its own corners), then each
 // pixel subdivided on its own.
 Image render_method2(const RenderScene& scene, const RenderOptions& options, const PixelRect& area, int threads,
-                     RenderStats& stats, const ProgressFn& progress) {
+                     const RadiosityCache* radiosity, RenderStats& stats, const ProgressFn& progress) {
   const int width = options.width, height = options.height;
   const int cw = area.x1 - area.x0 + 1, ch = area.y1 - area.y0 + 1;
   std::vector<glm::vec3> corners(size_t(cw) * ch);
   auto corner = [&](int x, int y) -> glm::vec3& { return corners[size_t(y - area.y0) * cw + (x - area.x0)]; };
   ProgressFn pass1 = progress ? ProgressFn([&](double f) { progress(f * 0.5); }) : ProgressFn();
-  for_each_tile(make_tiles({area.x0, area.y0, area.x1 + 1, area.y1 + 1}), threads, options.max_trace_level,
+  for_each_tile(make_tiles({area.x0, area.y0, area.x1 + 1, area.y1 + 1}), threads, options.max_trace_level, radiosity,
                 stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
                   for (int y = tile.y0; y < tile.y1; y++)
                     for (int x = tile.x0; x < tile.x1; x++)
@@ -188,7 +191,7 @@ Image render_method2(const RenderScene& scene, const RenderOptions& options, con
   Image image = make_image(area.x1 - area.x0, area.y1 - area.y0);
   std::atomic<int64_t> extra{0};
   ProgressFn pass2 = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn();
-  for_each_tile(make_tiles(area), threads, options.max_trace_level, stats.trace, pass2,
+  for_each_tile(make_tiles(area), threads, options.max_trace_level, radiosity, stats.trace, pass2,
                 [&](const Tile& tile, TraceContext& ctx) {
                   Subdivider s{scene, options, jitter_scale, ctx, sub + 1, {}, {}, 0};
                   s.colors.resize(size_t(s.size) * s.size);
@@ -249,10 +252,16 @@ Image render_image(const RenderScene& scene, const RenderOptions& options, Rende
   stats = RenderStats{};
   stats.threads = threads;
   stats.pixels = rect_area(area);
+  // Radiosity's pretrace runs over the whole picture, whatever the region, so that every piece
+  // of a picture reads the same cache.
+  std::optional<RadiosityCache> cache;
+  if (scene.desc.settings.radiosity.enabled)
+    cache = radiosity_pretrace(scene, width, height, threads, max_level, stats.trace);
+  const RadiosityCache* radiosity = cache ? &*cache : nullptr;
 
   if (options.spp > 0) {
     Image image = make_image(area.x1 - area.x0, area.y1 - area.y0);
-    for_each_tile(make_tiles(area), threads, max_level, stats.trace, progress, [&](const Tile& tile, TraceContext& ctx) {
+    for_each_tile(make_tiles(area), threads, max_level, radiosity, stats.trace, progress, [&](const Tile& tile, TraceContext& ctx) {
       for (int y = tile.y0; y < tile.y1; y++)
         for (int x = tile.x0; x < tile.x1; x++)
           at(image, area, x, y) = glm::vec3(stratified_pixel(scene, x, y, width, height, options.spp, ctx));
@@ -261,7 +270,7 @@ Image render_image(const RenderScene& scene, const RenderOptions& options, Rende
     stats.samples = stats.pixels * nx * ((options.spp + nx - 1) / nx);
     return image;
   }
-  if (options.antialias && options.aa_method == 2) return render_method2(scene, options, area, threads, stats, progress);
+  if (options.antialias && options.aa_method == 2) return render_method2(scene, options, area, threads, radiosity, stats, progress);
   // Pass 1: one ray through every pixel centre of the area, and with AA of a one-pixel apron
   // around it (clipped to the picture) that method 1's decisions read. Progress covers this pass
   // alone without AA, and the first half with it.
@@ -271,7 +280,7 @@ Image render_image(const RenderScene& scene, const RenderOptions& options, Rende
   Image centres = make_image(apron.x1 - apron.x0, apron.y1 - apron.y0);
   const double pass_share = options.antialias ? 0.5 : 1.0;
   ProgressFn pass1 = progress ? ProgressFn([&](double f) { progress(f * pass_share); }) : ProgressFn();
-  for_each_tile(make_tiles(apron), threads, max_level, stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
+  for_each_tile(make_tiles(apron), threads, max_level, radiosity, stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
     for (int y = tile.y0; y < tile.y1; y++)
       for (int x = tile.x0; x < tile.x1; x++)
         at(centres, apron, x, y) = glm::vec3(sample_pixel(scene, x + 0.5, y + 0.5, width, height, ctx));
@@ -286,7 +295,7 @@ Image render_image(const RenderScene& scene, const RenderOptions& options, Rende
   std::atomic<int64_t> extra{0};
   Image image = make_image(area.x1 - area.x0, area.y1 - area.y0);
   ProgressFn pass2 = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn();
-  for_each_tile(make_tiles(area), threads, max_level, stats.trace, pass2, [&](const Tile& tile, TraceContext& ctx) {
+  for_each_tile(make_tiles(area), threads, max_level, radiosity, stats.trace, pass2, [&](const Tile& tile, TraceContext& ctx) {
     int64_t count = 0;
     for (int y = tile.y0; y < tile.y1; y++)
       for (int x = tile.x0; x < tile.x1; x++) {

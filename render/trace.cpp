@@ -164,29 +164,51 @@ Vec3 blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
   return span.weight * cur + (1.0 - span.weight) * sub(tex.texture_map[span.prev].texture);
 }
 
-class Tracer {
+class Tracer final : public SampleTracer {
  public:
   Tracer(const RenderScene& scene, TraceContext& ctx)
       : scene_(scene),
         desc_(scene.desc),
         ctx_(ctx),
-        max_level_(ctx.max_trace_level >= 0 ? ctx.max_trace_level : scene.desc.settings.max_trace_level) {}
+        max_level_(ctx.max_trace_level >= 0 ? ctx.max_trace_level : scene.desc.settings.max_trace_level),
+        adc_bailout_(scene.desc.settings.adc_bailout) {}
+
+  // A radiosity sample ray (render/radiosity.cpp asks): POV-Ray traces it with the radiosity
+  // settings' bailout and its own trace level, and everything it leads to is a radiosity ray.
+  Vec3 trace_sample(const Ray& ray, int level, int max_level, double weight, double adc_bailout,
+                    double& distance) override {
+    const int saved_level = max_level_;
+    const double saved_adc = adc_bailout_;
+    const bool saved_radiosity = radiosity_ray_;
+    max_level_ = max_level;
+    adc_bailout_ = adc_bailout;
+    radiosity_ray_ = true;
+    const Vec3 c = trace(ray, RayKind::refracted, level, weight, distance);
+    max_level_ = saved_level;
+    adc_bailout_ = saved_adc;
+    radiosity_ray_ = saved_radiosity;
+    return c;
+  }
 
   // Colour along a ray at a recursion level with a contribution weight; `depth` receives the
   // hit distance (infinite when nothing was hit).
   Vec3 trace(const Ray& ray, RayKind kind, int level, double weight, double& depth) {
     depth = kInfinity;
-    if (level >= max_level_ || weight < desc_.settings.adc_bailout) {
-      if (weight < desc_.settings.adc_bailout) ctx_.stats.adc_saves++;
+    if (level >= max_level_ || weight < adc_bailout_) {
+      if (weight < adc_bailout_) ctx_.stats.adc_saves++;
       return Vec3(0.0);  // POV-Ray returns black, not the background, at the limit
     }
     ctx_.stats.max_level = std::max(ctx_.stats.max_level, level + 1);
     const std::optional<Hit> hit =
-        intersect(scene_.geometry, ray, kMinIsectDepth, kMaxDistance, skip_flags(kind), ctx_.scratch);
+        intersect(scene_.geometry, ray, kMinIsectDepth, kMaxDistance,
+                  skip_flags(kind) | (radiosity_ray_ ? uint32_t(kNoRadiosity) : 0u), ctx_.scratch);
     // POV-Ray's fog applies to rays travelling outside every object; a miss is 2e10 away.
-    if (!hit) return with_fog(ray, 2e10, sky(ray.dir));
+    // Radiosity rays see no fog unless radiosity has `media on` (POV-Ray drops Q_VOLUME for them).
+    const bool fogged = !radiosity_ray_ || desc_.settings.radiosity.media;
+    if (!hit) return fogged ? with_fog(ray, 2e10, sky(ray.dir)) : sky(ray.dir);
     depth = hit->t;
-    return with_fog(ray, hit->t, shade(ray, *hit, kind, level, weight));
+    const Vec3 c = shade(ray, *hit, kind, level, weight);
+    return fogged ? with_fog(ray, hit->t, c) : c;
   }
 
  private:
@@ -257,7 +279,8 @@ class Tracer {
   // The light colour after shadows: one ray for a point light, POV's recursive corner
   // subdivision of the grid for an area light.
   Vec3 shadow_filter(const Vec3& p, const LightSample& centre, const LightDesc& light, int light_index) {
-    if (!light.area_light || (light.area_size1 <= 1 && light.area_size2 <= 1))
+    // Radiosity rays see area lights as point lights (POV-Ray turns Q_AREA_LIGHT off for them).
+    if (!light.area_light || (light.area_size1 <= 1 && light.area_size2 <= 1) || radiosity_ray_)
       return point_shadow(p, centre.dir, centre.distance, centre.color, light_index);
     Vec3 axis1 = light.area_axis1, axis2 = light.area_axis2;
     if (light.orient) {
@@ -477,6 +500,8 @@ class Tracer {
     Vec3 top_normal = n;
 
     Vec3 result(0.0);
+    Vec3 radiosity(0.0);          // the radiosity at this hit, computed for the first layer that needs it
+    bool radiosity_done = false;
     Vec3 filter(1.0);      // what the layers so far let through (POV's filCol)
     double transparency = 1.0;  // its greyscale, which ends the layer loop when small
     // Every layer's reflection waits until all layers and the transmitted ray are done. They go on
@@ -485,7 +510,7 @@ class Tracer {
     std::vector<LayerReflection>& reflections = ctx_.layer_reflections;
     const size_t first_layer = reflections.size();
     for (const Texture& layer : layers) {
-      if (transparency <= desc_.settings.adc_bailout) break;
+      if (transparency <= adc_bailout_) break;
       // The layer's normal: the surface normal, perturbed by the layer's normal pattern (in the
       // space of the enclosing patterned textures, as POV-Ray warps it there and back).
       Vec3 ln = n;
@@ -507,8 +532,16 @@ class Tracer {
       if (f.reflection_metallic > 0.0) refl.reflectivity *= metallic_tint(f.reflection_metallic, cos_incidence, c.rgb);
 
       const double opacity = layer_opacity(c);
-      Vec3 local = c.rgb * (f.ambient * desc_.settings.ambient_light + f.emission) * opacity;
-      if (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0) local += direct_light(f, c, p, ln, d, opacity);
+      Vec3 local = c.rgb * f.emission * opacity;
+      // With radiosity on, POV-Ray 3.7 scenes drop `ambient`: the radiosity takes its place.
+      if (!radiosity_on_ || desc_.version < 3.7) local += c.rgb * f.ambient * desc_.settings.ambient_light * opacity;
+      if (radiosity_on_ && ctx_.radiosity.depth < desc_.settings.radiosity.recursion_limit && f.diffuse != 0.0)
+        local += c.rgb * radiosity_at(s, filter * c.rgb, opacity * f.diffuse, ln, radiosity, radiosity_done) *
+                 (opacity * f.diffuse);
+      // The pretrace needs only what radiosity rays see: its camera paths skip the lights.
+      const bool lights_needed = !ctx_.radiosity.pretrace_eye || radiosity_ray_;
+      if (lights_needed && (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0))
+        local += direct_light(f, c, p, ln, d, opacity);
       result += local * filter;
 
       filter *= c.rgb * c.filter + Vec3(c.transmit);
@@ -520,7 +553,7 @@ class Tracer {
     // Light passing through the surface: straight on when the index does not change, bent by
     // Snell's law otherwise, or totally reflected (then unfiltered by the surface colour).
     bool total_reflection = false;
-    if (transparency > desc_.settings.adc_bailout) {
+    if (transparency > adc_bailout_) {
       const double w = weight * std::max({std::abs(filter.r), std::abs(filter.g), std::abs(filter.b)});
       const Vec3 transmitted = transmit(ray, p, top_normal, n, material_index, kind, level, w, total_reflection);
       Vec3 attenuation(1.0);
@@ -574,7 +607,7 @@ class Tracer {
         const double intensity = f.brilliance == 1.0 ? n_dot_l : std::pow(n_dot_l, f.brilliance);
         here += f.diffuse * intensity * opacity * c.rgb * ls.color;
       }
-      if (!light.shadowless) {  // fill lights give no highlights
+      if (!light.shadowless && !radiosity_ray_) {  // fill lights and radiosity rays give no highlights
         if (f.phong > 0.0) {
           const Vec3 r = d - 2.0 * glm::dot(d, n) * n;
           const double cos_r = glm::dot(r, ls.dir);
@@ -713,10 +746,27 @@ class Tracer {
     return in.fade_color + (Vec3(1.0) - in.fade_color) / (1.0 + std::pow(depth / in.fade_distance, in.fade_power));
   }
 
+  // POV-Ray's radiosity in ComputeLightedTexture: computed once per hit, when the layer's share
+  // of the pixel (its greyscale colour through the layers above, times opacity and diffuse) is
+  // above the bailout; the objects marked no_radiosity are left out of the scene it sees.
+  Vec3 radiosity_at(const Surface& s, const Vec3& through, double share, const Vec3& ln, Vec3& cached, bool& done) {
+    if (done) return cached;
+    const double contribution = (0.297 * through.r + 0.589 * through.g + 0.114 * through.b) * share;
+    if (contribution <= adc_bailout_) return cached;
+    const double to_eye = glm::length(scene_.camera.location - s.p);
+    cached = radiosity_ambient(desc_.settings.radiosity, ctx_.radiosity, *this, s.p, s.n, ln, s.weight * contribution,
+                               to_eye, max_level_);
+    done = true;
+    return cached;
+  }
+
   const RenderScene& scene_;
   const SceneDesc& desc_;
   TraceContext& ctx_;
-  const int max_level_;
+  int max_level_;        // POV-Ray's maxAllowedTraceLevel: radiosity sample rays raise it
+  double adc_bailout_;   // the ray's bailout: radiosity sample rays use the radiosity setting's
+  bool radiosity_ray_ = false;  // tracing a radiosity sample ray or a ray it led to
+  const bool radiosity_on_ = ctx_.radiosity.cache != nullptr;
 };
 
 // Sets `found` to the materials of the top-level objects containing point p, by shape index,
@@ -782,6 +832,8 @@ Vec3 trace_camera_ray(const RenderScene& scene, const Ray& ray, TraceContext& ct
   // POV-Ray; fog then skips the ray, as POV-Ray's does inside a non-hollow object.
   if (ray.origin == scene.camera.location) ctx.interiors = scene.camera_interiors;
   else containing_interiors(scene.geometry, ray.origin, ctx.interiors);
+  if (ctx.radiosity.cache && ctx.radiosity.final)
+    begin_final_camera_ray(ctx.radiosity, ray, scene.desc.settings.radiosity.direction_pool);
   Tracer tracer(scene, ctx);
   double depth;
   const Vec3 c = tracer.trace(ray, RayKind::camera, 0, 1.0, depth);

@@ -4,6 +4,7 @@
 #include "geometry/scene_geometry.h"
 #include "lang/scene.h"
 #include "render/camera.h"
+#include "render/radiosity.h"
 
 #include <cstdint>
 #include <vector>
@@ -57,6 +58,7 @@ struct TraceContext {
   // The layer reflections still to trace, of the hit being shaded and of the hits that led to it.
   std::vector<LayerReflection> layer_reflections;
   int max_trace_level = -1;    // the --max-depth override; -1: global_settings max_trace_level
+  RadiosityThread radiosity;   // the radiosity cache and this thread's place in the render
 };
 
 // Prepares a parsed scene for rendering (geometry build with the given options, camera setup).

@@ -24,6 +24,12 @@ foreach(scene ${SCENE_FILES})
     # Jittered area lights: POV-Ray's random jitter against our hashed one (README, "Tests").
     set(bar --min-ssim 0.95 --max-mean-shift 1)
   endif()
+  if(name MATCHES "^radiosity_")
+    # Radiosity: both renderers sample, and povray's own result changes with its thread count
+    # (measured spread between its 1-, 2- and 4-thread renders: block SSIM 0.970-0.998, mean
+    # shift up to 0.46/255; README, "Radiosity").
+    set(bar --min-ssim 0.95 --max-mean-shift 1.5)
+  endif()
   add_test(NAME scene.${name}
     COMMAND solidray compare ${scene} --width 160 --height 120 --threads 2 --no-aa --quiet ${bar}
             --out ${CMAKE_BINARY_DIR}/compare/${name})

@@ -1,0 +1,126 @@
+// Radiosity as POV-Ray 3.7 computes it: an irradiance cache (Ward's method) filled by pretrace
+// passes of coarse camera rays, then read by the final render.
+//
+// Deterministic for any thread count, tile order or region: each pretrace pass runs over a
+// fixed layout of tiles; a tile sees the samples of earlier passes and its own, never those of
+// other tiles of the same pass (the rule POV-Ray applies), and the tiles' samples join the cache
+// in tile order when the pass ends. The final render reads the cache only: a camera ray that
+// finds too few samples gathers its own, which only that camera ray's later queries see.
+#pragma once
+
+#include "geometry/math.h"
+#include "lang/scene.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace solidray {
+
+struct RenderScene;
+struct TraceStats;
+
+// Deepest radiosity recursion POV-Ray allows (recursion_limit 1 to 20).
+constexpr int kMaxRadiosityDepth = 20;
+
+// One cached irradiance sample (POV-Ray's octree block, without the gradient it leaves off).
+struct RadiositySample {
+  Vec3 point{0.0};
+  Vec3 normal{0.0};      // the normal the gather was about
+  Vec3 to_nearest{0.0};  // unit direction of the nearest surface a sample ray hit
+  Vec3 illuminance{0.0};
+  double harmonic_mean = 0.0;  // harmonic mean hit distance, clamped to the reuse limits
+  double nearest = 0.0;        // nearest hit distance
+  double quality = 1.0;
+  int depth = 0;  // bounce depth the sample was taken at
+};
+
+// The samples of finished passes, per bounce depth, with a sphere hierarchy for point queries.
+// Read-only while a pass runs; `add` between passes.
+class RadiosityCache {
+ public:
+  // Appends a pass's samples (in tile order) and rebuilds the index; `reach` scales a sample's
+  // harmonic mean distance to the farthest query it can serve at bounce depth 0.
+  void add(const std::vector<RadiositySample>& samples, double reach);
+  // Calls f(sample) for every sample of `depth` whose reach holds p.
+  template <class F>
+  void for_each_near(const Vec3& p, int depth, F&& f) const;
+  size_t size() const { return samples_.size(); }
+
+ private:
+  struct Node {
+    Aabb box;
+    int first = 0;  // leaves: index into order_; inner nodes: the right child (left is next)
+    int count = 0;  // > 0: a leaf
+  };
+  std::vector<RadiositySample> samples_;
+  std::vector<int> order_[kMaxRadiosityDepth];  // sample indices per depth, in tree order
+  std::vector<Node> nodes_[kMaxRadiosityDepth];
+  double reach_ = 0.0;
+  int build(int depth, int lo, int hi);
+};
+
+// Per-thread radiosity state: where the render is (pass, tile), the samples only this tile or
+// camera ray may use, and POV-Ray's per-ray ticket values.
+struct RadiosityThread {
+  const RadiosityCache* cache = nullptr;  // null: radiosity is off
+  bool final = false;                     // the final render (else a pretrace pass)
+  std::vector<RadiositySample> local;     // this tile's (pretrace) or camera ray's (final) samples
+  uint32_t next_direction[kMaxRadiosityDepth] = {};  // position in the direction sequence per depth
+  int depth = 0;            // radiosity bounce depth of the ray being traced
+  double quality = 1.0;     // POV-Ray's radiosityQuality of the ray being traced
+  bool pretrace_eye = false;  // tracing a pretrace camera path: its direct light is not needed
+  int64_t top_queries = 0;    // top-level queries and reused weight in this tile (adaptive pretrace)
+  double top_reuse = 0.0;
+};
+
+// Traces the rays a gather sends; the tracer implements it.
+class SampleTracer {
+ public:
+  // Colour seen along a radiosity sample ray started at trace level `level`, with the given
+  // level limit, ray weight and bailout; `distance` receives the hit distance (infinite on a miss).
+  virtual Vec3 trace_sample(const Ray& ray, int level, int max_level, double weight, double adc_bailout,
+                            double& distance) = 0;
+
+ protected:
+  ~SampleTracer() = default;
+};
+
+// POV-Ray's ComputeAmbient: the diffuse light arriving at p (world) about the raw and the layer
+// normal, reused from the cache or gathered, already scaled by brightness and gray_threshold.
+// `weight` is the share of the pixel it can make, `to_eye` the distance to the camera.
+Vec3 radiosity_ambient(const RadiositySettings& settings, RadiosityThread& rt, SampleTracer& tracer, const Vec3& p,
+                       const Vec3& raw_normal, const Vec3& layer_normal, double weight, double to_eye,
+                       int max_trace_level);
+
+// Runs the pretrace passes over the whole picture of width × height with `threads` threads and
+// returns the filled cache; the trace statistics of its rays are added to `stats`.
+RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int height, int threads, int max_trace_level,
+                                  TraceStats& stats);
+
+// Starts a final-render camera ray: forgets the previous ray's own samples and starts the
+// direction sequences at a position hashed from the ray, so neighbouring pixels differ.
+void begin_final_camera_ray(RadiosityThread& rt, const Ray& ray, int direction_pool);
+
+template <class F>
+void RadiosityCache::for_each_near(const Vec3& p, int depth, F&& f) const {
+  const std::vector<Node>& nodes = nodes_[depth];
+  if (nodes.empty()) return;
+  int stack[64];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes[stack[--top]];
+    if (p.x < n.box.lo.x || p.y < n.box.lo.y || p.z < n.box.lo.z || p.x > n.box.hi.x || p.y > n.box.hi.y ||
+        p.z > n.box.hi.z)
+      continue;
+    if (n.count > 0) {
+      for (int i = n.first; i < n.first + n.count; i++) f(samples_[order_[depth][i]]);
+      continue;
+    }
+    if (top + 2 > 64) continue;  // cannot happen: the tree is balanced
+    stack[top++] = n.first;
+    stack[top++] = int(&n - nodes.data()) + 1;
+  }
+}
+
+}  // namespace solidray
