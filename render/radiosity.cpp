@@ -46,8 +46,8 @@ Vec3 cosine_direction(uint32_t i) {
 // The directions a gather sends, about a normal frame, skipping those below the raw normal
 // (POV-Ray's SampleDirectionGenerator).
 struct DirectionSequence {
-  uint32_t& next;      // position in the cyclic sequence, shared by all gathers of a depth
-  uint32_t pool;       // the sequence's length
+  uint32_t& next;  // position in the cyclic sequence, shared by all gathers of a depth
+  uint32_t pool;   // the sequence's length
   size_t remaining = 0;
   bool raw_mode = false;
   Vec3 raw{0.0}, fx{0.0}, fy{0.0}, fz{0.0};
@@ -66,9 +66,12 @@ struct DirectionSequence {
     while (remaining > 0 && ok <= 0.0) {
       const Vec3 v = cosine_direction(next % pool);
       next = (next + 1) % pool;
-      if (fy.y > 1.0 - kRadEpsilon) dir = v;
-      else if (fy.y < -1.0 + kRadEpsilon) dir = -v;
-      else dir = fx * v.x + fy * v.y + fz * v.z;
+      if (fy.y > 1.0 - kRadEpsilon)
+        dir = v;
+      else if (fy.y < -1.0 + kRadEpsilon)
+        dir = -v;
+      else
+        dir = fx * v.x + fy * v.y + fz * v.z;
       ok = raw_mode ? 1.0 : glm::dot(dir, raw);
       remaining--;
     }
@@ -108,7 +111,8 @@ struct Gathered {
   double weights = 0.0;
 };
 
-void weigh_sample(const RadiositySample& b, const Vec3& p, const Vec3& n, double bound, bool smooth, Gathered& g) {
+void weigh_sample(const RadiositySample& b, const Vec3& p, const Vec3& n, double bound, bool smooth,
+                  Gathered& g) {
   const Vec3 delta = p - b.point;
   const double square = glm::dot(delta, delta);
   const double quick = b.harmonic_mean * bound;
@@ -133,8 +137,10 @@ void weigh_sample(const RadiositySample& b, const Vec3& p, const Vec3& n, double
   }
   if (in_front <= kInFrontLimit) return;
   double w = error / bound;
-  if (!smooth) w = 1.0 - w;
-  else w = w < 0.5 ? 1.0 - (w * 2.0) * (w * 2.0) / 2.0 : ((1.0 - w) * 2.0) * ((1.0 - w) * 2.0) / 2.0;
+  if (!smooth)
+    w = 1.0 - w;
+  else
+    w = w < 0.5 ? 1.0 - (w * 2.0) * (w * 2.0) / 2.0 : ((1.0 - w) * 2.0) * ((1.0 - w) * 2.0) / 2.0;
   if (in_front <= 0.0) w *= 1.0 - in_front / kInFrontLimit;
   if (w <= kRadEpsilon) return;
   w *= b.quality;
@@ -146,7 +152,8 @@ void weigh_sample(const RadiositySample& b, const Vec3& p, const Vec3& n, double
 Gathered find_reusable(const RadiosityThread& rt, const Vec3& p, const Vec3& n, double bound, int depth) {
   Gathered g;
   const bool smooth = rt.final && depth == 0;  // the final render's top level blends smoothly
-  rt.cache->for_each_near(p, depth, [&](const RadiositySample& b) { weigh_sample(b, p, n, bound, smooth, g); });
+  rt.cache->for_each_near(p, depth,
+                          [&](const RadiositySample& b) { weigh_sample(b, p, n, bound, smooth, g); });
   for (const RadiositySample& b : rt.local)
     if (b.depth == depth) weigh_sample(b, p, n, bound, smooth, g);
   return g;
@@ -315,11 +322,12 @@ void begin_final_camera_ray(RadiosityThread& rt, const Ray& ray, int direction_p
     h ^= h >> 31;
   }
   for (int depth = 0; depth < kMaxRadiosityDepth; depth++)
-    rt.next_direction[depth] = uint32_t((h >> 16) + uint64_t(depth) * 7919u) % uint32_t(std::max(1, direction_pool));
+    rt.next_direction[depth] =
+        uint32_t((h >> 16) + uint64_t(depth) * 7919u) % uint32_t(std::max(1, direction_pool));
 }
 
-RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int height, int threads, int max_trace_level,
-                                  TraceStats& stats) {
+RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int height, int threads,
+                                  int max_trace_level, TraceStats& stats) {
   const RadiositySettings& s = scene.desc.settings.radiosity;
   RadiosityCache cache;
   // A sample's reach: the widest error bound any query of a pass may use (plus the weight offset).
@@ -365,16 +373,17 @@ RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int heigh
         for (double y = std::ceil(tile.y0 / size) * size; y < tile.y1; y += size)
           for (double x = std::ceil(tile.x0 / size) * size; x < tile.x1; x += size) {
             // Jitter by a hash of pass and position, reproducible and different in every pass.
-            const uint64_t h = (uint64_t(step) * 0x9e3779b97f4a7c15ULL) ^ (uint64_t(uint32_t(x * 64.0)) << 32) ^
-                               uint64_t(uint32_t(y * 64.0));
+            const uint64_t h = (uint64_t(step) * 0x9e3779b97f4a7c15ULL) ^
+                               (uint64_t(uint32_t(x * 64.0)) << 32) ^ uint64_t(uint32_t(y * 64.0));
             uint64_t m = h * 0xbf58476d1ce4e5b9ULL;
             m ^= m >> 29;
             m *= 0x94d049bb133111ebULL;
             m ^= m >> 32;
-            const double jx = double(m & 0xffff) / 32768.0 - 1.0, jy = double((m >> 16) & 0xffff) / 32768.0 - 1.0;
+            const double jx = double(m & 0xffff) / 32768.0 - 1.0,
+                         jy = double((m >> 16) & 0xffff) / 32768.0 - 1.0;
             Ray ray;
-            if (!camera_ray(scene.camera, x + offset + 0.5 + jitter * jx, y + offset + 0.5 + jitter * jy, width,
-                            height, ray))
+            if (!camera_ray(scene.camera, x + offset + 0.5 + jitter * jx, y + offset + 0.5 + jitter * jy,
+                            width, height, ray))
               continue;
             rt.pretrace_eye = true;
             trace_camera_ray(scene, ray, ctx);
@@ -387,7 +396,8 @@ RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int heigh
         // already find that much weight on average takes no further steps.
         // A tile without top-level queries has nothing to sample either (POV-Ray's RadiosityTask).
         const int coverage = s.nearest_count_pretrace;
-        if (pixels >= 9 && (rt.top_queries == 0 || (coverage != 0 && rt.top_reuse / rt.top_queries >= coverage)))
+        if (pixels >= 9 &&
+            (rt.top_queries == 0 || (coverage != 0 && rt.top_reuse / rt.top_queries >= coverage)))
           active[t] = 0;
       }
       ctx.stats.box_tests = ctx.scratch.box_tests;

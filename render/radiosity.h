@@ -3,9 +3,10 @@
 //
 // Deterministic for any thread count, tile order or region: each pretrace pass runs over a
 // fixed layout of tiles; a tile sees the samples of earlier passes and its own, never those of
-// other tiles of the same pass (the rule POV-Ray applies), and the tiles' samples join the cache
-// in tile order when the pass ends. The final render reads the cache only: a camera ray that
-// finds too few samples gathers its own, which only that camera ray's later queries see.
+// other tiles of the same pass (POV-Ray's rule in its high-reproducibility mode), and the
+// tiles' samples join the cache in tile order when the pass ends. The final render reads the
+// cache only: a camera ray that finds too few samples gathers its own, which only that camera
+// ray's later queries see.
 #pragma once
 
 #include "geometry/math.h"
@@ -62,12 +63,12 @@ class RadiosityCache {
 // Per-thread radiosity state: where the render is (pass, tile), the samples only this tile or
 // camera ray may use, and POV-Ray's per-ray ticket values.
 struct RadiosityThread {
-  const RadiosityCache* cache = nullptr;  // null: radiosity is off
-  bool final = false;                     // the final render (else a pretrace pass)
-  std::vector<RadiositySample> local;     // this tile's (pretrace) or camera ray's (final) samples
+  const RadiosityCache* cache = nullptr;             // null: radiosity is off
+  bool final = false;                                // the final render (else a pretrace pass)
+  std::vector<RadiositySample> local;                // this tile's (pretrace) or camera ray's (final) samples
   uint32_t next_direction[kMaxRadiosityDepth] = {};  // position in the direction sequence per depth
-  int depth = 0;            // radiosity bounce depth of the ray being traced
-  double quality = 1.0;     // POV-Ray's radiosityQuality of the ray being traced
+  int depth = 0;                                     // radiosity bounce depth of the ray being traced
+  double quality = 1.0;                              // POV-Ray's radiosityQuality of the ray being traced
   bool pretrace_eye = false;  // tracing a pretrace camera path: its direct light is not needed
   int64_t top_queries = 0;    // top-level queries and reused weight in this tile (adaptive pretrace)
   double top_reuse = 0.0;
@@ -88,14 +89,14 @@ class SampleTracer {
 // POV-Ray's ComputeAmbient: the diffuse light arriving at p (world) about the raw and the layer
 // normal, reused from the cache or gathered, already scaled by brightness and gray_threshold.
 // `weight` is the share of the pixel it can make, `to_eye` the distance to the camera.
-Vec3 radiosity_ambient(const RadiositySettings& settings, RadiosityThread& rt, SampleTracer& tracer, const Vec3& p,
-                       const Vec3& raw_normal, const Vec3& layer_normal, double weight, double to_eye,
-                       int max_trace_level);
+Vec3 radiosity_ambient(const RadiositySettings& settings, RadiosityThread& rt, SampleTracer& tracer,
+                       const Vec3& p, const Vec3& raw_normal, const Vec3& layer_normal, double weight,
+                       double to_eye, int max_trace_level);
 
 // Runs the pretrace passes over the whole picture of width × height with `threads` threads and
 // returns the filled cache; the trace statistics of its rays are added to `stats`.
-RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int height, int threads, int max_trace_level,
-                                  TraceStats& stats);
+RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int height, int threads,
+                                  int max_trace_level, TraceStats& stats);
 
 // Starts a final-render camera ray: forgets the previous ray's own samples and starts the
 // direction sequences at a position hashed from the ray, so neighbouring pixels differ.

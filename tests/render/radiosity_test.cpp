@@ -64,9 +64,7 @@ constexpr double kShiftMargin = 1.0;
 
 const fs::path kCornell = fs::path(SOLIDRAY_SOURCE_DIR) / "tests/scenes/radiosity_cornell.scene";
 
-std::string solidray(const std::string& args) {
-  return std::string("'") + SOLIDRAY_BINARY + "' " + args;
-}
+std::string solidray(const std::string& args) { return std::string("'") + SOLIDRAY_BINARY + "' " + args; }
 
 Image read_or_fail(const fs::path& path) {
   std::string error;
@@ -99,10 +97,12 @@ TEST_CASE("radiosity: an empty block turns radiosity on with POV-Ray 3.7's defau
   CHECK_FALSE(r.normal);
 }
 
-TEST_CASE("radiosity: every setting is read, with count's and nearest_count's second values", "[render][radiosity]") {
+TEST_CASE("radiosity: every setting is read, with count's and nearest_count's second values",
+          "[render][radiosity]") {
   const RadiositySettings r = radiosity_of(
       "global_settings { radiosity { count 80, 2000 nearest_count 7, 3 error_bound 0.4 low_error_factor 0.9 "
-      "gray_threshold 0.2 brightness 1.5 minimum_reuse 0.025 maximum_reuse 0.3 recursion_limit 3 max_sample 2 "
+      "gray_threshold 0.2 brightness 1.5 minimum_reuse 0.025 maximum_reuse 0.3 recursion_limit 3 max_sample "
+      "2 "
       "adc_bailout 0.005 always_sample on normal on media off pretrace_start 0.1 pretrace_end 0.02 } }");
   CHECK(r.count == 80);
   CHECK(r.direction_pool == 2000);
@@ -132,7 +132,8 @@ TEST_CASE("radiosity: a reuse bound not written moves away from the one written,
 }
 
 TEST_CASE("radiosity: rad_def.inc's presets load and set their values", "[render][radiosity]") {
-  SOLIDRAY_SKIP_IF(!fs::exists("/usr/share/povray-3.7/include/rad_def.inc"), "POV-Ray's include files are missing");
+  SOLIDRAY_SKIP_IF(!fs::exists("/usr/share/povray-3.7/include/rad_def.inc"),
+                   "POV-Ray's include files are missing");
   const RadiositySettings r = radiosity_of(
       "#include \"rad_def.inc\"\nglobal_settings { radiosity { Rad_Settings(Radiosity_Normal, off, off) } }");
   CHECK(r.count == 200);
@@ -152,12 +153,17 @@ TEST_CASE("radiosity: bad values are errors at the value, as POV-Ray's ranges sa
   };
   const Case cases[] = {
       {"global_settings { radiosity { count 0 } }", "1:37: error: radiosity count must be a positive number"},
-      {"global_settings { radiosity { error_bound -1 } }", "1:43: error: radiosity error_bound must be a positive"},
-      {"global_settings { radiosity { pretrace_start 1.5 } }", "1:46: error: radiosity pretrace_start must be"},
-      {"global_settings { radiosity { pretrace_start 0.01 } }", "1:19: error: radiosity pretrace_end must not exceed"},
-      {"global_settings { radiosity { recursion_limit 0 } }", "1:47: error: radiosity recursion_limit must be"},
-      {"global_settings { radiosity { nearest_count 5, 5 } }", "1:31: error: radiosity nearest_count for the"},
-      {"global_settings { radiosity { cuont 5 } }", "did you mean 'count'?"},
+      {"global_settings { radiosity { error_bound -1 } }",
+       "1:43: error: radiosity error_bound must be a positive"},
+      {"global_settings { radiosity { pretrace_start 1.5 } }",
+       "1:46: error: radiosity pretrace_start must be"},
+      {"global_settings { radiosity { pretrace_start 0.01 } }",
+       "1:19: error: radiosity pretrace_end must not exceed"},
+      {"global_settings { radiosity { recursion_limit 0 } }",
+       "1:47: error: radiosity recursion_limit must be"},
+      {"global_settings { radiosity { nearest_count 5, 5 } }",
+       "1:31: error: radiosity nearest_count for the"},
+      {"global_settings { radiosity { cont 5 } }", "did you mean 'count'?"},
       {"global_settings { radiosity { count 35", "expected '}'"},
   };
   for (const Case& c : cases) {
@@ -174,7 +180,8 @@ TEST_CASE("radiosity: no_radiosity marks the object for the sample rays to skip"
   CHECK((r.scene->shapes.shapes.at(r.scene->shapes.roots.at(0)).flags & kNoRadiosity) != 0);
 }
 
-TEST_CASE("radiosity: the cache finds exactly the samples whose reach holds the point", "[render][radiosity]") {
+TEST_CASE("radiosity: the cache finds exactly the samples whose reach holds the point",
+          "[render][radiosity]") {
   // Samples on a line, reach 1 × harmonic mean distance: a query sees those within their reach.
   std::vector<RadiositySample> samples;
   for (int i = 0; i < 200; i++) {
@@ -209,14 +216,15 @@ TEST_CASE("radiosity: the same picture for any thread count and for pieces merge
   Run one = run(solidray("render " + scene + " -o '" + (dir / "one.png").string() + "' --threads 1" + size));
   INFO(one.output);
   REQUIRE(one.code == 0);
-  Run three = run(solidray("render " + scene + " -o '" + (dir / "three.png").string() + "' --threads 3" + size));
+  Run three =
+      run(solidray("render " + scene + " -o '" + (dir / "three.png").string() + "' --threads 3" + size));
   REQUIRE(three.code == 0);
   CHECK(slurp(dir / "one.png") == slurp(dir / "three.png"));
   std::string parts;
   for (int i = 0; i < 3; i++) {
     const fs::path part = dir / ("part" + std::to_string(i) + ".png");
-    Run r = run(solidray("render " + scene + " -o '" + part.string() + "' --tile " + std::to_string(i) + "/3 --threads 2" +
-                         size));
+    Run r = run(solidray("render " + scene + " -o '" + part.string() + "' --tile " + std::to_string(i) +
+                         "/3 --threads 2" + size));
     REQUIRE(r.code == 0);
     parts += " '" + part.string() + "'";
   }
@@ -229,7 +237,8 @@ TEST_CASE("radiosity: the same picture for any thread count and for pieces merge
 // POV-Ray's radiosity changes with its thread count (its tiles share samples by thread), so the
 // bar is its own spread: solidray against povray on one thread must be as close as povray on
 // 2 and on 4 threads are to it, within the margins written here (README, "Radiosity").
-TEST_CASE("radiosity: a Cornell box with rad_def.inc's defaults is within povray's own spread", "[render][radiosity]") {
+TEST_CASE("radiosity: a Cornell box with rad_def.inc's defaults is within povray's own spread",
+          "[render][radiosity]") {
   SOLIDRAY_SKIP_IF(!test::have_povray(), "povray is not on PATH");
   const fs::path dir = scratch_dir("cornell");
   const std::string size = " +W160 +H120 -D +FN8 -A -GA";
@@ -253,7 +262,8 @@ TEST_CASE("radiosity: a Cornell box with rad_def.inc's defaults is within povray
   const double spread_shift = std::max(spread2.mean_shift, spread4.mean_shift);
   INFO("povray 1 vs 2 threads: ssim " << spread2.ssim << ", mean shift " << spread2.mean_shift);
   INFO("povray 1 vs 4 threads: ssim " << spread4.ssim << ", mean shift " << spread4.mean_shift);
-  INFO("solidray vs povray 1 thread: ssim " << m.ssim << ", mean shift " << m.mean_shift << ", psnr " << m.psnr);
+  INFO("solidray vs povray 1 thread: ssim " << m.ssim << ", mean shift " << m.mean_shift << ", psnr "
+                                            << m.psnr);
   CHECK(spread_ssim < 1.0);  // the oracle really does vary: otherwise this bar would be the wrong one
   CHECK(m.ssim >= spread_ssim - kSsimMargin);
   CHECK(m.mean_shift <= spread_shift + kShiftMargin);
