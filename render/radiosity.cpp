@@ -348,57 +348,67 @@ RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int heigh
     for (int x = 0; x < width; x += kPretraceTile)
       tiles.push_back({x, y, std::min(width, x + kPretraceTile), std::min(height, y + kPretraceTile)});
   std::vector<uint8_t> active(tiles.size(), 1);
-  std::vector<std::vector<RadiositySample>> found(tiles.size());
+  // Step k splits the tiles into 2^k groups (tile i in group i mod 2^k), as POV-Ray's
+  // high-reproducibility mode does: one thread takes a group's tiles in order and they share
+  // their samples, so the first steps, which take the most (deeper bounces everywhere), do not
+  // take them again in every tile; later steps spread over more threads.
+  std::vector<std::vector<RadiositySample>> found;
 
   for (int step = 0; step < steps; step++) {
     const double size = std::max(start * std::pow(0.5, step), end);
     const double jitter = std::min(1.0, size / 2.0);
     const double offset = (size - 1.0) / 2.0;
+    const size_t groups = std::min<size_t>(tiles.size(), size_t(1) << std::min(step, 30));
+    found.assign(groups, {});
     std::atomic<size_t> next{0};
     std::mutex mutex;
+    auto trace_tile = [&](const Tile& tile, TraceContext& ctx) {
+      RadiosityThread& rt = ctx.radiosity;
+      int pixels = 0;
+      for (double y = std::ceil(tile.y0 / size) * size; y < tile.y1; y += size)
+        for (double x = std::ceil(tile.x0 / size) * size; x < tile.x1; x += size) {
+          // Jitter by a hash of pass and position, reproducible and different in every pass.
+          const uint64_t h = (uint64_t(step) * 0x9e3779b97f4a7c15ULL) ^ (uint64_t(uint32_t(x * 64.0)) << 32) ^
+                             uint64_t(uint32_t(y * 64.0));
+          uint64_t m = h * 0xbf58476d1ce4e5b9ULL;
+          m ^= m >> 29;
+          m *= 0x94d049bb133111ebULL;
+          m ^= m >> 32;
+          const double jx = double(m & 0xffff) / 32768.0 - 1.0, jy = double((m >> 16) & 0xffff) / 32768.0 - 1.0;
+          Ray ray;
+          if (!camera_ray(scene.camera, x + offset + 0.5 + jitter * jx, y + offset + 0.5 + jitter * jy, width,
+                          height, ray))
+            continue;
+          rt.pretrace_eye = true;
+          trace_camera_ray(scene, ray, ctx);
+          rt.pretrace_eye = false;
+          pixels++;
+        }
+      return pixels;
+    };
     auto worker = [&] {
       TraceContext ctx;
       ctx.max_trace_level = max_trace_level;
       ctx.radiosity.cache = &cache;
       ctx.radiosity.final = false;
-      for (size_t t; (t = next.fetch_add(1)) < tiles.size();) {
-        if (!active[t]) continue;
-        const Tile& tile = tiles[t];
-        RadiosityThread& rt = ctx.radiosity;
+      RadiosityThread& rt = ctx.radiosity;
+      for (size_t g; (g = next.fetch_add(1)) < groups;) {
         rt.local.clear();
         std::fill(std::begin(rt.next_direction), std::end(rt.next_direction), 0u);
-        rt.top_queries = 0;
-        rt.top_reuse = 0.0;
-        int pixels = 0;
-        for (double y = std::ceil(tile.y0 / size) * size; y < tile.y1; y += size)
-          for (double x = std::ceil(tile.x0 / size) * size; x < tile.x1; x += size) {
-            // Jitter by a hash of pass and position, reproducible and different in every pass.
-            const uint64_t h = (uint64_t(step) * 0x9e3779b97f4a7c15ULL) ^
-                               (uint64_t(uint32_t(x * 64.0)) << 32) ^ uint64_t(uint32_t(y * 64.0));
-            uint64_t m = h * 0xbf58476d1ce4e5b9ULL;
-            m ^= m >> 29;
-            m *= 0x94d049bb133111ebULL;
-            m ^= m >> 32;
-            const double jx = double(m & 0xffff) / 32768.0 - 1.0,
-                         jy = double((m >> 16) & 0xffff) / 32768.0 - 1.0;
-            Ray ray;
-            if (!camera_ray(scene.camera, x + offset + 0.5 + jitter * jx, y + offset + 0.5 + jitter * jy,
-                            width, height, ray))
-              continue;
-            rt.pretrace_eye = true;
-            trace_camera_ray(scene, ray, ctx);
-            rt.pretrace_eye = false;
-            pixels++;
-          }
-        found[t] = std::move(rt.local);
+        for (size_t t = g; t < tiles.size(); t += groups) {
+          if (!active[t]) continue;
+          rt.top_queries = 0;
+          rt.top_reuse = 0.0;
+          const int pixels = trace_tile(tiles[t], ctx);
+          // The adaptive pretrace (nearest_count's second value): a tile whose top-level queries
+          // already find that much weight on average takes no further steps. A tile without
+          // top-level queries has nothing to sample either (POV-Ray's RadiosityTask).
+          const int coverage = s.nearest_count_pretrace;
+          if (pixels >= 9 && (rt.top_queries == 0 || (coverage != 0 && rt.top_reuse / rt.top_queries >= coverage)))
+            active[t] = 0;
+        }
+        found[g] = std::move(rt.local);
         rt.local = {};
-        // The adaptive pretrace (nearest_count's second value): a tile whose top-level queries
-        // already find that much weight on average takes no further steps.
-        // A tile without top-level queries has nothing to sample either (POV-Ray's RadiosityTask).
-        const int coverage = s.nearest_count_pretrace;
-        if (pixels >= 9 &&
-            (rt.top_queries == 0 || (coverage != 0 && rt.top_reuse / rt.top_queries >= coverage)))
-          active[t] = 0;
       }
       ctx.stats.box_tests = ctx.scratch.box_tests;
       ctx.stats.object_tests = ctx.scratch.object_tests;
@@ -406,14 +416,11 @@ RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int heigh
       add_stats(stats, ctx.stats);
     };
     std::vector<std::thread> pool;
-    for (int t = 1; t < threads; t++) pool.emplace_back(worker);
+    for (int t = 1; t < std::min<int>(threads, int(groups)); t++) pool.emplace_back(worker);
     worker();
     for (std::thread& t : pool) t.join();
     std::vector<RadiositySample> pass;
-    for (std::vector<RadiositySample>& f : found) {
-      pass.insert(pass.end(), f.begin(), f.end());
-      f.clear();
-    }
+    for (const std::vector<RadiositySample>& f : found) pass.insert(pass.end(), f.begin(), f.end());
     cache.add(pass, reach);
   }
   return cache;
