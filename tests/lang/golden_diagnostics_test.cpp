@@ -93,7 +93,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
   DiagnosticSink sink;
   ParseOptions options;
   const int id = sources.add("u.scene",
-                             "global_settings { radiosity { } }\n"
+                             "global_settings { photons { } }\n"
                              "#declare T = isosurface { function { x } }\n"
                              "#for (I, 1, 50) object { T } fog { turbulence 0.5 } #end\n"
                              "#fopen F \"out.txt\" write\n"
@@ -105,7 +105,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     CHECK(d.severity == Severity::error);
     features.push_back(d.feature);
   }
-  CHECK(features == std::vector<std::string>{"radiosity", "isosurface", "fog turbulence", "#fopen ... write",
+  CHECK(features == std::vector<std::string>{"photons", "isosurface", "fog turbulence", "#fopen ... write",
                                              "pigment pattern image_map"});
 }
 
