@@ -64,7 +64,7 @@ constexpr double kShiftMargin = 1.0;
 
 const fs::path kCornell = fs::path(SOLIDRAY_SOURCE_DIR) / "tests/scenes/radiosity_cornell.scene";
 
-std::string solidray(const std::string& args) { return std::string("'") + SOLIDRAY_BINARY + "' " + args; }
+std::string solidray_command(const std::string& args) { return std::string("'") + SOLIDRAY_BINARY + "' " + args; }
 
 Image read_or_fail(const fs::path& path) {
   std::string error;
@@ -213,22 +213,22 @@ TEST_CASE("radiosity: the same picture for any thread count and for pieces merge
   const fs::path dir = scratch_dir("threads");
   const std::string size = " --width 96 --height 72 --no-aa --quiet";
   const std::string scene = "'" + kCornell.string() + "'";
-  Run one = run(solidray("render " + scene + " -o '" + (dir / "one.png").string() + "' --threads 1" + size));
+  Run one = run(solidray_command("render " + scene + " -o '" + (dir / "one.png").string() + "' --threads 1" + size));
   INFO(one.output);
   REQUIRE(one.code == 0);
   Run three =
-      run(solidray("render " + scene + " -o '" + (dir / "three.png").string() + "' --threads 3" + size));
+      run(solidray_command("render " + scene + " -o '" + (dir / "three.png").string() + "' --threads 3" + size));
   REQUIRE(three.code == 0);
   CHECK(slurp(dir / "one.png") == slurp(dir / "three.png"));
   std::string parts;
   for (int i = 0; i < 3; i++) {
     const fs::path part = dir / ("part" + std::to_string(i) + ".png");
-    Run r = run(solidray("render " + scene + " -o '" + part.string() + "' --tile " + std::to_string(i) +
+    Run r = run(solidray_command("render " + scene + " -o '" + part.string() + "' --tile " + std::to_string(i) +
                          "/3 --threads 2" + size));
     REQUIRE(r.code == 0);
     parts += " '" + part.string() + "'";
   }
-  Run merged = run(solidray("merge" + parts + " -o '" + (dir / "merged.png").string() + "'"));
+  Run merged = run(solidray_command("merge" + parts + " -o '" + (dir / "merged.png").string() + "'"));
   INFO(merged.output);
   REQUIRE(merged.code == 0);
   CHECK(slurp(dir / "one.png") == slurp(dir / "merged.png"));
@@ -251,7 +251,7 @@ TEST_CASE("radiosity: a Cornell box with rad_def.inc's defaults is within povray
     return read_or_fail(out);
   };
   const Image pov1 = povray(1), pov2 = povray(2), pov4 = povray(4);
-  Run r = run(solidray("render '" + kCornell.string() + "' -o '" + (dir / "solidray.png").string() +
+  Run r = run(solidray_command("render '" + kCornell.string() + "' -o '" + (dir / "solidray.png").string() +
                        "' --width 160 --height 120 --no-aa --quiet"));
   INFO(r.output);
   REQUIRE(r.code == 0);
