@@ -613,6 +613,7 @@ void Parser::parse_default_block() {
     } else if (is_text(k, "normal")) {
       NormalValue n = parse_normal(k, tex->layers.front().normal.get());
       if (n.unsupported) tex->unsupported = n.unsupported;
+      default_bump_size_ = n.normal.amount;
       tex->layers.front().normal = n.has_normal ? std::make_shared<const NormalDesc>(n.normal) : nullptr;
     } else {
       fail(k.tok, "expected texture, pigment, finish or normal in '#default', found " + describe(k.tok));

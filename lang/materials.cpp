@@ -333,7 +333,8 @@ Interior Parser::parse_interior(const PToken& keyword, Interior base) {
       in.fade_color = {c.c[0], c.c[1], c.c[2]};
       continue;
     }
-    if (w == "caustics" || w == "dispersion" || w == "dispersion_samples") {
+    if (w == "caustics") { in.caustics = parse_float() * 45.0; continue; }
+    if (w == "dispersion" || w == "dispersion_samples") {
       parse_float();
       warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
       continue;
@@ -377,6 +378,7 @@ NormalValue Parser::parse_normal(const PToken& keyword, const NormalDesc* base_n
   const std::string_view closer = is_text(keyword, "[") ? "]" : "}";
   if (closer == "}") expect_open(keyword);
   NormalValue n;
+  n.normal.amount = default_bump_size_;
   if (base_normal) n.normal = *base_normal, n.has_normal = true;
   if (auto base = block_base()) {
     auto* b = std::get_if<std::shared_ptr<const NormalValue>>(&base->data);
@@ -390,7 +392,9 @@ NormalValue Parser::parse_normal(const PToken& keyword, const NormalDesc* base_n
     if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, k);
     if (is_pattern_keyword(k)) {
       const PatternDesc old = n.normal.pattern;
+      const double amount = n.normal.amount;  // POV-Ray keeps the strength when the pattern changes
       n.normal = NormalDesc{};
+      n.normal.amount = amount;
       n.has_normal = true;
       parse_pattern_start(*this, k, n.normal.pattern, nullptr);
       keep_pattern_frame(n.normal.pattern, old);

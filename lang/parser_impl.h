@@ -437,6 +437,9 @@ class Parser {
   SceneDesc scene_;
   std::shared_ptr<SceneBuilder> builder_;  // shared_ptr: the type is complete in builder.cpp only
   std::shared_ptr<const TextureValue> default_texture_;
+  // The bump_size of the #default normal, even one without a pattern: POV-Ray starts every new
+  // normal (and every normal_map entry) as a copy of the default one.
+  double default_bump_size_ = 0.5;
   double version_ = 3.7;
   bool has_version_ = false;
   int charset_ = 0;  // global_settings charset: 0 ascii, 1 utf8, 2 sys (POV-Ray's stringEncoding)
@@ -561,6 +564,7 @@ class Parser {
   void build_scene();
   std::shared_ptr<TextureValue> texture_copy(const ObjectNode& node) const;
   const std::shared_ptr<const TextureValue>& default_texture() const { return default_texture_; }
+  double default_bump_size() const { return default_bump_size_; }
   double version() const { return version_; }
   const ParseOptions& options() const { return options_; }
   const ParseLimits& limits() const { return limits_; }

@@ -509,7 +509,9 @@ int pool_pigment(Parser& p, const PToken& opener) {
 
 // A normal read by the normal rule, added to the pool (no pattern: a flat normal).
 int pool_normal(Parser& p, const PToken& opener) {
-  NormalValue n = p.parse_normal(opener);
+  // Like POV-Ray, an entry starts as a copy of the #default normal.
+  const std::vector<Texture>& defaults = p.default_texture()->layers;
+  NormalValue n = p.parse_normal(opener, defaults.empty() ? nullptr : defaults.front().normal.get());
   if (n.unsupported) p.unsupported(opener.tok, *n.unsupported);
   NormalDesc d = n.normal;
   if (!n.has_normal) d = NormalDesc{}, d.amount = 0.0;

@@ -46,6 +46,9 @@ struct Interior {
   double fade_distance = 0.0;
   double fade_power = 0.0;
   Vec3 fade_color{0.0};
+  // POV-Ray's fake caustics: `caustics C` stored as 45·C (POV's scale); shadow rays through the
+  // surface are brightened by 1 + |N·D|^caustics. 0: none.
+  double caustics = 0.0;
 };
 
 // One texture layer.
@@ -75,6 +78,8 @@ struct Material {
                                            // (null for a plain one: most materials of a big scene)
   std::vector<TextureMapEntry> texture_map;  // non-empty: a patterned texture
   Interior interior;                       // unused for the textures in SceneDesc::texture_pool
+  bool hollow = false;                     // the object is `hollow` (POV-Ray keeps it in the
+                                           // interior): fog goes on inside it
   int interior_texture = kNoTexture;       // texture_pool index used where a ray meets the surface
                                            // from inside (interior_texture { }); kNoTexture: none
 };

@@ -219,7 +219,9 @@ class Tracer {
       const int material = scene_.geometry.shape_materials[hit->shape];
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
       const bool from_inside = glm::dot(hit->shading_normal, ray.dir) > 0.0;
-      color *= shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0);
+      ShadowCaustics caustics{desc_.materials[material].interior.caustics,
+                              from_inside ? -hit->shading_normal : hit->shading_normal, ray.dir};
+      color *= shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0, caustics);
       int* found = std::find(inside, inside + inside_count, material);
       if (found != inside + inside_count) {
         // Leaving the interior: the light faded over the distance it travelled inside.
@@ -235,23 +237,49 @@ class Tracer {
     }
   }
 
+  // POV-Ray's fake caustics (interior { caustics }) for one shadow-ray hit: every layer's filter
+  // is multiplied by 1 + |N·D|^power, N the layer's normal (the surface normal facing against the
+  // shadow ray, perturbed by the layer's normal pattern), D the shadow ray's direction.
+  struct ShadowCaustics {
+    double power = 0.0;  // 45 × the scene's value; 0: none
+    Vec3 normal{0.0};
+    Vec3 dir{0.0};
+    const PatternDesc* enclosing[kMaxTextureNesting] = {};  // patterned textures around the layer
+  };
+
   // What a surface lets through of a shadow ray (POV's ComputeShadowTexture): the product of
-  // its layers' filter and transmit; a patterned texture mixes its entries' filters.
-  Vec3 shadow_filter_of(const Material& tex, const Vec3& ep, int depth) const {
+  // its layers' filter and transmit (times the fake caustics); a patterned texture mixes its
+  // entries' filters.
+  Vec3 shadow_filter_of(const Material& tex, const Vec3& ep, int depth, ShadowCaustics& caustics) const {
     if (tex.texture_map.empty()) {
       Vec3 f(1.0);
       for (const Texture& layer : tex.layers) {
         const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
         f *= c.rgb * c.filter + Vec3(c.transmit);
+        if (caustics.power == 0.0) continue;
+        const double cos_d = glm::dot(layer_normal(layer, ep, caustics, depth), caustics.dir);
+        f *= 1.0 + std::pow(std::abs(cos_d), caustics.power);
       }
       return f;
     }
     const Vec3 tp = pattern_point(*tex.pattern, ep);
+    if (depth < kMaxTextureNesting) caustics.enclosing[depth] = tex.pattern.get();
     auto sub = [&](int i) {
       const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth < kMaxTextureNesting;
-      return ok ? shadow_filter_of(desc_.texture_pool[i], tp, depth + 1) : Vec3(1.0);
+      return ok ? shadow_filter_of(desc_.texture_pool[i], tp, depth + 1, caustics) : Vec3(1.0);
     };
     return blend_texture_map(tex, tp, sub);
+  }
+
+  // A layer's normal for the fake caustics: as in shading, perturbed in the space of the
+  // `count` enclosing patterned textures.
+  Vec3 layer_normal(const Texture& layer, const Vec3& ep, const ShadowCaustics& caustics, int count) const {
+    Vec3 ln = caustics.normal;
+    if (!layer.normal) return ln;
+    for (int i = 0; i < count; i++) ln = warp_normal_into(*caustics.enclosing[i], ln);
+    ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
+    for (int i = count - 1; i >= 0; i--) ln = unwarp_normal_from(*caustics.enclosing[i], ln);
+    return ln;
   }
 
   // The light colour after shadows: one ray for a point light, POV's recursive corner
@@ -336,9 +364,16 @@ class Tracer {
     return (c[0] + c[1] + c[2] + c[3]) * 0.25;
   }
 
+  // True when every interior the ray is in is hollow (POV's IsHollowRay): fog applies then.
+  bool hollow_ray() const {
+    for (int m : ctx_.interiors)
+      if (m < 0 || !desc_.materials[m].hollow) return false;
+    return true;
+  }
+
   // POV-Ray's ComputeFog: each fog attenuates what lies `width` along the ray and adds its colour.
   Vec3 with_fog(const Ray& ray, double width, const Vec3& color) const {
-    if (desc_.fogs.empty() || !ctx_.interiors.empty()) return color;
+    if (desc_.fogs.empty() || !hollow_ray()) return color;
     Vec3 attenuation(1.0), added(0.0);
     for (const Fog& fog : desc_.fogs) {
       if (std::abs(fog.distance) <= kEpsilon) continue;
