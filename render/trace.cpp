@@ -755,11 +755,10 @@ class Tracer {
 };
 
 // Sets `found` to the materials of the top-level objects containing point p, by shape index,
-// reusing its memory (orthographic cameras ask this for every ray); hollow objects are left out
-// (POV-Ray would list them but keep fog and media alive, which our fog test cannot tell apart
-// from being outside).
+// reusing its memory (orthographic cameras ask this for every ray); hollow ones too, as in
+// POV-Ray: they change refraction, and fog stays on inside them (hollow_ray).
 void containing_interiors(const SceneGeometry& geo, const Vec3& p, std::vector<int>& found) {
-  containing_shapes(geo, p, kHollow, found);
+  containing_shapes(geo, p, 0, found);
   size_t n = 0;
   for (int shape : found)
     if (shape >= 0 && shape < int(geo.shape_materials.size())) found[n++] = geo.shape_materials[shape];
