@@ -32,6 +32,7 @@ enum ShapeFlags : uint32_t {
   kNoImage = 1u << 1,
   kNoReflection = 1u << 2,
   kHollow = 1u << 3,
+  kDoubleIlluminate = 1u << 4,  // lit from both sides (kept in the Material, not used by queries)
 };
 
 // One node: its geometry, its own transform and what the renderer attaches to it.

@@ -24,7 +24,7 @@ struct SceneBuilder {
     const TextureValue* tex;
     const TextureValue* interior_tex;
     bool has_interior;
-    bool hollow;
+    bool hollow, double_illuminate;
     double ior, fade_distance, fade_power;
     Vec3 fade_color;
     double caustics;
@@ -35,19 +35,22 @@ struct SceneBuilder {
       size_t h = std::hash<const void*>{}(k.tex) ^ std::hash<const void*>{}(k.interior_tex) * 31u;
       for (double d : {k.ior, k.fade_distance, k.fade_power, k.fade_color.x, k.fade_color.y, k.fade_color.z, k.caustics})
         h = h * 1000003u ^ std::hash<double>{}(d);
-      return h ^ static_cast<size_t>(k.has_interior) ^ static_cast<size_t>(k.hollow) << 1;
+      return h ^ static_cast<size_t>(k.has_interior) ^ static_cast<size_t>(k.hollow) << 1 ^
+             static_cast<size_t>(k.double_illuminate) << 2;
     }
   };
   std::unordered_map<Key, int, KeyHash> material_ids;
   std::vector<std::shared_ptr<const TextureValue>> keep_alive;
-  bool hollow_ = false;  // emit is inside a hollow object
+  uint32_t material_flags_ = 0;  // kHollow, kDoubleIlluminate of the objects emit is inside
 
   // The Material index for a texture, the interior texture (may be null) and the interior that
-  // applies (null: the default interior), for an object that is hollow or not.
+  // applies (null: the default interior), for an object with the given kHollow and
+  // kDoubleIlluminate flags.
   int material_for(const std::shared_ptr<const TextureValue>& tex, const std::shared_ptr<const TextureValue>& itex,
-                   const ObjectNode* interior_owner, bool hollow) {
+                   const ObjectNode* interior_owner, uint32_t flags) {
+    const bool hollow = (flags & kHollow) != 0, double_illuminate = (flags & kDoubleIlluminate) != 0;
     // Fast path: most objects use the default interior; the texture remembers its Material.
-    if (!interior_owner && !itex && !hollow) {
+    if (!interior_owner && !itex && !hollow && !double_illuminate) {
       if (tex->material.index < 0) {
         scene.materials.push_back(material_of(*tex));
         tex->material.index = static_cast<int>(scene.materials.size()) - 1;
@@ -55,12 +58,13 @@ struct SceneBuilder {
       return tex->material.index;
     }
     Interior in = interior_owner ? *interior_owner->interior : Interior{};
-    Key key{tex.get(), itex.get(), interior_owner != nullptr, hollow, in.ior, in.fade_distance, in.fade_power, in.fade_color, in.caustics};
+    Key key{tex.get(), itex.get(), interior_owner != nullptr, hollow, double_illuminate, in.ior, in.fade_distance, in.fade_power, in.fade_color, in.caustics};
     auto it = material_ids.find(key);
     if (it != material_ids.end()) return it->second;
     Material m = material_of(*tex);
     m.interior = in;
     m.hollow = hollow;
+    m.double_illuminate = double_illuminate;
     if (itex) {
       scene.texture_pool.push_back(material_of(*itex));
       m.interior_texture = static_cast<int>(scene.texture_pool.size()) - 1;
@@ -97,15 +101,15 @@ struct SceneBuilder {
     s.geom = *n.geom;
     s.inverse = n.inverse;
     s.flags = n.flags;
-    // `hollow` on a CSG holds for its parts too.
-    const bool outer_hollow = hollow_;
-    hollow_ = hollow_ || (n.flags & kHollow) != 0;
-    s.material = material_for(tex, itex, interior, hollow_);
+    // `hollow` and `double_illuminate` on a CSG hold for its parts too.
+    const uint32_t outer_flags = material_flags_;
+    material_flags_ |= n.flags & (kHollow | kDoubleIlluminate);
+    s.material = material_for(tex, itex, interior, material_flags_);
     Transform here = then(n.transform, parents);
     if (top && n.children.empty() && n.clipped_by.empty() && n.bounded_by.empty()) {
       if (const auto sphere = compact_sphere(s, here, 0)) {
         scene.shapes.spheres.push_back(*sphere);
-        hollow_ = outer_hollow;
+        material_flags_ = outer_flags;
         return kNoShape;
       }
     }
@@ -123,7 +127,7 @@ struct SceneBuilder {
       int id = emit(*c, tex, itex, interior, here);
       if (id != kNoShape) bounds.push_back(id);
     }
-    hollow_ = outer_hollow;
+    material_flags_ = outer_flags;
     if (auto* csg = std::get_if<Csg>(&s.geom)) csg->children = kids;
     s.clipped_by = clips;
     s.bounded_by = bounds;

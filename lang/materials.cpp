@@ -248,7 +248,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       if (w == "pigment") {
         no_layers_here(k);
         auto pg = parse_pigment(k, &tex->layers.front().pigment);
-        for (Texture& layer : tex->layers) layer.pigment = pg->pigment;
+        tex->layers.front().pigment = pg->pigment;  // POV-Ray modifies the top layer only
         if (pg->unsupported) tex->unsupported = pg->unsupported;
         continue;
       }

@@ -408,6 +408,10 @@ void mod_hollow(ModsState& m, const PToken&) {
   if (m.p.parse_bool_optional()) m.node.flags |= kHollow;
   else m.node.flags &= ~kHollow;
 }
+void mod_double_illuminate(ModsState& m, const PToken&) {
+  if (m.p.parse_bool_optional()) m.node.flags |= kDoubleIlluminate;
+  else m.node.flags &= ~kDoubleIlluminate;
+}
 void mod_inverse(ModsState& m, const PToken&) { m.node.inverse = !m.node.inverse; }
 
 // clip_item = ( "clipped_by" | "bounded_by" ) "{" ( object { object } | "clipped_by" | "bounded_by" ) "}" ;
@@ -468,7 +472,7 @@ constexpr ModifierRule kModifierRules[] = {
     {"hollow", mod_hollow},
     {"clipped_by", mod_clip_or_bound},
     {"bounded_by", mod_clip_or_bound},
-    {"double_illuminate", mod_ignored},
+    {"double_illuminate", mod_double_illuminate},
     {"no_radiosity", mod_ignored},
     {"interior_texture", mod_interior_texture},
     {"photons", mod_ignored_block},

@@ -80,6 +80,7 @@ struct Material {
   Interior interior;                       // unused for the textures in SceneDesc::texture_pool
   bool hollow = false;                     // the object is `hollow` (POV-Ray keeps it in the
                                            // interior): fog goes on inside it
+  bool double_illuminate = false;          // lit from both sides (POV-Ray's double_illuminate)
   int interior_texture = kNoTexture;       // texture_pool index used where a ray meets the surface
                                            // from inside (interior_texture { }); kNoTexture: none
 };

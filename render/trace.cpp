@@ -543,7 +543,8 @@ class Tracer {
 
       const double opacity = layer_opacity(c);
       Vec3 local = c.rgb * (f.ambient * desc_.settings.ambient_light + f.emission) * opacity;
-      if (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0) local += direct_light(f, c, p, ln, d, opacity);
+      if (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0)
+        local += direct_light(f, c, p, ln, d, opacity, material.double_illuminate);
       result += local * filter;
 
       filter *= c.rgb * c.filter + Vec3(c.transmit);
@@ -591,15 +592,18 @@ class Tracer {
     return 1.0 - c.filter - c.transmit;
   }
 
-  // Diffuse, phong and specular light from every light source at p (POV's ComputeDiffuseLight).
-  Vec3 direct_light(const Finish& f, const Color& c, const Vec3& p, const Vec3& n, const Vec3& d, double opacity) {
+  // Diffuse, phong and specular light from every light source at p (POV's ComputeDiffuseLight);
+  // a double-illuminated surface is lit by lights behind it too (diffuse by |N·L|).
+  Vec3 direct_light(const Finish& f, const Color& c, const Vec3& p, const Vec3& n, const Vec3& d, double opacity,
+                    bool double_illuminate) {
     Vec3 sum(0.0);
     for (int li = 0; li < int(desc_.lights.size()); li++) {
       const LightDesc& light = desc_.lights[li];
       LightSample ls = sample_light(light, p);
       if (max_component(glm::abs(ls.color)) < kEpsilon) continue;
-      const double n_dot_l = glm::dot(n, ls.dir);
-      if (n_dot_l < kEpsilon) continue;
+      double n_dot_l = glm::dot(n, ls.dir);
+      if (double_illuminate) n_dot_l = std::abs(n_dot_l);
+      else if (n_dot_l < kEpsilon) continue;
       if (!light.shadowless) {
         ls.color = shadow_filter(p, ls, light, li);
         if (max_component(glm::abs(ls.color)) <= kEpsilon) continue;
