@@ -297,6 +297,9 @@ class Parser {
   double to_float(const Value& v, const Token& at);
   VecValue to_vec(const Value& v, int n, const Token& at);
 
+  // function_decl after its keyword (functions.cpp): a FunctionDef value, compiled.
+  Value parse_function(const PToken& keyword) { return parse_function_decl(keyword); }
+
   // ---- scene items (objects.cpp, materials.cpp) ----
   void parse_statement();
   ObjectPtr parse_object(const PToken& keyword);
@@ -327,6 +330,9 @@ class Parser {
   int add_pool_pigment(const PigmentDesc& p);
   int add_pool_normal(const NormalDesc& n);
   int add_pool_texture(Material m);
+  // How many patterned textures nest in pool texture `index`, its own pattern included (0 for a
+  // plain texture).
+  int pool_texture_nesting(int index);
 
   // ---- nesting (counted by DepthGuard and frames) and the angle-bracket context ----
   // Depth of user function calls now being evaluated (x, y, z name parameters inside them).
@@ -442,6 +448,7 @@ class Parser {
   double default_bump_size_ = 0.5;
   double version_ = 3.7;
   bool has_version_ = false;
+  std::vector<int> pool_texture_nesting_;  // per SceneDesc::texture_pool entry, -1 until asked
   int charset_ = 0;  // global_settings charset: 0 ascii, 1 utf8, 2 sys (POV-Ray's stringEncoding)
   // Fonts opened by text { }, by resolved path (shared_ptr: the type is complete in primitives.cpp).
   std::vector<std::pair<std::string, std::shared_ptr<FontFile>>> fonts_;
@@ -538,7 +545,7 @@ class Parser {
   void parse_default_block();
   // function_decl = "function" [ "(" IDENT { "," IDENT } ")" ] "{" body "}" ;  the body is kept, not read
   Value parse_function_decl(const PToken& keyword);
-  // Calls a user function: reads '(' args ')' and evaluates the body with the arguments bound
+  // Calls a user function: reads '(' args ')' and evaluates its compiled code with them
   // (a value made with an unsupported feature when an argument or the body needs one).
   Value call_function(const PToken& name, const FunctionDef& f);
   void skip_conditional(const Token& opener, std::initializer_list<std::string_view> stops, Token* stopped);
