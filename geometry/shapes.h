@@ -33,6 +33,7 @@ enum ShapeFlags : uint32_t {
   kNoReflection = 1u << 2,
   kHollow = 1u << 3,
   kNoRadiosity = 1u << 4,  // invisible to radiosity sample rays
+  kDoubleIlluminate = 1u << 5,  // lit from both sides (kept in the Material, not used by queries)
 };
 
 // One node: its geometry, its own transform and what the renderer attaches to it.

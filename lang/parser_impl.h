@@ -452,6 +452,9 @@ class Parser {
   SceneDesc scene_;
   std::shared_ptr<SceneBuilder> builder_;  // shared_ptr: the type is complete in builder.cpp only
   std::shared_ptr<const TextureValue> default_texture_;
+  // The bump_size of the #default normal, even one without a pattern: POV-Ray starts every new
+  // normal (and every normal_map entry) as a copy of the default one.
+  double default_bump_size_ = 0.5;
   double version_ = 3.7;
   bool has_version_ = false;
   std::vector<int> pool_texture_nesting_;  // per SceneDesc::texture_pool entry, -1 until asked
@@ -579,6 +582,7 @@ class Parser {
   void build_scene();
   std::shared_ptr<TextureValue> texture_copy(const ObjectNode& node) const;
   const std::shared_ptr<const TextureValue>& default_texture() const { return default_texture_; }
+  double default_bump_size() const { return default_bump_size_; }
   double version() const { return version_; }
   // True once the scene's own #version was read.
   bool has_version() const { return has_version_; }
