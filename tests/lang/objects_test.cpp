@@ -139,10 +139,10 @@ TEST_CASE("scoping: #local in an include file stays there, #declare is global", 
 }
 
 TEST_CASE("warnings: scale by zero and ignored features carry locations", "[lang]") {
-  ParseResult r = parse_scene_text("sphere { 0, 1 scale <1,0,1> double_illuminate }", "w.scene", ParseOptions{});
+  ParseResult r = parse_scene_text("sphere { 0, 1 scale <1,0,1> cutaway_textures }", "w.scene", ParseOptions{});
   CHECK(r.error_count == 0);
   CHECK(r.diagnostics.find("w.scene:1:21: warning: scale by 0") != std::string::npos);
-  CHECK(r.diagnostics.find("w.scene:1:29: warning: 'double_illuminate' is ignored") != std::string::npos);
+  CHECK(r.diagnostics.find("w.scene:1:29: warning: 'cutaway_textures' is ignored") != std::string::npos);
 }
 
 TEST_CASE("transform blocks run directives and macro calls inside them", "[lang]") {
