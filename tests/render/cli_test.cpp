@@ -5,6 +5,8 @@
 #include "imagefile/png_io.h"
 #include "tests/oracle.h"
 
+#include "tests/run_command.h"
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -21,30 +23,14 @@ using namespace solidray;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string output;  // stdout and stderr together, or stdout alone
-};
+using solidray::test::Run;
+using solidray::test::run_shell;
+using solidray::test::run_solidray;
 
 // Runs the solidray binary with the arguments (a shell-quoted string); `stdout_only` drops stderr.
-Run run(const std::string& args, bool stdout_only = false) {
-  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' " + args + (stdout_only ? " 2>/dev/null" : " 2>&1");
-  Run r;
-  FILE* pipe = popen(command.c_str(), "r");
-  REQUIRE(pipe);
-  char buffer[4096];
-  for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) r.output.append(buffer, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Run run(const std::string& args, bool stdout_only = false) { return run_solidray(args, stdout_only); }
 
-fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("solidray_cli_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir(const std::string& name) { return solidray::test::scratch_dir("cli", name); }
 
 void write_file(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 

@@ -1,5 +1,7 @@
 // Faults that lose nothing: signals during the image write, pictures too large for memory, and
 // running out of memory, as the solidray binary meets them.
+#include "tests/run_command.h"
+
 #include <catch2/catch.hpp>
 
 #include <chrono>
@@ -20,31 +22,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-// Runs `command` (a shell line, the binary first) and collects its exit code and output.
-Run run_shell(const std::string& command) {
-  Run r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  REQUIRE(pipe);
-  char buffer[4096];
-  for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) r.output.append(buffer, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using solidray::test::Run;
+using solidray::test::run_shell;
+using solidray::test::run_solidray;
 
 std::string binary() { return std::string("'") + SOLIDRAY_BINARY + "'"; }
 
-fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("solidray_faults_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir(const std::string& name) { return solidray::test::scratch_dir("faults", name); }
 
 const char* kScene =
     "#version 3.7;\nglobal_settings { assumed_gamma 1.0 }\ncamera { location <0,0,-3> look_at 0 }\n"

@@ -1,5 +1,7 @@
 // Rendering in pieces as a user does it: --region / --tile / +SR..., then merge, byte for byte
 // the one-piece render; merge's refusals; frames from --frames.
+#include "tests/run_command.h"
+
 #include <catch2/catch.hpp>
 
 #include <csignal>
@@ -15,29 +17,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string output;
-};
+using solidray::test::Run;
+using solidray::test::run_shell;
+using solidray::test::run_solidray;
 
-Run run(const std::string& args) {
-  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' " + args + " 2>&1";
-  Run r;
-  FILE* pipe = popen(command.c_str(), "r");
-  REQUIRE(pipe);
-  char buffer[4096];
-  for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) r.output.append(buffer, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Run run(const std::string& args) { return run_solidray(args); }
 
-fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("solidray_pieces_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir(const std::string& name) { return solidray::test::scratch_dir("pieces", name); }
 
 std::string slurp(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);

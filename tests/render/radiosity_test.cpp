@@ -7,6 +7,8 @@
 #include "render/image_io.h"
 #include "render/radiosity.h"
 
+#include "tests/run_command.h"
+
 #include <catch2/catch.hpp>
 
 #include <cstdio>
@@ -20,6 +22,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using solidray::test::Run;
+using solidray::test::run_shell;
+using solidray::test::run_solidray;
+
 ParseResult parse(const std::string& text) { return parse_scene_text(text, "r.scene", ParseOptions{}); }
 
 RadiositySettings radiosity_of(const std::string& text) {
@@ -30,33 +36,14 @@ RadiositySettings radiosity_of(const std::string& text) {
   return r.scene->settings.radiosity;
 }
 
-struct Run {
-  int code = -1;
-  std::string output;
-};
-
-Run run(const std::string& command) {
-  Run r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  REQUIRE(pipe);
-  char buffer[4096];
-  for (size_t n; (n = fread(buffer, 1, sizeof buffer, pipe)) > 0;) r.output.append(buffer, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Run run(const std::string& command) { return run_shell(command); }
 
 std::string slurp(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("solidray_radiosity_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch_dir(const std::string& name) { return solidray::test::scratch_dir("radiosity", name); }
 
 // How far solidray may fall outside povray's own spread: block SSIM and mean shift (1/255 units).
 constexpr double kSsimMargin = 0.005;
