@@ -19,7 +19,8 @@
 #define SOLIDRAY_SANITIZER_HEAP 1
 #endif
 #ifdef SOLIDRAY_SANITIZER_HEAP
-#include <sanitizer/allocator_interface.h>
+// The sanitizers' runtime (GCC's and clang's) has it; only clang ships its header.
+extern "C" size_t __sanitizer_get_current_allocated_bytes();
 #else
 #include <malloc.h>
 #endif
