@@ -87,8 +87,80 @@ std::string write_png(const std::string& path, int width, int height, int channe
 // the reader ask for more memory than that.
 constexpr uint64_t kMaxReadPixels = uint64_t(1) << 28;
 
-bool read_png8(const std::string& path, int& width, int& height, std::vector<uint8_t>& rgb, std::string& error,
-               PngText* text) {
+namespace {
+
+// What libpng turns the stored samples into before handing out rows.
+enum class PngRows {
+  kAsStored,  // samples as stored, low bit depths unpacked to one byte per sample
+  kRgb8,      // 8-bit RGB: palette and grey expanded, alpha dropped, 16 bits reduced
+  kValues,    // RGB or RGBA of 8 or 16 bits: palette and grey expanded, nothing else
+};
+
+// A PNG file read by read_png_file: the header as stored and the rows as `PngRows` made them.
+struct PngFile {
+  int width = 0;
+  int height = 0;
+  int stored_bit_depth = 8;
+  int color_type = 0;
+  int channels = 1;      // of the rows
+  int row_bit_depth = 8;  // of the rows
+  size_t row_bytes = 0;
+  bool has_srgb = false;
+  bool has_gama = false;
+  double gama = 0.0;
+  std::vector<uint8_t> palette;        // RGB triples
+  std::vector<uint8_t> palette_alpha;  // tRNS of a palette image
+  bool grey_has_trns = false;
+  std::vector<uint8_t> bytes;          // the rows, top first, row_bytes each
+};
+
+void read_header(png_structp png, png_infop info, PngFile& out) {
+  out.width = int(png_get_image_width(png, info));
+  out.height = int(png_get_image_height(png, info));
+  out.stored_bit_depth = png_get_bit_depth(png, info);
+  out.color_type = png_get_color_type(png, info);
+  out.has_srgb = png_get_valid(png, info, PNG_INFO_sRGB) != 0;
+  out.has_gama = png_get_valid(png, info, PNG_INFO_gAMA) != 0;
+  if (out.has_gama) png_get_gAMA(png, info, &out.gama);
+  if (out.color_type == PNG_COLOR_TYPE_PALETTE) {
+    png_colorp palette = nullptr;
+    int count = 0;
+    png_get_PLTE(png, info, &palette, &count);
+    for (int i = 0; i < count; i++) out.palette.insert(out.palette.end(), {palette[i].red, palette[i].green, palette[i].blue});
+  }
+  if (png_get_valid(png, info, PNG_INFO_tRNS)) {
+    png_bytep trans = nullptr;
+    int count = 0;
+    png_get_tRNS(png, info, &trans, &count, nullptr);
+    if (out.color_type == PNG_COLOR_TYPE_PALETTE && trans) out.palette_alpha.assign(trans, trans + count);
+    if ((out.color_type & PNG_COLOR_MASK_COLOR) == 0) out.grey_has_trns = true;
+  }
+}
+
+void set_transforms(png_structp png, PngRows rows, int stored_bit_depth) {
+  switch (rows) {
+    case PngRows::kAsStored:
+      if (stored_bit_depth < 8) png_set_packing(png);  // one sample per byte, values unscaled
+      break;
+    case PngRows::kRgb8:
+      png_set_expand(png);
+      png_set_strip_16(png);
+      png_set_strip_alpha(png);
+      png_set_gray_to_rgb(png);
+      break;
+    case PngRows::kValues:
+      png_set_expand(png);
+      png_set_gray_to_rgb(png);
+      break;
+  }
+  png_set_interlace_handling(png);
+}
+
+// The one libpng reader: header, transforms, rows, text chunks (when `text` is given). setjmp
+// lives in this frame, whose objects are all made before it; refuses more than max_pixels
+// pixels before allocating.
+bool read_png_file(const std::string& path, uint64_t max_pixels, PngRows rows_wanted, PngFile& out,
+                   PngText* text, std::string& error) {
   File file(std::fopen(path.c_str(), "rb"));
   if (!file) {
     error = "cannot open '" + path + "'";
@@ -116,140 +188,72 @@ bool read_png8(const std::string& path, int& width, int& height, std::vector<uin
     const int count = png_get_text(png, info, &chunks, nullptr);
     for (int i = 0; i < count; i++) text->emplace_back(chunks[i].key, chunks[i].text ? chunks[i].text : "");
   }
-  png_set_expand(png);
-  png_set_strip_16(png);
-  png_set_strip_alpha(png);
-  png_set_gray_to_rgb(png);
-  png_read_update_info(png, info);
-  width = int(png_get_image_width(png, info));
-  height = int(png_get_image_height(png, info));
-  if (uint64_t(width) * uint64_t(height) > kMaxReadPixels) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    error = "cannot read '" + path + "': " + std::to_string(width) + "x" + std::to_string(height) +
-            " pixels is more than the " + std::to_string(kMaxReadPixels) + " solidray reads";
-    return false;
-  }
-  rgb.assign(size_t(width) * height * 3, 0);
-  rows.resize(height);
-  for (int y = 0; y < height; y++) rows[y] = rgb.data() + size_t(y) * width * 3;
-  png_read_image(png, rows.data());
-  png_read_end(png, nullptr);
-  png_destroy_read_struct(&png, &info, nullptr);
-  return true;
-}
-
-bool read_png_native(const std::string& path, uint64_t max_pixels, PngNative& out, std::string& error) {
-  File file(std::fopen(path.c_str(), "rb"));
-  if (!file) {
-    error = "cannot open '" + path + "'";
-    return false;
-  }
-  ErrorState state;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!info) {
-    png_destroy_read_struct(&png, nullptr, nullptr);
-    error = "out of memory";
-    return false;
-  }
-  // Declared before setjmp: libpng's errors longjmp back here, past anything made after it.
-  std::vector<uint8_t> bytes;
-  std::vector<png_bytep> rows;
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    error = "cannot read '" + path + "': " + state.message;
-    return false;
-  }
-  png_init_io(png, file.get());
-  png_read_info(png, info);
-  out.width = int(png_get_image_width(png, info));
-  out.height = int(png_get_image_height(png, info));
-  out.bit_depth = png_get_bit_depth(png, info);
-  out.color_type = png_get_color_type(png, info);
+  read_header(png, info, out);
   if (uint64_t(out.width) * uint64_t(out.height) > max_pixels) {
     png_destroy_read_struct(&png, &info, nullptr);
     error = "cannot read '" + path + "': " + std::to_string(out.width) + "x" + std::to_string(out.height) +
             " pixels is more than the " + std::to_string(max_pixels) + " solidray reads";
     return false;
   }
-  out.has_srgb = png_get_valid(png, info, PNG_INFO_sRGB) != 0;
-  out.has_gama = png_get_valid(png, info, PNG_INFO_gAMA) != 0;
-  if (out.has_gama) png_get_gAMA(png, info, &out.gama);
-  if (out.color_type == PNG_COLOR_TYPE_PALETTE) {
-    png_colorp palette = nullptr;
-    int count = 0;
-    png_get_PLTE(png, info, &palette, &count);
-    for (int i = 0; i < count; i++) out.palette.insert(out.palette.end(), {palette[i].red, palette[i].green, palette[i].blue});
-  }
-  if (png_get_valid(png, info, PNG_INFO_tRNS)) {
-    png_bytep trans = nullptr;
-    int count = 0;
-    png_get_tRNS(png, info, &trans, &count, nullptr);
-    if (out.color_type == PNG_COLOR_TYPE_PALETTE && trans) out.palette_alpha.assign(trans, trans + count);
-    if ((out.color_type & PNG_COLOR_MASK_COLOR) == 0) out.grey_has_trns = true;
-  }
-  if (out.bit_depth < 8) png_set_packing(png);  // one sample per byte, values unscaled
-  png_set_interlace_handling(png);
+  set_transforms(png, rows_wanted, out.stored_bit_depth);
   png_read_update_info(png, info);
   out.channels = png_get_channels(png, info);
-  const size_t row_bytes = png_get_rowbytes(png, info);
-  bytes.resize(row_bytes * out.height);
+  out.row_bit_depth = png_get_bit_depth(png, info);
+  out.row_bytes = png_get_rowbytes(png, info);
+  out.bytes.assign(out.row_bytes * out.height, 0);
   rows.resize(out.height);
-  for (int y = 0; y < out.height; y++) rows[y] = bytes.data() + row_bytes * y;
+  for (int y = 0; y < out.height; y++) rows[y] = out.bytes.data() + out.row_bytes * y;
   png_read_image(png, rows.data());
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+}  // namespace
+
+bool read_png8(const std::string& path, int& width, int& height, std::vector<uint8_t>& rgb, std::string& error,
+               PngText* text) {
+  PngFile file;
+  if (!read_png_file(path, kMaxReadPixels, PngRows::kRgb8, file, text, error)) return false;
+  width = file.width;
+  height = file.height;
+  rgb = std::move(file.bytes);
+  return true;
+}
+
+bool read_png_native(const std::string& path, uint64_t max_pixels, PngNative& out, std::string& error) {
+  PngFile file;
+  if (!read_png_file(path, max_pixels, PngRows::kAsStored, file, nullptr, error)) return false;
+  out.width = file.width;
+  out.height = file.height;
+  out.bit_depth = file.stored_bit_depth;
+  out.color_type = file.color_type;
+  out.channels = file.channels;
+  out.has_srgb = file.has_srgb;
+  out.has_gama = file.has_gama;
+  out.gama = file.gama;
+  out.palette = std::move(file.palette);
+  out.palette_alpha = std::move(file.palette_alpha);
+  out.grey_has_trns = file.grey_has_trns;
   const size_t per_row = size_t(out.width) * out.channels;
   out.samples.resize(per_row * out.height);
   const bool wide = out.bit_depth == 16;
-  for (int y = 0; y < out.height; y++)
+  for (int y = 0; y < out.height; y++) {
+    const uint8_t* row = file.bytes.data() + file.row_bytes * y;
     for (size_t i = 0; i < per_row; i++)
-      out.samples[y * per_row + i] =
-          wide ? uint16_t(rows[y][2 * i] << 8 | rows[y][2 * i + 1]) : uint16_t(rows[y][i]);
+      out.samples[y * per_row + i] = wide ? uint16_t(row[2 * i] << 8 | row[2 * i + 1]) : uint16_t(row[i]);
+  }
   return true;
 }
 
 bool read_png_values(const std::string& path, PngValues& values, std::string& error) {
-  File file(std::fopen(path.c_str(), "rb"));
-  if (!file) {
-    error = "cannot open '" + path + "'";
-    return false;
-  }
-  ErrorState state;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, on_error, on_warning);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!info) {
-    png_destroy_read_struct(&png, nullptr, nullptr);
-    error = "out of memory";
-    return false;
-  }
-  std::vector<png_bytep> rows;  // before setjmp, as in read_png8
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    error = "cannot read '" + path + "': " + state.message;
-    return false;
-  }
-  png_init_io(png, file.get());
-  png_read_info(png, info);
-  png_set_expand(png);
-  png_set_gray_to_rgb(png);
-  png_read_update_info(png, info);
-  values.width = int(png_get_image_width(png, info));
-  values.height = int(png_get_image_height(png, info));
-  values.channels = int(png_get_channels(png, info));
-  values.bits = int(png_get_bit_depth(png, info));
-  if (uint64_t(values.width) * uint64_t(values.height) > kMaxReadPixels) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    error = "cannot read '" + path + "': too many pixels";
-    return false;
-  }
-  const size_t row_bytes = png_get_rowbytes(png, info);
-  values.data.assign(row_bytes * values.height, 0);
-  rows.resize(values.height);
-  for (int y = 0; y < values.height; y++) rows[y] = values.data.data() + size_t(y) * row_bytes;
-  png_read_image(png, rows.data());
-  png_read_end(png, nullptr);
-  png_destroy_read_struct(&png, &info, nullptr);
+  PngFile file;
+  if (!read_png_file(path, kMaxReadPixels, PngRows::kValues, file, nullptr, error)) return false;
+  values.width = file.width;
+  values.height = file.height;
+  values.channels = file.channels;
+  values.bits = file.row_bit_depth;
+  values.data = std::move(file.bytes);
   return true;
 }
 
