@@ -34,6 +34,8 @@ enum ShapeFlags : uint32_t {
   kHollow = 1u << 3,
   kNoRadiosity = 1u << 4,  // invisible to radiosity sample rays
   kDoubleIlluminate = 1u << 5,  // lit from both sides (kept in the Material, not used by queries)
+  kLightGroup = 1u << 6,        // a light_group (a union whose lights light only its objects)
+  kGlobalLights = 1u << 7,      // a light_group with global_lights on
 };
 
 // One node: its geometry, its own transform and what the renderer attaches to it.

@@ -28,6 +28,8 @@ struct SceneBuilder {
     double ior, fade_distance, fade_power;
     Vec3 fade_color;
     double caustics;
+    int light_group;
+    bool global_lights;
     bool operator==(const Key&) const = default;
   };
   struct KeyHash {
@@ -36,12 +38,19 @@ struct SceneBuilder {
       for (double d : {k.ior, k.fade_distance, k.fade_power, k.fade_color.x, k.fade_color.y, k.fade_color.z, k.caustics})
         h = h * 1000003u ^ std::hash<double>{}(d);
       return h ^ static_cast<size_t>(k.has_interior) ^ static_cast<size_t>(k.hollow) << 1 ^
-             static_cast<size_t>(k.double_illuminate) << 2;
+             static_cast<size_t>(k.double_illuminate) << 2 ^ static_cast<size_t>(k.light_group) << 3 ^
+             static_cast<size_t>(k.global_lights) << 40;
     }
   };
   std::unordered_map<Key, int, KeyHash> material_ids;
   std::vector<std::shared_ptr<const TextureValue>> keep_alive;
   uint32_t material_flags_ = 0;  // kHollow, kDoubleIlluminate of the objects emit is inside
+  // The light_group emit is inside: its number (0: none; groups are numbered from 1 as met) and
+  // whether global lights light its objects. POV-Ray gives each object the lights of its
+  // innermost group only, and the outermost group's global_lights setting.
+  int light_groups_ = 0;
+  int light_group_ = 0;
+  bool global_lights_ = true;
 
   // The Material index for a texture, the interior texture (may be null) and the interior that
   // applies (null: the default interior), for an object with the given kHollow and
@@ -50,7 +59,7 @@ struct SceneBuilder {
                    const ObjectNode* interior_owner, uint32_t flags) {
     const bool hollow = (flags & kHollow) != 0, double_illuminate = (flags & kDoubleIlluminate) != 0;
     // Fast path: most objects use the default interior; the texture remembers its Material.
-    if (!interior_owner && !itex && !hollow && !double_illuminate) {
+    if (!interior_owner && !itex && !hollow && !double_illuminate && light_group_ == 0) {
       if (tex->material.index < 0) {
         scene.materials.push_back(material_of(*tex));
         tex->material.index = static_cast<int>(scene.materials.size()) - 1;
@@ -58,13 +67,16 @@ struct SceneBuilder {
       return tex->material.index;
     }
     Interior in = interior_owner ? *interior_owner->interior : Interior{};
-    Key key{tex.get(), itex.get(), interior_owner != nullptr, hollow, double_illuminate, in.ior, in.fade_distance, in.fade_power, in.fade_color, in.caustics};
+    Key key{tex.get(), itex.get(), interior_owner != nullptr, hollow, double_illuminate, in.ior, in.fade_distance, in.fade_power, in.fade_color, in.caustics,
+            light_group_, global_lights_};
     auto it = material_ids.find(key);
     if (it != material_ids.end()) return it->second;
     Material m = material_of(*tex);
     m.interior = in;
     m.hollow = hollow;
     m.double_illuminate = double_illuminate;
+    m.light_group = light_group_;
+    m.global_lights = global_lights_;
     if (itex) {
       scene.texture_pool.push_back(material_of(*itex));
       m.interior_texture = static_cast<int>(scene.texture_pool.size()) - 1;
@@ -77,6 +89,19 @@ struct SceneBuilder {
     return id;
   }
 
+  // Emits a light (of light_group `group`, 0 for a global one) and its looks_like object.
+  int emit_light(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
+                 const std::shared_ptr<const TextureValue>& inherited_itex, const ObjectNode* inherited_interior,
+                 const Transform& parents, int group) {
+    LightDesc l = *n.light;
+    l.position = apply_point(parents.m, l.position);
+    l.point_at = apply_point(parents.m, l.point_at);
+    l.group = group;
+    scene.lights.push_back(l);
+    if (n.children.empty()) return kNoShape;
+    return emit(*n.children[0], inherited_tex, inherited_itex, inherited_interior, parents);
+  }
+
   // Emits a node and its children; returns its index, or for a light kNoShape or the shape of its
   // looks_like object. A plain top-level sphere (`top`) goes into ShapeSet::spheres in compact
   // form instead, and kNoShape is returned.
@@ -84,14 +109,7 @@ struct SceneBuilder {
   int emit(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
            const std::shared_ptr<const TextureValue>& inherited_itex, const ObjectNode* inherited_interior,
            const Transform& parents, bool top = false) {
-    if (n.light) {
-      LightDesc l = *n.light;
-      l.position = apply_point(parents.m, l.position);
-      l.point_at = apply_point(parents.m, l.point_at);
-      scene.lights.push_back(l);
-      if (n.children.empty()) return kNoShape;
-      return emit(*n.children[0], inherited_tex, inherited_itex, inherited_interior, parents);
-    }
+    if (n.light) return emit_light(n, inherited_tex, inherited_itex, inherited_interior, parents, 0);
     // A node's own texture lives in its parent's space: the parents' transforms move it to the
     // world; an inherited texture is already there.
     const auto tex = n.texture ? transform_texture(n.texture, parents) : inherited_tex;
@@ -113,9 +131,18 @@ struct SceneBuilder {
         return kNoShape;
       }
     }
+    const int outer_group = light_group_;
+    const bool outer_global = global_lights_;
+    const bool group = (n.flags & kLightGroup) != 0;
+    if (group) {
+      if (light_group_ == 0) global_lights_ = (n.flags & kGlobalLights) != 0;
+      light_group_ = ++light_groups_;
+    }
     std::vector<int> kids;
     for (const auto& c : n.children) {
-      int id = emit(*c, tex, itex, interior, here);
+      // A light_group's own lights (its direct children) light only its objects.
+      int id = group && c->light ? emit_light(*c, tex, itex, interior, here, light_group_)
+                                 : emit(*c, tex, itex, interior, here);
       if (id != kNoShape) kids.push_back(id);
     }
     std::vector<int> clips, bounds;
@@ -128,6 +155,8 @@ struct SceneBuilder {
       if (id != kNoShape) bounds.push_back(id);
     }
     material_flags_ = outer_flags;
+    light_group_ = outer_group;
+    global_lights_ = outer_global;
     if (auto* csg = std::get_if<Csg>(&s.geom)) csg->children = kids;
     s.clipped_by = clips;
     s.bounded_by = bounds;

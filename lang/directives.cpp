@@ -698,8 +698,13 @@ void Parser::invoke_macro(const PToken& t, const MacroDef& m) {
       i++;
       PToken sep = next();
       if (is_text(sep, ")")) break;
-      if (!is_text(sep, ","))
-        fail(sep.tok, "expected ',' or ')' in the call of macro '" + m.name + "', found " + describe(sep.tok));
+      if (is_text(sep, ",")) continue;
+      // POV-Ray's commas between arguments are optional: "M(Obj -y)" passes two.
+      if (i < m.params.size() && sep.tok.kind != TokenKind::end_of_file && !is_text(sep, "}") && !is_text(sep, ";")) {
+        unget(sep);
+        continue;
+      }
+      fail(sep.tok, "expected ',' or ')' in the call of macro '" + m.name + "', found " + describe(sep.tok));
     }
   }
   const size_t given = i;

@@ -569,7 +569,7 @@ bool is_unsupported_value_keyword(std::string_view w) {
   static constexpr std::string_view kWords[] = {
       "spline", "media", "density", "fog", "rainbow", "photons", "interior_texture",
       "pigment_map", "normal_map", "slope_map", "texture_map", "density_map",
-      "material_map", "radiosity", "light_group"};
+      "material_map", "radiosity"};
   return std::find(std::begin(kWords), std::end(kWords), w) != std::end(kWords);
 }
 
@@ -601,7 +601,11 @@ std::optional<Value> Parser::block_value(const PToken& t) {
     return Value{parse_object(t), l};
   }
   if (same_text(w, "pigment")) { next(); return Value{parse_pigment(t), l}; }
-  if (same_text(w, "finish")) { next(); return Value{std::make_shared<const Finish>(parse_finish(t, Finish{})), l}; }
+  if (same_text(w, "finish")) {
+    // A declared finish starts from the #default one, as POV-Ray's does.
+    next();
+    return Value{std::make_shared<const Finish>(parse_finish(t, default_texture_->layers.front().finish)), l};
+  }
   if (same_text(w, "texture")) {
     // Several textures in a row make one layered texture; each later one goes on top.
     next();
@@ -845,14 +849,10 @@ std::optional<Value> Parser::block_base() {
   if (std::holds_alternative<double>(first.sym->data) || std::holds_alternative<VecValue>(first.sym->data))
     return std::nullopt;  // a colour or float: the block's own grammar reads it
   if (auto* u = std::get_if<Unsupported>(&first.sym->data)) fail_unsupported(first.tok, *u);
-  if (std::holds_alternative<std::shared_ptr<ArrayValue>>(first.sym->data)) {
-    PToken at = peek();
-    Value v = parse_expression();
-    if (std::holds_alternative<double>(v.data) || std::holds_alternative<VecValue>(v.data)) {
-      // An element that is a colour: give it back as a literal value for the block to read.
-      fail(at.tok, "a colour from an array must be written as 'color " + std::string(at.tok.text) + "[...]'");
-    }
-    return v;
+  if (auto* a = std::get_if<std::shared_ptr<ArrayValue>>(&first.sym->data)) {
+    // An array of colours or floats: the block's own grammar reads the element as a colour.
+    if (array_of_numbers(**a)) return std::nullopt;
+    return parse_expression();
   }
   next();
   return *first.sym;

@@ -142,10 +142,11 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
       }
       if (w == "reflection") {
         if (at_symbol("{")) {
-          // reflection { [colour_min ","] colour_max { fresnel B | falloff F | exponent F | metallic F } }
+          // reflection { [colour_min [","]] colour_max { fresnel B | falloff F | exponent F | metallic F } }
+          // (POV-Ray's comma is optional: "reflection { 0 1 fresnel }" gives min 0, max 1)
           next();
           Vec3 a = colour3();
-          if (accept_symbol(",")) {
+          if (accept_symbol(",") || starts_colour(peek())) {
             f.reflection_min = a;
             f.reflection_max = colour3();
           } else {

@@ -25,7 +25,7 @@ std::string at_text(const SourceLoc& l) { return std::to_string(l.line) + ":" + 
 
 // The keywords that start an object besides the solids.
 constexpr std::string_view kCompoundObjects[] = {"union", "merge", "intersection", "difference", "object",
-                                                 "light_source"};
+                                                 "light_source", "light_group"};
 
 }  // namespace
 
@@ -601,6 +601,44 @@ void parse_light_object_mods(Parser& p, ObjectNode& node) {
   node.light = std::make_shared<const LightDesc>(l);
 }
 
+// light_group = "light_group" "{" { object | transform_item | "global_lights" [ bool ]
+//                                 | "photons" "{" ... "}" } "}" ;
+// A union whose own lights light only its objects (and the global lights too with global_lights
+// on); POV-Ray takes no other object modifier here.
+void parse_light_group_items(Parser& p, ObjectNode& node, const PToken& keyword) {
+  for (;;) {
+    PToken k = p.next();
+    if (is_text(k, "}")) break;
+    if (k.tok.kind == TokenKind::keyword && p.is_object_keyword(k.tok.text)) {
+      node.children.push_back(p.parse_object(k));
+      continue;
+    }
+    if (is_text(k, "global_lights")) {
+      node.flags = p.parse_bool_optional() ? node.flags | kGlobalLights : node.flags & ~kGlobalLights;
+      continue;
+    }
+    if (is_text(k, "photons")) {
+      p.skip_unsupported(k, Skip::block, "light_group");
+      continue;
+    }
+    p.unget(k);
+    Transform t;
+    if (p.parse_transform_item(&t)) {
+      node.transform = then(node.transform, t);
+      continue;
+    }
+    k = p.next();
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'light_group'; expected an object, a light_source, "
+                  "a transform, 'global_lights' or '}' to close it (opened at " + at_text(keyword.tok.loc) + ")");
+  }
+  bool has_light = false, has_object = false;
+  for (const auto& c : node.children) (c->light ? has_light : has_object) = true;
+  if (!has_light) p.warn(keyword.tok, "no light_source in this light_group: its objects are lit by no light"
+                                      " unless it says 'global_lights on' (POV-Ray does the same)");
+  else if (!has_object) p.warn(keyword.tok, "no object in this light_group: its lights light nothing");
+}
+
 }  // namespace
 
 // object_ref = "object" "{" ( IDENT | IDENT "[" ... "]" | object ) ;  copies the object named
@@ -637,6 +675,13 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
   auto node = std::make_shared<ObjectNode>();
   node->loc = keyword.tok.loc;
   node->keyword = std::string(w);
+  if (w == "light_group") {
+    expect_open(keyword);
+    node->geom = csg_of("union");
+    node->flags |= kLightGroup;
+    parse_light_group_items(*this, *node, keyword);
+    return node;
+  }
   const SolidSyntax* solid = find_solid_syntax(w);
   if (solid && !solid->parse) {
     skip_block(keyword);

@@ -539,6 +539,11 @@ class Parser {
   void read_lookahead();
   // read_lookahead for a token not yet cached, a frame's end or an error token.
   [[gnu::noinline]] void read_lookahead_slow();
+  // Runs the directives on top of the lookahead that only end or skip a branch of an #if that
+  // ran ('#end', '#else', '#elseif'), so that an expression goes on past them as in POV-Ray: a
+  // macro whose value ends its '#if' ("#if (A) 1 #end") can be used in "M()*2". Others stay
+  // unrun: a loop's '#end' must see the #declare before it completed.
+  [[gnu::noinline]] void run_branch_ends();
   // The symbol bookkeeping of a raw token just read: its slot, the brace depth; fails on errors.
   void note_raw(PToken& p);
   // True for keywords that start a value (pi, x, on, rgb, functions ...).
@@ -723,7 +728,10 @@ inline PToken Parser::next() {
 
 [[gnu::always_inline]] inline const PToken& Parser::peek() {
   // A token already looked at stays on the stack; fetching it again would give the same token.
-  if (pushback_.empty()) read_lookahead();
+  if (pushback_.empty()) {
+    read_lookahead();
+    if (pushback_.back().tok.kind == TokenKind::directive) run_branch_ends();
+  }
   return pushback_.back();
 }
 

@@ -289,7 +289,15 @@ bool starts_colour(const PToken& t) {
            w == "blue" || w == "filter" || w == "transmit";
   if (t.tok.kind == TokenKind::symbol) return w == "<";
   if (t.tok.kind == TokenKind::number) return true;
-  return t.sym && (std::holds_alternative<VecValue>(t.sym->data) || std::holds_alternative<double>(t.sym->data));
+  if (!t.sym) return false;
+  if (auto* a = std::get_if<std::shared_ptr<ArrayValue>>(&t.sym->data)) return array_of_numbers(**a);
+  return std::holds_alternative<VecValue>(t.sym->data) || std::holds_alternative<double>(t.sym->data);
+}
+
+bool array_of_numbers(const ArrayValue& a) {
+  for (const auto& e : a.elems)
+    if (e) return std::holds_alternative<double>(e->data) || std::holds_alternative<VecValue>(e->data);
+  return false;
 }
 
 bool is_supported_pattern(std::string_view w) { return kind_named(w) != PatternKind::solid; }

@@ -11,6 +11,8 @@ namespace solidray {
 // True when the token can start a colour: a colour keyword, '<', a number, or a float or
 // vector identifier.
 bool starts_colour(const PToken& t);
+// An array whose (first set) elements are floats or vectors: read as colours where a colour fits.
+bool array_of_numbers(const ArrayValue& a);
 // True for the pattern keywords solidray evaluates.
 bool is_supported_pattern(std::string_view keyword);
 // True for the pattern keywords, maps and pattern items POV-Ray has that solidray does not

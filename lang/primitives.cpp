@@ -165,6 +165,19 @@ Mesh parse_mesh(Parser& p, const PToken& keyword) {
   }
 }
 
+// True when the token starts a float rather than a vector (POV-Ray's CASE_FLOAT): a number, a sign
+// or '(', a float identifier, a float function.
+bool starts_float(const PToken& t) {
+  if (t.tok.kind == TokenKind::number || is_text(t, "-") || is_text(t, "+") || is_text(t, "(")) return true;
+  if (t.tok.kind == TokenKind::identifier) return t.sym && std::holds_alternative<double>(t.sym->data);
+  if (t.tok.kind != TokenKind::keyword || (t.tok.role != KeywordRole::constant && t.tok.role != KeywordRole::function))
+    return false;
+  const std::string_view w = t.tok.text;
+  static constexpr std::string_view kVectors[] = {"x", "y", "z", "t", "u", "v", "min_extent", "max_extent", "trace"};
+  if (std::find(std::begin(kVectors), std::end(kVectors), w) != std::end(kVectors)) return false;
+  return w[0] != 'v';  // vrotate, vcross, vnormalize, ... return vectors
+}
+
 // A counted list "{ n, item, item, ... }" of vectors (vertex_vectors, normal_vectors, uv_vectors).
 std::vector<Vec3> parse_vector_list(Parser& p, const PToken& keyword) {
   p.expect_open(keyword);
@@ -210,17 +223,19 @@ Mesh parse_mesh2(Parser& p, const PToken& keyword) {
         optional_comma(p);
         const VecValue v = p.parse_vector_n(3);
         list.push_back({int(v.c[0]), int(v.c[1]), int(v.c[2])});
-        // A face may name up to three texture indices after it; they are not used.
-        while (p.at_symbol(",")) {
+        // A face may name up to three texture indices after it (they are not used): what follows
+        // is one when it starts a float, as POV-Ray decides ("F1+A, F2+A" with vectors F1, F2 are
+        // two faces).
+        for (int t = 0; t < 3 && p.at_symbol(","); t++) {
           PToken comma = p.next();
-          PToken after = p.peek();
-          if (is_text(after, "<") || is_text(after, "}")) {
+          if (!starts_float(p.peek())) {
             p.unget(comma);
             break;
           }
           p.parse_float();
         }
       }
+      optional_comma(p);  // shapes.inc's mesh2 macros leave one before '}'
       p.expect_symbol("}", "to close '" + std::string(k.tok.text) + "'");
     } else if (is_text(k, "inside_vector")) {
       m.inside_vector = p.parse_vector();

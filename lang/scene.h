@@ -88,6 +88,10 @@ struct Material {
   bool double_illuminate = false;          // lit from both sides (POV-Ray's double_illuminate)
   int interior_texture = kNoTexture;       // texture_pool index used where a ray meets the surface
                                            // from inside (interior_texture { }); kNoTexture: none
+  int light_group = 0;                     // the innermost light_group the object is in (0: none):
+                                           // that group's lights light it
+  bool global_lights = true;               // lit by the global lights (false in a light_group
+                                           // unless the outermost group says global_lights on)
 };
 
 enum class CameraKind {
@@ -150,6 +154,7 @@ struct LightDesc {
   bool circular = false;
   bool orient = false;
   bool area_illumination = false;
+  int group = 0;  // the light_group it lights (0: a global light, which lights every object)
 };
 
 // global_settings { ... }.

@@ -406,6 +406,19 @@ void Parser::read_lookahead_slow() {
   }
 }
 
+void Parser::run_branch_ends() {
+  while (pushback_.size() == 1 && pushback_.back().tok.kind == TokenKind::directive && !conds_.empty()) {
+    const Cond& c = conds_.back();
+    if (c.kind != CondKind::if_true || c.frame_depth != frames_.size()) return;
+    const std::string_view d = directive_name(pushback_.back().tok);
+    if (!same_text(d, "end") && !same_text(d, "else") && !same_text(d, "elseif")) return;
+    const Token t = pushback_.back().tok;
+    pushback_.pop_back();
+    handle_directive(t);
+    read_lookahead();
+  }
+}
+
 PToken Parser::fetch(bool stop_at_directive) {
   for (;;) {
     PToken p;

@@ -607,7 +607,7 @@ class Tracer final : public SampleTracer {
       // The pretrace needs only what radiosity rays see: its camera paths skip the lights.
       const bool lights_needed = !ctx_.radiosity.pretrace_eye || radiosity_ray_;
       if (lights_needed && (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0))
-        local += direct_light(f, c, p, ln, d, opacity, material.double_illuminate);
+        local += direct_light(f, c, p, ln, d, opacity, material);
       result += local * filter;
 
       filter *= c.rgb * c.filter + Vec3(c.transmit);
@@ -663,13 +663,16 @@ class Tracer final : public SampleTracer {
     return 1.0 - c.filter - c.transmit;
   }
 
-  // Diffuse, phong and specular light from every light source at p (POV's ComputeDiffuseLight);
-  // a double-illuminated surface is lit by lights behind it too (diffuse by |N·L|).
+  // Diffuse, phong and specular light from every light source that lights the object at p (POV's
+  // ComputeDiffuseLight: the global lights unless a light_group turns them off, and the lights of
+  // its light_group); a double-illuminated surface is lit by lights behind it too (by |N·L|).
   Vec3 direct_light(const Finish& f, const Color& c, const Vec3& p, const Vec3& n, const Vec3& d, double opacity,
-                    bool double_illuminate) {
+                    const Material& material) {
+    const bool double_illuminate = material.double_illuminate;
     Vec3 sum(0.0);
     for (int li = 0; li < int(desc_.lights.size()); li++) {
       const LightDesc& light = desc_.lights[li];
+      if (light.group == 0 ? !material.global_lights : light.group != material.light_group) continue;
       LightSample ls = sample_light(light, p);
       if (max_component(glm::abs(ls.color)) < kEpsilon) continue;
       double n_dot_l = glm::dot(n, ls.dir);

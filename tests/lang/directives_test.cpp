@@ -52,6 +52,20 @@ TEST_CASE("#macro: parameters, recursion, and identifiers passed by reference", 
   CHECK(debug_out("#macro Ball(r) sphere { 0, r } #end #declare S = Ball(2) object { S }") == "");
 }
 
+TEST_CASE("#macro: commas between arguments are optional, as in POV-Ray", "[lang]") {
+  CHECK(debug_out("#macro Second(o, b) b #end #debug str(Second(sphere { 0, 1 } 2),0,0)") == "2");
+  CHECK(debug_out("#macro Two(O, v) #debug vstr(3, v, \",\", 0, 0) #end Two(box { 0, 1 } -y)") == "0,-1,0");
+  CHECK(parse("#macro M(a) a #end M(1 2)").error_count == 1);  // too many arguments still fails
+}
+
+TEST_CASE("#macro: an expression goes on past the '#end' or '#else' of an #if that ran in the macro", "[lang]") {
+  CHECK(debug_out("#macro P() #if (1) 2 #end #end #declare C = P()*3; #debug str(C,0,0)") == "6");
+  CHECK(debug_out("#macro P() #if (1) 2 #else 5 #end #end #declare C = P()*3; #debug str(C,0,0)") == "6");
+  CHECK(debug_out("#macro P() #if (0) 5 #elseif (1) 2 #else 7 #end #end #debug str(P() + 1,0,0)") == "3");
+  // A loop's #end still comes after the #declare before it.
+  CHECK(debug_out("#declare I = 0; #while (I < 3) #declare I = I + 1 #end #debug str(I,0,0)") == "3");
+}
+
 TEST_CASE("#local stays in its macro; #declare updates a visible local, else the global", "[lang]") {
   // Checked against POV-Ray 3.7: L in M = 6 and L undefined outside.
   CHECK(debug_out("#macro M() #local L = 5; #declare L = 6; #debug str(L,0,0) #declare G = 7; #end M() "

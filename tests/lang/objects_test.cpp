@@ -56,6 +56,76 @@ TEST_CASE("objects: a light inside a union moves with it", "[lang]") {
   CHECK(c.children.size() == 1);  // the light is not a shape
 }
 
+TEST_CASE("objects: a light_group's lights light only its objects; global_lights, nesting, transforms", "[lang]") {
+  SceneDesc s = parse_ok(
+      "light_source { <0,9,0>, rgb 1 }\n"
+      "light_group { light_source { <1,0,0>, rgb 1 } sphere { 0, 1 } translate <0,0,5> }\n"
+      "light_group { light_source { <2,0,0>, rgb 1 } box { 0, 1 } global_lights\n"
+      "  light_group { light_source { <3,0,0>, rgb 1 } sphere { 4*x, 1 } } }\n"
+      "sphere { -4*x, 1 }");
+  REQUIRE(s.lights.size() == 4);
+  CHECK(s.lights[0].group == 0);
+  CHECK(s.lights[1].group == 1);
+  CHECK(s.lights[1].position == Vec3(1, 0, 5));  // moved with its group
+  CHECK(s.lights[2].group == 2);
+  CHECK(s.lights[3].group == 3);
+  auto material_of_leaf = [&](int root_index, int child) {
+    const Shape& g = root(s, root_index);
+    const auto& kids = std::get<Csg>(g.geom).children;
+    return s.materials[s.shapes.shapes[kids.at(child)].material];
+  };
+  const Material& in_first = material_of_leaf(0, 0);
+  CHECK(in_first.light_group == 1);
+  CHECK_FALSE(in_first.global_lights);
+  const Material& in_second = material_of_leaf(1, 0);
+  CHECK(in_second.light_group == 2);
+  CHECK(in_second.global_lights);
+  // The inner group's sphere: the inner group's lights only, the outermost group's global_lights.
+  const Shape& inner = s.shapes.shapes[std::get<Csg>(root(s, 1).geom).children.at(1)];
+  const Material& nested = s.materials[s.shapes.shapes[std::get<Csg>(inner.geom).children.at(0)].material];
+  CHECK(nested.light_group == 3);
+  CHECK(nested.global_lights);
+  const Material& outside = s.materials[top_sphere(s, 0).material];
+  CHECK(outside.light_group == 0);
+  CHECK(outside.global_lights);
+
+  ParseResult lonely = parse_scene_text("light_group { sphere { 0, 1 } }", "o.scene", ParseOptions{});
+  CHECK(lonely.error_count == 0);
+  CHECK_THAT(lonely.diagnostics, Catch::Contains("no light_source in this light_group"));
+  ParseResult bad = parse_scene_text("light_group { sphere { 0, 1 } pigment { rgb 1 } }", "o.scene", ParseOptions{});
+  CHECK_THAT(bad.diagnostics, Catch::Contains("o.scene:1:31: error: unexpected 'pigment' in 'light_group'"));
+}
+
+TEST_CASE("materials: reflection { min max } without a comma; a colour from an array makes a pigment", "[lang]") {
+  SceneDesc s = parse_ok("sphere { 0, 1 finish { reflection { 0.1 0.8 fresnel } } }\n"
+                         "#declare C = array[2] { rgb <1,0,0>, rgb <0,1,0> }\n"
+                         "#macro Pick(A) #if (1) A[1] #end #end\n"
+                         "sphere { 0, 1 pigment { Pick(C)*0.5 } }");
+  const Finish& f = s.materials[top_sphere(s, 0).material].layers[0].finish;
+  CHECK(f.reflection_min == Vec3(0.1));
+  CHECK(f.reflection_max == Vec3(0.8));
+  CHECK(s.materials[top_sphere(s, 1).material].layers[0].pigment.color.rgb == Vec3(0, 0.5, 0));
+}
+
+TEST_CASE("materials: a declared finish starts from the #default finish, as POV-Ray's does", "[lang]") {
+  SceneDesc s = parse_ok("#default { finish { ambient 0 phong 0.5 } }\n#declare F = finish { diffuse 0.7 }\n"
+                         "sphere { 0, 1 texture { pigment { rgb 1 } finish { F } } }");
+  const Finish& f = s.materials[top_sphere(s, 0).material].layers[0].finish;
+  CHECK(f.ambient == Vec3(0.0));
+  CHECK(f.phong == 0.5);
+  CHECK(f.diffuse == 0.7);
+}
+
+TEST_CASE("mesh2: a face's texture indices are floats; a vector expression after a face is the next face", "[lang]") {
+  SceneDesc s = parse_ok("#declare F1 = <0,1,2>; #declare F2 = <0,2,3>; #declare A = 0;\n"
+                         "mesh2 { vertex_vectors { 4, <0,0,0>, <1,0,0>, <1,1,0>, <0,1,0> }\n"
+                         "  face_indices { 3, F1+A, F2+A, <0,1,3>, A } }");
+  const Mesh& m = std::get<Mesh>(root(s, 0).geom);
+  REQUIRE(m.faces.size() == 3);
+  CHECK(m.faces[1].v[2] == 3);
+  CHECK(m.faces[2].v[2] == 3);
+}
+
 TEST_CASE("objects: transform blocks, identifiers, inverse and matrix", "[lang]") {
   SceneDesc s = parse_ok("#declare T = transform { scale 2 translate x }\n"
                          "box { 0, 1 transform T }\n"
