@@ -1,8 +1,10 @@
 // Turns the parsed object trees into the flat SceneDesc: shapes by index, one Material per
 // distinct texture/interior, textures inherited down CSG trees, lights collected from anywhere.
 #include "lang/patterns.h"
+#include "lang/media_parser.h"
 #include "lang/solids.h"
 
+#include <deque>
 #include <unordered_map>
 
 namespace solidray {
@@ -28,6 +30,7 @@ struct SceneBuilder {
     double ior, fade_distance, fade_power;
     Vec3 fade_color;
     double caustics;
+    const Interior* media;  // the interior holding media (each is its own), or null
     bool operator==(const Key&) const = default;
   };
   struct KeyHash {
@@ -41,13 +44,16 @@ struct SceneBuilder {
   };
   std::unordered_map<Key, int, KeyHash> material_ids;
   std::vector<std::shared_ptr<const TextureValue>> keep_alive;
+  // The interiors of the objects written with one, moved by their parents' transforms (media
+  // densities follow the object); a deque, so the addresses the keys hold stay valid.
+  std::deque<Interior> placed_interiors;
   uint32_t material_flags_ = 0;  // kHollow, kDoubleIlluminate of the objects emit is inside
 
   // The Material index for a texture, the interior texture (may be null) and the interior that
   // applies (null: the default interior), for an object with the given kHollow and
   // kDoubleIlluminate flags.
   int material_for(const std::shared_ptr<const TextureValue>& tex, const std::shared_ptr<const TextureValue>& itex,
-                   const ObjectNode* interior_owner, uint32_t flags) {
+                   const Interior* interior_owner, uint32_t flags) {
     const bool hollow = (flags & kHollow) != 0, double_illuminate = (flags & kDoubleIlluminate) != 0;
     // Fast path: most objects use the default interior; the texture remembers its Material.
     if (!interior_owner && !itex && !hollow && !double_illuminate) {
@@ -57,8 +63,9 @@ struct SceneBuilder {
       }
       return tex->material.index;
     }
-    Interior in = interior_owner ? *interior_owner->interior : Interior{};
-    Key key{tex.get(), itex.get(), interior_owner != nullptr, hollow, double_illuminate, in.ior, in.fade_distance, in.fade_power, in.fade_color, in.caustics};
+    Interior in = interior_owner ? *interior_owner : Interior{};
+    const Interior* media = in.media.empty() ? nullptr : interior_owner;
+    Key key{tex.get(), itex.get(), interior_owner != nullptr, hollow, double_illuminate, in.ior, in.fade_distance, in.fade_power, in.fade_color, in.caustics, media};
     auto it = material_ids.find(key);
     if (it != material_ids.end()) return it->second;
     Material m = material_of(*tex);
@@ -82,7 +89,7 @@ struct SceneBuilder {
   // form instead, and kNoShape is returned.
   // `world` is the composed transform of the parents (lights need it; shapes keep their own).
   int emit(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
-           const std::shared_ptr<const TextureValue>& inherited_itex, const ObjectNode* inherited_interior,
+           const std::shared_ptr<const TextureValue>& inherited_itex, const Interior* inherited_interior,
            const Transform& parents, bool top = false) {
     if (n.light) {
       LightDesc l = *n.light;
@@ -96,7 +103,12 @@ struct SceneBuilder {
     // world; an inherited texture is already there.
     const auto tex = n.texture ? transform_texture(n.texture, parents) : inherited_tex;
     const auto itex = n.interior_texture ? transform_texture(n.interior_texture, parents) : inherited_itex;
-    const ObjectNode* interior = n.interior ? &n : inherited_interior;
+    const Interior* interior = inherited_interior;
+    if (n.interior) {
+      placed_interiors.push_back(*n.interior);
+      transform_media(placed_interiors.back().media, parents);
+      interior = &placed_interiors.back();
+    }
     Shape s;
     s.geom = *n.geom;
     s.inverse = n.inverse;
@@ -140,7 +152,7 @@ struct SceneBuilder {
 
 std::pair<ShapeSet, int> shapes_of_object(const ObjectNode& obj) {
   SceneDesc scene;
-  SceneBuilder builder{scene, {}, {}};
+  SceneBuilder builder{scene, {}, {}, {}};
   const auto texture = std::make_shared<const TextureValue>();
   const int root = builder.emit(obj, texture, nullptr, nullptr, Transform{});
   return {std::move(scene.shapes), root};
@@ -181,7 +193,7 @@ void apply_global_pattern_settings(SceneDesc& scene) {
 
 void Parser::emit_root(const ObjectNode& obj) {
   if (sink_.error_count() > 0) return;  // the scene is discarded: build nothing more
-  if (!builder_) builder_ = std::make_shared<SceneBuilder>(SceneBuilder{scene_, {}, {}});
+  if (!builder_) builder_ = std::make_shared<SceneBuilder>(SceneBuilder{scene_, {}, {}, {}});
   const int id = builder_->emit(obj, default_texture_, nullptr, nullptr, Transform{}, true);
   if (id != kNoShape) scene_.shapes.roots.push_back(id);
 }

@@ -31,6 +31,7 @@ const char* type_name(const Value& v) {
     case 17: return "colour map";
     case 18: return "sky_sphere";
     case 19: return "file";
+    case 20: return "media";
   }
   return "value";
 }

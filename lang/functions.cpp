@@ -2,6 +2,7 @@
 // user functions, and the right-hand side of #declare (any value: expression, object, pigment,
 // texture, array, ...).
 #include "lang/expressions.h"
+#include "lang/media_parser.h"
 #include "lang/patterns.h"
 
 #include <algorithm>
@@ -616,6 +617,14 @@ std::optional<Value> Parser::block_value(const PToken& t) {
     return Value{tex, l};
   }
   if (same_text(w, "interior")) { next(); return Value{parse_interior(t, Interior{}), l}; }
+  if (same_text(w, "media")) { next(); return Value{std::make_shared<const MediaDesc>(parse_media(*this, t)), l}; }
+  if (same_text(w, "density")) {
+    // A density is held as the pigment it is evaluated as.
+    next();
+    auto pg = std::make_shared<PigmentValue>();
+    pg->pigment = parse_density(*this, t);
+    return Value{std::shared_ptr<const PigmentValue>(pg), l};
+  }
   if (same_text(w, "color_map") || same_text(w, "colour_map")) {
     next();
     auto map = std::make_shared<ColorMapValue>();

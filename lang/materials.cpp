@@ -1,6 +1,7 @@
 // Materials: pigment, finish, texture, interior, material and normal blocks, with POV-Ray 3.7's
 // defaults. Patterns are recognised and skipped; using one reports that it is not supported yet.
 #include "lang/expressions.h"
+#include "lang/media_parser.h"
 #include "lang/patterns.h"
 
 #include <algorithm>
@@ -48,7 +49,8 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword,
       parse_pigment_list(*this, k, pig);
       continue;
     }
-    if (k.tok.kind == TokenKind::keyword && w == "pigment_map") {
+    // density_map: a density's map of densities (POV-Ray reads it as a pigment_map).
+    if (k.tok.kind == TokenKind::keyword && (w == "pigment_map" || w == "density_map")) {
       next();
       pig.pigment_map = parse_pigment_map(*this, k, pig.pattern.kind);
       continue;
@@ -339,7 +341,7 @@ Interior Parser::parse_interior(const PToken& keyword, Interior base) {
       warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
       continue;
     }
-    if (w == "media") { skip_unsupported(k, Skip::block); continue; }
+    if (w == "media") { in.media.push_back(parse_media(*this, k)); continue; }
     if (k.tok.kind == TokenKind::end_of_file || (k.tok.kind == TokenKind::keyword && is_object_keyword(w)))
       fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {"ior", "fade_distance", "fade_power", "fade_color", "caustics",

@@ -1,6 +1,7 @@
 // Scene statements and objects: camera, light_source, global_settings, background, the primitives,
 // CSG, object { IDENT } and the object modifiers.
 #include "lang/expressions.h"
+#include "lang/media_parser.h"
 #include "lang/patterns.h"
 #include "lang/solids.h"
 
@@ -287,10 +288,8 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
       if (w == "tightness") { l.tightness = p.parse_float(); continue; }
       if (w == "fade_distance") { l.fade_distance = p.parse_float(); continue; }
       if (w == "fade_power") { l.fade_power = p.parse_float(); continue; }
-      if (w == "media_interaction" || w == "media_attenuation") {
-        p.parse_bool_optional();
-        continue;
-      }
+      if (w == "media_interaction") { l.media_interaction = p.parse_bool_optional(); continue; }
+      if (w == "media_attenuation") { l.media_attenuation = p.parse_bool_optional(); continue; }
       if (w == "projected_through" || w == "photons")
         { p.skip_unsupported(k, Skip::block, "light_source"); continue; }
       p.unget(k);
@@ -541,6 +540,7 @@ bool apply_transform_item(ModsState& m) {
   m.node.transform = then(m.node.transform, t);
   m.node.texture = transform_texture(m.node.texture, t);
   m.node.interior_texture = transform_texture(m.node.interior_texture, t);
+  if (m.node.interior) transform_media(m.node.interior->media, t);
   return true;
 }
 
@@ -940,7 +940,11 @@ void Parser::parse_statement() {
       scene_.fogs.push_back(fog);
       return;
     }
-    if (w == "rainbow" || w == "media" || w == "atmosphere") {
+    if (w == "media") {
+      scene_.atmosphere.push_back(parse_media(*this, t));
+      return;
+    }
+    if (w == "rainbow" || w == "atmosphere") {
       return skip_unsupported(t, Skip::block);
     }
   }

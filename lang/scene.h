@@ -3,6 +3,7 @@
 #pragma once
 
 #include "geometry/shapes.h"
+#include "lang/media.h"
 #include "lang/pattern.h"
 
 #include <memory>
@@ -49,6 +50,7 @@ struct Interior {
   // POV-Ray's fake caustics: `caustics C` stored as 45·C (POV's scale); shadow rays through the
   // surface are brightened by 1 + |N·D|^caustics. 0: none.
   double caustics = 0.0;
+  std::vector<MediaDesc> media;  // media { } blocks, added together (lang/media.h)
 };
 
 // One texture layer.
@@ -150,6 +152,8 @@ struct LightDesc {
   bool circular = false;
   bool orient = false;
   bool area_illumination = false;
+  bool media_interaction = true;   // the light scatters in media toward the eye
+  bool media_attenuation = false;  // media between the light and a point dim it (atmosphere)
 };
 
 // global_settings { ... }.
@@ -222,6 +226,7 @@ struct SceneDesc {
   Color background{Vec3(0.0), 0.0, 1.0};
   std::optional<SkySphere> sky_sphere;
   std::vector<Fog> fogs;  // POV default rgbt <0,0,0,1>: black when composited
+  std::vector<MediaDesc> atmosphere;  // the scene-wide media (top-level media { })
   GlobalSettings settings;
   double version = 3.7;
   bool has_version = false;  // false: no #version; with no assumed_gamma POV-Ray 3.7 then turns gamma off

@@ -1,5 +1,6 @@
 #include "render/trace.h"
 
+#include "render/media.h"
 #include "render/noise.h"
 #include "render/pattern.h"
 
@@ -166,7 +167,7 @@ auto blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
 // POV-Ray's greyscale of a colour (its Colour::greyscale weights).
 double greyscale(const Vec3& c) { return 0.297 * c.r + 0.589 * c.g + 0.114 * c.b; }
 
-class Tracer final : public SampleTracer {
+class Tracer final : public SampleTracer, public MediaLights {
  public:
   Tracer(const RenderScene& scene, TraceContext& ctx)
       : scene_(scene),
@@ -208,10 +209,23 @@ class Tracer final : public SampleTracer {
     // POV-Ray's fog applies to rays travelling outside every object; a miss is 2e10 away.
     // Radiosity rays see no fog unless radiosity has `media on` (POV-Ray drops Q_VOLUME for them).
     const bool fogged = !radiosity_ray_ || desc_.settings.radiosity.media;
-    if (!hit) return fogged ? with_fog(ray, 2e10, sky(ray.dir)) : sky(ray.dir);
+    // Media too: first the interiors' (POV's ComputeTextureColour), then the atmosphere's.
+    if (!hit) return fogged ? with_fog(ray, 2e10, atmosphere_media(ray, 2e10, sky(ray.dir))) : sky(ray.dir);
     depth = hit->t;
     const Vec3 c = shade(ray, *hit, kind, level, weight);
-    return fogged ? with_fog(ray, hit->t, c) : c;
+    return fogged ? with_fog(ray, hit->t, atmosphere_media(ray, hit->t, interior_media(ray, hit->t, c))) : c;
+  }
+
+  // The light reaching a media sample point from a light, after shadows (POV's TestShadow).
+  bool light_at(int li, const Vec3& p, Vec3& to_light, Vec3& colour) override {
+    const LightDesc& light = desc_.lights[li];
+    LightSample ls = sample_light(light, p);
+    if (max_component(glm::abs(ls.color)) < kEpsilon) return false;
+    if (!light.shadowless) ls.color = shadow_filter(p, ls, light, li);
+    if (max_component(glm::abs(ls.color)) < kEpsilon) return false;
+    to_light = ls.dir;
+    colour = ls.color;
+    return true;
   }
 
  private:
@@ -227,7 +241,8 @@ class Tracer final : public SampleTracer {
       if (ctx_.shadow_caches.size() < desc_.lights.size()) ctx_.shadow_caches.resize(desc_.lights.size());
       const bool blocked = occluded(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance, kNoShadow,
                                     ctx_.scratch, ctx_.shadow_caches[light]);
-      return blocked ? Vec3(0.0) : color;
+      if (blocked) return Vec3(0.0);
+      return shadow_media(ray, distance, nullptr, 0, false, desc_.lights[light], color);
     }
     // The shadow ray starts inside whatever the ray that reached p was inside, and enters or
     // leaves an interior at each transparent surface it passes (POV's ComputeShadowMedia).
@@ -240,13 +255,16 @@ class Tracer final : public SampleTracer {
       ctx_.stats.shadow_rays++;
       const std::optional<Hit> hit = intersect(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance,
                                                kNoShadow, ctx_.scratch);
-      if (!hit) return color;
+      if (!hit)
+        return remaining > kShadowTolerance ? shadow_media(ray, remaining, inside, inside_count, false, desc_.lights[light], color)
+                                            : color;
       const int material = scene_.geometry.shape_materials[hit->shape];
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
       const bool from_inside = glm::dot(hit->shading_normal, ray.dir) > 0.0;
       ShadowCaustics caustics{desc_.materials[material].interior.caustics,
                               from_inside ? -hit->shading_normal : hit->shading_normal, ray.dir};
       color *= shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0, caustics);
+      color = shadow_media(ray, hit->t, inside, inside_count, true, desc_.lights[light], color);
       int* found = std::find(inside, inside + inside_count, material);
       if (found != inside + inside_count) {
         // Leaving the interior: the light faded over the distance it travelled inside.
@@ -395,6 +413,53 @@ class Tracer final : public SampleTracer {
     for (int m : ctx_.interiors)
       if (m < 0 || !desc_.materials[m].hollow) return false;
     return true;
+  }
+
+  // The media of the interiors a camera-side ray travels in, over `depth` (when all of them are
+  // hollow, as POV-Ray requires), then the result; lights scatter in them toward the eye.
+  Vec3 interior_media(const Ray& ray, double depth, const Vec3& color) {
+    if (ctx_.interiors.empty() || !hollow_ray()) return color;
+    std::vector<const MediaDesc*>& list = ctx_.media.media;
+    list.clear();
+    for (int m : ctx_.interiors)
+      for (const MediaDesc& media : desc_.materials[m].interior.media) list.push_back(&media);
+    if (list.empty()) return color;
+    return apply_media(list, MediaSegment{ray.origin, ray.dir, depth, false}, desc_, this, ctx_.media, color,
+                       ctx_.transmittance);
+  }
+
+  // The scene's atmosphere media over `depth` of a ray outside every non-hollow object.
+  Vec3 atmosphere_media(const Ray& ray, double depth, const Vec3& color) {
+    if (desc_.atmosphere.empty() || !hollow_ray()) return color;
+    std::vector<const MediaDesc*>& list = ctx_.media.media;
+    list.clear();
+    for (const MediaDesc& media : desc_.atmosphere) list.push_back(&media);
+    return apply_media(list, MediaSegment{ray.origin, ray.dir, depth, false}, desc_, this, ctx_.media, color,
+                       ctx_.transmittance);
+  }
+
+  // What media take from a shadow ray over `length` (POV's ComputeShadowColour and
+  // ComputeShadowMedia): the media of the `count` interiors it is in when all are hollow (at a
+  // surface it passes), and the atmosphere's for lights with media_attenuation (and
+  // media_interaction): at a surface always, on the last stretch to the light when all are hollow.
+  Vec3 shadow_media(const Ray& ray, double length, const int* inside, int count, bool at_surface,
+                    const LightDesc& light, Vec3 color) {
+    bool hollow = true;
+    for (int i = 0; i < count; i++) hollow = hollow && inside[i] >= 0 && desc_.materials[inside[i]].hollow;
+    std::vector<const MediaDesc*>& list = ctx_.shadow_media.media;
+    const MediaSegment segment{ray.origin, ray.dir, length, true};
+    double ignored = 1.0;
+    if (at_surface && count > 0 && hollow) {
+      list.clear();
+      for (int i = 0; i < count; i++)
+        for (const MediaDesc& media : desc_.materials[inside[i]].interior.media) list.push_back(&media);
+      color = apply_media(list, segment, desc_, nullptr, ctx_.shadow_media, color, ignored);
+    }
+    if (desc_.atmosphere.empty() || !light.media_attenuation || !light.media_interaction) return color;
+    if (max_component(color) < kEpsilon || (!at_surface && !hollow)) return color;
+    list.clear();
+    for (const MediaDesc& media : desc_.atmosphere) list.push_back(&media);
+    return apply_media(list, segment, desc_, nullptr, ctx_.shadow_media, color, ignored);
   }
 
   // POV-Ray's ComputeFog: each fog attenuates what lies `width` along the ray and adds its colour.

@@ -4,6 +4,7 @@
 #include "geometry/scene_geometry.h"
 #include "lang/scene.h"
 #include "render/camera.h"
+#include "render/media.h"
 #include "render/radiosity.h"
 
 #include <cstdint>
@@ -62,6 +63,8 @@ struct TraceContext {
   bool alpha_background = false;  // the ray being traced sees the background's transmit (not under reflections)
   double transmittance = 0.0;     // of the ray traced last: how much of the background shows (alpha = 1 - it)
   RadiosityThread radiosity;   // the radiosity cache and this thread's place in the render
+  MediaScratch media;          // media along camera-side rays ...
+  MediaScratch shadow_media;   // ... and along the shadow rays their samples send
 };
 
 // Prepares a parsed scene for rendering (geometry build with the given options, camera setup).
