@@ -4,6 +4,9 @@
 
 #include "lang/patterns.h"
 
+#include <fstream>
+#include <iterator>
+
 namespace solidray {
 
 namespace {
@@ -126,11 +129,6 @@ MediaDesc parse_media(Parser& p, const PToken& keyword) {
       m.density.push_back(parse_density(p, k));
       continue;
     }
-    if (is_text(k, "density_file")) {
-      p.unsupported(k.tok, Unsupported{"density_file", k.tok.loc, "media"});
-      p.skip_block(keyword, true);
-      return m;
-    }
     p.unget(k);
     Transform t;
     if (p.parse_transform_item(&t)) {
@@ -146,6 +144,35 @@ MediaDesc parse_media(Parser& p, const PToken& keyword) {
     const std::string guess = closest_match(k.tok.text, kItems);
     p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'media'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
   }
+}
+
+std::shared_ptr<const DensityFile> read_density_file(Parser& p, const std::string& name, const Token& at) {
+  const std::string path = p.resolve_include(name, at, "density file");
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) p.fail(at, "cannot read density file '" + name + "'");
+  if (bytes.size() < 6) p.fail(at, "density file '" + name + "' is too short for a df3 header");
+  auto df = std::make_shared<DensityFile>();
+  df->nx = size_t(bytes[0]) << 8 | bytes[1];
+  df->ny = size_t(bytes[2]) << 8 | bytes[3];
+  df->nz = size_t(bytes[4]) << 8 | bytes[5];
+  const size_t count = df->nx * df->ny * df->nz, data = bytes.size() - 6;
+  // POV-Ray tells 8, 16 and 32-bit voxels apart by the file's size.
+  size_t width = 0;
+  for (size_t w : {4, 2, 1})
+    if (count * w == data) width = w;
+  if (width == 0 || count == 0)
+    p.fail(at, "invalid density file size: '" + name + "' holds " + std::to_string(data) + " bytes for " +
+                   std::to_string(df->nx) + "x" + std::to_string(df->ny) + "x" + std::to_string(df->nz) + " voxels");
+  p.check_memory(at, count * sizeof(double), "density file");
+  const double max = width == 4 ? 4294967295.0 : width == 2 ? 65535.0 : 255.0;
+  df->values.resize(count);
+  for (size_t i = 0; i < count; i++) {
+    uint64_t v = 0;
+    for (size_t b = 0; b < width; b++) v = v << 8 | bytes[6 + i * width + b];
+    df->values[i] = double(v) / max;
+  }
+  return df;
 }
 
 void transform_media(MediaDesc& m, const Transform& t) {

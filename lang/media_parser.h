@@ -14,5 +14,7 @@ PigmentDesc parse_density(Parser& p, const PToken& keyword);
 // Moves the media's density patterns by a transform written after them (or the object's).
 void transform_media(MediaDesc& media, const Transform& t);
 void transform_media(std::vector<MediaDesc>& media, const Transform& t);
+// The df3 file `name` (found and confined like an include file), or fails at `at` naming it.
+std::shared_ptr<const DensityFile> read_density_file(Parser& p, const std::string& name, const Token& at);
 
 }  // namespace solidray

@@ -81,6 +81,7 @@ enum class PatternKind {
   image_map,    // pigment only: the colour of an image (PatternDesc::image)
   bump_map,     // normal only: bumps from an image's brightness (PatternDesc::image)
   image_pattern,  // the brightness (or alpha, or index) of an image as the pattern value
+  density_file,   // a voxel grid read from a df3 file over the unit cube (PatternDesc::density_file)
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
@@ -181,6 +182,13 @@ struct ImageMapDesc {
   std::optional<double> bump_size;  // bump_map's `bump_size` (the normal's amount)
 };
 
+// A df3 voxel grid (POV-Ray's density file): nx·ny·nz values in 0..1 (the file's 8, 16 or 32-bit
+// big-endian integers over their maximum), x fastest.
+struct DensityFile {
+  size_t nx = 0, ny = 0, nz = 0;
+  std::vector<double> values;
+};
+
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
   PatternKind kind = PatternKind::solid;
@@ -215,6 +223,8 @@ struct PatternDesc {
   int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
   std::shared_ptr<const CompiledFunction> function;  // PatternKind::function: f(x, y, z)
   std::shared_ptr<const ImageMapDesc> image;  // image_map, bump_map, image_pattern
+  std::shared_ptr<const DensityFile> density_file;  // density_file df3 "name"
+  int density_interpolate = 0;  // its `interpolate`: 0 none, 1 trilinear, 2 tricubic (mod 10)
 };
 
 // One `color_map` entry: at pattern value `value`, colour `color`.

@@ -2,6 +2,8 @@
 // the pattern modifiers (turbulence, waves, frequency, warps, transforms) and colour maps.
 #include "lang/patterns.h"
 
+#include "lang/media_parser.h"
+
 #include "func/function.h"
 #include "lang/images.h"
 
@@ -94,6 +96,20 @@ void start_function(Parser& p, PatternDesc& pat) {
   pat.function = def.compiled;
 }
 
+// density_file df3 "name": the file is found like an include file (lang/media.cpp reads it).
+void start_density_file(Parser& p, PatternDesc& pat) {
+  const PToken k = p.next();
+  if (!is_text(k, "df3")) p.fail(k.tok, "expected 'df3' after 'density_file', found " + p.describe(k.tok));
+  const PToken at = p.peek();
+  pat.density_file = read_density_file(p, p.parse_string(), at.tok);
+}
+
+bool density_file_item(Parser& p, std::string_view w, PatternDesc& pat) {
+  if (w != "interpolate") return false;
+  pat.density_interpolate = int(p.parse_float());
+  return true;
+}
+
 // One pattern: its keyword, POV-Ray's defaults for it, and the syntax of its own parameters.
 struct PatternRow {
   PatternKind kind;
@@ -149,6 +165,7 @@ constexpr PatternRow kPatternRows[] = {
     {PK::image_map, "image_map", 0, WT::ramp, 1.0, DM::gray, parse_image_map_block, nullptr},
     {PK::bump_map, "bump_map", 0, WT::ramp, 1.0, DM::gray, parse_bump_map_block, nullptr},
     {PK::image_pattern, "image_pattern", 0, WT::ramp, 1.0, DM::gray, parse_image_pattern_block, nullptr},
+    {PK::density_file, "density_file", 0, WT::ramp, 1.0, DM::gray, start_density_file, density_file_item},
 };
 static_assert(std::size(kPatternRows) == kPatternKindCount, "one row per PatternKind");
 constexpr bool rows_in_kind_order() {
@@ -173,7 +190,7 @@ int list_size(PatternKind kind) { return row_of(kind).list_size; }
 // Pattern keywords, maps and pattern items POV-Ray has that solidray recognises but does not
 // evaluate yet: a pigment or normal using one is unsupported.
 constexpr std::string_view kUnrenderedPatternItems[] = {
-    "aoi", "density_file", "julia", "magnet", "mandel", "pavement",
+    "aoi", "julia", "magnet", "mandel", "pavement",
     "pigment_pattern", "slope", "tiling", "object", "color_map", "colour_map", "pigment_map", "normal_map",
     "slope_map", "texture_map", "material_map", "tiles", "fractal", "uv_mapping"};
 

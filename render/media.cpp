@@ -395,7 +395,60 @@ double gamma_q(double a, double x) {
   return std::exp(log_front) * h;
 }
 
+// POV-Ray's cubic through four samples (Catmull-Rom), in single precision as POV-Ray has it.
+float cubic4(float t, float fa, float fb, float fc, float fd) {
+  const float b = (fc - fa) * 0.5f, d = (fd - fb) * 0.5f;
+  const float e = 2.0f * (fb - fc) + b + d, f = -3.0f * (fb - fc) - 2.0f * b - d;
+  return ((e * t + f) * t + b) * t + fb;
+}
+
+// The wrapped grid index POV-Ray uses for tricubic neighbours; its index arithmetic is
+// unsigned, so "one before 0" wraps to 2^64 - 1 before the modulo, not to the last cell.
+size_t wrap_index(size_t i, size_t n) { return i % n; }
+
 }  // namespace
+
+double density_file_value(const DensityFile& f, int interpolate, const Vec3& p) {
+  if (f.nx == 0 || f.ny == 0 || f.nz == 0) return 0.0;
+  if (p.x < 0.0 || p.x >= 1.0 || p.y < 0.0 || p.y >= 1.0 || p.z < 0.0 || p.z >= 1.0) return 0.0;
+  auto at = [&](size_t x, size_t y, size_t z) { return f.values[(z * f.ny + y) * f.nx + x]; };
+  double xx = p.x * double(f.nx), yy = p.y * double(f.ny), zz = p.z * double(f.nz);
+  const size_t x1 = size_t(xx), y1 = size_t(yy), z1 = size_t(zz);
+  double density = 0.0;
+  switch (interpolate % 10) {
+    case 0:
+      density = (x1 < f.nx && y1 < f.ny && z1 < f.nz) ? at(x1, y1, z1) : 0.0;
+      break;
+    case 1: {
+      const size_t x2 = (x1 + 1) % f.nx, y2 = (y1 + 1) % f.ny, z2 = (z1 + 1) % f.nz;
+      xx -= std::floor(xx), yy -= std::floor(yy), zz -= std::floor(zz);
+      const double xi = 1.0 - xx, yi = 1.0 - yy;
+      density = ((at(x1, y1, z1) * xi + at(x2, y1, z1) * xx) * yi + (at(x1, y2, z1) * xi + at(x2, y2, z1) * xx) * yy) *
+                    (1.0 - zz) +
+                ((at(x1, y1, z2) * xi + at(x2, y1, z2) * xx) * yi + (at(x1, y2, z2) * xi + at(x2, y2, z2) * xx) * yy) * zz;
+      break;
+    }
+    default: {
+      xx -= std::floor(xx), yy -= std::floor(yy), zz -= std::floor(zz);
+      size_t k[4];
+      for (size_t i = 0; i < 4; i++) k[i] = wrap_index(z1 + i - 1, f.nz);
+      float plane[4][4];
+      for (size_t i = 0; i < 4; i++) {
+        const size_t ii = wrap_index(i + x1 - 1, f.nx);
+        for (size_t j = 0; j < 4; j++) {
+          const size_t jj = wrap_index(j + y1 - 1, f.ny);
+          plane[i][j] = cubic4(float(zz), float(at(ii, jj, k[0])), float(at(ii, jj, k[1])), float(at(ii, jj, k[2])),
+                               float(at(ii, jj, k[3])));
+        }
+      }
+      float row[4];
+      for (size_t i = 0; i < 4; i++) row[i] = cubic4(float(yy), plane[i][0], plane[i][1], plane[i][2], plane[i][3]);
+      density = cubic4(float(xx), row[0], row[1], row[2], row[3]);
+      break;
+    }
+  }
+  return std::max(density, 0.0);
+}
 
 double inverse_chi_square_complement(double df, double y) {
   if (y <= 0.0) return kMaxDistance;

@@ -64,6 +64,11 @@ struct MediaScratch {
 Vec3 apply_media(const std::vector<const MediaDesc*>& media, const MediaSegment& segment, const SceneDesc& scene,
                  MediaLights* lights, MediaScratch& scratch, const Vec3& colour, double& transmittance);
 
+// The density_file pattern at a point (POV's density_pattern): 0 outside the unit cube; inside,
+// the voxel there (interpolate 0), trilinear (1) or tricubic (2) interpolation that wraps
+// around the grid as POV-Ray's does.
+double density_file_value(const DensityFile& file, int interpolate, const Vec3& p);
+
 // The variance thresholds of POV-Ray's confidence test for a medium (Media::PostProcess): one
 // per sample count 1..max_samples, from the inverse chi-square distribution.
 std::vector<double> media_sample_thresholds(const MediaDesc& media);

@@ -6,6 +6,7 @@
 
 #include "func/function.h"
 #include "render/image_map.h"
+#include "render/media.h"
 #include "render/noise.h"
 
 namespace solidray {
@@ -399,6 +400,8 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       return 0.0;  // colours and normals of their own (pigment_at, special_normal)
     case PatternKind::image_pattern:
       return d.image ? image_pattern_value(*d.image, p) : 0.0;
+    case PatternKind::density_file:
+      return d.density_file ? density_file_value(*d.density_file, d.density_interpolate, p) : 0.0;
     case PatternKind::count:
       return 0.0;  // not a pattern
   }
@@ -568,6 +571,7 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::function:
     case PatternKind::image_map:
     case PatternKind::image_pattern:
+    case PatternKind::density_file:
     case PatternKind::count:
       return false;  // differentiated numerically
   }

@@ -440,7 +440,7 @@ class Tracer final : public SampleTracer, public MediaLights {
 
   // What media take from a shadow ray over `length` (POV's ComputeShadowColour and
   // ComputeShadowMedia): the media of the `count` interiors it is in when all are hollow (at a
-  // surface it passes), and the atmosphere's for lights with media_attenuation (and
+  // surface it passes), and the atmosphere's and the fog's for lights with media_attenuation (and
   // media_interaction): at a surface always, on the last stretch to the light when all are hollow.
   Vec3 shadow_media(const Ray& ray, double length, const int* inside, int count, bool at_surface,
                     const LightDesc& light, Vec3 color) {
@@ -455,16 +455,21 @@ class Tracer final : public SampleTracer, public MediaLights {
         for (const MediaDesc& media : desc_.materials[inside[i]].interior.media) list.push_back(&media);
       color = apply_media(list, segment, desc_, nullptr, ctx_.shadow_media, color, ignored);
     }
-    if (desc_.atmosphere.empty() || !light.media_attenuation || !light.media_interaction) return color;
+    if (!light.media_attenuation || !light.media_interaction) return color;
     if (max_component(color) < kEpsilon || (!at_surface && !hollow)) return color;
-    list.clear();
-    for (const MediaDesc& media : desc_.atmosphere) list.push_back(&media);
-    return apply_media(list, segment, desc_, nullptr, ctx_.shadow_media, color, ignored);
+    if (!desc_.atmosphere.empty()) {
+      list.clear();
+      for (const MediaDesc& media : desc_.atmosphere) list.push_back(&media);
+      color = apply_media(list, segment, desc_, nullptr, ctx_.shadow_media, color, ignored);
+    }
+    // Fog dims the light too, where the shadow ray is in no non-hollow object.
+    return hollow ? with_fog(ray, length, color, true) : color;
   }
 
-  // POV-Ray's ComputeFog: each fog attenuates what lies `width` along the ray and adds its colour.
-  Vec3 with_fog(const Ray& ray, double width, const Vec3& color) const {
-    if (desc_.fogs.empty() || !hollow_ray()) return color;
+  // POV-Ray's ComputeFog: each fog attenuates what lies `width` along the ray and adds its colour
+  // (a shadow ray's only loses light; its caller decides whether the ray is in fog).
+  Vec3 with_fog(const Ray& ray, double width, const Vec3& color, bool shadow = false) const {
+    if (desc_.fogs.empty() || (!shadow && !hollow_ray())) return color;
     Vec3 attenuation(1.0), added(0.0);
     for (const Fog& fog : desc_.fogs) {
       if (std::abs(fog.distance) <= kEpsilon) continue;
@@ -489,7 +494,7 @@ class Tracer final : public SampleTracer, public MediaLights {
       }
       const double att = std::max(std::exp(-fog_width * density / fog.distance), fog.color.transmit);
       attenuation *= att * ((1.0 - fog.color.filter) + fog.color.filter * fog.color.rgb);
-      added += (1.0 - att) * fog.color.rgb;
+      if (!shadow) added += (1.0 - att) * fog.color.rgb;
     }
     return added + attenuation * color;
   }
