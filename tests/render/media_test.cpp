@@ -70,26 +70,32 @@ TEST_CASE("media: constant emission adds emission times length", "[render][media
   m.emission = Vec3(0.2, 0.4, 0.1);
   const Run r = run({m}, 2.5, Vec3(0.3));
   check_close(r.colour, Vec3(0.3) + Vec3(0.5, 1.0, 0.25), 1e-12);
-  CHECK(r.transmittance == 1.0);
+  CHECK(r.transmittance == Approx(1.0).epsilon(1e-12));
 }
 
 TEST_CASE("media: fine sampling converges to the emission-absorption integral", "[render][media]") {
-  // Behind-colour 0: what remains is e/σ (1 - exp(-σL)).
+  // Behind-colour 0: what remains is e/σ (1 - exp(-σL)). A density (even a plain one) makes
+  // POV-Ray use all the intervals; without one an unlit constant medium gets a single interval.
+  PigmentDesc one;
+  one.color.rgb = Vec3(1.0);
   MediaDesc m;
   m.method = 2;
   m.intervals = 200;
   m.min_samples = m.max_samples = 2;
   m.absorption = Vec3(1.0);
   m.emission = Vec3(0.6);
+  m.density = {one};
   const double expected = 0.6 * (1.0 - std::exp(-3.0));
-  const Run r = run({m}, 3.0, Vec3(0.0));
-  CHECK(r.colour.r == Approx(expected).epsilon(1e-3));
-  // Method 3 with POV-Ray's one interval of 10 samples is a coarser estimate, within 10%.
-  MediaDesc coarse = m;
-  coarse.method = 3;
-  coarse.intervals = 1;
-  coarse.min_samples = coarse.max_samples = 10;
-  CHECK(run({coarse}, 3.0, Vec3(0.0)).colour.r == Approx(expected).epsilon(0.1));
+  CHECK(run({m}, 3.0, Vec3(0.0)).colour.r == Approx(expected).epsilon(1e-4));
+  MediaDesc adaptive = m;
+  adaptive.method = 3;
+  adaptive.intervals = 100;
+  CHECK(run({adaptive}, 3.0, Vec3(0.0)).colour.r == Approx(expected).epsilon(0.02));
+  // No density: one interval, its two samples at 1/4 and 3/4 of it, each attenuated from the
+  // interval's start (POV-Ray's estimate, far from the integral).
+  m.density.clear();
+  const double single = 0.6 * 3.0 * (std::exp(-0.75) + std::exp(-2.25)) / 2.0;
+  CHECK(run({m}, 3.0, Vec3(0.0)).colour.r == Approx(single).epsilon(1e-12));
 }
 
 TEST_CASE("media: densities multiply and media add", "[render][media]") {
