@@ -178,7 +178,7 @@ void light_intervals(const MediaSegment& seg, const SceneDesc& scene, MediaScrat
 // Splits the lit/unlit stretches into sampling intervals (ComputeMediaSampleInterval): one for
 // a constant medium nobody lights, uniform pieces for one stretch, otherwise pieces shared out
 // by `ratio` between lit and unlit stretches.
-void sample_intervals(const MediaDesc& im, const SceneDesc&, MediaScratch& s, double depth) {
+void sample_intervals(const MediaDesc& im, MediaScratch& s, double depth) {
   s.intervals.clear();
   const size_t count = std::max(size_t(im.intervals), s.lit.size());
   auto add = [&](const MediaScratch::Lit& l, size_t n) {
@@ -490,7 +490,7 @@ Vec3 apply_media(const std::vector<const MediaDesc*>& media, const MediaSegment&
   if (seg.shadow && !use_extinction) return colour;
   s.random = seed_of(seg);
   light_intervals(seg, scene, s);
-  sample_intervals(*im, scene, s, seg.depth);
+  sample_intervals(*im, s, seg.depth);
   Sampler sampler{media, seg, scene, lights, s, use_scattering};
   if (im->method == 3 && !constant_shadow) sampler.adaptive(*im, threshold);
   else sampler.regular(*im, constant_shadow);
