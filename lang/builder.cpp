@@ -1,8 +1,10 @@
 // Turns the parsed object trees into the flat SceneDesc: shapes by index, one Material per
 // distinct texture/interior, textures inherited down CSG trees, lights collected from anywhere.
 #include "lang/patterns.h"
+#include "lang/media_parser.h"
 #include "lang/solids.h"
 
+#include <deque>
 #include <unordered_map>
 
 namespace solidray {
@@ -28,6 +30,7 @@ struct SceneBuilder {
     double ior, fade_distance, fade_power;
     Vec3 fade_color;
     double caustics;
+    const Interior* media;  // the interior holding media (each is its own), or null
     int light_group;
     bool global_lights;
     bool operator==(const Key&) const = default;
@@ -44,6 +47,9 @@ struct SceneBuilder {
   };
   std::unordered_map<Key, int, KeyHash> material_ids;
   std::vector<std::shared_ptr<const TextureValue>> keep_alive;
+  // The interiors of the objects written with one, moved by their parents' transforms (media
+  // densities follow the object); a deque, so the addresses the keys hold stay valid.
+  std::deque<Interior> placed_interiors;
   uint32_t material_flags_ = 0;  // kHollow, kDoubleIlluminate of the objects emit is inside
   // The light_group emit is inside: its number (0: none; groups are numbered from 1 as met) and
   // whether global lights light its objects. POV-Ray gives each object the lights of its
@@ -56,7 +62,7 @@ struct SceneBuilder {
   // applies (null: the default interior), for an object with the given kHollow and
   // kDoubleIlluminate flags.
   int material_for(const std::shared_ptr<const TextureValue>& tex, const std::shared_ptr<const TextureValue>& itex,
-                   const ObjectNode* interior_owner, uint32_t flags) {
+                   const Interior* interior_owner, uint32_t flags) {
     const bool hollow = (flags & kHollow) != 0, double_illuminate = (flags & kDoubleIlluminate) != 0;
     // Fast path: most objects use the default interior; the texture remembers its Material.
     if (!interior_owner && !itex && !hollow && !double_illuminate && light_group_ == 0) {
@@ -66,9 +72,10 @@ struct SceneBuilder {
       }
       return tex->material.index;
     }
-    Interior in = interior_owner ? *interior_owner->interior : Interior{};
-    Key key{tex.get(), itex.get(), interior_owner != nullptr, hollow, double_illuminate, in.ior, in.fade_distance, in.fade_power, in.fade_color, in.caustics,
-            light_group_, global_lights_};
+    Interior in = interior_owner ? *interior_owner : Interior{};
+    const Interior* media = in.media.empty() ? nullptr : interior_owner;
+    Key key{tex.get(), itex.get(), interior_owner != nullptr, hollow, double_illuminate, in.ior, in.fade_distance,
+            in.fade_power, in.fade_color, in.caustics, media, light_group_, global_lights_};
     auto it = material_ids.find(key);
     if (it != material_ids.end()) return it->second;
     Material m = material_of(*tex);
@@ -91,7 +98,7 @@ struct SceneBuilder {
 
   // Emits a light (of light_group `group`, 0 for a global one) and its looks_like object.
   int emit_light(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
-                 const std::shared_ptr<const TextureValue>& inherited_itex, const ObjectNode* inherited_interior,
+                 const std::shared_ptr<const TextureValue>& inherited_itex, const Interior* inherited_interior,
                  const Transform& parents, int group) {
     LightDesc l = *n.light;
     l.position = apply_point(parents.m, l.position);
@@ -107,14 +114,19 @@ struct SceneBuilder {
   // form instead, and kNoShape is returned.
   // `world` is the composed transform of the parents (lights need it; shapes keep their own).
   int emit(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
-           const std::shared_ptr<const TextureValue>& inherited_itex, const ObjectNode* inherited_interior,
+           const std::shared_ptr<const TextureValue>& inherited_itex, const Interior* inherited_interior,
            const Transform& parents, bool top = false) {
     if (n.light) return emit_light(n, inherited_tex, inherited_itex, inherited_interior, parents, 0);
     // A node's own texture lives in its parent's space: the parents' transforms move it to the
     // world; an inherited texture is already there.
     const auto tex = n.texture ? transform_texture(n.texture, parents) : inherited_tex;
     const auto itex = n.interior_texture ? transform_texture(n.interior_texture, parents) : inherited_itex;
-    const ObjectNode* interior = n.interior ? &n : inherited_interior;
+    const Interior* interior = inherited_interior;
+    if (n.interior) {
+      placed_interiors.push_back(*n.interior);
+      transform_media(placed_interiors.back().media, parents);
+      interior = &placed_interiors.back();
+    }
     Shape s;
     s.geom = *n.geom;
     s.inverse = n.inverse;
@@ -169,7 +181,7 @@ struct SceneBuilder {
 
 std::pair<ShapeSet, int> shapes_of_object(const ObjectNode& obj) {
   SceneDesc scene;
-  SceneBuilder builder{scene, {}, {}};
+  SceneBuilder builder{scene, {}, {}, {}};
   const auto texture = std::make_shared<const TextureValue>();
   const int root = builder.emit(obj, texture, nullptr, nullptr, Transform{});
   return {std::move(scene.shapes), root};
@@ -210,7 +222,7 @@ void apply_global_pattern_settings(SceneDesc& scene) {
 
 void Parser::emit_root(const ObjectNode& obj) {
   if (sink_.error_count() > 0) return;  // the scene is discarded: build nothing more
-  if (!builder_) builder_ = std::make_shared<SceneBuilder>(SceneBuilder{scene_, {}, {}});
+  if (!builder_) builder_ = std::make_shared<SceneBuilder>(SceneBuilder{scene_, {}, {}, {}});
   const int id = builder_->emit(obj, default_texture_, nullptr, nullptr, Transform{}, true);
   if (id != kNoShape) scene_.shapes.roots.push_back(id);
 }
