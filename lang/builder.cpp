@@ -173,6 +173,7 @@ void apply_global_pattern_settings(SceneDesc& scene) {
   for (Material& m : scene.texture_pool) set_material(m);
   for (PigmentDesc& p : scene.pigment_pool) set_globals(p.pattern, g);
   for (NormalDesc& n : scene.normal_pool) set_globals(n.pattern, g);
+  if (scene.camera.normal) set_globals(scene.camera.normal->pattern, g);
   if (scene.sky_sphere)
     for (PigmentDesc& p : scene.sky_sphere->pigments) set_globals(p.pattern, g);
 }

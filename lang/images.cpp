@@ -235,6 +235,20 @@ void parse_image_pattern_block(Parser& p, PatternDesc& pattern) {
   pattern.image = m;
 }
 
+std::shared_ptr<ImageMapDesc> parse_material_map_image(Parser& p, const PToken& keyword) {
+  auto m = start_block(p, keyword, true);
+  m->use = ImageUse::material;
+  for (;;) {
+    const PToken k = p.peek();
+    if (is_text(k, "texture") || is_text(k, "}")) return m;
+    p.next();
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    const bool item = k.tok.kind == TokenKind::keyword && k.tok.text != "use_color" && k.tok.text != "use_colour" &&
+                      k.tok.text != "use_index" && common_image_item(p, k, *m, true);
+    if (!item) p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'material_map'; expected 'texture'");
+  }
+}
+
 std::shared_ptr<const DecodedImage> Parser::read_scene_image(const std::string& name, ImageFileType type,
                                                              const ImageReadOptions& options, const Token& at) {
   // POV-Ray tries the name as written, then with the type's extension appended.

@@ -19,5 +19,9 @@ std::shared_ptr<const DecodedImage> parse_image_spec(Parser& p, const PToken& ke
 void parse_image_map_block(Parser& p, PatternDesc& pattern);
 void parse_bump_map_block(Parser& p, PatternDesc& pattern);
 void parse_image_pattern_block(Parser& p, PatternDesc& pattern);
+// material_map { image_spec { "once" | "map_type" F | "interpolate" F | "repeat" uv | "offset" uv }
+// texture ... }: the block opened and read up to its first texture (which is next); the
+// description reads texture numbers (ImageUse::material).
+std::shared_ptr<ImageMapDesc> parse_material_map_image(Parser& p, const PToken& keyword);
 
 }  // namespace solidray

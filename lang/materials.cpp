@@ -278,6 +278,12 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
         parse_tiles(*this, k, *tex);
         continue;
       }
+      if (w == "material_map" && tex->pattern.kind == PatternKind::solid) {
+        if (plain_only)
+          fail(k.tok, "'material_map' in 'texture' must come first, before any texture identifier, pigment, normal or finish");
+        parse_material_map(*this, k, *tex);
+        continue;
+      }
       if (w == "texture_map") {
         if (tex->pattern.kind == PatternKind::solid)
           fail(k.tok, "'texture_map' needs a pattern before it in 'texture'");

@@ -164,12 +164,11 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         if (planar && c.angle >= 180.0) fail(at.tok, "camera angle must be less than 180 degrees");
         continue;
       }
-      if (w == "aperture" || w == "focal_point" || w == "blur_samples" || w == "confidence" || w == "variance") {
-        skip_unsupported(k, Skip::value, "focal blur"); continue;
-      }
+      if (parse_focal_blur_item(k, c)) continue;
       if (w == "normal") {
-        NormalValue n = parse_normal(k);
-        if (n.unsupported || n.has_normal) skip_unsupported(k, Skip::nothing, "camera");
+        NormalValue n = parse_normal(k, c.normal ? &*c.normal : nullptr);
+        if (n.unsupported) continue;  // reported where it was read
+        if (n.has_normal) c.normal = n.normal;
         continue;
       }
       unget(k);
@@ -180,10 +179,56 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
       fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {
         "perspective", "orthographic", "location", "look_at", "right", "up", "direction", "sky", "angle",
-        "translate", "rotate", "scale", "matrix", "transform"};
+        "translate", "rotate", "scale", "matrix", "transform", "aperture", "blur_samples", "focal_point",
+        "confidence", "variance", "normal"};
     std::string guess = closest_match(w, kItems);
     fail(k.tok, "unexpected " + describe(k.tok) + " in 'camera'" + (guess.empty() ? "" : "; did you mean '" + guess + "'?"));
   }
+}
+
+// focal_blur_item = "aperture" FLOAT | "blur_samples" [FLOAT ","] FLOAT | "focal_point" VECTOR
+//                 | "confidence" FLOAT | "variance" FLOAT ;
+bool Parser::parse_focal_blur_item(const PToken& k, CameraDesc& c) {
+  const std::string_view w = k.tok.text;
+  if (w == "aperture") { c.aperture = parse_float(); return true; }
+  if (w == "focal_point") { c.focal_point = parse_vector(); return true; }
+  if (w == "blur_samples") {
+    // blur_samples MAX, or blur_samples MIN, MAX (POV-Ray's messages).
+    PToken at = peek();
+    const double first = parse_float();
+    if (first <= 0.0) fail(at.tok, "illegal number of focal blur samples");
+    accept_symbol(",");
+    PToken second_at = peek();
+    // POV-Ray's Allow_Float: a second number is read when one follows.
+    const bool has_second = second_at.tok.kind == TokenKind::number || is_text(second_at, "-") ||
+                            is_text(second_at, "+") || is_text(second_at, "(") ||
+                            (second_at.sym && std::holds_alternative<double>(second_at.sym->data));
+    if (!has_second) {
+      c.blur_samples = int(first), c.blur_samples_min = 0;
+      return true;
+    }
+    const int second = int(parse_float());
+    if (second == 0) {
+      c.blur_samples = int(first), c.blur_samples_min = 0;
+    } else {
+      if (first > second) fail(second_at.tok, "focal blur samples minimum must not be larger than maximum");
+      c.blur_samples_min = int(first), c.blur_samples = second;
+    }
+    return true;
+  }
+  if (w == "confidence") {
+    const double v = parse_float();
+    if (v > 0.0 && v < 1.0) c.confidence = v;
+    else warn(k.tok, "illegal confidence value; the default is used");
+    return true;
+  }
+  if (w == "variance") {
+    const double v = parse_float();
+    if (v >= 0.0 && v <= 1.0) c.variance = v;
+    else warn(k.tok, "illegal variance value; the default is used");
+    return true;
+  }
+  return false;
 }
 
 namespace {

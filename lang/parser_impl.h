@@ -318,6 +318,9 @@ class Parser {
   NormalValue parse_normal(const PToken& keyword, const NormalDesc* base = nullptr);
   Transform parse_transform_block(const PToken& keyword);
   CameraDesc parse_camera(const PToken& keyword);
+  // One focal blur item of a camera (aperture, blur_samples, focal_point, confidence, variance)
+  // if `k` is one; returns whether it was.
+  bool parse_focal_blur_item(const PToken& k, CameraDesc& c);
   // sky_sphere = "sky_sphere" "{" [ IDENT ] { pigment | "emission" colour | transform } "}" ;
   SkySphereValue parse_sky_sphere(const PToken& keyword);
   // Reads one transform item (translate/rotate/scale/matrix/transform) if next; returns whether it did.
@@ -326,6 +329,8 @@ class Parser {
   // ---- the scene being filled ----
   // The global settings so far (global_settings blocks add to them).
   const GlobalSettings& global_settings() const { return scene_.settings; }
+  // The pigments pigment_map entries name so far (pigment_pattern keeps a copy).
+  const std::vector<PigmentDesc>& pigment_pool() const { return scene_.pigment_pool; }
   void set_global_settings(const GlobalSettings& g) { scene_.settings = g; }
   // Adds a pigment, normal or texture used by a map entry to its pool; returns its index there.
   int add_pool_pigment(const PigmentDesc& p);

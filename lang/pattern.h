@@ -81,6 +81,7 @@ enum class PatternKind {
   image_map,    // pigment only: the colour of an image (PatternDesc::image)
   bump_map,     // normal only: bumps from an image's brightness (PatternDesc::image)
   image_pattern,  // the brightness (or alpha, or index) of an image as the pattern value
+  pigment_pattern,  // the greyscale of a pigment (PatternDesc::pigment) as the pattern value
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
@@ -160,7 +161,9 @@ inline int fix_black_hole(WarpDesc& w) {
 // POV-Ray's image projections (`map_type`), interpolations and what image_pattern reads.
 enum class ImageMapType { planar = 0, spherical = 1, cylindrical = 2, torus = 5 };
 enum class ImageInterpolation { none = 0, bilinear = 2, bicubic = 3, normalized = 4 };
-enum class ImageUse { colour, index, alpha };
+// `material`: material_map's texture number (the palette index, else red × 255, wrapped by
+// ImageMapDesc::material_count as POV-Ray wraps it).
+enum class ImageUse { colour, index, alpha, material };
 
 // image_map { }, bump_map { } and image_pattern { }: the decoded image and how it is laid on space
 // (POV-Ray's ImageData). The image covers the unit square <0,0>-<1,1> of the x-y plane by default.
@@ -179,7 +182,10 @@ struct ImageMapDesc {
   double all_filter = 0.0;          // `filter all F` (added to every non-palette pixel)
   double all_transmit = 0.0;        // `transmit all F`
   std::optional<double> bump_size;  // bump_map's `bump_size` (the normal's amount)
+  int material_count = 0;           // material_map: how many textures it lists
 };
+
+struct PigmentPatternDesc;  // below: a pigment whose greyscale is a pattern's value
 
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
@@ -215,6 +221,7 @@ struct PatternDesc {
   int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
   std::shared_ptr<const CompiledFunction> function;  // PatternKind::function: f(x, y, z)
   std::shared_ptr<const ImageMapDesc> image;  // image_map, bump_map, image_pattern
+  std::shared_ptr<const PigmentPatternDesc> pigment;  // pigment_pattern
 };
 
 // One `color_map` entry: at pattern value `value`, colour `color`.
@@ -238,6 +245,13 @@ struct PigmentDesc {
   PatternDesc pattern;                       // pattern.kind == solid: plain colour
   std::vector<ColorMapEntry> color_map;      // sorted by value; empty: default_color_map(kind)
   std::vector<PigmentMapEntry> pigment_map;  // non-empty: used instead of color_map
+};
+
+// pigment_pattern { PIGMENT }: the pigment with a copy of the pigment pool as it was when it was
+// read (its pigment_map entries index only earlier pool entries).
+struct PigmentPatternDesc {
+  PigmentDesc pigment;
+  std::vector<PigmentDesc> pool;
 };
 
 // Index value meaning "no normal".

@@ -94,6 +94,16 @@ void start_function(Parser& p, PatternDesc& pat) {
   pat.function = def.compiled;
 }
 
+// pigment_pattern = "pigment_pattern" "{" pigment_body "}" ;  its greyscale is the value
+void start_pigment_pattern(Parser& p, PatternDesc& pat) {
+  PToken keyword;
+  keyword.tok = p.peek().tok;
+  keyword.tok.text = "pigment_pattern";
+  const std::shared_ptr<const PigmentValue> v = p.parse_pigment(keyword);
+  if (v->unsupported) p.fail_unsupported(keyword.tok, *v->unsupported);
+  pat.pigment = std::make_shared<const PigmentPatternDesc>(PigmentPatternDesc{v->pigment, p.pigment_pool()});
+}
+
 // One pattern: its keyword, POV-Ray's defaults for it, and the syntax of its own parameters.
 struct PatternRow {
   PatternKind kind;
@@ -149,6 +159,7 @@ constexpr PatternRow kPatternRows[] = {
     {PK::image_map, "image_map", 0, WT::ramp, 1.0, DM::gray, parse_image_map_block, nullptr},
     {PK::bump_map, "bump_map", 0, WT::ramp, 1.0, DM::gray, parse_bump_map_block, nullptr},
     {PK::image_pattern, "image_pattern", 0, WT::ramp, 1.0, DM::gray, parse_image_pattern_block, nullptr},
+    {PK::pigment_pattern, "pigment_pattern", 0, WT::ramp, 1.0, DM::gray, start_pigment_pattern, nullptr},
 };
 static_assert(std::size(kPatternRows) == kPatternKindCount, "one row per PatternKind");
 constexpr bool rows_in_kind_order() {
@@ -174,8 +185,8 @@ int list_size(PatternKind kind) { return row_of(kind).list_size; }
 // evaluate yet: a pigment or normal using one is unsupported.
 constexpr std::string_view kUnrenderedPatternItems[] = {
     "aoi", "density_file", "julia", "magnet", "mandel", "pavement",
-    "pigment_pattern", "slope", "tiling", "object", "color_map", "colour_map", "pigment_map", "normal_map",
-    "slope_map", "texture_map", "material_map", "tiles", "fractal", "uv_mapping"};
+    "slope", "tiling", "object", "color_map", "colour_map", "pigment_map", "normal_map",
+    "slope_map", "texture_map", "tiles", "fractal", "uv_mapping"};
 
 Color colour_of(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }
 
@@ -605,6 +616,27 @@ void parse_tiles(Parser& p, const PToken& keyword, TextureValue& tex) {
   if (!tiles[1]) p.fail(keyword.tok, "the first texture is missing from 'tiles'");
   for (int i = 0; i < 2; i++)
     tex.texture_map.push_back({double(i), pool_texture(p, tiles[i] ? tiles[i] : p.default_texture(), keyword)});
+}
+
+void parse_material_map(Parser& p, const PToken& keyword, TextureValue& tex) {
+  auto image = parse_material_map_image(p, keyword);
+  std::vector<std::shared_ptr<const TextureValue>> textures;
+  for (;;) {
+    const PToken k = p.next();
+    if (is_text(k, "}")) break;
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    if (!is_text(k, "texture")) p.fail(k.tok, "expected 'texture' in 'material_map', found " + p.describe(k.tok));
+    textures.push_back(p.parse_texture(k));
+  }
+  if (textures.empty()) p.fail(keyword.tok, "'material_map' needs at least one texture");
+  image->material_count = int(textures.size());
+  // The image gives whole texture numbers; entry i at value i picks texture i exactly, and a
+  // number past the last picks the last (POV-Ray's walk down its list stops there).
+  tex.pattern = make_pattern(PatternKind::image_pattern);
+  tex.pattern.frequency = 0.0;
+  tex.pattern.image = image;
+  for (size_t i = 0; i < textures.size(); i++)
+    tex.texture_map.push_back({double(i), pool_texture(p, textures[i], keyword)});
 }
 
 std::string_view pattern_name(PatternKind kind) { return row_of(kind).name; }

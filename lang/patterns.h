@@ -60,6 +60,9 @@ std::vector<TextureMapEntry> parse_texture_map(Parser& p, const PToken& keyword,
 void parse_texture_list(Parser& p, const PToken& keyword, TextureValue& texture);
 // tiles { texture{A}... tile2 texture{B}... } (the old form of a checker of textures).
 void parse_tiles(Parser& p, const PToken& keyword, TextureValue& texture);
+// material_map { image_spec [image items] texture { } ... }: the texture becomes a pattern of
+// texture numbers read from the image, each number picking one texture (POV-Ray's BITMAP_PATTERN).
+void parse_material_map(Parser& p, const PToken& keyword, TextureValue& texture);
 // color_map { [value colour] ... } (the '{' follows `keyword`), sorted by value.
 std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword);
 

@@ -121,6 +121,14 @@ struct CameraDesc {
   bool has_up = false;
   bool has_right = false;
   Transform transform;  // camera transforms, applied last
+  // Focal blur: on when aperture != 0 and blur_samples > 0 (POV-Ray's defaults below).
+  double aperture = 0.0;
+  int blur_samples = 0;      // the most samples per pixel
+  int blur_samples_min = 0;  // the fewest before the confidence test may stop them
+  double confidence = 0.9;
+  double variance = 1.0 / 10000.0;
+  std::optional<Vec3> focal_point;  // unset: the focal plane is the image plane
+  std::optional<NormalDesc> normal;  // camera normal { }: perturbs the ray directions
 };
 
 enum class LightKind { point, spotlight, cylinder };

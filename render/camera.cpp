@@ -1,13 +1,171 @@
 #include "render/camera.h"
 
+#include "render/pattern.h"
+
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace solidray {
 
 // POV-Ray's EPSILON, used to detect a degenerate sky × direction.
 constexpr double kCameraEpsilon = 1e-10;
 
-Camera make_camera(const CameraDesc& desc) {
+namespace {
+
+// The regularised upper incomplete gamma function Q(a, x): by its series below a + 1, by its
+// continued fraction (modified Lentz) above.
+double gamma_q(double a, double x) {
+  if (x <= 0.0) return 1.0;
+  const double log_prefix = a * std::log(x) - x - std::lgamma(a);
+  if (x < a + 1.0) {
+    double term = 1.0 / a, sum = term;
+    for (int n = 1; n < 1000 && std::abs(term) > std::abs(sum) * 1e-16; n++) {
+      term *= x / (a + n);
+      sum += term;
+    }
+    return 1.0 - sum * std::exp(log_prefix);
+  }
+  constexpr double kTiny = 1e-300;
+  double b = x + 1.0 - a, c = 1.0 / kTiny, d = 1.0 / b, h = d;
+  for (int n = 1; n < 1000; n++) {
+    const double an = -n * (n - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::abs(d) < kTiny) d = kTiny;
+    c = b + an / c;
+    if (std::abs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    const double step = d * c;
+    h *= step;
+    if (std::abs(step - 1.0) < 1e-16) break;
+  }
+  return std::exp(log_prefix) * h;
+}
+
+// POV-Ray's standard 2×2 lens grid: the four cell centres of the square, top row first.
+const glm::dvec2 kSquareGrid[] = {{-0.25, 0.25}, {0.25, 0.25}, {-0.25, -0.25}, {0.25, -0.25}};
+
+// A hexagonal lattice of `rings` rings around the centre (7, 19 or 37 points), its spacing
+// 1/(√3·(rings + 1)) so that it sits inside the aperture as POV-Ray's hex grids do, ordered
+// coarse to fine: each next point the one farthest from those already taken, so that every
+// round of samples covers the whole lens.
+std::vector<glm::dvec2> hex_grid(int rings) {
+  const double a = 1.0 / (std::sqrt(3.0) * (rings + 1));
+  std::vector<glm::dvec2> points;
+  for (int j = -rings; j <= rings; j++)
+    for (int i = -rings; i <= rings; i++)
+      if (std::abs(i + j) <= rings) points.push_back({a * (i + 0.5 * j), a * (std::sqrt(3.0) / 2.0) * j});
+  std::vector<glm::dvec2> ordered;
+  std::vector<double> nearest(points.size(), 1e30);
+  size_t pick = 0;
+  for (size_t k = 0; k < points.size(); k++) {
+    if (k == 0) {
+      for (size_t i = 0; i < points.size(); i++)
+        if (glm::length(points[i]) < 1e-12) pick = i;
+    }
+    ordered.push_back(points[pick]);
+    nearest[pick] = -1.0;
+    size_t best = 0;
+    for (size_t i = 0; i < points.size(); i++) {
+      if (nearest[i] < 0.0) continue;
+      nearest[i] = std::min(nearest[i], glm::length(points[i] - points[pick]));
+      if (nearest[best] < 0.0 || nearest[i] > nearest[best] + 1e-12) best = i;
+    }
+    pick = best;
+  }
+  return ordered;
+}
+
+// The radical inverse of n in the given base (Halton's sequence).
+double radical_inverse(uint32_t n, uint32_t base) {
+  double inv = 1.0 / base, f = inv, r = 0.0;
+  for (; n > 0; n /= base, f *= inv) r += f * (n % base);
+  return r;
+}
+
+// Lens positions past the standard grid: points of the Halton (2, 3) sequence inside the disc of
+// radius 0.5, each in a cell of a (2·⌈√(n/π)⌉ + 1)² grid that no sample holds yet while a budget
+// of 10·n draws lasts (POV-Ray's rule; its points are its own sub-random sequence).
+void add_disc_samples(std::vector<glm::dvec2>& grid, int total) {
+  const int size = 2 * int(std::ceil(std::sqrt(total / kPi))) + 1;
+  std::vector<uint8_t> taken(size_t(size) * size, 0);
+  auto cell = [&](const glm::dvec2& v) {
+    const int xi = std::min(int((v.x + 0.5) * size), size - 1), yi = std::min(int((v.y + 0.5) * size), size - 1);
+    return size_t(yi) * size + xi;
+  };
+  for (const glm::dvec2& v : grid) taken[cell(v)] = 1;
+  uint32_t index = 0;
+  auto draw = [&] {
+    for (;;) {
+      const glm::dvec2 v(radical_inverse(++index, 2) - 0.5, radical_inverse(index, 3) - 0.5);
+      if (glm::dot(v, v) <= 0.25) return v;
+    }
+  };
+  int remain = 10 * total;
+  for (int i = int(grid.size()); i < total; i++) {
+    glm::dvec2 v = draw();
+    remain--;
+    while (taken[cell(v)] && remain > total - i) {
+      v = draw();
+      remain--;
+    }
+    grid.push_back(v);
+    taken[cell(v)] = 1;
+  }
+}
+
+// POV-Ray's focal blur set-up; `focal_distance` as its parser leaves it.
+FocalBlur make_focal_blur(const CameraDesc& desc, const Camera& cam, double focal_distance) {
+  FocalBlur b;
+  const int n = desc.blur_samples;
+  b.radius = desc.aperture * 0.5;
+  b.samples_max = n;
+  b.samples_min = desc.blur_samples_min;
+  // Variance bounds from the chi-square distribution: n samples do once the variance of their
+  // mean is below variance · chdtri(n, confidence) / chdtri(max - 1, confidence).
+  b.threshold.assign(size_t(n), 0.0);
+  if (n > 1) {
+    const double t1 = desc.variance / inverse_chi_square_complement(n - 1, desc.confidence);
+    for (int i = 0; i < n; i++) b.threshold[size_t(i)] = t1 * inverse_chi_square_complement(i + 1, desc.confidence);
+  }
+  // The standard grid: hexagonal from 7, 19 and 37 samples on (traced in rounds of 7, 6, ...),
+  // else the 2×2 square; the jitter is half the hex spacing when the count is exactly a hex
+  // grid's, else 0.5/√n.
+  const int rings = n >= 37 ? 3 : n >= 19 ? 2 : n >= 7 ? 1 : 0;
+  if (rings > 0) {
+    b.grid = hex_grid(rings);
+    static const std::vector<int> kRounds[] = {{}, {7}, {7, 6, 6}, {7, 6, 6, 4, 4, 4, 4, 2}};
+    b.rounds = kRounds[rings];
+  } else {
+    b.grid.assign(std::begin(kSquareGrid), std::end(kSquareGrid));
+  }
+  const bool exact_hex = n == 7 || n == 19 || n == 37;
+  b.max_jitter = exact_hex ? 0.5 / (std::sqrt(3.0) * (rings + 1)) : 0.5 / std::sqrt(double(n));
+  if (int(b.grid.size()) > n) b.grid.resize(size_t(n));
+  add_disc_samples(b.grid, n);
+  b.x_perp = glm::normalize(glm::cross(cam.up, cam.direction));
+  b.y_perp = glm::normalize(glm::cross(cam.direction, b.x_perp));
+  b.focal_scale = focal_distance / glm::length(cam.direction);
+  return b;
+}
+
+}  // namespace
+
+double inverse_chi_square_complement(double df, double y) {
+  // Q(df/2, x/2) falls from 1 to 0 as x grows: bisect on it.
+  double lo = 0.0, hi = 1.0;
+  while (gamma_q(df / 2.0, hi / 2.0) > y) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; i++) {
+    const double mid = 0.5 * (lo + hi);
+    if (gamma_q(df / 2.0, mid / 2.0) > y) lo = mid;
+    else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+
+Camera make_camera(const CameraDesc& desc, const std::vector<NormalDesc>& normal_pool) {
   Camera cam;
   cam.kind = desc.kind;
   cam.angle = desc.angle;
@@ -18,14 +176,19 @@ Camera make_camera(const CameraDesc& desc) {
   cam.right = desc.right;
   cam.up = desc.up;
 
+  // POV-Ray's parser keeps a direction length that only angle and look_at set (1 otherwise):
+  // the focal distance without a focal_point.
+  double focal_distance = 1.0;
   const bool planar = desc.kind == CameraKind::perspective || desc.kind == CameraKind::orthographic;
   if (planar && desc.has_angle && desc.angle > 0.0 && desc.angle < 180.0) {
     const double half = glm::radians(desc.angle) / 2.0;
     cam.direction = glm::normalize(cam.direction) * (0.5 * glm::length(cam.right) / std::tan(half));
+    focal_distance = glm::length(cam.direction);
   }
 
   if (desc.has_look_at) {
     const double direction_length = glm::length(cam.direction);
+    focal_distance = direction_length;
     const double up_length = glm::length(cam.up);
     const double right_length = glm::length(cam.right);
     // The sign of (up × direction)·right records whether the user asked for a left- or
@@ -53,15 +216,23 @@ Camera make_camera(const CameraDesc& desc) {
     }
   }
 
+  if (desc.focal_point) focal_distance = glm::length(*desc.focal_point - cam.location);
+  if (focal_distance == 0.0) focal_distance = 1.0;
+
   const Mat4& m = desc.transform.m;
   cam.location = apply_point(m, cam.location);
   cam.direction = apply_vector(m, cam.direction);
   cam.right = apply_vector(m, cam.right);
   cam.up = apply_vector(m, cam.up);
+  if (desc.aperture != 0.0 && desc.blur_samples > 0) cam.blur = make_focal_blur(desc, cam, focal_distance);
+  if (desc.normal) {
+    cam.normal = desc.normal;
+    cam.normal_pool = normal_pool;
+  }
   return cam;
 }
 
-bool camera_ray(const Camera& cam, double px, double py, int width, int height, Ray& ray) {
+bool camera_ray(const Camera& cam, double px, double py, int width, int height, Ray& ray, const glm::dvec2* lens) {
   // Image position in [-0.5, 0.5], y up.
   double x0 = px / width - 0.5;
   double y0 = 0.5 - py / height;
@@ -140,7 +311,17 @@ bool camera_ray(const Camera& cam, double px, double py, int width, int height, 
       ray.origin = cam.location + x0 * right_length * r;
       break;
   }
+  if (lens && cam.blur) {
+    // The eye moves across the aperture and the ray turns back toward the point it would have
+    // met on the focal plane (POV-Ray's JitterCameraRay, for every projection).
+    const FocalBlur& b = *cam.blur;
+    const Vec3 deflection = b.radius * (lens->x * b.x_perp - lens->y * b.y_perp);
+    ray.origin = cam.location + deflection;
+    ray.dir = ray.dir * b.focal_scale - deflection;
+  }
   ray.dir = glm::normalize(ray.dir);
+  // A camera normal bends the ray as a surface normal is bent, at the point (x0, y0, 0).
+  if (cam.normal) ray.dir = glm::normalize(perturb_normal(*cam.normal, cam.normal_pool, Vec3(x0, y0, 0.0), ray.dir));
   return true;
 }
 

@@ -3,7 +3,23 @@
 
 #include "lang/scene.h"
 
+#include <optional>
+#include <vector>
+
 namespace solidray {
+
+// Focal blur as POV-Ray 3.7 sets it up (TracePixel::FocalBlurData), with lens positions of our
+// own making: POV-Ray's rules for how many, in which rounds, and when to stop.
+struct FocalBlur {
+  double radius = 0.0;  // half the aperture
+  int samples_max = 0, samples_min = 0;
+  std::vector<glm::dvec2> grid;   // lens positions in [-0.5, 0.5]², in the order traced
+  std::vector<int> rounds;        // samples traced before each confidence test; after them 4 a round
+  std::vector<double> threshold;  // [n - 1]: the variance of the mean below which n samples do
+  double max_jitter = 0.0;        // each lens position moves by up to this much per axis
+  Vec3 x_perp{1.0, 0.0, 0.0}, y_perp{0.0, 1.0, 0.0};  // the lens axes
+  double focal_scale = 1.0;       // focal distance / |direction|
+};
 
 // The camera after POV-Ray's modifier rules: rays start at location and go through
 // direction + x0·right + y0·up with x0, y0 in [-0.5, 0.5].
@@ -16,14 +32,23 @@ struct Camera {
   Vec3 direction{0.0, 0.0, 1.0};
   Vec3 right{1.33, 0.0, 0.0};
   Vec3 up{0.0, 1.0, 0.0};
+  std::optional<FocalBlur> blur;             // aperture and blur_samples given
+  std::optional<NormalDesc> normal;          // camera normal { }
+  std::vector<NormalDesc> normal_pool;       // what its normal_map entries index
 };
 
 // Applies angle, then look_at (with sky and POV's handedness rule), then the orthographic
 // rescale, then the camera transforms — POV-Ray's fixed order whatever the order in the file.
-Camera make_camera(const CameraDesc& desc);
+// `normal_pool` is the scene's (SceneDesc::normal_pool), for a camera normal's normal_map.
+Camera make_camera(const CameraDesc& desc, const std::vector<NormalDesc>& normal_pool = {});
 // World-space ray through image position (px, py) in pixels, (0,0) the top-left corner;
 // pixel (i, j) is sampled at its centre (i + 0.5, j + 0.5). False where the projection has no
-// ray (outside a fisheye's circle); POV-Ray leaves such pixels black.
-bool camera_ray(const Camera& camera, double px, double py, int width, int height, Ray& ray);
+// ray (outside a fisheye's circle); POV-Ray leaves such pixels black. `lens`: with focal blur,
+// the point of the aperture the ray starts from, in aperture radii (POV's JitterCameraRay).
+bool camera_ray(const Camera& camera, double px, double py, int width, int height, Ray& ray,
+                const glm::dvec2* lens = nullptr);
+// POV-Ray's chdtri(df, y): the x at which the chi-square distribution with df degrees of freedom
+// leaves probability y above it. Focal blur's confidence test reads it.
+double inverse_chi_square_complement(double df, double y);
 
 }  // namespace solidray

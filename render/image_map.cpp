@@ -191,6 +191,12 @@ double image_pattern_value(const ImageMapDesc& m, const Vec3& p) {
   if (!map_pos(m, p, x, y)) return 0.0;
   int index = -1;
   const Color c = colour_at(m, x, y, index);
+  if (m.use == ImageUse::material) {
+    // material_map: the palette index, else red × 255; numbers past the count wrap (POV-Ray).
+    int number = index == -1 ? int(c.rgb.r * 255.0) : index;
+    if (m.material_count > 0 && number > m.material_count) number %= m.material_count;
+    return double(number);
+  }
   // POV-Ray tests its `Use` field for non-zero before the index, and image_pattern's use_index
   // sets it to a non-zero value too: the palette index is never the value, the colour is.
   const double v = m.use == ImageUse::alpha ? (m.image->has_alpha ? c.transmit : c.rgb.r) : grey(c);

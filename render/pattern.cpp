@@ -303,6 +303,8 @@ double triangular(const Vec3& p) {
 // on, and 1 again for negative input (never happens for distances).
 double density_ramp(double r) { return r < 0.0 ? 1.0 : r > 1.0 ? 0.0 : 1.0 - r; }
 
+Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth);
+
 // The pattern function proper, before frequency, phase and wave type.
 double raw_value(const PatternDesc& d, const Vec3& p) {
   const int gen = d.noise_generator;
@@ -399,6 +401,12 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       return 0.0;  // colours and normals of their own (pigment_at, special_normal)
     case PatternKind::image_pattern:
       return d.image ? image_pattern_value(*d.image, p) : 0.0;
+    case PatternKind::pigment_pattern: {
+      // POV-Ray's pigment_pattern: the pigment's greyscale (0.297 R + 0.589 G + 0.114 B).
+      if (!d.pigment) return 0.0;
+      const Vec3 c = pigment_at(d.pigment->pigment, d.pigment->pool, p, 0).rgb;
+      return 0.297 * c.r + 0.589 * c.g + 0.114 * c.b;
+    }
     case PatternKind::count:
       return 0.0;  // not a pattern
   }
@@ -568,6 +576,7 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::function:
     case PatternKind::image_map:
     case PatternKind::image_pattern:
+    case PatternKind::pigment_pattern:
     case PatternKind::count:
       return false;  // differentiated numerically
   }

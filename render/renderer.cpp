@@ -75,8 +75,65 @@ double aa_distance(const glm::vec3& a, const glm::vec3& b) {
   return sum;
 }
 
+// A well-mixed 32-bit hash (lowbias32), so that jitter is a pure function of pixel and sample.
+uint32_t hash32(uint32_t x) {
+  x ^= x >> 16;
+  x *= 0x7feb352dU;
+  x ^= x >> 15;
+  x *= 0x846ca68bU;
+  x ^= x >> 16;
+  return x;
+}
+
+double unit_from_hash(uint32_t h) { return (h >> 8) * (1.0 / 16777216.0); }
+
+// A hash of an image position quantised finely (1/1021 and 1/1019 of a pixel): the same position
+// hashes the same in every tile, thread and run.
+uint32_t position_hash(double px, double py) {
+  const uint32_t ix = uint32_t(int64_t(std::floor(px * 1021.0)));
+  const uint32_t iy = uint32_t(int64_t(std::floor(py * 1019.0)));
+  return hash32(ix * 73856093u ^ hash32(iy * 19349663u + 0x9e3779b9u));
+}
+
+// POV-Ray's TraceRayWithFocalBlur for the sample at image position (px, py): rays from points of
+// the lens grid (each jittered), each through a point of the pixel's area, traced in rounds; after
+// each round the samples stop once there are blur_samples_min of them and the variance of their
+// mean is below the threshold in every channel, or at blur_samples. Sub-pixel positions and lens
+// jitter are hashes of the position and the sample number (POV-Ray uses hash tables of its own),
+// so a render is reproducible.
+Vec3 focal_blur_sample(const RenderScene& scene, double px, double py, int width, int height, TraceContext& ctx) {
+  const FocalBlur& b = *scene.camera.blur;
+  const uint32_t seed = position_hash(px, py);
+  glm::dvec4 s1(0.0), s2(0.0);  // sums of colour and transmittance, and of their squares
+  int nr = 0;
+  size_t level = 0;
+  do {
+    const int round = level < b.rounds.size() ? b.rounds[level++] : 4;
+    for (int i = 0; i < round && nr < b.samples_max; i++, nr++) {
+      const uint32_t h = hash32(seed ^ hash32(uint32_t(nr) * 0x9e3779b9u + 0x632be5abu));
+      const double dx = unit_from_hash(h) - 0.5, dy = unit_from_hash(hash32(h ^ 0x85ebca6bu)) - 0.5;
+      const double jx = unit_from_hash(hash32(h ^ 0xc2b2ae35u)) - 0.5, jy = unit_from_hash(hash32(h ^ 0x27d4eb2fu)) - 0.5;
+      const glm::dvec2 lens = b.grid[size_t(nr)] + 2.0 * b.max_jitter * glm::dvec2(jx, jy);
+      Ray ray;
+      glm::dvec4 c(0.0);
+      if (camera_ray(scene.camera, px + dx, py + dy, width, height, ray, &lens))
+        c = glm::dvec4(trace_camera_ray(scene, ray, ctx), ctx.transmittance);
+      s1 += c;
+      s2 += c * c;
+    }
+    const double n = nr;
+    const glm::dvec4 variance = (s2 / n - (s1 / n) * (s1 / n)) / n;
+    const double bound = b.threshold[size_t(nr - 1)];
+    if (nr >= b.samples_min && variance.x < bound && variance.y < bound && variance.z < bound && variance.w < bound)
+      break;
+  } while (nr < b.samples_max);
+  ctx.transmittance = s1.w / nr;
+  return Vec3(s1) / double(nr);
+}
+
 // Radiance through image position (px, py); black where the projection has no ray.
 Vec3 sample_pixel(const RenderScene& scene, double px, double py, int width, int height, TraceContext& ctx) {
+  if (scene.camera.blur) return focal_blur_sample(scene, px, py, width, height, ctx);
   Ray ray;
   if (!camera_ray(scene.camera, px, py, width, height, ray)) {
     ctx.transmittance = 0.0;
@@ -106,25 +163,11 @@ Image make_output_image(int width, int height, const RenderOptions& options) {
   return image;
 }
 
-// A well-mixed 32-bit hash (lowbias32), so that jitter is a pure function of pixel and sample.
-uint32_t hash32(uint32_t x) {
-  x ^= x >> 16;
-  x *= 0x7feb352dU;
-  x ^= x >> 15;
-  x *= 0x846ca68bU;
-  x ^= x >> 16;
-  return x;
-}
-
-double unit_from_hash(uint32_t h) { return (h >> 8) * (1.0 / 16777216.0); }
-
 // AA jitter for an image position, in [-0.5, 0.5)² (POV-Ray's Jitter2d idea with a hash of our
 // own): a pure function of the quantised position, so the same sample jitters the same way in
 // every tile, thread and run.
 glm::dvec2 jitter2d(double px, double py) {
-  const uint32_t ix = uint32_t(int64_t(std::floor(px * 1021.0)));
-  const uint32_t iy = uint32_t(int64_t(std::floor(py * 1019.0)));
-  const uint32_t h = hash32(ix * 73856093u ^ hash32(iy * 19349663u + 0x9e3779b9u));
+  const uint32_t h = position_hash(px, py);
   return {unit_from_hash(h) - 0.5, unit_from_hash(hash32(h ^ 0x85ebca6bu)) - 0.5};
 }
 

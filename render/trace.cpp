@@ -891,7 +891,7 @@ void add_stats(TraceStats& a, const TraceStats& b) {
 
 RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry) {
   RenderScene scene;
-  scene.camera = make_camera(desc.camera);
+  scene.camera = make_camera(desc.camera, desc.normal_pool);
   scene.opaque.reserve(desc.materials.size());
   for (const Material& m : desc.materials) {
     const bool opaque = !material_has_filter(m, desc, 0);

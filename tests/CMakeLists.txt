@@ -27,6 +27,13 @@ foreach(scene ${SCENE_FILES})
     # Jittered area lights: POV-Ray's random jitter against our hashed one (README, "Tests").
     set(bar --min-ssim 0.95 --max-mean-shift 1)
   endif()
+  if(name MATCHES "^focal_blur_")
+    # Focal blur: POV-Ray picks sub-pixel and lens positions from its hash tables, solidray from
+    # its own hash, with POV-Ray's grids, rounds and confidence test (camera rays within 0.4 % of
+    # povray's count). Measured at 160x120: focal_blur_spheres SSIM 0.943, mean shift 0.09/255;
+    # focal_blur_hex 0.983, 0.03/255 (README, "Focal blur").
+    set(bar --min-ssim 0.92 --max-mean-shift 1)
+  endif()
   if(name MATCHES "^radiosity_")
     # Radiosity: both renderers sample, and povray's own result changes with its thread count
     # (measured spread between its 1-, 2- and 4-thread renders: block SSIM 0.970-0.998, mean

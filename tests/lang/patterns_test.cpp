@@ -242,3 +242,31 @@ TEST_CASE("patterns: patterned textures nest 15 deep, one more is an error namin
   CHECK(deep.diagnostics.find("n.pov:3:49: error: patterned textures (texture_map, texture lists) nested more "
                               "than 15 deep") != std::string::npos);
 }
+
+TEST_CASE("patterns: pigment_pattern keeps its pigment and the pool its map names", "[lang]") {
+  const SceneDesc s = parse_sphere(
+      "pigment { pigment_pattern { bozo pigment_map { [0 color rgb 1] [1 checker color rgb 0, color rgb <1, 0, 0>] } "
+      "scale 2 } color_map { [0 color rgb 0] [1 color rgb <0, 0, 1>] } }");
+  const PatternDesc& p = layer(s).pigment.pattern;
+  REQUIRE(p.kind == PatternKind::pigment_pattern);
+  REQUIRE(p.pigment);
+  CHECK(p.pigment->pigment.pattern.kind == PatternKind::bozo);
+  REQUIRE(p.pigment->pigment.pigment_map.size() == 2);
+  for (const PigmentMapEntry& e : p.pigment->pigment.pigment_map) {
+    REQUIRE(e.pigment >= 0);
+    CHECK(e.pigment < int(p.pigment->pool.size()));
+  }
+  CHECK(layer(s).pigment.color_map.size() == 2);
+  // In a normal too, with its bump size.
+  const SceneDesc n = parse_sphere("normal { pigment_pattern { checker color rgb 1, color rgb 0 } 0.7 }");
+  REQUIRE(layer(n).normal);
+  CHECK(layer(n).normal->pattern.kind == PatternKind::pigment_pattern);
+  CHECK(layer(n).normal->amount == Approx(0.7));
+}
+
+TEST_CASE("patterns: material_map needs textures and takes image items", "[lang]") {
+  ParseResult r = parse_scene_text("sphere { 0, 1 texture { material_map { png \"missing.png\" } } }", "m.scene",
+                                   ParseOptions{});
+  CHECK(r.error_count > 0);
+  CHECK(r.diagnostics.find("missing.png") != std::string::npos);
+}

@@ -16,6 +16,7 @@
 
 #include "render/image.h"
 #include "render/image_io.h"
+#include "render/image_map.h"
 #include "render/noise.h"
 #include "tests/oracle.h"
 
@@ -625,4 +626,38 @@ TEST_CASE("povray: deterministic normals agree pixel for pixel", "[pattern][povr
 TEST_CASE("povray: noise normals agree pixel for pixel", "[pattern][povray]") {
   SOLIDRAY_SKIP_IF(!have_povray(), "povray not found on PATH; no comparison with POV-Ray");
   compare_normals(kNoiseNormals);
+}
+
+TEST_CASE("pigment_pattern: the value is the pigment's greyscale, after its own transforms", "[render]") {
+  auto inner = std::make_shared<PigmentPatternDesc>();
+  inner->pigment = pigment_of(pattern(PatternKind::gradient), {{0.0, rgb(0, 0, 0)}, {1.0, rgb(1, 0.5, 0.25)}});
+  inner->pigment.pattern.transform = scaling(Vec3(4.0));
+  PatternDesc p = pattern(PatternKind::pigment_pattern);
+  p.pigment = inner;
+  for (double x : {0.3, 1.1, 2.5, 3.7}) {
+    const Color c = evaluate_pigment(inner->pigment, {}, Vec3(x, 0.2, -1.0));
+    const double grey = 0.297 * c.rgb.r + 0.589 * c.rgb.g + 0.114 * c.rgb.b;
+    CHECK(pattern_value(p, Vec3(x, 0.2, -1.0)) == Approx(std::fmod(grey, 1.00001)).margin(1e-12));
+  }
+  // A gradient over x scaled by 4 is x/4: at x = 2 the colour is half way.
+  CHECK(pattern_value(p, Vec3(2.0, 0.0, 0.0)) == Approx(0.5 * (0.297 + 0.589 * 0.5 + 0.114 * 0.25)));
+}
+
+TEST_CASE("material_map: palette indices pick textures, wrapping past the count as POV-Ray does", "[render]") {
+  auto image = std::make_shared<DecodedImage>();
+  image->width = 6;
+  image->height = 1;
+  image->indexed = true;
+  image->indices = {0, 1, 2, 3, 4, 5};
+  image->palette.resize(6);
+  ImageMapDesc m;
+  m.image = image;
+  m.width = 6;
+  m.height = 1;
+  m.palette = image->palette;
+  m.use = ImageUse::material;
+  m.material_count = 4;
+  // Index 4 equals the count and stays (the walk stops at the last texture), 5 wraps to 1.
+  const double expected[] = {0, 1, 2, 3, 4, 1};
+  for (int i = 0; i < 6; i++) CHECK(image_pattern_value(m, Vec3((i + 0.5) / 6.0, 0.5, 0.0)) == expected[i]);
 }
