@@ -151,8 +151,7 @@ namespace {
 // POV-Ray applies global_settings' noise_generator (unless a pattern names its own) and
 // number_of_waves to every pattern, wherever global_settings stands in the file.
 void set_globals(PatternDesc& p, const GlobalSettings& g) {
-  if (!p.noise_generator_set) p.noise_generator = g.noise_generator;
-  p.number_of_waves = g.number_of_waves;
+  apply_global_settings(p, g.noise_generator, g.number_of_waves);
 }
 
 void apply_global_pattern_settings(SceneDesc& scene) {

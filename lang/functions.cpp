@@ -753,8 +753,7 @@ Value Parser::parse_function_decl(const PToken& keyword) {
       def->not_computed = std::string(w);
     } else if (w == "pattern") {
       PatternDesc pattern = pig->pigment.pattern;
-      if (!pattern.noise_generator_set) pattern.noise_generator = global_settings().noise_generator;
-      pattern.number_of_waves = global_settings().number_of_waves;
+      apply_global_settings(pattern, global_settings().noise_generator, global_settings().number_of_waves);
       f->externals.push_back(services->pattern(pattern));
       for (uint32_t i = 0; i < 3; i++) f->code.push_back(FnInstr{FnOp::load, i, 0.0});
       f->code.push_back(FnInstr{FnOp::external, 0, 0.0});

@@ -639,6 +639,17 @@ void parse_material_map(Parser& p, const PToken& keyword, TextureValue& tex) {
     tex.texture_map.push_back({double(i), pool_texture(p, textures[i], keyword)});
 }
 
+void apply_global_settings(PatternDesc& pattern, int noise_generator, int number_of_waves) {
+  if (!pattern.noise_generator_set) pattern.noise_generator = noise_generator;
+  pattern.number_of_waves = number_of_waves;
+  if (!pattern.pigment) return;
+  // The inner pigment may be shared with other patterns: the settings go to a copy.
+  auto inner = std::make_shared<PigmentPatternDesc>(*pattern.pigment);
+  apply_global_settings(inner->pigment.pattern, noise_generator, number_of_waves);
+  for (PigmentDesc& p : inner->pool) apply_global_settings(p.pattern, noise_generator, number_of_waves);
+  pattern.pigment = inner;
+}
+
 std::string_view pattern_name(PatternKind kind) { return row_of(kind).name; }
 
 std::vector<PigmentMapEntry> parse_pigment_map(Parser& p, const PToken& keyword, PatternKind kind) {

@@ -60,6 +60,9 @@ std::vector<TextureMapEntry> parse_texture_map(Parser& p, const PToken& keyword,
 void parse_texture_list(Parser& p, const PToken& keyword, TextureValue& texture);
 // tiles { texture{A}... tile2 texture{B}... } (the old form of a checker of textures).
 void parse_tiles(Parser& p, const PToken& keyword, TextureValue& texture);
+// global_settings' noise_generator (unless the pattern names its own) and number_of_waves, given
+// to a pattern and to the pigments inside it (pigment_pattern), as POV-Ray applies them.
+void apply_global_settings(PatternDesc& pattern, int noise_generator, int number_of_waves);
 // material_map { image_spec [image items] texture { } ... }: the texture becomes a pattern of
 // texture numbers read from the image, each number picking one texture (POV-Ray's BITMAP_PATTERN).
 void parse_material_map(Parser& p, const PToken& keyword, TextureValue& texture);

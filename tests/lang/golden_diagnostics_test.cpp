@@ -97,7 +97,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
                              "#declare T = parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> }\n"
                              "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { mandel 20 } } #end\n"
                              "#fopen F \"out.txt\" write\n"
-                             "sphere { 0, 1 texture { material_map { png \"x.png\" texture { } } } }\n");
+                             "sphere { 0, 1 texture { tiling 3 texture_map { [0 pigment { color rgb 1 }] } } }\n");
   Parser parser(sources, sink, options, "");
   CHECK_FALSE(parser.run(id).has_value());
   std::vector<std::string> features;
@@ -106,7 +106,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     features.push_back(d.feature);
   }
   CHECK(features == std::vector<std::string>{"photons", "parametric", "pigment pattern mandel", "#fopen ... write",
-                                             "texture pattern material_map"});
+                                             "texture pattern tiling"});
 }
 
 TEST_CASE("unsupported features: listed apart from the error budget, real errors still reported", "[lang]") {

@@ -167,7 +167,9 @@ TEST_CASE("patterns: patterned textures are not layered and need a map", "[lang]
              Catch::Contains("patterned texture"));
   CHECK_THAT(errors("texture { pigment { color rgb 1 } gradient x texture_map { [0 pigment { color rgb 0 }] } }"),
              Catch::Contains("must come first"));
-  CHECK_THAT(errors("texture { material_map { png \"a.png\" texture { } } }"), Catch::Contains("not supported"));
+  CHECK_THAT(errors("texture { material_map { png \"a.png\" texture { } } }"), Catch::Contains("a.png"));
+  CHECK_THAT(errors("texture { pigment { color rgb 1 } material_map { png \"a.png\" texture { } } }"),
+             Catch::Contains("must come first"));
 }
 
 TEST_CASE("patterns: slope_map entries `[0 <0, 1>]` read a value, then a vector", "[lang]") {
@@ -269,4 +271,20 @@ TEST_CASE("patterns: material_map needs textures and takes image items", "[lang]
                                    ParseOptions{});
   CHECK(r.error_count > 0);
   CHECK(r.diagnostics.find("missing.png") != std::string::npos);
+}
+
+TEST_CASE("patterns: global_settings reach the pigment inside pigment_pattern", "[lang]") {
+  ParseResult r = parse_scene_text(
+      "global_settings { noise_generator 1 number_of_waves 4 }\n"
+      "sphere { 0, 1 pigment { pigment_pattern { agate pigment_map { [0 bozo] [1 color rgb 1] } } } }",
+      "g.scene", ParseOptions{});
+  INFO(r.diagnostics);
+  REQUIRE(r.error_count == 0);
+  const PatternDesc& p = layer(*r.scene).pigment.pattern;
+  REQUIRE(p.pigment);
+  CHECK(p.noise_generator == 1);
+  CHECK(p.pigment->pigment.pattern.noise_generator == 1);
+  CHECK(p.pigment->pigment.pattern.number_of_waves == 4);
+  const int bozo = p.pigment->pigment.pigment_map.at(0).pigment;
+  CHECK(p.pigment->pool.at(size_t(bozo)).pattern.noise_generator == 1);
 }
