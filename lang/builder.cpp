@@ -192,8 +192,7 @@ namespace {
 // POV-Ray applies global_settings' noise_generator (unless a pattern names its own) and
 // number_of_waves to every pattern, wherever global_settings stands in the file.
 void set_globals(PatternDesc& p, const GlobalSettings& g) {
-  if (!p.noise_generator_set) p.noise_generator = g.noise_generator;
-  p.number_of_waves = g.number_of_waves;
+  apply_global_settings(p, g.noise_generator, g.number_of_waves);
 }
 
 void apply_global_pattern_settings(SceneDesc& scene) {
@@ -214,6 +213,7 @@ void apply_global_pattern_settings(SceneDesc& scene) {
   for (Material& m : scene.texture_pool) set_material(m);
   for (PigmentDesc& p : scene.pigment_pool) set_globals(p.pattern, g);
   for (NormalDesc& n : scene.normal_pool) set_globals(n.pattern, g);
+  if (scene.camera.normal) set_globals(scene.camera.normal->pattern, g);
   if (scene.sky_sphere)
     for (PigmentDesc& p : scene.sky_sphere->pigments) set_globals(p.pattern, g);
 }

@@ -82,6 +82,7 @@ enum class PatternKind {
   bump_map,     // normal only: bumps from an image's brightness (PatternDesc::image)
   image_pattern,  // the brightness (or alpha, or index) of an image as the pattern value
   density_file,   // a voxel grid read from a df3 file over the unit cube (PatternDesc::density_file)
+  pigment_pattern,  // the greyscale of a pigment (PatternDesc::pigment) as the pattern value
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
@@ -161,7 +162,9 @@ inline int fix_black_hole(WarpDesc& w) {
 // POV-Ray's image projections (`map_type`), interpolations and what image_pattern reads.
 enum class ImageMapType { planar = 0, spherical = 1, cylindrical = 2, torus = 5 };
 enum class ImageInterpolation { none = 0, bilinear = 2, bicubic = 3, normalized = 4 };
-enum class ImageUse { colour, index, alpha };
+// `material`: material_map's texture number (the palette index, else red × 255, wrapped by
+// ImageMapDesc::material_count as POV-Ray wraps it).
+enum class ImageUse { colour, index, alpha, material };
 
 // image_map { }, bump_map { } and image_pattern { }: the decoded image and how it is laid on space
 // (POV-Ray's ImageData). The image covers the unit square <0,0>-<1,1> of the x-y plane by default.
@@ -180,6 +183,7 @@ struct ImageMapDesc {
   double all_filter = 0.0;          // `filter all F` (added to every non-palette pixel)
   double all_transmit = 0.0;        // `transmit all F`
   std::optional<double> bump_size;  // bump_map's `bump_size` (the normal's amount)
+  int material_count = 0;           // material_map: how many textures it lists
 };
 
 // A df3 voxel grid (POV-Ray's density file): nx·ny·nz values in 0..1 (the file's 8, 16 or 32-bit
@@ -188,6 +192,7 @@ struct DensityFile {
   size_t nx = 0, ny = 0, nz = 0;
   std::vector<double> values;
 };
+struct PigmentPatternDesc;  // below: a pigment whose greyscale is a pattern's value
 
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
@@ -225,6 +230,7 @@ struct PatternDesc {
   std::shared_ptr<const ImageMapDesc> image;  // image_map, bump_map, image_pattern
   std::shared_ptr<const DensityFile> density_file;  // density_file df3 "name"
   int density_interpolate = 0;  // its `interpolate`: 0 none, 1 trilinear, 2 tricubic (mod 10)
+  std::shared_ptr<const PigmentPatternDesc> pigment;  // pigment_pattern
 };
 
 // One `color_map` entry: at pattern value `value`, colour `color`.
@@ -248,6 +254,13 @@ struct PigmentDesc {
   PatternDesc pattern;                       // pattern.kind == solid: plain colour
   std::vector<ColorMapEntry> color_map;      // sorted by value; empty: default_color_map(kind)
   std::vector<PigmentMapEntry> pigment_map;  // non-empty: used instead of color_map
+};
+
+// pigment_pattern { PIGMENT }: the pigment with a copy of the pigment pool as it was when it was
+// read (its pigment_map entries index only earlier pool entries).
+struct PigmentPatternDesc {
+  PigmentDesc pigment;
+  std::vector<PigmentDesc> pool;
 };
 
 // Index value meaning "no normal".

@@ -167,7 +167,9 @@ TEST_CASE("patterns: patterned textures are not layered and need a map", "[lang]
              Catch::Contains("patterned texture"));
   CHECK_THAT(errors("texture { pigment { color rgb 1 } gradient x texture_map { [0 pigment { color rgb 0 }] } }"),
              Catch::Contains("must come first"));
-  CHECK_THAT(errors("texture { material_map { png \"a.png\" texture { } } }"), Catch::Contains("not supported"));
+  CHECK_THAT(errors("texture { material_map { png \"a.png\" texture { } } }"), Catch::Contains("a.png"));
+  CHECK_THAT(errors("texture { pigment { color rgb 1 } material_map { png \"a.png\" texture { } } }"),
+             Catch::Contains("must come first"));
 }
 
 TEST_CASE("patterns: slope_map entries `[0 <0, 1>]` read a value, then a vector", "[lang]") {
@@ -241,4 +243,48 @@ TEST_CASE("patterns: patterned textures nest 15 deep, one more is an error namin
   CHECK(deep.error_count == 1);
   CHECK(deep.diagnostics.find("n.pov:3:49: error: patterned textures (texture_map, texture lists) nested more "
                               "than 15 deep") != std::string::npos);
+}
+
+TEST_CASE("patterns: pigment_pattern keeps its pigment and the pool its map names", "[lang]") {
+  const SceneDesc s = parse_sphere(
+      "pigment { pigment_pattern { bozo pigment_map { [0 color rgb 1] [1 checker color rgb 0, color rgb <1, 0, 0>] } "
+      "scale 2 } color_map { [0 color rgb 0] [1 color rgb <0, 0, 1>] } }");
+  const PatternDesc& p = layer(s).pigment.pattern;
+  REQUIRE(p.kind == PatternKind::pigment_pattern);
+  REQUIRE(p.pigment);
+  CHECK(p.pigment->pigment.pattern.kind == PatternKind::bozo);
+  REQUIRE(p.pigment->pigment.pigment_map.size() == 2);
+  for (const PigmentMapEntry& e : p.pigment->pigment.pigment_map) {
+    REQUIRE(e.pigment >= 0);
+    CHECK(e.pigment < int(p.pigment->pool.size()));
+  }
+  CHECK(layer(s).pigment.color_map.size() == 2);
+  // In a normal too, with its bump size.
+  const SceneDesc n = parse_sphere("normal { pigment_pattern { checker color rgb 1, color rgb 0 } 0.7 }");
+  REQUIRE(layer(n).normal);
+  CHECK(layer(n).normal->pattern.kind == PatternKind::pigment_pattern);
+  CHECK(layer(n).normal->amount == Approx(0.7));
+}
+
+TEST_CASE("patterns: material_map needs textures and takes image items", "[lang]") {
+  ParseResult r = parse_scene_text("sphere { 0, 1 texture { material_map { png \"missing.png\" } } }", "m.scene",
+                                   ParseOptions{});
+  CHECK(r.error_count > 0);
+  CHECK(r.diagnostics.find("missing.png") != std::string::npos);
+}
+
+TEST_CASE("patterns: global_settings reach the pigment inside pigment_pattern", "[lang]") {
+  ParseResult r = parse_scene_text(
+      "global_settings { noise_generator 1 number_of_waves 4 }\n"
+      "sphere { 0, 1 pigment { pigment_pattern { agate pigment_map { [0 bozo] [1 color rgb 1] } } } }",
+      "g.scene", ParseOptions{});
+  INFO(r.diagnostics);
+  REQUIRE(r.error_count == 0);
+  const PatternDesc& p = layer(*r.scene).pigment.pattern;
+  REQUIRE(p.pigment);
+  CHECK(p.noise_generator == 1);
+  CHECK(p.pigment->pigment.pattern.noise_generator == 1);
+  CHECK(p.pigment->pigment.pattern.number_of_waves == 4);
+  const int bozo = p.pigment->pigment.pigment_map.at(0).pigment;
+  CHECK(p.pigment->pool.at(size_t(bozo)).pattern.noise_generator == 1);
 }
