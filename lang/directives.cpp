@@ -1,10 +1,11 @@
 // The directives, one small handler each, run through one table indexed by the directive token's
 // id: #declare/#local/#undef, #if/#ifdef/#ifndef/#else/#elseif, #while, #for, #switch/#case/#range/
 // #break, #end, #macro and macro calls, #include, #version, #default, #debug/#warning/#error,
-// #fopen/#read/#fclose (#write and writing modes are refused), #render/#statistics.
+// #fopen/#read/#write/#fclose (writes kept in memory, see ParseResult::written_files), #render/#statistics.
 #include "lang/parser_impl.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 namespace solidray {
@@ -549,41 +550,72 @@ std::optional<Value> read_data_value(Parser& p, const SourceFile& file, int id, 
 
 }  // namespace
 
+std::string write_format(const Value& v) {
+  char buf[64];
+  if (const auto* f = std::get_if<double>(&v.data)) {
+    std::snprintf(buf, sizeof buf, "%g", *f);
+    return buf;
+  }
+  if (const auto* s = std::get_if<std::string>(&v.data)) return *s;
+  const auto* vec = std::get_if<VecValue>(&v.data);
+  if (!vec || vec->color || vec->size < 2) return "";
+  std::string out = "<";
+  for (int i = 0; i < vec->size; i++) {
+    std::snprintf(buf, sizeof buf, i ? ",%g" : "%g", vec->c[i]);
+    out += buf;
+  }
+  return out + "> ";
+}
+
 namespace {
 
-// The data file a '#read' or '#fclose' names, or a failure saying what it is instead.
-std::shared_ptr<ReadFile> opened_file(Parser& p, const PToken& name, std::string_view directive) {
+// The data file a '#read', '#write' or '#fclose' names, or a failure saying what it is instead.
+std::shared_ptr<DataFile> opened_file(Parser& p, const PToken& name, std::string_view directive) {
   Slot slot = name.tok.kind == TokenKind::identifier ? p.lookup(name.tok) : Slot();
-  auto* fp = slot ? std::get_if<std::shared_ptr<ReadFile>>(&slot->data) : nullptr;
+  auto* fp = slot ? std::get_if<std::shared_ptr<DataFile>>(&slot->data) : nullptr;
   if (fp) return *fp;
-  // A file opened for writing was reported at its '#fopen'.
-  if (auto* u = slot ? std::get_if<Unsupported>(&slot->data) : nullptr) p.fail_unsupported(name.tok, *u);
   p.fail(name.tok, "expected a file opened by '#fopen' after '#" + std::string(directive) + "', found " +
                        (slot ? std::string("a ") + type_name(*slot) : p.describe(name.tok)));
 }
 
 }  // namespace
 
-// fopen = "#fopen" IDENT string "read" ;  "write" and "append" are refused: scenes never write.
+// fopen = "#fopen" IDENT string ( "read" | "write" | "append" ) ;
 void Parser::directive_fopen(const Token& t) {
   PToken name = name_token();
   if (name.tok.kind != TokenKind::identifier)
     fail(name.tok, "expected a file identifier after '#fopen', found " + describe(name.tok));
+  const Token name_at = peek().tok;
   const std::string file_name = parse_string();
   PToken mode = next();
+  auto f = std::make_shared<DataFile>();
   if (is_text(mode, "write") || is_text(mode, "append")) {
-    const Unsupported u{"#fopen ... " + std::string(mode.tok.text), mode.tok.loc, ""};
-    unsupported(mode.tok, u);
-    // The name holds the refusal: '#fclose' of it is quiet, '#write' to it is reported itself.
-    declare(std::string(name.tok.text), Value{u, name.tok.loc}, false, name.tok);
+    // As POV-Ray opens it: relative to the current folder. Confined to the folders the renderer
+    // allows (the current one and the output folder), decided by the name before any disk access.
+    if (!write_allowed(file_name))
+      fail(name_at, "'#fopen' may not write '" + file_name +
+                        "': scenes write only below the current folder and the output image's folder");
+    const bool append = is_text(mode, "append");
+    int index = written_index(file_name);
+    if (index < 0) {
+      index = static_cast<int>(written_.size());
+      WrittenFile w;
+      w.path = file_name;
+      // 'append' keeps what the file held; a file that cannot be read starts empty, as in POV-Ray.
+      if (append) w.text = read_file(file_name).value_or("");
+      written_.push_back(std::move(w));
+    } else if (!append) {
+      written_[index].text.clear();
+    }
+    f->output = index;
+    declare(std::string(name.tok.text), Value{f, name.tok.loc}, false, name.tok);
     return;
   }
   if (!is_text(mode, "read"))
-    fail(mode.tok, "expected 'read' after the file name of '#fopen', found " + describe(mode.tok));
+    fail(mode.tok, "expected 'read', 'write' or 'append' after the file name of '#fopen', found " + describe(mode.tok));
   const std::string path = resolve_include(file_name, t, "data file");
   const int id = open_file(path, t.loc);
   if (id == kNoFile) fail(t, "cannot read data file '" + path + "'");
-  auto f = std::make_shared<ReadFile>();
   f->file = id;
   declare(std::string(name.tok.text), Value{f, name.tok.loc}, false, name.tok);
 }
@@ -592,7 +624,9 @@ void Parser::directive_fopen(const Token& t) {
 void Parser::directive_read(const Token&) {
   expect_symbol("(", "after '#read'");
   const PToken name = name_token();
-  const std::shared_ptr<ReadFile> file = opened_file(*this, name, "read");
+  const std::shared_ptr<DataFile> file = opened_file(*this, name, "read");
+  if (file->output >= 0)
+    fail(name.tok, "cannot '#read' from '" + std::string(name.tok.text) + "': it is open for writing");
   const SourceFile& src = sources_.file(file->file);
   for (;;) {
     expect_symbol(",", "between the arguments of '#read'");
@@ -614,15 +648,31 @@ void Parser::directive_read(const Token&) {
 // fclose = "#fclose" IDENT ;
 void Parser::directive_fclose(const Token&) {
   const PToken name = name_token();
-  Slot slot = name.tok.kind == TokenKind::identifier ? lookup(name.tok) : Slot();
-  if (!(slot && std::holds_alternative<Unsupported>(slot->data))) opened_file(*this, name, "fclose");
+  opened_file(*this, name, "fclose");
   undeclare(name.tok.text);
 }
 
-// write = "#write" "(" IDENT { "," value } ")" ;  refused: scenes never write files.
-void Parser::directive_write(const Token& t) {
-  unsupported(t, Unsupported{"#write", t.loc, ""});
-  skip_parens(PToken{t, nullptr});
+// write = "#write" "(" IDENT [ "," ] { ( string | float | vector ) [ "," ] } ")" ;
+// Floats as C's "%g", vectors of 2 to 5 components as "<%g,...,%g> " (with the space), strings as
+// they are: the formats POV-Ray 3.7 writes (tests/lang/write_format_test.cpp checks them).
+void Parser::directive_write(const Token&) {
+  expect_symbol("(", "after '#write'");
+  const PToken name = name_token();
+  const std::shared_ptr<DataFile> file = opened_file(*this, name, "write");
+  if (file->output < 0)
+    fail(name.tok, "cannot '#write' to '" + std::string(name.tok.text) + "': it is open for reading only");
+  accept_symbol(",");
+  std::string text;
+  while (!accept_symbol(")")) {
+    const PToken at = peek();
+    const Value v = parse_rvalue();
+    const std::string piece = write_format(v);
+    if (piece.empty() && !std::holds_alternative<std::string>(v.data))
+      fail(at.tok, std::string("'#write' writes strings, floats and vectors, found a ") + type_name(v));
+    text += piece;
+    accept_symbol(",");
+  }
+  written_[file->output].text += text;
 }
 
 // default_block = "{" { texture | pigment | finish | normal } "}" ;  (#default and old 'default')

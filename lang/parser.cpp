@@ -105,6 +105,7 @@ ParseResult parse_with(const std::string& text, const std::string& name, const P
   result.diagnostics = format_all(sink, *sources);
   result.messages = parser.messages();
   result.tokens = parser.tokens_read();
+  result.written_files = parser.written_files();
   result.diagnostic_list = sink.all();
   result.sources = std::move(sources);
   return result;

@@ -51,6 +51,9 @@ struct ParseOptions {
   std::vector<std::string> library_paths;                  // -L DIR, searched after the scene's folder
   std::vector<std::pair<std::string, std::string>> defines;  // -D NAME=VALUE (a float or a string)
   std::vector<std::string> allow_read;                     // extra folders #include may read
+  // Folders (with their subfolders) '#fopen ... write' and 'append' may write in; the renderer
+  // gives the current folder and the output image's folder. Empty: scenes cannot write.
+  std::vector<std::string> write_folders;
   ParseLimits limits;
   int image_width = 800;
   int image_height = 600;
@@ -70,6 +73,14 @@ struct ParseOptions {
 // identifier); empty when it can.
 std::string define_name_error(const std::string& name);
 
+// A file the scene wrote with '#fopen ... write' or 'append' and '#write': its path (relative to
+// the current folder, as POV-Ray opens it) and its whole text (for 'append', what the file held
+// before, then what was added). The parse keeps it in memory; the caller writes it to disk.
+struct WrittenFile {
+  std::string path;
+  std::string text;
+};
+
 // The parsed scene (absent when there were errors) and the diagnostics, rendered and as values.
 struct ParseResult {
   std::optional<SceneDesc> scene;
@@ -78,6 +89,7 @@ struct ParseResult {
   std::string diagnostics;  // "file:line:col: error: ..." blocks with source lines and carets
   std::string messages;     // text printed by #debug (and #render/#statistics)
   long long tokens = 0;     // tokens the parse read, as ParseLimits::max_tokens counts them
+  std::vector<WrittenFile> written_files;  // what '#write' wrote, in the order the files were opened
   std::vector<Diagnostic> diagnostic_list;       // the same diagnostics as values, in order
   std::shared_ptr<const SourceManager> sources;  // the files their locations point into
 };

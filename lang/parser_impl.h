@@ -196,6 +196,8 @@ class Parser {
   std::optional<SceneDesc> run(int main_file);
   // Text printed by #debug.
   const std::string& messages() const { return messages_; }
+  // The files '#write' wrote (whole texts, kept in memory until the parse ends).
+  const std::vector<WrittenFile>& written_files() const { return written_; }
 
   // ---- token layer (tokens.cpp) ----
   // The next token for the grammar, after running any directives and macro calls before it.
@@ -432,6 +434,7 @@ class Parser {
   [[gnu::noinline]] void work_check(const Token& at);
   std::vector<bool> angle_context_;  // true inside < > where '>' closes the vector
   std::string messages_;
+  std::vector<WrittenFile> written_;  // '#fopen ... write/append' files, see written_files()
   std::vector<uint32_t> rand_streams_;
   std::vector<Value> arg_values_;
   std::vector<Token> arg_tokens_;
@@ -566,6 +569,10 @@ class Parser {
   // The readable path of `name` (an "include file", a "data file"), or fails saying so.
   std::string resolve_include(const std::string& name, const Token& at, const char* what = "include file");
   bool path_allowed(const std::string& path) const;
+  // Whether '#fopen ... write' may write `path`: below a ParseOptions::write_folders folder.
+  bool write_allowed(const std::string& path) const;
+  // The index in written_ of the file this parse wrote at `path`, or -1.
+  int written_index(const std::string& path) const;
   std::vector<DiagnosticNote> macro_chain() const;
   void synchronize();
   // True while reading a macro body or a loop body.

@@ -167,18 +167,6 @@ void Parser::check_memory(const Token& at, size_t bytes, const char* what) {
 
 // ---------------------------------------------------------------- unsupported features
 
-namespace {
-
-// Why a feature will never be supported, or "" for the ones that are not supported yet.
-std::string_view never_reason(const Unsupported& u) {
-  static constexpr std::string_view kNever[] = {"#write", "#fopen ... write", "#fopen ... append"};
-  for (std::string_view f : kNever)
-    if (u.kind.empty() && u.feature == f) return "scenes cannot write files";
-  return "";
-}
-
-}  // namespace
-
 void Parser::unsupported(const Token& at, const Unsupported& u) {
   if (panic_) return;  // inside a cascade being skipped, like errors
   const std::string what = describe_unsupported(u);
@@ -193,12 +181,11 @@ void Parser::unsupported(const Token& at, const Unsupported& u) {
   std::vector<DiagnosticNote> notes;
   if (elsewhere) notes.push_back({u.loc, "'" + u.feature + "' written here"});
   for (auto& n : macro_chain()) notes.push_back(n);
-  const std::string_view never = never_reason(u);
   Diagnostic d{.severity = Severity::error, .begin = at.loc, .end = token_end(at),
                .message = what + (elsewhere ? " (" + where(u.loc) + ")" : std::string()) +
-                          " is not supported by solidray" + (never.empty() ? " yet" : ": " + std::string(never)),
+                          " is not supported by solidray yet",
                .notes = std::move(notes)};
-  // The feature without quotes: "text", "pigment pattern image_map", "#fopen ... write".
+  // The feature without quotes: "text", "pigment pattern image_map".
   for (char c : what)
     if (c != '\'') d.feature += c;
   sink_.report(std::move(d));
@@ -258,7 +245,46 @@ bool Parser::path_allowed(const std::string& path) const {
   return std::distance(rel.begin(), rel.end()) == 1 && rel != ".." && rel != ".";
 }
 
+namespace {
+
+// One spelling for a path, so that two names of the same file compare equal before it exists.
+std::string normal_path(const std::string& path) {
+  std::error_code ec;
+  return fs::absolute(path, ec).lexically_normal().string();
+}
+
+// True when `path` lies in `dir` or below it (both made absolute and normal first).
+bool is_below(const std::string& path, const std::string& dir) {
+  const fs::path rel = fs::path(normal_path(path)).lexically_relative(normal_path(dir));
+  return !rel.empty() && *rel.begin() != "..";
+}
+
+}  // namespace
+
+bool Parser::write_allowed(const std::string& path) const {
+  // Symbolic links are followed (weakly_canonical) so a link in the current folder cannot lead a
+  // write outside it.
+  std::error_code ec;
+  const std::string real = fs::weakly_canonical(fs::absolute(path, ec), ec).string();
+  for (const std::string& d : options_.write_folders) {
+    if (d.empty()) continue;
+    const std::string real_dir = fs::weakly_canonical(fs::absolute(d, ec), ec).string();
+    if (is_below(real, real_dir) && is_below(path, d)) return true;
+  }
+  return false;
+}
+
+int Parser::written_index(const std::string& path) const {
+  const std::string key = normal_path(path);
+  for (size_t i = 0; i < written_.size(); i++)
+    if (normal_path(written_[i].path) == key) return static_cast<int>(i);
+  return -1;
+}
+
 std::string Parser::resolve_include(const std::string& name, const Token& at, const char* what) {
+  // A file this parse wrote (kept in memory until the end) is found where it was written: by its
+  // name from the current folder, as '#fopen' wrote it, or in the folders searched below.
+  if (written_index(name) >= 0) return name;
   std::vector<std::string> dirs;
   dirs.push_back(main_dir_.empty() ? "." : main_dir_);
   for (const auto& d : options_.library_paths) dirs.push_back(d);
@@ -269,6 +295,7 @@ std::string Parser::resolve_include(const std::string& name, const Token& at, co
   for (const auto& d : dirs) {
     fs::path p = fs::path(name).is_absolute() ? fs::path(name) : fs::path(d) / name;
     std::error_code ec;
+    if (written_index(p.string()) >= 0) return p.string();
     if (!path_allowed(p.string())) {
       refused = true;
     } else if (fs::is_regular_file(p, ec)) {
@@ -289,7 +316,8 @@ std::optional<std::string> read_file(const std::string& path) {
 }
 
 int Parser::open_file(const std::string& path, const SourceLoc& from) {
-  std::optional<std::string> text = read_file(path);
+  const int written = written_index(path);
+  std::optional<std::string> text = written >= 0 ? std::optional(written_[written].text) : read_file(path);
   return text ? sources_.add(path, std::move(*text), from) : kNoFile;
 }
 

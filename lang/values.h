@@ -125,10 +125,12 @@ struct FunctionDef {
 struct ArrayValue;
 
 // A data file opened by '#fopen NAME "file" read': its buffer (a SourceManager file) and how far
-// '#read' has got in it.
-struct ReadFile {
+// '#read' has got in it; or opened for 'write' or 'append': `output` indexes the parser's written
+// files (ParseResult::written_files).
+struct DataFile {
   int file = kNoFile;
   LexPos pos;
+  int output = -1;
 };
 
 // sky_sphere { ... }, declared or placed; `unsupported` is reported only when it is placed.
@@ -150,7 +152,7 @@ using ValueData = std::variant<std::monostate, double, VecValue, std::string, st
                                std::shared_ptr<const NormalValue>, std::shared_ptr<const Transform>,
                                std::shared_ptr<const CameraDesc>, std::shared_ptr<const MacroDef>, Unsupported,
                                std::shared_ptr<const FunctionDef>, std::shared_ptr<const ColorMapValue>,
-                               std::shared_ptr<const SkySphereValue>, std::shared_ptr<ReadFile>>;
+                               std::shared_ptr<const SkySphereValue>, std::shared_ptr<DataFile>>;
 
 // A value with the location of the declaration that produced it.
 struct Value {
@@ -166,5 +168,8 @@ struct ArrayValue {
 
 // A human name for a value's type ("float", "vector", "object", ...) for messages.
 const char* type_name(const Value& v);
+// The text '#write' writes for a value as POV-Ray 3.7 does: a float as C's "%g", a vector of 2 to 5
+// components as "<%g,...,%g> " (a space after it), a string as it is; "" for other values.
+std::string write_format(const Value& v);
 
 }  // namespace solidray

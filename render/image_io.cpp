@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cmath>
 #include <csignal>
@@ -121,6 +123,17 @@ std::string write_atomically(const std::string& path, Write write) {
 }
 
 }  // namespace
+
+std::string write_file_atomically(const std::string& path, const std::string& bytes) {
+  return write_atomically(path, [&](const std::string& temp, const std::string&) -> std::string {
+    std::FILE* out = std::fopen(temp.c_str(), "wb");
+    if (!out) return std::strerror(errno);
+    const bool wrote = std::fwrite(bytes.data(), 1, bytes.size(), out) == bytes.size();
+    const int write_errno = errno;
+    if (std::fclose(out) != 0 || !wrote) return std::strerror(wrote ? errno : write_errno);
+    return "";
+  });
+}
 
 std::string image_module_error() { return oiio_module().error; }
 

@@ -46,6 +46,9 @@ std::string write_image(const Image& image, const std::string& path, const Image
                         const OutputOptions& output = {});
 // Writes stored pixels as they are (PNG for 8 bits, EXR for floats), atomically as write_image.
 std::string write_stored_image(const StoredImage& image, const std::string& path);
+// Writes `bytes` to path atomically as write_image does (a temporary file beside it, renamed; a
+// signal meanwhile removes it). Returns an error message with the reason, empty on success.
+std::string write_file_atomically(const std::string& path, const std::string& bytes);
 // Reads a PNG or EXR file's pixels as stored and its placement if it has one.
 std::optional<StoredImage> read_stored_image(const std::string& path, std::string& error);
 // Reads an image as stored (8-bit values scaled to [0,1], no decoding); nullopt and error on failure.

@@ -7,6 +7,7 @@
 #include "render/merge.h"
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -15,6 +16,7 @@ namespace solidray {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -35,12 +37,34 @@ uint64_t peak_memory() {
   return uint64_t(usage.ru_maxrss) * 1024;
 }
 
+// Writes the files the scene wrote ('#fopen ... write', '#write'), each atomically (a temporary
+// file renamed into place), so a file is whole or absent; false after printing why one failed.
+bool write_scene_files(const std::vector<WrittenFile>& files) {
+  for (const WrittenFile& f : files) {
+    const std::string error = write_file_atomically(f.path, f.text);
+    if (error.empty()) continue;
+    std::fprintf(stderr, "solidray: error: %s\n", error.c_str());
+    return false;
+  }
+  return true;
+}
+
+// Where a scene may write: below the current folder and the output image's folder (POV-Ray's
+// default I/O restriction lets scenes write in the current folder).
+std::vector<std::string> write_folders(const std::string& output_path) {
+  std::vector<std::string> folders = {"."};
+  if (!output_path.empty()) folders.push_back(fs::absolute(output_path).parent_path().string());
+  return folders;
+}
+
 // Parses the scene and prints what its #debug and #render directives wrote (on stderr, as POV-Ray
 // prints its debug stream) and its diagnostics; the scene is absent when it had errors. The files
-// the parse read go to `sources` when it is given.
+// the parse read go to `sources` when it is given. The files the scene wrote are written only
+// after a parse without errors (`write_files`; `check` writes none), so an error leaves nothing.
 std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOptions& options,
                                           DiagnosticFormat format,
-                                          std::shared_ptr<const SourceManager>* sources = nullptr) {
+                                          std::shared_ptr<const SourceManager>* sources = nullptr,
+                                          bool write_files = false) {
   ParseResult result = parse_scene_file(path, with_pattern_functions(options));
   if (sources) *sources = result.sources;
   // #debug (and #render, #statistics) text goes to stderr as POV-Ray prints it on its console,
@@ -62,6 +86,7 @@ std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOp
     }
   }
   if (result.error_count > 0 || !result.scene) return std::nullopt;
+  if (write_files && !write_scene_files(result.written_files)) return std::nullopt;
   return std::move(result.scene);
 }
 
@@ -103,7 +128,9 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
 
 int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry,
                DiagnosticFormat format) {
-  std::optional<SceneDesc> scene = parse_and_report(scene_path, options, format);
+  ParseOptions parse = options;
+  parse.write_folders = write_folders("");
+  std::optional<SceneDesc> scene = parse_and_report(scene_path, parse, format);
   if (!scene) return kExitSceneError;
   make_render_scene(std::move(*scene), geometry);
   return kExitOk;
@@ -132,8 +159,9 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   ParseOptions parse = request.parse;
   parse.image_width = request.render.width;
   parse.image_height = request.render.height;
+  parse.write_folders = write_folders(request.output_path);
   std::shared_ptr<const SourceManager> sources;
-  std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse, request.diagnostics, &sources);
+  std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse, request.diagnostics, &sources, true);
   times.parse = seconds_since(start);
   times.peak_after_parse = peak_memory();
   if (!desc) return kExitSceneError;
