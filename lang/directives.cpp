@@ -2,6 +2,7 @@
 // id: #declare/#local/#undef, #if/#ifdef/#ifndef/#else/#elseif, #while, #for, #switch/#case/#range/
 // #break, #end, #macro and macro calls, #include, #version, #default, #debug/#warning/#error,
 // #fopen/#read/#write/#fclose (writes kept in memory, see ParseResult::written_files), #render/#statistics.
+#include "lang/expressions.h"
 #include "lang/parser_impl.h"
 
 #include <cmath>
@@ -665,7 +666,13 @@ void Parser::directive_write(const Token&) {
   std::string text;
   while (!accept_symbol(")")) {
     const PToken at = peek();
-    const Value v = parse_rvalue();
+    // A string is one term, as POV-Ray reads it: '"|" -1' writes "|" then -1.
+    static constexpr std::string_view kStringFunctions[] = {"concat", "str", "chr", "substr", "vstr",
+                                                            "strupr", "strlwr", "datetime"};
+    bool string_term = at.tok.kind == TokenKind::string ||
+                       (at.tok.kind == TokenKind::identifier && at.sym && std::holds_alternative<std::string>(at.sym->data));
+    for (std::string_view f : kStringFunctions) string_term = string_term || (at.tok.kind == TokenKind::keyword && is_text(at, f));
+    const Value v = string_term ? ExprParser(*this).postfix() : parse_rvalue();
     const std::string piece = write_format(v);
     if (piece.empty() && !std::holds_alternative<std::string>(v.data))
       fail(at.tok, std::string("'#write' writes strings, floats and vectors, found a ") + type_name(v));

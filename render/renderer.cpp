@@ -36,7 +36,10 @@ template <typename Work>
 void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, bool alpha,
                    const RadiosityCache* radiosity, TraceStats& stats, const ProgressFn& progress, Work work) {
   std::atomic<size_t> next{0};
-  std::atomic<size_t> done{0};
+  // Progress counts finished pixels (tiles at the edges are smaller), under the mutex so that the
+  // reported share only grows.
+  int64_t total_pixels = 0, done_pixels = 0;
+  for (const Tile& t : tiles) total_pixels += int64_t(t.x1 - t.x0) * (t.y1 - t.y0);
   std::mutex mutex;
   auto worker = [&] {
     TraceContext ctx;
@@ -46,10 +49,10 @@ void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, b
     ctx.radiosity.final = true;
     for (size_t i; (i = next.fetch_add(1)) < tiles.size();) {
       work(tiles[i], ctx);
-      const size_t finished = done.fetch_add(1) + 1;
       if (progress) {
         std::lock_guard<std::mutex> lock(mutex);
-        progress(double(finished) / tiles.size());
+        done_pixels += int64_t(tiles[i].x1 - tiles[i].x0) * (tiles[i].y1 - tiles[i].y0);
+        progress(total_pixels > 0 ? double(done_pixels) / double(total_pixels) : 1.0);
       }
     }
     ctx.stats.box_tests = ctx.scratch.box_tests;

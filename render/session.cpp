@@ -6,6 +6,7 @@
 #include "render/json.h"
 #include "render/merge.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <cstdio>
@@ -124,6 +125,23 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
                t.peak_after_parse / 1e6, t.peak_after_build / 1e6, t.peak / 1e6);
 }
 
+// The phase line on a terminal: one line, overwritten by the next phase.
+void show_phase(const std::string& what) { std::fprintf(stderr, "\r%s ...\033[K", what.c_str()); }
+
+// The rendering progress line: the share of finished work (pixels, from the renderer) as a
+// percentage that never goes backwards, and the time left at the rate the finished work took.
+ProgressFn render_progress(Clock::time_point start) {
+  return [start, shown = -1, best = 0.0](double fraction) mutable {
+    best = std::max(best, std::min(1.0, fraction));
+    const int percent = int(best * 100.0);
+    if (percent <= shown) return;
+    shown = percent;
+    const double elapsed = seconds_since(start);
+    const double eta = best > 0.0 ? elapsed * (1.0 - best) / best : 0.0;
+    std::fprintf(stderr, "\rrendering %3d%%  elapsed %.1f s  eta %.1f s\033[K", percent, elapsed, eta);
+  };
+}
+
 }  // namespace
 
 int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry,
@@ -161,12 +179,14 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   parse.image_height = request.render.height;
   parse.write_folders = write_folders(request.output_path);
   std::shared_ptr<const SourceManager> sources;
+  if (request.progress) show_phase("parsing " + request.scene_path);
   std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse, request.diagnostics, &sources, true);
   times.parse = seconds_since(start);
   times.peak_after_parse = peak_memory();
   if (!desc) return kExitSceneError;
 
   Clock::time_point phase = Clock::now();
+  if (request.progress) show_phase("building the scene");
   const RenderScene scene = make_render_scene(std::move(*desc), request.geometry);
   times.build = seconds_since(phase);
   times.peak_after_build = peak_memory();
@@ -174,16 +194,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   phase = Clock::now();
   const double cpu_before = cpu_seconds();
   ProgressFn progress;
-  if (request.progress) {
-    progress = [phase, last = -1](double fraction) mutable {
-      const int percent = int(fraction * 100.0);
-      if (percent == last) return;
-      last = percent;
-      const double elapsed = seconds_since(phase);
-      const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-      std::fprintf(stderr, "\rrendering %3d%%  elapsed %.1f s  eta %.1f s ", percent, elapsed, eta);
-    };
-  }
+  if (request.progress) progress = render_progress(phase);
   Image image = render_image(scene, request.render, stats, progress);
   if (request.progress) std::fputs("\r\033[K", stderr);
   times.render = seconds_since(phase);

@@ -26,6 +26,7 @@ std::string write_probe(const std::string& out) {
          "#write (F, 1e15, \"|\", -1e20, \"|\", 1e-300, \"|\", 123456789.123, \"|\", 100, \"|\", 1e6, \"\\n\")\n"
          "#write (F, <1, 2>, <1/3, -2, 4.5>, <1, 2, 3, 4>, <0.1, 0.2, 0.3, 0.4, 0.5>, \"\\n\")\n"
          "#write (F \"a\\\"b\\\\c\\td\" 2 \"\\n\" 3, \"\\n\", concat(\"x\", str(1/3, 0, 3)), \"\\n\")\n"
+         "#declare S = \"s\";\n#write (F \"|\" -0.5 \"|\" -2 S -3 concat(\"c\", S) -4 \"\\n\")\n"
          "#declare R = seed(7);\n"
          "#for (I, -12, 12)\n"
          "  #write (F, (rand(R) - 0.5) * pow(10, I), \" \", <rand(R), -rand(R), rand(R)> * pow(10, I), \"\\n\")\n"
@@ -88,7 +89,7 @@ TEST_CASE("#fopen write is confined to the write folders, refused by name with i
     const std::string scene = "#declare A = 1;\n  #fopen F \"" + name + "\" write\n#write (F, \"x\")\n#fclose F\n";
     return parse_scene_text(scene, (dir / "w.pov").string(), options);
   };
-  for (const std::string name : {std::string("/etc/solidray_probe.txt"), (dir / ".." / "escape.txt").string(),
+  for (const std::string& name : {std::string("/etc/solidray_probe.txt"), (dir / ".." / "escape.txt").string(),
                                  (dir / "etc_link" / "x.txt").string(), std::string("/tmp/elsewhere.txt")}) {
     const ParseResult r = first_error(name);
     INFO(name << "\n" << r.diagnostics);
@@ -98,7 +99,7 @@ TEST_CASE("#fopen write is confined to the write folders, refused by name with i
           std::string::npos);
     CHECK(r.written_files.empty());
   }
-  for (const fs::path ok : {dir / "a.txt", dir / "sub" / "b.txt", dir / "sub" / ".." / "c.txt"}) {
+  for (const fs::path& ok : {dir / "a.txt", dir / "sub" / "b.txt", dir / "sub" / ".." / "c.txt"}) {
     const ParseResult r = first_error(ok.string());
     INFO(r.diagnostics);
     CHECK(r.error_count == 0);

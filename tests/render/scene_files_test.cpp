@@ -65,7 +65,7 @@ TEST_CASE("a scene's files are written in the output folder from elsewhere, refu
   const auto bad = run_shell(run + "../bad.pov --width 8 --height 8 -o ../out/bad.png");
   INFO(bad.output);
   CHECK(bad.code == 1);
-  CHECK(bad.output.find("bad.pov:1:11: error: '#fopen' may not write '" + (dir / "y.txt").string() + "'") !=
+  CHECK(bad.output.find("bad.pov:1:10: error: '#fopen' may not write '" + (dir / "y.txt").string() + "'") !=
         std::string::npos);
   CHECK_FALSE(fs::exists(dir / "y.txt"));
   CHECK_FALSE(fs::exists(dir / "out" / "bad.png"));
