@@ -68,6 +68,8 @@ std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOp
                                           bool write_files = false) {
   ParseResult result = parse_scene_file(path, with_pattern_functions(options));
   if (sources) *sources = result.sources;
+  // A phase line on a terminal ("parsing ...") is cleared before anything is printed under it.
+  if (isatty(2) && (!result.messages.empty() || !result.diagnostics.empty())) std::fputs("\r\033[K", stderr);
   // #debug (and #render, #statistics) text goes to stderr as POV-Ray prints it on its console,
   // also with --json, whose document alone is on stdout.
   if (!result.messages.empty()) {
