@@ -6,7 +6,9 @@
 #include "render/json.h"
 #include "render/merge.h"
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -15,6 +17,7 @@ namespace solidray {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -35,14 +38,38 @@ uint64_t peak_memory() {
   return uint64_t(usage.ru_maxrss) * 1024;
 }
 
+// Writes the files the scene wrote ('#fopen ... write', '#write'), each atomically (a temporary
+// file renamed into place), so a file is whole or absent; false after printing why one failed.
+bool write_scene_files(const std::vector<WrittenFile>& files) {
+  for (const WrittenFile& f : files) {
+    const std::string error = write_file_atomically(f.path, f.text);
+    if (error.empty()) continue;
+    std::fprintf(stderr, "solidray: error: %s\n", error.c_str());
+    return false;
+  }
+  return true;
+}
+
+// Where a scene may write: below the current folder and the output image's folder (POV-Ray's
+// default I/O restriction lets scenes write in the current folder).
+std::vector<std::string> write_folders(const std::string& output_path) {
+  std::vector<std::string> folders = {"."};
+  if (!output_path.empty()) folders.push_back(fs::absolute(output_path).parent_path().string());
+  return folders;
+}
+
 // Parses the scene and prints what its #debug and #render directives wrote (on stderr, as POV-Ray
 // prints its debug stream) and its diagnostics; the scene is absent when it had errors. The files
-// the parse read go to `sources` when it is given.
+// the parse read go to `sources` when it is given. The files the scene wrote are written only
+// after a parse without errors (`write_files`; `check` writes none), so an error leaves nothing.
 std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOptions& options,
                                           DiagnosticFormat format,
-                                          std::shared_ptr<const SourceManager>* sources = nullptr) {
+                                          std::shared_ptr<const SourceManager>* sources = nullptr,
+                                          bool write_files = false) {
   ParseResult result = parse_scene_file(path, with_pattern_functions(options));
   if (sources) *sources = result.sources;
+  // A phase line on a terminal ("parsing ...") is cleared before anything is printed under it.
+  if (isatty(2) && (!result.messages.empty() || !result.diagnostics.empty())) std::fputs("\r\033[K", stderr);
   // #debug (and #render, #statistics) text goes to stderr as POV-Ray prints it on its console,
   // also with --json, whose document alone is on stdout.
   if (!result.messages.empty()) {
@@ -62,6 +89,7 @@ std::optional<SceneDesc> parse_and_report(const std::string& path, const ParseOp
     }
   }
   if (result.error_count > 0 || !result.scene) return std::nullopt;
+  if (write_files && !write_scene_files(result.written_files)) return std::nullopt;
   return std::move(result.scene);
 }
 
@@ -99,11 +127,30 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
                t.peak_after_parse / 1e6, t.peak_after_build / 1e6, t.peak / 1e6);
 }
 
+// The phase line on a terminal: one line, overwritten by the next phase.
+void show_phase(const std::string& what) { std::fprintf(stderr, "\r%s ...\033[K", what.c_str()); }
+
+// The rendering progress line: the share of finished work (pixels, from the renderer) as a
+// percentage that never goes backwards, and the time left at the rate the finished work took.
+ProgressFn render_progress(Clock::time_point start) {
+  return [start, shown = -1, best = 0.0](double fraction) mutable {
+    best = std::max(best, std::min(1.0, fraction));
+    const int percent = int(best * 100.0);
+    if (percent <= shown) return;
+    shown = percent;
+    const double elapsed = seconds_since(start);
+    const double eta = best > 0.0 ? elapsed * (1.0 - best) / best : 0.0;
+    std::fprintf(stderr, "\rrendering %3d%%  elapsed %.1f s  eta %.1f s\033[K", percent, elapsed, eta);
+  };
+}
+
 }  // namespace
 
 int check_file(const std::string& scene_path, const ParseOptions& options, const GeometryOptions& geometry,
                DiagnosticFormat format) {
-  std::optional<SceneDesc> scene = parse_and_report(scene_path, options, format);
+  ParseOptions parse = options;
+  parse.write_folders = write_folders("");
+  std::optional<SceneDesc> scene = parse_and_report(scene_path, parse, format);
   if (!scene) return kExitSceneError;
   make_render_scene(std::move(*scene), geometry);
   return kExitOk;
@@ -132,13 +179,16 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   ParseOptions parse = request.parse;
   parse.image_width = request.render.width;
   parse.image_height = request.render.height;
+  parse.write_folders = write_folders(request.output_path);
   std::shared_ptr<const SourceManager> sources;
-  std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse, request.diagnostics, &sources);
+  if (request.progress) show_phase("parsing " + request.scene_path);
+  std::optional<SceneDesc> desc = parse_and_report(request.scene_path, parse, request.diagnostics, &sources, true);
   times.parse = seconds_since(start);
   times.peak_after_parse = peak_memory();
   if (!desc) return kExitSceneError;
 
   Clock::time_point phase = Clock::now();
+  if (request.progress) show_phase("building the scene");
   const RenderScene scene = make_render_scene(std::move(*desc), request.geometry);
   times.build = seconds_since(phase);
   times.peak_after_build = peak_memory();
@@ -146,16 +196,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   phase = Clock::now();
   const double cpu_before = cpu_seconds();
   ProgressFn progress;
-  if (request.progress) {
-    progress = [phase, last = -1](double fraction) mutable {
-      const int percent = int(fraction * 100.0);
-      if (percent == last) return;
-      last = percent;
-      const double elapsed = seconds_since(phase);
-      const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-      std::fprintf(stderr, "\rrendering %3d%%  elapsed %.1f s  eta %.1f s ", percent, elapsed, eta);
-    };
-  }
+  if (request.progress) progress = render_progress(phase);
   Image image = render_image(scene, request.render, stats, progress);
   if (request.progress) std::fputs("\r\033[K", stderr);
   times.render = seconds_since(phase);
