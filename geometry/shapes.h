@@ -34,6 +34,14 @@ enum ShapeFlags : uint32_t {
   kHollow = 1u << 3,
   kNoRadiosity = 1u << 4,  // invisible to radiosity sample rays
   kDoubleIlluminate = 1u << 5,  // lit from both sides (kept in the Material, not used by queries)
+  // photons { ... } of an object (render/photons.cpp reads them; queries do not).
+  kPhotonTarget = 1u << 6,
+  kPhotonRefractOn = 1u << 7,
+  kPhotonRefractOff = 1u << 8,
+  kPhotonReflectOn = 1u << 9,
+  kPhotonReflectOff = 1u << 10,
+  kPhotonPassThrough = 1u << 11,
+  kPhotonIgnore = 1u << 12,  // collect off
 };
 
 // One node: its geometry, its own transform and what the renderer attaches to it.

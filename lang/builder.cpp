@@ -109,6 +109,8 @@ struct SceneBuilder {
     if (top && n.children.empty() && n.clipped_by.empty() && n.bounded_by.empty()) {
       if (const auto sphere = compact_sphere(s, here, 0)) {
         scene.shapes.spheres.push_back(*sphere);
+        if (n.flags & kPhotonTarget)
+          scene.photon_targets.push_back({true, int(scene.shapes.spheres.size()) - 1, n.photon_spacing});
         material_flags_ = outer_flags;
         return kNoShape;
       }
@@ -134,6 +136,7 @@ struct SceneBuilder {
     scene.shapes.shapes.push_back(std::move(s));
     const int id = static_cast<int>(scene.shapes.shapes.size()) - 1;
     set_transform(scene.shapes, id, n.transform);
+    if (n.flags & kPhotonTarget) scene.photon_targets.push_back({false, id, n.photon_spacing});
     return id;
   }
 };

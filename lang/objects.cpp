@@ -2,6 +2,7 @@
 // CSG, object { IDENT } and the object modifiers.
 #include "lang/expressions.h"
 #include "lang/patterns.h"
+#include "lang/photons.h"
 #include "lang/solids.h"
 
 #include <algorithm>
@@ -291,8 +292,8 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         p.parse_bool_optional();
         continue;
       }
-      if (w == "projected_through" || w == "photons")
-        { p.skip_unsupported(k, Skip::block, "light_source"); continue; }
+      if (w == "photons") { parse_light_photons(p, k, l.photon_flags); continue; }
+      if (w == "projected_through") { p.skip_unsupported(k, Skip::block, "light_source"); continue; }
       p.unget(k);
       Transform t;
       if (p.parse_transform_item(&t)) {
@@ -450,6 +451,8 @@ void mod_clip_or_bound(ModsState& m, const PToken& k) {
 // Items POV-Ray has that change nothing solidray renders.
 void mod_ignored(ModsState& m, const PToken& k) { m.p.warn(k.tok, "'" + std::string(k.tok.text) + "' is ignored by solidray"); }
 void mod_split_union(ModsState& m, const PToken&) { m.p.parse_bool_optional(); }
+// photons_item = "photons" "{" { photon_item } "}" ;  (lang/photons.cpp)
+void mod_photons(ModsState& m, const PToken& k) { parse_object_photons(m.p, k, m.node.flags, m.node.photon_spacing); }
 void mod_ignored_block(ModsState& m, const PToken& k) {
   m.p.warn(k.tok, "'" + std::string(k.tok.text) + "' block is ignored by solidray");
   m.p.skip_block(k);
@@ -480,7 +483,7 @@ constexpr ModifierRule kModifierRules[] = {
     {"double_illuminate", mod_double_illuminate},
     {"no_radiosity", mod_no_radiosity},
     {"interior_texture", mod_interior_texture},
-    {"photons", mod_ignored_block},
+    {"photons", mod_photons},
     {"radiosity", mod_ignored_block},
     {"sturm", mod_ignored},
     {"cutaway_textures", mod_ignored},
@@ -807,7 +810,8 @@ static void parse_global_settings(Parser& p, const PToken& keyword) {
     }
     if (w == "hf_gray_16") { p.parse_bool_optional(); continue; }
     if (w == "radiosity") { parse_radiosity(p, k, g.radiosity); continue; }
-    if (w == "photons" || w == "subsurface" || w == "mm_per_unit")
+    if (w == "photons") { parse_global_photons(p, k, g.photons); continue; }
+    if (w == "subsurface" || w == "mm_per_unit")
       { p.skip_unsupported(k, w == "mm_per_unit" ? Skip::value : Skip::block); continue; }
     if (k.tok.kind == TokenKind::end_of_file || p.is_object_keyword(w) || is_text(k, "camera")) p.fail_unclosed(keyword, k);
     static const std::vector<std::string_view> kItems = {"assumed_gamma", "max_trace_level", "adc_bailout",

@@ -150,6 +150,16 @@ struct LightDesc {
   bool circular = false;
   bool orient = false;
   bool area_illumination = false;
+  uint32_t photon_flags = 0;  // light_source { photons { ... } }: LightPhotonFlags
+};
+
+// The items of a light's photons { } block (POV-Ray's PH_* flags of a light).
+enum LightPhotonFlags : uint32_t {
+  kLightPhotonRefractOn = 1u << 0,
+  kLightPhotonRefractOff = 1u << 1,
+  kLightPhotonReflectOn = 1u << 2,
+  kLightPhotonReflectOff = 1u << 3,
+  kLightPhotonAreaLight = 1u << 4,  // shoot from every area-light grid point
 };
 
 // global_settings { ... }.
@@ -176,6 +186,34 @@ struct RadiositySettings {
   bool always_sample = false;
 };
 
+// global_settings { photons { ... } }: POV-Ray 3.7's photon map settings, its defaults (parse.cpp).
+struct PhotonSettings {
+  bool enabled = false;
+  double spacing = 1.0;        // surface separation of photons at a distance of 1 unit
+  int count = 0;               // > 0: spacing is derived from an estimate of the photons shot
+  int gather_min = 20;
+  int gather_max = 100;
+  double jitter = 0.4;
+  int max_trace_level = -1;    // -1: global_settings' max_trace_level
+  double adc_bailout = -1.0;   // < 0: global_settings' adc_bailout
+  double autostop = 0.5;
+  double expand_tolerance = 0.2;
+  int expand_min = 35;
+  double radius = -1.0;        // gather radius; <= 0: estimated from the map
+  double radius_multiplier = 1.0;
+  int media_steps = 0;         // media photons: 0 off (solidray stores none)
+  std::string save_file;       // written below the output folder
+  std::string load_file;
+};
+
+// One photon target object: which shape (a compact sphere's index in ShapeSet::spheres when
+// `sphere`) and its `target` spacing multiplier.
+struct PhotonTargetDesc {
+  bool sphere = false;
+  int index = -1;
+  double spacing = 1.0;
+};
+
 struct GlobalSettings {
   double assumed_gamma = 1.0;
   bool has_assumed_gamma = false;  // without it, #version < 3.7 scenes get no gamma handling
@@ -186,6 +224,7 @@ struct GlobalSettings {
   int number_of_waves = 10;  // waves and ripples
   Vec3 irid_wavelength{0.70, 0.52, 0.48};  // POV-Ray 3.7's default (scene.cpp)
   RadiositySettings radiosity;
+  PhotonSettings photons;
 };
 
 // sky_sphere { pigment ... [emission C] transforms }: pigments on the unit sphere of directions,
@@ -222,6 +261,7 @@ struct SceneDesc {
   Color background{Vec3(0.0), 0.0, 1.0};
   std::optional<SkySphere> sky_sphere;
   std::vector<Fog> fogs;  // POV default rgbt <0,0,0,1>: black when composited
+  std::vector<PhotonTargetDesc> photon_targets;  // objects with photons { target }, in file order
   GlobalSettings settings;
   double version = 3.7;
   bool has_version = false;  // false: no #version; with no assumed_gamma POV-Ray 3.7 then turns gamma off

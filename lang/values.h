@@ -92,6 +92,7 @@ struct ObjectNode {
   Transform transform;  // this node's own transform (parents compose at build time)
   bool inverse = false;
   uint32_t flags = 0;
+  double photon_spacing = 1.0;  // photons { target S }
   std::shared_ptr<const TextureValue> texture;  // null: inherit from the parent or the default
   std::shared_ptr<const TextureValue> interior_texture;  // seen from inside; null: inherit or none
   std::optional<Interior> interior;

@@ -243,6 +243,10 @@ class Tracer final : public SampleTracer {
       if (!hit) return color;
       const int material = scene_.geometry.shape_materials[hit->shape];
       if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
+      // Light through a photon target that refracts this light's photons arrives as photons.
+      if (scene_.photons && scene_.photons->surface.size() > 0 && !lit_ignores_photons_ &&
+          photon_blocks_shadow(scene_.photon_shapes, hit->shape, desc_.lights[light].photon_flags))
+        return Vec3(0.0);
       const bool from_inside = glm::dot(hit->shading_normal, ray.dir) > 0.0;
       ShadowCaustics caustics{desc_.materials[material].interior.caustics,
                               from_inside ? -hit->shading_normal : hit->shading_normal, ray.dir};
@@ -503,6 +507,7 @@ class Tracer final : public SampleTracer {
     Vec3 n;             // unit normal facing the ray
     int material;       // the object's material index (its interior decides refraction)
     bool ray_inside;    // the arriving ray travels inside that interior
+    int shape;          // the hit shape (its photon flags)
     // The patterned textures enclosing the one being shaded, outermost first.
     const PatternDesc* enclosing[kMaxTextureNesting];
     int enclosing_count = 0;
@@ -520,7 +525,7 @@ class Tracer final : public SampleTracer {
     // Is the ray that arrived here travelling inside this object's interior?
     const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
                             ctx_.interiors.end();
-    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, {}, 0};
+    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, hit.shape, {}, 0};
     return texture_colour(surface_texture(material, from_inside), hit.point, s, 0);
   }
 
@@ -606,8 +611,15 @@ class Tracer final : public SampleTracer {
                  (opacity * f.diffuse);
       // The pretrace needs only what radiosity rays see: its camera paths skip the lights.
       const bool lights_needed = !ctx_.radiosity.pretrace_eye || radiosity_ray_;
+      const bool ignores_photons = s.shape >= 0 && s.shape < int(scene_.photon_shapes.flags.size()) &&
+                                   (scene_.photon_shapes.flags[s.shape] & kPhotonIgnore);
+      lit_ignores_photons_ = ignores_photons;
       if (lights_needed && (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0))
         local += direct_light(f, c, p, ln, d, opacity, material.double_illuminate);
+      if (scene_.photons && !ignores_photons) {
+        const PhotonSurface ps{&f, c.rgb, p, n, ln, d, opacity, material.double_illuminate, !radiosity_ray_};
+        local += photon_light(*scene_.photons, desc_.settings.photons, ps, ctx_.photon_gather);
+      }
       result += local * filter;
 
       filter *= c.rgb * c.filter + Vec3(c.transmit);
@@ -846,6 +858,7 @@ class Tracer final : public SampleTracer {
   int max_level_;        // POV-Ray's maxAllowedTraceLevel: radiosity sample rays raise it
   double adc_bailout_;   // the ray's bailout: radiosity sample rays use the radiosity setting's
   bool radiosity_ray_ = false;  // tracing a radiosity sample ray or a ray it led to
+  bool lit_ignores_photons_ = false;  // the surface being lit has photons { collect off }
   const bool radiosity_on_ = ctx_.radiosity.cache != nullptr;
 };
 
@@ -898,9 +911,11 @@ RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry) {
     scene.opaque.push_back(opaque);
     scene.all_opaque = scene.all_opaque && opaque;
   }
+  scene.photon_shapes = photon_shapes_of(desc);
   scene.geometry = build_geometry(std::move(desc.shapes), geometry);
   scene.desc = std::move(desc);
   containing_interiors(scene.geometry, scene.camera.location, scene.camera_interiors);
+  if (scene.desc.settings.photons.enabled) scene.photons = std::make_shared<const PhotonMaps>(shoot_photons(scene));
   return scene;
 }
 

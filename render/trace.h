@@ -4,9 +4,11 @@
 #include "geometry/scene_geometry.h"
 #include "lang/scene.h"
 #include "render/camera.h"
+#include "render/photons.h"
 #include "render/radiosity.h"
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace solidray {
@@ -21,6 +23,8 @@ struct RenderScene {
   // The interiors (material indices) of the top-level objects that contain the camera location:
   // POV-Ray starts every camera ray inside them (TracePixel::InitRayContainerState).
   std::vector<int> camera_interiors;
+  PhotonShapes photon_shapes;             // photon flags and targets of the shapes
+  std::shared_ptr<const PhotonMaps> photons;  // shot when the scene has photons { }; else null
 };
 
 // Rays traced by kind; one per thread, summed at the end.
@@ -62,6 +66,7 @@ struct TraceContext {
   bool alpha_background = false;  // the ray being traced sees the background's transmit (not under reflections)
   double transmittance = 0.0;     // of the ray traced last: how much of the background shows (alpha = 1 - it)
   RadiosityThread radiosity;   // the radiosity cache and this thread's place in the render
+  std::vector<GatheredPhoton> photon_gather;  // reused by every photon gather of the thread
 };
 
 // Prepares a parsed scene for rendering (geometry build with the given options, camera setup).

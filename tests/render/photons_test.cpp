@@ -1,0 +1,145 @@
+#include "lang/parser.h"
+#include "render/photons.h"
+#include "render/trace.h"
+
+#include <catch2/catch_test_macros.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+using namespace solidray;
+
+namespace {
+
+// The photons a brute-force search keeps and the radius it reports (POV-Ray's rule: the
+// radius asked for, or with more than max_count inside it, the distance of the farthest kept).
+double brute_gather(const std::vector<Photon>& photons, const Vec3& p, double radius, int max_count,
+                    const Vec3* normal, std::vector<double>& kept) {
+  std::vector<double> inside;
+  for (const Photon& ph : photons) {
+    const Vec3 v = ph.point - p;
+    double d = glm::dot(v, v);
+    if (normal) d += std::abs(glm::dot(*normal, v)) * d * 16.0;
+    if (d < radius * radius) inside.push_back(d);
+  }
+  std::sort(inside.begin(), inside.end());
+  if (int(inside.size()) <= max_count) {
+    kept = inside;
+    return radius;
+  }
+  kept.assign(inside.begin(), inside.begin() + max_count);
+  return std::sqrt(kept.back());
+}
+
+SceneDesc parse_text(const std::string& text) {
+  ParseResult r = parse_scene_text(text, "photons_test.pov", ParseOptions{});
+  INFO(r.diagnostics);
+  REQUIRE(r.error_count == 0);
+  return std::move(*r.scene);
+}
+
+}  // namespace
+
+TEST_CASE("photon map: gathers the same photons and radius as a brute-force search", "[render][photons]") {
+  const uint32_t seed = 12345;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Photon> photons;
+  for (int i = 0; i < 3000; i++) {
+    Photon ph;
+    // Half on a plane (as on a floor), half in a cube.
+    ph.point = i % 2 ? Vec3(u(rng), 0.0, u(rng)) : Vec3(u(rng), u(rng), u(rng));
+    photons.push_back(ph);
+  }
+  const PhotonMap map(photons);
+  REQUIRE(map.size() == photons.size());
+  std::vector<GatheredPhoton> got;
+  std::vector<double> want;
+  const Vec3 up(0.0, 1.0, 0.0);
+  for (int q = 0; q < 300; q++) {
+    INFO("seed " << seed << " query " << q);
+    const Vec3 p(u(rng), q % 3 == 0 ? 0.0 : u(rng), u(rng));
+    const double radius = 0.05 + 0.4 * (u(rng) + 1.0);
+    const int max_count = 1 + q % 120;
+    const Vec3* normal = q % 2 ? &up : nullptr;
+    const double r = map.gather(p, radius, max_count, normal, got);
+    const double r_want = brute_gather(photons, p, radius, max_count, normal, want);
+    std::vector<double> got_d;
+    for (const GatheredPhoton& g : got) got_d.push_back(g.first);
+    std::sort(got_d.begin(), got_d.end());
+    REQUIRE(got_d == want);
+    CHECK(r == r_want);
+    // The indices name photons at the distances reported.
+    for (const GatheredPhoton& g : got) {
+      const Vec3 v = map[g.second].point - p;
+      double d = glm::dot(v, v);
+      if (normal) d += std::abs(glm::dot(*normal, v)) * d * 16.0;
+      CHECK(d == g.first);
+    }
+  }
+}
+
+TEST_CASE("photon map: an empty map gathers nothing", "[render][photons]") {
+  const PhotonMap map;
+  std::vector<GatheredPhoton> got{{1.0, 2}};
+  CHECK(map.gather(Vec3(0.0), 1.0, 10, nullptr, got) == 1.0);
+  CHECK(got.empty());
+}
+
+TEST_CASE("photons: a parallel light shoots POV-Ray's grid of rings over the target's bounding circle",
+          "[render][photons]") {
+  // A parallel light straight down onto a glass sphere: the rings run from theta 0 to the
+  // bounding sphere's radius sqrt(3) (of the box around it) in steps of the spacing; each ring
+  // of radius theta has about 2*pi*theta/spacing photons, and the centre one photon.
+  const std::string head =
+      "global_settings { photons { spacing 0.1 jitter 0 autostop 0 } }\n"
+      "light_source { <0, 10, 0> color rgb 1 parallel point_at <0, 0, 0> }\n"
+      "plane { y, -2 }\n";
+  const std::string glass =
+      "sphere { 0, 1 pigment { rgbf 1 } finish { diffuse 0 } interior { ior 1.5 } photons { target refraction on } }\n";
+  RenderScene scene = make_render_scene(parse_text(head + glass));
+  REQUIRE(scene.photons);
+  const double rad = std::sqrt(3.0), spacing = 0.1;
+  int64_t expected = 0;
+  for (double theta = 0.0; theta < rad; theta += spacing) {
+    const double dphi = theta < 1e-10 ? 2.0 * 3.14159265358979323846 : spacing / theta;
+    // phi runs over one full turn from a start offset, in steps of dphi.
+    const double span = 2.0 * 3.14159265358979323846 - dphi / 2.0;
+    expected += int64_t(std::ceil(span / dphi - 1e-9));
+  }
+  CHECK(std::llabs(scene.photons->shot - expected) <= 40);  // the random start offset moves the end by a step
+  // Every photon that went through the sphere lands on the floor or on the sphere's far side.
+  REQUIRE(scene.photons->surface.size() > 0);
+  for (size_t i = 0; i < scene.photons->surface.size(); i++) {
+    const Vec3 p = scene.photons->surface[int(i)].point;
+    const bool on_floor = std::abs(p.y + 2.0) < 1e-6;
+    const bool on_sphere = std::abs(glm::length(p) - 1.0) < 1e-6;
+    CHECK((on_floor || on_sphere));
+  }
+  // Without `refraction on` nothing is shot at the target.
+  const std::string dull = "sphere { 0, 1 pigment { rgbf 1 } interior { ior 1.5 } photons { target } }\n";
+  RenderScene none = make_render_scene(parse_text(head + dull));
+  REQUIRE(none.photons);
+  CHECK(none.photons->shot == 0);
+  CHECK(none.photons->surface.size() == 0);
+}
+
+TEST_CASE("photons: the same scene stores the same photons every time", "[render][photons]") {
+  const std::string text =
+      "global_settings { photons { spacing 0.05 } }\n"
+      "light_source { <2, 6, -3> color rgb 1 }\n"
+      "plane { y, 0 }\n"
+      "sphere { <0, 1, 0>, 1 pigment { rgbf 1 } finish { reflection 0.2 } interior { ior 1.5 }\n"
+      "  photons { target refraction on reflection on } }\n";
+  RenderScene a = make_render_scene(parse_text(text));
+  RenderScene b = make_render_scene(parse_text(text));
+  REQUIRE(a.photons->surface.size() == b.photons->surface.size());
+  REQUIRE(a.photons->surface.size() > 100);
+  for (size_t i = 0; i < a.photons->surface.size(); i++) {
+    CHECK(a.photons->surface[int(i)].point == b.photons->surface[int(i)].point);
+    CHECK(a.photons->surface[int(i)].color == b.photons->surface[int(i)].color);
+  }
+  CHECK(a.photons->min_radius == b.photons->min_radius);
+  CHECK(a.photons->min_radius > 0.0);
+}
