@@ -69,12 +69,11 @@ void parse_global_photons(Parser& p, const PToken& keyword, PhotonSettings& s) {
       if (p.accept_symbol(",") || p.starts_value(p.peek()))
         if (p.parse_float() <= 0.0) p.fail(k.tok, "photons media spacing factor must be greater than 0");
       if (s.media_steps > 0) p.warn(k.tok, "media photons are not stored by solidray; the media steps are ignored");
-    } else if (w == "save_file") {
-      s.save_file = p.parse_string();
-      s.load_file.clear();
-    } else if (w == "load_file") {
-      s.load_file = p.parse_string();
-      s.save_file.clear();
+    } else if (w == "save_file" || w == "load_file") {
+      // The later of the two wins, as in POV-Ray. solidray shoots the photons anew every time.
+      (w == "save_file" ? s.save_file : s.load_file) = p.parse_string();
+      (w == "save_file" ? s.load_file : s.save_file).clear();
+      p.warn(k.tok, "'" + std::string(w) + "' in 'photons' is ignored by solidray: the photons are shot anew");
     } else {
       fail_item(p, k, "photons",
                 {"spacing", "count", "gather", "jitter", "autostop", "adc_bailout", "max_trace_level",

@@ -97,6 +97,10 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
                format_count(r.object_tests).c_str(), rays ? double(r.box_tests) / rays : 0.0,
                rays ? double(r.object_tests) / rays : 0.0, t.parse, t.build, t.render, stats.threads, t.render_cpu, t.write, t.total,
                t.peak_after_parse / 1e6, t.peak_after_build / 1e6, t.peak / 1e6);
+  if (rs.photons)
+    std::fprintf(stderr, "  photons        shot %s  stored %s  gather radius %.4g  spacing %.4g\n",
+                 format_count(uint64_t(rs.photons->shot)).c_str(), format_count(rs.photons->surface.size()).c_str(),
+                 rs.photons->min_radius, rs.photons->spacing);
 }
 
 }  // namespace

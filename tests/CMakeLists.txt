@@ -33,6 +33,12 @@ foreach(scene ${SCENE_FILES})
     # shift up to 0.46/255; README, "Radiosity").
     set(bar --min-ssim 0.95 --max-mean-shift 1.5)
   endif()
+  if(name MATCHES "^photons_")
+    # Photons: both renderers jitter the photon grid and pick the gather radius from sample
+    # photons with their own random numbers (measured: block SSIM 0.994-0.998, mean shift up to
+    # 0.12/255; README, "Photons").
+    set(bar --min-ssim 0.97 --max-mean-shift 0.5)
+  endif()
   add_test(NAME scene.${name}
     COMMAND solidray compare ${scene} --width 160 --height 120 --threads 2 --no-aa --quiet ${bar}
             --out ${CMAKE_BINARY_DIR}/compare/${name})

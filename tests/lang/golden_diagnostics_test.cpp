@@ -93,7 +93,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
   DiagnosticSink sink;
   ParseOptions options;
   const int id = sources.add("u.scene",
-                             "global_settings { photons { } }\n"
+                             "global_settings { subsurface { } }\n"
                              "#declare T = parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> }\n"
                              "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { mandel 20 } } #end\n"
                              "#fopen F \"out.txt\" write\n"
@@ -105,7 +105,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     CHECK(d.severity == Severity::error);
     features.push_back(d.feature);
   }
-  CHECK(features == std::vector<std::string>{"photons", "parametric", "pigment pattern mandel", "#fopen ... write",
+  CHECK(features == std::vector<std::string>{"subsurface", "parametric", "pigment pattern mandel", "#fopen ... write",
                                              "texture pattern material_map"});
 }
 

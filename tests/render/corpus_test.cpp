@@ -108,16 +108,16 @@ TEST_CASE("corpus: --check-only sorts scenes into parsed and error and writes th
   CHECK(fs::exists(dir / "out" / "sub_bad" / "check.json"));
 }
 
-// Two features solidray does not have yet (photons, media): when one lands, pick another.
+// Two features solidray does not have yet (subsurface, media): when one lands, pick another.
 TEST_CASE("corpus: stopped scenes list every unsupported feature from check --json", "[corpus_summary]") {
   const fs::path dir = fs::temp_directory_path() / "solidray_corpus_features_test";
   fs::remove_all(dir);
   fs::create_directories(dir / "scenes");
   const char* head = "#version 3.7;\nglobal_settings { assumed_gamma 1 }\ncamera { location -3 look_at 0 }\n";
-  const char* photons = "global_settings { photons { count 20000 } }\n";
-  std::ofstream(dir / "scenes" / "a_photons.pov") << head << photons;
-  std::ofstream(dir / "scenes" / "b_photons_media.pov")
-      << head << photons
+  const char* feature = "global_settings { subsurface { samples 50, 50 } }\n";
+  std::ofstream(dir / "scenes" / "a_subsurface.pov") << head << feature;
+  std::ofstream(dir / "scenes" / "b_subsurface_media.pov")
+      << head << feature
       << "sphere { 0, 1 hollow interior { media { scattering { 1, 0.5 } } } }\n";
   std::ofstream(dir / "scenes" / "c_ok.pov") << head << "sphere { 0, 1 }\n";
   const std::string command = std::string("'") + SOLIDRAY_BINARY + "' compare --corpus '" +
@@ -134,11 +134,11 @@ TEST_CASE("corpus: stopped scenes list every unsupported feature from check --js
   REQUIRE(results.array.size() == 3);
   const JsonValue& both = *json_member(results.array[1], "features");
   REQUIRE(both.array.size() == 2);
-  CHECK(both.array[0].string == "photons");
+  CHECK(both.array[0].string == "subsurface");
   CHECK(both.array[1].string == "media");
   const JsonValue& blockers = *json_member(*summary, "blockers");
   REQUIRE(blockers.array.size() == 2);
-  CHECK(json_string_member(blockers.array[0], "feature") == "photons");
+  CHECK(json_string_member(blockers.array[0], "feature") == "subsurface");
   CHECK(json_member(blockers.array[0], "alone")->number == 1);
   CHECK(json_member(blockers.array[0], "uses")->number == 2);
   CHECK(json_string_member(blockers.array[1], "feature") == "media");

@@ -1,8 +1,9 @@
+// Photons: the kd-tree against a brute-force search, the shooting grid, and repeatable maps.
 #include "lang/parser.h"
 #include "render/photons.h"
 #include "render/trace.h"
 
-#include <catch2/catch_test_macros.hpp>
+#include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -93,7 +94,7 @@ TEST_CASE("photons: a parallel light shoots POV-Ray's grid of rings over the tar
   // bounding sphere's radius sqrt(3) (of the box around it) in steps of the spacing; each ring
   // of radius theta has about 2*pi*theta/spacing photons, and the centre one photon.
   const std::string head =
-      "global_settings { photons { spacing 0.1 jitter 0 autostop 0 } }\n"
+      "global_settings { photons { spacing 0.1 jitter 0 autostop 1 } }\n"
       "light_source { <0, 10, 0> color rgb 1 parallel point_at <0, 0, 0> }\n"
       "plane { y, -2 }\n";
   const std::string glass =
@@ -108,7 +109,8 @@ TEST_CASE("photons: a parallel light shoots POV-Ray's grid of rings over the tar
     const double span = 2.0 * 3.14159265358979323846 - dphi / 2.0;
     expected += int64_t(std::ceil(span / dphi - 1e-9));
   }
-  CHECK(std::llabs(scene.photons->shot - expected) <= 40);  // the random start offset moves the end by a step
+  INFO("shot " << scene.photons->shot << " expected " << expected);
+  CHECK(std::llabs(scene.photons->shot - expected) <= 20);  // the random start offset may add a step per ring
   // Every photon that went through the sphere lands on the floor or on the sphere's far side.
   REQUIRE(scene.photons->surface.size() > 0);
   for (size_t i = 0; i < scene.photons->surface.size(); i++) {
@@ -142,4 +144,61 @@ TEST_CASE("photons: the same scene stores the same photons every time", "[render
   }
   CHECK(a.photons->min_radius == b.photons->min_radius);
   CHECK(a.photons->min_radius > 0.0);
+}
+
+TEST_CASE("photons: autostop ends the rings once they miss the target", "[render][photons]") {
+  auto shot = [](const char* autostop) {
+    const std::string text = std::string("global_settings { photons { spacing 0.1 jitter 0 autostop ") + autostop +
+                             " } }\nlight_source { <0, 10, 0> color rgb 1 parallel point_at <0, 0, 0> }\n"
+                             "plane { y, -2 }\nsphere { 0, 1 pigment { rgbf 1 } interior { ior 1.5 }\n"
+                             "  photons { target refraction on } }\n";
+    return make_render_scene(parse_text(text)).photons->shot;
+  };
+  // The rings past radius 1 of the sqrt(3) bounding circle miss the sphere.
+  CHECK(shot("0") < shot("1"));
+  CHECK(shot("0") > 0);
+}
+
+TEST_CASE("photons: the blocks' settings, flags and defaults", "[lang][photons]") {
+  const SceneDesc d = parse_text(
+      "global_settings { photons { count 5000 gather 10, 50 jitter 0.2 autostop 0.3 adc_bailout 0.1\n"
+      "  max_trace_level 4 expand_thresholds 0.5, 20 radius 0.2, 2 } }\n"
+      "light_source { <0, 10, 0> color rgb 1 photons { refraction off reflection on area_light } }\n"
+      "sphere { 0, 1 photons { target 0.5 refraction on reflection off collect off pass_through } }\n"
+      "union { box { 0, 1 } sphere { 2, 1 } photons { target } }\n");
+  const PhotonSettings& p = d.settings.photons;
+  CHECK(p.enabled);
+  CHECK(p.count == 5000);
+  CHECK(p.gather_min == 10);
+  CHECK(p.gather_max == 50);
+  CHECK(p.jitter == 0.2);
+  CHECK(p.autostop == 0.3);
+  CHECK(p.adc_bailout == 0.1);
+  CHECK(p.max_trace_level == 4);
+  CHECK(p.expand_tolerance == 0.5);
+  CHECK(p.expand_min == 20);
+  CHECK(p.radius == 0.2);
+  CHECK(p.radius_multiplier == 2.0);
+  REQUIRE(d.lights.size() == 1);
+  CHECK(d.lights[0].photon_flags == (kLightPhotonRefractOff | kLightPhotonReflectOn | kLightPhotonAreaLight));
+  REQUIRE(d.photon_targets.size() == 2);
+  CHECK(d.photon_targets[0].sphere);
+  CHECK(d.photon_targets[0].spacing == 0.5);
+  CHECK(d.shapes.spheres[0].flags ==
+        (kPhotonTarget | kPhotonRefractOn | kPhotonReflectOff | kPhotonIgnore | kPhotonPassThrough));
+  CHECK_FALSE(d.photon_targets[1].sphere);
+  // The defaults of a bare block (POV-Ray's parse.cpp).
+  const PhotonSettings q = parse_text("global_settings { photons { spacing 0.02 } }\n").settings.photons;
+  CHECK(q.gather_min == 20);
+  CHECK(q.gather_max == 100);
+  CHECK(q.jitter == 0.4);
+  CHECK(q.autostop == 0.5);
+  CHECK(q.expand_tolerance == 0.2);
+  CHECK(q.expand_min == 35);
+  // gather 0, 0 turns photons off; a minimum above the maximum is an error.
+  CHECK_FALSE(parse_text("global_settings { photons { gather 0, 0 } }\n").settings.photons.enabled);
+  const ParseResult bad = parse_scene_text("global_settings { photons { gather 30, 20 } }\n", "b.pov", ParseOptions{});
+  CHECK(bad.error_count == 1);
+  CHECK(bad.diagnostics.find("b.pov:1:19: error: photons gather minimum must be less than its maximum") !=
+        std::string::npos);
 }
