@@ -1,6 +1,7 @@
 // Photons: the kd-tree against a brute-force search, the shooting grid, and repeatable maps.
 #include "lang/parser.h"
 #include "render/photons.h"
+#include "render/renderer.h"
 #include "render/trace.h"
 
 #include <catch2/catch.hpp>
@@ -201,4 +202,29 @@ TEST_CASE("photons: the blocks' settings, flags and defaults", "[lang][photons]"
   CHECK(bad.error_count == 1);
   CHECK(bad.diagnostics.find("b.pov:1:19: error: photons gather minimum must be less than its maximum") !=
         std::string::npos);
+}
+
+TEST_CASE("photons: the picture is the same for any thread count", "[render][photons]") {
+  const RenderScene scene = make_render_scene(parse_text(
+      "global_settings { photons { spacing 0.02 } }\n"
+      "camera { location <0, 3, -4> look_at <0, 0.5, 0> }\n"
+      "light_source { <-2, 6, 1> color rgb 1 }\n"
+      "plane { y, 0 pigment { color rgb 0.8 } }\n"
+      "sphere { <0, 1, 0>, 1 pigment { rgbf 1 } finish { diffuse 0 } interior { ior 1.5 }\n"
+      "  photons { target refraction on } }\n"));
+  REQUIRE(scene.photons->surface.size() > 1000);
+  RenderOptions options;
+  options.width = 48;
+  options.height = 36;
+  RenderStats stats;
+  options.threads = 1;
+  const Image one = render_image(scene, options, stats);
+  options.threads = 3;
+  const Image three = render_image(scene, options, stats);
+  REQUIRE(one.pixels.size() == three.pixels.size());
+  CHECK(one.pixels == three.pixels);
+  // The caustic is there: some floor pixel is brighter than the directly lit floor can be.
+  float brightest = 0.0f;
+  for (const glm::vec3& p : one.pixels) brightest = std::max(brightest, p.g);
+  CHECK(brightest > 0.7f);  // the floor lit directly is at most 0.8 * (0.6 + 0.1)
 }
