@@ -174,15 +174,39 @@ Aabb pov_solid_bounds(const Solid& solid, const Transform& own) {
   return transform_bounds(own, culling_box(prepare(solid, Transform{}, ctx).geom));
 }
 
+// The box an axis-aligned plane gives an intersection it is part of (POV-Ray's
+// Compute_Plane_Min_Max): its half-space along that axis; infinite for any other plane. The plane
+// under its own transform, in its parent's space.
+Aabb pov_plane_bounds(const Plane& plane, const Transform& own) {
+  const Vec3 n0 = glm::normalize(plane.normal);
+  const Vec3 n = Vec3(glm::transpose(own.inv) * glm::dvec4(n0, 0.0));
+  const Vec3 on_plane = apply_point(own.m, n0 * plane.distance);
+  const double d = glm::dot(n, on_plane);
+  Aabb b{Vec3(-kInfinity), Vec3(kInfinity)};
+  constexpr double kAxisEpsilon = 1e-10;  // POV-Ray's EPSILON
+  for (int axis = 0; axis < 3; axis++) {
+    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+    if (std::abs(n[a1]) >= kAxisEpsilon || std::abs(n[a2]) >= kAxisEpsilon) continue;
+    if (n[axis] > 0.0) b.hi[axis] = d / n[axis];
+    else if (n[axis] < 0.0) b.lo[axis] = d / n[axis];
+  }
+  return b;
+}
+
 // POV-Ray's box of a CSG operation in its own space: the union of its operands' boxes, or for an
-// intersection (and a difference) the meet of the operands' that are not inverted.
+// intersection (and a difference) the meet of the operands' that are not inverted, where an
+// axis-aligned plane counts as its half-space.
 Aabb pov_csg_bounds(const ShapeSet& set, const Csg& csg) {
   const bool meet = csg.op == CsgOp::intersection_op || csg.op == CsgOp::difference_op;
   Aabb b = meet ? Aabb{Vec3(-kInfinity), Vec3(kInfinity)} : Aabb{};
   for (size_t i = 0; i < csg.children.size(); i++) {
     const int child = csg.children[i];
-    const bool inverted = set.shapes[child].inverse != (csg.op == CsgOp::difference_op && i > 0);
+    const Shape& shape = set.shapes[child];
+    const bool inverted = shape.inverse != (csg.op == CsgOp::difference_op && i > 0);
+    const Plane* plane = std::get_if<Plane>(&shape.geom);
     if (!meet) b = merge(b, pov_bounds(set, child));
+    else if (!inverted && plane && shape.clipped_by.empty())
+      b = intersect_bounds(b, pov_plane_bounds(*plane, transform_of(set, shape)));
     else if (!inverted) b = intersect_bounds(b, pov_bounds(set, child));
   }
   return b;

@@ -41,6 +41,8 @@ const std::vector<std::pair<std::string, std::string>> kObjects = {
             "inside_vector x }"},
     {"Un", "union { sphere { 0, 1 } box { <2,2,2>, <3,3,3> } rotate 45*y }"},
     {"Int", "intersection { box { -1, 1 } sphere { <1,0,0>, 1 } }"},
+    {"IntPl", "intersection { box { -1, 1 } plane { -y, 0.25 } plane { x, 0.5 translate 0.1*x } scale 2 }"},
+    {"IntPlRot", "intersection { sphere { 0, 1 } plane { y, 0 rotate 30*z } }"},
     {"Dif", "difference { box { -1, 1 } sphere { 0, 1.2 } translate x }"},
     {"Clip", "sphere { 0, 2 clipped_by { box { -1, 1 } } }"},
     {"Mrg", "merge { cylinder { 0, y, 1 } sphere { y, 1 } scale 2 }"},
