@@ -34,8 +34,16 @@ enum ShapeFlags : uint32_t {
   kHollow = 1u << 3,
   kNoRadiosity = 1u << 4,  // invisible to radiosity sample rays
   kDoubleIlluminate = 1u << 5,  // lit from both sides (kept in the Material, not used by queries)
-  kLightGroup = 1u << 6,        // a light_group (a union whose lights light only its objects)
-  kGlobalLights = 1u << 7,      // a light_group with global_lights on
+  // photons { ... } of an object (render/photons.cpp reads them; queries do not).
+  kPhotonTarget = 1u << 6,
+  kPhotonRefractOn = 1u << 7,
+  kPhotonRefractOff = 1u << 8,
+  kPhotonReflectOn = 1u << 9,
+  kPhotonReflectOff = 1u << 10,
+  kPhotonPassThrough = 1u << 11,
+  kPhotonIgnore = 1u << 12,  // collect off
+  kLightGroup = 1u << 13,       // a light_group (a union whose lights light only its objects)
+  kGlobalLights = 1u << 14,     // a light_group with global_lights on
 };
 
 // One node: its geometry, its own transform and what the renderer attaches to it.

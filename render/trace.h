@@ -5,9 +5,11 @@
 #include "lang/scene.h"
 #include "render/camera.h"
 #include "render/media.h"
+#include "render/photons.h"
 #include "render/radiosity.h"
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace solidray {
@@ -22,6 +24,8 @@ struct RenderScene {
   // The interiors (material indices) of the top-level objects that contain the camera location:
   // POV-Ray starts every camera ray inside them (TracePixel::InitRayContainerState).
   std::vector<int> camera_interiors;
+  PhotonShapes photon_shapes;             // photon flags and targets of the shapes
+  std::shared_ptr<const PhotonMaps> photons;  // shot when the scene has photons { }; else null
 };
 
 // Rays traced by kind; one per thread, summed at the end.
@@ -65,6 +69,7 @@ struct TraceContext {
   RadiosityThread radiosity;   // the radiosity cache and this thread's place in the render
   MediaScratch media;          // media along camera-side rays ...
   MediaScratch shadow_media;   // ... and along the shadow rays their samples send
+  std::vector<GatheredPhoton> photon_gather;  // reused by every photon gather of the thread
 };
 
 // Prepares a parsed scene for rendering (geometry build with the given options, camera setup).

@@ -93,10 +93,10 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
   DiagnosticSink sink;
   ParseOptions options;
   const int id = sources.add("u.scene",
-                             "global_settings { photons { } }\n"
+                             "global_settings { subsurface { } }\n"
                              "#declare T = parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> }\n"
-                             "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { mandel 20 } } #end\n"
-                             "sphere { 0, 1 texture { tiling 3 texture_map { [0 pigment { color rgb 1 }] } } }\n");
+                             "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { tiling 3 } } #end\n"
+                             "sphere { 0, 1 texture { uv_mapping pigment { color rgb 1 } } }\n");
   Parser parser(sources, sink, options, "");
   CHECK_FALSE(parser.run(id).has_value());
   std::vector<std::string> features;
@@ -104,8 +104,8 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     CHECK(d.severity == Severity::error);
     features.push_back(d.feature);
   }
-  CHECK(features == std::vector<std::string>{"photons", "parametric", "pigment pattern mandel",
-                                             "texture pattern tiling"});
+  CHECK(features == std::vector<std::string>{"subsurface", "parametric", "pigment pattern tiling",
+                                             "texture pattern uv_mapping"});
 }
 
 TEST_CASE("unsupported features: listed apart from the error budget, real errors still reported", "[lang]") {
