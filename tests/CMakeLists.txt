@@ -8,6 +8,15 @@ target_link_libraries(solidray_tests PRIVATE solidray_render Catch2::Catch2WithM
 target_compile_definitions(solidray_tests PRIVATE
   SOLIDRAY_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SOLIDRAY_BINARY="$<TARGET_FILE:solidray>")
 add_dependencies(solidray_tests solidray)
+# ThreadSanitizer runs only the threaded render tests (tools/dev tsan: every test whose name
+# mentions threads); they live in these files, so a TSan build compiles just them.
+if(SOLIDRAY_TSAN)
+  add_executable(solidray_thread_tests ${CMAKE_SOURCE_DIR}/tests/render/trace_test.cpp
+                 ${CMAKE_SOURCE_DIR}/tests/render/radiosity_test.cpp ${CMAKE_SOURCE_DIR}/tests/render/photons_test.cpp)
+  target_link_libraries(solidray_thread_tests PRIVATE solidray_render Catch2::Catch2WithMain)
+  target_compile_definitions(solidray_thread_tests PRIVATE
+    SOLIDRAY_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SOLIDRAY_BINARY="$<TARGET_FILE:solidray>")
+endif()
 # A test whose oracle is missing (povray, POV-Ray's include files) prints SOLIDRAY-SKIP
 # (tests/oracle.h) and is reported as skipped, not passed; `tools/dev test` fails on any skip.
 # The tests write EXR files in-process: they find the OpenImageIO module through SOLIDRAY_MODULE_DIR,
