@@ -1,4 +1,5 @@
 #include "render/media.h"
+#include "render/hash.h"
 
 #include "render/pattern.h"
 
@@ -16,15 +17,6 @@ constexpr double kMaxDistance = 1e7;       // POV-Ray's MAX_DISTANCE
 double greyscale(const Vec3& c) { return 0.297 * c.r + 0.589 * c.g + 0.114 * c.b; }
 double colour_distance(const Vec3& a, const Vec3& b) {
   return std::abs(a.r - b.r) + std::abs(a.g - b.g) + std::abs(a.b - b.b);
-}
-
-uint64_t mix64(uint64_t x) {
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebULL;
-  x ^= x >> 31;
-  return x;
 }
 
 // POV-Ray draws its jitter and method-1 positions from a random sequence; a hash of the ray

@@ -1,4 +1,5 @@
 #include "render/photons.h"
+#include "render/hash.h"
 
 #include "render/pattern.h"
 #include "render/trace.h"
@@ -16,15 +17,6 @@ constexpr double kMaxDistance = 1e7;   // POV-Ray's MAX_DISTANCE
 
 // ---------------------------------------------------------------------------------------------
 // Deterministic stand-ins for POV-Ray's random numbers.
-
-uint64_t mix64(uint64_t x) {
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebULL;
-  x ^= x >> 31;
-  return x;
-}
 
 // A number in [0, 1) that depends only on the three keys.
 double hash_unit(uint64_t a, uint64_t b, uint64_t c) {
@@ -395,26 +387,7 @@ class PhotonTracer {
 
   // POV-Ray's ComputeReflectivity (as render/trace.cpp's reflectivity).
   Vec3 reflectivity(const Finish& f, double cos_i, const Surface& s, double& weight) const {
-    if (f.fresnel) {
-      const double eta = fresnel_ior(s.material, s.interiors);
-      const double g2 = eta * eta + cos_i * cos_i - 1.0;
-      Vec3 r = f.reflection_max;
-      if (g2 > 0.0) {
-        const double g = std::sqrt(g2);
-        const double a = (g - cos_i) / (g + cos_i);
-        const double b = (cos_i * (g + cos_i) - 1.0) / (cos_i * (g - cos_i) + 1.0);
-        const double fr = std::clamp(0.5 * a * a * (1.0 + b * b), 0.0, 1.0);
-        r = fr * f.reflection_max + (1.0 - fr) * f.reflection_min;
-      }
-      weight *= max_component(r);
-      return r;
-    }
-    weight *= std::max(max_component(f.reflection_max), max_component(f.reflection_min));
-    const double frac = std::abs(f.reflection_falloff - 1.0) > kEpsilon ? std::pow(1.0 - cos_i, f.reflection_falloff)
-                                                                       : 1.0 - cos_i;
-    if (std::abs(frac) < kEpsilon) return f.reflection_min;
-    if (std::abs(frac - 1.0) < kEpsilon) return f.reflection_max;
-    return frac * f.reflection_max + (1.0 - frac) * f.reflection_min;
+    return finish_reflectivity(f, cos_i, f.fresnel ? fresnel_ior(s.material, s.interiors) : 1.0, weight);
   }
 
   struct LayerReflection {

@@ -1,4 +1,5 @@
 #include "render/trace.h"
+#include "render/hash.h"
 
 #include "render/media.h"
 #include "render/noise.h"
@@ -56,6 +57,29 @@ double fresnel_reflectance(double cos_i, double eta) {
   const double b = (cos_i * (g + cos_i) - 1.0) / (cos_i * (g - cos_i) + 1.0);
   return 0.5 * a * a * (1.0 + b * b);
 }
+
+}  // namespace
+
+Vec3 finish_reflectivity(const Finish& f, double cos_incidence, double eta, double& weight) {
+  if (f.fresnel) {
+    const double g2 = eta * eta + cos_incidence * cos_incidence - 1.0;
+    Vec3 r = f.reflection_max;
+    if (g2 > 0.0) {
+      const double fr = std::clamp(fresnel_reflectance(cos_incidence, eta), 0.0, 1.0);
+      r = fr * f.reflection_max + (1.0 - fr) * f.reflection_min;
+    }
+    weight *= max_component(r);
+    return r;
+  }
+  weight *= std::max(max_component(f.reflection_max), max_component(f.reflection_min));
+  const double frac = std::abs(f.reflection_falloff - 1.0) > kEpsilon ? std::pow(1.0 - cos_incidence, f.reflection_falloff)
+                                                                     : 1.0 - cos_incidence;
+  if (std::abs(frac) < kEpsilon) return f.reflection_min;
+  if (std::abs(frac - 1.0) < kEpsilon) return f.reflection_max;
+  return frac * f.reflection_max + (1.0 - frac) * f.reflection_min;
+}
+
+namespace {
 
 // Light arriving at a point from one light, before shadows: direction to the light, its
 // distance (for shadow rays) and its colour after spotlight and distance fading.
@@ -115,16 +139,6 @@ LightSample sample_light(const LightDesc& light, const Vec3& p) {
   }
   s.color = light.color * attenuate_light(light, p, s.dir, s.distance);
   return s;
-}
-
-// A well-mixed 64-bit hash step (splitmix64's finaliser).
-uint64_t mix64(uint64_t x) {
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebULL;
-  x ^= x >> 31;
-  return x;
 }
 
 // Area-light jitter in [-0.5, 0.5)² for grid sample (u, v) of light `light` seen from point p: a
@@ -808,26 +822,8 @@ class Tracer final : public SampleTracer, public MediaLights {
                 1.0 + f.irid * std::cos(interference / wl.z));
   }
 
-  // POV's ComputeReflectivity: min at normal incidence, max at grazing (or Fresnel's weights);
-  // scales the ray weight by the strongest reflection.
   Vec3 reflectivity(const Finish& f, double cos_incidence, int material, double& weight) const {
-    if (f.fresnel) {
-      const double eta = fresnel_ior(material);
-      const double g2 = eta * eta + cos_incidence * cos_incidence - 1.0;
-      Vec3 r = f.reflection_max;
-      if (g2 > 0.0) {
-        const double fr = std::clamp(fresnel_reflectance(cos_incidence, eta), 0.0, 1.0);
-        r = fr * f.reflection_max + (1.0 - fr) * f.reflection_min;
-      }
-      weight *= max_component(r);
-      return r;
-    }
-    weight *= std::max(max_component(f.reflection_max), max_component(f.reflection_min));
-    const double frac = std::abs(f.reflection_falloff - 1.0) > kEpsilon ? std::pow(1.0 - cos_incidence, f.reflection_falloff)
-                                                                       : 1.0 - cos_incidence;
-    if (std::abs(frac) < kEpsilon) return f.reflection_min;
-    if (std::abs(frac - 1.0) < kEpsilon) return f.reflection_max;
-    return frac * f.reflection_max + (1.0 - frac) * f.reflection_min;
+    return finish_reflectivity(f, cos_incidence, f.fresnel ? fresnel_ior(material) : 1.0, weight);
   }
 
   // The index ratio Fresnel reflection uses (POV's ComputeRelativeIOR: n_object / n_outside

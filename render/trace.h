@@ -74,6 +74,11 @@ struct TraceContext {
 
 // Prepares a parsed scene for rendering (geometry build with the given options, camera setup).
 RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry = {});
+
+// POV-Ray's ComputeReflectivity: a finish's reflection for a ray meeting the surface at cosine
+// cos_incidence, min at normal incidence and max at grazing (or Fresnel's weights with relative
+// index eta); scales `weight` by the strongest reflection. Camera rays and photons share it.
+Vec3 finish_reflectivity(const Finish& f, double cos_incidence, double eta, double& weight);
 // Linear radiance seen along a camera ray; with ctx.alpha, premultiplied by the alpha that
 // ctx.transmittance then gives (alpha = 1 - transmittance), as POV-Ray keeps it.
 Vec3 trace_camera_ray(const RenderScene& scene, const Ray& ray, TraceContext& ctx);
