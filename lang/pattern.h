@@ -81,6 +81,9 @@ enum class PatternKind {
   image_map,    // pigment only: the colour of an image (PatternDesc::image)
   bump_map,     // normal only: bumps from an image's brightness (PatternDesc::image)
   image_pattern,  // the brightness (or alpha, or index) of an image as the pattern value
+  mandel,       // the Mandelbrot set in the x-y plane (PatternDesc::fractal)
+  julia,        // a Julia set in the x-y plane (PatternDesc::fractal)
+  magnet,       // the magnet fractals, types 1 and 2, Mandelbrot or Julia form (PatternDesc::fractal)
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
@@ -181,6 +184,21 @@ struct ImageMapDesc {
   std::optional<double> bump_size;  // bump_map's `bump_size` (the normal's amount)
 };
 
+// mandel / julia / magnet: the iteration and POV-Ray's colouring of the points that escape
+// (exterior) and of those that do not (interior) within `iterations` steps.
+struct FractalDesc {
+  int iterations = 0;          // the number after the keyword (max iterations)
+  int exponent = 2;            // mandel/julia `exponent` (2 to 33); magnet: 0
+  bool julia_form = false;     // julia, and magnet N julia: iterate from the point with a fixed c
+  double c_re = 0.0;           // julia's complex constant <re, im>
+  double c_im = 0.0;
+  int magnet_type = 0;         // magnet 1 or 2; 0 for mandel and julia
+  int exterior_type = 1;       // `exterior T, F`: 0 to 8 (POV-Ray's default 1: iterations / max)
+  double exterior_factor = 1.0;
+  int interior_type = 0;       // `interior T, F`: 0 to 6 (default 0: the factor)
+  double interior_factor = 1.0;
+};
+
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
   PatternKind kind = PatternKind::solid;
@@ -215,6 +233,7 @@ struct PatternDesc {
   int number_of_waves = 10;           // global_settings number_of_waves (waves, ripples)
   std::shared_ptr<const CompiledFunction> function;  // PatternKind::function: f(x, y, z)
   std::shared_ptr<const ImageMapDesc> image;  // image_map, bump_map, image_pattern
+  FractalDesc fractal;                        // mandel, julia, magnet
 };
 
 // One `color_map` entry: at pattern value `value`, colour `color`.

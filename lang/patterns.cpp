@@ -94,6 +94,77 @@ void start_function(Parser& p, PatternDesc& pat) {
   pat.function = def.compiled;
 }
 
+// mandel = "mandel" float ;  the number of iterations
+void start_mandel(Parser& p, PatternDesc& pat) { pat.fractal.iterations = int(p.parse_float()); }
+
+// julia = "julia" uv [","] float ;  the complex constant, then the number of iterations
+void start_julia(Parser& p, PatternDesc& pat) {
+  const Vec3 c = p.parse_vector();
+  pat.fractal.julia_form = true;
+  pat.fractal.c_re = c.x;
+  pat.fractal.c_im = c.y;
+  p.accept_symbol(",");
+  pat.fractal.iterations = int(p.parse_float());
+}
+
+// magnet = "magnet" float ( "mandel" | "julia" uv [","] ) float ;  type 1 or 2, then iterations
+void start_magnet(Parser& p, PatternDesc& pat) {
+  const PToken at = p.peek();
+  const int type = int(p.parse_float());
+  const PToken form = p.next();
+  const bool julia = is_text(form, "julia");
+  if (!julia && !is_text(form, "mandel"))
+    p.fail(form.tok, "expected 'mandel' or 'julia' after 'magnet " + std::to_string(type) + "', found " + p.describe(form.tok));
+  if (type != 1 && type != 2)
+    p.fail(at.tok, std::string("the magnet-") + (julia ? "julia" : "mandel") + " type must be 1 or 2, found " + std::to_string(type));
+  pat.fractal.magnet_type = type;
+  pat.fractal.exponent = 0;
+  if (julia) {
+    const Vec3 c = p.parse_vector();
+    pat.fractal.julia_form = true;
+    pat.fractal.c_re = c.x;
+    pat.fractal.c_im = c.y;
+    p.accept_symbol(",");
+  }
+  pat.fractal.iterations = int(p.parse_float());
+}
+
+// fractal_item = "exponent" float | "exterior" float [","] float | "interior" float [","] float ;
+// (exponent for mandel and julia only; POV-Ray keeps 2 for an exponent outside 2..33, with a warning)
+bool fractal_item(Parser& p, std::string_view w, PatternDesc& pat) {
+  FractalDesc& f = pat.fractal;
+  const PToken at = p.peek();
+  if (w == "exponent") {
+    const int e = int(p.parse_float());
+    if (pat.kind == PatternKind::magnet) p.fail(at.tok, "'exponent' can be used only with mandel or julia, not magnet");
+    if (e < 2 || e > 33) {
+      p.warn(at.tok, "invalid " + std::string(pattern_name(pat.kind)) +
+                         " pattern exponent " + std::to_string(e) + ": POV-Ray supports 2 to 33 and uses 2");
+      f.exponent = 2;
+    } else {
+      f.exponent = e;
+    }
+    return true;
+  }
+  const bool exterior = w == "exterior";
+  if (!exterior && w != "interior") return false;
+  const int type = int(p.parse_float());
+  const int top = exterior ? 8 : 6;
+  if (type < 0 || type > top)
+    p.fail(at.tok, "the fractal " + std::string(w) + " type must be 0 to " + std::to_string(top) + ", found " + std::to_string(type));
+  p.accept_symbol(",");
+  const PToken factor_at = p.peek();
+  const double factor = p.parse_float();
+  // Types 7 and 8 take the iteration count modulo the factor (POV-Ray divides by zero below 1).
+  if (exterior && (type == 7 || type == 8) && static_cast<unsigned>(factor + (type == 8 ? 1 : 0)) == 0)
+    p.fail(factor_at.tok, "exterior type " + std::to_string(type) + " needs a factor of at least 1");
+  if (exterior && type == 8 && factor == 0.0)
+    p.fail(factor_at.tok, "exterior type 8 needs a factor other than 0");
+  (exterior ? f.exterior_type : f.interior_type) = type;
+  (exterior ? f.exterior_factor : f.interior_factor) = factor;
+  return true;
+}
+
 // One pattern: its keyword, POV-Ray's defaults for it, and the syntax of its own parameters.
 struct PatternRow {
   PatternKind kind;
@@ -149,6 +220,9 @@ constexpr PatternRow kPatternRows[] = {
     {PK::image_map, "image_map", 0, WT::ramp, 1.0, DM::gray, parse_image_map_block, nullptr},
     {PK::bump_map, "bump_map", 0, WT::ramp, 1.0, DM::gray, parse_bump_map_block, nullptr},
     {PK::image_pattern, "image_pattern", 0, WT::ramp, 1.0, DM::gray, parse_image_pattern_block, nullptr},
+    {PK::mandel, "mandel", 0, WT::ramp, 1.0, DM::gray, start_mandel, fractal_item},
+    {PK::julia, "julia", 0, WT::ramp, 1.0, DM::gray, start_julia, fractal_item},
+    {PK::magnet, "magnet", 0, WT::ramp, 1.0, DM::gray, start_magnet, fractal_item},
 };
 static_assert(std::size(kPatternRows) == kPatternKindCount, "one row per PatternKind");
 constexpr bool rows_in_kind_order() {
@@ -173,7 +247,7 @@ int list_size(PatternKind kind) { return row_of(kind).list_size; }
 // Pattern keywords, maps and pattern items POV-Ray has that solidray recognises but does not
 // evaluate yet: a pigment or normal using one is unsupported.
 constexpr std::string_view kUnrenderedPatternItems[] = {
-    "aoi", "density_file", "julia", "magnet", "mandel", "pavement",
+    "aoi", "density_file", "pavement",
     "pigment_pattern", "slope", "tiling", "object", "color_map", "colour_map", "pigment_map", "normal_map",
     "slope_map", "texture_map", "material_map", "tiles", "fractal", "uv_mapping"};
 

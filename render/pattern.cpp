@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "func/function.h"
+#include "render/fractals.h"
 #include "render/image_map.h"
 #include "render/noise.h"
 
@@ -399,6 +400,10 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       return 0.0;  // colours and normals of their own (pigment_at, special_normal)
     case PatternKind::image_pattern:
       return d.image ? image_pattern_value(*d.image, p) : 0.0;
+    case PatternKind::mandel:
+    case PatternKind::julia:
+    case PatternKind::magnet:
+      return fractal_value(d.kind, d.fractal, p);
     case PatternKind::count:
       return 0.0;  // not a pattern
   }
@@ -568,6 +573,9 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::function:
     case PatternKind::image_map:
     case PatternKind::image_pattern:
+    case PatternKind::mandel:
+    case PatternKind::julia:
+    case PatternKind::magnet:
     case PatternKind::count:
       return false;  // differentiated numerically
   }
