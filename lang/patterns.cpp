@@ -13,7 +13,7 @@ namespace solidray {
 namespace {
 
 // The colour map POV-Ray gives a pattern used without `color_map`.
-enum class DefaultMap { gray, bozo, wood, marble, agate, radial, checker, hexagon, brick, four, six };
+enum class DefaultMap { gray, bozo, wood, marble, agate, radial, checker, hexagon, brick, four, six, mandel };
 
 std::vector<ColorMapEntry> colour_map_of(DefaultMap map) {
   auto c = [](double v, double r, double g, double b) { return ColorMapEntry{v, Color{Vec3(r, g, b)}}; };
@@ -41,6 +41,10 @@ std::vector<ColorMapEntry> colour_map_of(DefaultMap map) {
       return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0)};
     case DefaultMap::six:
       return {c(0, 1, 0, 0), c(1, 0, 1, 0), c(2, 0, 0, 1), c(3, 1, 1, 0), c(4, 0, 1, 1), c(5, 1, 0, 1)};
+    case DefaultMap::mandel:
+      // Measured from povray by tools/fractals/probe_default_map.sh and derive_default_map.py.
+      return {c(0.0, 0, 0, 0), c(0.001, 0, 0, 0), c(0.001, 0, 1, 1), c(0.012, 1, 1, 0), c(0.015, 1, 0, 1),
+              c(0.1, 0, 1, 1)};
   }
   return {};
 }
@@ -220,7 +224,7 @@ constexpr PatternRow kPatternRows[] = {
     {PK::image_map, "image_map", 0, WT::ramp, 1.0, DM::gray, parse_image_map_block, nullptr},
     {PK::bump_map, "bump_map", 0, WT::ramp, 1.0, DM::gray, parse_bump_map_block, nullptr},
     {PK::image_pattern, "image_pattern", 0, WT::ramp, 1.0, DM::gray, parse_image_pattern_block, nullptr},
-    {PK::mandel, "mandel", 0, WT::ramp, 1.0, DM::gray, start_mandel, fractal_item},
+    {PK::mandel, "mandel", 0, WT::ramp, 1.0, DM::mandel, start_mandel, fractal_item},
     {PK::julia, "julia", 0, WT::ramp, 1.0, DM::gray, start_julia, fractal_item},
     {PK::magnet, "magnet", 0, WT::ramp, 1.0, DM::gray, start_magnet, fractal_item},
 };

@@ -425,6 +425,12 @@ const std::vector<ColorMapEntry>& cached_default_map(PatternKind kind) {
   return maps[static_cast<size_t>(kind)];
 }
 
+// The kind whose default colour map a pattern uses: POV-Ray gives its mandel map to the exponent-2
+// mandel only (higher exponents, julia and magnet use the gray map).
+PatternKind map_kind(const PatternDesc& d) {
+  return d.kind == PatternKind::mandel && d.fractal.exponent != 2 ? PatternKind::julia : d.kind;
+}
+
 Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth) {
   if (pig.pattern.kind == PatternKind::solid) return pig.color;
   const Vec3 tp = pattern_point(pig.pattern, point);
@@ -447,7 +453,7 @@ Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, c
   }
   const double value = pattern_value_local(pig.pattern, tp);
   if (pig.pigment_map.empty()) {
-    return color_map_lookup(pig.color_map.empty() ? cached_default_map(pig.pattern.kind) : pig.color_map,
+    return color_map_lookup(pig.color_map.empty() ? cached_default_map(map_kind(pig.pattern)) : pig.color_map,
                             value);
   }
   // Sub-pigments see the point in this pigment's pattern space, as in POV-Ray.
@@ -863,7 +869,7 @@ bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDes
       continue;
     }
     if (pig->pigment_map.empty()) {
-      const auto& map = pig->color_map.empty() ? cached_default_map(pig->pattern.kind) : pig->color_map;
+      const auto& map = pig->color_map.empty() ? cached_default_map(map_kind(pig->pattern)) : pig->color_map;
       for (const ColorMapEntry& e : map)
         if (clear(e.color)) return true;
       continue;
