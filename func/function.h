@@ -68,6 +68,10 @@ struct CompiledFunction {
   // A function whose body is a pigment (a vector function: its callers pick a member); its code
   // is then empty and callers evaluate the external themselves.
   std::shared_ptr<const FnExternal> vector_body;
+  // What a vector body gives when the scene calls it while parsing: a colour of five components
+  // (pigments) or a vector of `vector_size` (splines, whose one parameter is x).
+  bool vector_is_colour = true;
+  int vector_size = 5;
   int param_count() const { return static_cast<int>(params.size()); }
 };
 

@@ -2,6 +2,7 @@
 // vector and colour literals, identifiers and array elements. Values are typed dynamically
 // (float, vector, colour, string, ...) and floats promote to vectors where POV-Ray promotes them.
 #include "lang/expressions.h"
+#include "lang/splines.h"
 
 #include <algorithm>
 
@@ -31,6 +32,7 @@ const char* type_name(const Value& v) {
     case 17: return "colour map";
     case 18: return "sky_sphere";
     case 19: return "file";
+    case 20: return "spline";
   }
   return "value";
 }
@@ -465,6 +467,9 @@ Value ExprParser::primary() {
       if (std::holds_alternative<std::monostate>(v.data)) p.fail(tok, "'" + std::string(tok.text) + "' has no value");
       if (auto* fn = std::get_if<std::shared_ptr<const FunctionDef>>(&v.data)) {
         if (p.at_symbol("(")) return p.call_function(t, **fn);
+      }
+      if (auto* sp = std::get_if<std::shared_ptr<const Spline>>(&v.data)) {
+        if (p.at_symbol("(")) return call_spline(p, t, **sp);
       }
       return v;
     }

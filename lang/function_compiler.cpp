@@ -280,6 +280,8 @@ class FnCompiler {
       // A pigment function: the caller names the component it wants.
       p_.expect_symbol(".", {"after the call of the pigment function '", name.tok.text, "' (a member: .red, .gray, ...)"});
       PToken member = p_.next();
+      // The external takes x, y, z: a one-parameter (spline) function gets y = z = 0.
+      for (int i = n; i < 3; i++) emit(FnOp::constant, 0, 0.0);
       f_.externals.push_back(callee.vector_body);
       emit(FnOp::external, static_cast<uint32_t>(f_.externals.size() - 1), component(member), 3);
       return;

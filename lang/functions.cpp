@@ -12,7 +12,9 @@
 
 #include "geometry/scene_geometry.h"
 #include "func/function.h"
+#include "func/spline.h"
 #include "lang/solids.h"
+#include "lang/splines.h"
 
 namespace solidray {
 
@@ -567,7 +569,7 @@ void parse_array_init(Parser& p, ArrayValue& a, size_t dim, size_t base, const P
 
 bool is_unsupported_value_keyword(std::string_view w) {
   static constexpr std::string_view kWords[] = {
-      "spline", "media", "density", "fog", "rainbow", "photons", "interior_texture",
+      "media", "density", "fog", "rainbow", "photons", "interior_texture",
       "pigment_map", "normal_map", "slope_map", "texture_map", "density_map",
       "material_map", "radiosity", "light_group"};
   return std::find(std::begin(kWords), std::end(kWords), w) != std::end(kWords);
@@ -656,6 +658,10 @@ std::optional<Value> Parser::block_value(const PToken& t) {
   if (same_text(w, "function")) {
     next();
     return parse_function_decl(t);
+  }
+  if (same_text(w, "spline")) {
+    next();
+    return parse_spline_block(*this, t);
   }
   if (is_unsupported_value_keyword(w)) {
     // Declared, not used yet: reported where a value is needed.
@@ -763,7 +769,17 @@ Value Parser::parse_function_decl(const PToken& keyword) {
       f->vector_body = services->pigment(pig->pigment, scene_.pigment_pool);
       f->var_count = 3;
     }
-  } else if (w == "spline" || w == "transform") {
+  } else if (w == "spline") {
+    next();
+    const Value v = parse_spline_block(*this, first);
+    const Spline& spline = *std::get<std::shared_ptr<const Spline>>(v.data);
+    if (!listed) f->params = {"x"};
+    if (f->param_count() != 1) fail(first.tok, "a spline function takes one parameter");
+    f->vector_body = std::make_shared<SplineExternal>(spline);
+    f->vector_is_colour = false;
+    f->vector_size = spline.terms;
+    f->var_count = 1;
+  } else if (w == "transform") {
     next();
     skip_block(first);
     def->not_computed = std::string(w);
@@ -814,9 +830,10 @@ Value Parser::call_function(const PToken& name, const FunctionDef& f) {
   if (f.compiled->vector_body) {
     // A pigment function called while parsing gives its colour.
     VecValue c;
-    c.size = 5;
-    c.color = true;
+    c.size = f.compiled->vector_size;
+    c.color = f.compiled->vector_is_colour;
     double out[5] = {0, 0, 0, 0, 0};
+    args.resize(3, 0.0);  // a spline function takes one
     f.compiled->vector_body->evaluate(args[0], args[1], args[2], out);
     for (int i = 0; i < 5; i++) c.c[i] = out[i];
     return Value{c, name.tok.loc};

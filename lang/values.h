@@ -111,6 +111,7 @@ struct MacroDef {
 };
 
 struct CompiledFunction;  // func/function.h
+struct Spline;            // func/spline.h
 
 // #declare F = function(a, b) { expr }: compiled when declared (lang/function_compiler.cpp).
 struct FunctionDef {
@@ -150,7 +151,8 @@ using ValueData = std::variant<std::monostate, double, VecValue, std::string, st
                                std::shared_ptr<const NormalValue>, std::shared_ptr<const Transform>,
                                std::shared_ptr<const CameraDesc>, std::shared_ptr<const MacroDef>, Unsupported,
                                std::shared_ptr<const FunctionDef>, std::shared_ptr<const ColorMapValue>,
-                               std::shared_ptr<const SkySphereValue>, std::shared_ptr<ReadFile>>;
+                               std::shared_ptr<const SkySphereValue>, std::shared_ptr<ReadFile>,
+                               std::shared_ptr<const Spline>>;
 
 // A value with the location of the declaration that produced it.
 struct Value {
