@@ -1022,18 +1022,68 @@ uint16_t image_height(const DecodedImage& img, int x, int y) {
   return uint16_t((px[0] * 256.0 + px[1]) * 255.0);
 }
 
+// function_image = float [","] float "{" body "}" ;  after "function": POV-Ray's image of a function,
+// sampled at x = i / (W - 1), y = j / (H - 1), z = 0 into 16-bit pixels (a float function gives a
+// grey image, a pigment function a colour one), then read as an image file's heights.
+void height_field_function(Parser& p, HeightField& h, ObjectNode& node) {
+  const PToken at = p.peek();
+  const int w = int(p.parse_float() + 0.5);
+  optional_comma(p);
+  const int d = int(p.parse_float() + 0.5);
+  const PToken open = p.peek();
+  const Value v = p.parse_function(open);
+  const FunctionDef& def = **std::get_if<std::shared_ptr<const FunctionDef>>(&v.data);
+  if (!def.compiled) {
+    node.unsupported = Unsupported{"function", def.loc, def.not_computed + " function in a height_field"};
+    return;
+  }
+  if (w < 2 || d < 2 || double(w) * d > double(kMaxScenePixels))
+    p.fail(at.tok, "a height_field function image needs 2x2 to 2^26 pixels, not " + std::to_string(w) + "x" + std::to_string(d));
+  const CompiledFunction& f = *def.compiled;
+  if (!f.vector_body && f.param_count() != 3) p.fail(open.tok, "a height_field function needs a function of x, y, z");
+  if (f.vector_body && !f.vector_is_colour) p.fail(open.tok, "a height_field function needs a float or pigment function");
+  DecodedImage img;
+  img.width = w;
+  img.height = d;
+  img.grayscale = !f.vector_body;
+  img.max_value = 65535;
+  img.rgba.resize(size_t(w) * d * 4);
+  // POV-Ray stores v as unsigned short(float(v) * 65535) with no clipping: on x86 the conversion
+  // goes through a 32-bit integer (INT_MIN when out of range) and keeps its low 16 bits, so values
+  // outside [0, 1] wrap around (measured: 1.1 is low, -0.2 high, as in povray's renders).
+  auto encode = [](double x) {
+    const float f = float(x) * 65535.0f;
+    const int32_t i = (f >= -2147483648.0f && f < 2147483648.0f) ? int32_t(f) : INT32_MIN;
+    return float(uint16_t(uint32_t(i))) / 65535.0f;
+  };
+  for (int j = 0; j < d; j++)
+    for (int i = 0; i < w; i++) {
+      const double x = double(i) / (w - 1), y = double(j) / (d - 1);
+      float* px = &img.rgba[(size_t(j) * w + i) * 4];
+      if (f.vector_body) {
+        double c[5] = {0, 0, 0, 0, 0};
+        f.vector_body->evaluate(x, y, 0.0, c);
+        for (int k = 0; k < 3; k++) px[k] = encode(c[k]);
+      } else {
+        px[0] = px[1] = px[2] = encode(evaluate_at(f, x, y, 0.0));
+      }
+    }
+  h.width = w;
+  h.depth = d;
+  auto heights = std::make_shared<std::vector<uint16_t>>(size_t(w) * d);
+  // Row j of the function image is read as an image file's row j (the first is the far edge).
+  for (int z = 0; z < d; z++)
+    for (int x = 0; x < w; x++) (*heights)[size_t(z) * w + x] = image_height(img, x, d - z - 1);
+  h.heights = heights;
+}
+
 // height_field = "height_field" "{" ( image_spec | "function" float "," float "{" body "}" )
 //                { "water_level" float | "smooth" | "hierarchy" [ bool ] } ;
 std::optional<ShapeGeom> parse_height_field(Parser& p, const PToken& keyword, ObjectNode& node) {
   HeightField h;
   if (is_text(p.peek(), "function")) {
-    // The function form needs the function compiler; the block is skipped.
-    const PToken k = p.next();
-    p.parse_float();
-    optional_comma(p);
-    p.parse_float();
-    p.skip_block(k);
-    node.unsupported = Unsupported{"function", k.tok.loc, "height_field"};
+    p.next();
+    height_field_function(p, h, node);  // sets node.unsupported when the function is not computed
   } else {
     const PToken at = p.peek();
     const std::shared_ptr<const DecodedImage> img = parse_image_spec(p, keyword, false);
