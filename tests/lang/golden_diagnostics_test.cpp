@@ -95,7 +95,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
   const int id = sources.add("u.scene",
                              "global_settings { photons { } }\n"
                              "#declare T = parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> }\n"
-                             "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { mandel 20 } } #end\n"
+                             "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { pavement } } #end\n"
                              "#fopen F \"out.txt\" write\n"
                              "sphere { 0, 1 texture { material_map { png \"x.png\" texture { } } } }\n");
   Parser parser(sources, sink, options, "");
@@ -105,7 +105,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     CHECK(d.severity == Severity::error);
     features.push_back(d.feature);
   }
-  CHECK(features == std::vector<std::string>{"photons", "parametric", "pigment pattern mandel", "#fopen ... write",
+  CHECK(features == std::vector<std::string>{"photons", "parametric", "pigment pattern pavement", "#fopen ... write",
                                              "texture pattern material_map"});
 }
 
