@@ -83,6 +83,9 @@ enum class PatternKind {
   image_pattern,  // the brightness (or alpha, or index) of an image as the pattern value
   density_file,   // a voxel grid read from a df3 file over the unit cube (PatternDesc::density_file)
   pigment_pattern,  // the greyscale of a pigment (PatternDesc::pigment) as the pattern value
+  mandel,       // the Mandelbrot set in the x-y plane (PatternDesc::fractal)
+  julia,        // a Julia set in the x-y plane (PatternDesc::fractal)
+  magnet,       // the magnet fractals, types 1 and 2, Mandelbrot or Julia form (PatternDesc::fractal)
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
@@ -193,6 +196,20 @@ struct DensityFile {
   std::vector<double> values;
 };
 struct PigmentPatternDesc;  // below: a pigment whose greyscale is a pattern's value
+// mandel / julia / magnet: the iteration and POV-Ray's colouring of the points that escape
+// (exterior) and of those that do not (interior) within `iterations` steps.
+struct FractalDesc {
+  int iterations = 0;          // the number after the keyword (max iterations)
+  int exponent = 2;            // mandel/julia `exponent` (2 to 33); magnet: 0
+  bool julia_form = false;     // julia, and magnet N julia: iterate from the point with a fixed c
+  double c_re = 0.0;           // julia's complex constant <re, im>
+  double c_im = 0.0;
+  int magnet_type = 0;         // magnet 1 or 2; 0 for mandel and julia
+  int exterior_type = 1;       // `exterior T, F`: 0 to 8 (POV-Ray's default 1: iterations / max)
+  double exterior_factor = 1.0;
+  int interior_type = 0;       // `interior T, F`: 0 to 6 (default 0: the factor)
+  double interior_factor = 1.0;
+};
 
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
@@ -231,6 +248,7 @@ struct PatternDesc {
   std::shared_ptr<const DensityFile> density_file;  // density_file df3 "name"
   int density_interpolate = 0;  // its `interpolate`: 0 none, 1 trilinear, 2 tricubic (mod 10)
   std::shared_ptr<const PigmentPatternDesc> pigment;  // pigment_pattern
+  FractalDesc fractal;                        // mandel, julia, magnet
 };
 
 // One `color_map` entry: at pattern value `value`, colour `color`.

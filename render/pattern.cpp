@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "func/function.h"
+#include "render/fractals.h"
 #include "render/image_map.h"
 #include "render/media.h"
 #include "render/noise.h"
@@ -410,6 +411,10 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       const Vec3 c = pigment_at(d.pigment->pigment, d.pigment->pool, p, 0).rgb;
       return 0.297 * c.r + 0.589 * c.g + 0.114 * c.b;
     }
+    case PatternKind::mandel:
+    case PatternKind::julia:
+    case PatternKind::magnet:
+      return fractal_value(d.kind, d.fractal, p);
     case PatternKind::count:
       return 0.0;  // not a pattern
   }
@@ -429,6 +434,12 @@ const std::vector<ColorMapEntry>& cached_default_map(PatternKind kind) {
     return m;
   }();
   return maps[static_cast<size_t>(kind)];
+}
+
+// The kind whose default colour map a pattern uses: POV-Ray gives its mandel map to the exponent-2
+// mandel only (higher exponents, julia and magnet use the gray map).
+PatternKind map_kind(const PatternDesc& d) {
+  return d.kind == PatternKind::mandel && d.fractal.exponent != 2 ? PatternKind::julia : d.kind;
 }
 
 Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth) {
@@ -453,7 +464,7 @@ Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, c
   }
   const double value = pattern_value_local(pig.pattern, tp);
   if (pig.pigment_map.empty()) {
-    return color_map_lookup(pig.color_map.empty() ? cached_default_map(pig.pattern.kind) : pig.color_map,
+    return color_map_lookup(pig.color_map.empty() ? cached_default_map(map_kind(pig.pattern)) : pig.color_map,
                             value);
   }
   // Sub-pigments see the point in this pigment's pattern space, as in POV-Ray.
@@ -581,6 +592,9 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::image_pattern:
     case PatternKind::density_file:
     case PatternKind::pigment_pattern:
+    case PatternKind::mandel:
+    case PatternKind::julia:
+    case PatternKind::magnet:
     case PatternKind::count:
       return false;  // differentiated numerically
   }
@@ -868,7 +882,7 @@ bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDes
       continue;
     }
     if (pig->pigment_map.empty()) {
-      const auto& map = pig->color_map.empty() ? cached_default_map(pig->pattern.kind) : pig->color_map;
+      const auto& map = pig->color_map.empty() ? cached_default_map(map_kind(pig->pattern)) : pig->color_map;
       for (const ColorMapEntry& e : map)
         if (clear(e.color)) return true;
       continue;
