@@ -12,6 +12,9 @@ namespace {
 
 // Newton/bisection iterations when polishing a root; bisection alone converges in ~60.
 constexpr int kRootIterations = 80;
+// The margin of surely_one_sign relative to sum |c_i| max(|lo|, |hi|)^i: above the rounding of a
+// Taylor shift and of Horner's rule at degree 15 (~n^2 epsilon) by a factor of a hundred.
+constexpr double kOneSignRel = 1e-11;
 
 // The value, the derivative and a bound on the rounding error of the value at x, in one Horner
 // pass (the error of Horner's rule is below 2n eps sum |c_i| |x|^i).
@@ -74,6 +77,40 @@ int cubic_roots(const Poly& p, double lo, double hi, double* out) {
   for (int i = 0; i < n; i++)
     if (roots[i] > lo && roots[i] < hi && (count == 0 || roots[i] != out[count - 1])) out[count++] = roots[i];
   return count;
+}
+
+// True when p surely keeps one strict sign over [lo, hi] (finite), with that sign in `negative`:
+// the Bernstein coefficients of p over the interval (whose hull holds its graph) all exceed, in
+// magnitude and with one sign, a bound far above the rounding of their computation and of any
+// Horner value there. Then no breakpoint value can change sign either, so sign_changes would
+// find no root: this only answers the same sooner (a narrow window, a clipped piece).
+bool surely_one_sign(const Poly& p, double lo, double hi, bool& negative) {
+  const int n = p.degree;
+  const double w = hi - lo, reach = std::max(std::abs(lo), std::abs(hi));
+  double q[kMaxPolyDegree + 1], size = 0.0, power = 1.0;
+  for (int i = 0; i <= n; i++) {
+    q[i] = p.c[i];
+    size += std::abs(p.c[i]) * power;
+    power *= reach;
+  }
+  // Taylor shift to lo (q(u) = p(lo + u)), then scale to the unit interval.
+  for (int k = 0; k < n; k++)
+    for (int i = n - 1; i >= k; i--) q[i] += lo * q[i + 1];
+  double scale = 1.0;
+  for (int i = 0; i <= n; i++, scale *= w) q[i] *= scale;
+  const double tol = kOneSignRel * size;
+  bool all_positive = true, all_negative = true;
+  for (int k = 0; k <= n && (all_positive || all_negative); k++) {
+    double b = 0.0, ratio = 1.0;  // ratio = C(k, i) / C(n, i)
+    for (int i = 0; i <= k; i++) {
+      b += ratio * q[i];
+      if (i < k) ratio *= double(k - i) / double(n - i);
+    }
+    all_positive = all_positive && b > tol;
+    all_negative = all_negative && b < -tol;
+  }
+  negative = all_negative;
+  return all_positive || all_negative;
 }
 
 // Sign changes of a quadratic from its closed-form roots (two distinct ones change the sign).
@@ -273,6 +310,7 @@ SignChanges sign_changes(const Poly& p, double lo, double hi, double* out) {
     return s;
   }
   if (p.degree == 2) return quadratic_sign_changes(p, lo, hi, out);
+  if (std::isfinite(lo) && std::isfinite(hi) && surely_one_sign(p, lo, hi, s.starts_negative)) return s;
   // p is strictly monotone between the points where p' changes sign, so each piece between
   // consecutive breakpoints holds at most one root, bracketed by the values at its ends.
   double breaks[kMaxPolyDegree + 1];

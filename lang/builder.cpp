@@ -123,8 +123,11 @@ struct SceneBuilder {
       int id = emit(*c, tex, itex, interior, here);
       if (id != kNoShape) clips.push_back(id);
     }
-    for (const auto& c : n.bounded_by) {
-      int id = emit(*c, tex, itex, interior, here);
+    // bounded_by { clipped_by } links the two lists to the same objects (POV-Ray), and so do we.
+    const bool linked = !n.bounded_by.empty() && n.bounded_by == n.clipped_by;
+    if (linked) bounds = clips;
+    for (size_t k = 0; k < n.bounded_by.size() && !linked; k++) {
+      int id = emit(*n.bounded_by[k], tex, itex, interior, here);
       if (id != kNoShape) bounds.push_back(id);
     }
     material_flags_ = outer_flags;
