@@ -9,6 +9,10 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // Compilation
 
+// How far beyond the covers of its clip objects a clipped node is still evaluated, relative to
+// the ray's scale (see eval_clipped): a thousand coincidence tolerances.
+constexpr double kClipMarginRel = 1000.0 * kCoincidentRel;
+
 Aabb everything() { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
 
 // Box and outer state of an AND of operands (intersection, clipping): outside the box of any
@@ -102,7 +106,7 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
                  n.at_boundary != c.boundary_flip});
     out.end++;
   };
-  LineCrossings fixed;
+  std::optional<LineCrossings> fixed;
   const CrossingView lc = leaf_crossings(leaf.geom, local, lo, hi, fixed, sc.crossings);
   state = lc.starts_inside;
   for (const Crossing* c = lc.begin; c != lc.end && c->t < hi; c++) add(*c);
@@ -269,30 +273,57 @@ CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr
   return settle(sc, base, from, start);
 }
 
+// Where a clip object's inside may matter in (lo, hi): from its first event (lo when it starts
+// inside) to its last (hi when it ends inside). Outside that cover the clip object is outside, with
+// no event near, so nothing it clips can show or be inside there.
+void clip_cover(const CsgScratch& sc, const CsgSpans& s, double lo, double hi, double& from, double& to) {
+  from = s.starts_inside || s.end == s.begin ? lo : sc.events[s.begin].t;
+  const bool ends_inside = s.end == s.begin ? s.starts_inside : sc.events[s.end - 1].inside_after;
+  to = ends_inside || s.end == s.begin ? hi : sc.events[s.end - 1].t;
+}
+
 // clipped_by: the node's surfaces survive only inside all clip objects, and its inside becomes
-// "inside the node and all clip objects" (POV-Ray's Inside_Object).
-CsgSpans apply_clip(const CsgProgram& prog, const CsgNode& n, CsgSpans x, const CsgRay& cr, double lo, double hi,
-                    CsgScratch& sc) {
-  if (x.end == x.begin && !x.starts_inside) return x;  // nothing to clip and outside everywhere
-  // Input 0 is the node itself (possibly without events); only its surfaces can survive.
+// "inside the node and all clip objects" (POV-Ray's Inside_Object). The clip objects are evaluated
+// first, each over the window the ones before it leave, and the node last: a window shrinks to the
+// meet of the covers so far (see clip_cover), widened by kClipMarginRel, far beyond the
+// coincidence tolerance, so that every cluster of events that can decide anything stays whole.
+// What lies before a shrunk start is outside the clipped node anyway (the clip object that moved
+// the start is outside there), so an operand's state at its own window start is all the sweep needs.
+CsgSpans eval_clipped(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                      uint32_t skip, CsgScratch& sc) {
+  const int base = int(sc.events.size());
   const int ib = int(sc.inputs.size());
-  int count_in = int(x.starts_inside);
-  sc.inputs.push_back({x.begin, x.end, 0, x.starts_inside, false});
+  auto nothing = [&]() -> CsgSpans {
+    sc.inputs.resize(ib);
+    sc.events.resize(base);
+    return {false, base, base};
+  };
+  sc.inputs.push_back({base, base, 0, false, false});  // input 0, the node itself: filled in below
+  const double scale = ray_length_scale(cr.ray);
+  auto margin = [&](double t) { return kClipMarginRel * (scale + std::abs(t)); };
+  int count_in = 0;
+  double win_lo = lo, win_hi = hi;  // where the node and the remaining clip objects are evaluated
   for (int k = 0; k < n.clip_count; k++) {
-    const CsgSpans s = evaluate(prog, prog.links[n.clip_first + k], cr, lo, hi, 0, sc);
-    if (s.end == s.begin && !s.starts_inside) {  // outside a clip object all along: nothing left
-      sc.inputs.resize(ib);
-      sc.events.resize(x.begin);
-      return {false, x.begin, x.begin};
-    }
+    const CsgSpans s = evaluate(prog, prog.links[n.clip_first + k], cr, win_lo, win_hi, 0, sc);
+    if (s.end == s.begin && !s.starts_inside) return nothing();  // outside a clip object all along
     count_in += int(s.starts_inside);
     if (s.end > s.begin) sc.inputs.push_back({s.begin, s.end, 0, s.starts_inside, false});
+    double from, to;
+    clip_cover(sc, s, win_lo, win_hi, from, to);
+    if (from > win_lo) win_lo = std::max(win_lo, from - margin(from));
+    if (to < win_hi) win_hi = std::min(win_hi, to + margin(to));
+    if (!(win_lo < win_hi)) return nothing();  // no point where all clip objects may be inside
   }
+  const CsgSpans x = n.is_leaf ? eval_leaf(prog, id, n, cr, win_lo, win_hi, skip, sc)
+                               : eval_combine(prog, n, cr, win_lo, win_hi, skip, sc);
+  if (x.end == x.begin && !x.starts_inside) return nothing();  // nothing to clip, outside everywhere
+  sc.inputs[ib] = {x.begin, x.end, 0, x.starts_inside, false};
+  count_in += int(x.starts_inside);
   const int ie = int(sc.inputs.size());
   const int from = int(sc.events.size());
   const bool start = sweep(CsgOp::intersection_op, false, 1 + n.clip_count, count_in, ib, ie, true, cr, sc);
   sc.inputs.resize(ib);
-  return settle(sc, x.begin, from, start);
+  return settle(sc, base, from, start);
 }
 
 // bounded_by: POV-Ray skips the object when the ray misses a bound object and starts outside it
@@ -442,6 +473,10 @@ void compile_bounds(const ShapeSet& set, const Shape& shape, const Transform& wo
     node.pov_box = intersect_bounds(node.pov_box, bn.box);
     if (!node.outer) node.box = intersect_bounds(node.box, bn.box);
   }
+  // bounded_by { clipped_by } (the same objects, POV-Ray links the two lists): a ray that misses a
+  // clip object and starts outside it gets nothing from the clipped node either, so the bound
+  // test can only repeat what the clip decides.
+  if (shape.bounded_by == shape.clipped_by && !node.clip_flip) node.bound_count = 0;
 }
 
 }  // namespace
@@ -495,9 +530,10 @@ CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, d
   if (!n.unbounded && !hit_box(cr.box_ray, n.box, lo, hi)) return {n.outer, base, base};
   // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
   if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
-  CsgSpans s = n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
-  if (n.clip_count > 0) {
-    s = apply_clip(prog, n, s, cr, lo, hi, sc);
+  if (n.clip_count == 0)
+    return n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
+  CsgSpans s = eval_clipped(prog, id, n, cr, lo, hi, skip, sc);
+  {
     if (n.clip_flip) {
       s.starts_inside = !s.starts_inside;
       for (int i = s.begin; i < s.end; i++) {

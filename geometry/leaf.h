@@ -7,6 +7,7 @@
 #include "geometry/primitives.h"
 
 #include <concepts>
+#include <optional>
 
 namespace solidray {
 
@@ -73,15 +74,26 @@ inline bool leaf_inside(const LeafGeom& g, const Vec3& p) {
   return std::visit([&](const auto& s) { return inside(p, s); }, g);
 }
 
+// Builds a solid's LineCrossings in place (emplace through it): the value line_crossings returns
+// is constructed right where it is kept, neither default-constructed first nor copied.
+template <class P>
+struct FixedCrossingsOf {
+  const Ray& ray;
+  const P& solid;
+  operator LineCrossings() const { return line_crossings(ray, solid); }
+};
+
 // The leaf's crossings with the (object-space) line: all of them sorted by t with the state at
 // -inf; a solid with listed crossings may leave out non-toggling ones outside (t_lo, t_hi).
-inline CrossingView leaf_crossings(const LeafGeom& g, const Ray& ray, double t_lo, double t_hi, LineCrossings& fixed,
-                                   CrossingList& list) {
+// Fixed crossings are kept in `fixed`, listed ones in `list`.
+inline CrossingView leaf_crossings(const LeafGeom& g, const Ray& ray, double t_lo, double t_hi,
+                                   std::optional<LineCrossings>& fixed, CrossingList& list) {
   return std::visit(
       [&](const auto& p) -> CrossingView {
-        if constexpr (FixedCrossings<std::decay_t<decltype(p)>>) {
-          fixed = line_crossings(ray, p);
-          return {fixed.starts_inside, fixed.c, fixed.c + fixed.count};
+        using P = std::decay_t<decltype(p)>;
+        if constexpr (FixedCrossings<P>) {
+          const LineCrossings& lc = fixed.emplace(FixedCrossingsOf<P>{ray, p});
+          return {lc.starts_inside, lc.c, lc.c + lc.count};
         } else {
           line_crossings(ray, p, t_lo, t_hi, list);
           return {list.starts_inside, list.items.data(), list.items.data() + list.items.size()};
@@ -100,7 +112,7 @@ inline std::optional<Crossing> leaf_first_crossing(const LeafGeom& g, const Ray&
         } else if constexpr (requires { first_crossing(ray, p, t_lo, t_hi, any_hit); }) {
           return first_crossing(ray, p, t_lo, t_hi, any_hit);
         } else {
-          LineCrossings fixed;
+          std::optional<LineCrossings> fixed;
           const CrossingView v = leaf_crossings(g, ray, t_lo, t_hi, fixed, list);
           for (const Crossing* c = v.begin; c != v.end; c++)
             if (c->visible && c->t > t_lo && c->t < t_hi) return *c;
