@@ -432,3 +432,69 @@ TEST_CASE("polynomial solver: derivative isolation against Sturm sequences (timi
     CHECK(mr >= mt * 999 / 1000);
   }
 }
+
+TEST_CASE("polynomial: sign changes over narrow and wide windows match a dense scan", "[geometry]") {
+  // Random quartics with four, two or no real roots near the origin, over windows from a hundredth
+  // to a hundred wide: the roots lie in the window, ascending; every sign change a dense scan sees
+  // (values well clear of rounding on either side) holds a reported root, and the sign after the
+  // start is the scan's first. Narrow windows without a root take the one-sign shortcut; the answers must not
+  // tell it apart from root isolation.
+  const uint32_t seed = 20261218;
+  INFO("seed " << seed);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-2.0, 2.0), width(-2.0, 2.0);
+  int windows_with_roots = 0, windows_without = 0;
+  for (int n = 0; n < 3000; n++) {
+    // (x - r0)(x - r1)(x² + b x + c) scaled, with c pushed up or down to change the root count.
+    const double r0 = u(rng), r1 = u(rng), b = u(rng), c = u(rng), k = std::pow(10.0, u(rng));
+    Poly p;
+    p.degree = 4;
+    const double q0 = r0 * r1, q1 = -(r0 + r1);  // x² + q1 x + q0
+    p.c[0] = k * q0 * c;
+    p.c[1] = k * (q0 * b + q1 * c);
+    p.c[2] = k * (q0 + q1 * b + c);
+    p.c[3] = k * (q1 + b);
+    p.c[4] = k;
+    const double lo = u(rng), hi = lo + std::pow(10.0, width(rng));
+    INFO("case " << n << " window " << lo << " .. " << hi);
+    double roots[kMaxPolyDegree];
+    const SignChanges s = sign_changes(p, lo, hi, roots);
+    for (int i = 0; i < s.count; i++) {
+      REQUIRE(roots[i] > lo);
+      REQUIRE(roots[i] < hi);
+      if (i > 0) REQUIRE(roots[i - 1] <= roots[i]);
+    }
+    // The scan: values clear of rounding (relative to the terms' size) decide signs.
+    const int steps = 4000;
+    auto clear = [&](double x) {
+      double size = 0.0, power = 1.0;
+      for (int i = 0; i <= 4; i++, power *= std::abs(x)) size += std::abs(p.c[i]) * power;
+      return std::abs(eval(p, x)) > 1e-9 * size;
+    };
+    double prev_x = lo;
+    bool prev_known = false, prev_neg = false, first = true;
+    int scanned_changes = 0;
+    for (int i = 1; i < steps; i++) {
+      const double x = lo + (hi - lo) * i / steps;
+      if (!clear(x)) continue;
+      const bool neg = eval(p, x) < 0.0;
+      if (first) {
+        if (i == 1 && (s.count == 0 || roots[0] > x)) CHECK(s.starts_negative == neg);
+        first = false;
+      }
+      if (prev_known && neg != prev_neg) {
+        scanned_changes++;
+        // Some reported root lies between the two samples.
+        CHECK(std::any_of(roots, roots + s.count, [&](double r) { return r > prev_x && r < x; }));
+      }
+      prev_known = true;
+      prev_neg = neg;
+      prev_x = x;
+    }
+    CHECK(s.count >= scanned_changes);
+    if (s.count > 0) windows_with_roots++;
+    else windows_without++;
+  }
+  CHECK(windows_with_roots > 300);
+  CHECK(windows_without > 300);
+}
