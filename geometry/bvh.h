@@ -206,23 +206,25 @@ bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max
                   uint64_t* node_tests) {
   if (bvh.items.empty()) return false;
   // Subtrees still to visit, with where the ray enters their boxes: one that starts beyond the
-  // nearest hit found meanwhile is dropped without reading its node.
+  // nearest hit found meanwhile is dropped without reading its node. Plain fields (a BvhChild's)
+  // without initializers, so that the stack is not cleared on every call.
   struct Pending {
-    BvhChild child;
+    uint32_t index, count;
     double t;
   };
+  auto pending = [](BvhChild c, double t) { return Pending{c.index, c.count, t}; };
   Pending stack[kBvhStackSize];
   int top = 0;
   if (node_tests) ++*node_tests;
-  Pending current{bvh.root, 0.0};
+  Pending current = pending(bvh.root, 0.0);
   if (!detail::hit_float_box(ray, bvh.lo, bvh.hi, t_min, t_max, current.t)) return false;
   while (true) {
-    if (current.child.count > 0) {
-      const uint32_t end = current.child.index + current.child.count;
-      for (uint32_t i = current.child.index; i < end; i++)
+    if (current.count > 0) {
+      const uint32_t end = current.index + current.count;
+      for (uint32_t i = current.index; i < end; i++)
         if (visit(bvh.items[i], t_max)) return true;
     } else {
-      const BvhNode& n = bvh.nodes[current.child.index];
+      const BvhNode& n = bvh.nodes[current.index];
       const int base = top;  // entries below this are older than the node's children
       if (node_tests) *node_tests += n.size;
       double t[4];
@@ -230,10 +232,10 @@ bool traverse_bvh(const Bvh& bvh, const BvhRay& ray, double t_min, double& t_max
       if (hits != 0) {
         // Nearest child first; the others wait on the stack, the nearer of them on top.
         const int first = std::countr_zero(hits);
-        current = Pending{bvh_child(n, first), t[first]};
+        current = pending(bvh_child(n, first), t[first]);
         for (unsigned rest = hits & (hits - 1); rest != 0; rest &= rest - 1) {
           const int c = std::countr_zero(rest);
-          Pending next{bvh_child(n, c), t[c]};
+          Pending next = pending(bvh_child(n, c), t[c]);
           if (next.t < current.t) std::swap(next, current);
           // Keep the stack's new entries in falling order of t: sink the farther one into place.
           int j = top++;
@@ -256,9 +258,12 @@ void visit_bvh_point(const Bvh& bvh, const Vec3& p, Visit&& visit) {
     return p.x >= lo[0] && p.x <= hi[0] && p.y >= lo[1] && p.y <= hi[1] && p.z >= lo[2] && p.z <= hi[2];
   };
   if (bvh.items.empty() || !holds(bvh.lo, bvh.hi)) return;
-  BvhChild stack[kBvhStackSize];
+  struct Pending {  // a BvhChild without initializers: the stack is not cleared on every call
+    uint32_t index, count;
+  };
+  Pending stack[kBvhStackSize];
   int top = 0;
-  BvhChild current = bvh.root;
+  Pending current{bvh.root.index, bvh.root.count};
   while (true) {
     if (current.count > 0) {
       for (uint32_t i = current.index; i < current.index + current.count; i++) visit(bvh.items[i]);
@@ -267,7 +272,10 @@ void visit_bvh_point(const Bvh& bvh, const Vec3& p, Visit&& visit) {
       for (int c = n.size - 1; c >= 0; c--) {
         float lo[3], hi[3];
         bvh_child_box(n, c, lo, hi);
-        if (holds(lo, hi)) stack[top++] = bvh_child(n, c);
+        if (holds(lo, hi)) {
+          const BvhChild child = bvh_child(n, c);
+          stack[top++] = {child.index, child.count};
+        }
       }
     }
     if (top == 0) return;

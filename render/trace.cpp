@@ -89,6 +89,18 @@ struct LightSample {
   Vec3 color{0.0};
 };
 
+// x^e for a highlight exponent: by squaring when e is a whole number up to 256 (phong_size is one
+// as a rule, 40 by default), else std::pow. Squaring differs from pow by a few ulps at most, far
+// below what an 8-bit or 16-bit channel can show.
+double highlight_power(double x, double e) {
+  if (!(e >= 1.0 && e <= 256.0) || e != std::floor(e)) return std::pow(x, e);
+  unsigned n = unsigned(e);
+  double result = 1.0, base = x;
+  for (; n > 0; n >>= 1, base *= base)
+    if (n & 1u) result *= base;
+  return result;
+}
+
 // POV-Ray's cubic_spline: 0 below low, 1 from high on, smooth in between.
 double cubic_spline(double low, double high, double pos) {
   if (pos < low) return 0.0;
@@ -788,7 +800,7 @@ class Tracer final : public SampleTracer, public MediaLights {
           const Vec3 r = d - 2.0 * glm::dot(d, n) * n;
           const double cos_r = glm::dot(r, ls.dir);
           if (cos_r > 0.0 && (f.phong_size < 60.0 || cos_r > 0.0008))
-            here += f.phong * std::pow(cos_r, f.phong_size) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
+            here += f.phong * highlight_power(cos_r, f.phong_size) * ls.color * metallic_tint(f.metallic, n_dot_l, c.rgb);
         }
         if (f.specular > 0.0) {
           const Vec3 h = (ls.dir - d) * 0.5;
