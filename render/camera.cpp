@@ -1,4 +1,5 @@
 #include "render/camera.h"
+#include "render/chi_square.h"
 
 #include "render/pattern.h"
 
@@ -13,35 +14,6 @@ constexpr double kCameraEpsilon = 1e-10;
 
 namespace {
 
-// The regularised upper incomplete gamma function Q(a, x): by its series below a + 1, by its
-// continued fraction (modified Lentz) above.
-double gamma_q(double a, double x) {
-  if (x <= 0.0) return 1.0;
-  const double log_prefix = a * std::log(x) - x - std::lgamma(a);
-  if (x < a + 1.0) {
-    double term = 1.0 / a, sum = term;
-    for (int n = 1; n < 1000 && std::abs(term) > std::abs(sum) * 1e-16; n++) {
-      term *= x / (a + n);
-      sum += term;
-    }
-    return 1.0 - sum * std::exp(log_prefix);
-  }
-  constexpr double kTiny = 1e-300;
-  double b = x + 1.0 - a, c = 1.0 / kTiny, d = 1.0 / b, h = d;
-  for (int n = 1; n < 1000; n++) {
-    const double an = -n * (n - a);
-    b += 2.0;
-    d = an * d + b;
-    if (std::abs(d) < kTiny) d = kTiny;
-    c = b + an / c;
-    if (std::abs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    const double step = d * c;
-    h *= step;
-    if (std::abs(step - 1.0) < 1e-16) break;
-  }
-  return std::exp(log_prefix) * h;
-}
 
 // POV-Ray's standard 2×2 lens grid: the four cell centres of the square, top row first.
 const glm::dvec2 kSquareGrid[] = {{-0.25, 0.25}, {0.25, 0.25}, {-0.25, -0.25}, {0.25, -0.25}};
@@ -152,17 +124,6 @@ FocalBlur make_focal_blur(const CameraDesc& desc, const Camera& cam, double foca
 
 }  // namespace
 
-double inverse_chi_square_complement(double df, double y) {
-  // Q(df/2, x/2) falls from 1 to 0 as x grows: bisect on it.
-  double lo = 0.0, hi = 1.0;
-  while (gamma_q(df / 2.0, hi / 2.0) > y) hi *= 2.0;
-  for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; i++) {
-    const double mid = 0.5 * (lo + hi);
-    if (gamma_q(df / 2.0, mid / 2.0) > y) lo = mid;
-    else hi = mid;
-  }
-  return 0.5 * (lo + hi);
-}
 
 
 Camera make_camera(const CameraDesc& desc, const std::vector<NormalDesc>& normal_pool) {

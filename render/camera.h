@@ -47,8 +47,5 @@ Camera make_camera(const CameraDesc& desc, const std::vector<NormalDesc>& normal
 // the point of the aperture the ray starts from, in aperture radii (POV's JitterCameraRay).
 bool camera_ray(const Camera& camera, double px, double py, int width, int height, Ray& ray,
                 const glm::dvec2* lens = nullptr);
-// POV-Ray's chdtri(df, y): the x at which the chi-square distribution with df degrees of freedom
-// leaves probability y above it. Focal blur's confidence test reads it.
-double inverse_chi_square_complement(double df, double y);
 
 }  // namespace solidray

@@ -73,8 +73,5 @@ double density_file_value(const DensityFile& file, int interpolate, const Vec3& 
 // per sample count 1..max_samples, from the inverse chi-square distribution.
 std::vector<double> media_sample_thresholds(const MediaDesc& media);
 
-// The inverse of the complemented chi-square distribution (Cephes' chdtri): the x with
-// P(chi² > x) = y for `df` degrees of freedom.
-double inverse_chi_square_complement(double df, double y);
 
 }  // namespace solidray

@@ -22,8 +22,11 @@ inline int add_csg(ShapeSet& set, CsgOp op, std::vector<int> children) {
   return add(set, Csg{op, std::move(children)});
 }
 
-// A set with one root.
-inline SceneGeometry build_root(ShapeSet set, int root) {
+// A set with one root. The set is taken by reference and copied here, so that a call like
+// build_root(set, add(set, ...)) sees the shape `add` appends whatever order the compiler
+// evaluates the arguments in (clang copies a by-value argument before the next one runs).
+inline SceneGeometry build_root(const ShapeSet& shapes, int root) {
+  ShapeSet set = shapes;
   set.roots = {root};
   return build_geometry(std::move(set));
 }

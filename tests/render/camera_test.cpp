@@ -1,4 +1,5 @@
 #include "render/camera.h"
+#include "render/chi_square.h"
 
 #include <catch2/catch.hpp>
 

@@ -2,6 +2,7 @@
 // absorption, linear growth for constant emission and scattering, the emission-absorption
 // integral for fine sampling, densities multiplied, media added, shadow rays.
 #include "render/media.h"
+#include "render/chi_square.h"
 
 #include <catch2/catch.hpp>
 
