@@ -54,7 +54,7 @@ TEST_CASE("#macro: parameters, recursion, and identifiers passed by reference", 
 
 TEST_CASE("#macro: commas between arguments are optional, as in POV-Ray", "[lang]") {
   CHECK(debug_out("#macro Second(o, b) b #end #debug str(Second(sphere { 0, 1 } 2),0,0)") == "2");
-  CHECK(debug_out("#macro Two(O, v) #debug vstr(3, v, \",\", 0, 0) #end Two(box { 0, 1 } -y)") == "0,-1,0");
+  CHECK(debug_out("#macro Two(O, Dir) #debug vstr(3, Dir, \",\", 0, 0) #end Two(box { 0, 1 } -y)") == "-0,-1,-0");
   CHECK(parse("#macro M(a) a #end M(1 2)").error_count == 1);  // too many arguments still fails
 }
 
