@@ -127,13 +127,18 @@ void start_pigment_pattern(Parser& p, PatternDesc& pat) {
 // mandel = "mandel" float ;  the number of iterations
 void start_mandel(Parser& p, PatternDesc& pat) { pat.fractal.iterations = int(p.parse_float()); }
 
+// The complex constant of a julia form: uv [","].
+void parse_julia_constant(Parser& p, FractalDesc& f) {
+  const Vec3 c = p.parse_vector();
+  f.julia_form = true;
+  f.c_re = c.x;
+  f.c_im = c.y;
+  p.accept_symbol(",");
+}
+
 // julia = "julia" uv [","] float ;  the complex constant, then the number of iterations
 void start_julia(Parser& p, PatternDesc& pat) {
-  const Vec3 c = p.parse_vector();
-  pat.fractal.julia_form = true;
-  pat.fractal.c_re = c.x;
-  pat.fractal.c_im = c.y;
-  p.accept_symbol(",");
+  parse_julia_constant(p, pat.fractal);
   pat.fractal.iterations = int(p.parse_float());
 }
 
@@ -149,13 +154,7 @@ void start_magnet(Parser& p, PatternDesc& pat) {
     p.fail(at.tok, std::string("the magnet-") + (julia ? "julia" : "mandel") + " type must be 1 or 2, found " + std::to_string(type));
   pat.fractal.magnet_type = type;
   pat.fractal.exponent = 0;
-  if (julia) {
-    const Vec3 c = p.parse_vector();
-    pat.fractal.julia_form = true;
-    pat.fractal.c_re = c.x;
-    pat.fractal.c_im = c.y;
-    p.accept_symbol(",");
-  }
+  if (julia) parse_julia_constant(p, pat.fractal);
   pat.fractal.iterations = int(p.parse_float());
 }
 

@@ -69,12 +69,8 @@ double power_step(Z& z, int n, double cr, double ci) {
   return z.a2 + z.b2;
 }
 
-// z ← ((z² + c - 1) / (2z + c - 2))²  (magnet type 1); returns |z|².
-double magnet1_step(Z& z, double cr, double ci) {
-  const double t1r = z.a2 - z.b2 + cr - 1;
-  const double t1i = 2 * z.a * z.b + ci;
-  const double t2r = 2 * z.a + cr - 2;
-  const double t2i = 2 * z.b + ci;
+// z ← (t1 / t2)² for complex t1 and t2, the last step of both magnet formulas; returns |z|².
+double set_squared_quotient(Z& z, double t1r, double t1i, double t2r, double t2i) {
   const double d = t2r * t2r + t2i * t2i;
   const double qa = (t1r * t2r + t1i * t2i) / d;
   const double qb = (t1i * t2r - t1r * t2i) / d;
@@ -84,6 +80,15 @@ double magnet1_step(Z& z, double cr, double ci) {
   z.a2 = z.a * z.a;
   z.b2 = z.b * z.b;
   return z.a2 + z.b2;
+}
+
+// z ← ((z² + c - 1) / (2z + c - 2))²  (magnet type 1); returns |z|².
+double magnet1_step(Z& z, double cr, double ci) {
+  const double t1r = z.a2 - z.b2 + cr - 1;
+  const double t1i = 2 * z.a * z.b + ci;
+  const double t2r = 2 * z.a + cr - 2;
+  const double t2i = 2 * z.b + ci;
+  return set_squared_quotient(z, t1r, t1i, t2r, t2i);
 }
 
 // The constants of magnet type 2 for c: c - 1 and c - 2 (real parts) and (c - 1)(c - 2).
@@ -100,15 +105,7 @@ double magnet2_step(Z& z, const Magnet2& m, double ci) {
   const double t1i = 3 * a2 * b - b2 * b + 3 * (a * ci + b * m.c1r) + m.c1c2i;
   const double t2r = 3 * (a2 - b2) + 3 * (a * m.c2r - b * ci) + m.c1c2r + 1;
   const double t2i = 6 * a * b + 3 * (a * ci + b * m.c2r) + m.c1c2i;
-  const double d = t2r * t2r + t2i * t2i;
-  const double qa = (t1r * t2r + t1i * t2i) / d;
-  const double qb = (t1i * t2r - t1r * t2i) / d;
-  const double qb2 = qb * qb;
-  z.b = 2 * qa * qb;
-  z.a = qa * qa - qb2;
-  z.a2 = z.a * z.a;
-  z.b2 = z.b * z.b;
-  return z.a2 + z.b2;
+  return set_squared_quotient(z, t1r, t1i, t2r, t2i);
 }
 
 // POV-Ray's colouring of a point that escaped at step `step` (counted from 0) at z = a + bi.

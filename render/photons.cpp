@@ -243,14 +243,6 @@ bool make_combo(const LightDesc& light, const PhotonTarget& target, double spaci
   return true;
 }
 
-// POV-Ray's cubic_spline.
-double cubic_spline(double low, double high, double pos) {
-  if (pos < low) return 0.0;
-  if (pos >= high) return 1.0;
-  const double t = (pos - low) / (high - low);
-  return (3.0 - 2.0 * t) * t * t;
-}
-
 // Spotlight and cylinder attenuation of a photon leaving the light (POV-Ray's computeAttenuation).
 double shot_attenuation(const LightDesc& l, const Vec3& light_dir, const Ray& ray, double dist_from_center) {
   if (l.kind == LightKind::spotlight) {

@@ -60,6 +60,13 @@ double fresnel_reflectance(double cos_i, double eta) {
 
 }  // namespace
 
+double cubic_spline(double low, double high, double pos) {
+  if (pos < low) return 0.0;
+  if (pos >= high) return 1.0;
+  const double t = (pos - low) / (high - low);
+  return (3.0 - 2.0 * t) * t * t;
+}
+
 Vec3 finish_reflectivity(const Finish& f, double cos_incidence, double eta, double& weight) {
   if (f.fresnel) {
     const double g2 = eta * eta + cos_incidence * cos_incidence - 1.0;
@@ -99,14 +106,6 @@ double highlight_power(double x, double e) {
   for (; n > 0; n >>= 1, base *= base)
     if (n & 1u) result *= base;
   return result;
-}
-
-// POV-Ray's cubic_spline: 0 below low, 1 from high on, smooth in between.
-double cubic_spline(double low, double high, double pos) {
-  if (pos < low) return 0.0;
-  if (pos >= high) return 1.0;
-  const double t = (pos - low) / (high - low);
-  return (3.0 - 2.0 * t) * t * t;
 }
 
 // POV-Ray's Attenuate_Light: spotlight cone, cylinder beam, then distance fading.

@@ -75,6 +75,9 @@ struct TraceContext {
 // Prepares a parsed scene for rendering (geometry build with the given options, camera setup).
 RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry = {});
 
+// POV-Ray's cubic_spline: 0 below low, 1 from high on, smooth in between (spotlight falloff).
+double cubic_spline(double low, double high, double pos);
+
 // POV-Ray's ComputeReflectivity: a finish's reflection for a ray meeting the surface at cosine
 // cos_incidence, min at normal incidence and max at grazing (or Fresnel's weights with relative
 // index eta); scales `weight` by the strongest reflection. Camera rays and photons share it.
