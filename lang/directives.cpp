@@ -647,8 +647,11 @@ void Parser::directive_read(const Token&) {
 }
 
 // fclose = "#fclose" IDENT ;
+// A name no longer declared is accepted, as POV-Ray accepts it: '#read' closes a file at the end
+// of its data, and scenes still '#fclose' it (language/fileio/fileio.pov).
 void Parser::directive_fclose(const Token&) {
   const PToken name = name_token();
+  if (name.tok.kind == TokenKind::identifier && !lookup(name.tok)) return;
   opened_file(*this, name, "fclose");
   undeclare(name.tok.text);
 }

@@ -157,8 +157,10 @@ Value ExprParser::binary(int min_prec) {
   for (;;) {
     const PToken& next = p.peek();
     int prec = precedence_of(next, p.in_angle());
-    // Comparisons take floats, so a '<' after a vector starts the next vector: box { <0,0,0> <1,1,1> }.
-    if (prec == 3 && !std::holds_alternative<double>(left.data) && !is_unsupported(left)) return left;
+    // Comparisons take floats (or two strings), so a '<' after a vector starts the next vector:
+    // box { <0,0,0> <1,1,1> }.
+    const bool text = std::holds_alternative<std::string>(left.data);
+    if (prec == 3 && !std::holds_alternative<double>(left.data) && !text && !is_unsupported(left)) return left;
     if (prec == 0 || prec < min_prec) return left;
     const Token op = next.tok;  // a copy: the reference dies with the next token call
     p.drop_peeked();
@@ -178,6 +180,14 @@ Value ExprParser::binary(int min_prec) {
       } else {
         left = arith(left, right, o, op);
       }
+      continue;
+    }
+    // Two strings compare by their characters, as in POV-Ray 3.7 ("a" < "b", S != "").
+    if (prec == 3 && text && std::holds_alternative<std::string>(right.data)) {
+      const int order = std::get<std::string>(left.data).compare(std::get<std::string>(right.data));
+      const bool r = c == '=' ? order == 0 : c == '!' ? order != 0 : c == '<' ? (two ? order <= 0 : order < 0)
+                                                                                : (two ? order >= 0 : order > 0);
+      left = Value{r ? 1.0 : 0.0, op.loc};
       continue;
     }
     // Comparisons and logic work on floats (POV-Ray compares with a small epsilon for '=').

@@ -218,7 +218,7 @@ TEST_CASE("#fopen/#read/#fclose read data files from the scene folder; the file 
              "  #if (N = 3) #debug concat(vstr(3, V, \",\", 0, 1), \";\") #end\n"
              "  #if (N = 4) #debug concat(V, \";\") #end\n"
              "  #if (N = 5) #debug concat(str(V, 0, 1), \";\") #end\n#end\n"
-             "#debug concat(\"n=\", str(N, 0, 0), \";\")\n"
+             "#fclose F\n#debug concat(\"n=\", str(N, 0, 0), \";\")\n"
              "#fopen G \"data.txt\" read\n#read (G, A, B)\n#debug concat(str(A, 0, 2), \" \", str(B, 0, 2), \";\")\n"
              "#fclose G\n#ifdef (G) #debug \"open\" #else #debug \"closed\" #end\n";
   }

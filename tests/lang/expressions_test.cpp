@@ -37,6 +37,13 @@ TEST_CASE("expressions: comparisons, logic and ?:", "[lang]") {
   CHECK(num("0 ? 10 : 1 ? 30 : 40") == "30.0000");
 }
 
+TEST_CASE("expressions: two strings compare by their characters, as in POV-Ray 3.7", "[lang]") {
+  // povray 3.7 prints lt, gt and eq for "abc" < "abd", "b" > "a" and "a" = "a".
+  CHECK(num("(\"abc\" < \"abd\") + 2 * (\"b\" > \"a\") + 4 * (\"a\" = \"a\")") == "7.0000");
+  CHECK(num("(\"a\" != \"\") + 2 * (\"\" != \"\") + 4 * (\"b\" <= \"b\") + 8 * (\"a\" >= \"b\")") == "5.0000");
+  CHECK_THAT(err("#declare A = \"a\" < 1;"), Catch::Contains("error"));
+}
+
 TEST_CASE("expressions: vectors with float promotion, x y z, dot components", "[lang]") {
   CHECK(vec("<1,2,3> * 2") == "2.000,4.000,6.000");
   CHECK(vec("1 + x") == "2.000,1.000,1.000");
