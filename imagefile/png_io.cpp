@@ -4,6 +4,7 @@
 
 #include <csetjmp>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -137,6 +138,27 @@ void read_header(png_structp png, png_infop info, PngFile& out) {
   }
 }
 
+// True when every chunk's declared length fits in what the file holds after it (up to IEND);
+// leaves the file at its start.
+bool chunks_fit(FILE* f) {
+  if (std::fseek(f, 0, SEEK_END) != 0) return false;
+  const long size = std::ftell(f);
+  long at = 8;  // after the signature
+  while (at + 8 <= size) {
+    unsigned char head[8];
+    if (std::fseek(f, at, SEEK_SET) != 0 || std::fread(head, 1, 8, f) != 8) break;
+    const uint32_t length = uint32_t(head[0]) << 24 | uint32_t(head[1]) << 16 | uint32_t(head[2]) << 8 | head[3];
+    if (uint64_t(length) + 12 > uint64_t(size - at)) {
+      std::rewind(f);
+      return false;
+    }
+    if (std::memcmp(head + 4, "IEND", 4) == 0) break;
+    at += long(length) + 12;
+  }
+  std::rewind(f);
+  return true;
+}
+
 void set_transforms(png_structp png, PngRows rows, int stored_bit_depth) {
   switch (rows) {
     case PngRows::kAsStored:
@@ -164,6 +186,12 @@ bool read_png_file(const std::string& path, uint64_t max_pixels, PngRows rows_wa
   File file(std::fopen(path.c_str(), "rb"));
   if (!file) {
     error = "cannot open '" + path + "'";
+    return false;
+  }
+  // libpng reads an ancillary chunk whole, so a damaged length would ask for gigabytes (a 4 kB
+  // fuzzed file asked for 2.1 GB): every chunk must fit in the file.
+  if (!chunks_fit(file.get())) {
+    error = "cannot read '" + path + "': a chunk is longer than the file (damaged or truncated)";
     return false;
   }
   ErrorState state;
