@@ -16,6 +16,7 @@ if(SOLIDRAY_TSAN)
   target_link_libraries(solidray_thread_tests PRIVATE solidray_render Catch2::Catch2WithMain)
   target_compile_definitions(solidray_thread_tests PRIVATE
     SOLIDRAY_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SOLIDRAY_BINARY="$<TARGET_FILE:solidray>")
+  add_dependencies(solidray_thread_tests solidray)  # the radiosity test runs the binary in pieces
 endif()
 # A test whose oracle is missing (povray, POV-Ray's include files) prints SOLIDRAY-SKIP
 # (tests/oracle.h) and is reported as skipped, not passed; `tools/dev test` fails on any skip.
