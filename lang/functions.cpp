@@ -778,7 +778,14 @@ Value Parser::parse_function_decl(const PToken& keyword) {
       f->code.push_back(FnInstr{FnOp::external, 0, 0.0});
       f->var_count = f->stack_size = 3;
     } else {
-      f->vector_body = services->pigment(pig->pigment, scene_.pigment_pool);
+      // The noise generator and number_of_waves of global_settings reach the copied pigment and
+      // every pigment of its maps (measured: wallstucco.pov's wrinkles under noise_generator 1).
+      const GlobalSettings& g = global_settings();
+      PigmentDesc pigment = pig->pigment;
+      std::vector<PigmentDesc> pool = scene_.pigment_pool;
+      apply_global_settings(pigment.pattern, g.noise_generator, g.number_of_waves);
+      for (PigmentDesc& q : pool) apply_global_settings(q.pattern, g.noise_generator, g.number_of_waves);
+      f->vector_body = services->pigment(pigment, pool);
       f->var_count = 3;
     }
   } else if (w == "spline") {

@@ -177,8 +177,8 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
       if (w == "conserve_energy") { f.conserve_energy = parse_bool_optional(); continue; }
       if (w == "fresnel") { f.fresnel = parse_bool_optional(); continue; }
       if (w == "crand") {
-        parse_float();
-        warn(k.tok, "'crand' is ignored by solidray");
+        f.crand = parse_float();
+        if (f.crand > 0.0) scene_.uses_crand = true;
         continue;
       }
       if (w == "irid") {

@@ -39,6 +39,9 @@ struct Finish {
   double irid = 0.0;
   double irid_thickness = 0.0;
   double irid_turbulence = 0.0;
+  // crand C: each light's diffuse intensity less a random share of up to C (POV-Ray draws from a
+  // per-thread random sequence; solidray hashes the point and the light, so threads cannot change it).
+  double crand = 0.0;
 };
 
 // interior { ... }: index of refraction and fading inside the object.
@@ -283,6 +286,7 @@ struct SceneDesc {
   GlobalSettings settings;
   double version = 3.7;
   bool has_version = false;  // false: no #version; with no assumed_gamma POV-Ray 3.7 then turns gamma off
+  bool uses_crand = false;   // some finish has crand > 0 (see sampled_features in render/session.h)
 };
 
 }  // namespace solidray

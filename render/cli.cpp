@@ -8,6 +8,7 @@
 #include "render/session.h"
 #include "render/slurm.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -31,7 +32,7 @@ constexpr const char* kUsage =
     "       solidray render SCENE.pov [FILE.ini[SECTION]]... [POV-Ray switches: +W320 +H240 +A0.3 +Oout.png ...]\n"
     "       solidray check SCENE [-L DIR]... [-D NAME=VALUE]... [--allow-read DIR]... [--accel bvh|grid|none] [--json]\n"
     "       solidray compare SCENE [render options] [--out DIR] [--max-bad-share F] [--min-psnr DB]\n"
-    "                              [--min-ssim S [--max-mean-shift L]]\n"
+    "                              [--min-ssim S [--max-mean-shift L]] [--sampled-bar]\n"
     "       solidray compare --corpus DIR [--out DIR] [--width W] [--height H] [--time-limit S] [--check-only]\n"
     "       solidray merge PART... -o OUT [--quiet]\n"
     "       solidray slurm SCENE [render options] --tiles N [--frames A:B] [--partition P] [--time T]\n"
@@ -99,6 +100,8 @@ constexpr const char* kHelp =
     "  --min-psnr DB      compare: smallest PSNR in dB (default 40)\n"
     "  --min-ssim S       compare: pass on block SSIM >= S and mean colour instead (noise patterns)\n"
     "  --max-mean-shift L compare: with --min-ssim, largest mean channel difference (default 4/255)\n"
+    "  --sampled-bar      compare: a scene that samples (radiosity, photons, focal blur, jittered area\n"
+    "                     lights, crand) passes on SSIM >= 0.95 and 1/255 (radiosity: 0.9 and 4/255)\n"
     "  --corpus DIR       compare: every .pov/.scene below DIR, summarised (default out: compare-corpus)\n"
     "  --time-limit S     corpus: seconds per scene and step (default 60)\n"
     "  --check-only       corpus: parse and build only, no renders\n"
@@ -132,6 +135,7 @@ struct Args {
   double min_psnr = 40.0;
   double min_ssim = 0.0;
   double max_mean_shift = 4.0;
+  bool sampled_bar = false;
   bool quiet = false;
   bool json = false;
   std::string corpus;
@@ -307,7 +311,7 @@ constexpr LongOption kLongOptions[] = {
     {"--alpha", false}, {"--no-alpha", false}, {"--bits", true}, {"--format", true}, {"--tiles", true},
     {"--partition", true}, {"--time", true}, {"--cpus-per-task", true}, {"--submit", false}, {"--wait", false},
     {"--resume", false}, {"--out", true}, {"--max-bad-share", true}, {"--min-psnr", true}, {"--min-ssim", true},
-    {"--max-mean-shift", true}, {"--corpus", true}, {"--time-limit", true}, {"--check-only", false},
+    {"--max-mean-shift", true}, {"--corpus", true}, {"--time-limit", true}, {"--check-only", false}, {"--sampled-bar", false},
     {"--help", false},
 };
 
@@ -341,8 +345,14 @@ std::vector<SourcedArg> expand_arguments(int argc, char** argv) {
 }
 
 // "unknown option" with the nearest known one.
+// An option of another command says so instead of suggesting itself.
 UsageError unknown_option(const std::string& a, const std::string& command) {
-  std::string near = nearest_name(a, long_option_names(false));
+  const std::vector<std::string> names = long_option_names(false);
+  if (std::find(names.begin(), names.end(), a) != names.end()) {
+    const std::string hint = a == "--out" && command != "compare" ? " (the output image is -o FILE)" : "";
+    return UsageError{"option '" + a + "' is not an option of '" + command + "'" + hint};
+  }
+  std::string near = nearest_name(a, names);
   return UsageError{"unknown option '" + a + "' for '" + command + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)")};
 }
 
@@ -446,6 +456,8 @@ bool take_argument(const std::string& a, Value value, const SourcedArg& item, Ar
     args.time_limit = parse_double(a, value(), 0.1, 86400.0);
   } else if (compare && a == "--check-only") {
     args.check_only = true;
+  } else if (compare && a == "--sampled-bar") {
+    args.sampled_bar = true;
   } else if (!a.empty() && (a[0] == '-' || a[0] == '+')) {
     throw unknown_option(a, args.command);
   } else {
@@ -686,6 +698,7 @@ int run_cli(int argc, char** argv) {
     compare.min_psnr = args.min_psnr;
     compare.min_ssim = args.min_ssim;
     compare.max_mean_shift = args.max_mean_shift;
+    compare.sampled_bar = args.sampled_bar;
     compare.quiet = args.quiet;
     return run_compare(compare);
   }

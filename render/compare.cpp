@@ -152,7 +152,20 @@ struct CompareResult {
   bool pass = false;
   PovRun pov;
   SessionTimes times;  // solidray's
+  std::vector<std::string> sampled;  // the scene's sampled features, when --sampled-bar chose the bar
 };
+
+// The bar for a scene that samples: block SSIM ≥ 0.9 and a mean colour within 4/255 with
+// radiosity (POV-Ray's own renders on 1 and 2 threads are as far apart, see the README), else the
+// jitter tests' SSIM ≥ 0.95 and 1/255.
+CompareRequest sampled_bar(const CompareRequest& request, const std::vector<std::string>& sampled) {
+  CompareRequest bar = request;
+  if (!request.sampled_bar || request.min_ssim > 0.0 || sampled.empty()) return bar;
+  const bool radiosity = std::find(sampled.begin(), sampled.end(), "radiosity") != sampled.end();
+  bar.min_ssim = radiosity ? 0.9 : 0.95;
+  bar.max_mean_shift = radiosity ? 4.0 : 1.0;
+  return bar;
+}
 
 // The povray command line that renders the picture solidray renders for `render`.
 std::vector<std::string> povray_arguments(const std::string& povray, const fs::path& scene, const fs::path& image,
@@ -252,7 +265,9 @@ std::string metrics_json(const CompareRequest& request, const CompareResult& r) 
        << ",\n  \"max_error\": " << m.max_error << ",\n  \"rms\": " << m.rms << ",\n  \"psnr\": " << psnr
        << ",\n  \"share_over_8\": " << m.share_over_8 << ",\n  \"share_over_1\": " << m.share_over_1
        << ",\n  \"ssim\": " << m.ssim << ",\n  \"mean_shift\": " << m.mean_shift << ",\n  \"bar\": \""
-       << (request.min_ssim > 0.0 ? "ssim" : "pixels") << "\",\n  \"worst\": [";
+       << (request.min_ssim > 0.0 ? "ssim" : "pixels") << "\",\n  \"sampled\": [";
+  for (size_t i = 0; i < r.sampled.size(); i++) json << (i ? ", " : "") << json_string(r.sampled[i]);
+  json << "],\n  \"worst\": [";
   for (size_t i = 0; i < m.worst.size(); i++)
     json << (i ? ", " : "") << "{\"x\": " << m.worst[i].x << ", \"y\": " << m.worst[i].y
          << ", \"error\": " << m.worst[i].error << "}";
@@ -348,10 +363,12 @@ int run_compare(const CompareRequest& request) {
     return kExitImagesDiffer;
   }
   r.metrics = compare_images(*pov_image, *our_image);
-  r.pass = within_bar(request, r.metrics);
+  const CompareRequest bar = sampled_bar(request, stats.sampled);
+  if (bar.min_ssim != request.min_ssim) r.sampled = stats.sampled;
+  r.pass = within_bar(bar, r.metrics);
   if (const int status = write_difference_images(*pov_image, *our_image, r.out_dir); status != kExitOk) return status;
-  std::ofstream(r.out_dir / "metrics.json") << metrics_json(request, r);
-  std::ofstream(r.out_dir / "report.html") << report_html(request, r);
+  std::ofstream(r.out_dir / "metrics.json") << metrics_json(bar, r);
+  std::ofstream(r.out_dir / "report.html") << report_html(bar, r);
   print_verdict(r);
   return r.pass ? kExitOk : kExitImagesDiffer;
 }

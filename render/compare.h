@@ -39,6 +39,9 @@ struct CompareRequest {
   // random tables: when min_ssim > 0, the images pass on block SSIM and mean colour instead.
   double min_ssim = 0.0;
   double max_mean_shift = 4.0;  // in 1/255 units
+  // --sampled-bar: a scene with sampled features (sampled_features in session.h) is held to the
+  // statistical bar of the scene tests that sample, unless a --min-ssim bar was given.
+  bool sampled_bar = false;
   bool quiet = false;
 };
 

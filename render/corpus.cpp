@@ -19,12 +19,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-enum class Outcome { parsed, matched, differs, unsupported, error, povray_failed, crash, timeout };
+enum class Outcome { parsed, matched, matched_sampled, differs, unsupported, error, povray_failed, crash, timeout };
 
 const char* outcome_name(Outcome o) {
   switch (o) {
     case Outcome::parsed: return "parsed";
     case Outcome::matched: return "matched";
+    case Outcome::matched_sampled: return "matched (sampled)";
     case Outcome::differs: return "differs";
     case Outcome::unsupported: return "unsupported";
     case Outcome::error: return "error";
@@ -76,15 +77,30 @@ void classify_errors(const fs::path& json_file, const fs::path& log, SceneResult
   }
 }
 
-// The PSNR line of a compare's metrics.json, or "" without one.
-std::string psnr_detail(const fs::path& metrics_file) {
-  const std::optional<JsonValue> metrics = parse_json(read_file(metrics_file));
-  const JsonValue* psnr = metrics ? json_member(*metrics, "psnr") : nullptr;
+// The sampled features a compare's metrics.json names (it held the scene to the sampled bar).
+std::vector<std::string> sampled_in(const JsonValue& metrics) {
+  std::vector<std::string> features;
+  if (const JsonValue* sampled = json_member(metrics, "sampled"))
+    for (const JsonValue& f : sampled->array) features.push_back(f.string);
+  return features;
+}
+
+// The PSNR line of a compare's metrics.json; for a scene held to the sampled bar, its SSIM, mean
+// shift and sampled features too.
+std::string metrics_detail(const JsonValue& metrics) {
+  const JsonValue* psnr = json_member(metrics, "psnr");
   if (!psnr) return "";
   if (psnr->kind == JsonValue::Kind::string) return "PSNR " + psnr->string;
-  char buffer[32];
+  char buffer[96];
   std::snprintf(buffer, sizeof buffer, "PSNR %.2f", psnr->number);
-  return buffer;
+  std::string detail = buffer;
+  const std::vector<std::string> features = sampled_in(metrics);
+  if (features.empty()) return detail;
+  const JsonValue* ssim = json_member(metrics, "ssim");
+  const JsonValue* shift = json_member(metrics, "mean_shift");
+  std::snprintf(buffer, sizeof buffer, ", SSIM %.3f, mean shift %.2f", ssim ? ssim->number : 0.0,
+                shift ? shift->number : 0.0);
+  return detail + buffer + " (sampled: " + join(features, ", ") + ")";
 }
 
 // Sets a timeout or a crash from how the child ended; false when it ended normally.
@@ -119,13 +135,15 @@ SceneResult run_scene(const CorpusRequest& request, const fs::path& scene, const
   const fs::path compare_log = scene_out / "compare.log", compare_json = scene_out / "compare.json";
   const ChildResult cmp = run_child({request.self, "compare", scene.string(), "--width", std::to_string(request.width),
                                      "--height", std::to_string(request.height), "--threads", "2", "--quiet",
-                                     "--json", "--out", scene_out.string()},
+                                     "--json", "--sampled-bar", "--out", scene_out.string()},
                                     "", compare_log, request.time_limit, compare_json);
   r.seconds += cmp.seconds;
   if (abnormal_end(cmp, "render", r)) return r;
   if (cmp.exit_code == kExitOk || cmp.exit_code == kExitImagesDiffer) {
-    r.outcome = cmp.exit_code == kExitOk ? Outcome::matched : Outcome::differs;
-    r.detail = psnr_detail(scene_out / "metrics.json");
+    const std::optional<JsonValue> metrics = parse_json(read_file(scene_out / "metrics.json"));
+    r.detail = metrics ? metrics_detail(*metrics) : "";
+    const bool sampled = metrics && !sampled_in(*metrics).empty();
+    r.outcome = cmp.exit_code != kExitOk ? Outcome::differs : sampled ? Outcome::matched_sampled : Outcome::matched;
   } else if (cmp.exit_code == kExitSceneError) {
     classify_errors(compare_json, compare_log, r);
   } else if (read_file(compare_log).find("povray failed") != std::string::npos) {
@@ -259,7 +277,7 @@ int run_corpus(const CorpusRequest& request) {
   }
 
   Summary summary{request, scenes.size(), {}, {}, {}, {}};
-  summary.order = {Outcome::matched, Outcome::differs, Outcome::unsupported, Outcome::error,
+  summary.order = {Outcome::matched, Outcome::matched_sampled, Outcome::differs, Outcome::unsupported, Outcome::error,
                    Outcome::povray_failed, Outcome::crash, Outcome::timeout};
   if (request.check_only)
     summary.order = {Outcome::parsed, Outcome::unsupported, Outcome::error, Outcome::crash, Outcome::timeout};

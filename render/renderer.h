@@ -55,6 +55,7 @@ struct RenderStats {
   int64_t pixels = 0;
   int64_t samples = 0;
   int threads = 1;
+  std::vector<std::string> sampled;  // the scene's sampled features (sampled_features in session.h)
 };
 
 // Called now and then with the fraction done (0..1); may be empty.

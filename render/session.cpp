@@ -177,6 +177,20 @@ bool render_fits_memory(const RenderOptions& options) {
 
 }  // namespace
 
+std::vector<std::string> sampled_features(const SceneDesc& scene) {
+  std::vector<std::string> features;
+  if (scene.settings.radiosity.enabled) features.push_back("radiosity");
+  if (scene.settings.photons.enabled) features.push_back("photons");
+  if (scene.camera.aperture != 0.0 && scene.camera.blur_samples > 0) features.push_back("focal blur");
+  for (const LightDesc& light : scene.lights)
+    if (light.area_light && light.jitter) {
+      features.push_back("jittered area light");
+      break;
+    }
+  if (scene.uses_crand) features.push_back("crand");
+  return features;
+}
+
 int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& stats) {
   if (!render_fits_memory(request.render)) return kExitUsage;
   const Clock::time_point start = Clock::now();
@@ -190,6 +204,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   times.parse = seconds_since(start);
   times.peak_after_parse = peak_memory();
   if (!desc) return kExitSceneError;
+  std::vector<std::string> sampled = sampled_features(*desc);
 
   Clock::time_point phase = Clock::now();
   if (request.progress) show_phase("building the scene");
@@ -202,6 +217,7 @@ int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& 
   ProgressFn progress;
   if (request.progress) progress = render_progress(phase);
   Image image = render_image(scene, request.render, stats, progress);
+  stats.sampled = std::move(sampled);
   if (request.progress) std::fputs("\r\033[K", stderr);
   times.render = seconds_since(phase);
   // POV-Ray's warning when an isosurface's rays met a larger gradient than its max_gradient.

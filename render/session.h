@@ -44,6 +44,11 @@ struct RenderRequest {
 // Parses, builds, renders and writes atomically. Diagnostics are printed in request.diagnostics'
 // format. Returns an ExitCode.
 int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& stats);
+
+// The features of a scene that both renderers sample with random numbers of their own (radiosity,
+// photons, focal blur, jittered area lights, crand): there the pictures can agree only on a
+// statistical bar, never pixel for pixel.
+std::vector<std::string> sampled_features(const SceneDesc& scene);
 // Renders every frame of the plan (a single picture when it is not animated) to POV-Ray's frame
 // file names made from request.output_path, each frame parsed anew with its clock; stops at the
 // first frame that fails and returns its ExitCode.

@@ -791,8 +791,10 @@ class Tracer final : public SampleTracer, public MediaLights {
       }
       Vec3 here(0.0);  // this light's diffuse and highlights
       if (f.diffuse > 0.0) {
-        const double intensity = f.brilliance == 1.0 ? n_dot_l : std::pow(n_dot_l, f.brilliance);
-        here += f.diffuse * intensity * opacity * c.rgb * ls.color;
+        const double cosine = f.brilliance == 1.0 ? n_dot_l : std::pow(n_dot_l, f.brilliance);
+        double intensity = f.diffuse * cosine * opacity;
+        if (f.crand > 0.0) intensity -= (area_jitter(p, li, -1, -1).x + 0.5) * f.crand;  // POV's ComputeDiffuseColour
+        here += intensity * c.rgb * ls.color;
       }
       if (!light.shadowless && !radiosity_ray_) {  // fill lights and radiosity rays give no highlights
         if (f.phong > 0.0) {

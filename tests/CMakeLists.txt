@@ -56,6 +56,12 @@ foreach(scene ${SCENE_FILES})
     # 0.12/255; README, "Photons").
     set(bar --min-ssim 0.97 --max-mean-shift 0.5)
   endif()
+  if(name MATCHES "^crand_")
+    # crand: both renderers subtract their own random numbers pixel by pixel, so block SSIM drops
+    # (measured 0.70 at crand 0.3); the mean darkening is what must agree (measured mean shift
+    # 0.11/255; with crand ignored it is 9.98/255).
+    set(bar --min-ssim 0.6 --max-mean-shift 1)
+  endif()
   add_test(NAME scene.${name}
     COMMAND solidray compare ${scene} --width 160 --height 120 --threads 2 --no-aa --quiet ${bar}
             --out ${CMAKE_BINARY_DIR}/compare/${name})

@@ -182,6 +182,11 @@ TEST_CASE("cli: did you mean, for options and commands", "[render][cli]") {
   CHECK(command.code == 2);
   CHECK(command.output.find("unknown command 'rendr' (did you mean 'render'?)") != std::string::npos);
   CHECK(command.output.find("try 'solidray --help'") != std::string::npos);
+  // An option of another command is named as such, not suggested as itself.
+  const Run other = run("render x.scene --out d");
+  CHECK(other.code == 2);
+  CHECK(other.output.find("option '--out' is not an option of 'render' (the output image is -o FILE)") != std::string::npos);
+  CHECK(other.output.find("did you mean") == std::string::npos);
   const Run key = run("render x.scene Widht=3");
   CHECK(key.code == 2);
   CHECK(key.output.find("did you mean 'Width'?") != std::string::npos);

@@ -145,3 +145,33 @@ TEST_CASE("corpus: stopped scenes list every unsupported feature from check --js
   CHECK(json_member(blockers.array[1], "alone")->number == 0);
   CHECK(json_member(blockers.array[1], "uses")->number == 1);
 }
+
+// A scene that samples (a jittered area light) is held to the sampled bar and counted apart; a
+// plain scene keeps the pixel bar. Needs povray (the corpus renders with both).
+TEST_CASE("corpus: scenes that sample are matched on the sampled bar and counted apart", "[corpus_summary]") {
+  const fs::path dir = fs::temp_directory_path() / "solidray_corpus_sampled_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "scenes");
+  const char* head = "#version 3.7;\nglobal_settings { assumed_gamma 1 }\ncamera { location <0, 1, -4> look_at 0 }\n"
+                     "sphere { 0, 1 pigment { rgb 1 } }\nplane { y, -1 pigment { rgb 0.5 } }\n";
+  std::ofstream(dir / "scenes" / "a_plain.pov") << head << "light_source { <3, 5, -4> rgb 1 }\n";
+  std::ofstream(dir / "scenes" / "b_jitter.pov")
+      << head << "light_source { <3, 5, -4> rgb 1 area_light 2*x, 2*z, 5, 5 jitter }\n";
+  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' compare --corpus '" +
+                              (dir / "scenes").string() + "' --width 64 --height 48 --out '" + (dir / "out").string() +
+                              "' >/dev/null 2>&1";
+  CHECK(WEXITSTATUS(std::system(command.c_str())) == 0);
+  std::ifstream in(dir / "out" / "summary.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  INFO(text);
+  const auto summary = parse_json(text);
+  REQUIRE(summary);
+  const JsonValue& counts = *json_member(*summary, "counts");
+  CHECK(json_member(counts, "matched")->number == 1);
+  CHECK(json_member(counts, "matched (sampled)")->number == 1);
+  const JsonValue& results = *json_member(*summary, "results");
+  REQUIRE(results.array.size() == 2);
+  CHECK(json_string_member(results.array[0], "outcome") == "matched");
+  CHECK(json_string_member(results.array[1], "outcome") == "matched (sampled)");
+  CHECK(json_string_member(results.array[1], "detail").find("(sampled: jittered area light)") != std::string::npos);
+}
