@@ -4,6 +4,7 @@
 #include "render/image_io.h"
 #include "render/json.h"
 #include "render/process.h"
+#include "render/report_html.h"
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace solidray {
@@ -48,35 +50,32 @@ double pov_seconds(const std::string& log, const std::string& label) {
   return std::atof(log.c_str() + at + 1);
 }
 
-std::string base64(const std::string& bytes) {
-  static const char* kTable = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const uint32_t v = uint8_t(bytes[i]) << 16 | uint8_t(bytes[i + 1]) << 8 | uint8_t(bytes[i + 2]);
-    for (int k = 3; k >= 0; k--) out += kTable[(v >> (6 * k)) & 63];
-  }
-  if (i < bytes.size()) {
-    uint32_t v = uint8_t(bytes[i]) << 16;
-    if (i + 1 < bytes.size()) v |= uint8_t(bytes[i + 1]) << 8;
-    out += kTable[(v >> 18) & 63];
-    out += kTable[(v >> 12) & 63];
-    out += i + 1 < bytes.size() ? kTable[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
+// The error (of 255) at which the heat map reaches full scale (white).
+constexpr int kHeatFullScale = 32;
+
+// The heat map's colour for a channel difference `error` (of 255): black where equal, through red
+// to yellow and white at kHeatFullScale and above. The map is written through the sRGB encoder, so
+// linear ramps suffice.
+glm::vec3 heat_colour(double error) {
+  const float e = float(std::min(1.0, error / kHeatFullScale));
+  return glm::vec3(std::min(1.0f, 3 * e), std::clamp(3 * e - 1, 0.0f, 1.0f), std::clamp(3 * e - 2, 0.0f, 1.0f));
 }
 
-// A heat map of the per-pixel error: black where equal, through red to yellow and white.
+// A heat map of the per-pixel error: each pixel's largest channel difference as heat_colour.
 Image diff_heat_map(const Image& a, const Image& b) {
   Image heat = make_image(a.width, a.height);
   for (size_t i = 0; i < a.pixels.size(); i++) {
     const glm::vec3 d = glm::abs(a.pixels[i] - b.pixels[i]);
-    const float e = std::min(1.0f, std::max({d.r, d.g, d.b}) * 8.0f);  // 32/255 and above: full scale
-    // The heat map is written through the sRGB encoder, so decode-friendly linear ramps suffice.
-    heat.pixels[i] = glm::vec3(std::min(1.0f, 3 * e), std::clamp(3 * e - 1, 0.0f, 1.0f), std::clamp(3 * e - 2, 0.0f, 1.0f));
+    heat.pixels[i] = heat_colour(std::round(std::max({d.r, d.g, d.b}) * 255.0f));
   }
   return heat;
+}
+
+// The heat map's colour bar: kHeatFullScale + 1 steps of 10 pixels, errors 0 to kHeatFullScale.
+Image heat_colour_bar() {
+  Image bar = make_image(10 * (kHeatFullScale + 1), 1);
+  for (int x = 0; x < bar.width; x++) pixel(bar, x, 0) = heat_colour(x / 10);
+  return bar;
 }
 
 Image side_by_side(const std::vector<const Image*>& images) {
@@ -140,8 +139,10 @@ namespace {
 
 // POV-Ray's side of a comparison.
 struct PovRun {
-  double wall = 0.0;  // seconds, the whole process
-  std::string log;    // its console output, with the statistics
+  double wall = 0.0;               // seconds, the whole process
+  std::string log;                 // its console output, with the statistics
+  std::vector<std::string> args;   // its command line
+  fs::path folder;                 // the folder it ran in
 };
 
 // Everything the report files say about one comparison.
@@ -152,6 +153,7 @@ struct CompareResult {
   bool pass = false;
   PovRun pov;
   SessionTimes times;  // solidray's
+  std::string log;     // what solidray printed on stderr (solidray.log)
 };
 
 // The povray command line that renders the picture solidray renders for `render`.
@@ -198,8 +200,9 @@ int render_with_povray(const std::string& povray, const fs::path& scene, const f
   const fs::path pov_out = fs::path(temp_dir) / "povray.png";
   if (render.render.max_trace_level >= 0)
     std::fprintf(stderr, "solidray: warning: --max-depth is not passed to povray (it has no such switch)\n");
-  const ChildResult pov =
-      run_child(povray_arguments(povray, scene, pov_out, render), scene.parent_path(), out_dir / "povray.log", kInfinity);
+  run.args = povray_arguments(povray, scene, pov_out, render);
+  run.folder = scene.parent_path();
+  const ChildResult pov = run_child(run.args, run.folder, out_dir / "povray.log", kInfinity);
   run.wall = pov.seconds;
   run.log = read_file(out_dir / "povray.log");
   std::error_code ec;
@@ -220,7 +223,8 @@ bool within_bar(const CompareRequest& request, const ImageMetrics& m) {
                                 : m.share_over_8 <= request.max_bad_share && m.psnr >= request.min_psnr;
 }
 
-// Writes diff.png (the heat map) and side_by_side.png; returns an ExitCode.
+// Writes diff.png (the heat map), diff_scale.png (its colour bar) and side_by_side.png; returns an
+// ExitCode.
 int write_difference_images(const Image& pov_image, const Image& our_image, const fs::path& out_dir) {
   const Image heat = diff_heat_map(pov_image, our_image);
   // The files hold encoded values; undo the encoding the writer applies so they come out unchanged.
@@ -228,7 +232,9 @@ int write_difference_images(const Image& pov_image, const Image& our_image, cons
   working_to_linear(pov_linear, 0.0);
   working_to_linear(our_linear, 0.0);
   const Image strip = side_by_side({&pov_linear, &our_linear, &heat});
-  for (const auto& [image, name] : {std::pair{&heat, "diff.png"}, std::pair{&strip, "side_by_side.png"}}) {
+  const Image bar = heat_colour_bar();
+  for (const auto& [image, name] : {std::pair{&heat, "diff.png"}, std::pair{&bar, "diff_scale.png"},
+                                    std::pair{&strip, "side_by_side.png"}}) {
     const std::string e = write_image(*image, (out_dir / name).string());
     if (!e.empty()) {
       std::fprintf(stderr, "solidray: error: %s\n", e.c_str());
@@ -263,35 +269,121 @@ std::string metrics_json(const CompareRequest& request, const CompareResult& r) 
   return json.str();
 }
 
-// report.html: the three images embedded, and the numbers against the bar.
-std::string report_html(const CompareRequest& request, const CompareResult& r) {
+// A solidray command line that renders what the comparison rendered into `image`.
+std::vector<std::string> solidray_arguments(const RenderRequest& render, const fs::path& image) {
+  const RenderOptions& ro = render.render;
+  std::vector<std::string> args = {"solidray", "render", render.scene_path, "-o", image.string(),
+                                   "--width", std::to_string(ro.width), "--height", std::to_string(ro.height)};
+  if (ro.threads > 0) args.insert(args.end(), {"--threads", std::to_string(ro.threads)});
+  char number[64];
+  if (ro.spp > 0) {
+    args.insert(args.end(), {"--spp", std::to_string(ro.spp)});
+  } else if (ro.antialias) {
+    std::snprintf(number, sizeof number, "%g", ro.aa_threshold);
+    args.insert(args.end(), {"--aa", number, "--aa-method", std::to_string(ro.aa_method), "--aa-depth",
+                             std::to_string(ro.aa_depth)});
+    std::snprintf(number, sizeof number, "%g", ro.jitter);
+    if (ro.jitter > 0.0) args.insert(args.end(), {"--jitter", number});
+  } else {
+    args.push_back("--no-aa");
+  }
+  if (ro.max_trace_level >= 0) args.insert(args.end(), {"--max-depth", std::to_string(ro.max_trace_level)});
+  for (const std::string& dir : render.parse.library_paths) args.insert(args.end(), {"-L", dir});
+  for (const auto& [name, value] : render.parse.defines) args.insert(args.end(), {"-D", name + "=" + value});
+  return args;
+}
+
+// The settings both renderers were given, and the bar, for people.
+std::vector<TextRow> settings_rows(const CompareRequest& request, const CompareResult& r) {
+  const RenderOptions& ro = request.render.render;
+  std::string aa = "off";
+  if (ro.spp > 0) aa = "solidray only: " + std::to_string(ro.spp) + " stratified samples per pixel";
+  else if (ro.antialias)
+    aa = "method " + std::to_string(ro.aa_method) + ", threshold " + round_for_people(ro.aa_threshold) + ", depth " +
+         std::to_string(ro.aa_depth) + (ro.jitter > 0.0 ? ", jitter " + round_for_people(ro.jitter) : ", no jitter");
+  std::vector<TextRow> rows = {
+      {"size", std::to_string(ro.width) + " × " + std::to_string(ro.height)},
+      {"anti-aliasing", aa},
+      {"threads", ro.threads > 0 ? std::to_string(ro.threads) : "solidray: all cores, POV-Ray: 2"},
+      {"bar", request.min_ssim > 0.0 ? "block SSIM ≥ " + round_for_people(request.min_ssim) + " and mean colour within " +
+                                           round_for_people(request.max_mean_shift) + "/255"
+                                     : "at most " + round_for_people(request.max_bad_share * 100) +
+                                           " % of pixels over 8/255 and PSNR ≥ " + round_for_people(request.min_psnr) +
+                                           " dB"},
+      {"povray ran in", r.pov.folder.string()}};
+  for (const std::string& dir : request.render.parse.library_paths) rows.push_back({"include folder", dir});
+  for (const auto& [name, value] : request.render.parse.defines) rows.push_back({"declared", name + " = " + value});
+  if (ro.max_trace_level >= 0) rows.push_back({"max trace level", std::to_string(ro.max_trace_level) + " (solidray only)"});
+  return rows;
+}
+
+// The metrics against the bar and both renderers' times, rounded for people.
+std::vector<TextRow> number_rows(const CompareRequest& request, const CompareResult& r) {
   const ImageMetrics& m = r.metrics;
   const double pov_parse = pov_seconds(r.pov.log, "Parse Time:");
   const double pov_trace = pov_seconds(r.pov.log, "Trace Time:");
   const double speed = r.times.total > 0.0 ? r.pov.wall / r.times.total : 0.0;
-  auto embed = [&](const char* name) { return "data:image/png;base64," + base64(read_file(r.out_dir / name)); };
-  const std::string title = r.scene.filename().string();
-  std::ostringstream html;
-  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>solidray vs POV-Ray: " << title
-       << "</title><style>body{font-family:sans-serif;margin:2em}"
-       << "img{image-rendering:pixelated;width:320px;border:1px solid #888;margin-right:8px}"
-       << "td,th{padding:2px 10px;text-align:left}.pass{color:#080}.fail{color:#b00}</style></head><body>"
-       << "<h1>" << title << ": <span class=\"" << (r.pass ? "pass\">match" : "fail\">differs")
-       << "</span></h1><p><figure style=\"display:inline-block\"><img src=\"" << embed("povray.png")
-       << "\"><figcaption>POV-Ray</figcaption></figure><figure style=\"display:inline-block\"><img src=\""
-       << embed("solidray.png") << "\"><figcaption>solidray</figcaption></figure>"
-       << "<figure style=\"display:inline-block\"><img src=\"" << embed("diff.png")
-       << "\"><figcaption>difference (full scale at 32/255)</figcaption></figure></p><table>"
-       << "<tr><th>pixels over 8/255</th><td>" << m.share_over_8 * 100 << " % (bar " << request.max_bad_share * 100
-       << " %)</td></tr><tr><th>pixels over 1/255</th><td>" << m.share_over_1 * 100 << " %</td></tr>"
-       << "<tr><th>PSNR</th><td>" << (std::isfinite(m.psnr) ? std::to_string(m.psnr) : "identical")
-       << " dB (bar " << request.min_psnr << " dB)</td></tr><tr><th>mean / max / RMS error</th><td>" << m.mean_error
-       << " / " << m.max_error << " / " << m.rms << " (of 255)</td></tr><tr><th>block SSIM</th><td>" << m.ssim
-       << "</td></tr><tr><th>POV-Ray</th><td>wall " << r.pov.wall << " s, parse " << pov_parse << " s, trace "
-       << pov_trace << " s</td></tr><tr><th>solidray</th><td>wall " << r.times.total << " s, parse " << r.times.parse
-       << " s, render " << r.times.render << " s</td></tr><tr><th>speed ratio</th><td>" << speed
-       << "×</td></tr></table></body></html>\n";
-  return html.str();
+  const auto percent = [](double share) { return round_for_people(share * 100, 2) + " %"; };
+  const auto seconds = [](double s) { return s < 0 ? std::string("?") : round_for_people(s, 2) + " s"; };
+  return {
+      {"pixels over 8/255", percent(m.share_over_8) + " (bar " + percent(request.max_bad_share) + ")"},
+      {"pixels over 1/255", percent(m.share_over_1)},
+      {"PSNR", std::isfinite(m.psnr) ? round_for_people(m.psnr) + " dB (bar " + round_for_people(request.min_psnr) + " dB)"
+                                     : "identical"},
+      {"largest difference", round_for_people(m.max_error) + "/255"},
+      {"mean / RMS difference", round_for_people(m.mean_error, 2) + " / " + round_for_people(m.rms, 2) + " (of 255)"},
+      {"block SSIM", round_for_people(m.ssim, 4)},
+      {"mean colour shift", round_for_people(m.mean_shift, 2) + "/255"},
+      {"POV-Ray time", seconds(r.pov.wall) + " (parse " + seconds(pov_parse) + ", trace " + seconds(pov_trace) + ")"},
+      {"solidray time", seconds(r.times.total) + " (parse " + seconds(r.times.parse) + ", render " +
+                            seconds(r.times.render) + ")"},
+      {"speed (wall clock)", "solidray " + round_for_people(speed, 2) + "× as fast as POV-Ray"}};
+}
+
+// What report.html shows, read from the comparison and the files it wrote.
+ComparePage compare_page(const CompareRequest& request, const CompareResult& r) {
+  ComparePage page;
+  page.scene_name = r.scene.filename().string();
+  page.scene_path = r.scene.string();
+  page.pass = r.pass;
+  page.metrics = r.metrics;
+  page.width = request.render.render.width;
+  page.height = request.render.render.height;
+  page.povray_png = read_file(r.out_dir / "povray.png");
+  page.solidray_png = read_file(r.out_dir / "solidray.png");
+  page.heat_png = read_file(r.out_dir / "diff.png");
+  page.scale_png = read_file(r.out_dir / "diff_scale.png");
+  page.scale_full = kHeatFullScale;
+  page.numbers = number_rows(request, r);
+  page.povray_command = r.pov.args;
+  page.solidray_command = solidray_arguments(request.render, r.out_dir / "solidray.png");
+  page.settings = settings_rows(request, r);
+  page.povray_warnings = povray_log_warnings(r.pov.log);
+  page.solidray_warnings = solidray_log_warnings(r.log);
+  return page;
+}
+
+// Runs fn with stderr going to the file `log`, then copies what it wrote to the real stderr and
+// returns fn's result; `text` gets the file's content.
+template <typename Fn>
+int with_stderr_logged(const fs::path& log, std::string& text, Fn fn) {
+  std::fflush(stderr);
+  const int saved = dup(2);
+  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (saved < 0 || fd < 0) {  // no log then: the render still runs, printing as usual
+    if (saved >= 0) close(saved);
+    if (fd >= 0) close(fd);
+    return fn();
+  }
+  dup2(fd, 2);
+  close(fd);
+  const int status = fn();
+  std::fflush(stderr);
+  dup2(saved, 2);
+  close(saved);
+  text = read_file(log);
+  std::fputs(text.c_str(), stderr);
+  return status;
 }
 
 // The verdict line on stderr, with the worst pixels and the report's path when the images differ.
@@ -334,7 +426,8 @@ int run_compare(const CompareRequest& request) {
   ours.output_path = (r.out_dir / "solidray.png").string();
   ours.progress = false;
   RenderStats stats;
-  if (const int status = render_file(ours, r.times, stats); status != kExitOk) return status;
+  const int rendered = with_stderr_logged(r.out_dir / "solidray.log", r.log, [&] { return render_file(ours, r.times, stats); });
+  if (rendered != kExitOk) return rendered;
 
   std::string error;
   const std::optional<Image> pov_image = read_image((r.out_dir / "povray.png").string(), error);
@@ -351,7 +444,7 @@ int run_compare(const CompareRequest& request) {
   r.pass = within_bar(request, r.metrics);
   if (const int status = write_difference_images(*pov_image, *our_image, r.out_dir); status != kExitOk) return status;
   std::ofstream(r.out_dir / "metrics.json") << metrics_json(request, r);
-  std::ofstream(r.out_dir / "report.html") << report_html(request, r);
+  std::ofstream(r.out_dir / "report.html") << compare_report_html(compare_page(request, r));
   print_verdict(r);
   return r.pass ? kExitOk : kExitImagesDiffer;
 }

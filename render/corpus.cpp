@@ -3,6 +3,7 @@
 #include "render/cli.h"
 #include "render/json.h"
 #include "render/process.h"
+#include "render/report_html.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -41,18 +42,9 @@ struct SceneResult {
   std::string detail;  // the unsupported features, the first error, or the PSNR
   SceneErrors errors;  // when it stopped with errors
   double seconds = 0.0;
+  double psnr = -1.0;   // dB when compared (infinite when identical), else -1
+  std::string folder;   // its folder below the output folder
 };
-
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
 
 std::string join(const std::vector<std::string>& words, const char* separator) {
   std::string out;
@@ -76,12 +68,17 @@ void classify_errors(const fs::path& json_file, const fs::path& log, SceneResult
   }
 }
 
-// The PSNR line of a compare's metrics.json, or "" without one.
-std::string psnr_detail(const fs::path& metrics_file) {
+// The PSNR line of a compare's metrics.json, or "" without one; its value goes to `db` (infinite
+// for identical images).
+std::string psnr_detail(const fs::path& metrics_file, double& db) {
   const std::optional<JsonValue> metrics = parse_json(read_file(metrics_file));
   const JsonValue* psnr = metrics ? json_member(*metrics, "psnr") : nullptr;
   if (!psnr) return "";
-  if (psnr->kind == JsonValue::Kind::string) return "PSNR " + psnr->string;
+  if (psnr->kind == JsonValue::Kind::string) {
+    db = kInfinity;
+    return "PSNR " + psnr->string;
+  }
+  db = psnr->number;
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "PSNR %.2f", psnr->number);
   return buffer;
@@ -125,7 +122,7 @@ SceneResult run_scene(const CorpusRequest& request, const fs::path& scene, const
   if (abnormal_end(cmp, "render", r)) return r;
   if (cmp.exit_code == kExitOk || cmp.exit_code == kExitImagesDiffer) {
     r.outcome = cmp.exit_code == kExitOk ? Outcome::matched : Outcome::differs;
-    r.detail = psnr_detail(scene_out / "metrics.json");
+    r.detail = psnr_detail(scene_out / "metrics.json", r.psnr);
   } else if (cmp.exit_code == kExitSceneError) {
     classify_errors(compare_json, compare_log, r);
   } else if (read_file(compare_log).find("povray failed") != std::string::npos) {
@@ -183,22 +180,20 @@ std::string summary_json(const Summary& s) {
   return json.str();
 }
 
+// summary.html: the page of report_html.cpp, each scene linked to its report when it has one.
 std::string summary_html(const Summary& s) {
-  std::ostringstream html;
-  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>solidray corpus</title><style>"
-       << "body{font-family:sans-serif;margin:2em}td,th{padding:2px 10px;text-align:left}</style></head><body>"
-       << "<h1>solidray corpus: " << html_escape(s.request.dir) << "</h1><table>";
-  for (Outcome o : s.order) html << "<tr><th>" << outcome_name(o) << "</th><td>" << s.counts.at(o) << "</td></tr>";
-  html << "</table><h2>Unsupported features</h2><table><tr><th>scenes it alone blocks</th><th>scenes that use it</th>"
-       << "<th>feature</th></tr>";
-  for (const FeatureCount& f : s.ranking)
-    html << "<tr><td>" << f.alone << "</td><td>" << f.uses << "</td><td>" << html_escape(f.feature) << "</td></tr>";
-  html << "</table><h2>Scenes</h2><table><tr><th>scene</th><th>outcome</th><th>detail</th><th>seconds</th></tr>";
-  for (const SceneResult& r : s.results)
-    html << "<tr><td>" << html_escape(r.path) << "</td><td>" << outcome_name(r.outcome) << "</td><td>"
-         << html_escape(r.detail) << "</td><td>" << r.seconds << "</td></tr>";
-  html << "</table></body></html>\n";
-  return html.str();
+  CorpusPage page;
+  page.dir = s.request.dir;
+  page.size = s.request.check_only ? "check only"
+                                   : std::to_string(s.request.width) + "x" + std::to_string(s.request.height);
+  for (Outcome o : s.order) page.counts.push_back({outcome_name(o), s.counts.at(o)});
+  page.blockers = s.ranking;
+  for (const SceneResult& r : s.results) {
+    CorpusRow row{r.path, outcome_name(r.outcome), r.detail, r.seconds, r.psnr, ""};
+    if (fs::exists(fs::path(s.request.out_dir) / r.folder / "report.html")) row.report_href = r.folder + "/report.html";
+    page.rows.push_back(row);
+  }
+  return corpus_summary_html(page);
 }
 
 }  // namespace
@@ -270,6 +265,7 @@ int run_corpus(const CorpusRequest& request) {
     std::replace(name.begin(), name.end(), '/', '_');
     SceneResult r = run_scene(request, scenes[i], fs::path(request.out_dir) / fs::path(name).stem());
     r.path = rel.string();
+    r.folder = fs::path(name).stem().string();
     summary.counts[r.outcome]++;
     std::fprintf(stderr, "[%zu/%zu] %-50s %-13s %s\n", i + 1, scenes.size(), r.path.c_str(), outcome_name(r.outcome),
                  r.detail.c_str());

@@ -1,8 +1,11 @@
 #include "render/renderer.h"
 
+#include "render/progress.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -30,16 +33,23 @@ inline const glm::vec3& at(const Image& image, const PixelRect& area, int x, int
   return pixel(image, x - area.x0, y - area.y0);
 }
 
-// Runs work(tile, ctx) for every tile on `threads` workers pulling from an atomic counter.
-// Each worker has its own TraceContext; their statistics are summed into `stats`.
+// What a tile did, for the progress accounting (WorkMeter).
+struct TileWork {
+  int64_t samples = 0;  // samples traced
+  int64_t decided = 0;  // pass 1: pixels whose AA decision the tile alone could make; AA pass: pixels finished
+  int64_t refined = 0;  // of those, the pixels that need the AA pass (pass 1) or got it (AA pass)
+};
+
+// Called under a lock with what each tile did; may be empty.
+using TileReport = std::function<void(const TileWork&)>;
+
+// Runs work(tile, ctx) -> TileWork for every tile on `threads` workers pulling from an atomic
+// counter, and reports each tile's work. Each worker has its own TraceContext; their statistics
+// are summed into `stats`.
 template <typename Work>
 void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, bool alpha,
-                   const RadiosityCache* radiosity, TraceStats& stats, const ProgressFn& progress, Work work) {
+                   const RadiosityCache* radiosity, TraceStats& stats, const TileReport& report, Work work) {
   std::atomic<size_t> next{0};
-  // Progress counts finished pixels (tiles at the edges are smaller), under the mutex so that the
-  // reported share only grows.
-  int64_t total_pixels = 0, done_pixels = 0;
-  for (const Tile& t : tiles) total_pixels += int64_t(t.x1 - t.x0) * (t.y1 - t.y0);
   std::mutex mutex;
   auto worker = [&] {
     TraceContext ctx;
@@ -48,11 +58,10 @@ void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, b
     ctx.radiosity.cache = radiosity;
     ctx.radiosity.final = true;
     for (size_t i; (i = next.fetch_add(1)) < tiles.size();) {
-      work(tiles[i], ctx);
-      if (progress) {
+      const TileWork done = work(tiles[i], ctx);
+      if (report) {
         std::lock_guard<std::mutex> lock(mutex);
-        done_pixels += int64_t(tiles[i].x1 - tiles[i].x0) * (tiles[i].y1 - tiles[i].y0);
-        progress(total_pixels > 0 ? double(done_pixels) / double(total_pixels) : 1.0);
+        report(done);
       }
     }
     ctx.stats.box_tests = ctx.scratch.box_tests;
@@ -65,6 +74,25 @@ void for_each_tile(const std::vector<Tile>& tiles, int threads, int max_level, b
   worker();
   for (std::thread& t : pool) t.join();
 }
+
+// The reports of pass 1 (or of a render with one pass) and of the AA pass into the meter, each
+// followed by the fraction done; empty without a progress function.
+TileReport pass1_report(const ProgressFn& progress, WorkMeter& meter) {
+  if (!progress) return {};
+  return [&progress, &meter](const TileWork& w) {
+    meter.add_pass1(w.samples, w.decided, w.refined);
+    progress(meter.fraction());
+  };
+}
+TileReport pass2_report(const ProgressFn& progress, WorkMeter& meter) {
+  if (!progress) return {};
+  return [&progress, &meter](const TileWork& w) {
+    meter.add_pass2(w.decided, w.refined, w.samples);
+    progress(meter.fraction());
+  };
+}
+
+int64_t tile_area(const Tile& t) { return int64_t(t.x1 - t.x0) * (t.y1 - t.y0); }
 
 // POV-Ray compares neighbours on colours raised to 1/2.5 (its Antialias_Gamma), summing the
 // absolute channel differences.
@@ -185,6 +213,12 @@ Vec3 aa_sample(const RenderScene& scene, double px, double py, double scale, int
   return sample_pixel(scene, px, py, width, height, ctx);
 }
 
+// Method 2's test of a square: any two of its corners differ by the threshold (6 pairs).
+bool corners_differ(const glm::vec3& c00, const glm::vec3& c02, const glm::vec3& c20, const glm::vec3& c22, double t) {
+  return aa_distance(c00, c02) >= t || aa_distance(c00, c20) >= t || aa_distance(c00, c22) >= t ||
+         aa_distance(c02, c20) >= t || aa_distance(c02, c22) >= t || aa_distance(c20, c22) >= t;
+}
+
 // POV-Ray's method 2 for one pixel (AdaptiveSupersamplingM2 / SubdivideOnePixel): the samples of
 // a (2^R + 1)² grid over the pixel, corners given; a square whose corners differ by the
 // threshold (any of the 6 pairs) gets its 4 edge midpoints and centre traced and is split in four,
@@ -219,9 +253,7 @@ struct Subdivider {
   glm::vec4 subdivide(double cx, double cy, double d, int bx, int by, int bstep, int level) {
     const glm::vec3 c00 = colors[size_t(by) * size + bx], c02 = colors[size_t(by + bstep) * size + bx];
     const glm::vec3 c20 = colors[size_t(by) * size + bx + bstep], c22 = colors[size_t(by + bstep) * size + bx + bstep];
-    const double t = options.aa_threshold;
-    if (level > 0 && (aa_distance(c00, c02) >= t || aa_distance(c00, c20) >= t || aa_distance(c00, c22) >= t ||
-                      aa_distance(c02, c20) >= t || aa_distance(c02, c22) >= t || aa_distance(c20, c22) >= t)) {
+    if (level > 0 && corners_differ(c00, c02, c20, c22, options.aa_threshold)) {
       const int h = bstep / 2;
       // POV-Ray's order: left, top, right, bottom midpoints, then the centre.
       at(bx, by + h, cx - d, cy);
@@ -241,35 +273,58 @@ struct Subdivider {
   }
 };
 
+// Method 2's pixels in `pixels` (picture coordinates) whose corners differ: the pixels it refines.
+int64_t method2_refined(const PixelRect& pixels, double t, const std::function<glm::vec4&(int, int)>& corner) {
+  int64_t refined = 0;
+  for (int y = pixels.y0; y < pixels.y1; y++)
+    for (int x = pixels.x0; x < pixels.x1; x++)
+      refined += corners_differ(corner(x, y), corner(x, y + 1), corner(x + 1, y), corner(x + 1, y + 1), t);
+  return refined;
+}
+
 // Method 2 over the area: every pixel corner traced once (corners are shared, and no decision
 // reads anything but the pixel's own corners, so a region needs only its own corners), then each
-// pixel subdivided on its own.
+// pixel subdivided on its own. Progress counts samples: a pixel refined costs what the refined
+// ones so far cost (before any, 5 per level of subdivision).
 Image render_method2(const RenderScene& scene, const RenderOptions& options, const PixelRect& area, int threads,
                      const RadiosityCache* radiosity, RenderStats& stats, const ProgressFn& progress) {
   const int width = options.width, height = options.height;
   const int cw = area.x1 - area.x0 + 1, ch = area.y1 - area.y0 + 1;
+  const int r = std::max(1, options.aa_depth);
+  const double t = options.aa_threshold;
   std::vector<glm::vec4> corners(size_t(cw) * ch);
-  auto corner = [&](int x, int y) -> glm::vec4& { return corners[size_t(y - area.y0) * cw + (x - area.x0)]; };
-  ProgressFn pass1 = progress ? ProgressFn([&](double f) { progress(f * 0.5); }) : ProgressFn();
+  const std::function<glm::vec4&(int, int)> corner = [&](int x, int y) -> glm::vec4& {
+    return corners[size_t(y - area.y0) * cw + (x - area.x0)];
+  };
+  WorkMeter meter(int64_t(cw) * ch, r > 1 ? rect_area(area) : 0, 5.0 * (r - 1));
   for_each_tile(make_tiles({area.x0, area.y0, area.x1 + 1, area.y1 + 1}), threads, options.max_trace_level,
-                options.alpha, radiosity, stats.trace, pass1, [&](const Tile& tile, TraceContext& ctx) {
+                options.alpha, radiosity, stats.trace, pass1_report(progress, meter),
+                [&](const Tile& tile, TraceContext& ctx) {
                   for (int y = tile.y0; y < tile.y1; y++)
                     for (int x = tile.x0; x < tile.x1; x++) {
                       const Vec3 c = sample_pixel(scene, x, y, width, height, ctx);
                       corner(x, y) = with_alpha(c, ctx);
                     }
+                  TileWork done{tile_area(tile), 0, 0};
+                  // The pixels whose four corners this tile traced, for the estimate.
+                  const PixelRect inner{tile.x0, tile.y0, std::min(tile.x1, area.x1) - 1, std::min(tile.y1, area.y1) - 1};
+                  if (progress && r > 1) done.decided = rect_area(inner), done.refined = method2_refined(inner, t, corner);
+                  return done;
                 });
   stats.samples = int64_t(cw) * ch;
-  const int r = std::max(1, options.aa_depth);
+  if (progress) {
+    meter.start_pass2(r > 1 ? method2_refined(area, t, corner) : 0);
+    progress(meter.fraction());
+  }
   const int sub = 1 << r;
   const double jitter_scale = options.jitter / double(sub + 1);
   Image image = make_output_image(area.x1 - area.x0, area.y1 - area.y0, options);
   std::atomic<int64_t> extra{0};
-  ProgressFn pass2 = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn();
-  for_each_tile(make_tiles(area), threads, options.max_trace_level, options.alpha, radiosity, stats.trace, pass2,
-                [&](const Tile& tile, TraceContext& ctx) {
+  for_each_tile(make_tiles(area), threads, options.max_trace_level, options.alpha, radiosity, stats.trace,
+                pass2_report(progress, meter), [&](const Tile& tile, TraceContext& ctx) {
                   Subdivider s{scene, options, jitter_scale, ctx, sub + 1, {}, {}, 0};
                   s.colors.resize(size_t(s.size) * s.size);
+                  TileWork done{0, tile_area(tile), 0};
                   for (int y = tile.y0; y < tile.y1; y++)
                     for (int x = tile.x0; x < tile.x1; x++) {
                       s.sampled.assign(size_t(s.size) * s.size, 0);
@@ -277,9 +332,13 @@ Image render_method2(const RenderScene& scene, const RenderOptions& options, con
                       s.set(0, sub, corner(x, y + 1));
                       s.set(sub, 0, corner(x + 1, y));
                       s.set(sub, sub, corner(x + 1, y + 1));
+                      const int64_t before = s.samples;
                       store(image, area, x, y, s.subdivide(x + 0.5, y + 0.5, 0.5, 0, 0, sub, r - 1));
+                      done.refined += s.samples > before;
                     }
+                  done.samples = s.samples;
                   extra += s.samples;
+                  return done;
                 });
   stats.samples += extra.load();
   return image;
@@ -321,6 +380,88 @@ Image unpremultiplied(Image image) {
   return image;
 }
 
+// Pass 1: one ray through every pixel centre of the area, and with AA of a one-pixel apron around
+// it (clipped to the picture) that method 1's decisions read. Then, with AA, POV-Ray's method 1: a
+// pixel that differs from a neighbour by the threshold is supersampled on an R×R grid (each sample
+// jittered by up to jitter/R); the grid samples are averaged with the centre sample. Decisions
+// read only pass-1 values, so tiles stay independent. Progress counts samples: during pass 1 the
+// AA pass is estimated from the decisions tiles can make alone, then counted exactly.
+Image render_method1(const RenderScene& scene, const RenderOptions& options, const PixelRect& area, int threads,
+                     const RadiosityCache* radiosity, RenderStats& stats, const ProgressFn& progress) {
+  const int width = options.width, height = options.height, max_level = options.max_trace_level;
+  const int r = std::max(1, options.aa_depth);
+  const double t = options.aa_threshold;
+  const PixelRect apron = options.antialias ? PixelRect{std::max(0, area.x0 - 1), std::max(0, area.y0 - 1),
+                                                        std::min(width, area.x1 + 1), std::min(height, area.y1 + 1)}
+                                            : area;
+  Image centres = make_output_image(apron.x1 - apron.x0, apron.y1 - apron.y0, options);
+  WorkMeter meter(rect_area(apron), options.antialias ? rect_area(area) : 0, double(r * r));
+  for_each_tile(make_tiles(apron), threads, max_level, options.alpha, radiosity, stats.trace,
+                pass1_report(progress, meter), [&](const Tile& tile, TraceContext& ctx) {
+                  for (int y = tile.y0; y < tile.y1; y++)
+                    for (int x = tile.x0; x < tile.x1; x++) {
+                      const Vec3 c = sample_pixel(scene, x + 0.5, y + 0.5, width, height, ctx);
+                      store(centres, apron, x, y, with_alpha(c, ctx));
+                    }
+                  TileWork done{tile_area(tile), 0, 0};
+                  if (progress && options.antialias)  // the pixels whose four neighbours are in the tile
+                    for (int y = tile.y0 + 1; y < tile.y1 - 1; y++)
+                      for (int x = tile.x0 + 1; x < tile.x1 - 1; x++) {
+                        done.decided++;
+                        done.refined += needs_refining(centres, apron, x, y, width, height, t);
+                      }
+                  return done;
+                });
+  stats.samples = rect_area(apron);
+  if (!options.antialias) return centres;
+
+  // The decisions first (in tiles, as the passes), so that the AA pass's work is known.
+  std::vector<uint8_t> refine(size_t(rect_area(area)));
+  std::atomic<int64_t> refined{0};
+  for_each_tile(make_tiles(area), threads, max_level, options.alpha, radiosity, stats.trace, {},
+                [&](const Tile& tile, TraceContext&) {
+                  int64_t count = 0;
+                  for (int y = tile.y0; y < tile.y1; y++)
+                    for (int x = tile.x0; x < tile.x1; x++) {
+                      const bool need = needs_refining(centres, apron, x, y, width, height, t);
+                      refine[size_t(y - area.y0) * (area.x1 - area.x0) + (x - area.x0)] = need;
+                      count += need;
+                    }
+                  refined += count;
+                  return TileWork{};
+                });
+  if (progress) {
+    meter.start_pass2(refined.load());
+    progress(meter.fraction());
+  }
+  Image image = make_output_image(area.x1 - area.x0, area.y1 - area.y0, options);
+  for_each_tile(make_tiles(area), threads, max_level, options.alpha, radiosity, stats.trace,
+                pass2_report(progress, meter), [&](const Tile& tile, TraceContext& ctx) {
+                  TileWork done{0, tile_area(tile), 0};
+                  for (int y = tile.y0; y < tile.y1; y++)
+                    for (int x = tile.x0; x < tile.x1; x++) {
+                      const glm::vec4 centre = load(centres, apron, x, y);
+                      if (!refine[size_t(y - area.y0) * (area.x1 - area.x0) + (x - area.x0)]) {
+                        store(image, area, x, y, centre);
+                        continue;
+                      }
+                      glm::dvec4 sum(centre);
+                      for (int j = 0; j < r; j++)
+                        for (int i = 0; i < r; i++) {
+                          const double px = x + (i + 0.5) / r, py = y + (j + 0.5) / r;
+                          const Vec3 c = aa_sample(scene, px, py, options.jitter / r, width, height, ctx);
+                          sum += glm::dvec4(c, 1.0 - ctx.transmittance);
+                        }
+                      done.refined++;
+                      done.samples += r * r;
+                      store(image, area, x, y, glm::vec4(sum / double(r * r + 1)));
+                    }
+                  return done;
+                });
+  stats.samples += r * r * refined.load();
+  return image;
+}
+
 }  // namespace
 
 PixelRect render_area(const RenderOptions& options) {
@@ -357,68 +498,22 @@ Image render_image(const RenderScene& scene, const RenderOptions& options, Rende
 
   if (options.spp > 0) {
     Image image = make_output_image(area.x1 - area.x0, area.y1 - area.y0, options);
-    for_each_tile(make_tiles(area), threads, max_level, options.alpha, radiosity, stats.trace, progress,
-                  [&](const Tile& tile, TraceContext& ctx) {
+    const int nx = int(std::ceil(std::sqrt(double(options.spp))));
+    const int per_pixel = nx * ((options.spp + nx - 1) / nx);
+    WorkMeter meter(stats.pixels * per_pixel, 0, 0.0);
+    for_each_tile(make_tiles(area), threads, max_level, options.alpha, radiosity, stats.trace,
+                  pass1_report(progress, meter), [&](const Tile& tile, TraceContext& ctx) {
                     for (int y = tile.y0; y < tile.y1; y++)
                       for (int x = tile.x0; x < tile.x1; x++)
                         store(image, area, x, y, stratified_pixel(scene, x, y, width, height, options.spp, ctx));
+                    return TileWork{tile_area(tile) * per_pixel, 0, 0};
                   });
-    const int nx = int(std::ceil(std::sqrt(double(options.spp))));
-    stats.samples = stats.pixels * nx * ((options.spp + nx - 1) / nx);
+    stats.samples = stats.pixels * per_pixel;
     return unpremultiplied(std::move(image));
   }
   if (options.antialias && options.aa_method == 2)
     return unpremultiplied(render_method2(scene, options, area, threads, radiosity, stats, progress));
-  // Pass 1: one ray through every pixel centre of the area, and with AA of a one-pixel apron
-  // around it (clipped to the picture) that method 1's decisions read. Progress covers this pass
-  // alone without AA, and the first half with it.
-  const PixelRect apron = options.antialias ? PixelRect{std::max(0, area.x0 - 1), std::max(0, area.y0 - 1),
-                                                        std::min(width, area.x1 + 1), std::min(height, area.y1 + 1)}
-                                            : area;
-  Image centres = make_output_image(apron.x1 - apron.x0, apron.y1 - apron.y0, options);
-  const double pass_share = options.antialias ? 0.5 : 1.0;
-  ProgressFn pass1 = progress ? ProgressFn([&](double f) { progress(f * pass_share); }) : ProgressFn();
-  for_each_tile(make_tiles(apron), threads, max_level, options.alpha, radiosity, stats.trace, pass1,
-                [&](const Tile& tile, TraceContext& ctx) {
-                  for (int y = tile.y0; y < tile.y1; y++)
-                    for (int x = tile.x0; x < tile.x1; x++) {
-                      const Vec3 c = sample_pixel(scene, x + 0.5, y + 0.5, width, height, ctx);
-                      store(centres, apron, x, y, with_alpha(c, ctx));
-                    }
-                });
-  stats.samples = rect_area(apron);
-  if (!options.antialias) return unpremultiplied(std::move(centres));
-
-  // Pass 2 (POV-Ray's method 1): a pixel that differs from a neighbour by the threshold is
-  // supersampled on an R×R grid (each sample jittered by up to jitter/R); the grid samples are
-  // averaged with the centre sample. Decisions read only pass-1 values, so tiles stay independent.
-  const int r = std::max(1, options.aa_depth);
-  std::atomic<int64_t> extra{0};
-  Image image = make_output_image(area.x1 - area.x0, area.y1 - area.y0, options);
-  ProgressFn pass2 = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn();
-  for_each_tile(make_tiles(area), threads, max_level, options.alpha, radiosity, stats.trace, pass2, [&](const Tile& tile, TraceContext& ctx) {
-    int64_t count = 0;
-    for (int y = tile.y0; y < tile.y1; y++)
-      for (int x = tile.x0; x < tile.x1; x++) {
-        const glm::vec4 centre = load(centres, apron, x, y);
-        if (!needs_refining(centres, apron, x, y, width, height, options.aa_threshold)) {
-          store(image, area, x, y, centre);
-          continue;
-        }
-        glm::dvec4 sum(centre);
-        for (int j = 0; j < r; j++)
-          for (int i = 0; i < r; i++) {
-            const double px = x + (i + 0.5) / r, py = y + (j + 0.5) / r;
-            const Vec3 c = aa_sample(scene, px, py, options.jitter / r, width, height, ctx);
-            sum += glm::dvec4(c, 1.0 - ctx.transmittance);
-          }
-        count += r * r;
-        store(image, area, x, y, glm::vec4(sum / double(r * r + 1)));
-      }
-    extra += count;
-  });
-  stats.samples += extra.load();
-  return unpremultiplied(std::move(image));
+  return unpremultiplied(render_method1(scene, options, area, threads, radiosity, stats, progress));
 }
 
 }  // namespace solidray

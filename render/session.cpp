@@ -5,6 +5,7 @@
 #include "render/image_io.h"
 #include "render/json.h"
 #include "render/merge.h"
+#include "render/progress.h"
 
 #include <algorithm>
 #include <chrono>
@@ -134,17 +135,22 @@ void print_statistics(const RenderScene& rs, const RenderStats& stats, const Ses
 // The phase line on a terminal: one line, overwritten by the next phase.
 void show_phase(const std::string& what) { std::fprintf(stderr, "\r%s ...\033[K", what.c_str()); }
 
-// The rendering progress line: the share of finished work (pixels, from the renderer) as a
-// percentage that never goes backwards, and the time left at the rate the finished work took.
+// The rendering progress line: the share of finished work (samples, from the renderer's
+// WorkMeter, which counts the anti-aliasing pass too) as a percentage that never goes backwards,
+// and the time left at the rate the finished work took, from the current share (it falls when the
+// renderer learns that the AA pass has more to do).
 ProgressFn render_progress(Clock::time_point start) {
-  return [start, shown = -1, best = 0.0](double fraction) mutable {
-    best = std::max(best, std::min(1.0, fraction));
+  return [start, shown = -1, best = 0.0, last = -1.0](double fraction) mutable {
+    fraction = std::clamp(fraction, 0.0, 1.0);
+    best = std::max(best, fraction);
     const int percent = int(best * 100.0);
-    if (percent <= shown) return;
-    shown = percent;
     const double elapsed = seconds_since(start);
-    const double eta = best > 0.0 ? elapsed * (1.0 - best) / best : 0.0;
-    std::fprintf(stderr, "\rrendering %3d%%  elapsed %.1f s  eta %.1f s\033[K", percent, elapsed, eta);
+    // A new percentage, or else a tenth of a second since the last line, so the ETA follows.
+    if (percent <= shown && elapsed - last < 0.1) return;
+    shown = percent;
+    last = elapsed;
+    std::fprintf(stderr, "\rrendering %3d%%  elapsed %.1f s  eta %.1f s\033[K", percent, elapsed,
+                 eta_seconds(elapsed, fraction));
   };
 }
 

@@ -159,3 +159,11 @@ add_test(NAME install.prefix
   COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSCENE=${CMAKE_SOURCE_DIR}/examples/first_light.scene
           -DOUT=${CMAKE_BINARY_DIR}/install-test -P ${CMAKE_SOURCE_DIR}/tests/install.cmake)
 set_tests_properties(install.prefix PROPERTIES LABELS unit)
+
+# The compare report in a real browser: a small comparison and a corpus of three scenes rendered
+# with live povray, report.html and summary.html driven in Debian's headless chromium through
+# puppeteer-core (tests/report, pinned in package-lock.json). tools/dev installs chromium, node and
+# the npm packages; when one is missing the test fails, it does not skip.
+add_test(NAME report.browser
+  COMMAND node ${CMAKE_SOURCE_DIR}/tests/report/report_test.js $<TARGET_FILE:solidray> ${CMAKE_BINARY_DIR}/report-test)
+set_tests_properties(report.browser PROPERTIES LABELS report TIMEOUT 300 PASS_REGULAR_EXPRESSION "^PASS: ")
