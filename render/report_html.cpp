@@ -92,9 +92,9 @@ std::string worst_section(const ImageMetrics& m) {
   return html.str();
 }
 
-std::string warning_list(const std::vector<std::string>& warnings) {
-  if (warnings.empty()) return "<p>none</p>";
-  std::string out = "<ul>";
+std::string warning_list(const char* id, const std::vector<std::string>& warnings) {
+  if (warnings.empty()) return std::string("<p id=\"") + id + "\">none</p>";
+  std::string out = std::string("<ul id=\"") + id + "\">";
   for (const std::string& w : warnings) out += "<li>" + html_escape(w) + "</li>";
   return out + "</ul>";
 }
@@ -107,8 +107,8 @@ std::string runs_section(const ComparePage& page) {
        << html_escape(shell_command(page.solidray_command)) << "</pre><h3>Settings</h3><table>"
        << table_rows(page.settings) << "</table></section>\n<section id=\"warnings\"><h2>Warnings</h2>"
        << "<h3>POV-Ray (" << page.povray_warnings.size() << ") &middot; <a href=\"povray.log\">povray.log</a></h3>"
-       << warning_list(page.povray_warnings) << "<h3>solidray (" << page.solidray_warnings.size()
-       << ") &middot; <a href=\"solidray.log\">solidray.log</a></h3>" << warning_list(page.solidray_warnings)
+       << warning_list("povray-warnings", page.povray_warnings) << "<h3>solidray (" << page.solidray_warnings.size()
+       << ") &middot; <a href=\"solidray.log\">solidray.log</a></h3>" << warning_list("solidray-warnings", page.solidray_warnings)
        << "</section>\n";
   return html.str();
 }

@@ -43,7 +43,7 @@ const compareDir = path.join(outDir, 'compare');
 const corpusDir = path.join(outDir, 'corpus');
 fs.rmSync(outDir, {recursive: true, force: true});
 // Jittered AA on both sides: edge pixels differ, so there are worst pixels to mark.
-run(['compare', path.join(source, 'examples', 'first_light.scene'), '--width', '96', '--height', '72', '--threads', '2',
+run(['compare', path.join(__dirname, 'corpus', 'c_boxes.pov'), '--width', '96', '--height', '72', '--threads', '2',
      '--aa', '0.3', '--jitter', '1', '--min-ssim', '0.5', '--quiet', '--out', compareDir], [0, 4]);
 run(['compare', '--corpus', path.join(__dirname, 'corpus'), '--width', '48', '--height', '36', '--out', corpusDir], [0]);
 const metrics = JSON.parse(fs.readFileSync(path.join(compareDir, 'metrics.json'), 'utf8'));
@@ -73,6 +73,9 @@ async function checkReport(browser) {
   const commands = await page.$eval('#povray-command', e => e.textContent);
   assert.match(commands, /\+W96 \+H72/);
   assert.match(await page.$eval('#solidray-command', e => e.textContent), /^solidray render .* --aa 0\.3 .*--jitter 1/);
+  // The scene's #warning, as each renderer reported it.
+  for (const list of ['#povray-warnings', '#solidray-warnings'])
+    assert.match(await page.$eval(list, e => e.textContent), /report test warning/, list);
   for (const href of ['povray.log', 'solidray.log', 'metrics.json']) {
     assert.equal(await page.$$eval(`a[href="${href}"]`, a => a.length), 1, href);
     assert.ok(fs.existsSync(path.join(compareDir, href)), href);
@@ -216,7 +219,7 @@ async function checkCorpus(browser) {
 
 (async () => {
   const browser = await puppeteer.launch({executablePath: chromium, headless: true,
-                                          args: ['--no-sandbox', '--disable-gpu', '--force-color-profile=srgb']});
+                                          args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--force-color-profile=srgb']});
   try {
     await checkReport(browser);
     await checkCorpus(browser);

@@ -1,4 +1,4 @@
-// Two boxes and a CSG difference (report test corpus).
+// Two boxes and a CSG difference (report test corpus); its warning is listed for both renderers.
 #version 3.7;
 global_settings { assumed_gamma 1.0 }
 camera { location <2, 2, -4> look_at <0, 0.5, 0> }
@@ -10,3 +10,4 @@ difference {
   pigment { rgb <0.3, 0.8, 0.4> }
 }
 box { <1.5, 0, -0.5>, <2.5, 0.5, 0.5> pigment { rgb 1 } }
+#warning "report test warning"
