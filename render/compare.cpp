@@ -154,6 +154,7 @@ struct CompareResult {
   PovRun pov;
   SessionTimes times;  // solidray's
   std::string log;     // what solidray printed on stderr (solidray.log)
+  std::string json;    // with --json, the diagnostics document it printed on stdout (solidray.json)
 };
 
 // The povray command line that renders the picture solidray renders for `render`.
@@ -360,29 +361,31 @@ ComparePage compare_page(const CompareRequest& request, const CompareResult& r) 
   page.settings = settings_rows(request, r);
   page.povray_warnings = povray_log_warnings(r.pov.log);
   page.solidray_warnings = solidray_log_warnings(r.log);
+  for (const std::string& w : solidray_json_warnings(r.json)) page.solidray_warnings.push_back(w);
   return page;
 }
 
-// Runs fn with stderr going to the file `log`, then copies what it wrote to the real stderr and
-// returns fn's result; `text` gets the file's content.
+// Runs fn with the output file descriptor `fd` (of `stream`) going to the file `log`, then copies
+// what it wrote to the real output and returns fn's result; `text` gets the file's content.
 template <typename Fn>
-int with_stderr_logged(const fs::path& log, std::string& text, Fn fn) {
-  std::fflush(stderr);
-  const int saved = dup(2);
-  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (saved < 0 || fd < 0) {  // no log then: the render still runs, printing as usual
+int with_output_logged(int fd, FILE* stream, const fs::path& log, std::string& text, Fn fn) {
+  std::fflush(stream);
+  const int saved = dup(fd);
+  const int file = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (saved < 0 || file < 0) {  // no log then: the render still runs, printing as usual
     if (saved >= 0) close(saved);
-    if (fd >= 0) close(fd);
+    if (file >= 0) close(file);
     return fn();
   }
-  dup2(fd, 2);
-  close(fd);
+  dup2(file, fd);
+  close(file);
   const int status = fn();
-  std::fflush(stderr);
-  dup2(saved, 2);
+  std::fflush(stream);
+  dup2(saved, fd);
   close(saved);
   text = read_file(log);
-  std::fputs(text.c_str(), stderr);
+  std::fputs(text.c_str(), stream);
+  std::fflush(stream);
   return status;
 }
 
@@ -426,7 +429,14 @@ int run_compare(const CompareRequest& request) {
   ours.output_path = (r.out_dir / "solidray.png").string();
   ours.progress = false;
   RenderStats stats;
-  const int rendered = with_stderr_logged(r.out_dir / "solidray.log", r.log, [&] { return render_file(ours, r.times, stats); });
+  // What solidray prints goes to solidray.log too, and with --json its diagnostics document to
+  // solidray.json, so that the report lists its warnings either way.
+  const auto logged = [&] {
+    return with_output_logged(2, stderr, r.out_dir / "solidray.log", r.log, [&] { return render_file(ours, r.times, stats); });
+  };
+  const int rendered = ours.diagnostics == DiagnosticFormat::json
+                           ? with_output_logged(1, stdout, r.out_dir / "solidray.json", r.json, logged)
+                           : logged();
   if (rendered != kExitOk) return rendered;
 
   std::string error;

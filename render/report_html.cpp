@@ -217,6 +217,21 @@ std::vector<std::string> solidray_log_warnings(const std::string& log) {
   return warnings;
 }
 
+std::vector<std::string> solidray_json_warnings(const std::string& json) {
+  std::vector<std::string> warnings;
+  const std::optional<JsonValue> doc = parse_json(json);
+  const JsonValue* list = doc ? json_member(*doc, "diagnostics") : nullptr;
+  if (!list || list->kind != JsonValue::Kind::array) return warnings;
+  for (const JsonValue& d : list->array) {
+    if (json_string_member(d, "severity") != "warning") continue;
+    const JsonValue* line = json_member(d, "line");
+    const JsonValue* col = json_member(d, "col");
+    warnings.push_back(json_string_member(d, "file") + ":" + std::to_string(line ? int(line->number) : 0) + ":" +
+                       std::to_string(col ? int(col->number) : 0) + ": warning: " + json_string_member(d, "message"));
+  }
+  return warnings;
+}
+
 std::string compare_report_html(const ComparePage& page) {
   std::ostringstream html;
   html << page_head("solidray vs POV-Ray: " + page.scene_name) << "<header><h1>" << html_escape(page.scene_name)

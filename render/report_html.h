@@ -70,5 +70,7 @@ std::string shell_command(const std::vector<std::string>& args);
 std::vector<std::string> povray_log_warnings(const std::string& log);
 // The warnings solidray printed (`file:line:col: warning: ...` lines and `solidray: warning: ...`).
 std::vector<std::string> solidray_log_warnings(const std::string& log);
+// The warnings of a `--json` diagnostics document, each as `file:line:col: warning: message`.
+std::vector<std::string> solidray_json_warnings(const std::string& json);
 
 }  // namespace solidray

@@ -48,6 +48,16 @@ TEST_CASE("report: solidray's warnings are its 'warning:' lines", "[render]") {
   CHECK(w[0] == "a.pov:3:5: warning: unused parameter");
 }
 
+TEST_CASE("report: solidray's warnings are read from its --json document too", "[render]") {
+  const std::string json = R"({"format": "solidray-diagnostics", "version": 1, "diagnostics": [
+    {"severity": "warning", "file": "w.pov", "line": 4, "col": 1, "message": "hello warning"},
+    {"severity": "error", "file": "w.pov", "line": 5, "col": 2, "message": "bad"}]})";
+  const std::vector<std::string> w = solidray_json_warnings(json);
+  REQUIRE(w.size() == 1);
+  CHECK(w[0] == "w.pov:4:1: warning: hello warning");
+  CHECK(solidray_json_warnings("not json").empty());
+}
+
 TEST_CASE("report: the scene's name and paths are escaped in report.html", "[render]") {
   ComparePage page;
   page.scene_name = "<script>alert(1)</script>.pov";

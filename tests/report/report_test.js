@@ -213,6 +213,12 @@ async function checkCorpus(browser) {
   // A compared scene links to its report, which exists.
   const href = await page.$eval('#scenes a[href$="report.html"]', a => a.getAttribute('href'));
   assert.ok(fs.existsSync(path.join(corpusDir, href)), href);
+  // The corpus runs each compare with --json: solidray's warnings still reach the report.
+  await page.click('#counts a[data-outcome="matched"]');
+  await Promise.all([page.waitForNavigation(), page.click('#scenes a[href="c_boxes/report.html"]')]);
+  await page.waitForSelector('body[data-ready="yes"]', {timeout: 20000});
+  assert.match(await page.$eval('#solidray-warnings', e => e.textContent), /c_boxes\.pov:13:1: warning: report test warning/);
+  assert.match(await page.$eval('#povray-warnings', e => e.textContent), /report test warning/);
   assert.deepEqual(errors, [], 'no script errors');
   await page.close();
 }
