@@ -105,6 +105,12 @@ double evaluate(const CompiledFunction& f, const double* args) {
         stack[sp++] = c == static_cast<int>(FnComponent::gray) ? gray_of(out) : out[c];
         break;
       }
+      case FnOp::external_call: {
+        sp -= static_cast<int>(in.k);
+        stack[sp] = f.externals[in.a]->call(stack + sp);
+        sp++;
+        break;
+      }
       case FnOp::kCount: break;
     }
   }

@@ -29,6 +29,7 @@ enum class FnOp : uint8_t {
   call,            // pop the callee's arguments, push callees[a](args)
   internal,        // pop the internal function's arguments, push internal(a)(args)
   external,        // pop x y z, push component (k) of externals[a](x, y, z)
+  external_call,   // pop k arguments, push externals[a].call(args) (noise-based internal functions)
   kCount
 };
 
@@ -50,6 +51,13 @@ enum class FnComponent : uint8_t { red, green, blue, filter, transmit, gray, kCo
 struct FnExternal {
   virtual ~FnExternal() = default;
   virtual void evaluate(double x, double y, double z, double out[5]) const = 0;
+  // Called with all of a function's arguments (x, y, z first): by default component 0 at x, y, z;
+  // POV-Ray's internal functions built on noise take more.
+  virtual double call(const double* args) const {
+    double out[5] = {0, 0, 0, 0, 0};
+    evaluate(args[0], args[1], args[2], out);
+    return out[0];
+  }
 };
 
 // Limits of one compiled function (checked by the compiler, so evaluation needs no checks).
@@ -84,7 +92,8 @@ double evaluate_at(const CompiledFunction& f, double x, double y, double z);
 // ---- POV-Ray's internal functions (functions.inc: internal(N)) ----
 
 // One internal function: its name in functions.inc, how many parameters it takes (x, y, z first)
-// and its formula; formula null for the ones solidray does not compute yet.
+// and its formula; null for the ones built on noise (f_hetero_mf, f_ridge, f_ridged_mf,
+// f_noise3d, f_noise_generator), which the renderer computes (lang/parser.h PatternFunctions).
 struct InternalFunction {
   const char* name;
   int params;

@@ -773,6 +773,43 @@ double isosurface_found_gradient(const IsosurfaceLeaf& iso);
 // POV-Ray's warning about max_gradient after a render (empty when there is none to give).
 std::string isosurface_gradient_warning(const IsosurfaceLeaf& iso);
 
+// ---- parametric { function { x(u,v) }, function { y(u,v) }, function { z(u,v) } <u1,v1>,
+// <u2,v2> [contained_by { box | sphere }] [accuracy F] [max_gradient F] [precompute D x,y,z] }:
+// the surface (x(u,v), y(u,v), z(u,v)) over the uv rectangle, found as POV-Ray 3.7 finds it (the
+// uv rectangle halved until the ranges the functions can reach, by max_gradient, pin the ray's
+// t within accuracy). It has no inside (POV-Ray's Inside is always false) and POV-Ray reports
+// one hit per ray: the first along the line inside the container, which may lie behind the
+// origin. Definitions in geometry/parametric.cpp. -----------------------------------------------
+struct Parametric {
+  std::shared_ptr<const CompiledFunction> functions[3];  // x, y, z of (u, v): parameters 0 and 1
+  double u_lo = 0.0, u_hi = 1.0, v_lo = 0.0, v_hi = 1.0;
+  bool sphere_container = false;
+  Vec3 box_lo{-1.0}, box_hi{1.0};  // contained_by box (the default: <-1,-1,-1>, <1,1,1>)
+  Vec3 sphere_center{0.0};         // contained_by sphere
+  double sphere_radius = 1.0;
+  double accuracy = 0.001;
+  double max_gradient = 1.0;
+  int precompute_depth = 0;                    // precompute D: 1..20 (0: none)
+  bool precompute[3] = {false, false, false};  // which of x, y, z are precomputed
+};
+// Each function's range over the uv rectangles of POV-Ray's precompute tree (node 1 the whole
+// rectangle, nodes 2n and 2n+1 its halves), for the functions flagged; empty for the others.
+struct ParametricTables {
+  std::vector<double> lo[3], hi[3];
+};
+struct ParametricLeaf {
+  Parametric par;
+  std::shared_ptr<const ParametricTables> tables;  // null without precompute
+};
+Prepared<ParametricLeaf> prepare(const Parametric& par, const Transform& world, PrepareContext& ctx);
+SolidRules solid_rules(const ParametricLeaf& par);
+// The container's box.
+Aabb bounds(const ParametricLeaf& par);
+// Never inside, as in POV-Ray.
+bool inside(const Vec3& p, const ParametricLeaf& par);
+// POV-Ray's one hit (visible, no change of inside), its normal from the uv derivatives and u, v.
+void line_crossings(const Ray& ray, const ParametricLeaf& par, double t_lo, double t_hi, CrossingList& out);
+
 // ---- height_field { image [smooth] [water_level F] [hierarchy B] }: POV-Ray's grid of heights
 // over the unit square of the x-z plane, one vertex per image pixel (the image's bottom row at
 // z = 0), heights 0..65535 mapped to y in [0, 1) by 1/65536; each cell is two triangles split
@@ -837,7 +874,7 @@ struct TypeList {
 // Every primitive solid, by its description type. The order is the variants' order.
 using SolidList = TypeList<Sphere, Box, Plane, Cylinder, Cone, Disc, Torus, Quadric, Polynomial, Triangle,
                            SmoothTriangle, Polygon, Mesh, Prism, Glyph, Lathe, Sor, Ovus, Superellipsoid,
-                           SphereSweep, Blob, JuliaFractal, BicubicPatch, Isosurface, HeightField>;
+                           SphereSweep, Blob, JuliaFractal, BicubicPatch, Isosurface, HeightField, Parametric>;
 
 // The prepared (leaf) type of a solid's description, as its `prepare` returns it.
 template <class D>

@@ -47,7 +47,8 @@ int pops(FnOp op) {
     case FnOp::atan: case FnOp::atanh: case FnOp::ceil: case FnOp::cos: case FnOp::cosh: case FnOp::exp:
     case FnOp::floor: case FnOp::int_: case FnOp::ln: case FnOp::log: case FnOp::sin: case FnOp::sinh:
     case FnOp::sqrt: case FnOp::tan: case FnOp::tanh: case FnOp::sqr: return 1;
-    case FnOp::call: case FnOp::internal: case FnOp::external: case FnOp::kCount: return 0;  // counted by the caller
+    case FnOp::call: case FnOp::internal: case FnOp::external: case FnOp::external_call: case FnOp::kCount:
+      return 0;  // counted by the caller
   }
   return 0;
 }

@@ -329,6 +329,19 @@ Value eval_extent(const BuiltinCall& c) {
   return c.vector(c.fn == Builtin::min_extent ? b.lo : b.hi);
 }
 
+// vturbulence(lambda, omega, octaves, p): the renderer's vector turbulence, octaves clamped to
+// 1..10 as POV-Ray does; reported as not supported when the parse has no renderer.
+Value eval_vturbulence(const BuiltinCall& c) {
+  const PatternFunctions* services = c.p.options().pattern_functions.get();
+  if (!services) {
+    const Unsupported u{std::string(c.at.text), c.at.loc, ""};
+    c.p.unsupported(c.at, u);
+    return Value{u, c.at.loc};
+  }
+  const int octaves = std::clamp(static_cast<int>(c.f(2)), 1, 10);
+  return c.vector(services->vturbulence(c.f(0), c.f(1), octaves, c.v(3)));
+}
+
 // One row per built-in: its name, its arguments (Signature) and how it is computed; no
 // evaluator for the ones solidray recognises but does not compute.
 struct BuiltinRule {
@@ -406,7 +419,7 @@ constexpr BuiltinRule kBuiltins[] = {
     {Builtin::max_extent, "max_extent", signature("o"), eval_extent},
     {Builtin::inside, "inside", signature("ov"), eval_inside},
     {Builtin::trace, "trace", signature("ovv|n"), eval_trace},
-    {Builtin::vturbulence, "vturbulence", signature(""), nullptr},
+    {Builtin::vturbulence, "vturbulence", signature("fffv"), eval_vturbulence},
     {Builtin::datetime, "datetime", signature(""), nullptr},
     {Builtin::prod, "prod", signature(""), nullptr},
     {Builtin::sum, "sum", signature(""), nullptr},
@@ -711,6 +724,20 @@ namespace {
 // Hidden names for the parameters of an internal function past x, y, z: they cannot be written.
 std::string hidden_param(int i) { return "#" + std::to_string(i); }
 
+// A transform function (`function { transform { ... } }`): the point x, y, z transformed, a
+// vector its callers take a member of, as POV-Ray's f_transform gives it.
+struct TransformExternal : FnExternal {
+  Mat4 m{1.0};
+  explicit TransformExternal(const Mat4& matrix) : m(matrix) {}
+  void evaluate(double x, double y, double z, double out[5]) const override {
+    const Vec3 p = apply_point(m, Vec3(x, y, z));
+    out[0] = p.x;
+    out[1] = p.y;
+    out[2] = p.z;
+    out[3] = out[4] = 0.0;
+  }
+};
+
 }  // namespace
 
 // function_decl = "function" [ "(" IDENT { "," IDENT } ")" ] "{" body "}" ;
@@ -755,12 +782,15 @@ Value Parser::parse_function_decl(const PToken& keyword) {
     const PatternFunctions* services = options().pattern_functions.get();
     if (fn->formula) {
       f->code.push_back(FnInstr{FnOp::internal, static_cast<uint32_t>(id), 0.0});
-    } else if ((id == 76 || id == 78) && services) {
-      // POV-Ray's noise: the scene's generator, or the fourth argument's (then a constant).
+    } else if (id == 76 && services) {
+      // f_noise3d: POV-Ray's noise with the scene's generator.
       f->externals.push_back(services->noise(global_settings().noise_generator));
       f->code.resize(3);
       f->code.push_back(FnInstr{FnOp::external, 0, 0.0});
-      if (id == 78) def->not_computed = "internal";
+    } else if (services) {
+      // The others built on noise take all their arguments (the generator among them).
+      f->externals.push_back(services->noise_internal(id));
+      f->code.push_back(FnInstr{FnOp::external_call, 0, static_cast<double>(fn->params)});
     } else {
       def->not_computed = "internal";
     }
@@ -793,8 +823,11 @@ Value Parser::parse_function_decl(const PToken& keyword) {
     f->var_count = 1;
   } else if (w == "transform") {
     next();
-    skip_block(first);
-    def->not_computed = std::string(w);
+    if (listed) fail(first.tok, "a transform function takes no parameter list (POV-Ray: x, y, z)");
+    f->vector_body = std::make_shared<TransformExternal>(parse_transform_block(first).m);
+    f->vector_is_colour = false;
+    f->vector_size = 3;
+    f->var_count = 3;
   } else {
     const std::string calls = compile_function_expression(*this, *f);
     if (!calls.empty()) def->not_computed = calls;

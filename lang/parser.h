@@ -24,6 +24,11 @@ struct PatternFunctions {
   virtual std::shared_ptr<const FnExternal> pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool) const = 0;
   // POV-Ray's Noise with generator 1, 2 or 3 (f_noise3d).
   virtual std::shared_ptr<const FnExternal> noise(int generator) const = 0;
+  // POV-Ray's internal function `id` that is built on noise (f_hetero_mf 29, f_ridge 58,
+  // f_ridged_mf 59, f_noise_generator 78), called with all its arguments (FnExternal::call).
+  virtual std::shared_ptr<const FnExternal> noise_internal(int id) const = 0;
+  // vturbulence(lambda, omega, octaves, p): POV-Ray's vector turbulence (DTurbulence) at p.
+  virtual Vec3 vturbulence(double lambda, double omega, int octaves, const Vec3& p) const = 0;
 };
 
 // Limits that protect against hostile or runaway scene files; reaching one ends the parse with an

@@ -897,6 +897,89 @@ std::optional<ShapeGeom> parse_isosurface(Parser& p, const PToken& keyword, Obje
   return iso;
 }
 
+// ---- parametric ----
+
+// One of a parametric's three functions: `function { ... }` of u and v (u is x, v is y; a
+// function declared with two parameters takes u, v).
+std::shared_ptr<const CompiledFunction> parse_uv_function(Parser& p) {
+  const PToken fn = p.next();
+  if (!is_text(fn, "function")) p.fail(fn.tok, "expected 'function' in 'parametric', found " + p.describe(fn.tok));
+  const Value v = p.parse_function(fn);
+  const FunctionDef& def = **std::get_if<std::shared_ptr<const FunctionDef>>(&v.data);
+  if (!def.compiled) p.fail_unsupported(fn.tok, Unsupported{"function", def.loc, def.not_computed + " function"});
+  const int n = def.compiled->param_count();
+  if (def.compiled->vector_body || n < 2 || n > 3) p.fail(fn.tok, "expected a float function of u, v here");
+  return def.compiled;
+}
+
+// The x, y or z after `precompute D`, each optional, in that order.
+bool take_precompute_axis(Parser& p, std::string_view axis) {
+  optional_comma(p);
+  const PToken t = p.next();
+  if (is_text(t, axis)) return true;
+  p.unget(t);
+  return false;
+}
+
+// parametric = "parametric" "{" uv_function [","] uv_function [","] uv_function vector2 [","] vector2
+//              { par_item } ;
+// par_item = "contained_by" "{" ( "box" "{" vector "," vector "}" | "sphere" "{" vector "," float "}" ) "}"
+//          | "accuracy" float | "max_gradient" float | "precompute" float [","] ["x"] [","] ["y"] [","] ["z"] ;
+std::optional<ShapeGeom> parse_parametric(Parser& p, const PToken&, ObjectNode&) {
+  Parametric par;
+  for (int a = 0; a < 3; a++) {
+    if (a) optional_comma(p);
+    par.functions[a] = parse_uv_function(p);
+  }
+  const VecValue lo = p.parse_vector_n(2);
+  optional_comma(p);
+  const VecValue hi = p.parse_vector_n(2);
+  par.u_lo = std::min(lo.c[0], hi.c[0]);
+  par.u_hi = std::max(lo.c[0], hi.c[0]);
+  par.v_lo = std::min(lo.c[1], hi.c[1]);
+  par.v_hi = std::max(lo.c[1], hi.c[1]);
+  for (;;) {
+    const PToken k = p.next();
+    if (is_text(k, "contained_by")) {
+      p.expect_open(k);
+      const PToken shape = p.next();
+      p.expect_open(shape);
+      if (is_text(shape, "box")) {
+        const Vec3 a = p.parse_vector();
+        optional_comma(p);
+        const Vec3 b = p.parse_vector();
+        par.sphere_container = false;
+        par.box_lo = glm::min(a, b);
+        par.box_hi = glm::max(a, b);
+      } else if (is_text(shape, "sphere")) {
+        par.sphere_center = p.parse_vector();
+        optional_comma(p);
+        par.sphere_radius = p.parse_float();
+        par.sphere_container = true;
+      } else {
+        p.fail(shape.tok, "expected 'box' or 'sphere' in 'contained_by', found " + p.describe(shape.tok));
+      }
+      p.expect_symbol("}", "to close the container's shape");
+      p.expect_symbol("}", "to close 'contained_by'");
+    } else if (is_text(k, "accuracy")) {
+      par.accuracy = p.parse_float();
+    } else if (is_text(k, "max_gradient")) {
+      par.max_gradient = p.parse_float();
+    } else if (is_text(k, "precompute")) {
+      const double depth = p.parse_float();
+      if (!(depth >= 1 && depth < 21)) p.fail(k.tok, "parametric 'precompute' depth must be 1 to 20 (POV-Ray's limit)");
+      par.precompute_depth = static_cast<int>(depth);
+      par.precompute[0] = take_precompute_axis(p, "x");
+      par.precompute[1] = take_precompute_axis(p, "y");
+      par.precompute[2] = take_precompute_axis(p, "z");
+    } else {
+      p.unget(k);
+      break;
+    }
+  }
+  return par;
+}
+
 // ---- julia_fractal ----
 
 // The function keywords of julia_fractal (pwr takes its exponent after it).
@@ -1172,9 +1255,8 @@ constexpr SolidRow kSolids[] = {
     {{"julia_fractal", parse_julia_fractal}, geom_index<JuliaFractal>()},
     {{"bicubic_patch", parse_bicubic_patch}, geom_index<BicubicPatch>()},
     {{"height_field", parse_height_field}, geom_index<HeightField>()},
-    // POV-Ray's solids that solidray does not render yet: parsed as balanced blocks.
     {{"isosurface", parse_isosurface}, geom_index<Isosurface>()},
-    {{"parametric", nullptr}, kNotRendered},
+    {{"parametric", parse_parametric}, geom_index<Parametric>()},
 };
 
 // Every solid of ShapeGeom (all alternatives but Csg) has a row that makes it.

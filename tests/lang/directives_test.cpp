@@ -85,12 +85,12 @@ TEST_CASE("unsupported values: a condition that needs one is false, a statement 
                         "#declare I = 0;\n#while (I < 5) #if (vlength(P) > 0) #debug \"never\" #end #declare I = I + 1; #end\n"
                         "#switch (P.x) #case (0) #debug \"never\" #else #debug \"never\" #end\n"
                         "#for (J, 0, P.y) #debug \"never\" #end\n"
-                        "sphere { P, 1 }\n#debug str(I, 0, 0)\n#declare S = function { transform { translate 1 } }\n"
-                        "#declare Q = S(0.5).x + 1;\n#if (Q) #debug \"never\" #end\n");
+                        "sphere { P, 1 }\n#debug str(I, 0, 0)\n#declare S = function { pigment { rgb 1 } }\n"
+                        "#declare Q = S(0.5, 0, 0).x + 1;\n#if (Q) #debug \"never\" #end\n");
   INFO(r.diagnostics);
-  CHECK(r.error_count == 2);  // 'vturbulence' and the transform function, each once
+  CHECK(r.error_count == 2);  // 'vturbulence' and the pigment function (no renderer here), each once
   CHECK(r.diagnostics.find("d.scene:1:14: error: 'vturbulence' is not supported by solidray yet") != std::string::npos);
-  CHECK(r.diagnostics.find("d.scene:9:14: error: transform function 'S' (d.scene:8) is not supported by solidray yet") !=
+  CHECK(r.diagnostics.find("d.scene:9:14: error: pigment function 'S' (d.scene:8) is not supported by solidray yet") !=
         std::string::npos);
   CHECK(r.messages == "5");
   CHECK_FALSE(r.scene.has_value());

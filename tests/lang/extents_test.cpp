@@ -116,6 +116,9 @@ const std::vector<std::pair<std::string, std::string>> kObjects = {
             "smooth rotate 20*y }"},
     {"Pol6", "poly { 6, <4,0,0,0,0,0,0,0,0,-4, 0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, "
              "0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, 0,0,0,0,0,0,0,0,0,0, 1,0,0,0,0,0,0,0,0,0, 0,1,0,0> }"},
+    // parametric: POV-Ray's box is the container's; trace() gives its solver's one hit.
+    {"Par", "parametric { function { u } function { v } function { 0.2*u*v + 0.1*u } <-1,-1>, <1,1> "
+            "contained_by { box { <-1,-1,-0.5>, <1,1,0.5> } } rotate 30*y translate 0.5*x }"},
 };
 
 // Points for inside() per object (the object's name, then the point).
@@ -161,6 +164,7 @@ const std::vector<std::array<std::string, 3>> kTraces = {
     {"Ov", "<0,5,0.1>", "-y"},        {"Sup", "<0.3,0.2,-9>", "z"},  {"SwL", "<1,9,0.05>", "-y"},
     {"Blb", "<-5,0.1,0.05>", "x"},    {"Pol6", "<-5,0.1,0.05>", "x"}, {"Sph", "<20,20,20>", "x"},
     {"Tri", "<0.2,0.5,-3>", "z"},     {"Tri", "<0.2,0.5,3>", "-z"},  {"STri", "<0.5,-3,0.5>", "y"},
+    {"Par", "<0.3,0.2,-5>", "z"},     {"Par", "<0.6,5,-0.1>", "-y"}, {"Par", "<-5,-0.4,0.2>", "<1,0.1,0.05>"},
 };
 
 // The probe: every object declared, then one #debug line per extent and per inside() point.
