@@ -287,8 +287,33 @@ class FnCompiler {
       emit(FnOp::external, static_cast<uint32_t>(f_.externals.size() - 1), component(member), 3);
       return;
     }
+    if (runs_in_place(callee)) {
+      // functions.inc's f_* are `load 0 .. load n-1` and one internal (or noise) operation: the
+      // arguments are on the stack already, so the operation runs here, with no nested call.
+      const FnInstr& body = callee.code.back();
+      uint32_t a = body.a;
+      if (body.op != FnOp::internal) {
+        f_.externals.push_back(callee.externals[body.a]);
+        a = static_cast<uint32_t>(f_.externals.size() - 1);
+      }
+      emit(body.op, a, body.k, n, &name.tok);
+      return;
+    }
     f_.callees.push_back(def.compiled);
     emit(FnOp::call, static_cast<uint32_t>(f_.callees.size() - 1), 0.0, n, &name.tok);
+  }
+
+  // Whether a function is only its parameters loaded in order and one internal, external or
+  // external_call operation that takes them all.
+  static bool runs_in_place(const CompiledFunction& f) {
+    const int n = f.param_count();
+    if (static_cast<int>(f.code.size()) != n + 1 || f.var_count != n) return false;
+    for (int i = 0; i < n; i++)
+      if (f.code[i].op != FnOp::load || f.code[i].a != static_cast<uint32_t>(i)) return false;
+    const FnInstr& last = f.code.back();
+    if (last.op == FnOp::internal) return true;
+    if (last.op == FnOp::external) return n == 3;
+    return last.op == FnOp::external_call && static_cast<int>(last.k) == n;
   }
 
   double component(const PToken& member) {
