@@ -164,7 +164,8 @@ inline bool hit_float_box(const BvhRay& r, const float lo[3], const float hi[3],
 // and each high face from it rounded down, so every float slab holds the exact one, and the
 // padding covers the three roundings of (face - origin) * inverse and its own two. Rays whose
 // inverse direction does not fit a float take the double test of hit_float_box.
-inline unsigned hit_children(const BvhRay& r, const BvhNode& n, double t0, double t1, double t_enter[4]) {
+// Always inlined: the traversal loops are hot, and a call per node costs more than the test.
+[[gnu::always_inline]] inline unsigned hit_children(const BvhRay& r, const BvhNode& n, double t0, double t1, double t_enter[4]) {
   const unsigned used = (1u << n.size) - 1u;
 #if defined(__SSE2__)
   if (r.float_tests) {

@@ -546,10 +546,10 @@ CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, d
 }
 
 std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi,
-                                        uint32_t skip, CsgScratch& sc, bool any_hit) {
+                                        uint32_t skip, CsgScratch& sc, bool any_hit, double* box_entry) {
   const CsgNode& n = prog.nodes[id];
   if (n.flags & skip) return std::nullopt;
-  if (!hit_box(cr.box_ray, n.surface_box, lo, hi)) return std::nullopt;
+  if (!hit_box(cr.box_ray, n.surface_box, lo, hi, box_entry)) return std::nullopt;
   if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
     // A plain primitive needs no spans: its first visible crossing is the answer.
     const CsgLeaf& leaf = prog.leaves[n.leaf];

@@ -152,10 +152,11 @@ double ray_length_scale(const Ray& ray);
 CsgSpans evaluate(const CsgProgram& program, int node, const CsgRay& ray, double t_lo, double t_hi,
                   uint32_t skip_flags, CsgScratch& scratch);
 // The nearest visible surface of a node in (t_lo, t_hi), leaving scratch as it was; with
-// `any_hit` some visible surface there, not necessarily the nearest (for shadow rays).
+// `any_hit` some visible surface there, not necessarily the nearest (for shadow rays). On a hit,
+// `box_entry` (if given) gets where the ray enters the node's surface box, from t_lo on.
 std::optional<CsgEvent> nearest_surface(const CsgProgram& program, int node, const CsgRay& ray, double t_lo,
                                         double t_hi, uint32_t skip_flags, CsgScratch& scratch,
-                                        bool any_hit = false);
+                                        bool any_hit = false, double* box_entry = nullptr);
 // POV-Ray's Inside_Object for a compiled node: the point test, clipped_by included.
 bool inside(const CsgProgram& program, int node, const Vec3& world_point);
 // Unit outward world normal of an event's surface, and its shading normal (smooth triangles).

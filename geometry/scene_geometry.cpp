@@ -212,6 +212,70 @@ Aabb pov_csg_bounds(const ShapeSet& set, const Csg& csg) {
   return b;
 }
 
+// The nearest hit of intersect, over the items `visit_items(test)` hands to `test(item, t_far)`
+// (it may lower t_far to the best t so far, for the accelerators' pruning).
+template <class VisitItems>
+std::optional<Hit> nearest_among(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
+                                 uint32_t skip_flags, QueryScratch& scratch, VisitItems&& visit_items) {
+  // The answer must not depend on the order the accelerator visits items in (the BVH and the
+  // grid give the same pixels). Three rules make it so:
+  // - of equal t the lower item index wins;
+  // - each item is evaluated over a window reaching kWindowSlack past the best t, so a CSG
+  //   object's coincident-surface cluster at the best t (csg.cpp, kCoincidentRel) is never cut by
+  //   where the window happens to end;
+  // - a surface that lies before the ray enters its object's culling box (an early hit) is found
+  //   only when the box is entered before the window ends, which depends on the hits found so far.
+  //   Early hits are kept aside and count when their box entry lies before the nearest ordinary
+  //   hit, which every visiting order finds the same (POV-Ray's rule, made order-free).
+  const CsgRay cr = make_csg_ray(ray);
+  double scale = -1.0;  // ray_length_scale, worked out at the first hit (most rays of a big scene find none)
+  const int regular = int(geo.items.size());
+  std::optional<CsgEvent> best;
+  int best_item = 0;
+  double t_best = t_max;
+  scratch.early.clear();
+  auto better = [&](double t, int item) {
+    return !best || t < t_best || (t == t_best && item_shape(geo, item) < item_shape(geo, best_item));
+  };
+  auto test = [&](int item, double& t_far) {
+    scratch.object_tests++;
+    if (best && scale < 0.0) scale = ray_length_scale(ray);
+    const double hi = best ? std::min(t_max, t_best + kWindowSlack * (scale + std::abs(t_best))) : t_max;
+    double entry = t_min;
+    std::optional<CsgEvent> e;
+    if (item < regular) {
+      const int node = geo.items[item];
+      // The entry into the surface box from t_min on does not depend on where the window ends.
+      e = nearest_surface(geo.program, node, cr, t_min, hi, skip_flags, scratch.csg, false, &entry);
+      if (!e) return false;
+    } else {
+      e = sphere_surface(geo.spheres[item - regular], cr, t_min, hi, skip_flags, entry);
+      if (!e) return false;
+    }
+    if (e->t < entry) {
+      scratch.early.push_back({entry, item, *e});
+    } else if (better(e->t, item)) {
+      best = e;
+      best_item = item;
+      t_best = e->t;
+      t_far = t_best;
+    }
+    return false;
+  };
+  visit_items(cr, t_best, test);
+  const double t_ordinary = t_best;
+  for (const EarlyHit& h : scratch.early) {
+    if (!(h.entry < t_ordinary)) continue;
+    if (better(h.event.t, h.item)) {
+      best = h.event;
+      best_item = h.item;
+      t_best = h.event.t;
+    }
+  }
+  if (!best) return std::nullopt;
+  return make_hit(geo, ray, best_item, *best);
+}
+
 QueryScratch& thread_scratch() {
   thread_local QueryScratch scratch;
   return scratch;
@@ -296,65 +360,47 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
 
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
                              uint32_t skip_flags, QueryScratch& scratch) {
-  // The answer must not depend on the order the accelerator visits items in (the BVH and the
-  // grid give the same pixels). Three rules make it so:
-  // - of equal t the lower item index wins;
-  // - each item is evaluated over a window reaching kWindowSlack past the best t, so a CSG
-  //   object's coincident-surface cluster at the best t (csg.cpp, kCoincidentRel) is never cut by
-  //   where the window happens to end;
-  // - a surface that lies before the ray enters its object's culling box (an early hit) is found
-  //   only when the box is entered before the window ends, which depends on the hits found so far.
-  //   Early hits are kept aside and count when their box entry lies before the nearest ordinary
-  //   hit, which every visiting order finds the same (POV-Ray's rule, made order-free).
+  return nearest_among(geo, ray, t_min, t_max, skip_flags, scratch, [&](const CsgRay& cr, const double& t_best, auto& test) {
+    double t_unused = t_max;
+    for (int item : geo.unbounded) test(item, t_unused);
+    double t_far = t_best;
+    visit_finite(geo, cr, t_min, t_far, scratch, test);
+  });
+}
+
+void segment_items(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,
+                   QueryScratch& scratch, std::vector<int>& items) {
   const CsgRay cr = make_csg_ray(ray);
-  const double scale = ray_length_scale(ray);
   const int regular = int(geo.items.size());
-  std::optional<CsgEvent> best;
-  int best_item = 0;
-  double t_best = t_max;
-  scratch.early.clear();
-  auto better = [&](double t, int item) {
-    return !best || t < t_best || (t == t_best && item_shape(geo, item) < item_shape(geo, best_item));
+  items.clear();
+  // An item is kept when its surface box meets the segment, or for a compact sphere its span on
+  // the line does; rays along the segment differ from this one by rounding only, far less than
+  // the segment's own ends, which the callers leave a tolerance beyond.
+  auto keep = [&](int item) {
+    if (item >= regular) {
+      const SphereItem& s = geo.spheres[item - regular];
+      if (s.flags & skip_flags) return false;
+      const std::optional<Span> span = intersect_span(ray, s.sphere);
+      return span && span->exit.t >= t_min && span->enter.t <= t_max;
+    }
+    const CsgNode& n = geo.program.nodes[geo.items[item]];
+    return !(n.flags & skip_flags) && hit_box(cr.box_ray, n.surface_box, t_min, t_max);
   };
-  auto test = [&](int item, double& t_far) {
-    scratch.object_tests++;
-    const double hi = best ? std::min(t_max, t_best + kWindowSlack * (scale + std::abs(t_best))) : t_max;
-    double entry = t_min;
-    std::optional<CsgEvent> e;
-    if (item < regular) {
-      const int node = geo.items[item];
-      e = nearest_surface(geo.program, node, cr, t_min, hi, skip_flags, scratch.csg);
-      if (!e) return false;
-      hit_box(cr.box_ray, geo.program.nodes[node].surface_box, t_min, kInfinity, &entry);
-    } else {
-      e = sphere_surface(geo.spheres[item - regular], cr, t_min, hi, skip_flags, entry);
-      if (!e) return false;
-    }
-    if (e->t < entry) {
-      scratch.early.push_back({entry, item, *e});
-    } else if (better(e->t, item)) {
-      best = e;
-      best_item = item;
-      t_best = e->t;
-      t_far = t_best;
-    }
+  for (int item : geo.unbounded)
+    if (keep(item)) items.push_back(item);
+  double t_far = t_max;
+  visit_finite(geo, cr, t_min, t_far, scratch, [&](int item, double&) {
+    if (keep(item)) items.push_back(item);
     return false;
-  };
-  double t_unused = t_max;
-  for (int item : geo.unbounded) test(item, t_unused);
-  double t_far = t_best;
-  visit_finite(geo, cr, t_min, t_far, scratch, test);
-  const double t_ordinary = t_best;
-  for (const EarlyHit& h : scratch.early) {
-    if (!(h.entry < t_ordinary)) continue;
-    if (better(h.event.t, h.item)) {
-      best = h.event;
-      best_item = h.item;
-      t_best = h.event.t;
-    }
-  }
-  if (!best) return std::nullopt;
-  return make_hit(geo, ray, best_item, *best);
+  });
+}
+
+std::optional<Hit> intersect_items(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
+                                   uint32_t skip_flags, QueryScratch& scratch, const std::vector<int>& items) {
+  return nearest_among(geo, ray, t_min, t_max, skip_flags, scratch, [&](const CsgRay&, const double&, auto& test) {
+    double t_unused = t_max;
+    for (int item : items) test(item, t_unused);
+  });
 }
 
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,

@@ -69,6 +69,7 @@ struct QueryScratch {
   uint64_t object_tests = 0;  // top-level objects tested, for statistics
   GridMailbox mailbox;
   std::vector<EarlyHit> early;
+  std::vector<int> segment;  // a shadow ray's segment_items, kept over its legs
 };
 
 // The last occluder found for one light (POV-Ray's shadow cache), tested first on the next ray.
@@ -96,6 +97,15 @@ std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_
 // The same with explicit scratch memory.
 std::optional<Hit> intersect(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
                              uint32_t skip_flags, QueryScratch& scratch);
+// The items whose surfaces a segment [t_min, t_max] of the ray may meet (their surface boxes, or
+// for compact spheres their spans, meet it), skipping shapes with skip_flags: a ray along a part
+// of the segment, shorter by a tolerance at each end, meets no others.
+void segment_items(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags,
+                   QueryScratch& scratch, std::vector<int>& items);
+// intersect's answer testing only `items`, which segment_items gave for a segment holding this ray's
+// (t_min, t_max): the same hit without walking the accelerator again (a shadow ray's later legs).
+std::optional<Hit> intersect_items(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max,
+                                   uint32_t skip_flags, QueryScratch& scratch, const std::vector<int>& items);
 // True when any surface lies on the ray in (t_min, t_max), skipping shapes with skip_flags.
 bool occluded(const SceneGeometry& geo, const Ray& ray, double t_min, double t_max, uint32_t skip_flags = 0);
 // The same with explicit scratch memory.

@@ -276,10 +276,16 @@ class Tracer final : public SampleTracer, public MediaLights {
     int inside_count = 0;
     for (int m : ctx_.interiors)
       if (inside_count < kMaxShadowInteriors) inside[inside_count++] = m;
+    // After the first transparent surface, the legs that follow test only the objects their
+    // segment reaches (segment_items), which gives each leg the same hit without a new walk of
+    // the accelerator.
+    bool on_segment = false;
     while (true) {
       ctx_.stats.shadow_rays++;
-      const std::optional<Hit> hit = intersect(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance,
-                                               kNoShadow, ctx_.scratch);
+      const double lo = kShadowTolerance, hi = remaining - kShadowTolerance;
+      const std::optional<Hit> hit =
+          on_segment ? intersect_items(scene_.geometry, ray, lo, hi, kNoShadow, ctx_.scratch, ctx_.scratch.segment)
+                     : intersect(scene_.geometry, ray, lo, hi, kNoShadow, ctx_.scratch);
       if (!hit)
         return remaining > kShadowTolerance ? shadow_media(ray, remaining, inside, inside_count, false, desc_.lights[light], color)
                                             : color;
@@ -306,6 +312,10 @@ class Tracer final : public SampleTracer, public MediaLights {
       if (max_component(glm::abs(color)) < kEpsilon) return Vec3(0.0);
       ray.origin = hit->point;
       remaining -= hit->t;
+      if (!on_segment)
+        segment_items(scene_.geometry, ray, 0.5 * kShadowTolerance, remaining - 0.5 * kShadowTolerance, kNoShadow,
+                      ctx_.scratch, ctx_.scratch.segment);
+      on_segment = true;
     }
   }
 

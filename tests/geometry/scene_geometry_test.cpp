@@ -213,3 +213,57 @@ TEST_CASE("scene: point queries through the hierarchy find what testing every ob
   }
   CHECK(nonempty > 1000);
 }
+
+TEST_CASE("scene: the legs of a ray walked through segment_items hit exactly what intersect hits", "[geometry]") {
+  const uint64_t seed = 16;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  // Spheres (compact), CSG trees, an inverted tree and planes (unbounded), as a shadow ray through
+  // glass meets them: each leg starts at the previous hit and tests only the segment's items.
+  ShapeSet set;
+  for (int i = 0; i < 120; i++) {
+    const int id = i % 2 == 0 ? add(set, Sphere{rand_point(rng, 8), uniform(rng, 0.2, 1.5)})
+                              : random_tree(set, rng, i % 3, true);
+    if (i % 2 == 1) set_transform(set, id, then(transform_of(set, set.shapes[id]), translation(rand_point(rng, 8))));
+    if (i == 7) set.shapes[id].inverse = true;
+    set.roots.push_back(id);
+  }
+  set.roots.push_back(add(set, Plane{{0, 1, 0}, -9}));
+  set.roots.push_back(add(set, Plane{{1, 0.2, 0}, 9.5}));
+  for (Accel accel : {Accel::bvh, Accel::grid, Accel::none}) {
+    INFO("accel " << int(accel));
+    GeometryOptions options;
+    options.accel = accel;
+    const SceneGeometry geo = build_geometry(set, options);
+    QueryScratch scratch, walk_scratch;
+    int legs = 0;
+    for (int r = 0; r < 1500; r++) {
+      Ray ray{rand_point(rng, 12), random_dir(rng)};
+      double remaining = uniform(rng, 1.0, 40.0);
+      constexpr double kTolerance = 1e-3;
+      bool on_segment = false;
+      for (int leg = 0; leg < 50; leg++) {
+        const double lo = kTolerance, hi = remaining - kTolerance;
+        const auto expected = intersect(geo, ray, lo, hi, 0, scratch);
+        if (on_segment) {
+          const auto h = intersect_items(geo, ray, lo, hi, 0, walk_scratch, walk_scratch.segment);
+          REQUIRE(bool(h) == bool(expected));
+          legs++;
+          if (h) {
+            CHECK(h->t == expected->t);
+            CHECK(h->shape == expected->shape);
+            CHECK(h->point == expected->point);
+            CHECK(h->normal == expected->normal);
+          }
+        }
+        if (!expected) break;
+        ray.origin = expected->point;
+        remaining -= expected->t;
+        if (!on_segment)
+          segment_items(geo, ray, 0.5 * kTolerance, remaining - 0.5 * kTolerance, 0, walk_scratch, walk_scratch.segment);
+        on_segment = true;
+      }
+    }
+    CHECK(legs > 1500);
+  }
+}
