@@ -103,6 +103,7 @@ struct SceneBuilder {
     LightDesc l = *n.light;
     l.position = apply_point(parents.m, l.position);
     l.point_at = apply_point(parents.m, l.point_at);
+    l.projected_transform = then(l.projected_transform, parents);
     l.group = group;
     scene.lights.push_back(l);
     if (n.children.empty()) return kNoShape;

@@ -5,6 +5,7 @@
 #include "lang/patterns.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace solidray {
 
@@ -104,31 +105,47 @@ Finish Parser::parse_finish(const PToken& keyword, Finish base) {
     VecValue c = parse_color();
     return Vec3(c.c[0], c.c[1], c.c[2]);
   };
+  // `albedo` rescales a value at the end of the block, with the block's final brilliance,
+  // phong_size and roughness (POV-Ray's Parse_Finish), so that 1 reflects all the light.
+  bool diffuse_albedo = false, phong_albedo = false, specular_albedo = false;
   for (;;) {
     PToken k = next();
     std::string_view w = k.tok.text;
-    if (is_text(k, "}")) return f;
+    if (is_text(k, "}")) {
+      f.raw_diffuse = f.diffuse;
+      f.raw_diffuse_back = f.diffuse_back;
+      if (diffuse_albedo) {
+        f.diffuse *= (f.brilliance + 1.0) / 2.0;
+        f.diffuse_back *= (f.brilliance + 1.0) / 2.0;
+      }
+      if (phong_albedo) f.phong *= (f.phong_size + 1.0) / 2.0;
+      if (specular_albedo) {
+        const double r = 1.0 / f.roughness;  // POV-Ray keeps the exponent 1/roughness
+        f.specular *= (r + 2.0) / (4.0 * (2.0 - std::pow(2.0, -r / 2.0)));
+      }
+      return f;
+    }
     if (k.tok.kind == TokenKind::keyword) {
       if (w == "ambient") { f.ambient = colour3(); continue; }
       if (w == "emission") { f.emission = colour3(); continue; }
       if (w == "diffuse") {
-        if (accept_keyword("albedo")) warn(k.tok, "'albedo' is ignored by solidray");
+        // diffuse [albedo] F [, F]: the second value is the backside illumination.
+        // (POV-Ray's Allow_Float: the comma is optional, and so is the second value)
+        if (accept_keyword("albedo")) diffuse_albedo = true;
         f.diffuse = parse_float();
-        if (accept_symbol(",")) {
-          PToken at = peek();
-          if (parse_float() != 0.0) unsupported(at.tok, Unsupported{"diffuse", at.tok.loc, "a second value of"});
-        }
+        accept_symbol(",");
+        f.diffuse_back = starts_value(peek()) ? parse_float() : 0.0;
         continue;
       }
       if (w == "brilliance") { f.brilliance = parse_float(); continue; }
       if (w == "phong") {
-        if (accept_keyword("albedo")) warn(k.tok, "'albedo' is ignored by solidray");
+        if (accept_keyword("albedo")) phong_albedo = true;
         f.phong = parse_float();
         continue;
       }
       if (w == "phong_size") { f.phong_size = parse_float(); continue; }
       if (w == "specular") {
-        if (accept_keyword("albedo")) warn(k.tok, "'albedo' is ignored by solidray");
+        if (accept_keyword("albedo")) specular_albedo = true;
         f.specular = parse_float();
         continue;
       }

@@ -3,6 +3,7 @@
 #include "lang/expressions.h"
 #include "lang/media_parser.h"
 #include "lang/patterns.h"
+#include "lang/compiled_object.h"
 #include "lang/photons.h"
 #include "lang/solids.h"
 
@@ -241,6 +242,7 @@ void transform_light(LightDesc& l, const Transform& t) {
   l.point_at = apply_point(t.m, l.point_at);
   l.area_axis1 = apply_vector(t.m, l.area_axis1);
   l.area_axis2 = apply_vector(t.m, l.area_axis2);
+  l.projected_transform = then(l.projected_transform, t);
 }
 
 // Moves a light's looks_like object with the light (copies: the nodes may be shared).
@@ -253,6 +255,55 @@ void transform_light_children(std::vector<ObjectPtr>& children, const Transform&
 }
 
 }  // namespace
+
+// rainbow = "rainbow" "{" { "angle" float | "width" float | "direction" vector | "up" vector
+//           | "distance" float | "jitter" float | "arc_angle" float | "falloff_angle" float
+//           | colour_map } "}" ;  with POV-Ray's checks and its derived vectors and angles
+static Rainbow parse_rainbow(Parser& p, const PToken& keyword) {
+  p.expect_open(keyword);
+  Rainbow r;
+  r.antisolar = Vec3(0.0);
+  bool falloff_given = false, arc_given = false;
+  // A half-angle in radians from degrees in 0..360 (POV-Ray's M_PI_360).
+  auto half_angle = [&p](const char* what) {
+    const PToken at = p.peek();
+    const double degrees = p.parse_float();
+    if (degrees < 0.0 || degrees > 360.0)
+      p.fail(at.tok, std::string("illegal ") + what + " in 'rainbow': use a value from 0 to 360 degrees");
+    return degrees * kPi / 360.0;
+  };
+  for (;;) {
+    const PToken k = p.next();
+    const std::string_view w = k.tok.text;
+    if (is_text(k, "}")) break;
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    if (w == "angle") r.angle = p.parse_float();
+    else if (w == "width") r.width = p.parse_float();
+    else if (w == "direction") r.antisolar = p.parse_vector();
+    else if (w == "up") r.up = p.parse_vector();
+    else if (w == "distance") r.distance = p.parse_float();
+    else if (w == "jitter") r.jitter = p.parse_float();
+    else if (w == "arc_angle") r.arc_angle = half_angle("arc angle"), arc_given = true;
+    else if (w == "falloff_angle") r.falloff_angle = half_angle("falloff angle"), falloff_given = true;
+    else if (w == "color_map" || w == "colour_map") r.color_map = parse_color_map(p, k);
+    else p.fail(k.tok, "unexpected " + p.describe(k.tok) + " in 'rainbow'");
+  }
+  if (arc_given && !falloff_given) r.falloff_angle = r.arc_angle;
+  if (r.arc_angle < r.falloff_angle) p.fail(keyword.tok, "the arc angle is smaller than the falloff angle in 'rainbow'");
+  r.falloff_width = r.arc_angle - r.falloff_angle;
+  if (std::abs(glm::dot(r.antisolar, r.antisolar)) < 1e-10) p.fail(keyword.tok, "the direction of 'rainbow' is the zero vector");
+  if (std::abs(glm::dot(r.up, r.up)) < 1e-10) p.fail(keyword.tok, "the up vector of 'rainbow' is the zero vector");
+  r.antisolar = glm::normalize(r.antisolar);
+  r.up = glm::normalize(r.up);
+  if (std::abs(1.0 - std::abs(glm::dot(r.up, r.antisolar))) < 1e-10)
+    p.fail(keyword.tok, "the up and direction vectors of 'rainbow' are co-linear");
+  // up made perpendicular to the direction: right = up × direction, then up = direction × right.
+  r.right = glm::normalize(glm::cross(r.up, r.antisolar));
+  r.up = glm::normalize(glm::cross(r.antisolar, r.right));
+  r.angle = glm::radians(r.angle - 0.5 * r.width);
+  r.width = glm::radians(r.width);
+  return r;
+}
 
 // light_source = "light_source" "{" vector "," colour { light_item } "}" ;
 static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
@@ -337,7 +388,20 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
       if (w == "media_interaction") { l.media_interaction = p.parse_bool_optional(); continue; }
       if (w == "media_attenuation") { l.media_attenuation = p.parse_bool_optional(); continue; }
       if (w == "photons") { parse_light_photons(p, k, l.photon_flags); continue; }
-      if (w == "projected_through") { p.skip_unsupported(k, Skip::block, "light_source"); continue; }
+      if (w == "projected_through") {
+        // projected_through { object object_mods }: read as 'object { ... }'; the light's later
+        // transforms move it (not the light's position, unlike looks_like).
+        PToken as_object = k;
+        as_object.tok.text = "object";
+        const ObjectPtr object = p.parse_object(as_object);
+        for (const auto* list : {&object->children, &object->clipped_by})
+          for (const ObjectPtr& c : *list)
+            if (c->unsupported) p.fail_unsupported(k.tok, *c->unsupported);
+        if (object->unsupported) p.fail_unsupported(k.tok, *object->unsupported);
+        l.projected_through = compile_object(*object);
+        l.projected_transform = Transform{};
+        continue;
+      }
       p.unget(k);
       Transform t;
       if (p.parse_transform_item(&t)) {
@@ -1038,7 +1102,11 @@ void Parser::parse_statement() {
       scene_.atmosphere.push_back(parse_media(*this, t));
       return;
     }
-    if (w == "rainbow" || w == "atmosphere") {
+    if (w == "rainbow") {
+      scene_.rainbows.push_back(parse_rainbow(*this, t));
+      return;
+    }
+    if (w == "atmosphere") {
       return skip_unsupported(t, Skip::block);
     }
   }

@@ -34,6 +34,7 @@
 namespace solidray {
 
 struct CompiledFunction;  // func/function.h
+struct CompiledObject;    // lang/compiled_object.h: an object compiled on its own for queries
 
 // A POV-Ray colour: rgb plus filter (coloured transparency) and transmit (plain transparency).
 struct Color {
@@ -86,6 +87,8 @@ enum class PatternKind {
   mandel,       // the Mandelbrot set in the x-y plane (PatternDesc::fractal)
   julia,        // a Julia set in the x-y plane (PatternDesc::fractal)
   magnet,       // the magnet fractals, types 1 and 2, Mandelbrot or Julia form (PatternDesc::fractal)
+  slope,        // the surface normal's slope against a direction, mixed with an altitude (PatternDesc::slope)
+  object,       // 1 inside an object, 0 outside (PatternDesc::object)
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
@@ -211,6 +214,20 @@ struct FractalDesc {
   double interior_factor = 1.0;
 };
 
+// slope { [point_at] <dir> [, low [, high]] [altitude <dir2> [, low2 [, high2]]] } or slope <dir>:
+// POV-Ray's slope pattern, with the parse-time values it derives (its Vals.Slope).
+struct SlopeDesc {
+  Vec3 direction{0.0, 1.0, 0.0};  // normalised (with point_at: the point, as written)
+  bool point_at = false;          // the slope towards a point instead of along a direction
+  double low = 0.0;               // (value - low) / range when range != 0
+  double range = 0.0;
+  Vec3 altitude{0.0};             // normalised altitude direction; zero: none
+  double altitude_low = 0.0;
+  double altitude_range = 0.0;
+  double slope_weight = 1.0;      // the two directions' lengths as fractions of their sum
+  double altitude_weight = 0.0;
+};
+
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
   PatternKind kind = PatternKind::solid;
@@ -249,6 +266,8 @@ struct PatternDesc {
   int density_interpolate = 0;  // its `interpolate`: 0 none, 1 trilinear, 2 tricubic (mod 10)
   std::shared_ptr<const PigmentPatternDesc> pigment;  // pigment_pattern
   FractalDesc fractal;                        // mandel, julia, magnet
+  SlopeDesc slope;                            // slope
+  std::shared_ptr<const CompiledObject> object;  // object: the object whose inside is 1
 };
 
 // One `color_map` entry: at pattern value `value`, colour `color`.

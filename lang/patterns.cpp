@@ -5,6 +5,7 @@
 #include "lang/media_parser.h"
 
 #include "func/function.h"
+#include "lang/compiled_object.h"
 #include "lang/images.h"
 
 #include <algorithm>
@@ -194,6 +195,77 @@ bool fractal_item(Parser& p, std::string_view w, PatternDesc& pat) {
   return true;
 }
 
+// slope_range = [ "," ] [ float [ "," ] [ float ] ] ;  POV-Ray's (low, high) as (low, high - low),
+// both 0 when high equals low (with its warning)
+void slope_range(Parser& p, double& low, double& range, const char* what) {
+  p.accept_symbol(",");
+  low = p.starts_value(p.peek()) ? p.parse_float() : 0.0;
+  p.accept_symbol(",");
+  const PToken at = p.peek();
+  const double high = p.starts_value(at) ? p.parse_float() : 0.0;
+  if (high != 0.0 && high == low) {
+    p.warn(at.tok, std::string("zero ") + what + " range, ignored (as POV-Ray does)");
+    low = range = 0.0;
+  } else {
+    range = high - low;
+  }
+}
+
+// slope = "slope" ( vector | "{" [ "point_at" ] vector slope_range [ "altitude" vector slope_range ] "}" ) ;
+// (POV-Ray 3.7: the slope of the surface normal against the direction, 0 facing away to 1 facing
+// along it, mixed with the altitude along the second direction by the two vectors' lengths)
+void start_slope(Parser& p, PatternDesc& pat) {
+  SlopeDesc& s = pat.slope;
+  const PToken open = p.peek();
+  if (!is_text(open, "{")) {
+    s.direction = p.parse_vector();
+  } else {
+    p.next();
+    s.point_at = p.accept_keyword("point_at");
+    s.direction = p.parse_vector();
+    slope_range(p, s.low, s.range, "slope");
+    const PToken alt = p.peek();
+    if (is_text(alt, "altitude")) {
+      p.next();
+      if (s.point_at) p.fail(alt.tok, "'altitude' cannot be used with 'point_at' in the slope pattern");
+      s.altitude = p.parse_vector();
+      slope_range(p, s.altitude_low, s.altitude_range, "gradient");
+    }
+    p.expect_symbol("}", "to close 'slope'");
+  }
+  if (s.point_at) return;  // weights 1 and 0
+  const double slope_len = glm::length(s.direction), altitude_len = glm::length(s.altitude);
+  if (slope_len + altitude_len == 0.0) p.fail(open.tok, "zero length for both slope and altitude directions");
+  if (slope_len != 0.0) s.direction /= slope_len;
+  if (altitude_len != 0.0) s.altitude /= altitude_len;
+  s.slope_weight = slope_len / (slope_len + altitude_len);
+  s.altitude_weight = 1.0 - s.slope_weight;
+}
+
+// True when an object or an object identifier has a part solidray cannot render.
+bool has_unsupported(const ObjectNode& n, Unsupported& found) {
+  if (n.unsupported) return found = *n.unsupported, true;
+  for (const auto* list : {&n.children, &n.clipped_by, &n.bounded_by})
+    for (const ObjectPtr& c : *list)
+      if (has_unsupported(*c, found)) return true;
+  return false;
+}
+
+// object_pattern = "object" "{" ( object | IDENT ) [ list ] "}" ;  1 inside the object, 0 outside.
+// The list (two colours, pigments, normals or textures) and the closing brace are read by the
+// list readers below (close_object_pattern).
+void start_object(Parser& p, PatternDesc& pat) {
+  const PToken open = p.next();
+  if (!is_text(open, "{")) p.fail(open.tok, "expected '{' after 'object' in a pattern, found " + p.describe(open.tok));
+  const PToken k = p.next();
+  ObjectPtr object;
+  if (k.sym && std::holds_alternative<ObjectPtr>(k.sym->data)) object = std::get<ObjectPtr>(k.sym->data);
+  else if (k.tok.kind == TokenKind::keyword && p.is_object_keyword(k.tok.text)) object = p.parse_object(k);
+  else p.fail(k.tok, "expected an object or an object identifier in the object pattern, found " + p.describe(k.tok));
+  if (Unsupported u; has_unsupported(*object, u)) p.fail_unsupported(k.tok, u);
+  pat.object = compile_object(*object);
+}
+
 // One pattern: its keyword, POV-Ray's defaults for it, and the syntax of its own parameters.
 struct PatternRow {
   PatternKind kind;
@@ -254,6 +326,8 @@ constexpr PatternRow kPatternRows[] = {
     {PK::mandel, "mandel", 0, WT::ramp, 1.0, DM::mandel, start_mandel, fractal_item},
     {PK::julia, "julia", 0, WT::ramp, 1.0, DM::gray, start_julia, fractal_item},
     {PK::magnet, "magnet", 0, WT::ramp, 1.0, DM::gray, start_magnet, fractal_item},
+    {PK::slope, "slope", 0, WT::ramp, 1.0, DM::gray, start_slope, nullptr},
+    {PK::object, "object", 2, WT::ramp, 0.0, DM::gray, start_object, nullptr},
 };
 static_assert(std::size(kPatternRows) == kPatternKindCount, "one row per PatternKind");
 constexpr bool rows_in_kind_order() {
@@ -279,7 +353,7 @@ int list_size(PatternKind kind) { return row_of(kind).list_size; }
 // evaluate yet: a pigment or normal using one is unsupported.
 constexpr std::string_view kUnrenderedPatternItems[] = {
     "aoi", "pavement",
-    "slope", "tiling", "object", "color_map", "colour_map", "pigment_map", "normal_map",
+    "tiling", "color_map", "colour_map", "pigment_map", "normal_map",
     "slope_map", "texture_map", "tiles", "fractal", "uv_mapping"};
 
 Color colour_of(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }
@@ -674,7 +748,38 @@ std::vector<TextureMapEntry> parse_texture_map(Parser& p, const PToken& keyword,
   }, kind);
 }
 
+namespace {
+
+// The object pattern's list sits inside its braces: after the list, its closing brace.
+void close_object_pattern(Parser& p, const PatternDesc& pat) {
+  if (pat.kind == PatternKind::object) p.expect_symbol("}", "to close the object pattern");
+}
+
+void read_texture_list(Parser& p, const PToken& keyword, TextureValue& tex);
+void read_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pig);
+bool read_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal);
+
+}  // namespace
+
 void parse_texture_list(Parser& p, const PToken& keyword, TextureValue& tex) {
+  read_texture_list(p, keyword, tex);
+  close_object_pattern(p, tex.pattern);
+}
+
+void parse_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pig) {
+  read_pigment_list(p, keyword, pig);
+  close_object_pattern(p, pig.pattern);
+}
+
+bool parse_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal) {
+  const bool read = read_normal_list(p, keyword, normal);
+  close_object_pattern(p, normal.pattern);
+  return read;
+}
+
+namespace {
+
+void read_texture_list(Parser& p, const PToken& keyword, TextureValue& tex) {
   const int count = list_size(tex.pattern.kind);
   if (count == 0) return;
   for (int i = 0; i < count; i++) {
@@ -688,6 +793,8 @@ void parse_texture_list(Parser& p, const PToken& keyword, TextureValue& tex) {
     tex.texture_map.push_back({double(i), pool_texture(p, p.parse_texture(k), k)});
   }
 }
+
+}  // namespace
 
 void parse_tiles(Parser& p, const PToken& keyword, TextureValue& tex) {
   p.expect_open(keyword);
@@ -775,7 +882,9 @@ std::vector<SlopeMapEntry> parse_slope_map(Parser& p, const PToken& keyword) {
   });
 }
 
-void parse_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pig) {
+namespace {
+
+void read_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pig) {
   const int count = list_size(pig.pattern.kind);
   if (count == 0 || !is_text(p.peek(), "pigment")) return;
   for (int i = 0; i < count; i++) {
@@ -788,7 +897,7 @@ void parse_pigment_list(Parser& p, const PToken& keyword, PigmentDesc& pig) {
   }
 }
 
-bool parse_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal) {
+bool read_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal) {
   const int count = list_size(normal.pattern.kind);
   if (count == 0 || !is_text(p.peek(), "normal")) return false;
   for (int i = 0; i < count; i++) {
@@ -801,5 +910,7 @@ bool parse_normal_list(Parser& p, const PToken& keyword, NormalDesc& normal) {
   }
   return true;
 }
+
+}  // namespace
 
 }  // namespace solidray

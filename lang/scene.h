@@ -21,6 +21,13 @@ struct Finish {
   Vec3 ambient{0.1};
   Vec3 emission{0.0};
   double diffuse = 0.6;
+  // `diffuse A, B`: B lights the side facing away from a light (POV-Ray 3.7's backside
+  // illumination), by |N·L|^brilliance, with no highlights. 0: none.
+  double diffuse_back = 0.0;
+  // The values as written, before `diffuse albedo` scaled them by (brilliance + 1) / 2: radiosity
+  // uses these (POV-Ray's RawDiffuse and RawDiffuseBack).
+  double raw_diffuse = 0.6;
+  double raw_diffuse_back = 0.0;
   double brilliance = 1.0;
   double phong = 0.0;
   double phong_size = 40.0;
@@ -168,6 +175,10 @@ struct LightDesc {
   bool media_interaction = true;   // the light scatters in media toward the eye
   bool media_attenuation = false;  // media between the light and a point dim it (atmosphere)
   uint32_t photon_flags = 0;  // light_source { photons { ... } }: LightPhotonFlags
+  // projected_through { OBJ }: the light reaches only points whose ray to it meets the object, and
+  // only what lies before that meeting shadows it (POV-Ray's Projected_Through_Object); or null.
+  std::shared_ptr<const CompiledObject> projected_through;
+  Transform projected_transform;  // world_from_object of that object: the light's transforms after it
 };
 
 // The items of a light's photons { } block (POV-Ray's PH_* flags of a light).
@@ -266,6 +277,21 @@ struct Fog {
   double turb_depth = 0.5;      // how much of the fog the turbulence may remove
 };
 
+// rainbow { }: POV-Ray's rainbow with the values its parser derives (angles in radians).
+struct Rainbow {
+  Vec3 antisolar{0.0, 0.0, 1.0};  // `direction`, normalised: the centre of the bow
+  Vec3 up{0.0, 1.0, 0.0};         // made perpendicular to antisolar
+  Vec3 right{1.0, 0.0, 0.0};      // up × antisolar
+  double angle = 0.0;             // the inner edge: `angle` - `width` / 2
+  double width = 0.0;             // 0: no rainbow
+  double distance = 1e7;          // the colour fades in as exp(-depth / distance) falls
+  double jitter = 0.0;            // random spread of the colour-map index
+  double arc_angle = 180.0;       // half of `arc_angle`; the default 180 (not converted) covers all
+  double falloff_angle = 180.0;   // half of `falloff_angle`
+  double falloff_width = 0.0;     // arc_angle - falloff_angle
+  std::vector<ColorMapEntry> color_map;  // indexed 0 at the inner edge to 1 at the outer; empty: none
+};
+
 // The whole scene.
 struct SceneDesc {
   CameraDesc camera;
@@ -278,6 +304,7 @@ struct SceneDesc {
   Color background{Vec3(0.0), 0.0, 1.0};
   std::optional<SkySphere> sky_sphere;
   std::vector<Fog> fogs;  // POV default rgbt <0,0,0,1>: black when composited
+  std::vector<Rainbow> rainbows;  // in file order
   std::vector<MediaDesc> atmosphere;  // the scene-wide media (top-level media { })
   std::vector<PhotonTargetDesc> photon_targets;  // objects with photons { target }, in file order
   GlobalSettings settings;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "func/function.h"
+#include "lang/compiled_object.h"
 #include "render/fractals.h"
 #include "render/image_map.h"
 #include "render/media.h"
@@ -305,7 +306,30 @@ double triangular(const Vec3& p) {
 // on, and 1 again for negative input (never happens for distances).
 double density_ramp(double r) { return r < 0.0 ? 1.0 : r > 1.0 ? 0.0 : 1.0 - r; }
 
-Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth);
+Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth,
+                 const SurfacePoint* surface = nullptr);
+
+// POV-Ray's slope pattern: the slope of the surface normal against the direction (or towards a
+// point), 0 facing away to 1 facing along it, through its range, mixed with the pattern-space
+// point's altitude along the second direction; wrapped into [0, 1) except that 1 stays just below.
+double slope_value(const SlopeDesc& s, const Vec3& p, const SurfacePoint* surface) {
+  if (!surface) return 0.0;
+  double v = s.point_at ? glm::dot(surface->normal, glm::normalize(s.direction - surface->point))
+                        : glm::dot(surface->normal, s.direction);
+  v = std::asin(std::clamp(v, -1.0, 1.0)) / kPi * 2.0;
+  v = (v + 1.0) * 0.5;
+  if (s.range != 0.0) v = (v - s.low) / s.range;
+  if (s.altitude_weight == 0.0) {
+    if (v == 1.0) return v - kEpsilon;
+    return v < 0.0 ? 1.0 + std::fmod(v, 1.0) : std::fmod(v, 1.0);
+  }
+  double a = glm::dot(p, s.altitude);
+  if (s.altitude_range != 0.0) a = (a - s.altitude_low) / s.altitude_range;
+  const double mixed = s.slope_weight * v + s.altitude_weight * a;
+  // 1 is a common exact value: POV-Ray keeps it at the top of the map instead of wrapping it.
+  if (mixed - 1.0 < kEpsilon && mixed >= 1.0) return mixed - kEpsilon;
+  return mixed < 0.0 ? 1.0 + std::fmod(mixed, 1.0) : std::fmod(mixed, 1.0);
+}
 
 // The pattern function proper, before frequency, phase and wave type.
 double raw_value(const PatternDesc& d, const Vec3& p) {
@@ -415,6 +439,10 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
     case PatternKind::julia:
     case PatternKind::magnet:
       return fractal_value(d.kind, d.fractal, p);
+    case PatternKind::slope:
+      return 0.0;  // needs the surface (slope_value, from pattern_value_local)
+    case PatternKind::object:
+      return d.object && compiled_inside(*d.object, p) ? 1.0 : 0.0;
     case PatternKind::count:
       return 0.0;  // not a pattern
   }
@@ -442,7 +470,8 @@ PatternKind map_kind(const PatternDesc& d) {
   return d.kind == PatternKind::mandel && d.fractal.exponent != 2 ? PatternKind::julia : d.kind;
 }
 
-Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth) {
+Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, const Vec3& point, int depth,
+                 const SurfacePoint* surface) {
   if (pig.pattern.kind == PatternKind::solid) return pig.color;
   const Vec3 tp = pattern_point(pig.pattern, point);
   if (pig.pattern.kind == PatternKind::image_map)
@@ -454,7 +483,7 @@ Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, c
     for (const PigmentMapEntry& e : pig.pigment_map) {
       const float w = static_cast<float>(e.value);
       const Color c = (e.pigment >= 0 && e.pigment < static_cast<int>(pool.size()) && depth <= 64)
-                          ? pigment_at(pool[e.pigment], pool, tp, depth + 1)
+                          ? pigment_at(pool[e.pigment], pool, tp, depth + 1, surface)
                           : Color{};
       sum = {sum.rgb + double(w) * c.rgb, sum.filter + w * c.filter, sum.transmit + w * c.transmit};
       total += w;
@@ -462,7 +491,7 @@ Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, c
     if (total == 0.0f) return Color{};
     return {sum.rgb / double(total), sum.filter / total, sum.transmit / total};
   }
-  const double value = pattern_value_local(pig.pattern, tp);
+  const double value = pattern_value_local(pig.pattern, tp, surface);
   if (pig.pigment_map.empty()) {
     return color_map_lookup(pig.color_map.empty() ? cached_default_map(map_kind(pig.pattern)) : pig.color_map,
                             value);
@@ -470,7 +499,7 @@ Color pigment_at(const PigmentDesc& pig, const std::vector<PigmentDesc>& pool, c
   // Sub-pigments see the point in this pigment's pattern space, as in POV-Ray.
   auto sub = [&](int index) {
     if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return Color{};
-    return pigment_at(pool[index], pool, tp, depth + 1);
+    return pigment_at(pool[index], pool, tp, depth + 1, surface);
   };
   const MapSpan span = map_span(pig.pigment_map, value);
   const Color c = sub(pig.pigment_map[span.cur].pigment);
@@ -595,6 +624,8 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::mandel:
     case PatternKind::julia:
     case PatternKind::magnet:
+    case PatternKind::slope:
+    case PatternKind::object:
     case PatternKind::count:
       return false;  // differentiated numerically
   }
@@ -768,7 +799,7 @@ Vec3 unit_or(const Vec3& v, const Vec3& fallback) {
 // Perturbed unit normal; `point` and `n` are in the space of whatever contains this normal (world
 // space at the top, the parent's pattern space inside a normal_map), and so is the result.
 Vec3 perturb_at(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const Vec3& point, const Vec3& n,
-                int depth) {
+                int depth, const SurfacePoint* surface) {
   const PatternDesc& d = nd.pattern;
   if (d.kind == PatternKind::solid) return n;
   // Into pattern space: normals map with the transpose of world_from_pattern.
@@ -776,7 +807,7 @@ Vec3 perturb_at(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const
   const Vec3 tp = pattern_point(d, point);
   auto sub = [&](int index) {
     if (index < 0 || index >= static_cast<int>(pool.size()) || depth > 64) return pn;
-    return perturb_at(pool[index], pool, tp, pn, depth + 1);
+    return perturb_at(pool[index], pool, tp, pn, depth + 1, surface);
   };
   if (d.kind == PatternKind::average) {
     // Weighted mean of the entries' normals, each perturbed from the same pattern-space normal.
@@ -789,7 +820,7 @@ Vec3 perturb_at(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const
     if (total != 0.0f) pn = sum / double(total);
   } else if (!nd.normal_map.empty()) {
     // Blend the two neighbouring entries' normals, each perturbed in this pattern's space.
-    const MapSpan span = map_span(nd.normal_map, pattern_value_local(d, tp));
+    const MapSpan span = map_span(nd.normal_map, pattern_value_local(d, tp, surface));
     const Vec3 cur = sub(nd.normal_map[span.cur].normal);
     pn = span.prev == span.cur
              ? cur
@@ -799,7 +830,7 @@ Vec3 perturb_at(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const
     const double delta = single(nd.delta);
     const double amount = single(nd.amount) * -5.0 * (0.02 / delta);
     for (const Vec3& v : kPyramid) {
-      pn += (slope_map_value(nd.slope_map, pattern_value_local(d, tp + delta * v)) * amount) * v;
+      pn += (slope_map_value(nd.slope_map, pattern_value_local(d, tp + delta * v, surface)) * amount) * v;
     }
   }
   return unit_or(unwarp_normal(d, unit_or(pn, pn)), n);
@@ -820,8 +851,8 @@ Vec3 pattern_point(const PatternDesc& d, const Vec3& world_point) {
   return p;
 }
 
-double pattern_value_local(const PatternDesc& d, const Vec3& p) {
-  double v = raw_value(d, p);
+double pattern_value_local(const PatternDesc& d, const Vec3& p, const SurfacePoint* surface) {
+  double v = d.kind == PatternKind::slope ? slope_value(d.slope, p, surface) : raw_value(d, p);
   // POV wraps with 1.00001 rather than 1, so a ramp reaches its last colour before repeating.
   if (d.frequency != 0.0) v = std::fmod(v * single(d.frequency) + single(d.phase), 1.00001);
   if (v < 0.0) v -= std::floor(v);
@@ -859,8 +890,8 @@ Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value) {
 }
 
 Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool,
-                       const Vec3& world_point) {
-  return pigment_at(pigment, pool, world_point, 0);
+                       const Vec3& world_point, const SurfacePoint* surface) {
+  return pigment_at(pigment, pool, world_point, 0, surface);
 }
 
 bool pigment_has_filter(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool) {
@@ -907,8 +938,8 @@ Vec3 perturb_normal(const NormalDesc& nd, const Vec3& world_point, const Vec3& n
 }
 
 Vec3 perturb_normal(const NormalDesc& nd, const std::vector<NormalDesc>& pool, const Vec3& world_point,
-                    const Vec3& n) {
-  return perturb_at(nd, pool, world_point, n, 0);
+                    const Vec3& n, const SurfacePoint* surface) {
+  return perturb_at(nd, pool, world_point, n, 0, surface);
 }
 
 }  // namespace solidray

@@ -10,14 +10,23 @@
 
 namespace solidray {
 
+// The surface a pattern is evaluated on, for the patterns that read it (slope): the hit point and
+// the normal facing the ray, both in world space (POV-Ray's IPoint and PNormal).
+struct SurfacePoint {
+  Vec3 point{0.0};
+  Vec3 normal{0.0, 1.0, 0.0};
+};
+
 // Pattern value at a world point, after POV's order: transforms and warp{} blocks (last written
 // first), classic turbulence, pattern, frequency/phase, wave type. Usually in [0,1]; the colour-list
 // patterns give entry indices (checker/brick 0-1, hexagon 0-2, square 0-3, triangular/cubic 0-5).
 double pattern_value(const PatternDesc& pattern, const Vec3& world_point);
 // The world point mapped into pattern space (transforms, warps, classic turbulence).
 Vec3 pattern_point(const PatternDesc& pattern, const Vec3& world_point);
-// Pattern value at a point already in (warped) pattern space.
-double pattern_value_local(const PatternDesc& pattern, const Vec3& pattern_point);
+// Pattern value at a point already in (warped) pattern space; `surface` is the surface being
+// shaded, or null off surfaces (media, functions), where slope is 0 as in POV-Ray.
+double pattern_value_local(const PatternDesc& pattern, const Vec3& pattern_point,
+                           const SurfacePoint* surface = nullptr);
 
 // Where a pattern value falls in a map (POV's Search_Blend_Map): blend entry `prev` into `cur`
 // with weight `weight` of `cur`; prev == cur (weight 1) outside the map or on an entry.
@@ -46,7 +55,7 @@ MapSpan map_span(const std::vector<Entry>& map, double value) {
 Color color_map_lookup(const std::vector<ColorMapEntry>& map, double value);
 // Pigment colour at a world point; pigment_map entries index `pool`.
 Color evaluate_pigment(const PigmentDesc& pigment, const std::vector<PigmentDesc>& pool,
-                       const Vec3& world_point);
+                       const Vec3& world_point, const SurfacePoint* surface = nullptr);
 
 // True when any colour the pigment can produce has filter or transmit (POV's HAS_FILTER): the
 // tracer may treat the surface as opaque for shadows and transmission otherwise.
@@ -63,6 +72,6 @@ Vec3 unwarp_normal_from(const PatternDesc& pattern, const Vec3& n);
 Vec3 perturb_normal(const NormalDesc& normal, const Vec3& world_point, const Vec3& n);
 // The same with `normal_map` entries indexing `pool`.
 Vec3 perturb_normal(const NormalDesc& normal, const std::vector<NormalDesc>& pool, const Vec3& world_point,
-                    const Vec3& n);
+                    const Vec3& n, const SurfacePoint* surface = nullptr);
 
 }  // namespace solidray

@@ -725,7 +725,7 @@ double gather_photons(const PhotonMaps& maps, const PhotonSettings& ps, const Ve
 Vec3 photon_light(const PhotonMaps& maps, const PhotonSettings& ps, const PhotonSurface& s,
                   std::vector<GatheredPhoton>& scratch) {
   const Finish& f = *s.finish;
-  if (maps.surface.size() == 0 || (f.diffuse == 0.0 && f.specular == 0.0 && f.phong == 0.0)) return Vec3(0.0);
+  if (maps.surface.size() == 0 || (f.diffuse == 0.0 && f.diffuse_back == 0.0 && f.specular == 0.0 && f.phong == 0.0)) return Vec3(0.0);
   const double r = gather_photons(maps, ps, s.point, s.layer_normal, scratch);
   if (scratch.empty() || !(r > 0.0)) return Vec3(0.0);
   Vec3 sum(0.0);
@@ -739,13 +739,18 @@ Vec3 photon_light(const PhotonMaps& maps, const PhotonSettings& ps, const Photon
     if (att < 0.1) att = 0.1;
     const Vec3 color = Vec3(ph.color) * (1.0 / att);
     double cos_l = glm::dot(s.layer_normal, l);
-    if (s.double_illuminate) cos_l = std::abs(cos_l);
-    else if (cos_l < kEpsilon) continue;
-    if (f.diffuse > 0.0) {
-      const double intensity = f.brilliance == 1.0 ? cos_l : std::pow(cos_l, f.brilliance);
-      sum += f.diffuse * intensity * s.opacity * s.pigment * color;
+    // Photons from behind light the back side by diffuse_back (no highlights), as direct light does.
+    bool backside = false;
+    if (!s.double_illuminate && cos_l < kEpsilon) {
+      if (f.diffuse_back == 0.0) continue;
+      backside = true;
     }
-    if (!s.highlights) continue;
+    cos_l = std::abs(cos_l);
+    if (const double kd = backside ? f.diffuse_back : f.diffuse; kd > 0.0) {
+      const double intensity = f.brilliance == 1.0 ? cos_l : std::pow(cos_l, f.brilliance);
+      sum += kd * intensity * s.opacity * s.pigment * color;
+    }
+    if (!s.highlights || backside) continue;
     if (f.phong > 0.0) {
       const Vec3 refl = s.eye_dir - 2.0 * glm::dot(s.eye_dir, s.layer_normal) * s.layer_normal;
       const double cos_r = glm::dot(refl, l);

@@ -1,6 +1,8 @@
 #include "render/trace.h"
 #include "render/hash.h"
 
+#include "lang/compiled_object.h"
+
 #include "render/media.h"
 #include "render/noise.h"
 #include "render/pattern.h"
@@ -34,9 +36,10 @@ uint32_t skip_flags(RayKind kind) {
 double max_component(const Vec3& v) { return std::max({v.x, v.y, v.z}); }
 
 // The pigment colour at a world point; pigment_map entries index the scene's pool.
-Color pigment_at(const Pigment& pigment, const std::vector<PigmentDesc>& pool, const Vec3& p) {
+Color pigment_at(const Pigment& pigment, const std::vector<PigmentDesc>& pool, const Vec3& p,
+                 const SurfacePoint* surface = nullptr) {
   if (pigment.pattern.kind == PatternKind::solid) return pigment.color;
-  return evaluate_pigment(pigment, pool, p);
+  return evaluate_pigment(pigment, pool, p, surface);
 }
 
 // POV-Ray's metallic tint: highlights and reflections take on the surface colour, less so at
@@ -171,7 +174,7 @@ glm::dvec2 area_jitter(const Vec3& p, int light, int u, int v) {
 // ComputeOneTextureColour and ComputeAverageTextureColours): `sub(i)` gives pool texture i's
 // colour; the two entries around the pattern value are mixed linearly, `average` weighs all.
 template <class Sub>
-auto blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
+auto blend_texture_map(const Material& tex, const Vec3& tp, const SurfacePoint& surface, Sub&& sub) {
   using Value = std::decay_t<decltype(sub(0))>;  // a colour, or a colour and its transmittance
   if (tex.pattern->kind == PatternKind::average) {
     Value sum(0.0);
@@ -183,7 +186,7 @@ auto blend_texture_map(const Material& tex, const Vec3& tp, Sub&& sub) {
     }
     return total == 0.0f ? Value(0.0) : sum / double(total);
   }
-  const MapSpan span = map_span(tex.texture_map, pattern_value_local(*tex.pattern, tp));
+  const MapSpan span = map_span(tex.texture_map, pattern_value_local(*tex.pattern, tp, &surface));
   const Value cur = sub(tex.texture_map[span.cur].texture);
   if (span.prev == span.cur) return cur;
   return span.weight * cur + (1.0 - span.weight) * sub(tex.texture_map[span.prev].texture);
@@ -235,10 +238,12 @@ class Tracer final : public SampleTracer, public MediaLights {
     // Radiosity rays see no fog unless radiosity has `media on` (POV-Ray drops Q_VOLUME for them).
     const bool fogged = !radiosity_ray_ || desc_.settings.radiosity.media;
     // Media too: first the interiors' (POV's ComputeTextureColour), then the atmosphere's.
-    if (!hit) return fogged ? with_fog(ray, 2e10, atmosphere_media(ray, 2e10, sky(ray.dir))) : sky(ray.dir);
+    // The rainbows come before the atmosphere and the fog, as in POV-Ray's TraceRay.
+    if (!hit) return fogged ? with_fog(ray, 2e10, atmosphere_media(ray, 2e10, with_rainbows(ray, 2e10, sky(ray.dir)))) : sky(ray.dir);
     depth = hit->t;
     const Vec3 c = shade(ray, *hit, kind, level, weight);
-    return fogged ? with_fog(ray, hit->t, atmosphere_media(ray, hit->t, interior_media(ray, hit->t, c))) : c;
+    if (!fogged) return c;
+    return with_fog(ray, hit->t, atmosphere_media(ray, hit->t, with_rainbows(ray, hit->t, interior_media(ray, hit->t, c))));
   }
 
   // The light reaching a media sample point from a light, after shadows (POV's TestShadow).
@@ -246,7 +251,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     const LightDesc& light = desc_.lights[li];
     LightSample ls = sample_light(light, p);
     if (max_component(glm::abs(ls.color)) < kEpsilon) return false;
-    if (!light.shadowless) ls.color = shadow_filter(p, ls, light, li);
+    if (!light.shadowless || light.projected_through) ls.color = shadow_filter(p, ls, light, li);
     if (max_component(glm::abs(ls.color)) < kEpsilon) return false;
     to_light = ls.dir;
     colour = ls.color;
@@ -260,12 +265,24 @@ class Tracer final : public SampleTracer, public MediaLights {
   Vec3 point_shadow(const Vec3& p, const Vec3& dir, double distance, Vec3 color, int light) {
     Ray ray{p, dir};
     double remaining = distance;
+    // projected_through: no light unless the ray to the light meets the object before the light;
+    // then only what lies before the object shadows (POV-Ray's TracePointLightShadowRay).
+    double cut = 0.0;  // the part of the ray next to the light where nothing shadows
+    const LightDesc& ld = desc_.lights[light];
+    if (ld.projected_through) {
+      const Transform& t = ld.projected_transform;
+      const Ray local{apply_point(t.inv, p), apply_vector(t.inv, dir)};  // t stays the world distance
+      const std::optional<double> through = compiled_hit(*ld.projected_through, local, kMinIsectDepth, ctx_.scratch.csg);
+      if (!through || *through >= distance) return Vec3(0.0);
+      if (ld.shadowless) return color;
+      cut = distance - *through;
+    }
     if (scene_.all_opaque) {
       ctx_.stats.shadow_rays++;
       // POV-Ray's shadow cache: the last occluder of this light is tested first.
       if (ctx_.shadow_caches.size() < desc_.lights.size()) ctx_.shadow_caches.resize(desc_.lights.size());
-      const bool blocked = occluded(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance, kNoShadow,
-                                    ctx_.scratch, ctx_.shadow_caches[light]);
+      const bool blocked = occluded(scene_.geometry, ray, kShadowTolerance, remaining - cut - kShadowTolerance,
+                                    kNoShadow, ctx_.scratch, ctx_.shadow_caches[light]);
       if (blocked) return Vec3(0.0);
       return shadow_media(ray, distance, nullptr, 0, false, desc_.lights[light], color);
     }
@@ -278,8 +295,8 @@ class Tracer final : public SampleTracer, public MediaLights {
       if (inside_count < kMaxShadowInteriors) inside[inside_count++] = m;
     while (true) {
       ctx_.stats.shadow_rays++;
-      const std::optional<Hit> hit = intersect(scene_.geometry, ray, kShadowTolerance, remaining - kShadowTolerance,
-                                               kNoShadow, ctx_.scratch);
+      const std::optional<Hit> hit = intersect(scene_.geometry, ray, kShadowTolerance,
+                                               remaining - cut - kShadowTolerance, kNoShadow, ctx_.scratch);
       if (!hit)
         return remaining > kShadowTolerance ? shadow_media(ray, remaining, inside, inside_count, false, desc_.lights[light], color)
                                             : color;
@@ -290,8 +307,11 @@ class Tracer final : public SampleTracer, public MediaLights {
           photon_blocks_shadow(scene_.photon_shapes, hit->shape, desc_.lights[light].photon_flags))
         return Vec3(0.0);
       const bool from_inside = glm::dot(hit->shading_normal, ray.dir) > 0.0;
-      ShadowCaustics caustics{desc_.materials[material].interior.caustics,
-                              from_inside ? -hit->shading_normal : hit->shading_normal, ray.dir};
+      ShadowCaustics caustics;
+      caustics.power = desc_.materials[material].interior.caustics;
+      caustics.normal = from_inside ? -hit->shading_normal : hit->shading_normal;
+      caustics.dir = ray.dir;
+      caustics.surface = {hit->point, caustics.normal};
       color *= shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0, caustics);
       color = shadow_media(ray, hit->t, inside, inside_count, true, desc_.lights[light], color);
       int* found = std::find(inside, inside + inside_count, material);
@@ -317,6 +337,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     Vec3 normal{0.0};
     Vec3 dir{0.0};
     const PatternDesc* enclosing[kMaxTextureNesting] = {};  // patterned textures around the layer
+    SurfacePoint surface;  // the hit, its normal facing against the shadow ray (for slope patterns)
   };
 
   // What a surface lets through of a shadow ray (POV's ComputeShadowTexture): the product of
@@ -326,7 +347,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     if (tex.texture_map.empty()) {
       Vec3 f(1.0);
       for (const Texture& layer : tex.layers) {
-        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
+        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep, &caustics.surface);
         f *= c.rgb * c.filter + Vec3(c.transmit);
         if (caustics.power == 0.0) continue;
         const double cos_d = glm::dot(layer_normal(layer, ep, caustics, depth), caustics.dir);
@@ -340,7 +361,7 @@ class Tracer final : public SampleTracer, public MediaLights {
       const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth < kMaxTextureNesting;
       return ok ? shadow_filter_of(desc_.texture_pool[i], tp, depth + 1, caustics) : Vec3(1.0);
     };
-    return blend_texture_map(tex, tp, sub);
+    return blend_texture_map(tex, tp, caustics.surface, sub);
   }
 
   // A layer's normal for the fake caustics: as in shading, perturbed in the space of the
@@ -528,6 +549,55 @@ class Tracer final : public SampleTracer, public MediaLights {
     return added + attenuation * color;
   }
 
+  // POV-Ray's ComputeRainbow for a ray outside every non-hollow object whose hit (or miss, at 2e10)
+  // is `depth` away: each rainbow that the ray sees within its arc mixes its colour-map colour in,
+  // the more the further the hit (exp(-depth / distance)), less towards the arc's ends; the
+  // results of the rainbows seen are averaged.
+  Vec3 with_rainbows(const Ray& ray, double depth, const Vec3& color) const {
+    if (desc_.rainbows.empty() || !hollow_ray()) return color;
+    Vec3 sum(0.0);
+    int seen = 0;
+    for (size_t i = 0; i < desc_.rainbows.size(); i++) {
+      const Rainbow& r = desc_.rainbows[i];
+      if (r.color_map.empty() || r.distance == 0.0 || r.width == 0.0) continue;
+      const double x = glm::dot(ray.dir, r.right);
+      double y = glm::dot(ray.dir, r.up);
+      const double l = x * x + y * y;
+      if (l > 0.0) y /= std::sqrt(l);
+      const double angle = std::abs(std::acos(std::clamp(y, -1.0, 1.0)));
+      if (angle > r.arc_angle) continue;
+      const double cos_bow = glm::dot(ray.dir, r.antisolar);
+      if (cos_bow < 0.0) continue;
+      double index = (std::acos(std::min(cos_bow, 1.0)) - r.angle) / r.width;
+      // POV-Ray jitters the index at random; a hash of the ray's direction spreads it alike and
+      // keeps every render of the scene the same.
+      if (r.jitter > 0.0) index += (2.0 * unit_hash(ray.dir, i) - 1.0) * r.jitter;
+      if (index < 0.0 || index > 1.0 - kEpsilon) continue;
+      const Color c = color_map_lookup(r.color_map, index);
+      double fade = 0.0;
+      if (r.falloff_width > 0.0 && angle > r.falloff_angle) {
+        fade = (angle - r.falloff_angle) / r.falloff_width;
+        fade = (3.0 - 2.0 * fade) * fade * fade;
+      }
+      const double k = std::max(std::exp(-depth / r.distance), fade * (1.0 - c.transmit) + c.transmit);
+      const double f = c.filter * (1.0 - k);
+      sum += k * color * ((1.0 - f) + f * c.rgb) + (1.0 - k) * c.rgb;
+      seen++;
+    }
+    return seen > 0 ? sum / double(seen) : color;
+  }
+
+  // A number in [0, 1) from a direction and a salt, the same for the same inputs.
+  static double unit_hash(const Vec3& v, size_t salt) {
+    uint64_t h = 0x2545f4914f6cdd1dULL ^ uint64_t(salt);
+    for (double c : {v.x, v.y, v.z}) {
+      uint64_t bits;
+      std::memcpy(&bits, &c, sizeof bits);
+      h = mix64(h ^ bits);
+    }
+    return double(h >> 11) / double(uint64_t(1) << 53);
+  }
+
   // What a ray that hits nothing sees (POV-Ray 3.7's ComputeSky): the sky_sphere's pigments, the
   // last written on top, then the background behind them, its filter and transmit ignored unless
   // the render has an alpha channel (+UA) and the ray is not a reflection. Sets the ray's
@@ -645,7 +715,7 @@ class Tracer final : public SampleTracer, public MediaLights {
       const Vec3 c = ok ? texture_colour(desc_.texture_pool[i], tp, s, depth + 1) : Vec3(0.0);
       return glm::dvec4(c, ctx_.transmittance);
     };
-    const glm::dvec4 c = blend_texture_map(tex, tp, sub);
+    const glm::dvec4 c = blend_texture_map(tex, tp, SurfacePoint{s.p, s.n}, sub);
     s.enclosing_count--;
     ctx_.transmittance = c.w;
     return Vec3(c);
@@ -668,6 +738,8 @@ class Tracer final : public SampleTracer, public MediaLights {
     Vec3 result(0.0);
     Vec3 radiosity(0.0);          // the radiosity at this hit, computed for the first layer that needs it
     bool radiosity_done = false;
+    Vec3 radiosity_back(0.0);     // the same for the back side (diffuse_back)
+    bool radiosity_back_done = false;
     Vec3 filter(1.0);      // what the layers so far let through (POV's filCol)
     double transparency = 1.0;  // its greyscale, which ends the layer loop when small
     // Every layer's reflection waits until all layers and the transmitted ray are done. They go on
@@ -682,12 +754,15 @@ class Tracer final : public SampleTracer, public MediaLights {
       Vec3 ln = n;
       if (layer.normal) {
         for (int i = 0; i < s.enclosing_count; i++) ln = warp_normal_into(*s.enclosing[i], ln);
-        ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
+        const SurfacePoint surface{p, n};
+        ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln, &surface);
         for (int i = s.enclosing_count - 1; i >= 0; i--) ln = unwarp_normal_from(*s.enclosing[i], ln);
       }
       if (reflections.size() == first_layer) top_normal = ln;
       const double cos_incidence = -glm::dot(d, ln);
-      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
+      // A slope pigment sees the layer's normal (POV-Ray perturbs it before the pigment).
+      const SurfacePoint surface{p, ln};
+      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep, &surface);
       const Finish& f = layer.finish;
       LayerReflection refl;
       refl.normal = ln;
@@ -701,15 +776,25 @@ class Tracer final : public SampleTracer, public MediaLights {
       Vec3 local = c.rgb * f.emission * opacity;
       // With radiosity on, POV-Ray 3.7 scenes drop `ambient`: the radiosity takes its place.
       if (!radiosity_on_ || desc_.version < 3.7) local += c.rgb * f.ambient * desc_.settings.ambient_light * opacity;
-      if (radiosity_on_ && ctx_.radiosity.depth < desc_.settings.radiosity.recursion_limit && f.diffuse != 0.0)
-        local += c.rgb * radiosity_at(s, filter * c.rgb, opacity * f.diffuse, ln, radiosity, radiosity_done) *
-                 (opacity * f.diffuse);
+      if (radiosity_on_ && ctx_.radiosity.depth < desc_.settings.radiosity.recursion_limit) {
+        if (f.raw_diffuse != 0.0)
+          local += c.rgb * radiosity_at(s, filter * c.rgb, opacity * f.raw_diffuse, ln, radiosity, radiosity_done) *
+                   (opacity * f.raw_diffuse);
+        // Backside illumination gathers the radiosity on the other side too (POV-Ray 3.7).
+        if (f.raw_diffuse_back != 0.0) {
+          Surface back = s;
+          back.n = -s.n;
+          local += c.rgb * radiosity_at(back, filter * c.rgb, opacity * f.raw_diffuse_back, -ln, radiosity_back,
+                                        radiosity_back_done) *
+                   (opacity * f.raw_diffuse_back);
+        }
+      }
       // The pretrace needs only what radiosity rays see: its camera paths skip the lights.
       const bool lights_needed = !ctx_.radiosity.pretrace_eye || radiosity_ray_;
       const bool ignores_photons = s.shape >= 0 && s.shape < int(scene_.photon_shapes.flags.size()) &&
                                    (scene_.photon_shapes.flags[s.shape] & kPhotonIgnore);
       lit_ignores_photons_ = ignores_photons;
-      if (lights_needed && (f.diffuse != 0.0 || f.phong != 0.0 || f.specular != 0.0))
+      if (lights_needed && (f.diffuse != 0.0 || f.diffuse_back != 0.0 || f.phong != 0.0 || f.specular != 0.0))
         local += direct_light(f, c, p, ln, d, opacity, material);
       if (scene_.photons && !ignores_photons) {
         const PhotonSurface ps{&f, c.rgb, p, n, ln, d, opacity, material.double_illuminate, !radiosity_ray_};
@@ -783,18 +868,24 @@ class Tracer final : public SampleTracer, public MediaLights {
       LightSample ls = sample_light(light, p);
       if (max_component(glm::abs(ls.color)) < kEpsilon) continue;
       double n_dot_l = glm::dot(n, ls.dir);
-      if (double_illuminate) n_dot_l = std::abs(n_dot_l);
-      else if (n_dot_l < kEpsilon) continue;
-      if (!light.shadowless) {
+      // A light behind the surface lights it by the second diffuse value (POV-Ray 3.7's
+      // backside illumination: |N·L|, no highlights), unless the surface is double-illuminated.
+      bool backside = false;
+      if (!double_illuminate && n_dot_l < kEpsilon) {
+        if (f.diffuse_back == 0.0) continue;
+        backside = true;
+      }
+      n_dot_l = std::abs(n_dot_l);
+      if (!light.shadowless || light.projected_through) {
         ls.color = shadow_filter(p, ls, light, li);
         if (max_component(glm::abs(ls.color)) <= kEpsilon) continue;
       }
       Vec3 here(0.0);  // this light's diffuse and highlights
-      if (f.diffuse > 0.0) {
+      if (const double kd = backside ? f.diffuse_back : f.diffuse; kd > 0.0) {
         const double intensity = f.brilliance == 1.0 ? n_dot_l : std::pow(n_dot_l, f.brilliance);
-        here += f.diffuse * intensity * opacity * c.rgb * ls.color;
+        here += kd * intensity * opacity * c.rgb * ls.color;
       }
-      if (!light.shadowless && !radiosity_ray_) {  // fill lights and radiosity rays give no highlights
+      if (!light.shadowless && !radiosity_ray_ && !backside) {  // fill lights and radiosity rays give no highlights
         if (f.phong > 0.0) {
           const Vec3 r = d - 2.0 * glm::dot(d, n) * n;
           const double cos_r = glm::dot(r, ls.dir);

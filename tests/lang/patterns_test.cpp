@@ -288,3 +288,60 @@ TEST_CASE("patterns: global_settings reach the pigment inside pigment_pattern", 
   const int bozo = p.pigment->pigment.pigment_map.at(0).pigment;
   CHECK(p.pigment->pool.at(size_t(bozo)).pattern.noise_generator == 1);
 }
+
+TEST_CASE("patterns: slope reads both syntaxes with POV-Ray's derived weights and ranges", "[lang]") {
+  const SlopeDesc a = layer(parse_sphere("pigment { slope -z * 2 }")).pigment.pattern.slope;
+  CHECK(a.direction == Vec3(0, 0, -1));
+  CHECK(a.slope_weight == 1.0);
+  CHECK(a.altitude_weight == 0.0);
+  CHECK(a.range == 0.0);
+  const SlopeDesc b =
+      layer(parse_sphere("pigment { slope { -y * 3, 0, 0.5 altitude y, 0.005, 0.4 } }")).pigment.pattern.slope;
+  CHECK(b.direction == Vec3(0, -1, 0));
+  CHECK(b.range == 0.5);
+  CHECK(b.altitude == Vec3(0, 1, 0));
+  CHECK(b.altitude_low == 0.005);
+  CHECK(b.altitude_range == Approx(0.395));
+  CHECK(b.slope_weight == 0.75);
+  CHECK(b.altitude_weight == 0.25);
+  const SlopeDesc c = layer(parse_sphere("pigment { slope { point_at <1, 2, 3> } }")).pigment.pattern.slope;
+  CHECK(c.point_at);
+  CHECK(c.direction == Vec3(1, 2, 3));
+  ParseResult r = parse_scene_text("sphere { 0, 1 pigment { slope { point_at y altitude x } } }", "p.scene", ParseOptions{});
+  CHECK(r.error_count == 1);
+  CHECK(r.diagnostics.find("'altitude' cannot be used with 'point_at'") != std::string::npos);
+}
+
+TEST_CASE("patterns: the object pattern reads its object and the list inside its braces", "[lang]") {
+  const SceneDesc s =
+      parse_sphere("pigment { object { box { -1, 1 } color rgb x, color rgb y } scale 2 } finish { phong 1 }");
+  const Pigment& p = layer(s).pigment;
+  CHECK(p.pattern.kind == PatternKind::object);
+  CHECK(p.pattern.object);
+  CHECK(p.pattern.frequency == 0.0);
+  REQUIRE(p.color_map.size() == 2);
+  CHECK(p.color_map[0].color.rgb == Vec3(1, 0, 0));
+  CHECK(p.color_map[1].color.rgb == Vec3(0, 1, 0));
+  CHECK(layer(s).finish.phong == 1.0);
+  const SceneDesc t = parse_sphere("#declare O = sphere { 0, 1 }\npigment { object { O pigment { rgb 1 } pigment { rgb 0 } } }");
+  CHECK(layer(t).pigment.pigment_map.size() == 2);
+  ParseResult r = parse_scene_text("sphere { 0, 1 pigment { object { rgb 1 } } }", "p.scene", ParseOptions{});
+  CHECK(r.error_count == 1);
+  CHECK(r.diagnostics.find("expected an object or an object identifier") != std::string::npos);
+}
+
+TEST_CASE("finish: diffuse's second value and albedo, as POV-Ray 3.7 reads them", "[lang]") {
+  Finish f = layer(parse_sphere("finish { diffuse 0.6, 0.4 }")).finish;
+  CHECK(f.diffuse == 0.6);
+  CHECK(f.diffuse_back == 0.4);
+  f = layer(parse_sphere("finish { diffuse 0.5 0.3 }")).finish;  // the comma is optional
+  CHECK(f.diffuse_back == 0.3);
+  f = layer(parse_sphere("finish { diffuse albedo 0.5, 0.2 brilliance 3 }")).finish;
+  CHECK(f.diffuse == Approx(1.0));  // scaled by (brilliance + 1) / 2 with the final brilliance
+  CHECK(f.diffuse_back == Approx(0.4));
+  CHECK(f.raw_diffuse == 0.5);
+  CHECK(f.raw_diffuse_back == 0.2);
+  f = layer(parse_sphere("finish { phong albedo 0.5 phong_size 9 specular albedo 0.5 roughness 0.5 }")).finish;
+  CHECK(f.phong == Approx(2.5));
+  CHECK(f.specular == Approx(0.5 * 4.0 / (4.0 * (2.0 - 0.5))));
+}

@@ -661,3 +661,28 @@ TEST_CASE("material_map: palette indices pick textures, wrapping past the count 
   const double expected[] = {0, 1, 2, 3, 4, 1};
   for (int i = 0; i < 6; i++) CHECK(image_pattern_value(m, Vec3((i + 0.5) / 6.0, 0.5, 0.0)) == expected[i]);
 }
+
+TEST_CASE("slope: the normal's slope against the direction, its range, and the altitude", "[pattern]") {
+  PatternDesc p = pattern(PatternKind::slope);
+  p.slope.direction = Vec3(0, 1, 0);
+  const SurfacePoint up{Vec3(0), Vec3(0, 1, 0)}, side{Vec3(0), Vec3(1, 0, 0)}, down{Vec3(0), Vec3(0, -1, 0)};
+  CHECK(pattern_value_local(p, Vec3(0), &up) == Approx(1.0 - 1e-10));  // 1 stays at the top
+  CHECK(pattern_value_local(p, Vec3(0), &side) == Approx(0.5));
+  CHECK(pattern_value_local(p, Vec3(0), &down) == 0.0);
+  CHECK(pattern_value_local(p, Vec3(0), nullptr) == 0.0);  // off surfaces, as in POV-Ray
+  const SurfacePoint tilted{Vec3(0), glm::normalize(Vec3(1, 1, 0))};
+  CHECK(pattern_value_local(p, Vec3(0), &tilted) == Approx(0.75));  // asin(0.707)/pi*2 = 0.5
+  p.slope.low = 0.5;
+  p.slope.range = 0.5;
+  CHECK(pattern_value_local(p, Vec3(0), &tilted) == Approx(0.5));
+  p.slope.altitude = Vec3(0, 1, 0);
+  p.slope.altitude_range = 4.0;
+  p.slope.slope_weight = 0.5;
+  p.slope.altitude_weight = 0.5;
+  CHECK(pattern_value_local(p, Vec3(0, 1, 0), &tilted) == Approx(0.5 * 0.5 + 0.5 * 0.25));
+  p.slope = SlopeDesc{};
+  p.slope.point_at = true;
+  p.slope.direction = Vec3(0, 0, 5);
+  const SurfacePoint facing{Vec3(0), Vec3(0, 0, 1)};
+  CHECK(pattern_value_local(p, Vec3(0), &facing) == Approx(1.0 - 1e-10));
+}
