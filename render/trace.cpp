@@ -676,6 +676,10 @@ class Tracer final : public SampleTracer, public MediaLights {
     // The patterned textures enclosing the one being shaded, outermost first.
     const PatternDesc* enclosing[kMaxTextureNesting];
     int enclosing_count = 0;
+    // What slope patterns see as the normal (POV-Ray's PNormal): n, until a layer's normal
+    // pattern replaces it with its perturbed normal, which then holds for the rest of this hit
+    // (later layers, and the texture_map entries shaded after that one).
+    Vec3 pattern_normal{0.0};
   };
 
   Vec3 shade(const Ray& ray, const Hit& hit, RayKind kind, int level, double weight) {
@@ -690,7 +694,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     // Is the ray that arrived here travelling inside this object's interior?
     const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
                             ctx_.interiors.end();
-    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, hit.shape, {}, 0};
+    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, hit.shape, {}, 0, n};
     return texture_colour(surface_texture(material, from_inside), hit.point, s, 0);
   }
 
@@ -715,14 +719,14 @@ class Tracer final : public SampleTracer, public MediaLights {
       const Vec3 c = ok ? texture_colour(desc_.texture_pool[i], tp, s, depth + 1) : Vec3(0.0);
       return glm::dvec4(c, ctx_.transmittance);
     };
-    const glm::dvec4 c = blend_texture_map(tex, tp, SurfacePoint{s.p, s.n}, sub);
+    const glm::dvec4 c = blend_texture_map(tex, tp, SurfacePoint{s.p, s.pattern_normal}, sub);
     s.enclosing_count--;
     ctx_.transmittance = c.w;
     return Vec3(c);
   }
 
   // POV's ComputeLightedTexture: ambient, lights, transmission and reflection of layered textures.
-  Vec3 lighted_layers(const std::vector<Texture>& layers, const Vec3& ep, const Surface& s) {
+  Vec3 lighted_layers(const std::vector<Texture>& layers, const Vec3& ep, Surface& s) {
     const Ray& ray = s.ray;
     const Vec3 d = ray.dir;
     const Vec3 n = s.n;
@@ -754,14 +758,15 @@ class Tracer final : public SampleTracer, public MediaLights {
       Vec3 ln = n;
       if (layer.normal) {
         for (int i = 0; i < s.enclosing_count; i++) ln = warp_normal_into(*s.enclosing[i], ln);
-        const SurfacePoint surface{p, n};
+        const SurfacePoint surface{p, s.pattern_normal};
         ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln, &surface);
+        s.pattern_normal = ln;  // in the enclosing textures' space, as POV-Ray leaves it
         for (int i = s.enclosing_count - 1; i >= 0; i--) ln = unwarp_normal_from(*s.enclosing[i], ln);
       }
       if (reflections.size() == first_layer) top_normal = ln;
       const double cos_incidence = -glm::dot(d, ln);
       // A slope pigment sees the layer's normal (POV-Ray perturbs it before the pigment).
-      const SurfacePoint surface{p, ln};
+      const SurfacePoint surface{p, s.pattern_normal};
       const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep, &surface);
       const Finish& f = layer.finish;
       LayerReflection refl;
