@@ -108,8 +108,8 @@ TEST_CASE("corpus: --check-only sorts scenes into parsed and error and writes th
   CHECK(fs::exists(dir / "out" / "sub_bad" / "check.json"));
 }
 
-// Two features solidray does not have yet (subsurface, the old atmosphere block): when one lands,
-// pick another.
+// Two features solidray does not have yet (subsurface, the tiling pattern): when one lands, pick
+// another.
 TEST_CASE("corpus: stopped scenes list every unsupported feature from check --json", "[corpus_summary]") {
   const fs::path dir = fs::temp_directory_path() / "solidray_corpus_features_test";
   fs::remove_all(dir);
@@ -117,9 +117,9 @@ TEST_CASE("corpus: stopped scenes list every unsupported feature from check --js
   const char* head = "#version 3.7;\nglobal_settings { assumed_gamma 1 }\ncamera { location -3 look_at 0 }\n";
   const char* feature = "global_settings { subsurface { samples 50, 50 } }\n";
   std::ofstream(dir / "scenes" / "a_subsurface.pov") << head << feature;
-  std::ofstream(dir / "scenes" / "b_subsurface_atmosphere.pov")
+  std::ofstream(dir / "scenes" / "b_subsurface_tiling.pov")
       << head << feature
-      << "atmosphere { type 1 samples 10 }\n";
+      << "sphere { 0, 1 pigment { tiling 3 } }\n";
   std::ofstream(dir / "scenes" / "c_ok.pov") << head << "sphere { 0, 1 }\n";
   const std::string command = std::string("'") + SOLIDRAY_BINARY + "' compare --corpus '" +
                               (dir / "scenes").string() + "' --check-only --out '" + (dir / "out").string() +
@@ -136,13 +136,13 @@ TEST_CASE("corpus: stopped scenes list every unsupported feature from check --js
   const JsonValue& both = *json_member(results.array[1], "features");
   REQUIRE(both.array.size() == 2);
   CHECK(both.array[0].string == "subsurface");
-  CHECK(both.array[1].string == "atmosphere");
+  CHECK(both.array[1].string == "pigment pattern tiling");
   const JsonValue& blockers = *json_member(*summary, "blockers");
   REQUIRE(blockers.array.size() == 2);
   CHECK(json_string_member(blockers.array[0], "feature") == "subsurface");
   CHECK(json_member(blockers.array[0], "alone")->number == 1);
   CHECK(json_member(blockers.array[0], "uses")->number == 2);
-  CHECK(json_string_member(blockers.array[1], "feature") == "atmosphere");
+  CHECK(json_string_member(blockers.array[1], "feature") == "pigment pattern tiling");
   CHECK(json_member(blockers.array[1], "alone")->number == 0);
   CHECK(json_member(blockers.array[1], "uses")->number == 1);
 }
