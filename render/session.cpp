@@ -194,6 +194,11 @@ std::vector<std::string> sampled_features(const SceneDesc& scene) {
       break;
     }
   if (scene.uses_crand) features.push_back("crand");
+  for (const Rainbow& rainbow : scene.rainbows)
+    if (rainbow.jitter > 0.0) {
+      features.push_back("rainbow jitter");
+      break;
+    }
   return features;
 }
 

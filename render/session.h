@@ -46,7 +46,7 @@ struct RenderRequest {
 int render_file(const RenderRequest& request, SessionTimes& times, RenderStats& stats);
 
 // The features of a scene that both renderers sample with random numbers of their own (radiosity,
-// photons, focal blur, jittered area lights, crand): there the pictures can agree only on a
+// photons, focal blur, jittered area lights, crand, rainbow jitter): there the pictures can agree only on a
 // statistical bar, never pixel for pixel.
 std::vector<std::string> sampled_features(const SceneDesc& scene);
 // Renders every frame of the plan (a single picture when it is not animated) to POV-Ray's frame
