@@ -101,7 +101,7 @@ constexpr const char* kHelp =
     "  --min-ssim S       compare: pass on block SSIM >= S and mean colour instead (noise patterns)\n"
     "  --max-mean-shift L compare: with --min-ssim, largest mean channel difference (default 4/255)\n"
     "  --sampled-bar      compare: a scene that samples (radiosity, photons, focal blur, jittered area\n"
-    "                     lights, crand) passes on SSIM >= 0.95 and 1/255 (radiosity: 0.9 and 4/255)\n"
+    "                     lights, crand, rainbow jitter) passes on SSIM >= 0.95, 1/255 (radiosity 0.9, 4/255)\n"
     "  --corpus DIR       compare: every .pov/.scene below DIR, summarised (default out: compare-corpus)\n"
     "  --time-limit S     corpus: seconds per scene and step (default 60)\n"
     "  --check-only       corpus: parse and build only, no renders\n"
