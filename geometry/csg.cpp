@@ -415,7 +415,10 @@ void compile_leaf(const Solid& solid, int index, const Transform& world, const C
   node.is_leaf = true;
   node.flip_normal = parent.parity != node.complement;
   prog.prepare.shape = index;
-  Prepared prepared = prepare(solid, world, prog.prepare);
+  // A uv-mapped sphere keeps its frame: a rotation folded into its centre would turn its uv.
+  const bool keep_frame = std::is_same_v<Solid, Sphere> && (node.flags & kUvMapped);
+  Prepared prepared = prepare(solid, keep_frame ? Transform{} : world, prog.prepare);
+  if (keep_frame) prepared.folded = false;
   CsgLeaf leaf{std::move(prepared.geom)};
   if (!prepared.folded && !is_identity(world)) {
     prog.transforms.push_back(world);

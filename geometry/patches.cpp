@@ -6,6 +6,7 @@
 // them: the same triangles, so both are a mesh here.
 #include "geometry/primitives.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace solidray {
@@ -91,11 +92,14 @@ struct Tessellation {
     for (int k = 0; k < 4; k++) {
       mesh.vertices.push_back(corners[k]);
       mesh.normals.push_back(patch_normal(patch.points, cu[k], cv[k]));
+      mesh.uvs.push_back({cu[k], cv[k]});  // the parameters, which the triangles interpolate
     }
     MeshFace a{{base, base + 1, base + 2}, {base, base + 1, base + 2}};
     MeshFace b{{base, base + 2, base + 3}, {base, base + 2, base + 3}};
     mesh.faces.push_back(a);
     mesh.faces.push_back(b);
+    mesh.uv_faces.push_back({base, base + 1, base + 2});
+    mesh.uv_faces.push_back({base, base + 2, base + 3});
   }
 
   // POV-Ray's subdivision: flat enough, or deep enough in both directions, makes a leaf.
@@ -147,6 +151,7 @@ Prepared<PatchLeaf> prepare(const BicubicPatch& p, const Transform& world, Prepa
     }
   PatchLeaf leaf;
   leaf.pov_box = box;
+  std::copy(std::begin(p.uv_corners), std::end(p.uv_corners), leaf.uv_corners);
   if (ctx.bounds_only) {
     auto empty = std::make_shared<PreparedMesh>();
     empty->box = box;

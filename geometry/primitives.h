@@ -12,6 +12,7 @@
 
 #include "geometry/bvh.h"
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -309,6 +310,8 @@ struct Mesh {
   std::vector<Vec3> vertices;
   std::vector<Vec3> normals;
   std::vector<MeshFace> faces;
+  std::vector<Vec2> uvs;                     // uv_vectors: POV-Ray's uv of the corners
+  std::vector<std::array<int, 3>> uv_faces;  // per face, its corners' uvs; empty: uv <0, 0> everywhere
   bool has_inside_vector = false;
   Vec3 inside_vector{0.0, 0.0, 1.0};
 };
@@ -709,11 +712,13 @@ struct BicubicPatch {
   double flatness = 0.0;
   int u_steps = 0, v_steps = 0;
   Vec3 points[4][4];  // points[u][v]
+  Vec2 uv_corners[4] = {{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}};  // uv_vectors
 };
 // A tessellated patch: its triangles as a mesh with normals, and POV-Ray's box (the control points').
 struct PatchLeaf {
-  std::shared_ptr<const PreparedMesh> mesh;
+  std::shared_ptr<const PreparedMesh> mesh;  // its uvs: the patch parameters <u, v> of the corners
   Aabb pov_box;
+  Vec2 uv_corners[4] = {{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}};  // the patch's uv_vectors
 };
 // The triangles of a patch (control points in the space of the result).
 Mesh tessellate_patch(const BicubicPatch& patch);

@@ -140,12 +140,16 @@ Hit make_hit(const SceneGeometry& geo, const Ray& ray, int item, const CsgEvent&
   hit.t = e.t;
   hit.point = ray_at(ray, e.t);
   hit.face = e.face;
+  hit.bary_u = e.u;
+  hit.bary_v = e.v;
   if (item >= int(geo.items.size())) {
-    hit.shape = geo.spheres[item - geo.items.size()].shape;
+    hit.sphere_item = item - int(geo.items.size());
+    hit.shape = geo.spheres[hit.sphere_item].shape;
     hit.normal = hit.shading_normal = unit_or_up(e.normal);
     return hit;
   }
   hit.shape = geo.program.nodes[e.leaf_node].shape;
+  hit.leaf_node = e.leaf_node;
   event_normals(geo.program, e, hit.normal, hit.shading_normal);
   return hit;
 }

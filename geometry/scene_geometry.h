@@ -21,6 +21,11 @@ struct Hit {
   Vec3 shading_normal{0.0, 1.0, 0.0};  // interpolated for smooth triangles/meshes, else == normal
   int shape = kNoShape;                // the primitive whose surface was hit
   int face = 0;                        // the face of a mesh
+  // Where the surface came from, for its uv (geometry/uv.h): the leaf node of `program`, or the
+  // compact sphere (index into `spheres`); and the barycentrics on a mesh face.
+  int leaf_node = -1;
+  int sphere_item = -1;
+  float bary_u = 0.f, bary_v = 0.f;
 };
 
 // The accelerator over the top-level objects with finite bounds (meshes and large CSG operands

@@ -19,7 +19,7 @@ void set_transform(ShapeSet& set, int index, const Transform& t) {
 
 std::optional<SphereObject> compact_sphere(const Shape& shape, const Transform& world, uint32_t flags) {
   const Sphere* sphere = std::get_if<Sphere>(&shape.geom);
-  if (!sphere || shape.inverse || !shape.clipped_by.empty() || !shape.bounded_by.empty()) return std::nullopt;
+  if (!sphere || shape.inverse || (shape.flags & kUvMapped) || !shape.clipped_by.empty() || !shape.bounded_by.empty()) return std::nullopt;
   const auto folded = folded_sphere(*sphere, world);
   if (!folded) return std::nullopt;
   return SphereObject{*folded, shape.material, flags | shape.flags};

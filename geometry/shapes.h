@@ -44,6 +44,8 @@ enum ShapeFlags : uint32_t {
   kPhotonIgnore = 1u << 12,  // collect off
   kLightGroup = 1u << 13,       // a light_group (a union whose lights light only its objects)
   kGlobalLights = 1u << 14,     // a light_group with global_lights on
+  kUvMapped = 1u << 15,  // its texture is evaluated at the surface's uv (geometry/uv.h), which
+                         // needs the solid's own frame: a sphere keeps its transform unfolded
 };
 
 // One node: its geometry, its own transform and what the renderer attaches to it.

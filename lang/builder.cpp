@@ -17,6 +17,23 @@ Material material_of(const TextureValue& tex) {
   return m;
 }
 
+namespace {
+
+// True when a material evaluates some pattern at the surface's uv: a layer's pigment or normal,
+// its texture pattern, or a texture its map names (the pool's, to kMaxTextureNesting deep).
+bool uses_uv(const Material& m, const std::vector<Material>& pool, int depth = 0) {
+  for (const Texture& layer : m.layers)
+    if (layer.pigment.pattern.uv_mapping || (layer.normal && layer.normal->pattern.uv_mapping)) return true;
+  if (m.pattern && m.pattern->uv_mapping) return true;
+  if (depth >= kMaxTextureNesting) return false;
+  for (const TextureMapEntry& e : m.texture_map)
+    if (e.texture >= 0 && e.texture < int(pool.size()) && uses_uv(pool[e.texture], pool, depth + 1)) return true;
+  const int i = m.interior_texture;
+  return i >= 0 && i < int(pool.size()) && uses_uv(pool[i], pool, depth + 1);
+}
+
+}  // namespace
+
 // Builder state that lives from the first top-level object to the last.
 struct SceneBuilder {
   SceneDesc& scene;
@@ -96,6 +113,15 @@ struct SceneBuilder {
     return id;
   }
 
+  // Whether materials[index] evaluates a pattern at the uv, remembered per material.
+  std::vector<signed char> material_uv_;
+  bool material_uses_uv(int index) {
+    if (index < 0) return false;
+    if (int(material_uv_.size()) <= index) material_uv_.resize(size_t(index) + 1, -1);
+    if (material_uv_[index] < 0) material_uv_[index] = uses_uv(scene.materials[index], scene.texture_pool);
+    return material_uv_[index] != 0;
+  }
+
   // Emits a light (of light_group `group`, 0 for a global one) and its looks_like object.
   int emit_light(const ObjectNode& n, const std::shared_ptr<const TextureValue>& inherited_tex,
                  const std::shared_ptr<const TextureValue>& inherited_itex, const Interior* inherited_interior,
@@ -135,6 +161,7 @@ struct SceneBuilder {
     const uint32_t outer_flags = material_flags_;
     material_flags_ |= n.flags & (kHollow | kDoubleIlluminate);
     s.material = material_for(tex, itex, interior, material_flags_);
+    if (material_uses_uv(s.material)) s.flags |= kUvMapped;
     Transform here = then(n.transform, parents);
     if (top && n.children.empty() && n.clipped_by.empty() && n.bounded_by.empty()) {
       if (const auto sphere = compact_sphere(s, here, 0)) {

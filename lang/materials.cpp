@@ -30,15 +30,22 @@ std::shared_ptr<const PigmentValue> Parser::parse_pigment(const PToken& keyword,
     if (!b) fail(keyword.tok, std::string("expected a pigment identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
     *pg = **b;
   }
+  bool uv = false;  // uv_mapping: the pigment is evaluated at the surface's uv
   for (;;) {
     PToken k = next();  // runs any directive first
     unget(k);
     std::string_view w = k.tok.text;
     if (is_text(k, closer)) {
       next();
+      if (uv) pg->pigment.pattern.uv_mapping = true;
       return pg;
     }
     Pigment& pig = pg->pigment;
+    if (k.tok.kind == TokenKind::keyword && w == "uv_mapping") {
+      next();
+      uv = true;
+      continue;
+    }
     if (is_pattern_keyword(k)) {
       next();
       const PatternDesc old = pig.pattern;
@@ -238,6 +245,7 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       fail(k.tok, "'" + std::string(k.tok.text) + "' cannot be added to a patterned texture; put it in the texture_map entries");
     plain_only = true;
   };
+  bool uv = false;  // uv_mapping: the texture is evaluated at the surface's uv
   for (;;) {
     PToken k = next();
     std::string_view w = k.tok.text;
@@ -245,7 +253,12 @@ std::shared_ptr<const TextureValue> Parser::parse_texture(const PToken& keyword)
       if (tex->pattern.kind != PatternKind::solid && !tex->patterned())
         fail(k.tok, "a patterned texture needs a texture_map (or a texture list after '" +
                         std::string(tex->pattern.kind == PatternKind::checker ? "checker" : "the pattern") + "')");
+      if (uv) return uv_mapped(tex);
       return tex;
+    }
+    if (k.tok.kind == TokenKind::keyword && w == "uv_mapping") {
+      uv = true;
+      continue;
     }
     if (k.tok.kind == TokenKind::keyword || is_pattern_keyword(k)) {
       if (w == "pigment") {
@@ -394,11 +407,19 @@ NormalValue Parser::parse_normal(const PToken& keyword, const NormalDesc* base_n
     if (!b) fail(keyword.tok, std::string("expected a normal identifier in '") + std::string(keyword.tok.text) + "', found a " + type_name(*base));
     n = **b;
   }
+  bool uv = false;  // uv_mapping: the normal is evaluated at the surface's uv
   for (;;) {
     PToken k = next();
     const std::string_view w = k.tok.text;
-    if (is_text(k, closer)) return n;
+    if (is_text(k, closer)) {
+      if (uv) n.normal.pattern.uv_mapping = true;
+      return n;
+    }
     if (k.tok.kind == TokenKind::end_of_file) fail_unclosed(keyword, k);
+    if (k.tok.kind == TokenKind::keyword && w == "uv_mapping") {
+      uv = true;
+      continue;
+    }
     if (is_pattern_keyword(k)) {
       const PatternDesc old = n.normal.pattern;
       const double amount = n.normal.amount;  // POV-Ray keeps the strength when the pattern changes

@@ -495,6 +495,12 @@ void mod_clip_or_bound(ModsState& m, const PToken& k) {
 // Items POV-Ray has that change nothing solidray renders.
 void mod_ignored(ModsState& m, const PToken& k) { m.p.warn(k.tok, "'" + std::string(k.tok.text) + "' is ignored by solidray"); }
 void mod_split_union(ModsState& m, const PToken&) { m.p.parse_bool_optional(); }
+// uv_mapping_item = "uv_mapping" ;  before any texture: the object's textures are evaluated at
+// its surface's uv and its transforms do not move them (parse_object_mods marks them at the end).
+void mod_uv_mapping(ModsState& m, const PToken& k) {
+  if (m.node.texture) m.p.fail(k.tok, "'uv_mapping' must come before the object's texture (POV-Ray: uv_mapping must be specified before texture)");
+  m.node.flags |= kUvMapped;
+}
 // photons_item = "photons" "{" { photon_item } "}" ;  (lang/photons.cpp)
 void mod_photons(ModsState& m, const PToken& k) { parse_object_photons(m.p, k, m.node.flags, m.node.photon_spacing); }
 void mod_ignored_block(ModsState& m, const PToken& k) {
@@ -532,7 +538,7 @@ constexpr ModifierRule kModifierRules[] = {
     {"sturm", mod_ignored},
     {"cutaway_textures", mod_ignored},
     {"split_union", mod_split_union},
-    {"uv_mapping", mod_ignored},
+    {"uv_mapping", mod_uv_mapping},
 };
 
 const ModifierRule* find_modifier(std::string_view w) {
@@ -586,8 +592,10 @@ bool apply_transform_item(ModsState& m) {
   Transform t;
   if (!m.p.parse_transform_item(&t)) return false;
   m.node.transform = then(m.node.transform, t);
-  m.node.texture = transform_texture(m.node.texture, t);
-  m.node.interior_texture = transform_texture(m.node.interior_texture, t);
+  if (!(m.node.flags & kUvMapped)) {  // uv-mapped textures stay in uv space
+    m.node.texture = transform_texture(m.node.texture, t);
+    m.node.interior_texture = transform_texture(m.node.interior_texture, t);
+  }
   if (m.node.interior) transform_media(m.node.interior->media, t);
   return true;
 }
@@ -600,6 +608,11 @@ void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword, bool 
     if (is_text(k, "}")) {
       if (node.interior_texture && !node.texture)
         p.fail(k.tok, "an 'interior_texture' needs a texture on the object too (POV-Ray: interior texture requires an exterior texture)");
+      if (node.flags & kUvMapped) {
+        node.texture = uv_mapped(node.texture);
+        node.interior_texture = uv_mapped(node.interior_texture);
+        node.flags &= ~kUvMapped;  // the builder flags the shapes whose textures use uv
+      }
       return;
     }
     if (k.tok.kind == TokenKind::keyword) {

@@ -214,6 +214,10 @@ struct FractalDesc {
 // One pattern with all its modifiers, as written in pigment{}, normal{} or pattern{}.
 struct PatternDesc {
   PatternKind kind = PatternKind::solid;
+  // uv_mapping (in the pigment, normal or texture, or on the object): evaluated at the surface's
+  // <u, v, 0> (geometry/uv.h) through the transforms written inside it only; the object's
+  // transforms do not move it (transform_texture leaves it alone), as in POV-Ray.
+  bool uv_mapping = false;
   WaveType wave = WaveType::ramp;  // marble, wood, spiral1/2 default to triangle (see default_wave)
   double exponent = 1.0;           // poly_wave exponent
   double frequency = 1.0;          // checker, hexagon and brick: 0 (no frequency/phase step)

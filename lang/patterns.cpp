@@ -280,7 +280,7 @@ int list_size(PatternKind kind) { return row_of(kind).list_size; }
 constexpr std::string_view kUnrenderedPatternItems[] = {
     "aoi", "pavement",
     "slope", "tiling", "object", "color_map", "colour_map", "pigment_map", "normal_map",
-    "slope_map", "texture_map", "tiles", "fractal", "uv_mapping"};
+    "slope_map", "texture_map", "tiles", "fractal"};
 
 Color colour_of(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }
 
@@ -527,26 +527,47 @@ std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<cons
   if (!texture || is_identity(t)) return texture;
   if (texture->patterned()) {
     // Only the texture's own pattern moves: its entries are evaluated in its pattern space.
+    if (texture->pattern.uv_mapping) return texture;  // uv space does not move
     auto moved = std::make_shared<TextureValue>(*texture);
     add_transform(moved->pattern, t);
     return moved;
   }
   const bool patterned = std::any_of(texture->layers.begin(), texture->layers.end(), [](const Texture& l) {
-    return l.pigment.pattern.kind != PatternKind::solid || l.normal;
+    return (l.pigment.pattern.kind != PatternKind::solid && !l.pigment.pattern.uv_mapping) ||
+           (l.normal && !l.normal->pattern.uv_mapping);
   });
   if (!patterned || is_identity(t)) return texture;
   // Only the top patterns move: pigment_map / normal_map entries are evaluated in their parent's
   // pattern space (render/pattern.cpp), so they follow the outer transform already, as in POV.
   auto moved = std::make_shared<TextureValue>(*texture);
   for (Texture& layer : moved->layers) {
-    if (layer.pigment.pattern.kind != PatternKind::solid) add_transform(layer.pigment.pattern, t);
-    if (layer.normal) {
+    if (layer.pigment.pattern.kind != PatternKind::solid && !layer.pigment.pattern.uv_mapping)
+      add_transform(layer.pigment.pattern, t);
+    if (layer.normal && !layer.normal->pattern.uv_mapping) {
       auto normal = std::make_shared<NormalDesc>(*layer.normal);
       add_transform(normal->pattern, t);
       layer.normal = normal;
     }
   }
   return moved;
+}
+
+std::shared_ptr<const TextureValue> uv_mapped(const std::shared_ptr<const TextureValue>& texture) {
+  if (!texture) return texture;
+  auto mapped = std::make_shared<TextureValue>(*texture);  // a new texture: its own Material
+  if (mapped->patterned()) {
+    mapped->pattern.uv_mapping = true;
+    return mapped;
+  }
+  for (Texture& layer : mapped->layers) {
+    layer.pigment.pattern.uv_mapping = true;
+    if (layer.normal) {
+      auto normal = std::make_shared<NormalDesc>(*layer.normal);
+      normal->pattern.uv_mapping = true;
+      layer.normal = normal;
+    }
+  }
+  return mapped;
 }
 
 std::vector<ColorMapEntry> parse_color_map(Parser& p, const PToken& keyword) {

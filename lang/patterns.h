@@ -33,6 +33,9 @@ bool parse_pattern_modifier(Parser& p, const PToken& k, PatternDesc& pattern, st
 // pattern (a plain colour does not change).
 std::shared_ptr<const TextureValue> transform_texture(const std::shared_ptr<const TextureValue>& texture,
                                                       const Transform& t);
+// The texture under uv_mapping (texture { uv_mapping ... } or the object's uv_mapping): each
+// layer's pigment and normal, or a patterned texture's own pattern, evaluated at the surface's uv.
+std::shared_ptr<const TextureValue> uv_mapped(const std::shared_ptr<const TextureValue>& texture);
 // pigment_map { [value PIGMENT_BODY] ... } (the '{' follows `keyword`): each entry's pigment is
 // appended to the scene's pigment pool; entries sorted by value. With the `average` pattern `kind`
 // the values are weights and may be left out (1).

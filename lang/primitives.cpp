@@ -67,11 +67,23 @@ SmoothTriangle parse_smooth_triangle_points(Parser& p) {
   return t;
 }
 
-// Skips what may follow a mesh triangle's corners: a texture (per-face textures are not used).
-void finish_mesh_triangle(Parser& p, const PToken& keyword) {
+// What may follow a mesh triangle's corners: `uv_vectors` uv, uv, uv (returned) and a texture
+// (skipped: per-face textures are not used).
+std::optional<std::array<Vec2, 3>> finish_mesh_triangle(Parser& p, const PToken& keyword) {
+  std::optional<std::array<Vec2, 3>> uvs;
   for (;;) {
     PToken k = p.next();
-    if (is_text(k, "}")) return;
+    if (is_text(k, "}")) return uvs;
+    if (is_text(k, "uv_vectors")) {
+      std::array<Vec2, 3> corners;
+      for (int i = 0; i < 3; i++) {
+        if (i > 0) p.accept_symbol(",");
+        const Vec3 v = p.parse_vector();
+        corners[i] = Vec2(v.x, v.y);
+      }
+      uvs = corners;
+      continue;
+    }
     if (is_text(k, "texture")) {
       p.warn(k.tok, "per-triangle textures in a mesh are ignored by solidray; the mesh's texture is used");
       p.skip_block(k);
@@ -130,6 +142,9 @@ int add_normal(Mesh& m, const Vec3& n) {
 Mesh parse_mesh(Parser& p, const PToken& keyword) {
   Mesh m;
   int surfaces = 0;  // triangles that are not degenerate
+  // Each triangle's uv_vectors (POV-Ray: <0, 0> at the corners of those without).
+  std::vector<std::array<Vec2, 3>> face_uvs;
+  bool any_uv = false;
   for (;;) {
     PToken k = p.next();
     if (is_text(k, "triangle") || is_text(k, "smooth_triangle")) {
@@ -145,7 +160,9 @@ Mesh parse_mesh(Parser& p, const PToken& keyword) {
         f.v[0] = add_vertex(m, t.p0), f.v[1] = add_vertex(m, t.p1), f.v[2] = add_vertex(m, t.p2);
         f.n[0] = add_normal(m, t.n0), f.n[1] = add_normal(m, t.n1), f.n[2] = add_normal(m, t.n2);
       }
-      finish_mesh_triangle(p, k);
+      const auto uvs = finish_mesh_triangle(p, k);
+      any_uv = any_uv || uvs.has_value();
+      face_uvs.push_back(uvs.value_or(std::array<Vec2, 3>{}));
       m.faces.push_back(f);
       continue;
     }
@@ -161,6 +178,11 @@ Mesh parse_mesh(Parser& p, const PToken& keyword) {
       continue;
     }
     p.unget(k);
+    for (size_t i = 0; i < face_uvs.size() && any_uv; i++) {
+      const int base = int(m.uvs.size());
+      m.uvs.insert(m.uvs.end(), face_uvs[i].begin(), face_uvs[i].end());
+      m.uv_faces.push_back({base, base + 1, base + 2});
+    }
     return m;
   }
 }
@@ -201,22 +223,54 @@ std::vector<Vec3> parse_vector_list(Parser& p, const PToken& keyword) {
   return list;
 }
 
+// POV-Ray's corner uvs of a mesh2: uv_indices (one per face, in range), else the vertex indices
+// when there are as many uv_vectors as vertices, else the one uv (<0, 0> when none is given).
+void mesh2_uv_faces(Parser& p, const PToken& keyword, const std::optional<PToken>& uv_indices,
+                    const std::vector<std::array<int, 3>>& uv_faces, Mesh& m) {
+  if (uv_indices) {
+    if (uv_faces.size() != m.faces.size())
+      p.fail(uv_indices->tok, "'uv_indices' of 'mesh2' must list one entry per face (" + std::to_string(m.faces.size()) +
+                                  "), found " + std::to_string(uv_faces.size()));
+    for (const auto& f : uv_faces)
+      for (int c : f)
+        if (c < 0 || c >= int(m.uvs.size()))
+          p.fail(uv_indices->tok, "'uv_indices' of 'mesh2' names uv " + std::to_string(c) + ", but there are " +
+                                      std::to_string(m.uvs.size()));
+    m.uv_faces = uv_faces;
+    return;
+  }
+  if (m.uvs.empty()) return;
+  if (m.uvs.size() == m.vertices.size()) {
+    for (const MeshFace& f : m.faces) m.uv_faces.push_back({f.v[0], f.v[1], f.v[2]});
+  } else if (m.uvs.size() == 1) {
+    m.uv_faces.assign(m.faces.size(), {0, 0, 0});
+  } else {
+    p.fail(keyword.tok, "'mesh2' has " + std::to_string(m.uvs.size()) + " uv_vectors for " +
+                            std::to_string(m.vertices.size()) + " vertices and no 'uv_indices' (POV-Ray: Missing uv_indicies section in mesh2)");
+  }
+}
+
 // mesh2 = "mesh2" "{" vertex_vectors [ normal_vectors ] [ uv_vectors ] [ texture_list ]
 //         face_indices [ normal_indices ] [ uv_indices ] [ "inside_vector" vector ] ;
 Mesh parse_mesh2(Parser& p, const PToken& keyword) {
   Mesh m;
-  std::vector<std::array<int, 3>> faces, normal_faces;
+  std::vector<std::array<int, 3>> faces, normal_faces, uv_faces;
+  std::optional<PToken> uv_indices;
   for (;;) {
     PToken k = p.next();
     if (is_text(k, "vertex_vectors")) {
       m.vertices = parse_vector_list(p, k);
     } else if (is_text(k, "normal_vectors")) {
       m.normals = parse_vector_list(p, k);
-    } else if (is_text(k, "uv_vectors") || is_text(k, "texture_list") || is_text(k, "uv_indices")) {
+    } else if (is_text(k, "uv_vectors")) {
+      m.uvs.clear();
+      for (const Vec3& v : parse_vector_list(p, k)) m.uvs.push_back(Vec2(v.x, v.y));
+    } else if (is_text(k, "texture_list")) {
       p.warn(k.tok, "'" + std::string(k.tok.text) + "' in 'mesh2' is ignored by solidray");
       p.skip_block(k);
-    } else if (is_text(k, "face_indices") || is_text(k, "normal_indices")) {
-      auto& list = is_text(k, "face_indices") ? faces : normal_faces;
+    } else if (is_text(k, "face_indices") || is_text(k, "normal_indices") || is_text(k, "uv_indices")) {
+      if (is_text(k, "uv_indices")) uv_indices = k;
+      auto& list = is_text(k, "face_indices") ? faces : is_text(k, "normal_indices") ? normal_faces : uv_faces;
       p.expect_open(k);
       const int n = int(p.parse_float());
       for (int i = 0; i < n; i++) {
@@ -261,6 +315,7 @@ Mesh parse_mesh2(Parser& p, const PToken& keyword) {
     }
     m.faces.push_back(f);
   }
+  mesh2_uv_faces(p, keyword, uv_indices, uv_faces, m);
   return m;
 }
 
@@ -1000,10 +1055,10 @@ std::optional<ShapeGeom> parse_bicubic_patch(Parser& p, const PToken& keyword, O
     } else if (w == "accuracy") {
       parse_number_before_vector(p);  // POV-Ray 3.7 reads it and does not use it
     } else if (w == "uv_vectors") {
-      p.warn(k.tok, "'uv_vectors' of 'bicubic_patch' are ignored by solidray");
       for (int i = 0; i < 4; i++) {
         if (i > 0) optional_comma(p);
-        p.parse_vector_n(2);
+        const VecValue uv = p.parse_vector_n(2);
+        b.uv_corners[i] = Vec2(uv.c[0], uv.c[1]);
       }
       more = false;
     } else {

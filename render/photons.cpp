@@ -1,5 +1,6 @@
 #include "render/photons.h"
 #include "render/hash.h"
+#include "geometry/uv.h"
 
 #include "render/pattern.h"
 #include "render/trace.h"
@@ -343,12 +344,19 @@ class PhotonTracer {
     const std::vector<int>& interiors;
   };
 
+  // Where a pattern is evaluated: the hit's uv point when it is uv-mapped, else `ep`.
+  Vec3 eval_point(const PatternDesc& pattern, const Vec3& ep, const Hit& hit) const {
+    if (!pattern.uv_mapping) return ep;
+    const Vec2 uv = surface_uv(scene_.geometry, hit);
+    return Vec3(uv.x, uv.y, 0.0);
+  }
+
   // A patterned texture splits the photon between the two entries around the pattern value.
   void texture(const Material& tex, const Vec3& ep, const Vec3& color, double weight, int level, const Surface& s,
                PathState& st, int depth) {
     if (tex.texture_map.empty()) return lighted(tex.layers, ep, color, weight, level, s, st);
     if (depth + 1 >= kMaxTextureNesting) return;
-    const Vec3 tp = pattern_point(*tex.pattern, ep);
+    const Vec3 tp = pattern_point(*tex.pattern, eval_point(*tex.pattern, ep, s.hit));
     auto sub = [&](int i, const Vec3& c) {
       if (i >= 0 && i < int(desc_.texture_pool.size()))
         texture(desc_.texture_pool[size_t(i)], tp, c, weight, level, s, st, depth + 1);
@@ -418,12 +426,12 @@ class PhotonTracer {
     for (const Texture& layer : layers) {
       if (trans <= adc_bailout_) break;
       Vec3 ln = s.n;
-      if (layer.normal) ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
+      if (layer.normal) ln = perturb_normal(*layer.normal, desc_.normal_pool, eval_point(layer.normal->pattern, ep, s.hit), ln);
       if (refl.empty()) top_normal = ln;
       last_normal = ln;
       const Color c = layer.pigment.pattern.kind == PatternKind::solid
                           ? layer.pigment.color
-                          : evaluate_pigment(layer.pigment, desc_.pigment_pool, ep);
+                          : evaluate_pigment(layer.pigment, desc_.pigment_pool, eval_point(layer.pigment.pattern, ep, s.hit));
       LayerReflection r{weight * trans, ln, Vec3(0.0), layer.finish.reflection_exponent};
       const double cos_i = -glm::dot(s.ray.dir, ln);
       r.reflectivity = reflectivity(layer.finish, cos_i, s, r.weight);

@@ -1,6 +1,8 @@
 #include "render/trace.h"
 #include "render/hash.h"
 
+#include "geometry/uv.h"
+
 #include "render/media.h"
 #include "render/noise.h"
 #include "render/pattern.h"
@@ -291,7 +293,7 @@ class Tracer final : public SampleTracer, public MediaLights {
         return Vec3(0.0);
       const bool from_inside = glm::dot(hit->shading_normal, ray.dir) > 0.0;
       ShadowCaustics caustics{desc_.materials[material].interior.caustics,
-                              from_inside ? -hit->shading_normal : hit->shading_normal, ray.dir};
+                              from_inside ? -hit->shading_normal : hit->shading_normal, ray.dir, {}, {&*hit}};
       color *= shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0, caustics);
       color = shadow_media(ray, hit->t, inside, inside_count, true, desc_.lights[light], color);
       int* found = std::find(inside, inside + inside_count, material);
@@ -309,6 +311,25 @@ class Tracer final : public SampleTracer, public MediaLights {
     }
   }
 
+  // A hit's uv as the point <u, v, 0> that uv-mapped patterns are evaluated at (POV-Ray's
+  // uv_mapping), computed on first use only: most surfaces never need it.
+  struct UvPoint {
+    const Hit* hit = nullptr;
+    mutable bool done = false;
+    mutable Vec3 point{0.0};
+  };
+
+  // Where a pattern is evaluated: the hit's uv point when it is uv-mapped, else `ep`.
+  Vec3 eval_point(const PatternDesc& pattern, const Vec3& ep, const UvPoint& uv) const {
+    if (!pattern.uv_mapping || !uv.hit) return ep;
+    if (!uv.done) {
+      const Vec2 st = surface_uv(scene_.geometry, *uv.hit);
+      uv.point = Vec3(st.x, st.y, 0.0);
+      uv.done = true;
+    }
+    return uv.point;
+  }
+
   // POV-Ray's fake caustics (interior { caustics }) for one shadow-ray hit: every layer's filter
   // is multiplied by 1 + |N·D|^power, N the layer's normal (the surface normal facing against the
   // shadow ray, perturbed by the layer's normal pattern), D the shadow ray's direction.
@@ -317,6 +338,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     Vec3 normal{0.0};
     Vec3 dir{0.0};
     const PatternDesc* enclosing[kMaxTextureNesting] = {};  // patterned textures around the layer
+    UvPoint uv;  // the shadow ray's hit
   };
 
   // What a surface lets through of a shadow ray (POV's ComputeShadowTexture): the product of
@@ -326,7 +348,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     if (tex.texture_map.empty()) {
       Vec3 f(1.0);
       for (const Texture& layer : tex.layers) {
-        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
+        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, eval_point(layer.pigment.pattern, ep, caustics.uv));
         f *= c.rgb * c.filter + Vec3(c.transmit);
         if (caustics.power == 0.0) continue;
         const double cos_d = glm::dot(layer_normal(layer, ep, caustics, depth), caustics.dir);
@@ -334,7 +356,7 @@ class Tracer final : public SampleTracer, public MediaLights {
       }
       return f;
     }
-    const Vec3 tp = pattern_point(*tex.pattern, ep);
+    const Vec3 tp = pattern_point(*tex.pattern, eval_point(*tex.pattern, ep, caustics.uv));
     if (depth < kMaxTextureNesting) caustics.enclosing[depth] = tex.pattern.get();
     auto sub = [&](int i) {
       const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth < kMaxTextureNesting;
@@ -349,7 +371,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     Vec3 ln = caustics.normal;
     if (!layer.normal) return ln;
     for (int i = 0; i < count; i++) ln = warp_normal_into(*caustics.enclosing[i], ln);
-    ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
+    ln = perturb_normal(*layer.normal, desc_.normal_pool, eval_point(layer.normal->pattern, ep, caustics.uv), ln);
     for (int i = count - 1; i >= 0; i--) ln = unwarp_normal_from(*caustics.enclosing[i], ln);
     return ln;
   }
@@ -606,6 +628,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     // The patterned textures enclosing the one being shaded, outermost first.
     const PatternDesc* enclosing[kMaxTextureNesting];
     int enclosing_count = 0;
+    UvPoint uv;  // the hit, for uv-mapped patterns
   };
 
   Vec3 shade(const Ray& ray, const Hit& hit, RayKind kind, int level, double weight) {
@@ -620,7 +643,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     // Is the ray that arrived here travelling inside this object's interior?
     const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
                             ctx_.interiors.end();
-    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, hit.shape, {}, 0};
+    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, hit.shape, {}, 0, {&hit}};
     return texture_colour(surface_texture(material, from_inside), hit.point, s, 0);
   }
 
@@ -637,7 +660,7 @@ class Tracer final : public SampleTracer, public MediaLights {
   // Sets the transmittance of the mix, mixed as the colours are.
   Vec3 texture_colour(const Material& tex, const Vec3& ep, Surface& s, int depth) {
     if (tex.texture_map.empty()) return lighted_layers(tex.layers, ep, s);
-    const Vec3 tp = pattern_point(*tex.pattern, ep);
+    const Vec3 tp = pattern_point(*tex.pattern, eval_point(*tex.pattern, ep, s.uv));
     s.enclosing[s.enclosing_count++] = tex.pattern.get();
     auto sub = [&](int i) {
       const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth + 1 < kMaxTextureNesting;
@@ -682,12 +705,12 @@ class Tracer final : public SampleTracer, public MediaLights {
       Vec3 ln = n;
       if (layer.normal) {
         for (int i = 0; i < s.enclosing_count; i++) ln = warp_normal_into(*s.enclosing[i], ln);
-        ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
+        ln = perturb_normal(*layer.normal, desc_.normal_pool, eval_point(layer.normal->pattern, ep, s.uv), ln);
         for (int i = s.enclosing_count - 1; i >= 0; i--) ln = unwarp_normal_from(*s.enclosing[i], ln);
       }
       if (reflections.size() == first_layer) top_normal = ln;
       const double cos_incidence = -glm::dot(d, ln);
-      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep);
+      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, eval_point(layer.pigment.pattern, ep, s.uv));
       const Finish& f = layer.finish;
       LayerReflection refl;
       refl.normal = ln;
