@@ -114,7 +114,7 @@ struct SceneBuilder {
   }
 
   // Whether materials[index] evaluates a pattern at the uv, remembered per material.
-  std::vector<signed char> material_uv_;
+  std::vector<signed char> material_uv_{};
   bool material_uses_uv(int index) {
     if (index < 0) return false;
     if (int(material_uv_.size()) <= index) material_uv_.resize(size_t(index) + 1, -1);

@@ -109,6 +109,68 @@ Transform Parser::parse_transform_block(const PToken& keyword) {
   }
 }
 
+namespace {
+
+// POV-Ray's Mesh::Degenerate: the corners' cross product is exactly zero.
+bool pov_degenerate(const Mesh& m, const MeshFace& f) {
+  const Vec3 a = m.vertices[f.v[0]] - m.vertices[f.v[1]], b = m.vertices[f.v[2]] - m.vertices[f.v[1]];
+  return glm::length(glm::cross(a, b)) == 0.0;
+}
+
+// mesh_camera = "mesh_camera" "{" float [","] float [ [","] float ] { mesh | mesh2 } [ "smooth" ] "}" ;
+// with POV-Ray 3.7's checks (Parse_Mesh_Camera) and messages.
+std::shared_ptr<const MeshCameraDesc> parse_mesh_camera(Parser& p, const PToken& keyword) {
+  p.expect_open(keyword);
+  auto cam = std::make_shared<MeshCameraDesc>();
+  const PToken rays_at = p.peek();
+  cam->rays_per_pixel = int(p.parse_float());
+  if (cam->rays_per_pixel <= 0) p.fail(rays_at.tok, "rays per pixel may not be 0");
+  p.accept_symbol(",");
+  const PToken type_at = p.peek();
+  cam->distribution = int(p.parse_float());
+  if (cam->distribution < 0 || cam->distribution > 3) p.fail(type_at.tok, "unrecognized mesh_camera distribution method");
+  if (cam->distribution >= 2 && cam->rays_per_pixel != 1)
+    p.fail(rays_at.tok, "rays per pixel must be 1 for distribution method #2 or #3");
+  p.accept_symbol(",");
+  const PToken next = p.peek();
+  if (next.tok.kind == TokenKind::number || (next.sym && std::holds_alternative<double>(next.sym->data)) ||
+      is_text(next, "-") || is_text(next, "(")) {
+    const double max_distance = p.parse_float();
+    if (max_distance != 0.0)
+      p.unsupported(next.tok, Unsupported{"mesh_camera", next.tok.loc, "the maximum ray distance of"});
+  }
+  for (;;) {
+    const PToken k = p.next();
+    if (is_text(k, "mesh") || is_text(k, "mesh2")) {
+      const ObjectPtr obj = p.parse_object(k);
+      const Mesh* mesh = obj->geom ? std::get_if<Mesh>(&*obj->geom) : nullptr;
+      if (!mesh) continue;  // reported where it was read
+      MeshCameraMesh m{*mesh, {}, obj->transform};
+      for (int i = 0; i < int(mesh->faces.size()); i++)
+        if (is_text(k, "mesh2") || !pov_degenerate(*mesh, mesh->faces[size_t(i)])) m.faces.push_back(i);
+      cam->meshes.push_back(std::move(m));
+      continue;
+    }
+    if (is_text(k, "smooth")) {
+      if (cam->distribution != 3) p.fail(k.tok, "smooth can only be used with distribution method #3");
+      cam->smooth = true;
+      p.expect_symbol("}", "to close 'mesh_camera'");
+      break;
+    }
+    if (is_text(k, "}")) break;
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    p.fail(k.tok, "expected mesh or mesh2 in 'mesh_camera', found " + p.describe(k.tok));
+  }
+  if (cam->meshes.empty()) p.fail(keyword.tok, "'mesh_camera' needs a mesh or mesh2");
+  if (cam->distribution == 0 && cam->rays_per_pixel > int(cam->meshes.size()))
+    p.fail(rays_at.tok, "rays per pixel must be <= number of meshes for distribution method #0");
+  if (cam->distribution == 3 && cam->meshes.size() > 1)
+    p.warn(keyword.tok, "additional meshes after the first are ignored for distribution method #3");
+  return cam;
+}
+
+}  // namespace
+
 // camera = "camera" "{" [ IDENT ] { camera_item } "}" ;
 CameraDesc Parser::parse_camera(const PToken& keyword) {
   expect_open(keyword);
@@ -144,7 +206,7 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         c.kind = kinds[type - 1];
         continue;
       }
-      if (w == "mesh_camera") { skip_unsupported(k, Skip::block, "camera type"); continue; }
+      if (w == "mesh_camera") { c.mesh_camera = parse_mesh_camera(*this, k); continue; }
       if (w == "location") { c.location = parse_vector(); continue; }
       if (w == "look_at") { c.look_at = parse_vector(); c.has_look_at = true; continue; }
       if (w == "right") { c.right = parse_vector(); c.has_right = true; continue; }
@@ -751,7 +813,11 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
   }
   expect_open(keyword);
   const bool csg = w == "union" || w == "merge" || w == "intersection" || w == "difference";
-  if (solid) {
+  const PToken first = peek();
+  if (solid && first.sym && std::holds_alternative<ObjectPtr>(first.sym->data)) {
+    // mesh { MyMesh transforms }: POV-Ray takes a declared object of the shape, as `object` does.
+    parse_object_reference(*node);
+  } else if (solid) {
     node->geom = solid->parse(*this, keyword, *node);
   } else if (csg) {
     node->geom = csg_of(w);

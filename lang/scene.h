@@ -110,6 +110,23 @@ enum class CameraKind {
   cylinder4,  // cylinder 4: horizontal axis, parallel rays up
 };
 
+// One mesh of a mesh_camera: its faces in POV-Ray's order (a mesh's degenerate triangles
+// dropped, as POV-Ray drops them) and its transform.
+struct MeshCameraMesh {
+  Mesh mesh;
+  std::vector<int> faces;  // indices into mesh.faces
+  Transform transform;     // world_from_object
+};
+
+// mesh_camera { rays_per_pixel, distribution_type [, max_distance] mesh { } ... [smooth] }:
+// POV-Ray 3.7's camera whose rays start on mesh faces (render/camera.cpp says how).
+struct MeshCameraDesc {
+  int rays_per_pixel = 1;
+  int distribution = 0;  // 0 to 3
+  bool smooth = false;   // distribution 3: the vertex normals interpolated
+  std::vector<MeshCameraMesh> meshes;
+};
+
 // camera { ... } as written; render/camera.h turns it into ray-generation vectors.
 struct CameraDesc {
   CameraKind kind = CameraKind::perspective;
@@ -135,6 +152,7 @@ struct CameraDesc {
   double variance = 1.0 / 10000.0;
   std::optional<Vec3> focal_point;  // unset: the focal plane is the image plane
   std::optional<NormalDesc> normal;  // camera normal { }: perturbs the ray directions
+  std::shared_ptr<const MeshCameraDesc> mesh_camera;  // set: a mesh_camera (the kind is not used)
 };
 
 enum class LightKind { point, spotlight, cylinder };

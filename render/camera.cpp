@@ -4,6 +4,7 @@
 #include "render/pattern.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -126,6 +127,42 @@ FocalBlur make_focal_blur(const CameraDesc& desc, const Camera& cam, double foca
 
 
 
+namespace {
+
+// POV-Ray's cell of a uv coordinate for distribution 3 (it truncates u·10, at most 9).
+int uv_cell(double t) { return std::min(int(t * 10.0), 9); }
+
+// The mesh_camera's parts that do not change from ray to ray (POV-Ray's Parse_Mesh_Camera).
+void set_up_mesh_camera(const std::shared_ptr<const MeshCameraDesc>& shared, Camera& cam) {
+  const MeshCameraDesc& desc = *shared;
+  cam.mesh = shared;
+  cam.mesh_offset = cam.location.z;
+  cam.mesh_reverse = cam.direction.z < -kCameraEpsilon;
+  int faces = 0;
+  for (const MeshCameraMesh& m : desc.meshes) cam.mesh_face_ends.push_back(faces += int(m.faces.size()));
+  if (desc.distribution != 3) return;
+  cam.mesh_uv_cells.assign(100, {});
+  const MeshCameraMesh& m = desc.meshes.front();
+  for (int i = 0; i < int(m.faces.size()); i++) {
+    const int face = m.faces[size_t(i)];
+    // Without uv_vectors all corners are <0, 0> and POV-Ray's barycentrics divide by zero: the
+    // face is left out.
+    if (size_t(face) >= m.mesh.uv_faces.size()) continue;
+    int lo[2] = {9, 9}, hi[2] = {0, 0};
+    for (int c = 0; c < 3; c++) {
+      const Vec2& uv = m.mesh.uvs[m.mesh.uv_faces[size_t(face)][c]];
+      for (int a = 0; a < 2; a++) {
+        lo[a] = std::min(lo[a], uv_cell(uv[a]));
+        hi[a] = std::max(hi[a], uv_cell(uv[a]));
+      }
+    }
+    for (int cu = std::max(lo[0], 0); cu <= hi[0]; cu++)
+      for (int cv = std::max(lo[1], 0); cv <= hi[1]; cv++) cam.mesh_uv_cells[size_t(cu * 10 + cv)].push_back(i);
+  }
+}
+
+}  // namespace
+
 Camera make_camera(const CameraDesc& desc, const std::vector<NormalDesc>& normal_pool) {
   Camera cam;
   cam.kind = desc.kind;
@@ -190,6 +227,7 @@ Camera make_camera(const CameraDesc& desc, const std::vector<NormalDesc>& normal
     cam.normal = desc.normal;
     cam.normal_pool = normal_pool;
   }
+  if (desc.mesh_camera) set_up_mesh_camera(desc.mesh_camera, cam);
   return cam;
 }
 
@@ -283,6 +321,116 @@ bool camera_ray(const Camera& cam, double px, double py, int width, int height, 
   ray.dir = glm::normalize(ray.dir);
   // A camera normal bends the ray as a surface normal is bent, at the point (x0, y0, 0).
   if (cam.normal) ray.dir = glm::normalize(perturb_normal(*cam.normal, cam.normal_pool, Vec3(x0, y0, 0.0), ray.dir));
+  return true;
+}
+
+}  // namespace solidray
+
+namespace solidray {
+namespace {
+
+// A face's corners in object space.
+struct MeshCameraFace {
+  const MeshCameraMesh* mesh = nullptr;
+  Vec3 p[3];
+  int face = 0;
+};
+
+MeshCameraFace camera_face(const MeshCameraMesh& m, int index) {
+  MeshCameraFace f;
+  f.mesh = &m;
+  f.face = m.faces[size_t(index)];
+  for (int c = 0; c < 3; c++) f.p[c] = m.mesh.vertices[size_t(m.mesh.faces[size_t(f.face)].v[c])];
+  return f;
+}
+
+// POV-Ray's face normal of a mesh triangle: (p3 - p1) × (p2 - p1), normalised.
+Vec3 face_normal(const MeshCameraFace& f) {
+  const Vec3 n = glm::cross(f.p[2] - f.p[0], f.p[1] - f.p[0]);
+  const double len = glm::length(n);
+  return len > 0.0 ? n / len : n;
+}
+
+// The ray from a point of a face along a direction: moved off it by location z along the
+// direction, reversed when direction z < 0, then through the mesh's transform.
+void finish_mesh_ray(const Camera& cam, const MeshCameraMesh& m, const Vec3& point, const Vec3& dir, Ray& ray) {
+  Vec3 origin = point + cam.mesh_offset * dir;
+  Vec3 d = cam.mesh_reverse ? -dir : dir;
+  ray.origin = apply_point(m.transform.m, origin);
+  ray.dir = glm::normalize(apply_normal(m.transform, d));
+}
+
+// Distribution 3: the first face of the first mesh whose uv triangle holds (u, v), and the point
+// there by POV-Ray's barycentrics from the uvs.
+bool uv_face_ray(const Camera& cam, double u, double v, Ray& ray) {
+  const MeshCameraMesh& m = cam.mesh->meshes.front();
+  const std::vector<int>& cell = cam.mesh_uv_cells[size_t(uv_cell(u) * 10 + uv_cell(v))];
+  for (int index : cell) {
+    const MeshCameraFace f = camera_face(m, index);
+    const std::array<int, 3>& t = m.mesh.uv_faces[size_t(f.face)];
+    const Vec2 a = m.mesh.uvs[size_t(t[0])], b = m.mesh.uvs[size_t(t[1])], c = m.mesh.uvs[size_t(t[2])];
+    const double scale = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+    const double w1 = ((b.x - u) * (c.y - v) - (c.x - u) * (b.y - v)) / scale;
+    const double w2 = ((c.x - u) * (a.y - v) - (a.x - u) * (c.y - v)) / scale;
+    const double w3 = ((a.x - u) * (b.y - v) - (b.x - u) * (a.y - v)) / scale;
+    if (w1 < 0.0 || w2 < 0.0 || w3 < 0.0) continue;
+    const Vec3 point = w1 * f.p[0] + w2 * f.p[1] + w3 * f.p[2];
+    Vec3 dir = face_normal(f);
+    const MeshFace& mf = m.mesh.faces[size_t(f.face)];
+    if (cam.mesh->smooth && mf.n[0] != kNoNormal && mf.n[1] != kNoNormal && mf.n[2] != kNoNormal) {
+      // POV-Ray's Smooth_Mesh_Normal: the unit vertex normals, interpolated over the face.
+      dir = w1 * unit_or_up(m.mesh.normals[size_t(mf.n[0])]) + w2 * unit_or_up(m.mesh.normals[size_t(mf.n[1])]) +
+            w3 * unit_or_up(m.mesh.normals[size_t(mf.n[2])]);
+    }
+    finish_mesh_ray(cam, m, point, dir, ray);
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool mesh_camera_ray(const Camera& cam, double px, double py, int width, int height, int number, Ray& ray) {
+  const MeshCameraDesc& mc = *cam.mesh;
+  // POV-Ray 3.7's pixel position (x + 0.5, y - 0.5 for pixel x, y), kept inside the picture.
+  const double x = std::clamp(px, 0.0, width - 1.0), y = std::clamp(py - 1.0, 0.0, height - 1.0);
+  const unsigned ux = unsigned(x), uy = unsigned(y), uw = unsigned(width);
+  const MeshCameraMesh* mesh = nullptr;
+  unsigned face = 0;
+  switch (mc.distribution) {
+    case 0:  // ray n from mesh n, a face per pixel
+      mesh = &mc.meshes[size_t(number)];
+      face = uy * uw + ux;
+      break;
+    case 1: {  // the meshes' faces one after the other; POV-Ray adds n · all faces for ray n
+      const unsigned total = unsigned(cam.mesh_face_ends.back());
+      face = uy * uw + ux + unsigned(number) * total;
+      if (face >= total) return false;
+      unsigned start = 0;
+      for (size_t k = 0; k < mc.meshes.size(); start = unsigned(cam.mesh_face_ends[k++])) {
+        if (unsigned(cam.mesh_face_ends[k]) > face) {
+          mesh = &mc.meshes[k];
+          face -= start;
+          break;
+        }
+      }
+      if (!mesh) return false;
+      break;
+    }
+    case 2: {  // meshes side by side; the face index counts from the picture's left edge
+      const size_t n = mc.meshes.size();
+      const size_t k = size_t(x / (double(width) / double(n)));
+      if (k >= n) return false;
+      mesh = &mc.meshes[k];
+      face = uy * (uw / unsigned(n)) + ux;
+      break;
+    }
+    case 3:  // by the faces' uv
+      return uv_face_ray(cam, (x - 0.5) / width, 1.0 - (y + 0.5) / height, ray);
+  }
+  if (!mesh || face >= mesh->faces.size()) return false;
+  const MeshCameraFace f = camera_face(*mesh, int(face));
+  finish_mesh_ray(cam, *mesh, (f.p[0] + f.p[1] + f.p[2]) / 3.0, face_normal(f), ray);
   return true;
 }
 

@@ -35,6 +35,15 @@ struct Camera {
   std::optional<FocalBlur> blur;             // aperture and blur_samples given
   std::optional<NormalDesc> normal;          // camera normal { }
   std::vector<NormalDesc> normal_pool;       // what its normal_map entries index
+  // mesh_camera: its meshes, how far along the face normal rays start (location z), whether they
+  // go against the normals (direction z < 0), the face count of meshes 0..k together, and for
+  // distribution 3 POV-Ray's 10 x 10 cells of uv space with the faces of the first mesh whose uv
+  // box reaches each, ascending.
+  std::shared_ptr<const MeshCameraDesc> mesh;
+  double mesh_offset = 0.0;
+  bool mesh_reverse = false;
+  std::vector<int> mesh_face_ends;
+  std::vector<std::vector<int>> mesh_uv_cells;
 };
 
 // Applies angle, then look_at (with sky and POV's handedness rule), then the orthographic
@@ -47,5 +56,8 @@ Camera make_camera(const CameraDesc& desc, const std::vector<NormalDesc>& normal
 // the point of the aperture the ray starts from, in aperture radii (POV's JitterCameraRay).
 bool camera_ray(const Camera& camera, double px, double py, int width, int height, Ray& ray,
                 const glm::dvec2* lens = nullptr);
+// A mesh_camera's ray `number` (below rays_per_pixel) for image position (px, py), as POV-Ray
+// 3.7's CreateCameraRay makes it; false where no face gives one (POV-Ray then traces nothing).
+bool mesh_camera_ray(const Camera& camera, double px, double py, int width, int height, int number, Ray& ray);
 
 }  // namespace solidray

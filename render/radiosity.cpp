@@ -376,9 +376,10 @@ RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int heigh
           m ^= m >> 32;
           const double jx = double(m & 0xffff) / 32768.0 - 1.0, jy = double((m >> 16) & 0xffff) / 32768.0 - 1.0;
           Ray ray;
-          if (!camera_ray(scene.camera, x + offset + 0.5 + jitter * jx, y + offset + 0.5 + jitter * jy, width,
-                          height, ray))
-            continue;
+          const double px = x + offset + 0.5 + jitter * jx, py = y + offset + 0.5 + jitter * jy;
+          const bool made = scene.camera.mesh ? mesh_camera_ray(scene.camera, px, py, width, height, 0, ray)
+                                              : camera_ray(scene.camera, px, py, width, height, ray);
+          if (!made) continue;
           rt.pretrace_eye = true;
           trace_camera_ray(scene, ray, ctx);
           rt.pretrace_eye = false;

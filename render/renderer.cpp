@@ -134,8 +134,26 @@ Vec3 focal_blur_sample(const RenderScene& scene, double px, double py, int width
   return Vec3(s1) / double(nr);
 }
 
+// A mesh_camera's sample (POV-Ray's TracePixel): the mean of the rays its faces give; with none,
+// black and fully transparent.
+Vec3 mesh_camera_sample(const RenderScene& scene, double px, double py, int width, int height, TraceContext& ctx) {
+  Vec3 sum(0.0);
+  double transmittance = 0.0;
+  int traced = 0;
+  for (int n = 0; n < scene.camera.mesh->rays_per_pixel; n++) {
+    Ray ray;
+    if (!mesh_camera_ray(scene.camera, px, py, width, height, n, ray)) continue;
+    sum += trace_camera_ray(scene, ray, ctx);
+    transmittance += ctx.transmittance;
+    traced++;
+  }
+  ctx.transmittance = traced > 0 ? transmittance / traced : 1.0;
+  return traced > 0 ? sum / double(traced) : Vec3(0.0);
+}
+
 // Radiance through image position (px, py); black where the projection has no ray.
 Vec3 sample_pixel(const RenderScene& scene, double px, double py, int width, int height, TraceContext& ctx) {
+  if (scene.camera.mesh) return mesh_camera_sample(scene, px, py, width, height, ctx);
   if (scene.camera.blur) return focal_blur_sample(scene, px, py, width, height, ctx);
   Ray ray;
   if (!camera_ray(scene.camera, px, py, width, height, ray)) {
