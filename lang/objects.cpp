@@ -117,7 +117,7 @@ bool pov_degenerate(const Mesh& m, const MeshFace& f) {
   return glm::length(glm::cross(a, b)) == 0.0;
 }
 
-// mesh_camera = "mesh_camera" "{" float [","] float [ [","] float ] { mesh | mesh2 } [ "smooth" ] "}" ;
+// mesh_camera = "mesh_camera" "{" float float [ float ] { mesh | mesh2 } [ "smooth" ] "}" ;  (no commas)
 // with POV-Ray 3.7's checks (Parse_Mesh_Camera) and messages.
 std::shared_ptr<const MeshCameraDesc> parse_mesh_camera(Parser& p, const PToken& keyword) {
   p.expect_open(keyword);
@@ -125,13 +125,11 @@ std::shared_ptr<const MeshCameraDesc> parse_mesh_camera(Parser& p, const PToken&
   const PToken rays_at = p.peek();
   cam->rays_per_pixel = int(p.parse_float());
   if (cam->rays_per_pixel <= 0) p.fail(rays_at.tok, "rays per pixel may not be 0");
-  p.accept_symbol(",");
   const PToken type_at = p.peek();
   cam->distribution = int(p.parse_float());
   if (cam->distribution < 0 || cam->distribution > 3) p.fail(type_at.tok, "unrecognized mesh_camera distribution method");
   if (cam->distribution >= 2 && cam->rays_per_pixel != 1)
     p.fail(rays_at.tok, "rays per pixel must be 1 for distribution method #2 or #3");
-  p.accept_symbol(",");
   const PToken next = p.peek();
   if (next.tok.kind == TokenKind::number || (next.sym && std::holds_alternative<double>(next.sym->data)) ||
       is_text(next, "-") || is_text(next, "(")) {

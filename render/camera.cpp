@@ -329,26 +329,29 @@ bool camera_ray(const Camera& cam, double px, double py, int width, int height, 
 namespace solidray {
 namespace {
 
-// A face's corners in object space.
+// POV-Ray keeps a mesh's vertices and normals in single precision.
+Vec3 single(const Vec3& v) { return Vec3(glm::vec3(v)); }
+
+// A face's corners in object space, as POV-Ray stores them, and its normal.
 struct MeshCameraFace {
-  const MeshCameraMesh* mesh = nullptr;
   Vec3 p[3];
+  Vec3 normal{0.0};
   int face = 0;
 };
 
 MeshCameraFace camera_face(const MeshCameraMesh& m, int index) {
   MeshCameraFace f;
-  f.mesh = &m;
   f.face = m.faces[size_t(index)];
-  for (int c = 0; c < 3; c++) f.p[c] = m.mesh.vertices[size_t(m.mesh.faces[size_t(f.face)].v[c])];
-  return f;
-}
-
-// POV-Ray's face normal of a mesh triangle: (p3 - p1) × (p2 - p1), normalised.
-Vec3 face_normal(const MeshCameraFace& f) {
-  const Vec3 n = glm::cross(f.p[2] - f.p[0], f.p[1] - f.p[0]);
+  Vec3 exact[3];
+  for (int c = 0; c < 3; c++) {
+    exact[c] = m.mesh.vertices[size_t(m.mesh.faces[size_t(f.face)].v[c])];
+    f.p[c] = single(exact[c]);
+  }
+  // POV-Ray's face normal, from the corners as written: (p3 - p1) × (p2 - p1), normalised.
+  const Vec3 n = glm::cross(exact[2] - exact[0], exact[1] - exact[0]);
   const double len = glm::length(n);
-  return len > 0.0 ? n / len : n;
+  f.normal = single(len > 0.0 ? n / len : n);
+  return f;
 }
 
 // The ray from a point of a face along a direction: moved off it by location z along the
@@ -375,12 +378,12 @@ bool uv_face_ray(const Camera& cam, double u, double v, Ray& ray) {
     const double w3 = ((a.x - u) * (b.y - v) - (b.x - u) * (a.y - v)) / scale;
     if (w1 < 0.0 || w2 < 0.0 || w3 < 0.0) continue;
     const Vec3 point = w1 * f.p[0] + w2 * f.p[1] + w3 * f.p[2];
-    Vec3 dir = face_normal(f);
+    Vec3 dir = f.normal;
     const MeshFace& mf = m.mesh.faces[size_t(f.face)];
     if (cam.mesh->smooth && mf.n[0] != kNoNormal && mf.n[1] != kNoNormal && mf.n[2] != kNoNormal) {
       // POV-Ray's Smooth_Mesh_Normal: the unit vertex normals, interpolated over the face.
-      dir = w1 * unit_or_up(m.mesh.normals[size_t(mf.n[0])]) + w2 * unit_or_up(m.mesh.normals[size_t(mf.n[1])]) +
-            w3 * unit_or_up(m.mesh.normals[size_t(mf.n[2])]);
+      const auto normal = [&](int c) { return single(unit_or_up(m.mesh.normals[size_t(mf.n[c])])); };
+      dir = w1 * normal(0) + w2 * normal(1) + w3 * normal(2);
     }
     finish_mesh_ray(cam, m, point, dir, ray);
     return true;
@@ -430,7 +433,7 @@ bool mesh_camera_ray(const Camera& cam, double px, double py, int width, int hei
   }
   if (!mesh || face >= mesh->faces.size()) return false;
   const MeshCameraFace f = camera_face(*mesh, int(face));
-  finish_mesh_ray(cam, *mesh, (f.p[0] + f.p[1] + f.p[2]) / 3.0, face_normal(f), ray);
+  finish_mesh_ray(cam, *mesh, (f.p[0] + f.p[1] + f.p[2]) / 3.0, f.normal, ray);
   return true;
 }
 
