@@ -112,17 +112,17 @@ TEST_CASE("uv: a hit's uv follows the solid's frame, a uv-mapped sphere's rotati
   set.roots = {s};
   set.shapes[s].flags |= kUvMapped;
   const SceneGeometry mapped = build_geometry(set);
-  const Ray ray{{0, 0, -5}, {0, 0, 1}};
+  const Ray ray{{5, 0, 0}, {-1, 0, 0}};
   auto h = intersect(mapped, ray, kMinIsectDepth, kInfinity);
   REQUIRE(h);
-  // rotate y*90 takes the object's +x to the world's -z, where the ray hits.
-  check_uv(surface_uv(mapped, *h), 0.0, 0.5);
+  // rotate y*90 takes the object's +z to the world's +x, where the ray hits.
+  check_uv(surface_uv(mapped, *h), 0.25, 0.5);
   // Without the flag the sphere folds into its centre, and the world point decides.
   set.shapes[s].flags = 0;
   const SceneGeometry folded = build_geometry(set);
   h = intersect(folded, ray, kMinIsectDepth, kInfinity);
   REQUIRE(h);
-  check_uv(surface_uv(folded, *h), 0.75, 0.5);
+  check_uv(surface_uv(folded, *h), 0.0, 0.5);
   // A solid without uv of its own answers the world point's x and y.
   ShapeSet planes;
   planes.roots = {add(planes, Plane{{0, 1, 0}, 0})};

@@ -96,7 +96,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
                              "global_settings { subsurface { } }\n"
                              "#declare T = parametric { function { u } function { v } function { 0 } <0, 0>, <1, 1> }\n"
                              "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { tiling 3 } } #end\n"
-                             "sphere { 0, 1 texture { aoi pigment { color rgb 1 } } }\n");
+                             "sphere { 0, 1 texture { pavement pigment { color rgb 1 } } }\n");
   Parser parser(sources, sink, options, "");
   CHECK_FALSE(parser.run(id).has_value());
   std::vector<std::string> features;
@@ -105,7 +105,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     features.push_back(d.feature);
   }
   CHECK(features == std::vector<std::string>{"subsurface", "parametric", "pigment pattern tiling",
-                                             "texture pattern aoi"});
+                                             "texture pattern pavement"});
 }
 
 TEST_CASE("unsupported features: listed apart from the error budget, real errors still reported", "[lang]") {
