@@ -116,7 +116,9 @@ struct SceneBuilder {
   // Whether materials[index] evaluates a pattern at the uv, remembered per material.
   std::vector<signed char> material_uv_{};
   bool material_uses_uv(int index) {
-    if (index < 0) return false;
+    // A texture's cached Material index may belong to another scene's builder (shapes_of_object
+    // for trace() and min_extent reuses the parsed textures): no uv there.
+    if (index < 0 || index >= int(scene.materials.size())) return false;
     if (int(material_uv_.size()) <= index) material_uv_.resize(size_t(index) + 1, -1);
     if (material_uv_[index] < 0) material_uv_[index] = uses_uv(scene.materials[index], scene.texture_pool);
     return material_uv_[index] != 0;
