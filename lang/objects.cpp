@@ -117,6 +117,35 @@ bool pov_degenerate(const Mesh& m, const MeshFace& f) {
   return glm::length(glm::cross(a, b)) == 0.0;
 }
 
+// camera_mesh = ( "mesh" | "mesh2" ) "{" ( IDENT | mesh items ) { transform_item } "}" ;  a declared
+// mesh is shared, not copied (a mesh_camera may name one mesh a hundred times, as POV-Ray shares it).
+MeshCameraMesh parse_camera_mesh(Parser& p, const PToken& k) {
+  MeshCameraMesh m;
+  ObjectPtr obj;
+  const PToken open = p.next();
+  const PToken id = p.peek();
+  if (is_text(open, "{") && id.sym && std::holds_alternative<ObjectPtr>(id.sym->data)) {
+    obj = std::get<ObjectPtr>(id.sym->data);
+    p.next();
+    m.transform = obj->transform;
+    Transform t;
+    while (p.parse_transform_item(&t)) m.transform = then(m.transform, t), t = Transform{};
+    p.expect_symbol("}", "to close '" + std::string(k.tok.text) + "'");
+  } else {
+    p.unget(open);
+    obj = p.parse_object(k);
+    m.transform = obj->transform;
+  }
+  const Mesh* mesh = obj->geom ? std::get_if<Mesh>(&*obj->geom) : nullptr;
+  if (!mesh) p.fail(k.tok, "expected a mesh in 'mesh_camera'");
+  m.mesh = std::shared_ptr<const Mesh>(obj, mesh);
+  bool dropped = false;
+  for (const MeshFace& f : mesh->faces) dropped = dropped || (is_text(k, "mesh") && pov_degenerate(*mesh, f));
+  for (int i = 0; i < int(mesh->faces.size()) && dropped; i++)
+    if (!pov_degenerate(*mesh, mesh->faces[size_t(i)])) m.faces.push_back(i);
+  return m;
+}
+
 // mesh_camera = "mesh_camera" "{" float float [ float ] { mesh | mesh2 } [ "smooth" ] "}" ;  (no commas)
 // with POV-Ray 3.7's checks (Parse_Mesh_Camera) and messages.
 std::shared_ptr<const MeshCameraDesc> parse_mesh_camera(Parser& p, const PToken& keyword) {
@@ -140,13 +169,7 @@ std::shared_ptr<const MeshCameraDesc> parse_mesh_camera(Parser& p, const PToken&
   for (;;) {
     const PToken k = p.next();
     if (is_text(k, "mesh") || is_text(k, "mesh2")) {
-      const ObjectPtr obj = p.parse_object(k);
-      const Mesh* mesh = obj->geom ? std::get_if<Mesh>(&*obj->geom) : nullptr;
-      if (!mesh) continue;  // reported where it was read
-      MeshCameraMesh m{*mesh, {}, obj->transform};
-      for (int i = 0; i < int(mesh->faces.size()); i++)
-        if (is_text(k, "mesh2") || !pov_degenerate(*mesh, mesh->faces[size_t(i)])) m.faces.push_back(i);
-      cam->meshes.push_back(std::move(m));
+      cam->meshes.push_back(parse_camera_mesh(p, k));
       continue;
     }
     if (is_text(k, "smooth")) {

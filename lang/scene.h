@@ -113,9 +113,9 @@ enum class CameraKind {
 // One mesh of a mesh_camera: its faces in POV-Ray's order (a mesh's degenerate triangles
 // dropped, as POV-Ray drops them) and its transform.
 struct MeshCameraMesh {
-  Mesh mesh;
-  std::vector<int> faces;  // indices into mesh.faces
-  Transform transform;     // world_from_object
+  std::shared_ptr<const Mesh> mesh;  // shared with the object it came from (no copy per use)
+  std::vector<int> faces;            // indices into mesh->faces when some were dropped; empty: all
+  Transform transform;               // world_from_object
 };
 
 // mesh_camera { rays_per_pixel, distribution_type [, max_distance] mesh { } ... [smooth] }:

@@ -132,6 +132,10 @@ namespace {
 // POV-Ray's cell of a uv coordinate for distribution 3 (it truncates u·10, at most 9).
 int uv_cell(double t) { return std::min(int(t * 10.0), 9); }
 
+// A camera mesh's faces as POV-Ray numbers them, and the mesh face of number i.
+int face_count(const MeshCameraMesh& m) { return m.faces.empty() ? int(m.mesh->faces.size()) : int(m.faces.size()); }
+int face_at(const MeshCameraMesh& m, int i) { return m.faces.empty() ? i : m.faces[size_t(i)]; }
+
 // The mesh_camera's parts that do not change from ray to ray (POV-Ray's Parse_Mesh_Camera).
 void set_up_mesh_camera(const std::shared_ptr<const MeshCameraDesc>& shared, Camera& cam) {
   const MeshCameraDesc& desc = *shared;
@@ -139,18 +143,18 @@ void set_up_mesh_camera(const std::shared_ptr<const MeshCameraDesc>& shared, Cam
   cam.mesh_offset = cam.location.z;
   cam.mesh_reverse = cam.direction.z < -kCameraEpsilon;
   int faces = 0;
-  for (const MeshCameraMesh& m : desc.meshes) cam.mesh_face_ends.push_back(faces += int(m.faces.size()));
+  for (const MeshCameraMesh& m : desc.meshes) cam.mesh_face_ends.push_back(faces += face_count(m));
   if (desc.distribution != 3) return;
   cam.mesh_uv_cells.assign(100, {});
   const MeshCameraMesh& m = desc.meshes.front();
-  for (int i = 0; i < int(m.faces.size()); i++) {
-    const int face = m.faces[size_t(i)];
+  for (int i = 0; i < face_count(m); i++) {
+    const int face = face_at(m, i);
     // Without uv_vectors all corners are <0, 0> and POV-Ray's barycentrics divide by zero: the
     // face is left out.
-    if (size_t(face) >= m.mesh.uv_faces.size()) continue;
+    if (size_t(face) >= m.mesh->uv_faces.size()) continue;
     int lo[2] = {9, 9}, hi[2] = {0, 0};
     for (int c = 0; c < 3; c++) {
-      const Vec2& uv = m.mesh.uvs[m.mesh.uv_faces[size_t(face)][c]];
+      const Vec2& uv = m.mesh->uvs[size_t(m.mesh->uv_faces[size_t(face)][c])];
       for (int a = 0; a < 2; a++) {
         lo[a] = std::min(lo[a], uv_cell(uv[a]));
         hi[a] = std::max(hi[a], uv_cell(uv[a]));
@@ -341,10 +345,10 @@ struct MeshCameraFace {
 
 MeshCameraFace camera_face(const MeshCameraMesh& m, int index) {
   MeshCameraFace f;
-  f.face = m.faces[size_t(index)];
+  f.face = face_at(m, index);
   Vec3 exact[3];
   for (int c = 0; c < 3; c++) {
-    exact[c] = m.mesh.vertices[size_t(m.mesh.faces[size_t(f.face)].v[c])];
+    exact[c] = m.mesh->vertices[size_t(m.mesh->faces[size_t(f.face)].v[c])];
     f.p[c] = single(exact[c]);
   }
   // POV-Ray's face normal, from the corners as written: (p3 - p1) × (p2 - p1), normalised.
@@ -370,8 +374,8 @@ bool uv_face_ray(const Camera& cam, double u, double v, Ray& ray) {
   const std::vector<int>& cell = cam.mesh_uv_cells[size_t(uv_cell(u) * 10 + uv_cell(v))];
   for (int index : cell) {
     const MeshCameraFace f = camera_face(m, index);
-    const std::array<int, 3>& t = m.mesh.uv_faces[size_t(f.face)];
-    const Vec2 a = m.mesh.uvs[size_t(t[0])], b = m.mesh.uvs[size_t(t[1])], c = m.mesh.uvs[size_t(t[2])];
+    const std::array<int, 3>& t = m.mesh->uv_faces[size_t(f.face)];
+    const Vec2 a = m.mesh->uvs[size_t(t[0])], b = m.mesh->uvs[size_t(t[1])], c = m.mesh->uvs[size_t(t[2])];
     const double scale = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
     const double w1 = ((b.x - u) * (c.y - v) - (c.x - u) * (b.y - v)) / scale;
     const double w2 = ((c.x - u) * (a.y - v) - (a.x - u) * (c.y - v)) / scale;
@@ -379,10 +383,10 @@ bool uv_face_ray(const Camera& cam, double u, double v, Ray& ray) {
     if (w1 < 0.0 || w2 < 0.0 || w3 < 0.0) continue;
     const Vec3 point = w1 * f.p[0] + w2 * f.p[1] + w3 * f.p[2];
     Vec3 dir = f.normal;
-    const MeshFace& mf = m.mesh.faces[size_t(f.face)];
+    const MeshFace& mf = m.mesh->faces[size_t(f.face)];
     if (cam.mesh->smooth && mf.n[0] != kNoNormal && mf.n[1] != kNoNormal && mf.n[2] != kNoNormal) {
       // POV-Ray's Smooth_Mesh_Normal: the unit vertex normals, interpolated over the face.
-      const auto normal = [&](int c) { return single(unit_or_up(m.mesh.normals[size_t(mf.n[c])])); };
+      const auto normal = [&](int c) { return single(unit_or_up(m.mesh->normals[size_t(mf.n[c])])); };
       dir = w1 * normal(0) + w2 * normal(1) + w3 * normal(2);
     }
     finish_mesh_ray(cam, m, point, dir, ray);
@@ -431,7 +435,7 @@ bool mesh_camera_ray(const Camera& cam, double px, double py, int width, int hei
     case 3:  // by the faces' uv
       return uv_face_ray(cam, (x - 0.5) / width, 1.0 - (y + 0.5) / height, ray);
   }
-  if (!mesh || face >= mesh->faces.size()) return false;
+  if (!mesh || face >= unsigned(face_count(*mesh))) return false;
   const MeshCameraFace f = camera_face(*mesh, int(face));
   finish_mesh_ray(cam, *mesh, (f.p[0] + f.p[1] + f.p[2]) / 3.0, f.normal, ray);
   return true;
