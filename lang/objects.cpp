@@ -110,6 +110,89 @@ Transform Parser::parse_transform_block(const PToken& keyword) {
   }
 }
 
+namespace {
+
+// POV-Ray's Mesh::Degenerate: the corners' cross product is exactly zero.
+bool pov_degenerate(const Mesh& m, const MeshFace& f) {
+  const Vec3 a = m.vertices[f.v[0]] - m.vertices[f.v[1]], b = m.vertices[f.v[2]] - m.vertices[f.v[1]];
+  return glm::length(glm::cross(a, b)) == 0.0;
+}
+
+// camera_mesh = ( "mesh" | "mesh2" ) "{" ( IDENT | mesh items ) { transform_item } "}" ;  a declared
+// mesh is shared, not copied (a mesh_camera may name one mesh a hundred times, as POV-Ray shares it).
+MeshCameraMesh parse_camera_mesh(Parser& p, const PToken& k) {
+  MeshCameraMesh m;
+  ObjectPtr obj;
+  const PToken open = p.next();
+  const PToken id = p.peek();
+  if (is_text(open, "{") && id.sym && std::holds_alternative<ObjectPtr>(id.sym->data)) {
+    obj = std::get<ObjectPtr>(id.sym->data);
+    p.next();
+    m.transform = obj->transform;
+    Transform t;
+    while (p.parse_transform_item(&t)) m.transform = then(m.transform, t), t = Transform{};
+    p.expect_symbol("}", "to close '" + std::string(k.tok.text) + "'");
+  } else {
+    p.unget(open);
+    obj = p.parse_object(k);
+    m.transform = obj->transform;
+  }
+  const Mesh* mesh = obj->geom ? std::get_if<Mesh>(&*obj->geom) : nullptr;
+  if (!mesh) p.fail(k.tok, "expected a mesh in 'mesh_camera'");
+  m.mesh = std::shared_ptr<const Mesh>(obj, mesh);
+  bool dropped = false;
+  for (const MeshFace& f : mesh->faces) dropped = dropped || (is_text(k, "mesh") && pov_degenerate(*mesh, f));
+  for (int i = 0; i < int(mesh->faces.size()) && dropped; i++)
+    if (!pov_degenerate(*mesh, mesh->faces[size_t(i)])) m.faces.push_back(i);
+  return m;
+}
+
+// mesh_camera = "mesh_camera" "{" float float [ float ] { mesh | mesh2 } [ "smooth" ] "}" ;  (no commas)
+// with POV-Ray 3.7's checks (Parse_Mesh_Camera) and messages.
+std::shared_ptr<const MeshCameraDesc> parse_mesh_camera(Parser& p, const PToken& keyword) {
+  p.expect_open(keyword);
+  auto cam = std::make_shared<MeshCameraDesc>();
+  const PToken rays_at = p.peek();
+  cam->rays_per_pixel = int(p.parse_float());
+  if (cam->rays_per_pixel <= 0) p.fail(rays_at.tok, "rays per pixel may not be 0");
+  const PToken type_at = p.peek();
+  cam->distribution = int(p.parse_float());
+  if (cam->distribution < 0 || cam->distribution > 3) p.fail(type_at.tok, "unrecognized mesh_camera distribution method");
+  if (cam->distribution >= 2 && cam->rays_per_pixel != 1)
+    p.fail(rays_at.tok, "rays per pixel must be 1 for distribution method #2 or #3");
+  const PToken next = p.peek();
+  if (next.tok.kind == TokenKind::number || (next.sym && std::holds_alternative<double>(next.sym->data)) ||
+      is_text(next, "-") || is_text(next, "(")) {
+    const double max_distance = p.parse_float();
+    if (max_distance != 0.0)
+      p.unsupported(next.tok, Unsupported{"mesh_camera", next.tok.loc, "the maximum ray distance of"});
+  }
+  for (;;) {
+    const PToken k = p.next();
+    if (is_text(k, "mesh") || is_text(k, "mesh2")) {
+      cam->meshes.push_back(parse_camera_mesh(p, k));
+      continue;
+    }
+    if (is_text(k, "smooth")) {
+      if (cam->distribution != 3) p.fail(k.tok, "smooth can only be used with distribution method #3");
+      cam->smooth = true;
+      p.expect_symbol("}", "to close 'mesh_camera'");
+      break;
+    }
+    if (is_text(k, "}")) break;
+    if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
+    p.fail(k.tok, "expected mesh or mesh2 in 'mesh_camera', found " + p.describe(k.tok));
+  }
+  if (cam->meshes.empty()) p.fail(keyword.tok, "'mesh_camera' needs a mesh or mesh2");
+  if (cam->distribution == 0 && cam->rays_per_pixel > int(cam->meshes.size()))
+    p.fail(rays_at.tok, "rays per pixel must be <= number of meshes for distribution method #0");
+  if (cam->distribution == 3 && cam->meshes.size() > 1)
+    p.warn(keyword.tok, "additional meshes after the first are ignored for distribution method #3");
+  return cam;
+}
+
+}  // namespace
+
 // camera = "camera" "{" [ IDENT ] { camera_item } "}" ;
 CameraDesc Parser::parse_camera(const PToken& keyword) {
   expect_open(keyword);
@@ -145,7 +228,7 @@ CameraDesc Parser::parse_camera(const PToken& keyword) {
         c.kind = kinds[type - 1];
         continue;
       }
-      if (w == "mesh_camera") { skip_unsupported(k, Skip::block, "camera type"); continue; }
+      if (w == "mesh_camera") { c.mesh_camera = parse_mesh_camera(*this, k); continue; }
       if (w == "location") { c.location = parse_vector(); continue; }
       if (w == "look_at") { c.look_at = parse_vector(); c.has_look_at = true; continue; }
       if (w == "right") { c.right = parse_vector(); c.has_right = true; continue; }
@@ -559,6 +642,12 @@ void mod_clip_or_bound(ModsState& m, const PToken& k) {
 // Items POV-Ray has that change nothing solidray renders.
 void mod_ignored(ModsState& m, const PToken& k) { m.p.warn(k.tok, "'" + std::string(k.tok.text) + "' is ignored by solidray"); }
 void mod_split_union(ModsState& m, const PToken&) { m.p.parse_bool_optional(); }
+// uv_mapping_item = "uv_mapping" ;  before any texture: the object's textures are evaluated at
+// its surface's uv and its transforms do not move them (parse_object_mods marks them at the end).
+void mod_uv_mapping(ModsState& m, const PToken& k) {
+  if (m.node.texture) m.p.fail(k.tok, "'uv_mapping' must come before the object's texture (POV-Ray: uv_mapping must be specified before texture)");
+  m.node.flags |= kUvMapped;
+}
 // photons_item = "photons" "{" { photon_item } "}" ;  (lang/photons.cpp)
 void mod_photons(ModsState& m, const PToken& k) { parse_object_photons(m.p, k, m.node.flags, m.node.photon_spacing); }
 void mod_ignored_block(ModsState& m, const PToken& k) {
@@ -596,7 +685,7 @@ constexpr ModifierRule kModifierRules[] = {
     {"sturm", mod_ignored},
     {"cutaway_textures", mod_ignored},
     {"split_union", mod_split_union},
-    {"uv_mapping", mod_ignored},
+    {"uv_mapping", mod_uv_mapping},
 };
 
 const ModifierRule* find_modifier(std::string_view w) {
@@ -650,8 +739,10 @@ bool apply_transform_item(ModsState& m) {
   Transform t;
   if (!m.p.parse_transform_item(&t)) return false;
   m.node.transform = then(m.node.transform, t);
-  m.node.texture = transform_texture(m.node.texture, t);
-  m.node.interior_texture = transform_texture(m.node.interior_texture, t);
+  if (!(m.node.flags & kUvMapped)) {  // uv-mapped textures stay in uv space
+    m.node.texture = transform_texture(m.node.texture, t);
+    m.node.interior_texture = transform_texture(m.node.interior_texture, t);
+  }
   if (m.node.interior) transform_media(m.node.interior->media, t);
   return true;
 }
@@ -664,6 +755,11 @@ void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword, bool 
     if (is_text(k, "}")) {
       if (node.interior_texture && !node.texture)
         p.fail(k.tok, "an 'interior_texture' needs a texture on the object too (POV-Ray: interior texture requires an exterior texture)");
+      if (node.flags & kUvMapped) {
+        node.texture = uv_mapped(node.texture);
+        node.interior_texture = uv_mapped(node.interior_texture);
+        node.flags &= ~kUvMapped;  // the builder flags the shapes whose textures use uv
+      }
       return;
     }
     if (k.tok.kind == TokenKind::keyword) {
@@ -802,7 +898,11 @@ ObjectPtr Parser::parse_object(const PToken& keyword) {
   }
   expect_open(keyword);
   const bool csg = w == "union" || w == "merge" || w == "intersection" || w == "difference";
-  if (solid) {
+  const PToken first = peek();
+  if (solid && first.sym && std::holds_alternative<ObjectPtr>(first.sym->data)) {
+    // mesh { MyMesh transforms }: POV-Ray takes a declared object of the shape, as `object` does.
+    parse_object_reference(*node);
+  } else if (solid) {
     node->geom = solid->parse(*this, keyword, *node);
   } else if (csg) {
     node->geom = csg_of(w);

@@ -1,6 +1,7 @@
 #include "render/trace.h"
 #include "render/hash.h"
 
+#include "geometry/uv.h"
 #include "lang/compiled_object.h"
 
 #include "render/media.h"
@@ -318,6 +319,7 @@ class Tracer final : public SampleTracer, public MediaLights {
       caustics.normal = from_inside ? -hit->shading_normal : hit->shading_normal;
       caustics.dir = ray.dir;
       caustics.surface = {hit->point, caustics.normal};
+      caustics.uv.hit = &*hit;
       color *= shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0, caustics);
       color = shadow_media(ray, hit->t, inside, inside_count, true, desc_.lights[light], color);
       int* found = std::find(inside, inside + inside_count, material);
@@ -339,6 +341,25 @@ class Tracer final : public SampleTracer, public MediaLights {
     }
   }
 
+  // A hit's uv as the point <u, v, 0> that uv-mapped patterns are evaluated at (POV-Ray's
+  // uv_mapping), computed on first use only: most surfaces never need it.
+  struct UvPoint {
+    const Hit* hit = nullptr;
+    mutable bool done = false;
+    mutable Vec3 point{0.0};
+  };
+
+  // Where a pattern is evaluated: the hit's uv point when it is uv-mapped, else `ep`.
+  Vec3 eval_point(const PatternDesc& pattern, const Vec3& ep, const UvPoint& uv) const {
+    if (!pattern.uv_mapping || !uv.hit) return ep;
+    if (!uv.done) {
+      const Vec2 st = surface_uv(scene_.geometry, *uv.hit);
+      uv.point = Vec3(st.x, st.y, 0.0);
+      uv.done = true;
+    }
+    return uv.point;
+  }
+
   // POV-Ray's fake caustics (interior { caustics }) for one shadow-ray hit: every layer's filter
   // is multiplied by 1 + |N·D|^power, N the layer's normal (the surface normal facing against the
   // shadow ray, perturbed by the layer's normal pattern), D the shadow ray's direction.
@@ -348,6 +369,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     Vec3 dir{0.0};
     const PatternDesc* enclosing[kMaxTextureNesting] = {};  // patterned textures around the layer
     SurfacePoint surface;  // the hit, its normal facing against the shadow ray (for slope patterns)
+    UvPoint uv;            // the shadow ray's hit (for uv-mapped patterns)
   };
 
   // What a surface lets through of a shadow ray (POV's ComputeShadowTexture): the product of
@@ -357,7 +379,8 @@ class Tracer final : public SampleTracer, public MediaLights {
     if (tex.texture_map.empty()) {
       Vec3 f(1.0);
       for (const Texture& layer : tex.layers) {
-        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep, &caustics.surface);
+        const Color c = pigment_at(layer.pigment, desc_.pigment_pool, eval_point(layer.pigment.pattern, ep, caustics.uv),
+                                   &caustics.surface);
         f *= c.rgb * c.filter + Vec3(c.transmit);
         if (caustics.power == 0.0) continue;
         const double cos_d = glm::dot(layer_normal(layer, ep, caustics, depth), caustics.dir);
@@ -365,7 +388,7 @@ class Tracer final : public SampleTracer, public MediaLights {
       }
       return f;
     }
-    const Vec3 tp = pattern_point(*tex.pattern, ep);
+    const Vec3 tp = pattern_point(*tex.pattern, eval_point(*tex.pattern, ep, caustics.uv));
     if (depth < kMaxTextureNesting) caustics.enclosing[depth] = tex.pattern.get();
     auto sub = [&](int i) {
       const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth < kMaxTextureNesting;
@@ -380,7 +403,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     Vec3 ln = caustics.normal;
     if (!layer.normal) return ln;
     for (int i = 0; i < count; i++) ln = warp_normal_into(*caustics.enclosing[i], ln);
-    ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln);
+    ln = perturb_normal(*layer.normal, desc_.normal_pool, eval_point(layer.normal->pattern, ep, caustics.uv), ln);
     for (int i = count - 1; i >= 0; i--) ln = unwarp_normal_from(*caustics.enclosing[i], ln);
     return ln;
   }
@@ -690,6 +713,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     // pattern replaces it with its perturbed normal, which then holds for the rest of this hit
     // (later layers, and the texture_map entries shaded after that one).
     Vec3 pattern_normal{0.0};
+    UvPoint uv;  // the hit, for uv-mapped patterns
   };
 
   Vec3 shade(const Ray& ray, const Hit& hit, RayKind kind, int level, double weight) {
@@ -704,7 +728,7 @@ class Tracer final : public SampleTracer, public MediaLights {
     // Is the ray that arrived here travelling inside this object's interior?
     const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
                             ctx_.interiors.end();
-    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, hit.shape, {}, 0, n};
+    Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, hit.shape, {}, 0, n, {&hit}};
     return texture_colour(surface_texture(material, from_inside), hit.point, s, 0);
   }
 
@@ -721,7 +745,7 @@ class Tracer final : public SampleTracer, public MediaLights {
   // Sets the transmittance of the mix, mixed as the colours are.
   Vec3 texture_colour(const Material& tex, const Vec3& ep, Surface& s, int depth) {
     if (tex.texture_map.empty()) return lighted_layers(tex.layers, ep, s);
-    const Vec3 tp = pattern_point(*tex.pattern, ep);
+    const Vec3 tp = pattern_point(*tex.pattern, eval_point(*tex.pattern, ep, s.uv));
     s.enclosing[s.enclosing_count++] = tex.pattern.get();
     auto sub = [&](int i) {
       const bool ok = i >= 0 && i < int(desc_.texture_pool.size()) && depth + 1 < kMaxTextureNesting;
@@ -769,7 +793,7 @@ class Tracer final : public SampleTracer, public MediaLights {
       if (layer.normal) {
         for (int i = 0; i < s.enclosing_count; i++) ln = warp_normal_into(*s.enclosing[i], ln);
         const SurfacePoint surface{p, s.pattern_normal};
-        ln = perturb_normal(*layer.normal, desc_.normal_pool, ep, ln, &surface);
+        ln = perturb_normal(*layer.normal, desc_.normal_pool, eval_point(layer.normal->pattern, ep, s.uv), ln, &surface);
         s.pattern_normal = ln;  // in the enclosing textures' space, as POV-Ray leaves it
         for (int i = s.enclosing_count - 1; i >= 0; i--) ln = unwarp_normal_from(*s.enclosing[i], ln);
       }
@@ -777,7 +801,7 @@ class Tracer final : public SampleTracer, public MediaLights {
       const double cos_incidence = -glm::dot(d, ln);
       // A slope pigment sees the layer's normal (POV-Ray perturbs it before the pigment).
       const SurfacePoint surface{p, s.pattern_normal};
-      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, ep, &surface);
+      const Color c = pigment_at(layer.pigment, desc_.pigment_pool, eval_point(layer.pigment.pattern, ep, s.uv), &surface);
       const Finish& f = layer.finish;
       LayerReflection refl;
       refl.normal = ln;
