@@ -63,16 +63,6 @@ int radius_hits(const AxisLine& l, double radius, double s[2]) {
 double cubic_value(const double c[4], double w) { return ((c[3] * w + c[2]) * w + c[1]) * w + c[0]; }
 double cubic_slope(const double c[4], double w) { return (3.0 * c[3] * w + 2.0 * c[2]) * w + c[1]; }
 
-// The cubic c[0] + ... + c[3] w³ minus a constant, of the degree its non-zero terms give (linear
-// and quadratic splines then cost what they are).
-RootPoly cubic_poly(const double c[4], double minus = 0.0) {
-  RootPoly p;
-  p.degree = 3;
-  while (p.degree > 0 && c[p.degree] == 0.0) p.degree--;
-  for (int i = 0; i < 4; i++) p.c[i] = c[i];
-  p.c[0] -= minus;
-  return p;
-}
 
 bool odd(size_t n) { return (n & 1u) != 0; }
 

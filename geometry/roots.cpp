@@ -160,4 +160,13 @@ void poly_range(const RootPoly& p, double lo, double hi, double& min_value, doub
   }
 }
 
+RootPoly cubic_poly(const double c[4], double minus) {
+  RootPoly p;
+  p.degree = 3;
+  while (p.degree > 0 && c[p.degree] == 0.0) p.degree--;
+  for (int k = 0; k < 4; k++) p.c[k] = c[k];
+  p.c[0] -= minus;
+  return p;
+}
+
 }  // namespace solidray

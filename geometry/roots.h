@@ -25,6 +25,9 @@ RootPoly poly_scaled(const RootPoly& a, double k);
 RootPoly poly_product(const RootPoly& a, const RootPoly& b);
 // Lowers the degree past leading coefficients that are rounding noise: |c| <= rel * max |c_i|.
 void trim_degree(RootPoly& p, double rel = 1e-14);
+// The cubic c[0] + ... + c[3] w³ minus a constant, of the degree its non-zero terms give (linear
+// and quadratic splines then cost what they are).
+RootPoly cubic_poly(const double c[4], double minus = 0.0);
 
 // The roots of p in (lo, hi) where p changes sign, ascending, written to out (at most p.degree).
 // The signs at the ends are those of f_lo and f_hi (zero counts as positive), so that two

@@ -38,14 +38,6 @@ Vec2 direction_uv(const Vec3& d) {
 
 double cubic_at(const double c[4], double w) { return ((c[3] * w + c[2]) * w + c[1]) * w + c[0]; }
 
-RootPoly cubic_minus(const double c[4], double minus) {
-  RootPoly p;
-  p.degree = 3;
-  while (p.degree > 0 && c[p.degree] == 0.0) p.degree--;
-  for (int i = 0; i < 4; i++) p.c[i] = c[i];
-  p.c[0] -= minus;
-  return p;
-}
 
 // The spline parameter where one lathe segment passes nearest to (radius, height), and how far.
 double nearest_on_segment(const LatheSegment& seg, double radius, double height, double& w_best) {
@@ -55,9 +47,9 @@ double nearest_on_segment(const LatheSegment& seg, double radius, double height,
   candidates[n++] = 1.0;
   // Where the profile is at the point's height, and where it is at the point's radius (flat
   // segments): the point lies on the surface at one of them.
-  n += roots_and_extrema(cubic_minus(seg.y, height), 0.0, 1.0, candidates + n);
-  n += roots_and_extrema(cubic_minus(seg.x, radius), 0.0, 1.0, candidates + n);
-  n += roots_and_extrema(cubic_minus(seg.x, -radius), 0.0, 1.0, candidates + n);
+  n += roots_and_extrema(cubic_poly(seg.y, height), 0.0, 1.0, candidates + n);
+  n += roots_and_extrema(cubic_poly(seg.x, radius), 0.0, 1.0, candidates + n);
+  n += roots_and_extrema(cubic_poly(seg.x, -radius), 0.0, 1.0, candidates + n);
   double best = kInfinity;
   for (int i = 0; i < n; i++) {
     const double w = candidates[i];

@@ -877,6 +877,31 @@ std::shared_ptr<const CompiledFunction> parse_point_function(Parser& p, const PT
   return def.compiled;
 }
 
+// contained_by { box { A, B } | sphere { C, R } } of an isosurface or a parametric.
+template <class Contained>
+void parse_contained_by(Parser& p, const PToken& keyword, Contained& solid) {
+  p.expect_open(keyword);
+  const PToken shape = p.next();
+  p.expect_open(shape);
+  if (is_text(shape, "box")) {
+    const Vec3 a = p.parse_vector();
+    optional_comma(p);
+    const Vec3 b = p.parse_vector();
+    solid.sphere_container = false;
+    solid.box_lo = glm::min(a, b);
+    solid.box_hi = glm::max(a, b);
+  } else if (is_text(shape, "sphere")) {
+    solid.sphere_center = p.parse_vector();
+    optional_comma(p);
+    solid.sphere_radius = p.parse_float();
+    solid.sphere_container = true;
+  } else {
+    p.fail(shape.tok, "expected 'box' or 'sphere' in 'contained_by', found " + p.describe(shape.tok));
+  }
+  p.expect_symbol("}", "to close the container's shape");
+  p.expect_symbol("}", "to close 'contained_by'");
+}
+
 // isosurface = "isosurface" "{" "function" "{" body "}" { iso_item } ;
 // iso_item = "contained_by" "{" ( "box" "{" vector "," vector "}" | "sphere" "{" vector "," float "}" ) "}"
 //          | "threshold" float | "accuracy" float | "max_gradient" float | "evaluate" float "," float "," float
@@ -889,26 +914,7 @@ std::optional<ShapeGeom> parse_isosurface(Parser& p, const PToken& keyword, Obje
   for (;;) {
     const PToken k = p.next();
     if (is_text(k, "contained_by")) {
-      p.expect_open(k);
-      const PToken shape = p.next();
-      p.expect_open(shape);
-      if (is_text(shape, "box")) {
-        const Vec3 a = p.parse_vector();
-        optional_comma(p);
-        const Vec3 b = p.parse_vector();
-        iso.sphere_container = false;
-        iso.box_lo = glm::min(a, b);
-        iso.box_hi = glm::max(a, b);
-      } else if (is_text(shape, "sphere")) {
-        iso.sphere_center = p.parse_vector();
-        optional_comma(p);
-        iso.sphere_radius = p.parse_float();
-        iso.sphere_container = true;
-      } else {
-        p.fail(shape.tok, "expected 'box' or 'sphere' in 'contained_by', found " + p.describe(shape.tok));
-      }
-      p.expect_symbol("}", "to close the container's shape");
-      p.expect_symbol("}", "to close 'contained_by'");
+      parse_contained_by(p, k, iso);
     } else if (is_text(k, "threshold")) {
       iso.threshold = p.parse_float();
     } else if (is_text(k, "accuracy")) {
@@ -996,26 +1002,7 @@ std::optional<ShapeGeom> parse_parametric(Parser& p, const PToken&, ObjectNode&)
   for (;;) {
     const PToken k = p.next();
     if (is_text(k, "contained_by")) {
-      p.expect_open(k);
-      const PToken shape = p.next();
-      p.expect_open(shape);
-      if (is_text(shape, "box")) {
-        const Vec3 a = p.parse_vector();
-        optional_comma(p);
-        const Vec3 b = p.parse_vector();
-        par.sphere_container = false;
-        par.box_lo = glm::min(a, b);
-        par.box_hi = glm::max(a, b);
-      } else if (is_text(shape, "sphere")) {
-        par.sphere_center = p.parse_vector();
-        optional_comma(p);
-        par.sphere_radius = p.parse_float();
-        par.sphere_container = true;
-      } else {
-        p.fail(shape.tok, "expected 'box' or 'sphere' in 'contained_by', found " + p.describe(shape.tok));
-      }
-      p.expect_symbol("}", "to close the container's shape");
-      p.expect_symbol("}", "to close 'contained_by'");
+      parse_contained_by(p, k, par);
     } else if (is_text(k, "accuracy")) {
       par.accuracy = p.parse_float();
     } else if (is_text(k, "max_gradient")) {

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <string>
 
 #include "render/json.h"
 
@@ -28,6 +30,23 @@ SceneErrors errors_of(const std::vector<Diagnostic>& diagnostics) {
   SourceManager sources;
   sources.add("a.pov", "");
   return scene_errors(diagnostics_json("a.pov", diagnostics, sources));
+}
+
+// Runs `solidray compare --corpus DIR/scenes OPTIONS --out DIR/out`: its exit status and summary.json.
+struct CorpusRun {
+  int status = -1;
+  std::string text;
+  std::optional<JsonValue> summary;
+};
+CorpusRun run_corpus(const fs::path& dir, const std::string& options) {
+  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' compare --corpus '" + (dir / "scenes").string() +
+                              "' " + options + " --out '" + (dir / "out").string() + "' >/dev/null 2>&1";
+  CorpusRun run;
+  run.status = WEXITSTATUS(std::system(command.c_str()));
+  std::ifstream in(dir / "out" / "summary.json");
+  run.text.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  run.summary = parse_json(run.text);
+  return run;
 }
 
 }  // namespace
@@ -82,15 +101,10 @@ TEST_CASE("corpus: --check-only sorts scenes into parsed and error and writes th
                                                 "{ location -3 look_at 0 }\nsphere { 0, 1 }\n";
   std::ofstream(dir / "scenes" / "sub" / "bad.pov") << "sphere { 0, 1\n";
   std::ofstream(dir / "scenes" / "notes.txt") << "not a scene\n";
-  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' compare --corpus '" +
-                              (dir / "scenes").string() + "' --check-only --out '" + (dir / "out").string() +
-                              "' >/dev/null 2>&1";
-  const int status = std::system(command.c_str());
-  CHECK(WEXITSTATUS(status) == 0);
-  std::ifstream in(dir / "out" / "summary.json");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  INFO(text);
-  const auto summary = parse_json(text);
+  const CorpusRun run = run_corpus(dir, "--check-only");
+  CHECK(run.status == 0);
+  INFO(run.text);
+  const std::optional<JsonValue>& summary = run.summary;
   REQUIRE(summary);
   const JsonValue* counts = json_member(*summary, "counts");
   REQUIRE(counts);
@@ -121,14 +135,10 @@ TEST_CASE("corpus: stopped scenes list every unsupported feature from check --js
       << head << feature
       << "sphere { 0, 1 pigment { tiling 3 } }\n";
   std::ofstream(dir / "scenes" / "c_ok.pov") << head << "sphere { 0, 1 }\n";
-  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' compare --corpus '" +
-                              (dir / "scenes").string() + "' --check-only --out '" + (dir / "out").string() +
-                              "' >/dev/null 2>&1";
-  CHECK(WEXITSTATUS(std::system(command.c_str())) == 0);
-  std::ifstream in(dir / "out" / "summary.json");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  INFO(text);
-  const auto summary = parse_json(text);
+  const CorpusRun run = run_corpus(dir, "--check-only");
+  CHECK(run.status == 0);
+  INFO(run.text);
+  const std::optional<JsonValue>& summary = run.summary;
   REQUIRE(summary);
   CHECK(json_member(*json_member(*summary, "counts"), "unsupported")->number == 2);
   const JsonValue& results = *json_member(*summary, "results");
@@ -158,14 +168,10 @@ TEST_CASE("corpus: scenes that sample are matched on the sampled bar and counted
   std::ofstream(dir / "scenes" / "a_plain.pov") << head << "light_source { <3, 5, -4> rgb 1 }\n";
   std::ofstream(dir / "scenes" / "b_jitter.pov")
       << head << "light_source { <3, 5, -4> rgb 1 area_light 2*x, 2*z, 5, 5 jitter }\n";
-  const std::string command = std::string("'") + SOLIDRAY_BINARY + "' compare --corpus '" +
-                              (dir / "scenes").string() + "' --width 64 --height 48 --out '" + (dir / "out").string() +
-                              "' >/dev/null 2>&1";
-  CHECK(WEXITSTATUS(std::system(command.c_str())) == 0);
-  std::ifstream in(dir / "out" / "summary.json");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  INFO(text);
-  const auto summary = parse_json(text);
+  const CorpusRun run = run_corpus(dir, "--width 64 --height 48");
+  CHECK(run.status == 0);
+  INFO(run.text);
+  const std::optional<JsonValue>& summary = run.summary;
   REQUIRE(summary);
   const JsonValue& counts = *json_member(*summary, "counts");
   CHECK(json_member(counts, "matched")->number == 1);
