@@ -129,9 +129,15 @@ MeshCameraMesh parse_camera_mesh(Parser& p, const PToken& k) {
     obj = std::get<ObjectPtr>(id.sym->data);
     p.next();
     m.transform = obj->transform;
-    Transform t;
-    while (p.parse_transform_item(&t)) m.transform = then(m.transform, t), t = Transform{};
-    p.expect_symbol("}", "to close '" + std::string(k.tok.text) + "'");
+    for (;;) {
+      const PToken n = p.next();  // next() first: it expands macros and runs directives
+      if (is_text(n, "}")) break;
+      p.unget(n);
+      Transform t;
+      if (!p.parse_transform_item(&t))
+        p.fail(n.tok, "expected a transform or '}' to close '" + std::string(k.tok.text) + "', found " + p.describe(n.tok));
+      m.transform = then(m.transform, t);
+    }
   } else {
     p.unget(open);
     obj = p.parse_object(k);

@@ -398,3 +398,16 @@ TEST_CASE("objects: bicubic_patch parameters, types and the old numeric form", "
   CHECK(old.u_steps == 4);
   CHECK(old.flatness == 0.1);
 }
+
+// As camera/mesh_camera/meshcam_persp_demo.pov places its lens: a declared mesh, then a macro
+// that expands to a transform block.
+TEST_CASE("objects: a mesh_camera's declared mesh takes transforms from a macro", "[lang]") {
+  SceneDesc s = parse_ok(
+      "#macro Place(A) transform { translate A } #end\n"
+      "#declare M = mesh { triangle { <0, 0, 0>, <1, 0, 0>, <0, 1, 0> } }\n"
+      "camera { mesh_camera { 1 0 mesh { M Place(<2, 3, 4>) } } }\n");
+  REQUIRE(s.camera.mesh_camera);
+  REQUIRE(s.camera.mesh_camera->meshes.size() == 1);
+  const Vec3 moved = apply_point(s.camera.mesh_camera->meshes[0].transform.m, Vec3(0.0));
+  CHECK(moved == Vec3(2, 3, 4));
+}
