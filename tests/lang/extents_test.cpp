@@ -2,6 +2,7 @@
 // declared for both, POV-Ray prints its values with #debug, solidray evaluates the same text.
 #include "lang/parser.h"
 #include "tests/oracle.h"
+#include "tests/probe_lines.h"
 
 #include <catch2/catch.hpp>
 
@@ -198,41 +199,12 @@ std::vector<std::string> probe_lines(const std::string& text) {
   return out;
 }
 
-// The words of a probe line, with "," separating numbers too.
-std::vector<std::string> words(std::string line) {
-  for (char& c : line)
-    if (c == ',') c = ' ';
-  std::istringstream in(line);
-  std::vector<std::string> out;
-  for (std::string w; in >> w;) out.push_back(w);
-  return out;
-}
-
 // True when two probe lines say the same: the same words, numbers within the 5 printed decimals
 // (POV-Ray prints -0.00000 where the box is padded by its EPSILON).
-bool same_line(const std::string& a, const std::string& b) {
-  const std::vector<std::string> wa = words(a), wb = words(b);
-  if (wa.size() != wb.size()) return false;
-  for (size_t i = 0; i < wa.size(); i++) {
-    char* end_a = nullptr;
-    char* end_b = nullptr;
-    const double x = std::strtod(wa[i].c_str(), &end_a), y = std::strtod(wb[i].c_str(), &end_b);
-    const bool numbers = *end_a == 0 && *end_b == 0 && !wa[i].empty() && !wb[i].empty();
-    if (numbers ? std::abs(x - y) > 1.5e-5 : wa[i] != wb[i]) return false;
-  }
-  return true;
-}
+bool same_line(const std::string& a, const std::string& b) { return solidray::test::same_probe_line(a, b, 1.5e-5, 0.0); }
 
 std::string run_povray(const std::string& scene) {
-  const std::string path = "/tmp/solidray_extents_probe.pov";
-  std::ofstream(path) << scene;
-  const std::string cmd = "povray +I" + path + " +O/dev/null +W2 +H2 -D -GR -GS -GW 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  REQUIRE(pipe);
-  std::string out;
-  std::array<char, 4096> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), pipe.get())) out.append(buf.data(), n);
-  return out;
+  return solidray::test::run_povray_probe(scene, "/tmp/solidray_extents_probe.pov");
 }
 
 }  // namespace
