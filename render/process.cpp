@@ -70,4 +70,10 @@ std::string read_file(const fs::path& path) {
   return s.str();
 }
 
+std::string shell_quote(const std::string& word) {
+  std::string out = "'";
+  for (char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 }  // namespace solidray

@@ -26,5 +26,7 @@ std::string find_on_path(const std::string& name);
 // The whole content of a file (a child's log, an image to embed), byte for byte; "" when it
 // cannot be read.
 std::string read_file(const std::filesystem::path& path);
+// A word quoted for a POSIX shell: in single quotes, each ' written as '\''.
+std::string shell_quote(const std::string& word);
 
 }  // namespace solidray

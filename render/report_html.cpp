@@ -1,6 +1,7 @@
 #include "render/report_html.h"
 
 #include "render/json.h"
+#include "render/process.h"
 
 #include <cmath>
 #include <cstdio>
@@ -178,13 +179,7 @@ std::string shell_command(const std::vector<std::string>& args) {
     for (char c : a)
       if (!(std::isalnum(uint8_t(c)) || std::string_view("_@%+=:,./-").find(c) != std::string_view::npos)) plain = false;
     if (!out.empty()) out += ' ';
-    if (plain) {
-      out += a;
-      continue;
-    }
-    out += '\'';
-    for (char c : a) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    out += '\'';
+    out += plain ? a : shell_quote(a);
   }
   return out;
 }

@@ -25,13 +25,6 @@ namespace {
 // pieces is submitted as several arrays, each with its piece offset as the script's argument.
 constexpr int kArrayChunk = 1000;
 
-// Quotes a word for a POSIX shell.
-std::string shell_quote(const std::string& word) {
-  std::string out = "'";
-  for (char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 std::string stem_of(const SlurmRequest& r) { return fs::path(r.scene).stem().string(); }
 
 // The frames the plan renders (frame 0 alone for a single picture).
