@@ -3,7 +3,7 @@
 // against the same formula written in C++, over 10^7 points:
 //   f(x, y, z) = x*x + y*y + z*z - 0.5*x*y + 0.25*y*z - 0.125*z*x + sin(x)*cos(z) + abs(y) - 1
 // (9 multiplications, 8 additions or subtractions, sin, cos, abs: 20 operations).
-//   g++ -O2 -std=c++20 -I. -o /tmp/function_eval bench/function_eval.cpp func/function.cpp func/internal.cpp
+//   g++ -O2 -std=c++20 -I. -o /tmp/function_eval bench/function_eval.cpp func/function.cpp func/registers.cpp func/internal.cpp
 //   /tmp/function_eval
 // Times are CPU seconds of this thread (steadier than wall time on a shared machine); for counts
 // that do not depend on the load, run it under `valgrind --tool=callgrind` with N=1000000.
@@ -49,6 +49,7 @@ CompiledFunction compiled() {
   load(1), op(FnOp::abs), op(FnOp::add);
   k(1.0), op(FnOp::sub);
   f.stack_size = 4;
+  compile_registers(f);  // as the compiler does
   return f;
 }
 
@@ -79,7 +80,8 @@ int main() {
     sum_hand += by_hand(p[0], p[1], p[2]);
   }
   const double t2 = cpu_seconds();
-  std::printf("%d evaluations of a 20-operation function (%zu instructions of bytecode)\n", n, f.code.size());
+  std::printf("%d evaluations of a 20-operation function (%zu instructions of stack code, %zu of register code)\n", n,
+              f.code.size(), f.reg_code.size());
   std::printf("bytecode: %.1f ns per evaluation\n", 1e9 * (t1 - t0) / n);
   std::printf("C++:      %.1f ns per evaluation\n", 1e9 * (t2 - t1) / n);
   std::printf("ratio:    %.2f\n", (t1 - t0) / (t2 - t1));

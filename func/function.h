@@ -60,6 +60,49 @@ struct FnExternal {
   }
 };
 
+// ---- The register form (func/registers.cpp): what evaluate runs when a function has it ----
+// The stack code turned into three-address code over one register file: the variables first
+// (parameters, then locals), then one register per stack slot. Loads and constants disappear into
+// the operands, an operation with a constant operand carries it (addk .. kdiv), a product added to
+// or subtracted from a value is one instruction (madd, nmsub, msubr: the same two roundings as
+// the separate operations, no fused multiply-add).
+#define SOLIDRAY_REG_OPS(X)                                                                              \
+  X(set) X(mov)                                          /* r[dst] = k;  r[dst] = r[a] */              \
+  X(add) X(sub) X(mul) X(div)                            /* r[dst] = r[a] op r[b] */                   \
+  X(addk) X(subk) X(ksub) X(mulk) X(divk) X(kdiv)        /* r[a] + k, r[a] - k, k - r[a], ... */       \
+  X(madd) X(nmsub) X(msubr)                              /* r[c] + r[a]*r[b], r[c] - .., r[a]*r[b] - r[c] */ \
+  X(neg) X(eq) X(ne) X(lt) X(le) X(gt) X(ge) X(and_) X(or_)                                            \
+  X(abs) X(acos) X(acosh) X(asin) X(asinh) X(atan) X(atanh) X(ceil) X(cos) X(cosh) X(exp) X(floor)    \
+  X(int_) X(ln) X(log) X(sin) X(sinh) X(sqrt) X(tan) X(tanh) X(sqr)                                   \
+  X(atan2) X(pow) X(mod) X(idiv) X(min) X(max)                                                          \
+  X(jump)                 /* ip = n */                                                                  \
+  X(jump_unless_neg)      /* if !(r[a] < 0) ip = n */                                                   \
+  X(jump_unless_zero)     /* if r[a] != 0 ip = n */                                                     \
+  X(jump_if_greater)      /* if r[a] > r[b] ip = n */                                                   \
+  X(call)                 /* r[dst] = callees[n](&r[a]) */                                              \
+  X(internal)             /* r[dst] = formula(&r[a]) */                                                 \
+  X(external)             /* r[dst] = component b of externals[n] at r[a], r[a+1], r[a+2] */           \
+  X(external_call)        /* r[dst] = externals[n].call(&r[a]) */                                       \
+  X(ret) X(retk)          /* the result: r[a], k */
+
+// One register operation (SOLIDRAY_REG_OPS).
+enum class RegOp : uint8_t {
+#define SOLIDRAY_REG_ENUM(name) name,
+  SOLIDRAY_REG_OPS(SOLIDRAY_REG_ENUM)
+#undef SOLIDRAY_REG_ENUM
+  kCount
+};
+
+// One register instruction: registers dst, a, b, c, an index n (jump target, callee, external)
+// and a constant k (or the internal function's formula).
+struct RegInstr {
+  RegOp op = RegOp::retk;
+  uint8_t dst = 0, a = 0, b = 0, c = 0;
+  uint32_t n = 0;
+  double k = 0.0;
+  double (*formula)(const double* p) = nullptr;
+};
+
 // Limits of one compiled function (checked by the compiler, so evaluation needs no checks).
 constexpr int kMaxFnStack = 64;   // values on the stack at once
 constexpr int kMaxFnVars = 64;    // parameters and locals (sum/prod counters, select conditions)
@@ -71,6 +114,7 @@ struct CompiledFunction {
   std::vector<std::string> params;  // names, x y z when the declaration lists none
   int var_count = 0;                // parameters + locals
   int stack_size = 0;               // the most values on the stack at once
+  std::vector<RegInstr> reg_code;    // the register form of code (compile_registers); empty: run code
   std::vector<std::shared_ptr<const CompiledFunction>> callees;
   std::vector<std::shared_ptr<const FnExternal>> externals;
   // A function whose body is a pigment (a vector function: its callers pick a member); its code
@@ -82,6 +126,10 @@ struct CompiledFunction {
   int vector_size = 5;
   int param_count() const { return static_cast<int>(params.size()); }
 };
+
+// Builds f.reg_code from f.code, which evaluate then runs (the same results, faster); leaves it
+// empty when the code is not the well-formed stack code the compiler emits.
+void compile_registers(CompiledFunction& f);
 
 // Evaluates f with its parameters in args (param_count() of them). Never allocates.
 double evaluate(const CompiledFunction& f, const double* args);

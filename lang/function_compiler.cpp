@@ -452,6 +452,7 @@ class FnCompiler {
 std::string compile_function_expression(Parser& p, CompiledFunction& f) {
   FnCompiler c(p, f);
   c.expression();
+  compile_registers(f);
   return c.uncomputed;
 }
 
