@@ -76,9 +76,23 @@ struct Solver {
   int inv3 = 1;      // -1 while the search looks for the surface out of the inside
   CrossingList& out;
   bool state = false;
+  bool root_normals = true;  // false: roots get no normal here (first_crossing computes the one it returns)
+  uint64_t roots = 0;        // bit i: crossing i is a root of the function (not a wall of the container)
 
-  double value(double t) const { return function_at(iso, p0 + t * d) - iso.threshold; }
-  double signed_value(double t) const { return inv3 * value(t); }
+  // The function less the threshold at t. The search asks again for the values at the ends of the
+  // container's stretch (as POV-Ray's does); the last two answers are kept for that.
+  double memo_t[2] = {NAN, NAN}, memo_v[2] = {0.0, 0.0};
+  int memo_next = 0;
+  double value(double t) {
+    if (t == memo_t[0]) return memo_v[0];
+    if (t == memo_t[1]) return memo_v[1];
+    const double v = function_at(iso, p0 + t * d) - iso.threshold;
+    memo_t[memo_next] = t;
+    memo_v[memo_next] = v;
+    memo_next ^= 1;
+    return v;
+  }
+  double signed_value(double t) { return inv3 * value(t); }
 
   // The state becomes `inside` at t: a crossing when it changes or a surface is listed there.
   void set_state(double t, bool inside, bool visible, const Vec3& normal) {
@@ -172,7 +186,8 @@ struct Solver {
       const std::optional<double> root = find_root(tmin, tmax);
       set_state(tmin, inv3 == -1, false, d);
       if (!root) break;
-      set_state(*root, inv3 != -1, itrace < visible, gradient_normal(iso, p0 + *root * d));
+      if (out.items.size() < 64) roots |= uint64_t{1} << out.items.size();
+      set_state(*root, inv3 != -1, itrace < visible, root_normals ? gradient_normal(iso, p0 + *root * d) : Vec3(0.0));
       tmin = *root + acc * 5.0;
       if (tmax - tmin < acc) break;
       inv3 = -inv3;
@@ -184,7 +199,7 @@ struct Solver {
 Solver make_solver(const Ray& ray, const IsosurfaceLeaf& leaf, CrossingList& out) {
   const double vlength = glm::length(ray.dir);
   return Solver{leaf.iso, *leaf.stats, ray.origin, ray.dir, vlength, leaf.stats->max_gradient.load(std::memory_order_relaxed),
-                0.0, 1, out, false};
+                0.0, 1, out, false, true, 0};
 }
 
 void finish(const Solver& s) {
@@ -230,13 +245,20 @@ void line_crossings(const Ray& ray, const IsosurfaceLeaf& leaf, double, double, 
   finish(s);
 }
 
-std::optional<Crossing> first_crossing(const Ray& ray, const IsosurfaceLeaf& leaf, double t_lo, double t_hi, bool,
+std::optional<Crossing> first_crossing(const Ray& ray, const IsosurfaceLeaf& leaf, double t_lo, double t_hi, bool any_hit,
                                        CrossingList& scratch) {
+  // The normal (4 evaluations of the function) only of the root returned, and none for shadow rays.
   Solver s = make_solver(ray, leaf, scratch);
+  s.root_normals = false;
   s.run(ray, leaf.iso.max_trace, leaf.iso.max_trace);
   finish(s);
-  for (const Crossing& c : scratch.items)
-    if (c.visible && c.t > t_lo && c.t < t_hi) return c;
+  for (size_t i = 0; i < scratch.items.size(); i++) {
+    Crossing c = scratch.items[i];
+    if (!c.visible || !(c.t > t_lo && c.t < t_hi)) continue;
+    const bool root = i < 64 && (s.roots >> i & 1);
+    if (root && !any_hit) c.normal = gradient_normal(leaf.iso, ray.origin + c.t * ray.dir);
+    return c;
+  }
   return std::nullopt;
 }
 
