@@ -88,3 +88,140 @@ TEST_CASE("internal functions: POV-Ray's parameter counts and formulas at random
     CHECK(call_internal("f_paraboloid", {x, y, z, 0.5}) == Approx(std::clamp(-0.5 * (x * x - y + z * z), -10.0, 10.0)));
   }
 }
+
+namespace {
+
+// Random stack code as the compiler emits it: expressions of x, y, z and constants with every
+// operation, internal calls (f_sphere), select's jumps through a stored condition, and a sum loop.
+struct RandomCode {
+  std::mt19937& rng;
+  CompiledFunction& f;
+  int pick(int n) { return std::uniform_int_distribution<int>(0, n - 1)(rng); }
+  void emit(FnOp o, uint32_t a = 0, double k = 0.0) { f.code.push_back(FnInstr{o, a, k}); }
+  void expression(int depth) {
+    const int kind = depth <= 0 ? pick(2) : pick(9);
+    if (kind == 0) return emit(FnOp::load, static_cast<uint32_t>(pick(3)));
+    if (kind == 1) return emit(FnOp::constant, 0, std::uniform_real_distribution<double>(-3.0, 3.0)(rng));
+    if (kind <= 4) {
+      static constexpr FnOp kBinary[] = {FnOp::add, FnOp::sub, FnOp::mul, FnOp::div, FnOp::lt, FnOp::ge, FnOp::eq,
+                                         FnOp::and_, FnOp::or_, FnOp::min, FnOp::max, FnOp::atan2, FnOp::pow};
+      expression(depth - 1);
+      expression(depth - 1);
+      // add, sub and mul most often, so products meet sums (the fused operations).
+      return emit(pick(2) ? kBinary[pick(3)] : kBinary[pick(std::size(kBinary))]);
+    }
+    if (kind == 5) {
+      static constexpr FnOp kUnary[] = {FnOp::neg, FnOp::abs, FnOp::sin, FnOp::sqrt, FnOp::floor, FnOp::exp, FnOp::sqr};
+      expression(depth - 1);
+      return emit(kUnary[pick(std::size(kUnary))]);
+    }
+    if (kind == 6) {  // f_sphere(e, e, e, e): internal(61)
+      for (int i = 0; i < 4; i++) expression(depth - 2);
+      return emit(FnOp::internal, 61);
+    }
+    if (kind == 7) {  // select(c, a, b, d) as the compiler emits it
+      const uint32_t cond = static_cast<uint32_t>(f.var_count++);
+      expression(depth - 1);
+      emit(FnOp::store, cond);
+      emit(FnOp::load, cond);
+      const size_t to_second = f.code.size();
+      emit(FnOp::jump_unless_neg);
+      expression(depth - 1);
+      const size_t end_first = f.code.size();
+      emit(FnOp::jump);
+      f.code[to_second].a = static_cast<uint32_t>(f.code.size());
+      emit(FnOp::load, cond);
+      const size_t to_third = f.code.size();
+      emit(FnOp::jump_unless_zero);
+      expression(depth - 1);
+      const size_t end_second = f.code.size();
+      emit(FnOp::jump);
+      f.code[to_third].a = static_cast<uint32_t>(f.code.size());
+      expression(depth - 1);
+      f.code[end_first].a = f.code[end_second].a = static_cast<uint32_t>(f.code.size());
+      return;
+    }
+    // sum(i, 1, 3, e * i)
+    const uint32_t i = static_cast<uint32_t>(f.var_count++), limit = static_cast<uint32_t>(f.var_count++),
+                   acc = static_cast<uint32_t>(f.var_count++);
+    emit(FnOp::constant, 0, 1.0), emit(FnOp::store, i);
+    emit(FnOp::constant, 0, 3.0), emit(FnOp::store, limit);
+    emit(FnOp::constant, 0, 0.0), emit(FnOp::store, acc);
+    const uint32_t loop = static_cast<uint32_t>(f.code.size());
+    emit(FnOp::load, i), emit(FnOp::load, limit);
+    const size_t exit = f.code.size();
+    emit(FnOp::jump_if_greater);
+    expression(depth - 1);
+    emit(FnOp::load, i), emit(FnOp::mul);
+    emit(FnOp::load, acc), emit(FnOp::add), emit(FnOp::store, acc);
+    emit(FnOp::load, i), emit(FnOp::constant, 0, 1.0), emit(FnOp::add), emit(FnOp::store, i);
+    emit(FnOp::jump, loop);
+    f.code[exit].a = static_cast<uint32_t>(f.code.size());
+    emit(FnOp::load, acc);
+  }
+};
+
+bool same_double(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
+
+}  // namespace
+
+TEST_CASE("register code: the same results as the stack code, bit for bit, on random programs", "[func]") {
+  const unsigned seed = 20261218;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  int fused = 0;
+  for (int n = 0; n < 400; n++) {
+    CompiledFunction f;
+    f.params = {"x", "y", "z"};
+    f.var_count = 3;
+    RandomCode{rng, f}.expression(5);
+    const CompiledFunction stack = f;
+    compile_registers(f);
+    INFO("seed " << seed << " program " << n << " (" << f.code.size() << " stack instructions)");
+    REQUIRE_FALSE(f.reg_code.empty());
+    REQUIRE(f.reg_code.size() <= f.code.size() + 8);
+    for (const RegInstr& r : f.reg_code) fused += r.op == RegOp::madd || r.op == RegOp::nmsub || r.op == RegOp::msubr;
+    for (int i = 0; i < 20; i++) {
+      const double x = u(rng), y = u(rng), z = u(rng);
+      const double want = evaluate_at(stack, x, y, z), got = evaluate_at(f, x, y, z);
+      INFO("at " << x << ", " << y << ", " << z << ": " << want << " vs " << got);
+      CHECK(same_double(want, got));
+    }
+  }
+  CHECK(fused > 50);  // the fused operations were met
+}
+
+TEST_CASE("register code: loads and constants disappear, products join sums, stores keep old values", "[func]") {
+  // x*x + y*y + z*z - 0.5 is mul, madd, madd, subk and ret.
+  CompiledFunction f;
+  f.params = {"x", "y", "z"};
+  f.var_count = 3;
+  f.code = {op(FnOp::load, 0), op(FnOp::load, 0), op(FnOp::mul),  op(FnOp::load, 1),        op(FnOp::load, 1),
+            op(FnOp::mul),     op(FnOp::add),     op(FnOp::load, 2), op(FnOp::load, 2),      op(FnOp::mul),
+            op(FnOp::add),     op(FnOp::constant, 0, 0.5), op(FnOp::sub)};
+  compile_registers(f);
+  REQUIRE(f.reg_code.size() == 5);
+  CHECK(f.reg_code[0].op == RegOp::mul);
+  CHECK(f.reg_code[1].op == RegOp::madd);
+  CHECK(f.reg_code[2].op == RegOp::madd);
+  CHECK(f.reg_code[3].op == RegOp::subk);
+  CHECK(f.reg_code[4].op == RegOp::ret);
+  CHECK(evaluate_at(f, 1.0, 2.0, 3.0) == 13.5);
+  // A value loaded from a variable before the variable is stored to keeps the old value:
+  // x (loaded), then x = 5 stored, then x + loaded x.
+  CompiledFunction g;
+  g.params = {"x"};
+  g.var_count = 1;
+  g.code = {op(FnOp::load, 0), op(FnOp::constant, 0, 5.0), op(FnOp::store, 0), op(FnOp::load, 0), op(FnOp::add)};
+  compile_registers(g);
+  REQUIRE_FALSE(g.reg_code.empty());
+  const double two = 2.0;
+  CHECK(evaluate(g, &two) == 7.0);
+  // Code that is not well formed (a jump out of range) keeps the stack form.
+  CompiledFunction bad;
+  bad.params = {"x"};
+  bad.var_count = 1;
+  bad.code = {op(FnOp::jump, 7)};
+  compile_registers(bad);
+  CHECK(bad.reg_code.empty());
+}
