@@ -264,12 +264,35 @@ class Translation {
   bool call(RegOp op, int n, uint32_t index, uint8_t b, double (*formula)(const double*)) {
     if (n < 0 || depth() < n) return false;
     const int s = depth() - n;
-    for (int i = s; i < depth(); i++) materialize(i);
-    emit(op, home(s), home(s), b, index);
+    const int lead = leading_variables(s, n);
+    uint8_t args = home(s);
+    if (lead > 0) {
+      // f(x, y, z, ...) at the bottom of the stack of a function of x, y, z: the variables are the
+      // first arguments where they are and the others follow them in slots 0, 1, ... (moved down
+      // in increasing order, so none is overwritten before it is read).
+      for (int i = lead; i < n; i++) {
+        const Ref r = stack_[i];
+        if (r.is_const) emit(RegOp::set, home(i - lead), 0, 0, 0, r.k);
+        else if (r.reg != home(i - lead)) emit(RegOp::mov, home(i - lead), r.reg);
+      }
+      args = 0;
+    } else {
+      for (int i = s; i < depth(); i++) materialize(i);
+    }
+    emit(op, home(s), args, b, index);
     out_.back().formula = formula;
     stack_.resize(static_cast<size_t>(s));
     push(Ref{false, home(s), 0.0});
     return true;
+  }
+
+  // How many of a call's n arguments, from slot s = 0, are all the variables in order (then the
+  // registers already hold them, and the other arguments can follow from slot 0); 0 when not so.
+  int leading_variables(int s, int n) const {
+    if (s != 0 || vars_ == 0 || n < vars_) return 0;
+    for (int i = 0; i < vars_; i++)
+      if (stack_[i].is_const || stack_[i].reg != i) return 0;
+    return vars_;
   }
 
   bool binary(FnOp op, RegOp rop) {

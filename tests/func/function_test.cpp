@@ -217,6 +217,23 @@ TEST_CASE("register code: loads and constants disappear, products join sums, sto
   REQUIRE_FALSE(g.reg_code.empty());
   const double two = 2.0;
   CHECK(evaluate(g, &two) == 7.0);
+  // f_sphere(x, y, z, 2) reads x, y, z where they are: one constant set, the call, the return;
+  // with the variables in another order, or below another value, they are moved first.
+  CompiledFunction s;
+  s.params = {"x", "y", "z"};
+  s.var_count = 3;
+  s.code = {op(FnOp::load, 0), op(FnOp::load, 1), op(FnOp::load, 2), op(FnOp::constant, 0, 2.0), op(FnOp::internal, 61)};
+  compile_registers(s);
+  CHECK(s.reg_code.size() == 3);
+  CHECK(evaluate_at(s, 0.0, 3.0, 4.0) == 3.0);
+  s.code = {op(FnOp::load, 1), op(FnOp::load, 0), op(FnOp::load, 2), op(FnOp::constant, 0, 2.0), op(FnOp::internal, 61)};
+  compile_registers(s);
+  CHECK(s.reg_code.size() == 6);
+  CHECK(evaluate_at(s, 0.0, 3.0, 4.0) == 3.0);
+  s.code = {op(FnOp::constant, 0, 1.0), op(FnOp::load, 0), op(FnOp::load, 1), op(FnOp::load, 2),
+            op(FnOp::load, 0), op(FnOp::internal, 61), op(FnOp::add)};
+  compile_registers(s);
+  CHECK(evaluate_at(s, 0.0, 3.0, 4.0) == 6.0);
   // Code that is not well formed (a jump out of range) keeps the stack form.
   CompiledFunction bad;
   bad.params = {"x"};
