@@ -452,7 +452,6 @@ class FnCompiler {
 std::string compile_function_expression(Parser& p, CompiledFunction& f) {
   FnCompiler c(p, f);
   c.expression();
-  compile_registers(f);
   return c.uncomputed;
 }
 

@@ -846,6 +846,7 @@ Value Parser::parse_function_decl(const PToken& keyword) {
                         ":" + std::to_string(keyword.tok.loc.col) + ", found " + describe(close.tok));
   }
   def->params = f->params;
+  compile_registers(*f);  // the form evaluate runs (func/registers.cpp)
   if (def->not_computed.empty()) def->compiled = f;
   return Value{std::shared_ptr<const FunctionDef>(def), keyword.tok.loc};
 }
