@@ -1,6 +1,6 @@
 // Nanoseconds per evaluation of a 20-operation user function in solidray's function bytecode
 // (func/function.cpp, the code lang/function_compiler.cpp emits for it, written out here by hand)
-// against the same formula written in C++, over 10^7 points:
+// against the same formula written in C++, and 4 points at a time (evaluate_lanes), over 10^7 points:
 //   f(x, y, z) = x*x + y*y + z*z - 0.5*x*y + 0.25*y*z - 0.125*z*x + sin(x)*cos(z) + abs(y) - 1
 // (9 multiplications, 8 additions or subtractions, sin, cos, abs: 20 operations).
 //   g++ -O2 -std=c++20 -I. -o /tmp/function_eval bench/function_eval.cpp func/function.cpp func/registers.cpp func/internal.cpp
@@ -80,11 +80,24 @@ int main() {
     sum_hand += by_hand(p[0], p[1], p[2]);
   }
   const double t2 = cpu_seconds();
+  // The same evaluations kFnLanes at a time (evaluate_lanes: the operations run side by side).
+  double sum_lanes = 0.0;
+  for (int i = 0; i < n; i += kFnLanes) {
+    double xs[kFnLanes], ys[kFnLanes], zs[kFnLanes], out[kFnLanes];
+    for (int l = 0; l < kFnLanes; l++) {
+      const double* p = &pts[3 * ((i + l) & 4095)];
+      xs[l] = p[0], ys[l] = p[1], zs[l] = p[2];
+    }
+    evaluate_lanes(f, kFnLanes, xs, ys, zs, out);
+    for (int l = 0; l < kFnLanes; l++) sum_lanes += out[l];
+  }
+  const double t3 = cpu_seconds();
   std::printf("%d evaluations of a 20-operation function (%zu instructions of stack code, %zu of register code)\n", n,
               f.code.size(), f.reg_code.size());
   std::printf("bytecode: %.1f ns per evaluation\n", 1e9 * (t1 - t0) / n);
   std::printf("C++:      %.1f ns per evaluation\n", 1e9 * (t2 - t1) / n);
+  std::printf("%d lanes:  %.1f ns per evaluation\n", kFnLanes, 1e9 * (t3 - t2) / n);
   std::printf("ratio:    %.2f\n", (t1 - t0) / (t2 - t1));
-  std::printf("(checksums %.6g %.6g)\n", sum_code, sum_hand);
+  std::printf("(checksums %.6g %.6g %.6g)\n", sum_code, sum_hand, sum_lanes);
   return 0;
 }

@@ -144,7 +144,162 @@ op_retk:
 #undef BINARY
 }
 
+// The register code on kFnLanes points at once (straight code only): each operation loops over
+// the lanes, so the points' chains of dependent operations run side by side.
+void evaluate_straight_lanes(const CompiledFunction& f, const double* x, const double* y, const double* z,
+                             double* out) {
+  constexpr int L = kFnLanes;
+  double r[kMaxFnVars + kMaxFnStack][L];
+  const int nparams = f.param_count();
+  for (int l = 0; l < L; l++) {
+    if (nparams > 0) r[0][l] = x[l];
+    if (nparams > 1) r[1][l] = y[l];
+    if (nparams > 2) r[2][l] = z[l];
+  }
+  for (int i = std::min(nparams, 3); i < f.var_count; i++)
+    for (int l = 0; l < L; l++) r[i][l] = 0.0;
+  const RegInstr* ip = f.reg_code.data();
+#define SOLIDRAY_REG_LABEL(name) &&op_##name,
+  static const void* const kHandlers[] = {SOLIDRAY_REG_OPS(SOLIDRAY_REG_LABEL)};
+#undef SOLIDRAY_REG_LABEL
+#define NEXT goto* kHandlers[static_cast<int>((++ip)->op)]
+#define UNARY(name, expr)                          \
+  op_##name : {                                    \
+    for (int l = 0; l < L; l++) {                  \
+      const double a = r[ip->a][l];                \
+      r[ip->dst][l] = (expr);                      \
+    }                                              \
+    NEXT;                                          \
+  }
+#define BINARY(name, expr)                         \
+  op_##name : {                                    \
+    for (int l = 0; l < L; l++) {                  \
+      const double a = r[ip->a][l], b = r[ip->b][l]; \
+      r[ip->dst][l] = (expr);                      \
+    }                                              \
+    NEXT;                                          \
+  }
+  // The arguments of a call for lane l, gathered from their consecutive registers.
+#define GATHER(l)                                                \
+  double p[kMaxFnParams];                                        \
+  for (int i = 0; i < ip->c; i++) p[i] = r[ip->a + i][l]
+  goto* kHandlers[static_cast<int>(ip->op)];
+op_set:
+  for (int l = 0; l < L; l++) r[ip->dst][l] = ip->k;
+  NEXT;
+op_mov:
+  for (int l = 0; l < L; l++) r[ip->dst][l] = r[ip->a][l];
+  NEXT;
+  BINARY(add, a + b)
+  BINARY(sub, a - b)
+  BINARY(mul, a * b)
+  BINARY(div, a / b)
+  UNARY(addk, a + ip->k)
+  UNARY(subk, a - ip->k)
+  UNARY(ksub, ip->k - a)
+  UNARY(mulk, a * ip->k)
+  UNARY(divk, a / ip->k)
+  UNARY(kdiv, ip->k / a)
+  BINARY(madd, r[ip->c][l] + a * b)
+  BINARY(nmsub, r[ip->c][l] - a * b)
+  BINARY(msubr, a * b - r[ip->c][l])
+  UNARY(neg, -a)
+  BINARY(eq, a == b ? 1.0 : 0.0)
+  BINARY(ne, a != b ? 1.0 : 0.0)
+  BINARY(lt, a < b ? 1.0 : 0.0)
+  BINARY(le, a <= b ? 1.0 : 0.0)
+  BINARY(gt, a > b ? 1.0 : 0.0)
+  BINARY(ge, a >= b ? 1.0 : 0.0)
+  BINARY(and_, (a != 0.0 && b != 0.0) ? 1.0 : 0.0)
+  BINARY(or_, (a != 0.0 || b != 0.0) ? 1.0 : 0.0)
+  UNARY(abs, std::fabs(a))
+  UNARY(acos, std::acos(a))
+  UNARY(acosh, std::acosh(a))
+  UNARY(asin, std::asin(a))
+  UNARY(asinh, std::asinh(a))
+  UNARY(atan, std::atan(a))
+  UNARY(atanh, std::atanh(a))
+  UNARY(ceil, std::ceil(a))
+  UNARY(cos, std::cos(a))
+  UNARY(cosh, std::cosh(a))
+  UNARY(exp, std::exp(a))
+  UNARY(floor, std::floor(a))
+  UNARY(int_, std::trunc(a))
+  UNARY(ln, std::log(a))
+  UNARY(log, std::log10(a))
+  UNARY(sin, std::sin(a))
+  UNARY(sinh, std::sinh(a))
+  UNARY(sqrt, std::sqrt(a))
+  UNARY(tan, std::tan(a))
+  UNARY(tanh, std::tanh(a))
+  UNARY(sqr, a * a)
+  BINARY(atan2, std::atan2(a, b))
+  BINARY(pow, std::pow(a, b))
+  BINARY(mod, std::fmod(a, b))
+  BINARY(idiv, std::trunc(a / b))
+  BINARY(min, b < a ? b : a)
+  BINARY(max, b > a ? b : a)
+  // Straight code has no jumps (reg_straight).
+op_jump:
+op_jump_unless_neg:
+op_jump_unless_zero:
+op_jump_if_greater:
+  return;
+op_call:
+  for (int l = 0; l < L; l++) {
+    GATHER(l);
+    r[ip->dst][l] = evaluate(*f.callees[ip->n], p);
+  }
+  NEXT;
+op_internal:
+  for (int l = 0; l < L; l++) {
+    GATHER(l);
+    r[ip->dst][l] = ip->formula(p);
+  }
+  NEXT;
+op_external:
+  for (int l = 0; l < L; l++) {
+    double c[5] = {0, 0, 0, 0, 0};
+    f.externals[ip->n]->evaluate(r[ip->a][l], r[ip->a + 1][l], r[ip->a + 2][l], c);
+    r[ip->dst][l] = ip->b == static_cast<int>(FnComponent::gray) ? gray_of(c) : c[ip->b];
+  }
+  NEXT;
+op_external_call:
+  for (int l = 0; l < L; l++) {
+    GATHER(l);
+    r[ip->dst][l] = f.externals[ip->n]->call(p);
+  }
+  NEXT;
+op_ret:
+  for (int l = 0; l < L; l++) out[l] = r[ip->a][l];
+  return;
+op_retk:
+  for (int l = 0; l < L; l++) out[l] = ip->k;
+  return;
+#undef NEXT
+#undef UNARY
+#undef BINARY
+#undef GATHER
+}
+
 }  // namespace
+
+void evaluate_lanes(const CompiledFunction& f, int n, const double* x, const double* y, const double* z, double* out) {
+  if (!f.reg_straight || n < 2) {
+    for (int i = 0; i < n; i++) out[i] = evaluate_at(f, x[i], y[i], z[i]);
+    return;
+  }
+  // Unused lanes repeat the first point (no garbage through the operations).
+  double px[kFnLanes], py[kFnLanes], pz[kFnLanes], res[kFnLanes];
+  for (int l = 0; l < kFnLanes; l++) {
+    const int i = l < n ? l : 0;
+    px[l] = x[i];
+    py[l] = y[i];
+    pz[l] = z[i];
+  }
+  evaluate_straight_lanes(f, px, py, pz, res);
+  for (int i = 0; i < n; i++) out[i] = res[i];
+}
 
 double evaluate(const CompiledFunction& f, const double* args) {
   if (!f.reg_code.empty()) return evaluate_registers(f, args);

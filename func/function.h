@@ -93,8 +93,8 @@ enum class RegOp : uint8_t {
   kCount
 };
 
-// One register instruction: registers dst, a, b, c, an index n (jump target, callee, external)
-// and a constant k (or the internal function's formula).
+// One register instruction: registers dst, a, b, c (a call's argument count), an index n (jump
+// target, callee, external) and a constant k (or the internal function's formula).
 struct RegInstr {
   RegOp op = RegOp::retk;
   uint8_t dst = 0, a = 0, b = 0, c = 0;
@@ -115,6 +115,7 @@ struct CompiledFunction {
   int var_count = 0;                // parameters + locals
   int stack_size = 0;               // the most values on the stack at once
   std::vector<RegInstr> reg_code;    // the register form of code (compile_registers); empty: run code
+  bool reg_straight = false;         // reg_code has no jumps (evaluate_lanes runs it on all lanes at once)
   std::vector<std::shared_ptr<const CompiledFunction>> callees;
   std::vector<std::shared_ptr<const FnExternal>> externals;
   // A function whose body is a pigment (a vector function: its callers pick a member); its code
@@ -136,6 +137,14 @@ double evaluate(const CompiledFunction& f, const double* args);
 
 // f at a point: the parameters x, y, z (the first three) set, any others 0.
 double evaluate_at(const CompiledFunction& f, double x, double y, double z);
+
+// How many points evaluate_lanes takes at once.
+constexpr int kFnLanes = 4;
+
+// f at n <= kFnLanes points (x[i], y[i], z[i]) into out[i], each as evaluate_at gives it, to the
+// last bit: the register code runs once with every operation done for all points, so their
+// latencies overlap (code with jumps runs point by point).
+void evaluate_lanes(const CompiledFunction& f, int n, const double* x, const double* y, const double* z, double* out);
 
 // ---- POV-Ray's internal functions (functions.inc: internal(N)) ----
 

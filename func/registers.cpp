@@ -281,6 +281,7 @@ class Translation {
     }
     emit(op, home(s), args, b, index);
     out_.back().formula = formula;
+    out_.back().c = static_cast<uint8_t>(n);
     stack_.resize(static_cast<size_t>(s));
     push(Ref{false, home(s), 0.0});
     return true;
@@ -353,9 +354,15 @@ class Translation {
 
 void compile_registers(CompiledFunction& f) {
   f.reg_code.clear();
+  f.reg_straight = false;
   if (f.vector_body || f.code.empty()) return;
   Translation t(f);
   if (std::optional<std::vector<RegInstr>> code = t.run()) f.reg_code = std::move(*code);
+  f.reg_straight = !f.reg_code.empty();
+  for (const RegInstr& r : f.reg_code)
+    if (r.op == RegOp::jump || r.op == RegOp::jump_unless_neg || r.op == RegOp::jump_unless_zero ||
+        r.op == RegOp::jump_if_greater)
+      f.reg_straight = false;
 }
 
 }  // namespace solidray

@@ -34,11 +34,19 @@ double function_at(const Isosurface& iso, const Vec3& p) {
   return evaluate(*iso.function, args);
 }
 
-// The outward normal at a point of the surface: POV-Ray's forward differences over `accuracy`.
+// The outward normal at a point of the surface: POV-Ray's forward differences over `accuracy`
+// (the four values computed side by side).
 Vec3 gradient_normal(const Isosurface& iso, const Vec3& p) {
-  const double f = function_at(iso, p);
-  Vec3 n(function_at(iso, p + Vec3(iso.accuracy, 0, 0)) - f, function_at(iso, p + Vec3(0, iso.accuracy, 0)) - f,
-         function_at(iso, p + Vec3(0, 0, iso.accuracy)) - f);
+  static_assert(kFnLanes >= 4);
+  const Vec3 q[4] = {p, p + Vec3(iso.accuracy, 0, 0), p + Vec3(0, iso.accuracy, 0), p + Vec3(0, 0, iso.accuracy)};
+  double xs[4], ys[4], zs[4], f[4];
+  for (int i = 0; i < 4; i++) {
+    xs[i] = q[i].x;
+    ys[i] = q[i].y;
+    zs[i] = q[i].z;
+  }
+  evaluate_lanes(*iso.function, 4, xs, ys, zs, f);
+  Vec3 n(f[1] - f[0], f[2] - f[0], f[3] - f[0]);
   if (n == Vec3(0.0)) n = Vec3(1, 0, 0);
   return glm::normalize(n);
 }

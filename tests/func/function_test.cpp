@@ -165,11 +165,11 @@ bool same_double(double a, double b) { return (std::isnan(a) && std::isnan(b)) |
 
 }  // namespace
 
-TEST_CASE("register code: the same results as the stack code, bit for bit, on random programs", "[func]") {
+TEST_CASE("register code: the same results as the stack code, bit for bit, on random programs, alone and side by side", "[func]") {
   const unsigned seed = 20261218;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-2.0, 2.0);
-  int fused = 0;
+  int fused = 0, straight = 0;
   for (int n = 0; n < 400; n++) {
     CompiledFunction f;
     f.params = {"x", "y", "z"};
@@ -187,8 +187,19 @@ TEST_CASE("register code: the same results as the stack code, bit for bit, on ra
       INFO("at " << x << ", " << y << ", " << z << ": " << want << " vs " << got);
       CHECK(same_double(want, got));
     }
+    // Several points at once (side by side when the code has no jumps): each as alone.
+    straight += f.reg_straight;
+    double xs[kFnLanes], ys[kFnLanes], zs[kFnLanes], lanes[kFnLanes];
+    for (int l = 0; l < kFnLanes; l++) xs[l] = u(rng), ys[l] = u(rng), zs[l] = u(rng);
+    const int count = 1 + n % kFnLanes;
+    evaluate_lanes(f, count, xs, ys, zs, lanes);
+    for (int l = 0; l < count; l++) {
+      INFO("lane " << l << " of " << count);
+      CHECK(same_double(lanes[l], evaluate_at(stack, xs[l], ys[l], zs[l])));
+    }
   }
-  CHECK(fused > 50);  // the fused operations were met
+  CHECK(fused > 50);     // the fused operations were met
+  CHECK(straight > 50);  // and code without jumps, which evaluate_lanes runs side by side
 }
 
 TEST_CASE("register code: loads and constants disappear, products join sums, stores keep old values", "[func]") {
