@@ -1,6 +1,7 @@
 // Compiled POV-Ray user functions: a small stack bytecode that the scene language compiles once
-// (lang/function_compiler.cpp) and that many threads evaluate at render time, with no allocation
-// and no locks. Sits below geometry, so isosurfaces (geometry) and patterns (render) share it.
+// (lang/function_compiler.cpp), turned into register code (func/registers.cpp) that many threads
+// evaluate at render time, with no allocation and no locks. Sits below geometry, so isosurfaces
+// (geometry) and patterns (render) share it.
 #pragma once
 
 #include <cstdint>
