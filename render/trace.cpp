@@ -854,7 +854,8 @@ class Tracer final : public SampleTracer, public MediaLights {
     if (transparency > adc_bailout_) {
       const double w = weight * std::max({std::abs(filter.r), std::abs(filter.g), std::abs(filter.b)});
       ctx_.transmittance = 0.0;
-      const Vec3 transmitted = transmit(ray, p, top_normal, n, material_index, kind, level, w, total_reflection);
+      const Vec3 transmitted =
+          transmit(ray, p, top_normal, n, material_index, kind, level, w, layers.front().finish, total_reflection);
       Vec3 attenuation(1.0);
       if (s.ray_inside) attenuation = fade(material.interior, s.t, false);
       result += total_reflection ? attenuation * transmitted : attenuation * transmitted * filter;
@@ -985,8 +986,10 @@ class Tracer final : public SampleTracer, public MediaLights {
   // The transmitted ray (POV's ComputeRefraction). The interior stack decides the index ratio:
   // entering from outside, leaving the innermost object, leaving an overlap (ratio 1), or
   // entering a nested object — whatever the normal says.
+  // After total internal reflection the top layer's iridescence tints the mirrored ray, as in
+  // POV-Ray, where that ray is a reflection of the top layer's finish.
   Vec3 transmit(const Ray& ray, const Vec3& p, const Vec3& n, const Vec3& raw, int material, RayKind kind, int level,
-                double weight, bool& total_reflection) {
+                double weight, const Finish& top_finish, bool& total_reflection) {
     std::vector<int>& stack = ctx_.interiors;
     // The stack belongs to the ray being traced: the change made here is undone on return.
     int pushed = 0;
@@ -1030,7 +1033,9 @@ class Tracer final : public SampleTracer, public MediaLights {
         ctx_.stats.reflected_rays++;
         const bool alpha_background = ctx_.alpha_background;
         ctx_.alpha_background = false;
-        color = trace(Ray{p, reflect_dir(ray.dir, n, raw)}, RayKind::reflected, level + 1, weight, depth);
+        const Vec3 dir = reflect_dir(ray.dir, n, raw);
+        color = trace(Ray{p, dir}, RayKind::reflected, level + 1, weight, depth);
+        if (top_finish.irid > 0.0) color *= irid_colour(top_finish, dir, ray.dir, n, p);
         ctx_.alpha_background = alpha_background;
       } else {
         ctx_.stats.refracted_rays++;
