@@ -613,10 +613,12 @@ class Parser {
   // at `at` naming the file when it is missing, outside the readable folders or unreadable.
   std::shared_ptr<const DecodedImage> read_scene_image(const std::string& name, ImageFileType type,
                                                        const ImageReadOptions& options, const Token& at);
-  // #version: include files switch the version and restore it; only the scene's own counts as given.
+  // #version: any one counts as given, an include file's too (POV-Ray 3.7's languageVersionSet):
+  // a scene without #version that includes colors.inc, which sets 3.5 and restores `version`
+  // (3.7), is a 3.7 scene to POV-Ray, with assumed_gamma 1.0 implied.
   void set_version(double v) {
     version_ = v;
-    if (frames_.size() == 1) has_version_ = true;
+    has_version_ = true;
   }
 };
 
