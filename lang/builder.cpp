@@ -4,6 +4,7 @@
 #include "lang/media_parser.h"
 #include "lang/solids.h"
 
+#include <atomic>
 #include <deque>
 #include <unordered_map>
 
@@ -33,6 +34,11 @@ bool uses_uv(const Material& m, const std::vector<Material>& pool, int depth = 0
 }
 
 }  // namespace
+
+static uint64_t next_build_id() {
+  static std::atomic<uint64_t> last{0};
+  return ++last;
+}
 
 // Builder state that lives from the first top-level object to the last.
 struct SceneBuilder {
@@ -67,6 +73,8 @@ struct SceneBuilder {
   // The interiors of the objects written with one, moved by their parents' transforms (media
   // densities follow the object); a deque, so the addresses the keys hold stay valid.
   std::deque<Interior> placed_interiors;
+  // This build's number for the textures' material caches (never 0, which marks "none").
+  const uint64_t build_id = next_build_id();
   uint32_t material_flags_ = 0;  // kHollow, kDoubleIlluminate of the objects emit is inside
   // The light_group emit is inside: its number (0: none; groups are numbered from 1 as met) and
   // whether global lights light its objects. POV-Ray gives each object the lights of its
@@ -83,9 +91,10 @@ struct SceneBuilder {
     const bool hollow = (flags & kHollow) != 0, double_illuminate = (flags & kDoubleIlluminate) != 0;
     // Fast path: most objects use the default interior; the texture remembers its Material.
     if (!interior_owner && !itex && !hollow && !double_illuminate && light_group_ == 0) {
-      if (tex->material.index < 0) {
+      if (tex->material.index < 0 || tex->material.build != build_id) {
         scene.materials.push_back(material_of(*tex));
         tex->material.index = static_cast<int>(scene.materials.size()) - 1;
+        tex->material.build = build_id;
       }
       return tex->material.index;
     }

@@ -42,10 +42,13 @@ struct PigmentValue {
   std::optional<Unsupported> unsupported;
 };
 
-// The builder's cache on a texture: the Material made from it with the default interior. A copy
-// of a texture is a new texture (it may be changed), so copying gives an empty cache.
+// The builder's cache on a texture: the Material made from it with the default interior, in the
+// build that `build` numbers (other builds, such as the scratch one of min_extent, have their own
+// material lists). A copy of a texture is a new texture (it may be changed), so copying gives an
+// empty cache.
 struct MaterialCache {
   mutable int index = -1;
+  mutable uint64_t build = 0;
   MaterialCache() = default;
   MaterialCache(const MaterialCache&) {}
   MaterialCache& operator=(const MaterialCache&) { return *this; }
