@@ -435,13 +435,18 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         transform_light_children(looks_like, translation(l.position));
         continue;
       }
+      // POV-Ray keeps one light type, the last of spotlight, cylinder and shadowless written: a
+      // shadowless light (a fill light) has no cone, and a spotlight after shadowless casts
+      // shadows again.
       if (w == "spotlight") {
         l.kind = LightKind::spotlight;
+        l.shadowless = false;
         l.radius = 30.0, l.falloff = 45.0, l.tightness = 0.0;
         continue;
       }
       if (w == "cylinder") {
         l.kind = LightKind::cylinder;
+        l.shadowless = false;
         l.radius = 0.75, l.falloff = 1.0, l.tightness = 0.0, l.parallel = true;
         continue;
       }
@@ -467,7 +472,18 @@ static ObjectPtr parse_light(Parser& p, const PToken& keyword) {
         continue;
       }
       if (w == "parallel") { l.parallel = true; continue; }
-      if (w == "shadowless") { l.shadowless = true; continue; }
+      if (w == "shadowless") {
+        l.shadowless = true;
+        l.kind = LightKind::point;
+        continue;
+      }
+      // The cone's keywords belong to spotlights and cylinders (point_at to parallel lights too).
+      const bool beam = l.kind != LightKind::point;
+      if (w == "point_at" || w == "radius" || w == "falloff" || w == "tightness") {
+        if (!beam && !(w == "point_at" && l.parallel))
+          p.fail(k.tok, "'" + std::string(w) + "' cannot be used with a standard light source" +
+                            (l.shadowless ? " (shadowless makes the light a fill light, without a cone)" : ""));
+      }
       if (w == "point_at") { l.point_at = p.parse_vector(); continue; }
       if (w == "radius") { l.radius = p.parse_float(); continue; }
       if (w == "falloff") { l.falloff = p.parse_float(); continue; }

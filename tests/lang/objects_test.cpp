@@ -411,3 +411,19 @@ TEST_CASE("objects: a mesh_camera's declared mesh takes transforms from a macro"
   const Vec3 moved = apply_point(s.camera.mesh_camera->meshes[0].transform.m, Vec3(0.0));
   CHECK(moved == Vec3(2, 3, 4));
 }
+
+TEST_CASE("objects: a light's type is the last of spotlight, cylinder and shadowless, as in POV-Ray", "[lang]") {
+  SceneDesc s = parse_ok(
+      "light_source { <0,5,0>, rgb 1 shadowless spotlight point_at 0 }\n"
+      "light_source { <0,5,0>, rgb 1 cylinder shadowless }\n");
+  REQUIRE(s.lights.size() == 2);
+  CHECK(s.lights[0].kind == LightKind::spotlight);
+  CHECK_FALSE(s.lights[0].shadowless);
+  CHECK(s.lights[1].kind == LightKind::point);
+  CHECK(s.lights[1].shadowless);
+  // A fill light has no cone, so the cone's keywords are errors after shadowless, as in povray.
+  ParseResult r = parse_scene_text("light_source { <0,5,0>, rgb 1 spotlight shadowless radius 10 }", "o.scene",
+                                   ParseOptions{});
+  CHECK(r.error_count == 1);
+  CHECK_THAT(r.diagnostics, Catch::Contains("o.scene:1:52: error: 'radius' cannot be used with a standard light source"));
+}
