@@ -369,6 +369,30 @@ float cubic4(float t, float fa, float fb, float fc, float fd) {
 // unsigned, so "one before 0" wraps to 2^64 - 1 before the modulo, not to the last cell.
 size_t wrap_index(size_t i, size_t n) { return i % n; }
 
+// A shadow ray through media whose densities are all constant, in closed form: what the regular
+// sampling computes for it (one sample per interval, each interval's optical depth summed in
+// order, no emission), without the interval lists. False (nothing done) where that sampling
+// could differ: negative extinction, whose zero emission times an infinite factor is NaN there.
+bool constant_shadow_depth(const std::vector<const MediaDesc*>& media, const MediaDesc& im, double depth,
+                           Vec3& optical_depth) {
+  Vec3 extinction(0.0);
+  for (const MediaDesc* m : media) {
+    Vec3 density(1.0);
+    for (const PigmentDesc& d : m->density) density *= d.color.rgb;
+    extinction += density * media_extinction(*m);
+  }
+  if (extinction.r < 0.0 || extinction.g < 0.0 || extinction.b < 0.0) return false;
+  // As sample_intervals splits the one unlit stretch [0, depth], with the remainder that
+  // rounding leaves after the last interval as one more.
+  const size_t count = im.density.empty() ? 1 : std::max(size_t(std::max(im.intervals, 0)), size_t(1));
+  const double delta = depth / double(count);
+  optical_depth = Vec3(0.0);
+  for (size_t j = 0; j < count; j++) optical_depth += Vec3(0.0) + extinction * delta;
+  const double end = 0.0 + delta * double(count);
+  if (end < depth) optical_depth += Vec3(0.0) + extinction * (depth - end);
+  return true;
+}
+
 }  // namespace
 
 double density_file_value(const DensityFile& f, int interpolate, const Vec3& p) {
@@ -437,6 +461,12 @@ Vec3 apply_media(const std::vector<const MediaDesc*>& media, const MediaSegment&
     for (const PigmentDesc& d : m->density) constant_shadow = constant_shadow && d.pattern.kind == PatternKind::solid;
   }
   if (seg.shadow && !use_extinction) return colour;
+  Vec3 optical_depth;
+  if (constant_shadow && constant_shadow_depth(media, *im, seg.depth, optical_depth)) {
+    const Vec3 attenuation = glm::exp(-optical_depth);
+    transmittance *= greyscale(attenuation);
+    return colour * attenuation + Vec3(0.0);
+  }
   s.random = seed_of(seg);
   light_intervals(seg, scene, s);
   sample_intervals(*im, s, seg.depth);
