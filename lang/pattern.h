@@ -89,11 +89,17 @@ enum class PatternKind {
   magnet,       // the magnet fractals, types 1 and 2, Mandelbrot or Julia form (PatternDesc::fractal)
   slope,        // the surface normal's slope against a direction, mixed with an altitude (PatternDesc::slope)
   object,       // 1 inside an object, 0 outside (PatternDesc::object)
+  tiling,       // tilings of the xz plane, 0 at tile centres (PatternDesc::tiling, render/tiling.h)
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
 // Number of PatternKind values (for tables indexed by kind).
 constexpr int kPatternKindCount = static_cast<int>(PatternKind::count);
+
+// tiling N: POV-Ray 3.7 has tilings 1 to 27; solidray evaluates 1 (squares), 2 (hexagons) and
+// 3 (triangles) so far (render/tiling.h).
+constexpr int kTilingCount = 27;
+constexpr int kTilingsSupported = 3;
 
 // How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
 enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };
@@ -271,6 +277,7 @@ struct PatternDesc {
   std::shared_ptr<const PigmentPatternDesc> pigment;  // pigment_pattern
   FractalDesc fractal;                        // mandel, julia, magnet
   SlopeDesc slope;                            // slope
+  int tiling = 1;                             // tiling N: which tiling (1 to 27)
   std::shared_ptr<const CompiledObject> object;  // object: the object whose inside is 1
 };
 

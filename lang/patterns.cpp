@@ -143,6 +143,18 @@ void start_julia(Parser& p, PatternDesc& pat) {
   pat.fractal.iterations = int(p.parse_float());
 }
 
+// tiling = "tiling" float ;  POV-Ray 3.7 truncates the number and fails on one outside 1..27
+// (its parser says only "Cannot parse input"); solidray evaluates the first kTilingsSupported.
+void start_tiling(Parser& p, PatternDesc& pat) {
+  const PToken at = p.peek();
+  const int n = int(p.parse_float());
+  if (n < 1 || n > kTilingCount)
+    p.fail(at.tok, "the tiling number must be 1 to " + std::to_string(kTilingCount) + ", found " + std::to_string(n));
+  if (n > kTilingsSupported)
+    p.fail_unsupported(at.tok, Unsupported{"tiling " + std::to_string(n), at.tok.loc, "pattern"});
+  pat.tiling = n;
+}
+
 // magnet = "magnet" float ( "mandel" | "julia" uv [","] ) float ;  type 1 or 2, then iterations
 void start_magnet(Parser& p, PatternDesc& pat) {
   const PToken at = p.peek();
@@ -328,6 +340,7 @@ constexpr PatternRow kPatternRows[] = {
     {PK::magnet, "magnet", 0, WT::ramp, 1.0, DM::gray, start_magnet, fractal_item},
     {PK::slope, "slope", 0, WT::ramp, 1.0, DM::gray, start_slope, nullptr},
     {PK::object, "object", 2, WT::ramp, 0.0, DM::gray, start_object, nullptr},
+    {PK::tiling, "tiling", 0, WT::ramp, 1.0, DM::gray, start_tiling, nullptr},
 };
 static_assert(std::size(kPatternRows) == kPatternKindCount, "one row per PatternKind");
 constexpr bool rows_in_kind_order() {
@@ -353,7 +366,7 @@ int list_size(PatternKind kind) { return row_of(kind).list_size; }
 // evaluate yet: a pigment or normal using one is unsupported.
 constexpr std::string_view kUnrenderedPatternItems[] = {
     "aoi", "pavement",
-    "tiling", "color_map", "colour_map", "pigment_map", "normal_map",
+    "color_map", "colour_map", "pigment_map", "normal_map",
     "slope_map", "texture_map", "tiles", "fractal"};
 
 Color colour_of(const VecValue& v) { return Color{{v.c[0], v.c[1], v.c[2]}, v.c[3], v.c[4]}; }

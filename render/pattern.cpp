@@ -10,6 +10,7 @@
 #include "render/image_map.h"
 #include "render/media.h"
 #include "render/noise.h"
+#include "render/tiling.h"
 
 namespace solidray {
 namespace {
@@ -443,6 +444,8 @@ double raw_value(const PatternDesc& d, const Vec3& p) {
       return 0.0;  // needs the surface (slope_value, from pattern_value_local)
     case PatternKind::object:
       return d.object && compiled_inside(*d.object, p) ? 1.0 : 0.0;
+    case PatternKind::tiling:
+      return tiling_value(d.tiling, p);
     case PatternKind::count:
       return 0.0;  // not a pattern
   }
@@ -626,6 +629,7 @@ bool special_normal(const NormalDesc& nd, const Vec3& p, Vec3& n) {
     case PatternKind::magnet:
     case PatternKind::slope:
     case PatternKind::object:
+    case PatternKind::tiling:
     case PatternKind::count:
       return false;  // differentiated numerically
   }
