@@ -96,11 +96,6 @@ enum class PatternKind {
 // Number of PatternKind values (for tables indexed by kind).
 constexpr int kPatternKindCount = static_cast<int>(PatternKind::count);
 
-// tiling N: POV-Ray 3.7 has tilings 1 to 27; solidray evaluates 1 (squares), 2 (hexagons) and
-// 3 (triangles) so far (render/tiling.h).
-constexpr int kTilingCount = 27;
-constexpr int kTilingsSupported = 3;
-
 // How the raw pattern value is reshaped after frequency/phase (POV's `*_wave` keywords).
 enum class WaveType { ramp, triangle, sine, scallop, cubic, poly };
 

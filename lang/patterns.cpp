@@ -143,6 +143,11 @@ void start_julia(Parser& p, PatternDesc& pat) {
   pat.fractal.iterations = int(p.parse_float());
 }
 
+// tiling N: POV-Ray 3.7 has tilings 1 to 27; solidray evaluates 1 (squares), 2 (hexagons),
+// 3 (triangles), 4 (lozenges) and 5 (rhombi, three kinds) so far (render/tiling.cpp).
+constexpr int kTilingCount = 27;
+constexpr int kTilingsSupported = 5;
+
 // tiling = "tiling" float ;  POV-Ray 3.7 truncates the number and fails on one outside 1..27
 // (its parser says only "Cannot parse input"); solidray evaluates the first kTilingsSupported.
 void start_tiling(Parser& p, PatternDesc& pat) {

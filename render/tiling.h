@@ -6,7 +6,8 @@
 
 namespace solidray {
 
-// The value of tiling `n` (1 square, 2 hexagon, 3 triangle) at p (its x and z), in [0, 1].
+// The value of tiling `n` (1 squares, 2 hexagons, 3 triangles, 4 lozenges, 5 rhombi) at p (its x
+// and z), in [0, 1]; lang/patterns.cpp accepts only the numbers evaluated here.
 double tiling_value(int n, const Vec3& p);
 
 }  // namespace solidray

@@ -95,7 +95,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
   const int id = sources.add("u.scene",
                              "global_settings { subsurface { } }\n"
                              "#declare T = blob { sphere { 0, 1, 1 pigment { rgb 1 } } }\n"
-                             "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { tiling 4 } } #end\n"
+                             "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { tiling 27 } } #end\n"
                              "sphere { 0, 1 texture { pavement pigment { color rgb 1 } } }\n");
   Parser parser(sources, sink, options, "");
   CHECK_FALSE(parser.run(id).has_value());
@@ -104,7 +104,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     CHECK(d.severity == Severity::error);
     features.push_back(d.feature);
   }
-  CHECK(features == std::vector<std::string>{"subsurface", "blob component pigment", "pattern tiling 4",
+  CHECK(features == std::vector<std::string>{"subsurface", "blob component pigment", "pattern tiling 27",
                                              "texture pattern pavement"});
 }
 

@@ -122,7 +122,7 @@ TEST_CASE("corpus: --check-only sorts scenes into parsed and error and writes th
   CHECK(fs::exists(dir / "out" / "sub_bad" / "check.json"));
 }
 
-// Two features solidray does not have yet (subsurface, tiling 4: solidray has tilings 1 to 3): when one lands, pick
+// Two features solidray does not have yet (subsurface, tiling 27: solidray has tilings 1 to 5): when one lands, pick
 // another.
 TEST_CASE("corpus: stopped scenes list every unsupported feature from check --json", "[corpus_summary]") {
   const fs::path dir = fs::temp_directory_path() / "solidray_corpus_features_test";
@@ -133,7 +133,7 @@ TEST_CASE("corpus: stopped scenes list every unsupported feature from check --js
   std::ofstream(dir / "scenes" / "a_subsurface.pov") << head << feature;
   std::ofstream(dir / "scenes" / "b_subsurface_tiling.pov")
       << head << feature
-      << "sphere { 0, 1 pigment { tiling 4 } }\n";
+      << "sphere { 0, 1 pigment { tiling 27 } }\n";
   std::ofstream(dir / "scenes" / "c_ok.pov") << head << "sphere { 0, 1 }\n";
   const CorpusRun run = run_corpus(dir, "--check-only");
   CHECK(run.status == 0);
@@ -146,13 +146,13 @@ TEST_CASE("corpus: stopped scenes list every unsupported feature from check --js
   const JsonValue& both = *json_member(results.array[1], "features");
   REQUIRE(both.array.size() == 2);
   CHECK(both.array[0].string == "subsurface");
-  CHECK(both.array[1].string == "pattern tiling 4");
+  CHECK(both.array[1].string == "pattern tiling 27");
   const JsonValue& blockers = *json_member(*summary, "blockers");
   REQUIRE(blockers.array.size() == 2);
   CHECK(json_string_member(blockers.array[0], "feature") == "subsurface");
   CHECK(json_member(blockers.array[0], "alone")->number == 1);
   CHECK(json_member(blockers.array[0], "uses")->number == 2);
-  CHECK(json_string_member(blockers.array[1], "feature") == "pattern tiling 4");
+  CHECK(json_string_member(blockers.array[1], "feature") == "pattern tiling 27");
   CHECK(json_member(blockers.array[1], "alone")->number == 0);
   CHECK(json_member(blockers.array[1], "uses")->number == 1);
 }
