@@ -89,6 +89,7 @@ enum class PatternKind {
   magnet,       // the magnet fractals, types 1 and 2, Mandelbrot or Julia form (PatternDesc::fractal)
   slope,        // the surface normal's slope against a direction, mixed with an altitude (PatternDesc::slope)
   object,       // 1 inside an object, 0 outside (PatternDesc::object)
+  tiling,       // tilings of the xz plane, 0 at tile centres (PatternDesc::tiling, render/tiling.h)
   count,        // not a pattern: the number of kinds, for tables indexed by kind
 };
 
@@ -271,6 +272,7 @@ struct PatternDesc {
   std::shared_ptr<const PigmentPatternDesc> pigment;  // pigment_pattern
   FractalDesc fractal;                        // mandel, julia, magnet
   SlopeDesc slope;                            // slope
+  int tiling = 1;                             // tiling N: which tiling (1 to 27)
   std::shared_ptr<const CompiledObject> object;  // object: the object whose inside is 1
 };
 
