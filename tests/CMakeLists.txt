@@ -22,7 +22,10 @@ endif()
 # (tests/oracle.h) and is reported as skipped, not passed; `tools/dev test` fails on any skip.
 # The tests write EXR files in-process: they find the OpenImageIO module through SOLIDRAY_MODULE_DIR,
 # as no build path is compiled into the library.
-catch_discover_tests(solidray_tests PROPERTIES LABELS unit SKIP_REGULAR_EXPRESSION "SOLIDRAY-SKIP:"
+# --warn NoTests: a test whose name CTest cannot pass whole (a ';' splits it) runs nothing, and
+# that must fail, not pass.
+catch_discover_tests(solidray_tests EXTRA_ARGS --warn NoTests
+                     PROPERTIES LABELS unit SKIP_REGULAR_EXPRESSION "SOLIDRAY-SKIP:"
                      ENVIRONMENT "SOLIDRAY_MODULE_DIR=${CMAKE_BINARY_DIR}")
 
 # One comparison test per scene: solidray against a live POV-Ray render of the same file.

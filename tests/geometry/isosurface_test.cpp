@@ -98,7 +98,7 @@ TEST_CASE("isosurface: where the inside reaches the container, its wall is the s
   CHECK_FALSE(first_crossing(ray, leaf(iso), 1e-4, kInfinity, false, scratch));
 }
 
-TEST_CASE("isosurface: max_trace lists that many surfaces; crossings follow the sign changes", "[geometry]") {
+TEST_CASE("isosurface: max_trace lists that many surfaces - crossings follow the sign changes", "[geometry]") {
   Isosurface iso;
   iso.function = waves();
   iso.box_lo = Vec3(-2.0);

@@ -154,7 +154,7 @@ TEST_CASE("lathe: crossings agree with POV-Ray's inside test, transformed and in
   for (const Lathe& l : sample_lathes()) check_solid_everywhere(l, seed++, 300);
 }
 
-TEST_CASE("sor: a cylinder's side and caps; open keeps the inside but hides the caps", "[geometry]") {
+TEST_CASE("sor: a cylinder's side and caps - open keeps the inside but hides the caps", "[geometry]") {
   Sor s{{{1, -1}, {1, 0}, {1, 1}, {1, 2}}, false};
   const PreparedSor closed = prepare_sor(s);
   CrossingList out;

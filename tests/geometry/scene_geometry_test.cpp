@@ -68,7 +68,7 @@ TEST_CASE("scene: the shadow cache gives the same answers", "[geometry]") {
   }
 }
 
-TEST_CASE("scene: mesh instances share one prepared mesh; smooth triangles report shading normals", "[geometry]") {
+TEST_CASE("scene: mesh instances share one prepared mesh - smooth triangles report shading normals", "[geometry]") {
   ShapeSet set;
   Mesh mesh;
   mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};

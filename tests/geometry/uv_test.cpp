@@ -73,7 +73,7 @@ TEST_CASE("uv: an ovus is mapped as a sphere about half its top radius up", "[ge
   check_uv(ovus_uv(o, {0, 1.6, 0}), 0.0, 1.0);
 }
 
-TEST_CASE("uv: a mesh face interpolates its corners' uv by the barycentrics; none given is <0, 0>", "[geometry]") {
+TEST_CASE("uv: a mesh face interpolates its corners' uv by the barycentrics - none given is <0, 0>", "[geometry]") {
   Mesh m;
   m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   m.faces = {MeshFace{{0, 1, 2}, {kNoNormal, kNoNormal, kNoNormal}}};

@@ -31,14 +31,14 @@ TEST_CASE("#ifdef / #ifndef / #undef test declarations", "[lang]") {
   CHECK(debug_out("#declare X = 1; #ifdef (X) #debug \"d\" #end #undef X #ifndef (X) #debug \"u\" #end") == "du");
 }
 
-TEST_CASE("#while loops re-read their body; #for counts inclusively and leaves the variable past the end", "[lang]") {
+TEST_CASE("#while loops re-read their body - #for counts inclusively and leaves the variable past the end", "[lang]") {
   CHECK(debug_out("#declare I = 0; #while (I < 3) #debug str(I,0,0) #declare I = I + 1; #end") == "012");
   CHECK(debug_out("#for (I, 1, 3) #debug str(I,0,0) #end #debug str(I,0,0)") == "1234");
   CHECK(debug_out("#for (I, 10, 0, -5) #debug str(I,0,0) #end") == "1050");
   CHECK(debug_out("#for (I, 1, 0) #debug \"never\" #end #debug \"ok\"") == "ok");
 }
 
-TEST_CASE("#switch: matching #case runs and falls through until #break; #range and #else", "[lang]") {
+TEST_CASE("#switch: matching #case runs and falls through until #break - #range and #else", "[lang]") {
   // Matches POV-Ray 3.7: case 2 falls through into case 3.
   CHECK(debug_out("#switch (2) #case (1) #debug \"1\" #case (2) #debug \"2\" #case (3) #debug \"3\" #break #case (4) #debug \"4\" #else #debug \"e\" #end") == "23");
   CHECK(debug_out("#switch (5) #range (1,3) #debug \"r\" #break #else #debug \"else\" #end") == "else");
@@ -66,7 +66,7 @@ TEST_CASE("#macro: an expression goes on past the '#end' or '#else' of an #if th
   CHECK(debug_out("#declare I = 0; #while (I < 3) #declare I = I + 1 #end #debug str(I,0,0)") == "3");
 }
 
-TEST_CASE("#local stays in its macro; #declare updates a visible local, else the global", "[lang]") {
+TEST_CASE("#local stays in its macro - #declare updates a visible local, else the global", "[lang]") {
   // Checked against POV-Ray 3.7: L in M = 6 and L undefined outside.
   CHECK(debug_out("#macro M() #local L = 5; #declare L = 6; #debug str(L,0,0) #declare G = 7; #end M() "
                   "#ifdef (L) #debug \"L\" #end #debug str(G,0,0)") == "67");
@@ -112,7 +112,7 @@ TEST_CASE("#default changes the texture of later objects", "[lang]") {
   CHECK(m.layers[0].pigment.color.rgb == Vec3(0, 1, 0));
 }
 
-TEST_CASE("#warning is reported with its location; #error stops parsing", "[lang]") {
+TEST_CASE("#warning is reported with its location - #error stops parsing", "[lang]") {
   ParseResult w = parse("#warning \"careful\"\nsphere{0,1}");
   CHECK(w.diagnostics.find("d.scene:1:1: warning: careful") != std::string::npos);
   ParseResult e = parse("#error concat(\"bad \", \"thing\")\nsphere{0,1} sphear{}");
@@ -157,7 +157,7 @@ TEST_CASE("arrays: initialisers, multi-dimensional indexing, element assignment,
   CHECK(r.diagnostics.find("out of range 0..1") != std::string::npos);
 }
 
-TEST_CASE("lookahead does not call macros: a #declare without ';' is bound before the next call", "[lang]") {
+TEST_CASE("lookahead does not call macros: a #declare without a semicolon is bound before the next call", "[lang]") {
   CHECK(debug_out("#macro Show(S) #debug S #end\n#declare Comment = \"hi\"\nShow(Comment)") == "hi");
 }
 
@@ -204,7 +204,7 @@ TEST_CASE("vectors and colours accept a trailing comma before '>', as POV-Ray do
   CHECK(r.scene->materials[r.scene->shapes.spheres.at(0).material].layers[0].pigment.color.rgb.y == Approx(0.5));
 }
 
-TEST_CASE("#fopen/#read/#fclose read data files from the scene folder; the file closes itself at its end",
+TEST_CASE("#fopen/#read/#fclose read data files from the scene folder - the file closes itself at its end",
           "[lang]") {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / "solidray_read_test";

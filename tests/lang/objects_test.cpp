@@ -56,7 +56,7 @@ TEST_CASE("objects: a light inside a union moves with it", "[lang]") {
   CHECK(c.children.size() == 1);  // the light is not a shape
 }
 
-TEST_CASE("objects: a light_group's lights light only its objects; global_lights, nesting, transforms", "[lang]") {
+TEST_CASE("objects: a light_group's lights light only its objects - global_lights, nesting, transforms", "[lang]") {
   SceneDesc s = parse_ok(
       "light_source { <0,9,0>, rgb 1 }\n"
       "light_group { light_source { <1,0,0>, rgb 1 } sphere { 0, 1 } translate <0,0,5> }\n"
@@ -96,7 +96,7 @@ TEST_CASE("objects: a light_group's lights light only its objects; global_lights
   CHECK_THAT(bad.diagnostics, Catch::Contains("o.scene:1:31: error: unexpected 'pigment' in 'light_group'"));
 }
 
-TEST_CASE("materials: reflection { min max } without a comma; a colour from an array makes a pigment", "[lang]") {
+TEST_CASE("materials: reflection { min max } without a comma - a colour from an array makes a pigment", "[lang]") {
   SceneDesc s = parse_ok("sphere { 0, 1 finish { reflection { 0.1 0.8 fresnel } } }\n"
                          "#declare C = array[2] { rgb <1,0,0>, rgb <0,1,0> }\n"
                          "#macro Pick(A) #if (1) A[1] #end #end\n"
@@ -116,7 +116,7 @@ TEST_CASE("materials: a declared finish starts from the #default finish, as POV-
   CHECK(f.diffuse == 0.7);
 }
 
-TEST_CASE("mesh2: a face's texture indices are floats; a vector expression after a face is the next face", "[lang]") {
+TEST_CASE("mesh2: a face's texture indices are floats - a vector expression after a face is the next face", "[lang]") {
   SceneDesc s = parse_ok("#declare F1 = <0,1,2>; #declare F2 = <0,2,3>; #declare A = 0;\n"
                          "mesh2 { vertex_vectors { 4, <0,0,0>, <1,0,0>, <1,1,0>, <0,1,0> }\n"
                          "  face_indices { 3, F1+A, F2+A, <0,1,3>, A } }");

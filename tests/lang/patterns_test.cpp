@@ -181,7 +181,7 @@ TEST_CASE("patterns: slope_map entries `[0 <0, 1>]` read a value, then a vector"
   CHECK(map[1].height == 1.0);
 }
 
-TEST_CASE("patterns: a normal modifies the inherited one; a new pattern keeps its transforms", "[lang]") {
+TEST_CASE("patterns: a normal modifies the inherited one - a new pattern keeps its transforms", "[lang]") {
   ParseResult r = parse_scene_text(
       "#default { normal { onion 0.8 scale 0.4 } } sphere { 0, 1 } sphere { 0, 1 normal { radial } }", "p.scene",
       ParseOptions{});

@@ -56,7 +56,7 @@ TEST_CASE("prism: an unclosed linear prism is closed, an unclosed Bezier prism i
   CHECK(bez.diagnostics.find("POV-Ray ignores it") != std::string::npos);
 }
 
-TEST_CASE("text: one glyph per character in a turned union; fonts found with .ttf appended", "[lang]") {
+TEST_CASE("text: one glyph per character in a turned union - fonts found with .ttf appended", "[lang]") {
   SOLIDRAY_SKIP_IF(!std::filesystem::exists("/usr/share/povray-3.7/include/timrom.ttf"), "POV-Ray's fonts not found");
   ParseResult r = parse("text { ttf \"timrom\", \"Hi you\", 0.5, <0.1, 0, 0> }\ntext { internal 3 \"A\" -1 0 }");
   INFO(r.diagnostics);

@@ -114,13 +114,13 @@ TEST_CASE("#fopen write is confined to the write folders, refused by name with i
   CHECK_FALSE(fs::exists(dir / "sub" / "b.txt"));
 }
 
-TEST_CASE("#fopen append keeps the file's text; what the parse wrote can be read and included again", "[lang]") {
+TEST_CASE("#fopen append keeps the file's text - what the parse wrote can be read and included again", "[lang]") {
   const fs::path dir = test::scratch_dir("write", "append");
   std::ofstream(dir / "log.txt") << "old\n";
   const std::string log = (dir / "log.txt").string(), data = (dir / "data.txt").string();
   const std::string inc = (dir / "made.inc").string();
   const std::string scene = "#fopen L \"" + log + "\" append\n#write (L, \"new\\n\")\n#fclose L\n" +
-                            "#fopen D \"" + data + "\" write\n#write (D, 1.5, \",\", <1,2,3>, \",\", \"s\")\n#fclose D\n" +
+                            "#fopen D \"" + data + "\" write\n#write (D, 1.5, \",\", <1,2,3>, \",\\\"s\\\"\")\n#fclose D\n" +
                             "#fopen I \"" + inc + "\" write\n#write (I, \"#declare Made = 42;\")\n#fclose I\n" +
                             "#fopen D \"" + data + "\" read\n#read (D, A, B, C)\n#include \"" + inc + "\"\n" +
                             "#debug concat(str(A, 0, 1), \" \", vstr(3, B, \",\", 0, 0), \" \", C, \" \", str(Made, 0, 0))\n";
@@ -130,7 +130,7 @@ TEST_CASE("#fopen append keeps the file's text; what the parse wrote can be read
   CHECK(r.messages == "1.5 1,2,3 s 42");
   REQUIRE(r.written_files.size() == 3);
   CHECK(r.written_files[0].text == "old\nnew\n");
-  CHECK(r.written_files[1].text == "1.5,<1,2,3> ,s");
+  CHECK(r.written_files[1].text == "1.5,<1,2,3> ,\"s\"");  // #read wants strings quoted
   CHECK(file_text(dir / "log.txt") == "old\n");  // unchanged until the caller writes
 }
 

@@ -205,7 +205,7 @@ TEST_CASE("cli: --name=value is --name value", "[render][cli]") {
   CHECK(image->height == 12);
 }
 
-TEST_CASE("cli: a folder given as the scene says so; a missing output folder is found before rendering", "[render][cli]") {
+TEST_CASE("cli: a folder given as the scene says so - a missing output folder is found before rendering", "[render][cli]") {
   const fs::path dir = scratch_dir("folder");
   const Run scene = run("render '" + dir.string() + "'");
   CHECK(scene.code == 3);

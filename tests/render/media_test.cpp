@@ -142,7 +142,7 @@ TEST_CASE("media: isotropic scattering of a light adds scattering times light ti
   CHECK(unused.calls == 0);
 }
 
-TEST_CASE("media: Henyey-Greenstein with eccentricity 0 is isotropic; Mie murky peaks forward", "[render][media]") {
+TEST_CASE("media: Henyey-Greenstein with eccentricity 0 is isotropic - Mie murky peaks forward", "[render][media]") {
   SceneDesc scene;
   scene.lights.push_back(LightDesc{});
   MediaDesc iso;

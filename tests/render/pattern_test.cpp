@@ -422,7 +422,7 @@ TEST_CASE("turbulence: deterministic, octave-controlled warp", "[pattern]") {
   CHECK(pattern_value(bozo, p) != plain);
 }
 
-TEST_CASE("warps: turbulence warp equals classic turbulence at the end; stages keep order", "[pattern]") {
+TEST_CASE("warps: turbulence warp equals classic turbulence at the end - stages keep order", "[pattern]") {
   const Vec3 p{0.7, -1.2, 3.3};
   PatternDesc classic = pattern(PatternKind::bozo);
   classic.has_turbulence = true;
