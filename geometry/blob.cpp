@@ -156,10 +156,11 @@ Aabb pov_sphere_box(const Vec3& c, double r, const glm::dmat3* a) {
 }
 
 // Adds a component's pieces and its share of POV-Ray's box.
-void add_component(const BlobComponent& comp, PreparedBlob& out) {
+void add_component(const BlobComponent& comp, int index, PreparedBlob& out) {
   const double r2 = comp.radius * comp.radius;
   const double s = comp.strength;
   BlobPiece pc;
+  pc.component = index;
   pc.radius2 = r2;
   pc.c[0] = s / (r2 * r2);
   pc.c[1] = -2.0 * s / r2;
@@ -317,7 +318,7 @@ void transform_component(BlobComponent& c, const Transform& t, bool keeps_sphere
 PreparedBlob prepare_blob(const Blob& b) {
   PreparedBlob out;
   out.threshold = b.threshold;
-  for (const BlobComponent& comp : b.components) add_component(comp, out);
+  for (size_t i = 0; i < b.components.size(); i++) add_component(b.components[i], int(i), out);
   // Only positive components can lift the field over a positive threshold.
   for (const BlobPiece& pc : out.pieces)
     if (pc.c[2] > 0.0) out.box = merge(out.box, pc.box);
@@ -342,6 +343,8 @@ SolidRules solid_rules(const BlobLeaf& b) {
 }
 Aabb bounds(const BlobLeaf& b) { return b.prepared->box; }
 Aabb culling_bounds(const BlobLeaf& b) { return b.prepared->pov_box; }
+
+double blob_piece_field(const BlobPiece& piece, const Vec3& p) { return piece_field(piece, p, nullptr); }
 
 double blob_field(const PreparedBlob& b, const Vec3& p, Vec3* gradient) {
   double field = 0.0;

@@ -312,6 +312,9 @@ struct Mesh {
   std::vector<MeshFace> faces;
   std::vector<Vec2> uvs;                     // uv_vectors: POV-Ray's uv of the corners
   std::vector<std::array<int, 3>> uv_faces;  // per face, its corners' uvs; empty: uv <0, 0> everywhere
+  // Per face, indices into the object's texture list: {t, -1, -1} one texture, {t1, t2, t3} one
+  // per corner (blended by the barycentrics), {-1, -1, -1} the mesh's own; empty: none anywhere.
+  std::vector<std::array<int, 3>> face_textures;
   bool has_inside_vector = false;
   Vec3 inside_vector{0.0, 0.0, 1.0};
 };
@@ -623,6 +626,7 @@ void transform_component(BlobComponent& c, const Transform& t, bool keeps_sphere
 enum class BlobPieceKind : uint8_t { sphere, body, base_cap, apex_cap };
 struct BlobPiece {
   BlobPieceKind kind = BlobPieceKind::sphere;
+  int component = 0;  // its index in Blob::components (whose texture it carries)
   glm::dmat3 linear{1.0};
   Vec3 offset{0.0};
   Vec3 centre{0.0};
@@ -651,6 +655,8 @@ SolidRules solid_rules(const BlobLeaf& b);
 Aabb bounds(const BlobLeaf& b);
 // POV-Ray's box of a blob: the boxes of its positive components' bounding spheres.
 Aabb culling_bounds(const BlobLeaf& b);
+// One piece's field at a point (blob space).
+double blob_piece_field(const BlobPiece& piece, const Vec3& p);
 // The field at a point (blob space), and its gradient when asked for.
 double blob_field(const PreparedBlob& b, const Vec3& p, Vec3* gradient = nullptr);
 // POV-Ray's inside test: the field exceeds the threshold less 1e-6.

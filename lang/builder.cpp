@@ -138,6 +138,16 @@ struct SceneBuilder {
     return emit(*n.children[0], inherited_tex, inherited_itex, inherited_interior, parents);
   }
 
+  // The materials of a multi-textured shape's parts (its textures live where `texture` does),
+  // with the shape's interior and flags.
+  void emit_part_materials(const ObjectNode& n, int shape, const Transform& parents, const Interior* interior) {
+    SceneDesc::PartMaterials parts{shape, {}};
+    for (const auto& t : n.part_textures)
+      parts.materials.push_back(t ? material_for(transform_texture(t, parents), nullptr, interior, material_flags_ | n.flags)
+                                  : kNoMaterial);
+    scene.part_materials.push_back(std::move(parts));
+  }
+
   // Emits a node and its children; returns its index, or for a light kNoShape or the shape of its
   // looks_like object. A plain top-level sphere (`top`) goes into ShapeSet::spheres in compact
   // form instead, and kNoShape is returned.
@@ -210,6 +220,7 @@ struct SceneBuilder {
     scene.shapes.shapes.push_back(std::move(s));
     const int id = static_cast<int>(scene.shapes.shapes.size()) - 1;
     set_transform(scene.shapes, id, n.transform);
+    if (!n.part_textures.empty()) emit_part_materials(n, id, parents, interior);
     if (n.flags & kPhotonTarget) scene.photon_targets.push_back({false, id, n.photon_spacing});
     return id;
   }

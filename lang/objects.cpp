@@ -748,9 +748,28 @@ bool apply_transform_item(ModsState& m) {
   if (!(m.node.flags & kUvMapped)) {  // uv-mapped textures stay in uv space
     m.node.texture = transform_texture(m.node.texture, t);
     m.node.interior_texture = transform_texture(m.node.interior_texture, t);
+    for (auto& part : m.node.part_textures) part = transform_texture(part, t);
   }
   if (m.node.interior) transform_media(m.node.interior->media, t);
   return true;
+}
+
+// A surface item of a part of an object (a blob component), read as the object's own:
+// texture, pigment, normal or finish.
+bool surface_item(Parser& p, const PToken& k, std::shared_ptr<const TextureValue>& texture) {
+  using Item = void (*)(ModsState&, const PToken&);
+  const std::pair<std::string_view, Item> items[] = {
+      {"texture", mod_texture}, {"pigment", mod_pigment}, {"normal", mod_normal}, {"finish", mod_finish}};
+  for (const auto& [word, item] : items) {
+    if (k.tok.text != word) continue;
+    ObjectNode part;
+    part.texture = texture;
+    ModsState m{p, part, k, false, nullptr};
+    item(m, k);
+    texture = part.texture;
+    return true;
+  }
+  return false;
 }
 
 // object_mods = { transform_item | modifier | solid_item | child_object (CSG only) } "}" ;
@@ -764,6 +783,7 @@ void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword, bool 
       if (node.flags & kUvMapped) {
         node.texture = uv_mapped(node.texture);
         node.interior_texture = uv_mapped(node.interior_texture);
+        for (auto& part : node.part_textures) part = uv_mapped(part);
         node.flags &= ~kUvMapped;  // the builder flags the shapes whose textures use uv
       }
       return;
@@ -787,6 +807,10 @@ void parse_object_mods(Parser& p, ObjectNode& node, const PToken& keyword, bool 
 }
 
 }  // namespace
+
+bool Parser::parse_part_surface_item(const PToken& k, std::shared_ptr<const TextureValue>& texture) {
+  return surface_item(*this, k, texture);
+}
 
 namespace {
 

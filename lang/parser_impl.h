@@ -598,6 +598,9 @@ class Parser {
   // Finishes the scene after the last statement (builder.cpp).
   void build_scene();
   std::shared_ptr<TextureValue> texture_copy(const ObjectNode& node) const;
+  // Reads a texture, pigment, normal or finish item (keyword k, already taken) into the texture
+  // of a part of an object (null: the #default texture), as the object's own items do.
+  bool parse_part_surface_item(const PToken& k, std::shared_ptr<const TextureValue>& texture);
   const std::shared_ptr<const TextureValue>& default_texture() const { return default_texture_; }
   double default_bump_size() const { return default_bump_size_; }
   double version() const { return version_; }

@@ -6,6 +6,7 @@
 #include "geometry/font.h"
 #include "lang/expressions.h"
 #include "lang/images.h"
+#include "lang/patterns.h"
 
 #include <algorithm>
 #include <array>
@@ -67,13 +68,36 @@ SmoothTriangle parse_smooth_triangle_points(Parser& p) {
   return t;
 }
 
-// What may follow a mesh triangle's corners: `uv_vectors` uv, uv, uv (returned) and a texture
-// (skipped: per-face textures are not used).
-std::optional<std::array<Vec2, 3>> finish_mesh_triangle(Parser& p, const PToken& keyword) {
-  std::optional<std::array<Vec2, 3>> uvs;
+// The texture list of a mesh being read: each distinct texture once (POV-Ray's
+// Mesh_Hash_Texture), in the order first met.
+struct MeshTextures {
+  std::vector<std::shared_ptr<const TextureValue>> list;
+  int index_of(const std::shared_ptr<const TextureValue>& t) {
+    for (size_t i = 0; i < list.size(); i++)
+      if (list[i] == t) return int(i);
+    list.push_back(t);
+    return int(list.size()) - 1;
+  }
+};
+
+// A declared texture named in a mesh triangle's texture or texture_list (POV-Ray takes
+// identifiers only there).
+std::shared_ptr<const TextureValue> parse_texture_identifier(Parser& p, const PToken& keyword) {
+  const PToken t = p.next();
+  const auto* tex = t.tok.kind == TokenKind::identifier && t.sym
+                        ? std::get_if<std::shared_ptr<const TextureValue>>(&t.sym->data)
+                        : nullptr;
+  if (!tex) p.fail(t.tok, "expected a texture identifier in '" + std::string(keyword.tok.text) + "' of a mesh triangle, found " + p.describe(t.tok));
+  return *tex;
+}
+
+// What may follow a mesh triangle's corners: `uv_vectors` uv, uv, uv (into `uvs`) and its
+// texture: `texture { T }` (one) or `texture_list { T1, T2, T3 }` (one per corner, blended).
+void finish_mesh_triangle(Parser& p, const PToken& keyword, std::optional<std::array<Vec2, 3>>& uvs,
+                          std::array<int, 3>& textures, MeshTextures& list) {
   for (;;) {
     PToken k = p.next();
-    if (is_text(k, "}")) return uvs;
+    if (is_text(k, "}")) return;
     if (is_text(k, "uv_vectors")) {
       std::array<Vec2, 3> corners;
       for (int i = 0; i < 3; i++) {
@@ -84,9 +108,15 @@ std::optional<std::array<Vec2, 3>> finish_mesh_triangle(Parser& p, const PToken&
       uvs = corners;
       continue;
     }
-    if (is_text(k, "texture")) {
-      p.warn(k.tok, "per-triangle textures in a mesh are ignored by solidray; the mesh's texture is used");
-      p.skip_block(k);
+    if (is_text(k, "texture") || is_text(k, "texture_list")) {
+      p.expect_open(k);
+      const int count = is_text(k, "texture") ? 1 : 3;
+      textures = {-1, -1, -1};
+      for (int i = 0; i < count; i++) {
+        if (i > 0) p.accept_symbol(",");
+        textures[size_t(i)] = list.index_of(parse_texture_identifier(p, k));
+      }
+      p.expect_symbol("}", "to close '" + std::string(k.tok.text) + "'");
       continue;
     }
     if (k.tok.kind == TokenKind::end_of_file) p.fail_unclosed(keyword, k);
@@ -138,9 +168,21 @@ int add_normal(Mesh& m, const Vec3& n) {
   return int(m.normals.size()) - 1;
 }
 
+// POV-Ray makes a mesh face whose three (unit) vertex normals are equal a flat one, shaded with
+// the face's own normal (|n1 - n2|² and |n1 - n3|² at most its EPSILON, 1e-10).
+void flatten_equal_normals(Mesh& m) {
+  for (MeshFace& f : m.faces) {
+    if (f.n[0] == kNoNormal || f.n[1] == kNoNormal || f.n[2] == kNoNormal) continue;
+    const Vec3 d1 = m.normals[size_t(f.n[0])] - m.normals[size_t(f.n[1])];
+    const Vec3 d2 = m.normals[size_t(f.n[0])] - m.normals[size_t(f.n[2])];
+    if (glm::dot(d1, d1) <= 1e-10 && glm::dot(d2, d2) <= 1e-10) f.n[0] = f.n[1] = f.n[2] = kNoNormal;
+  }
+}
+
 // mesh = "mesh" "{" { triangle | smooth_triangle } [ "inside_vector" vector ] [ "hierarchy" bool ] ;
-Mesh parse_mesh(Parser& p, const PToken& keyword) {
+Mesh parse_mesh(Parser& p, const PToken& keyword, ObjectNode& node) {
   Mesh m;
+  MeshTextures textures;
   int surfaces = 0;  // triangles that are not degenerate
   // Each triangle's uv_vectors (POV-Ray: <0, 0> at the corners of those without).
   std::vector<std::array<Vec2, 3>> face_uvs;
@@ -160,10 +202,13 @@ Mesh parse_mesh(Parser& p, const PToken& keyword) {
         f.v[0] = add_vertex(m, t.p0), f.v[1] = add_vertex(m, t.p1), f.v[2] = add_vertex(m, t.p2);
         f.n[0] = add_normal(m, t.n0), f.n[1] = add_normal(m, t.n1), f.n[2] = add_normal(m, t.n2);
       }
-      const auto uvs = finish_mesh_triangle(p, k);
+      std::optional<std::array<Vec2, 3>> uvs;
+      std::array<int, 3> face_textures = {-1, -1, -1};
+      finish_mesh_triangle(p, k, uvs, face_textures, textures);
       any_uv = any_uv || uvs.has_value();
       face_uvs.push_back(uvs.value_or(std::array<Vec2, 3>{}));
       m.faces.push_back(f);
+      m.face_textures.push_back(face_textures);
       continue;
     }
     // POV-Ray drops degenerate triangles from a mesh and refuses one left with none.
@@ -183,6 +228,9 @@ Mesh parse_mesh(Parser& p, const PToken& keyword) {
       m.uvs.insert(m.uvs.end(), face_uvs[i].begin(), face_uvs[i].end());
       m.uv_faces.push_back({base, base + 1, base + 2});
     }
+    flatten_equal_normals(m);
+    if (textures.list.empty()) m.face_textures.clear();
+    node.part_textures = std::move(textures.list);
     return m;
   }
 }
@@ -250,11 +298,51 @@ void mesh2_uv_faces(Parser& p, const PToken& keyword, const std::optional<PToken
   }
 }
 
+// texture_list = "texture_list" "{" count { "texture" "{" ... "}" [ "," ] } "}" ;
+std::vector<std::shared_ptr<const TextureValue>> parse_mesh2_texture_list(Parser& p, const PToken& keyword) {
+  p.expect_open(keyword);
+  const int n = int(p.parse_float());
+  std::vector<std::shared_ptr<const TextureValue>> list;
+  for (int i = 0; i < n; i++) {
+    optional_comma(p);
+    const PToken t = p.next();
+    if (!is_text(t, "texture"))
+      p.fail(t.tok, "expected 'texture' (entry " + std::to_string(i + 1) + " of " + std::to_string(n) +
+                        " in 'texture_list'), found " + p.describe(t.tok));
+    list.push_back(p.parse_texture(t));
+  }
+  optional_comma(p);
+  p.expect_symbol("}", "to close 'texture_list'");
+  return list;
+}
+
+// The texture indices after a face of face_indices: none, one (the face's texture) or three
+// (one per corner); a following value is one when it starts a float, as POV-Ray decides
+// ("F1+A, F2+A" with vectors F1, F2 are two faces). Indices must name texture_list entries.
+std::array<int, 3> parse_face_textures(Parser& p, int count) {
+  std::array<int, 3> t = {-1, -1, -1};
+  for (int i = 0; i < 3 && p.at_symbol(","); i++) {
+    PToken comma = p.next();
+    if (!starts_float(p.peek())) {
+      p.unget(comma);
+      break;
+    }
+    const PToken at = p.peek();
+    const double index = p.parse_float();
+    if (index < 0 || int(index) >= count)
+      p.fail(at.tok, "texture index " + format_number(index) + " is out of range in 'mesh2' (its texture_list has " +
+                         std::to_string(count) + (count == 1 ? " entry)" : " entries)"));
+    t[size_t(i)] = int(index);
+  }
+  return t;
+}
+
 // mesh2 = "mesh2" "{" vertex_vectors [ normal_vectors ] [ uv_vectors ] [ texture_list ]
 //         face_indices [ normal_indices ] [ uv_indices ] [ "inside_vector" vector ] ;
-Mesh parse_mesh2(Parser& p, const PToken& keyword) {
+Mesh parse_mesh2(Parser& p, const PToken& keyword, ObjectNode& node) {
   Mesh m;
   std::vector<std::array<int, 3>> faces, normal_faces, uv_faces;
+  bool any_face_texture = false;
   std::optional<PToken> uv_indices;
   for (;;) {
     PToken k = p.next();
@@ -262,12 +350,18 @@ Mesh parse_mesh2(Parser& p, const PToken& keyword) {
       m.vertices = parse_vector_list(p, k);
     } else if (is_text(k, "normal_vectors")) {
       m.normals = parse_vector_list(p, k);
+      // POV-Ray normalises them, and makes a zero one <1, 0, 0> (with a warning).
+      bool zero = false;
+      for (Vec3& n : m.normals) {
+        if (std::abs(n.x) < 1e-10 && std::abs(n.y) < 1e-10 && std::abs(n.z) < 1e-10) n = Vec3(1.0, 0.0, 0.0), zero = true;
+        n = glm::normalize(n);
+      }
+      if (zero) p.warn(k.tok, "a normal vector in 'mesh2' is zero; POV-Ray makes it <1, 0, 0>");
     } else if (is_text(k, "uv_vectors")) {
       m.uvs.clear();
       for (const Vec3& v : parse_vector_list(p, k)) m.uvs.push_back(Vec2(v.x, v.y));
     } else if (is_text(k, "texture_list")) {
-      p.warn(k.tok, "'" + std::string(k.tok.text) + "' in 'mesh2' is ignored by solidray");
-      p.skip_block(k);
+      node.part_textures = parse_mesh2_texture_list(p, k);
     } else if (is_text(k, "face_indices") || is_text(k, "normal_indices") || is_text(k, "uv_indices")) {
       if (is_text(k, "uv_indices")) uv_indices = k;
       auto& list = is_text(k, "face_indices") ? faces : is_text(k, "normal_indices") ? normal_faces : uv_faces;
@@ -277,16 +371,9 @@ Mesh parse_mesh2(Parser& p, const PToken& keyword) {
         optional_comma(p);
         const VecValue v = p.parse_vector_n(3);
         list.push_back({int(v.c[0]), int(v.c[1]), int(v.c[2])});
-        // A face may name up to three texture indices after it (they are not used): what follows
-        // is one when it starts a float, as POV-Ray decides ("F1+A, F2+A" with vectors F1, F2 are
-        // two faces).
-        for (int t = 0; t < 3 && p.at_symbol(","); t++) {
-          PToken comma = p.next();
-          if (!starts_float(p.peek())) {
-            p.unget(comma);
-            break;
-          }
-          p.parse_float();
+        if (&list == &faces) {
+          m.face_textures.push_back(parse_face_textures(p, int(node.part_textures.size())));
+          any_face_texture = any_face_texture || m.face_textures.back()[0] >= 0;
         }
       }
       optional_comma(p);  // shapes.inc's mesh2 macros leave one before '}'
@@ -316,6 +403,9 @@ Mesh parse_mesh2(Parser& p, const PToken& keyword) {
     m.faces.push_back(f);
   }
   mesh2_uv_faces(p, keyword, uv_indices, uv_faces, m);
+  flatten_equal_normals(m);
+  if (!any_face_texture) m.face_textures.clear();
+  if (m.face_textures.size() != m.faces.size()) m.face_textures.clear();
   return m;
 }
 
@@ -602,9 +692,11 @@ std::optional<ShapeGeom> parse_sphere_sweep(Parser& p, const PToken& keyword, Ob
   return s;
 }
 
-std::optional<ShapeGeom> parse_mesh_object(Parser& p, const PToken& keyword, ObjectNode&) { return parse_mesh(p, keyword); }
-std::optional<ShapeGeom> parse_mesh2_object(Parser& p, const PToken& keyword, ObjectNode&) {
-  return parse_mesh2(p, keyword);
+std::optional<ShapeGeom> parse_mesh_object(Parser& p, const PToken& keyword, ObjectNode& node) {
+  return parse_mesh(p, keyword, node);
+}
+std::optional<ShapeGeom> parse_mesh2_object(Parser& p, const PToken& keyword, ObjectNode& node) {
+  return parse_mesh2(p, keyword, node);
 }
 
 // POV-Ray's least number of points of a prism per spline (Bézier: one segment).
@@ -786,8 +878,9 @@ std::optional<ShapeGeom> parse_text(Parser& p, const PToken&, ObjectNode& node) 
 // ---- blob ----
 
 // One modifier of a blob component, if one is next: a transform (as POV-Ray applies it to the
-// component) or a texture item, which solidray cannot blend per component yet.
-bool parse_component_modifier(Parser& p, BlobComponent& c, ObjectNode& node) {
+// component and to the texture written before it) or a texture item (POV-Ray blends the
+// components' textures by their share of the field at each hit: geometry/texture_weights.h).
+bool parse_component_modifier(Parser& p, BlobComponent& c, std::shared_ptr<const TextureValue>& texture) {
   const PToken k = p.peek();
   const std::string_view w = k.tok.text;
   Transform t;
@@ -795,27 +888,27 @@ bool parse_component_modifier(Parser& p, BlobComponent& c, ObjectNode& node) {
     // A sphere stays one under moves, turns and uniform scales (its centre and radius change).
     const bool uniform = t.m[0][0] == t.m[1][1] && t.m[1][1] == t.m[2][2];
     transform_component(c, t, w == "translate" || w == "rotate" || (w == "scale" && uniform));
+    texture = transform_texture(texture, t);
     return true;
   }
-  if (w == "texture" || w == "pigment" || w == "normal" || w == "finish") {
+  if (k.tok.kind == TokenKind::keyword && (w == "texture" || w == "pigment" || w == "normal" || w == "finish")) {
     p.next();
-    // POV-Ray blends the components' textures by their share of the field at each point.
-    if (!node.unsupported) node.unsupported = Unsupported{std::string(w), k.tok.loc, "blob component"};
-    p.skip_block(k);
-    return true;
+    return p.parse_part_surface_item(k, texture);
   }
   return false;
 }
 
 // The rest of a sphere or cylinder component after its radius: "," [ "strength" ] float, the
-// modifiers and the closing brace.
-void parse_component_end(Parser& p, const PToken& keyword, BlobComponent& c, ObjectNode& node) {
+// modifiers and the closing brace; returns the component's texture (null: the blob's).
+std::shared_ptr<const TextureValue> parse_component_end(Parser& p, const PToken& keyword, BlobComponent& c) {
   optional_comma(p);
   p.accept_keyword("strength");
   c.strength = p.parse_float();
-  while (parse_component_modifier(p, c, node)) {
+  std::shared_ptr<const TextureValue> texture;
+  while (parse_component_modifier(p, c, texture)) {
   }
   p.expect_symbol("}", "to close the blob component '" + std::string(keyword.tok.text) + "'");
+  return texture;
 }
 
 // blob = "blob" "{" { "threshold" float | blob_component } ;
@@ -825,9 +918,11 @@ void parse_component_end(Parser& p, const PToken& keyword, BlobComponent& c, Obj
 // component_mod = transform_item | "texture" "{" ... "}" | "pigment" ... | "normal" ... | "finish" ... ;
 std::optional<ShapeGeom> parse_blob(Parser& p, const PToken& keyword, ObjectNode& node) {
   Blob b;
+  std::vector<std::shared_ptr<const TextureValue>> parts;  // per component
   for (;;) {
     const PToken k = p.next();
     BlobComponent c;
+    std::shared_ptr<const TextureValue> texture;
     if (is_text(k, "threshold")) {
       b.threshold = p.parse_float();
       continue;
@@ -843,7 +938,7 @@ std::optional<ShapeGeom> parse_blob(Parser& p, const PToken& keyword, ObjectNode
       c.center = p.parse_vector();
       optional_comma(p);
       c.radius = p.parse_float();
-      parse_component_end(p, k, c, node);
+      texture = parse_component_end(p, k, c);
     } else if (is_text(k, "cylinder")) {
       p.expect_open(k);
       c.kind = BlobKind::cylinder;
@@ -853,15 +948,18 @@ std::optional<ShapeGeom> parse_blob(Parser& p, const PToken& keyword, ObjectNode
       optional_comma(p);
       c.radius = p.parse_float();
       if (glm::length(c.apex - c.base) < 1e-10) p.fail(k.tok, "degenerate cylindrical component in 'blob': its ends coincide");
-      parse_component_end(p, k, c, node);
+      texture = parse_component_end(p, k, c);
     } else {
       p.unget(k);
       break;
     }
     b.components.push_back(c);
+    parts.push_back(std::move(texture));
   }
   if (b.components.empty()) p.fail(keyword.tok, "'blob' needs at least one component");
-  if (node.unsupported) return std::nullopt;
+  // Only a blob with some component texture is multi-textured (POV-Ray's MULTITEXTURE_FLAG).
+  if (std::any_of(parts.begin(), parts.end(), [](const auto& t) { return t != nullptr; }))
+    node.part_textures = std::move(parts);
   return b;
 }
 

@@ -322,6 +322,13 @@ struct SceneDesc {
   std::vector<PigmentDesc> pigment_pool;  // the pigments that pigment_map entries name
   std::vector<NormalDesc> normal_pool;    // the normals that normal_map entries name
   std::vector<Material> texture_pool;     // the textures that texture_map entries name
+  // The materials of the multi-textured shapes (blobs with component textures, meshes with
+  // texture lists), sorted by shape; kNoMaterial in `materials`: the shape's own.
+  struct PartMaterials {
+    int shape = kNoShape;
+    std::vector<int> materials;  // by TextureWeight::part
+  };
+  std::vector<PartMaterials> part_materials;
   Color background{Vec3(0.0), 0.0, 1.0};
   std::optional<SkySphere> sky_sphere;
   std::vector<Fog> fogs;  // POV default rgbt <0,0,0,1>: black when composited

@@ -95,6 +95,9 @@ struct ObjectNode {
   double photon_spacing = 1.0;  // photons { target S }
   std::shared_ptr<const TextureValue> texture;  // null: inherit from the parent or the default
   std::shared_ptr<const TextureValue> interior_texture;  // seen from inside; null: inherit or none
+  // The textures of a blob's components or a mesh's texture list (POV-Ray blends them at each
+  // hit: geometry/texture_weights.h), in the same space as `texture`; null: the object's texture.
+  std::vector<std::shared_ptr<const TextureValue>> part_textures;
   std::optional<Interior> interior;
   std::vector<ObjectPtr> clipped_by;
   std::vector<ObjectPtr> bounded_by;

@@ -308,7 +308,8 @@ class Tracer final : public SampleTracer, public MediaLights {
         return remaining > kShadowTolerance ? shadow_media(ray, remaining, inside, inside_count, false, desc_.lights[light], color)
                                             : color;
       const int material = scene_.geometry.shape_materials[hit->shape];
-      if (material < 0 || scene_.opaque[material]) return Vec3(0.0);
+      const int parts = part_materials_of(hit->shape);
+      if (material < 0 || (parts < 0 ? scene_.opaque[material] : scene_.parts_opaque[parts])) return Vec3(0.0);
       // Light through a photon target that refracts this light's photons arrives as photons.
       if (scene_.photons && scene_.photons->surface.size() > 0 && !lit_ignores_photons_ &&
           photon_blocks_shadow(scene_.photon_shapes, hit->shape, desc_.lights[light].photon_flags))
@@ -320,7 +321,9 @@ class Tracer final : public SampleTracer, public MediaLights {
       caustics.dir = ray.dir;
       caustics.surface = {hit->point, caustics.normal};
       caustics.uv.hit = &*hit;
-      color *= shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0, caustics);
+      color *= parts < 0 || (from_inside && desc_.materials[material].interior_texture >= 0)
+                   ? shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0, caustics)
+                   : blended_shadow_filter(desc_.part_materials[parts], material, *hit, caustics);
       color = shadow_media(ray, hit->t, inside, inside_count, true, desc_.lights[light], color);
       int* found = std::find(inside, inside + inside_count, material);
       if (found != inside + inside_count) {
@@ -716,6 +719,57 @@ class Tracer final : public SampleTracer, public MediaLights {
     UvPoint uv;  // the hit, for uv-mapped patterns
   };
 
+  // The index in SceneDesc::part_materials of a multi-textured shape's entry, or -1.
+  int part_materials_of(int shape) const {
+    const auto& all = desc_.part_materials;
+    if (all.empty()) return -1;
+    const auto it = std::lower_bound(all.begin(), all.end(), shape, [](const auto& e, int s) { return e.shape < s; });
+    return it != all.end() && it->shape == shape ? int(it - all.begin()) : -1;
+  }
+
+  // The material a part of a multi-textured shape shows (its own, or the shape's).
+  const Material& part_texture(const SceneDesc::PartMaterials& parts, int part, int own) const {
+    static const Material kDefaultMaterial;
+    const int m = part >= 0 && part < int(parts.materials.size()) ? parts.materials[part] : kNoMaterial;
+    if (m >= 0) return desc_.materials[m];
+    return own >= 0 ? desc_.materials[own] : kDefaultMaterial;
+  }
+
+  // POV-Ray's ComputeTextureColour for a multi-textured hit: each texture of weight at least
+  // adc_bailout shaded in full, the colours and transmittances summed by weight.
+  Vec3 blended_textures(const SceneDesc::PartMaterials& parts, const Hit& hit, const Surface& s) {
+    std::vector<TextureWeight>& weights = ctx_.texture_weights;
+    const size_t first = weights.size();
+    texture_weights(scene_.geometry, hit, weights);
+    Vec3 colour(0.0);
+    double transmittance = 0.0;
+    // By index: the rays the textures trace push weights of their own hits above ours.
+    for (size_t i = first; i < weights.size(); i++) {
+      const TextureWeight w = weights[i];
+      if (w.weight < adc_bailout_) continue;
+      Surface one = s;
+      ctx_.transmittance = 0.0;
+      colour += w.weight * texture_colour(part_texture(parts, w.part, s.material), hit.point, one, 0);
+      transmittance += w.weight * ctx_.transmittance;
+    }
+    weights.resize(first);
+    ctx_.transmittance = transmittance;
+    return colour;
+  }
+
+  // The shadow filter of a multi-textured hit: its textures' filters summed by weight.
+  Vec3 blended_shadow_filter(const SceneDesc::PartMaterials& parts, int own, const Hit& hit, ShadowCaustics& caustics) {
+    std::vector<TextureWeight>& weights = ctx_.texture_weights;
+    const size_t first = weights.size();
+    texture_weights(scene_.geometry, hit, weights);
+    Vec3 filter(0.0);
+    for (size_t i = first; i < weights.size(); i++)
+      if (weights[i].weight >= adc_bailout_)
+        filter += weights[i].weight * shadow_filter_of(part_texture(parts, weights[i].part, own), hit.point, 0, caustics);
+    weights.resize(first);
+    return filter;
+  }
+
   Vec3 shade(const Ray& ray, const Hit& hit, RayKind kind, int level, double weight) {
     const int material_index = scene_.geometry.shape_materials[hit.shape];
     static const Material kDefaultMaterial;
@@ -729,6 +783,11 @@ class Tracer final : public SampleTracer, public MediaLights {
     const bool ray_inside = std::find(ctx_.interiors.begin(), ctx_.interiors.end(), material_index) !=
                             ctx_.interiors.end();
     Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, hit.shape, {}, 0, n, {&hit}};
+    // A blob with component textures or a mesh with a texture list blends them (seen from
+    // inside, an interior_texture replaces them all, as POV-Ray's meshes do).
+    const int parts = part_materials_of(hit.shape);
+    if (parts >= 0 && !(from_inside && material.interior_texture >= 0))
+      return blended_textures(desc_.part_materials[parts], hit, s);
     return texture_colour(surface_texture(material, from_inside), hit.point, s, 0);
   }
 
@@ -1122,6 +1181,13 @@ RenderScene make_render_scene(SceneDesc desc, const GeometryOptions& geometry) {
     const bool opaque = !material_has_filter(m, desc, 0);
     scene.opaque.push_back(opaque);
     scene.all_opaque = scene.all_opaque && opaque;
+  }
+  for (const SceneDesc::PartMaterials& parts : desc.part_materials) {
+    // The textures a hit may blend: the parts' own and the shape's (parts and faces without one).
+    const int own = desc.shapes.shapes[parts.shape].material;
+    bool opaque = own < 0 || scene.opaque[own];
+    for (int m : parts.materials) opaque = opaque && (m < 0 || scene.opaque[m]);
+    scene.parts_opaque.push_back(opaque);
   }
   scene.photon_shapes = photon_shapes_of(desc);
   scene.geometry = build_geometry(std::move(desc.shapes), geometry);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "geometry/scene_geometry.h"
+#include "geometry/texture_weights.h"
 #include "lang/scene.h"
 #include "render/camera.h"
 #include "render/media.h"
@@ -20,6 +21,7 @@ struct RenderScene {
   SceneGeometry geometry;
   Camera camera;
   std::vector<bool> opaque;  // per material: no layer has filter or transmit
+  std::vector<bool> parts_opaque;  // per SceneDesc::part_materials entry: every texture it may blend is opaque
   bool all_opaque = true;    // then shadow rays are any-hit queries
   // The interiors (material indices) of the top-level objects that contain the camera location:
   // POV-Ray starts every camera ray inside them (TracePixel::InitRayContainerState).
@@ -62,6 +64,8 @@ struct TraceContext {
   std::vector<ShadowCache> shadow_caches;  // per light: its last occluder
   // The layer reflections still to trace, of the hit being shaded and of the hits that led to it.
   std::vector<LayerReflection> layer_reflections;
+  // The texture weights of the multi-textured hits being shaded (a stack, like layer_reflections).
+  std::vector<TextureWeight> texture_weights;
   int max_trace_level = -1;    // the --max-depth override; -1: global_settings max_trace_level
   bool alpha = false;             // the render writes an alpha channel (+UA): rays keep a transmittance
   bool alpha_background = false;  // the ray being traced sees the background's transmit (not under reflections)

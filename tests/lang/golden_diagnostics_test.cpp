@@ -94,7 +94,7 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
   ParseOptions options;
   const int id = sources.add("u.scene",
                              "global_settings { subsurface { } }\n"
-                             "#declare T = blob { sphere { 0, 1, 1 pigment { rgb 1 } } }\n"
+                             "#declare T = height_field { function 8, 8 { pigment { pavement } } }\n"
                              "#for (I, 1, 50) object { T } sphere { 0, 1 pigment { tiling 3 } } #end\n"
                              "sphere { 0, 1 texture { pavement pigment { color rgb 1 } } }\n");
   Parser parser(sources, sink, options, "");
@@ -104,21 +104,21 @@ TEST_CASE("unsupported features: one error each, naming the feature, once per pl
     CHECK(d.severity == Severity::error);
     features.push_back(d.feature);
   }
-  CHECK(features == std::vector<std::string>{"subsurface", "blob component pigment", "pigment pattern tiling",
+  CHECK(features == std::vector<std::string>{"subsurface", "pigment function in a height_field function", "pigment pattern tiling",
                                              "texture pattern pavement"});
 }
 
 TEST_CASE("unsupported features: listed apart from the error budget, real errors still reported", "[lang]") {
   // 30 unsupported features, more than the 20 errors that stop a parse, then a real error.
   std::string text;
-  for (int i = 0; i < 30; i++) text += "blob { sphere { 0, 1, 1 pigment { rgb 1 } } }\n";
+  for (int i = 0; i < 30; i++) text += "height_field { function 8, 8 { pigment { pavement } } }\n";
   ParseResult r = parse_scene_text(text + "sphere { 0, Missing }\n", "b.scene", ParseOptions{});
   CHECK(r.error_count == 31);
   CHECK(r.diagnostics.find("b.scene:31:13: error: undeclared identifier 'Missing'") != std::string::npos);
   CHECK(r.diagnostics.find("too many errors") == std::string::npos);
   // Past 100 of them the rest are not listed, and a real error after them still is.
   text.clear();
-  for (int i = 0; i < 150; i++) text += "blob { sphere { 0, 1, 1 pigment { rgb 1 } } }\n";
+  for (int i = 0; i < 150; i++) text += "height_field { function 8, 8 { pigment { pavement } } }\n";
   r = parse_scene_text(text + "sphere { 0, Missing }\n", "c.scene", ParseOptions{});
   CHECK(r.error_count == 101);
   CHECK(r.diagnostics.find("too many unsupported features; the others are not listed") != std::string::npos);

@@ -119,11 +119,42 @@ TEST_CASE("materials: a declared finish starts from the #default finish, as POV-
 TEST_CASE("mesh2: a face's texture indices are floats; a vector expression after a face is the next face", "[lang]") {
   SceneDesc s = parse_ok("#declare F1 = <0,1,2>; #declare F2 = <0,2,3>; #declare A = 0;\n"
                          "mesh2 { vertex_vectors { 4, <0,0,0>, <1,0,0>, <1,1,0>, <0,1,0> }\n"
+                         "  texture_list { 1, texture { pigment { rgb 1 } } }\n"
                          "  face_indices { 3, F1+A, F2+A, <0,1,3>, A } }");
   const Mesh& m = std::get<Mesh>(root(s, 0).geom);
   REQUIRE(m.faces.size() == 3);
   CHECK(m.faces[1].v[2] == 3);
   CHECK(m.faces[2].v[2] == 3);
+  REQUIRE(m.face_textures.size() == 3);
+  CHECK(m.face_textures[0] == std::array<int, 3>{-1, -1, -1});
+  CHECK(m.face_textures[2] == std::array<int, 3>{0, -1, -1});
+}
+
+TEST_CASE("mesh2: a texture index past the texture_list is an error, as in POV-Ray", "[lang]") {
+  const ParseResult r = parse_scene_text(
+      "mesh2 { vertex_vectors { 3, <0,0,0>, <1,0,0>, <1,1,0> }\n"
+      "  texture_list { 1, texture { pigment { rgb 1 } } }\n"
+      "  face_indices { 1, <0,1,2>, 0, 1, 2 } }\n",
+      "t.scene", ParseOptions{});
+  CHECK(r.diagnostics.find("t.scene:3:33: error: texture index 1 is out of range in 'mesh2'") != std::string::npos);
+}
+
+TEST_CASE("mesh textures: per-triangle and per-corner textures index the mesh's texture list", "[lang]") {
+  SceneDesc s = parse_ok(
+      "#declare R = texture { pigment { rgb x } } #declare G = texture { pigment { rgb y } }\n"
+      "mesh { triangle { 0, x, y texture { R } } triangle { x, y, z texture_list { G, R, G } } triangle { 0, y, z } }\n"
+      "blob { sphere { 0, 1, 1 pigment { rgb x } translate x } sphere { y, 1, 1 } }");
+  const Mesh& m = std::get<Mesh>(root(s, 0).geom);
+  REQUIRE(m.face_textures.size() == 3);
+  CHECK(m.face_textures[0] == std::array<int, 3>{0, -1, -1});
+  CHECK(m.face_textures[1] == std::array<int, 3>{1, 0, 1});
+  CHECK(m.face_textures[2] == std::array<int, 3>{-1, -1, -1});
+  REQUIRE(s.part_materials.size() == 2);
+  CHECK(s.part_materials[0].materials.size() == 2);
+  // The blob: a material for its first component, the blob's own for the second.
+  REQUIRE(s.part_materials[1].materials.size() == 2);
+  CHECK(s.part_materials[1].materials[0] >= 0);
+  CHECK(s.part_materials[1].materials[1] == kNoMaterial);
 }
 
 TEST_CASE("objects: transform blocks, identifiers, inverse and matrix", "[lang]") {
