@@ -133,7 +133,8 @@ void light_intervals(const MediaSegment& seg, const SceneDesc& scene, MediaScrat
   if (!seg.shadow) {
     for (int i = 0; i < int(scene.lights.size()); i++) {
       const LightDesc& light = scene.lights[i];
-      if (!light.media_interaction) continue;
+      // Only global lights reach media: POV-Ray keeps a light_group's lights off its scene list.
+      if (!light.media_interaction || light.group != 0) continue;
       double t1 = 0.0, t2 = seg.depth;
       bool insert = true;
       if (light.kind == LightKind::spotlight) insert = spot_interval(seg, light, t1, t2);
