@@ -141,7 +141,7 @@ struct SceneBuilder {
   // The materials of a multi-textured shape's parts (its textures live where `texture` does),
   // with the shape's interior and flags.
   void emit_part_materials(const ObjectNode& n, int shape, const Transform& parents, const Interior* interior) {
-    SceneDesc::PartMaterials parts{shape, {}};
+    SceneDesc::PartMaterials parts{shape, {}, n.geom && std::holds_alternative<Mesh>(*n.geom)};
     for (const auto& t : n.part_textures)
       parts.materials.push_back(t ? material_for(transform_texture(t, parents), nullptr, interior, material_flags_ | n.flags)
                                   : kNoMaterial);

@@ -327,6 +327,9 @@ struct SceneDesc {
   struct PartMaterials {
     int shape = kNoShape;
     std::vector<int> materials;  // by TextureWeight::part
+    // Seen from inside, an interior_texture replaces the parts (POV-Ray's meshes; its blobs
+    // blend their component textures on both sides).
+    bool interior_texture_first = false;
   };
   std::vector<PartMaterials> part_materials;
   Color background{Vec3(0.0), 0.0, 1.0};

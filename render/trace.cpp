@@ -321,7 +321,8 @@ class Tracer final : public SampleTracer, public MediaLights {
       caustics.dir = ray.dir;
       caustics.surface = {hit->point, caustics.normal};
       caustics.uv.hit = &*hit;
-      color *= parts < 0 || (from_inside && desc_.materials[material].interior_texture >= 0)
+      color *= parts < 0 || (from_inside && desc_.materials[material].interior_texture >= 0 &&
+                             desc_.part_materials[parts].interior_texture_first)
                    ? shadow_filter_of(surface_texture(desc_.materials[material], from_inside), hit->point, 0, caustics)
                    : blended_shadow_filter(desc_.part_materials[parts], material, *hit, caustics);
       color = shadow_media(ray, hit->t, inside, inside_count, true, desc_.lights[light], color);
@@ -784,9 +785,9 @@ class Tracer final : public SampleTracer, public MediaLights {
                             ctx_.interiors.end();
     Surface s{ray, kind, level, weight, hit.t, hit.point, n, material_index, ray_inside, hit.shape, {}, 0, n, {&hit}};
     // A blob with component textures or a mesh with a texture list blends them (seen from
-    // inside, an interior_texture replaces them all, as POV-Ray's meshes do).
+    // inside, a mesh's interior_texture replaces them all, as in POV-Ray).
     const int parts = part_materials_of(hit.shape);
-    if (parts >= 0 && !(from_inside && material.interior_texture >= 0))
+    if (parts >= 0 && !(from_inside && material.interior_texture >= 0 && desc_.part_materials[parts].interior_texture_first))
       return blended_textures(desc_.part_materials[parts], hit, s);
     return texture_colour(surface_texture(material, from_inside), hit.point, s, 0);
   }
