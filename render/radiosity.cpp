@@ -89,19 +89,17 @@ struct DepthSettings {
   double error_factor = 1.0;
   double min_reuse = 0.0, max_reuse = 0.0;
   int trace_level = 0;
-  double weight = 0.0;
 };
 
 DepthSettings depth_settings(const RadiositySettings& s, int depth) {
   DepthSettings d;
-  const double scale = std::pow(2.0, depth);
-  d.rays = std::max(5, int(s.count * std::pow(0.5, depth)));
+  const double scale = std::ldexp(1.0, depth);  // exact powers of two, without pow per query
+  d.rays = std::max(5, int(s.count * std::ldexp(1.0, -depth)));
   d.reuse_count = depth == 0 ? s.nearest_count : depth == 1 ? std::min(2, s.nearest_count) : 1;
   d.error_factor = scale;
   d.min_reuse = s.minimum_reuse * scale;
   d.max_reuse = s.maximum_reuse * scale;
   d.trace_level = int(1.5 * (depth + 1));
-  d.weight = std::pow(0.5 * s.brightness, depth + 1);
   return d;
 }
 
@@ -111,7 +109,7 @@ struct Gathered {
   double weights = 0.0;
 };
 
-void weigh_sample(const RadiositySample& b, const Vec3& p, const Vec3& n, double bound, bool smooth,
+[[gnu::always_inline]] inline void weigh_sample(const RadiositySample& b, const Vec3& p, const Vec3& n, double bound, bool smooth,
                   Gathered& g) {
   const Vec3 delta = p - b.point;
   const double square = glm::dot(delta, delta);
@@ -130,10 +128,12 @@ void weigh_sample(const RadiositySample& b, const Vec3& p, const Vec3& n, double
   if (dist >= ri * bound) return;
   const double error = dist / ri + 2.0 * std::sqrt(std::abs(1.0 - glm::dot(n, b.normal)));
   if (error >= bound) return;
+  // How far the sample lies in front of p (a cosine); only its sign matters when not behind.
   double in_front = 1.0;
   if (apart) {
     const Vec3 half = n + b.normal;
-    in_front = glm::dot(unit, half) / glm::length(half);
+    in_front = glm::dot(unit, half);
+    if (in_front < 0.0) in_front /= glm::length(half);
   }
   if (in_front <= kInFrontLimit) return;
   double w = error / bound;
@@ -141,19 +141,54 @@ void weigh_sample(const RadiositySample& b, const Vec3& p, const Vec3& n, double
     w = 1.0 - w;
   else
     w = w < 0.5 ? 1.0 - (w * 2.0) * (w * 2.0) / 2.0 : ((1.0 - w) * 2.0) * ((1.0 - w) * 2.0) / 2.0;
-  if (in_front <= 0.0) w *= 1.0 - in_front / kInFrontLimit;
+  if (in_front < 0.0) w *= 1.0 - in_front / kInFrontLimit;
   if (w <= kRadEpsilon) return;
   w *= b.quality;
   g.weighted += b.illuminance * w;
   g.weights += w;
 }
 
+// The memo of `depth` for the cell holding p, remade when p left its cell or the cache changed;
+// null where p is too far out for cell numbers (then the tree is asked directly).
+const RadiosityMemo* memo_for(RadiosityThread& rt, const Vec3& p, int depth) {
+  const RadiosityCache& cache = *rt.cache;
+  const double h = cache.cell_size(depth);
+  if (!(h > 0.0)) return nullptr;
+  int64_t cell[3];
+  for (int a = 0; a < 3; a++) {
+    const double c = std::floor(p[a] / h);
+    if (!(std::abs(c) < 1e15)) return nullptr;
+    cell[a] = int64_t(c);
+  }
+  RadiosityMemo& m = rt.memo[depth];
+  if (m.generation == cache.generation() && std::equal(cell, cell + 3, m.cell)) return &m;
+  m.generation = cache.generation();
+  std::copy(cell, cell + 3, m.cell);
+  // The cell's box, padded against the rounding of p / h.
+  const Vec3 lo(double(cell[0]) * h, double(cell[1]) * h, double(cell[2]) * h);
+  const double pad = 1e-6 * h;
+  cache.collect(Aabb{lo - Vec3(pad), lo + Vec3(h + pad)}, depth, m.candidates);
+  return &m;
+}
+
 // POV-Ray's FindReusableBlock: the weighted mean of the usable samples (cache and own).
-Gathered find_reusable(const RadiosityThread& rt, const Vec3& p, const Vec3& n, double bound, int depth) {
+Gathered find_reusable(RadiosityThread& rt, const Vec3& p, const Vec3& n, double bound, int depth) {
   Gathered g;
   const bool smooth = rt.final && depth == 0;  // the final render's top level blends smoothly
-  rt.cache->for_each_near(p, depth,
-                          [&](const RadiositySample& b) { weigh_sample(b, p, n, bound, smooth, g); });
+  // A sample counts only while 2·sqrt(1 - n·normal) < bound: others are skipped before weighing.
+  const double min_dot = 1.0 - bound * bound / 4.0 - 1e-9;
+  if (const RadiosityMemo* m = memo_for(rt, p, depth)) {
+    for (int i : m->candidates) {
+      const RadiositySample& b = rt.cache->at(depth, i);
+      const Vec3 delta = p - b.point;
+      const double quick = b.harmonic_mean * bound;
+      if (glm::dot(delta, delta) >= quick * quick || glm::dot(n, b.normal) <= min_dot) continue;
+      weigh_sample(b, p, n, bound, smooth, g);
+    }
+  } else {
+    rt.cache->for_each_near(p, n, min_dot, depth,
+                            [&](const RadiositySample& b) { weigh_sample(b, p, n, bound, smooth, g); });
+  }
   for (const RadiositySample& b : rt.local)
     if (b.depth == depth) weigh_sample(b, p, n, bound, smooth, g);
   return g;
@@ -169,7 +204,7 @@ double gather_light(const RadiositySettings& s, RadiosityThread& rt, SampleTrace
   const double reuse_min = to_eye * d.min_reuse;
   const double reuse_max = to_eye * d.max_reuse;
   const int max_level = std::max(max_trace_level, d.trace_level + 1);
-  const double weight = std::max(s.adc_bailout + 1e-10, d.weight);
+  const double weight = std::max(s.adc_bailout + 1e-10, std::pow(0.5 * s.brightness, depth + 1));
   const double saved_quality = rt.quality;
 
   const uint32_t pool = uint32_t(std::max(1, s.direction_pool));
@@ -239,48 +274,97 @@ double pass_error_bound(const RadiositySettings& s, bool final) {
 void RadiosityCache::add(const std::vector<RadiositySample>& samples, double reach) {
   samples_.insert(samples_.end(), samples.begin(), samples.end());
   reach_ = reach;
+  generation_++;
   for (int depth = 0; depth < kMaxRadiosityDepth; depth++) {
-    order_[depth].clear();
+    tree_[depth].clear();
     nodes_[depth].clear();
   }
-  for (int i = 0; i < int(samples_.size()); i++) order_[samples_[i].depth].push_back(i);
-  for (int depth = 0; depth < kMaxRadiosityDepth; depth++)
-    if (!order_[depth].empty()) build(depth, 0, int(order_[depth].size()));
+  for (const RadiositySample& sample : samples_) tree_[sample.depth].push_back(sample);
+  for (int depth = 0; depth < kMaxRadiosityDepth; depth++) {
+    cell_[depth] = 0.0;
+    if (tree_[depth].empty()) continue;
+    build(depth, 0, int(tree_[depth].size()));
+    // Memo cells a quarter of the median reach: a cell's candidates are then not many more than
+    // the samples a point in it can use.
+    std::vector<double> radii;
+    for (const RadiositySample& sample : tree_[depth]) radii.push_back(sample.harmonic_mean);
+    std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+    cell_[depth] = radii[radii.size() / 2] * reach_ * std::ldexp(1.0, depth) / 4.0;
+  }
 }
 
-// Builds the node over order_[depth][lo, hi) by median splits on the longest axis of the
-// sample points; a node's box holds its samples' spheres of reach. Returns the node's index.
+// Builds the node over tree_[depth][lo, hi) and returns its index. A node's box holds its
+// samples' spheres of reach, its normal box their normals. The split is at the median: of the
+// normals' widest component while they spread more than kNormalSpread (so a room's walls part
+// first, and a query skips the walls that face elsewhere), else of the points' longest axis.
 int RadiosityCache::build(int depth, int lo, int hi) {
+  constexpr double kNormalSpread = 0.5;
   std::vector<Node>& nodes = nodes_[depth];
-  std::vector<int>& order = order_[depth];
+  std::vector<RadiositySample>& tree = tree_[depth];
   const int index = int(nodes.size());
   nodes.push_back({});
-  Aabb box, centres;
-  const double scale = reach_ * std::pow(2.0, depth);
+  Aabb box, centres, normals;
+  const double scale = reach_ * std::ldexp(1.0, depth);
   for (int i = lo; i < hi; i++) {
-    const RadiositySample& s = samples_[order[i]];
+    const RadiositySample& s = tree[i];
     const double r = s.harmonic_mean * scale;
     box = merge(box, Aabb{s.point - Vec3(r), s.point + Vec3(r)});
     centres = merge(centres, s.point);
+    normals = merge(normals, s.normal);
   }
   nodes[index].box = box;
+  nodes[index].normals = normals;
   if (hi - lo <= kLeafSize) {
     nodes[index].first = lo;
     nodes[index].count = hi - lo;
     return index;
   }
-  const Vec3 extent = centres.hi - centres.lo;
-  const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+  auto widest = [](const Vec3& e) { return e.x >= e.y && e.x >= e.z ? 0 : e.y >= e.z ? 1 : 2; };
+  const Vec3 spread = normals.hi - normals.lo;
+  const int normal_axis = widest(spread);
+  const bool by_normal = spread[normal_axis] > kNormalSpread;
+  const int axis = by_normal ? normal_axis : widest(centres.hi - centres.lo);
   const int mid = (lo + hi) / 2;
-  // Ties broken by index, so the tree does not depend on the standard library's selection.
-  std::nth_element(order.begin() + lo, order.begin() + mid, order.begin() + hi, [&](int a, int b) {
-    const double pa = samples_[a].point[axis], pb = samples_[b].point[axis];
-    return pa < pb || (pa == pb && a < b);
+  // Ties keep the order the samples were added (stable_sort), so the tree does not depend on
+  // the standard library's selection.
+  auto key = [&](const RadiositySample& s) { return by_normal ? s.normal[axis] : s.point[axis]; };
+  std::stable_sort(tree.begin() + lo, tree.begin() + hi, [&](const RadiositySample& a, const RadiositySample& b) {
+    return key(a) < key(b);
   });
   build(depth, lo, mid);
   const int right = build(depth, mid, hi);
   nodes[index].first = right;
   return index;
+}
+
+void RadiosityCache::collect(const Aabb& cell, int depth, std::vector<int>& out) const {
+  out.clear();
+  const std::vector<Node>& nodes = nodes_[depth];
+  if (nodes.empty()) return;
+  const double scale = reach_ * std::ldexp(1.0, depth);
+  int stack[64];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes[stack[--top]];
+    const Aabb& b = node.box;
+    if (cell.hi.x < b.lo.x || cell.hi.y < b.lo.y || cell.hi.z < b.lo.z || cell.lo.x > b.hi.x ||
+        cell.lo.y > b.hi.y || cell.lo.z > b.hi.z)
+      continue;
+    if (node.count > 0) {
+      for (int i = node.first; i < node.first + node.count; i++) {
+        const RadiositySample& s = tree_[depth][i];
+        const Vec3 gap = glm::max(glm::max(cell.lo - s.point, s.point - cell.hi), Vec3(0.0));
+        const double r = s.harmonic_mean * scale;
+        if (glm::dot(gap, gap) <= r * r) out.push_back(i);
+      }
+      continue;
+    }
+    if (top + 2 > 64) continue;  // cannot happen: the tree is balanced
+    // Right child first on the stack, so leaves come out in tree order as for_each_near visits them.
+    stack[top++] = node.first;
+    stack[top++] = int(&node - nodes.data()) + 1;
+  }
 }
 
 Vec3 radiosity_ambient(const RadiositySettings& s, RadiosityThread& rt, SampleTracer& tracer, const Vec3& p,

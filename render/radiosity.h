@@ -12,6 +12,7 @@
 #include "geometry/math.h"
 #include "lang/scene.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -35,29 +36,54 @@ struct RadiositySample {
   int depth = 0;  // bounce depth the sample was taken at
 };
 
-// The samples of finished passes, per bounce depth, with a sphere hierarchy for point queries.
-// Read-only while a pass runs; `add` between passes.
+// The samples of finished passes, per bounce depth, in a tree over their points and normals for
+// point queries. Read-only while a pass runs; `add` between passes.
 class RadiosityCache {
  public:
   // Appends a pass's samples (in tile order) and rebuilds the index; `reach` scales a sample's
   // harmonic mean distance to the farthest query it can serve at bounce depth 0.
   void add(const std::vector<RadiositySample>& samples, double reach);
-  // Calls f(sample) for every sample of `depth` whose reach holds p.
+  // Calls f(sample) for every sample of `depth` whose reach holds p and whose normal may make a
+  // dot product above `min_dot` with n (a bound below -1 takes every normal); others may be
+  // called too, never fewer.
   template <class F>
-  void for_each_near(const Vec3& p, int depth, F&& f) const;
+  void for_each_near(const Vec3& p, const Vec3& n, double min_dot, int depth, F&& f) const;
+  // Puts in `out` (ascending) the tree positions of the samples of `depth` whose reach meets
+  // the box `cell`: for_each_near of a point in the cell calls f on none but these, in this order.
+  void collect(const Aabb& cell, int depth, std::vector<int>& out) const;
+  // The sample at tree position i of `depth`.
+  const RadiositySample& at(int depth, int i) const { return tree_[depth][i]; }
+  // The edge of the memo cells for queries of `depth` (0: no samples there).
+  double cell_size(int depth) const { return cell_[depth]; }
+  // Changes with every `add`, so memos of an older cache are seen as stale.
+  uint64_t generation() const { return generation_; }
   size_t size() const { return samples_.size(); }
+  // Every sample, in the order they were added.
+  const std::vector<RadiositySample>& samples() const { return samples_; }
 
  private:
+  // A node holds its samples' spheres of reach in `box` and their normals in `normals`.
   struct Node {
     Aabb box;
-    int first = 0;  // leaves: index into order_; inner nodes: the right child (left is next)
+    Aabb normals;
+    int first = 0;  // leaves: index into tree_[depth]; inner nodes: the right child (left is next)
     int count = 0;  // > 0: a leaf
   };
   std::vector<RadiositySample> samples_;
-  std::vector<int> order_[kMaxRadiosityDepth];  // sample indices per depth, in tree order
+  std::vector<RadiositySample> tree_[kMaxRadiosityDepth];  // copies per depth, in tree order
   std::vector<Node> nodes_[kMaxRadiosityDepth];
+  double cell_[kMaxRadiosityDepth] = {};
   double reach_ = 0.0;
+  uint64_t generation_ = 0;
   int build(int depth, int lo, int hi);
+};
+
+// A thread's last cache query cell of one depth and the samples that may serve points in it:
+// neighbouring pixels mostly query the same cell, and then skip the tree.
+struct RadiosityMemo {
+  uint64_t generation = 0;  // the cache generation it was made for (0: never made)
+  int64_t cell[3] = {};
+  std::vector<int> candidates;  // tree positions, as RadiosityCache::collect gives them
 };
 
 // Per-thread radiosity state: where the render is (pass, tile), the samples only this tile or
@@ -72,6 +98,7 @@ struct RadiosityThread {
   bool pretrace_eye = false;  // tracing a pretrace camera path: its direct light is not needed
   int64_t top_queries = 0;    // top-level queries and reused weight in this tile (adaptive pretrace)
   double top_reuse = 0.0;
+  RadiosityMemo memo[kMaxRadiosityDepth];
 };
 
 // Traces the rays a gather sends; the tracer implements it.
@@ -103,24 +130,29 @@ RadiosityCache radiosity_pretrace(const RenderScene& scene, int width, int heigh
 void begin_final_camera_ray(RadiosityThread& rt, const Ray& ray, int direction_pool);
 
 template <class F>
-void RadiosityCache::for_each_near(const Vec3& p, int depth, F&& f) const {
+void RadiosityCache::for_each_near(const Vec3& p, const Vec3& n, double min_dot, int depth, F&& f) const {
   const std::vector<Node>& nodes = nodes_[depth];
   if (nodes.empty()) return;
+  const RadiositySample* samples = tree_[depth].data();
   int stack[64];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
-    const Node& n = nodes[stack[--top]];
-    if (p.x < n.box.lo.x || p.y < n.box.lo.y || p.z < n.box.lo.z || p.x > n.box.hi.x || p.y > n.box.hi.y ||
-        p.z > n.box.hi.z)
-      continue;
-    if (n.count > 0) {
-      for (int i = n.first; i < n.first + n.count; i++) f(samples_[order_[depth][i]]);
+    const Node& node = nodes[stack[--top]];
+    const Aabb& b = node.box;
+    if (p.x < b.lo.x || p.y < b.lo.y || p.z < b.lo.z || p.x > b.hi.x || p.y > b.hi.y || p.z > b.hi.z) continue;
+    // The largest dot product of n with a normal in the node's normal box.
+    const Aabb& nb = node.normals;
+    const double most = std::max(n.x * nb.lo.x, n.x * nb.hi.x) + std::max(n.y * nb.lo.y, n.y * nb.hi.y) +
+                        std::max(n.z * nb.lo.z, n.z * nb.hi.z);
+    if (most <= min_dot) continue;
+    if (node.count > 0) {
+      for (int i = node.first; i < node.first + node.count; i++) f(samples[i]);
       continue;
     }
     if (top + 2 > 64) continue;  // cannot happen: the tree is balanced
-    stack[top++] = n.first;
-    stack[top++] = int(&n - nodes.data()) + 1;
+    stack[top++] = node.first;
+    stack[top++] = int(&node - nodes.data()) + 1;
   }
 }
 

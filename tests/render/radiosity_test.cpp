@@ -184,16 +184,64 @@ TEST_CASE("radiosity: the cache finds exactly the samples whose reach holds the 
   for (double x : {0.0, 0.33, 5.049, 12.5, 19.9, 25.0}) {
     const Vec3 p(x, 0.01, 0.0);
     int found = 0, expected = 0;
-    cache.for_each_near(p, 0, [&](const RadiositySample& s) {
+    cache.for_each_near(p, Vec3(0, 1, 0), -2.0, 0, [&](const RadiositySample& s) {
       if (glm::length(p - s.point) <= s.harmonic_mean) found++;
     });
     for (const RadiositySample& s : samples) expected += glm::length(p - s.point) <= s.harmonic_mean;
     INFO("x = " << x);
     CHECK(found == expected);
   }
+  // A cell's candidates hold, in the same order, every sample a point in the cell is offered.
+  for (double x : {0.0, 0.33, 5.049, 12.5}) {
+    const Aabb cell{Vec3(x, -0.1, -0.1), Vec3(x + 0.2, 0.1, 0.1)};
+    std::vector<int> candidates;
+    cache.collect(cell, 0, candidates);
+    CHECK(std::is_sorted(candidates.begin(), candidates.end()));
+    for (double dx : {0.0, 0.07, 0.2}) {
+      const Vec3 p(x + dx, 0.01, 0.0);
+      std::vector<const RadiositySample*> offered, listed;
+      cache.for_each_near(p, Vec3(0, 1, 0), -2.0, 0, [&](const RadiositySample& s) {
+        if (glm::length(p - s.point) <= s.harmonic_mean) offered.push_back(&s);
+      });
+      for (int i : candidates)
+        if (glm::length(p - cache.at(0, i).point) <= cache.at(0, i).harmonic_mean) listed.push_back(&cache.at(0, i));
+      INFO("x = " << x << " + " << dx);
+      CHECK(!offered.empty());
+      CHECK(offered == listed);
+    }
+  }
   int deeper = 0;
-  cache.for_each_near(Vec3(0.0), 1, [&](const RadiositySample&) { deeper++; });
+  cache.for_each_near(Vec3(0.0), Vec3(0, 1, 0), -2.0, 1, [&](const RadiositySample&) { deeper++; });
   CHECK(deeper == 0);  // samples of one bounce depth serve only queries of that depth
+}
+
+TEST_CASE("radiosity: the cache skips samples whose normal is turned too far, and only those",
+          "[render][radiosity]") {
+  // The six walls of a box around the origin, every sample's reach holding the centre.
+  std::vector<RadiositySample> samples;
+  const Vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (int i = 0; i < 600; i++) {
+    RadiositySample s;
+    const Vec3 n = axes[i % 6];
+    s.normal = glm::normalize(n + Vec3(0.01 * (i % 5), 0.02 * (i % 3), -0.01 * (i % 7)));
+    s.point = -n + Vec3(0.001 * i, 0.0005 * i, 0.0);
+    s.harmonic_mean = 3.0;
+    samples.push_back(s);
+  }
+  RadiosityCache cache;
+  cache.add(samples, 1.0);
+  for (const Vec3& n : {Vec3(0, 1, 0), glm::normalize(Vec3(1, 1, 0)), glm::normalize(Vec3(0.3, -0.2, 0.9))})
+    for (double min_dot : {0.9, 0.19, -0.5}) {
+      int visited = 0, wanted = 0, found = 0;
+      cache.for_each_near(Vec3(0.0), n, min_dot, 0, [&](const RadiositySample& s) {
+        visited++;
+        found += glm::dot(n, s.normal) > min_dot;
+      });
+      for (const RadiositySample& s : samples) wanted += glm::dot(n, s.normal) > min_dot;
+      INFO("n = " << n.x << " " << n.y << " " << n.z << ", min_dot " << min_dot);
+      CHECK(found == wanted);
+      if (min_dot > 0.5) CHECK(visited < 300);  // the walls facing elsewhere are skipped
+    }
 }
 
 TEST_CASE("radiosity: the same picture for any thread count and for pieces merged", "[render][radiosity]") {
