@@ -373,9 +373,11 @@ Interior Parser::parse_interior(const PToken& keyword, Interior base) {
       continue;
     }
     if (w == "caustics") { in.caustics = parse_float() * 45.0; continue; }
-    if (w == "dispersion" || w == "dispersion_samples") {
-      parse_float();
-      warn(k.tok, "'" + std::string(w) + "' is ignored by solidray");
+    if (w == "dispersion") { in.dispersion = parse_float(); continue; }
+    if (w == "dispersion_samples") {
+      const PToken at = peek();
+      in.dispersion_samples = int(parse_float());
+      if (in.dispersion_samples < 2) fail(at.tok, "dispersion_samples minimum is 2");
       continue;
     }
     if (w == "media") { in.media.push_back(parse_media(*this, k)); continue; }

@@ -60,6 +60,10 @@ struct Interior {
   // POV-Ray's fake caustics: `caustics C` stored as 45·C (POV's scale); shadow rays through the
   // surface are brightened by 1 + |N·D|^caustics. 0: none.
   double caustics = 0.0;
+  // POV-Ray's dispersion: refraction split into dispersion_samples wavelength bands, the index
+  // of refraction times dispersion^(-(λ - 555 nm) / 350 nm) for each (1: none).
+  double dispersion = 1.0;
+  int dispersion_samples = 7;
   std::vector<MediaDesc> media;  // media { } blocks, added together (lang/media.h)
 };
 

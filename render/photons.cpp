@@ -3,6 +3,7 @@
 #include "geometry/uv.h"
 
 #include "render/pattern.h"
+#include "render/spectral.h"
 #include "render/trace.h"
 
 #include <algorithm>
@@ -480,27 +481,36 @@ class PhotonTracer {
     trace(Ray{s.hit.point, glm::normalize(r)}, color, weight, level, s.interiors, st, true);
   }
 
-  // POV-Ray's ComputeRefractionForPhotons: the interior stack gives the index ratio; true on
-  // total internal reflection.
+  // POV-Ray's ComputeRefractionForPhotons: the interior stack gives the index ratio (and the
+  // dispersion ratio: with dispersion the photon splits into one photon per wavelength band, its
+  // colour weighed by the band's hue); true on total internal reflection.
   bool refract_photon(const Surface& s, const Vec3& n, const Vec3& color, const Vec3& filter, double weight, int level,
                       PathState& st) {
     std::vector<int> next = s.interiors;
     const double n_obj = material_ior(s.material);
-    double ratio;
+    const double d_obj = material_dispersion(s.material);
+    int bands = s.material >= 0 ? desc_.materials[size_t(s.material)].interior.dispersion_samples : 7;
+    double ratio, dispersion;
     if (next.empty()) {
       next.push_back(s.material);
       ratio = 1.0 / n_obj;
+      dispersion = 1.0 / d_obj;
     } else if (next.back() == s.material) {
       next.pop_back();
       ratio = next.empty() ? n_obj : n_obj / material_ior(next.back());
+      dispersion = next.empty() ? d_obj : d_obj / material_dispersion(next.back());
+      if (!next.empty() && next.back() >= 0)
+        bands = std::max(bands, desc_.materials[size_t(next.back())].interior.dispersion_samples);
     } else if (auto it = std::find(next.begin(), next.end(), s.material); it != next.end()) {
       next.erase(it);
       ratio = 1.0;
+      dispersion = 1.0;
     } else {
       ratio = material_ior(next.back()) / n_obj;
+      dispersion = material_dispersion(next.back()) / d_obj;
       next.push_back(s.material);
     }
-    if (std::abs(ratio - 1.0) < kEpsilon) {
+    if (std::abs(ratio - 1.0) < kEpsilon && std::abs(dispersion - 1.0) < kEpsilon) {
       trace(Ray{s.hit.point, s.ray.dir}, color * filter, weight, level, std::move(next), st, false);
       return false;
     }
@@ -508,14 +518,35 @@ class PhotonTracer {
     Vec3 local = n;
     if (cos_n <= 0.0) cos_n = -cos_n;
     else local = -n;
-    const double k = 1.0 + ratio * ratio * (cos_n * cos_n - 1.0);
-    if (k < 0.0) {
-      reflect_photon(s, n, color, weight, level, st);
-      return true;
+    // One refracted photon of index ratio eta, or its total internal reflection (reflected as
+    // the arriving photon, in its band).
+    const SpectralBand arriving = band_;
+    auto refract = [&](double eta, const Vec3& c, std::vector<int> interiors) {
+      const double k = 1.0 + eta * eta * (cos_n * cos_n - 1.0);
+      if (k < 0.0) {
+        const SpectralBand band = band_;
+        band_ = arriving;
+        reflect_photon(s, n, c, weight, level, st);
+        band_ = band;
+        return true;
+      }
+      const Vec3 dir = eta * s.ray.dir + (eta * cos_n - std::sqrt(k)) * local;
+      trace(Ray{s.hit.point, dir}, c * filter, weight, level, std::move(interiors), st, false);
+      return false;
+    };
+    if (std::abs(dispersion - 1.0) < kEpsilon) return refract(ratio, color, std::move(next));
+    if (band_.monochromatic) return refract(dispersion_ior(band_, ratio, dispersion), color, std::move(next));
+    for (int i = 0; i < bands; i++) {
+      band_ = spectral_band(i, bands);
+      refract(dispersion_ior(band_, ratio, dispersion), color * spectral_hue(band_) / double(bands), next);
     }
-    const Vec3 dir = ratio * s.ray.dir + (ratio * cos_n - std::sqrt(k)) * local;
-    trace(Ray{s.hit.point, dir}, color * filter, weight, level, std::move(next), st, false);
+    band_ = arriving;
     return false;
+  }
+
+  // POV-Ray keeps dispersion in single precision.
+  double material_dispersion(int material) const {
+    return material >= 0 ? double(float(desc_.materials[size_t(material)].interior.dispersion)) : 1.0;
   }
 
   // POV-Ray's addSurfacePhoton: the light's distance fade, and the photon's share of the area
@@ -539,6 +570,7 @@ class PhotonTracer {
   QueryScratch scratch_;
   int max_level_ = 5;
   double adc_bailout_ = 1.0 / 255.0;
+  SpectralBand band_;  // the wavelength band of the photon being traced (dispersion)
 };
 
 }  // namespace

@@ -148,19 +148,21 @@ struct Gathered {
   g.weights += w;
 }
 
-// The memo of `depth` for the cell holding p, remade when p left its cell or the cache changed;
-// null where p is too far out for cell numbers (then the tree is asked directly).
+// The memo of the depth-0 cell holding p, made anew when its slot held another cell or an older
+// cache; null for deeper bounces and where p is too far out for cell numbers (then the tree is
+// asked directly).
 const RadiosityMemo* memo_for(RadiosityThread& rt, const Vec3& p, int depth) {
   const RadiosityCache& cache = *rt.cache;
   const double h = cache.cell_size(depth);
-  if (!(h > 0.0)) return nullptr;
+  if (depth != 0 || !(h > 0.0)) return nullptr;
   int64_t cell[3];
   for (int a = 0; a < 3; a++) {
     const double c = std::floor(p[a] / h);
     if (!(std::abs(c) < 1e15)) return nullptr;
     cell[a] = int64_t(c);
   }
-  RadiosityMemo& m = rt.memo[depth];
+  const uint64_t hash = (uint64_t(cell[0]) * 73856093u) ^ (uint64_t(cell[1]) * 19349663u) ^ (uint64_t(cell[2]) * 83492791u);
+  RadiosityMemo& m = rt.memo[hash % RadiosityThread::kMemoSlots];
   if (m.generation == cache.generation() && std::equal(cell, cell + 3, m.cell)) return &m;
   m.generation = cache.generation();
   std::copy(cell, cell + 3, m.cell);

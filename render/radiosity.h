@@ -78,8 +78,8 @@ class RadiosityCache {
   int build(int depth, int lo, int hi);
 };
 
-// A thread's last cache query cell of one depth and the samples that may serve points in it:
-// neighbouring pixels mostly query the same cell, and then skip the tree.
+// A cache query cell of bounce depth 0 and the samples that may serve points in it: neighbouring
+// pixels mostly query a cell queried just before, and then skip the tree.
 struct RadiosityMemo {
   uint64_t generation = 0;  // the cache generation it was made for (0: never made)
   int64_t cell[3] = {};
@@ -98,7 +98,10 @@ struct RadiosityThread {
   bool pretrace_eye = false;  // tracing a pretrace camera path: its direct light is not needed
   int64_t top_queries = 0;    // top-level queries and reused weight in this tile (adaptive pretrace)
   double top_reuse = 0.0;
-  RadiosityMemo memo[kMaxRadiosityDepth];
+  // Recent depth-0 query cells, by a hash of the cell (deeper bounces query scattered points:
+  // they ask the tree).
+  static constexpr int kMemoSlots = 64;
+  RadiosityMemo memo[kMemoSlots];
 };
 
 // Traces the rays a gather sends; the tracer implements it.

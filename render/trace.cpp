@@ -7,6 +7,7 @@
 #include "render/media.h"
 #include "render/noise.h"
 #include "render/pattern.h"
+#include "render/spectral.h"
 
 #include <algorithm>
 #include <cmath>
@@ -981,10 +982,14 @@ class Tracer final : public SampleTracer, public MediaLights {
   }
 
   double material_ior(int material) const { return material >= 0 ? desc_.materials[material].interior.ior : 1.0; }
+  // POV-Ray keeps dispersion in single precision.
+  double material_dispersion(int material) const {
+    return material >= 0 ? double(float(desc_.materials[material].interior.dispersion)) : 1.0;
+  }
 
-  // The transmitted ray (POV's ComputeRefraction). The interior stack decides the index ratio:
-  // entering from outside, leaving the innermost object, leaving an overlap (ratio 1), or
-  // entering a nested object — whatever the normal says.
+  // The transmitted ray (POV's ComputeRefraction). The interior stack decides the index ratio
+  // (and the dispersion ratio): entering from outside, leaving the innermost object, leaving an
+  // overlap (ratio 1), or entering a nested object — whatever the normal says.
   Vec3 transmit(const Ray& ray, const Vec3& p, const Vec3& n, const Vec3& raw, int material, RayKind kind, int level,
                 double weight, bool& total_reflection) {
     std::vector<int>& stack = ctx_.interiors;
@@ -992,20 +997,28 @@ class Tracer final : public SampleTracer, public MediaLights {
     int pushed = 0;
     int removed_at = -1;
     const double n_obj = material_ior(material);
-    double ratio;
+    const double d_obj = material_dispersion(material);
+    int bands = material >= 0 ? desc_.materials[material].interior.dispersion_samples : 7;
+    double ratio, dispersion;
     if (stack.empty()) {
       stack.push_back(material), pushed = 1;
       ratio = 1.0 / n_obj;
+      dispersion = 1.0 / d_obj;
     } else if (stack.back() == material) {
       removed_at = int(stack.size()) - 1;
       stack.pop_back();
       ratio = stack.empty() ? n_obj : n_obj / material_ior(stack.back());
+      dispersion = stack.empty() ? d_obj : d_obj / material_dispersion(stack.back());
+      if (!stack.empty() && stack.back() >= 0)
+        bands = std::max(bands, desc_.materials[stack.back()].interior.dispersion_samples);
     } else if (auto it = std::find(stack.begin(), stack.end(), material); it != stack.end()) {
       removed_at = int(it - stack.begin());
       stack.erase(it);
       ratio = 1.0;
+      dispersion = 1.0;
     } else {
       ratio = material_ior(stack.back()) / n_obj;
+      dispersion = material_dispersion(stack.back()) / d_obj;
       stack.push_back(material), pushed = 1;
     }
     auto restore = [&] {
@@ -1016,30 +1029,62 @@ class Tracer final : public SampleTracer, public MediaLights {
 
     Vec3 color(0.0);
     double depth;
-    if (std::abs(ratio - 1.0) < kEpsilon) {
+    if (std::abs(ratio - 1.0) < kEpsilon && std::abs(dispersion - 1.0) < kEpsilon) {
       // No bending: the ray continues and does not use up a trace level.
       ctx_.stats.transmitted_rays++;
       color = trace(Ray{p, ray.dir}, kind == RayKind::camera ? RayKind::camera : RayKind::refracted, level, weight,
                     depth);
+    } else if (std::abs(dispersion - 1.0) < kEpsilon || band_.monochromatic) {
+      const double eta = band_.monochromatic ? dispersion_ior(band_, ratio, dispersion) : ratio;
+      color = refract(ray, p, n, raw, eta, level, weight, total_reflection, [&] { restore(); });
     } else {
-      const double cos_n = -glm::dot(ray.dir, n);  // n faces the ray, so this is positive
-      const double k = 1.0 + ratio * ratio * (cos_n * cos_n - 1.0);
-      if (k < 0.0) {
-        total_reflection = true;
-        restore();
-        ctx_.stats.reflected_rays++;
-        const bool alpha_background = ctx_.alpha_background;
-        ctx_.alpha_background = false;
-        color = trace(Ray{p, reflect_dir(ray.dir, n, raw)}, RayKind::reflected, level + 1, weight, depth);
-        ctx_.alpha_background = alpha_background;
-      } else {
-        ctx_.stats.refracted_rays++;
-        const Vec3 dir = ratio * ray.dir + (ratio * cos_n - std::sqrt(k)) * n;
-        color = trace(Ray{p, dir}, RayKind::refracted, level + 1, weight, depth);
+      // Dispersion: one monochromatic ray per band, each weighed by its hue (POV-Ray 3.7). A band
+      // totally reflected is reflected as the arriving ray, in the arriving ray's interiors.
+      const SpectralBand arriving = band_;
+      const std::vector<int> changed = stack;  // the interiors the transmitted rays travel in
+      const int pushed_here = pushed, removed_here = removed_at;
+      Vec3 sum(0.0);
+      for (int i = 0; i < bands; i++) {
+        band_ = spectral_band(i, bands);
+        bool reflected = false;
+        const Vec3 c = refract(ray, p, n, raw, dispersion_ior(band_, ratio, dispersion), level, weight, reflected, [&] {
+          restore();
+          band_ = arriving;
+        });
+        sum += c * spectral_hue(band_);
+        if (reflected) {  // the reflection undid the change: make it again for the next band
+          stack = changed;
+          pushed = pushed_here, removed_at = removed_here;
+        }
+        band_ = arriving;
       }
+      color = sum / double(bands);
     }
     restore();
     return color;
+  }
+
+  // Snell's law with index ratio `eta` (Heckbert's method), or total internal reflection, for
+  // which `leave` first returns the interiors and band to those of the arriving ray.
+  template <class Leave>
+  Vec3 refract(const Ray& ray, const Vec3& p, const Vec3& n, const Vec3& raw, double eta, int level, double weight,
+               bool& total_reflection, Leave&& leave) {
+    double depth;
+    const double cos_n = -glm::dot(ray.dir, n);  // n faces the ray, so this is positive
+    const double k = 1.0 + eta * eta * (cos_n * cos_n - 1.0);
+    if (k < 0.0) {
+      total_reflection = true;
+      leave();
+      ctx_.stats.reflected_rays++;
+      const bool alpha_background = ctx_.alpha_background;
+      ctx_.alpha_background = false;
+      const Vec3 color = trace(Ray{p, reflect_dir(ray.dir, n, raw)}, RayKind::reflected, level + 1, weight, depth);
+      ctx_.alpha_background = alpha_background;
+      return color;
+    }
+    ctx_.stats.refracted_rays++;
+    const Vec3 dir = eta * ray.dir + (eta * cos_n - std::sqrt(k)) * n;
+    return trace(Ray{p, dir}, RayKind::refracted, level + 1, weight, depth);
   }
 
   // Interior fading of light that travelled `depth` inside (POV: applied where the ray leaves).
@@ -1070,6 +1115,7 @@ class Tracer final : public SampleTracer, public MediaLights {
   int max_level_;        // POV-Ray's maxAllowedTraceLevel: radiosity sample rays raise it
   double adc_bailout_;   // the ray's bailout: radiosity sample rays use the radiosity setting's
   bool radiosity_ray_ = false;  // tracing a radiosity sample ray or a ray it led to
+  SpectralBand band_;           // the wavelength band of the ray being traced (dispersion)
   bool lit_ignores_photons_ = false;  // the surface being lit has photons { collect off }
   const bool radiosity_on_ = ctx_.radiosity.cache != nullptr;
 };
