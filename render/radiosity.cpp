@@ -151,7 +151,7 @@ struct Gathered {
 // The memo of the depth-0 cell holding p, made anew when its slot held another cell or an older
 // cache; null for deeper bounces and where p is too far out for cell numbers (then the tree is
 // asked directly).
-const RadiosityMemo* memo_for(RadiosityThread& rt, const Vec3& p, int depth) {
+const RadiosityMemo* memo_for(RadiosityThread& rt, const Vec3& p, int depth, double bound) {
   const RadiosityCache& cache = *rt.cache;
   const double h = cache.cell_size(depth);
   if (depth != 0 || !(h > 0.0)) return nullptr;
@@ -162,14 +162,17 @@ const RadiosityMemo* memo_for(RadiosityThread& rt, const Vec3& p, int depth) {
     cell[a] = int64_t(c);
   }
   const uint64_t hash = (uint64_t(cell[0]) * 73856093u) ^ (uint64_t(cell[1]) * 19349663u) ^ (uint64_t(cell[2]) * 83492791u);
-  RadiosityMemo& m = rt.memo[hash % RadiosityThread::kMemoSlots];
-  if (m.generation == cache.generation() && std::equal(cell, cell + 3, m.cell)) return &m;
+  uint64_t bound_bits;
+  std::memcpy(&bound_bits, &bound, sizeof bound_bits);
+  RadiosityMemo& m = rt.memo[(hash ^ (bound_bits >> 20)) % RadiosityThread::kMemoSlots];
+  if (m.generation == cache.generation() && std::equal(cell, cell + 3, m.cell) && m.bound == bound) return &m;
   m.generation = cache.generation();
+  m.bound = bound;
   std::copy(cell, cell + 3, m.cell);
   // The cell's box, padded against the rounding of p / h.
   const Vec3 lo(double(cell[0]) * h, double(cell[1]) * h, double(cell[2]) * h);
   const double pad = 1e-6 * h;
-  cache.collect(Aabb{lo - Vec3(pad), lo + Vec3(h + pad)}, depth, m.candidates);
+  cache.collect(Aabb{lo - Vec3(pad), lo + Vec3(h + pad)}, depth, bound, m.candidates);
   return &m;
 }
 
@@ -179,7 +182,7 @@ Gathered find_reusable(RadiosityThread& rt, const Vec3& p, const Vec3& n, double
   const bool smooth = rt.final && depth == 0;  // the final render's top level blends smoothly
   // A sample counts only while 2·sqrt(1 - n·normal) < bound: others are skipped before weighing.
   const double min_dot = 1.0 - bound * bound / 4.0 - 1e-9;
-  if (const RadiosityMemo* m = memo_for(rt, p, depth)) {
+  if (const RadiosityMemo* m = memo_for(rt, p, depth, bound)) {
     for (int i : m->candidates) {
       const RadiositySample& b = rt.cache->at(depth, i);
       const Vec3 delta = p - b.point;
@@ -339,11 +342,11 @@ int RadiosityCache::build(int depth, int lo, int hi) {
   return index;
 }
 
-void RadiosityCache::collect(const Aabb& cell, int depth, std::vector<int>& out) const {
+void RadiosityCache::collect(const Aabb& cell, int depth, double bound, std::vector<int>& out) const {
   out.clear();
   const std::vector<Node>& nodes = nodes_[depth];
   if (nodes.empty()) return;
-  const double scale = reach_ * std::ldexp(1.0, depth);
+  const double scale = bound;
   int stack[64];
   int top = 0;
   stack[top++] = 0;

@@ -48,9 +48,10 @@ class RadiosityCache {
   // called too, never fewer.
   template <class F>
   void for_each_near(const Vec3& p, const Vec3& n, double min_dot, int depth, F&& f) const;
-  // Puts in `out` (ascending) the tree positions of the samples of `depth` whose reach meets
-  // the box `cell`: for_each_near of a point in the cell calls f on none but these, in this order.
-  void collect(const Aabb& cell, int depth, std::vector<int>& out) const;
+  // Puts in `out` (ascending) the tree positions of the samples of `depth` whose sphere of
+  // radius harmonic mean × `bound` (at most the reach) meets the box `cell`: for_each_near of a
+  // point in the cell calls f on all of these in this order, and on others only farther away.
+  void collect(const Aabb& cell, int depth, double bound, std::vector<int>& out) const;
   // The sample at tree position i of `depth`.
   const RadiositySample& at(int depth, int i) const { return tree_[depth][i]; }
   // The edge of the memo cells for queries of `depth` (0: no samples there).
@@ -83,6 +84,7 @@ class RadiosityCache {
 struct RadiosityMemo {
   uint64_t generation = 0;  // the cache generation it was made for (0: never made)
   int64_t cell[3] = {};
+  double bound = 0.0;  // the error bound of the queries it serves
   std::vector<int> candidates;  // tree positions, as RadiosityCache::collect gives them
 };
 

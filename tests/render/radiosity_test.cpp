@@ -195,7 +195,7 @@ TEST_CASE("radiosity: the cache finds exactly the samples whose reach holds the 
   for (double x : {0.0, 0.33, 5.049, 12.5}) {
     const Aabb cell{Vec3(x, -0.1, -0.1), Vec3(x + 0.2, 0.1, 0.1)};
     std::vector<int> candidates;
-    cache.collect(cell, 0, candidates);
+    cache.collect(cell, 0, 1.0, candidates);
     CHECK(std::is_sorted(candidates.begin(), candidates.end()));
     for (double dx : {0.0, 0.07, 0.2}) {
       const Vec3 p(x + dx, 0.01, 0.0);
