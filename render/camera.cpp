@@ -71,7 +71,10 @@ void add_disc_samples(std::vector<glm::dvec2>& grid, int total) {
   uint32_t index = 0;
   auto draw = [&] {
     for (;;) {
-      const glm::dvec2 v(radical_inverse(++index, 2) - 0.5, radical_inverse(index, 3) - 0.5);
+      // The base-3 coordinate takes the index before the step, the base-2 one after it (the order
+      // GCC gave the two calls when they were one expression; now written out for every compiler).
+      const double v3 = radical_inverse(index, 3) - 0.5;
+      const glm::dvec2 v(radical_inverse(++index, 2) - 0.5, v3);
       if (glm::dot(v, v) <= 0.25) return v;
     }
   };
