@@ -42,7 +42,9 @@ TEST_CASE("parser: light source position, colour and spotlight", "[lang]") {
   REQUIRE(s.lights.size() == 2);
   CHECK(s.lights[0].position == Vec3(1, 2, 3));
   CHECK(s.lights[0].color == Vec3(1, 0.5, 0.25));
-  CHECK(s.lights[1].kind == LightKind::spotlight);
+  // shadowless after spotlight makes it a fill light, without a cone (povray lights the whole
+  // floor then); the cone's numbers stay as they were read.
+  CHECK(s.lights[1].kind == LightKind::point);
   CHECK(s.lights[1].color == Vec3(1, 1, 0));
   CHECK(s.lights[1].radius == 10);
   CHECK(s.lights[1].falloff == 20);
