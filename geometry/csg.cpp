@@ -157,7 +157,7 @@ bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int
   } else {
     std::sort(sc.order.begin() + ob, sc.order.end(), before);
   }
-  const double eps_scale = ray_length_scale(cr.ray);
+  const double eps_scale = length_scale(cr);
   int cnt = count_in;
   const bool start = result(cnt) != complement;
   for (int i = ob; i < m;) {
@@ -299,7 +299,7 @@ CsgSpans eval_clipped(const CsgProgram& prog, int id, const CsgNode& n, const Cs
     return {false, base, base};
   };
   sc.inputs.push_back({base, base, 0, false, false});  // input 0, the node itself: filled in below
-  const double scale = ray_length_scale(cr.ray);
+  const double scale = length_scale(cr);
   auto margin = [&](double t) { return kClipMarginRel * (scale + std::abs(t)); };
   int count_in = 0;
   double win_lo = lo, win_hi = hi;  // where the node and the remaining clip objects are evaluated
@@ -526,11 +526,12 @@ CsgRay make_csg_ray(const Ray& ray) {
   return CsgRay{ray, make_bvh_ray(ray)};
 }
 
-CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi, uint32_t skip,
-                  CsgScratch& sc) {
-  const CsgNode& n = prog.nodes[id];
+namespace {
+
+// evaluate once the ray is known to meet the node's box in (lo, hi).
+CsgSpans evaluate_in_box(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                         uint32_t skip, CsgScratch& sc) {
   const int base = int(sc.events.size());
-  if (!n.unbounded && !hit_box(cr.box_ray, n.box, lo, hi)) return {n.outer, base, base};
   // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
   if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
   if (n.clip_count == 0)
@@ -548,6 +549,24 @@ CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, d
   return s;
 }
 
+// True when box `outer` holds box `inner`: a ray that meets inner within a window meets outer
+// there too (hit_box's slabs and padding grow with the box).
+bool holds(const Aabb& outer, const Aabb& inner) {
+  return glm::all(glm::lessThanEqual(outer.lo, inner.lo)) && glm::all(glm::greaterThanEqual(outer.hi, inner.hi));
+}
+
+}  // namespace
+
+CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi, uint32_t skip,
+                  CsgScratch& sc) {
+  const CsgNode& n = prog.nodes[id];
+  if (!n.unbounded && !hit_box(cr.box_ray, n.box, lo, hi)) {
+    const int base = int(sc.events.size());
+    return {n.outer, base, base};
+  }
+  return evaluate_in_box(prog, id, n, cr, lo, hi, skip, sc);
+}
+
 std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi,
                                         uint32_t skip, CsgScratch& sc, bool any_hit, double* box_entry) {
   const CsgNode& n = prog.nodes[id];
@@ -562,7 +581,9 @@ std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const Cs
     if (!c) return std::nullopt;
     return CsgEvent{c->t, c->normal, id, c->face, c->u, c->v, false, false};
   }
-  const CsgSpans s = evaluate(prog, id, cr, lo, hi, skip, sc);
+  // The surface box already met lies in the node's box (usually it is the same box): no second test.
+  const CsgSpans s = n.unbounded || holds(n.box, n.surface_box) ? evaluate_in_box(prog, id, n, cr, lo, hi, skip, sc)
+                                                                : evaluate(prog, id, cr, lo, hi, skip, sc);
   std::optional<CsgEvent> best;
   for (int i = s.begin; i < s.end; i++) {
     if (sc.events[i].leaf_node != kNoNode && sc.events[i].t > lo && sc.events[i].t < hi) {

@@ -98,6 +98,7 @@ struct CsgEvent {
 struct CsgRay {
   Ray ray;
   BvhRay box_ray;
+  mutable double scale = -1.0;  // ray_length_scale(ray), worked out on first use (see length_scale)
 };
 
 namespace detail {
@@ -147,6 +148,11 @@ CsgRay make_csg_ray(const Ray& ray);
 // kCoincidentRel * (scale + |t|), relative to the size of the numbers involved (the origin's
 // coordinates, t·|dir|).
 double ray_length_scale(const Ray& ray);
+// ray_length_scale of the ray, computed once per CsgRay (most rays of a big scene never need it).
+inline double length_scale(const CsgRay& cr) {
+  if (cr.scale < 0.0) cr.scale = ray_length_scale(cr.ray);
+  return cr.scale;
+}
 // Evaluates a node's spans; surfaces of leaves with flags in skip_flags are invisible (their
 // inside still counts). The result stays in scratch until the caller truncates it.
 CsgSpans evaluate(const CsgProgram& program, int node, const CsgRay& ray, double t_lo, double t_hi,

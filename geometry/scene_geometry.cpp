@@ -243,7 +243,7 @@ std::optional<Hit> nearest_among(const SceneGeometry& geo, const Ray& ray, doubl
   };
   auto test = [&](int item, double& t_far) {
     scratch.object_tests++;
-    if (best && scale < 0.0) scale = ray_length_scale(ray);
+    if (best && scale < 0.0) scale = length_scale(cr);
     const double hi = best ? std::min(t_max, t_best + kWindowSlack * (scale + std::abs(t_best))) : t_max;
     double entry = t_min;
     std::optional<CsgEvent> e;
