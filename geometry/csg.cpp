@@ -15,6 +15,13 @@ constexpr double kClipMarginRel = 1000.0 * kCoincidentRel;
 
 Aabb everything() { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
 
+// True when box `outer` holds box `inner`: a ray that meets inner within a window meets outer
+// there too (hit_box's slabs and padding grow with the box).
+bool holds(const Aabb& outer, const Aabb& inner) {
+  return glm::all(glm::lessThanEqual(outer.lo, inner.lo)) && glm::all(glm::greaterThanEqual(outer.hi, inner.hi));
+}
+
+
 // Box and outer state of an AND of operands (intersection, clipping): outside the box of any
 // operand that is outside there, the AND is outside too.
 void and_bounds(const CsgProgram& prog, const int* ops, int n, Aabb& box, bool& outer) {
@@ -81,6 +88,9 @@ std::vector<int> compile_list(const ShapeSet& set, const std::vector<int>& shape
 
 // ---------------------------------------------------------------------------------------------
 // Evaluation
+
+CsgSpans evaluate_in_box(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                         uint32_t skip, CsgScratch& sc);
 
 // Leaf spans: the primitive's line crossings clipped to the window.
 CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
@@ -211,8 +221,9 @@ CsgSpans settle(CsgScratch& sc, int base, int from, bool start) {
   return {start, base, base + n};
 }
 
+// `in_box`: the ray is known to meet the node's box in (lo, hi), and so every operand's box that holds it.
 CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, double lo, double hi,
-                      uint32_t skip, CsgScratch& sc) {
+                      uint32_t skip, CsgScratch& sc, bool in_box) {
   const int base = int(sc.events.size());
   if (n.count == 0) return {n.complement, base, base};
   // Operands whose boxes the ray misses keep their outer state: only the others are evaluated.
@@ -249,7 +260,9 @@ CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr
   const bool can_absorb = n.op != CsgOp::union_op;
   for (int a = 0; a < na; a++) {
     const int child = prog.links[n.first + sc.active[ab + a]];
-    const CsgSpans s = evaluate(prog, child, cr, lo, hi, skip, sc);
+    const CsgNode& c = prog.nodes[child];
+    const CsgSpans s = in_box && c.box_holds_parent ? evaluate_in_box(prog, child, c, cr, lo, hi, skip, sc)
+                                                    : evaluate(prog, child, cr, lo, hi, skip, sc);
     if (can_absorb && s.end == s.begin && s.starts_inside == absorbing_state) {
       sc.active.resize(ab);
       sc.inputs.resize(ib);
@@ -315,7 +328,7 @@ CsgSpans eval_clipped(const CsgProgram& prog, int id, const CsgNode& n, const Cs
     if (!(win_lo < win_hi)) return nothing();  // no point where all clip objects may be inside
   }
   const CsgSpans x = n.is_leaf ? eval_leaf(prog, id, n, cr, win_lo, win_hi, skip, sc)
-                               : eval_combine(prog, n, cr, win_lo, win_hi, skip, sc);
+                               : eval_combine(prog, n, cr, win_lo, win_hi, skip, sc, false);
   if (x.end == x.begin && !x.starts_inside) return nothing();  // nothing to clip, outside everywhere
   sc.inputs[ib] = {x.begin, x.end, 0, x.starts_inside, false};
   count_in += int(x.starts_inside);
@@ -370,6 +383,8 @@ void compile_csg(const ShapeSet& set, const Csg& csg, const CompileParent& for_c
   }
   node.outer = outer != node.complement;
   for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
+  // Later changes only shrink node.box (bounded_by) or go through eval_clipped, which does not rely on this.
+  for (int c : ops) prog.nodes[c].box_holds_parent = holds(prog.nodes[c].box, node.box);
   // POV-Ray's own box: an intersection's is the meet of its non-inverted operands' boxes, a
   // union's the join (an inverted CSG gets none: all of space).
   if (node.complement) {
@@ -535,7 +550,7 @@ CsgSpans evaluate_in_box(const CsgProgram& prog, int id, const CsgNode& n, const
   // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
   if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
   if (n.clip_count == 0)
-    return n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
+    return n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc, true);
   CsgSpans s = eval_clipped(prog, id, n, cr, lo, hi, skip, sc);
   {
     if (n.clip_flip) {
@@ -547,12 +562,6 @@ CsgSpans evaluate_in_box(const CsgProgram& prog, int id, const CsgNode& n, const
     }
   }
   return s;
-}
-
-// True when box `outer` holds box `inner`: a ray that meets inner within a window meets outer
-// there too (hit_box's slabs and padding grow with the box).
-bool holds(const Aabb& outer, const Aabb& inner) {
-  return glm::all(glm::lessThanEqual(outer.lo, inner.lo)) && glm::all(glm::greaterThanEqual(outer.hi, inner.hi));
 }
 
 }  // namespace

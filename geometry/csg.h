@@ -62,6 +62,7 @@ struct CsgNode {
   int operand_index = -1;    // index into CsgProgram::operand_indices, or -1
   int outer_count = 0;       // number of operands whose `outer` is true
   bool unbounded = false;    // `box` is all of space (no box test needed)
+  bool box_holds_parent = false;  // operand: `box` holds its operation's, so a ray meeting that meets this
   Aabb box;                  // holds every surface and every point whose inside is not `outer`
   Aabb surface_box;          // holds every visible surface
   Aabb pov_box;              // POV-Ray's bounding box of the object, which it culls top-level rays by
