@@ -90,7 +90,14 @@ std::vector<int> compile_list(const ShapeSet& set, const std::vector<int>& shape
 // Evaluation
 
 CsgSpans evaluate_in_box(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
-                         uint32_t skip, CsgScratch& sc);
+                         uint32_t skip, CsgScratch& sc, bool first_surface = false);
+
+// Where a sweep may stop: after the first visible surface it gives in (lo, hi), when `on` (all a
+// nearest_surface of the node needs; the events after it are left out).
+struct StopAt {
+  bool on = false;
+  double lo = 0.0, hi = 0.0;
+};
 
 // Leaf spans: the primitive's line crossings clipped to the window.
 CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
@@ -145,7 +152,7 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
 // box{<0.5,0,0>,1} } the second box's flush faces are shown (as POV-Ray shows them); two boxes
 // sharing a face merge without the inner face; a merge of two identical boxes shows nothing.
 bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int in_end, bool first_only,
-           const CsgRay& cr, CsgScratch& sc) {
+           const CsgRay& cr, CsgScratch& sc, StopAt stop = {}) {
   const bool is_and = op == CsgOp::intersection_op;
   auto result = [&](int cnt) { return is_and ? cnt == total : cnt > 0; };
   const int ob = int(sc.order.size());
@@ -206,6 +213,7 @@ bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int
       e.inside_after = ra != complement;
       e.inside_at = r_at != complement;
       sc.events.push_back(e);
+      if (stop.on && e.leaf_node != kNoNode && e.t > stop.lo && e.t < stop.hi) break;
     }
     i = j;
   }
@@ -223,7 +231,7 @@ CsgSpans settle(CsgScratch& sc, int base, int from, bool start) {
 
 // `in_box`: the ray is known to meet the node's box in (lo, hi), and so every operand's box that holds it.
 CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, double lo, double hi,
-                      uint32_t skip, CsgScratch& sc, bool in_box) {
+                      uint32_t skip, CsgScratch& sc, bool in_box, bool first_surface = false) {
   const int base = int(sc.events.size());
   if (n.count == 0) return {n.complement, base, base};
   // Operands whose boxes the ray misses keep their outer state: only the others are evaluated.
@@ -280,7 +288,7 @@ CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr
     const bool is_and = n.op == CsgOp::intersection_op;
     start = (is_and ? count_in == n.count : count_in > 0) != n.complement;
   } else {
-    start = sweep(n.op, n.complement, n.count, count_in, ib, ie, false, cr, sc);
+    start = sweep(n.op, n.complement, n.count, count_in, ib, ie, false, cr, sc, StopAt{first_surface, lo, hi});
   }
   sc.inputs.resize(ib);
   return settle(sc, base, from, start);
@@ -544,13 +552,14 @@ CsgRay make_csg_ray(const Ray& ray) {
 namespace {
 
 // evaluate once the ray is known to meet the node's box in (lo, hi).
+// With `first_surface`, the events may end after the first visible surface in (lo, hi).
 CsgSpans evaluate_in_box(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
-                         uint32_t skip, CsgScratch& sc) {
+                         uint32_t skip, CsgScratch& sc, bool first_surface) {
   const int base = int(sc.events.size());
   // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
   if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
   if (n.clip_count == 0)
-    return n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc, true);
+    return n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc, true, first_surface);
   CsgSpans s = eval_clipped(prog, id, n, cr, lo, hi, skip, sc);
   {
     if (n.clip_flip) {
@@ -591,8 +600,8 @@ std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const Cs
     return CsgEvent{c->t, c->normal, id, c->face, c->u, c->v, false, false};
   }
   // The surface box already met lies in the node's box (usually it is the same box): no second test.
-  const CsgSpans s = n.unbounded || holds(n.box, n.surface_box) ? evaluate_in_box(prog, id, n, cr, lo, hi, skip, sc)
-                                                                : evaluate(prog, id, cr, lo, hi, skip, sc);
+  if (!n.unbounded && !holds(n.box, n.surface_box) && !hit_box(cr.box_ray, n.box, lo, hi)) return std::nullopt;
+  const CsgSpans s = evaluate_in_box(prog, id, n, cr, lo, hi, skip, sc, true);
   std::optional<CsgEvent> best;
   for (int i = s.begin; i < s.end; i++) {
     if (sc.events[i].leaf_node != kNoNode && sc.events[i].t > lo && sc.events[i].t < hi) {
