@@ -123,8 +123,7 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
                  n.at_boundary != c.boundary_flip});
     out.end++;
   };
-  std::optional<LineCrossings> fixed;
-  const CrossingView lc = leaf_crossings(leaf.geom, local, lo, hi, fixed, sc.crossings);
+  const CrossingView lc = leaf_crossings(leaf.geom, local, lo, hi, sc.fixed, sc.crossings);
   state = lc.starts_inside;
   for (const Crossing* c = lc.begin; c != lc.end && c->t < hi; c++) add(*c);
   if (out.end == out.begin) out.starts_inside = state != n.complement;

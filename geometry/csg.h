@@ -122,6 +122,7 @@ struct CsgScratch {
   std::vector<detail::InputState> inputs;
   std::vector<int> active;
   CrossingList crossings;  // crossings of a leaf whose solid lists them (meshes)
+  std::optional<LineCrossings> fixed;  // those of a leaf with fixed crossings (kept here: a fresh one is cleared per leaf)
   int stamp = 0;
 };
 
