@@ -237,13 +237,31 @@ std::optional<Crossing> first_of_span(const std::optional<Span>& span, double t_
   return std::nullopt;
 }
 std::optional<Crossing> first_crossing(const Ray& ray, const Sphere& s, double t_lo, double t_hi, bool) {
-  return first_of_span(intersect_span(ray, s), t_lo, t_hi);
+  // first_of_span(intersect_span(ray, s), ...) without building the span: the same arithmetic, and
+  // the normal only of the crossing returned (the exit is the answer only when the entry is not past t_lo).
+  const double a = glm::dot(ray.dir, ray.dir);
+  const Vec3 oc = s.center - ray.origin;
+  const double tc = glm::dot(oc, ray.dir) / a;
+  const Vec3 q = ray.origin + tc * ray.dir - s.center;
+  const double h2 = s.radius * s.radius - glm::dot(q, q);
+  if (h2 < 0.0) return std::nullopt;
+  const double h = std::sqrt(h2 / a);
+  const double enter = tc - h;
+  const double t = enter > t_lo ? enter : tc + h;
+  if (!(t > t_lo && t < t_hi)) return std::nullopt;
+  return Crossing{t, ray_at(ray, t) - s.center};
 }
 std::optional<Crossing> first_crossing(const Ray& ray, const Box& b, double t_lo, double t_hi, bool) {
   return first_of_span(intersect_span(ray, b), t_lo, t_hi);
 }
 std::optional<Crossing> first_crossing(const Ray& ray, const Plane& p, double t_lo, double t_hi, bool) {
-  return first_of_span(intersect_span(ray, p), t_lo, t_hi);
+  // first_of_span(intersect_span(ray, p), ...) without building the span: its one finite crossing.
+  const double dn = glm::dot(p.normal, ray.dir);
+  if (dn == 0.0) return std::nullopt;
+  const double side = glm::dot(p.normal, ray.origin) - p.distance;
+  const double t = -side / dn;
+  if (!(t > t_lo && t < t_hi)) return std::nullopt;
+  return Crossing{t, p.normal};
 }
 std::optional<Crossing> first_crossing(const Ray& ray, const Cone& c, double t_lo, double t_hi, bool) {
   return first_of_span(intersect_span(ray, c), t_lo, t_hi);

@@ -127,12 +127,10 @@ bool inside_within_box(const SceneGeometry& geo, int item) {
 std::optional<CsgEvent> sphere_surface(const SphereItem& s, const CsgRay& cr, double lo, double hi, uint32_t skip,
                                        double& entry) {
   if (s.flags & skip) return std::nullopt;
-  const std::optional<Span> span = intersect_span(cr.ray, s.sphere);
-  if (!span) return std::nullopt;
-  const Crossing& c = span->enter.t > lo ? span->enter : span->exit;
-  if (!(c.t > lo && c.t < hi)) return std::nullopt;
+  const std::optional<Crossing> c = first_crossing(cr.ray, s.sphere, lo, hi, false);
+  if (!c) return std::nullopt;
   if (!hit_box(cr.box_ray, bounds(s.sphere), lo, hi, &entry)) return std::nullopt;
-  return CsgEvent{c.t, c.normal, kNoNode, c.face, c.u, c.v, false, false};
+  return CsgEvent{c->t, c->normal, kNoNode, c->face, c->u, c->v, false, false};
 }
 
 Hit make_hit(const SceneGeometry& geo, const Ray& ray, int item, const CsgEvent& e) {
