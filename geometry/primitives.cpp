@@ -95,17 +95,22 @@ std::optional<Span> intersect_span(const Ray& ray, const Sphere& s) {
   return span;
 }
 
-std::optional<Span> intersect_span(const Ray& ray, const Box& b) {
-  Span span;
-  span.enter.t = -kInfinity;
-  span.exit.t = kInfinity;
+namespace {
+
+// The ray's parameter interval in a box by slabs, with the axis and outward sign of the faces it
+// enters and leaves by (axis -1: an infinite end); false when the line misses the box.
+struct BoxInterval {
+  double enter = -kInfinity, exit = kInfinity;
   int enter_axis = -1, exit_axis = -1;
   double enter_sign = 0.0, exit_sign = 0.0;
+};
+
+bool box_interval(const Ray& ray, const Box& b, BoxInterval& r) {
   for (int axis = 0; axis < 3; axis++) {
     const double o = ray.origin[axis], d = ray.dir[axis];
     if (d == 0.0) {
       // Parallel to this slab: inside it everywhere or nowhere (the surface counts as inside).
-      if (o < b.lo[axis] || o > b.hi[axis]) return std::nullopt;
+      if (o < b.lo[axis] || o > b.hi[axis]) return false;
       continue;
     }
     double t0 = (b.lo[axis] - o) / d, t1 = (b.hi[axis] - o) / d;
@@ -114,21 +119,35 @@ std::optional<Span> intersect_span(const Ray& ray, const Box& b) {
       std::swap(t0, t1);
       std::swap(s0, s1);
     }
-    if (t0 > span.enter.t) {
-      span.enter.t = t0;
-      enter_axis = axis;
-      enter_sign = s0;
+    if (t0 > r.enter) {
+      r.enter = t0;
+      r.enter_axis = axis;
+      r.enter_sign = s0;
     }
-    if (t1 < span.exit.t) {
-      span.exit.t = t1;
-      exit_axis = axis;
-      exit_sign = s1;
+    if (t1 < r.exit) {
+      r.exit = t1;
+      r.exit_axis = axis;
+      r.exit_sign = s1;
     }
-    if (span.enter.t > span.exit.t) return std::nullopt;
+    if (r.enter > r.exit) return false;
   }
-  if (enter_axis >= 0) span.enter.normal[enter_axis] = enter_sign;
-  if (exit_axis >= 0) span.exit.normal[exit_axis] = exit_sign;
-  return span;
+  return true;
+}
+
+// The crossing at a box face (axis -1: none, the normal stays zero).
+Crossing box_face(double t, int axis, double sign) {
+  Crossing c;
+  c.t = t;
+  if (axis >= 0) c.normal[axis] = sign;
+  return c;
+}
+
+}  // namespace
+
+std::optional<Span> intersect_span(const Ray& ray, const Box& b) {
+  BoxInterval r;
+  if (!box_interval(ray, b, r)) return std::nullopt;
+  return Span{box_face(r.enter, r.enter_axis, r.enter_sign), box_face(r.exit, r.exit_axis, r.exit_sign)};
 }
 
 std::optional<Span> intersect_span(const Ray& ray, const Plane& p) {
@@ -252,7 +271,12 @@ std::optional<Crossing> first_crossing(const Ray& ray, const Sphere& s, double t
   return Crossing{t, ray_at(ray, t) - s.center};
 }
 std::optional<Crossing> first_crossing(const Ray& ray, const Box& b, double t_lo, double t_hi, bool) {
-  return first_of_span(intersect_span(ray, b), t_lo, t_hi);
+  // first_of_span(intersect_span(ray, b), ...) without building the span.
+  BoxInterval r;
+  if (!box_interval(ray, b, r)) return std::nullopt;
+  if (r.enter > t_lo && r.enter < t_hi) return box_face(r.enter, r.enter_axis, r.enter_sign);
+  if (r.exit > t_lo && r.exit < t_hi) return box_face(r.exit, r.exit_axis, r.exit_sign);
+  return std::nullopt;
 }
 std::optional<Crossing> first_crossing(const Ray& ray, const Plane& p, double t_lo, double t_hi, bool) {
   // first_of_span(intersect_span(ray, p), ...) without building the span: its one finite crossing.
