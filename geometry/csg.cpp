@@ -74,7 +74,9 @@ OperandIndex make_operand_index(const CsgProgram& prog, const std::vector<int>& 
       positions.push_back(p);
     }
   }
-  index.bvh = make_bvh(boxes);
+  BvhSettings settings;
+  settings.item_cost = 2.0;  // an operand costs a few node tests (leaves of one operand)
+  index.bvh = make_bvh(boxes, settings);
   for (int& item : index.bvh.items) item = positions[item];
   return index;
 }
