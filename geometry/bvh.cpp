@@ -220,26 +220,27 @@ Bvh make_bvh(const std::vector<Aabb>& boxes, const BvhSettings& settings) {
 BvhRay make_bvh_ray(const Ray& ray) {
   BvhRay r;
   r.origin = ray.origin;
+  // One pass per axis without branches (1/0 gives inf, replaced by 0 for a zero axis). Float tests
+  // need every slab: no zero axis, inverses and origin well inside the float range.
+  bool usable = true;
   for (int a = 0; a < 3; a++) {
-    const double d = ray.dir[a];
-    r.inv_dir[a] = d != 0.0 ? 1.0 / d : 0.0;
+    const double d = ray.dir[a], o = ray.origin[a];
+    const bool zero = d == 0.0;
+    const double inv = zero ? 0.0 : 1.0 / d;
+    r.inv_dir[a] = inv;
     r.negative[a] = std::signbit(d) ? 1 : 0;
-    if (d == 0.0) r.zero_axes |= 1 << a;
-  }
-  // Float tests need every slab: no zero axis, inverses and origin well inside the float range.
-  bool usable = r.zero_axes == 0;
-  for (int a = 0; a < 3; a++) {
-    const double inv = std::abs(r.inv_dir[a]);
-    usable &= (inv >= 1e-30) & (inv <= 1e30) & (std::abs(r.origin[a]) <= 1e30);
+    r.zero_axes |= int(zero) << a;
+    const double abs_inv = std::abs(inv);
+    usable &= (abs_inv >= 1e-30) & (abs_inv <= 1e30) & (std::abs(o) <= 1e30);
     // float(o) is within half a unit in the last place of o; two units either way, or the
     // smallest normal float near zero, put the bounds on either side of o after their own rounding.
-    const float f = float(r.origin[a]);
+    const float f = float(o);
     const float slack = std::abs(f) * 0x1p-22f + std::numeric_limits<float>::min();
     r.origin_down[a] = f - slack;
     r.origin_up[a] = f + slack;
-    r.inv_dir_f[a] = float(r.inv_dir[a]);
+    r.inv_dir_f[a] = float(inv);
   }
-  r.float_tests = usable;
+  r.float_tests = usable;  // a zero axis has inverse 0, below 1e-30
   return r;
 }
 
