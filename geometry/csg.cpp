@@ -574,6 +574,14 @@ CsgSpans evaluate_in_box(const CsgProgram& prog, int id, const CsgNode& n, const
   return s;
 }
 
+// True when hit_box passes every ray for the box, with the window as it is: the box is not empty
+// and infinite at both ends along every axis (a plane's, a quadric's).
+bool all_of_space(const Aabb& b) {
+  for (int a = 0; a < 3; a++)
+    if (!std::isinf(b.lo[a]) || !std::isinf(b.hi[a])) return false;
+  return !is_empty(b);
+}
+
 }  // namespace
 
 CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi, uint32_t skip,
@@ -590,7 +598,11 @@ std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const Cs
                                         uint32_t skip, CsgScratch& sc, bool any_hit, double* box_entry) {
   const CsgNode& n = prog.nodes[id];
   if (n.flags & skip) return std::nullopt;
-  if (!hit_box(cr.box_ray, n.surface_box, lo, hi, box_entry)) return std::nullopt;
+  if (all_of_space(n.surface_box)) {
+    if (box_entry) *box_entry = lo;  // hit_box's answer for such a box: every axis passes
+  } else if (!hit_box(cr.box_ray, n.surface_box, lo, hi, box_entry)) {
+    return std::nullopt;
+  }
   if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
     // A plain primitive needs no spans: its first visible crossing is the answer.
     const CsgLeaf& leaf = prog.leaves[n.leaf];
