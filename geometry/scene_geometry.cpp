@@ -154,7 +154,7 @@ Hit make_hit(const SceneGeometry& geo, const Ray& ray, int item, const CsgEvent&
 
 // From this many top-level objects with finite boxes on, the top-level hierarchy is built for
 // memory (leaves of about two objects) rather than for the fewest instructions per ray.
-constexpr size_t kCompactTopLevelItems = 65536;
+constexpr size_t kCompactTopLevelItems = size_t(1) << 18;
 
 // Item windows reach this far past the best hit, relative to the ray's scale: a thousand times the
 // coincidence tolerance of csg.cpp and far below any feature of a scene.
@@ -349,11 +349,11 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
     for (int i : finite) item_boxes[i] = item_box(geo, i);
     geo.grid = make_grid(item_boxes);
   } else if (geo.accel == Accel::bvh) {
-    // Big scenes: leaves of about two objects, a third fewer nodes than the default's single
-    // objects (10^6 spheres: 118 MB at the peak instead of 147 MB) for the same render time
-    // (bench/scaling). Smaller ones, where memory does not matter: an object test costs a few
-    // node tests (a CSG object many), so leaves of one object (callgrind, 160x120: csg_field
-    // 7 %, deep_glass 7 % fewer instructions in the trace; the hits do not depend on the tree).
+    // Big scenes (from 262,144 objects on): leaves of about two objects, a third fewer nodes
+    // than single objects (10^6 spheres: 118 MB at the peak instead of 147 MB) for the same render
+    // time (bench/scaling). Smaller ones, where memory does not matter: an object test costs a few
+    // node tests (a CSG object many), so leaves of one object (callgrind, 160x120: csg_field 7 %,
+    // deep_glass 7 % fewer instructions in the trace; the hits do not depend on the tree).
     BvhSettings top;
     top.item_cost = finite.size() >= kCompactTopLevelItems ? 0.5 : 2.0;
     geo.bvh = make_bvh(int(finite.size()), [&](int i) { return item_box(geo, finite[i]); }, top);

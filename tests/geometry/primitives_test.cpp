@@ -307,3 +307,35 @@ TEST_CASE("convex primitives: rays spawned from hit points do not re-hit", "[geo
     CHECK(hits > 100);
   }
 }
+
+TEST_CASE("sphere, box, plane: the first crossing is bit for bit the span's first crossing", "[geometry]") {
+  // first_crossing of these solids skips building the span; the answer must stay the span's
+  // exactly (the images must not move), also for windows starting inside and rays along axes.
+  const uint64_t seed = 161803;
+  INFO("seed " << seed);
+  std::mt19937_64 rng(seed);
+  const Sphere sphere{{0.3, -0.2, 0.1}, 1.3};
+  const Box box{{-1, -0.5, -2}, {1, 0.5, 2}};
+  const Plane plane{glm::normalize(Vec3(0.2, 1, -0.3)), 0.4};
+  auto same = [](const std::optional<Crossing>& a, const std::optional<Crossing>& b) {
+    if (a.has_value() != b.has_value()) return false;
+    return !a || (a->t == b->t && a->normal == b->normal && a->visible == b->visible && a->toggles == b->toggles);
+  };
+  int found = 0;
+  for (int i = 0; i < 5000; i++) {
+    Vec3 o = 4.0 * random_dir(rng), d = glm::normalize(Vec3(uniform(rng, -1, 1), uniform(rng, -1, 1), 0) - o);
+    if (i % 10 == 0) d = Vec3(0.0, 0.0, 0.0), d[i % 3] = i % 20 == 0 ? 1.0 : -1.0;  // along an axis
+    if (i % 7 == 0) o *= 0.1;                                                       // from inside
+    const Ray ray{o, d * uniform(rng, 0.5, 2.0)};
+    const double lo = i % 3 == 0 ? -kInfinity : uniform(rng, -1.0, 2.0);
+    const double hi = (i % 3 == 0 ? 0.0 : lo) + uniform(rng, 0.5, 8.0);
+    const auto s = first_crossing(ray, sphere, lo, hi, false);
+    CHECK(same(s, first_of_span(intersect_span(ray, sphere), lo, hi)));
+    const auto b = first_crossing(ray, box, lo, hi, false);
+    CHECK(same(b, first_of_span(intersect_span(ray, box), lo, hi)));
+    const auto p = first_crossing(ray, plane, lo, hi, false);
+    CHECK(same(p, first_of_span(intersect_span(ray, plane), lo, hi)));
+    found += s.has_value() + b.has_value() + p.has_value();
+  }
+  CHECK(found > 3000);
+}
