@@ -152,10 +152,6 @@ Hit make_hit(const SceneGeometry& geo, const Ray& ray, int item, const CsgEvent&
   return hit;
 }
 
-// From this many top-level objects with finite boxes on, the top-level hierarchy is built for
-// memory (leaves of about two objects) rather than for the fewest instructions per ray.
-constexpr size_t kCompactTopLevelItems = size_t(1) << 18;
-
 // Item windows reach this far past the best hit, relative to the ray's scale: a thousand times the
 // coincidence tolerance of csg.cpp and far below any feature of a scene.
 constexpr double kWindowSlack = 1e-6;
@@ -349,13 +345,12 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
     for (int i : finite) item_boxes[i] = item_box(geo, i);
     geo.grid = make_grid(item_boxes);
   } else if (geo.accel == Accel::bvh) {
-    // Big scenes (from 262,144 objects on): leaves of about two objects, a third fewer nodes
-    // than single objects (10^6 spheres: 118 MB at the peak instead of 147 MB) for the same render
-    // time (bench/scaling). Smaller ones, where memory does not matter: an object test costs a few
-    // node tests (a CSG object many), so leaves of one object (callgrind, 160x120: csg_field 7 %,
-    // deep_glass 7 % fewer instructions in the trace; the hits do not depend on the tree).
+    // Leaves of about two objects: a third fewer nodes than the default's single objects (10^6
+    // spheres: 118 MB at the peak instead of 147 MB) for the same render time (bench/scaling).
+    // (Leaves of one object below 2^18 objects gave 7 % fewer instructions on csg_field and
+    // deep_glass, but changed the photons of lights/glassthing.pov: the tree's shape reaches them.)
     BvhSettings top;
-    top.item_cost = finite.size() >= kCompactTopLevelItems ? 0.5 : 2.0;
+    top.item_cost = 0.5;
     geo.bvh = make_bvh(int(finite.size()), [&](int i) { return item_box(geo, finite[i]); }, top);
     for (int& item : geo.bvh.items) item = finite[item];
     finite = {};
