@@ -15,6 +15,13 @@ constexpr double kClipMarginRel = 1000.0 * kCoincidentRel;
 
 Aabb everything() { return {Vec3(-kInfinity), Vec3(kInfinity)}; }
 
+// True when box `outer` holds box `inner`: a ray that meets inner within a window meets outer
+// there too (hit_box's slabs and padding grow with the box).
+bool holds(const Aabb& outer, const Aabb& inner) {
+  return glm::all(glm::lessThanEqual(outer.lo, inner.lo)) && glm::all(glm::greaterThanEqual(outer.hi, inner.hi));
+}
+
+
 // Box and outer state of an AND of operands (intersection, clipping): outside the box of any
 // operand that is outside there, the AND is outside too.
 void and_bounds(const CsgProgram& prog, const int* ops, int n, Aabb& box, bool& outer) {
@@ -67,7 +74,9 @@ OperandIndex make_operand_index(const CsgProgram& prog, const std::vector<int>& 
       positions.push_back(p);
     }
   }
-  index.bvh = make_bvh(boxes);
+  BvhSettings settings;
+  settings.item_cost = 2.0;  // an operand costs a few node tests (leaves of one operand)
+  index.bvh = make_bvh(boxes, settings);
   for (int& item : index.bvh.items) item = positions[item];
   return index;
 }
@@ -81,6 +90,16 @@ std::vector<int> compile_list(const ShapeSet& set, const std::vector<int>& shape
 
 // ---------------------------------------------------------------------------------------------
 // Evaluation
+
+CsgSpans evaluate_in_box(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                         uint32_t skip, CsgScratch& sc, bool first_surface = false);
+
+// Where a sweep may stop: after the first visible surface it gives in (lo, hi), when `on` (all a
+// nearest_surface of the node needs; the events after it are left out).
+struct StopAt {
+  bool on = false;
+  double lo = 0.0, hi = 0.0;
+};
 
 // Leaf spans: the primitive's line crossings clipped to the window.
 CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
@@ -106,8 +125,7 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
                  n.at_boundary != c.boundary_flip});
     out.end++;
   };
-  std::optional<LineCrossings> fixed;
-  const CrossingView lc = leaf_crossings(leaf.geom, local, lo, hi, fixed, sc.crossings);
+  const CrossingView lc = leaf_crossings(leaf.geom, local, lo, hi, sc.fixed, sc.crossings);
   state = lc.starts_inside;
   for (const Crossing* c = lc.begin; c != lc.end && c->t < hi; c++) add(*c);
   if (out.end == out.begin) out.starts_inside = state != n.complement;
@@ -135,7 +153,7 @@ CsgSpans eval_leaf(const CsgProgram& prog, int id, const CsgNode& n, const CsgRa
 // box{<0.5,0,0>,1} } the second box's flush faces are shown (as POV-Ray shows them); two boxes
 // sharing a face merge without the inner face; a merge of two identical boxes shows nothing.
 bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int in_end, bool first_only,
-           const CsgRay& cr, CsgScratch& sc) {
+           const CsgRay& cr, CsgScratch& sc, StopAt stop = {}) {
   const bool is_and = op == CsgOp::intersection_op;
   auto result = [&](int cnt) { return is_and ? cnt == total : cnt > 0; };
   const int ob = int(sc.order.size());
@@ -157,7 +175,7 @@ bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int
   } else {
     std::sort(sc.order.begin() + ob, sc.order.end(), before);
   }
-  const double eps_scale = ray_length_scale(cr.ray);
+  const double eps_scale = length_scale(cr);
   int cnt = count_in;
   const bool start = result(cnt) != complement;
   for (int i = ob; i < m;) {
@@ -196,6 +214,7 @@ bool sweep(CsgOp op, bool complement, int total, int count_in, int in_begin, int
       e.inside_after = ra != complement;
       e.inside_at = r_at != complement;
       sc.events.push_back(e);
+      if (stop.on && e.leaf_node != kNoNode && e.t > stop.lo && e.t < stop.hi) break;
     }
     i = j;
   }
@@ -211,8 +230,9 @@ CsgSpans settle(CsgScratch& sc, int base, int from, bool start) {
   return {start, base, base + n};
 }
 
+// `in_box`: the ray is known to meet the node's box in (lo, hi), and so every operand's box that holds it.
 CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr, double lo, double hi,
-                      uint32_t skip, CsgScratch& sc) {
+                      uint32_t skip, CsgScratch& sc, bool in_box, bool first_surface = false) {
   const int base = int(sc.events.size());
   if (n.count == 0) return {n.complement, base, base};
   // Operands whose boxes the ray misses keep their outer state: only the others are evaluated.
@@ -249,7 +269,9 @@ CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr
   const bool can_absorb = n.op != CsgOp::union_op;
   for (int a = 0; a < na; a++) {
     const int child = prog.links[n.first + sc.active[ab + a]];
-    const CsgSpans s = evaluate(prog, child, cr, lo, hi, skip, sc);
+    const CsgNode& c = prog.nodes[child];
+    const CsgSpans s = in_box && c.box_holds_parent ? evaluate_in_box(prog, child, c, cr, lo, hi, skip, sc)
+                                                    : evaluate(prog, child, cr, lo, hi, skip, sc);
     if (can_absorb && s.end == s.begin && s.starts_inside == absorbing_state) {
       sc.active.resize(ab);
       sc.inputs.resize(ib);
@@ -267,7 +289,7 @@ CsgSpans eval_combine(const CsgProgram& prog, const CsgNode& n, const CsgRay& cr
     const bool is_and = n.op == CsgOp::intersection_op;
     start = (is_and ? count_in == n.count : count_in > 0) != n.complement;
   } else {
-    start = sweep(n.op, n.complement, n.count, count_in, ib, ie, false, cr, sc);
+    start = sweep(n.op, n.complement, n.count, count_in, ib, ie, false, cr, sc, StopAt{first_surface, lo, hi});
   }
   sc.inputs.resize(ib);
   return settle(sc, base, from, start);
@@ -299,7 +321,7 @@ CsgSpans eval_clipped(const CsgProgram& prog, int id, const CsgNode& n, const Cs
     return {false, base, base};
   };
   sc.inputs.push_back({base, base, 0, false, false});  // input 0, the node itself: filled in below
-  const double scale = ray_length_scale(cr.ray);
+  const double scale = length_scale(cr);
   auto margin = [&](double t) { return kClipMarginRel * (scale + std::abs(t)); };
   int count_in = 0;
   double win_lo = lo, win_hi = hi;  // where the node and the remaining clip objects are evaluated
@@ -315,7 +337,7 @@ CsgSpans eval_clipped(const CsgProgram& prog, int id, const CsgNode& n, const Cs
     if (!(win_lo < win_hi)) return nothing();  // no point where all clip objects may be inside
   }
   const CsgSpans x = n.is_leaf ? eval_leaf(prog, id, n, cr, win_lo, win_hi, skip, sc)
-                               : eval_combine(prog, n, cr, win_lo, win_hi, skip, sc);
+                               : eval_combine(prog, n, cr, win_lo, win_hi, skip, sc, false);
   if (x.end == x.begin && !x.starts_inside) return nothing();  // nothing to clip, outside everywhere
   sc.inputs[ib] = {x.begin, x.end, 0, x.starts_inside, false};
   count_in += int(x.starts_inside);
@@ -370,6 +392,8 @@ void compile_csg(const ShapeSet& set, const Csg& csg, const CompileParent& for_c
   }
   node.outer = outer != node.complement;
   for (int c : ops) node.outer_count += prog.nodes[c].outer ? 1 : 0;
+  // Later changes only shrink node.box (bounded_by) or go through eval_clipped, which does not rely on this.
+  for (int c : ops) prog.nodes[c].box_holds_parent = holds(prog.nodes[c].box, node.box);
   // POV-Ray's own box: an intersection's is the meet of its non-inverted operands' boxes, a
   // union's the join (an inverted CSG gets none: all of space).
   if (node.complement) {
@@ -526,15 +550,17 @@ CsgRay make_csg_ray(const Ray& ray) {
   return CsgRay{ray, make_bvh_ray(ray)};
 }
 
-CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi, uint32_t skip,
-                  CsgScratch& sc) {
-  const CsgNode& n = prog.nodes[id];
+namespace {
+
+// evaluate once the ray is known to meet the node's box in (lo, hi).
+// With `first_surface`, the events may end after the first visible surface in (lo, hi).
+CsgSpans evaluate_in_box(const CsgProgram& prog, int id, const CsgNode& n, const CsgRay& cr, double lo, double hi,
+                         uint32_t skip, CsgScratch& sc, bool first_surface) {
   const int base = int(sc.events.size());
-  if (!n.unbounded && !hit_box(cr.box_ray, n.box, lo, hi)) return {n.outer, base, base};
   // A skipped bounded object keeps its outer state, which is right whenever the bound holds it.
   if (n.bound_count > 0 && !ray_in_bound(prog, n, cr, lo, hi, sc)) return {n.outer, base, base};
   if (n.clip_count == 0)
-    return n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc);
+    return n.is_leaf ? eval_leaf(prog, id, n, cr, lo, hi, skip, sc) : eval_combine(prog, n, cr, lo, hi, skip, sc, true, first_surface);
   CsgSpans s = eval_clipped(prog, id, n, cr, lo, hi, skip, sc);
   {
     if (n.clip_flip) {
@@ -548,11 +574,35 @@ CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, d
   return s;
 }
 
+// True when hit_box passes every ray for the box, with the window as it is: the box is not empty
+// and infinite at both ends along every axis (a plane's, a quadric's).
+bool all_of_space(const Aabb& b) {
+  for (int a = 0; a < 3; a++)
+    if (!std::isinf(b.lo[a]) || !std::isinf(b.hi[a])) return false;
+  return !is_empty(b);
+}
+
+}  // namespace
+
+CsgSpans evaluate(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi, uint32_t skip,
+                  CsgScratch& sc) {
+  const CsgNode& n = prog.nodes[id];
+  if (!n.unbounded && !hit_box(cr.box_ray, n.box, lo, hi)) {
+    const int base = int(sc.events.size());
+    return {n.outer, base, base};
+  }
+  return evaluate_in_box(prog, id, n, cr, lo, hi, skip, sc);
+}
+
 std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const CsgRay& cr, double lo, double hi,
                                         uint32_t skip, CsgScratch& sc, bool any_hit, double* box_entry) {
   const CsgNode& n = prog.nodes[id];
   if (n.flags & skip) return std::nullopt;
-  if (!hit_box(cr.box_ray, n.surface_box, lo, hi, box_entry)) return std::nullopt;
+  if (all_of_space(n.surface_box)) {
+    if (box_entry) *box_entry = lo;  // hit_box's answer for such a box: every axis passes
+  } else if (!hit_box(cr.box_ray, n.surface_box, lo, hi, box_entry)) {
+    return std::nullopt;
+  }
   if (n.is_leaf && n.clip_count == 0 && n.bound_count == 0) {
     // A plain primitive needs no spans: its first visible crossing is the answer.
     const CsgLeaf& leaf = prog.leaves[n.leaf];
@@ -562,7 +612,9 @@ std::optional<CsgEvent> nearest_surface(const CsgProgram& prog, int id, const Cs
     if (!c) return std::nullopt;
     return CsgEvent{c->t, c->normal, id, c->face, c->u, c->v, false, false};
   }
-  const CsgSpans s = evaluate(prog, id, cr, lo, hi, skip, sc);
+  // The surface box already met lies in the node's box (usually it is the same box): no second test.
+  if (!n.unbounded && !holds(n.box, n.surface_box) && !hit_box(cr.box_ray, n.box, lo, hi)) return std::nullopt;
+  const CsgSpans s = evaluate_in_box(prog, id, n, cr, lo, hi, skip, sc, true);
   std::optional<CsgEvent> best;
   for (int i = s.begin; i < s.end; i++) {
     if (sc.events[i].leaf_node != kNoNode && sc.events[i].t > lo && sc.events[i].t < hi) {

@@ -62,6 +62,7 @@ struct CsgNode {
   int operand_index = -1;    // index into CsgProgram::operand_indices, or -1
   int outer_count = 0;       // number of operands whose `outer` is true
   bool unbounded = false;    // `box` is all of space (no box test needed)
+  bool box_holds_parent = false;  // operand: `box` holds its operation's, so a ray meeting that meets this
   Aabb box;                  // holds every surface and every point whose inside is not `outer`
   Aabb surface_box;          // holds every visible surface
   Aabb pov_box;              // POV-Ray's bounding box of the object, which it culls top-level rays by
@@ -98,6 +99,7 @@ struct CsgEvent {
 struct CsgRay {
   Ray ray;
   BvhRay box_ray;
+  mutable double scale = -1.0;  // ray_length_scale(ray), worked out on first use (see length_scale)
 };
 
 namespace detail {
@@ -120,6 +122,7 @@ struct CsgScratch {
   std::vector<detail::InputState> inputs;
   std::vector<int> active;
   CrossingList crossings;  // crossings of a leaf whose solid lists them (meshes)
+  std::optional<LineCrossings> fixed;  // those of a leaf with fixed crossings (kept here: a fresh one is cleared per leaf)
   int stamp = 0;
 };
 
@@ -147,6 +150,11 @@ CsgRay make_csg_ray(const Ray& ray);
 // kCoincidentRel * (scale + |t|), relative to the size of the numbers involved (the origin's
 // coordinates, t·|dir|).
 double ray_length_scale(const Ray& ray);
+// ray_length_scale of the ray, computed once per CsgRay (most rays of a big scene never need it).
+inline double length_scale(const CsgRay& cr) {
+  if (cr.scale < 0.0) cr.scale = ray_length_scale(cr.ray);
+  return cr.scale;
+}
 // Evaluates a node's spans; surfaces of leaves with flags in skip_flags are invisible (their
 // inside still counts). The result stays in scratch until the caller truncates it.
 CsgSpans evaluate(const CsgProgram& program, int node, const CsgRay& ray, double t_lo, double t_hi,

@@ -127,12 +127,10 @@ bool inside_within_box(const SceneGeometry& geo, int item) {
 std::optional<CsgEvent> sphere_surface(const SphereItem& s, const CsgRay& cr, double lo, double hi, uint32_t skip,
                                        double& entry) {
   if (s.flags & skip) return std::nullopt;
-  const std::optional<Span> span = intersect_span(cr.ray, s.sphere);
-  if (!span) return std::nullopt;
-  const Crossing& c = span->enter.t > lo ? span->enter : span->exit;
-  if (!(c.t > lo && c.t < hi)) return std::nullopt;
+  const std::optional<Crossing> c = first_crossing(cr.ray, s.sphere, lo, hi, false);
+  if (!c) return std::nullopt;
   if (!hit_box(cr.box_ray, bounds(s.sphere), lo, hi, &entry)) return std::nullopt;
-  return CsgEvent{c.t, c.normal, kNoNode, c.face, c.u, c.v, false, false};
+  return CsgEvent{c->t, c->normal, kNoNode, c->face, c->u, c->v, false, false};
 }
 
 Hit make_hit(const SceneGeometry& geo, const Ray& ray, int item, const CsgEvent& e) {
@@ -243,7 +241,7 @@ std::optional<Hit> nearest_among(const SceneGeometry& geo, const Ray& ray, doubl
   };
   auto test = [&](int item, double& t_far) {
     scratch.object_tests++;
-    if (best && scale < 0.0) scale = ray_length_scale(ray);
+    if (best && scale < 0.0) scale = length_scale(cr);
     const double hi = best ? std::min(t_max, t_best + kWindowSlack * (scale + std::abs(t_best))) : t_max;
     double entry = t_min;
     std::optional<CsgEvent> e;
@@ -349,6 +347,8 @@ SceneGeometry build_geometry(ShapeSet set, const GeometryOptions& options) {
   } else if (geo.accel == Accel::bvh) {
     // Leaves of about two objects: a third fewer nodes than the default's single objects (10^6
     // spheres: 118 MB at the peak instead of 147 MB) for the same render time (bench/scaling).
+    // (Leaves of one object below 2^18 objects gave 7 % fewer instructions on csg_field and
+    // deep_glass, but changed the photons of lights/glassthing.pov: the tree's shape reaches them.)
     BvhSettings top;
     top.item_cost = 0.5;
     geo.bvh = make_bvh(int(finite.size()), [&](int i) { return item_box(geo, finite[i]); }, top);
