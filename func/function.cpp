@@ -14,6 +14,62 @@ namespace {
 // POV-Ray's .gray of a colour (the weights of its Colour::Greyscale).
 double gray_of(const double c[5]) { return 0.297 * c[0] + 0.589 * c[1] + 0.114 * c[2]; }
 
+// The arithmetic of the register operations, one list for the one-point and the lanes
+// evaluators: each defines UNARY(name, expr) and BINARY(name, expr) over its operands a and b,
+// and ACC, the register a fused product is added to. madd, nmsub and msubr round the product
+// before the sum, as the two operations they replace; POV-Ray's min and max keep the first value
+// unless the next is strictly smaller (larger).
+#define SOLIDRAY_REG_ARITHMETIC(UNARY, BINARY) \
+  BINARY(add, a + b) \
+  BINARY(sub, a - b) \
+  BINARY(mul, a * b) \
+  BINARY(div, a / b) \
+  UNARY(addk, a + ip->k) \
+  UNARY(subk, a - ip->k) \
+  UNARY(ksub, ip->k - a) \
+  UNARY(mulk, a * ip->k) \
+  UNARY(divk, a / ip->k) \
+  UNARY(kdiv, ip->k / a) \
+  BINARY(madd, ACC + a * b) \
+  BINARY(nmsub, ACC - a * b) \
+  BINARY(msubr, a * b - ACC) \
+  UNARY(neg, -a) \
+  BINARY(eq, a == b ? 1.0 : 0.0) \
+  BINARY(ne, a != b ? 1.0 : 0.0) \
+  BINARY(lt, a < b ? 1.0 : 0.0) \
+  BINARY(le, a <= b ? 1.0 : 0.0) \
+  BINARY(gt, a > b ? 1.0 : 0.0) \
+  BINARY(ge, a >= b ? 1.0 : 0.0) \
+  BINARY(and_, (a != 0.0 && b != 0.0) ? 1.0 : 0.0) \
+  BINARY(or_, (a != 0.0 || b != 0.0) ? 1.0 : 0.0) \
+  UNARY(abs, std::fabs(a)) \
+  UNARY(acos, std::acos(a)) \
+  UNARY(acosh, std::acosh(a)) \
+  UNARY(asin, std::asin(a)) \
+  UNARY(asinh, std::asinh(a)) \
+  UNARY(atan, std::atan(a)) \
+  UNARY(atanh, std::atanh(a)) \
+  UNARY(ceil, std::ceil(a)) \
+  UNARY(cos, std::cos(a)) \
+  UNARY(cosh, std::cosh(a)) \
+  UNARY(exp, std::exp(a)) \
+  UNARY(floor, std::floor(a)) \
+  UNARY(int_, std::trunc(a)) \
+  UNARY(ln, std::log(a)) \
+  UNARY(log, std::log10(a)) \
+  UNARY(sin, std::sin(a)) \
+  UNARY(sinh, std::sinh(a)) \
+  UNARY(sqrt, std::sqrt(a)) \
+  UNARY(tan, std::tan(a)) \
+  UNARY(tanh, std::tanh(a)) \
+  UNARY(sqr, a * a) \
+  BINARY(atan2, std::atan2(a, b)) \
+  BINARY(pow, std::pow(a, b)) \
+  BINARY(mod, std::fmod(a, b)) \
+  BINARY(idiv, std::trunc(a / b)) \
+  BINARY(min, b < a ? b : a) \
+  BINARY(max, b > a ? b : a)
+
 // The register code (func/registers.cpp) with threaded dispatch: each handler jumps straight to
 // the next instruction's handler through a table of label addresses (GCC's and Clang's labels as
 // values), so the branch predictor sees one indirect jump per handler instead of one shared one.
@@ -29,6 +85,7 @@ double evaluate_registers(const CompiledFunction& f, const double* args) {
 #undef SOLIDRAY_REG_LABEL
   static_assert(std::size(kHandlers) == static_cast<size_t>(RegOp::kCount), "one handler per register operation");
 #define NEXT goto* kHandlers[static_cast<int>((++ip)->op)]
+#define ACC r[ip->c]
 #define UNARY(name, expr)    \
   op_##name : {              \
     const double a = r[ip->a]; \
@@ -48,57 +105,7 @@ op_set:
 op_mov:
   r[ip->dst] = r[ip->a];
   NEXT;
-  BINARY(add, a + b)
-  BINARY(sub, a - b)
-  BINARY(mul, a * b)
-  BINARY(div, a / b)
-  UNARY(addk, a + ip->k)
-  UNARY(subk, a - ip->k)
-  UNARY(ksub, ip->k - a)
-  UNARY(mulk, a * ip->k)
-  UNARY(divk, a / ip->k)
-  UNARY(kdiv, ip->k / a)
-  // The product is rounded before the sum, as in the two operations it replaces.
-  BINARY(madd, r[ip->c] + a * b)
-  BINARY(nmsub, r[ip->c] - a * b)
-  BINARY(msubr, a * b - r[ip->c])
-  UNARY(neg, -a)
-  BINARY(eq, a == b ? 1.0 : 0.0)
-  BINARY(ne, a != b ? 1.0 : 0.0)
-  BINARY(lt, a < b ? 1.0 : 0.0)
-  BINARY(le, a <= b ? 1.0 : 0.0)
-  BINARY(gt, a > b ? 1.0 : 0.0)
-  BINARY(ge, a >= b ? 1.0 : 0.0)
-  BINARY(and_, (a != 0.0 && b != 0.0) ? 1.0 : 0.0)
-  BINARY(or_, (a != 0.0 || b != 0.0) ? 1.0 : 0.0)
-  UNARY(abs, std::fabs(a))
-  UNARY(acos, std::acos(a))
-  UNARY(acosh, std::acosh(a))
-  UNARY(asin, std::asin(a))
-  UNARY(asinh, std::asinh(a))
-  UNARY(atan, std::atan(a))
-  UNARY(atanh, std::atanh(a))
-  UNARY(ceil, std::ceil(a))
-  UNARY(cos, std::cos(a))
-  UNARY(cosh, std::cosh(a))
-  UNARY(exp, std::exp(a))
-  UNARY(floor, std::floor(a))
-  UNARY(int_, std::trunc(a))
-  UNARY(ln, std::log(a))
-  UNARY(log, std::log10(a))
-  UNARY(sin, std::sin(a))
-  UNARY(sinh, std::sinh(a))
-  UNARY(sqrt, std::sqrt(a))
-  UNARY(tan, std::tan(a))
-  UNARY(tanh, std::tanh(a))
-  UNARY(sqr, a * a)
-  BINARY(atan2, std::atan2(a, b))
-  BINARY(pow, std::pow(a, b))
-  BINARY(mod, std::fmod(a, b))
-  BINARY(idiv, std::trunc(a / b))
-  // POV-Ray's min and max keep the first value unless the next is strictly smaller (larger).
-  BINARY(min, b < a ? b : a)
-  BINARY(max, b > a ? b : a)
+  SOLIDRAY_REG_ARITHMETIC(UNARY, BINARY)
 op_jump:
   ip = code + ip->n;
   goto* kHandlers[static_cast<int>(ip->op)];
@@ -140,6 +147,7 @@ op_ret:
 op_retk:
   return ip->k;
 #undef NEXT
+#undef ACC
 #undef UNARY
 #undef BINARY
 }
@@ -163,6 +171,7 @@ void evaluate_straight_lanes(const CompiledFunction& f, const double* x, const d
   static const void* const kHandlers[] = {SOLIDRAY_REG_OPS(SOLIDRAY_REG_LABEL)};
 #undef SOLIDRAY_REG_LABEL
 #define NEXT goto* kHandlers[static_cast<int>((++ip)->op)]
+#define ACC r[ip->c][l]
 #define UNARY(name, expr)                          \
   op_##name : {                                    \
     for (int l = 0; l < L; l++) {                  \
@@ -190,55 +199,7 @@ op_set:
 op_mov:
   for (int l = 0; l < L; l++) r[ip->dst][l] = r[ip->a][l];
   NEXT;
-  BINARY(add, a + b)
-  BINARY(sub, a - b)
-  BINARY(mul, a * b)
-  BINARY(div, a / b)
-  UNARY(addk, a + ip->k)
-  UNARY(subk, a - ip->k)
-  UNARY(ksub, ip->k - a)
-  UNARY(mulk, a * ip->k)
-  UNARY(divk, a / ip->k)
-  UNARY(kdiv, ip->k / a)
-  BINARY(madd, r[ip->c][l] + a * b)
-  BINARY(nmsub, r[ip->c][l] - a * b)
-  BINARY(msubr, a * b - r[ip->c][l])
-  UNARY(neg, -a)
-  BINARY(eq, a == b ? 1.0 : 0.0)
-  BINARY(ne, a != b ? 1.0 : 0.0)
-  BINARY(lt, a < b ? 1.0 : 0.0)
-  BINARY(le, a <= b ? 1.0 : 0.0)
-  BINARY(gt, a > b ? 1.0 : 0.0)
-  BINARY(ge, a >= b ? 1.0 : 0.0)
-  BINARY(and_, (a != 0.0 && b != 0.0) ? 1.0 : 0.0)
-  BINARY(or_, (a != 0.0 || b != 0.0) ? 1.0 : 0.0)
-  UNARY(abs, std::fabs(a))
-  UNARY(acos, std::acos(a))
-  UNARY(acosh, std::acosh(a))
-  UNARY(asin, std::asin(a))
-  UNARY(asinh, std::asinh(a))
-  UNARY(atan, std::atan(a))
-  UNARY(atanh, std::atanh(a))
-  UNARY(ceil, std::ceil(a))
-  UNARY(cos, std::cos(a))
-  UNARY(cosh, std::cosh(a))
-  UNARY(exp, std::exp(a))
-  UNARY(floor, std::floor(a))
-  UNARY(int_, std::trunc(a))
-  UNARY(ln, std::log(a))
-  UNARY(log, std::log10(a))
-  UNARY(sin, std::sin(a))
-  UNARY(sinh, std::sinh(a))
-  UNARY(sqrt, std::sqrt(a))
-  UNARY(tan, std::tan(a))
-  UNARY(tanh, std::tanh(a))
-  UNARY(sqr, a * a)
-  BINARY(atan2, std::atan2(a, b))
-  BINARY(pow, std::pow(a, b))
-  BINARY(mod, std::fmod(a, b))
-  BINARY(idiv, std::trunc(a / b))
-  BINARY(min, b < a ? b : a)
-  BINARY(max, b > a ? b : a)
+  SOLIDRAY_REG_ARITHMETIC(UNARY, BINARY)
   // Straight code has no jumps (reg_straight).
 op_jump:
 op_jump_unless_neg:
@@ -277,6 +238,7 @@ op_retk:
   for (int l = 0; l < L; l++) out[l] = ip->k;
   return;
 #undef NEXT
+#undef ACC
 #undef UNARY
 #undef BINARY
 #undef GATHER
