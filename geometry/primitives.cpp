@@ -76,17 +76,28 @@ Vec3 cone_side_normal(const Cone& c, const Vec3& a, double k, const Vec3& p) {
 
 }  // namespace
 
-std::optional<Span> intersect_span(const Ray& ray, const Sphere& s) {
-  // Solve |o + t d - c|² = r² from the closest point on the line: t_c = (c-o)·d / d·d. The
-  // discriminant is r² - |q - c|² with q that closest point, which loses no precision when the
-  // sphere is small and far away (the textbook b² - 4ac form cancels catastrophically there).
+namespace {
+
+// Where the line meets the sphere, tc ± h (false: it misses). Solves |o + t d - c|² = r² from the
+// closest point on the line: t_c = (c-o)·d / d·d. The discriminant is r² - |q - c|² with q that
+// closest point, which loses no precision when the sphere is small and far away (the textbook
+// b² - 4ac form cancels catastrophically there).
+inline bool sphere_line_roots(const Ray& ray, const Sphere& s, double& tc, double& h) {
   const double a = glm::dot(ray.dir, ray.dir);
   const Vec3 oc = s.center - ray.origin;
-  const double tc = glm::dot(oc, ray.dir) / a;
+  tc = glm::dot(oc, ray.dir) / a;
   const Vec3 q = ray.origin + tc * ray.dir - s.center;
   const double h2 = s.radius * s.radius - glm::dot(q, q);
-  if (h2 < 0.0) return std::nullopt;
-  const double h = std::sqrt(h2 / a);
+  if (h2 < 0.0) return false;
+  h = std::sqrt(h2 / a);
+  return true;
+}
+
+}  // namespace
+
+std::optional<Span> intersect_span(const Ray& ray, const Sphere& s) {
+  double tc, h;
+  if (!sphere_line_roots(ray, s, tc, h)) return std::nullopt;
   Span span;
   span.enter.t = tc - h;
   span.exit.t = tc + h;
@@ -258,13 +269,8 @@ std::optional<Crossing> first_of_span(const std::optional<Span>& span, double t_
 std::optional<Crossing> first_crossing(const Ray& ray, const Sphere& s, double t_lo, double t_hi, bool) {
   // first_of_span(intersect_span(ray, s), ...) without building the span: the same arithmetic, and
   // the normal only of the crossing returned (the exit is the answer only when the entry is not past t_lo).
-  const double a = glm::dot(ray.dir, ray.dir);
-  const Vec3 oc = s.center - ray.origin;
-  const double tc = glm::dot(oc, ray.dir) / a;
-  const Vec3 q = ray.origin + tc * ray.dir - s.center;
-  const double h2 = s.radius * s.radius - glm::dot(q, q);
-  if (h2 < 0.0) return std::nullopt;
-  const double h = std::sqrt(h2 / a);
+  double tc, h;
+  if (!sphere_line_roots(ray, s, tc, h)) return std::nullopt;
   const double enter = tc - h;
   const double t = enter > t_lo ? enter : tc + h;
   if (!(t > t_lo && t < t_hi)) return std::nullopt;
