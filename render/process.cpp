@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,10 +17,15 @@ ChildResult run_child(const std::vector<std::string>& argv, const fs::path& cwd,
                       const fs::path& out) {
   ChildResult result;
   const auto start = std::chrono::steady_clock::now();
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) return result;
   if (pid == 0) {
     setpgid(0, 0);  // its own group, so that a timeout also ends the povray it started
+    // A child started by a child (the povray of a corpus scene's compare) is in a group of its
+    // own too, which the timeout's kill does not reach: it dies with its parent instead.
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);  // the parent died before the line above
     FILE* err_file = std::fopen(log.c_str(), "w");
     if (err_file) dup2(fileno(err_file), 2);
     FILE* out_file = out.empty() ? nullptr : std::fopen(out.c_str(), "w");

@@ -1,6 +1,7 @@
 #include "render/corpus.h"
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cstdio>
@@ -181,4 +182,24 @@ TEST_CASE("corpus: scenes that sample are matched on the sampled bar and counted
   CHECK(json_string_member(results.array[0], "outcome") == "matched");
   CHECK(json_string_member(results.array[1], "outcome") == "matched (sampled)");
   CHECK(json_string_member(results.array[1], "detail").find("(sampled: jittered area light)") != std::string::npos);
+}
+
+TEST_CASE("corpus: a scene past the time limit leaves no povray running", "[corpus_summary]") {
+  const fs::path dir = fs::temp_directory_path() / "solidray_corpus_timeout_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "scenes");
+  // About 12 s in povray at 64x48 (a 300x300 area light), so it is still rendering at the limit.
+  std::ofstream(dir / "scenes" / "slow.pov")
+      << "#version 3.7;\nglobal_settings { assumed_gamma 1 }\ncamera { location <0, 1, -4> look_at 0 }\n"
+         "light_source { <3, 5, -4> rgb 1 area_light 2*x, 2*z, 300, 300 }\n"
+         "sphere { 0, 1 pigment { rgb 1 } }\nplane { y, -1 pigment { rgb 0.5 } }\n";
+  const CorpusRun run = run_corpus(dir, "--width 64 --height 48 --time-limit 2");
+  INFO(run.text);
+  REQUIRE(run.summary);
+  CHECK(json_member(*json_member(*run.summary, "counts"), "timeout")->number == 1);
+  // The compare's povray runs in a process group of its own; it must end with its parent.
+  usleep(200000);
+  const int found = WEXITSTATUS(std::system("pgrep -f 'povray.*solidray_corpus_[t]imeout_test' >/dev/null"));
+  std::system("pkill -f 'povray.*solidray_corpus_[t]imeout_test'");
+  CHECK(found == 1);  // pgrep: 1 when no process matched
 }
