@@ -564,8 +564,11 @@ std::optional<ShapeGeom> parse_smooth_triangle(Parser& p, const PToken&, ObjectN
 std::optional<ShapeGeom> parse_polygon(Parser& p, const PToken&, ObjectNode&) {
   Polygon poly;
   const PToken at = p.peek();
-  const int n = int(p.parse_float());
-  if (n < 3) p.fail(at.tok, "'polygon' needs at least 3 points, found " + std::to_string(n));
+  const double count = p.parse_float();
+  // Checked before it becomes an int: a count past int's range is undefined to convert.
+  if (!(count >= 3.0)) p.fail(at.tok, "'polygon' needs at least 3 points, found " + format_count(count));
+  if (count > 1e9) p.fail(at.tok, "'polygon' has too many points: " + format_count(count));
+  const int n = int(count);
   size_t start = 0;  // first point of the sub-polygon being read
   for (int i = 0; i < n; i++) {
     optional_comma(p);
